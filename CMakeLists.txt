@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.22)
+project(evalt VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Altitude above ground from an event camera's optical flow")
+
+# Tests, benchmarks and the CLI are built by default only when evalt is the top-level
+# project, so that add_subdirectory(evalt) in a flight stack builds just the library.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(EVALT_TOP_LEVEL ON)
+else()
+  set(EVALT_TOP_LEVEL OFF)
+endif()
+option(EVALT_BUILD_TESTS "Build the GoogleTest suite" ${EVALT_TOP_LEVEL})
+option(EVALT_BUILD_BENCH "Build the Google Benchmark programs" ${EVALT_TOP_LEVEL})
+option(EVALT_BUILD_APPS "Build the evalt command line" ${EVALT_TOP_LEVEL})
+option(EVALT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/EvaltWarnings.cmake)
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(Threads REQUIRED)
+
+add_library(evalt
+  src/core/error.cpp
+  src/core/atomic_file.cpp
+  src/io/text_input.cpp
+  src/io/csv_event_reader.cpp
+  src/io/csv_event_writer.cpp
+  src/io/sample_csv.cpp
+  src/io/event_file_info.cpp
+  src/slicing/slicer.cpp
+  src/accumulation/edge_accumulator.cpp
+)
+add_library(evalt::evalt ALIAS evalt)
+target_compile_features(evalt PUBLIC cxx_std_20)
+set_target_properties(evalt PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON
+                                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(evalt PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc Threads::Threads)
+evalt_set_warnings(evalt)
+
+if(EVALT_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(EVALT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EVALT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install: headers, library, and an export set found by find_package(evalt) ---
+include(CMakePackageConfigHelpers)
+install(TARGETS evalt EXPORT evaltTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/evalt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT evaltTargets NAMESPACE evalt::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/evalt)
+configure_package_config_file(cmake/evaltConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/evaltConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/evalt)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/evaltConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/evaltConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/evaltConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/evalt)

@@ -1,0 +1,60 @@
+#pragma once
+/// @file
+/// Events to an edge image (thesis section 4.2.2, equation 4.1).
+
+#include <cstdint>
+
+#include <opencv2/core/mat.hpp>
+
+#include "evalt/core/event.hpp"
+
+namespace evalt {
+
+/// How events become pixel values; see EdgeAccumulator.
+enum class EdgeEncoding { count, polarity };
+
+/// EdgeAccumulator's parameters (thesis section 4.2.2).
+struct EdgeAccumulatorConfig {
+  cv::Size resolution{640, 480};  ///< image size (width, height), pixels, each 1..65535
+  int contribution = 100;         ///< w, the event contribution, 1..255 (thesis: 70 or 100)
+  EdgeEncoding encoding = EdgeEncoding::count;
+  int neutral = 128;              ///< polarity encoding only: the bias b, 0..255
+};
+
+/// Accumulates a slice's events into an 8-bit edge image.
+///
+/// `Encoding::count` (the thesis' choice, eq. 4.1): I(x,y) = min(255, w * events at (x,y)),
+/// polarity ignored, background 0. The zero background is what lets the feature detector use
+/// the image as its own mask and skip the (mostly empty) background.
+///
+/// `Encoding::polarity` (kept for comparison): I(x,y) = clamp(128 + w * (ON - OFF) in event
+/// order, 0, 255): every pixel without events is 128.
+///
+/// Relation to the FAST threshold of the next stage: with `count`, a pixel hit by k events
+/// is min(255, k w); with w = 100 a single-event edge is 100 against a background of 0, so a
+/// FAST threshold below w fires on single-event edges and one between w and 2w needs two
+/// events. With `polarity` the contrast of one event is only w against 128.
+///
+/// Events must lie inside `resolution`: coordinates are validated once, where events enter
+/// the library (the readers); here an out-of-range event throws `InputError` rather than
+/// writing outside the image, at the cost of one well-predicted compare per event.
+class EdgeAccumulator final {
+public:
+  using Encoding = EdgeEncoding;
+  using Config = EdgeAccumulatorConfig;
+
+  /// Validates the config; throws `ConfigError` with the bad value.
+  explicit EdgeAccumulator(Config config = {});
+
+  /// Writes the edge image of `events` into `image` (CV_8UC1, `resolution`). `image` is
+  /// (re)allocated only when it does not already have that size and type, so passing the
+  /// same Mat slice after slice reuses its buffer.
+  void accumulate(EventView events, cv::Mat& image) const;
+
+  const Config& config() const noexcept { return config_; }
+
+private:
+  Config config_;
+};
+
+}  // namespace evalt

@@ -1,0 +1,63 @@
+#include "evalt/accumulation/edge_accumulator.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+[[noreturn]] void out_of_range(const Event& e, cv::Size size) {
+  throw InputError("event stream", "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") at t " +
+                                       std::to_string(e.t) + " us is outside the " + std::to_string(size.width) +
+                                       "x" + std::to_string(size.height) + " edge image");
+}
+
+}  // namespace
+
+EdgeAccumulator::EdgeAccumulator(Config config) : config_(config) {
+  const cv::Size r = config_.resolution;
+  if (r.width < 1 || r.height < 1 || r.width > 65535 || r.height > 65535) {
+    throw ConfigError("EdgeAccumulator: resolution must be 1..65535 on each side, got " + std::to_string(r.width) +
+                      "x" + std::to_string(r.height));
+  }
+  if (config_.contribution < 1 || config_.contribution > 255) {
+    throw ConfigError("EdgeAccumulator: contribution must be 1..255, got " + std::to_string(config_.contribution));
+  }
+  if (config_.neutral < 0 || config_.neutral > 255) {
+    throw ConfigError("EdgeAccumulator: neutral must be 0..255, got " + std::to_string(config_.neutral));
+  }
+}
+
+void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
+  const cv::Size size = config_.resolution;
+  image.create(size, CV_8UC1);
+  const auto width = static_cast<unsigned>(size.width);
+  const auto height = static_cast<unsigned>(size.height);
+  const std::size_t stride = image.step[0];
+  std::uint8_t* const base = image.data;
+  const int w = config_.contribution;
+
+  if (config_.encoding == Encoding::count) {
+    image.setTo(cv::Scalar(0));
+    for (const Event& e : events) {
+      if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
+      std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
+      // Saturating add without a branch: the compiler emits a conditional move.
+      const int v = *p + w;
+      *p = static_cast<std::uint8_t>(v > 255 ? 255 : v);
+    }
+    return;
+  }
+
+  image.setTo(cv::Scalar(config_.neutral));
+  for (const Event& e : events) {
+    if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
+    std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
+    const int v = *p + (e.polarity != 0 ? w : -w);
+    *p = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+  }
+}
+
+}  // namespace evalt

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per area keeps link time low on small CI machines.
+function(evalt_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE evalt::evalt GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    EVALT_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+    EVALT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+  evalt_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp)
+evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
+               io/event_file_info_test.cpp)
+evalt_add_test(slicing_test slicing/slicer_test.cpp)
+evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
+
+if(EVALT_BUILD_APPS)
+  add_subdirectory(cli)
+endif()
+
+# The installed package works for a consumer: install into a scratch prefix, then configure
+# and build a ten-line project that uses find_package(evalt).
+add_test(NAME consumer_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DEVALT_BINARY_DIR=${CMAKE_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(consumer_find_package PROPERTIES LABELS "install" TIMEOUT 300)

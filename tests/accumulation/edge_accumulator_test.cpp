@@ -1,0 +1,107 @@
+#include "evalt/accumulation/edge_accumulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <random>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+using Encoding = EdgeAccumulator::Encoding;
+
+Event ev(std::uint16_t x, std::uint16_t y, std::uint8_t p = 1) { return {.t = 0, .x = x, .y = y, .polarity = p}; }
+
+cv::Mat expected(cv::Size size, std::initializer_list<std::tuple<int, int, int>> pixels, int background = 0) {
+  cv::Mat m(size, CV_8UC1, cv::Scalar(background));
+  for (const auto& [x, y, v] : pixels) m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v);
+  return m;
+}
+
+bool same(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+TEST(EdgeAccumulator, KnownEventsGiveKnownPixels) {
+  EdgeAccumulator acc({.resolution = {4, 3}, .contribution = 100});
+  const Event events[] = {ev(0, 0), ev(3, 2, 0), ev(1, 1), ev(1, 1, 0), ev(2, 0), ev(2, 0), ev(2, 0)};
+  cv::Mat image;
+  acc.accumulate(events, image);
+  // 1 event -> 100, 2 -> 200, 3 -> saturated at 255; polarity ignored.
+  EXPECT_TRUE(same(image, expected({4, 3}, {{0, 0, 100}, {3, 2, 100}, {1, 1, 200}, {2, 0, 255}})))
+      << image;
+}
+
+TEST(EdgeAccumulator, PolarityEncodingAddsAndSubtractsAroundTheBias) {
+  EdgeAccumulator acc({.resolution = {3, 2}, .contribution = 70, .encoding = Encoding::polarity});
+  const Event events[] = {ev(0, 0, 1), ev(1, 0, 0), ev(2, 1, 1), ev(2, 1, 1), ev(0, 1, 0), ev(0, 1, 0)};
+  cv::Mat image;
+  acc.accumulate(events, image);
+  // 128+70, 128-70, 128+140 -> 255, 128-140 -> 0
+  EXPECT_TRUE(same(image, expected({3, 2}, {{0, 0, 198}, {1, 0, 58}, {2, 1, 255}, {0, 1, 0}}, 128))) << image;
+}
+
+TEST(EdgeAccumulator, PlusThenMinusIsTheIdentityBelowSaturation) {
+  EdgeAccumulator acc({.resolution = {64, 48}, .contribution = 20, .encoding = Encoding::polarity});
+  std::mt19937 rng(1);
+  EventBuffer events;
+  for (int i = 0; i < 500; ++i) {
+    const auto x = static_cast<std::uint16_t>(rng() % 64), y = static_cast<std::uint16_t>(rng() % 48);
+    events.push_back(ev(x, y, 1));
+    events.push_back(ev(x, y, 0));
+  }
+  cv::Mat image;
+  acc.accumulate(events, image);
+  EXPECT_EQ(cv::countNonZero(image != 128), 0);
+}
+
+TEST(EdgeAccumulator, SumEqualsEventsTimesContributionUntilSaturation) {
+  const cv::Size size{640, 480};
+  EdgeAccumulator acc({.resolution = size, .contribution = 1});
+  std::mt19937 rng(7);
+  EventBuffer events(20000);
+  for (auto& e : events) e = ev(static_cast<std::uint16_t>(rng() % 640), static_cast<std::uint16_t>(rng() % 480));
+  cv::Mat image;
+  acc.accumulate(events, image);  // w = 1: no pixel gets near 255 events
+  EXPECT_EQ(cv::sum(image)[0], 20000.0);
+}
+
+TEST(EdgeAccumulator, ReusesTheImageBufferAndClearsIt) {
+  EdgeAccumulator acc({.resolution = {640, 480}});
+  cv::Mat image;
+  const Event first[] = {ev(10, 10)};
+  acc.accumulate(first, image);
+  const std::uint8_t* data = image.data;
+  const Event second[] = {ev(20, 20)};
+  acc.accumulate(second, image);
+  EXPECT_EQ(image.data, data);
+  EXPECT_EQ(image.at<std::uint8_t>(10, 10), 0);
+  EXPECT_EQ(image.at<std::uint8_t>(20, 20), 100);
+  acc.accumulate({}, image);
+  EXPECT_EQ(cv::countNonZero(image), 0);
+}
+
+TEST(EdgeAccumulator, BoundaryPixelsAcceptedOutsideRejected) {
+  EdgeAccumulator acc({.resolution = {640, 480}});
+  cv::Mat image;
+  const Event corner[] = {ev(639, 479)};
+  acc.accumulate(corner, image);
+  EXPECT_EQ(image.at<std::uint8_t>(479, 639), 100);
+  const Event past_x[] = {ev(640, 0)};
+  EXPECT_THROW(acc.accumulate(past_x, image), InputError);
+  const Event past_y[] = {ev(0, 480)};
+  EXPECT_THROW(acc.accumulate(past_y, image), InputError);
+}
+
+TEST(EdgeAccumulator, RejectsBadConfig) {
+  EXPECT_THROW(EdgeAccumulator({.contribution = 0}), ConfigError);
+  EXPECT_THROW(EdgeAccumulator({.contribution = 256}), ConfigError);
+  EXPECT_THROW(EdgeAccumulator({.resolution = {0, 480}}), ConfigError);
+  EXPECT_THROW(EdgeAccumulator({.neutral = 300}), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt

@@ -1,0 +1,10 @@
+# Contract tests: run the built evalt binary as a user or a script would.
+set(EVALT_BIN $<TARGET_FILE:evalt_cli>)
+set(CLI_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_test(NAME cli_help COMMAND ${EVALT_BIN} --help)
+set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "info")
+
+add_test(NAME cli_contract
+  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
+          -P ${CLI_DIR}/cli_contract_test.cmake)

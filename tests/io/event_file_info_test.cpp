@@ -1,0 +1,32 @@
+#include "evalt/io/event_file_info.hpp"
+
+#include <gtest/gtest.h>
+
+#include "evalt/core/error.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+TEST(EventFileInfo, SummarisesACsvFile) {
+  test::TempDir dir;
+  const auto info = describe_event_file(dir.write("e.csv", "t,x,y,p\n1000000,3,4,1\n1500000,9,2,0\n3000000,0,7,1\n"));
+  EXPECT_EQ(info.format, "csv");
+  EXPECT_EQ(info.event_count, 3);
+  EXPECT_EQ(info.on_count, 2);
+  EXPECT_EQ(info.first_t, 1000000);
+  EXPECT_EQ(info.last_t, 3000000);
+  EXPECT_EQ(info.resolution, cv::Size(10, 8));
+  EXPECT_DOUBLE_EQ(info.duration_s(), 2.0);
+  EXPECT_DOUBLE_EQ(info.mean_meps(), 1.5e-6);
+}
+
+TEST(EventFileInfo, EmptyFileHasNoEvents) {
+  test::TempDir dir;
+  const auto info = describe_event_file(dir.write("e.csv", "t,x,y,p\n"));
+  EXPECT_EQ(info.event_count, 0);
+  EXPECT_EQ(info.mean_meps(), 0.0);
+}
+
+}  // namespace
+}  // namespace evalt
