@@ -40,8 +40,12 @@ void run(benchmark::State& state, const std::string& text, std::size_t n) {
   evalt::EventBuffer batch;
   std::int64_t seen = 0;
   for (auto _ : state) {
-    // The in-memory source: measures parsing, not the disk.
-    evalt::CsvEventReader reader("bench", text);
+    // The in-memory source measures parsing, not the disk; the copy it consumes is made
+    // outside the timing.
+    state.PauseTiming();
+    std::string copy = text;
+    state.ResumeTiming();
+    evalt::CsvEventReader reader("bench", std::move(copy));
     seen = 0;
     while (reader.read(batch)) seen += static_cast<std::int64_t>(batch.size());
     benchmark::DoNotOptimize(batch.data());
@@ -68,8 +72,10 @@ void BM_ReadCsvFile(benchmark::State& state) {
   const std::size_t n = 1'000'000;
   const auto path = std::filesystem::temp_directory_path() / "evalt_bench_events.csv";
   {
+    auto events = evalt::bench::make_events(n, evalt::bench::Layout::clustered);
+    for (auto& e : events) e.t += 1633953690975950;
     evalt::CsvEventWriter writer(path);
-    writer.write(evalt::bench::make_events(n, evalt::bench::Layout::clustered));
+    writer.write(events);
     writer.close();
   }
   evalt::EventBuffer batch;

@@ -1,12 +1,22 @@
 #include "evalt/accumulation/edge_accumulator.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 #include "evalt/core/error.hpp"
 
 namespace evalt {
 namespace {
+
+/// cv::Mat::setTo is twice as slow as memset for the 300 KB clear that dominates small slices.
+void fill(cv::Mat& image, int value) {
+  if (image.isContinuous()) {
+    std::memset(image.data, value, image.total());
+  } else {
+    image.setTo(cv::Scalar(value));
+  }
+}
 
 [[noreturn]] void out_of_range(const Event& e, cv::Size size) {
   throw InputError("event stream", "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") at t " +
@@ -40,7 +50,7 @@ void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
   const int w = config_.contribution;
 
   if (config_.encoding == Encoding::count) {
-    image.setTo(cv::Scalar(0));
+    fill(image, 0);
     for (const Event& e : events) {
       if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
       std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
@@ -51,7 +61,7 @@ void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
     return;
   }
 
-  image.setTo(cv::Scalar(config_.neutral));
+  fill(image, config_.neutral);
   for (const Event& e : events) {
     if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
     std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;

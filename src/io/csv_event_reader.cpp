@@ -74,6 +74,43 @@ struct CsvEventReader::State {
     }
   }
 
+  /// The common case, a well-formed row (`digits,digits,digits,0|1[,...]` in CSV,
+  /// `seconds x y 0|1` separated by single blanks in TXT) with pixels in range and time in
+  /// order, in one pass without the general parser's checks. Anything else returns false and
+  /// goes through `parse_row`, which finds and reports the problem.
+  template <bool csv>
+  bool parse_plain_row(std::string_view line, Event& e) noexcept {
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    auto field = [&](std::int64_t& v, std::ptrdiff_t max_digits) {
+      const char* start = p;
+      v = 0;
+      while (p != end && static_cast<unsigned>(*p - '0') < 10u) v = v * 10 + (*p++ - '0');
+      return p != start && p - start <= max_digits && p != end && *p++ == (csv ? ',' : ' ');
+    };
+    std::int64_t t, x, y;
+    if constexpr (csv) {
+      if (!field(t, 18)) return false;
+    } else {
+      FieldCursor c(line);
+      if (!c.parse_seconds_as_us(t) || c.at_end() || *c.p != ' ') return false;
+      p = c.p + 1;
+    }
+    if (!field(x, 5) || !field(y, 5)) return false;
+    if (p == end || (*p != '0' && *p != '1')) return false;
+    const int polarity = *p++ - '0';
+    if (p != end && (!csv || *p != ',')) return false;
+    const cv::Size res = config.resolution;
+    if (x > 65535 || y > 65535 || (res.width > 0 && (x >= res.width || y >= res.height))) return false;
+    if (t < latest_t) return false;
+    latest_t = t;
+    e.t = t;
+    e.x = static_cast<std::uint16_t>(x);
+    e.y = static_cast<std::uint16_t>(y);
+    e.polarity = static_cast<std::uint8_t>(polarity);
+    return true;
+  }
+
   void parse_row(std::string_view line, Event& e) {
     FieldCursor c(line);
     c.skip_blanks();
@@ -139,6 +176,10 @@ struct CsvEventReader::State {
     }
     std::string_view line;
     while (batch.size() < config.batch_size && lines.next(line)) {
+      if (layout == Layout::csv_microseconds ? parse_plain_row<true>(line, e) : parse_plain_row<false>(line, e)) {
+        batch.push_back(e);
+        continue;
+      }
       if (io_detail::is_blank_or_comment(line)) continue;
       parse_row(line, e);
       batch.push_back(e);

@@ -34,7 +34,10 @@ public:
       break;
     }
     std::string expected;
-    for (const auto name : required) expected += (expected.empty() ? "" : ",") + std::string(name);
+    for (const auto name : required) {
+      if (!expected.empty()) expected += ',';
+      expected += name;
+    }
     if (!have_header) throw InputError(lines_.name(), "empty file: expected a header '" + expected + "'");
     std::vector<std::string_view> names;
     io_detail::split_commas(line, names);

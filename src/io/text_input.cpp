@@ -17,7 +17,7 @@ LineSource::LineSource(const std::filesystem::path& path) : name_(path.string())
 }
 
 LineSource::LineSource(std::string name, std::string contents)
-    : name_(std::move(name)), buffer_(contents.begin(), contents.end()), end_(buffer_.size()), eof_(true) {}
+    : name_(std::move(name)), buffer_(std::move(contents)), end_(buffer_.size()), eof_(true) {}
 
 LineSource::~LineSource() {
   if (file_ != nullptr) std::fclose(file_);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -48,7 +49,7 @@ private:
 
   std::string name_;
   std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
+  std::string buffer_;  // a file's chunk, or the whole in-memory text
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte in buffer_
   bool eof_ = false;
@@ -80,6 +81,22 @@ struct FieldCursor {
 
   template <class Int>
   bool parse_int(Int& value) noexcept {
+    // Fast path for plain digits (every row of a large file); from_chars for the rest.
+    if (p != end && static_cast<unsigned>(*p - '0') < 10u) {
+      std::int64_t v = 0;
+      const char* q = p;
+      int digits = 0;
+      while (q != end && static_cast<unsigned>(*q - '0') < 10u && digits < 18) {
+        v = v * 10 + (*q - '0');
+        ++q;
+        ++digits;
+      }
+      if (digits < 18 && v <= static_cast<std::int64_t>(std::numeric_limits<Int>::max())) {
+        value = static_cast<Int>(v);
+        p = q;
+        return true;
+      }
+    }
     if (p != end && *p == '+') ++p;
     const auto [next, ec] = std::from_chars(p, end, value);
     if (ec != std::errc{}) return false;
