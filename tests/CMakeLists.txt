@@ -31,5 +31,6 @@ add_test(NAME consumer_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
+    -DFIXTURE=${CMAKE_SOURCE_DIR}/data/sample_events.csv
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS "install" TIMEOUT 300)

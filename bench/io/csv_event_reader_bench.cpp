@@ -45,7 +45,7 @@ void run(benchmark::State& state, const std::string& text, std::size_t n) {
     state.PauseTiming();
     std::string copy = text;
     state.ResumeTiming();
-    evalt::CsvEventReader reader("bench", std::move(copy));
+    auto reader = evalt::CsvEventReader::from_text("bench", std::move(copy));
     seen = 0;
     while (reader.read(batch)) seen += static_cast<std::int64_t>(batch.size());
     benchmark::DoNotOptimize(batch.data());

@@ -192,8 +192,11 @@ struct CsvEventReader::State {
 CsvEventReader::CsvEventReader(const std::filesystem::path& path, Config config)
     : state_(std::make_unique<State>(LineSource(path), config)) {}
 
-CsvEventReader::CsvEventReader(std::string name, std::string contents, Config config)
-    : state_(std::make_unique<State>(LineSource(std::move(name), std::move(contents)), config)) {}
+CsvEventReader CsvEventReader::from_text(std::string name, std::string contents, Config config) {
+  return CsvEventReader(std::make_unique<State>(LineSource(std::move(name), std::move(contents)), config));
+}
+
+CsvEventReader::CsvEventReader(std::unique_ptr<State> state) : state_(std::move(state)) {}
 
 CsvEventReader::~CsvEventReader() = default;
 CsvEventReader::CsvEventReader(CsvEventReader&&) noexcept = default;

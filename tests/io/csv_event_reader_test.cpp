@@ -20,7 +20,7 @@ EventBuffer read_all(CsvEventReader& reader) {
 }
 
 EventBuffer read_text(const std::string& text, CsvEventReader::Config config = {}) {
-  CsvEventReader reader("mem.csv", text, config);
+  auto reader = CsvEventReader::from_text("mem.csv", text, config);
   return read_all(reader);
 }
 
@@ -35,7 +35,7 @@ std::string error_of(const std::string& text, CsvEventReader::Config config = {}
 }
 
 TEST(CsvEventReader, ParsesHeaderCsvExactly) {
-  CsvEventReader reader("mem.csv", "t,x,y,p\n10,1,2,1\n20,639,479,0\n30,0,0,-1\n");
+  auto reader = CsvEventReader::from_text("mem.csv", "t,x,y,p\n10,1,2,1\n20,639,479,0\n30,0,0,-1\n");
   EXPECT_EQ(reader.layout(), Layout::csv_microseconds);
   const EventBuffer events = read_all(reader);
   ASSERT_EQ(events.size(), 3u);
@@ -54,7 +54,7 @@ TEST(CsvEventReader, AcceptsCommentsBlankLinesCrlfExtraColumnsAndLongNames) {
 }
 
 TEST(CsvEventReader, ParsesTxtSecondsExactlyToTheMicrosecond) {
-  CsvEventReader reader("mem.txt", "1633953690.975950 12 34 1\n1633953690.9759504 1 2 0\n1633953691\t3\t4\t-1\n");
+  auto reader = CsvEventReader::from_text("mem.txt", "1633953690.975950 12 34 1\n1633953690.9759504 1 2 0\n1633953691\t3\t4\t-1\n");
   EXPECT_EQ(reader.layout(), Layout::txt_seconds);
   const auto events = read_all(reader);
   ASSERT_EQ(events.size(), 3u);
@@ -78,7 +78,7 @@ TEST(CsvEventReader, BatchesHaveTheConfiguredSizeAndConcatenateToTheWhole) {
   for (int i = 0; i < 1000; ++i) text += std::to_string(i * 3) + "," + std::to_string(i % 640) + ",1,1\n";
   CsvEventReader::Config small;
   small.batch_size = 7;
-  CsvEventReader reader("mem.csv", text, small);
+  auto reader = CsvEventReader::from_text("mem.csv", text, small);
   EventBuffer batch, all;
   std::size_t batches = 0;
   while (reader.read(batch)) {
@@ -118,7 +118,7 @@ TEST(CsvEventReader, EmptyAndCommentOnlyFilesHoldNoEvents) {
 }
 
 TEST(CsvEventReader, ClampsSmallReorderingAndCountsIt) {
-  CsvEventReader reader("mem.csv", "t,x,y,p\n100,0,0,1\n90,1,1,1\n120,2,2,1\n");
+  auto reader = CsvEventReader::from_text("mem.csv", "t,x,y,p\n100,0,0,1\n90,1,1,1\n120,2,2,1\n");
   const auto events = read_all(reader);
   ASSERT_EQ(events.size(), 3u);
   EXPECT_EQ(events[1].t, 100);
@@ -184,10 +184,10 @@ TEST(CsvEventReader, MissingFileAndDirectoryAreInputErrors) {
 TEST(CsvEventReader, RejectsBadConfig) {
   CsvEventReader::Config c;
   c.batch_size = 0;
-  EXPECT_THROW(CsvEventReader("m", "", c), ConfigError);
+  EXPECT_THROW(CsvEventReader::from_text("m", "", c), ConfigError);
   c = {};
   c.reorder_tolerance_us = -1;
-  EXPECT_THROW(CsvEventReader("m", "", c), ConfigError);
+  EXPECT_THROW(CsvEventReader::from_text("m", "", c), ConfigError);
 }
 
 TEST(CsvEventReader, MutatedInputNeverCrashes) {

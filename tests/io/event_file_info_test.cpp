@@ -30,3 +30,20 @@ TEST(EventFileInfo, EmptyFileHasNoEvents) {
 
 }  // namespace
 }  // namespace evalt
+
+namespace evalt {
+namespace {
+
+TEST(EventFileInfo, TheShippedFixtureHasItsKnownContents) {
+  const std::filesystem::path fixture = std::filesystem::path(EVALT_DATA_DIR) / "sample_events.csv";
+  if (!std::filesystem::exists(fixture)) GTEST_SKIP() << "fixture missing: " << fixture;
+  const auto info = describe_event_file(fixture);
+  EXPECT_EQ(info.event_count, 9852);
+  EXPECT_EQ(info.on_count, 4927);
+  EXPECT_EQ(info.first_t, 1000020);
+  EXPECT_EQ(info.last_t, 1099998);
+  EXPECT_EQ(info.resolution, cv::Size(64, 48));
+}
+
+}  // namespace
+}  // namespace evalt

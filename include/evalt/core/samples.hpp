@@ -25,15 +25,15 @@ struct TelemetrySample {
   double airspeed = 0;    ///< m/s
   double roll = 0;        ///< rad, right wing down positive
   double pitch = 0;       ///< rad, nose up positive
-  std::optional<double> yaw;          ///< rad, clockwise from north seen from above
-  std::optional<double> groundspeed;  ///< m/s
+  std::optional<double> yaw = std::nullopt;          ///< rad, clockwise from north seen from above
+  std::optional<double> groundspeed = std::nullopt;  ///< m/s
 };
 
 /// One ground-truth (RTK GPS) sample.
 struct GroundTruthSample {
   std::int64_t t = 0;     ///< microseconds
   double altitude = 0;    ///< metres above the ground below the camera
-  std::string phase;      ///< flight phase (cruise, descent, climb, turn, landing) or empty
+  std::string phase = {}; ///< flight phase (cruise, descent, climb, turn, landing) or empty
 };
 
 }  // namespace evalt

@@ -49,7 +49,7 @@ public:
   /// missing file or an unrecognisable first line, `ConfigError` for a bad config.
   explicit CsvEventReader(const std::filesystem::path& path, Config config = Config());
   /// Same, over text in memory; `name` stands for the file in error messages.
-  CsvEventReader(std::string name, std::string contents, Config config = Config());
+  static CsvEventReader from_text(std::string name, std::string contents, Config config = Config());
   ~CsvEventReader();
   CsvEventReader(CsvEventReader&&) noexcept;
   CsvEventReader& operator=(CsvEventReader&&) noexcept;
@@ -66,6 +66,7 @@ public:
 
 private:
   struct State;
+  explicit CsvEventReader(std::unique_ptr<State> state);
   std::unique_ptr<State> state_;
 };
 

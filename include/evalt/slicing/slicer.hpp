@@ -38,7 +38,7 @@ struct SlicerConfig {
   std::int64_t window_us = 20'000;
   /// time_window: begin of the first window, microseconds; earlier events are dropped.
   /// Unset: the first event's timestamp.
-  std::optional<std::int64_t> start_time_us;
+  std::optional<std::int64_t> start_time_us = std::nullopt;
   /// time_window: longest run of empty windows emitted one by one, >= 1.
   std::int64_t max_empty_slices = 1000;
   /// event_count: events per slice, >= 1.

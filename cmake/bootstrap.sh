@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# One-command set-up on Debian 12: installs the missing Debian packages, configures and builds
+# evalt (Release), then either runs the main job (`demo`) or the whole test suite (`test`).
+#   bash cmake/bootstrap.sh demo     # build and run the main job
+#   bash cmake/bootstrap.sh test     # build and run ctest
+set -euo pipefail
+
+mode=${1:-demo}
+case "$mode" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libopencv-dev libeigen3-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "== installing: ${missing[*]}"
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+echo "== configuring and building (Release, build/release)"
+cmake --preset release
+cmake --build --preset release
+
+if [ "$mode" = test ]; then
+  echo "== running the test suite"
+  ctest --preset release
+else
+  bin=build/release/apps/evalt
+  echo "== the evalt command line"
+  "$bin" --help
+  echo
+  echo "== evalt info data/sample_events.csv"
+  "$bin" info data/sample_events.csv
+fi
