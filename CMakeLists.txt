@@ -21,7 +21,7 @@ endif()
 include(GNUInstallDirs)
 include(cmake/EvaltWarnings.cmake)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d video)
 find_package(Threads REQUIRED)
 
 add_library(evalt
@@ -34,6 +34,10 @@ add_library(evalt
   src/io/event_file_info.cpp
   src/slicing/slicer.cpp
   src/accumulation/edge_accumulator.cpp
+  src/features/gradient_scored_fast.cpp
+  src/flow/pyr_lk.cpp
+  src/flow/flow_filter.cpp
+  src/flow/sparse_flow.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
@@ -43,7 +47,7 @@ target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc Threads::Threads)
+target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_features2d opencv_video Threads::Threads)
 evalt_set_warnings(evalt)
 
 if(EVALT_BUILD_APPS)

@@ -18,6 +18,8 @@ evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp
                io/event_file_info_test.cpp)
 evalt_add_test(slicing_test slicing/slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
+evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
+evalt_add_test(flow_test flow/pyr_lk_test.cpp flow/flow_filter_test.cpp flow/sparse_flow_test.cpp)
 
 if(EVALT_BUILD_APPS)
   add_subdirectory(cli)

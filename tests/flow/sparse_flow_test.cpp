@@ -1,0 +1,99 @@
+#include "evalt/flow/sparse_flow.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "support/synthetic_edges.hpp"
+
+namespace evalt {
+namespace {
+
+/// A recorded sequence: the scene drifting and turning slowly, with one blank slice.
+std::vector<cv::Mat> sequence() {
+  const cv::Size size{640, 480};
+  const auto scene = test::random_edge_scene(size, 0.1, 21);
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < 8; ++i) {
+    if (i == 5) {
+      images.emplace_back(size, CV_8UC1, cv::Scalar(0));
+      continue;
+    }
+    images.push_back(test::render(scene, size, test::make_warp({3.0 * i, -1.5 * i}, 0.2 * i, 1.0 + 0.004 * i)));
+  }
+  return images;
+}
+
+struct Recorded {
+  std::vector<FlowField> flows;
+  std::vector<std::vector<std::uint32_t>> kept;
+  std::vector<bool> returned;
+};
+
+Recorded run(bool pipelined) {
+  SparseFlow flow({.pipelined = pipelined});
+  Recorded r;
+  std::int64_t t = 0;
+  FlowField f;
+  std::vector<std::uint32_t> kept;
+  for (const cv::Mat& image : sequence()) {
+    t += 20'000;
+    r.returned.push_back(flow.process(image, t, f, kept));
+    r.flows.push_back(f);
+    r.kept.push_back(kept);
+  }
+  return r;
+}
+
+bool bitwise_equal(const FlowField& a, const FlowField& b) {
+  if (a.t_from != b.t_from || a.t_to != b.t_to || a.vectors.size() != b.vectors.size()) return false;
+  for (std::size_t i = 0; i < a.vectors.size(); ++i) {
+    const auto &u = a.vectors[i], &v = b.vectors[i];
+    if (std::memcmp(&u.start, &v.start, sizeof u.start) || std::memcmp(&u.end, &v.end, sizeof u.end) ||
+        std::memcmp(&u.error, &v.error, sizeof u.error) || u.tracked != v.tracked) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(SparseFlow, PipelinedAndSequentialGiveIdenticalVectors) {
+  const Recorded seq = run(false), par = run(true);
+  ASSERT_EQ(seq.flows.size(), par.flows.size());
+  EXPECT_EQ(seq.returned, par.returned);
+  for (std::size_t i = 0; i < seq.flows.size(); ++i) {
+    EXPECT_TRUE(bitwise_equal(seq.flows[i], par.flows[i])) << "slice " << i;
+    EXPECT_EQ(seq.kept[i], par.kept[i]) << "slice " << i;
+  }
+}
+
+TEST(SparseFlow, TracksTheCornersOfThePreviousSliceAndSkipsBlanks) {
+  const Recorded r = run(false);
+  // Slice 0: nothing to track from. Slice 5 is blank: its pair (4, 5) loses the features,
+  // and slice 6 has no corners from 5 to track; 7 tracks again.
+  EXPECT_EQ(r.returned, (std::vector<bool>{false, true, true, true, true, true, false, true}));
+  EXPECT_TRUE(r.flows[0].vectors.empty());
+  EXPECT_TRUE(r.flows[6].vectors.empty());
+  EXPECT_LT(r.kept[5].size(), 10u);
+  for (const std::size_t i : {1u, 2u, 3u, 4u}) {
+    EXPECT_EQ(r.flows[i].t_from, static_cast<std::int64_t>(20'000 * i));
+    EXPECT_EQ(r.flows[i].t_to, static_cast<std::int64_t>(20'000 * (i + 1)));
+    EXPECT_GE(r.kept[i].size(), 100u) << i;
+    // Displacement per slice is about (3, -1.5) plus the slow turn: all under 10 px.
+    for (const auto k : r.kept[i]) EXPECT_LT(r.flows[i].vectors[k].magnitude(), 10.0f);
+  }
+}
+
+TEST(SparseFlow, ResetForgetsThePreviousSlice) {
+  const auto images = sequence();
+  SparseFlow flow;
+  FlowField f;
+  std::vector<std::uint32_t> kept;
+  flow.process(images[0], 1, f, kept);
+  flow.reset();
+  EXPECT_FALSE(flow.process(images[1], 2, f, kept));
+  EXPECT_TRUE(flow.process(images[2], 3, f, kept));
+}
+
+}  // namespace
+}  // namespace evalt
