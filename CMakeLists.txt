@@ -22,6 +22,7 @@ include(GNUInstallDirs)
 include(cmake/EvaltWarnings.cmake)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d video)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_library(evalt
@@ -38,6 +39,12 @@ add_library(evalt
   src/flow/pyr_lk.cpp
   src/flow/flow_filter.cpp
   src/flow/sparse_flow.cpp
+  src/slicing/pi_adaptive_slicer.cpp
+  src/geometry/camera_model.cpp
+  src/geometry/gyro_integrator.cpp
+  src/geometry/derotation.cpp
+  src/altitude/altitude_estimator.cpp
+  src/altitude/altitude_filter.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
@@ -47,7 +54,7 @@ target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_features2d opencv_video Threads::Threads)
+target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 
 if(EVALT_BUILD_APPS)

@@ -16,10 +16,16 @@ endfunction()
 evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp)
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
                io/event_file_info_test.cpp)
-evalt_add_test(slicing_test slicing/slicer_test.cpp)
+evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
 evalt_add_test(flow_test flow/pyr_lk_test.cpp flow/flow_filter_test.cpp flow/sparse_flow_test.cpp)
+evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test.cpp geometry/gyro_integrator_test.cpp
+               geometry/derotation_test.cpp)
+evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/altitude_filter_test.cpp)
+# The analytic geometry tests project with OpenCV's own calib3d, independently of evalt.
+target_link_libraries(geometry_test PRIVATE opencv_calib3d)
+target_link_libraries(altitude_test PRIVATE opencv_calib3d)
 
 if(EVALT_BUILD_APPS)
   add_subdirectory(cli)

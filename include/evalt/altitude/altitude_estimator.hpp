@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Altitude above ground from derotated flow, airspeed and attitude (thesis section 4.5).
+
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "evalt/geometry/derotation.hpp"
+
+namespace evalt {
+
+/// How per-feature evidence becomes one altitude.
+enum class AltitudeAggregation {
+  /// Thesis 4.5.1: mean of the per-feature h_i = D_i cos(phi_i). Heavy-tailed: a feature
+  /// whose flow is underestimated (a track stuck on a static blob) gives a huge h_i.
+  thesis_mean,
+  /// Median of the h_i: robust to the heavy tail.
+  median,
+  /// Flat ground: every derotated flow vector p_i = g_i / h with g_i = -cos(phi_i) V_perp,i
+  /// (both components, direction included). 1/h by least squares, iteratively reweighted with
+  /// Tukey's biweight on residuals scaled by their median absolute deviation.
+  ground_plane_ls,
+};
+
+/// Parses "thesis-mean", "median" or "ground-plane-ls"; throws `ConfigError` otherwise.
+AltitudeAggregation parse_altitude_aggregation(std::string_view name);
+std::string_view to_string(AltitudeAggregation aggregation) noexcept;
+
+/// AltitudeEstimator's parameters.
+struct AltitudeEstimatorConfig {
+  AltitudeAggregation aggregation = AltitudeAggregation::median;
+  /// Camera tilt below the body x axis, degrees (the camera YAML's tilt_deg).
+  double tilt_deg = 45;
+  /// Features whose direction points less than this below the horizon (world frame) are
+  /// rejected: at or above the horizon a ray never meets flat ground. Degrees, 0..89.
+  double min_depression_deg = 5;
+  /// Features closer than this to the direction of travel are rejected: near the focus of
+  /// expansion the translational flow vanishes and the depth is unobservable. Degrees, 0..89.
+  double min_angle_from_velocity_deg = 5;
+  /// Fewest features for an estimate, >= 1.
+  int min_features = 3;
+  /// Estimates outside this range are reported as no estimate, metres.
+  double max_altitude_m = 500;
+};
+
+/// The flight state at the middle of the slice pair's interval.
+struct FlightState {
+  double airspeed = 0;  ///< m/s, along body x (a ground speed may be passed instead)
+  double roll = 0;      ///< rad, right wing down positive
+  double pitch = 0;     ///< rad, nose up positive
+};
+
+/// One slice's altitude evidence.
+struct AltitudeEstimate {
+  std::optional<double> altitude_m;  ///< raw (unfiltered) altitude; empty when unobservable
+  int features_used = 0;             ///< features that passed the geometric checks
+  double mean_flow_px = 0;           ///< mean derotated displacement, pixels (adaptive slicer input)
+  bool valid() const noexcept { return altitude_m.has_value(); }
+};
+
+/// Per feature i: depth D_i = |V_perp,i| / |p_i| (V_perp,i = V - (V.d_i) d_i, V the camera-frame
+/// velocity from the airspeed), and altitude h_i = D_i cos(phi_i), phi_i the angle between d_i
+/// (rotated to the world by tilt, roll, pitch) and the downward vertical; then aggregation.
+/// Unobservable cases (too few features, zero airspeed, no flow) return an estimate without
+/// altitude, never an exception.
+class AltitudeEstimator final {
+public:
+  using Config = AltitudeEstimatorConfig;
+
+  /// Validates the config; throws `ConfigError` with the bad value.
+  explicit AltitudeEstimator(Config config = {});
+
+  AltitudeEstimate estimate(const DerotatedFlow& flow, const FlightState& state);
+
+  /// The per-feature altitudes h_i of the last call (for diagnostics and tests).
+  const std::vector<double>& feature_altitudes() const noexcept { return h_; }
+  const Config& config() const noexcept { return config_; }
+
+private:
+  std::optional<double> ground_plane_ls() const;
+
+  Config config_;
+  Eigen::Matrix3d R_body_cam_;
+  std::vector<double> h_;           // per-feature altitudes
+  std::vector<Eigen::Vector3d> g_;  // ground_plane_ls: model vectors
+  std::vector<Eigen::Vector3d> p_;  // ground_plane_ls: measured flows
+  mutable std::vector<double> scratch_, weights_, residuals_;
+};
+
+}  // namespace evalt

@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// The frames and their transforms, fixed once for the whole project
+/// (`docs/pipeline.md`, "Frames and signs"):
+/// - camera C: x right, y down, z along the optical axis (OpenCV);
+/// - body B: x nose, y right wing, z down (FRD, as PX4);
+/// - world N: north-east-down; altitude is measured along +z of N, downward.
+///
+/// Names read right to left: `R_body_cam` maps camera-frame vectors into the body frame.
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace evalt {
+
+/// Camera to body for a camera on the nose tilted `tilt_rad` below the body x axis
+/// (0 = looking forward, pi/2 = straight down): the thesis' T_cam->body(phi).
+inline Eigen::Matrix3d R_body_cam(double tilt_rad) {
+  const double s = std::sin(tilt_rad), c = std::cos(tilt_rad);
+  Eigen::Matrix3d R;
+  R << 0, -s, c,  //
+      1, 0, 0,    //
+      0, c, s;
+  return R;
+}
+
+/// Body to world for roll (right wing down positive) and pitch (nose up positive):
+/// R_y(pitch) R_x(roll). Yaw does not change the altitude and is left out.
+inline Eigen::Matrix3d R_world_body(double roll_rad, double pitch_rad) {
+  const double sr = std::sin(roll_rad), cr = std::cos(roll_rad);
+  const double sp = std::sin(pitch_rad), cp = std::cos(pitch_rad);
+  Eigen::Matrix3d Ry, Rx;
+  Ry << cp, 0, sp,  //
+      0, 1, 0,      //
+      -sp, 0, cp;
+  Rx << 1, 0, 0,  //
+      0, cr, -sr,  //
+      0, sr, cr;
+  return Ry * Rx;
+}
+
+}  // namespace evalt

@@ -1,0 +1,138 @@
+#include "evalt/altitude/altitude_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "evalt/core/error.hpp"
+#include "evalt/geometry/frames.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr double deg = 3.14159265358979323846 / 180.0;
+
+double median_of(std::vector<double>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  const double upper = *mid;
+  const double lower = *std::max_element(v.begin(), mid);
+  return 0.5 * (lower + upper);
+}
+
+}  // namespace
+
+AltitudeAggregation parse_altitude_aggregation(std::string_view name) {
+  if (name == "thesis-mean") return AltitudeAggregation::thesis_mean;
+  if (name == "median") return AltitudeAggregation::median;
+  if (name == "ground-plane-ls") return AltitudeAggregation::ground_plane_ls;
+  throw ConfigError("unknown altitude aggregation '" + std::string(name) + "' (thesis-mean, median, ground-plane-ls)");
+}
+
+std::string_view to_string(AltitudeAggregation a) noexcept {
+  switch (a) {
+    case AltitudeAggregation::thesis_mean: return "thesis-mean";
+    case AltitudeAggregation::median: return "median";
+    case AltitudeAggregation::ground_plane_ls: return "ground-plane-ls";
+  }
+  return "?";
+}
+
+AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_cam_(R_body_cam(config.tilt_deg * deg)) {
+  const auto range = [](double v, double lo, double hi, const char* what) {
+    if (!(v >= lo && v <= hi)) {
+      throw ConfigError(std::string("AltitudeEstimator: ") + what + " must be " + std::to_string(lo) + ".." +
+                        std::to_string(hi) + ", got " + std::to_string(v));
+    }
+  };
+  range(config_.tilt_deg, -90, 90, "tilt_deg");
+  range(config_.min_depression_deg, 0, 89, "min_depression_deg");
+  range(config_.min_angle_from_velocity_deg, 0, 89, "min_angle_from_velocity_deg");
+  range(config_.max_altitude_m, 1e-3, 1e5, "max_altitude_m");
+  if (config_.min_features < 1) {
+    throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
+  }
+}
+
+AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const FlightState& state) {
+  AltitudeEstimate out;
+  out.mean_flow_px = flow.mean_displacement_px();
+  h_.clear();
+  g_.clear();
+  p_.clear();
+  if (!(std::abs(state.airspeed) > 0.1)) return out;  // no translation, no depth
+
+  const Eigen::Vector3d V = R_body_cam_.transpose() * Eigen::Vector3d(state.airspeed, 0, 0);
+  const Eigen::Matrix3d R_world_cam = R_world_body(state.roll, state.pitch) * R_body_cam_;
+  const double min_down = std::sin(config_.min_depression_deg * deg);
+  const double min_perp = std::sin(config_.min_angle_from_velocity_deg * deg) * V.norm();
+
+  for (const DerotatedVector& v : flow.vectors) {
+    const Eigen::Vector3d& d = v.direction;
+    const double cos_phi = (R_world_cam * d).z();  // down component: cos of the angle to the vertical
+    if (cos_phi < min_down) continue;
+    const Eigen::Vector3d V_perp = V - V.dot(d) * d;
+    const double perp = V_perp.norm();
+    if (perp < min_perp) continue;
+    const double p = v.flow.norm();
+    if (!(p > 0) || !std::isfinite(p)) continue;
+    h_.push_back(perp / p * cos_phi);
+    g_.push_back(-cos_phi * V_perp);
+    p_.push_back(v.flow);
+  }
+  out.features_used = static_cast<int>(h_.size());
+  if (out.features_used < config_.min_features) return out;
+
+  std::optional<double> h;
+  switch (config_.aggregation) {
+    case AltitudeAggregation::thesis_mean:
+      h = std::accumulate(h_.begin(), h_.end(), 0.0) / static_cast<double>(h_.size());
+      break;
+    case AltitudeAggregation::median:
+      scratch_.assign(h_.begin(), h_.end());
+      h = median_of(scratch_);
+      break;
+    case AltitudeAggregation::ground_plane_ls:
+      h = ground_plane_ls();
+      break;
+  }
+  if (h && std::isfinite(*h) && *h > 0 && *h <= config_.max_altitude_m) out.altitude_m = h;
+  return out;
+}
+
+std::optional<double> AltitudeEstimator::ground_plane_ls() const {
+  // Model p_i = g_i * s with s = 1/h. Weighted least squares: s = sum w g.p / sum w g.g.
+  const std::size_t n = g_.size();
+  std::vector<double>& weights = weights_;
+  std::vector<double>& residuals = residuals_;
+  weights.assign(n, 1.0);
+  residuals.resize(n);
+  double s = 0;
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      num += weights[i] * g_[i].dot(p_[i]);
+      den += weights[i] * g_[i].squaredNorm();
+    }
+    if (!(den > 0)) return std::nullopt;
+    const double s_new = num / den;
+    for (std::size_t i = 0; i < n; ++i) residuals[i] = (p_[i] - g_[i] * s_new).norm();
+    scratch_.assign(residuals.begin(), residuals.end());
+    const double mad = median_of(scratch_);
+    // Tukey's biweight with c = 4.685 standard deviations (sigma ~ 1.4826 MAD).
+    const double c = 4.685 * 1.4826 * std::max(mad, 1e-12);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = residuals[i] / c;
+      weights[i] = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+    }
+    const bool converged = std::abs(s_new - s) <= 1e-9 * std::abs(s_new);
+    s = s_new;
+    if (converged) break;
+  }
+  if (!(s > 0)) return std::nullopt;
+  return 1.0 / s;
+}
+
+}  // namespace evalt

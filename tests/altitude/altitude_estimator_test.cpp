@@ -1,0 +1,136 @@
+#include "evalt/altitude/altitude_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <numeric>
+
+#include "evalt/core/error.hpp"
+#include "support/exact_flight.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr double deg = CV_PI / 180;
+
+struct Result {
+  std::optional<double> altitude;
+  int features;
+};
+
+/// The interval that keeps the largest displacement near 10 px, as the adaptive slicer would.
+std::int64_t interval_for(const test::ExactFlight& f) {
+  const double px_per_s = f.fx * (f.airspeed / f.altitude_m + f.w_cam.norm());
+  return std::clamp<std::int64_t>(static_cast<std::int64_t>(10.0 / px_per_s * 1e6), 2'000, 25'000);
+}
+
+Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1) {
+  f.t_to = f.t_from + interval_for(f);
+  const auto exact = test::make_exact_flow(f, noise_px, seed);
+  CameraModel cam;
+  cam.resolution = f.size;
+  cam.fx = f.fx;
+  cam.fy = f.fy;
+  cam.cx = f.cx;
+  cam.cy = f.cy;
+  cam.distortion = f.dist;
+  cam.tilt_deg = f.tilt_rad / deg;
+  cam.R_cam_imu = f.R_cam_imu;
+  const auto rotation = GyroIntegrator({.R_cam_imu = cam.R_cam_imu}).rotation(exact.imu, f.t_from, f.t_to);
+  std::vector<std::uint32_t> all(exact.flow.vectors.size());
+  std::iota(all.begin(), all.end(), 0u);
+  DerotatedFlow derotated;
+  SphericalDerotator(cam).derotate(exact.flow, all, *rotation, derotated);
+  AltitudeEstimator estimator({.aggregation = mode, .tilt_deg = cam.tilt_deg});
+  const auto e = estimator.estimate(derotated, {f.airspeed, f.roll, f.pitch});
+  return {e.altitude_m, e.features_used};
+}
+
+TEST(AltitudeEstimator, EveryModeRecoversTheAltitudeFromExactFlow) {
+  int cases = 0;
+  for (const bool distorted : {false, true}) {
+    for (const double h : {2.0, 5.0, 20.0, 50.0}) {
+      for (const double speed : {10.0, 25.0}) {
+        for (const double roll : {-40.0, 0.0, 25.0, 40.0}) {
+          for (const double pitch : {-8.0, 6.0}) {
+            for (const double rate : {0.0, 200.0}) {
+              test::ExactFlight f;
+              f.altitude_m = h;
+              f.airspeed = speed;
+              f.roll = roll * deg;
+              f.pitch = pitch * deg;
+              f.w_cam = Eigen::Vector3d(0.6, -0.3, 0.74).normalized() * rate * deg;
+              f.R_cam_imu = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+              if (distorted) f.dist = {-0.25, 0.07, 0.001, -0.0005, -0.01};
+              for (const auto mode : {AltitudeAggregation::thesis_mean, AltitudeAggregation::median,
+                                      AltitudeAggregation::ground_plane_ls}) {
+                const Result r = estimate(f, mode);
+                ASSERT_TRUE(r.altitude) << "h " << h << " roll " << roll << " mode " << to_string(mode);
+                EXPECT_NEAR(*r.altitude, h, 0.01 * h)
+                    << "h " << h << " speed " << speed << " roll " << roll << " pitch " << pitch << " rate " << rate
+                    << (distorted ? " distorted" : "") << " mode " << to_string(mode);
+                ++cases;
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 2 * 4 * 2 * 4 * 2 * 2 * 3);
+}
+
+TEST(AltitudeEstimator, GroundPlaneLeastSquaresUnderPixelNoise) {
+  // 0.5 px of noise on every end point, at 20 m: ground-plane-ls within 5 %; the others reported.
+  test::ExactFlight f;
+  f.altitude_m = 20;
+  f.airspeed = 16;
+  f.roll = 10 * deg;
+  f.w_cam = Eigen::Vector3d(0.1, 0.4, -0.2);
+  double worst_ls = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    for (const auto mode :
+         {AltitudeAggregation::thesis_mean, AltitudeAggregation::median, AltitudeAggregation::ground_plane_ls}) {
+      const Result r = estimate(f, mode, 0.5, seed);
+      ASSERT_TRUE(r.altitude);
+      const double error = std::abs(*r.altitude - 20) / 20;
+      if (seed == 1) std::printf("0.5 px noise at 20 m, %-16s: %.2f %% error\n", std::string(to_string(mode)).c_str(), 100 * error);
+      if (mode == AltitudeAggregation::ground_plane_ls) worst_ls = std::max(worst_ls, error);
+    }
+  }
+  std::printf("ground-plane-ls worst over 20 noise draws: %.2f %%\n", 100 * worst_ls);
+  EXPECT_LT(worst_ls, 0.05);
+}
+
+TEST(AltitudeEstimator, UnobservableCasesGiveNoAltitude) {
+  test::ExactFlight f;
+  AltitudeEstimator estimator;
+  DerotatedFlow empty;
+  EXPECT_FALSE(estimator.estimate(empty, {15, 0, 0}).valid());
+  // Zero airspeed: no translation, no depth.
+  const auto exact = test::make_exact_flow(f);
+  CameraModel cam;
+  cam.fx = f.fx;
+  cam.fy = f.fy;
+  cam.cx = f.cx;
+  cam.cy = f.cy;
+  std::vector<std::uint32_t> all(exact.flow.vectors.size());
+  std::iota(all.begin(), all.end(), 0u);
+  DerotatedFlow d;
+  SphericalDerotator(cam).derotate(exact.flow, all, *GyroIntegrator().rotation(exact.imu, f.t_from, f.t_to), d);
+  EXPECT_FALSE(estimator.estimate(d, {0, 0, 0}).valid());
+  EXPECT_TRUE(estimator.estimate(d, {15, 0, 0}).valid());
+  // Rolled 90 degrees with a 45 degree tilt the camera looks at the horizon: rays are rejected.
+  const auto sideways = estimator.estimate(d, {15, 90 * deg, 0});
+  EXPECT_LT(sideways.features_used, static_cast<int>(d.vectors.size()));
+}
+
+TEST(AltitudeEstimator, NamesParseAndConfigIsChecked) {
+  EXPECT_EQ(parse_altitude_aggregation("ground-plane-ls"), AltitudeAggregation::ground_plane_ls);
+  EXPECT_THROW(parse_altitude_aggregation("mode"), ConfigError);
+  EXPECT_THROW(AltitudeEstimator({.tilt_deg = 100}), ConfigError);
+  EXPECT_THROW(AltitudeEstimator({.min_features = 0}), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt

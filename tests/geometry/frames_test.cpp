@@ -1,0 +1,46 @@
+#include "evalt/geometry/frames.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/exact_flight.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr double deg = CV_PI / 180;
+
+TEST(Frames, CameraAxesInTheBody) {
+  const Eigen::Matrix3d R = R_body_cam(45 * deg);
+  // Optical axis: forward and down by the tilt; image right: right wing; image down: down and back.
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(std::cos(45 * deg), 0, std::sin(45 * deg))));
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d(-std::sin(45 * deg), 0, std::cos(45 * deg))));
+  EXPECT_TRUE((R.transpose() * R).isIdentity(1e-12));
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  // Straight down at 90 degrees.
+  EXPECT_TRUE((R_body_cam(90 * deg) * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitZ()));
+}
+
+TEST(Frames, RollRightWingDownAndPitchNoseUp) {
+  // Positive roll puts the right wing (body +y) below the horizon: world z (down) > 0.
+  EXPECT_GT((R_world_body(20 * deg, 0) * Eigen::Vector3d::UnitY()).z(), 0.3);
+  // Positive pitch raises the nose (body +x) above the horizon: world z < 0.
+  EXPECT_LT((R_world_body(0, 10 * deg) * Eigen::Vector3d::UnitX()).z(), -0.17);
+}
+
+TEST(Frames, AgreeWithTheThesisMatrixAndTheTestsOwnConstruction) {
+  for (const double roll : {-40.0, 0.0, 25.0}) {
+    for (const double pitch : {-10.0, 5.0}) {
+      const double r = roll * deg, p = pitch * deg;
+      Eigen::Matrix3d thesis;  // thesis section 4.5.1, written out
+      thesis << std::cos(p), std::sin(p) * std::sin(r), std::sin(p) * std::cos(r), 0, std::cos(r), -std::sin(r),
+          -std::sin(p), std::cos(p) * std::sin(r), std::cos(p) * std::cos(r);
+      EXPECT_TRUE(R_world_body(r, p).isApprox(thesis, 1e-12));
+      EXPECT_TRUE(R_world_body(r, p).isApprox(test::body_to_world(r, p, 0), 1e-12));
+    }
+  }
+  EXPECT_TRUE(R_body_cam(0.3).isApprox(test::cam_to_body(0.3), 1e-12));
+}
+
+}  // namespace
+}  // namespace evalt
