@@ -24,6 +24,20 @@ include(cmake/EvaltWarnings.cmake)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_program(FLATC flatc REQUIRED)
+
+# C++ for our AEDAT4 flatbuffer schema, generated at build time.
+set(EVALT_FBS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/aedat4/aedat4_schema.fbs)
+set(EVALT_FBS_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${EVALT_FBS_DIR}/aedat4_schema_generated.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${EVALT_FBS_DIR}
+  COMMAND ${FLATC} --cpp --scoped-enums -o ${EVALT_FBS_DIR} ${EVALT_FBS}
+  DEPENDS ${EVALT_FBS}
+  COMMENT "flatc: AEDAT4 schema")
 
 add_library(evalt
   src/core/error.cpp
@@ -33,6 +47,7 @@ add_library(evalt
   src/io/csv_event_writer.cpp
   src/io/sample_csv.cpp
   src/io/event_file_info.cpp
+  src/io/event_file.cpp
   src/slicing/slicer.cpp
   src/accumulation/edge_accumulator.cpp
   src/features/gradient_scored_fast.cpp
@@ -45,6 +60,10 @@ add_library(evalt
   src/geometry/derotation.cpp
   src/altitude/altitude_estimator.cpp
   src/altitude/altitude_filter.cpp
+  src/io/aedat4/aedat4.cpp
+  src/io/aedat4/compression.cpp
+  src/io/aedat4/stream_xml.cpp
+  ${EVALT_FBS_DIR}/aedat4_schema_generated.h
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
@@ -53,7 +72,8 @@ set_target_properties(evalt PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_C
 target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${EVALT_FBS_DIR})
+target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
 target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 

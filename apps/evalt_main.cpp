@@ -1,7 +1,9 @@
 // The evalt command line: a thin user of the library. Exit codes (contract): 0 success,
 // 2 bad input or usage (one line on stderr), 1 internal error.
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -9,6 +11,9 @@
 #include <CLI/CLI.hpp>
 
 #include "evalt/core/error.hpp"
+#include "evalt/io/aedat4.hpp"
+#include "evalt/io/csv_event_writer.hpp"
+#include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
 
 namespace {
@@ -43,30 +48,88 @@ std::string one_line(std::string text) {
 }
 
 void print_info(const std::string& file, const evalt::EventFileInfo& info, bool json) {
-  const char* res_kind = info.resolution_declared ? "declared" : "bounding box of events";
+  const auto ll = [](std::int64_t v) { return static_cast<long long>(v); };
   if (json) {
-    std::printf(
-        "{\"file\": \"%s\", \"format\": \"%s\", \"compression\": \"%s\", \"streams\": [{\"name\": \"events\", "
-        "\"type\": \"events\", \"width\": %d, \"height\": %d, \"resolution_declared\": %s, \"events\": %lld, "
-        "\"on_events\": %lld, \"first_t_us\": %lld, \"last_t_us\": %lld, \"duration_s\": %.6f, "
-        "\"mean_meps\": %.6f}]}\n",
-        json_escape(file).c_str(), info.format.c_str(), info.compression.c_str(), info.resolution.width, info.resolution.height,
-        info.resolution_declared ? "true" : "false", static_cast<long long>(info.event_count),
-        static_cast<long long>(info.on_count), static_cast<long long>(info.first_t),
-        static_cast<long long>(info.last_t), info.duration_s(), info.mean_meps());
+    std::printf("{\"file\": \"%s\", \"format\": \"%s\", \"compression\": \"%s\", \"data_table\": %s, \"packets\": %lld, "
+                "\"width\": %d, \"height\": %d, \"resolution_declared\": %s, \"events\": %lld, \"on_events\": %lld, "
+                "\"first_t_us\": %lld, \"last_t_us\": %lld, \"duration_s\": %.6f, \"mean_meps\": %.6f, "
+                "\"imu_samples\": %lld, \"streams\": [",
+                json_escape(file).c_str(), info.format.c_str(), info.compression.c_str(), info.data_table ? "true" : "false",
+                ll(info.packets), info.resolution.width, info.resolution.height,
+                info.resolution_declared ? "true" : "false", ll(info.event_count), ll(info.on_count), ll(info.first_t),
+                ll(info.last_t), info.duration_s(), info.mean_meps(), ll(info.imu_samples));
+    for (std::size_t i = 0; i < info.streams.size(); ++i) {
+      const auto& s = info.streams[i];
+      std::printf("%s{\"id\": %d, \"name\": \"%s\", \"type\": \"%s\", \"width\": %d, \"height\": %d, \"packets\": %lld, "
+                  "\"elements\": %lld}",
+                  i ? ", " : "", s.id, json_escape(s.name).c_str(), json_escape(s.type).c_str(), s.resolution.width,
+                  s.resolution.height, ll(s.packets), ll(s.elements));
+    }
+    std::printf("]}\n");
     return;
   }
   std::printf("file:        %s\n", file.c_str());
   std::printf("format:      %s, compression %s\n", info.format.c_str(), info.compression.c_str());
-  std::printf("stream:      events\n");
-  std::printf("resolution:  %dx%d (%s)\n", info.resolution.width, info.resolution.height, res_kind);
-  std::printf("events:      %lld (%lld ON)\n", static_cast<long long>(info.event_count),
-              static_cast<long long>(info.on_count));
+  if (info.format == "aedat4") {
+    std::printf("packets:     %lld (%s)\n", ll(info.packets), info.data_table ? "from the file data table" : "no data table: scanned");
+    for (const auto& s : info.streams) {
+      std::printf("stream %d:    %s (%s)", s.id, s.name.c_str(), s.type.c_str());
+      if (s.resolution.width > 0) std::printf(" %dx%d", s.resolution.width, s.resolution.height);
+      std::printf(", %lld packets", ll(s.packets));
+      if (s.elements >= 0) std::printf(", %lld elements", ll(s.elements));
+      std::printf("\n");
+    }
+  } else {
+    std::printf("stream:      events\n");
+  }
+  std::printf("resolution:  %dx%d (%s)\n", info.resolution.width, info.resolution.height,
+              info.resolution_declared ? "declared" : "bounding box of events");
+  if (info.on_count >= 0) {
+    std::printf("events:      %lld (%lld ON)\n", ll(info.event_count), ll(info.on_count));
+  } else {
+    std::printf("events:      %lld\n", ll(info.event_count));
+  }
   if (info.event_count > 0) {
-    std::printf("time:        %lld .. %lld us (%.6f s)\n", static_cast<long long>(info.first_t),
-                static_cast<long long>(info.last_t), info.duration_s());
+    std::printf("time:        %lld .. %lld us (%.6f s)\n", ll(info.first_t), ll(info.last_t), info.duration_s());
     std::printf("mean rate:   %.3f MEPS\n", info.mean_meps());
   }
+  if (info.format == "aedat4") std::printf("imu samples: %lld\n", ll(info.imu_samples));
+}
+
+/// `evalt convert IN OUT`: AEDAT4 <-> CSV events, streaming. AEDAT4 output needs the sensor
+/// size: given, declared by the input, or found by a first pass over it.
+void convert(const std::string& in, const std::string& out, const std::string& compression, int width, int height) {
+  std::optional<cv::Size> declared;
+  if (width > 0 && height > 0) declared = cv::Size(width, height);
+  evalt::EventBuffer batch;
+  if (evalt::is_aedat4_path(out)) {
+    cv::Size size = declared.value_or(cv::Size(0, 0));
+    if (size.width == 0) {
+      evalt::EventFileReader probe(in);
+      size = probe.resolution();
+      if (size.width == 0) {
+        int mx = 0, my = 0;
+        while (probe.read(batch)) {
+          for (const auto& e : batch) {
+            mx = std::max<int>(mx, e.x);
+            my = std::max<int>(my, e.y);
+          }
+        }
+        size = {mx + 1, my + 1};
+      }
+    }
+    evalt::EventFileReader reader(in, declared);
+    evalt::Aedat4Writer writer(out, {.compression = evalt::parse_aedat4_compression(compression), .resolution = size});
+    while (reader.read(batch)) writer.write_events(batch);
+    const auto imu = reader.imu();
+    writer.write_imu(imu);
+    writer.close();
+    return;
+  }
+  evalt::EventFileReader reader(in, declared);
+  evalt::CsvEventWriter writer(out);
+  while (reader.read(batch)) writer.write(batch);
+  writer.close();
 }
 
 }  // namespace
@@ -76,11 +139,23 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "evalt 0.1.0");
   app.require_subcommand(0, 1);
 
-  auto* info_cmd = app.add_subcommand("info", "Describe an event file (CSV or TXT events)");
+  auto* info_cmd = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events)");
   std::string info_file;
   bool info_json = false;
   info_cmd->add_option("FILE", info_file, "event file")->required();
   info_cmd->add_flag("--json", info_json, "machine-readable output");
+  bool info_decode = false;
+  info_cmd->add_flag("--decode", info_decode, "AEDAT4: decode and check every event packet instead of trusting the data table");
+
+  auto* convert_cmd = app.add_subcommand("convert", "Convert events between AEDAT4 and CSV (by the output's extension)");
+  std::string convert_in, convert_out, convert_compression = "lz4";
+  int convert_width = 0, convert_height = 0;
+  convert_cmd->add_option("IN", convert_in, "input event file (.aedat4, .csv or .txt)")->required();
+  convert_cmd->add_option("OUT", convert_out, "output event file (.aedat4 or .csv)")->required();
+  convert_cmd->add_option("--compression", convert_compression, "AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high")
+      ->capture_default_str();
+  convert_cmd->add_option("--width", convert_width, "sensor width for AEDAT4 output from text input");
+  convert_cmd->add_option("--height", convert_height, "sensor height for AEDAT4 output from text input");
 
   try {
     app.parse(argc, argv);
@@ -97,7 +172,11 @@ int main(int argc, char** argv) {
 
   try {
     if (*info_cmd) {
-      print_info(info_file, evalt::describe_event_file(info_file), info_json);
+      print_info(info_file, evalt::describe_event_file(info_file, info_decode), info_json);
+      return 0;
+    }
+    if (*convert_cmd) {
+      convert(convert_in, convert_out, convert_compression, convert_width, convert_height);
       return 0;
     }
     std::cout << app.help();

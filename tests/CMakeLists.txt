@@ -15,7 +15,10 @@ endfunction()
 
 evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp)
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
-               io/event_file_info_test.cpp)
+               io/event_file_info_test.cpp io/aedat4_test.cpp)
+# The AEDAT4 tests build damaged headers with the generated schema.
+target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(io_test evalt)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)

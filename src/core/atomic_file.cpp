@@ -36,6 +36,17 @@ void AtomicOutputFile::write(std::string_view bytes) {
   }
 }
 
+void AtomicOutputFile::write_at(std::int64_t offset, std::string_view bytes) {
+  if (file_ == nullptr) throw ConfigError("AtomicOutputFile::write_at after commit: " + path_.string());
+  if (std::fseek(file_, static_cast<long>(offset), SEEK_SET) != 0) {
+    throw InputError(path_.string(), std::string("seek failed: ") + std::strerror(errno));
+  }
+  write(bytes);
+  if (std::fseek(file_, 0, SEEK_END) != 0) {
+    throw InputError(path_.string(), std::string("seek failed: ") + std::strerror(errno));
+  }
+}
+
 void AtomicOutputFile::commit() {
   if (file_ == nullptr) throw ConfigError("AtomicOutputFile::commit twice: " + path_.string());
   const bool flushed = std::fflush(file_) == 0;

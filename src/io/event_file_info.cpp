@@ -3,14 +3,72 @@
 #include <algorithm>
 
 #include "evalt/core/error.hpp"
+#include "evalt/io/aedat4.hpp"
 #include "evalt/io/csv_event_reader.hpp"
+#include "evalt/io/event_file.hpp"
 
 namespace evalt {
 
-EventFileInfo describe_event_file(const std::filesystem::path& path) {
-  if (path.extension() == ".aedat4") {
-    throw InputError(path.string(), "AEDAT4 input is not supported by this build yet; convert it to CSV");
+namespace {
+
+EventFileInfo describe_aedat4(const std::filesystem::path& path, bool decode) {
+  Aedat4Reader reader(path);
+  EventFileInfo info;
+  info.format = "aedat4";
+  info.compression = std::string(to_string(reader.compression()));
+  info.data_table = reader.has_data_table();
+  info.packets = static_cast<std::int64_t>(reader.packets().size());
+  for (const Aedat4Stream& s : reader.streams()) {
+    EventFileStream out{s.id, s.name, s.type, s.resolution, 0, reader.has_data_table() ? 0 : -1};
+    for (const Aedat4Packet& p : reader.packets()) {
+      if (p.stream_id != s.id) continue;
+      ++out.packets;
+      if (out.elements >= 0) out.elements += p.elements;
+    }
+    info.streams.push_back(out);
   }
+  const Aedat4Stream* events = reader.event_stream();
+  if (events != nullptr) {
+    info.resolution = events->resolution;
+    info.resolution_declared = events->resolution.width > 0;
+  }
+  bool first = true;
+  if (events != nullptr && reader.has_data_table() && !decode) {
+    info.on_count = -1;
+    for (const Aedat4Packet& p : reader.packets()) {
+      if (p.stream_id != events->id || p.elements <= 0) continue;
+      info.event_count += p.elements;
+      if (first) info.first_t = p.t_start;
+      info.first_t = std::min(info.first_t, p.t_start);
+      info.last_t = first ? p.t_end : std::max(info.last_t, p.t_end);
+      first = false;
+    }
+  } else if (events != nullptr) {
+    EventBuffer batch;
+    while (reader.read_events(batch)) {
+      if (first) info.first_t = batch.front().t;
+      first = false;
+      info.last_t = batch.back().t;
+      info.event_count += static_cast<std::int64_t>(batch.size());
+      for (const Event& e : batch) info.on_count += e.polarity;
+    }
+    for (auto& s : info.streams) {
+      if (s.id == events->id) s.elements = info.event_count;
+    }
+  }
+  if (const Aedat4Stream* imu = reader.imu_stream()) {
+    for (const auto& s : info.streams) {
+      if (s.id == imu->id) info.imu_samples = s.elements;
+    }
+    if (info.imu_samples < 0 || decode) info.imu_samples = static_cast<std::int64_t>(reader.read_imu().size());
+  }
+  return info;
+}
+
+}  // namespace
+
+EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode) {
+  if (is_aedat4_path(path)) return describe_aedat4(path, decode);
   CsvEventReader reader(path);
   EventFileInfo info;
   info.format = reader.layout() == CsvEventReader::Layout::csv_microseconds ? "csv" : "txt";

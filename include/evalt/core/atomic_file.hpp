@@ -3,6 +3,7 @@
 /// Output files that appear under their final name only when complete.
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <string_view>
@@ -23,6 +24,9 @@ public:
 
   /// Appends bytes; throws `InputError` on a write error (disk full).
   void write(std::string_view bytes);
+  /// Overwrites bytes already written at `offset` (a header patched at the end), then
+  /// continues appending at the end. Throws `InputError` on failure.
+  void write_at(std::int64_t offset, std::string_view bytes);
   /// Flushes, closes and renames onto the final path. Throws `InputError` on failure.
   void commit();
 

@@ -5,18 +5,32 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <opencv2/core/types.hpp>
 
 namespace evalt {
 
+/// One stream of an AEDAT4 file, as `evalt info` lists it.
+struct EventFileStream {
+  std::int32_t id = 0;
+  std::string name, type;
+  cv::Size resolution{0, 0};
+  std::int64_t packets = 0;
+  std::int64_t elements = -1;  ///< -1 when unknown (no data table and not decoded)
+};
+
 struct EventFileInfo {
-  std::string format;          ///< "csv" (t,x,y,p in us) or "txt" (t x y p in seconds)
+  std::string format;          ///< "csv" (t,x,y,p in us), "txt" (t x y p in seconds) or "aedat4"
   std::string compression;     ///< "none" for text files
+  std::vector<EventFileStream> streams;  ///< AEDAT4 only
+  bool data_table = false;     ///< AEDAT4: the counts and times came from the file data table
+  std::int64_t packets = 0;    ///< AEDAT4: packets of all streams
+  std::int64_t imu_samples = 0;
   cv::Size resolution{0, 0};   ///< declared by the file, else the bounding box of the events seen
   bool resolution_declared = false;
   std::int64_t event_count = 0;
-  std::int64_t on_count = 0;   ///< events of polarity ON
+  std::int64_t on_count = 0;   ///< events of polarity ON; -1 when not decoded
   std::int64_t first_t = 0;    ///< microseconds; meaningful only when event_count > 0
   std::int64_t last_t = 0;     ///< microseconds
 
@@ -29,7 +43,10 @@ struct EventFileInfo {
   }
 };
 
-/// Reads the whole file once (streaming, constant memory). Throws `InputError` on bad input.
-EventFileInfo describe_event_file(const std::filesystem::path& path);
+/// Describes a file. Text files are read once (streaming, constant memory). AEDAT4 files are
+/// described from their data table without decoding any packet, unless `decode` is set or the
+/// table is missing, in which case every event packet is decoded (and validated).
+/// Throws `InputError` on bad input.
+EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode = false);
 
 }  // namespace evalt

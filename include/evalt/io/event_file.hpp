@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// One reader for every event file the contract names: AEDAT4 (by its `.aedat4` extension) or
+/// text (CSV with header, or TXT in seconds, told apart by content).
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "evalt/core/event.hpp"
+#include "evalt/core/samples.hpp"
+
+namespace evalt {
+
+class EventFileReader final {
+public:
+  /// Opens `path`. `resolution`, when given, is enforced on text files (AEDAT4 files declare
+  /// theirs). Throws `InputError`.
+  explicit EventFileReader(const std::filesystem::path& path, std::optional<cv::Size> resolution = std::nullopt);
+  ~EventFileReader();
+  EventFileReader(EventFileReader&&) noexcept;
+  EventFileReader& operator=(EventFileReader&&) noexcept;
+
+  /// Replaces `batch` with the next events; false at the end.
+  bool read(EventBuffer& batch);
+  /// The sensor size the file declares (AEDAT4) or that was given; {0, 0} when unknown.
+  cv::Size resolution() const noexcept;
+  bool is_aedat4() const noexcept;
+  /// The IMU samples the file carries (AEDAT4 `imu` stream), converted to SI; empty otherwise.
+  std::vector<ImuSample> imu();
+
+private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// True when `path` names an AEDAT4 file (by extension).
+bool is_aedat4_path(const std::filesystem::path& path);
+
+}  // namespace evalt

@@ -1,0 +1,465 @@
+#include "evalt/io/aedat4.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include <flatbuffers/flatbuffers.h>
+
+#include "aedat4_schema_generated.h"
+#include "compression.hpp"
+#include "evalt/core/error.hpp"
+#include "stream_xml.hpp"
+
+namespace evalt {
+namespace fb = aedat4::fb;
+namespace {
+
+constexpr std::string_view version_line = "#!AER-DAT4.0\r\n";
+constexpr std::int64_t header_offset = 14;               // the IOHeader's size prefix
+constexpr std::size_t max_header_bytes = 64u << 20;      // a header is a few KiB
+constexpr std::size_t max_packet_bytes = 1u << 30;       // compressed or not
+constexpr double g = 9.81;                               // DV's unit of acceleration
+constexpr double deg = 3.14159265358979323846 / 180.0;
+
+/// Verifies a size-prefixed flatbuffer with `identifier` of root type T; null when invalid.
+template <class T>
+const T* verified_root(std::string_view bytes, const char* identifier) {
+  if (bytes.size() < 12) return nullptr;
+  std::uint32_t prefix = 0;
+  std::memcpy(&prefix, bytes.data(), 4);
+  if (prefix > bytes.size() - 4) return nullptr;
+  const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  flatbuffers::Verifier verifier(data, prefix + 4);
+  if (!verifier.VerifySizePrefixedBuffer<T>(identifier)) return nullptr;
+  return flatbuffers::GetSizePrefixedRoot<T>(data);
+}
+
+}  // namespace
+
+Aedat4Compression parse_aedat4_compression(std::string_view name) {
+  if (name == "none") return Aedat4Compression::none;
+  if (name == "lz4") return Aedat4Compression::lz4;
+  if (name == "lz4-high") return Aedat4Compression::lz4_high;
+  if (name == "zstd") return Aedat4Compression::zstd;
+  if (name == "zstd-high") return Aedat4Compression::zstd_high;
+  throw ConfigError("unknown AEDAT4 compression '" + std::string(name) + "' (none, lz4, lz4-high, zstd, zstd-high)");
+}
+
+std::string_view to_string(Aedat4Compression c) noexcept {
+  switch (c) {
+    case Aedat4Compression::none: return "none";
+    case Aedat4Compression::lz4: return "lz4";
+    case Aedat4Compression::lz4_high: return "lz4-high";
+    case Aedat4Compression::zstd: return "zstd";
+    case Aedat4Compression::zstd_high: return "zstd-high";
+  }
+  return "?";
+}
+
+// ------------------------------------------------------------------------------------------
+// Reader
+
+struct Aedat4Reader::State {
+  std::string name;
+  Config config;
+  std::FILE* file = nullptr;
+  std::int64_t file_size = 0;
+  Aedat4Compression compression = Aedat4Compression::none;
+  std::int64_t data_table_position = -1;
+  std::int64_t first_packet = 0;
+  std::vector<Aedat4Stream> streams;
+  std::vector<Aedat4Packet> packets;
+  bool has_table = false;
+  int event_index = -1, imu_index = -1, trigger_index = -1;  // into streams
+  std::size_t cursor = 0;  // next packet to look at for events
+  std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
+  std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
+  std::int64_t damaged = 0;
+  std::vector<char> body;
+  aedat4::Decompressor decompressor;
+
+  ~State() {
+    if (file != nullptr) std::fclose(file);
+  }
+
+  [[noreturn]] void fail(std::int64_t offset, const std::string& message) const {
+    throw InputError(name, InputError::Unit::byte, offset, message);
+  }
+
+  void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) {
+    out.resize(n);
+    if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
+      fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
+    }
+    if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, n, file) != n) {
+      fail(offset, std::string("read error: ") + std::strerror(errno));
+    }
+  }
+
+  void open(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(name, "is a directory, expected a file");
+    file = std::fopen(path.c_str(), "rb");
+    if (file == nullptr) throw InputError(name, std::string("cannot open: ") + std::strerror(errno));
+    std::fseek(file, 0, SEEK_END);
+    file_size = std::ftell(file);
+    std::vector<char> buf;
+    if (file_size < static_cast<std::int64_t>(version_line.size()) + 4) fail(0, "too short for an AEDAT 4.0 file");
+    read_exact(0, version_line.size() + 4, buf);
+    if (std::string_view(buf.data(), version_line.size()) != version_line) {
+      fail(0, "not an AEDAT 4.0 file (expected the line '#!AER-DAT4.0')");
+    }
+    std::uint32_t header_size = 0;
+    std::memcpy(&header_size, buf.data() + version_line.size(), 4);
+    if (header_size > max_header_bytes || header_size + 18 > file_size) {
+      fail(header_offset, "header size " + std::to_string(header_size) + " runs past the end of the file");
+    }
+    read_exact(header_offset, header_size + 4, buf);
+    const auto* header = verified_root<fb::IoHeader>({buf.data(), buf.size()}, "IOHE");
+    if (header == nullptr) fail(header_offset, "damaged IOHeader (flatbuffer 'IOHE' fails verification)");
+    const auto c = static_cast<std::int32_t>(header->compression());
+    if (c < 0 || c > 4) fail(header_offset, "unknown compression type " + std::to_string(c));
+    compression = static_cast<Aedat4Compression>(c);
+    data_table_position = header->data_table_position();
+    first_packet = header_offset + 4 + header_size;
+    const auto parsed = aedat4::parse_stream_xml(header->info_node() ? header->info_node()->string_view() : "");
+    if (!parsed) fail(header_offset, "the header's stream description is not readable XML");
+    streams = *parsed;
+    for (std::size_t i = 0; i < streams.size(); ++i) {
+      const auto& s = streams[i];
+      if (s.type == "IMUS" && imu_index < 0) imu_index = static_cast<int>(i);
+      if (s.type == "TRIG" && trigger_index < 0) trigger_index = static_cast<int>(i);
+      if (s.type != "EVTS" || event_index >= 0) continue;
+      if (config.event_stream.empty() || config.event_stream == s.name || config.event_stream == std::to_string(s.id)) {
+        event_index = static_cast<int>(i);
+      }
+    }
+    if (!config.event_stream.empty() && event_index < 0) {
+      throw InputError(name, "no event stream named '" + config.event_stream + "'");
+    }
+    if (!read_data_table()) scan_packets();
+  }
+
+  const Aedat4Stream* stream_by_id(std::int32_t id) const {
+    for (const auto& s : streams) {
+      if (s.id == id) return &s;
+    }
+    return nullptr;
+  }
+
+  /// The index from the data table; false (and the caller scans) when absent or not sane.
+  bool read_data_table() {
+    if (data_table_position < first_packet || data_table_position >= file_size) return false;
+    try {
+      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), body);
+      const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+      const auto* table = verified_root<fb::FileDataTable>(bytes, "FTAB");
+      if (table == nullptr || table->entries() == nullptr) return false;
+      std::vector<Aedat4Packet> index;
+      std::int64_t previous_end = first_packet;
+      for (const fb::FileDataDefinition* d : *table->entries()) {
+        if (d == nullptr || d->packet() == nullptr) return false;
+        Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
+                       d->t_end()};
+        // Packets tile the file between the header and the table, in order.
+        if (p.body_offset - 8 != previous_end || p.size < 0 || p.body_offset + p.size > data_table_position) return false;
+        previous_end = p.body_offset + p.size;
+        index.push_back(p);
+      }
+      if (previous_end != data_table_position) return false;
+      packets = std::move(index);
+      has_table = true;
+      return true;
+    } catch (const aedat4::CodecError&) {
+      return false;
+    } catch (const InputError&) {
+      return false;
+    }
+  }
+
+  /// The index by walking packet headers up to the data table (or the end).
+  void scan_packets() {
+    packets.clear();
+    const std::int64_t end = data_table_position >= first_packet && data_table_position <= file_size
+                                 ? data_table_position
+                                 : file_size;
+    std::int64_t offset = first_packet;
+    std::vector<char> header;
+    while (offset < end) {
+      if (end - offset < 8) {
+        if (!config.skip_damaged_packets) fail(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
+        ++damaged;
+        break;
+      }
+      read_exact(offset, 8, header);
+      std::int32_t stream = 0, size = 0;
+      std::memcpy(&stream, header.data(), 4);
+      std::memcpy(&size, header.data() + 4, 4);
+      if (size < 0 || size > end - offset - 8) {
+        if (!config.skip_damaged_packets) {
+          fail(offset, "packet of " + std::to_string(size) + " bytes runs past the end of the data (byte " +
+                           std::to_string(end) + "): truncated or corrupt file");
+        }
+        ++damaged;
+        break;  // nothing after a broken size can be trusted
+      }
+      if (stream_by_id(stream) == nullptr) {
+        if (!config.skip_damaged_packets) fail(offset, "packet of unknown stream id " + std::to_string(stream));
+        ++damaged;
+      } else {
+        packets.push_back({offset + 8, stream, size, -1, 0, 0});
+      }
+      offset += 8 + size;
+    }
+  }
+
+  /// Decodes packet `p` as a flatbuffer of root T with `identifier`; null when damaged and
+  /// skipping (counted), throws otherwise.
+  template <class T>
+  const T* decode(const Aedat4Packet& p, const char* identifier) {
+    read_exact(p.body_offset, static_cast<std::size_t>(p.size), body);
+    const std::int64_t at = p.body_offset - 8;
+    try {
+      const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+      const T* root = verified_root<T>(bytes, identifier);
+      if (root == nullptr) {
+        if (config.skip_damaged_packets) {
+          ++damaged;
+          return nullptr;
+        }
+        fail(at, std::string("damaged packet: not a valid '") + identifier + "' flatbuffer");
+      }
+      return root;
+    } catch (const aedat4::CodecError& e) {
+      if (config.skip_damaged_packets) {
+        ++damaged;
+        return nullptr;
+      }
+      fail(at, std::string("damaged packet: ") + e.what());
+    }
+  }
+
+  bool read_events(EventBuffer& batch) {
+    batch.clear();
+    if (event_index < 0) return false;
+    const Aedat4Stream& s = streams[static_cast<std::size_t>(event_index)];
+    const int w = s.resolution.width, h = s.resolution.height;
+    while (cursor < packets.size()) {
+      const Aedat4Packet& p = packets[cursor++];
+      if (p.stream_id != s.id) continue;
+      const auto* packet = decode<fb::EventPacket>(p, "EVTS");
+      if (packet == nullptr || packet->elements() == nullptr) continue;
+      const auto* elements = packet->elements();
+      batch.reserve(elements->size());
+      for (const fb::Event* e : *elements) {
+        const int x = e->x(), y = e->y();
+        if (x < 0 || y < 0 || (w > 0 && (x >= w || y >= h))) {
+          if (config.skip_damaged_packets) {
+            ++damaged;
+            batch.clear();
+            break;
+          }
+          fail(p.body_offset - 8, "event (" + std::to_string(x) + ", " + std::to_string(y) + ") outside the " +
+                                      std::to_string(w) + "x" + std::to_string(h) + " sensor");
+        }
+        std::int64_t t = e->t();
+        if (t < skip_before_t) continue;
+        if (t < latest_t) {
+          if (latest_t - t > config.reorder_tolerance_us) {
+            fail(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
+                                        std::to_string(latest_t - t) + " us");
+          }
+          t = latest_t;
+        }
+        latest_t = t;
+        batch.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
+                         static_cast<std::uint8_t>(e->on() ? 1 : 0)});
+      }
+      if (!batch.empty()) return true;
+    }
+    return false;
+  }
+
+  void seek_events(std::int64_t t) {
+    cursor = 0;
+    latest_t = std::numeric_limits<std::int64_t>::min();
+    skip_before_t = t;
+    if (!has_table || event_index < 0) return;
+    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
+    while (cursor < packets.size() && (packets[cursor].stream_id != id || packets[cursor].t_end < t)) ++cursor;
+  }
+
+  std::vector<ImuSample> read_imu() {
+    std::vector<ImuSample> out;
+    if (imu_index < 0) return out;
+    const std::int32_t id = streams[static_cast<std::size_t>(imu_index)].id;
+    for (const Aedat4Packet& p : packets) {
+      if (p.stream_id != id) continue;
+      const auto* packet = decode<fb::ImuPacket>(p, "IMUS");
+      if (packet == nullptr || packet->elements() == nullptr) continue;
+      for (const fb::Imu* s : *packet->elements()) {
+        if (s == nullptr) continue;
+        out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
+                       s->accel_y() * g, s->accel_z() * g});
+      }
+    }
+    std::stable_sort(out.begin(), out.end(), [](const ImuSample& a, const ImuSample& b) { return a.t < b.t; });
+    return out;
+  }
+
+  std::vector<Aedat4Trigger> read_triggers() {
+    std::vector<Aedat4Trigger> out;
+    if (trigger_index < 0) return out;
+    const std::int32_t id = streams[static_cast<std::size_t>(trigger_index)].id;
+    for (const Aedat4Packet& p : packets) {
+      if (p.stream_id != id) continue;
+      const auto* packet = decode<fb::TriggerPacket>(p, "TRIG");
+      if (packet == nullptr || packet->elements() == nullptr) continue;
+      for (const fb::Trigger* t : *packet->elements()) {
+        if (t != nullptr) out.push_back({t->t(), t->type()});
+      }
+    }
+    return out;
+  }
+};
+
+Aedat4Reader::Aedat4Reader(const std::filesystem::path& path, Config config) : state_(std::make_unique<State>()) {
+  state_->name = path.string();
+  state_->config = std::move(config);
+  state_->open(path);
+}
+Aedat4Reader::~Aedat4Reader() = default;
+Aedat4Reader::Aedat4Reader(Aedat4Reader&&) noexcept = default;
+Aedat4Reader& Aedat4Reader::operator=(Aedat4Reader&&) noexcept = default;
+
+const std::vector<Aedat4Stream>& Aedat4Reader::streams() const noexcept { return state_->streams; }
+Aedat4Compression Aedat4Reader::compression() const noexcept { return state_->compression; }
+const std::vector<Aedat4Packet>& Aedat4Reader::packets() const noexcept { return state_->packets; }
+bool Aedat4Reader::has_data_table() const noexcept { return state_->has_table; }
+const Aedat4Stream* Aedat4Reader::event_stream() const noexcept {
+  return state_->event_index < 0 ? nullptr : &state_->streams[static_cast<std::size_t>(state_->event_index)];
+}
+const Aedat4Stream* Aedat4Reader::imu_stream() const noexcept {
+  return state_->imu_index < 0 ? nullptr : &state_->streams[static_cast<std::size_t>(state_->imu_index)];
+}
+bool Aedat4Reader::read_events(EventBuffer& batch) { return state_->read_events(batch); }
+void Aedat4Reader::seek_events(std::int64_t t_us) { state_->seek_events(t_us); }
+std::vector<ImuSample> Aedat4Reader::read_imu() { return state_->read_imu(); }
+std::vector<Aedat4Trigger> Aedat4Reader::read_triggers() { return state_->read_triggers(); }
+std::int64_t Aedat4Reader::damaged_packets() const noexcept { return state_->damaged; }
+
+// ------------------------------------------------------------------------------------------
+// Writer
+
+namespace {
+
+std::string header_bytes(Aedat4Compression compression, std::int64_t table_position, const std::string& xml) {
+  flatbuffers::FlatBufferBuilder b(xml.size() + 256);
+  b.ForceDefaults(true);  // every field present: the patched header keeps its size
+  const auto info = b.CreateString(xml);
+  const auto root = fb::CreateIoHeader(b, static_cast<fb::Compression>(compression), table_position, info);
+  b.FinishSizePrefixed(root, "IOHE");
+  return {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()};
+}
+
+}  // namespace
+
+Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config) : config_(std::move(config)), file_(path) {
+  if (config_.events_per_packet < 1) throw ConfigError("Aedat4Writer: events_per_packet must be >= 1");
+  if (config_.resolution.width < 1 || config_.resolution.height < 1 || config_.resolution.width > 32767 ||
+      config_.resolution.height > 32767) {
+    throw ConfigError("Aedat4Writer: resolution must be 1..32767 on each side");
+  }
+  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
+  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
+  const std::string xml = aedat4::make_stream_xml(streams, config_.compression);
+  const std::string header = header_bytes(config_.compression, 0, xml);
+  file_.write(version_line);
+  file_.write(header);
+  header_size_ = static_cast<std::int64_t>(header.size());
+  position_ = static_cast<std::int64_t>(version_line.size()) + header_size_;
+  pending_.reserve(config_.events_per_packet);
+}
+
+Aedat4Writer::~Aedat4Writer() = default;
+
+void Aedat4Writer::write_events(EventView events) {
+  for (const Event& e : events) {
+    pending_.push_back(e);
+    if (pending_.size() >= config_.events_per_packet) flush_events();
+  }
+}
+
+void Aedat4Writer::flush_events() {
+  if (pending_.empty()) return;
+  flatbuffers::FlatBufferBuilder b(pending_.size() * 16 + 64);
+  fb::Event* out = nullptr;
+  const auto vec = b.CreateUninitializedVectorOfStructs(pending_.size(), &out);
+  for (const Event& e : pending_) {
+    *out++ = fb::Event(e.t, static_cast<std::int16_t>(e.x), static_cast<std::int16_t>(e.y), e.polarity != 0);
+  }
+  b.FinishSizePrefixed(fb::CreateEventPacket(b, vec), "EVTS");
+  write_packet(0, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+               static_cast<std::int64_t>(pending_.size()), pending_.front().t, pending_.back().t);
+  pending_.clear();
+}
+
+void Aedat4Writer::write_imu(std::span<const ImuSample> samples) {
+  if (!config_.with_imu_stream) throw ConfigError("Aedat4Writer: write_imu without an IMU stream");
+  if (samples.empty()) return;
+  flatbuffers::FlatBufferBuilder b(samples.size() * 64 + 64);
+  std::vector<flatbuffers::Offset<fb::Imu>> items;
+  items.reserve(samples.size());
+  for (const ImuSample& s : samples) {
+    items.push_back(fb::CreateImu(b, s.t, 0.0f, static_cast<float>(s.ax / g), static_cast<float>(s.ay / g),
+                                  static_cast<float>(s.az / g), static_cast<float>(s.gx / deg),
+                                  static_cast<float>(s.gy / deg), static_cast<float>(s.gz / deg)));
+  }
+  b.FinishSizePrefixed(fb::CreateImuPacket(b, b.CreateVector(items)), "IMUS");
+  write_packet(1, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+               static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t);
+}
+
+void Aedat4Writer::write_packet(std::int32_t stream, std::string_view flatbuffer, std::int64_t elements,
+                                std::int64_t t0, std::int64_t t1) {
+  try {
+    aedat4::compress(config_.compression, flatbuffer, compressed_);
+  } catch (const aedat4::CodecError& e) {
+    throw Error(std::string("AEDAT4 compression failed: ") + e.what());
+  }
+  const auto size = static_cast<std::int32_t>(compressed_.size());
+  char header[8];
+  std::memcpy(header, &stream, 4);
+  std::memcpy(header + 4, &size, 4);
+  file_.write({header, 8});
+  file_.write({compressed_.data(), compressed_.size()});
+  table_.push_back({position_ + 8, stream, size, elements, t0, t1});
+  position_ += 8 + size;
+}
+
+void Aedat4Writer::close() {
+  flush_events();
+  flatbuffers::FlatBufferBuilder b(table_.size() * 64 + 64);
+  std::vector<flatbuffers::Offset<fb::FileDataDefinition>> entries;
+  entries.reserve(table_.size());
+  for (const Aedat4Packet& p : table_) {
+    const fb::PacketHeader header(p.stream_id, p.size);
+    entries.push_back(fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
+  }
+  b.FinishSizePrefixed(fb::CreateFileDataTable(b, b.CreateVector(entries)), "FTAB");
+  aedat4::compress(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()}, compressed_);
+  const std::int64_t table_position = position_;
+  file_.write({compressed_.data(), compressed_.size()});
+  // Patch the header now that the table's position is known: same fields, same size.
+  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
+  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
+  const std::string header = header_bytes(config_.compression, table_position, aedat4::make_stream_xml(streams, config_.compression));
+  if (static_cast<std::int64_t>(header.size()) != header_size_) throw Error("Aedat4Writer: header size changed");
+  file_.write_at(static_cast<std::int64_t>(version_line.size()), header);
+  file_.commit();
+}
+
+}  // namespace evalt

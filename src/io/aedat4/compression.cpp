@@ -1,0 +1,109 @@
+#include "compression.hpp"
+
+#include <lz4frame.h>
+#include <lz4hc.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+namespace evalt::aedat4 {
+
+Decompressor::Decompressor() {
+  LZ4F_dctx* ctx = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) throw CodecError("cannot create an LZ4 context");
+  lz4_ = ctx;
+  zstd_ = ZSTD_createDCtx();
+  if (zstd_ == nullptr) throw CodecError("cannot create a ZSTD context");
+}
+
+Decompressor::~Decompressor() {
+  LZ4F_freeDecompressionContext(lz4_);
+  ZSTD_freeDCtx(zstd_);
+}
+
+void Decompressor::grow(std::size_t at_least, std::size_t max_bytes) {
+  if (buffer_.size() >= at_least) return;
+  if (at_least > max_bytes) throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
+  buffer_.resize(std::min(max_bytes, std::max(at_least, 2 * buffer_.size())));
+}
+
+std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, std::size_t max_bytes) {
+  switch (c) {
+    case Aedat4Compression::none:
+      if (body.size() > max_bytes) throw CodecError("packet larger than " + std::to_string(max_bytes) + " bytes");
+      return body;
+    case Aedat4Compression::lz4:
+    case Aedat4Compression::lz4_high: {
+      LZ4F_resetDecompressionContext(lz4_);
+      grow(std::max<std::size_t>(4 * body.size(), 64 * 1024), max_bytes);
+      std::size_t in_pos = 0, produced = 0;
+      for (;;) {
+        if (produced == buffer_.size()) grow(produced + 1, max_bytes);
+        std::size_t dst = buffer_.size() - produced, src = body.size() - in_pos;
+        const std::size_t hint = LZ4F_decompress(lz4_, buffer_.data() + produced, &dst, body.data() + in_pos, &src, nullptr);
+        if (LZ4F_isError(hint)) throw CodecError(std::string("LZ4: ") + LZ4F_getErrorName(hint));
+        in_pos += src;
+        produced += dst;
+        if (hint == 0) break;  // frame complete
+        if (in_pos == body.size() && dst == 0) throw CodecError("LZ4: frame truncated");
+      }
+      return {buffer_.data(), produced};
+    }
+    case Aedat4Compression::zstd:
+    case Aedat4Compression::zstd_high: {
+      ZSTD_DCtx_reset(zstd_, ZSTD_reset_session_only);
+      const unsigned long long declared = ZSTD_getFrameContentSize(body.data(), body.size());
+      const bool known = declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR;
+      if (known && declared > max_bytes) throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
+      grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1) : std::max<std::size_t>(4 * body.size(), 64 * 1024),
+           max_bytes);
+      ZSTD_inBuffer in{body.data(), body.size(), 0};
+      std::size_t produced = 0;
+      for (;;) {
+        if (produced == buffer_.size()) grow(produced + 1, max_bytes);
+        ZSTD_outBuffer o{buffer_.data() + produced, buffer_.size() - produced, 0};
+        const std::size_t r = ZSTD_decompressStream(zstd_, &o, &in);
+        if (ZSTD_isError(r)) throw CodecError(std::string("ZSTD: ") + ZSTD_getErrorName(r));
+        produced += o.pos;
+        if (r == 0) break;  // frame complete
+        if (in.pos == in.size && o.pos < o.size) throw CodecError("ZSTD: frame truncated");
+      }
+      return {buffer_.data(), produced};
+    }
+  }
+  throw CodecError("unknown compression " + std::to_string(static_cast<int>(c)));
+}
+
+void compress(Aedat4Compression c, std::string_view in, std::vector<char>& out) {
+  switch (c) {
+    case Aedat4Compression::none:
+      out.assign(in.begin(), in.end());
+      return;
+    case Aedat4Compression::lz4:
+    case Aedat4Compression::lz4_high: {
+      LZ4F_preferences_t prefs;
+      std::memset(&prefs, 0, sizeof prefs);
+      prefs.compressionLevel = c == Aedat4Compression::lz4 ? 0 : LZ4HC_CLEVEL_DEFAULT;
+      prefs.frameInfo.contentSize = in.size();
+      out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
+      const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
+      if (LZ4F_isError(n)) throw CodecError(std::string("LZ4: ") + LZ4F_getErrorName(n));
+      out.resize(n);
+      return;
+    }
+    case Aedat4Compression::zstd:
+    case Aedat4Compression::zstd_high: {
+      out.resize(ZSTD_compressBound(in.size()));
+      const int level = c == Aedat4Compression::zstd ? 3 : 19;
+      const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), level);
+      if (ZSTD_isError(n)) throw CodecError(std::string("ZSTD: ") + ZSTD_getErrorName(n));
+      out.resize(n);
+      return;
+    }
+  }
+  throw CodecError("unknown compression " + std::to_string(static_cast<int>(c)));
+}
+
+}  // namespace evalt::aedat4

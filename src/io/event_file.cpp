@@ -1,0 +1,48 @@
+#include "evalt/io/event_file.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+
+#include "evalt/io/aedat4.hpp"
+#include "evalt/io/csv_event_reader.hpp"
+
+namespace evalt {
+
+bool is_aedat4_path(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".aedat4";
+}
+
+struct EventFileReader::State {
+  std::optional<CsvEventReader> csv;
+  std::optional<Aedat4Reader> aedat;
+  cv::Size resolution{0, 0};
+};
+
+EventFileReader::EventFileReader(const std::filesystem::path& path, std::optional<cv::Size> resolution)
+    : state_(std::make_unique<State>()) {
+  if (is_aedat4_path(path)) {
+    state_->aedat.emplace(path);
+    if (const auto* s = state_->aedat->event_stream()) state_->resolution = s->resolution;
+  } else {
+    CsvEventReaderConfig c;
+    if (resolution) c.resolution = *resolution;
+    state_->csv.emplace(path, c);
+    state_->resolution = resolution.value_or(cv::Size(0, 0));
+  }
+}
+
+EventFileReader::~EventFileReader() = default;
+EventFileReader::EventFileReader(EventFileReader&&) noexcept = default;
+EventFileReader& EventFileReader::operator=(EventFileReader&&) noexcept = default;
+
+bool EventFileReader::read(EventBuffer& batch) {
+  return state_->aedat ? state_->aedat->read_events(batch) : state_->csv->read(batch);
+}
+cv::Size EventFileReader::resolution() const noexcept { return state_->resolution; }
+bool EventFileReader::is_aedat4() const noexcept { return state_->aedat.has_value(); }
+std::vector<ImuSample> EventFileReader::imu() { return state_->aedat ? state_->aedat->read_imu() : std::vector<ImuSample>{}; }
+
+}  // namespace evalt

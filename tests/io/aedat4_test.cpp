@@ -1,0 +1,327 @@
+#include "evalt/io/aedat4.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <random>
+
+#include <flatbuffers/flatbuffers.h>
+
+#include "aedat4_schema_generated.h"
+#include "evalt/core/error.hpp"
+#include "evalt/io/event_file_info.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+const std::filesystem::path davis = std::filesystem::path(EVALT_SHARED_DATA_DIR) / "davis346-aestream" / "davis.aedat4";
+
+EventBuffer read_all(Aedat4Reader& reader) {
+  EventBuffer all, batch;
+  while (reader.read_events(batch)) all.insert(all.end(), batch.begin(), batch.end());
+  return all;
+}
+
+EventBuffer make_events(std::size_t n, unsigned seed, int w = 640, int h = 480) {
+  std::mt19937 rng(seed);
+  EventBuffer events(n);
+  std::int64_t t = 1'700'000'000'000'000;
+  for (auto& e : events) {
+    t += rng() % 5;
+    e = {t, static_cast<std::uint16_t>(rng() % static_cast<unsigned>(w)), static_cast<std::uint16_t>(rng() % static_cast<unsigned>(h)),
+         static_cast<std::uint8_t>(rng() % 2)};
+  }
+  return events;
+}
+
+std::vector<ImuSample> make_imu(std::size_t n) {
+  std::vector<ImuSample> imu;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double k = static_cast<double>(i);
+    imu.push_back({1'700'000'000'000'000 + static_cast<std::int64_t>(i) * 1250, 0.01 * k, -0.5, 1.5, 0.2, -9.81, 0.3 * k});
+  }
+  return imu;
+}
+
+std::string bytes_of(const std::filesystem::path& p) { return test::read_text(p); }
+
+void write_bytes(const std::filesystem::path& p, const std::string& b) { std::ofstream(p, std::ios::binary) << b; }
+
+std::string error_of(const std::filesystem::path& p, Aedat4ReaderConfig c = {}) {
+  try {
+    Aedat4Reader reader(p, c);
+    read_all(reader);
+    reader.read_imu();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Aedat4Reader, RealDavisRecordingHasItsPublishedContents) {
+  if (!std::filesystem::exists(davis)) GTEST_SKIP() << "sample recording not found: " << davis;
+  Aedat4Reader reader(davis);
+  EXPECT_EQ(reader.compression(), Aedat4Compression::lz4);
+  EXPECT_TRUE(reader.has_data_table());
+  ASSERT_EQ(reader.streams().size(), 4u);
+  EXPECT_EQ(reader.streams()[0].type, "EVTS");
+  EXPECT_EQ(reader.streams()[0].resolution, cv::Size(346, 260));
+  EXPECT_EQ(reader.streams()[0].source, "DAVIS346_00000104");
+  EXPECT_EQ(reader.streams()[1].type, "FRME");
+  EXPECT_EQ(reader.streams()[2].type, "IMUS");
+  EXPECT_EQ(reader.streams()[3].type, "TRIG");
+  ASSERT_EQ(reader.packets().size(), 40u);
+  int per_stream[4] = {};
+  for (const auto& p : reader.packets()) ++per_stream[p.stream_id];
+  EXPECT_EQ(per_stream[0], 13);
+  EXPECT_EQ(per_stream[1], 3);
+  EXPECT_EQ(per_stream[2], 13);
+  EXPECT_EQ(per_stream[3], 11);
+
+  const EventBuffer events = read_all(reader);
+  ASSERT_EQ(events.size(), 117667u);
+  std::int64_t on = 0;
+  int max_x = 0, max_y = 0;
+  for (const auto& e : events) {
+    on += e.polarity;
+    max_x = std::max<int>(max_x, e.x);
+    max_y = std::max<int>(max_y, e.y);
+  }
+  EXPECT_EQ(on, 72363);
+  EXPECT_EQ(events.front().t, 1633953690975950);
+  EXPECT_EQ(events.back().t, 1633953691105949);
+  EXPECT_EQ(max_x, 345);
+  EXPECT_EQ(max_y, 259);
+
+  const auto imu = reader.read_imu();
+  ASSERT_EQ(imu.size(), 130u);
+  double ay = 0, gx = 0;
+  for (const auto& s : imu) {
+    ay += s.ay;
+    gx += s.gx;
+  }
+  // DV stores g and deg/s; we hand out m/s^2 and rad/s.
+  EXPECT_NEAR(ay / 130, -0.99 * 9.81, 0.1);
+  EXPECT_NEAR(gx / 130, 5.7 * 3.14159265 / 180, 0.01);
+  EXPECT_FALSE(reader.read_triggers().empty());
+}
+
+TEST(Aedat4Reader, LinearScanMatchesTheDataTable) {
+  if (!std::filesystem::exists(davis)) GTEST_SKIP() << "sample recording not found: " << davis;
+  test::TempDir dir;
+  // Cut the file at the data table: the reader must find the same packets by scanning.
+  std::string b = bytes_of(davis);
+  b.resize(1190063);
+  write_bytes(dir / "cut.aedat4", b);
+  Aedat4Reader scanned(dir / "cut.aedat4"), indexed(davis);
+  EXPECT_FALSE(scanned.has_data_table());
+  ASSERT_EQ(scanned.packets().size(), indexed.packets().size());
+  for (std::size_t i = 0; i < scanned.packets().size(); ++i) {
+    EXPECT_EQ(scanned.packets()[i].body_offset, indexed.packets()[i].body_offset);
+    EXPECT_EQ(scanned.packets()[i].size, indexed.packets()[i].size);
+  }
+  EXPECT_EQ(read_all(scanned), read_all(indexed));
+  EXPECT_EQ(describe_event_file(dir / "cut.aedat4").event_count, 117667);
+}
+
+TEST(Aedat4Writer, RoundTripsEveryFieldWithEachCompression) {
+  test::TempDir dir;
+  const EventBuffer events = make_events(50'000, 1);
+  const auto imu = make_imu(300);
+  for (const auto c : {Aedat4Compression::none, Aedat4Compression::lz4, Aedat4Compression::lz4_high,
+                       Aedat4Compression::zstd, Aedat4Compression::zstd_high}) {
+    const auto path = dir / ("rt-" + std::string(to_string(c)) + ".aedat4");
+    Aedat4Writer writer(path, {.compression = c, .resolution = {640, 480}, .events_per_packet = 7'000});
+    writer.write_events(EventView(events).subspan(0, 12'345));
+    writer.write_imu(imu);
+    writer.write_events(EventView(events).subspan(12'345));
+    EXPECT_FALSE(std::filesystem::exists(path));
+    writer.close();
+
+    Aedat4Reader reader(path);
+    EXPECT_EQ(reader.compression(), c);
+    EXPECT_TRUE(reader.has_data_table()) << to_string(c);
+    ASSERT_NE(reader.event_stream(), nullptr);
+    EXPECT_EQ(reader.event_stream()->resolution, cv::Size(640, 480));
+    EXPECT_EQ(read_all(reader), events) << to_string(c);
+    const auto back = reader.read_imu();
+    ASSERT_EQ(back.size(), imu.size());
+    for (std::size_t i = 0; i < imu.size(); ++i) {
+      EXPECT_EQ(back[i].t, imu[i].t);
+      EXPECT_NEAR(back[i].gx, imu[i].gx, 1e-6 * (1 + std::abs(imu[i].gx)));  // stored as float
+      EXPECT_NEAR(back[i].az, imu[i].az, 1e-5 * (1 + std::abs(imu[i].az)));
+      EXPECT_NEAR(back[i].ay, -9.81, 1e-5);
+    }
+    const auto info = describe_event_file(path);
+    EXPECT_EQ(info.event_count, 50'000);
+    EXPECT_EQ(info.first_t, events.front().t);
+    EXPECT_EQ(info.last_t, events.back().t);
+    EXPECT_EQ(info.imu_samples, 300);
+  }
+}
+
+TEST(Aedat4Reader, SeeksByTime) {
+  test::TempDir dir;
+  const EventBuffer events = make_events(30'000, 2);
+  Aedat4Writer writer(dir / "s.aedat4", {.events_per_packet = 1000});
+  writer.write_events(events);
+  writer.close();
+  Aedat4Reader reader(dir / "s.aedat4");
+  const std::int64_t t = events[17'500].t;
+  reader.seek_events(t);
+  EventBuffer batch;
+  ASSERT_TRUE(reader.read_events(batch));
+  EXPECT_EQ(batch.front().t, t);
+  const auto first = std::lower_bound(events.begin(), events.end(), t, [](const Event& e, std::int64_t v) { return e.t < v; });
+  EXPECT_EQ(batch.front(), *first);
+}
+
+class DamagedAedat4 : public ::testing::Test {
+protected:
+  void SetUp() override {
+    events_ = make_events(5'000, 3, 128, 96);
+    Aedat4Writer writer(dir_ / "good.aedat4", {.resolution = {128, 96}, .events_per_packet = 1000});
+    writer.write_events(events_);
+    writer.write_imu(make_imu(50));
+    writer.close();
+    good_ = bytes_of(dir_ / "good.aedat4");
+    Aedat4Reader reader(dir_ / "good.aedat4");
+    packets_ = reader.packets();
+  }
+  std::filesystem::path with(const std::string& bytes) {
+    write_bytes(dir_ / "bad.aedat4", bytes);
+    return dir_ / "bad.aedat4";
+  }
+  test::TempDir dir_;
+  EventBuffer events_;
+  std::string good_;
+  std::vector<Aedat4Packet> packets_;
+};
+
+TEST_F(DamagedAedat4, NotAnAedat4File) {
+  EXPECT_NE(error_of(with("t,x,y,p\n1,2,3,1\n4,5,6,0\n")).find("byte 0: not an AEDAT 4.0 file"), std::string::npos);
+  EXPECT_NE(error_of(with("")).find("byte 0: too short"), std::string::npos);
+}
+
+TEST_F(DamagedAedat4, TruncatedInsideAPacket) {
+  // Cut in the middle of the third packet: no data table left, the scan finds the cut.
+  const auto& p = packets_[2];
+  const std::string cut = good_.substr(0, static_cast<std::size_t>(p.body_offset + p.size / 2));
+  const std::string message = error_of(with(cut));
+  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": packet of"), std::string::npos) << message;
+  EXPECT_NE(message.find("runs past the end"), std::string::npos) << message;
+  // Asked to, the reader skips the broken tail and reads the two whole packets.
+  Aedat4Reader lenient(dir_ / "bad.aedat4", {.skip_damaged_packets = true});
+  EXPECT_EQ(read_all(lenient).size(), 2000u);
+  EXPECT_EQ(lenient.damaged_packets(), 1);
+}
+
+TEST_F(DamagedAedat4, CorruptPacketBody) {
+  std::string b = good_;
+  const auto& p = packets_[1];
+  for (int i = 8; i < 40; ++i) b[static_cast<std::size_t>(p.body_offset + i)] ^= 0x5a;
+  const std::string message = error_of(with(b));
+  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": damaged packet"), std::string::npos) << message;
+  Aedat4Reader lenient(dir_ / "bad.aedat4", {.skip_damaged_packets = true});
+  EXPECT_EQ(read_all(lenient).size(), 4000u);
+  EXPECT_EQ(lenient.damaged_packets(), 1);
+}
+
+TEST_F(DamagedAedat4, WrongSizeFieldWithoutATable) {
+  std::string b = good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size));
+  const std::int32_t huge = 1 << 30;
+  std::memcpy(&b[static_cast<std::size_t>(packets_[0].body_offset - 4)], &huge, 4);
+  EXPECT_NE(error_of(with(b)).find("runs past the end"), std::string::npos);
+  const std::int32_t negative = -5;
+  std::memcpy(&b[static_cast<std::size_t>(packets_[0].body_offset - 4)], &negative, 4);
+  EXPECT_NE(error_of(with(b)).find("packet of -5 bytes"), std::string::npos);
+}
+
+TEST_F(DamagedAedat4, UnknownStreamIdWithoutATable) {
+  std::string b = good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size));
+  const std::int32_t id = 9;
+  std::memcpy(&b[static_cast<std::size_t>(packets_[0].body_offset - 8)], &id, 4);
+  EXPECT_NE(error_of(with(b)).find("unknown stream id 9"), std::string::npos);
+}
+
+TEST_F(DamagedAedat4, DamagedDataTableFallsBackToTheScan) {
+  std::string b = good_;
+  const std::int64_t table = packets_.back().body_offset + packets_.back().size;
+  for (std::size_t i = static_cast<std::size_t>(table) + 4; i < b.size(); ++i) b[i] = 'x';
+  Aedat4Reader reader(with(b));
+  EXPECT_FALSE(reader.has_data_table());
+  EXPECT_EQ(read_all(reader), events_);
+}
+
+TEST_F(DamagedAedat4, UnknownCompressionAndDamagedHeader) {
+  flatbuffers::FlatBufferBuilder fbb;
+  fbb.ForceDefaults(true);
+  const auto info = fbb.CreateString("<dv></dv>");
+  fbb.FinishSizePrefixed(aedat4::fb::CreateIoHeader(fbb, static_cast<aedat4::fb::Compression>(7), -1, info), "IOHE");
+  const std::string header(reinterpret_cast<const char*>(fbb.GetBufferPointer()), fbb.GetSize());
+  EXPECT_NE(error_of(with("#!AER-DAT4.0\r\n" + header)).find("byte 14: unknown compression type 7"), std::string::npos);
+  std::string b = good_;
+  b[20] ^= 0x7f;  // inside the header's flatbuffer
+  EXPECT_NE(error_of(with(b)).find("byte 14"), std::string::npos);
+}
+
+TEST_F(DamagedAedat4, EventOutsideTheDeclaredSensor) {
+  test::TempDir dir;
+  // Declared 64x48, events up to 127x95.
+  Aedat4Writer writer(dir / "wide.aedat4", {.compression = Aedat4Compression::none, .resolution = {64, 48}});
+  writer.write_events(events_);
+  writer.close();
+  EXPECT_NE(error_of(dir / "wide.aedat4").find("outside the 64x48 sensor"), std::string::npos);
+}
+
+TEST_F(DamagedAedat4, ThousandsOfMutationsNeverCrash) {
+  // Property: any damage gives data or an InputError; nothing else, never a read past a buffer
+  // (run under the asan preset for the memory half of that promise).
+  std::mt19937 rng(77);
+  int errors = 0, readable = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string b = good_;
+    const int kind = trial % 4;
+    if (kind == 0) {  // flip bytes anywhere
+      for (int k = 0; k < 1 + static_cast<int>(rng() % 8); ++k) b[rng() % b.size()] = static_cast<char>(rng());
+    } else if (kind == 1) {  // truncate
+      b.resize(rng() % b.size());
+    } else if (kind == 2) {  // flip in the header and the first packets, where structure lives
+      for (int k = 0; k < 1 + static_cast<int>(rng() % 3); ++k) b[rng() % std::min<std::size_t>(b.size(), 600)] ^= static_cast<char>(1 + rng() % 255);
+    } else {  // insert or delete a run
+      const std::size_t at = rng() % b.size();
+      if (rng() % 2) b.insert(at, std::string(1 + rng() % 16, static_cast<char>(rng()))); else b.erase(at, 1 + rng() % 16);
+    }
+    for (const bool lenient : {false, true}) {
+      try {
+        Aedat4Reader reader(with(b), {.skip_damaged_packets = lenient});
+        // A flipped digit in the header's XML may declare another size: check against it.
+        const cv::Size declared = reader.event_stream() ? reader.event_stream()->resolution : cv::Size();
+        for (const Event& e : read_all(reader)) {
+          if (declared.width > 0) {
+            ASSERT_LT(e.x, declared.width);
+            ASSERT_LT(e.y, declared.height);
+          }
+        }
+        reader.read_imu();
+        reader.read_triggers();
+        ++readable;
+      } catch (const InputError&) {
+        ++errors;
+      }
+    }
+  }
+  EXPECT_GT(errors, 100);
+  EXPECT_GT(readable, 100);
+}
+
+TEST(Aedat4, CompressionNames) {
+  EXPECT_EQ(parse_aedat4_compression("zstd-high"), Aedat4Compression::zstd_high);
+  EXPECT_EQ(to_string(Aedat4Compression::lz4_high), "lz4-high");
+  EXPECT_THROW(parse_aedat4_compression("gzip"), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt
