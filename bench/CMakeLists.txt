@@ -14,3 +14,4 @@ evalt_add_bench(gradient_scored_fast_bench features/gradient_scored_fast_bench.c
 evalt_add_bench(flow_bench flow/flow_bench.cpp)
 evalt_add_bench(derotation_bench geometry/derotation_bench.cpp)
 target_link_libraries(derotation_bench PRIVATE opencv_calib3d)
+evalt_add_bench(aedat4_bench io/aedat4_bench.cpp)
