@@ -21,7 +21,7 @@ endif()
 include(GNUInstallDirs)
 include(cmake/EvaltWarnings.cmake)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d video)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -64,6 +64,10 @@ add_library(evalt
   src/io/aedat4/compression.cpp
   src/io/aedat4/stream_xml.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
+  src/sim/trajectory.cpp
+  src/sim/scene.cpp
+  src/sim/event_camera.cpp
+  src/sim/flight_simulator.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
@@ -74,7 +78,7 @@ target_include_directories(evalt PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${EVALT_FBS_DIR})
 target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
-target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
+target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 
 if(EVALT_BUILD_APPS)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <unistd.h>
 #include <optional>
 #include <exception>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "evalt/io/csv_event_writer.hpp"
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
+#include "evalt/sim/flight_simulator.hpp"
 
 namespace {
 
@@ -157,6 +159,25 @@ int main(int argc, char** argv) {
   convert_cmd->add_option("--width", convert_width, "sensor width for AEDAT4 output from text input");
   convert_cmd->add_option("--height", convert_height, "sensor height for AEDAT4 output from text input");
 
+  auto* sim_cmd = app.add_subcommand("simulate", "Simulate an event-camera flight with ground truth into a flight folder");
+  evalt::sim::FlightSimulatorConfig sim;
+  std::string sim_out, sim_scenario = "mission", sim_sensitivity = "medium", sim_format = "aedat4", sim_texture;
+  int sim_width = 640, sim_height = 480;
+  unsigned long long sim_seed = 1;
+  sim_cmd->add_option("--out", sim_out, "flight folder to write")->required();
+  sim_cmd->add_option("--scenario", sim_scenario, "mission, cruise, turn, landing or rotation")->capture_default_str();
+  sim_cmd->add_option("--duration", sim.duration_s, "seconds (default: the scenario's length)");
+  sim_cmd->add_option("--seed", sim_seed, "random seed")->capture_default_str();
+  sim_cmd->add_option("--width", sim_width, "sensor width, pixels")->capture_default_str();
+  sim_cmd->add_option("--height", sim_height, "sensor height, pixels")->capture_default_str();
+  sim_cmd->add_option("--efps", sim.efps, "readout frames per second (100..15000; 0: continuous)")->capture_default_str();
+  sim_cmd->add_option("--sensitivity", sim_sensitivity, "very-low, low, medium, high, very-high")->capture_default_str();
+  sim_cmd->add_option("--lux", sim.lux, "scene illumination (low light: ~50)")->capture_default_str();
+  sim_cmd->add_option("--texture", sim_texture, "ground texture image (tiled, mirrored)");
+  sim_cmd->add_option("--texture-scale", sim.texture_metres_per_pixel, "metres per texture pixel")->capture_default_str();
+  sim_cmd->add_option("--buildings", sim.buildings, "box buildings beside the path")->capture_default_str();
+  sim_cmd->add_option("--format", sim_format, "events file: aedat4 or csv")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -173,6 +194,27 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) {
       print_info(info_file, evalt::describe_event_file(info_file, info_decode), info_json);
+      return 0;
+    }
+    if (*sim_cmd) {
+      sim.scenario = evalt::sim::parse_scenario(sim_scenario);
+      sim.sensitivity = evalt::sim::parse_sensitivity(sim_sensitivity);
+      sim.resolution = {sim_width, sim_height};
+      sim.seed = sim_seed;
+      if (!sim_texture.empty()) sim.texture = sim_texture;
+      if (sim_format != "aedat4" && sim_format != "csv") throw evalt::ConfigError("--format must be aedat4 or csv, got '" + sim_format + "'");
+      sim.aedat4 = sim_format == "aedat4";
+      if (sim.efps != 0 && (sim.efps < 100 || sim.efps > 15000)) throw evalt::ConfigError("--efps must be 100..15000 (or 0)");
+      const bool tty = isatty(fileno(stderr)) != 0;
+      const auto summary = evalt::sim::simulate_flight(sim, sim_out, [&](double f) {
+        if (tty) std::fprintf(stderr, "\rsimulating %s: %5.1f %%", sim_scenario.c_str(), 100 * f);
+      });
+      if (tty) std::fprintf(stderr, "\n");
+      std::printf("simulated %s: %.1f s of flight, %lld events (%.2f MEPS mean), %lld rendered images, %.1f s wall "
+                  "(%.2f simulated s per wall s) into %s\n",
+                  sim_scenario.c_str(), summary.simulated_s, static_cast<long long>(summary.events),
+                  summary.events / summary.simulated_s * 1e-6, static_cast<long long>(summary.steps), summary.wall_s,
+                  summary.simulated_s / summary.wall_s, sim_out.c_str());
       return 0;
     }
     if (*convert_cmd) {

@@ -1,0 +1,83 @@
+#pragma once
+/// @file
+/// The DVS pixel model of the simulator: log-intensity change detection with per-pixel
+/// thresholds, refractory period, photoreceptor bandwidth, background activity and the
+/// DVXplorer's frame-synchronous readout.
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "evalt/core/event.hpp"
+
+namespace evalt::sim {
+
+/// The DVXplorer's sensitivity presets and our contrast thresholds for them. The thesis
+/// (table 5.1) lists the bias register values 15, 12, 9, 5, 2 for very-low .. very-high; we map
+/// a register value r to the log-intensity contrast threshold C = 0.03 r (0.45 .. 0.06): a
+/// linear reading of the register, since the chip's own curve is not published.
+enum class Sensitivity { very_low, low, medium, high, very_high };
+
+Sensitivity parse_sensitivity(std::string_view name);
+std::string_view to_string(Sensitivity s) noexcept;
+/// The contrast threshold of a preset (log units).
+double contrast_threshold(Sensitivity s) noexcept;
+
+/// EventCamera's parameters.
+struct EventCameraConfig {
+  double contrast_on = 0.27;          ///< ON threshold, log units, > 0
+  double contrast_off = 0.27;         ///< OFF threshold, log units, > 0
+  double threshold_mismatch = 0.03;   ///< per-pixel threshold spread, standard deviation as a fraction, >= 0
+  std::int64_t refractory_us = 100;   ///< a pixel is blind this long after an event, >= 0
+  /// Photoreceptor cut-off frequency at `lux`, Hz; it scales with the illumination, so low light
+  /// smears fast changes (0 disables the low-pass).
+  double cutoff_hz_at_1000_lux = 2000;
+  double lux = 1000;                  ///< scene illumination, > 0
+  /// Background activity per pixel at 1000 lux, Hz; it grows as 1000 / lux in dimmer light.
+  double noise_rate_hz = 0.05;
+  /// Readout frames per second (EFPS): timestamps are quantised up to the next readout, and a
+  /// pixel fires at most once per polarity and readout. 0 keeps continuous timestamps.
+  int efps = 1000;
+  std::uint64_t seed = 1;
+};
+
+/// Converts a sequence of log-intensity images into events.
+///
+/// Between two rendered images the log intensity of each pixel is taken as linear in time;
+/// each crossing of the pixel's reference level plus or minus its threshold is an event at the
+/// interpolated crossing time, so a large change produces several events in one step, and the
+/// reference moves by one threshold per event. A crossing during the refractory period is lost
+/// (the reference still moves, as the pixel's reset would). The renderer must step so that the
+/// image moves by well under a pixel between images.
+class EventCamera {
+public:
+  using Config = EventCameraConfig;
+
+  /// Validates the config; throws `ConfigError`.
+  EventCamera(cv::Size resolution, Config config);
+
+  /// Starts from `log_image` (CV_32F) at `t_us`: every reference equals the current level.
+  void reset(const cv::Mat& log_image, std::int64_t t_us);
+  /// Advances to `log_image` at `t_us` (> previous) and appends the step's events to `out` in
+  /// time order (ties by row, column, polarity: deterministic for any thread count).
+  void step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out);
+
+  std::int64_t time_us() const noexcept { return t_us_; }
+
+private:
+  bool emit(std::size_t pixel, std::int64_t t, bool on, Event& e);
+
+  cv::Size size_;
+  Config config_;
+  double readout_us_ = 0;
+  std::vector<float> reference_, level_;   // per pixel: reference, (filtered) current level
+  std::vector<float> threshold_on_, threshold_off_;
+  std::vector<std::int64_t> refractory_until_, last_slot_on_, last_slot_off_;
+  std::vector<EventBuffer> chunks_;
+  std::int64_t t_us_ = 0;
+  std::uint64_t step_index_ = 0;
+};
+
+}  // namespace evalt::sim

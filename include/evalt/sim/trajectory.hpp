@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Smooth fixed-wing trajectories with exact rates, for the flight simulator.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace evalt::sim {
+
+/// The flights `evalt simulate --scenario` offers.
+enum class Scenario {
+  mission,   ///< thesis 5.1: 20 m -> 15 m -> 20 m, a 30 degree turn, landing approach; ~100 s
+  cruise,    ///< straight and level at 20 m, 15 m/s
+  turn,      ///< sustained 40 degree bank at 20 m
+  landing,   ///< the mission's final 25 s: approach from 20 m to touchdown
+  rotation,  ///< camera fixed at 3 m, yawing +-60 degrees, peak 150 deg/s (the thesis' servo test)
+};
+
+/// Parses a scenario name; throws `ConfigError` otherwise.
+Scenario parse_scenario(std::string_view name);
+std::string_view to_string(Scenario s) noexcept;
+
+/// The aircraft's state at one instant. World frame: north-east-down, ground at z = 0.
+struct FlightState {
+  double t = 0;                                      ///< seconds from the start
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, NED; altitude is -z
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< ground velocity, m/s, NED
+  Eigen::Matrix3d R_world_body = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d rate_body = Eigen::Vector3d::Zero();  ///< angular rate, body frame, rad/s
+  double roll = 0, pitch = 0, yaw = 0;               ///< Euler angles ZYX, rad
+  double airspeed = 0;                               ///< m/s
+  double altitude = 0;                               ///< m above the ground
+  std::string_view phase;                            ///< cruise, descent, climb, turn, landing, static
+};
+
+/// A C2-smooth scalar profile through keyframes (value held between them, quintic
+/// smoothstep transitions): value, first and second derivative are continuous.
+class SmoothProfile {
+public:
+  struct Key {
+    double t, value;
+  };
+  SmoothProfile() = default;
+  explicit SmoothProfile(std::vector<Key> keys);
+  /// Value, first and second derivative at t (held constant outside the keys).
+  void eval(double t, double& v, double& dv, double& ddv) const;
+  double operator()(double t) const;
+
+private:
+  std::vector<Key> keys_;
+};
+
+/// Kinematics of a coordinated fixed-wing flight, built from altitude, airspeed and bank
+/// profiles: heading rate g tan(bank) / V, flight-path angle asin(climb rate / V), a constant
+/// angle of attack, attitude R = Rz(heading) Ry(flight path) Rx(bank) Ry(angle of attack), and
+/// the body rates from the profiles' analytic derivatives (not by differencing attitudes).
+/// A steady wind makes the ground velocity differ from the air velocity.
+class Trajectory {
+public:
+  struct Config {
+    Scenario scenario = Scenario::mission;
+    double duration_s = 0;  ///< 0: the scenario's own length; shorter cuts it, longer extends its end
+    Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();  ///< m/s
+    double angle_of_attack_deg = 3.0;
+  };
+
+  explicit Trajectory(Config config);
+
+  FlightState state(double t) const;
+  double duration() const noexcept { return duration_; }
+
+private:
+  struct Phase {
+    double t_end;
+    std::string_view name;
+  };
+  struct Sample {
+    double x, y, heading;
+  };
+
+  Config config_;
+  double duration_ = 0;
+  SmoothProfile altitude_, airspeed_, bank_, yaw_;  // yaw_: rotation scenario only
+  std::vector<Phase> phases_;
+  std::vector<Sample> table_;  // 1 kHz: position and heading, integrated
+  static constexpr double table_dt = 1e-3;
+};
+
+}  // namespace evalt::sim

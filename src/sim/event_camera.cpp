@@ -1,0 +1,168 @@
+#include "evalt/sim/event_camera.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt::sim {
+
+Sensitivity parse_sensitivity(std::string_view name) {
+  if (name == "very-low") return Sensitivity::very_low;
+  if (name == "low") return Sensitivity::low;
+  if (name == "medium") return Sensitivity::medium;
+  if (name == "high") return Sensitivity::high;
+  if (name == "very-high") return Sensitivity::very_high;
+  throw ConfigError("unknown sensitivity '" + std::string(name) + "' (very-low, low, medium, high, very-high)");
+}
+
+std::string_view to_string(Sensitivity s) noexcept {
+  switch (s) {
+    case Sensitivity::very_low: return "very-low";
+    case Sensitivity::low: return "low";
+    case Sensitivity::medium: return "medium";
+    case Sensitivity::high: return "high";
+    case Sensitivity::very_high: return "very-high";
+  }
+  return "?";
+}
+
+double contrast_threshold(Sensitivity s) noexcept {
+  static constexpr int registers[] = {15, 12, 9, 5, 2};  // thesis table 5.1
+  return 0.03 * registers[static_cast<int>(s)];
+}
+
+EventCamera::EventCamera(cv::Size resolution, Config config) : size_(resolution), config_(config) {
+  const auto fail = [](const std::string& m) { throw ConfigError("EventCamera: " + m); };
+  if (size_.width < 1 || size_.height < 1 || size_.width > 32767 || size_.height > 32767) fail("bad resolution");
+  if (!(config_.contrast_on > 0) || !(config_.contrast_off > 0)) fail("contrast thresholds must be > 0");
+  if (!(config_.threshold_mismatch >= 0 && config_.threshold_mismatch < 0.5)) fail("threshold_mismatch must be 0..0.5");
+  if (config_.refractory_us < 0) fail("refractory_us must be >= 0");
+  if (!(config_.lux > 0)) fail("lux must be > 0");
+  if (!(config_.noise_rate_hz >= 0) || !(config_.cutoff_hz_at_1000_lux >= 0)) fail("rates must be >= 0");
+  if (config_.efps < 0 || config_.efps > 1'000'000) fail("efps must be 0..1000000");
+  readout_us_ = config_.efps > 0 ? 1e6 / config_.efps : 0.0;
+  const auto n = static_cast<std::size_t>(size_.area());
+  reference_.assign(n, 0);
+  level_.assign(n, 0);
+  threshold_on_.resize(n);
+  threshold_off_.resize(n);
+  std::mt19937_64 rng(config_.seed);
+  std::normal_distribution<double> mismatch(1.0, config_.threshold_mismatch);
+  for (std::size_t i = 0; i < n; ++i) {
+    threshold_on_[i] = static_cast<float>(config_.contrast_on * std::max(0.2, mismatch(rng)));
+    threshold_off_[i] = static_cast<float>(config_.contrast_off * std::max(0.2, mismatch(rng)));
+  }
+  refractory_until_.assign(n, std::numeric_limits<std::int64_t>::min());
+  last_slot_on_.assign(n, std::numeric_limits<std::int64_t>::min());
+  last_slot_off_.assign(n, std::numeric_limits<std::int64_t>::min());
+}
+
+void EventCamera::reset(const cv::Mat& log_image, std::int64_t t_us) {
+  CV_Assert(log_image.type() == CV_32F && log_image.size() == size_);
+  for (int y = 0; y < size_.height; ++y) {
+    const float* row = log_image.ptr<float>(y);
+    for (int x = 0; x < size_.width; ++x) {
+      const auto i = static_cast<std::size_t>(y * size_.width + x);
+      reference_[i] = level_[i] = row[x];
+    }
+  }
+  t_us_ = t_us;
+}
+
+bool EventCamera::emit(std::size_t i, std::int64_t t, bool on, Event& e) {
+  if (t < refractory_until_[i]) return false;
+  if (readout_us_ > 0) {
+    // The synchronous readout reports the event at the end of its readout period.
+    const auto slot = static_cast<std::int64_t>(std::ceil(static_cast<double>(t) / readout_us_));
+    std::int64_t& last = on ? last_slot_on_[i] : last_slot_off_[i];
+    if (slot == last) return false;  // one event per pixel and polarity per readout
+    last = slot;
+    t = std::llround(static_cast<double>(slot) * readout_us_);
+  }
+  refractory_until_[i] = t + config_.refractory_us;
+  e.t = t;
+  e.x = static_cast<std::uint16_t>(i % static_cast<std::size_t>(size_.width));
+  e.y = static_cast<std::uint16_t>(i / static_cast<std::size_t>(size_.width));
+  e.polarity = on ? 1 : 0;
+  return true;
+}
+
+void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out) {
+  CV_Assert(log_image.type() == CV_32F && log_image.size() == size_);
+  if (t_us <= t_us_) throw ConfigError("EventCamera::step: time must increase");
+  const std::int64_t t0 = t_us_;
+  const double dt_us = static_cast<double>(t_us - t0);
+  const double cutoff = config_.cutoff_hz_at_1000_lux * config_.lux / 1000.0;
+  // First-order photoreceptor: the level follows the input with time constant 1 / (2 pi fc).
+  const float follow = cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * 3.14159265358979 * cutoff)) : 1.0f;
+
+  const int chunk_rows = 16;
+  const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;
+  chunks_.resize(static_cast<std::size_t>(chunks));
+  cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
+    for (int c = r.start; c < r.end; ++c) {
+      EventBuffer& events = chunks_[static_cast<std::size_t>(c)];
+      events.clear();
+      Event e;
+      for (int y = c * chunk_rows; y < std::min(size_.height, (c + 1) * chunk_rows); ++y) {
+        const float* row = log_image.ptr<float>(y);
+        for (int x = 0; x < size_.width; ++x) {
+          const auto i = static_cast<std::size_t>(y * size_.width + x);
+          const float l0 = level_[i];
+          const float l1 = l0 + follow * (row[x] - l0);
+          level_[i] = l1;
+          const float span = l1 - l0;
+          float& ref = reference_[i];
+          // Crossings upward, then downward (a linear step can only go one way).
+          while (l1 - ref >= threshold_on_[i]) {
+            ref += threshold_on_[i];
+            const double frac = span != 0 ? std::clamp((ref - l0) / span, 0.0f, 1.0f) : 1.0;
+            const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
+            if (emit(i, t, true, e)) events.push_back(e);
+          }
+          while (ref - l1 >= threshold_off_[i]) {
+            ref -= threshold_off_[i];
+            const double frac = span != 0 ? std::clamp((ref - l0) / span, 0.0f, 1.0f) : 1.0;
+            const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
+            if (emit(i, t, false, e)) events.push_back(e);
+          }
+        }
+      }
+    }
+  });
+
+  const std::size_t first = out.size();
+  for (const EventBuffer& c : chunks_) out.insert(out.end(), c.begin(), c.end());
+
+  // Background activity: a Poisson number of events at random pixels and times. One RNG per
+  // step, seeded by the step's index: the same for any thread count.
+  const double rate = config_.noise_rate_hz * 1000.0 / config_.lux * static_cast<double>(size_.area());
+  if (rate > 0) {
+    std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull + step_index_);
+    std::poisson_distribution<long long> count(rate * dt_us * 1e-6);
+    const long long n = count(rng);
+    std::uniform_int_distribution<std::size_t> pixel(0, static_cast<std::size_t>(size_.area()) - 1);
+    std::uniform_int_distribution<std::int64_t> when(1, t_us - t0);
+    Event e;
+    for (long long k = 0; k < n; ++k) {
+      const std::size_t i = pixel(rng);
+      const bool on = (rng() & 1) != 0;
+      if (emit(i, t0 + when(rng), on, e)) out.push_back(e);
+    }
+  }
+  std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), [](const Event& a, const Event& b) {
+    if (a.t != b.t) return a.t < b.t;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.x != b.x) return a.x < b.x;
+    return a.polarity < b.polarity;
+  });
+  t_us_ = t_us;
+  ++step_index_;
+}
+
+}  // namespace evalt::sim

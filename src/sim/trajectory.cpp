@@ -1,0 +1,212 @@
+#include "evalt/sim/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt::sim {
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+constexpr double deg = pi / 180.0;
+constexpr double gravity = 9.81;
+
+Eigen::Matrix3d Rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d Ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view name) {
+  if (name == "mission") return Scenario::mission;
+  if (name == "cruise") return Scenario::cruise;
+  if (name == "turn") return Scenario::turn;
+  if (name == "landing") return Scenario::landing;
+  if (name == "rotation") return Scenario::rotation;
+  throw ConfigError("unknown scenario '" + std::string(name) + "' (mission, cruise, turn, landing, rotation)");
+}
+
+std::string_view to_string(Scenario s) noexcept {
+  switch (s) {
+    case Scenario::mission: return "mission";
+    case Scenario::cruise: return "cruise";
+    case Scenario::turn: return "turn";
+    case Scenario::landing: return "landing";
+    case Scenario::rotation: return "rotation";
+  }
+  return "?";
+}
+
+SmoothProfile::SmoothProfile(std::vector<Key> keys) : keys_(std::move(keys)) {
+  for (std::size_t i = 1; i < keys_.size(); ++i) {
+    if (!(keys_[i].t > keys_[i - 1].t)) throw ConfigError("SmoothProfile: key times must increase");
+  }
+}
+
+void SmoothProfile::eval(double t, double& v, double& dv, double& ddv) const {
+  dv = ddv = 0;
+  if (keys_.empty()) {
+    v = 0;
+    return;
+  }
+  if (t <= keys_.front().t) {
+    v = keys_.front().value;
+    return;
+  }
+  if (t >= keys_.back().t) {
+    v = keys_.back().value;
+    return;
+  }
+  const auto it = std::upper_bound(keys_.begin(), keys_.end(), t, [](double x, const Key& k) { return x < k.t; });
+  const Key& b = *it;
+  const Key& a = *std::prev(it);
+  const double T = b.t - a.t, u = (t - a.t) / T, d = b.value - a.value;
+  // Quintic smoothstep: s(0) = 0, s(1) = 1, s' and s'' vanish at both ends.
+  const double s = u * u * u * (10 + u * (-15 + 6 * u));
+  const double s1 = 30 * u * u * (1 - u) * (1 - u);
+  const double s2 = 60 * u * (1 - u) * (1 - 2 * u);
+  v = a.value + d * s;
+  dv = d * s1 / T;
+  ddv = d * s2 / (T * T);
+}
+
+double SmoothProfile::operator()(double t) const {
+  double v, dv, ddv;
+  eval(t, v, dv, ddv);
+  return v;
+}
+
+Trajectory::Trajectory(Config config) : config_(config) {
+  double natural = 0;
+  switch (config_.scenario) {
+    case Scenario::mission:
+      // Thesis 5.1: descend 20 -> 15 m, climb back, turn with up to 30 degrees of bank to line
+      // up, then the approach to touchdown (camera 0.5 m above the ground).
+      altitude_ = SmoothProfile({{0, 20}, {8, 20}, {20, 15}, {26, 15}, {38, 20}, {72, 20}, {97, 0.5}, {100, 0.5}});
+      airspeed_ = SmoothProfile({{0, 15}, {60, 15}, {72, 13.5}, {97, 11.5}, {100, 11.5}});
+      bank_ = SmoothProfile({{0, 0}, {44, 0}, {48, 30 * deg}, {55, 30 * deg}, {59, 0}, {100, 0}});
+      phases_ = {{8, "cruise"}, {20, "descent"}, {26, "cruise"}, {38, "climb"}, {44, "cruise"}, {59, "turn"},
+                 {72, "cruise"}, {100.0 + 1e9, "landing"}};
+      natural = 100;
+      break;
+    case Scenario::landing:
+      altitude_ = SmoothProfile({{0, 20}, {25, 0.5}, {28, 0.5}});
+      airspeed_ = SmoothProfile({{0, 13.5}, {25, 11.5}});
+      phases_ = {{1e9, "landing"}};
+      natural = 25;
+      break;
+    case Scenario::cruise:
+      altitude_ = SmoothProfile({{0, 20}});
+      airspeed_ = SmoothProfile({{0, 15}});
+      phases_ = {{1e9, "cruise"}};
+      natural = 20;
+      break;
+    case Scenario::turn:
+      altitude_ = SmoothProfile({{0, 20}});
+      airspeed_ = SmoothProfile({{0, 15}});
+      bank_ = SmoothProfile({{0, 0}, {1, 0}, {5, 40 * deg}});
+      phases_ = {{1, "cruise"}, {1e9, "turn"}};
+      natural = 30;
+      break;
+    case Scenario::rotation:
+      altitude_ = SmoothProfile({{0, 3}});
+      phases_ = {{1e9, "static"}};
+      natural = 10;
+      break;
+  }
+  duration_ = config_.duration_s > 0 ? config_.duration_s : natural;
+  if (!(duration_ > 0 && duration_ < 3600)) throw ConfigError("Trajectory: duration must be in (0, 3600) s");
+  if (!(std::abs(config_.angle_of_attack_deg) < 20)) throw ConfigError("Trajectory: |angle_of_attack_deg| must be < 20");
+
+  // Integrate heading and horizontal position at 1 kHz (trapezoid): smooth inputs, so the
+  // interpolation error between samples is far below a millimetre.
+  const std::size_t n = static_cast<std::size_t>(std::ceil(duration_ / table_dt)) + 2;
+  table_.resize(n);
+  double x = 0, y = 0, heading = 0;
+  Eigen::Vector2d v_prev(0, 0);
+  double heading_rate_prev = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * table_dt;
+    double V = 0, dV = 0, ddV = 0, h, dh, ddh, mu, dmu, ddmu;
+    airspeed_.eval(t, V, dV, ddV);
+    altitude_.eval(t, h, dh, ddh);
+    bank_.eval(t, mu, dmu, ddmu);
+    const double heading_rate = V > 1 ? gravity * std::tan(mu) / V : 0.0;
+    if (i > 0) heading += 0.5 * (heading_rate + heading_rate_prev) * table_dt;
+    const double gamma = V > 1 ? std::asin(std::clamp(dh / V, -0.9, 0.9)) : 0.0;
+    const Eigen::Vector2d v(V * std::cos(gamma) * std::cos(heading) + config_.wind_ned.x(),
+                            V * std::cos(gamma) * std::sin(heading) + config_.wind_ned.y());
+    if (i > 0) {
+      x += 0.5 * (v.x() + v_prev.x()) * table_dt;
+      y += 0.5 * (v.y() + v_prev.y()) * table_dt;
+    }
+    table_[i] = {x, y, heading};
+    v_prev = v;
+    heading_rate_prev = heading_rate;
+  }
+}
+
+FlightState Trajectory::state(double t) const {
+  t = std::clamp(t, 0.0, duration_);
+  FlightState s;
+  s.t = t;
+  double V, dV, ddV, h, dh, ddh, mu, dmu, ddmu;
+  airspeed_.eval(t, V, dV, ddV);
+  altitude_.eval(t, h, dh, ddh);
+  bank_.eval(t, mu, dmu, ddmu);
+  const double u = t / table_dt;
+  const auto i = std::min(static_cast<std::size_t>(u), table_.size() - 2);
+  const double f = u - static_cast<double>(i);
+  const Sample& a = table_[i];
+  const Sample& b = table_[i + 1];
+  const double heading = a.heading + f * (b.heading - a.heading);
+  s.altitude = h;
+  s.airspeed = V;
+  for (const Phase& p : phases_) {
+    if (t < p.t_end) {
+      s.phase = p.name;
+      break;
+    }
+  }
+
+  if (config_.scenario == Scenario::rotation) {
+    // Yaw +-60 degrees, sinusoidal, peak rate 150 deg/s; pitch and roll level.
+    const double A = 60 * deg, w = 150 * deg / A;
+    const double yaw = A * std::sin(w * t), yaw_rate = A * w * std::cos(w * t);
+    s.position = Eigen::Vector3d(0, 0, -h);
+    s.R_world_body = Rz(yaw);
+    s.rate_body = Eigen::Vector3d(0, 0, yaw_rate);
+    s.yaw = yaw;
+    return s;
+  }
+
+  const double alpha = config_.angle_of_attack_deg * deg;
+  const double heading_rate = V > 1 ? gravity * std::tan(mu) / V : 0.0;
+  const double ratio = V > 1 ? std::clamp(dh / V, -0.9, 0.9) : 0.0;
+  const double gamma = std::asin(ratio);
+  // d/dt asin(h'/V) = (h'' V - h' V') / (V^2 cos gamma)
+  const double gamma_rate = V > 1 ? (ddh * V - dh * dV) / (V * V * std::cos(gamma)) : 0.0;
+
+  // NED flight-path angle is a pitch-up rotation: Ry(+gamma) raises the nose.
+  const Eigen::Matrix3d A = Rz(heading), B = Ry(gamma), C = Rx(mu), D = Ry(alpha);
+  s.R_world_body = A * B * C * D;
+  // omega_body = D^T C^T B^T (psi' z) + D^T C^T (gamma' y) + D^T (mu' x); alpha is constant.
+  s.rate_body = D.transpose() * C.transpose() * B.transpose() * Eigen::Vector3d(0, 0, heading_rate) +
+                D.transpose() * C.transpose() * Eigen::Vector3d(0, gamma_rate, 0) +
+                D.transpose() * Eigen::Vector3d(dmu, 0, 0);
+  s.position = Eigen::Vector3d(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), -h);
+  s.velocity = Eigen::Vector3d(V * std::cos(gamma) * std::cos(heading), V * std::cos(gamma) * std::sin(heading),
+                               -V * std::sin(gamma)) +
+               config_.wind_ned;
+  const Eigen::Matrix3d& R = s.R_world_body;
+  s.pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  s.roll = std::atan2(R(2, 1), R(2, 2));
+  s.yaw = std::atan2(R(1, 0), R(0, 0));
+  return s;
+}
+
+}  // namespace evalt::sim

@@ -1,0 +1,129 @@
+#include "evalt/sim/event_camera.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include <opencv2/core.hpp>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt::sim {
+namespace {
+
+EventCameraConfig ideal() {
+  EventCameraConfig c;
+  c.contrast_on = c.contrast_off = 0.25;
+  c.threshold_mismatch = 0;
+  c.refractory_us = 0;
+  c.cutoff_hz_at_1000_lux = 0;
+  c.noise_rate_hz = 0;
+  c.efps = 0;
+  return c;
+}
+
+cv::Mat level(float v, cv::Size s = {1, 1}) { return cv::Mat(s, CV_32F, cv::Scalar(v)); }
+
+TEST(EventCamera, ARampGivesOneEventPerThresholdAtTheCrossingTimes) {
+  EventCamera pixel({1, 1}, ideal());
+  pixel.reset(level(0.0f), 0);
+  EventBuffer out;
+  pixel.step(level(1.0f), 1000, out);  // +1.0 in log: four ON crossings, at 1/4 .. 4/4 of the step
+  ASSERT_EQ(out.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(out[static_cast<std::size_t>(k)].t, 250 * (k + 1));
+    EXPECT_EQ(out[static_cast<std::size_t>(k)].polarity, 1);
+  }
+  out.clear();
+  pixel.step(level(0.1f), 2000, out);  // down 0.9: three OFF crossings (at 0.75, 0.5, 0.25)
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].t, 1000 + std::llround(0.25 / 0.9 * 1000));
+  EXPECT_EQ(out[2].t, 1000 + std::llround(0.75 / 0.9 * 1000));
+  for (const auto& e : out) EXPECT_EQ(e.polarity, 0);
+}
+
+TEST(EventCamera, AStaticSceneIsSilentWithoutNoise) {
+  EventCamera cam({64, 48}, ideal());
+  cv::Mat img(48, 64, CV_32F);
+  cv::randu(img, -2.0, 0.0);
+  cam.reset(img, 0);
+  EventBuffer out;
+  for (int k = 1; k <= 100; ++k) cam.step(img, k * 1000, out);
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(EventCamera, NoiseAppearsAtItsRate) {
+  EventCameraConfig c = ideal();
+  c.noise_rate_hz = 10;  // per pixel
+  EventCamera cam({64, 48}, c);
+  cam.reset(level(0, {64, 48}), 0);
+  EventBuffer out;
+  for (int k = 1; k <= 100; ++k) cam.step(level(0, {64, 48}), k * 10'000, out);  // 1 s
+  EXPECT_NEAR(static_cast<double>(out.size()), 64 * 48 * 10, 64 * 48 * 10 * 0.05);
+}
+
+TEST(EventCamera, ReadoutQuantisesToTheGridWithOneEventPerPixelAndPolarity) {
+  EventCameraConfig c = ideal();
+  c.efps = 500;  // 2 ms readout
+  c.noise_rate_hz = 50;
+  EventCamera cam({32, 24}, c);
+  cv::Mat img(24, 32, CV_32F, cv::Scalar(0));
+  cam.reset(img, 0);
+  EventBuffer all, out;
+  for (int k = 1; k <= 200; ++k) {
+    img += 0.37f * static_cast<float>((k % 7) - 3);  // big swings: many crossings per step
+    out.clear();
+    cam.step(img, k * 700, out);
+    all.insert(all.end(), out.begin(), out.end());
+  }
+  ASSERT_GT(all.size(), 1000u);
+  std::map<std::tuple<int, int, int, std::int64_t>, int> per_slot;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(all[i].t % 2000, 0) << all[i].t;
+    if (i > 0) {
+      ASSERT_LE(all[i - 1].t, all[i].t);
+    }
+    ++per_slot[{all[i].x, all[i].y, all[i].polarity, all[i].t}];
+  }
+  for (const auto& [key, n] : per_slot) ASSERT_EQ(n, 1);
+}
+
+TEST(EventCamera, RefractoryPeriodDropsCrossings) {
+  EventCameraConfig c = ideal();
+  c.refractory_us = 400;
+  EventCamera pixel({1, 1}, c);
+  pixel.reset(level(0), 0);
+  EventBuffer out;
+  // Crossings at 250, 500, 750, 1000: 250 fires and blinds the pixel until 650, so 500 is
+  // lost; 750 fires (blind until 1150) and 1000 is lost.
+  pixel.step(level(1.0f), 1000, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].t, 250);
+  EXPECT_EQ(out[1].t, 750);
+}
+
+TEST(EventCamera, LowLightSmearsFastChanges) {
+  EventCameraConfig c = ideal();
+  c.cutoff_hz_at_1000_lux = 200;
+  c.lux = 1000;
+  EventCamera bright({1, 1}, c);
+  c.lux = 20;
+  EventCamera dim({1, 1}, c);
+  bright.reset(level(0), 0);
+  dim.reset(level(0), 0);
+  EventBuffer b, d;
+  bright.step(level(1.0f), 2000, b);
+  dim.step(level(1.0f), 2000, d);
+  EXPECT_GT(b.size(), d.size());
+}
+
+TEST(EventCamera, SensitivityPresets) {
+  EXPECT_DOUBLE_EQ(contrast_threshold(Sensitivity::very_low), 0.45);
+  EXPECT_DOUBLE_EQ(contrast_threshold(Sensitivity::medium), 0.27);
+  EXPECT_DOUBLE_EQ(contrast_threshold(Sensitivity::very_high), 0.06);
+  EXPECT_EQ(parse_sensitivity("high"), Sensitivity::high);
+  EXPECT_THROW(parse_sensitivity("max"), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt::sim
