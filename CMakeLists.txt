@@ -68,6 +68,10 @@ add_library(evalt
   src/sim/scene.cpp
   src/sim/event_camera.cpp
   src/sim/flight_simulator.cpp
+  src/pipeline/pipeline.cpp
+  src/pipeline/pipeline_config.cpp
+  src/pipeline/evaluation.cpp
+  src/pipeline/plot.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)

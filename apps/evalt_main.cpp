@@ -17,6 +17,7 @@
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "run_command.hpp"
 
 namespace {
 
@@ -178,6 +179,30 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--buildings", sim.buildings, "box buildings beside the path")->capture_default_str();
   sim_cmd->add_option("--format", sim_format, "events file: aedat4 or csv")->capture_default_str();
 
+  auto* run_cmd = app.add_subcommand("run", "Estimate altitude over a recorded flight and compare it with ground truth");
+  evalt::app::RunOptions run;
+  run_cmd->add_option("--flight", run.flight, "flight folder (events.aedat4|csv|txt, imu.csv, telemetry.csv, rtk.csv, camera.yaml)");
+  run_cmd->add_option("--events", run.events, "event file (AEDAT4, CSV or TXT)");
+  run_cmd->add_option("--imu", run.imu, "IMU CSV (default: the AEDAT4 file's imu stream)");
+  run_cmd->add_option("--telemetry", run.telemetry, "telemetry CSV");
+  run_cmd->add_option("--rtk", run.rtk, "ground truth CSV");
+  run_cmd->add_option("--camera", run.camera, "camera YAML");
+  run_cmd->add_option("--config", run.config, "pipeline config YAML (default: the thesis' values)");
+  run_cmd->add_option("--out", run.out, "trace CSV to write");
+  run_cmd->add_option("--report", run.report, "report JSON to write");
+  run_cmd->add_option("--plot", run.plot, "altitude plot PNG to write");
+  run_cmd->add_option("--threads", run.threads, "threads (1: sequential; 2+: FAST and LK in parallel; 0: all)")->capture_default_str();
+  run_cmd->add_option("--time-offset-us", run.time_offset_us, "added to the IMU, telemetry and RTK timestamps")->capture_default_str();
+  run_cmd->add_option("--min-gt", run.min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
+
+  auto* eval_cmd = app.add_subcommand("eval", "Error of an altitude trace against ground truth");
+  evalt::app::EvalOptions ev;
+  eval_cmd->add_option("--trace", ev.trace, "trace CSV from evalt run")->required();
+  eval_cmd->add_option("--rtk", ev.rtk, "ground truth CSV")->required();
+  eval_cmd->add_option("--report", ev.report, "report JSON to write");
+  eval_cmd->add_option("--min-gt", ev.min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
+  eval_cmd->add_option("--time-offset-us", ev.time_offset_us, "added to the RTK timestamps")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -194,6 +219,14 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) {
       print_info(info_file, evalt::describe_event_file(info_file, info_decode), info_json);
+      return 0;
+    }
+    if (*run_cmd) {
+      evalt::app::run(run);
+      return 0;
+    }
+    if (*eval_cmd) {
+      evalt::app::eval(ev);
       return 0;
     }
     if (*sim_cmd) {

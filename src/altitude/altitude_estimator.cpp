@@ -51,6 +51,7 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.min_depression_deg, 0, 89, "min_depression_deg");
   range(config_.min_angle_from_velocity_deg, 0, 89, "min_angle_from_velocity_deg");
   range(config_.max_altitude_m, 1e-3, 1e5, "max_altitude_m");
+  range(config_.angle_of_attack_deg, -20, 20, "angle_of_attack_deg");
   if (config_.min_features < 1) {
     throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
   }
@@ -64,7 +65,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   p_.clear();
   if (!(std::abs(state.airspeed) > 0.1)) return out;  // no translation, no depth
 
-  const Eigen::Vector3d V = R_body_cam_.transpose() * Eigen::Vector3d(state.airspeed, 0, 0);
+  const double aoa = config_.angle_of_attack_deg * deg;
+  const Eigen::Vector3d V = R_body_cam_.transpose() * (state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
   const Eigen::Matrix3d R_world_cam = R_world_body(state.roll, state.pitch) * R_body_cam_;
   const double min_down = std::sin(config_.min_depression_deg * deg);
   const double min_perp = std::sin(config_.min_angle_from_velocity_deg * deg) * V.norm();

@@ -44,6 +44,10 @@ struct AltitudeEstimatorConfig {
   int min_features = 3;
   /// Estimates outside this range are reported as no estimate, metres.
   double max_altitude_m = 500;
+  /// Angle of attack, degrees: the air velocity is s (cos a, 0, sin a) in the body frame. The
+  /// thesis takes a = 0 (velocity along the nose), which biases the depth of a ray 45 degrees
+  /// off the velocity by about tan(a), 5 % at a = 3 degrees.
+  double angle_of_attack_deg = 0;
 };
 
 /// The flight state at the middle of the slice pair's interval.

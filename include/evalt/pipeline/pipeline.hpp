@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// The whole method as one streaming type: events, IMU and telemetry in; one altitude result
+/// per slice out (thesis chapter 4, figure 4.1).
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string_view>
+
+#include "evalt/accumulation/edge_accumulator.hpp"
+#include "evalt/altitude/altitude_estimator.hpp"
+#include "evalt/altitude/altitude_filter.hpp"
+#include "evalt/core/event.hpp"
+#include "evalt/core/samples.hpp"
+#include "evalt/flow/sparse_flow.hpp"
+#include "evalt/geometry/camera_model.hpp"
+#include "evalt/geometry/derotation.hpp"
+#include "evalt/slicing/pi_adaptive_slicer.hpp"
+#include "evalt/slicing/slicer.hpp"
+
+namespace evalt {
+
+/// Every stage's parameters; the defaults are the thesis' values (data/config.yaml lists them).
+struct PipelineConfig {
+  /// Slicing. `slicer.window_us` is the fixed window when adaptive slicing is off.
+  SlicerConfig slicer = {};
+  bool adaptive_slicing = true;
+  PIAdaptiveSlicerConfig adaptive = {};
+  EdgeAccumulatorConfig accumulator = {};  ///< its resolution is taken from the camera
+  SparseFlowConfig flow = {};
+  DerotationMethod derotation = DerotationMethod::spherical;
+  /// Its tilt is taken from the camera. Aggregation: the median, not the thesis' mean: on the
+  /// simulated landing the mean's heavy tail gave 31 % MRE against 13 % (low-pass filter).
+  AltitudeEstimatorConfig altitude = {};
+  /// The Kalman mode, not the thesis' low-pass: the low-pass lags a descent by v / K, which
+  /// doubled the error near the ground (simulated landing: 13 % MRE against 7 %).
+  AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::kalman};
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< rad/s, IMU frame
+  /// Use telemetry ground speed instead of airspeed when the log has it.
+  bool use_groundspeed = false;
+  /// How long events wait for IMU and telemetry to catch up before they are processed anyway
+  /// (and their slices get no estimate), microseconds.
+  std::int64_t max_sensor_lag_us = 500'000;
+};
+
+/// Loads a pipeline config YAML (OpenCV FileStorage; every key optional, see data/config.yaml).
+/// Throws `InputError` naming the file and the key.
+PipelineConfig read_pipeline_config(const std::filesystem::path& path);
+
+/// What the pipeline made of one slice.
+struct SliceResult {
+  std::int64_t t_us = 0;        ///< the slice's mid-time
+  std::int64_t window_us = 0;   ///< the slice's length
+  std::size_t events = 0;
+  std::size_t features = 0;     ///< corners tracked into this slice (from the previous one)
+  std::size_t vectors = 0;      ///< flow vectors that passed the filter
+  std::optional<double> altitude_raw_m;
+  std::optional<double> altitude_m;  ///< filtered; held from the last estimate when `held`
+  bool held = false;
+  double mean_flow_px = 0;      ///< mean derotated displacement
+  /// Empty when an estimate was made; else why not ("first slice", "no events", "no features",
+  /// "no vectors", "no imu", "no telemetry", "unobservable").
+  std::string_view skip_reason;
+  double process_ms = 0;        ///< wall time spent on this slice
+  double slack_ms = 0;          ///< window - process time; negative: behind real time
+  double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
+};
+
+/// Slicer -> EdgeAccumulator -> GradientScoredFast -> PyrLK -> FlowFilter -> derotation ->
+/// AltitudeEstimator -> AltitudeFilter, with PIAdaptiveSlicer driving the window.
+///
+/// Push the three sources as they arrive, in any order between them within
+/// `max_sensor_lag_us`; each is ordered by time within itself. A slice is processed once the
+/// IMU and telemetry cover it, and its result goes to the callback. Gaps are never filled with
+/// stale data: a slice without the data it needs reports why and has no raw estimate.
+/// Displacements become velocities over the interval between the two slices' mid-times.
+class Pipeline final {
+public:
+  using Callback = std::function<void(const SliceResult&)>;
+
+  /// Validates everything; throws `ConfigError`.
+  Pipeline(PipelineConfig config, const CameraModel& camera, Callback on_slice);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  void push_events(EventView events);
+  void push_imu(std::span<const ImuSample> samples);
+  void push_telemetry(std::span<const TelemetrySample> samples);
+  /// End of all streams: processes what is left.
+  void finish();
+
+  const PipelineConfig& config() const noexcept;
+  /// The last slice's edge image and flow, for visualisation (valid in the callback).
+  const cv::Mat& edge_image() const noexcept;
+  const FlowField& flow() const noexcept;
+  const std::vector<std::uint32_t>& kept() const noexcept;
+
+private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace evalt

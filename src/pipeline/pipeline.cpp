@@ -1,0 +1,221 @@
+#include "evalt/pipeline/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <string>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+/// Telemetry linearly interpolated at t; nothing outside the samples or across a gap over 1 s.
+std::optional<TelemetrySample> telemetry_at(const std::vector<TelemetrySample>& s, std::int64_t t) {
+  if (s.empty() || t < s.front().t || t > s.back().t) return std::nullopt;
+  const auto it = std::lower_bound(s.begin(), s.end(), t, [](const TelemetrySample& x, std::int64_t v) { return x.t < v; });
+  if (it->t == t) return *it;
+  const TelemetrySample& b = *it;
+  const TelemetrySample& a = *std::prev(it);
+  if (b.t - a.t > 1'000'000) return std::nullopt;
+  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  TelemetrySample out;
+  out.t = t;
+  out.airspeed = a.airspeed + f * (b.airspeed - a.airspeed);
+  out.roll = a.roll + f * (b.roll - a.roll);
+  out.pitch = a.pitch + f * (b.pitch - a.pitch);
+  if (a.groundspeed && b.groundspeed) out.groundspeed = *a.groundspeed + f * (*b.groundspeed - *a.groundspeed);
+  return out;
+}
+
+}  // namespace
+
+struct Pipeline::State {
+  PipelineConfig config;
+  CameraModel camera;
+  Callback callback;
+  Slicer slicer;
+  PIAdaptiveSlicer adaptive;
+  EdgeAccumulator accumulator;
+  SparseFlow flow;
+  std::unique_ptr<Derotator> derotator;
+  GyroIntegrator gyro;
+  AltitudeEstimator estimator;
+  AltitudeFilter filter;
+
+  std::vector<ImuSample> imu;
+  std::vector<TelemetrySample> telemetry;
+  EventBuffer pending;  // events waiting for the sensors
+  std::int64_t latest_event_t = std::numeric_limits<std::int64_t>::min();
+  std::int64_t oldest_needed_t = std::numeric_limits<std::int64_t>::min();
+  bool processed_any = false;
+
+  cv::Mat edges;
+  FlowField flow_field;
+  std::vector<std::uint32_t> kept;
+  DerotatedFlow derotated;
+
+  static PipelineConfig prepared(PipelineConfig c, const CameraModel& camera) {
+    camera.validate();
+    c.accumulator.resolution = camera.resolution;
+    c.altitude.tilt_deg = camera.tilt_deg;
+    c.slicer.mode = SliceMode::time_window;
+    if (c.adaptive_slicing) c.slicer.window_us = c.adaptive.initial_window_us;
+    return c;
+  }
+
+  State(PipelineConfig c, const CameraModel& cam, Callback cb)
+      : config(prepared(std::move(c), cam)),
+        camera(cam),
+        callback(std::move(cb)),
+        slicer(config.slicer),
+        adaptive(config.adaptive),
+        accumulator(config.accumulator),
+        flow(config.flow),
+        derotator(make_derotator(config.derotation, cam)),
+        gyro({cam.R_cam_imu, config.gyro_bias}),
+        estimator(config.altitude),
+        filter(config.filter) {
+    if (config.max_sensor_lag_us < 0) throw ConfigError("Pipeline: max_sensor_lag_us must be >= 0");
+  }
+
+  /// The time up to which both sensors have data.
+  std::int64_t sensors_ready_until() const {
+    if (imu.empty() || telemetry.empty()) return std::numeric_limits<std::int64_t>::min();
+    return std::min(imu.back().t, telemetry.back().t);
+  }
+
+  void feed(EventView events) {
+    slicer.push(events, [this](const Slice& s) { process(s); });
+  }
+
+  void release() {
+    if (pending.empty()) return;
+    const std::int64_t ready = std::max(sensors_ready_until(), latest_event_t - config.max_sensor_lag_us);
+    const auto cut = std::upper_bound(pending.begin(), pending.end(), ready, [](std::int64_t t, const Event& e) { return t < e.t; });
+    if (cut == pending.begin()) return;
+    const auto n = static_cast<std::size_t>(cut - pending.begin());
+    feed(EventView(pending).subspan(0, n));
+    pending.erase(pending.begin(), cut);
+  }
+
+  void push_events(EventView events) {
+    if (events.empty()) return;
+    latest_event_t = std::max(latest_event_t, events.back().t);
+    if (pending.empty() && sensors_ready_until() >= events.back().t) {
+      feed(events);  // the offline case: no copy
+      return;
+    }
+    pending.insert(pending.end(), events.begin(), events.end());
+    release();
+  }
+
+  template <class Sample>
+  void append(std::vector<Sample>& to, std::span<const Sample> samples, const char* what) {
+    for (const Sample& s : samples) {
+      if (!to.empty() && s.t < to.back().t) {
+        throw InputError(what, "timestamp " + std::to_string(s.t) + " us is earlier than the previous " +
+                                   std::to_string(to.back().t) + " us");
+      }
+      to.push_back(s);
+    }
+    // Forget what no slice can need any more (kept: one second before the oldest interval).
+    if (oldest_needed_t == std::numeric_limits<std::int64_t>::min()) {
+      release();
+      return;
+    }
+    const std::int64_t keep_from = oldest_needed_t - 1'000'000;
+    if (to.size() > 8192 && to.front().t < keep_from) {
+      const auto it = std::lower_bound(to.begin(), to.end(), keep_from, [](const Sample& x, std::int64_t v) { return x.t < v; });
+      if (static_cast<std::size_t>(it - to.begin()) > to.size() / 2) to.erase(to.begin(), it);
+    }
+    release();
+  }
+
+  void process(const Slice& slice) {
+    const auto start = Clock::now();
+    SliceResult r;
+    r.t_us = slice.mid_time();
+    r.window_us = slice.duration();
+    r.events = slice.events.size();
+
+    auto t = Clock::now();
+    accumulator.accumulate(slice.events, edges);
+    r.accumulate_ms = ms_between(t, Clock::now());
+
+    const bool have_flow = flow.process(edges, r.t_us, flow_field, kept);
+    const SparseFlowTiming& ft = flow.last_timing();
+    r.detect_ms = ft.detect_ms;
+    r.pyramid_ms = ft.pyramid_ms;
+    r.track_ms = ft.track_ms + ft.filter_ms;
+    r.features = flow_field.vectors.size();
+    r.vectors = kept.size();
+    derotated.clear();
+
+    std::optional<double> raw;
+    if (r.events == 0) {
+      r.skip_reason = "no events";
+    } else if (!have_flow) {
+      r.skip_reason = processed_any ? "no features" : "first slice";
+    } else if (kept.empty()) {
+      r.skip_reason = "no vectors";
+    } else if (const auto rotation = gyro.rotation(imu, flow_field.t_from, flow_field.t_to); !rotation) {
+      r.skip_reason = "no imu";
+    } else {
+      t = Clock::now();
+      derotator->derotate(flow_field, kept, *rotation, derotated);
+      r.mean_flow_px = derotated.mean_displacement_px();
+      r.derotate_ms = ms_between(t, Clock::now());
+      const auto state = telemetry_at(telemetry, r.t_us);
+      if (!state) {
+        r.skip_reason = "no telemetry";
+      } else {
+        t = Clock::now();
+        const double speed = config.use_groundspeed && state->groundspeed ? *state->groundspeed : state->airspeed;
+        const AltitudeEstimate e = estimator.estimate(derotated, {speed, state->roll, state->pitch});
+        r.estimate_ms = ms_between(t, Clock::now());
+        raw = e.altitude_m;
+        if (!raw) r.skip_reason = "unobservable";
+      }
+    }
+    processed_any = true;
+    oldest_needed_t = flow_field.t_from != 0 ? flow_field.t_from : r.t_us;
+    r.altitude_raw_m = raw;
+    const FilteredAltitude f = filter.update(r.t_us, raw);
+    r.altitude_m = f.altitude_m;
+    r.held = f.held;
+
+    // The next window: set from inside the slicer's callback, it applies to the next slice.
+    if (config.adaptive_slicing && !derotated.vectors.empty()) slicer.set_window_us(adaptive.update(r.mean_flow_px));
+
+    r.process_ms = ms_between(start, Clock::now());
+    r.slack_ms = static_cast<double>(r.window_us) * 1e-3 - r.process_ms;
+    if (callback) callback(r);
+  }
+};
+
+Pipeline::Pipeline(PipelineConfig config, const CameraModel& camera, Callback on_slice)
+    : state_(std::make_unique<State>(std::move(config), camera, std::move(on_slice))) {}
+Pipeline::~Pipeline() = default;
+
+void Pipeline::push_events(EventView events) { state_->push_events(events); }
+void Pipeline::push_imu(std::span<const ImuSample> s) { state_->append(state_->imu, s, "imu"); }
+void Pipeline::push_telemetry(std::span<const TelemetrySample> s) { state_->append(state_->telemetry, s, "telemetry"); }
+
+void Pipeline::finish() {
+  if (!state_->pending.empty()) {
+    state_->feed(state_->pending);
+    state_->pending.clear();
+  }
+  state_->slicer.flush([this](const Slice& s) { state_->process(s); });
+}
+
+const PipelineConfig& Pipeline::config() const noexcept { return state_->config; }
+const cv::Mat& Pipeline::edge_image() const noexcept { return state_->edges; }
+const FlowField& Pipeline::flow() const noexcept { return state_->flow_field; }
+const std::vector<std::uint32_t>& Pipeline::kept() const noexcept { return state_->kept; }
+
+}  // namespace evalt
