@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One-command set-up on Debian 12: installs the missing Debian packages, configures and builds
-# evalt (Release), then either runs the main job (`demo`) or the whole test suite (`test`).
+# evalt (Release), then either runs the main job (`demo`: simulate a flight, estimate its
+# altitude, report the error and plot it) or the whole test suite (`test`).
 #   bash cmake/bootstrap.sh demo     # build and run the main job
 #   bash cmake/bootstrap.sh test     # build and run ctest
 set -euo pipefail
@@ -36,10 +37,14 @@ if [ "$mode" = test ]; then
   echo "== running the test suite"
   ctest --preset release
 else
+  # The main job: a simulated flight (the first 10 s of the thesis' mission: cruise at 20 m,
+  # then the descent towards 15 m) at 320x240, the pipeline over it, the error against truth.
   bin=build/release/apps/evalt
-  echo "== the evalt command line"
-  "$bin" --help
-  echo
-  echo "== evalt info data/sample_events.csv"
-  "$bin" info data/sample_events.csv
+  out=build/demo
+  rm -rf "$out"
+  echo "== simulating a flight into $out/flight"
+  "$bin" simulate --out "$out/flight" --scenario mission --duration 10 --width 320 --height 240
+  echo "== estimating its altitude"
+  "$bin" run --flight "$out/flight" --out "$out/trace.csv" --report "$out/report.json" --plot "$out/altitude.png"
+  echo "== results in $out: trace.csv, report.json, altitude.png"
 fi

@@ -80,7 +80,13 @@ std::string number(double v) {
   return buf;
 }
 
-std::string opt(const std::optional<double>& v) { return v ? number(*v) : ""; }
+/// Altitudes keep nine digits, so that `eval` on a trace reproduces `run`'s figures.
+std::string opt(const std::optional<double>& v) {
+  if (!v) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", *v);
+  return buf;
+}
 
 }  // namespace
 

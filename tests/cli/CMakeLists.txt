@@ -8,3 +8,10 @@ set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "info")
 add_test(NAME cli_contract
   COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
           -P ${CLI_DIR}/cli_contract_test.cmake)
+
+# End to end: simulate a short flight, run the pipeline, check the report and the trace; then
+# every bad input of the contract: exit 2, one line, no partial output.
+add_test(NAME cli_end_to_end
+  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e
+          -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CLI_DIR}/cli_end_to_end_test.cmake)
+set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
