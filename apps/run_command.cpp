@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
@@ -64,6 +66,42 @@ void shift(std::vector<Sample>& samples, std::int64_t offset) {
   for (auto& s : samples) s.t += offset;
 }
 
+std::string frame_name(std::size_t index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "slice_%06zu.png", index);
+  return buf;
+}
+
+/// The edge image with the kept flow vectors drawn from start to end, coloured by length from
+/// green (short) to red (long), as the thesis' figure 4.7.
+void write_flow_frame(const fs::path& path, const cv::Mat& edges, const FlowField& flow,
+                      const std::vector<std::uint32_t>& kept, const SliceResult& r) {
+  cv::Mat frame;
+  cv::cvtColor(edges, frame, cv::COLOR_GRAY2BGR);
+  const int scale = frame.cols < 480 ? 2 : 1;
+  if (scale > 1) cv::resize(frame, frame, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  float longest = 1;
+  for (const auto i : kept) longest = std::max(longest, flow.vectors[i].magnitude());
+  for (const auto i : kept) {
+    const FlowVector& v = flow.vectors[i];
+    const float f = v.magnitude() / longest;
+    const cv::Scalar colour(0, 255 * (1 - f), 255 * f);
+    cv::arrowedLine(frame, v.start * scale, v.end * scale, colour, 1, cv::LINE_AA, 0, 0.2);
+  }
+  char text[160];
+  char altitude[32] = "-";
+  if (r.altitude_m) std::snprintf(altitude, sizeof altitude, "%.2f m", *r.altitude_m);
+  std::snprintf(text, sizeof text, "%.3f s  %.0f ms  %zu vectors  %s", static_cast<double>(r.t_us) * 1e-6,
+                static_cast<double>(r.window_us) * 1e-3, r.vectors, altitude);
+  cv::putText(frame, text, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, frame.cols < 500 ? 0.4 : 0.55, cv::Scalar(255, 255, 0), 1,
+              cv::LINE_AA);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", frame, png);
+  AtomicOutputFile file(path);
+  file.write({reinterpret_cast<const char*>(png.data()), png.size()});
+  file.commit();
+}
+
 std::string settings_json(const PipelineConfig& c, const RunOptions& o) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -108,7 +146,20 @@ void run(const RunOptions& o) {
   shift(telemetry, o.time_offset_us);
 
   std::vector<TraceRow> trace;
-  Pipeline pipeline(config, camera, [&](const SliceResult& r) { trace.push_back(TraceRow::from(r)); });
+  if (!o.video.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.video, ec);
+    if (ec) throw InputError(o.video, "cannot create the video folder: " + ec.message());
+  }
+  const Pipeline* pipeline_ptr = nullptr;
+  Pipeline pipeline(config, camera, [&](const SliceResult& r) {
+    trace.push_back(TraceRow::from(r));
+    if (!o.video.empty() && pipeline_ptr != nullptr) {
+      write_flow_frame(fs::path(o.video) / frame_name(trace.size()), pipeline_ptr->edge_image(), pipeline_ptr->flow(),
+                       pipeline_ptr->kept(), r);
+    }
+  });
+  pipeline_ptr = &pipeline;
   pipeline.push_imu(imu);
   pipeline.push_telemetry(telemetry);
 

@@ -8,7 +8,7 @@ namespace evalt::app {
 
 struct RunOptions {
   std::string flight, events, imu, telemetry, rtk, camera, config;
-  std::string out, report, plot;
+  std::string out, report, plot, video;  // video: a folder of PNG frames
   int threads = 0;  // 0: all
   std::int64_t time_offset_us = 0;
   double min_gt_m = 1.0;
