@@ -72,6 +72,7 @@ add_library(evalt
   src/pipeline/pipeline_config.cpp
   src/pipeline/evaluation.cpp
   src/pipeline/plot.cpp
+  src/pipeline/throughput.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)

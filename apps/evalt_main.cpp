@@ -17,6 +17,7 @@
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "bench_command.hpp"
 #include "run_command.hpp"
 
 namespace {
@@ -204,6 +205,16 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--min-gt", ev.min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
   eval_cmd->add_option("--time-offset-us", ev.time_offset_us, "added to the RTK timestamps")->capture_default_str();
 
+  auto* bench_cmd = app.add_subcommand("bench", "Throughput: the highest event rate at which every slice is processed in real time");
+  evalt::app::BenchOptions bench;
+  bench_cmd->add_option("--json", bench.json, "write the results as JSON");
+  bench_cmd->add_option("--flight", bench.flight, "replay this flight folder (default: a simulated cruise)");
+  bench_cmd->add_option("--rates", bench.rates, "event rates to measure, MEPS")->delimiter(',');
+  bench_cmd->add_option("--windows", bench.windows_ms, "window lengths, ms")->delimiter(',');
+  bench_cmd->add_option("--threads", bench.threads, "thread counts (default: 1 and all)")->delimiter(',');
+  bench_cmd->add_option("--slices", bench.slices, "slices timed per case")->capture_default_str();
+  bench_cmd->add_option("--max-rate", bench.max_rate, "upper end of the search for the real-time limit, MEPS")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -220,6 +231,10 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) {
       print_info(info_file, evalt::describe_event_file(info_file, info_decode), info_json);
+      return 0;
+    }
+    if (*bench_cmd) {
+      evalt::app::bench(bench);
       return 0;
     }
     if (*run_cmd) {

@@ -27,7 +27,7 @@ evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test
                geometry/derotation_test.cpp)
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/altitude_filter_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp)
-evalt_add_test(pipeline_test pipeline/pipeline_test.cpp pipeline/evaluation_test.cpp)
+evalt_add_test(pipeline_test pipeline/pipeline_test.cpp pipeline/evaluation_test.cpp pipeline/throughput_test.cpp)
 # The analytic geometry tests project with OpenCV's own calib3d, independently of evalt.
 target_link_libraries(geometry_test PRIVATE opencv_calib3d)
 target_link_libraries(altitude_test PRIVATE opencv_calib3d)

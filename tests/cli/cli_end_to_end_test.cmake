@@ -74,6 +74,13 @@ endif()
 run_ok(run_files run --events ${WORK}/flight/events.aedat4 --imu ${WORK}/flight/imu.csv --telemetry ${WORK}/flight/telemetry.csv
        --camera ${WORK}/flight/camera.yaml --config ${DATA}/config.yaml --threads 2)
 
+# The throughput harness on the tiny flight, small rates: its JSON has the contract's keys.
+run_ok(bench bench --flight ${DATA}/flight-tiny --rates 1,3 --windows 20 --threads 1 --slices 5 --max-rate 4 --json ${WORK}/bench.json)
+file(READ ${WORK}/bench.json bench_json)
+if(NOT bench_json MATCHES "\"window_ms\": 20, \"threads\": 1, \"max_realtime_meps\": [0-9.]+")
+  message(SEND_ERROR "bench JSON lacks max_realtime_meps per case:\n${bench_json}")
+endif()
+
 # --- bad inputs ---
 set(F ${WORK}/flight)
 set(B ${WORK}/bad)

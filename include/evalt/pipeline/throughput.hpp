@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// The throughput harness behind `evalt bench`: the whole pipeline (slicing to altitude) fed
+/// from memory at controlled event rates, and the highest rate at which every slice is processed
+/// within its window.
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "evalt/core/event.hpp"
+#include "evalt/core/samples.hpp"
+#include "evalt/geometry/camera_model.hpp"
+#include "evalt/pipeline/pipeline.hpp"
+
+namespace evalt {
+
+/// A recorded stream to replay: events at their native rate and the sensors that go with them.
+struct ReplayFlight {
+  CameraModel camera;
+  EventBuffer events;
+  std::vector<ImuSample> imu;
+  std::vector<TelemetrySample> telemetry;
+};
+
+/// One (rate, window, threads) measurement.
+struct ThroughputCase {
+  double meps = 0;
+  std::int64_t window_us = 0;
+  int threads = 1;
+  int slices = 0;                   ///< measured (warm-up excluded)
+  double mean_ms = 0, p99_ms = 0, max_ms = 0;  ///< wall time per slice, slicing included
+  double slack_ms = 0;              ///< window - mean
+  double realtime_fraction = 0;     ///< of slices within their window
+  double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
+  bool realtime() const noexcept { return realtime_fraction >= 1.0; }
+};
+
+/// Replays `flight` densified to `meps` (each event repeated, or thinned, by rate / native
+/// rate, at its own time and place: the scene and its motion stay, only the event count
+/// grows) through a fixed-window pipeline with `threads` threads (1: sequential; 2+: FAST beside
+/// LK), and times every slice, from the push of its events to the end of its processing.
+ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
+                                  std::int64_t window_us, int threads, int slices = 15);
+
+/// The highest rate (MEPS, within 3 %) at which every slice stays within its window, by
+/// bisection between `low` and `high`; 0 when even `low` is not real time. A rate counts as
+/// failed only if two measurements of it both fail.
+double max_realtime_meps(const ReplayFlight& flight, const PipelineConfig& base, std::int64_t window_us, int threads,
+                         double low = 1, double high = 800, int slices = 15);
+
+}  // namespace evalt
