@@ -6,7 +6,7 @@
 
 #include "evalt/altitude/altitude_estimator.hpp"
 #include "evalt/geometry/derotation.hpp"
-#include "support/exact_flight.hpp"
+#include "support/exact_camera.hpp"
 
 namespace {
 
@@ -29,11 +29,7 @@ const Input& input() {
     i.exact.flow.vectors.resize(150);
     i.kept.resize(150);
     std::iota(i.kept.begin(), i.kept.end(), 0u);
-    i.camera.fx = f.fx;
-    i.camera.fy = f.fy;
-    i.camera.cx = f.cx;
-    i.camera.cy = f.cy;
-    i.camera.distortion = f.dist;
+    i.camera = evalt::test::camera_of(f);
     i.rotation = *evalt::GyroIntegrator().rotation(i.exact.imu, f.t_from, f.t_to);
     return i;
   }();

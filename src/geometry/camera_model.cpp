@@ -9,6 +9,7 @@
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
+#include "io/yaml_file.hpp"
 
 namespace evalt {
 namespace {
@@ -84,14 +85,7 @@ void CameraModel::validate() const {
 
 CameraModel read_camera_yaml(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(name, "cannot open: no such file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(name, cv::FileStorage::READ)) throw InputError(name, "cannot open as YAML");
-  } catch (const cv::Exception& e) {
-    throw InputError(name, "not a valid YAML camera file: " + std::string(e.err));
-  }
+  cv::FileStorage fs = io_detail::open_yaml(path, "camera file");
   CameraModel cam;
   const auto node = [&](const char* key) {
     const cv::FileNode n = fs[key];

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include "evalt/core/error.hpp"
+#include "io/yaml_file.hpp"
 #include "evalt/pipeline/pipeline.hpp"
 
 namespace evalt {
@@ -68,14 +69,7 @@ private:
 
 PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(name, "cannot open: no such file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(name, cv::FileStorage::READ)) throw InputError(name, "cannot open as YAML");
-  } catch (const cv::Exception& e) {
-    throw InputError(name, "not a valid YAML config: " + std::string(e.err));
-  }
+  cv::FileStorage fs = io_detail::open_yaml(path, "config");
   PipelineConfig c;
   const ConfigReader r(name, fs.root());
   try {

@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "evalt/core/error.hpp"
-#include "support/exact_flight.hpp"
+#include "support/exact_camera.hpp"
 
 namespace evalt {
 namespace {
@@ -27,15 +27,7 @@ std::int64_t interval_for(const test::ExactFlight& f) {
 Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1) {
   f.t_to = f.t_from + interval_for(f);
   const auto exact = test::make_exact_flow(f, noise_px, seed);
-  CameraModel cam;
-  cam.resolution = f.size;
-  cam.fx = f.fx;
-  cam.fy = f.fy;
-  cam.cx = f.cx;
-  cam.cy = f.cy;
-  cam.distortion = f.dist;
-  cam.tilt_deg = f.tilt_rad / deg;
-  cam.R_cam_imu = f.R_cam_imu;
+  const CameraModel cam = test::camera_of(f);
   const auto rotation = GyroIntegrator({.R_cam_imu = cam.R_cam_imu}).rotation(exact.imu, f.t_from, f.t_to);
   std::vector<std::uint32_t> all(exact.flow.vectors.size());
   std::iota(all.begin(), all.end(), 0u);
@@ -109,11 +101,7 @@ TEST(AltitudeEstimator, UnobservableCasesGiveNoAltitude) {
   EXPECT_FALSE(estimator.estimate(empty, {15, 0, 0}).valid());
   // Zero airspeed: no translation, no depth.
   const auto exact = test::make_exact_flow(f);
-  CameraModel cam;
-  cam.fx = f.fx;
-  cam.fy = f.fy;
-  cam.cx = f.cx;
-  cam.cy = f.cy;
+  const CameraModel cam = test::camera_of(f);
   std::vector<std::uint32_t> all(exact.flow.vectors.size());
   std::iota(all.begin(), all.end(), 0u);
   DerotatedFlow d;

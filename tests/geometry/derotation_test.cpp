@@ -6,25 +6,14 @@
 #include <numeric>
 
 #include "evalt/core/error.hpp"
-#include "support/exact_flight.hpp"
+#include "support/exact_camera.hpp"
 
 namespace evalt {
 namespace {
 
 constexpr double deg = CV_PI / 180;
 
-CameraModel camera_of(const test::ExactFlight& f) {
-  CameraModel c;
-  c.resolution = f.size;
-  c.fx = f.fx;
-  c.fy = f.fy;
-  c.cx = f.cx;
-  c.cy = f.cy;
-  c.distortion = f.dist;
-  c.tilt_deg = f.tilt_rad / deg;
-  c.R_cam_imu = f.R_cam_imu;
-  return c;
-}
+using test::camera_of;
 
 std::vector<std::uint32_t> all_of(const FlowField& flow) {
   std::vector<std::uint32_t> idx(flow.vectors.size());
