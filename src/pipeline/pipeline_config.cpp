@@ -89,7 +89,8 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
 
     const cv::FileNode acc = r.block("accumulator");
     r.number(acc, "accumulator", "contribution", c.accumulator.contribution);
-    const std::string encoding = r.text(acc, "accumulator", "encoding", "count");
+    const std::string encoding =
+        r.text(acc, "accumulator", "encoding", c.accumulator.encoding == EdgeEncoding::count ? "count" : "polarity");
     if (encoding != "count" && encoding != "polarity") r.fail("accumulator", "encoding", "must be count or polarity");
     c.accumulator.encoding = encoding == "count" ? EdgeEncoding::count : EdgeEncoding::polarity;
     r.number(acc, "accumulator", "neutral", c.accumulator.neutral);
@@ -115,7 +116,7 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
     r.number(ff, "flow_filter", "max_magnitude_px", c.flow.filter.max_magnitude_px);
     r.number(ff, "flow_filter", "iqr_factor", c.flow.filter.iqr_factor);
 
-    const std::string derotation = r.text(fs["derotation"], "derotation", nullptr, "spherical");
+    const std::string derotation = r.text(fs["derotation"], "derotation", nullptr, std::string(to_string(c.derotation)));
     c.derotation = r.parse("derotation", "", derotation, parse_derotation_method);
 
     const cv::FileNode al = r.block("altitude");
@@ -130,7 +131,9 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
     r.number(al, "altitude", "angle_of_attack_deg", c.altitude.angle_of_attack_deg);
 
     const cv::FileNode lf = r.block("altitude_filter");
-    c.filter.mode = r.parse("altitude_filter", "mode", r.text(lf, "altitude_filter", "mode", "low-pass"),
+    // A missing key keeps the default, whatever the default is.
+    c.filter.mode = r.parse("altitude_filter", "mode",
+                            r.text(lf, "altitude_filter", "mode", std::string(to_string(c.filter.mode))),
                             parse_altitude_filter_mode);
     r.number(lf, "altitude_filter", "gain_per_s", c.filter.gain_per_s);
     r.number(lf, "altitude_filter", "acceleration_noise", c.filter.acceleration_noise);

@@ -175,6 +175,17 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
 }
 
+TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
+  test::TempDir dir;
+  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 21\n")), d;
+  EXPECT_EQ(c.flow.tracker.window, cv::Size(21, 21));
+  EXPECT_EQ(c.filter.mode, d.filter.mode);
+  EXPECT_EQ(c.derotation, d.derotation);
+  EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
+  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
+  EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
+}
+
 TEST(PipelineConfig, BadValuesNameFileAndKey) {
   test::TempDir dir;
   const std::pair<std::string, std::string> cases[] = {
