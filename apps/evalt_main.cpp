@@ -10,6 +10,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -139,6 +140,8 @@ void convert(const std::string& in, const std::string& out, const std::string& c
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Errors reach the user as one line of ours; OpenCV's own warnings would add lines to stderr.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"evalt: altitude above ground from an event camera's optical flow"};
   app.set_version_flag("--version", "evalt 0.1.0");
   app.require_subcommand(0, 1);

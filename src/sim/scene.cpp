@@ -109,6 +109,8 @@ float GroundTexture::Mip::sample(double x, double y, double footprint_m) const {
 
 GroundTexture::GroundTexture(Config config) {
   if (config.image) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*config.image, ec)) throw InputError(config.image->string(), "cannot read the texture image: no such file");
     const cv::Mat img = cv::imread(config.image->string(), cv::IMREAD_GRAYSCALE);
     if (img.empty()) throw InputError(config.image->string(), "cannot read the texture image");
     if (!(config.image_metres_per_pixel > 0)) throw ConfigError("texture: metres per pixel must be > 0");
