@@ -28,6 +28,7 @@ double nice_step(double span, int n) {
 }
 
 std::string label(double v) {
+  if (std::abs(v) < 1e-9) v = 0.0;  // no "-0" from accumulated ticks
   char buf[32];
   std::snprintf(buf, sizeof buf, std::abs(v) >= 100 || v == std::floor(v) ? "%.0f" : "%.1f", v);
   return buf;
@@ -58,7 +59,9 @@ struct Panel {
     }
     cv::rectangle(img, area, black, 1);
     // The y label, written vertically.
-    cv::Mat text(30, 220, CV_8UC3, cv::Scalar(255, 255, 255));
+    int baseline = 0;
+    const cv::Size extent = cv::getTextSize(y_label, font, 0.5, 1, &baseline);
+    cv::Mat text(30, extent.width + 10, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::putText(text, y_label, {5, 20}, font, 0.5, black, 1, cv::LINE_AA);
     cv::Mat rotated;
     cv::rotate(text, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
