@@ -50,6 +50,12 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   pipeline.push_telemetry(flight.telemetry);
 
   // Replay window by window: the events of [t, t + window), each repeated about `copies` times.
+  // Copies go to the 3x3 neighbourhood of the original pixel in turn: consecutive writes to one
+  // pixel would make accumulation a chain of dependent read-modify-writes that no real stream
+  // has, and timing that would understate the accumulator by half.
+  static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  const int w = flight.camera.resolution.width, h = flight.camera.resolution.height;
+  unsigned turn = 0;
   const int warmup = 2;
   EventBuffer batch;
   batch.reserve(static_cast<std::size_t>(meps * 1e6 * static_cast<double>(window_us) * 1e-6 * 1.2) + 16);
@@ -63,7 +69,13 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
       carry += copies;
       const auto n = static_cast<int>(carry);
       carry -= n;
-      for (int k = 0; k < n; ++k) batch.push_back(flight.events[next]);
+      for (int k = 0; k < n; ++k) {
+        Event e = flight.events[next];
+        const auto& d = jitter[turn++ % 9];
+        e.x = static_cast<std::uint16_t>(std::clamp(e.x + d[0], 0, w - 1));
+        e.y = static_cast<std::uint16_t>(std::clamp(e.y + d[1], 0, h - 1));
+        batch.push_back(e);
+      }
       ++next;
     }
     t = end;

@@ -39,8 +39,8 @@ struct ThroughputCase {
 };
 
 /// Replays `flight` densified to `meps` (each event repeated, or thinned, by rate / native
-/// rate, at its own time and place: the scene and its motion stay, only the event count
-/// grows) through a fixed-window pipeline with `threads` threads (1: sequential; 2+: FAST beside
+/// rate, at its own time and within one pixel of its place: the scene and its motion stay, only
+/// the event count grows) through a fixed-window pipeline with `threads` threads (1: sequential; 2+: FAST beside
 /// LK), and times every slice, from the push of its events to the end of its processing.
 ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
                                   std::int64_t window_us, int threads, int slices = 15);
