@@ -16,9 +16,14 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev
 )
+# Installed for this machine's architecture (or architecture-independent): a foreign-architecture
+# copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces
+# the native one.
+arch=$(dpkg --print-architecture)
 missing=()
 for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  dpkg-query -W -f='${Status} ${Architecture}\n' "$p" 2>/dev/null | grep -qE "^install ok installed ($arch|all)$" ||
+    missing+=("$p")
 done
 if ((${#missing[@]})); then
   echo "== installing: ${missing[*]}"

@@ -32,6 +32,7 @@ evalt_add_test(pipeline_test pipeline/pipeline_test.cpp pipeline/evaluation_test
 target_link_libraries(geometry_test PRIVATE opencv_calib3d)
 target_link_libraries(altitude_test PRIVATE opencv_calib3d)
 
+string(REPLACE ";" "|" EVALT_RUNNER "${CMAKE_CROSSCOMPILING_EMULATOR}")
 if(EVALT_BUILD_APPS)
   add_subdirectory(cli)
 endif()
@@ -45,5 +46,7 @@ add_test(NAME consumer_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
     -DFIXTURE=${CMAKE_SOURCE_DIR}/data/sample_events.csv
+    -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE}
+    "-DRUNNER=${EVALT_RUNNER}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS "install" TIMEOUT 300)

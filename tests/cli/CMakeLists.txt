@@ -1,17 +1,20 @@
 # Contract tests: run the built evalt binary as a user or a script would.
 set(EVALT_BIN $<TARGET_FILE:evalt_cli>)
 set(CLI_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+# Cross builds run the binary under the toolchain's emulator (qemu-aarch64); the scripts get
+# it as a list separated by '|' so that it survives the command line.
+string(REPLACE ";" "|" EVALT_RUNNER "${CMAKE_CROSSCOMPILING_EMULATOR}")
 
-add_test(NAME cli_help COMMAND ${EVALT_BIN} --help)
+add_test(NAME cli_help COMMAND evalt_cli --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "info")
 
 add_test(NAME cli_contract
-  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
+  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} "-DRUNNER=${EVALT_RUNNER}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
           -P ${CLI_DIR}/cli_contract_test.cmake)
 
 # End to end: simulate a short flight, run the pipeline, check the report and the trace; then
 # every bad input of the contract: exit 2, one line, no partial output.
 add_test(NAME cli_end_to_end
-  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e
+  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} "-DRUNNER=${EVALT_RUNNER}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e
           -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CLI_DIR}/cli_end_to_end_test.cmake)
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)

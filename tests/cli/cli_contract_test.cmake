@@ -1,11 +1,12 @@
 # Runs the evalt binary on good and bad inputs and checks the contract: exit codes, one-line
+string(REPLACE "|" ";" RUNNER_LIST "${RUNNER}")  # the emulator of a cross build, else empty
 # errors naming file and line, output contents.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(failures 0)
 
 function(expect_run name expected_rc stdout_regex stderr_regex)
-  execute_process(COMMAND ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${RUNNER_LIST} ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   set(ok TRUE)
   if(NOT rc EQUAL expected_rc)
     set(ok FALSE)

@@ -1,9 +1,10 @@
 # evalt simulate -> evalt run -> evalt eval on a short flight, and the contract's bad inputs.
+string(REPLACE "|" ";" RUNNER_LIST "${RUNNER}")  # the emulator of a cross build, else empty
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
 function(run_ok name)
-  execute_process(COMMAND ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${RUNNER_LIST} ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${name}: rc=${rc}\n${out}\n${err}")
   endif()
@@ -11,7 +12,7 @@ function(run_ok name)
 endfunction()
 
 function(expect_bad name needle)
-  execute_process(COMMAND ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${RUNNER_LIST} ${EVALT} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   string(REGEX MATCHALL "\n" newlines "${err}")
   list(LENGTH newlines lines)
   if(NOT rc EQUAL 2 OR NOT lines EQUAL 1 OR NOT err MATCHES "${needle}")

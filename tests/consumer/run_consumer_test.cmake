@@ -5,8 +5,13 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${EVALT_BINARY_DIR} --prefix 
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
+set(cross "")
+if(TOOLCHAIN)
+  set(cross -DCMAKE_TOOLCHAIN_FILE=${TOOLCHAIN})
+endif()
+string(REPLACE "|" ";" runner "${RUNNER}")
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release ${cross}
                 RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "consumer configure failed: ${rc}")
@@ -15,7 +20,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(rc)
   message(FATAL_ERROR "consumer build failed: ${rc}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer ${FIXTURE} RESULT_VARIABLE rc)
+execute_process(COMMAND ${runner} ${WORK_DIR}/build/consumer ${FIXTURE} RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "the README example failed on the fixture: ${rc}")
 endif()
