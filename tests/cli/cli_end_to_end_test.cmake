@@ -106,6 +106,8 @@ expect_bad(bad_texture "no_texture.png: cannot read the texture image" simulate 
 expect_bad(bad_efps "--efps must be 100..15000" simulate --out ${B}/sim --efps 50)
 file(WRITE ${B}/trace_bad.csv "t_us,window_ms,events,altitude_m\n1000,20,5,12.5\n2000,20,5,tall\n")
 expect_bad(eval_bad_trace "trace_bad.csv:3: bad value 'tall'" eval --trace ${B}/trace_bad.csv --rtk ${F}/rtk.csv)
+expect_bad(bench_no_flight "nowhere/camera.yaml: cannot open" bench --flight ${B}/nowhere --rates 1 --windows 20)
+expect_bad(bench_bad_rate "bench: bad case" bench --flight ${DATA}/flight-tiny --rates 0 --windows 20 --threads 1)
 foreach(out trace.csv report.json)
   if(EXISTS ${B}/${out})
     message(SEND_ERROR "a failed run left ${out} behind")
