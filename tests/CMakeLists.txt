@@ -45,7 +45,7 @@ add_test(NAME consumer_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
-    -DFIXTURE=${CMAKE_SOURCE_DIR}/data/sample_events.csv
+    -DFIXTURE=${CMAKE_SOURCE_DIR}/data/flight-tiny
     -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE}
     "-DRUNNER=${EVALT_RUNNER}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)

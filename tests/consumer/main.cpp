@@ -1,26 +1,38 @@
-// Links against an installed evalt and runs the README's example on the bundled fixture:
+// Links against an installed evalt and runs the README's example on the bundled tiny flight:
 // proves the exported package is usable and the README's code compiles and works.
-#include <evalt/accumulation/edge_accumulator.hpp>
-#include <evalt/io/csv_event_reader.hpp>
-#include <evalt/slicing/slicer.hpp>
+#include <evalt/geometry/camera_model.hpp>
+#include <evalt/io/aedat4.hpp>
+#include <evalt/io/sample_csv.hpp>
+#include <evalt/pipeline/pipeline.hpp>
 
-#include <opencv2/core.hpp>
+#include <filesystem>
+#include <string_view>
+
+namespace {
+int estimates = 0;
+void publish_height(std::int64_t, double) { ++estimates; }
+void log_skip(std::int64_t, std::string_view) {}
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
+  const std::filesystem::path flight = argv[1];
+  const auto imu_samples = evalt::read_imu_csv(flight / "imu.csv");
+  const auto telemetry_samples = evalt::read_telemetry_csv(flight / "telemetry.csv");
+  evalt::Aedat4Reader events(flight / "events.aedat4");
+  evalt::EventBuffer event_batch;
+
   // --- as in README.md ---
-  evalt::CsvEventReader reader(argv[1], {.resolution = {640, 480}});
-  evalt::Slicer slicer({.window_us = 20'000});              // 20 ms time windows
-  evalt::EdgeAccumulator accumulator({.resolution = {640, 480}, .contribution = 100});
-  cv::Mat edges;                                            // reused for every slice
-  evalt::EventBuffer batch;                                 // reused for every batch
-  auto on_slice = [&](const evalt::Slice& slice) {          // slice.events: a view, valid here only
-    accumulator.accumulate(slice.events, edges);
-    // ... features, flow, altitude at slice.mid_time()
-  };
-  while (reader.read(batch)) slicer.push(batch, on_slice);
-  slicer.flush(on_slice);
+  const evalt::CameraModel camera = evalt::read_camera_yaml(flight / "camera.yaml");
+  evalt::PipelineConfig config;                       // the thesis' values; or read_pipeline_config()
+  evalt::Pipeline pipeline(config, camera, [](const evalt::SliceResult& r) {
+    if (r.altitude_m) publish_height(r.t_us, *r.altitude_m);   // one result per slice
+    else log_skip(r.t_us, r.skip_reason);                      // no estimate, and why
+  });
+  pipeline.push_imu(imu_samples);
+  pipeline.push_telemetry(telemetry_samples);
+  while (events.read_events(event_batch)) pipeline.push_events(event_batch);
+  pipeline.finish();
   // --- end of the README's example ---
-  // The fixture spans 0.1 s: five 20 ms slices, the last one's edge image not empty.
-  return cv::countNonZero(edges) > 0 ? 0 : 1;
+  return estimates > 50 ? 0 : 1;  // 2 s of flight: about 90 slices, nearly all with an estimate
 }
