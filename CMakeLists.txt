@@ -42,6 +42,7 @@ add_custom_command(
 add_library(evalt
   src/core/error.cpp
   src/core/atomic_file.cpp
+  src/core/worker_thread.cpp
   src/io/text_input.cpp
   src/io/csv_event_reader.cpp
   src/io/csv_event_writer.cpp

@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--report", run.report, "report JSON to write");
   run_cmd->add_option("--plot", run.plot, "altitude plot PNG to write");
   run_cmd->add_option("--video", run.video, "folder for one PNG per slice: edge image and flow vectors");
-  run_cmd->add_option("--threads", run.threads, "threads (1: sequential; 2+: FAST and LK in parallel; 0: all)")->capture_default_str();
+  run_cmd->add_option("--threads", run.threads, "threads (1: sequential; 2: accumulation beside flow; 3+: also FAST beside LK; 0: as the config says)")->capture_default_str();
   run_cmd->add_option("--time-offset-us", run.time_offset_us, "added to the IMU, telemetry and RTK timestamps")->capture_default_str();
   run_cmd->add_option("--min-gt", run.min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
 

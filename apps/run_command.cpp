@@ -106,11 +106,12 @@ std::string settings_json(const PipelineConfig& c, const RunOptions& o) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "{\"adaptive_slicing\": %s, \"window_ms\": %.1f, \"derotation\": \"%s\", \"aggregation\": \"%s\", "
-                "\"filter\": \"%s\", \"lk_window\": %d, \"lk_levels\": %d, \"pipelined\": %s, \"threads\": %d}",
+                "\"filter\": \"%s\", \"lk_window\": %d, \"lk_levels\": %d, \"pipelined\": %s, "
+                "\"accumulate_beside_flow\": %s, \"threads\": %d}",
                 c.adaptive_slicing ? "true" : "false", static_cast<double>(c.slicer.window_us) * 1e-3,
                 std::string(to_string(c.derotation)).c_str(), std::string(to_string(c.altitude.aggregation)).c_str(),
                 std::string(to_string(c.filter.mode)).c_str(), c.flow.tracker.window.width, c.flow.tracker.levels,
-                c.flow.pipelined ? "true" : "false", o.threads);
+                c.flow.pipelined ? "true" : "false", c.accumulate_beside_flow ? "true" : "false", o.threads);
   return buf;
 }
 
@@ -121,12 +122,11 @@ void run(const RunOptions& o) {
   const CameraModel camera = read_camera_yaml(in.camera);
   PipelineConfig config = in.config.empty() ? PipelineConfig{} : read_pipeline_config(in.config);
   if (o.threads < 0) throw ConfigError("--threads must be >= 0");
-  if (o.threads == 1) {
-    cv::setNumThreads(1);
-    config.flow.pipelined = false;
-  } else if (o.threads >= 2) {
-    cv::setNumThreads(o.threads);
-    config.flow.pipelined = true;
+  if (o.threads >= 1) {
+    // Two threads go to accumulation beside flow (the per-event and per-slice halves); a third
+    // runs FAST beside LK; OpenCV's LK gets what the back half has.
+    set_threads(config, o.threads);
+    cv::setNumThreads(std::max(1, o.threads - 1));
   }
   if (o.min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
 

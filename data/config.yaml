@@ -29,13 +29,13 @@ features:                  # FAST + gradient scoring (thesis 4.3.3)
   min_distance_px: 0       # 0: no spacing (thesis)
 
 tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
-  window: 50               # pixels, square
-  levels: 5                # pyramid levels including the base
+  window: 21               # pixels, square (thesis: 50; 21 by measurement, see README)
+  levels: 4                # pyramid levels including the base (thesis: 5)
   max_iterations: 40
   epsilon: 0.01
   min_eigen_threshold: 0.0001
   end_support_radius_px: 2 # a track must end near an event (-1: off); ours, not the thesis'
-  pipelined: 0             # FAST on slice i while LK tracks i-1 -> i (evalt run --threads 2 sets it)
+  pipelined: 0             # FAST on slice i while LK tracks i-1 -> i (evalt run --threads 3+ sets it)
 
 flow_filter:               # thesis 4.3.4
   max_magnitude_px: 60
@@ -57,5 +57,9 @@ altitude_filter:
   gain_per_s: 2.5          # low-pass K, 1/s
   acceleration_noise: 1.0  # kalman: m/s^2
   relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude
+
+threads:                   # evalt run --threads N sets these (and tracker.pipelined)
+  accumulate_beside_flow: 0  # 1: slice i's flow in a worker while slice i+1 accumulates (--threads 2+);
+                           # same results for fixed windows, the adaptive window reacts a slice later
 
 gyro_bias: [0, 0, 0]       # rad/s, IMU frame

@@ -41,8 +41,21 @@ EdgeAccumulator::EdgeAccumulator(Config config) : config_(config) {
 }
 
 void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
+  reset(image);
+  add(events, image);
+}
+
+void EdgeAccumulator::reset(cv::Mat& image) const {
+  image.create(config_.resolution, CV_8UC1);
+  fill(image, config_.encoding == Encoding::count ? 0 : config_.neutral);
+}
+
+void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
   const cv::Size size = config_.resolution;
-  image.create(size, CV_8UC1);
+  if (image.size() != size || image.type() != CV_8UC1) {
+    throw ConfigError("EdgeAccumulator: add needs a " + std::to_string(size.width) + "x" +
+                      std::to_string(size.height) + " 8-bit image started by reset");
+  }
   const auto width = static_cast<unsigned>(size.width);
   const auto height = static_cast<unsigned>(size.height);
   const std::size_t stride = image.step[0];
@@ -50,7 +63,6 @@ void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
   const int w = config_.contribution;
 
   if (config_.encoding == Encoding::count) {
-    fill(image, 0);
     for (const Event& e : events) {
       if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
       std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
@@ -61,7 +73,6 @@ void EdgeAccumulator::accumulate(EventView events, cv::Mat& image) const {
     return;
   }
 
-  fill(image, config_.neutral);
   for (const Event& e : events) {
     if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
     std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <limits>
 #include <string>
+#include <utility>
 
+#include "core/worker_thread.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt {
@@ -33,30 +35,50 @@ std::optional<TelemetrySample> telemetry_at(const std::vector<TelemetrySample>& 
 
 }  // namespace
 
+/// What the front half (slicing, accumulation, sensor lookup: the caller's thread) hands the
+/// back half (flow, derotation, estimation: the caller's thread, or the worker when
+/// `accumulate_beside_flow`).
+struct SliceJob {
+  SliceEnd slice;
+  double accumulate_ms = 0;
+  std::optional<CameraRotation> rotation;  // camera rotation from the previous slice's mid-time
+  std::optional<TelemetrySample> telemetry;  // at this slice's mid-time
+};
+
 struct Pipeline::State {
   PipelineConfig config;
   CameraModel camera;
   Callback callback;
-  Slicer slicer;
-  PIAdaptiveSlicer adaptive;
-  EdgeAccumulator accumulator;
-  SparseFlow flow;
-  std::unique_ptr<Derotator> derotator;
-  GyroIntegrator gyro;
-  AltitudeEstimator estimator;
-  AltitudeFilter filter;
 
+  // Front half: only the caller's thread touches these.
+  Slicer slicer;
+  EdgeAccumulator accumulator;
+  GyroIntegrator gyro;
   std::vector<ImuSample> imu;
   std::vector<TelemetrySample> telemetry;
   EventBuffer pending;  // events waiting for the sensors
   std::int64_t latest_event_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t oldest_needed_t = std::numeric_limits<std::int64_t>::min();
-  bool processed_any = false;
+  std::optional<std::int64_t> previous_mid;
+  cv::Mat accumulating;  // the edge image of the slice in progress
+  bool image_started = false;
+  double accumulate_ms = 0;
 
-  cv::Mat edges;
+  // Back half: the worker's while it runs; the caller's between `wait` and `start`.
+  PIAdaptiveSlicer adaptive;
+  SparseFlow flow;
+  std::unique_ptr<Derotator> derotator;
+  AltitudeEstimator estimator;
+  AltitudeFilter filter;
+  bool processed_any = false;
+  SliceJob job;
+  cv::Mat edges;  // the job's edge image
   FlowField flow_field;
   std::vector<std::uint32_t> kept;
   DerotatedFlow derotated;
+  std::optional<std::int64_t> next_window_us;  // the adaptive slicer's decision on the job
+
+  std::unique_ptr<detail::WorkerThread> worker;  // last: stopped before the rest goes
 
   static PipelineConfig prepared(PipelineConfig c, const CameraModel& camera) {
     camera.validate();
@@ -72,14 +94,15 @@ struct Pipeline::State {
         camera(cam),
         callback(std::move(cb)),
         slicer(config.slicer),
-        adaptive(config.adaptive),
         accumulator(config.accumulator),
+        gyro({cam.R_cam_imu, config.gyro_bias}),
+        adaptive(config.adaptive),
         flow(config.flow),
         derotator(make_derotator(config.derotation, cam)),
-        gyro({cam.R_cam_imu, config.gyro_bias}),
         estimator(config.altitude),
         filter(config.filter) {
     if (config.max_sensor_lag_us < 0) throw ConfigError("Pipeline: max_sensor_lag_us must be >= 0");
+    if (config.accumulate_beside_flow) worker = std::make_unique<detail::WorkerThread>([this] { process(); });
   }
 
   /// The time up to which both sensors have data.
@@ -88,8 +111,49 @@ struct Pipeline::State {
     return std::min(imu.back().t, telemetry.back().t);
   }
 
+  // ---- front half ----
+
+  void add_events(EventView part) {
+    const auto t = Clock::now();
+    if (!image_started) {
+      accumulator.reset(accumulating);
+      image_started = true;
+    }
+    accumulator.add(part, accumulating);
+    accumulate_ms += ms_between(t, Clock::now());
+  }
+
+  void end_slice(const SliceEnd& slice) {
+    if (!image_started) accumulator.reset(accumulating);  // an empty slice: a blank image
+    SliceJob next;
+    next.slice = slice;
+    next.accumulate_ms = accumulate_ms;
+    const std::int64_t mid = slice.mid_time();
+    if (previous_mid) next.rotation = gyro.rotation(imu, *previous_mid, mid);
+    next.telemetry = telemetry_at(telemetry, mid);
+    oldest_needed_t = previous_mid.value_or(mid);
+    previous_mid = mid;
+    image_started = false;
+    accumulate_ms = 0;
+
+    // The back half must be done with the previous slice before its inputs are replaced.
+    if (worker) worker->wait();
+    // Set from here, the window applies to the next slice to begin: slice i + 1 when the
+    // decision came from this slice (sequential), i + 1 from slice i - 1 with the worker.
+    if (next_window_us) slicer.set_window_us(*std::exchange(next_window_us, std::nullopt));
+    job = next;
+    std::swap(edges, accumulating);  // no copy, and no allocation once both have been used
+    if (worker) {
+      worker->start();
+      return;
+    }
+    process();
+    if (next_window_us) slicer.set_window_us(*std::exchange(next_window_us, std::nullopt));
+  }
+
   void feed(EventView events) {
-    slicer.push(events, [this](const Slice& s) { process(s); });
+    slicer.push_parts(
+        events, [this](EventView part) { add_events(part); }, [this](const SliceEnd& s) { end_slice(s); });
   }
 
   void release() {
@@ -135,16 +199,24 @@ struct Pipeline::State {
     release();
   }
 
-  void process(const Slice& slice) {
+  void finish() {
+    if (!pending.empty()) {
+      feed(pending);
+      pending.clear();
+    }
+    slicer.flush_parts([this](const SliceEnd& s) { end_slice(s); });
+    if (worker) worker->wait();
+  }
+
+  // ---- back half ----
+
+  void process() {
     const auto start = Clock::now();
     SliceResult r;
-    r.t_us = slice.mid_time();
-    r.window_us = slice.duration();
-    r.events = slice.events.size();
-
-    auto t = Clock::now();
-    accumulator.accumulate(slice.events, edges);
-    r.accumulate_ms = ms_between(t, Clock::now());
+    r.t_us = job.slice.mid_time();
+    r.window_us = job.slice.duration();
+    r.events = job.slice.events;
+    r.accumulate_ms = job.accumulate_ms;
 
     const bool have_flow = flow.process(edges, r.t_us, flow_field, kept);
     const SparseFlowTiming& ft = flow.last_timing();
@@ -162,40 +234,44 @@ struct Pipeline::State {
       r.skip_reason = processed_any ? "no features" : "first slice";
     } else if (kept.empty()) {
       r.skip_reason = "no vectors";
-    } else if (const auto rotation = gyro.rotation(imu, flow_field.t_from, flow_field.t_to); !rotation) {
+    } else if (!job.rotation) {
       r.skip_reason = "no imu";
     } else {
-      t = Clock::now();
-      derotator->derotate(flow_field, kept, *rotation, derotated);
+      auto t = Clock::now();
+      derotator->derotate(flow_field, kept, *job.rotation, derotated);
       r.mean_flow_px = derotated.mean_displacement_px();
       r.derotate_ms = ms_between(t, Clock::now());
-      const auto state = telemetry_at(telemetry, r.t_us);
-      if (!state) {
+      if (!job.telemetry) {
         r.skip_reason = "no telemetry";
       } else {
         t = Clock::now();
-        const double speed = config.use_groundspeed && state->groundspeed ? *state->groundspeed : state->airspeed;
-        const AltitudeEstimate e = estimator.estimate(derotated, {speed, state->roll, state->pitch});
+        const TelemetrySample& state = *job.telemetry;
+        const double speed = config.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
+        const AltitudeEstimate e = estimator.estimate(derotated, {speed, state.roll, state.pitch});
         r.estimate_ms = ms_between(t, Clock::now());
         raw = e.altitude_m;
         if (!raw) r.skip_reason = "unobservable";
       }
     }
     processed_any = true;
-    oldest_needed_t = flow_field.t_from != 0 ? flow_field.t_from : r.t_us;
     r.altitude_raw_m = raw;
     const FilteredAltitude f = filter.update(r.t_us, raw);
     r.altitude_m = f.altitude_m;
     r.held = f.held;
 
-    // The next window: set from inside the slicer's callback, it applies to the next slice.
-    if (config.adaptive_slicing && !derotated.vectors.empty()) slicer.set_window_us(adaptive.update(r.mean_flow_px));
+    if (config.adaptive_slicing && !derotated.vectors.empty()) next_window_us = adaptive.update(r.mean_flow_px);
 
-    r.process_ms = ms_between(start, Clock::now());
+    r.process_ms = r.accumulate_ms + ms_between(start, Clock::now());
     r.slack_ms = static_cast<double>(r.window_us) * 1e-3 - r.process_ms;
     if (callback) callback(r);
   }
 };
+
+void set_threads(PipelineConfig& config, int threads) {
+  if (threads < 1) throw ConfigError("threads must be >= 1, got " + std::to_string(threads));
+  config.accumulate_beside_flow = threads >= 2;
+  config.flow.pipelined = threads >= 3;
+}
 
 Pipeline::Pipeline(PipelineConfig config, const CameraModel& camera, Callback on_slice)
     : state_(std::make_unique<State>(std::move(config), camera, std::move(on_slice))) {}
@@ -205,13 +281,7 @@ void Pipeline::push_events(EventView events) { state_->push_events(events); }
 void Pipeline::push_imu(std::span<const ImuSample> s) { state_->append(state_->imu, s, "imu"); }
 void Pipeline::push_telemetry(std::span<const TelemetrySample> s) { state_->append(state_->telemetry, s, "telemetry"); }
 
-void Pipeline::finish() {
-  if (!state_->pending.empty()) {
-    state_->feed(state_->pending);
-    state_->pending.clear();
-  }
-  state_->slicer.flush([this](const Slice& s) { state_->process(s); });
-}
+void Pipeline::finish() { state_->finish(); }
 
 const PipelineConfig& Pipeline::config() const noexcept { return state_->config; }
 const cv::Mat& Pipeline::edge_image() const noexcept { return state_->edges; }

@@ -139,6 +139,9 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
     r.number(lf, "altitude_filter", "acceleration_noise", c.filter.acceleration_noise);
     r.number(lf, "altitude_filter", "relative_noise", c.filter.relative_noise);
 
+    const cv::FileNode th = r.block("threads");
+    r.flag(th, "threads", "accumulate_beside_flow", c.accumulate_beside_flow);
+
     const cv::FileNode bias = fs["gyro_bias"];
     if (!bias.empty() && !bias.isNone()) {
       if (!bias.isSeq() || bias.size() != 3) r.fail("gyro_bias", "", "must be a sequence of 3 numbers (rad/s)");

@@ -36,8 +36,50 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   PipelineConfig config = base;
   config.adaptive_slicing = false;
   config.slicer.window_us = window_us;
-  config.flow.pipelined = threads >= 2;
-  const OpenCvThreads opencv(threads);
+  set_threads(config, threads);
+  const OpenCvThreads opencv(std::max(1, threads - 1));
+
+  // The whole replay is made before the clock starts: making it while timing would charge the
+  // bench's own work to the pipeline, and making it between windows would hand the worker
+  // thread free time. Past the memory cap, fewer slices are timed.
+  const int warmup = 2;
+  const double window_events = meps * static_cast<double>(window_us);
+  constexpr double max_replay_bytes = 1.5 * 1024 * 1024 * 1024;
+  const int fit = static_cast<int>(max_replay_bytes / (window_events * sizeof(Event))) - warmup - 1;
+  slices = std::max(std::min(slices, fit), std::min(slices, 5));
+  const int windows = slices + warmup + 1;
+
+  // Window by window: the events of [t, t + window), each repeated about `copies` times.
+  // Copies go to the 3x3 neighbourhood of the original pixel in turn: consecutive writes to one
+  // pixel would make accumulation a chain of dependent read-modify-writes that no real stream
+  // has, and timing that would understate the accumulator by half.
+  static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  const int w = flight.camera.resolution.width, h = flight.camera.resolution.height;
+  EventBuffer replay;
+  replay.reserve(static_cast<std::size_t>(window_events * windows * 1.1) + 16);
+  std::vector<std::size_t> window_begin;
+  unsigned turn = 0;
+  std::size_t next = 0;
+  double carry = 0;
+  std::int64_t t = flight.events.front().t;
+  for (int k = 0; k < windows && next < flight.events.size(); ++k) {
+    window_begin.push_back(replay.size());
+    const std::int64_t end = t + window_us;
+    for (; next < flight.events.size() && flight.events[next].t < end; ++next) {
+      carry += copies;
+      const auto n = static_cast<int>(carry);
+      carry -= n;
+      for (int c = 0; c < n; ++c) {
+        Event e = flight.events[next];
+        const auto& d = jitter[turn++ % 9];
+        e.x = static_cast<std::uint16_t>(std::clamp(e.x + d[0], 0, w - 1));
+        e.y = static_cast<std::uint16_t>(std::clamp(e.y + d[1], 0, h - 1));
+        replay.push_back(e);
+      }
+    }
+    t = end;
+  }
+  window_begin.push_back(replay.size());
 
   ThroughputCase out;
   out.meps = meps;
@@ -45,64 +87,53 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   out.threads = threads;
   std::vector<double> times;
   std::vector<SliceResult> results;
+  results.reserve(static_cast<std::size_t>(windows) + 2);
   Pipeline pipeline(config, flight.camera, [&](const SliceResult& r) { results.push_back(r); });
   pipeline.push_imu(flight.imu);
   pipeline.push_telemetry(flight.telemetry);
 
-  // Replay window by window: the events of [t, t + window), each repeated about `copies` times.
-  // Copies go to the 3x3 neighbourhood of the original pixel in turn: consecutive writes to one
-  // pixel would make accumulation a chain of dependent read-modify-writes that no real stream
-  // has, and timing that would understate the accumulator by half.
-  static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
-  const int w = flight.camera.resolution.width, h = flight.camera.resolution.height;
-  unsigned turn = 0;
-  const int warmup = 2;
-  EventBuffer batch;
-  batch.reserve(static_cast<std::size_t>(meps * 1e6 * static_cast<double>(window_us) * 1e-6 * 1.2) + 16);
-  std::size_t next = 0;
-  double carry = 0;
-  std::int64_t t = flight.events.front().t;
-  for (int s = 0; s < slices + warmup + 1 && next < flight.events.size(); ++s) {
-    batch.clear();
-    const std::int64_t end = t + window_us;
-    while (next < flight.events.size() && flight.events[next].t < end) {
-      carry += copies;
-      const auto n = static_cast<int>(carry);
-      carry -= n;
-      for (int k = 0; k < n; ++k) {
-        Event e = flight.events[next];
-        const auto& d = jitter[turn++ % 9];
-        e.x = static_cast<std::uint16_t>(std::clamp(e.x + d[0], 0, w - 1));
-        e.y = static_cast<std::uint16_t>(std::clamp(e.y + d[1], 0, h - 1));
-        batch.push_back(e);
-      }
-      ++next;
-    }
-    t = end;
-    const std::size_t before = results.size();
+  // Each window arrives in 1 ms packets, as a camera driver delivers them. Window k's wall
+  // time covers its packets' pushes: accumulating it, plus finishing slice k - 1 (sequential)
+  // or waiting for the worker (threaded). Real time means every window is done within itself.
+  for (std::size_t k = 0; k + 1 < window_begin.size(); ++k) {
+    const EventView events = EventView(replay).subspan(window_begin[k], window_begin[k + 1] - window_begin[k]);
     const auto start = Clock::now();
-    pipeline.push_events(batch);  // completes the previous slice and processes it
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    if (results.size() > before && s > warmup) {
-      times.push_back(ms);
-      const SliceResult& r = results.back();
-      out.accumulate_ms += r.accumulate_ms;
-      out.detect_ms += r.detect_ms;
-      out.pyramid_ms += r.pyramid_ms;
-      out.track_ms += r.track_ms;
-      out.derotate_ms += r.derotate_ms;
-      out.estimate_ms += r.estimate_ms;
+    for (std::size_t i = 0; i < events.size();) {
+      const std::int64_t packet_end = events[i].t + 1000;
+      const auto j = static_cast<std::size_t>(
+          std::lower_bound(events.begin() + static_cast<std::ptrdiff_t>(i), events.end(), packet_end,
+                           [](const Event& e, std::int64_t v) { return e.t < v; }) -
+          events.begin());
+      pipeline.push_events(events.subspan(i, j - i));
+      i = j;
     }
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    if (k > static_cast<std::size_t>(warmup)) times.push_back(ms);
   }
-  if (times.empty()) throw ConfigError("bench: the replay flight is too short for this window");
+  pipeline.finish();
+  if (times.empty() || results.size() < times.size()) throw ConfigError("bench: the replay flight is too short for this window");
+  // Stage means over the slices that the timed windows completed.
+  const std::size_t first = static_cast<std::size_t>(warmup);
+  std::size_t counted = 0;
+  for (std::size_t i = first; i < results.size() && counted < times.size(); ++i, ++counted) {
+    const SliceResult& r = results[i];
+    out.accumulate_ms += r.accumulate_ms;
+    out.detect_ms += r.detect_ms;
+    out.pyramid_ms += r.pyramid_ms;
+    out.track_ms += r.track_ms;
+    out.derotate_ms += r.derotate_ms;
+    out.estimate_ms += r.estimate_ms;
+  }
+  const double stages = static_cast<double>(std::max<std::size_t>(counted, 1));
+  out.accumulate_ms /= stages;
+  out.detect_ms /= stages;
+  out.pyramid_ms /= stages;
+  out.track_ms /= stages;
+  out.derotate_ms /= stages;
+  out.estimate_ms /= stages;
+
   const double n = static_cast<double>(times.size());
   out.slices = static_cast<int>(times.size());
-  out.accumulate_ms /= n;
-  out.detect_ms /= n;
-  out.pyramid_ms /= n;
-  out.track_ms /= n;
-  out.derotate_ms /= n;
-  out.estimate_ms /= n;
   double sum = 0;
   int within = 0;
   for (const double ms : times) {

@@ -56,8 +56,59 @@ void Slicer::set_window_us(std::int64_t window_us) {
   window_us_ = window_us;
 }
 
-void Slicer::push(EventView batch, Sink on_slice) {
-  if (batch.empty()) return;
+/// push's consumer: a slice inside one batch is handed out as a view of it; only one that
+/// spans batches is gathered into pending_.
+class Slicer::Gather {
+public:
+  Gather(Slicer& slicer, Sink& on_slice) : slicer_(slicer), on_slice_(on_slice) {}
+
+  void part(EventView events) {
+    if (held_.empty() && slicer_.pending_.empty()) {
+      held_ = events;
+      return;
+    }
+    keep();
+    slicer_.pending_.insert(slicer_.pending_.end(), events.begin(), events.end());
+  }
+
+  void end(const SliceEnd& e) {
+    Slice slice;
+    slice.t_begin = e.t_begin;
+    slice.t_end = e.t_end;
+    slice.index = e.index;
+    slice.events = slicer_.pending_.empty() ? held_ : EventView(slicer_.pending_);
+    on_slice_(slice);
+    slicer_.pending_.clear();
+    held_ = {};
+  }
+
+  /// Copies the view of the slice in progress before its batch goes away.
+  void keep() {
+    if (held_.empty()) return;
+    slicer_.pending_.insert(slicer_.pending_.end(), held_.begin(), held_.end());
+    held_ = {};
+  }
+
+private:
+  Slicer& slicer_;
+  Sink& on_slice_;
+  EventView held_;
+};
+
+/// push_parts' consumer: everything straight through.
+class Slicer::Forward {
+public:
+  Forward(PartSink& on_part, EndSink& on_end) : on_part_(on_part), on_end_(on_end) {}
+  void part(EventView events) { on_part_(events); }
+  void end(const SliceEnd& e) { on_end_(e); }
+  void keep() {}
+
+private:
+  PartSink& on_part_;
+  EndSink& on_end_;
+};
+
+void Slicer::check_order(EventView batch) {
   if (batch.front().t < last_t_) {
     throw InputError("event stream", "timestamp " + std::to_string(batch.front().t) +
                                          " us is earlier than the previous event's " + std::to_string(last_t_) +
@@ -65,36 +116,53 @@ void Slicer::push(EventView batch, Sink on_slice) {
   }
   assert(std::is_sorted(batch.begin(), batch.end(), [](const Event& a, const Event& b) { return a.t < b.t; }));
   last_t_ = batch.back().t;
+}
+
+template <class Out>
+void Slicer::dispatch(EventView batch, Out& out) {
+  if (batch.empty()) return;
+  check_order(batch);
   switch (config_.mode) {
     case Mode::time_window:
-      push_time(batch, on_slice);
+      push_time(batch, out);
       break;
     case Mode::event_count:
-      push_count(batch, on_slice);
+      push_count(batch, out);
       break;
     case Mode::area_count:
-      push_area(batch, on_slice);
+      push_area(batch, out);
       break;
   }
+  out.keep();
 }
 
-void Slicer::emit(EventView part, std::int64_t t_begin, std::int64_t t_end, Sink& on_slice) {
-  Slice slice;
-  slice.t_begin = t_begin;
-  slice.t_end = t_end;
-  slice.index = index_++;
-  if (pending_.empty()) {
-    slice.events = part;
-    on_slice(slice);
-  } else {
-    pending_.insert(pending_.end(), part.begin(), part.end());
-    slice.events = pending_;
-    on_slice(slice);
-    pending_.clear();
-  }
+void Slicer::push(EventView batch, Sink on_slice) {
+  Gather out(*this, on_slice);
+  dispatch(batch, out);
 }
 
-void Slicer::push_time(EventView batch, Sink& on_slice) {
+void Slicer::push_parts(EventView batch, PartSink on_part, EndSink on_end) {
+  Forward out(on_part, on_end);
+  dispatch(batch, out);
+}
+
+template <class Out>
+void Slicer::part(EventView events, Out& out) {
+  if (events.empty()) return;
+  if (in_progress_ == 0) first_t_ = events.front().t;
+  in_progress_ += events.size();
+  out.part(events);
+}
+
+template <class Out>
+void Slicer::end(std::int64_t t_begin, std::int64_t t_end, Out& out) {
+  const SliceEnd e{t_begin, t_end, index_++, in_progress_};
+  in_progress_ = 0;
+  out.end(e);
+}
+
+template <class Out>
+void Slicer::push_time(EventView batch, Out& out) {
   if (!started_) {
     t_begin_ = config_.start_time_us.value_or(batch.front().t);
     t_end_ = t_begin_ + window_us_;
@@ -109,40 +177,40 @@ void Slicer::push_time(EventView batch, Sink& on_slice) {
     const std::size_t cut = static_cast<std::size_t>(
         std::lower_bound(batch.begin() + static_cast<std::ptrdiff_t>(pos), batch.end(), t_end_, earlier) -
         batch.begin());
-    if (cut == n) {
-      pending_.insert(pending_.end(), batch.begin() + static_cast<std::ptrdiff_t>(pos), batch.end());
-      return;
-    }
-    emit(batch.subspan(pos, cut - pos), t_begin_, t_end_, on_slice);
+    part(batch.subspan(pos, cut - pos), out);
+    if (cut == n) return;
+    end(t_begin_, t_end_, out);
     pos = cut;
     t_begin_ = t_end_;
     // A clock jump must not flood the pipeline with millions of empty windows.
     const std::int64_t next_t = batch[pos].t;
     if ((next_t - t_begin_) / window_us_ > config_.max_empty_slices) {
-      emit({}, t_begin_, next_t, on_slice);
+      end(t_begin_, next_t, out);
       t_begin_ = next_t;
     }
     t_end_ = t_begin_ + window_us_;
   }
 }
 
-void Slicer::push_count(EventView batch, Sink& on_slice) {
+template <class Out>
+void Slicer::push_count(EventView batch, Out& out) {
   std::size_t pos = 0;
   const std::size_t n = batch.size();
   while (pos < n) {
-    const std::size_t need = config_.event_count - pending_.size();
+    const std::size_t need = config_.event_count - in_progress_;
     if (n - pos < need) {
-      pending_.insert(pending_.end(), batch.begin() + static_cast<std::ptrdiff_t>(pos), batch.end());
+      part(batch.subspan(pos), out);
       return;
     }
-    const std::int64_t t_first = pending_.empty() ? batch[pos].t : pending_.front().t;
-    const std::int64_t t_last = batch[pos + need - 1].t;
-    emit(batch.subspan(pos, need), t_first, t_last + 1, on_slice);
+    part(batch.subspan(pos, need), out);
+    const std::int64_t t_first = first_t_;
+    end(t_first, batch[pos + need - 1].t + 1, out);
     pos += need;
   }
 }
 
-void Slicer::push_area(EventView batch, Sink& on_slice) {
+template <class Out>
+void Slicer::push_area(EventView batch, Out& out) {
   const auto width = static_cast<unsigned>(config_.resolution.width);
   const auto height = static_cast<unsigned>(config_.resolution.height);
   const std::int32_t trigger = config_.block_trigger;
@@ -158,25 +226,38 @@ void Slicer::push_area(EventView batch, Sink& on_slice) {
     const std::size_t block = static_cast<std::size_t>(block_of_y_[e.y]) * static_cast<std::size_t>(grid_cols_) +
                               block_of_x_[e.x];
     if (++block_counts_[block] >= trigger) {
-      const std::int64_t t_first = pending_.empty() ? batch[pos].t : pending_.front().t;
-      emit(batch.subspan(pos, i + 1 - pos), t_first, e.t + 1, on_slice);
+      part(batch.subspan(pos, i + 1 - pos), out);
+      end(first_t_, e.t + 1, out);
       std::fill(block_counts_.begin(), block_counts_.end(), 0);
       pos = i + 1;
     }
   }
-  pending_.insert(pending_.end(), batch.begin() + static_cast<std::ptrdiff_t>(pos), batch.end());
+  part(batch.subspan(pos), out);
 }
 
-void Slicer::flush(Sink on_slice) {
-  if (pending_.empty()) return;
+template <class Out>
+void Slicer::flush_to(Out& out) {
+  if (in_progress_ == 0) return;
   if (config_.mode == Mode::time_window) {
-    emit({}, t_begin_, t_end_, on_slice);
+    end(t_begin_, t_end_, out);
     t_begin_ = t_end_;
     t_end_ = t_begin_ + window_us_;
   } else {
-    emit({}, pending_.front().t, pending_.back().t + 1, on_slice);
+    end(first_t_, last_t_ + 1, out);
     if (config_.mode == Mode::area_count) std::fill(block_counts_.begin(), block_counts_.end(), 0);
   }
+}
+
+void Slicer::flush(Sink on_slice) {
+  Gather out(*this, on_slice);
+  flush_to(out);
+}
+
+void Slicer::flush_parts(EndSink on_end) {
+  const auto ignore = [](EventView) {};
+  PartSink none = ignore;
+  Forward out(none, on_end);
+  flush_to(out);
 }
 
 }  // namespace evalt

@@ -96,6 +96,36 @@ TEST(EdgeAccumulator, BoundaryPixelsAcceptedOutsideRejected) {
   EXPECT_THROW(acc.accumulate(past_y, image), InputError);
 }
 
+TEST(EdgeAccumulator, PiecesGiveTheSameImageAsTheWholeSlice) {
+  // Property: reset + add over any split equals accumulate (saturation and clamping included).
+  std::mt19937 rng(3);
+  EventBuffer events(20'000);
+  for (auto& e : events) {
+    e = ev(static_cast<std::uint16_t>(rng() % 40), static_cast<std::uint16_t>(rng() % 30),
+           static_cast<std::uint8_t>(rng() % 2));
+  }
+  for (const Encoding encoding : {Encoding::count, Encoding::polarity}) {
+    const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 9, .encoding = encoding});
+    cv::Mat whole, pieces;
+    acc.accumulate(events, whole);
+    acc.reset(pieces);
+    for (std::size_t i = 0; i < events.size();) {
+      const std::size_t n = std::min<std::size_t>(1 + rng() % 3000, events.size() - i);
+      acc.add(EventView(events).subspan(i, n), pieces);
+      i += n;
+    }
+    EXPECT_TRUE(same(pieces, whole));
+    EXPECT_GT(cv::countNonZero(whole == 255), 0);  // saturation was exercised
+  }
+}
+
+TEST(EdgeAccumulator, AddNeedsAnImageOfItsSize) {
+  const EdgeAccumulator acc({.resolution = {40, 30}});
+  cv::Mat other(31, 40, CV_8UC1, cv::Scalar(0));
+  const Event e = ev(1, 1);
+  EXPECT_THROW(acc.add(EventView(&e, 1), other), ConfigError);
+}
+
 TEST(EdgeAccumulator, RejectsBadConfig) {
   EXPECT_THROW(EdgeAccumulator({.contribution = 0}), ConfigError);
   EXPECT_THROW(EdgeAccumulator({.contribution = 256}), ConfigError);

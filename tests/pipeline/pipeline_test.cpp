@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <stdexcept>
+
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
 #include "evalt/io/sample_csv.hpp"
@@ -102,6 +105,63 @@ TEST(Pipeline, PipelinedFlowGivesTheSameTrace) {
   const auto a = run(flight(), {}, 50'000, true), b = run(flight(), pipelined, 50'000, true);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;
+}
+
+void expect_same_trace(const std::vector<TraceRow>& a, const std::vector<TraceRow>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].t_us, b[i].t_us) << i;
+    EXPECT_EQ(a[i].events, b[i].events) << i;
+    EXPECT_EQ(a[i].vectors, b[i].vectors) << i;
+    EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;
+    EXPECT_EQ(a[i].altitude_m, b[i].altitude_m) << i;
+    EXPECT_EQ(a[i].skip, b[i].skip) << i;
+  }
+}
+
+TEST(Pipeline, AccumulatingBesideFlowGivesTheSameTraceForFixedWindows) {
+  PipelineConfig sequential;
+  sequential.adaptive_slicing = false;
+  sequential.slicer.window_us = 15'000;
+  PipelineConfig threaded = sequential;
+  threaded.accumulate_beside_flow = true;
+  PipelineConfig all = threaded;
+  all.flow.pipelined = true;
+  const auto reference = run(flight(), sequential, 50'000, true);
+  ASSERT_GT(reference.size(), 50u);
+  expect_same_trace(run(flight(), threaded, 50'000, true), reference);
+  expect_same_trace(run(flight(), threaded, 777, false), reference);
+  expect_same_trace(run(flight(), all, 4096, true), reference);
+}
+
+TEST(Pipeline, AccumulatingBesideFlowAdaptsOneSliceLaterAndDeterministically) {
+  PipelineConfig c;
+  c.accumulate_beside_flow = true;
+  const auto a = run(flight(), c, 50'000, true);
+  expect_same_trace(run(flight(), c, 999, false), a);
+  std::set<double> windows;
+  for (const auto& r : a) windows.insert(r.window_ms);
+  EXPECT_GT(windows.size(), 2u);  // the controller did move the window
+  const Metrics m = evaluate(a, flight().truth, 1.0);
+  EXPECT_LT(m.error.mre, 0.15);
+}
+
+TEST(Pipeline, AnErrorOnTheWorkerReachesTheCaller) {
+  PipelineConfig c;
+  c.accumulate_beside_flow = true;
+  int seen = 0;
+  Pipeline p(c, flight().camera, [&](const SliceResult&) {
+    if (++seen == 5) throw std::runtime_error("callback failed");
+  });
+  p.push_imu(flight().imu);
+  p.push_telemetry(flight().telemetry);
+  EXPECT_THROW(
+      {
+        p.push_events(flight().events);
+        p.finish();
+      },
+      std::runtime_error);
+  EXPECT_EQ(seen, 5);
 }
 
 TEST(Pipeline, MissingSensorDataIsReportedNotFilledIn) {

@@ -35,6 +35,33 @@ std::vector<Cut> slice_all(Slicer::Config config, const EventBuffer& events, std
   return cuts;
 }
 
+/// The same through push_parts: parts glued back together per slice. Every part must be a
+/// non-empty view into the batch it came from.
+std::vector<Cut> slice_all_in_parts(Slicer::Config config, const EventBuffer& events, std::size_t batch) {
+  Slicer slicer(config);
+  std::vector<Cut> cuts;
+  EventBuffer current;
+  bool views_ok = true;
+  auto on_end = [&](const SliceEnd& e) {
+    if (e.events != current.size()) views_ok = false;
+    cuts.push_back({e.t_begin, e.t_end, e.index, current});
+    current.clear();
+  };
+  for (std::size_t i = 0; i < events.size(); i += batch) {
+    const EventView b = EventView(events).subspan(i, std::min(batch, events.size() - i));
+    slicer.push_parts(
+        b,
+        [&](EventView part) {
+          if (part.empty() || part.data() < b.data() || part.data() + part.size() > b.data() + b.size()) views_ok = false;
+          current.insert(current.end(), part.begin(), part.end());
+        },
+        on_end);
+  }
+  slicer.flush_parts(on_end);
+  EXPECT_TRUE(views_ok) << "a part was empty, not a view into its batch, or the count was wrong";
+  return cuts;
+}
+
 EventBuffer at_times(std::initializer_list<std::int64_t> times) {
   EventBuffer events;
   std::uint16_t x = 0;
@@ -156,6 +183,25 @@ TEST(Slicer, BoundariesDoNotDependOnBatching) {
     EXPECT_EQ(slice_all(config, events, 1), reference);
     EXPECT_EQ(slice_all(config, events, 7), reference);
     EXPECT_EQ(slice_all(config, events, events.size()), reference);
+  }
+}
+
+TEST(Slicer, PartsReassembleToTheSameSlices) {
+  const EventBuffer events = random_stream(120'000, 13);
+  Slicer::Config time;
+  time.window_us = 10'000;
+  Slicer::Config count;
+  count.mode = Slicer::Mode::event_count;
+  count.event_count = 2500;
+  Slicer::Config area;
+  area.mode = Slicer::Mode::area_count;
+  area.block_trigger = 12;
+  for (const auto& config : {time, count, area}) {
+    const auto reference = slice_all(config, events, events.size());
+    ASSERT_GT(reference.size(), 20u);
+    EXPECT_EQ(slice_all_in_parts(config, events, 1), reference);
+    EXPECT_EQ(slice_all_in_parts(config, events, 999), reference);
+    EXPECT_EQ(slice_all_in_parts(config, events, events.size()), reference);
   }
 }
 

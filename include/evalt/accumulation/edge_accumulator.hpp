@@ -51,6 +51,14 @@ public:
   /// same Mat slice after slice reuses its buffer.
   void accumulate(EventView events, cv::Mat& image) const;
 
+  /// The same in pieces, for a slice whose events arrive in several batches (no gathering
+  /// copy): `reset` starts the image (allocating as `accumulate` does) and each `add` adds a
+  /// piece; the image after the last piece equals `accumulate` of all of them.
+  void reset(cv::Mat& image) const;
+  /// Adds `events` to an image started by `reset`; throws `ConfigError` if `image` does not
+  /// have this accumulator's size and type.
+  void add(EventView events, cv::Mat& image) const;
+
   const Config& config() const noexcept { return config_; }
 
 private:

@@ -14,6 +14,9 @@
 #include "evalt/flow/pyr_lk.hpp"
 
 namespace evalt {
+namespace detail {
+class WorkerThread;
+}
 
 /// SparseFlow's parameters: one block per stage, plus the schedule.
 struct SparseFlowConfig {
@@ -68,8 +71,6 @@ public:
   const Config& config() const noexcept { return config_; }
 
 private:
-  class Worker;
-
   Config config_;
   GradientScoredFast detector_;
   PyrLK tracker_;
@@ -79,7 +80,10 @@ private:
   std::int64_t previous_t_ = 0;
   bool has_previous_ = false;
   SparseFlowTiming timing_;
-  std::unique_ptr<Worker> worker_;
+  // pipelined: the detection thread and what it works on
+  const cv::Mat* worker_image_ = nullptr;
+  double worker_detect_ms_ = 0;
+  std::unique_ptr<detail::WorkerThread> worker_;  // last: stopped before the rest goes
 };
 
 }  // namespace evalt

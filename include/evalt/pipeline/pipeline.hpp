@@ -31,7 +31,11 @@ struct PipelineConfig {
   bool adaptive_slicing = true;
   PIAdaptiveSlicerConfig adaptive = {};
   EdgeAccumulatorConfig accumulator = {};  ///< its resolution is taken from the camera
-  SparseFlowConfig flow = {};
+  /// LK with a 21x21 window and 4 levels, not the thesis' 50x50 and 5: on the simulated mission
+  /// (320x240) the MRE fell from 5.1 % to 3.8 % and on the landing from 7.0 % to 5.1 %, at a
+  /// third of the cost. With the adaptive slicer holding the flow near 7 px a large window
+  /// only mixes in more perspective variation; 4 levels still reach past the 60 px filter cap.
+  SparseFlowConfig flow = {.tracker = {.window = {21, 21}, .levels = 4}};
   DerotationMethod derotation = DerotationMethod::spherical;
   /// Its tilt is taken from the camera. Aggregation: the median, not the thesis' mean: on the
   /// simulated landing the mean's heavy tail gave 31 % MRE against 13 % (low-pass filter).
@@ -45,7 +49,17 @@ struct PipelineConfig {
   /// How long events wait for IMU and telemetry to catch up before they are processed anyway
   /// (and their slices get no estimate), microseconds.
   std::int64_t max_sensor_lag_us = 500'000;
+  /// Run flow, derotation and estimation of slice i in a worker thread while the caller's
+  /// thread accumulates slice i + 1, so that the per-event and the per-slice costs overlap on
+  /// two cores. Results equal the sequential run's for fixed windows; with adaptive slicing
+  /// the window reacts one slice later (slice i - 1's flow sets slice i + 1's window), since
+  /// slice i's flow is not known yet when slice i + 1 begins.
+  bool accumulate_beside_flow = false;
 };
+
+/// Sets the schedule for `threads` cores (>= 1): 1 sequential; 2 accumulation beside flow;
+/// 3 or more also FAST beside LK. OpenCV's own threads (LK) are the caller's to set.
+void set_threads(PipelineConfig& config, int threads);
 
 /// Loads a pipeline config YAML (OpenCV FileStorage; every key optional, see data/config.yaml).
 /// Throws `InputError` naming the file and the key.
@@ -65,7 +79,9 @@ struct SliceResult {
   /// Empty when an estimate was made; else why not ("first slice", "no events", "no features",
   /// "no vectors", "no imu", "no telemetry", "unobservable").
   std::string_view skip_reason;
-  double process_ms = 0;        ///< wall time spent on this slice
+  /// Time spent on this slice: accumulation plus everything after it. With
+  /// `accumulate_beside_flow` the two parts run on different threads, overlapping other slices.
+  double process_ms = 0;
   double slack_ms = 0;          ///< window - process time; negative: behind real time
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
 };
@@ -78,6 +94,10 @@ struct SliceResult {
 /// IMU and telemetry cover it, and its result goes to the callback. Gaps are never filled with
 /// stale data: a slice without the data it needs reports why and has no raw estimate.
 /// Displacements become velocities over the interval between the two slices' mid-times.
+///
+/// Events are accumulated as they are pushed (a slice is never gathered into one buffer).
+/// With `accumulate_beside_flow` the callback runs on the pipeline's worker thread, one slice
+/// at a time and in order; `finish` returns after the last callback.
 class Pipeline final {
 public:
   using Callback = std::function<void(const SliceResult&)>;
@@ -95,7 +115,8 @@ public:
   void finish();
 
   const PipelineConfig& config() const noexcept;
-  /// The last slice's edge image and flow, for visualisation (valid in the callback).
+  /// The edge image and flow of the slice being reported, for visualisation (valid in the
+  /// callback).
   const cv::Mat& edge_image() const noexcept;
   const FlowField& flow() const noexcept;
   const std::vector<std::uint32_t>& kept() const noexcept;

@@ -31,7 +31,7 @@ struct ThroughputCase {
   std::int64_t window_us = 0;
   int threads = 1;
   int slices = 0;                   ///< measured (warm-up excluded)
-  double mean_ms = 0, p99_ms = 0, max_ms = 0;  ///< wall time per slice, slicing included
+  double mean_ms = 0, p99_ms = 0, max_ms = 0;  ///< wall time per window of input, everything included
   double slack_ms = 0;              ///< window - mean
   double realtime_fraction = 0;     ///< of slices within their window
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
@@ -40,8 +40,12 @@ struct ThroughputCase {
 
 /// Replays `flight` densified to `meps` (each event repeated, or thinned, by rate / native
 /// rate, at its own time and within one pixel of its place: the scene and its motion stay, only
-/// the event count grows) through a fixed-window pipeline with `threads` threads (1: sequential; 2+: FAST beside
-/// LK), and times every slice, from the push of its events to the end of its processing.
+/// the event count grows) through a fixed-window pipeline scheduled for `threads` threads
+/// (`set_threads`; OpenCV gets threads - 1). The replay is built in memory first (at most
+/// 1.5 GiB: beyond that fewer slices are timed, at least 5) and pushed in 1 ms packets. Each
+/// window is timed from its first packet's push to its last's: its accumulation plus the
+/// completion of the slice before it, or the wait for the worker thread. `mean_ms` and the
+/// rest describe those window times; the stage means come from the slices' own results.
 ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
                                   std::int64_t window_us, int threads, int slices = 15);
 

@@ -51,12 +51,25 @@ struct SlicerConfig {
   std::int32_t block_trigger = 1000;
 };
 
+/// Where `Slicer::push_parts` ends a slice: its interval and index, and how many events it
+/// handed out for it.
+struct SliceEnd {
+  std::int64_t t_begin = 0;  ///< microseconds, inclusive
+  std::int64_t t_end = 0;    ///< microseconds, exclusive
+  std::int64_t index = 0;
+  std::size_t events = 0;
+
+  std::int64_t mid_time() const noexcept { return t_begin + (t_end - t_begin) / 2; }
+  std::int64_t duration() const noexcept { return t_end - t_begin; }
+};
+
 /// Streaming slicer: push batches of any size, receive slices through a callback.
 ///
 /// Slice boundaries depend only on the events, never on how they were batched. A slice's
 /// events are handed out as a view into the pushed batch when the slice lies inside one batch
 /// (no copy); only a slice that spans batches is gathered in an internal buffer, whose
-/// capacity is kept, so after warm-up no slice allocates.
+/// capacity is kept, so after warm-up no slice allocates. A consumer that can take a slice in
+/// pieces (the edge accumulator can) uses `push_parts` instead and nothing is ever copied.
 ///
 /// Modes:
 /// - `time_window`: consecutive windows `[t0 + k w, ...)`; every window is emitted, an empty one
@@ -76,6 +89,8 @@ public:
   using Mode = SliceMode;
   using Config = SlicerConfig;
   using Sink = FunctionRef<void(const Slice&)>;
+  using PartSink = FunctionRef<void(EventView)>;
+  using EndSink = FunctionRef<void(const SliceEnd&)>;
 
   /// Validates the config; throws `ConfigError` with the bad value.
   explicit Slicer(Config config = {});
@@ -87,6 +102,14 @@ public:
   /// nominal end). Pushing may continue afterwards.
   void flush(Sink on_slice);
 
+  /// The same slicing without gathering: the events of the slice in progress go to `on_part`
+  /// as views into `batch` (valid during the call; never empty), in order, and once the slice
+  /// is complete `on_end` receives its interval. Every part after an `on_end` belongs to the
+  /// next slice. Boundaries are exactly those of `push`; do not mix the two forms on one Slicer.
+  void push_parts(EventView batch, PartSink on_part, EndSink on_end);
+  /// End of stream for `push_parts`, as `flush`.
+  void flush_parts(EndSink on_end);
+
   /// Sets the window length for the next window to begin, microseconds. Called from inside
   /// the callback for slice i, it sets the length of slice i + 1.
   void set_window_us(std::int64_t window_us);
@@ -97,11 +120,23 @@ public:
   const Config& config() const noexcept { return config_; }
 
 private:
-  void push_time(EventView batch, Sink& on_slice);
-  void push_count(EventView batch, Sink& on_slice);
-  void push_area(EventView batch, Sink& on_slice);
-  /// Emits pending_ + batch[first, last) as one slice.
-  void emit(EventView part, std::int64_t t_begin, std::int64_t t_end, Sink& on_slice);
+  class Gather;
+  class Forward;
+  void check_order(EventView batch);
+  template <class Out>
+  void dispatch(EventView batch, Out& out);
+  template <class Out>
+  void push_time(EventView batch, Out& out);
+  template <class Out>
+  void push_count(EventView batch, Out& out);
+  template <class Out>
+  void push_area(EventView batch, Out& out);
+  template <class Out>
+  void part(EventView events, Out& out);
+  template <class Out>
+  void end(std::int64_t t_begin, std::int64_t t_end, Out& out);
+  template <class Out>
+  void flush_to(Out& out);
 
   Config config_;
   std::int64_t window_us_;
@@ -111,7 +146,9 @@ private:
   std::int64_t index_ = 0;
   std::int64_t last_t_;
   std::int64_t dropped_ = 0;
-  EventBuffer pending_;  // events of the slice in progress that came in earlier batches
+  std::size_t in_progress_ = 0;    // events of the slice in progress so far
+  std::int64_t first_t_ = 0;       // its first event's time
+  EventBuffer pending_;  // push: events of the slice in progress that came in earlier batches
   // area_count
   int grid_cols_ = 0;
   std::vector<std::uint16_t> block_of_x_, block_of_y_;

@@ -1,0 +1,41 @@
+#pragma once
+// Internal: one persistent thread that runs the same task on request, for the stages that
+// overlap their work with the caller's (no thread is started, and nothing allocated, per slice).
+
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+namespace evalt::detail {
+
+class WorkerThread final {
+public:
+  /// `task` runs on the thread once per `start`; whatever it reads and writes is the owner's
+  /// to leave alone until `wait` returns.
+  explicit WorkerThread(std::function<void()> task);
+  /// Waits for a run in progress (dropping its error), then stops the thread.
+  ~WorkerThread();
+  WorkerThread(const WorkerThread&) = delete;
+  WorkerThread& operator=(const WorkerThread&) = delete;
+
+  /// Runs the task once; the previous run must have been waited for.
+  void start();
+  /// Blocks until the run started last is done; rethrows its exception. Returns at once when
+  /// nothing runs.
+  void wait();
+
+private:
+  void loop();
+
+  std::function<void()> task_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::exception_ptr error_;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts after every other member is ready
+};
+
+}  // namespace evalt::detail
