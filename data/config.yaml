@@ -61,5 +61,6 @@ altitude_filter:
 threads:                   # evalt run --threads N sets these (and tracker.pipelined)
   accumulate_beside_flow: 0  # 1: slice i's flow in a worker while slice i+1 accumulates (--threads 2+);
                            # same results for fixed windows, the adaptive window reacts a slice later
+  split_accumulation_from: 100000  # an idle worker accumulates half of each batch this large (0: never)
 
 gyro_bias: [0, 0, 0]       # rad/s, IMU frame

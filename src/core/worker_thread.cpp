@@ -19,10 +19,24 @@ WorkerThread::~WorkerThread() {
 void WorkerThread::start() {
   {
     std::lock_guard lock(mutex_);
-    error_ = nullptr;
+    once_.reset();
     busy_ = true;
   }
   wake_.notify_all();
+}
+
+void WorkerThread::start(FunctionRef<void()> once) {
+  {
+    std::lock_guard lock(mutex_);
+    once_ = once;
+    busy_ = true;
+  }
+  wake_.notify_all();
+}
+
+bool WorkerThread::idle() {
+  std::lock_guard lock(mutex_);
+  return !busy_ && !error_;
 }
 
 void WorkerThread::wait() {
@@ -36,15 +50,20 @@ void WorkerThread::loop() {
   for (;;) {
     wake_.wait(lock, [this] { return stop_ || busy_; });
     if (stop_) return;
+    const std::optional<FunctionRef<void()>> once = once_;
     lock.unlock();
     std::exception_ptr error;
     try {
-      task_();
+      if (once) {
+        (*once)();
+      } else {
+        task_();
+      }
     } catch (...) {
       error = std::current_exception();
     }
     lock.lock();
-    error_ = error;
+    if (error && !error_) error_ = error;  // the first error is the one to report
     busy_ = false;
     done_.notify_all();
   }

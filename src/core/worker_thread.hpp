@@ -6,7 +6,10 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
+
+#include "evalt/core/function_ref.hpp"
 
 namespace evalt::detail {
 
@@ -22,14 +25,19 @@ public:
 
   /// Runs the task once; the previous run must have been waited for.
   void start();
-  /// Blocks until the run started last is done; rethrows its exception. Returns at once when
-  /// nothing runs.
+  /// Runs `once` instead of the task, for a one-off job; `once` must outlive the `wait`.
+  void start(FunctionRef<void()> once);
+  /// Blocks until the run started last is done; rethrows its exception (once). Returns at once
+  /// when nothing runs.
   void wait();
+  /// True when no run is in progress and no error waits to be rethrown.
+  bool idle();
 
 private:
   void loop();
 
   std::function<void()> task_;
+  std::optional<FunctionRef<void()>> once_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::exception_ptr error_;

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include <opencv2/core.hpp>
+
 #include "core/worker_thread.hpp"
 #include "evalt/core/error.hpp"
 
@@ -62,6 +64,8 @@ struct Pipeline::State {
   std::optional<std::int64_t> previous_mid;
   cv::Mat accumulating;  // the edge image of the slice in progress
   bool image_started = false;
+  cv::Mat helper_image;  // the worker's share of it, when it helps
+  bool helper_started = false;
   double accumulate_ms = 0;
 
   // Back half: the worker's while it runs; the caller's between `wait` and `start`.
@@ -119,12 +123,42 @@ struct Pipeline::State {
       accumulator.reset(accumulating);
       image_started = true;
     }
-    accumulator.add(part, accumulating);
+    // An idle worker takes half of a large part into its own image, merged at the slice's end:
+    // count images add up (saturation included), so the result does not depend on the split.
+    if (worker && config.accumulator.encoding == EdgeEncoding::count && config.split_accumulation_from > 0 &&
+        part.size() >= config.split_accumulation_from && worker->idle()) {
+      if (!helper_started) {
+        accumulator.reset(helper_image);
+        helper_started = true;
+      }
+      const std::size_t half = part.size() / 2;
+      const EventView second = part.subspan(half);
+      const auto help = [&] { accumulator.add(second, helper_image); };
+      worker->start(help);
+      try {
+        accumulator.add(part.first(half), accumulating);
+      } catch (...) {
+        try {
+          worker->wait();  // `help` refers to this frame
+        } catch (...) {    // this thread's error is the one to report
+        }
+        throw;
+      }
+      worker->wait();
+    } else {
+      accumulator.add(part, accumulating);
+    }
     accumulate_ms += ms_between(t, Clock::now());
   }
 
   void end_slice(const SliceEnd& slice) {
     if (!image_started) accumulator.reset(accumulating);  // an empty slice: a blank image
+    if (helper_started) {
+      const auto t = Clock::now();
+      cv::add(accumulating, helper_image, accumulating);  // saturating, as accumulation is
+      helper_started = false;
+      accumulate_ms += ms_between(t, Clock::now());
+    }
     SliceJob next;
     next.slice = slice;
     next.accumulate_ms = accumulate_ms;

@@ -141,6 +141,10 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
 
     const cv::FileNode th = r.block("threads");
     r.flag(th, "threads", "accumulate_beside_flow", c.accumulate_beside_flow);
+    double split = static_cast<double>(c.split_accumulation_from);
+    r.number(th, "threads", "split_accumulation_from", split);
+    if (!(split >= 0 && split <= 1e12)) r.fail("threads", "split_accumulation_from", "must be >= 0 (events)");
+    c.split_accumulation_from = static_cast<std::size_t>(split);
 
     const cv::FileNode bias = fs["gyro_bias"];
     if (!bias.empty() && !bias.isNone()) {

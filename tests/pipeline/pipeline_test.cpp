@@ -132,6 +132,11 @@ TEST(Pipeline, AccumulatingBesideFlowGivesTheSameTraceForFixedWindows) {
   expect_same_trace(run(flight(), threaded, 50'000, true), reference);
   expect_same_trace(run(flight(), threaded, 777, false), reference);
   expect_same_trace(run(flight(), all, 4096, true), reference);
+  // The worker's share of large batches, merged at the slice's end, changes nothing either.
+  PipelineConfig split = threaded;
+  split.split_accumulation_from = 1000;
+  expect_same_trace(run(flight(), split, 20'000, true), reference);
+  expect_same_trace(run(flight(), split, 3'000, false), reference);
 }
 
 TEST(Pipeline, AccumulatingBesideFlowAdaptsOneSliceLaterAndDeterministically) {
@@ -233,12 +238,18 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.altitude.angle_of_attack_deg, d.altitude.angle_of_attack_deg);
   EXPECT_EQ(c.filter.mode, d.filter.mode);
   EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
+  EXPECT_EQ(c.flow.pipelined, d.flow.pipelined);
+  EXPECT_EQ(c.accumulate_beside_flow, d.accumulate_beside_flow);
+  EXPECT_EQ(c.split_accumulation_from, d.split_accumulation_from);
 }
 
 TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
   test::TempDir dir;
-  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 21\n")), d;
-  EXPECT_EQ(c.flow.tracker.window, cv::Size(21, 21));
+  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 31\nthreads:\n  accumulate_beside_flow: 1\n")), d;
+  EXPECT_EQ(c.flow.tracker.window, cv::Size(31, 31));
+  EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
+  EXPECT_TRUE(c.accumulate_beside_flow);
+  EXPECT_EQ(c.split_accumulation_from, d.split_accumulation_from);
   EXPECT_EQ(c.filter.mode, d.filter.mode);
   EXPECT_EQ(c.derotation, d.derotation);
   EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
@@ -255,6 +266,8 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"adaptive_slicing:\n  min_window_ms: 30\n", "PIAdaptiveSlicer"},
       {"tracker:\n  levels: 0\n", "levels must be 1..8"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
+      {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
+      {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
   };
   for (const auto& [text, expected] : cases) {
     const auto p = dir.write("config.yaml", "%YAML:1.0\n" + text);

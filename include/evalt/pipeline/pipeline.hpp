@@ -55,6 +55,10 @@ struct PipelineConfig {
   /// the window reacts one slice later (slice i - 1's flow sets slice i + 1's window), since
   /// slice i's flow is not known yet when slice i + 1 begins.
   bool accumulate_beside_flow = false;
+  /// With `accumulate_beside_flow`: once the worker is done with the previous slice, it takes
+  /// half of every pushed batch of at least this many events into its own image, merged at the
+  /// slice's end (count encoding only; same image whatever the split). 0: never.
+  std::size_t split_accumulation_from = 100'000;
 };
 
 /// Sets the schedule for `threads` cores (>= 1): 1 sequential; 2 accumulation beside flow;
