@@ -105,7 +105,10 @@ void BM_FlowFilter(benchmark::State& state) {
 /// Whole stage per slice, alternating the two images so every call detects, builds and tracks.
 void BM_SparseFlow(benchmark::State& state) {
   set_opencv_threads(state, 1);
-  evalt::SparseFlow flow({.pipelined = state.range(0) != 0});
+  // The thesis' 50x50 LK with 5 levels, or the pipeline's default 21x21 with 4.
+  const bool thesis = state.range(2) == 50;
+  evalt::SparseFlow flow({.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4},
+                          .pipelined = state.range(0) != 0});
   evalt::FlowField field;
   std::vector<std::uint32_t> kept;
   std::int64_t t = 10'000;
@@ -136,5 +139,13 @@ BENCHMARK(BM_TrackLK)
     ->Args({21, 4, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlowFilter)->Unit(benchmark::kMicrosecond);
-// (pipelined, opencv threads)
-BENCHMARK(BM_SparseFlow)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+// (pipelined, opencv threads, LK window)
+BENCHMARK(BM_SparseFlow)
+    ->Args({0, 1, 50})
+    ->Args({1, 1, 50})
+    ->Args({0, 0, 50})
+    ->Args({1, 0, 50})
+    ->Args({0, 1, 21})
+    ->Args({1, 1, 21})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

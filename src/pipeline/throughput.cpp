@@ -55,7 +55,8 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   // has, and timing that would understate the accumulator by half.
   static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
   const int w = flight.camera.resolution.width, h = flight.camera.resolution.height;
-  EventBuffer replay;
+  EventBuffer& replay = flight.scratch;
+  replay.clear();
   replay.reserve(static_cast<std::size_t>(window_events * windows * 1.1) + 16);
   std::vector<std::size_t> window_begin;
   unsigned turn = 0;

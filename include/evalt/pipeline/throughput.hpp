@@ -23,6 +23,9 @@ struct ReplayFlight {
   EventBuffer events;
   std::vector<ImuSample> imu;
   std::vector<TelemetrySample> telemetry;
+  /// The densified replay, kept between measurements: a fresh gigabyte per case would spend
+  /// more time in the kernel zeroing pages than in the pipeline.
+  mutable EventBuffer scratch;
 };
 
 /// One (rate, window, threads) measurement.
