@@ -167,17 +167,22 @@ TEST(Slicer, WindowSetInsideTheCallbackAppliesToTheNextSlice) {
   EXPECT_EQ(spans.back().second, 38);
 }
 
-TEST(Slicer, BoundariesDoNotDependOnBatching) {
-  const EventBuffer events = random_stream(200'000, 11);
+/// One config per mode: 10 ms windows, `count` events, `trigger` events in a 20x20 block.
+std::vector<Slicer::Config> every_mode(std::size_t count, std::int32_t trigger) {
   Slicer::Config time;
   time.window_us = 10'000;
-  Slicer::Config count;
-  count.mode = Slicer::Mode::event_count;
-  count.event_count = 3333;
+  Slicer::Config by_count;
+  by_count.mode = Slicer::Mode::event_count;
+  by_count.event_count = count;
   Slicer::Config area;
   area.mode = Slicer::Mode::area_count;
-  area.block_trigger = 25;
-  for (const auto& config : {time, count, area}) {
+  area.block_trigger = trigger;
+  return {time, by_count, area};
+}
+
+TEST(Slicer, BoundariesDoNotDependOnBatching) {
+  const EventBuffer events = random_stream(200'000, 11);
+  for (const auto& config : every_mode(3333, 25)) {
     const auto reference = slice_all(config, events, 100'000);
     ASSERT_GT(reference.size(), 20u);
     EXPECT_EQ(slice_all(config, events, 1), reference);
@@ -188,15 +193,7 @@ TEST(Slicer, BoundariesDoNotDependOnBatching) {
 
 TEST(Slicer, PartsReassembleToTheSameSlices) {
   const EventBuffer events = random_stream(120'000, 13);
-  Slicer::Config time;
-  time.window_us = 10'000;
-  Slicer::Config count;
-  count.mode = Slicer::Mode::event_count;
-  count.event_count = 2500;
-  Slicer::Config area;
-  area.mode = Slicer::Mode::area_count;
-  area.block_trigger = 12;
-  for (const auto& config : {time, count, area}) {
+  for (const auto& config : every_mode(2500, 12)) {
     const auto reference = slice_all(config, events, events.size());
     ASSERT_GT(reference.size(), 20u);
     EXPECT_EQ(slice_all_in_parts(config, events, 1), reference);
