@@ -101,11 +101,14 @@ TEST(EdgeAccumulator, PiecesGiveTheSameImageAsTheWholeSlice) {
   std::mt19937 rng(3);
   EventBuffer events(20'000);
   for (auto& e : events) {
-    e = ev(static_cast<std::uint16_t>(rng() % 40), static_cast<std::uint16_t>(rng() % 30),
-           static_cast<std::uint8_t>(rng() % 2));
+    // One draw per statement: argument evaluation order differs between compilers.
+    const auto x = static_cast<std::uint16_t>(rng() % 40);
+    const auto y = static_cast<std::uint16_t>(rng() % 30);
+    const auto on = static_cast<std::uint8_t>(rng() % 4 != 0);  // mostly ON: polarity drifts up
+    e = ev(x, y, on);
   }
   for (const Encoding encoding : {Encoding::count, Encoding::polarity}) {
-    const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 9, .encoding = encoding});
+    const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 30, .encoding = encoding});
     cv::Mat whole, pieces;
     acc.accumulate(events, whole);
     acc.reset(pieces);
