@@ -61,16 +61,12 @@ public:
   const Config& config() const noexcept { return config_; }
 
 private:
-  struct Candidate {
-    float score;
-    int x, y;
-  };
   void keep_spaced(std::vector<cv::Point2f>& corners, std::vector<float>* scores, cv::Size size);
 
   Config config_;
   cv::Ptr<cv::FastFeatureDetector> fast_;
   std::vector<cv::KeyPoint> keypoints_;
-  std::vector<Candidate> candidates_;
+  std::vector<std::uint64_t> candidates_;  // ranking keys (score, row, column), see the source
   std::vector<std::int32_t> grid_;
 };
 
