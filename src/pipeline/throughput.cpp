@@ -152,11 +152,14 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
 
 double max_realtime_meps(const ReplayFlight& flight, const PipelineConfig& base, std::int64_t window_us, int threads,
                          double low, double high, int slices) {
-  // A rate fails only when it fails twice: one preempted slice on a shared machine is noise,
-  // not the pipeline's limit.
+  // A rate fails only when three measurements fail: one preempted slice on a shared machine is
+  // noise, not the pipeline's limit, and with two tries such noise still sent about one
+  // bisection in three far below the limit on the 2-core VM.
   const auto realtime = [&](double meps) {
-    return measure_throughput(flight, base, meps, window_us, threads, slices).realtime() ||
-           measure_throughput(flight, base, meps, window_us, threads, slices).realtime();
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      if (measure_throughput(flight, base, meps, window_us, threads, slices).realtime()) return true;
+    }
+    return false;
   };
   if (!realtime(low)) return 0;
   if (realtime(high)) return high;

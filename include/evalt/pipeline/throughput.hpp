@@ -54,7 +54,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
 
 /// The highest rate (MEPS, within 3 %) at which every slice stays within its window, by
 /// bisection between `low` and `high`; 0 when even `low` is not real time. A rate counts as
-/// failed only if two measurements of it both fail.
+/// failed only if three measurements of it all fail.
 double max_realtime_meps(const ReplayFlight& flight, const PipelineConfig& base, std::int64_t window_us, int threads,
                          double low = 1, double high = 800, int slices = 15);
 
