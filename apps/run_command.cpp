@@ -123,10 +123,8 @@ void run(const RunOptions& o) {
   PipelineConfig config = in.config.empty() ? PipelineConfig{} : read_pipeline_config(in.config);
   if (o.threads < 0) throw ConfigError("--threads must be >= 0");
   if (o.threads >= 1) {
-    // Two threads go to accumulation beside flow (the per-event and per-slice halves); a third
-    // runs FAST beside LK; OpenCV's LK gets what the back half has.
     set_threads(config, o.threads);
-    cv::setNumThreads(std::max(1, o.threads - 1));
+    cv::setNumThreads(opencv_threads_for(o.threads));
   }
   if (o.min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
 

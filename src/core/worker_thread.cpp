@@ -7,9 +7,9 @@ namespace evalt::detail {
 WorkerThread::WorkerThread(std::function<void()> task) : task_(std::move(task)), thread_([this] { loop(); }) {}
 
 WorkerThread::~WorkerThread() {
+  settle();
   {
-    std::unique_lock lock(mutex_);
-    done_.wait(lock, [this] { return !busy_; });
+    std::lock_guard lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
@@ -32,6 +32,12 @@ void WorkerThread::start(FunctionRef<void()> once) {
     busy_ = true;
   }
   wake_.notify_all();
+}
+
+void WorkerThread::settle() noexcept {
+  std::unique_lock lock(mutex_);
+  done_.wait(lock, [this] { return !busy_; });
+  error_ = nullptr;
 }
 
 bool WorkerThread::idle() {

@@ -1,6 +1,7 @@
 #pragma once
-// Internal: one persistent thread that runs the same task on request, for the stages that
-// overlap their work with the caller's (no thread is started, and nothing allocated, per slice).
+// Internal: one persistent thread that runs its task (or a one-off job) on request, for the
+// stages that overlap their work with the caller's (no thread is started, and nothing
+// allocated, per slice).
 
 #include <condition_variable>
 #include <exception>
@@ -30,6 +31,9 @@ public:
   /// Blocks until the run started last is done; rethrows its exception (once). Returns at once
   /// when nothing runs.
   void wait();
+  /// Blocks like `wait` but drops the run's error: for unwinding while another error is
+  /// already on its way.
+  void settle() noexcept;
   /// True when no run is in progress and no error waits to be rethrown.
   bool idle();
 

@@ -56,13 +56,9 @@ bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowFiel
       timing_.filter_ms = ms_since(t);
     }
   } catch (...) {
-    // The detection thread still writes current_corners_: let it finish before unwinding.
-    if (worker_) {
-      try {
-        worker_->wait();
-      } catch (...) {  // the tracking error is the one to report
-      }
-    }
+    // The detection thread still writes current_corners_: let it finish before unwinding (the
+    // tracking error is the one to report).
+    if (worker_) worker_->settle();
     throw;
   }
 

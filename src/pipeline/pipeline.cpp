@@ -138,10 +138,7 @@ struct Pipeline::State {
       try {
         accumulator.add(part.first(half), accumulating);
       } catch (...) {
-        try {
-          worker->wait();  // `help` refers to this frame
-        } catch (...) {    // this thread's error is the one to report
-        }
+        worker->settle();  // `help` refers to this frame; this thread's error is the one to report
         throw;
       }
       worker->wait();
@@ -172,9 +169,7 @@ struct Pipeline::State {
 
     // The back half must be done with the previous slice before its inputs are replaced.
     if (worker) worker->wait();
-    // Set from here, the window applies to the next slice to begin: slice i + 1 when the
-    // decision came from this slice (sequential), i + 1 from slice i - 1 with the worker.
-    if (next_window_us) slicer.set_window_us(*std::exchange(next_window_us, std::nullopt));
+    apply_window_decision();  // with the worker: slice i - 1's decision, for slice i + 1
     job = next;
     std::swap(edges, accumulating);  // no copy, and no allocation once both have been used
     if (worker) {
@@ -182,6 +177,12 @@ struct Pipeline::State {
       return;
     }
     process();
+    apply_window_decision();  // sequential: this slice's decision, for slice i + 1
+  }
+
+  /// Called from inside the slicer's end-of-slice callback, a window length applies to the
+  /// next slice to begin.
+  void apply_window_decision() {
     if (next_window_us) slicer.set_window_us(*std::exchange(next_window_us, std::nullopt));
   }
 
@@ -306,6 +307,8 @@ void set_threads(PipelineConfig& config, int threads) {
   config.accumulate_beside_flow = threads >= 2;
   config.flow.pipelined = threads >= 3;
 }
+
+int opencv_threads_for(int threads) noexcept { return std::max(1, threads - 1); }
 
 Pipeline::Pipeline(PipelineConfig config, const CameraModel& camera, Callback on_slice)
     : state_(std::make_unique<State>(std::move(config), camera, std::move(on_slice))) {}

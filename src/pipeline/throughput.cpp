@@ -37,7 +37,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   config.adaptive_slicing = false;
   config.slicer.window_us = window_us;
   set_threads(config, threads);
-  const OpenCvThreads opencv(std::max(1, threads - 1));
+  const OpenCvThreads opencv(opencv_threads_for(threads));
 
   // The whole replay is made before the clock starts: making it while timing would charge the
   // bench's own work to the pipeline, and making it between windows would hand the worker

@@ -62,8 +62,11 @@ struct PipelineConfig {
 };
 
 /// Sets the schedule for `threads` cores (>= 1): 1 sequential; 2 accumulation beside flow;
-/// 3 or more also FAST beside LK. OpenCV's own threads (LK) are the caller's to set.
+/// 3 or more also FAST beside LK. OpenCV's own threads (LK) are the caller's to set, to
+/// `opencv_threads_for(threads)`.
 void set_threads(PipelineConfig& config, int threads);
+/// OpenCV's share of `threads` cores: the back half's, one less than all (at least 1).
+int opencv_threads_for(int threads) noexcept;
 
 /// Loads a pipeline config YAML (OpenCV FileStorage; every key optional, see data/config.yaml).
 /// Throws `InputError` naming the file and the key.
