@@ -13,6 +13,7 @@ option(EVALT_BUILD_TESTS "Build the GoogleTest suite" ${EVALT_TOP_LEVEL})
 option(EVALT_BUILD_BENCH "Build the Google Benchmark programs" ${EVALT_TOP_LEVEL})
 option(EVALT_BUILD_APPS "Build the evalt command line" ${EVALT_TOP_LEVEL})
 option(EVALT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EVALT_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on evalt's own targets" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,6 +25,9 @@ include(cmake/EvaltWarnings.cmake)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+# Header-only, used inside the library only (never in a public header), so consumers of the
+# installed package do not need it.
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
@@ -39,41 +43,57 @@ add_custom_command(
   DEPENDS ${EVALT_FBS}
   COMMENT "flatc: AEDAT4 schema")
 
+# One version number, project()'s, for the library, the package and `evalt --version`.
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/public/evalt/version.hpp @ONLY)
+
 add_library(evalt
   src/core/error.cpp
   src/core/atomic_file.cpp
-  src/core/worker_thread.cpp
+  src/core/samples.cpp
   src/io/text_input.cpp
+  src/io/headered_csv.cpp
   src/io/csv_event_reader.cpp
   src/io/csv_event_writer.cpp
   src/io/sample_csv.cpp
+  src/io/yaml_reader.cpp
+  src/io/camera_yaml.cpp
   src/io/event_file_info.cpp
   src/io/event_file.cpp
+  src/io/flight_folder.cpp
+  src/io/aedat4/aedat4.cpp
+  src/io/aedat4/compression.cpp
+  src/io/aedat4/stream_xml.cpp
+  ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
+  src/slicing/pi_adaptive_slicer.cpp
   src/accumulation/edge_accumulator.cpp
   src/features/gradient_scored_fast.cpp
   src/flow/pyr_lk.cpp
   src/flow/flow_filter.cpp
   src/flow/sparse_flow.cpp
-  src/slicing/pi_adaptive_slicer.cpp
   src/geometry/camera_model.cpp
   src/geometry/gyro_integrator.cpp
   src/geometry/derotation.cpp
   src/altitude/altitude_estimator.cpp
   src/altitude/altitude_filter.cpp
-  src/io/aedat4/aedat4.cpp
-  src/io/aedat4/compression.cpp
-  src/io/aedat4/stream_xml.cpp
-  ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/sim/trajectory.cpp
   src/sim/scene.cpp
   src/sim/event_camera.cpp
   src/sim/flight_simulator.cpp
-  src/pipeline/pipeline.cpp
+  src/pipeline/worker_thread.cpp
+  src/pipeline/threaded_job_runner.cpp
+  src/pipeline/slice_result.cpp
+  src/pipeline/sensor_sync.cpp
   src/pipeline/pipeline_config.cpp
-  src/pipeline/evaluation.cpp
-  src/pipeline/plot.cpp
-  src/pipeline/throughput.cpp
+  src/pipeline/slice_estimator.cpp
+  src/pipeline/pipeline.cpp
+  src/evaluation/trace.cpp
+  src/evaluation/metrics.cpp
+  src/evaluation/report.cpp
+  src/evaluation/plot.cpp
+  src/evaluation/flow_video.cpp
+  src/evaluation/flight_run.cpp
+  src/evaluation/throughput.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
@@ -81,9 +101,10 @@ set_target_properties(evalt PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_C
                                        VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/public>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${EVALT_FBS_DIR})
-target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
+target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 
@@ -105,6 +126,7 @@ install(TARGETS evalt EXPORT evaltTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/evalt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/public/evalt/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/evalt)
 install(EXPORT evaltTargets NAMESPACE evalt::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/evalt)
 configure_package_config_file(cmake/evaltConfig.cmake.in

@@ -14,7 +14,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev
+  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev
 )
 # Installed for this machine's architecture (or architecture-independent): a foreign-architecture
 # copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces

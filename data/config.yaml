@@ -35,7 +35,6 @@ tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
   epsilon: 0.01
   min_eigen_threshold: 0.0001
   end_support_radius_px: 2 # a track must end near an event (-1: off); ours, not the thesis'
-  pipelined: 0             # FAST on slice i while LK tracks i-1 -> i (evalt run --threads 3+ sets it)
 
 flow_filter:               # thesis 4.3.4
   max_magnitude_px: 60
@@ -58,9 +57,17 @@ altitude_filter:
   acceleration_noise: 1.0  # kalman: m/s^2
   relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude
 
-threads:                   # evalt run --threads N sets these (and tracker.pipelined)
+sensors:                   # waiting for and looking up the IMU and telemetry (ours)
+  max_lag_ms: 500          # events wait this long for the sensors, then run without them
+  max_telemetry_gap_ms: 1000  # telemetry is interpolated across gaps up to this; longer: no state
+  keep_history_ms: 1000    # samples kept before the oldest interval still needed
+  forget_above_samples: 8192  # ...once a buffer holds more than this
+
+threads:                   # evalt run --threads N sets these; results do not depend on them
   accumulate_beside_flow: 0  # 1: slice i's flow in a worker while slice i+1 accumulates (--threads 2+);
                            # same results for fixed windows, the adaptive window reacts a slice later
+  detect_beside_track: 0   # 1: FAST on slice i while LK tracks i-1 -> i (--threads 3+; the thesis'
+                           # two threads; `tracker.pipelined` is read as the same key)
   split_accumulation_from: 100000  # an idle worker accumulates half of each batch this large (0: never)
 
 gyro_bias: [0, 0, 0]       # rad/s, IMU frame

@@ -7,15 +7,15 @@ function(evalt_add_test name)
   target_link_libraries(${name} PRIVATE evalt::evalt GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
-    EVALT_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
     EVALT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
   evalt_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp)
+evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp
+               core/enum_names_test.cpp core/event_source_test.cpp)
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
-               io/event_file_info_test.cpp io/aedat4_test.cpp)
+               io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/flight_folder_test.cpp)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
@@ -27,7 +27,12 @@ evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test
                geometry/derotation_test.cpp)
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/altitude_filter_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp)
-evalt_add_test(pipeline_test pipeline/pipeline_test.cpp pipeline/evaluation_test.cpp pipeline/throughput_test.cpp)
+evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp
+               pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp)
+evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
+               evaluation/flight_run_test.cpp evaluation/throughput_test.cpp)
+# The report and bench tests parse the JSON with an independent reader.
+target_link_libraries(evaluation_test PRIVATE nlohmann_json::nlohmann_json)
 # The analytic geometry tests project with OpenCV's own calib3d, independently of evalt.
 target_link_libraries(geometry_test PRIVATE opencv_calib3d)
 target_link_libraries(altitude_test PRIVATE opencv_calib3d)
@@ -50,3 +55,15 @@ add_test(NAME consumer_find_package
     "-DRUNNER=${EVALT_RUNNER}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS "install" TIMEOUT 300)
+
+# Golden traces: the estimates of the bundled flight and of a simulated 10 s mission must stay
+# exactly as recorded in data/golden (see tests/golden/golden_test.cmake to record a change).
+if(EVALT_BUILD_APPS)
+  foreach(case tiny mission)
+    add_test(NAME golden_${case}
+      COMMAND ${CMAKE_COMMAND} -DEVALT=$<TARGET_FILE:evalt_cli> "-DRUNNER=${EVALT_RUNNER}"
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/golden_${case} -DDATA=${PROJECT_SOURCE_DIR}/data -DCASE=${case}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.cmake)
+    set_tests_properties(golden_${case} PROPERTIES LABELS "golden" TIMEOUT 600)
+  endforeach()
+endif()

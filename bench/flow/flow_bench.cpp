@@ -12,6 +12,7 @@
 #include "evalt/flow/flow_filter.hpp"
 #include "evalt/flow/pyr_lk.hpp"
 #include "evalt/flow/sparse_flow.hpp"
+#include "evalt/pipeline/threaded_job_runner.hpp"
 #include "support/synthetic_edges.hpp"
 
 namespace {
@@ -107,8 +108,10 @@ void BM_SparseFlow(benchmark::State& state) {
   set_opencv_threads(state, 1);
   // The thesis' 50x50 LK with 5 levels, or the pipeline's default 21x21 with 4.
   const bool thesis = state.range(2) == 50;
-  evalt::SparseFlow flow({.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4},
-                          .pipelined = state.range(0) != 0});
+  evalt::SparseFlow flow({.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4}});
+  // Pipelined: FAST beside LK on the scheduler's runner thread (the thesis' two threads).
+  evalt::ThreadedJobRunner beside;
+  evalt::JobRunner* runner = state.range(0) != 0 ? &beside : nullptr;
   evalt::FlowField field;
   std::vector<std::uint32_t> kept;
   std::int64_t t = 10'000;
@@ -116,7 +119,7 @@ void BM_SparseFlow(benchmark::State& state) {
   std::size_t tracked = 0;
   for (auto _ : state) {
     t += 10'000;
-    flow.process((t / 10'000) % 2 ? pair().before : pair().after, t, field, kept);
+    flow.process((t / 10'000) % 2 ? pair().before : pair().after, t, field, kept, runner);
     tracked = field.tracked_count();
   }
   if (tracked < 100) throw std::logic_error("degenerate benchmark: tracks lost: " + std::to_string(tracked));

@@ -4,10 +4,13 @@
 #include <cstring>
 #include <string>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt {
 namespace {
+
+constexpr EnumName<EdgeEncoding> encoding_names[] = {{EdgeEncoding::count, "count"}, {EdgeEncoding::polarity, "polarity"}};
 
 /// cv::Mat::setTo is twice as slow as memset for the 300 KB clear that dominates small slices.
 void fill(cv::Mat& image, int value) {
@@ -25,6 +28,10 @@ void fill(cv::Mat& image, int value) {
 }
 
 }  // namespace
+
+EdgeEncoding parse_edge_encoding(std::string_view name) { return parse_enum(encoding_names, name, "edge encoding"); }
+
+std::string_view to_string(EdgeEncoding encoding) noexcept { return enum_name(encoding_names, encoding); }
 
 EdgeAccumulator::EdgeAccumulator(Config config) : config_(config) {
   const cv::Size r = config_.resolution;

@@ -1,17 +1,19 @@
 #include "evalt/altitude/altitude_estimator.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <numeric>
 #include <string>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/geometry/frames.hpp"
 
 namespace evalt {
 namespace {
 
-constexpr double deg = 3.14159265358979323846 / 180.0;
+constexpr double deg = std::numbers::pi / 180.0;
 
 double median_of(std::vector<double>& v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -24,21 +26,17 @@ double median_of(std::vector<double>& v) {
 
 }  // namespace
 
+constexpr EnumName<AltitudeAggregation> aggregation_names[] = {
+    {AltitudeAggregation::thesis_mean, "thesis-mean"},
+    {AltitudeAggregation::median, "median"},
+    {AltitudeAggregation::ground_plane_ls, "ground-plane-ls"},
+};
+
 AltitudeAggregation parse_altitude_aggregation(std::string_view name) {
-  if (name == "thesis-mean") return AltitudeAggregation::thesis_mean;
-  if (name == "median") return AltitudeAggregation::median;
-  if (name == "ground-plane-ls") return AltitudeAggregation::ground_plane_ls;
-  throw ConfigError("unknown altitude aggregation '" + std::string(name) + "' (thesis-mean, median, ground-plane-ls)");
+  return parse_enum(aggregation_names, name, "altitude aggregation");
 }
 
-std::string_view to_string(AltitudeAggregation a) noexcept {
-  switch (a) {
-    case AltitudeAggregation::thesis_mean: return "thesis-mean";
-    case AltitudeAggregation::median: return "median";
-    case AltitudeAggregation::ground_plane_ls: return "ground-plane-ls";
-  }
-  return "?";
-}
+std::string_view to_string(AltitudeAggregation a) noexcept { return enum_name(aggregation_names, a); }
 
 AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_cam_(R_body_cam(config.tilt_deg * deg)) {
   const auto range = [](double v, double lo, double hi, const char* what) {

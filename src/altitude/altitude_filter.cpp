@@ -4,19 +4,21 @@
 #include <cmath>
 #include <string>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt {
 
+constexpr EnumName<AltitudeFilterMode> filter_mode_names[] = {
+    {AltitudeFilterMode::low_pass, "low-pass"},
+    {AltitudeFilterMode::kalman, "kalman"},
+};
+
 AltitudeFilterMode parse_altitude_filter_mode(std::string_view name) {
-  if (name == "low-pass") return AltitudeFilterMode::low_pass;
-  if (name == "kalman") return AltitudeFilterMode::kalman;
-  throw ConfigError("unknown altitude filter '" + std::string(name) + "' (low-pass, kalman)");
+  return parse_enum(filter_mode_names, name, "altitude filter");
 }
 
-std::string_view to_string(AltitudeFilterMode mode) noexcept {
-  return mode == AltitudeFilterMode::low_pass ? "low-pass" : "kalman";
-}
+std::string_view to_string(AltitudeFilterMode mode) noexcept { return enum_name(filter_mode_names, mode); }
 
 AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.gain_per_s > 0 && config_.gain_per_s < 1e3)) {

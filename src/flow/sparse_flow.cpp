@@ -1,81 +1,50 @@
 #include "evalt/flow/sparse_flow.hpp"
 
-#include <chrono>
-
-#include "core/worker_thread.hpp"
+#include "evalt/core/stopwatch.hpp"
 
 namespace evalt {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-}  // namespace
 
 SparseFlow::SparseFlow(Config config)
-    : config_(config), detector_(config.features), tracker_(config.tracker), filter_(config.filter) {
-  if (config_.pipelined) {
-    worker_ = std::make_unique<detail::WorkerThread>([this] {
-      const auto start = Clock::now();
-      detector_.detect(*worker_image_, current_corners_);
-      worker_detect_ms_ = ms_since(start);
-    });
-  }
-}
-
-SparseFlow::~SparseFlow() = default;
+    : config_(config), detector_(config.features), tracker_(config.tracker), filter_(config.filter) {}
 
 bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow,
-                         std::vector<std::uint32_t>& kept) {
-  const auto start = Clock::now();
+                         std::vector<std::uint32_t>& kept, JobRunner* runner) {
+  const Stopwatch total;
   timing_ = {};
   flow.clear();
   kept.clear();
 
-  if (worker_) {
-    worker_image_ = &edge_image;
-    worker_->start();
-  }
-
-  auto t = Clock::now();
   const bool have_pair = has_previous_ && !previous_corners_.empty();
-  try {
-    tracker_.build_pyramid(edge_image, current_pyramid_);
-    timing_.pyramid_ms = ms_since(t);
-    if (have_pair) {
-      t = Clock::now();
-      tracker_.track(previous_pyramid_, current_pyramid_, previous_corners_, flow);
-      flow.t_from = previous_t_;
-      flow.t_to = t_mid;
-      timing_.track_ms = ms_since(t);
-      t = Clock::now();
-      filter_.select(flow, kept);
-      timing_.filter_ms = ms_since(t);
-    }
-  } catch (...) {
-    // The detection thread still writes current_corners_: let it finish before unwinding (the
-    // tracking error is the one to report).
-    if (worker_) worker_->settle();
-    throw;
-  }
-
-  if (worker_) {
-    worker_->wait();
-    timing_.detect_ms = worker_detect_ms_;
-  } else {
-    t = Clock::now();
+  // The two jobs share nothing mutable: detection writes only current_corners_ and its time.
+  const auto detect = [&] {
+    const Stopwatch watch;
     detector_.detect(edge_image, current_corners_);
-    timing_.detect_ms = ms_since(t);
+    timing_.detect_ms = watch.ms();
+  };
+  const auto track = [&] {
+    Stopwatch watch;
+    tracker_.build_pyramid(edge_image, current_pyramid_);
+    timing_.pyramid_ms = watch.restart();
+    if (!have_pair) return;
+    tracker_.track(previous_pyramid_, current_pyramid_, previous_corners_, flow);
+    flow.t_from = previous_t_;
+    flow.t_to = t_mid;
+    timing_.track_ms = watch.restart();
+    filter_.select(flow, kept);
+    timing_.filter_ms = watch.ms();
+  };
+  if (runner != nullptr) {
+    runner->run_both(detect, track);
+  } else {
+    track();
+    detect();
   }
 
   std::swap(previous_pyramid_, current_pyramid_);
   std::swap(previous_corners_, current_corners_);
   previous_t_ = t_mid;
   has_previous_ = true;
-  timing_.total_ms = ms_since(start);
+  timing_.total_ms = total.ms();
   return have_pair;
 }
 

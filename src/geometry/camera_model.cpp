@@ -1,15 +1,12 @@
 #include "evalt/geometry/camera_model.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <Eigen/LU>
-#include <opencv2/core.hpp>
-#include <opencv2/core/eigen.hpp>
 
-#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "io/yaml_file.hpp"
 
 namespace evalt {
 namespace {
@@ -81,75 +78,6 @@ void CameraModel::validate() const {
   if (!(orthogonality < 1e-3) || !(std::abs(R_cam_imu.determinant() - 1) < 1e-3)) {
     fail("R_cam_imu must be a rotation matrix (orthonormal, determinant +1)");
   }
-}
-
-CameraModel read_camera_yaml(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  cv::FileStorage fs = io_detail::open_yaml(path, "camera file");
-  CameraModel cam;
-  const auto node = [&](const char* key) {
-    const cv::FileNode n = fs[key];
-    if (n.empty() || n.isNone()) throw InputError(name, std::string("missing key '") + key + "'");
-    return n;
-  };
-  const auto real = [&](const char* key) {
-    const cv::FileNode n = node(key);
-    if (!n.isReal() && !n.isInt()) throw InputError(name, std::string("key '") + key + "' must be a number");
-    return static_cast<double>(n);
-  };
-  const auto integer = [&](const char* key) {
-    const cv::FileNode n = node(key);
-    if (!n.isInt()) throw InputError(name, std::string("key '") + key + "' must be an integer");
-    return static_cast<int>(n);
-  };
-  try {
-    cam.resolution = {integer("width"), integer("height")};
-    cam.fx = real("fx");
-    cam.fy = real("fy");
-    cam.cx = real("cx");
-    cam.cy = real("cy");
-    cam.tilt_deg = real("tilt_deg");
-    const cv::FileNode dist = node("dist");
-    if (!dist.isSeq() || dist.size() != 5) throw InputError(name, "key 'dist' must be a sequence of 5 numbers (k1 k2 p1 p2 k3)");
-    for (int i = 0; i < 5; ++i) {
-      const cv::FileNode k = dist[i];
-      if (!k.isReal() && !k.isInt()) throw InputError(name, "key 'dist' must be a sequence of 5 numbers");
-      cam.distortion[static_cast<std::size_t>(i)] = static_cast<double>(k);
-    }
-    const cv::FileNode r = fs["R_cam_imu"];
-    if (!r.empty() && !r.isNone()) {
-      cv::Mat R;
-      r >> R;
-      if (R.rows != 3 || R.cols != 3) throw InputError(name, "key 'R_cam_imu' must be a 3x3 matrix");
-      R.convertTo(R, CV_64F);
-      cv::cv2eigen(R, cam.R_cam_imu);
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(name, "malformed value: " + std::string(e.err));
-  }
-  try {
-    cam.validate();
-  } catch (const ConfigError& e) {
-    throw InputError(name, e.what());
-  }
-  return cam;
-}
-
-void write_camera_yaml(const std::filesystem::path& path, const CameraModel& camera) {
-  camera.validate();
-  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-  fs << "width" << camera.resolution.width << "height" << camera.resolution.height;
-  fs << "fx" << camera.fx << "fy" << camera.fy << "cx" << camera.cx << "cy" << camera.cy;
-  fs << "dist" << "[:";
-  for (const double k : camera.distortion) fs << k;
-  fs << "]";
-  fs << "tilt_deg" << camera.tilt_deg;
-  cv::Mat R;
-  cv::eigen2cv(camera.R_cam_imu, R);
-  fs << "R_cam_imu" << R;
-  AtomicOutputFile file(path);
-  file.write(fs.releaseAndGetString());
-  file.commit();
 }
 
 }  // namespace evalt

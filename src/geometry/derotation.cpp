@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt {
@@ -48,21 +49,17 @@ double DerotatedFlow::mean_displacement_px() const noexcept {
   return sum / static_cast<double>(vectors.size());
 }
 
+constexpr EnumName<DerotationMethod> derotation_names[] = {
+    {DerotationMethod::planar, "planar"},
+    {DerotationMethod::quaternion, "quaternion"},
+    {DerotationMethod::spherical, "spherical"},
+};
+
 DerotationMethod parse_derotation_method(std::string_view name) {
-  if (name == "planar") return DerotationMethod::planar;
-  if (name == "quaternion") return DerotationMethod::quaternion;
-  if (name == "spherical") return DerotationMethod::spherical;
-  throw ConfigError("unknown derotation method '" + std::string(name) + "' (planar, quaternion, spherical)");
+  return parse_enum(derotation_names, name, "derotation method");
 }
 
-std::string_view to_string(DerotationMethod method) noexcept {
-  switch (method) {
-    case DerotationMethod::planar: return "planar";
-    case DerotationMethod::quaternion: return "quaternion";
-    case DerotationMethod::spherical: return "spherical";
-  }
-  return "?";
-}
+std::string_view to_string(DerotationMethod method) noexcept { return enum_name(derotation_names, method); }
 
 std::unique_ptr<Derotator> make_derotator(DerotationMethod method, const CameraModel& camera) {
   camera.validate();

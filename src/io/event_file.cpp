@@ -6,6 +6,7 @@
 
 #include "evalt/io/aedat4.hpp"
 #include "evalt/io/csv_event_reader.hpp"
+#include "evalt/io/csv_event_writer.hpp"
 
 namespace evalt {
 
@@ -44,5 +45,38 @@ bool EventFileReader::read(EventBuffer& batch) {
 cv::Size EventFileReader::resolution() const noexcept { return state_->resolution; }
 bool EventFileReader::is_aedat4() const noexcept { return state_->aedat.has_value(); }
 std::vector<ImuSample> EventFileReader::imu() { return state_->aedat ? state_->aedat->read_imu() : std::vector<ImuSample>{}; }
+
+void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
+                        const EventFileConversion& conversion) {
+  EventBuffer batch;
+  if (is_aedat4_path(out)) {
+    const Aedat4Compression compression = parse_aedat4_compression(conversion.compression);
+    cv::Size size = conversion.resolution.value_or(cv::Size(0, 0));
+    if (size.width == 0) {
+      EventFileReader probe(in);
+      size = probe.resolution();
+      if (size.width == 0) {
+        int max_x = 0, max_y = 0;
+        while (probe.read(batch)) {
+          for (const Event& e : batch) {
+            max_x = std::max<int>(max_x, e.x);
+            max_y = std::max<int>(max_y, e.y);
+          }
+        }
+        size = {max_x + 1, max_y + 1};
+      }
+    }
+    EventFileReader reader(in, conversion.resolution);
+    Aedat4Writer writer(out, {.compression = compression, .resolution = size});
+    while (reader.read(batch)) writer.write_events(batch);
+    writer.write_imu(reader.imu());
+    writer.close();
+    return;
+  }
+  EventFileReader reader(in, conversion.resolution);
+  CsvEventWriter writer(out);
+  while (reader.read(batch)) writer.write(batch);
+  writer.close();
+}
 
 }  // namespace evalt

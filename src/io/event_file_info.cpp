@@ -1,5 +1,9 @@
 #include "evalt/io/event_file_info.hpp"
 
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 
 #include "evalt/core/error.hpp"
@@ -87,6 +91,74 @@ EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode
   }
   info.resolution = cv::Size(max_x + 1, max_y + 1);
   return info;
+}
+
+std::string event_file_info_text(const std::string& file, const EventFileInfo& info) {
+  std::string out;
+  char line[512];
+  const auto add = [&](const char* format, auto... values) {
+    std::snprintf(line, sizeof line, format, values...);
+    out += line;
+  };
+  const auto ll = [](std::int64_t v) { return static_cast<long long>(v); };
+  add("file:        %s\n", file.c_str());
+  add("format:      %s, compression %s\n", info.format.c_str(), info.compression.c_str());
+  if (info.format == "aedat4") {
+    add("packets:     %lld (%s)\n", ll(info.packets), info.data_table ? "from the file data table" : "no data table: scanned");
+    for (const auto& s : info.streams) {
+      add("stream %d:    %s (%s)", s.id, s.name.c_str(), s.type.c_str());
+      if (s.resolution.width > 0) add(" %dx%d", s.resolution.width, s.resolution.height);
+      add(", %lld packets", ll(s.packets));
+      if (s.elements >= 0) add(", %lld elements", ll(s.elements));
+      out += '\n';
+    }
+  } else {
+    out += "stream:      events\n";
+  }
+  add("resolution:  %dx%d (%s)\n", info.resolution.width, info.resolution.height,
+      info.resolution_declared ? "declared" : "bounding box of events");
+  if (info.on_count >= 0) {
+    add("events:      %lld (%lld ON)\n", ll(info.event_count), ll(info.on_count));
+  } else {
+    add("events:      %lld\n", ll(info.event_count));
+  }
+  if (info.event_count > 0) {
+    add("time:        %lld .. %lld us (%.6f s)\n", ll(info.first_t), ll(info.last_t), info.duration_s());
+    add("mean rate:   %.3f MEPS\n", info.mean_meps());
+  }
+  if (info.format == "aedat4") add("imu samples: %lld\n", ll(info.imu_samples));
+  return out;
+}
+
+std::string event_file_info_json(const std::string& file, const EventFileInfo& info) {
+  nlohmann::ordered_json j;
+  j["file"] = file;
+  j["format"] = info.format;
+  j["compression"] = info.compression;
+  j["data_table"] = info.data_table;
+  j["packets"] = info.packets;
+  j["width"] = info.resolution.width;
+  j["height"] = info.resolution.height;
+  j["resolution_declared"] = info.resolution_declared;
+  j["events"] = info.event_count;
+  j["on_events"] = info.on_count;
+  j["first_t_us"] = info.first_t;
+  j["last_t_us"] = info.last_t;
+  j["duration_s"] = info.duration_s();
+  j["mean_meps"] = info.mean_meps();
+  j["imu_samples"] = info.imu_samples;
+  j["streams"] = nlohmann::ordered_json::array();
+  for (const auto& s : info.streams) {
+    j["streams"].push_back({{"id", s.id},
+                            {"name", s.name},
+                            {"type", s.type},
+                            {"width", s.resolution.width},
+                            {"height", s.resolution.height},
+                            {"packets", s.packets},
+                            {"elements", s.elements}});
+  }
+  // Names from damaged files may hold any bytes: replace what is not UTF-8 rather than fail.
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace evalt

@@ -1,35 +1,26 @@
 #include "evalt/sim/event_camera.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <random>
 #include <string>
 
 #include <opencv2/core.hpp>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt::sim {
 
-Sensitivity parse_sensitivity(std::string_view name) {
-  if (name == "very-low") return Sensitivity::very_low;
-  if (name == "low") return Sensitivity::low;
-  if (name == "medium") return Sensitivity::medium;
-  if (name == "high") return Sensitivity::high;
-  if (name == "very-high") return Sensitivity::very_high;
-  throw ConfigError("unknown sensitivity '" + std::string(name) + "' (very-low, low, medium, high, very-high)");
-}
+constexpr EnumName<Sensitivity> sensitivity_names[] = {
+    {Sensitivity::very_low, "very-low"}, {Sensitivity::low, "low"},           {Sensitivity::medium, "medium"},
+    {Sensitivity::high, "high"},         {Sensitivity::very_high, "very-high"},
+};
 
-std::string_view to_string(Sensitivity s) noexcept {
-  switch (s) {
-    case Sensitivity::very_low: return "very-low";
-    case Sensitivity::low: return "low";
-    case Sensitivity::medium: return "medium";
-    case Sensitivity::high: return "high";
-    case Sensitivity::very_high: return "very-high";
-  }
-  return "?";
-}
+Sensitivity parse_sensitivity(std::string_view name) { return parse_enum(sensitivity_names, name, "sensitivity"); }
+
+std::string_view to_string(Sensitivity s) noexcept { return enum_name(sensitivity_names, s); }
 
 double contrast_threshold(Sensitivity s) noexcept {
   static constexpr int registers[] = {15, 12, 9, 5, 2};  // thesis table 5.1
@@ -99,7 +90,7 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
   const double dt_us = static_cast<double>(t_us - t0);
   const double cutoff = config_.cutoff_hz_at_1000_lux * config_.lux / 1000.0;
   // First-order photoreceptor: the level follows the input with time constant 1 / (2 pi fc).
-  const float follow = cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * 3.14159265358979 * cutoff)) : 1.0f;
+  const float follow = cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * std::numbers::pi * cutoff)) : 1.0f;
 
   const int chunk_rows = 16;
   const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;

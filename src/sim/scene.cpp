@@ -1,6 +1,7 @@
 #include "evalt/sim/scene.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -29,7 +30,7 @@ cv::Mat periodic_noise(std::mt19937_64& rng, int n, const std::vector<std::pair<
   }
   cv::Mat spectrum;
   cv::dft(noise, spectrum, cv::DFT_COMPLEX_OUTPUT);
-  const double two_pi2 = 2 * 3.14159265358979 * 3.14159265358979;
+  const double two_pi2 = 2 * std::numbers::pi * std::numbers::pi;
   for (int y = 0; y < n; ++y) {
     const double fy = (y <= n / 2 ? y : y - n) / static_cast<double>(n);
     auto* row = spectrum.ptr<cv::Vec2f>(y);

@@ -1,17 +1,19 @@
 #include "evalt/sim/trajectory.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <string>
 
 #include <Eigen/Geometry>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
 namespace evalt::sim {
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
+constexpr double pi = std::numbers::pi;
 constexpr double deg = pi / 180.0;
 constexpr double gravity = 9.81;
 
@@ -21,25 +23,14 @@ Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::Unit
 
 }  // namespace
 
-Scenario parse_scenario(std::string_view name) {
-  if (name == "mission") return Scenario::mission;
-  if (name == "cruise") return Scenario::cruise;
-  if (name == "turn") return Scenario::turn;
-  if (name == "landing") return Scenario::landing;
-  if (name == "rotation") return Scenario::rotation;
-  throw ConfigError("unknown scenario '" + std::string(name) + "' (mission, cruise, turn, landing, rotation)");
-}
+constexpr EnumName<Scenario> scenario_names[] = {
+    {Scenario::mission, "mission"}, {Scenario::cruise, "cruise"},     {Scenario::turn, "turn"},
+    {Scenario::landing, "landing"}, {Scenario::rotation, "rotation"},
+};
 
-std::string_view to_string(Scenario s) noexcept {
-  switch (s) {
-    case Scenario::mission: return "mission";
-    case Scenario::cruise: return "cruise";
-    case Scenario::turn: return "turn";
-    case Scenario::landing: return "landing";
-    case Scenario::rotation: return "rotation";
-  }
-  return "?";
-}
+Scenario parse_scenario(std::string_view name) { return parse_enum(scenario_names, name, "scenario"); }
+
+std::string_view to_string(Scenario s) noexcept { return enum_name(scenario_names, s); }
 
 SmoothProfile::SmoothProfile(std::vector<Key> keys) : keys_(std::move(keys)) {
   for (std::size_t i = 1; i < keys_.size(); ++i) {

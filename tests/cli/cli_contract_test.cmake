@@ -53,7 +53,7 @@ if(NOT back STREQUAL "t,x,y,p\n1000000,3,4,1\n1500000,9,2,0\n3000000,0,7,1\n")
   message(SEND_ERROR "AEDAT4 round trip changed the events:\n${back}")
 endif()
 expect_run(convert_zstd 0 "" "" convert ${WORK}/good.csv ${WORK}/good_zstd.aedat4 --compression zstd)
-expect_run(info_zstd_json 0 "\"compression\": \"zstd\".*\"width\": 10, \"height\": 8" "" info --json ${WORK}/good_zstd.aedat4)
+expect_run(info_zstd_json 0 "\"compression\": \"zstd\".*\"width\": 10,[ \n]*\"height\": 8" "" info --json ${WORK}/good_zstd.aedat4)
 expect_run(convert_bad_compression 2 "" "unknown AEDAT4 compression 'gzip'" convert ${WORK}/good.csv ${WORK}/x.aedat4 --compression gzip)
 
 # A damaged AEDAT4 file: one line naming the byte offset, exit 2, and no partial output.

@@ -78,7 +78,7 @@ run_ok(run_files run --events ${WORK}/flight/events.aedat4 --imu ${WORK}/flight/
 # The throughput harness on the tiny flight, small rates: its JSON has the contract's keys.
 run_ok(bench bench --flight ${DATA}/flight-tiny --rates 1,3 --windows 20 --threads 1 --slices 5 --max-rate 4 --json ${WORK}/bench.json)
 file(READ ${WORK}/bench.json bench_json)
-if(NOT bench_json MATCHES "\"window_ms\": 20, \"threads\": 1, \"max_realtime_meps\": [0-9.]+")
+if(NOT bench_json MATCHES "\"max_realtime\": \\[[ \n]*{[ \n]*\"window_ms\": 20(\\.0)?,[ \n]*\"threads\": 1,[ \n]*\"max_realtime_meps\": [0-9.]+")
   message(SEND_ERROR "bench JSON lacks max_realtime_meps per case:\n${bench_json}")
 endif()
 
@@ -106,7 +106,7 @@ expect_bad(bad_texture "no_texture.png: cannot read the texture image" simulate 
 expect_bad(bad_efps "--efps must be 100..15000" simulate --out ${B}/sim --efps 50)
 file(WRITE ${B}/trace_bad.csv "t_us,window_ms,events,altitude_m\n1000,20,5,12.5\n2000,20,5,tall\n")
 expect_bad(eval_bad_trace "trace_bad.csv:3: bad value 'tall'" eval --trace ${B}/trace_bad.csv --rtk ${F}/rtk.csv)
-expect_bad(bench_no_flight "nowhere/camera.yaml: cannot open" bench --flight ${B}/nowhere --rates 1 --windows 20)
+expect_bad(bench_no_flight "nowhere: not a flight folder" bench --flight ${B}/nowhere --rates 1 --windows 20)
 expect_bad(bench_bad_rate "bench: bad case" bench --flight ${DATA}/flight-tiny --rates 0 --windows 20 --threads 1)
 foreach(out trace.csv report.json)
   if(EXISTS ${B}/${out})

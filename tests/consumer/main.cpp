@@ -1,9 +1,10 @@
 // Links against an installed evalt and runs the README's example on the bundled tiny flight:
 // proves the exported package is usable and the README's code compiles and works.
-#include <evalt/geometry/camera_model.hpp>
 #include <evalt/io/aedat4.hpp>
+#include <evalt/io/camera_yaml.hpp>
 #include <evalt/io/sample_csv.hpp>
 #include <evalt/pipeline/pipeline.hpp>
+#include <evalt/version.hpp>
 
 #include <filesystem>
 #include <string_view>
@@ -27,12 +28,13 @@ int main(int argc, char** argv) {
   evalt::PipelineConfig config;                       // the thesis' values; or read_pipeline_config()
   evalt::Pipeline pipeline(config, camera, [](const evalt::SliceResult& r) {
     if (r.altitude_m) publish_height(r.t_us, *r.altitude_m);   // one result per slice
-    else log_skip(r.t_us, r.skip_reason);                      // no estimate, and why
+    else log_skip(r.t_us, to_string(r.skip_reason));           // no estimate, and why
   });
   pipeline.push_imu(imu_samples);
   pipeline.push_telemetry(telemetry_samples);
   while (events.read_events(event_batch)) pipeline.push_events(event_batch);
   pipeline.finish();
   // --- end of the README's example ---
+  static_assert(EVALT_VERSION_MAJOR >= 0, "the installed version header is usable");
   return estimates > 50 ? 0 : 1;  // 2 s of flight: about 90 slices, nearly all with an estimate
 }

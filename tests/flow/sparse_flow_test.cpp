@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <exception>
+#include <thread>
 
 #include "support/synthetic_edges.hpp"
 
@@ -30,15 +32,48 @@ struct Recorded {
   std::vector<bool> returned;
 };
 
-Recorded run(bool pipelined) {
-  SparseFlow flow({.pipelined = pipelined});
+/// Runs `beside` on a thread of its own while `here` runs on the caller's, as the pipeline's
+/// scheduler does with its FAST-beside-LK worker.
+class ThreadJobRunner final : public JobRunner {
+public:
+  void run_both(FunctionRef<void()> beside, FunctionRef<void()> here) override {
+    std::exception_ptr error;
+    std::thread thread([&] {
+      try {
+        beside();
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    try {
+      here();
+    } catch (...) {
+      thread.join();
+      throw;
+    }
+    thread.join();
+    if (error) std::rethrow_exception(error);
+  }
+};
+
+/// Runs `beside` first: the opposite order of the sequential schedule.
+class BesideFirstJobRunner final : public JobRunner {
+public:
+  void run_both(FunctionRef<void()> beside, FunctionRef<void()> here) override {
+    beside();
+    here();
+  }
+};
+
+Recorded run(JobRunner* runner) {
+  SparseFlow flow;
   Recorded r;
   std::int64_t t = 0;
   FlowField f;
   std::vector<std::uint32_t> kept;
   for (const cv::Mat& image : sequence()) {
     t += 20'000;
-    r.returned.push_back(flow.process(image, t, f, kept));
+    r.returned.push_back(flow.process(image, t, f, kept, runner));
     r.flows.push_back(f);
     r.kept.push_back(kept);
   }
@@ -57,18 +92,23 @@ bool bitwise_equal(const FlowField& a, const FlowField& b) {
   return true;
 }
 
-TEST(SparseFlow, PipelinedAndSequentialGiveIdenticalVectors) {
-  const Recorded seq = run(false), par = run(true);
-  ASSERT_EQ(seq.flows.size(), par.flows.size());
-  EXPECT_EQ(seq.returned, par.returned);
-  for (std::size_t i = 0; i < seq.flows.size(); ++i) {
-    EXPECT_TRUE(bitwise_equal(seq.flows[i], par.flows[i])) << "slice " << i;
-    EXPECT_EQ(seq.kept[i], par.kept[i]) << "slice " << i;
+TEST(SparseFlow, DetectionBesideTrackingGivesIdenticalVectorsWhateverTheSchedule) {
+  const Recorded seq = run(nullptr);
+  ThreadJobRunner threaded;
+  BesideFirstJobRunner reversed;
+  for (JobRunner* runner : {static_cast<JobRunner*>(&threaded), static_cast<JobRunner*>(&reversed)}) {
+    const Recorded par = run(runner);
+    ASSERT_EQ(seq.flows.size(), par.flows.size());
+    EXPECT_EQ(seq.returned, par.returned);
+    for (std::size_t i = 0; i < seq.flows.size(); ++i) {
+      EXPECT_TRUE(bitwise_equal(seq.flows[i], par.flows[i])) << "slice " << i;
+      EXPECT_EQ(seq.kept[i], par.kept[i]) << "slice " << i;
+    }
   }
 }
 
 TEST(SparseFlow, TracksTheCornersOfThePreviousSliceAndSkipsBlanks) {
-  const Recorded r = run(false);
+  const Recorded r = run(nullptr);
   // Slice 0: nothing to track from. Slice 5 is blank: its pair (4, 5) loses the features,
   // and slice 6 has no corners from 5 to track; 7 tracks again.
   EXPECT_EQ(r.returned, (std::vector<bool>{false, true, true, true, true, true, false, true}));

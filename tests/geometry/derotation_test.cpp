@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 
 #include "evalt/core/error.hpp"
@@ -11,7 +12,7 @@
 namespace evalt {
 namespace {
 
-constexpr double deg = CV_PI / 180;
+constexpr double deg = std::numbers::pi / 180;
 
 using test::camera_of;
 

@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "support/exact_flight.hpp"
 
 namespace evalt {
 namespace {
 
-constexpr double deg = CV_PI / 180;
+constexpr double deg = std::numbers::pi / 180;
 
 TEST(Frames, CameraAxesInTheBody) {
   const Eigen::Matrix3d R = R_body_cam(45 * deg);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <vector>
+#include <numbers>
 
 namespace evalt {
 namespace {
@@ -56,7 +57,7 @@ TEST(GyroIntegrator, ZeroRateIsExactlyTheIdentity) {
 
 TEST(GyroIntegrator, AppliesBiasThenTheImuToCameraRotation) {
   GyroIntegratorConfig c;
-  c.R_cam_imu = Eigen::AngleAxisd(3.14159265358979323846 / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  c.R_cam_imu = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   c.bias = Eigen::Vector3d(0.01, 0, 0);
   const auto r = GyroIntegrator(c).rotation(constant({1.01, 0, 0}, 0, 50'000, 1250), 0, 20'000);
   ASSERT_TRUE(r);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <numbers>
 #include <fstream>
 #include <random>
 
@@ -16,7 +17,7 @@
 namespace evalt {
 namespace {
 
-const std::filesystem::path davis = std::filesystem::path(EVALT_SHARED_DATA_DIR) / "davis346-aestream" / "davis.aedat4";
+const std::filesystem::path davis = std::filesystem::path(EVALT_DATA_DIR) / "davis346-aestream" / "davis.aedat4";
 
 EventBuffer read_all(Aedat4Reader& reader) {
   EventBuffer all, batch;
@@ -61,7 +62,7 @@ std::string error_of(const std::filesystem::path& p, Aedat4ReaderConfig c = {}) 
 }
 
 TEST(Aedat4Reader, RealDavisRecordingHasItsPublishedContents) {
-  if (!std::filesystem::exists(davis)) GTEST_SKIP() << "sample recording not found: " << davis;
+  ASSERT_TRUE(std::filesystem::exists(davis)) << "bundled recording missing: " << davis;
   Aedat4Reader reader(davis);
   EXPECT_EQ(reader.compression(), Aedat4Compression::lz4);
   EXPECT_TRUE(reader.has_data_table());
@@ -104,12 +105,12 @@ TEST(Aedat4Reader, RealDavisRecordingHasItsPublishedContents) {
   }
   // DV stores g and deg/s; we hand out m/s^2 and rad/s.
   EXPECT_NEAR(ay / 130, -0.99 * 9.81, 0.1);
-  EXPECT_NEAR(gx / 130, 5.7 * 3.14159265 / 180, 0.01);
+  EXPECT_NEAR(gx / 130, 5.7 * std::numbers::pi / 180, 0.01);
   EXPECT_FALSE(reader.read_triggers().empty());
 }
 
 TEST(Aedat4Reader, LinearScanMatchesTheDataTable) {
-  if (!std::filesystem::exists(davis)) GTEST_SKIP() << "sample recording not found: " << davis;
+  ASSERT_TRUE(std::filesystem::exists(davis)) << "bundled recording missing: " << davis;
   test::TempDir dir;
   // Cut the file at the data table: the reader must find the same packets by scanning.
   std::string b = bytes_of(davis);

@@ -36,7 +36,7 @@ namespace {
 
 TEST(EventFileInfo, TheShippedFixtureHasItsKnownContents) {
   const std::filesystem::path fixture = std::filesystem::path(EVALT_DATA_DIR) / "sample_events.csv";
-  if (!std::filesystem::exists(fixture)) GTEST_SKIP() << "fixture missing: " << fixture;
+  ASSERT_TRUE(std::filesystem::exists(fixture)) << "bundled fixture missing: " << fixture;
   const auto info = describe_event_file(fixture);
   EXPECT_EQ(info.event_count, 9852);
   EXPECT_EQ(info.on_count, 4927);

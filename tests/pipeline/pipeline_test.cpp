@@ -6,37 +6,30 @@
 #include <stdexcept>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/aedat4.hpp"
-#include "evalt/io/sample_csv.hpp"
-#include "evalt/pipeline/evaluation.hpp"
+#include "evalt/evaluation/metrics.hpp"
+#include "evalt/evaluation/trace.hpp"
 #include "evalt/sim/flight_simulator.hpp"
-#include "test_util.hpp"
+#include "support/same_estimates.hpp"
 
 namespace evalt {
 namespace {
 
-/// A short simulated flight, made once for the suite.
-struct Flight {
-  test::TempDir dir;
-  CameraModel camera;
-  EventBuffer events;
-  std::vector<ImuSample> imu;
-  std::vector<TelemetrySample> telemetry;
-  std::vector<GroundTruthSample> truth;
+sim::FlightSimulatorConfig short_mission() {
+  sim::FlightSimulatorConfig c;
+  c.scenario = sim::Scenario::mission;
+  c.duration_s = 1.5;
+  c.resolution = {160, 120};
+  return c;
+}
 
-  Flight() {
-    sim::FlightSimulatorConfig c;
-    c.scenario = sim::Scenario::mission;
-    c.duration_s = 1.5;
-    c.resolution = {160, 120};
-    camera = sim::simulate_flight(c, dir.path()).camera;
-    Aedat4Reader r(dir / "events.aedat4");
-    EventBuffer b;
-    while (r.read_events(b)) events.insert(events.end(), b.begin(), b.end());
-    imu = read_imu_csv(dir / "imu.csv");
-    telemetry = read_telemetry_csv(dir / "telemetry.csv");
-    truth = read_ground_truth_csv(dir / "rtk.csv");
-  }
+/// A short simulated flight, made once for the suite, in memory.
+struct Flight {
+  sim::FlightSimulator simulator{short_mission()};
+  CameraModel camera = simulator.camera();
+  EventBuffer events = read_all(simulator);
+  std::vector<ImuSample> imu = simulator.logs().imu;
+  std::vector<TelemetrySample> telemetry = simulator.logs().telemetry;
+  std::vector<GroundTruthSample> truth = simulator.logs().truth;
 };
 
 const Flight& flight() {
@@ -79,7 +72,7 @@ std::vector<TraceRow> run(const Flight& f, PipelineConfig config, std::size_t ch
 TEST(Pipeline, EstimatesTheAltitudeOfASimulatedFlight) {
   const auto rows = run(flight(), {}, 50'000, true);
   ASSERT_GT(rows.size(), 50u);
-  EXPECT_EQ(rows.front().skip, "first slice");
+  EXPECT_EQ(rows.front().skip, SkipReason::first_slice);
   const Metrics m = evaluate(rows, flight().truth, 1.0);
   EXPECT_GT(m.error.coverage, 0.9);
   EXPECT_LT(m.error.mre, 0.15);
@@ -88,35 +81,13 @@ TEST(Pipeline, EstimatesTheAltitudeOfASimulatedFlight) {
 
 TEST(Pipeline, ResultsDoNotDependOnHowTheSourcesInterleave) {
   const auto a = run(flight(), {}, 50'000, true);
-  const auto b = run(flight(), {}, 777, false);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].t_us, b[i].t_us);
-    EXPECT_EQ(a[i].events, b[i].events);
-    EXPECT_EQ(a[i].vectors, b[i].vectors);
-    EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;
-    EXPECT_EQ(a[i].skip, b[i].skip);
-  }
+  test::expect_same_estimates(a, run(flight(), {}, 777, false));
 }
 
 TEST(Pipeline, PipelinedFlowGivesTheSameTrace) {
   PipelineConfig pipelined;
-  pipelined.flow.pipelined = true;
-  const auto a = run(flight(), {}, 50'000, true), b = run(flight(), pipelined, 50'000, true);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;
-}
-
-void expect_same_trace(const std::vector<TraceRow>& a, const std::vector<TraceRow>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].t_us, b[i].t_us) << i;
-    EXPECT_EQ(a[i].events, b[i].events) << i;
-    EXPECT_EQ(a[i].vectors, b[i].vectors) << i;
-    EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;
-    EXPECT_EQ(a[i].altitude_m, b[i].altitude_m) << i;
-    EXPECT_EQ(a[i].skip, b[i].skip) << i;
-  }
+  pipelined.threads.detect_beside_track = true;
+  test::expect_same_estimates(run(flight(), {}, 50'000, true), run(flight(), pipelined, 50'000, true));
 }
 
 TEST(Pipeline, AccumulatingBesideFlowGivesTheSameTraceForFixedWindows) {
@@ -124,26 +95,26 @@ TEST(Pipeline, AccumulatingBesideFlowGivesTheSameTraceForFixedWindows) {
   sequential.adaptive_slicing = false;
   sequential.slicer.window_us = 15'000;
   PipelineConfig threaded = sequential;
-  threaded.accumulate_beside_flow = true;
+  threaded.threads.accumulate_beside_flow = true;
   PipelineConfig all = threaded;
-  all.flow.pipelined = true;
+  all.threads.detect_beside_track = true;
   const auto reference = run(flight(), sequential, 50'000, true);
   ASSERT_GT(reference.size(), 50u);
-  expect_same_trace(run(flight(), threaded, 50'000, true), reference);
-  expect_same_trace(run(flight(), threaded, 777, false), reference);
-  expect_same_trace(run(flight(), all, 4096, true), reference);
+  test::expect_same_estimates(run(flight(), threaded, 50'000, true), reference);
+  test::expect_same_estimates(run(flight(), threaded, 777, false), reference);
+  test::expect_same_estimates(run(flight(), all, 4096, true), reference);
   // The worker's share of large batches, merged at the slice's end, changes nothing either.
   PipelineConfig split = threaded;
-  split.split_accumulation_from = 1000;
-  expect_same_trace(run(flight(), split, 20'000, true), reference);
-  expect_same_trace(run(flight(), split, 3'000, false), reference);
+  split.threads.split_accumulation_from = 1000;
+  test::expect_same_estimates(run(flight(), split, 20'000, true), reference);
+  test::expect_same_estimates(run(flight(), split, 3'000, false), reference);
 }
 
 TEST(Pipeline, AccumulatingBesideFlowAdaptsOneSliceLaterAndDeterministically) {
   PipelineConfig c;
-  c.accumulate_beside_flow = true;
+  c.threads.accumulate_beside_flow = true;
   const auto a = run(flight(), c, 50'000, true);
-  expect_same_trace(run(flight(), c, 999, false), a);
+  test::expect_same_estimates(run(flight(), c, 999, false), a);
   std::set<double> windows;
   for (const auto& r : a) windows.insert(r.window_ms);
   EXPECT_GT(windows.size(), 2u);  // the controller did move the window
@@ -153,7 +124,7 @@ TEST(Pipeline, AccumulatingBesideFlowAdaptsOneSliceLaterAndDeterministically) {
 
 TEST(Pipeline, AnErrorOnTheWorkerReachesTheCaller) {
   PipelineConfig c;
-  c.accumulate_beside_flow = true;
+  c.threads.accumulate_beside_flow = true;
   int seen = 0;
   Pipeline p(c, flight().camera, [&](const SliceResult&) {
     if (++seen == 5) throw std::runtime_error("callback failed");
@@ -173,7 +144,7 @@ TEST(Pipeline, MissingSensorDataIsReportedNotFilledIn) {
   const Flight& f = flight();
   std::vector<TraceRow> rows;
   PipelineConfig c;
-  c.max_sensor_lag_us = 0;
+  c.sensors.max_lag_us = 0;
   Pipeline p(c, f.camera, [&](const SliceResult& r) { rows.push_back(TraceRow::from(r)); });
   // Telemetry only for the first half: later slices have no airspeed.
   const std::int64_t half = (f.events.front().t + f.events.back().t) / 2;
@@ -188,7 +159,7 @@ TEST(Pipeline, MissingSensorDataIsReportedNotFilledIn) {
   std::size_t without = 0, estimated_late = 0;
   for (const auto& r : rows) {
     if (r.t_us > half + 50'000) {
-      without += r.skip == "no telemetry";
+      without += r.skip == SkipReason::no_telemetry;
       estimated_late += r.altitude_raw_m.has_value();
     }
   }
@@ -211,74 +182,12 @@ TEST(Pipeline, EmptyWindowsAreSlicesWithoutEvents) {
   p.push_events(gappy);
   p.finish();
   std::size_t silent = 0;
-  for (const auto& r : rows) silent += r.skip == "no events";
+  for (const auto& r : rows) silent += r.skip == SkipReason::no_events;
   EXPECT_GE(silent, 13u);  // 300 ms of 20 ms windows
   // After the gap, estimates resume without reusing the flow from before it.
   bool resumed = false;
   for (const auto& r : rows) resumed |= r.t_us > 1'760'000 && r.altitude_raw_m.has_value();
   EXPECT_TRUE(resumed);
-}
-
-TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
-  const auto path = std::filesystem::path(EVALT_DATA_DIR) / "config.yaml";
-  const PipelineConfig c = read_pipeline_config(path), d;
-  EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
-  EXPECT_EQ(c.adaptive.setpoint_px, d.adaptive.setpoint_px);
-  EXPECT_EQ(c.adaptive.min_window_us, d.adaptive.min_window_us);
-  EXPECT_EQ(c.slicer.window_us, d.slicer.window_us);
-  EXPECT_EQ(c.accumulator.contribution, d.accumulator.contribution);
-  EXPECT_EQ(c.flow.features.threshold, d.flow.features.threshold);
-  EXPECT_EQ(c.flow.features.nonmax_suppression, d.flow.features.nonmax_suppression);
-  EXPECT_EQ(c.flow.tracker.window, d.flow.tracker.window);
-  EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
-  EXPECT_EQ(c.flow.tracker.min_eigen_threshold, d.flow.tracker.min_eigen_threshold);
-  EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
-  EXPECT_EQ(c.derotation, d.derotation);
-  EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
-  EXPECT_EQ(c.altitude.angle_of_attack_deg, d.altitude.angle_of_attack_deg);
-  EXPECT_EQ(c.filter.mode, d.filter.mode);
-  EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
-  EXPECT_EQ(c.flow.pipelined, d.flow.pipelined);
-  EXPECT_EQ(c.accumulate_beside_flow, d.accumulate_beside_flow);
-  EXPECT_EQ(c.split_accumulation_from, d.split_accumulation_from);
-}
-
-TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
-  test::TempDir dir;
-  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 31\nthreads:\n  accumulate_beside_flow: 1\n")), d;
-  EXPECT_EQ(c.flow.tracker.window, cv::Size(31, 31));
-  EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
-  EXPECT_TRUE(c.accumulate_beside_flow);
-  EXPECT_EQ(c.split_accumulation_from, d.split_accumulation_from);
-  EXPECT_EQ(c.filter.mode, d.filter.mode);
-  EXPECT_EQ(c.derotation, d.derotation);
-  EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
-  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
-  EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
-}
-
-TEST(PipelineConfig, BadValuesNameFileAndKey) {
-  test::TempDir dir;
-  const std::pair<std::string, std::string> cases[] = {
-      {"tracker:\n  window: big\n", "key 'tracker.window' must be a number"},
-      {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
-      {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
-      {"adaptive_slicing:\n  min_window_ms: 30\n", "PIAdaptiveSlicer"},
-      {"tracker:\n  levels: 0\n", "levels must be 1..8"},
-      {"gyro_bias: [1, 2]\n", "gyro_bias"},
-      {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
-      {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
-  };
-  for (const auto& [text, expected] : cases) {
-    const auto p = dir.write("config.yaml", "%YAML:1.0\n" + text);
-    try {
-      read_pipeline_config(p);
-      ADD_FAILURE() << "accepted: " << text;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("config.yaml"), std::string::npos);
-    }
-  }
 }
 
 }  // namespace

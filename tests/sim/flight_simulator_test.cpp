@@ -7,15 +7,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evalt/geometry/frames.hpp"
-#include "evalt/io/aedat4.hpp"
-#include "evalt/io/sample_csv.hpp"
 #include "evalt/sim/scene.hpp"
 #include "test_util.hpp"
 
 namespace evalt::sim {
 namespace {
 
-constexpr double deg = 3.14159265358979323846 / 180;
+constexpr double deg = std::numbers::pi / 180.0;
 
 FlightSimulatorConfig small(Scenario s, double duration) {
   FlightSimulatorConfig c;
@@ -25,11 +23,9 @@ FlightSimulatorConfig small(Scenario s, double duration) {
   return c;
 }
 
-EventBuffer events_of(const std::filesystem::path& file) {
-  Aedat4Reader r(file);
-  EventBuffer all, b;
-  while (r.read_events(b)) all.insert(all.end(), b.begin(), b.end());
-  return all;
+EventBuffer events_of(FlightSimulatorConfig config) {
+  FlightSimulator simulator(std::move(config));
+  return read_all(simulator);
 }
 
 TEST(SceneRenderer, ACheckerboardSeenFromAboveHasThePredictedSquareSize) {
@@ -61,41 +57,42 @@ TEST(SceneRenderer, ACheckerboardSeenFromAboveHasThePredictedSquareSize) {
   EXPECT_NEAR(renderer.depth_at(R_body_cam(90 * deg), {0, 0, -h}, 0.5, 0.5), h, 0.1);
 }
 
-TEST(FlightSimulator, WritesAFlightFolderWhoseTruthIsTheCameraHeight) {
-  test::TempDir dir;
-  const auto summary = simulate_flight(small(Scenario::mission, 0.6), dir.path());
-  for (const char* f : {"events.aedat4", "imu.csv", "telemetry.csv", "rtk.csv", "camera.yaml"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
-  }
-  EXPECT_GT(summary.events, 1000);
-  const auto truth = read_ground_truth_csv(dir / "rtk.csv");
+TEST(FlightSimulator, MakesAFlightWhoseTruthIsTheCameraHeight) {
+  FlightSimulator simulator(small(Scenario::mission, 0.6));
+  const FlightLogs& logs = simulator.logs();
+  const auto& truth = logs.truth;
   ASSERT_EQ(truth.size(), 7u);  // 10 Hz over 0.6 s, both ends
   const Trajectory t({Scenario::mission, 0.6});
   for (const auto& g : truth) {
     EXPECT_NEAR(g.altitude, t.state(static_cast<double>(g.t - 1'000'000) * 1e-6).altitude, 0.1);
     EXPECT_EQ(g.phase, "cruise");
   }
-  const auto imu = read_imu_csv(dir / "imu.csv");
-  EXPECT_NEAR(static_cast<double>(imu.size()), 0.6 * 800, 2);
+  EXPECT_NEAR(static_cast<double>(logs.imu.size()), 0.6 * 800, 2);
   // Level flight: the accelerometer reads -g along body z, near enough.
-  EXPECT_NEAR(imu[200].az, -9.81 * std::cos(3 * deg), 0.3);
-  const auto telemetry = read_telemetry_csv(dir / "telemetry.csv");
-  EXPECT_NEAR(telemetry[10].airspeed, 15, 1.5);
-  // The IMU is the body's; the camera YAML says how to rotate it into the camera frame.
-  EXPECT_TRUE(summary.camera.R_cam_imu.isApprox(R_body_cam(45 * deg).transpose()));
-  const auto events = events_of(dir / "events.aedat4");
+  EXPECT_NEAR(logs.imu[200].az, -9.81 * std::cos(3 * deg), 0.3);
+  EXPECT_NEAR(logs.telemetry[10].airspeed, 15, 1.5);
+  // The IMU is the body's; the camera model says how to rotate it into the camera frame.
+  EXPECT_TRUE(simulator.camera().R_cam_imu.isApprox(R_body_cam(45 * deg).transpose()));
+  EXPECT_DOUBLE_EQ(simulator.progress(), 0.0);
+  const auto events = read_all(simulator);
+  EXPECT_DOUBLE_EQ(simulator.progress(), 1.0);
+  EXPECT_GT(events.size(), 1000u);
+  const SimulationSummary summary = simulator.summary();
+  EXPECT_EQ(summary.events, static_cast<std::int64_t>(events.size()));
+  EXPECT_DOUBLE_EQ(summary.simulated_s, 0.6);
+  EventBuffer after;
+  EXPECT_FALSE(simulator.read(after));  // the stream has ended
   for (std::size_t i = 1; i < events.size(); ++i) ASSERT_LE(events[i - 1].t, events[i].t);
   for (const auto& e : events) ASSERT_EQ(e.t % 1000, 0);  // 1000 EFPS grid
 }
 
 TEST(FlightSimulator, GyroSamplesAreTheBodyRatesPlusNoise) {
-  test::TempDir dir;
   FlightSimulatorConfig c = small(Scenario::rotation, 1.0);
   c.gyro_bias_sigma = 0;
-  simulate_flight(c, dir.path());
+  const FlightSimulator simulator(c);
   const Trajectory t({Scenario::rotation, 1.0});
   double worst = 0;
-  for (const auto& s : read_imu_csv(dir / "imu.csv")) {
+  for (const auto& s : simulator.logs().imu) {
     const Eigen::Vector3d w = t.state(static_cast<double>(s.t - 1'000'000) * 1e-6).rate_body;
     worst = std::max(worst, (Eigen::Vector3d(s.gx, s.gy, s.gz) - w).norm());
   }
@@ -103,30 +100,26 @@ TEST(FlightSimulator, GyroSamplesAreTheBodyRatesPlusNoise) {
 }
 
 TEST(FlightSimulator, DeterministicForASeedWhateverTheThreads) {
-  test::TempDir a, b, c;
-  simulate_flight(small(Scenario::cruise, 0.2), a.path());
+  const EventBuffer a = events_of(small(Scenario::cruise, 0.2));
   const int threads = cv::getNumThreads();
   cv::setNumThreads(1);
-  simulate_flight(small(Scenario::cruise, 0.2), b.path());
+  const EventBuffer b = events_of(small(Scenario::cruise, 0.2));
   cv::setNumThreads(threads);
   FlightSimulatorConfig other = small(Scenario::cruise, 0.2);
   other.seed = 2;
-  simulate_flight(other, c.path());
-  const auto ea = events_of(a / "events.aedat4");
-  EXPECT_EQ(ea, events_of(b / "events.aedat4"));
-  EXPECT_NE(ea, events_of(c / "events.aedat4"));
-  EXPECT_EQ(test::read_text(a / "imu.csv"), test::read_text(b / "imu.csv"));
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, events_of(other));
+  const FlightSimulator x(small(Scenario::cruise, 0.2)), y(small(Scenario::cruise, 0.2));
+  ASSERT_EQ(x.logs().imu.size(), y.logs().imu.size());
+  for (std::size_t i = 0; i < x.logs().imu.size(); ++i) EXPECT_EQ(x.logs().imu[i].gx, y.logs().imu[i].gx);
 }
 
-TEST(FlightSimulator, CsvOutputAndEfpsGrid) {
-  test::TempDir dir;
+TEST(FlightSimulator, EventsFollowTheReadoutGrid) {
   FlightSimulatorConfig c = small(Scenario::cruise, 0.2);
-  c.aedat4 = false;
   c.efps = 250;
-  simulate_flight(c, dir.path());
-  ASSERT_TRUE(std::filesystem::exists(dir / "events.csv"));
-  const std::string text = test::read_text(dir / "events.csv");
-  EXPECT_EQ(text.substr(0, 8), "t,x,y,p\n");
+  const EventBuffer events = events_of(c);
+  ASSERT_FALSE(events.empty());
+  for (const auto& e : events) ASSERT_EQ(e.t % 4000, 0);
 }
 
 }  // namespace

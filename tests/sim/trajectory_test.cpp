@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include <Eigen/Geometry>
 
@@ -11,7 +12,7 @@
 namespace evalt::sim {
 namespace {
 
-constexpr double deg = 3.14159265358979323846 / 180;
+constexpr double deg = std::numbers::pi / 180.0;
 
 /// The body rate from differencing the attitude: vee(R^T dR/dt).
 Eigen::Vector3d numeric_rate(const Trajectory& t, double at) {
@@ -39,8 +40,8 @@ TEST(Trajectory, ACoordinatedTurnHasYawRateGTanBankOverV) {
   const double at = 15, h = 0.01;
   const FlightState s = t.state(at);
   double dyaw = t.state(at + h).yaw - t.state(at - h).yaw;
-  if (dyaw > 3.14159) dyaw -= 2 * 3.14159265358979;
-  if (dyaw < -3.14159) dyaw += 2 * 3.14159265358979;
+  if (dyaw > std::numbers::pi) dyaw -= 2 * std::numbers::pi;
+  if (dyaw < -std::numbers::pi) dyaw += 2 * std::numbers::pi;
   EXPECT_NEAR(dyaw / (2 * h), 9.81 * std::tan(40 * deg) / 15, 0.01);
   // The Euler roll of the body is the bank (plus the angle of attack's small share).
   EXPECT_NEAR(s.roll, 40 * deg, 1.5 * deg);

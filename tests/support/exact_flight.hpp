@@ -5,6 +5,7 @@
 // or frame error there cannot cancel out against the same error here.
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -24,7 +25,7 @@ struct ExactFlight {
   double altitude_m = 20;      // camera height above the ground at the mid-time
   double airspeed = 15;        // m/s along body x at the mid-time
   double roll = 0, pitch = 0, yaw = 0.3;  // body attitude at the mid-time, rad
-  double tilt_rad = 45 * CV_PI / 180;
+  double tilt_rad = 45 * std::numbers::pi / 180;
   Eigen::Vector3d w_cam = Eigen::Vector3d::Zero();  // camera angular rate, camera frame, rad/s
   // Camera
   cv::Size size{640, 480};

@@ -7,6 +7,7 @@
 // Warping the geometry, not the pixels, makes the true displacement of every point exact.
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -34,7 +35,7 @@ struct EdgeScene {
 /// `angle_deg`, scale by `scale`, then translate by `shift`.
 inline cv::Matx23d make_warp(cv::Point2d shift, double angle_deg = 0, double scale = 1,
                              cv::Point2d centre = {320, 240}) {
-  const double a = angle_deg * CV_PI / 180.0, c = std::cos(a) * scale, s = std::sin(a) * scale;
+  const double a = angle_deg * std::numbers::pi / 180.0, c = std::cos(a) * scale, s = std::sin(a) * scale;
   return {c, -s, centre.x - c * centre.x + s * centre.y + shift.x,
           s, c, centre.y - s * centre.x - c * centre.y + shift.y};
 }
@@ -67,7 +68,7 @@ inline cv::Mat render(const EdgeScene& scene, cv::Size size, const cv::Matx23d& 
 inline EdgeScene random_edge_scene(cv::Size size, double fill, unsigned seed, double margin = 60) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> ux(-margin, size.width + margin), uy(-margin, size.height + margin);
-  std::uniform_real_distribution<double> angle(0, 2 * CV_PI), length(5, 40), unit(0, 1);
+  std::uniform_real_distribution<double> angle(0, 2 * std::numbers::pi), length(5, 40), unit(0, 1);
   EdgeScene scene;
   const double pixels = static_cast<double>(size.area());
   for (;;) {

@@ -3,6 +3,7 @@
 /// Events to an edge image (thesis section 4.2.2, equation 4.1).
 
 #include <cstdint>
+#include <string_view>
 
 #include <opencv2/core/mat.hpp>
 
@@ -12,6 +13,10 @@ namespace evalt {
 
 /// How events become pixel values; see EdgeAccumulator.
 enum class EdgeEncoding { count, polarity };
+
+/// Parses "count" or "polarity"; throws `ConfigError` otherwise.
+EdgeEncoding parse_edge_encoding(std::string_view name);
+std::string_view to_string(EdgeEncoding encoding) noexcept;
 
 /// EdgeAccumulator's parameters (thesis section 4.2.2).
 struct EdgeAccumulatorConfig {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace evalt {
 
@@ -35,5 +36,16 @@ struct GroundTruthSample {
   double altitude = 0;    ///< metres above the ground below the camera
   std::string phase = {}; ///< flight phase (cruise, descent, climb, turn, landing) or empty
 };
+
+/// The sensor logs of one flight, beside its events: what a flight folder's CSV files hold
+/// and what the simulator samples. Each is ordered by time.
+struct FlightLogs {
+  std::vector<ImuSample> imu;
+  std::vector<TelemetrySample> telemetry;
+  std::vector<GroundTruthSample> truth;  ///< empty when the flight has no ground truth
+};
+
+/// Adds `offset_us` to every timestamp of the logs (another clock's offset to the events').
+void shift_times(FlightLogs& logs, std::int64_t offset_us) noexcept;
 
 }  // namespace evalt

@@ -4,35 +4,27 @@
 /// (thesis section 4.3, figure 4.11).
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
 
+#include "evalt/core/job_runner.hpp"
 #include "evalt/features/gradient_scored_fast.hpp"
 #include "evalt/flow/flow_filter.hpp"
 #include "evalt/flow/pyr_lk.hpp"
 
 namespace evalt {
-namespace detail {
-class WorkerThread;
-}
 
-/// SparseFlow's parameters: one block per stage, plus the schedule.
+/// SparseFlow's parameters: one block per stage.
 struct SparseFlowConfig {
   GradientScoredFastConfig features = {};
   PyrLKConfig tracker = {};
   FlowFilterConfig filter = {};
-  /// Run corner detection on slice i in a second thread while slice i's pyramid is built and
-  /// the corners of slice i-1 are tracked into it (the thesis' two-thread schedule, about
-  /// 25 % faster on a Pi 5). The results are identical to the sequential run: both use the
-  /// corners of slice i-1 for the pair (i-1, i); only the timing differs.
-  bool pipelined = false;
 };
 
 /// Wall-clock time of each step of the last `process` call, milliseconds.
 struct SparseFlowTiming {
-  double detect_ms = 0;   ///< corner detection (in the worker thread when pipelined)
+  double detect_ms = 0;   ///< corner detection (on the runner's other thread, when it has one)
   double pyramid_ms = 0;  ///< pyramid of the current image
   double track_ms = 0;    ///< LK
   double filter_ms = 0;   ///< outlier rejection
@@ -45,22 +37,26 @@ struct SparseFlowTiming {
 /// slice i's, the result is filtered, and new corners are found on slice i for the next pair.
 /// A slice without corners, or the first slice, yields an empty field (never the previous
 /// slice's flow). Stages are the library's own types, so each can be used and tested alone.
+///
+/// Corner detection on slice i and the tracking of slice i-1's corners into slice i touch
+/// disjoint state, so `process` hands both to a `JobRunner`: the thesis' two-thread schedule
+/// (FAST beside LK, about 25 % faster on a Pi 5) is a runner with a thread, supplied by the
+/// pipeline's scheduler; this type itself stays synchronous. Results are identical whatever
+/// the runner: both schedules track slice i-1's corners for the pair (i-1, i).
 class SparseFlow final {
 public:
   using Config = SparseFlowConfig;
 
-  /// Validates every block; throws `ConfigError` with the bad value. Starts the worker thread
-  /// when pipelined.
+  /// Validates every block; throws `ConfigError` with the bad value.
   explicit SparseFlow(Config config = {});
-  ~SparseFlow();
-  SparseFlow(const SparseFlow&) = delete;
-  SparseFlow& operator=(const SparseFlow&) = delete;
 
   /// Processes the edge image (CV_8UC1) of the slice with mid-time `t_mid` (microseconds).
   /// Replaces `flow` (every tracked feature, with the two mid-times) and `kept` (indices of the
   /// vectors that passed the filter). Returns false when there was nothing to track (first
-  /// slice, or no corners on the previous one).
-  bool process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow, std::vector<std::uint32_t>& kept);
+  /// slice, or no corners on the previous one). Detection runs as `runner`'s `beside` job
+  /// (default: sequentially, after the tracking).
+  bool process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow, std::vector<std::uint32_t>& kept,
+               JobRunner* runner = nullptr);
 
   /// Forgets the previous slice (after a gap in the stream): the next call starts afresh.
   void reset() noexcept { has_previous_ = false; }
@@ -80,10 +76,6 @@ private:
   std::int64_t previous_t_ = 0;
   bool has_previous_ = false;
   SparseFlowTiming timing_;
-  // pipelined: the detection thread and what it works on
-  const cv::Mat* worker_image_ = nullptr;
-  double worker_detect_ms_ = 0;
-  std::unique_ptr<detail::WorkerThread> worker_;  // last: stopped before the rest goes
 };
 
 }  // namespace evalt

@@ -1,10 +1,9 @@
 #pragma once
 /// @file
-/// The pinhole camera with radial-tangential distortion, as the contract's camera YAML
-/// describes it, and the conversions between pixels and unit directions.
+/// The pinhole camera with radial-tangential distortion, and the conversions between pixels
+/// and unit directions (the camera YAML that describes one is read in `evalt/io/camera_yaml.hpp`).
 
 #include <array>
-#include <filesystem>
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
@@ -38,13 +37,5 @@ struct CameraModel {
   /// Checks every value; throws `ConfigError` naming the bad one.
   void validate() const;
 };
-
-/// Reads the contract's camera YAML (OpenCV FileStorage): `width, height, fx, fy, cx, cy,
-/// dist (5 reals), tilt_deg`, optional `R_cam_imu` (3x3 !!opencv-matrix; identity when absent).
-/// Throws `InputError` naming the file and the key for a missing, mistyped or absurd value.
-CameraModel read_camera_yaml(const std::filesystem::path& path);
-
-/// Writes the camera YAML (complete or not at all).
-void write_camera_yaml(const std::filesystem::path& path, const CameraModel& camera);
 
 }  // namespace evalt

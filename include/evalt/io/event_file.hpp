@@ -6,26 +6,28 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
 
 #include "evalt/core/event.hpp"
+#include "evalt/core/event_source.hpp"
 #include "evalt/core/samples.hpp"
 
 namespace evalt {
 
-class EventFileReader final {
+class EventFileReader final : public EventSource {
 public:
   /// Opens `path`. `resolution`, when given, is enforced on text files (AEDAT4 files declare
   /// theirs). Throws `InputError`.
   explicit EventFileReader(const std::filesystem::path& path, std::optional<cv::Size> resolution = std::nullopt);
-  ~EventFileReader();
+  ~EventFileReader() override;
   EventFileReader(EventFileReader&&) noexcept;
   EventFileReader& operator=(EventFileReader&&) noexcept;
 
   /// Replaces `batch` with the next events; false at the end.
-  bool read(EventBuffer& batch);
+  bool read(EventBuffer& batch) override;
   /// The sensor size the file declares (AEDAT4) or that was given; {0, 0} when unknown.
   cv::Size resolution() const noexcept;
   bool is_aedat4() const noexcept;
@@ -39,5 +41,19 @@ private:
 
 /// True when `path` names an AEDAT4 file (by extension).
 bool is_aedat4_path(const std::filesystem::path& path);
+
+/// `convert_event_file`'s choices.
+struct EventFileConversion {
+  std::string compression = "lz4";  ///< AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high
+  /// The sensor size: enforced on text input, and declared by AEDAT4 output. Unset: what the
+  /// input declares, else the bounding box of its events (a first pass over it).
+  std::optional<cv::Size> resolution;
+};
+
+/// Converts events between AEDAT4 and CSV, by the output's extension, streaming in constant
+/// memory. AEDAT4 to AEDAT4 carries the IMU stream over. Throws `InputError` (bad input, an
+/// unwritable output) or `ConfigError` (a bad choice); the output appears only when complete.
+void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
+                        const EventFileConversion& conversion = {});
 
 }  // namespace evalt

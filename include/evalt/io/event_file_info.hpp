@@ -49,4 +49,12 @@ struct EventFileInfo {
 /// Throws `InputError` on bad input.
 EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode = false);
 
+/// The description as `evalt info` prints it for people, one item per line.
+std::string event_file_info_text(const std::string& file, const EventFileInfo& info);
+/// The description as a JSON object: `file, format, compression, data_table, packets, width,
+/// height, resolution_declared, events, on_events, first_t_us, last_t_us, duration_s,
+/// mean_meps, imu_samples` and `streams`, a list of objects with `id, name, type, width,
+/// height, packets, elements`.
+std::string event_file_info_json(const std::string& file, const EventFileInfo& info);
+
 }  // namespace evalt

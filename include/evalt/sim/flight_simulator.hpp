@@ -1,17 +1,21 @@
 #pragma once
 /// @file
-/// `evalt simulate`: a synthetic event-camera flight with its sensor logs and ground truth,
-/// written as a flight folder of the contract.
+/// A synthetic event-camera flight with its sensor logs and ground truth, made in memory: the
+/// events as a stream pulled step by step, the logs whole. `evalt simulate` writes one as a
+/// flight folder (`evalt/io/flight_folder.hpp`); tests and `evalt bench` use it directly.
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
 
+#include "evalt/core/event_source.hpp"
+#include "evalt/core/samples.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/sim/event_camera.hpp"
 #include "evalt/sim/trajectory.hpp"
@@ -36,7 +40,6 @@ struct FlightSimulatorConfig {
   double texture_metres_per_pixel = 0.05;
   int buildings = 0;                      ///< box buildings beside the flight path
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
-  bool aedat4 = true;                     ///< events.aedat4 (else events.csv)
   double max_step_px = 0.5;               ///< image motion allowed between two rendered images
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;
@@ -47,23 +50,68 @@ struct FlightSimulatorConfig {
   double truth_rate_hz = 10, truth_noise = 0.02;
 };
 
-/// What a run produced.
+/// What a run produced so far.
 struct SimulationSummary {
   std::int64_t events = 0;
   std::int64_t steps = 0;    ///< rendered images
-  double simulated_s = 0;
-  double wall_s = 0;
-  CameraModel camera;
+  double simulated_s = 0;    ///< flight time covered by the events handed out
+  double wall_s = 0;         ///< since construction
 };
-
-/// Simulates the flight and writes `events.aedat4|csv, imu.csv, telemetry.csv, rtk.csv,
-/// camera.yaml` into `folder` (created if needed). Events are written as they are made
-/// (constant memory). `progress`, when given, is called with the fraction done.
-/// Deterministic for a given seed and config, whatever the thread count.
-SimulationSummary simulate_flight(const FlightSimulatorConfig& config, const std::filesystem::path& folder,
-                                  const std::function<void(double)>& progress = {});
 
 /// The camera model the simulator uses for `config`.
 CameraModel simulated_camera(const FlightSimulatorConfig& config);
+
+class GroundTexture;
+class SceneRenderer;
+
+/// Renders the scene along the trajectory and turns the images into events.
+///
+/// The renderer steps so that the image moves by at most `max_step_px` between two images;
+/// each `read` hands out the events of one step, in time order. The IMU, telemetry and
+/// ground-truth logs are sampled from the same trajectory at construction, with their own
+/// random streams, so they do not depend on how far the events have been read.
+/// Deterministic for a given seed and config, whatever the thread count. Timestamps start
+/// at 1 s, as a camera clock would not start at zero.
+class FlightSimulator final : public EventSource {
+public:
+  using Config = FlightSimulatorConfig;
+
+  /// Validates the config and builds the scene; throws `ConfigError`, or `InputError` for an
+  /// unreadable texture image.
+  explicit FlightSimulator(Config config);
+  ~FlightSimulator() override;
+  FlightSimulator(const FlightSimulator&) = delete;
+  FlightSimulator& operator=(const FlightSimulator&) = delete;
+
+  /// The events of the next rendered step (replaces `batch`; may be empty); false after the
+  /// last step.
+  bool read(EventBuffer& batch) override;
+
+  const CameraModel& camera() const noexcept { return camera_; }
+  /// IMU (body frame, with bias and noise), telemetry and ground truth of the whole flight.
+  const FlightLogs& logs() const noexcept { return logs_; }
+  /// Fraction of the flight whose events have been handed out, 0..1.
+  double progress() const noexcept;
+  SimulationSummary summary() const;
+
+private:
+  void make_logs();
+  double step_us() const;  // the next step's length, from the image motion
+
+  Config config_;
+  CameraModel camera_;
+  std::unique_ptr<Trajectory> trajectory_;
+  std::unique_ptr<GroundTexture> texture_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  std::unique_ptr<EventCamera> sensor_;
+  FlightLogs logs_;
+  std::chrono::steady_clock::time_point started_;
+  std::int64_t end_us_ = 0;
+  std::int64_t t_us_ = 0;  // simulated so far, from the flight's start
+  cv::Mat log_image_;
+  Eigen::Matrix3d R_world_cam_;
+  Eigen::Vector3d position_;
+  SimulationSummary summary_;
+};
 
 }  // namespace evalt::sim

@@ -1,6 +1,7 @@
 #include "evalt/io/aedat4.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cerrno>
 #include <cstring>
 #include <limits>
@@ -10,6 +11,7 @@
 
 #include "aedat4_schema_generated.h"
 #include "compression.hpp"
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "stream_xml.hpp"
 
@@ -22,7 +24,7 @@ constexpr std::int64_t header_offset = 14;               // the IOHeader's size 
 constexpr std::size_t max_header_bytes = 64u << 20;      // a header is a few KiB
 constexpr std::size_t max_packet_bytes = 1u << 30;       // compressed or not
 constexpr double g = 9.81;                               // DV's unit of acceleration
-constexpr double deg = 3.14159265358979323846 / 180.0;
+constexpr double deg = std::numbers::pi / 180.0;
 
 /// Verifies a size-prefixed flatbuffer with `identifier` of root type T; null when invalid.
 template <class T>
@@ -39,25 +41,17 @@ const T* verified_root(std::string_view bytes, const char* identifier) {
 
 }  // namespace
 
+constexpr EnumName<Aedat4Compression> compression_names[] = {
+    {Aedat4Compression::none, "none"},         {Aedat4Compression::lz4, "lz4"},
+    {Aedat4Compression::lz4_high, "lz4-high"}, {Aedat4Compression::zstd, "zstd"},
+    {Aedat4Compression::zstd_high, "zstd-high"},
+};
+
 Aedat4Compression parse_aedat4_compression(std::string_view name) {
-  if (name == "none") return Aedat4Compression::none;
-  if (name == "lz4") return Aedat4Compression::lz4;
-  if (name == "lz4-high") return Aedat4Compression::lz4_high;
-  if (name == "zstd") return Aedat4Compression::zstd;
-  if (name == "zstd-high") return Aedat4Compression::zstd_high;
-  throw ConfigError("unknown AEDAT4 compression '" + std::string(name) + "' (none, lz4, lz4-high, zstd, zstd-high)");
+  return parse_enum(compression_names, name, "AEDAT4 compression");
 }
 
-std::string_view to_string(Aedat4Compression c) noexcept {
-  switch (c) {
-    case Aedat4Compression::none: return "none";
-    case Aedat4Compression::lz4: return "lz4";
-    case Aedat4Compression::lz4_high: return "lz4-high";
-    case Aedat4Compression::zstd: return "zstd";
-    case Aedat4Compression::zstd_high: return "zstd-high";
-  }
-  return "?";
-}
+std::string_view to_string(Aedat4Compression c) noexcept { return enum_name(compression_names, c); }
 
 // ------------------------------------------------------------------------------------------
 // Reader

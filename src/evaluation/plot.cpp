@@ -1,4 +1,7 @@
-// The altitude plot: OpenCV drawing into a PNG, three stacked panels sharing the time axis.
+#include "evalt/evaluation/plot.hpp"
+
+// OpenCV drawing into a PNG: no plotting dependency for one figure.
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,7 +11,6 @@
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/pipeline/evaluation.hpp"
 
 namespace evalt {
 namespace {
@@ -89,7 +91,7 @@ struct Panel {
 }  // namespace
 
 void write_altitude_plot(const std::filesystem::path& path, std::span<const TraceRow> trace,
-                         std::span<const GroundTruthSample> truth, std::int64_t offset_us, const std::string& title) {
+                         std::span<const GroundTruthSample> truth, const std::string& title) {
   const int W = 1400, H = 1000, left = 110, right = 30;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -109,7 +111,7 @@ void write_altitude_plot(const std::filesystem::path& path, std::span<const Trac
     win_hi = std::max(win_hi, r.window_ms);
   }
   for (const GroundTruthSample& g : truth) {
-    const double t = static_cast<double>(g.t + offset_us - t_start) * 1e-6;
+    const double t = static_cast<double>(g.t - t_start) * 1e-6;
     if (t < 0 || t > t_end) continue;
     gt.emplace_back(t, g.altitude);
     top = std::max(top, g.altitude);

@@ -1,17 +1,19 @@
-#include "evalt/pipeline/throughput.hpp"
+#include "evalt/evaluation/throughput.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <functional>
+#include <string>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 
 #include "evalt/core/error.hpp"
+#include "evalt/core/stopwatch.hpp"
+#include "evalt/pipeline/pipeline.hpp"
 
 namespace evalt {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 /// OpenCV's own thread count for the duration of a measurement.
 class OpenCvThreads {
@@ -26,9 +28,12 @@ private:
 }  // namespace
 
 ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
-                                  std::int64_t window_us, int threads, int slices) {
+                                  std::int64_t window_us, int threads, int slices, const ThroughputConfig& how) {
   if (flight.events.size() < 2) throw ConfigError("bench: the replay flight has no events");
   if (!(meps > 0) || window_us < 1000 || threads < 1 || slices < 1) throw ConfigError("bench: bad case");
+  if (how.warmup_slices < 0 || how.packet_us < 1 || how.min_slices < 1 || !(how.max_replay_bytes > 0)) {
+    throw ConfigError("bench: bad throughput config");
+  }
   const double native = static_cast<double>(flight.events.size()) /
                         (static_cast<double>(flight.events.back().t - flight.events.front().t) * 1e-6) * 1e-6;
   const double copies = meps / native;
@@ -42,11 +47,10 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   // The whole replay is made before the clock starts: making it while timing would charge the
   // bench's own work to the pipeline, and making it between windows would hand the worker
   // thread free time. Past the memory cap, fewer slices are timed.
-  const int warmup = 2;
+  const int warmup = how.warmup_slices;
   const double window_events = meps * static_cast<double>(window_us);
-  constexpr double max_replay_bytes = 1.5 * 1024 * 1024 * 1024;
-  const int fit = static_cast<int>(max_replay_bytes / (window_events * sizeof(Event))) - warmup - 1;
-  slices = std::max(std::min(slices, fit), std::min(slices, 5));
+  const int fit = static_cast<int>(how.max_replay_bytes / (window_events * sizeof(Event))) - warmup - 1;
+  slices = std::max(std::min(slices, fit), std::min(slices, how.min_slices));
   const int windows = slices + warmup + 1;
 
   // Window by window: the events of [t, t + window), each repeated about `copies` times.
@@ -93,14 +97,14 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   pipeline.push_imu(flight.imu);
   pipeline.push_telemetry(flight.telemetry);
 
-  // Each window arrives in 1 ms packets, as a camera driver delivers them. Window k's wall
+  // Each window arrives in packets, as a camera driver delivers them. Window k's wall
   // time covers its packets' pushes: accumulating it, plus finishing slice k - 1 (sequential)
   // or waiting for the worker (threaded). Real time means every window is done within itself.
   for (std::size_t k = 0; k + 1 < window_begin.size(); ++k) {
     const EventView events = EventView(replay).subspan(window_begin[k], window_begin[k + 1] - window_begin[k]);
-    const auto start = Clock::now();
+    const Stopwatch watch;
     for (std::size_t i = 0; i < events.size();) {
-      const std::int64_t packet_end = events[i].t + 1000;
+      const std::int64_t packet_end = events[i].t + how.packet_us;
       const auto j = static_cast<std::size_t>(
           std::lower_bound(events.begin() + static_cast<std::ptrdiff_t>(i), events.end(), packet_end,
                            [](const Event& e, std::int64_t v) { return e.t < v; }) -
@@ -108,7 +112,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
       pipeline.push_events(events.subspan(i, j - i));
       i = j;
     }
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    const double ms = watch.ms();
     if (k > static_cast<std::size_t>(warmup)) times.push_back(ms);
   }
   pipeline.finish();
@@ -151,23 +155,82 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
 }
 
 double max_realtime_meps(const ReplayFlight& flight, const PipelineConfig& base, std::int64_t window_us, int threads,
-                         double low, double high, int slices) {
-  // A rate fails only when three measurements fail: one preempted slice on a shared machine is
-  // noise, not the pipeline's limit, and with two tries such noise still sent about one
-  // bisection in three far below the limit on the 2-core VM.
+                         double low, double high, int slices, const ThroughputConfig& how) {
+  if (how.attempts < 1 || !(how.tolerance > 0)) throw ConfigError("bench: bad throughput config");
+  // With two tries, VM noise still sent about one bisection in three far below the limit on
+  // the 2-core VM; three is the default.
   const auto realtime = [&](double meps) {
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      if (measure_throughput(flight, base, meps, window_us, threads, slices).realtime()) return true;
+    for (int attempt = 0; attempt < how.attempts; ++attempt) {
+      if (measure_throughput(flight, base, meps, window_us, threads, slices, how).realtime()) return true;
     }
     return false;
   };
   if (!realtime(low)) return 0;
   if (realtime(high)) return high;
-  while (high / low > 1.03) {
+  while (high / low > 1 + how.tolerance) {
     const double mid = std::sqrt(low * high);
     (realtime(mid) ? low : high) = mid;
   }
   return low;
+}
+
+ReplayFlight make_replay(const CameraModel& camera, EventSource& events, const FlightLogs& logs, std::int64_t max_span_us) {
+  ReplayFlight f;
+  f.camera = camera;
+  EventBuffer batch;
+  while (events.read(batch)) {
+    f.events.insert(f.events.end(), batch.begin(), batch.end());
+    if (!f.events.empty() && f.events.back().t - f.events.front().t > max_span_us) break;
+  }
+  f.imu = logs.imu;
+  f.telemetry = logs.telemetry;
+  return f;
+}
+
+ThroughputResults run_throughput_plan(const ReplayFlight& flight, const ThroughputPlan& plan,
+                                      const std::function<void(const ThroughputCase&)>& on_case,
+                                      const std::function<void(const RealtimeLimit&)>& on_limit) {
+  const PipelineConfig base;
+  ThroughputResults out;
+  for (const double w : plan.windows_ms) {
+    const auto window_us = static_cast<std::int64_t>(w * 1000);
+    for (const int n : plan.threads) {
+      for (const double r : plan.rates_meps) {
+        out.cases.push_back(measure_throughput(flight, base, r, window_us, n, plan.slices));
+        if (on_case) on_case(out.cases.back());
+      }
+      out.limits.push_back({w, n, max_realtime_meps(flight, base, window_us, n, 1, plan.max_rate_meps, plan.slices)});
+      if (on_limit) on_limit(out.limits.back());
+    }
+  }
+  return out;
+}
+
+std::string throughput_json(const ThroughputResults& results) {
+  using Json = nlohmann::ordered_json;
+  Json cases = Json::array(), limits = Json::array();
+  for (const ThroughputCase& c : results.cases) {
+    cases.push_back({{"window_ms", static_cast<double>(c.window_us) * 1e-3},
+                     {"threads", c.threads},
+                     {"meps", c.meps},
+                     {"mean_ms", c.mean_ms},
+                     {"p99_ms", c.p99_ms},
+                     {"slack_ms", c.slack_ms},
+                     {"realtime_fraction", c.realtime_fraction},
+                     {"accumulate_ms", c.accumulate_ms},
+                     {"detect_ms", c.detect_ms},
+                     {"pyramid_ms", c.pyramid_ms},
+                     {"track_ms", c.track_ms},
+                     {"derotate_ms", c.derotate_ms},
+                     {"estimate_ms", c.estimate_ms}});
+  }
+  for (const RealtimeLimit& l : results.limits) {
+    limits.push_back({{"window_ms", l.window_ms}, {"threads", l.threads}, {"max_realtime_meps", l.max_realtime_meps}});
+  }
+  Json j;
+  j["cases"] = std::move(cases);
+  j["max_realtime"] = std::move(limits);
+  return j.dump(2) + "\n";
 }
 
 }  // namespace evalt

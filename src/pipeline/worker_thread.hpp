@@ -1,7 +1,7 @@
 #pragma once
-// Internal: one persistent thread that runs its task (or a one-off job) on request, for the
-// stages that overlap their work with the caller's (no thread is started, and nothing
-// allocated, per slice).
+// Internal to the pipeline's scheduler, the only owner of threads in the library: one
+// persistent thread that runs its task (or a one-off job) on request, so that no thread is
+// started, and nothing allocated, per slice.
 
 #include <condition_variable>
 #include <exception>

@@ -1,4 +1,4 @@
-#include "core/worker_thread.hpp"
+#include "pipeline/worker_thread.hpp"
 
 #include <utility>
 

@@ -1,9 +1,8 @@
-#include "evalt/pipeline/evaluation.hpp"
+#include "evalt/evaluation/metrics.hpp"
 
 #include <gtest/gtest.h>
 
-#include "evalt/core/error.hpp"
-#include "test_util.hpp"
+#include <cmath>
 
 namespace evalt {
 namespace {
@@ -50,35 +49,13 @@ TEST(Evaluation, HandComputedMetrics) {
   EXPECT_EQ(evaluate(trace, truth, 0.2).error.eligible, 5);
 }
 
-TEST(Evaluation, TimeOffsetShiftsTheTruth) {
-  const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 20, ""}};
-  EXPECT_DOUBLE_EQ(*truth_at(truth, 1'500'000, 1'000'000), 15.0);
-  EXPECT_FALSE(truth_at(truth, 1'500'000, 0).has_value());
-}
-
-TEST(Evaluation, TraceRoundTripsThroughCsv) {
-  test::TempDir dir;
-  std::vector<TraceRow> trace = {row(1000, 12.5), row(2000, std::nullopt)};
-  trace[1].skip = "no vectors";
-  trace[0].gt_m = 12.0;
-  write_trace_csv(dir / "t.csv", trace, true);
-  const std::string text = test::read_text(dir / "t.csv");
-  EXPECT_EQ(text.substr(0, text.find('\n')),
-            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip");
-  const auto back = read_trace_csv(dir / "t.csv");
-  ASSERT_EQ(back.size(), 2u);
-  EXPECT_EQ(back[0].t_us, 1000);
-  EXPECT_EQ(back[0].altitude_m, 12.5);
-  EXPECT_FALSE(back[1].altitude_m.has_value());
-  EXPECT_THROW(read_trace_csv(dir.write("bad.csv", "t_us,window_ms\n1,2\n")), InputError);
-}
-
-TEST(Evaluation, ReportHasEveryContractKey) {
-  const std::string j = report_json(evaluate(std::vector<TraceRow>{row(0, 1.0)}, std::vector<GroundTruthSample>{}, 1.0));
-  for (const char* k : {"events_total", "duration_s", "slices", "mean_meps", "peak_meps", "mre", "mae_m", "rmse_m",
-                        "p90_rel_error", "coverage", "min_gt_m", "realtime_fraction", "mean_process_ms"}) {
-    EXPECT_NE(j.find(std::string("\"") + k + "\": "), std::string::npos) << k;
-  }
+TEST(Evaluation, TruthIsInterpolatedInsideItsSpanOnly) {
+  const std::vector<GroundTruthSample> truth = {{1'000'000, 10, ""}, {2'000'000, 20, ""}};
+  EXPECT_DOUBLE_EQ(*truth_at(truth, 1'500'000), 15.0);
+  EXPECT_DOUBLE_EQ(*truth_at(truth, 2'000'000), 20.0);
+  EXPECT_FALSE(truth_at(truth, 999'999).has_value());
+  EXPECT_FALSE(truth_at(truth, 2'000'001).has_value());
+  EXPECT_FALSE(truth_at({}, 0).has_value());
 }
 
 }  // namespace

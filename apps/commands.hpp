@@ -1,0 +1,27 @@
+#pragma once
+// The evalt command line: each command is a short file that declares its options, makes one
+// library call and prints the result.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace evalt::app {
+
+/// A registered subcommand and what to do when the user picked it.
+struct Command {
+  CLI::App* cli = nullptr;
+  std::function<void()> run;
+};
+
+Command add_info_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
+Command add_simulate_command(CLI::App& app);
+Command add_run_command(CLI::App& app);
+Command add_eval_command(CLI::App& app);
+Command add_bench_command(CLI::App& app);
+
+/// True when stderr is a terminal (progress lines are for people, not for logs).
+bool stderr_is_terminal();
+
+}  // namespace evalt::app

@@ -1,0 +1,30 @@
+// `evalt convert IN OUT`: events between AEDAT4 and CSV.
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "evalt/io/event_file.hpp"
+
+namespace evalt::app {
+
+Command add_convert_command(CLI::App& app) {
+  struct Options {
+    std::string in, out;
+    EventFileConversion conversion;
+    int width = 0, height = 0;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cli = app.add_subcommand("convert", "Convert events between AEDAT4 and CSV (by the output's extension)");
+  cli->add_option("IN", o->in, "input event file (.aedat4, .csv or .txt)")->required();
+  cli->add_option("OUT", o->out, "output event file (.aedat4 or .csv)")->required();
+  cli->add_option("--compression", o->conversion.compression, "AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high")
+      ->capture_default_str();
+  cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
+  cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
+  return {cli, [o] {
+            if (o->width > 0 && o->height > 0) o->conversion.resolution = cv::Size(o->width, o->height);
+            convert_event_file(o->in, o->out, o->conversion);
+          }};
+}
+
+}  // namespace evalt::app

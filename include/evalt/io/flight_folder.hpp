@@ -1,0 +1,71 @@
+#pragma once
+/// @file
+/// A recorded flight as the file contract lays it out: a folder with `events.aedat4` (else
+/// `events.csv`, else `events.txt`), `imu.csv` (optional when the AEDAT4 file has an IMU
+/// stream), `telemetry.csv`, `rtk.csv` (optional ground truth), `camera.yaml` and optionally
+/// `config.yaml`; or the same files named one by one.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "evalt/core/event_source.hpp"
+#include "evalt/core/samples.hpp"
+#include "evalt/geometry/camera_model.hpp"
+
+namespace evalt {
+
+/// The files of one flight. The optional ones are empty paths when absent.
+struct FlightFiles {
+  std::filesystem::path events;     ///< AEDAT4, CSV or TXT events
+  std::filesystem::path imu;        ///< IMU CSV; empty: the AEDAT4 file's IMU stream
+  std::filesystem::path telemetry;  ///< telemetry CSV
+  std::filesystem::path truth;      ///< ground truth (RTK) CSV; empty: none
+  std::filesystem::path camera;     ///< camera YAML
+  std::filesystem::path config;     ///< pipeline config YAML; empty: the defaults
+};
+
+/// The files of the flight folder `dir`. Throws `InputError` when `dir` is not a folder or
+/// holds no events file.
+FlightFiles find_flight_files(const std::filesystem::path& dir);
+
+/// A flight loaded for a run: the camera and the sensor logs in memory, the events as a stream.
+struct RecordedFlight {
+  FlightFiles files;
+  CameraModel camera;
+  FlightLogs logs;  ///< on the events' clock: the time offset is applied
+  /// Streams the events and checks, as it goes, what only the events can tell: that there are
+  /// any, and that the telemetry covers them (it must not end before the first event or start
+  /// after the last). Throws `InputError` naming the file.
+  std::unique_ptr<EventSource> events;
+};
+
+/// Loads `files`; `time_offset_us` is added to the IMU, telemetry and ground-truth timestamps
+/// (their clock's offset to the camera's). Checks what can be known before the first event:
+/// every file parses, the IMU (from its CSV or the AEDAT4 file) and the telemetry have
+/// samples, and an AEDAT4 file's declared sensor size is the camera's. Throws `InputError`
+/// naming the file (or `ConfigError` when `events`, `telemetry` or `camera` is not given).
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0);
+
+/// `read_flight(find_flight_files(dir), time_offset_us)`.
+RecordedFlight read_flight_folder(const std::filesystem::path& dir, std::int64_t time_offset_us = 0);
+
+/// How `write_flight_folder` stores the events.
+enum class FlightEventFormat { aedat4, csv };
+
+/// `write_flight_folder`'s choices.
+struct FlightFolderOptions {
+  FlightEventFormat format = FlightEventFormat::aedat4;  ///< AEDAT4: LZ4, no IMU stream (imu.csv has it)
+  std::string source = "evalt";                          ///< AEDAT4: the streams' `source`
+  std::function<void()> after_batch;                     ///< called after each batch (progress)
+};
+
+/// Writes a flight folder: the events pulled from `events` (streaming, constant memory),
+/// `imu.csv`, `telemetry.csv`, `rtk.csv` (when `logs` has truth) and `camera.yaml`. Every file
+/// appears complete or not at all.
+void write_flight_folder(const std::filesystem::path& dir, const CameraModel& camera, EventSource& events,
+                         const FlightLogs& logs, const FlightFolderOptions& options = {});
+
+}  // namespace evalt

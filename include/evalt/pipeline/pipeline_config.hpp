@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// Every stage's parameters for the whole method, one block per stage (data/config.yaml lists
+/// them all with their defaults), and the schedule's choices.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "evalt/accumulation/edge_accumulator.hpp"
+#include "evalt/altitude/altitude_estimator.hpp"
+#include "evalt/altitude/altitude_filter.hpp"
+#include "evalt/flow/sparse_flow.hpp"
+#include "evalt/geometry/camera_model.hpp"
+#include "evalt/geometry/derotation.hpp"
+#include "evalt/pipeline/sensor_sync.hpp"
+#include "evalt/slicing/pi_adaptive_slicer.hpp"
+#include "evalt/slicing/slicer.hpp"
+
+namespace evalt {
+
+/// How the pipeline's scheduler spreads one stream over threads. Results do not depend on it,
+/// except that with `accumulate_beside_flow` the adaptive window reacts one slice later.
+struct PipelineThreads {
+  /// Run flow, derotation and estimation of slice i in a worker thread while the caller's
+  /// thread accumulates slice i + 1, so that the per-event and the per-slice costs overlap on
+  /// two cores. Results equal the sequential run's for fixed windows; with adaptive slicing
+  /// the window reacts one slice later (slice i - 1's flow sets slice i + 1's window), since
+  /// slice i's flow is not known yet when slice i + 1 begins.
+  bool accumulate_beside_flow = false;
+  /// Detect corners on slice i in another thread while slice i - 1's corners are tracked into
+  /// it (the thesis' FAST beside LK, about 25 % faster on a Pi 5). Identical results.
+  bool detect_beside_track = false;
+  /// With `accumulate_beside_flow`: once the worker is done with the previous slice, it takes
+  /// half of every pushed batch of at least this many events into its own image, merged at the
+  /// slice's end (count encoding only; same image whatever the split). 0: never.
+  std::size_t split_accumulation_from = 100'000;
+};
+
+/// The whole method's parameters; the defaults are the thesis' values except where a
+/// measurement said otherwise (each such field says why).
+struct PipelineConfig {
+  /// Slicing. `slicer.window_us` is the fixed window when adaptive slicing is off.
+  SlicerConfig slicer = {};
+  bool adaptive_slicing = true;
+  PIAdaptiveSlicerConfig adaptive = {};
+  EdgeAccumulatorConfig accumulator = {};  ///< its resolution is taken from the camera
+  /// LK with a 21x21 window and 4 levels, not the thesis' 50x50 and 5: on the simulated mission
+  /// (320x240) the MRE fell from 5.1 % to 3.8 % and on the landing from 7.0 % to 5.1 %, at a
+  /// third of the cost. With the adaptive slicer holding the flow near 7 px a large window
+  /// only mixes in more perspective variation; 4 levels still reach past the 60 px filter cap.
+  SparseFlowConfig flow = {.tracker = {.window = {21, 21}, .levels = 4}};
+  DerotationMethod derotation = DerotationMethod::spherical;
+  /// Its tilt is taken from the camera. Aggregation: the median, not the thesis' mean: on the
+  /// simulated landing the mean's heavy tail gave 31 % MRE against 13 % (low-pass filter).
+  AltitudeEstimatorConfig altitude = {};
+  /// The Kalman mode, not the thesis' low-pass: the low-pass lags a descent by v / K, which
+  /// doubled the error near the ground (simulated landing: 13 % MRE against 7 %).
+  AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::kalman};
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< rad/s, IMU frame
+  /// Use telemetry ground speed instead of airspeed when the log has it.
+  bool use_groundspeed = false;
+  /// Waiting for and looking up the IMU and telemetry.
+  SensorSyncConfig sensors = {};
+  PipelineThreads threads = {};
+};
+
+/// `config` as the pipeline runs it with `camera`: the accumulator's resolution and the
+/// estimator's tilt come from the camera, slices are time windows, and with adaptive slicing
+/// the first window is the controller's initial one. Validates the camera (`ConfigError`).
+PipelineConfig prepared_for(PipelineConfig config, const CameraModel& camera);
+
+/// Sets the schedule for `threads` cores (>= 1): 1 sequential; 2 accumulation beside flow;
+/// 3 or more also detection beside tracking. OpenCV's own threads (LK) are the caller's to
+/// set, to `opencv_threads_for(threads)`.
+void set_threads(PipelineConfig& config, int threads);
+/// The cores the schedule of `config` keeps busy: 1, plus one for each thread it adds.
+int threads_of(const PipelineConfig& config) noexcept;
+/// OpenCV's share of `threads` cores: the back half's, one less than all (at least 1).
+int opencv_threads_for(int threads) noexcept;
+
+/// Loads a pipeline config YAML (every key optional, see data/config.yaml). Throws
+/// `InputError` naming the file and the key.
+PipelineConfig read_pipeline_config(const std::filesystem::path& path);
+
+/// The settings a report records (windows, methods, LK, schedule), as a JSON object.
+std::string settings_json(const PipelineConfig& config);
+
+}  // namespace evalt

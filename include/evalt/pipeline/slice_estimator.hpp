@@ -1,0 +1,74 @@
+#pragma once
+/// @file
+/// One slice, synchronously: flow -> derotation -> altitude -> filter -> window decision
+/// (thesis figure 4.1 from the edge image on).
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "evalt/altitude/altitude_estimator.hpp"
+#include "evalt/altitude/altitude_filter.hpp"
+#include "evalt/core/job_runner.hpp"
+#include "evalt/flow/sparse_flow.hpp"
+#include "evalt/geometry/derotation.hpp"
+#include "evalt/pipeline/pipeline_config.hpp"
+#include "evalt/pipeline/sensor_sync.hpp"
+#include "evalt/pipeline/slice_result.hpp"
+#include "evalt/slicing/pi_adaptive_slicer.hpp"
+#include "evalt/slicing/slicer.hpp"
+
+namespace evalt {
+
+/// What the estimator needs of one slice besides its edge image.
+struct SliceInput {
+  SliceEnd slice;                                 ///< interval and event count
+  SensorReading<CameraRotation> rotation;         ///< from the previous slice's mid-time to this one's
+  SensorReading<TelemetrySample> flight_state;    ///< at this slice's mid-time
+};
+
+/// The estimator's verdict on one slice.
+struct SliceOutcome {
+  SliceResult result;  ///< timing fields of the slicing side (accumulate_ms, process_ms, slack_ms) left 0
+  /// The adaptive slicer's window for the next slice to begin; empty: keep the current one
+  /// (adaptive slicing off, or no derotated flow to judge by).
+  std::optional<std::int64_t> next_window_us;
+};
+
+/// Runs the per-slice stages on consecutive edge images. It keeps what spans slices (the
+/// previous pyramid and corners, the filter's state, the controller's integral), so slices
+/// must come in order; it owns no thread (a `JobRunner` may run corner detection beside
+/// tracking). Gaps are never filled with stale data: a slice without the sensor data it needs
+/// gets a `SkipReason` and no raw estimate, and the filter says whether it held.
+class SliceEstimator final {
+public:
+  /// `config` is prepared for `camera` here (`prepared_for`); throws `ConfigError`.
+  SliceEstimator(const PipelineConfig& config, const CameraModel& camera);
+
+  /// Processes `edges` (CV_8UC1, the camera's size) of the slice `input.slice`.
+  SliceOutcome process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner = nullptr);
+
+  /// The last slice's flow (every tracked feature), the indices that passed the filter, and
+  /// their derotated versions.
+  const FlowField& flow() const noexcept { return flow_field_; }
+  const std::vector<std::uint32_t>& kept() const noexcept { return kept_; }
+  const DerotatedFlow& derotated() const noexcept { return derotated_; }
+  const PipelineConfig& config() const noexcept { return config_; }
+
+private:
+  PipelineConfig config_;
+  PIAdaptiveSlicer adaptive_;
+  SparseFlow flow_;
+  std::unique_ptr<Derotator> derotator_;
+  AltitudeEstimator estimator_;
+  AltitudeFilter filter_;
+  bool processed_any_ = false;
+  FlowField flow_field_;
+  std::vector<std::uint32_t> kept_;
+  DerotatedFlow derotated_;
+};
+
+}  // namespace evalt

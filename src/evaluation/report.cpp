@@ -1,0 +1,79 @@
+#include "evalt/evaluation/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+/// A finite number, or null (JSON has no NaN).
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json estimated(const ErrorMetrics& e, double v) { return e.estimated > 0 ? number(v) : Json(nullptr); }
+
+}  // namespace
+
+std::string report_json(const Metrics& m, const std::string& settings_json) {
+  Json settings = Json::parse(settings_json, nullptr, false);
+  if (!settings.is_object()) throw ConfigError("report: the settings are not a JSON object");
+  Json j;
+  j["events_total"] = m.events_total;
+  j["duration_s"] = number(m.duration_s);
+  j["slices"] = m.slices;
+  j["mean_meps"] = number(m.mean_meps);
+  j["peak_meps"] = number(m.peak_meps);
+  j["mre"] = estimated(m.error, m.error.mre);
+  j["mae_m"] = estimated(m.error, m.error.mae_m);
+  j["rmse_m"] = estimated(m.error, m.error.rmse_m);
+  j["p90_rel_error"] = estimated(m.error, m.error.p90_rel_error);
+  j["coverage"] = number(m.error.coverage);
+  j["min_gt_m"] = number(m.min_gt_m);
+  j["realtime_fraction"] = number(m.realtime_fraction);
+  j["mean_process_ms"] = number(m.mean_process_ms);
+  Json phases = Json::object();
+  for (const auto& [name, e] : m.per_phase) {
+    phases[name] = {{"mre", estimated(e, e.mre)},
+                    {"mae_m", estimated(e, e.mae_m)},
+                    {"coverage", number(e.coverage)},
+                    {"slices", e.eligible}};
+  }
+  j["per_phase"] = std::move(phases);
+  j["settings"] = std::move(settings);
+  // Phase names come from a CSV file: replace what is not UTF-8 rather than fail.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+std::string summary_text(const Metrics& m) {
+  char buf[1024];
+  std::string s;
+  std::snprintf(buf, sizeof buf, "events     %lld over %.2f s, %lld slices; mean %.2f MEPS, peak %.2f MEPS\n",
+                static_cast<long long>(m.events_total), m.duration_s, static_cast<long long>(m.slices), m.mean_meps,
+                m.peak_meps);
+  s += buf;
+  if (m.error.eligible > 0) {
+    std::snprintf(buf, sizeof buf, "accuracy   MRE %.1f %%, MAE %.2f m, RMSE %.2f m, p90 %.1f %% (truth >= %.1f m)\n",
+                  100 * m.error.mre, m.error.mae_m, m.error.rmse_m, 100 * m.error.p90_rel_error, m.min_gt_m);
+    s += buf;
+    std::snprintf(buf, sizeof buf, "coverage   %.1f %% of %lld slices with truth\n", 100 * m.error.coverage,
+                  static_cast<long long>(m.error.eligible));
+    s += buf;
+    for (const auto& [name, e] : m.per_phase) {
+      std::snprintf(buf, sizeof buf, "  %-9s MRE %5.1f %%, coverage %5.1f %% (%lld slices)\n", name.c_str(), 100 * e.mre,
+                    100 * e.coverage, static_cast<long long>(e.eligible));
+      s += buf;
+    }
+  } else {
+    s += "accuracy   no ground truth at or above the floor\n";
+  }
+  std::snprintf(buf, sizeof buf, "real time  %.1f %% of slices within their window, mean %.2f ms per slice\n",
+                100 * m.realtime_fraction, m.mean_process_ms);
+  s += buf;
+  return s;
+}
+
+}  // namespace evalt

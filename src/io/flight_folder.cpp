@@ -1,0 +1,135 @@
+#include "evalt/io/flight_folder.hpp"
+
+#include <optional>
+#include <string>
+#include <system_error>
+
+#include "evalt/core/error.hpp"
+#include "evalt/io/aedat4.hpp"
+#include "evalt/io/camera_yaml.hpp"
+#include "evalt/io/csv_event_writer.hpp"
+#include "evalt/io/event_file.hpp"
+#include "evalt/io/sample_csv.hpp"
+
+namespace evalt {
+namespace fs = std::filesystem;
+namespace {
+
+std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+/// The event file's stream, checked against the telemetry's time span as it goes.
+class CoverageCheckedEvents final : public EventSource {
+public:
+  CoverageCheckedEvents(EventFileReader reader, const FlightFiles& files, const std::vector<TelemetrySample>& telemetry)
+      : reader_(std::move(reader)),
+        events_name_(files.events.string()),
+        telemetry_name_(files.telemetry.string()),
+        telemetry_first_(telemetry.front().t),
+        telemetry_last_(telemetry.back().t) {}
+
+  bool read(EventBuffer& batch) override {
+    while (reader_.read(batch)) {
+      if (batch.empty()) continue;
+      if (count_ == 0 && telemetry_last_ < batch.front().t) {
+        throw InputError(telemetry_name_, "telemetry ends at " + std::to_string(telemetry_last_) +
+                                              " us, before the first event at " + std::to_string(batch.front().t) +
+                                              " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+      }
+      count_ += batch.size();
+      last_t_ = batch.back().t;
+      return true;
+    }
+    if (count_ == 0) throw InputError(events_name_, "no events in the file");
+    if (telemetry_first_ > last_t_) {
+      throw InputError(telemetry_name_, "telemetry starts at " + std::to_string(telemetry_first_) +
+                                            " us, after the last event at " + std::to_string(last_t_) +
+                                            " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+    }
+    return false;
+  }
+
+private:
+  EventFileReader reader_;
+  std::string events_name_, telemetry_name_;
+  std::int64_t telemetry_first_, telemetry_last_;
+  std::size_t count_ = 0;
+  std::int64_t last_t_ = 0;
+};
+
+}  // namespace
+
+FlightFiles find_flight_files(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "not a flight folder (no such directory)");
+  FlightFiles files;
+  for (const char* name : {"events.aedat4", "events.csv", "events.txt"}) {
+    if (fs::exists(dir / name, ec)) {
+      files.events = dir / name;
+      break;
+    }
+  }
+  if (files.events.empty()) throw InputError(dir.string(), "flight folder has no events.aedat4, events.csv or events.txt");
+  if (fs::exists(dir / "imu.csv", ec)) files.imu = dir / "imu.csv";
+  files.telemetry = dir / "telemetry.csv";
+  if (fs::exists(dir / "rtk.csv", ec)) files.truth = dir / "rtk.csv";
+  files.camera = dir / "camera.yaml";
+  if (fs::exists(dir / "config.yaml", ec)) files.config = dir / "config.yaml";
+  return files;
+}
+
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us) {
+  if (files.events.empty()) throw ConfigError("read_flight: no events file given");
+  if (files.camera.empty()) throw ConfigError("read_flight: no camera file given");
+  if (files.telemetry.empty()) throw ConfigError("read_flight: no telemetry file given");
+  RecordedFlight flight;
+  flight.files = files;
+  flight.camera = read_camera_yaml(files.camera);
+  EventFileReader reader(files.events, flight.camera.resolution);
+  if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
+    throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) + " but the camera YAML says " +
+                                                size_text(flight.camera.resolution));
+  }
+  flight.logs.imu = files.imu.empty() ? reader.imu() : read_imu_csv(files.imu);
+  if (flight.logs.imu.empty()) {
+    throw InputError(files.imu.empty() ? files.events.string() : files.imu.string(), "no IMU samples (give --imu)");
+  }
+  flight.logs.telemetry = read_telemetry_csv(files.telemetry);
+  if (flight.logs.telemetry.empty()) throw InputError(files.telemetry.string(), "no telemetry samples");
+  if (!files.truth.empty()) flight.logs.truth = read_ground_truth_csv(files.truth);
+  shift_times(flight.logs, time_offset_us);
+  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files, flight.logs.telemetry);
+  return flight;
+}
+
+RecordedFlight read_flight_folder(const fs::path& dir, std::int64_t time_offset_us) {
+  return read_flight(find_flight_files(dir), time_offset_us);
+}
+
+void write_flight_folder(const fs::path& dir, const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+                         const FlightFolderOptions& options) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string(), "cannot create the output folder: " + ec.message());
+  std::optional<Aedat4Writer> aedat;
+  std::optional<CsvEventWriter> csv;
+  if (options.format == FlightEventFormat::aedat4) {
+    aedat.emplace(dir / "events.aedat4", Aedat4WriterConfig{.compression = Aedat4Compression::lz4,
+                                                            .resolution = camera.resolution,
+                                                            .source = options.source,
+                                                            .with_imu_stream = false});
+  } else {
+    csv.emplace(dir / "events.csv");
+  }
+  EventBuffer batch;
+  while (events.read(batch)) {
+    if (aedat) aedat->write_events(batch); else csv->write(batch);
+    if (options.after_batch) options.after_batch();
+  }
+  write_imu_csv(dir / "imu.csv", logs.imu);
+  write_telemetry_csv(dir / "telemetry.csv", logs.telemetry);
+  if (!logs.truth.empty()) write_ground_truth_csv(dir / "rtk.csv", logs.truth);
+  write_camera_yaml(dir / "camera.yaml", camera);
+  if (aedat) aedat->close(); else csv->close();
+}
+
+}  // namespace evalt

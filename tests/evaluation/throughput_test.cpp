@@ -1,0 +1,71 @@
+#include "evalt/evaluation/throughput.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "evalt/core/error.hpp"
+#include "evalt/io/flight_folder.hpp"
+
+namespace evalt {
+namespace {
+
+ReplayFlight tiny(std::int64_t span_us = 10'000'000) {
+  RecordedFlight flight = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
+  return make_replay(flight.camera, *flight.events, flight.logs, span_us);
+}
+
+TEST(Throughput, MeasuresEverySliceAtTheRequestedRate) {
+  const ReplayFlight f = tiny();
+  const ThroughputCase c = measure_throughput(f, {}, 2.0, 20'000, 1, 10);
+  EXPECT_EQ(c.slices, 10);
+  EXPECT_GT(c.mean_ms, 0);
+  EXPECT_GE(c.max_ms, c.mean_ms);
+  EXPECT_NEAR(c.slack_ms, 20 - c.mean_ms, 1e-9);
+  EXPECT_GT(c.accumulate_ms, 0);
+  // Densifying 30x makes accumulation costlier and leaves the per-slice stages alike.
+  const ThroughputCase dense = measure_throughput(f, {}, 60.0, 20'000, 1, 10);
+  EXPECT_GT(dense.accumulate_ms, 5 * c.accumulate_ms);
+}
+
+TEST(Throughput, RejectsDegenerateInput) {
+  ReplayFlight empty;
+  EXPECT_THROW(measure_throughput(empty, {}, 1, 10'000, 1), ConfigError);
+  const ReplayFlight f = tiny();
+  EXPECT_THROW(measure_throughput(f, {}, 1, 10'000, 0), ConfigError);
+  // 60 windows of 20 ms fit in the 2 s flight.
+  EXPECT_NO_THROW(measure_throughput(f, {}, 1, 20'000, 1, 60));
+}
+
+TEST(Throughput, TheReplayIsTheFlightsFirstSpan) {
+  const ReplayFlight all = tiny(), first = tiny(500'000);
+  EXPECT_GT(all.events.back().t - all.events.front().t, 1'900'000);  // the whole 2 s flight
+  // Reading stops at the first batch past the span.
+  EXPECT_GT(first.events.back().t - first.events.front().t, 500'000);
+  EXPECT_LT(first.events.size(), all.events.size());
+  EXPECT_EQ(first.imu.size(), all.imu.size());
+}
+
+TEST(Throughput, APlanMeasuresEveryCaseAndItsLimit) {
+  const ReplayFlight f = tiny();
+  ThroughputPlan plan;
+  plan.rates_meps = {1, 2};
+  plan.windows_ms = {20};
+  plan.threads = {1, 2};
+  plan.slices = 5;
+  plan.max_rate_meps = 2;
+  int seen = 0;
+  const ThroughputResults r = run_throughput_plan(f, plan, [&](const ThroughputCase&) { ++seen; });
+  EXPECT_EQ(r.cases.size(), 4u);
+  EXPECT_EQ(seen, 4);
+  ASSERT_EQ(r.limits.size(), 2u);
+  EXPECT_EQ(r.limits[1].threads, 2);
+  const auto j = nlohmann::json::parse(throughput_json(r));
+  EXPECT_EQ(j["cases"].size(), 4u);
+  EXPECT_EQ(j["max_realtime"][1]["threads"], 2);
+  EXPECT_DOUBLE_EQ(j["max_realtime"][0]["window_ms"].get<double>(), 20);
+  EXPECT_TRUE(j["max_realtime"][0]["max_realtime_meps"].is_number());
+}
+
+}  // namespace
+}  // namespace evalt

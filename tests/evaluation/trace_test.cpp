@@ -1,0 +1,71 @@
+#include "evalt/evaluation/trace.hpp"
+
+#include <gtest/gtest.h>
+
+#include "evalt/core/error.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+TEST(Trace, RowsRoundTripThroughCsvExactly) {
+  test::TempDir dir;
+  std::vector<TraceRow> trace(3);
+  trace[0] = {1000, 20, 5000, 150, 140, 12.3456789012, 12.5, 3.25, 16.75, 12.0, SkipReason::none};
+  trace[1] = {21000, 19, 0, 0, 0, std::nullopt, 12.5, 0.5, 18.5, std::nullopt, SkipReason::no_events};
+  trace[2] = {40000, 18, 42, 7, 0, std::nullopt, std::nullopt, 1, 17, 11.0, SkipReason::no_vectors};
+  write_trace_csv(dir / "t.csv", trace, true);
+  EXPECT_EQ(test::read_text(dir / "t.csv"),
+            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip\n"
+            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,\n"
+            "21000,19,0,0,0,,12.5,0.5,18.5,,no events\n"
+            "40000,18,42,7,0,,,1,17,11,no vectors\n");
+  const auto back = read_trace_csv(dir / "t.csv");
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[0].t_us, 1000);
+  EXPECT_EQ(back[0].features, 150);
+  EXPECT_EQ(back[0].altitude_raw_m, 12.3456789);  // nine digits
+  EXPECT_EQ(back[0].gt_m, 12.0);
+  EXPECT_EQ(back[1].skip, SkipReason::no_events);
+  EXPECT_FALSE(back[2].altitude_m.has_value());
+  EXPECT_EQ(back[2].skip, SkipReason::no_vectors);
+}
+
+TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
+  test::TempDir dir;
+  write_trace_csv(dir / "t.csv", std::vector<TraceRow>{TraceRow{}}, false);
+  EXPECT_EQ(test::read_text(dir / "t.csv"),
+            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip\n"
+            "0,0,0,0,0,,,0,0,\n");
+}
+
+TEST(Trace, TheSkipNamesAreOneTable) {
+  for (const SkipReason r : {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
+                             SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,
+                             SkipReason::unobservable}) {
+    EXPECT_EQ(parse_skip_reason(to_string(r)), r);
+  }
+  EXPECT_EQ(to_string(SkipReason::no_imu), "no imu");
+  EXPECT_THROW(parse_skip_reason("tired"), ConfigError);
+}
+
+TEST(Trace, BadFilesNameTheLine) {
+  test::TempDir dir;
+  const auto expect_error = [&](const std::string& text, const std::string& expected) {
+    try {
+      read_trace_csv(dir.write("bad.csv", text));
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  expect_error("t_us,window_ms\n1,2\n", "bad.csv:1: header lacks column 'events'");
+  expect_error("t_us,window_ms,events,altitude_m\n1000,20,5,12.5\n2000,20,5,tall\n", "bad.csv:3: bad value 'tall'");
+  expect_error("t_us,window_ms,events,altitude_m,skip\n1000,20,5,,bored\n", "bad.csv:2: column 'skip': unknown skip reason");
+  expect_error("t_us,window_ms,events,altitude_m\n2000,20,5,1\n1000,20,5,1\n", "bad.csv:3: timestamp 1000 goes back");
+  // A UTF-8 byte-order mark before the header is fine.
+  EXPECT_EQ(read_trace_csv(dir.write("bom.csv", "\xEF\xBB\xBFt_us,window_ms,events,altitude_m\n1,2,3,4\n")).size(), 1u);
+}
+
+}  // namespace
+}  // namespace evalt

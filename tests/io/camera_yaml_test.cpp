@@ -1,0 +1,98 @@
+#include "evalt/io/camera_yaml.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "evalt/core/error.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+TEST(CameraYaml, RoundTrips) {
+  test::TempDir dir;
+  CameraModel c;
+  c.resolution = {640, 480};
+  // Values with every digit in use: a flight written to a folder and read back must run
+  // exactly as it did in memory.
+  c.fx = 0.5 * 640 / std::tan(0.5 * 71.6 * std::numbers::pi / 180);
+  c.fy = c.fx * (1 + 1e-9);
+  c.cx = 319.5 + 1.0 / 3;
+  c.cy = 239.5 - 1.0 / 7;
+  c.distortion = {-0.28, 0.09, 0.0008, -0.0005, -0.012 / 3};
+  c.tilt_deg = 45.0 / 7;
+  c.R_cam_imu = Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  write_camera_yaml(dir / "camera.yaml", c);
+  const CameraModel back = read_camera_yaml(dir / "camera.yaml");
+  EXPECT_EQ(back.resolution, c.resolution);
+  EXPECT_EQ(back.fx, c.fx);
+  EXPECT_EQ(back.fy, c.fy);
+  EXPECT_EQ(back.cx, c.cx);
+  EXPECT_EQ(back.cy, c.cy);
+  EXPECT_EQ(back.distortion, c.distortion);
+  EXPECT_EQ(back.tilt_deg, c.tilt_deg);
+  EXPECT_EQ(back.R_cam_imu, c.R_cam_imu);
+}
+
+TEST(CameraYaml, HandWrittenFileWithoutRotationGetsIdentity) {
+  test::TempDir dir;
+  const auto p = dir.write("camera.yaml",
+                           "%YAML:1.0\nwidth: 346\nheight: 260\nfx: 250.5\nfy: 251\ncx: 173\ncy: 130\n"
+                           "dist: [0, 0, 0, 0, 0]\ntilt_deg: 30\n");
+  const CameraModel c = read_camera_yaml(p);
+  EXPECT_EQ(c.resolution, cv::Size(346, 260));
+  EXPECT_EQ(c.fx, 250.5);
+  EXPECT_EQ(c.fy, 251.0);  // an integer where a real is expected is fine
+  EXPECT_TRUE(c.R_cam_imu.isIdentity());
+  EXPECT_FALSE(c.has_distortion());
+}
+
+TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
+  test::TempDir dir;
+  const std::string good = "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 580\nfy: 585\ncx: 318\ncy: 243\n"
+                           "dist: [0, 0, 0, 0, 0]\ntilt_deg: 45\n";
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {replace("fx: 580\n", ""), "missing key 'fx'"},
+      {replace("tilt_deg: 45\n", ""), "missing key 'tilt_deg'"},
+      {replace("width: 640", "width: 640.5"), "key 'width' must be an integer"},
+      {replace("fx: 580", "fx: abc"), "key 'fx' must be a number"},
+      {replace("fx: 580", "fx: -580"), "fx must be in (0, 1e5)"},
+      {replace("cx: 318", "cx: 900"), "cx must lie in [0, width]"},
+      {replace("tilt_deg: 45", "tilt_deg: 120"), "tilt_deg must be -90..90"},
+      {replace("dist: [0, 0, 0, 0, 0]", "dist: [0, 0, 0]"), "key 'dist' must be a sequence of 5"},
+      {good + "R_cam_imu: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [2, 0, 0, 0, 1, 0, 0, 0, 1]\n",
+       "R_cam_imu must be a rotation matrix"},
+      {good + "R_cam_imu: !!opencv-matrix\n  rows: 2\n  cols: 2\n  dt: d\n  data: [1, 0, 0, 1]\n",
+       "key 'R_cam_imu' must be a 3x3 matrix"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const auto p = dir.write("camera.yaml", text);
+    try {
+      read_camera_yaml(p);
+      ADD_FAILURE() << "accepted: " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("camera.yaml"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CameraYaml, GarbageAndMissingFilesAreInputErrors) {
+  test::TempDir dir;
+  EXPECT_THROW(read_camera_yaml(dir / "absent.yaml"), InputError);
+  EXPECT_THROW(read_camera_yaml(dir.write("bad.yaml", "%YAML:1.0\nfx: [1, 2\n  : : :\n")), InputError);
+  EXPECT_THROW(read_camera_yaml(dir.write("bin.yaml", std::string("\x00\x01\x02\xff", 4))), InputError);
+  EXPECT_THROW(read_camera_yaml(dir.write("empty.yaml", "")), InputError);
+}
+
+}  // namespace
+}  // namespace evalt

@@ -1,0 +1,125 @@
+#include "evalt/pipeline/pipeline_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <utility>
+
+#include "evalt/core/error.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
+  const auto path = std::filesystem::path(EVALT_DATA_DIR) / "config.yaml";
+  const PipelineConfig c = read_pipeline_config(path), d;
+  EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
+  EXPECT_EQ(c.adaptive.setpoint_px, d.adaptive.setpoint_px);
+  EXPECT_EQ(c.adaptive.min_window_us, d.adaptive.min_window_us);
+  EXPECT_EQ(c.slicer.window_us, d.slicer.window_us);
+  EXPECT_EQ(c.accumulator.contribution, d.accumulator.contribution);
+  EXPECT_EQ(c.flow.features.threshold, d.flow.features.threshold);
+  EXPECT_EQ(c.flow.features.nonmax_suppression, d.flow.features.nonmax_suppression);
+  EXPECT_EQ(c.flow.tracker.window, d.flow.tracker.window);
+  EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
+  EXPECT_EQ(c.flow.tracker.min_eigen_threshold, d.flow.tracker.min_eigen_threshold);
+  EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
+  EXPECT_EQ(c.derotation, d.derotation);
+  EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
+  EXPECT_EQ(c.altitude.angle_of_attack_deg, d.altitude.angle_of_attack_deg);
+  EXPECT_EQ(c.filter.mode, d.filter.mode);
+  EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
+  EXPECT_EQ(c.threads.detect_beside_track, d.threads.detect_beside_track);
+  EXPECT_EQ(c.threads.accumulate_beside_flow, d.threads.accumulate_beside_flow);
+  EXPECT_EQ(c.threads.split_accumulation_from, d.threads.split_accumulation_from);
+  EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
+  EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
+  EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);
+  EXPECT_EQ(c.sensors.forget_above_samples, d.sensors.forget_above_samples);
+  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
+  EXPECT_EQ(c.gyro_bias, d.gyro_bias);
+}
+
+TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
+  test::TempDir dir;
+  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 31\nthreads:\n  accumulate_beside_flow: 1\n")), d;
+  EXPECT_EQ(c.flow.tracker.window, cv::Size(31, 31));
+  EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
+  EXPECT_TRUE(c.threads.accumulate_beside_flow);
+  EXPECT_EQ(c.threads.split_accumulation_from, d.threads.split_accumulation_from);
+  EXPECT_EQ(c.filter.mode, d.filter.mode);
+  EXPECT_EQ(c.derotation, d.derotation);
+  EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
+  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
+  EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
+}
+
+TEST(PipelineConfig, BadValuesNameFileAndKey) {
+  test::TempDir dir;
+  const std::pair<std::string, std::string> cases[] = {
+      {"tracker:\n  window: big\n", "key 'tracker.window' must be a number"},
+      {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
+      {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
+      {"adaptive_slicing:\n  min_window_ms: 30\n", "PIAdaptiveSlicer"},
+      {"tracker:\n  levels: 0\n", "levels must be 1..8"},
+      {"gyro_bias: [1, 2]\n", "gyro_bias"},
+      {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
+      {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
+      {"accumulator:\n  encoding: \"signed\"\n", "key 'accumulator.encoding' unknown edge encoding 'signed' (count, polarity)"},
+      {"sensors:\n  max_telemetry_gap_ms: 0\n", "max_telemetry_gap_us must be > 0"},
+      {"sensors:\n  forget_above_samples: -1\n", "sensors.forget_above_samples"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const auto p = dir.write("config.yaml", "%YAML:1.0\n" + text);
+    try {
+      read_pipeline_config(p);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("config.yaml"), std::string::npos);
+    }
+  }
+}
+
+TEST(PipelineConfig, ThePreviousSpellingOfDetectionBesideTrackingStillReads) {
+  test::TempDir dir;
+  EXPECT_TRUE(read_pipeline_config(dir.write("a.yaml", "%YAML:1.0\ntracker:\n  pipelined: 1\n")).threads.detect_beside_track);
+  EXPECT_TRUE(read_pipeline_config(dir.write("b.yaml", "%YAML:1.0\nthreads:\n  detect_beside_track: 1\n")).threads.detect_beside_track);
+}
+
+TEST(PipelineConfig, ThreadsMapToTheSchedule) {
+  PipelineConfig c;
+  EXPECT_EQ(threads_of(c), 1);
+  set_threads(c, 2);
+  EXPECT_TRUE(c.threads.accumulate_beside_flow);
+  EXPECT_FALSE(c.threads.detect_beside_track);
+  EXPECT_EQ(threads_of(c), 2);
+  set_threads(c, 8);
+  EXPECT_EQ(threads_of(c), 3);
+  EXPECT_THROW(set_threads(c, 0), ConfigError);
+  EXPECT_EQ(opencv_threads_for(1), 1);
+  EXPECT_EQ(opencv_threads_for(4), 3);
+}
+
+TEST(PipelineConfig, PreparedForTheCameraTakesItsSizeAndTilt) {
+  CameraModel camera;
+  camera.resolution = {346, 260};
+  camera.fx = camera.fy = 250;
+  camera.cx = 173;
+  camera.cy = 130;
+  camera.tilt_deg = 30;
+  PipelineConfig c;
+  c.slicer.window_us = 13'000;
+  const PipelineConfig p = prepared_for(c, camera);
+  EXPECT_EQ(p.accumulator.resolution, camera.resolution);
+  EXPECT_EQ(p.altitude.tilt_deg, 30);
+  EXPECT_EQ(p.slicer.window_us, c.adaptive.initial_window_us);  // adaptive: the controller's start
+  c.adaptive_slicing = false;
+  EXPECT_EQ(prepared_for(c, camera).slicer.window_us, 13'000);
+  camera.fx = -1;
+  EXPECT_THROW(prepared_for(c, camera), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt

@@ -1,0 +1,108 @@
+#include "evalt/pipeline/slice_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "support/synthetic_edges.hpp"
+
+namespace evalt {
+namespace {
+
+/// A camera looking straight down (tilt 90 degrees) from `altitude`, flying forward: body x
+/// is the image's -y, so the ground moves down the image, uniformly (a pinhole translating
+/// parallel to a plane sees the same flow everywhere), by f v dt / h pixels per slice pair.
+constexpr double f_px = 400, airspeed = 15, slice_s = 0.02;
+
+CameraModel nadir_camera() {
+  CameraModel c;
+  c.resolution = {640, 480};
+  c.fx = c.fy = f_px;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.tilt_deg = 90;
+  return c;
+}
+
+const test::EdgeScene& scene() {
+  static const test::EdgeScene s = test::random_edge_scene({640, 480}, 0.12, 5);
+  return s;
+}
+
+cv::Mat ground_at(double shift_px) { return test::render(scene(), {640, 480}, test::make_warp({0, shift_px})); }
+
+SliceInput input(int index, std::size_t events, bool imu = true, bool telemetry = true) {
+  SliceInput in;
+  const auto t0 = static_cast<std::int64_t>(index * slice_s * 1e6);
+  in.slice = {t0, t0 + static_cast<std::int64_t>(slice_s * 1e6), index, events};
+  if (imu) {
+    in.rotation.status = SensorStatus::ready;
+    in.rotation.value.interval_s = slice_s;  // no rotation
+  }
+  if (telemetry) {
+    in.flight_state.status = SensorStatus::ready;
+    in.flight_state.value = {in.slice.mid_time(), airspeed, 0, 0};
+  }
+  return in;
+}
+
+PipelineConfig fixed_windows() {
+  PipelineConfig c;
+  c.adaptive_slicing = false;
+  c.slicer.window_us = static_cast<std::int64_t>(slice_s * 1e6);
+  return c;
+}
+
+TEST(SliceEstimator, AltitudeFromAKnownShiftOfTheGround) {
+  for (const double h : {10.0, 20.0, 40.0}) {
+    SliceEstimator estimator(fixed_windows(), nadir_camera());
+    const double shift = f_px * airspeed * slice_s / h;  // 30, 15, 7.5 px
+    EXPECT_EQ(estimator.process(ground_at(0), input(0, 1000)).result.skip_reason, SkipReason::first_slice);
+    const SliceOutcome o = estimator.process(ground_at(shift), input(1, 1000));
+    ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << h << " m: " << to_string(o.result.skip_reason);
+    EXPECT_NEAR(*o.result.altitude_raw_m, h, 0.02 * h) << shift << " px";
+    EXPECT_EQ(o.result.altitude_m, o.result.altitude_raw_m);  // the filter starts from its first estimate
+    EXPECT_NEAR(o.result.mean_flow_px, shift, 0.02 * shift);
+    EXPECT_GE(o.result.vectors, 100u);
+    EXPECT_FALSE(o.next_window_us.has_value());  // adaptive slicing off
+  }
+}
+
+TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
+  SliceEstimator estimator(fixed_windows(), nadir_camera());
+  const double shift = 6;
+  const auto expect = [&](const SliceOutcome& o, SkipReason reason, bool altitude, bool held) {
+    EXPECT_EQ(o.result.skip_reason, reason) << to_string(o.result.skip_reason);
+    EXPECT_EQ(o.result.altitude_raw_m.has_value(), reason == SkipReason::none);
+    EXPECT_EQ(o.result.altitude_m.has_value(), altitude);
+    EXPECT_EQ(o.result.held, held);
+  };
+  expect(estimator.process(ground_at(0), input(0, 1000)), SkipReason::first_slice, false, false);
+  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(1, 0)), SkipReason::no_events, false, false);
+  // The blank slice had no corners: nothing to track into the next one.
+  expect(estimator.process(ground_at(2 * shift), input(2, 1000)), SkipReason::no_features, false, false);
+  expect(estimator.process(ground_at(3 * shift), input(3, 1000, false)), SkipReason::no_imu, false, false);
+  expect(estimator.process(ground_at(4 * shift), input(4, 1000, true, false)), SkipReason::no_telemetry, false, false);
+  const SliceOutcome first = estimator.process(ground_at(5 * shift), input(5, 1000));
+  expect(first, SkipReason::none, true, false);
+  EXPECT_NEAR(*first.result.altitude_raw_m, f_px * airspeed * slice_s / shift, 0.5);
+  // Now the filter has a state: without a raw estimate it predicts, and says it held.
+  expect(estimator.process(ground_at(6 * shift), input(6, 1000, true, false)), SkipReason::no_telemetry, true, true);
+  // A track lost entirely: a blank edge image with events (the filter still holds).
+  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(7, 1000)), SkipReason::no_vectors, true, true);
+}
+
+TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
+  PipelineConfig c;  // adaptive: starts at the controller's 20 ms
+  c.adaptive.threshold = 0;  // decide on every slice
+  for (const auto& [shift, window] : std::vector<std::pair<double, std::int64_t>>{{4, 21'000}, {12, 19'000}}) {
+    SliceEstimator estimator(c, nadir_camera());
+    EXPECT_FALSE(estimator.process(ground_at(0), input(0, 1000)).next_window_us.has_value());  // no flow yet
+    const SliceOutcome o = estimator.process(ground_at(shift), input(1, 1000));
+    ASSERT_TRUE(o.next_window_us.has_value());
+    EXPECT_EQ(*o.next_window_us, window) << shift << " px against the 7 px setpoint";
+  }
+}
+
+}  // namespace
+}  // namespace evalt
