@@ -67,3 +67,7 @@ if(EVALT_BUILD_APPS)
     set_tests_properties(golden_${case} PROPERTIES LABELS "golden" TIMEOUT 600)
   endforeach()
 endif()
+
+# The layering of the areas and the include rules (tests/architecture/layering_test.cmake).
+add_test(NAME architecture_layering COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+                                            -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layering_test.cmake)
