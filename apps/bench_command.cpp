@@ -20,7 +20,8 @@ Command add_bench_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   o->plan.threads.clear();  // empty: 1 and all
-  CLI::App* cli = app.add_subcommand("bench", "Throughput: the highest event rate at which every slice is processed in real time");
+  CLI::App* cli =
+      app.add_subcommand("bench", "Throughput: the highest event rate at which every slice is processed in real time");
   cli->add_option("--json", o->json, "write the results as JSON");
   cli->add_option("--flight", o->flight, "replay this flight folder (default: a simulated cruise)");
   cli->add_option("--rates", o->plan.rates_meps, "event rates to measure, MEPS")->delimiter(',');
@@ -54,12 +55,13 @@ Command add_bench_command(CLI::App& app) {
                 replay, plan,
                 [](const ThroughputCase& c) {
                   std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f\n",
-                              static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms, c.slack_ms,
-                              100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms, c.track_ms);
+                              static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms,
+                              c.slack_ms, 100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms,
+                              c.track_ms);
                 },
                 [](const RealtimeLimit& l) {
-                  std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms, l.threads,
-                              l.threads > 1 ? "s" : "", l.max_realtime_meps);
+                  std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms,
+                              l.threads, l.threads > 1 ? "s" : "", l.max_realtime_meps);
                 });
             if (!o->json.empty()) {
               AtomicOutputFile f(o->json);

@@ -25,7 +25,8 @@ Command add_eval_command(CLI::App& app) {
   cli->add_option("--trace", o->trace, "trace CSV from evalt run")->required();
   cli->add_option("--rtk", o->rtk, "ground truth CSV")->required();
   cli->add_option("--report", o->report, "report JSON to write");
-  cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
+  cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
+      ->capture_default_str();
   cli->add_option("--time-offset-us", o->time_offset_us, "added to the RTK timestamps")->capture_default_str();
   return {cli, [o] {
             const auto trace = read_trace_csv(o->trace);

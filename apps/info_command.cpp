@@ -17,10 +17,12 @@ Command add_info_command(CLI::App& app) {
   CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events)");
   cli->add_option("FILE", o->file, "event file")->required();
   cli->add_flag("--json", o->json, "machine-readable output");
-  cli->add_flag("--decode", o->decode, "AEDAT4: decode and check every event packet instead of trusting the data table");
+  cli->add_flag("--decode", o->decode,
+                "AEDAT4: decode and check every event packet instead of trusting the data table");
   return {cli, [o] {
             const EventFileInfo info = describe_event_file(o->file, o->decode);
-            const std::string text = o->json ? event_file_info_json(o->file, info) : event_file_info_text(o->file, info);
+            const std::string text =
+                o->json ? event_file_info_json(o->file, info) : event_file_info_text(o->file, info);
             std::fputs(text.c_str(), stdout);
           }};
 }

@@ -1,8 +1,6 @@
 // evalt: altitude above ground from an event camera's optical flow. Exit codes (the file
 // contract): 0 success, 2 bad input or usage (one line on stderr), 1 internal error.
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "evalt/core/error.hpp"
@@ -40,8 +39,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("evalt ") + EVALT_VERSION);
   app.require_subcommand(0, 1);
   const std::vector<evalt::app::Command> commands = {
-      evalt::app::add_info_command(app),     evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
-      evalt::app::add_run_command(app),      evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
+      evalt::app::add_info_command(app), evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
+      evalt::app::add_run_command(app),  evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
   };
 
   try {

@@ -1,16 +1,15 @@
 // `evalt run`: the pipeline over a recorded flight, its error against ground truth.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include <opencv2/core/utility.hpp>
 
 #include "commands.hpp"
-#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
-#include "evalt/evaluation/plot.hpp"
 #include "evalt/evaluation/report.hpp"
 #include "evalt/io/flight_folder.hpp"
 
@@ -20,14 +19,16 @@ Command add_run_command(CLI::App& app) {
   struct Options {
     std::string flight;
     FlightFiles files;  // given one by one: these win over the folder's
-    std::string out, report, plot, video;
+    std::filesystem::path out, report, plot, video;
     int threads = 0;  // 0: as the config says
     std::int64_t time_offset_us = 0;
     double min_gt_m = 1.0;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("run", "Estimate altitude over a recorded flight and compare it with ground truth");
-  cli->add_option("--flight", o->flight, "flight folder (events.aedat4|csv|txt, imu.csv, telemetry.csv, rtk.csv, camera.yaml)");
+  CLI::App* cli =
+      app.add_subcommand("run", "Estimate altitude over a recorded flight and compare it with ground truth");
+  cli->add_option("--flight", o->flight,
+                  "flight folder (events.aedat4|csv|txt, imu.csv, telemetry.csv, rtk.csv, camera.yaml)");
   cli->add_option("--events", o->files.events, "event file (AEDAT4, CSV or TXT)");
   cli->add_option("--imu", o->files.imu, "IMU CSV (default: the AEDAT4 file's imu stream)");
   cli->add_option("--telemetry", o->files.telemetry, "telemetry CSV");
@@ -38,24 +39,18 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--report", o->report, "report JSON to write");
   cli->add_option("--plot", o->plot, "altitude plot PNG to write");
   cli->add_option("--video", o->video, "folder for one PNG per slice: edge image and flow vectors");
-  cli->add_option("--threads", o->threads,
-                  "threads (1: sequential; 2: accumulation beside flow; 3+: also FAST beside LK; 0: as the config says)")
+  cli->add_option(
+         "--threads", o->threads,
+         "threads (1: sequential; 2: accumulation beside flow; 3+: also FAST beside LK; 0: as the config says)")
       ->capture_default_str();
-  cli->add_option("--time-offset-us", o->time_offset_us, "added to the IMU, telemetry and RTK timestamps")->capture_default_str();
-  cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")->capture_default_str();
+  cli->add_option("--time-offset-us", o->time_offset_us, "added to the IMU, telemetry and RTK timestamps")
+      ->capture_default_str();
+  cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
+      ->capture_default_str();
   return {cli, [o] {
-            FlightFiles files = o->flight.empty() ? FlightFiles{} : find_flight_files(o->flight);
-            for (auto [given, into] : {std::pair{&o->files.events, &files.events}, {&o->files.imu, &files.imu},
-                                       {&o->files.telemetry, &files.telemetry}, {&o->files.truth, &files.truth},
-                                       {&o->files.camera, &files.camera}, {&o->files.config, &files.config}}) {
-              if (!given->empty()) *into = *given;
-            }
-            if (files.events.empty()) throw ConfigError("give --flight DIR or --events FILE (see evalt run --help)");
-            if (files.camera.empty()) throw ConfigError("give --camera FILE (or a flight folder with camera.yaml)");
-            if (files.telemetry.empty()) throw ConfigError("give --telemetry FILE (or a flight folder with telemetry.csv)");
             if (o->threads < 0) throw ConfigError("--threads must be >= 0");
             if (o->min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
-
+            const FlightFiles files = resolve_flight_files(o->flight, o->files);
             RecordedFlight flight = read_flight(files, o->time_offset_us);
             PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
             if (o->threads >= 1) {
@@ -69,20 +64,15 @@ Command add_run_command(CLI::App& app) {
             if (tty && span > 0) {
               options.progress = [&](std::int64_t events, std::int64_t last_t) {
                 const double done = std::clamp(static_cast<double>(last_t - telemetry.front().t) / span, 0.0, 1.0);
-                std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done, static_cast<long long>(events));
+                std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
+                             static_cast<long long>(events));
               };
             }
             const FlightRun run = run_flight(flight.camera, *flight.events, flight.logs, config, options);
             if (tty) std::fprintf(stderr, "\n");
-
             const Metrics metrics = evaluate(run.trace, flight.logs.truth, o->min_gt_m);
-            if (!o->out.empty()) write_trace_csv(o->out, run.trace, !flight.logs.truth.empty());
-            if (!o->report.empty()) {
-              AtomicOutputFile f(o->report);
-              f.write(report_json(metrics, settings_json(run.config)));
-              f.commit();
-            }
-            if (!o->plot.empty()) write_altitude_plot(o->plot, run.trace, flight.logs.truth, "evalt run: " + files.events.string());
+            write_run_outputs(run, metrics, flight.logs.truth,
+                              {o->out, o->report, o->plot, "evalt run: " + files.events.string()});
             std::fputs(summary_text(metrics).c_str(), stdout);
           }};
 }

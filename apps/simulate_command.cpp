@@ -18,18 +18,21 @@ Command add_simulate_command(CLI::App& app) {
     unsigned long long seed = 1;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("simulate", "Simulate an event-camera flight with ground truth into a flight folder");
+  CLI::App* cli =
+      app.add_subcommand("simulate", "Simulate an event-camera flight with ground truth into a flight folder");
   cli->add_option("--out", o->out, "flight folder to write")->required();
   cli->add_option("--scenario", o->scenario, "mission, cruise, turn, landing or rotation")->capture_default_str();
   cli->add_option("--duration", o->sim.duration_s, "seconds (default: the scenario's length)");
   cli->add_option("--seed", o->seed, "random seed")->capture_default_str();
   cli->add_option("--width", o->width, "sensor width, pixels")->capture_default_str();
   cli->add_option("--height", o->height, "sensor height, pixels")->capture_default_str();
-  cli->add_option("--efps", o->sim.efps, "readout frames per second (100..15000; 0: continuous)")->capture_default_str();
+  cli->add_option("--efps", o->sim.efps, "readout frames per second (100..15000; 0: continuous)")
+      ->capture_default_str();
   cli->add_option("--sensitivity", o->sensitivity, "very-low, low, medium, high, very-high")->capture_default_str();
   cli->add_option("--lux", o->sim.lux, "scene illumination (low light: ~50)")->capture_default_str();
   cli->add_option("--texture", o->texture, "ground texture image (tiled, mirrored)");
-  cli->add_option("--texture-scale", o->sim.texture_metres_per_pixel, "metres per texture pixel")->capture_default_str();
+  cli->add_option("--texture-scale", o->sim.texture_metres_per_pixel, "metres per texture pixel")
+      ->capture_default_str();
   cli->add_option("--buildings", o->sim.buildings, "box buildings beside the path")->capture_default_str();
   cli->add_option("--format", o->format, "events file: aedat4 or csv")->capture_default_str();
   return {cli, [o] {
@@ -50,16 +53,18 @@ Command add_simulate_command(CLI::App& app) {
             folder.format = o->format == "csv" ? FlightEventFormat::csv : FlightEventFormat::aedat4;
             folder.source = "evalt-simulator";
             folder.after_batch = [&] {
-              if (tty) std::fprintf(stderr, "\rsimulating %s: %5.1f %%", o->scenario.c_str(), 100 * simulator.progress());
+              if (tty)
+                std::fprintf(stderr, "\rsimulating %s: %5.1f %%", o->scenario.c_str(), 100 * simulator.progress());
             };
             write_flight_folder(o->out, simulator.camera(), simulator, simulator.logs(), folder);
             if (tty) std::fprintf(stderr, "\n");
             const sim::SimulationSummary s = simulator.summary();
-            std::printf("simulated %s: %.1f s of flight, %lld events (%.2f MEPS mean), %lld rendered images, %.1f s wall "
-                        "(%.2f simulated s per wall s) into %s\n",
-                        o->scenario.c_str(), s.simulated_s, static_cast<long long>(s.events),
-                        static_cast<double>(s.events) / s.simulated_s * 1e-6, static_cast<long long>(s.steps), s.wall_s,
-                        s.simulated_s / s.wall_s, o->out.c_str());
+            std::printf(
+                "simulated %s: %.1f s of flight, %lld events (%.2f MEPS mean), %lld rendered images, %.1f s wall "
+                "(%.2f simulated s per wall s) into %s\n",
+                o->scenario.c_str(), s.simulated_s, static_cast<long long>(s.events),
+                static_cast<double>(s.events) / s.simulated_s * 1e-6, static_cast<long long>(s.steps), s.wall_s,
+                s.simulated_s / s.wall_s, o->out.c_str());
           }};
 }
 

@@ -15,12 +15,14 @@ enum class Layout { uniform, clustered };
 /// `n` events over a `width` x `height` sensor at `meps` million events per second.
 /// `clustered` puts them on a few hundred short line segments, as edges moving over the
 /// sensor produce (many events per pixel, good cache locality); `uniform` scatters them.
-inline EventBuffer make_events(std::size_t n, Layout layout, int width = 640, int height = 480,
-                               double meps = 20.0, std::uint32_t seed = 1) {
+inline EventBuffer make_events(std::size_t n, Layout layout, int width = 640, int height = 480, double meps = 20.0,
+                               std::uint32_t seed = 1) {
   std::mt19937 rng(seed);
   EventBuffer events(n);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  struct Segment { double x0, y0, dx, dy; };
+  struct Segment {
+    double x0, y0, dx, dy;
+  };
   std::vector<Segment> segments(300);
   for (auto& s : segments) {
     const double a = u(rng) * 6.283185307;
@@ -38,7 +40,8 @@ inline EventBuffer make_events(std::size_t n, Layout layout, int width = 640, in
       y = std::clamp(static_cast<int>(s.y0 + k * s.dy + (u(rng) - 0.5) * 2), 0, height - 1);
     }
     events[i] = {.t = static_cast<std::int64_t>(static_cast<double>(i) / meps),
-                 .x = static_cast<std::uint16_t>(x), .y = static_cast<std::uint16_t>(y),
+                 .x = static_cast<std::uint16_t>(x),
+                 .y = static_cast<std::uint16_t>(y),
                  .polarity = static_cast<std::uint8_t>(rng() & 1)};
   }
   // Guard against a degenerate input that would time an empty loop.

@@ -1,5 +1,7 @@
 // Edge-image accumulation at 640x480, against the plain loop it must stay close to, and a
 // structure-of-arrays variant that measures whether another event layout would pay.
+#include "evalt/accumulation/edge_accumulator.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include <opencv2/core.hpp>
 
 #include "bench_events.hpp"
-#include "evalt/accumulation/edge_accumulator.hpp"
 
 namespace {
 

@@ -1,5 +1,7 @@
 // Corner detection on 640x480 edge images: FAST + gradient scoring against Shi-Tomasi
 // (cv::goodFeaturesToTrack), both keeping 150 corners.
+#include "evalt/features/gradient_scored_fast.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -7,7 +9,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "evalt/features/gradient_scored_fast.hpp"
 #include "support/synthetic_edges.hpp"
 
 namespace {
@@ -15,7 +16,8 @@ namespace {
 const cv::Mat& edge_image(int fill_percent) {
   static std::map<int, cv::Mat> cache;
   auto& m = cache[fill_percent];
-  if (m.empty()) m = evalt::test::render(evalt::test::random_edge_scene({640, 480}, fill_percent / 100.0, 7), {640, 480});
+  if (m.empty())
+    m = evalt::test::render(evalt::test::random_edge_scene({640, 480}, fill_percent / 100.0, 7), {640, 480});
   return m;
 }
 

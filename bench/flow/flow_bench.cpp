@@ -41,9 +41,7 @@ const Pair& pair() {
 }
 
 /// OpenCV parallelises LK over points: range(1) = 1 pins it to one thread, 0 lets it use all.
-void set_opencv_threads(benchmark::State& state, int arg) {
-  cv::setNumThreads(state.range(arg) == 1 ? 1 : -1);
-}
+void set_opencv_threads(benchmark::State& state, int arg) { cv::setNumThreads(state.range(arg) == 1 ? 1 : -1); }
 
 void BM_BuildPyramid(benchmark::State& state) {
   set_opencv_threads(state, 1);
@@ -108,7 +106,8 @@ void BM_SparseFlow(benchmark::State& state) {
   set_opencv_threads(state, 1);
   // The thesis' 50x50 LK with 5 levels, or the pipeline's default 21x21 with 4.
   const bool thesis = state.range(2) == 50;
-  evalt::SparseFlow flow({.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4}});
+  evalt::SparseFlow flow(
+      {.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4}});
   // Pipelined: FAST beside LK on the scheduler's runner thread (the thesis' two threads).
   evalt::ThreadedJobRunner beside;
   evalt::JobRunner* runner = state.range(0) != 0 ? &beside : nullptr;

@@ -1,11 +1,12 @@
 // Derotation and altitude estimation for 150 features of a 640x480 camera, per slice pair.
+#include "evalt/geometry/derotation.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <numeric>
 #include <stdexcept>
 
 #include "evalt/altitude/altitude_estimator.hpp"
-#include "evalt/geometry/derotation.hpp"
 #include "support/exact_camera.hpp"
 
 namespace {
@@ -25,7 +26,8 @@ const Input& input() {
     f.dist = {-0.25, 0.07, 0.001, -0.0005, -0.01};
     i.exact = evalt::test::make_exact_flow(f, 0.3);
     const std::size_t distinct = i.exact.flow.vectors.size();
-    for (std::size_t k = 0; i.exact.flow.vectors.size() < 150; ++k) i.exact.flow.vectors.push_back(i.exact.flow.vectors[k % distinct]);
+    for (std::size_t k = 0; i.exact.flow.vectors.size() < 150; ++k)
+      i.exact.flow.vectors.push_back(i.exact.flow.vectors[k % distinct]);
     i.exact.flow.vectors.resize(150);
     i.kept.resize(150);
     std::iota(i.kept.begin(), i.kept.end(), 0u);
@@ -75,6 +77,8 @@ BENCHMARK_CAPTURE(BM_Derotate, planar, evalt::DerotationMethod::planar)->Unit(be
 BENCHMARK_CAPTURE(BM_Derotate, quaternion, evalt::DerotationMethod::quaternion)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Derotate, spherical, evalt::DerotationMethod::spherical)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GyroIntegrate)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_AltitudeEstimate, thesis_mean, evalt::AltitudeAggregation::thesis_mean)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AltitudeEstimate, thesis_mean, evalt::AltitudeAggregation::thesis_mean)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_AltitudeEstimate, median, evalt::AltitudeAggregation::median)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_AltitudeEstimate, ground_plane_ls, evalt::AltitudeAggregation::ground_plane_ls)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AltitudeEstimate, ground_plane_ls, evalt::AltitudeAggregation::ground_plane_ls)
+    ->Unit(benchmark::kMicrosecond);

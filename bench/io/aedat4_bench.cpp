@@ -1,4 +1,6 @@
 // AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, one core.
+#include "evalt/io/aedat4.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -6,7 +8,6 @@
 #include <stdexcept>
 
 #include "bench_events.hpp"
-#include "evalt/io/aedat4.hpp"
 
 namespace {
 

@@ -1,4 +1,6 @@
 // Parsing speed of the text event readers, events per second on one core.
+#include "evalt/io/csv_event_reader.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -6,7 +8,6 @@
 #include <string>
 
 #include "bench_events.hpp"
-#include "evalt/io/csv_event_reader.hpp"
 #include "evalt/io/csv_event_writer.hpp"
 
 namespace {

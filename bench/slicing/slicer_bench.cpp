@@ -1,4 +1,6 @@
 // Slicer throughput: events per second through each mode, batches as a reader hands them out.
+#include "evalt/slicing/slicer.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>
@@ -7,7 +9,6 @@
 
 #include "bench_events.hpp"
 #include "evalt/accumulation/edge_accumulator.hpp"
-#include "evalt/slicing/slicer.hpp"
 
 namespace {
 
@@ -87,6 +88,9 @@ void BM_SliceAndAccumulate(benchmark::State& state, bool parts) {
 
 BENCHMARK_CAPTURE(BM_SliceAndAccumulate, gather, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SliceAndAccumulate, parts, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Slicer, time, evalt::Slicer::Mode::time_window)->Arg(65536)->Arg(4096)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Slicer, time, evalt::Slicer::Mode::time_window)
+    ->Arg(65536)
+    ->Arg(4096)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Slicer, count, evalt::Slicer::Mode::event_count)->Arg(65536)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Slicer, area, evalt::Slicer::Mode::area_count)->Arg(65536)->Unit(benchmark::kMillisecond);

@@ -10,7 +10,8 @@
 namespace evalt {
 namespace {
 
-constexpr EnumName<EdgeEncoding> encoding_names[] = {{EdgeEncoding::count, "count"}, {EdgeEncoding::polarity, "polarity"}};
+constexpr EnumName<EdgeEncoding> encoding_names[] = {{EdgeEncoding::count, "count"},
+                                                     {EdgeEncoding::polarity, "polarity"}};
 
 /// cv::Mat::setTo is twice as slow as memset for the 300 KB clear that dominates small slices.
 void fill(cv::Mat& image, int value) {
@@ -23,8 +24,8 @@ void fill(cv::Mat& image, int value) {
 
 [[noreturn]] void out_of_range(const Event& e, cv::Size size) {
   throw InputError("event stream", "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") at t " +
-                                       std::to_string(e.t) + " us is outside the " + std::to_string(size.width) +
-                                       "x" + std::to_string(size.height) + " edge image");
+                                       std::to_string(e.t) + " us is outside the " + std::to_string(size.width) + "x" +
+                                       std::to_string(size.height) + " edge image");
 }
 
 }  // namespace
@@ -60,8 +61,8 @@ void EdgeAccumulator::reset(cv::Mat& image) const {
 void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
   const cv::Size size = config_.resolution;
   if (image.size() != size || image.type() != CV_8UC1) {
-    throw ConfigError("EdgeAccumulator: add needs a " + std::to_string(size.width) + "x" +
-                      std::to_string(size.height) + " 8-bit image started by reset");
+    throw ConfigError("EdgeAccumulator: add needs a " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                      " 8-bit image started by reset");
   }
   const auto width = static_cast<unsigned>(size.width);
   const auto height = static_cast<unsigned>(size.height);
@@ -71,7 +72,8 @@ void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
 
   if (config_.encoding == Encoding::count) {
     for (const Event& e : events) {
-      if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
+      if (e.x >= width || e.y >= height) [[unlikely]]
+        out_of_range(e, size);
       std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
       // Saturating add without a branch: the compiler emits a conditional move.
       const int v = *p + w;
@@ -81,7 +83,8 @@ void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
   }
 
   for (const Event& e : events) {
-    if (e.x >= width || e.y >= height) [[unlikely]] out_of_range(e, size);
+    if (e.x >= width || e.y >= height) [[unlikely]]
+      out_of_range(e, size);
     std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
     const int v = *p + (e.polarity != 0 ? w : -w);
     *p = static_cast<std::uint8_t>(std::clamp(v, 0, 255));

@@ -1,8 +1,8 @@
 #include "evalt/altitude/altitude_estimator.hpp"
 
 #include <algorithm>
-#include <numbers>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <string>
 
@@ -64,7 +64,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   if (!(std::abs(state.airspeed) > 0.1)) return out;  // no translation, no depth
 
   const double aoa = config_.angle_of_attack_deg * deg;
-  const Eigen::Vector3d V = R_body_cam_.transpose() * (state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
+  const Eigen::Vector3d V =
+      R_body_cam_.transpose() * (state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
   const Eigen::Matrix3d R_world_cam = R_world_body(state.roll, state.pitch) * R_body_cam_;
   const double min_down = std::sin(config_.min_depression_deg * deg);
   const double min_perp = std::sin(config_.min_angle_from_velocity_deg * deg) * V.norm();

@@ -25,7 +25,8 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
     throw ConfigError("AltitudeFilter: gain_per_s must be in (0, 1000), got " + std::to_string(config_.gain_per_s));
   }
   if (!(config_.acceleration_noise > 0)) {
-    throw ConfigError("AltitudeFilter: acceleration_noise must be > 0, got " + std::to_string(config_.acceleration_noise));
+    throw ConfigError("AltitudeFilter: acceleration_noise must be > 0, got " +
+                      std::to_string(config_.acceleration_noise));
   }
   if (!(config_.relative_noise > 0)) {
     throw ConfigError("AltitudeFilter: relative_noise must be > 0, got " + std::to_string(config_.relative_noise));

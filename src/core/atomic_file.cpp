@@ -1,12 +1,12 @@
 #include "evalt/core/atomic_file.hpp"
 
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
 #include <string>
 #include <system_error>
 #include <utility>
+
+#include <unistd.h>
 
 #include "evalt/core/error.hpp"
 

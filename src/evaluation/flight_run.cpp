@@ -2,15 +2,17 @@
 
 #include <system_error>
 
+#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flow_video.hpp"
-#include "evalt/evaluation/metrics.hpp"
+#include "evalt/evaluation/plot.hpp"
+#include "evalt/evaluation/report.hpp"
 #include "evalt/pipeline/pipeline.hpp"
 
 namespace evalt {
 
-FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs, const PipelineConfig& config,
-                     const FlightRunOptions& options) {
+FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+                     const PipelineConfig& config, const FlightRunOptions& options) {
   namespace fs = std::filesystem;
   FlightRun run;
   const bool video = !options.video_dir.empty();
@@ -43,6 +45,17 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, const Fligh
   run.config = pipeline.config();
   for (TraceRow& r : run.trace) r.gt_m = truth_at(logs.truth, r.t_us);
   return run;
+}
+
+void write_run_outputs(const FlightRun& run, const Metrics& metrics, std::span<const GroundTruthSample> truth,
+                       const RunOutputs& outputs) {
+  if (!outputs.trace.empty()) write_trace_csv(outputs.trace, run.trace, !truth.empty());
+  if (!outputs.report.empty()) {
+    AtomicOutputFile f(outputs.report);
+    f.write(report_json(metrics, settings_json(run.config)));
+    f.commit();
+  }
+  if (!outputs.plot.empty()) write_altitude_plot(outputs.plot, run.trace, truth, outputs.plot_title);
 }
 
 }  // namespace evalt

@@ -12,7 +12,8 @@ namespace {
 using TruthEstimatePairs = std::vector<std::pair<double, std::optional<double>>>;
 
 const GroundTruthSample* nearest_phase(std::span<const GroundTruthSample> truth, std::int64_t t) {
-  const auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const GroundTruthSample& g, std::int64_t v) { return g.t < v; });
+  const auto it = std::lower_bound(truth.begin(), truth.end(), t,
+                                   [](const GroundTruthSample& g, std::int64_t v) { return g.t < v; });
   if (it == truth.end()) return truth.empty() ? nullptr : &truth.back();
   if (it == truth.begin()) return &*it;
   return (it->t - t) < (t - std::prev(it)->t) ? &*it : &*std::prev(it);
@@ -46,7 +47,8 @@ ErrorMetrics errors(const TruthEstimatePairs& pairs) {
 
 std::optional<double> truth_at(std::span<const GroundTruthSample> truth, std::int64_t t) {
   if (truth.empty() || t < truth.front().t || t > truth.back().t) return std::nullopt;
-  const auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const GroundTruthSample& g, std::int64_t v) { return g.t < v; });
+  const auto it = std::lower_bound(truth.begin(), truth.end(), t,
+                                   [](const GroundTruthSample& g, std::int64_t v) { return g.t < v; });
   if (it->t == t) return it->altitude;
   const auto& b = *it;
   const auto& a = *std::prev(it);

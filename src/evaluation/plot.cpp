@@ -42,7 +42,8 @@ struct Panel {
 
   cv::Point at(double x, double y) const {
     const double fx = (x - x0) / (x1 - x0), fy = (y - y0) / (y1 - y0);
-    return {area.x + static_cast<int>(std::lround(fx * area.width)), area.y + area.height - static_cast<int>(std::lround(fy * area.height))};
+    return {area.x + static_cast<int>(std::lround(fx * area.width)),
+            area.y + area.height - static_cast<int>(std::lround(fy * area.height))};
   }
 
   void axes(cv::Mat& img, const std::string& y_label, bool x_labels) const {
@@ -57,7 +58,8 @@ struct Panel {
     for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-9; x += xs) {
       const cv::Point p = at(x, y0);
       cv::line(img, {p.x, area.y}, {p.x, area.y + area.height}, grey, 1);
-      if (x_labels) cv::putText(img, label(x), {p.x - 10, area.y + area.height + 20}, font, 0.45, black, 1, cv::LINE_AA);
+      if (x_labels)
+        cv::putText(img, label(x), {p.x - 10, area.y + area.height + 20}, font, 0.45, black, 1, cv::LINE_AA);
     }
     cv::rectangle(img, area, black, 1);
     // The y label, written vertically.
@@ -69,7 +71,8 @@ struct Panel {
     cv::rotate(text, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int top = std::max(0, area.y + area.height / 2 - rotated.rows / 2);
     const int h = std::min(rotated.rows, img.rows - top);
-    if (area.x - 85 >= 0 && h > 0) rotated(cv::Rect(0, 0, rotated.cols, h)).copyTo(img(cv::Rect(area.x - 85, top, rotated.cols, h)));
+    if (area.x - 85 >= 0 && h > 0)
+      rotated(cv::Rect(0, 0, rotated.cols, h)).copyTo(img(cv::Rect(area.x - 85, top, rotated.cols, h)));
   }
 
   void polyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scalar& c, int thickness) const {
@@ -120,7 +123,8 @@ void write_altitude_plot(const std::filesystem::path& path, std::span<const Trac
 
   const Panel altitude{{left, 60, W - left - right, 520}, 0, t_end, 0, top};
   const Panel win{{left, 640, W - left - right, 130}, 0, t_end, 0, win_hi * 1.15};
-  const Panel sl{{left, 820, W - left - right, 130}, 0, t_end, slack_lo - 0.1 * (slack_hi - slack_lo + 1), slack_hi * 1.1 + 0.1};
+  const Panel sl{
+      {left, 820, W - left - right, 130}, 0, t_end, slack_lo - 0.1 * (slack_hi - slack_lo + 1), slack_hi * 1.1 + 0.1};
   altitude.axes(img, "altitude above ground [m]", false);
   win.axes(img, "window [ms]", false);
   sl.axes(img, "slack [ms]", true);

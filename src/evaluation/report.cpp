@@ -63,8 +63,8 @@ std::string summary_text(const Metrics& m) {
                   static_cast<long long>(m.error.eligible));
     s += buf;
     for (const auto& [name, e] : m.per_phase) {
-      std::snprintf(buf, sizeof buf, "  %-9s MRE %5.1f %%, coverage %5.1f %% (%lld slices)\n", name.c_str(), 100 * e.mre,
-                    100 * e.coverage, static_cast<long long>(e.eligible));
+      std::snprintf(buf, sizeof buf, "  %-9s MRE %5.1f %%, coverage %5.1f %% (%lld slices)\n", name.c_str(),
+                    100 * e.mre, 100 * e.coverage, static_cast<long long>(e.eligible));
       s += buf;
     }
   } else {

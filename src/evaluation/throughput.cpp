@@ -105,10 +105,10 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
     const Stopwatch watch;
     for (std::size_t i = 0; i < events.size();) {
       const std::int64_t packet_end = events[i].t + how.packet_us;
-      const auto j = static_cast<std::size_t>(
-          std::lower_bound(events.begin() + static_cast<std::ptrdiff_t>(i), events.end(), packet_end,
-                           [](const Event& e, std::int64_t v) { return e.t < v; }) -
-          events.begin());
+      const auto j = static_cast<std::size_t>(std::lower_bound(events.begin() + static_cast<std::ptrdiff_t>(i),
+                                                               events.end(), packet_end,
+                                                               [](const Event& e, std::int64_t v) { return e.t < v; }) -
+                                              events.begin());
       pipeline.push_events(events.subspan(i, j - i));
       i = j;
     }
@@ -116,7 +116,8 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
     if (k > static_cast<std::size_t>(warmup)) times.push_back(ms);
   }
   pipeline.finish();
-  if (times.empty() || results.size() < times.size()) throw ConfigError("bench: the replay flight is too short for this window");
+  if (times.empty() || results.size() < times.size())
+    throw ConfigError("bench: the replay flight is too short for this window");
   // Stage means over the slices that the timed windows completed.
   const std::size_t first = static_cast<std::size_t>(warmup);
   std::size_t counted = 0;
@@ -174,7 +175,8 @@ double max_realtime_meps(const ReplayFlight& flight, const PipelineConfig& base,
   return low;
 }
 
-ReplayFlight make_replay(const CameraModel& camera, EventSource& events, const FlightLogs& logs, std::int64_t max_span_us) {
+ReplayFlight make_replay(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+                         std::int64_t max_span_us) {
   ReplayFlight f;
   f.camera = camera;
   EventBuffer batch;

@@ -89,8 +89,8 @@ void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow
 
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
   static constexpr std::string_view required[] = {"t_us", "window_ms", "events", "altitude_m"};
-  static constexpr std::string_view optional[] = {"features", "vectors", "altitude_raw_m", "process_ms",
-                                                  "slack_ms", "gt_m",     "skip"};
+  static constexpr std::string_view optional[] = {"features", "vectors", "altitude_raw_m", "process_ms", "slack_ms",
+                                                  "gt_m",     "skip"};
   HeaderedCsvReader csv(path, required, optional);
   std::vector<TraceRow> rows;
   while (csv.next()) {

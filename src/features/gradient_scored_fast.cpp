@@ -86,8 +86,7 @@ void GradientScoredFast::detect(const cv::Mat& edge_image, std::vector<cv::Point
   }
 }
 
-void GradientScoredFast::keep_spaced(std::vector<cv::Point2f>& corners, std::vector<float>* scores,
-                                     cv::Size size) {
+void GradientScoredFast::keep_spaced(std::vector<cv::Point2f>& corners, std::vector<float>* scores, cv::Size size) {
   std::sort(candidates_.begin(), candidates_.end(), std::greater<>());
   // Cells of side r / sqrt(2) hold at most one kept corner each; a conflict can only lie in
   // the 5x5 cells around.

@@ -124,7 +124,8 @@ void PyrLK::track(const Pyramid& from, const Pyramid& to, std::span<const cv::Po
   const float w = static_cast<float>(image.cols), h = static_cast<float>(image.rows);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const cv::Point2f e = next_points_[i];
-    const bool inside = std::isfinite(e.x) && std::isfinite(e.y) && e.x >= 0 && e.y >= 0 && e.x <= w - 1 && e.y <= h - 1;
+    const bool inside =
+        std::isfinite(e.x) && std::isfinite(e.y) && e.x >= 0 && e.y >= 0 && e.x <= w - 1 && e.y <= h - 1;
     const bool tracked = status_[i] != 0 && inside && supported(image, e);
     out.vectors.push_back({points[i], e, errors_[i], tracked});
   }

@@ -36,7 +36,8 @@ void begin(const FlowField& flow, std::span<const std::uint32_t> kept, Derotated
 
 double interval_s(const FlowField& flow) {
   const double dt = flow.interval_s();
-  if (!(dt > 0)) throw ConfigError("derotation: the flow's interval must be positive, got " + std::to_string(dt) + " s");
+  if (!(dt > 0))
+    throw ConfigError("derotation: the flow's interval must be positive, got " + std::to_string(dt) + " s");
   return dt;
 }
 
@@ -64,9 +65,12 @@ std::string_view to_string(DerotationMethod method) noexcept { return enum_name(
 std::unique_ptr<Derotator> make_derotator(DerotationMethod method, const CameraModel& camera) {
   camera.validate();
   switch (method) {
-    case DerotationMethod::planar: return std::make_unique<PlanarDerotator>(camera);
-    case DerotationMethod::quaternion: return std::make_unique<QuaternionDerotator>(camera);
-    case DerotationMethod::spherical: return std::make_unique<SphericalDerotator>(camera);
+    case DerotationMethod::planar:
+      return std::make_unique<PlanarDerotator>(camera);
+    case DerotationMethod::quaternion:
+      return std::make_unique<QuaternionDerotator>(camera);
+    case DerotationMethod::spherical:
+      return std::make_unique<SphericalDerotator>(camera);
   }
   throw ConfigError("unknown derotation method");
 }
@@ -88,7 +92,8 @@ void PlanarDerotator::derotate(const FlowField& flow, std::span<const std::uint3
     r.index = i;
     r.direction = a.normalized();
     r.flow = lift(a, a_dot);
-    r.displacement_px = {static_cast<float>(camera_.fx * a_dot.x() * dt), static_cast<float>(camera_.fy * a_dot.y() * dt)};
+    r.displacement_px = {static_cast<float>(camera_.fx * a_dot.x() * dt),
+                         static_cast<float>(camera_.fy * a_dot.y() * dt)};
     out.vectors.push_back(r);
   }
 }

@@ -51,7 +51,8 @@ void write_camera_yaml(const std::filesystem::path& path, const CameraModel& cam
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs << "width" << camera.resolution.width << "height" << camera.resolution.height;
   fs << "fx" << camera.fx << "fy" << camera.fy << "cx" << camera.cx << "cy" << camera.cy;
-  fs << "dist" << "[:";
+  fs << "dist"
+     << "[:";
   for (const double k : camera.distortion) fs << k;
   fs << "]";
   fs << "tilt_deg" << camera.tilt_deg;

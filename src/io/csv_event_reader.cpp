@@ -29,10 +29,10 @@ struct CsvEventReader::State {
       throw ConfigError("CsvEventReader: reorder_tolerance_us must be >= 0, got " +
                         std::to_string(config.reorder_tolerance_us));
     }
-    if (config.resolution.width < 0 || config.resolution.height < 0 ||
-        config.resolution.width > 65536 || config.resolution.height > 65536) {
-      throw ConfigError("CsvEventReader: resolution out of range: " + std::to_string(config.resolution.width) +
-                        "x" + std::to_string(config.resolution.height));
+    if (config.resolution.width < 0 || config.resolution.height < 0 || config.resolution.width > 65536 ||
+        config.resolution.height > 65536) {
+      throw ConfigError("CsvEventReader: resolution out of range: " + std::to_string(config.resolution.width) + "x" +
+                        std::to_string(config.resolution.height));
     }
     detect_layout();
   }

@@ -44,7 +44,9 @@ bool EventFileReader::read(EventBuffer& batch) {
 }
 cv::Size EventFileReader::resolution() const noexcept { return state_->resolution; }
 bool EventFileReader::is_aedat4() const noexcept { return state_->aedat.has_value(); }
-std::vector<ImuSample> EventFileReader::imu() { return state_->aedat ? state_->aedat->read_imu() : std::vector<ImuSample>{}; }
+std::vector<ImuSample> EventFileReader::imu() {
+  return state_->aedat ? state_->aedat->read_imu() : std::vector<ImuSample>{};
+}
 
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion) {

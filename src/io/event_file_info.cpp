@@ -1,10 +1,9 @@
 #include "evalt/io/event_file_info.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
-
-#include <algorithm>
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -104,7 +103,8 @@ std::string event_file_info_text(const std::string& file, const EventFileInfo& i
   add("file:        %s\n", file.c_str());
   add("format:      %s, compression %s\n", info.format.c_str(), info.compression.c_str());
   if (info.format == "aedat4") {
-    add("packets:     %lld (%s)\n", ll(info.packets), info.data_table ? "from the file data table" : "no data table: scanned");
+    add("packets:     %lld (%s)\n", ll(info.packets),
+        info.data_table ? "from the file data table" : "no data table: scanned");
     for (const auto& s : info.streams) {
       add("stream %d:    %s (%s)", s.id, s.name.c_str(), s.type.c_str());
       if (s.resolution.width > 0) add(" %dx%d", s.resolution.width, s.resolution.height);

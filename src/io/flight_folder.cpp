@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -68,12 +69,31 @@ FlightFiles find_flight_files(const fs::path& dir) {
       break;
     }
   }
-  if (files.events.empty()) throw InputError(dir.string(), "flight folder has no events.aedat4, events.csv or events.txt");
+  if (files.events.empty())
+    throw InputError(dir.string(), "flight folder has no events.aedat4, events.csv or events.txt");
   if (fs::exists(dir / "imu.csv", ec)) files.imu = dir / "imu.csv";
   files.telemetry = dir / "telemetry.csv";
   if (fs::exists(dir / "rtk.csv", ec)) files.truth = dir / "rtk.csv";
   files.camera = dir / "camera.yaml";
   if (fs::exists(dir / "config.yaml", ec)) files.config = dir / "config.yaml";
+  return files;
+}
+
+FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& given) {
+  FlightFiles files = folder.empty() ? FlightFiles{} : find_flight_files(folder);
+  for (auto [from, to] : {std::pair{&given.events, &files.events},
+                          {&given.imu, &files.imu},
+                          {&given.telemetry, &files.telemetry},
+                          {&given.truth, &files.truth},
+                          {&given.camera, &files.camera},
+                          {&given.config, &files.config}}) {
+    if (!from->empty()) *to = *from;
+  }
+  if (files.events.empty()) throw ConfigError("no events file: give a flight folder or the events file (--events)");
+  if (files.camera.empty()) throw ConfigError("no camera file: give a flight folder with camera.yaml or --camera");
+  if (files.telemetry.empty()) {
+    throw ConfigError("no telemetry file: give a flight folder with telemetry.csv or --telemetry");
+  }
   return files;
 }
 
@@ -86,8 +106,8 @@ RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us
   flight.camera = read_camera_yaml(files.camera);
   EventFileReader reader(files.events, flight.camera.resolution);
   if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
-    throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) + " but the camera YAML says " +
-                                                size_text(flight.camera.resolution));
+    throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) +
+                                                " but the camera YAML says " + size_text(flight.camera.resolution));
   }
   flight.logs.imu = files.imu.empty() ? reader.imu() : read_imu_csv(files.imu);
   if (flight.logs.imu.empty()) {
@@ -122,14 +142,20 @@ void write_flight_folder(const fs::path& dir, const CameraModel& camera, EventSo
   }
   EventBuffer batch;
   while (events.read(batch)) {
-    if (aedat) aedat->write_events(batch); else csv->write(batch);
+    if (aedat)
+      aedat->write_events(batch);
+    else
+      csv->write(batch);
     if (options.after_batch) options.after_batch();
   }
   write_imu_csv(dir / "imu.csv", logs.imu);
   write_telemetry_csv(dir / "telemetry.csv", logs.telemetry);
   if (!logs.truth.empty()) write_ground_truth_csv(dir / "rtk.csv", logs.truth);
   write_camera_yaml(dir / "camera.yaml", camera);
-  if (aedat) aedat->close(); else csv->close();
+  if (aedat)
+    aedat->close();
+  else
+    csv->close();
 }
 
 }  // namespace evalt

@@ -55,7 +55,8 @@ bool HeaderedCsvReader::next() {
     if (io_detail::is_blank_or_comment(line)) continue;
     io_detail::split_commas(line, fields_);
     if (fields_.size() < header_width_) {
-      lines_->fail("row has " + std::to_string(fields_.size()) + " columns, the header " + std::to_string(header_width_));
+      lines_->fail("row has " + std::to_string(fields_.size()) + " columns, the header " +
+                   std::to_string(header_width_));
     }
     return true;
   }

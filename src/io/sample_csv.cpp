@@ -94,8 +94,7 @@ void write_imu_csv(const std::filesystem::path& path, std::span<const ImuSample>
 
 void write_telemetry_csv(const std::filesystem::path& path, std::span<const TelemetrySample> samples) {
   const bool yaw = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.yaw.has_value(); });
-  const bool gs =
-      std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.groundspeed.has_value(); });
+  const bool gs = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.groundspeed.has_value(); });
   std::string text = "t,airspeed,roll,pitch";
   if (yaw || gs) text += ",yaw,groundspeed";
   text += '\n';
@@ -112,8 +111,7 @@ void write_telemetry_csv(const std::filesystem::path& path, std::span<const Tele
 }
 
 void write_ground_truth_csv(const std::filesystem::path& path, std::span<const GroundTruthSample> samples) {
-  const bool phase =
-      std::any_of(samples.begin(), samples.end(), [](const auto& s) { return !s.phase.empty(); });
+  const bool phase = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return !s.phase.empty(); });
   std::string text = phase ? "t,altitude,phase\n" : "t,altitude\n";
   for (const auto& s : samples) {
     text += std::to_string(s.t);

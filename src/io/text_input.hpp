@@ -49,7 +49,7 @@ private:
 
   std::string name_;
   std::FILE* file_ = nullptr;
-  std::string buffer_;  // a file's chunk, or the whole in-memory text
+  std::string buffer_;     // a file's chunk, or the whole in-memory text
   std::size_t begin_ = 0;  // first unread byte in buffer_
   std::size_t end_ = 0;    // one past the last valid byte in buffer_
   bool eof_ = false;

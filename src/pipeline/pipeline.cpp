@@ -45,7 +45,7 @@ struct Pipeline::State {
   // Back half: the worker's while it runs; the caller's between `wait` and `start`.
   SliceEstimator estimator;
   SliceJob job;
-  cv::Mat edges;  // the job's edge image
+  cv::Mat edges;                               // the job's edge image
   std::optional<std::int64_t> next_window_us;  // the adaptive slicer's decision on the job
 
   // Threads, last: stopped before the rest goes.
@@ -143,7 +143,8 @@ struct Pipeline::State {
   void release() {
     if (pending.empty()) return;
     const std::int64_t ready = sensors.events_ready_until(latest_event_t);
-    const auto cut = std::upper_bound(pending.begin(), pending.end(), ready, [](std::int64_t t, const Event& e) { return t < e.t; });
+    const auto cut =
+        std::upper_bound(pending.begin(), pending.end(), ready, [](std::int64_t t, const Event& e) { return t < e.t; });
     if (cut == pending.begin()) return;
     const auto n = static_cast<std::size_t>(cut - pending.begin());
     feed(EventView(pending).subspan(0, n));

@@ -32,7 +32,8 @@ void SensorSync::append(std::vector<Sample>& to, std::span<const Sample> samples
   if (oldest_needed_t_ == never) return;
   const std::int64_t keep_from = oldest_needed_t_ - config_.keep_history_us;
   if (to.size() > config_.forget_above_samples && to.front().t < keep_from) {
-    const auto it = std::lower_bound(to.begin(), to.end(), keep_from, [](const Sample& x, std::int64_t v) { return x.t < v; });
+    const auto it =
+        std::lower_bound(to.begin(), to.end(), keep_from, [](const Sample& x, std::int64_t v) { return x.t < v; });
     if (static_cast<std::size_t>(it - to.begin()) > to.size() / 2) to.erase(to.begin(), it);
   }
 }
@@ -70,7 +71,8 @@ SensorReading<TelemetrySample> SensorSync::flight_state(std::int64_t t) const {
     return out;
   }
   if (t < s.front().t) return out;  // gap
-  const auto it = std::lower_bound(s.begin(), s.end(), t, [](const TelemetrySample& x, std::int64_t v) { return x.t < v; });
+  const auto it =
+      std::lower_bound(s.begin(), s.end(), t, [](const TelemetrySample& x, std::int64_t v) { return x.t < v; });
   out.status = SensorStatus::ready;
   if (it->t == t) {
     out.value = *it;

@@ -1,8 +1,8 @@
 #include "evalt/sim/event_camera.hpp"
 
 #include <algorithm>
-#include <numbers>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 
@@ -14,8 +14,9 @@
 namespace evalt::sim {
 
 constexpr EnumName<Sensitivity> sensitivity_names[] = {
-    {Sensitivity::very_low, "very-low"}, {Sensitivity::low, "low"},           {Sensitivity::medium, "medium"},
-    {Sensitivity::high, "high"},         {Sensitivity::very_high, "very-high"},
+    {Sensitivity::very_low, "very-low"},   {Sensitivity::low, "low"},
+    {Sensitivity::medium, "medium"},       {Sensitivity::high, "high"},
+    {Sensitivity::very_high, "very-high"},
 };
 
 Sensitivity parse_sensitivity(std::string_view name) { return parse_enum(sensitivity_names, name, "sensitivity"); }
@@ -90,7 +91,8 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
   const double dt_us = static_cast<double>(t_us - t0);
   const double cutoff = config_.cutoff_hz_at_1000_lux * config_.lux / 1000.0;
   // First-order photoreceptor: the level follows the input with time constant 1 / (2 pi fc).
-  const float follow = cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * std::numbers::pi * cutoff)) : 1.0f;
+  const float follow =
+      cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * std::numbers::pi * cutoff)) : 1.0f;
 
   const int chunk_rows = 16;
   const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;

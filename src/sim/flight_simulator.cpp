@@ -60,15 +60,18 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   return cam;
 }
 
-FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)), started_(std::chrono::steady_clock::now()) {
+FlightSimulator::FlightSimulator(Config config)
+    : config_(std::move(config)), started_(std::chrono::steady_clock::now()) {
   if (!(config_.max_step_px > 0) || config_.min_step_us < 1 || config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
-  trajectory_ = std::make_unique<Trajectory>(Trajectory::Config{config_.scenario, config_.duration_s, config_.wind_ned, 3.0});
+  trajectory_ =
+      std::make_unique<Trajectory>(Trajectory::Config{config_.scenario, config_.duration_s, config_.wind_ned, 3.0});
   camera_ = simulated_camera(config_);
   texture_ = std::make_unique<GroundTexture>(
       GroundTexture::Config{config_.seed, config_.texture, config_.texture_metres_per_pixel});
-  renderer_ = std::make_unique<SceneRenderer>(camera_, *texture_, make_buildings(config_.buildings, *trajectory_, config_.seed));
+  renderer_ = std::make_unique<SceneRenderer>(camera_, *texture_,
+                                              make_buildings(config_.buildings, *trajectory_, config_.seed));
   sensor_ = std::make_unique<EventCamera>(config_.resolution, event_camera_config(config_));
   make_logs();
 
@@ -145,7 +148,8 @@ void FlightSimulator::make_logs() {
     const FlightState s = trajectory.state(ti);
     // Specific force: acceleration minus gravity, in the body frame (NED gravity is +z).
     const double h = 1e-3;
-    const FlightState a = trajectory.state(std::max(0.0, ti - h)), b = trajectory.state(std::min(trajectory.duration(), ti + h));
+    const FlightState a = trajectory.state(std::max(0.0, ti - h)),
+                      b = trajectory.state(std::min(trajectory.duration(), ti + h));
     const Eigen::Vector3d accel_world = (b.velocity - a.velocity) / std::max(b.t - a.t, 1e-9);
     const Eigen::Vector3d f = s.R_world_body.transpose() * (accel_world - Eigen::Vector3d(0, 0, 9.81));
     const Eigen::Vector3d w = s.rate_body + bias;

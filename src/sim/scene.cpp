@@ -1,9 +1,9 @@
 #include "evalt/sim/scene.hpp"
 
 #include <algorithm>
-#include <numbers>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include <opencv2/core.hpp>
@@ -95,8 +95,8 @@ float bilinear(const cv::Mat& img, double u, double v, bool mirror) {
 }  // namespace
 
 float GroundTexture::Mip::sample(double x, double y, double footprint_m) const {
-  const double lod = std::clamp(std::log2(std::max(footprint_m, 1e-9) / texel_m), 0.0,
-                                static_cast<double>(levels.size() - 1));
+  const double lod =
+      std::clamp(std::log2(std::max(footprint_m, 1e-9) / texel_m), 0.0, static_cast<double>(levels.size() - 1));
   const auto l0 = static_cast<std::size_t>(lod);
   const std::size_t l1 = std::min(l0 + 1, levels.size() - 1);
   const double f = lod - static_cast<double>(l0);
@@ -111,7 +111,8 @@ float GroundTexture::Mip::sample(double x, double y, double footprint_m) const {
 GroundTexture::GroundTexture(Config config) {
   if (config.image) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(*config.image, ec)) throw InputError(config.image->string(), "cannot read the texture image: no such file");
+    if (!std::filesystem::is_regular_file(*config.image, ec))
+      throw InputError(config.image->string(), "cannot read the texture image: no such file");
     const cv::Mat img = cv::imread(config.image->string(), cv::IMREAD_GRAYSCALE);
     if (img.empty()) throw InputError(config.image->string(), "cannot read the texture image");
     if (!(config.image_metres_per_pixel > 0)) throw ConfigError("texture: metres per pixel must be > 0");
@@ -175,7 +176,9 @@ GroundTexture::GroundTexture(Config config) {
     const cv::Point a(static_cast<int>(u(rng) * n), static_cast<int>(u(rng) * n));
     const double angle = u(rng) * 3.1416;
     const cv::Point d(static_cast<int>(std::cos(angle) * 3 * n), static_cast<int>(std::sin(angle) * 3 * n));
-    draw_wrapped(n, [&](cv::Point o) { cv::line(coarse, a + o - d, a + o + d, cv::Scalar(0.85), 10, cv::LINE_AA); });  // 5 m roads
+    draw_wrapped(n, [&](cv::Point o) {
+      cv::line(coarse, a + o - d, a + o + d, cv::Scalar(0.85), 10, cv::LINE_AA);
+    });  // 5 m roads
   }
   coarse += 0.08 * periodic_noise(rng, n, {{24.0, 1.0}});
   cv::max(coarse, 0.05, coarse);
@@ -245,7 +248,8 @@ float SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, d
   return intensity;
 }
 
-void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image) const {
+void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
+                           cv::Mat& log_image) const {
   const cv::Size size = camera_.resolution;
   log_image.create(size, CV_32F);
   const Eigen::Matrix3f R = R_world_cam.cast<float>();

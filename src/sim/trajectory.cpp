@@ -1,8 +1,8 @@
 #include "evalt/sim/trajectory.hpp"
 
 #include <algorithm>
-#include <numbers>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -80,8 +80,8 @@ Trajectory::Trajectory(Config config) : config_(config) {
       altitude_ = SmoothProfile({{0, 20}, {8, 20}, {20, 15}, {26, 15}, {38, 20}, {72, 20}, {97, 0.5}, {100, 0.5}});
       airspeed_ = SmoothProfile({{0, 15}, {60, 15}, {72, 13.5}, {97, 11.5}, {100, 11.5}});
       bank_ = SmoothProfile({{0, 0}, {44, 0}, {48, 30 * deg}, {55, 30 * deg}, {59, 0}, {100, 0}});
-      phases_ = {{8, "cruise"}, {20, "descent"}, {26, "cruise"}, {38, "climb"}, {44, "cruise"}, {59, "turn"},
-                 {72, "cruise"}, {100.0 + 1e9, "landing"}};
+      phases_ = {{8, "cruise"},  {20, "descent"}, {26, "cruise"}, {38, "climb"},
+                 {44, "cruise"}, {59, "turn"},    {72, "cruise"}, {100.0 + 1e9, "landing"}};
       natural = 100;
       break;
     case Scenario::landing:
@@ -111,7 +111,8 @@ Trajectory::Trajectory(Config config) : config_(config) {
   }
   duration_ = config_.duration_s > 0 ? config_.duration_s : natural;
   if (!(duration_ > 0 && duration_ < 3600)) throw ConfigError("Trajectory: duration must be in (0, 3600) s");
-  if (!(std::abs(config_.angle_of_attack_deg) < 20)) throw ConfigError("Trajectory: |angle_of_attack_deg| must be < 20");
+  if (!(std::abs(config_.angle_of_attack_deg) < 20))
+    throw ConfigError("Trajectory: |angle_of_attack_deg| must be < 20");
 
   // Integrate heading and horizontal position at 1 kHz (trapezoid): smooth inputs, so the
   // interpolation error between samples is far below a millimetre.

@@ -43,8 +43,10 @@ Slicer::Slicer(Config config)
     // Lookup tables replace two integer divisions per event.
     block_of_x_.resize(static_cast<std::size_t>(r.width));
     block_of_y_.resize(static_cast<std::size_t>(r.height));
-    for (int x = 0; x < r.width; ++x) block_of_x_[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x / b.width);
-    for (int y = 0; y < r.height; ++y) block_of_y_[static_cast<std::size_t>(y)] = static_cast<std::uint16_t>(y / b.height);
+    for (int x = 0; x < r.width; ++x)
+      block_of_x_[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(x / b.width);
+    for (int y = 0; y < r.height; ++y)
+      block_of_y_[static_cast<std::size_t>(y)] = static_cast<std::uint16_t>(y / b.height);
     block_counts_.assign(static_cast<std::size_t>(grid_cols_) * static_cast<std::size_t>(grid_rows), 0);
   }
 }
@@ -169,8 +171,8 @@ void Slicer::push_time(EventView batch, Out& out) {
     started_ = true;
   }
   // Only possible before the first window begins (start_time_us in the future).
-  std::size_t pos = static_cast<std::size_t>(
-      std::lower_bound(batch.begin(), batch.end(), t_begin_, earlier) - batch.begin());
+  std::size_t pos =
+      static_cast<std::size_t>(std::lower_bound(batch.begin(), batch.end(), t_begin_, earlier) - batch.begin());
   dropped_ += static_cast<std::int64_t>(pos);
   const std::size_t n = batch.size();
   while (pos < n) {
@@ -220,11 +222,11 @@ void Slicer::push_area(EventView batch, Out& out) {
     const Event& e = batch[i];
     if (e.x >= width || e.y >= height) {
       throw InputError("event stream", "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") at t " +
-                                           std::to_string(e.t) + " us is outside the " +
-                                           size_text(config_.resolution) + " sensor");
+                                           std::to_string(e.t) + " us is outside the " + size_text(config_.resolution) +
+                                           " sensor");
     }
-    const std::size_t block = static_cast<std::size_t>(block_of_y_[e.y]) * static_cast<std::size_t>(grid_cols_) +
-                              block_of_x_[e.x];
+    const std::size_t block =
+        static_cast<std::size_t>(block_of_y_[e.y]) * static_cast<std::size_t>(grid_cols_) + block_of_x_[e.x];
     if (++block_counts_[block] >= trigger) {
       part(batch.subspan(pos, i + 1 - pos), out);
       end(first_t_, e.t + 1, out);

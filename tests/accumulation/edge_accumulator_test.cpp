@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/core.hpp>
-
 #include <random>
+
+#include <opencv2/core.hpp>
 
 #include "evalt/core/error.hpp"
 
@@ -31,8 +31,7 @@ TEST(EdgeAccumulator, KnownEventsGiveKnownPixels) {
   cv::Mat image;
   acc.accumulate(events, image);
   // 1 event -> 100, 2 -> 200, 3 -> saturated at 255; polarity ignored.
-  EXPECT_TRUE(same(image, expected({4, 3}, {{0, 0, 100}, {3, 2, 100}, {1, 1, 200}, {2, 0, 255}})))
-      << image;
+  EXPECT_TRUE(same(image, expected({4, 3}, {{0, 0, 100}, {3, 2, 100}, {1, 1, 200}, {2, 0, 255}}))) << image;
 }
 
 TEST(EdgeAccumulator, PolarityEncodingAddsAndSubtractsAroundTheBias) {

@@ -87,7 +87,8 @@ TEST(AltitudeEstimator, GroundPlaneLeastSquaresUnderPixelNoise) {
       const Result r = estimate(f, mode, 0.5, seed);
       ASSERT_TRUE(r.altitude);
       const double error = std::abs(*r.altitude - 20) / 20;
-      if (seed == 1) std::printf("0.5 px noise at 20 m, %-16s: %.2f %% error\n", std::string(to_string(mode)).c_str(), 100 * error);
+      if (seed == 1)
+        std::printf("0.5 px noise at 20 m, %-16s: %.2f %% error\n", std::string(to_string(mode)).c_str(), 100 * error);
       if (mode == AltitudeAggregation::ground_plane_ls) worst_ls = std::max(worst_ls, error);
     }
   }

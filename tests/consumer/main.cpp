@@ -1,13 +1,13 @@
 // Links against an installed evalt and runs the README's example on the bundled tiny flight:
 // proves the exported package is usable and the README's code compiles and works.
+#include <filesystem>
+#include <string_view>
+
 #include <evalt/io/aedat4.hpp>
 #include <evalt/io/camera_yaml.hpp>
 #include <evalt/io/sample_csv.hpp>
 #include <evalt/pipeline/pipeline.hpp>
 #include <evalt/version.hpp>
-
-#include <filesystem>
-#include <string_view>
 
 namespace {
 int estimates = 0;
@@ -25,10 +25,12 @@ int main(int argc, char** argv) {
 
   // --- as in README.md ---
   const evalt::CameraModel camera = evalt::read_camera_yaml(flight / "camera.yaml");
-  evalt::PipelineConfig config;                       // the thesis' values; or read_pipeline_config()
+  evalt::PipelineConfig config;  // the thesis' values; or read_pipeline_config()
   evalt::Pipeline pipeline(config, camera, [](const evalt::SliceResult& r) {
-    if (r.altitude_m) publish_height(r.t_us, *r.altitude_m);   // one result per slice
-    else log_skip(r.t_us, to_string(r.skip_reason));           // no estimate, and why
+    if (r.altitude_m)
+      publish_height(r.t_us, *r.altitude_m);  // one result per slice
+    else
+      log_skip(r.t_us, to_string(r.skip_reason));  // no estimate, and why
   });
   pipeline.push_imu(imu_samples);
   pipeline.push_telemetry(telemetry_samples);

@@ -29,8 +29,7 @@ TEST(AtomicOutputFile, LeavesNothingWhenAbandoned) {
     AtomicOutputFile file(target);
     file.write("partial");
     throw std::runtime_error("input went bad half-way");
-  } catch (const std::runtime_error&) {
-  }
+  } catch (const std::runtime_error&) {}
   EXPECT_FALSE(std::filesystem::exists(target));
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
@@ -38,7 +37,10 @@ TEST(AtomicOutputFile, LeavesNothingWhenAbandoned) {
 TEST(AtomicOutputFile, KeepsAnOlderFileUntilCommit) {
   test::TempDir dir;
   const auto target = dir.write("out.csv", "old");
-  { AtomicOutputFile file(target); file.write("new"); }
+  {
+    AtomicOutputFile file(target);
+    file.write("new");
+  }
   EXPECT_EQ(test::read_text(target), "old");
 }
 

@@ -4,12 +4,12 @@
 
 #include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "evalt/evaluation/flow_video.hpp"
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "evalt/sim/flight_simulator.hpp"
-#include <opencv2/imgcodecs.hpp>
-
 #include "support/same_estimates.hpp"
 #include "test_util.hpp"
 
@@ -55,7 +55,8 @@ TEST(FlightRun, TheVideoHasAFramePerSlice) {
                                     }});
   EXPECT_GT(progress_calls, 0);
   std::size_t frames = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir / "video")) frames += entry.path().extension() == ".png";
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "video"))
+    frames += entry.path().extension() == ".png";
   EXPECT_EQ(frames, run.trace.size());
   EXPECT_TRUE(std::filesystem::exists(dir / "video" / flow_frame_name(run.trace.size())));
   const cv::Mat first = cv::imread((dir / "video" / flow_frame_name(1)).string());

@@ -23,11 +23,11 @@ TEST(Evaluation, HandComputedMetrics) {
   // Truth 10 m falling linearly to 0 m over 1 s; phases by time.
   const std::vector<GroundTruthSample> truth = {{0, 10, "descent"}, {500'000, 5, "descent"}, {1'000'000, 0, "landing"}};
   const std::vector<TraceRow> trace = {
-      row(100'000, 9.9),            // truth 9 -> rel 0.1
-      row(250'000, 7.5 * 0.8),      // truth 7.5 -> rel 0.2
-      row(500'000, std::nullopt),   // truth 5: no estimate (coverage)
-      row(800'000, 2.0, -1),        // truth 2: rel 0, late slice
-      row(950'000, 3.0),            // truth 0.5 < min_gt: not counted
+      row(100'000, 9.9),           // truth 9 -> rel 0.1
+      row(250'000, 7.5 * 0.8),     // truth 7.5 -> rel 0.2
+      row(500'000, std::nullopt),  // truth 5: no estimate (coverage)
+      row(800'000, 2.0, -1),       // truth 2: rel 0, late slice
+      row(950'000, 3.0),           // truth 0.5 < min_gt: not counted
   };
   const Metrics m = evaluate(trace, truth, 1.0);
   EXPECT_EQ(m.slices, 5);

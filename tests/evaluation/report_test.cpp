@@ -24,9 +24,9 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 10, ""}};
   const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0));
   const auto j = nlohmann::ordered_json::parse(text);
-  const char* keys[] = {"events_total", "duration_s", "slices", "mean_meps", "peak_meps", "mre", "mae_m", "rmse_m",
-                        "p90_rel_error", "coverage", "min_gt_m", "realtime_fraction", "mean_process_ms", "per_phase",
-                        "settings"};
+  const char* keys[] = {"events_total",    "duration_s", "slices",        "mean_meps", "peak_meps", "mre",
+                        "mae_m",           "rmse_m",     "p90_rel_error", "coverage",  "min_gt_m",  "realtime_fraction",
+                        "mean_process_ms", "per_phase",  "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));
@@ -38,10 +38,12 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
 }
 
 TEST(Report, PhaseNamesAreEscapedAndSettingsEmbedded) {
-  const std::vector<GroundTruthSample> truth = {{0, 10, "a \"quoted\" \\ phase"}, {1'000'000, 10, "a \"quoted\" \\ phase"}};
+  const std::vector<GroundTruthSample> truth = {{0, 10, "a \"quoted\" \\ phase"},
+                                                {1'000'000, 10, "a \"quoted\" \\ phase"}};
   PipelineConfig config;
   config.flow.tracker.window = {31, 31};
-  const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, 11.0)}, truth, 1.0), settings_json(config));
+  const std::string text =
+      report_json(evaluate(std::vector<TraceRow>{row(500'000, 11.0)}, truth, 1.0), settings_json(config));
   const auto j = nlohmann::json::parse(text);  // throws on anything but valid JSON
   EXPECT_DOUBLE_EQ(j["per_phase"]["a \"quoted\" \\ phase"]["mre"].get<double>(), 0.1);
   EXPECT_EQ(j["settings"]["lk_window"], 31);

@@ -40,9 +40,9 @@ TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
 }
 
 TEST(Trace, TheSkipNamesAreOneTable) {
-  for (const SkipReason r : {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
-                             SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,
-                             SkipReason::unobservable}) {
+  for (const SkipReason r :
+       {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
+        SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry, SkipReason::unobservable}) {
     EXPECT_EQ(parse_skip_reason(to_string(r)), r);
   }
   EXPECT_EQ(to_string(SkipReason::no_imu), "no imu");
@@ -61,7 +61,8 @@ TEST(Trace, BadFilesNameTheLine) {
   };
   expect_error("t_us,window_ms\n1,2\n", "bad.csv:1: header lacks column 'events'");
   expect_error("t_us,window_ms,events,altitude_m\n1000,20,5,12.5\n2000,20,5,tall\n", "bad.csv:3: bad value 'tall'");
-  expect_error("t_us,window_ms,events,altitude_m,skip\n1000,20,5,,bored\n", "bad.csv:2: column 'skip': unknown skip reason");
+  expect_error("t_us,window_ms,events,altitude_m,skip\n1000,20,5,,bored\n",
+               "bad.csv:2: column 'skip': unknown skip reason");
   expect_error("t_us,window_ms,events,altitude_m\n2000,20,5,1\n1000,20,5,1\n", "bad.csv:3: timestamp 1000 goes back");
   // A UTF-8 byte-order mark before the header is fine.
   EXPECT_EQ(read_trace_csv(dir.write("bom.csv", "\xEF\xBB\xBFt_us,window_ms,events,altitude_m\n1,2,3,4\n")).size(), 1u);

@@ -75,7 +75,8 @@ TEST(Derotation, QuaternionStaysExactForLargeRotations) {
   ASSERT_GT(exact.flow.vectors.size(), 20u);
   const double quaternion = residual_fraction(run(DerotationMethod::quaternion, f, exact), f.w_cam);
   const double spherical = residual_fraction(run(DerotationMethod::spherical, f, exact), f.w_cam);
-  std::printf("1000 deg/s over 20 ms: residual quaternion %.5f %%, spherical %.5f %%\n", 100 * quaternion, 100 * spherical);
+  std::printf("1000 deg/s over 20 ms: residual quaternion %.5f %%, spherical %.5f %%\n", 100 * quaternion,
+              100 * spherical);
   EXPECT_LT(quaternion, 1e-4);
   EXPECT_LT(quaternion, spherical);
 }
@@ -118,7 +119,8 @@ TEST(Derotation, TheThreeAgreeOnSmallRotations) {
     return gap / static_cast<double>(spherical.vectors.size());
   };
   const double gap = planar_gap(1.0), tenth = planar_gap(0.1), hundredth = planar_gap(0.01);
-  std::printf("planar - spherical at 3.5 deg/s: %.2e, at a tenth: %.2e, at a hundredth: %.2e 1/s\n", gap, tenth, hundredth);
+  std::printf("planar - spherical at 3.5 deg/s: %.2e, at a tenth: %.2e, at a hundredth: %.2e 1/s\n", gap, tenth,
+              hundredth);
   EXPECT_NEAR(tenth, gap / 10, gap / 50);
   EXPECT_LT(hundredth, gap / 50);
 }

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <vector>
 #include <numbers>
+#include <vector>
 
 namespace evalt {
 namespace {
@@ -37,8 +37,8 @@ TEST(GyroIntegrator, LinearRampIsIntegratedExactly) {
 
 TEST(GyroIntegrator, ComposesInTimeOrder) {
   // 0.5 s about x at 1 rad/s, then 0.5 s about y: the total is Rx * Ry, not Ry * Rx.
-  std::vector<ImuSample> s = {{0, 1, 0, 0, 0, 0, 0}, {500'000, 1, 0, 0, 0, 0, 0}, {500'001, 0, 1, 0, 0, 0, 0},
-                              {1'000'000, 0, 1, 0, 0, 0, 0}};
+  std::vector<ImuSample> s = {
+      {0, 1, 0, 0, 0, 0, 0}, {500'000, 1, 0, 0, 0, 0, 0}, {500'001, 0, 1, 0, 0, 0, 0}, {1'000'000, 0, 1, 0, 0, 0, 0}};
   const auto r = GyroIntegrator().rotation(s, 0, 1'000'000);
   ASSERT_TRUE(r);
   const Eigen::Quaterniond x(Eigen::AngleAxisd(0.5 + 0.5e-6, Eigen::Vector3d::UnitX()));

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <numbers>
 #include <fstream>
+#include <numbers>
 #include <random>
 
 #include <flatbuffers/flatbuffers.h>
@@ -31,8 +31,8 @@ EventBuffer make_events(std::size_t n, unsigned seed, int w = 640, int h = 480) 
   std::int64_t t = 1'700'000'000'000'000;
   for (auto& e : events) {
     t += rng() % 5;
-    e = {t, static_cast<std::uint16_t>(rng() % static_cast<unsigned>(w)), static_cast<std::uint16_t>(rng() % static_cast<unsigned>(h)),
-         static_cast<std::uint8_t>(rng() % 2)};
+    e = {t, static_cast<std::uint16_t>(rng() % static_cast<unsigned>(w)),
+         static_cast<std::uint16_t>(rng() % static_cast<unsigned>(h)), static_cast<std::uint8_t>(rng() % 2)};
   }
   return events;
 }
@@ -41,7 +41,8 @@ std::vector<ImuSample> make_imu(std::size_t n) {
   std::vector<ImuSample> imu;
   for (std::size_t i = 0; i < n; ++i) {
     const double k = static_cast<double>(i);
-    imu.push_back({1'700'000'000'000'000 + static_cast<std::int64_t>(i) * 1250, 0.01 * k, -0.5, 1.5, 0.2, -9.81, 0.3 * k});
+    imu.push_back(
+        {1'700'000'000'000'000 + static_cast<std::int64_t>(i) * 1250, 0.01 * k, -0.5, 1.5, 0.2, -9.81, 0.3 * k});
   }
   return imu;
 }
@@ -175,7 +176,8 @@ TEST(Aedat4Reader, SeeksByTime) {
   EventBuffer batch;
   ASSERT_TRUE(reader.read_events(batch));
   EXPECT_EQ(batch.front().t, t);
-  const auto first = std::lower_bound(events.begin(), events.end(), t, [](const Event& e, std::int64_t v) { return e.t < v; });
+  const auto first =
+      std::lower_bound(events.begin(), events.end(), t, [](const Event& e, std::int64_t v) { return e.t < v; });
   EXPECT_EQ(batch.front(), *first);
 }
 
@@ -224,7 +226,8 @@ TEST_F(DamagedAedat4, CorruptPacketBody) {
   const auto& p = packets_[1];
   for (int i = 8; i < 40; ++i) b[static_cast<std::size_t>(p.body_offset + i)] ^= 0x5a;
   const std::string message = error_of(with(b));
-  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": damaged packet"), std::string::npos) << message;
+  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": damaged packet"), std::string::npos)
+      << message;
   Aedat4Reader lenient(dir_ / "bad.aedat4", {.skip_damaged_packets = true});
   EXPECT_EQ(read_all(lenient).size(), 4000u);
   EXPECT_EQ(lenient.damaged_packets(), 1);
@@ -290,10 +293,14 @@ TEST_F(DamagedAedat4, ThousandsOfMutationsNeverCrash) {
     } else if (kind == 1) {  // truncate
       b.resize(rng() % b.size());
     } else if (kind == 2) {  // flip in the header and the first packets, where structure lives
-      for (int k = 0; k < 1 + static_cast<int>(rng() % 3); ++k) b[rng() % std::min<std::size_t>(b.size(), 600)] ^= static_cast<char>(1 + rng() % 255);
+      for (int k = 0; k < 1 + static_cast<int>(rng() % 3); ++k)
+        b[rng() % std::min<std::size_t>(b.size(), 600)] ^= static_cast<char>(1 + rng() % 255);
     } else {  // insert or delete a run
       const std::size_t at = rng() % b.size();
-      if (rng() % 2) b.insert(at, std::string(1 + rng() % 16, static_cast<char>(rng()))); else b.erase(at, 1 + rng() % 16);
+      if (rng() % 2)
+        b.insert(at, std::string(1 + rng() % 16, static_cast<char>(rng())));
+      else
+        b.erase(at, 1 + rng() % 16);
     }
     for (const bool lenient : {false, true}) {
       try {

@@ -53,8 +53,9 @@ TEST(CameraYaml, HandWrittenFileWithoutRotationGetsIdentity) {
 
 TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
   test::TempDir dir;
-  const std::string good = "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 580\nfy: 585\ncx: 318\ncy: 243\n"
-                           "dist: [0, 0, 0, 0, 0]\ntilt_deg: 45\n";
+  const std::string good =
+      "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 580\nfy: 585\ncx: 318\ncy: 243\n"
+      "dist: [0, 0, 0, 0, 0]\ntilt_deg: 45\n";
   const auto replace = [&](const std::string& from, const std::string& to) {
     std::string s = good;
     s.replace(s.find(from), from.size(), to);

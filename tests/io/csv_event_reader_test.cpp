@@ -54,7 +54,8 @@ TEST(CsvEventReader, AcceptsCommentsBlankLinesCrlfExtraColumnsAndLongNames) {
 }
 
 TEST(CsvEventReader, ParsesTxtSecondsExactlyToTheMicrosecond) {
-  auto reader = CsvEventReader::from_text("mem.txt", "1633953690.975950 12 34 1\n1633953690.9759504 1 2 0\n1633953691\t3\t4\t-1\n");
+  auto reader = CsvEventReader::from_text(
+      "mem.txt", "1633953690.975950 12 34 1\n1633953690.9759504 1 2 0\n1633953691\t3\t4\t-1\n");
   EXPECT_EQ(reader.layout(), Layout::txt_seconds);
   const auto events = read_all(reader);
   ASSERT_EQ(events.size(), 3u);
@@ -97,16 +98,18 @@ TEST(CsvEventReader, StreamsFilesLargerThanItsChunk) {
   test::TempDir dir;
   std::string text = "t,x,y,p\n";
   const int n = 120000;
-  for (int i = 0; i < n; ++i) text += std::to_string(1000000 + i) + "," + std::to_string(i % 640) + "," +
-                                      std::to_string(i % 480) + "," + std::to_string(i % 2) + "\n";
+  for (int i = 0; i < n; ++i)
+    text += std::to_string(1000000 + i) + "," + std::to_string(i % 640) + "," + std::to_string(i % 480) + "," +
+            std::to_string(i % 2) + "\n";
   ASSERT_GT(text.size(), std::size_t{1} << 20);
   CsvEventReader reader(dir.write("big.csv", text));
   const auto events = read_all(reader);
   ASSERT_EQ(events.size(), static_cast<std::size_t>(n));
   for (int i = 0; i < n; i += 997) {
-    ASSERT_EQ(events[static_cast<std::size_t>(i)],
-              (Event{.t = 1000000 + i, .x = static_cast<std::uint16_t>(i % 640),
-                     .y = static_cast<std::uint16_t>(i % 480), .polarity = static_cast<std::uint8_t>(i % 2)}))
+    ASSERT_EQ(events[static_cast<std::size_t>(i)], (Event{.t = 1000000 + i,
+                                                          .x = static_cast<std::uint16_t>(i % 640),
+                                                          .y = static_cast<std::uint16_t>(i % 480),
+                                                          .polarity = static_cast<std::uint8_t>(i % 2)}))
         << i;
   }
 }
@@ -202,9 +205,15 @@ TEST(CsvEventReader, MutatedInputNeverCrashes) {
     for (int k = 0; k < edits; ++k) {
       const std::size_t pos = rng() % text.size();
       switch (rng() % 3) {
-        case 0: text[pos] = static_cast<char>(rng() % 256); break;
-        case 1: text.erase(pos, 1 + rng() % 5); break;
-        default: text.insert(pos, 1, ",\n-.e 9"[rng() % 7]); break;
+        case 0:
+          text[pos] = static_cast<char>(rng() % 256);
+          break;
+        case 1:
+          text.erase(pos, 1 + rng() % 5);
+          break;
+        default:
+          text.insert(pos, 1, ",\n-.e 9"[rng() % 7]);
+          break;
       }
       if (text.empty()) text = "x";
     }
@@ -213,8 +222,7 @@ TEST(CsvEventReader, MutatedInputNeverCrashes) {
         ASSERT_LT(e.x, 16);
         ASSERT_LT(e.y, 16);
       }
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
   }
 }
 

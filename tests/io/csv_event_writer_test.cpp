@@ -28,7 +28,9 @@ TEST(CsvEventWriter, RoundTripsThroughTheReader) {
   std::int64_t t = 1'000'000;
   for (auto& e : events) {
     t += rng() % 3;
-    e = {.t = t, .x = static_cast<std::uint16_t>(rng() % 640), .y = static_cast<std::uint16_t>(rng() % 480),
+    e = {.t = t,
+         .x = static_cast<std::uint16_t>(rng() % 640),
+         .y = static_cast<std::uint16_t>(rng() % 480),
          .polarity = static_cast<std::uint8_t>(rng() % 2)};
   }
   CsvEventWriter writer(dir / "e.csv");

@@ -30,7 +30,8 @@ std::string error_of(F&& f) {
 }
 
 /// A flight folder of `events` and `telemetry` (the tiny flight's camera and IMU).
-fs::path make_folder(const test::TempDir& dir, const EventBuffer& events, const std::vector<TelemetrySample>& telemetry) {
+fs::path make_folder(const test::TempDir& dir, const EventBuffer& events,
+                     const std::vector<TelemetrySample>& telemetry) {
   CsvEventWriter writer(dir / "events.csv");
   writer.write(events);
   writer.close();
@@ -55,6 +56,20 @@ TEST(FlightFolder, FindsTheContractsFiles) {
   dir.write("events.csv", "t,x,y,p\n");
   EXPECT_EQ(find_flight_files(dir.path()).events, dir / "events.csv");  // CSV before TXT
   EXPECT_TRUE(find_flight_files(dir.path()).imu.empty());
+}
+
+TEST(FlightFolder, FilesGivenOneByOneWinOverTheFolders) {
+  FlightFiles given;
+  given.telemetry = "/elsewhere/telemetry.csv";
+  const FlightFiles f = resolve_flight_files(tiny, given);
+  EXPECT_EQ(f.telemetry, given.telemetry);
+  EXPECT_EQ(f.camera, tiny / "camera.yaml");
+  given.events = "e.csv";
+  given.camera = "c.yaml";
+  EXPECT_EQ(resolve_flight_files({}, given).events, "e.csv");  // no folder at all
+  given.camera.clear();
+  EXPECT_THROW(resolve_flight_files({}, given), ConfigError);
+  EXPECT_THROW(resolve_flight_files({}, {}), ConfigError);
 }
 
 TEST(FlightFolder, ReadsTheTinyFlightOnTheGivenClock) {
@@ -84,13 +99,16 @@ TEST(FlightFolder, TheEventsTellWhetherTheTelemetryCoversThem) {
   {
     test::TempDir dir;
     RecordedFlight f = read_flight_folder(make_folder(dir, events, telemetry(10, 20)));
-    EXPECT_NE(error_of([&] { read_all(*f.events); }).find("telemetry ends at 20 us, before the first event at 2000000 us"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of([&] { read_all(*f.events); }).find("telemetry ends at 20 us, before the first event at 2000000 us"),
+        std::string::npos);
   }
   {
     test::TempDir dir;
     RecordedFlight f = read_flight_folder(make_folder(dir, events, telemetry(5'000'000, 6'000'000)));
-    EXPECT_NE(error_of([&] { read_all(*f.events); }).find("telemetry starts at 5000000 us, after the last event at 3000000 us"),
+    EXPECT_NE(error_of([&] {
+                read_all(*f.events);
+              }).find("telemetry starts at 5000000 us, after the last event at 3000000 us"),
               std::string::npos);
   }
   {
@@ -108,7 +126,8 @@ TEST(FlightFolder, WhatCanBeCheckedBeforeTheFirstEventIs) {
   files.imu.clear();  // CSV events carry no IMU stream
   EXPECT_NE(error_of([&] { read_flight(files); }).find("events.csv: no IMU samples"), std::string::npos);
   write_telemetry_csv(dir / "telemetry.csv", {});
-  EXPECT_NE(error_of([&] { read_flight_folder(dir.path()); }).find("telemetry.csv: no telemetry samples"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_flight_folder(dir.path()); }).find("telemetry.csv: no telemetry samples"),
+            std::string::npos);
   // An AEDAT4 file whose sensor is not the camera's.
   test::TempDir other;
   fs::copy_file(tiny / "events.aedat4", other / "events.aedat4");
@@ -119,8 +138,9 @@ TEST(FlightFolder, WhatCanBeCheckedBeforeTheFirstEventIs) {
   camera.cx = 160;
   camera.cy = 120;
   write_camera_yaml(other / "camera.yaml", camera);
-  EXPECT_NE(error_of([&] { read_flight_folder(other.path()); }).find("sensor is 160x120 but the camera YAML says 320x240"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { read_flight_folder(other.path()); }).find("sensor is 160x120 but the camera YAML says 320x240"),
+      std::string::npos);
   EXPECT_THROW(read_flight(FlightFiles{}), ConfigError);
 }
 

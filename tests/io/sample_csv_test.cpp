@@ -85,8 +85,7 @@ TEST(SampleCsv, RoundTripsExactly) {
 
 TEST(SampleCsv, BadInputNamesFileLineAndProblem) {
   EXPECT_EQ(error_of(imu, ""), "in.csv: empty file: expected a header 't,gx,gy,gz,ax,ay,az'");
-  EXPECT_EQ(error_of(imu, "t,gx,gy,gz,ax,ay\n"),
-            "in.csv:1: header lacks column 'az' (expected 't,gx,gy,gz,ax,ay,az')");
+  EXPECT_EQ(error_of(imu, "t,gx,gy,gz,ax,ay\n"), "in.csv:1: header lacks column 'az' (expected 't,gx,gy,gz,ax,ay,az')");
   EXPECT_EQ(error_of(imu, "t,gx,gy,gz,ax,ay,az\n1,0,0,0,0,0,zero\n"),
             "in.csv:2: bad value 'zero' in column 'az': expected a finite number");
   EXPECT_EQ(error_of(imu, "t,gx,gy,gz,ax,ay,az\n1,0,0,0,0,0,nan\n"),
@@ -100,9 +99,7 @@ TEST(SampleCsv, BadInputNamesFileLineAndProblem) {
   EXPECT_EQ(error_of(truth, "t,alt\n0,1\n"), "in.csv:1: header lacks column 'altitude' (expected 't,altitude')");
 }
 
-TEST(SampleCsv, MissingFileIsAnInputError) {
-  EXPECT_THROW(read_imu_csv("/nonexistent/imu.csv"), InputError);
-}
+TEST(SampleCsv, MissingFileIsAnInputError) { EXPECT_THROW(read_imu_csv("/nonexistent/imu.csv"), InputError); }
 
 }  // namespace
 }  // namespace evalt

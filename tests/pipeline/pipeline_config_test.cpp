@@ -43,7 +43,10 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
 
 TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
   test::TempDir dir;
-  const PipelineConfig c = read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\ntracker:\n  window: 31\nthreads:\n  accumulate_beside_flow: 1\n")), d;
+  const PipelineConfig c = read_pipeline_config(
+                           dir.write("config.yaml",
+                                     "%YAML:1.0\ntracker:\n  window: 31\nthreads:\n  accumulate_beside_flow: 1\n")),
+                       d;
   EXPECT_EQ(c.flow.tracker.window, cv::Size(31, 31));
   EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
   EXPECT_TRUE(c.threads.accumulate_beside_flow);
@@ -66,7 +69,8 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
       {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
-      {"accumulator:\n  encoding: \"signed\"\n", "key 'accumulator.encoding' unknown edge encoding 'signed' (count, polarity)"},
+      {"accumulator:\n  encoding: \"signed\"\n",
+       "key 'accumulator.encoding' unknown edge encoding 'signed' (count, polarity)"},
       {"sensors:\n  max_telemetry_gap_ms: 0\n", "max_telemetry_gap_us must be > 0"},
       {"sensors:\n  forget_above_samples: -1\n", "sensors.forget_above_samples"},
   };
@@ -84,8 +88,10 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
 
 TEST(PipelineConfig, ThePreviousSpellingOfDetectionBesideTrackingStillReads) {
   test::TempDir dir;
-  EXPECT_TRUE(read_pipeline_config(dir.write("a.yaml", "%YAML:1.0\ntracker:\n  pipelined: 1\n")).threads.detect_beside_track);
-  EXPECT_TRUE(read_pipeline_config(dir.write("b.yaml", "%YAML:1.0\nthreads:\n  detect_beside_track: 1\n")).threads.detect_beside_track);
+  EXPECT_TRUE(
+      read_pipeline_config(dir.write("a.yaml", "%YAML:1.0\ntracker:\n  pipelined: 1\n")).threads.detect_beside_track);
+  EXPECT_TRUE(read_pipeline_config(dir.write("b.yaml", "%YAML:1.0\nthreads:\n  detect_beside_track: 1\n"))
+                  .threads.detect_beside_track);
 }
 
 TEST(PipelineConfig, ThreadsMapToTheSchedule) {

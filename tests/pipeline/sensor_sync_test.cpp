@@ -18,7 +18,8 @@ std::vector<ImuSample> gyro(std::int64_t from, std::int64_t to, std::int64_t ste
   return out;
 }
 
-TelemetrySample state(std::int64_t t, double airspeed, double roll, double pitch, std::optional<double> groundspeed = {}) {
+TelemetrySample state(std::int64_t t, double airspeed, double roll, double pitch,
+                      std::optional<double> groundspeed = {}) {
   return {t, airspeed, roll, pitch, std::nullopt, groundspeed};
 }
 

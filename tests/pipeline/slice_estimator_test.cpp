@@ -93,7 +93,7 @@ TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
 }
 
 TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
-  PipelineConfig c;  // adaptive: starts at the controller's 20 ms
+  PipelineConfig c;          // adaptive: starts at the controller's 20 ms
   c.adaptive.threshold = 0;  // decide on every slice
   for (const auto& [shift, window] : std::vector<std::pair<double, std::int64_t>>{{4, 21'000}, {12, 19'000}}) {
     SliceEstimator estimator(c, nadir_camera());

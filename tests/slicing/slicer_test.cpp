@@ -52,7 +52,8 @@ std::vector<Cut> slice_all_in_parts(Slicer::Config config, const EventBuffer& ev
     slicer.push_parts(
         b,
         [&](EventView part) {
-          if (part.empty() || part.data() < b.data() || part.data() + part.size() > b.data() + b.size()) views_ok = false;
+          if (part.empty() || part.data() < b.data() || part.data() + part.size() > b.data() + b.size())
+            views_ok = false;
           current.insert(current.end(), part.begin(), part.end());
         },
         on_end);
@@ -82,7 +83,9 @@ EventBuffer random_stream(std::size_t n, std::uint32_t seed) {
   for (auto& e : events) {
     // Bursts and silences, so that some windows are empty.
     t += (rng() % 100 == 0) ? 30'000 + rng() % 50'000 : rng() % 40;
-    e = {.t = t, .x = static_cast<std::uint16_t>(rng() % 640), .y = static_cast<std::uint16_t>(rng() % 480),
+    e = {.t = t,
+         .x = static_cast<std::uint16_t>(rng() % 640),
+         .y = static_cast<std::uint16_t>(rng() % 480),
          .polarity = static_cast<std::uint8_t>(rng() % 2)};
   }
   return events;
@@ -261,7 +264,7 @@ TEST(Slicer, AreaCountCutsWhenOneBlockReachesTheTrigger) {
   add(5, 30);  // third in block 1: cut here
   add(6, 1);   // block 0 had 2, but counters restart
   add(7, 2);
-  add(8, 3);   // third in block 0 since the cut
+  add(8, 3);  // third in block 0 since the cut
   add(9, 4);
   const auto cuts = slice_all(c, events, 100);
   ASSERT_EQ(cuts.size(), 3u);
@@ -318,8 +321,8 @@ TEST(Slicer, NoAllocationAfterWarmUp) {
   Slicer slicer(c);
   std::vector<const Event*> gathered;
   auto sink = [&](const Slice& s) {
-    const bool view_into_batch = s.events.empty() || (s.events.data() >= events.data() &&
-                                                      s.events.data() < events.data() + events.size());
+    const bool view_into_batch =
+        s.events.empty() || (s.events.data() >= events.data() && s.events.data() < events.data() + events.size());
     if (!view_into_batch) gathered.push_back(s.events.data());
   };
   for (std::size_t i = 0; i < events.size(); i += 1000) slicer.push(EventView(events).subspan(i, 1000), sink);

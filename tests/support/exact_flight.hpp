@@ -22,8 +22,8 @@ namespace evalt::test {
 
 struct ExactFlight {
   // Scene
-  double altitude_m = 20;      // camera height above the ground at the mid-time
-  double airspeed = 15;        // m/s along body x at the mid-time
+  double altitude_m = 20;                 // camera height above the ground at the mid-time
+  double airspeed = 15;                   // m/s along body x at the mid-time
   double roll = 0, pitch = 0, yaw = 0.3;  // body attitude at the mid-time, rad
   double tilt_rad = 45 * std::numbers::pi / 180;
   Eigen::Vector3d w_cam = Eigen::Vector3d::Zero();  // camera angular rate, camera frame, rad/s
@@ -49,9 +49,9 @@ inline Eigen::Matrix3d body_to_world(double roll, double pitch, double yaw) {
 }
 
 struct ExactFlow {
-  FlowField flow;                       // every vector tracked
-  std::vector<ImuSample> imu;           // 800 Hz, covering the interval
-  std::vector<double> depression_rad;   // of each feature's ray at the mid-time
+  FlowField flow;                      // every vector tracked
+  std::vector<ImuSample> imu;          // 800 Hz, covering the interval
+  std::vector<double> depression_rad;  // of each feature's ray at the mid-time
 };
 
 /// Camera pose at time t: (camera-to-world rotation, position in NED with ground at z = 0).
@@ -59,7 +59,10 @@ inline std::pair<Eigen::Matrix3d, Eigen::Vector3d> pose(const ExactFlight& f, st
   const double t_mid = 0.5 * static_cast<double>(f.t_from + f.t_to);
   const double tau = (static_cast<double>(t) - t_mid) * 1e-6;
   const Eigen::Matrix3d C_mid = body_to_world(f.roll, f.pitch, f.yaw) * cam_to_body(f.tilt_rad);
-  const Eigen::Matrix3d C = C_mid * Eigen::AngleAxisd(f.w_cam.norm() * tau, f.w_cam.norm() > 0 ? f.w_cam.normalized() : Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d C =
+      C_mid *
+      Eigen::AngleAxisd(f.w_cam.norm() * tau, f.w_cam.norm() > 0 ? f.w_cam.normalized() : Eigen::Vector3d::UnitX())
+          .toRotationMatrix();
   const Eigen::Vector3d v_world = body_to_world(f.roll, f.pitch, f.yaw) * Eigen::Vector3d(f.airspeed, 0, 0);
   const Eigen::Vector3d position = Eigen::Vector3d(0, 0, -f.altitude_m) + v_world * tau;
   return {C, position};
@@ -96,14 +99,17 @@ inline ExactFlow make_exact_flow(const ExactFlight& f, double noise_px = 0, unsi
     for (int gx = 1; gx < 16; ++gx) {
       // A ray at the mid-time through a grid pixel (pinhole, ignoring distortion: the ray only
       // chooses which ground point to use).
-      const Eigen::Vector3d ray_cam((f.size.width * gx / 16.0 - f.cx) / f.fx, (f.size.height * gy / 12.0 - f.cy) / f.fy, 1);
+      const Eigen::Vector3d ray_cam((f.size.width * gx / 16.0 - f.cx) / f.fx, (f.size.height * gy / 12.0 - f.cy) / f.fy,
+                                    1);
       const Eigen::Vector3d ray = C_mid * ray_cam.normalized();
       if (ray.z() < 0.05) continue;  // at or above the horizon
       const Eigen::Vector3d X = c_mid + ray * (-c_mid.z() / ray.z());
       const Eigen::Vector3d X0 = C0.transpose() * (X - c0), X1 = C1.transpose() * (X - c1);
       if (X0.z() < 0.1 || X1.z() < 0.1) continue;
       const cv::Point2d p0 = project(f, C0, c0, X), p1 = project(f, C1, c1, X);
-      const auto inside = [&](cv::Point2d p) { return p.x > 1 && p.y > 1 && p.x < f.size.width - 2 && p.y < f.size.height - 2; };
+      const auto inside = [&](cv::Point2d p) {
+        return p.x > 1 && p.y > 1 && p.x < f.size.width - 2 && p.y < f.size.height - 2;
+      };
       if (!inside(p0) || !inside(p1)) continue;
       FlowVector v;
       v.start = cv::Point2f(static_cast<float>(p0.x), static_cast<float>(p0.y));

@@ -7,8 +7,8 @@
 // Warping the geometry, not the pixels, makes the true displacement of every point exact.
 
 #include <algorithm>
-#include <numbers>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -37,7 +37,7 @@ inline cv::Matx23d make_warp(cv::Point2d shift, double angle_deg = 0, double sca
                              cv::Point2d centre = {320, 240}) {
   const double a = angle_deg * std::numbers::pi / 180.0, c = std::cos(a) * scale, s = std::sin(a) * scale;
   return {c, -s, centre.x - c * centre.x + s * centre.y + shift.x,
-          s, c, centre.y - s * centre.x - c * centre.y + shift.y};
+          s, c,  centre.y - s * centre.x - c * centre.y + shift.y};
 }
 
 inline cv::Point2d apply(const cv::Matx23d& w, cv::Point2d p) {
@@ -49,7 +49,8 @@ inline cv::Mat render(const EdgeScene& scene, cv::Size size, const cv::Matx23d& 
   constexpr int bits = 8;  // sub-pixel precision of cv::line: 1/256 px
   const auto fixed = [&](cv::Point2d p) {
     const cv::Point2d q = apply(warp, p);
-    return cv::Point(static_cast<int>(std::lround(q.x * (1 << bits))), static_cast<int>(std::lround(q.y * (1 << bits))));
+    return cv::Point(static_cast<int>(std::lround(q.x * (1 << bits))),
+                     static_cast<int>(std::lround(q.y * (1 << bits))));
   };
   const double scale = std::sqrt(std::abs(warp(0, 0) * warp(1, 1) - warp(0, 1) * warp(1, 0)));
   cv::Mat image(size, CV_8UC1, cv::Scalar(0));

@@ -23,7 +23,7 @@ struct EdgeAccumulatorConfig {
   cv::Size resolution{640, 480};  ///< image size (width, height), pixels, each 1..65535
   int contribution = 100;         ///< w, the event contribution, 1..255 (thesis: 70 or 100)
   EdgeEncoding encoding = EdgeEncoding::count;
-  int neutral = 128;              ///< polarity encoding only: the bias b, 0..255
+  int neutral = 128;  ///< polarity encoding only: the bias b, 0..255
 };
 
 /// Accumulates a slice's events into an 8-bit edge image.

@@ -24,9 +24,9 @@ std::string_view to_string(AltitudeFilterMode mode) noexcept;
 /// AltitudeFilter's parameters.
 struct AltitudeFilterConfig {
   AltitudeFilterMode mode = AltitudeFilterMode::low_pass;
-  double gain_per_s = 2.5;             ///< low_pass: K, 1/s, > 0 (thesis: 2.5)
-  double acceleration_noise = 1.0;     ///< kalman: vertical acceleration noise density, m/s^2, > 0
-  double relative_noise = 0.15;        ///< kalman: raw altitude noise, fraction of the altitude, > 0
+  double gain_per_s = 2.5;          ///< low_pass: K, 1/s, > 0 (thesis: 2.5)
+  double acceleration_noise = 1.0;  ///< kalman: vertical acceleration noise density, m/s^2, > 0
+  double relative_noise = 0.15;     ///< kalman: raw altitude noise, fraction of the altitude, > 0
 };
 
 /// One filtered output.
@@ -53,7 +53,7 @@ private:
   Config config_;
   bool started_ = false;
   std::int64_t last_t_ = 0;
-  double h_ = 0, rate_ = 0;        // state
+  double h_ = 0, rate_ = 0;             // state
   double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman covariance
 };
 

@@ -21,9 +21,9 @@ namespace evalt {
 /// only touches x and y and the hardware prefetcher streams both equally well; so the simpler
 /// layout, the one dv-processing and OpenEB use and the AEDAT4 files store, wins.
 struct Event {
-  std::int64_t t = 0;      ///< timestamp, microseconds
-  std::uint16_t x = 0;     ///< column, pixels, 0 .. width - 1
-  std::uint16_t y = 0;     ///< row, pixels, 0 .. height - 1
+  std::int64_t t = 0;         ///< timestamp, microseconds
+  std::uint16_t x = 0;        ///< column, pixels, 0 .. width - 1
+  std::uint16_t y = 0;        ///< row, pixels, 0 .. height - 1
   std::uint8_t polarity = 0;  ///< 1 = ON (brightness increased), 0 = OFF
 
   friend bool operator==(const Event&, const Event&) = default;

@@ -13,7 +13,7 @@ namespace evalt {
 /// One IMU sample, in the IMU's own frame (its rotation into the camera frame is part of the
 /// camera configuration, `R_cam_imu`).
 struct ImuSample {
-  std::int64_t t = 0;  ///< microseconds
+  std::int64_t t = 0;             ///< microseconds
   double gx = 0, gy = 0, gz = 0;  ///< angular rate, rad/s
   double ax = 0, ay = 0, az = 0;  ///< specific force, m/s^2
 };
@@ -22,19 +22,19 @@ struct ImuSample {
 /// Airspeed is along the body x axis: it ignores angle of attack, sideslip and wind; a
 /// ground-speed source, when the log has one, is kept in `groundspeed`.
 struct TelemetrySample {
-  std::int64_t t = 0;     ///< microseconds
-  double airspeed = 0;    ///< m/s
-  double roll = 0;        ///< rad, right wing down positive
-  double pitch = 0;       ///< rad, nose up positive
+  std::int64_t t = 0;                                ///< microseconds
+  double airspeed = 0;                               ///< m/s
+  double roll = 0;                                   ///< rad, right wing down positive
+  double pitch = 0;                                  ///< rad, nose up positive
   std::optional<double> yaw = std::nullopt;          ///< rad, clockwise from north seen from above
   std::optional<double> groundspeed = std::nullopt;  ///< m/s
 };
 
 /// One ground-truth (RTK GPS) sample.
 struct GroundTruthSample {
-  std::int64_t t = 0;     ///< microseconds
-  double altitude = 0;    ///< metres above the ground below the camera
-  std::string phase = {}; ///< flight phase (cruise, descent, climb, turn, landing) or empty
+  std::int64_t t = 0;      ///< microseconds
+  double altitude = 0;     ///< metres above the ground below the camera
+  std::string phase = {};  ///< flight phase (cruise, descent, climb, turn, landing) or empty
 };
 
 /// The sensor logs of one flight, beside its events: what a flight folder's CSV files hold

@@ -6,10 +6,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "evalt/core/event_source.hpp"
 #include "evalt/core/samples.hpp"
+#include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/trace.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/pipeline/pipeline_config.hpp"
@@ -32,7 +35,20 @@ struct FlightRun {
 
 /// Runs `config` over the flight. Throws what the source, the pipeline or the video writer
 /// throw (`InputError`, `ConfigError`).
-FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs, const PipelineConfig& config,
-                     const FlightRunOptions& options = {});
+FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+                     const PipelineConfig& config, const FlightRunOptions& options = {});
+
+/// Where `write_run_outputs` puts a run's files; an empty path skips that file.
+struct RunOutputs {
+  std::filesystem::path trace;   ///< trace CSV
+  std::filesystem::path report;  ///< report JSON, with the run's settings
+  std::filesystem::path plot;    ///< altitude plot PNG
+  std::string plot_title;
+};
+
+/// Writes the trace (with `gt_m` when `truth` is not empty), the report and the plot. Each file
+/// appears complete or not at all; throws `InputError` when one cannot be written.
+void write_run_outputs(const FlightRun& run, const Metrics& metrics, std::span<const GroundTruthSample> truth,
+                       const RunOutputs& outputs);
 
 }  // namespace evalt

@@ -15,10 +15,10 @@ namespace evalt {
 
 /// Error figures over one set of slices.
 struct ErrorMetrics {
-  double mre = 0;            ///< mean of |h_est - h_true| / h_true over the estimates
+  double mre = 0;  ///< mean of |h_est - h_true| / h_true over the estimates
   double mae_m = 0, rmse_m = 0;
-  double p90_rel_error = 0;  ///< 90th percentile of the relative error
-  double coverage = 0;       ///< of the truth-eligible slices, the fraction with an estimate
+  double p90_rel_error = 0;    ///< 90th percentile of the relative error
+  double coverage = 0;         ///< of the truth-eligible slices, the fraction with an estimate
   std::int64_t eligible = 0;   ///< slices with truth >= min_gt_m
   std::int64_t estimated = 0;  ///< of those, with an estimate
 };

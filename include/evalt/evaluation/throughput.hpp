@@ -20,12 +20,12 @@ namespace evalt {
 
 /// How a measurement replays its stream.
 struct ThroughputConfig {
-  int warmup_slices = 2;                 ///< windows pushed before timing starts, >= 0
-  std::int64_t packet_us = 1000;         ///< a driver's packet: events are pushed this many us at a time, >= 1
+  int warmup_slices = 2;          ///< windows pushed before timing starts, >= 0
+  std::int64_t packet_us = 1000;  ///< a driver's packet: events are pushed this many us at a time, >= 1
   double max_replay_bytes = 1.5 * 1024 * 1024 * 1024;  ///< past this, fewer slices are timed (at least `min_slices`)
   int min_slices = 5;
-  int attempts = 3;                      ///< a rate fails only when this many measurements of it fail, >= 1
-  double tolerance = 0.03;               ///< bisection stops within this fraction of the rate, > 0
+  int attempts = 3;         ///< a rate fails only when this many measurements of it fail, >= 1
+  double tolerance = 0.03;  ///< bisection stops within this fraction of the rate, > 0
 };
 
 /// A recorded stream to replay: events at their native rate and the sensors that go with them.
@@ -44,10 +44,10 @@ struct ThroughputCase {
   double meps = 0;
   std::int64_t window_us = 0;
   int threads = 1;
-  int slices = 0;                   ///< measured (warm-up excluded)
+  int slices = 0;                              ///< measured (warm-up excluded)
   double mean_ms = 0, p99_ms = 0, max_ms = 0;  ///< wall time per window of input, everything included
-  double slack_ms = 0;              ///< window - mean
-  double realtime_fraction = 0;     ///< of slices within their window
+  double slack_ms = 0;                         ///< window - mean
+  double realtime_fraction = 0;                ///< of slices within their window
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
   bool realtime() const noexcept { return realtime_fraction >= 1.0; }
 };
@@ -61,7 +61,8 @@ struct ThroughputCase {
 /// completion of the slice before it, or the wait for the worker thread. `mean_ms` and the
 /// rest describe those window times; the stage means come from the slices' own results.
 ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
-                                  std::int64_t window_us, int threads, int slices = 15, const ThroughputConfig& how = {});
+                                  std::int64_t window_us, int threads, int slices = 15,
+                                  const ThroughputConfig& how = {});
 
 /// The highest rate (MEPS, within `how.tolerance`) at which every slice stays within its
 /// window, by bisection between `low` and `high`; 0 when even `low` is not real time. A rate
@@ -81,7 +82,7 @@ struct ThroughputPlan {
   std::vector<double> rates_meps{5, 20, 50, 100, 200, 400};
   std::vector<double> windows_ms{10, 20};
   std::vector<int> threads{1};
-  int slices = 15;           ///< timed per case
+  int slices = 15;             ///< timed per case
   double max_rate_meps = 800;  ///< upper end of the bisection
 };
 

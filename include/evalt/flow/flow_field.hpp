@@ -12,10 +12,10 @@ namespace evalt {
 
 /// One tracked feature between the previous slice's edge image and the current one.
 struct FlowVector {
-  cv::Point2f start;      ///< in the previous edge image, pixels
-  cv::Point2f end;        ///< in the current edge image, pixels; meaningful only when tracked
-  float error = 0.0f;     ///< LK residual (mean absolute intensity difference in the window)
-  bool tracked = false;   ///< LK converged to a finite point inside the image
+  cv::Point2f start;     ///< in the previous edge image, pixels
+  cv::Point2f end;       ///< in the current edge image, pixels; meaningful only when tracked
+  float error = 0.0f;    ///< LK residual (mean absolute intensity difference in the window)
+  bool tracked = false;  ///< LK converged to a finite point inside the image
 
   cv::Point2f displacement() const noexcept { return end - start; }
   float magnitude() const noexcept { return std::hypot(end.x - start.x, end.y - start.y); }

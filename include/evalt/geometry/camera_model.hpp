@@ -16,11 +16,11 @@ namespace evalt {
 /// undistorted position (x_u, y_u), and to the unit direction d = a / |a| (camera frame).
 /// Distortion is OpenCV's five-parameter model (k1, k2, p1, p2, k3).
 struct CameraModel {
-  cv::Size resolution{640, 480};  ///< (width, height), pixels
-  double fx = 0, fy = 0;          ///< focal lengths, pixels
-  double cx = 0, cy = 0;          ///< principal point, pixels
+  cv::Size resolution{640, 480};       ///< (width, height), pixels
+  double fx = 0, fy = 0;               ///< focal lengths, pixels
+  double cx = 0, cy = 0;               ///< principal point, pixels
   std::array<double, 5> distortion{};  ///< k1, k2, p1, p2, k3
-  double tilt_deg = 45;           ///< downward tilt of the optical axis below the body x axis, degrees
+  double tilt_deg = 45;                ///< downward tilt of the optical axis below the body x axis, degrees
   /// Rotates IMU-frame vectors into the camera frame: w_cam = R_cam_imu w_imu.
   Eigen::Matrix3d R_cam_imu = Eigen::Matrix3d::Identity();
 

@@ -50,9 +50,9 @@ struct DerotatedFlow {
 
 /// Which derotation to use.
 enum class DerotationMethod {
-  planar,     ///< thesis 4.4.2: subtract -(w x a) in the image plane, third component ignored
-  quaternion, ///< thesis 4.4.3: undo the integrated rotation on the end point's ray
-  spherical,  ///< thesis 4.4.4: lift the flow to the unit sphere, subtract -(w x d) exactly
+  planar,      ///< thesis 4.4.2: subtract -(w x a) in the image plane, third component ignored
+  quaternion,  ///< thesis 4.4.3: undo the integrated rotation on the end point's ray
+  spherical,   ///< thesis 4.4.4: lift the flow to the unit sphere, subtract -(w x d) exactly
 };
 
 /// Parses "planar", "quaternion" or "spherical"; throws `ConfigError` otherwise.

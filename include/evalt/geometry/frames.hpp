@@ -1,7 +1,9 @@
 #pragma once
 /// @file
-/// The frames and their transforms, fixed once for the whole project
-/// (`docs/pipeline.md`, "Frames and signs"):
+/// The frames and their transforms, fixed once for the whole project (README, "Frames, signs
+/// and time"; the thesis writes the same relations with other sign conventions, so the tests
+/// pin these: pure rotation gives zero translational flow, pure translation over a plane gives
+/// back the plane's distance):
 /// - camera C: x right, y down, z along the optical axis (OpenCV);
 /// - body B: x nose, y right wing, z down (FRD, as PX4);
 /// - world N: north-east-down; altitude is measured along +z of N, downward.
@@ -34,7 +36,7 @@ inline Eigen::Matrix3d R_world_body(double roll_rad, double pitch_rad) {
   Ry << cp, 0, sp,  //
       0, 1, 0,      //
       -sp, 0, cp;
-  Rx << 1, 0, 0,  //
+  Rx << 1, 0, 0,   //
       0, cr, -sr,  //
       0, sr, cr;
   return Ry * Rx;

@@ -38,18 +38,18 @@ std::string_view to_string(Aedat4Compression c) noexcept;
 /// One stream of the file, from the IOHeader's XML.
 struct Aedat4Stream {
   std::int32_t id = 0;
-  std::string name;             ///< `originalOutputName`: "events", "imu", "frames", "triggers", ...
-  std::string type;             ///< `typeIdentifier`: "EVTS", "IMUS", "FRME", "TRIG", ...
-  cv::Size resolution{0, 0};    ///< `sizeX`, `sizeY` when given (event and frame streams)
-  std::string source;           ///< camera, e.g. "DAVIS346_00000104"
+  std::string name;           ///< `originalOutputName`: "events", "imu", "frames", "triggers", ...
+  std::string type;           ///< `typeIdentifier`: "EVTS", "IMUS", "FRME", "TRIG", ...
+  cv::Size resolution{0, 0};  ///< `sizeX`, `sizeY` when given (event and frame streams)
+  std::string source;         ///< camera, e.g. "DAVIS346_00000104"
 };
 
 /// One packet: from the file data table, or found by a linear scan.
 struct Aedat4Packet {
   std::int64_t body_offset = 0;  ///< byte offset of the body; its header starts 8 bytes earlier
   std::int32_t stream_id = 0;
-  std::int32_t size = 0;         ///< body bytes
-  std::int64_t elements = -1;    ///< from the data table; -1 when unknown
+  std::int32_t size = 0;                ///< body bytes
+  std::int64_t elements = -1;           ///< from the data table; -1 when unknown
   std::int64_t t_start = 0, t_end = 0;  ///< from the data table, microseconds
 };
 
@@ -121,9 +121,9 @@ private:
 /// Aedat4Writer's parameters.
 struct Aedat4WriterConfig {
   Aedat4Compression compression = Aedat4Compression::lz4;
-  cv::Size resolution{640, 480};       ///< written as the event stream's sizeX, sizeY
-  std::string source = "evalt";        ///< written as the streams' `source`
-  bool with_imu_stream = true;         ///< declare an IMU stream (id 1)
+  cv::Size resolution{640, 480};           ///< written as the event stream's sizeX, sizeY
+  std::string source = "evalt";            ///< written as the streams' `source`
+  bool with_imu_stream = true;             ///< declare an IMU stream (id 1)
   std::size_t events_per_packet = 20'000;  ///< >= 1
 };
 

@@ -21,18 +21,18 @@ struct EventFileStream {
 };
 
 struct EventFileInfo {
-  std::string format;          ///< "csv" (t,x,y,p in us), "txt" (t x y p in seconds) or "aedat4"
-  std::string compression;     ///< "none" for text files
+  std::string format;                    ///< "csv" (t,x,y,p in us), "txt" (t x y p in seconds) or "aedat4"
+  std::string compression;               ///< "none" for text files
   std::vector<EventFileStream> streams;  ///< AEDAT4 only
-  bool data_table = false;     ///< AEDAT4: the counts and times came from the file data table
-  std::int64_t packets = 0;    ///< AEDAT4: packets of all streams
+  bool data_table = false;               ///< AEDAT4: the counts and times came from the file data table
+  std::int64_t packets = 0;              ///< AEDAT4: packets of all streams
   std::int64_t imu_samples = 0;
-  cv::Size resolution{0, 0};   ///< declared by the file, else the bounding box of the events seen
+  cv::Size resolution{0, 0};  ///< declared by the file, else the bounding box of the events seen
   bool resolution_declared = false;
   std::int64_t event_count = 0;
-  std::int64_t on_count = 0;   ///< events of polarity ON; -1 when not decoded
-  std::int64_t first_t = 0;    ///< microseconds; meaningful only when event_count > 0
-  std::int64_t last_t = 0;     ///< microseconds
+  std::int64_t on_count = 0;  ///< events of polarity ON; -1 when not decoded
+  std::int64_t first_t = 0;   ///< microseconds; meaningful only when event_count > 0
+  std::int64_t last_t = 0;    ///< microseconds
 
   /// last_t - first_t, seconds.
   double duration_s() const noexcept { return event_count > 0 ? double(last_t - first_t) * 1e-6 : 0.0; }

@@ -31,6 +31,11 @@ struct FlightFiles {
 /// holds no events file.
 FlightFiles find_flight_files(const std::filesystem::path& dir);
 
+/// The files of a flight given as a folder (empty: none), one by one, or both: those given one
+/// by one win over the folder's. Throws `InputError` for a bad folder and `ConfigError` when
+/// the events, telemetry or camera file is missing from both.
+FlightFiles resolve_flight_files(const std::filesystem::path& folder, const FlightFiles& given);
+
 /// A flight loaded for a run: the camera and the sensor logs in memory, the events as a stream.
 struct RecordedFlight {
   FlightFiles files;

@@ -12,14 +12,14 @@ namespace evalt {
 
 /// Why a slice has no raw altitude.
 enum class SkipReason {
-  none,           ///< an estimate was made
-  first_slice,    ///< nothing to track from yet
-  no_events,      ///< the slice is empty
-  no_features,    ///< the previous slice had no corners to track
-  no_vectors,     ///< every flow vector was lost or filtered out
-  no_imu,         ///< the gyro does not cover the interval between the two slices
-  no_telemetry,   ///< no airspeed and attitude at the slice's mid-time
-  unobservable,   ///< the estimator rejected the geometry (horizon, low parallax, too few features)
+  none,          ///< an estimate was made
+  first_slice,   ///< nothing to track from yet
+  no_events,     ///< the slice is empty
+  no_features,   ///< the previous slice had no corners to track
+  no_vectors,    ///< every flow vector was lost or filtered out
+  no_imu,        ///< the gyro does not cover the interval between the two slices
+  no_telemetry,  ///< no airspeed and attitude at the slice's mid-time
+  unobservable,  ///< the estimator rejected the geometry (horizon, low parallax, too few features)
 };
 
 /// The name in traces: "" for `none`, else "first slice", "no events", "no features",
@@ -30,20 +30,20 @@ SkipReason parse_skip_reason(std::string_view name);
 
 /// One slice's result.
 struct SliceResult {
-  std::int64_t t_us = 0;        ///< the slice's mid-time
-  std::int64_t window_us = 0;   ///< the slice's length
+  std::int64_t t_us = 0;       ///< the slice's mid-time
+  std::int64_t window_us = 0;  ///< the slice's length
   std::size_t events = 0;
-  std::size_t features = 0;     ///< corners tracked into this slice (from the previous one)
-  std::size_t vectors = 0;      ///< flow vectors that passed the filter
+  std::size_t features = 0;  ///< corners tracked into this slice (from the previous one)
+  std::size_t vectors = 0;   ///< flow vectors that passed the filter
   std::optional<double> altitude_raw_m;
   std::optional<double> altitude_m;  ///< filtered; held from the last estimate when `held`
   bool held = false;
-  double mean_flow_px = 0;      ///< mean derotated displacement
+  double mean_flow_px = 0;                    ///< mean derotated displacement
   SkipReason skip_reason = SkipReason::none;  ///< why there is no raw altitude
   /// Time spent on this slice: accumulation plus everything after it. With accumulation
   /// beside flow the two parts run on different threads, overlapping other slices.
   double process_ms = 0;
-  double slack_ms = 0;          ///< window - process time; negative: behind real time
+  double slack_ms = 0;  ///< window - process time; negative: behind real time
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
 };
 

@@ -27,14 +27,14 @@ double contrast_threshold(Sensitivity s) noexcept;
 
 /// EventCamera's parameters.
 struct EventCameraConfig {
-  double contrast_on = 0.27;          ///< ON threshold, log units, > 0
-  double contrast_off = 0.27;         ///< OFF threshold, log units, > 0
-  double threshold_mismatch = 0.03;   ///< per-pixel threshold spread, standard deviation as a fraction, >= 0
-  std::int64_t refractory_us = 100;   ///< a pixel is blind this long after an event, >= 0
+  double contrast_on = 0.27;         ///< ON threshold, log units, > 0
+  double contrast_off = 0.27;        ///< OFF threshold, log units, > 0
+  double threshold_mismatch = 0.03;  ///< per-pixel threshold spread, standard deviation as a fraction, >= 0
+  std::int64_t refractory_us = 100;  ///< a pixel is blind this long after an event, >= 0
   /// Photoreceptor cut-off frequency at `lux`, Hz; it scales with the illumination, so low light
   /// smears fast changes (0 disables the low-pass).
   double cutoff_hz_at_1000_lux = 2000;
-  double lux = 1000;                  ///< scene illumination, > 0
+  double lux = 1000;  ///< scene illumination, > 0
   /// Background activity per pixel at 1000 lux, Hz; it grows as 1000 / lux in dimmer light.
   double noise_rate_hz = 0.05;
   /// Readout frames per second (EFPS): timestamps are quantised up to the next readout, and a
@@ -72,7 +72,7 @@ private:
   cv::Size size_;
   Config config_;
   double readout_us_ = 0;
-  std::vector<float> reference_, level_;   // per pixel: reference, (filtered) current level
+  std::vector<float> reference_, level_;  // per pixel: reference, (filtered) current level
   std::vector<float> threshold_on_, threshold_off_;
   std::vector<std::int64_t> refractory_until_, last_slot_on_, last_slot_off_;
   std::vector<EventBuffer> chunks_;

@@ -25,27 +25,27 @@ namespace evalt::sim {
 /// FlightSimulator's parameters.
 struct FlightSimulatorConfig {
   Scenario scenario = Scenario::mission;
-  double duration_s = 0;                  ///< 0: the scenario's own length
+  double duration_s = 0;  ///< 0: the scenario's own length
   std::uint64_t seed = 1;
   cv::Size resolution{640, 480};
   /// Lens: horizontal field of view, degrees. The default 71.6 degrees is a 4 mm lens on the
   /// DVXplorer Micro's 9 um pixels (fx = fy = 444 px at 640x480).
   double horizontal_fov_deg = 71.6;
   double tilt_deg = 45;
-  std::array<double, 5> distortion{};     ///< k1 k2 p1 p2 k3 of the simulated lens
+  std::array<double, 5> distortion{};  ///< k1 k2 p1 p2 k3 of the simulated lens
   Sensitivity sensitivity = Sensitivity::medium;
-  int efps = 1000;                        ///< 0: continuous timestamps
+  int efps = 1000;  ///< 0: continuous timestamps
   double lux = 1000;
   std::optional<std::filesystem::path> texture;
   double texture_metres_per_pixel = 0.05;
-  int buildings = 0;                      ///< box buildings beside the flight path
+  int buildings = 0;  ///< box buildings beside the flight path
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
-  double max_step_px = 0.5;               ///< image motion allowed between two rendered images
+  double max_step_px = 0.5;  ///< image motion allowed between two rendered images
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;
   // Other sensors
   double imu_rate_hz = 800, gyro_noise = 0.003, accel_noise = 0.05;  ///< rad/s, m/s^2 per sample
-  double gyro_bias_sigma = 0.002;         ///< a constant bias per axis drawn with this spread, rad/s
+  double gyro_bias_sigma = 0.002;  ///< a constant bias per axis drawn with this spread, rad/s
   double telemetry_rate_hz = 50, airspeed_noise = 0.3, attitude_noise_deg = 0.2;
   double truth_rate_hz = 10, truth_noise = 0.02;
 };
@@ -53,9 +53,9 @@ struct FlightSimulatorConfig {
 /// What a run produced so far.
 struct SimulationSummary {
   std::int64_t events = 0;
-  std::int64_t steps = 0;    ///< rendered images
-  double simulated_s = 0;    ///< flight time covered by the events handed out
-  double wall_s = 0;         ///< since construction
+  std::int64_t steps = 0;  ///< rendered images
+  double simulated_s = 0;  ///< flight time covered by the events handed out
+  double wall_s = 0;       ///< since construction
 };
 
 /// The camera model the simulator uses for `config`.

@@ -28,7 +28,7 @@ public:
   struct Config {
     std::uint64_t seed = 1;
     std::optional<std::filesystem::path> image;  ///< any image OpenCV reads; used in grey
-    double image_metres_per_pixel = 0.05;         ///< scale of `image` on the ground, > 0
+    double image_metres_per_pixel = 0.05;        ///< scale of `image` on the ground, > 0
   };
 
   /// Builds the textures; throws `InputError` for an unreadable image.
@@ -51,8 +51,8 @@ private:
 /// A box building standing on the ground.
 struct Building {
   double north_min, north_max, east_min, east_max;  ///< footprint, metres
-  double height;                                   ///< metres
-  float brightness;                                ///< relative to the ground texture
+  double height;                                    ///< metres
+  float brightness;                                 ///< relative to the ground texture
 };
 
 /// Renders log intensity images of the scene for a camera pose.

@@ -26,15 +26,15 @@ std::string_view to_string(Scenario s) noexcept;
 
 /// The aircraft's state at one instant. World frame: north-east-down, ground at z = 0.
 struct FlightState {
-  double t = 0;                                      ///< seconds from the start
+  double t = 0;                                        ///< seconds from the start
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, NED; altitude is -z
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< ground velocity, m/s, NED
   Eigen::Matrix3d R_world_body = Eigen::Matrix3d::Identity();
   Eigen::Vector3d rate_body = Eigen::Vector3d::Zero();  ///< angular rate, body frame, rad/s
-  double roll = 0, pitch = 0, yaw = 0;               ///< Euler angles ZYX, rad
-  double airspeed = 0;                               ///< m/s
-  double altitude = 0;                               ///< m above the ground
-  std::string_view phase;                            ///< cruise, descent, climb, turn, landing, static
+  double roll = 0, pitch = 0, yaw = 0;                  ///< Euler angles ZYX, rad
+  double airspeed = 0;                                  ///< m/s
+  double altitude = 0;                                  ///< m above the ground
+  std::string_view phase;                               ///< cruise, descent, climb, turn, landing, static
 };
 
 /// A C2-smooth scalar profile through keyframes (value held between them, quintic

@@ -8,13 +8,13 @@ namespace evalt {
 
 /// PIAdaptiveSlicer's parameters. Defaults are Table 4.1's.
 struct PIAdaptiveSlicerConfig {
-  double setpoint_px = 7.0;       ///< mu_set: wanted mean derotated flow per slice pair, pixels, > 0
-  double kp = 0.5;                ///< proportional gain, >= 0
-  double ki = 0.05;               ///< integral gain, >= 0
-  double threshold = 10.0;        ///< epsilon: |u_PI| must exceed this to change the window, >= 0
-  std::int64_t step_us = 1'000;   ///< window change per decision, microseconds, >= 1
-  std::int64_t min_window_us = 10'000;    ///< tau_min
-  std::int64_t max_window_us = 25'000;    ///< tau_max
+  double setpoint_px = 7.0;                 ///< mu_set: wanted mean derotated flow per slice pair, pixels, > 0
+  double kp = 0.5;                          ///< proportional gain, >= 0
+  double ki = 0.05;                         ///< integral gain, >= 0
+  double threshold = 10.0;                  ///< epsilon: |u_PI| must exceed this to change the window, >= 0
+  std::int64_t step_us = 1'000;             ///< window change per decision, microseconds, >= 1
+  std::int64_t min_window_us = 10'000;      ///< tau_min
+  std::int64_t max_window_us = 25'000;      ///< tau_max
   std::int64_t initial_window_us = 20'000;  ///< T_0
 };
 

@@ -146,9 +146,9 @@ private:
   std::int64_t index_ = 0;
   std::int64_t last_t_;
   std::int64_t dropped_ = 0;
-  std::size_t in_progress_ = 0;    // events of the slice in progress so far
-  std::int64_t first_t_ = 0;       // its first event's time
-  EventBuffer pending_;  // push: events of the slice in progress that came in earlier batches
+  std::size_t in_progress_ = 0;  // events of the slice in progress so far
+  std::int64_t first_t_ = 0;     // its first event's time
+  EventBuffer pending_;          // push: events of the slice in progress that came in earlier batches
   // area_count
   int grid_cols_ = 0;
   std::vector<std::uint16_t> block_of_x_, block_of_y_;

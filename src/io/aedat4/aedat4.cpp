@@ -1,10 +1,10 @@
 #include "evalt/io/aedat4.hpp"
 
 #include <algorithm>
-#include <numbers>
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include <flatbuffers/flatbuffers.h>
@@ -20,10 +20,10 @@ namespace fb = aedat4::fb;
 namespace {
 
 constexpr std::string_view version_line = "#!AER-DAT4.0\r\n";
-constexpr std::int64_t header_offset = 14;               // the IOHeader's size prefix
-constexpr std::size_t max_header_bytes = 64u << 20;      // a header is a few KiB
-constexpr std::size_t max_packet_bytes = 1u << 30;       // compressed or not
-constexpr double g = 9.81;                               // DV's unit of acceleration
+constexpr std::int64_t header_offset = 14;           // the IOHeader's size prefix
+constexpr std::size_t max_header_bytes = 64u << 20;  // a header is a few KiB
+constexpr std::size_t max_packet_bytes = 1u << 30;   // compressed or not
+constexpr double g = 9.81;                           // DV's unit of acceleration
 constexpr double deg = std::numbers::pi / 180.0;
 
 /// Verifies a size-prefixed flatbuffer with `identifier` of root type T; null when invalid.
@@ -42,8 +42,8 @@ const T* verified_root(std::string_view bytes, const char* identifier) {
 }  // namespace
 
 constexpr EnumName<Aedat4Compression> compression_names[] = {
-    {Aedat4Compression::none, "none"},         {Aedat4Compression::lz4, "lz4"},
-    {Aedat4Compression::lz4_high, "lz4-high"}, {Aedat4Compression::zstd, "zstd"},
+    {Aedat4Compression::none, "none"},           {Aedat4Compression::lz4, "lz4"},
+    {Aedat4Compression::lz4_high, "lz4-high"},   {Aedat4Compression::zstd, "zstd"},
     {Aedat4Compression::zstd_high, "zstd-high"},
 };
 
@@ -68,7 +68,7 @@ struct Aedat4Reader::State {
   std::vector<Aedat4Packet> packets;
   bool has_table = false;
   int event_index = -1, imu_index = -1, trigger_index = -1;  // into streams
-  std::size_t cursor = 0;  // next packet to look at for events
+  std::size_t cursor = 0;                                    // next packet to look at for events
   std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t damaged = 0;
@@ -159,7 +159,8 @@ struct Aedat4Reader::State {
         Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
                        d->t_end()};
         // Packets tile the file between the header and the table, in order.
-        if (p.body_offset - 8 != previous_end || p.size < 0 || p.body_offset + p.size > data_table_position) return false;
+        if (p.body_offset - 8 != previous_end || p.size < 0 || p.body_offset + p.size > data_table_position)
+          return false;
         previous_end = p.body_offset + p.size;
         index.push_back(p);
       }
@@ -177,14 +178,14 @@ struct Aedat4Reader::State {
   /// The index by walking packet headers up to the data table (or the end).
   void scan_packets() {
     packets.clear();
-    const std::int64_t end = data_table_position >= first_packet && data_table_position <= file_size
-                                 ? data_table_position
-                                 : file_size;
+    const std::int64_t end =
+        data_table_position >= first_packet && data_table_position <= file_size ? data_table_position : file_size;
     std::int64_t offset = first_packet;
     std::vector<char> header;
     while (offset < end) {
       if (end - offset < 8) {
-        if (!config.skip_damaged_packets) fail(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
+        if (!config.skip_damaged_packets)
+          fail(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
         ++damaged;
         break;
       }
@@ -263,8 +264,8 @@ struct Aedat4Reader::State {
         if (t < skip_before_t) continue;
         if (t < latest_t) {
           if (latest_t - t > config.reorder_tolerance_us) {
-            fail(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
-                                        std::to_string(latest_t - t) + " us");
+            fail(p.body_offset - 8,
+                 "event timestamp " + std::to_string(t) + " us goes back " + std::to_string(latest_t - t) + " us");
           }
           t = latest_t;
         }
@@ -444,13 +445,15 @@ void Aedat4Writer::close() {
     entries.push_back(fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
   }
   b.FinishSizePrefixed(fb::CreateFileDataTable(b, b.CreateVector(entries)), "FTAB");
-  aedat4::compress(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()}, compressed_);
+  aedat4::compress(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+                   compressed_);
   const std::int64_t table_position = position_;
   file_.write({compressed_.data(), compressed_.size()});
   // Patch the header now that the table's position is known: same fields, same size.
   std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
   if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
-  const std::string header = header_bytes(config_.compression, table_position, aedat4::make_stream_xml(streams, config_.compression));
+  const std::string header =
+      header_bytes(config_.compression, table_position, aedat4::make_stream_xml(streams, config_.compression));
   if (static_cast<std::int64_t>(header.size()) != header_size_) throw Error("Aedat4Writer: header size changed");
   file_.write_at(static_cast<std::int64_t>(version_line.size()), header);
   file_.commit();

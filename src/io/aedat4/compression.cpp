@@ -1,18 +1,19 @@
 #include "compression.hpp"
 
-#include <lz4frame.h>
-#include <lz4hc.h>
-#include <zstd.h>
-
 #include <algorithm>
 #include <cstring>
 #include <string>
+
+#include <lz4frame.h>
+#include <lz4hc.h>
+#include <zstd.h>
 
 namespace evalt::aedat4 {
 
 Decompressor::Decompressor() {
   LZ4F_dctx* ctx = nullptr;
-  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) throw CodecError("cannot create an LZ4 context");
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
+    throw CodecError("cannot create an LZ4 context");
   lz4_ = ctx;
   zstd_ = ZSTD_createDCtx();
   if (zstd_ == nullptr) throw CodecError("cannot create a ZSTD context");
@@ -25,7 +26,8 @@ Decompressor::~Decompressor() {
 
 void Decompressor::grow(std::size_t at_least, std::size_t max_bytes) {
   if (buffer_.size() >= at_least) return;
-  if (at_least > max_bytes) throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
+  if (at_least > max_bytes)
+    throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
   buffer_.resize(std::min(max_bytes, std::max(at_least, 2 * buffer_.size())));
 }
 
@@ -42,7 +44,8 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
       for (;;) {
         if (produced == buffer_.size()) grow(produced + 1, max_bytes);
         std::size_t dst = buffer_.size() - produced, src = body.size() - in_pos;
-        const std::size_t hint = LZ4F_decompress(lz4_, buffer_.data() + produced, &dst, body.data() + in_pos, &src, nullptr);
+        const std::size_t hint =
+            LZ4F_decompress(lz4_, buffer_.data() + produced, &dst, body.data() + in_pos, &src, nullptr);
         if (LZ4F_isError(hint)) throw CodecError(std::string("LZ4: ") + LZ4F_getErrorName(hint));
         in_pos += src;
         produced += dst;
@@ -56,8 +59,10 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
       ZSTD_DCtx_reset(zstd_, ZSTD_reset_session_only);
       const unsigned long long declared = ZSTD_getFrameContentSize(body.data(), body.size());
       const bool known = declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR;
-      if (known && declared > max_bytes) throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
-      grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1) : std::max<std::size_t>(4 * body.size(), 64 * 1024),
+      if (known && declared > max_bytes)
+        throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
+      grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1)
+                 : std::max<std::size_t>(4 * body.size(), 64 * 1024),
            max_bytes);
       ZSTD_inBuffer in{body.data(), body.size(), 0};
       std::size_t produced = 0;
