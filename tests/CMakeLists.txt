@@ -27,7 +27,7 @@ evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test
                geometry/derotation_test.cpp)
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/altitude_filter_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp)
-evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp
+evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp pipeline/threaded_job_runner_test.cpp
                pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp)
 evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
                evaluation/flight_run_test.cpp evaluation/throughput_test.cpp)

@@ -70,6 +70,7 @@ void WorkerThread::loop() {
     }
     lock.lock();
     if (error && !error_) error_ = error;  // the first error is the one to report
+    once_.reset();                         // its callable lives only until `wait`
     busy_ = false;
     done_.notify_all();
   }

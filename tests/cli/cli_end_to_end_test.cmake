@@ -71,6 +71,11 @@ string(SUBSTRING "${mre}" 0 7 b)
 if(NOT a STREQUAL b)
   message(SEND_ERROR "eval MRE ${eval_mre} differs from run's ${mre}")
 endif()
+# eval's clock offset applies to the truth: shifted far away, no slice has truth.
+run_ok(eval_offset eval --trace ${WORK}/trace.csv --rtk ${WORK}/flight/rtk.csv --time-offset-us 100000000)
+if(NOT last_out MATCHES "no ground truth at or above the floor")
+  message(SEND_ERROR "eval --time-offset-us did not move the truth:\n${last_out}")
+endif()
 # The same with the separate files.
 run_ok(run_files run --events ${WORK}/flight/events.aedat4 --imu ${WORK}/flight/imu.csv --telemetry ${WORK}/flight/telemetry.csv
        --camera ${WORK}/flight/camera.yaml --config ${DATA}/config.yaml --threads 2)

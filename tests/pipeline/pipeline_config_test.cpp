@@ -14,30 +14,51 @@ namespace {
 TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   const auto path = std::filesystem::path(EVALT_DATA_DIR) / "config.yaml";
   const PipelineConfig c = read_pipeline_config(path), d;
+  // Every field the file can set.
+  EXPECT_EQ(c.slicer.window_us, d.slicer.window_us);
   EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
   EXPECT_EQ(c.adaptive.setpoint_px, d.adaptive.setpoint_px);
+  EXPECT_EQ(c.adaptive.kp, d.adaptive.kp);
+  EXPECT_EQ(c.adaptive.ki, d.adaptive.ki);
+  EXPECT_EQ(c.adaptive.threshold, d.adaptive.threshold);
+  EXPECT_EQ(c.adaptive.step_us, d.adaptive.step_us);
   EXPECT_EQ(c.adaptive.min_window_us, d.adaptive.min_window_us);
-  EXPECT_EQ(c.slicer.window_us, d.slicer.window_us);
+  EXPECT_EQ(c.adaptive.max_window_us, d.adaptive.max_window_us);
+  EXPECT_EQ(c.adaptive.initial_window_us, d.adaptive.initial_window_us);
   EXPECT_EQ(c.accumulator.contribution, d.accumulator.contribution);
+  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
+  EXPECT_EQ(c.accumulator.neutral, d.accumulator.neutral);
   EXPECT_EQ(c.flow.features.threshold, d.flow.features.threshold);
   EXPECT_EQ(c.flow.features.nonmax_suppression, d.flow.features.nonmax_suppression);
+  EXPECT_EQ(c.flow.features.max_corners, d.flow.features.max_corners);
+  EXPECT_EQ(c.flow.features.min_distance_px, d.flow.features.min_distance_px);
   EXPECT_EQ(c.flow.tracker.window, d.flow.tracker.window);
   EXPECT_EQ(c.flow.tracker.levels, d.flow.tracker.levels);
+  EXPECT_EQ(c.flow.tracker.max_iterations, d.flow.tracker.max_iterations);
+  EXPECT_EQ(c.flow.tracker.epsilon, d.flow.tracker.epsilon);
   EXPECT_EQ(c.flow.tracker.min_eigen_threshold, d.flow.tracker.min_eigen_threshold);
+  EXPECT_EQ(c.flow.tracker.end_support_radius_px, d.flow.tracker.end_support_radius_px);
   EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
+  EXPECT_EQ(c.flow.filter.iqr_factor, d.flow.filter.iqr_factor);
   EXPECT_EQ(c.derotation, d.derotation);
   EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
+  EXPECT_EQ(c.altitude.min_depression_deg, d.altitude.min_depression_deg);
+  EXPECT_EQ(c.altitude.min_angle_from_velocity_deg, d.altitude.min_angle_from_velocity_deg);
+  EXPECT_EQ(c.altitude.min_features, d.altitude.min_features);
+  EXPECT_EQ(c.altitude.max_altitude_m, d.altitude.max_altitude_m);
   EXPECT_EQ(c.altitude.angle_of_attack_deg, d.altitude.angle_of_attack_deg);
+  EXPECT_EQ(c.use_groundspeed, d.use_groundspeed);
   EXPECT_EQ(c.filter.mode, d.filter.mode);
   EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
-  EXPECT_EQ(c.threads.detect_beside_track, d.threads.detect_beside_track);
-  EXPECT_EQ(c.threads.accumulate_beside_flow, d.threads.accumulate_beside_flow);
-  EXPECT_EQ(c.threads.split_accumulation_from, d.threads.split_accumulation_from);
+  EXPECT_EQ(c.filter.acceleration_noise, d.filter.acceleration_noise);
+  EXPECT_EQ(c.filter.relative_noise, d.filter.relative_noise);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
   EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
   EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);
   EXPECT_EQ(c.sensors.forget_above_samples, d.sensors.forget_above_samples);
-  EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
+  EXPECT_EQ(c.threads.accumulate_beside_flow, d.threads.accumulate_beside_flow);
+  EXPECT_EQ(c.threads.detect_beside_track, d.threads.detect_beside_track);
+  EXPECT_EQ(c.threads.split_accumulation_from, d.threads.split_accumulation_from);
   EXPECT_EQ(c.gyro_bias, d.gyro_bias);
 }
 

@@ -14,8 +14,8 @@ namespace evalt {
 class EventSource {
 public:
   virtual ~EventSource() = default;
-  /// Replaces `batch` with the next events (a batch may be empty only at the end); false when
-  /// the stream has ended. Throws `InputError` on bad input.
+  /// Replaces `batch` with the next events (possibly none: a simulator step without events);
+  /// false, with `batch` empty, when the stream has ended. Throws `InputError` on bad input.
   virtual bool read(EventBuffer& batch) = 0;
 };
 

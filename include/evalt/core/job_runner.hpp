@@ -10,22 +10,15 @@
 
 namespace evalt {
 
-/// Runs two jobs that share no mutable state, possibly at the same time.
+/// Runs two jobs that share no mutable state, possibly at the same time. Without a runner
+/// (a null `JobRunner*`) a stage runs `here`, then `beside`, on the calling thread.
 class JobRunner {
 public:
   virtual ~JobRunner() = default;
-  /// Runs `beside` and `here` and returns when both are done. `here` runs on the calling
-  /// thread. If either throws, both have finished before the first error is rethrown.
+  /// Runs `beside` and `here` and returns when both are done; `here` runs on the calling
+  /// thread. On an error, every job that started has finished before the error propagates
+  /// (a job that has not started may never run), so neither refers to a dead frame.
   virtual void run_both(FunctionRef<void()> beside, FunctionRef<void()> here) = 0;
-};
-
-/// The sequential schedule: `here`, then `beside`, on the calling thread.
-class SequentialJobRunner final : public JobRunner {
-public:
-  void run_both(FunctionRef<void()> beside, FunctionRef<void()> here) override {
-    here();
-    beside();
-  }
 };
 
 }  // namespace evalt

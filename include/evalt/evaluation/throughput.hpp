@@ -56,7 +56,8 @@ struct ThroughputCase {
 /// rate, at its own time and within one pixel of its place: the scene and its motion stay, only
 /// the event count grows) through a fixed-window pipeline scheduled for `threads` threads
 /// (`set_threads`; OpenCV gets threads - 1). The replay is built in memory first (at most
-/// 1.5 GiB: beyond that fewer slices are timed, at least 5) and pushed in 1 ms packets. Each
+/// `how.max_replay_bytes`: beyond that fewer slices are timed, at least `how.min_slices`) and
+/// pushed in packets of `how.packet_us`. Each
 /// window is timed from its first packet's push to its last's: its accumulation plus the
 /// completion of the slice before it, or the wait for the worker thread. `mean_ms` and the
 /// rest describe those window times; the stage means come from the slices' own results.

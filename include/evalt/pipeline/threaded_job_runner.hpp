@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// The threaded `JobRunner` of the pipeline's scheduler: a stage's `beside` job runs on one
-/// persistent thread while its `here` job runs on the caller's.
+/// persistent thread while its `here` job runs on the caller's. Public so that a benchmark or
+/// a caller with its own schedule can run a stage the way the pipeline does.
 
 #include <memory>
 
@@ -20,8 +21,8 @@ public:
   ThreadedJobRunner(const ThreadedJobRunner&) = delete;
   ThreadedJobRunner& operator=(const ThreadedJobRunner&) = delete;
 
-  /// `beside` on the thread, `here` on the caller's; both done before it returns. The
-  /// caller's error wins when both throw.
+  /// `beside` on the thread, `here` on the caller's; both done before it returns, also when
+  /// one throws. When both throw, `here`'s error is the one rethrown.
   void run_both(FunctionRef<void()> beside, FunctionRef<void()> here) override;
 
 private:
