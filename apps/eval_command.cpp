@@ -33,7 +33,7 @@ Command add_eval_command(CLI::App& app) {
             auto truth = read_ground_truth_csv(o->rtk);
             if (truth.empty()) throw InputError(o->rtk, "no ground-truth samples");
             if (o->min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
-            for (auto& g : truth) g.t += o->time_offset_us;
+            shift_times(truth, o->time_offset_us);
             const Metrics m = evaluate(trace, truth, o->min_gt_m);
             if (!o->report.empty()) {
               AtomicOutputFile f(o->report);

@@ -84,8 +84,11 @@ struct CsvEventReader::State {
     const char* const end = p + line.size();
     auto field = [&](std::int64_t& v, std::ptrdiff_t max_digits) {
       const char* start = p;
-      v = 0;
-      while (p != end && static_cast<unsigned>(*p - '0') < 10u) v = v * 10 + (*p++ - '0');
+      // Unsigned, so that the digits of an over-long field (rejected below) wrap instead of
+      // overflowing: no branch added to the loop.
+      std::uint64_t u = 0;
+      while (p != end && static_cast<unsigned>(*p - '0') < 10u) u = u * 10 + static_cast<unsigned>(*p++ - '0');
+      v = static_cast<std::int64_t>(u);
       return p != start && p - start <= max_digits && p != end && *p++ == (csv ? ',' : ' ');
     };
     std::int64_t t, x, y;

@@ -105,6 +105,8 @@ file(WRITE ${B}/telemetry_late.csv "t,airspeed,roll,pitch\n900000000,15,0,0\n900
 expect_bad(telemetry_not_covering "telemetry_late.csv: telemetry starts at 900000000 us, after the last event" run --events ${F}/events.aedat4 --imu ${F}/imu.csv --telemetry ${B}/telemetry_late.csv --camera ${F}/camera.yaml --out ${B}/trace.csv --report ${B}/report.json)
 file(WRITE ${B}/telemetry_early.csv "t,airspeed,roll,pitch\n10,15,0,0\n20,15,0,0\n")
 expect_bad(telemetry_before "telemetry_early.csv: telemetry ends at 20 us, before the first event" run --events ${F}/events.aedat4 --imu ${F}/imu.csv --telemetry ${B}/telemetry_early.csv --camera ${F}/camera.yaml --out ${B}/trace.csv)
+expect_bad(offset_overflow "time offset 9223372036854775807 us takes timestamp" run --flight ${F} --time-offset-us 9223372036854775807)
+expect_bad(eval_offset_overflow "time offset 9223372036854775807 us takes timestamp" eval --trace ${WORK}/trace.csv --rtk ${F}/rtk.csv --time-offset-us 9223372036854775807)
 expect_bad(eval_missing "absent_trace.csv: cannot open" eval --trace ${B}/absent_trace.csv --rtk ${F}/rtk.csv)
 expect_bad(bad_scenario "unknown scenario 'loop'" simulate --out ${B}/sim --scenario loop)
 expect_bad(bad_texture "no_texture.png: cannot read the texture image" simulate --out ${B}/sim --duration 0.1 --texture ${B}/no_texture.png)

@@ -128,6 +128,30 @@ TEST(Aedat4Reader, LinearScanMatchesTheDataTable) {
   EXPECT_EQ(describe_event_file(dir / "cut.aedat4").event_count, 117667);
 }
 
+TEST(Aedat4Reader, NoFlipInTheDataTableMakesAnAbsurdCount) {
+  // A table entry must name a declared stream and hold no more elements than its packet can
+  // decompress to; else the table is not trusted and the packets are scanned and decoded.
+  const std::string good = bytes_of(davis);
+  const std::size_t table = 1'190'063;  // the recording's data table (see data/README.md)
+  test::TempDir dir;
+  const auto path = dir / "flipped.aedat4";
+  int trusted = 0;
+  for (std::size_t at = table; at < good.size(); ++at) {
+    for (const int bit : {1, 64}) {
+      std::string b = good;
+      b[at] = static_cast<char>(b[at] ^ bit);
+      std::ofstream(path, std::ios::binary) << b;
+      try {
+        const EventFileInfo info = describe_event_file(path);
+        ASSERT_GE(info.event_count, 0) << "byte " << at;
+        ASSERT_LE(info.event_count, 40ll << 30) << "byte " << at;  // 40 packets of at most 1 GiB
+        trusted += info.data_table;
+      } catch (const InputError&) {}
+    }
+  }
+  EXPECT_GT(trusted, 0);  // the check does not reject every table
+}
+
 TEST(Aedat4Writer, RoundTripsEveryFieldWithEachCompression) {
   test::TempDir dir;
   const EventBuffer events = make_events(50'000, 1);

@@ -149,6 +149,9 @@ TEST(CsvEventReader, EveryBadInputNamesFileLineAndProblem) {
       {"bad polarity", "t,x,y,p\n1,2,3,2\n", "mem.csv:2: bad polarity 2"},
       {"time going back", "t,x,y,p\n5000,1,1,1\n3000,1,1,1\n", "mem.csv:3: timestamp 3000 us goes back 2000 us"},
       {"negative time", "t,x,y,p\n-5,1,1,1\n", "mem.csv:2: negative timestamp"},
+      // 20 digits: beyond int64 (and, under UBSan, no signed overflow on the way there).
+      {"time beyond int64", "t,x,y,p\n99999999999999999999,1,1,1\n", "mem.csv:2: bad timestamp"},
+      {"x with 20 digits", "t,x,y,p\n1,99999999999999999999,1,1\n", "mem.csv:2: bad x"},
       {"trailing text", "t,x,y,p\n1,2,3,1 x\n", "mem.csv:2: unexpected text after the polarity"},
       {"wrong header", "time,x,y,p\n1,2,3,1\n", "mem.csv:1: bad header"},
       {"missing header", "1,2,3,1\n", "mem.csv:1: missing header"},

@@ -45,7 +45,20 @@ struct FlightLogs {
   std::vector<GroundTruthSample> truth;  ///< empty when the flight has no ground truth
 };
 
+/// `t + offset_us`; throws `ConfigError` naming both when the sum leaves the int64 range.
+std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us);
+
 /// Adds `offset_us` to every timestamp of the logs (another clock's offset to the events').
-void shift_times(FlightLogs& logs, std::int64_t offset_us) noexcept;
+/// Throws `ConfigError` (and changes nothing) when a timestamp would leave the int64 range.
+void shift_times(FlightLogs& logs, std::int64_t offset_us);
+/// The same for one log.
+template <class Sample>
+void shift_times(std::vector<Sample>& samples, std::int64_t offset_us) {
+  if (samples.empty() || offset_us == 0) return;
+  // Timestamps are ordered, so the two ends bound every sum.
+  shifted_time(samples.front().t, offset_us);
+  shifted_time(samples.back().t, offset_us);
+  for (auto& s : samples) s.t += offset_us;
+}
 
 }  // namespace evalt

@@ -158,8 +158,12 @@ struct Aedat4Reader::State {
         if (d == nullptr || d->packet() == nullptr) return false;
         Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
                        d->t_end()};
-        // Packets tile the file between the header and the table, in order.
+        // Packets tile the file between the header and the table, in order, each of a declared
+        // stream, with a count that fits its decompressed size (an element takes a byte at least).
         if (p.body_offset - 8 != previous_end || p.size < 0 || p.body_offset + p.size > data_table_position)
+          return false;
+        if (stream_by_id(p.stream_id) == nullptr || p.elements < 0 ||
+            p.elements > static_cast<std::int64_t>(max_packet_bytes) || (p.elements > 0 && p.t_end < p.t_start))
           return false;
         previous_end = p.body_offset + p.size;
         index.push_back(p);
