@@ -31,6 +31,12 @@ Command add_bench_command(CLI::App& app) {
   cli->add_option("--max-rate", o->plan.max_rate_meps, "upper end of the search for the real-time limit, MEPS")
       ->capture_default_str();
   return {cli, [o] {
+            for (const double r : o->plan.rates_meps) check_range("--rates", r, 1e-3, 1e5);
+            for (const double w : o->plan.windows_ms) check_range("--windows", w, 1, 1e4);
+            for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
+            check_range("--slices", o->plan.slices, 1, 1e5);
+            check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
+            if (!o->json.empty()) check_output_path(o->json);
             ReplayFlight replay;
             if (!o->flight.empty()) {
               RecordedFlight flight = read_flight_folder(o->flight);

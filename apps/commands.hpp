@@ -24,4 +24,8 @@ Command add_bench_command(CLI::App& app);
 /// True when stderr is a terminal (progress lines are for people, not for logs).
 bool stderr_is_terminal();
 
+/// Throws `ConfigError` "<option> must be in [lo, hi], got <value>" unless lo <= value <= hi
+/// (so NaN fails too).
+void check_range(const char* option, double value, double lo, double hi);
+
 }  // namespace evalt::app

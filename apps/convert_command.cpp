@@ -3,6 +3,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "evalt/core/error.hpp"
 #include "evalt/io/event_file.hpp"
 
 namespace evalt::app {
@@ -14,15 +15,22 @@ Command add_convert_command(CLI::App& app) {
     int width = 0, height = 0;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("convert", "Convert events between AEDAT4 and CSV (by the output's extension)");
+  CLI::App* cli =
+      app.add_subcommand("convert", "Convert events between AEDAT4, CSV and TXT (by the output's extension)");
   cli->add_option("IN", o->in, "input event file (.aedat4, .csv or .txt)")->required();
-  cli->add_option("OUT", o->out, "output event file (.aedat4 or .csv)")->required();
+  cli->add_option("OUT", o->out, "output event file (.aedat4, .csv or .txt)")->required();
   cli->add_option("--compression", o->conversion.compression, "AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high")
       ->capture_default_str();
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
   cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
-  return {cli, [o] {
-            if (o->width > 0 && o->height > 0) o->conversion.resolution = cv::Size(o->width, o->height);
+  return {cli, [o, cli] {
+            const bool width = cli->count("--width") > 0, height = cli->count("--height") > 0;
+            if (width != height) throw ConfigError("give both --width and --height, or neither");
+            if (width) {
+              check_range("--width", o->width, 1, 65535);
+              check_range("--height", o->height, 1, 65535);
+              o->conversion.resolution = cv::Size(o->width, o->height);
+            }
             convert_event_file(o->in, o->out, o->conversion);
           }};
 }

@@ -29,10 +29,11 @@ Command add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--time-offset-us", o->time_offset_us, "added to the RTK timestamps")->capture_default_str();
   return {cli, [o] {
+            check_range("--min-gt", o->min_gt_m, 0, 1e5);
+            if (!o->report.empty()) check_output_path(o->report);
             const auto trace = read_trace_csv(o->trace);
             auto truth = read_ground_truth_csv(o->rtk);
             if (truth.empty()) throw InputError(o->rtk, "no ground-truth samples");
-            if (o->min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
             shift_times(truth, o->time_offset_us);
             const Metrics m = evaluate(trace, truth, o->min_gt_m);
             if (!o->report.empty()) {

@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
@@ -19,18 +20,53 @@ namespace {
 constexpr int exit_bad_input = 2;
 constexpr int exit_internal = 1;
 
-/// The contract promises one line per error: control characters from file contents must not
-/// break it.
-std::string one_line(std::string text) {
-  for (char& c : text) {
-    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+/// Length of the valid UTF-8 sequence at `text[i]` that encodes a printable character (1 for
+/// printable ASCII), or 0.
+std::size_t printable_at(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = byte(i);
+  if (c >= 0x20 && c < 0x7f) return 1;
+  const std::size_t n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+  if (n == 0 || i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xc0) != 0x80) return 0;
   }
-  return text;
+  return n;
+}
+
+/// The contract promises one readable line per error: bytes from file contents that are not
+/// printable text (control characters, binary data, broken UTF-8) are written as \xNN.
+std::string one_line(std::string_view text) {
+  constexpr std::size_t longest = 1000;  // a binary "line" echoed whole could be megabytes
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    if (out.size() >= longest) {
+      out += " [...]";
+      break;
+    }
+    if (const std::size_t n = printable_at(text, i); n > 0) {
+      out.append(text.substr(i, n));
+      i += n;
+      continue;
+    }
+    char code[8];
+    std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned char>(text[i]));
+    out += code;
+    ++i;
+  }
+  return out;
 }
 
 }  // namespace
 
 bool evalt::app::stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
+
+void evalt::app::check_range(const char* option, double value, double lo, double hi) {
+  if (value >= lo && value <= hi) return;
+  char text[160];
+  std::snprintf(text, sizeof text, "%s must be in [%g, %g], got %g", option, lo, hi, value);
+  throw evalt::ConfigError(text);
+}
 
 int main(int argc, char** argv) {
   // Errors reach the user as one line of ours; OpenCV's own warnings would add lines to stderr.
@@ -63,8 +99,8 @@ int main(int argc, char** argv) {
         return 0;
       }
     }
-    std::cout << app.help();
-    return 0;
+    std::cerr << app.help();  // no command: usage, as for any other usage error
+    return exit_bad_input;
   } catch (const evalt::Error& e) {
     std::cerr << "evalt: " << one_line(e.what()) << '\n';
     return exit_bad_input;

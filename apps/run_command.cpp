@@ -8,6 +8,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "commands.hpp"
+#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/report.hpp"
@@ -48,8 +49,11 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
   return {cli, [o] {
-            if (o->threads < 0) throw ConfigError("--threads must be >= 0");
-            if (o->min_gt_m < 0) throw ConfigError("--min-gt must be >= 0");
+            check_range("--threads", o->threads, 0, 64);
+            check_range("--min-gt", o->min_gt_m, 0, 1e5);
+            for (const auto* out : {&o->out, &o->report, &o->plot}) {
+              if (!out->empty()) check_output_path(*out);  // before the run, not after it
+            }
             const FlightFiles files = resolve_flight_files(o->flight, o->files);
             RecordedFlight flight = read_flight(files, o->time_offset_us);
             PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);

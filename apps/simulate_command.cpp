@@ -35,7 +35,13 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--buildings", o->sim.buildings, "box buildings beside the path")->capture_default_str();
   cli->add_option("--format", o->format, "events file: aedat4 or csv")->capture_default_str();
-  return {cli, [o] {
+  return {cli, [o, cli] {
+            if (cli->count("--duration") > 0) check_range("--duration", o->sim.duration_s, 1e-3, 1e5);
+            check_range("--width", o->width, 1, 32767);
+            check_range("--height", o->height, 1, 32767);
+            check_range("--lux", o->sim.lux, 1e-3, 1e6);
+            check_range("--texture-scale", o->sim.texture_metres_per_pixel, 1e-4, 1e3);
+            check_range("--buildings", o->sim.buildings, 0, 1000);
             sim::FlightSimulatorConfig c = o->sim;
             c.scenario = sim::parse_scenario(o->scenario);
             c.sensitivity = sim::parse_sensitivity(o->sensitivity);

@@ -65,4 +65,10 @@ void AtomicOutputFile::commit() {
   }
 }
 
+void check_output_path(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), "cannot write: it is a folder");
+  const AtomicOutputFile probe(path);  // created and, uncommitted, removed again
+}
+
 }  // namespace evalt

@@ -16,13 +16,27 @@ std::string format(const std::string& source, InputError::Unit unit, std::int64_
   }
   return source + ": " + message;
 }
+
+/// `what()` is a C string: a NUL byte echoed from a binary file would cut the message short.
+std::string without_nul(std::string text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    if (c == '\0') {
+      out += "\\x00";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 }  // namespace
 
 InputError::InputError(std::string source, std::string message)
     : InputError(std::move(source), Unit::none, -1, std::move(message)) {}
 
 InputError::InputError(std::string source, Unit unit, std::int64_t position, std::string message)
-    : Error(format(source, unit, position, message)),
+    : Error(without_nul(format(source, unit, position, message))),
       source_(std::move(source)),
       unit_(unit),
       position_(position),

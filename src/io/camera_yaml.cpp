@@ -35,6 +35,7 @@ CameraModel read_camera_yaml(const std::filesystem::path& path) {
       R.convertTo(R, CV_64F);
       cv::cv2eigen(R, cam.R_cam_imu);
     }
+    yaml.reject_unknown_keys();
   } catch (const cv::Exception& e) {
     yaml.fail("malformed value: " + std::string(e.err));
   }

@@ -4,17 +4,24 @@
 #include <cctype>
 #include <string>
 
+#include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
 #include "evalt/io/csv_event_reader.hpp"
 #include "evalt/io/csv_event_writer.hpp"
 
 namespace evalt {
 
-bool is_aedat4_path(const std::filesystem::path& path) {
+namespace {
+
+std::string lowercase_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".aedat4";
+  return ext;
 }
+
+}  // namespace
+
+bool is_aedat4_path(const std::filesystem::path& path) { return lowercase_extension(path) == ".aedat4"; }
 
 struct EventFileReader::State {
   std::optional<CsvEventReader> csv;
@@ -75,8 +82,12 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     writer.close();
     return;
   }
+  const std::string ext = lowercase_extension(out);
+  if (ext != ".csv" && ext != ".txt") {
+    throw ConfigError("cannot tell the output format of '" + out.string() + "': name it .aedat4, .csv or .txt");
+  }
   EventFileReader reader(in, conversion.resolution);
-  CsvEventWriter writer(out);
+  CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);
   writer.close();
 }

@@ -19,6 +19,7 @@ namespace {
 void read_millis(const YamlReader& yaml, std::string_view key, std::int64_t& us) {
   double ms = static_cast<double>(us) / 1000.0;
   yaml.read(key, ms);
+  if (!(std::abs(ms) <= 1e9)) yaml.fail(key, "must be a finite number of milliseconds");
   us = static_cast<std::int64_t>(std::llround(ms * 1000.0));
 }
 
@@ -132,8 +133,12 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
     if (yaml.has("gyro_bias")) {
       const cv::FileNode bias = yaml.node("gyro_bias");
       if (!bias.isSeq() || bias.size() != 3) yaml.fail("gyro_bias", "must be a sequence of 3 numbers (rad/s)");
-      for (int i = 0; i < 3; ++i) c.gyro_bias[i] = static_cast<double>(bias[i]);
+      for (int i = 0; i < 3; ++i) {
+        if (!bias[i].isInt() && !bias[i].isReal()) yaml.fail("gyro_bias", "must be a sequence of 3 numbers (rad/s)");
+        c.gyro_bias[i] = static_cast<double>(bias[i]);
+      }
     }
+    yaml.reject_unknown_keys();
   } catch (const cv::Exception& e) {
     yaml.fail("malformed value: " + std::string(e.err));
   }

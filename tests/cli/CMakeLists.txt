@@ -10,6 +10,7 @@ set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "info")
 
 add_test(NAME cli_contract
   COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} "-DRUNNER=${EVALT_RUNNER}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
+          -DDATA=${PROJECT_SOURCE_DIR}/data
           -P ${CLI_DIR}/cli_contract_test.cmake)
 
 # End to end: simulate a short flight, run the pipeline, check the report and the trace; then

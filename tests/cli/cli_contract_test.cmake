@@ -43,6 +43,13 @@ expect_run(info_missing 2 "" "absent.csv: cannot open" info ${WORK}/absent.csv)
 expect_run(unknown_option 2 "" "evalt: " info --no-such-flag ${WORK}/good.csv)
 expect_run(unknown_command 2 "" "evalt: " frobnicate)
 expect_run(version 0 "evalt 0\\.1\\.0" "" --version)
+# No command at all is a usage error: the help goes to stderr, exit 2.
+execute_process(COMMAND ${RUNNER_LIST} ${EVALT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "Subcommands:")
+  message(SEND_ERROR "no arguments: rc=${rc} (want 2 and the help on stderr)\n${err}")
+endif()
+# A binary file where text is expected: its bytes are escaped, the message stays one line.
+expect_run(binary_as_events 2 "" "\\\\x[0-9a-f][0-9a-f]" info ${DATA}/px4-fixedwing-ulog/log_52_2021-5-22-12-42-56.ulg)
 
 # AEDAT4: convert CSV -> AEDAT4 -> CSV keeps the events exactly; info reads the table.
 expect_run(convert_to_aedat4 0 "" "" convert ${WORK}/good.csv ${WORK}/good.aedat4 --width 16 --height 8)
@@ -55,6 +62,15 @@ endif()
 expect_run(convert_zstd 0 "" "" convert ${WORK}/good.csv ${WORK}/good_zstd.aedat4 --compression zstd)
 expect_run(info_zstd_json 0 "\"compression\": \"zstd\".*\"width\": 10,[ \n]*\"height\": 8" "" info --json ${WORK}/good_zstd.aedat4)
 expect_run(convert_bad_compression 2 "" "unknown AEDAT4 compression 'gzip'" convert ${WORK}/good.csv ${WORK}/x.aedat4 --compression gzip)
+# TXT output is the TXT layout; a size must be whole and positive; an unknown extension is refused.
+expect_run(convert_to_txt 0 "" "" convert ${WORK}/good.aedat4 ${WORK}/good_out.txt)
+file(READ ${WORK}/good_out.txt txt)
+if(NOT txt STREQUAL "1.000000 3 4 1\n1.500000 9 2 0\n3.000000 0 7 1\n")
+  message(SEND_ERROR "convert to .txt wrote:\n${txt}")
+endif()
+expect_run(convert_negative_width 2 "" "--width must be in \\[1, 65535\\], got -5" convert ${WORK}/good.csv ${WORK}/w.aedat4 --width -5 --height 8)
+expect_run(convert_half_size 2 "" "give both --width and --height" convert ${WORK}/good.csv ${WORK}/w.aedat4 --width 16)
+expect_run(convert_unknown_extension 2 "" "name it .aedat4, .csv or .txt" convert ${WORK}/good.csv ${WORK}/out.evt)
 
 # A damaged AEDAT4 file: one line naming the byte offset, exit 2, and no partial output.
 file(WRITE ${WORK}/bad.aedat4 "#!AER-DAT4.0\r\nZZZZ this is not a flatbuffer at all")

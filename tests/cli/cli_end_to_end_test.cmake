@@ -114,7 +114,20 @@ expect_bad(bad_efps "--efps must be 100..15000" simulate --out ${B}/sim --efps 5
 file(WRITE ${B}/trace_bad.csv "t_us,window_ms,events,altitude_m\n1000,20,5,12.5\n2000,20,5,tall\n")
 expect_bad(eval_bad_trace "trace_bad.csv:3: bad value 'tall'" eval --trace ${B}/trace_bad.csv --rtk ${F}/rtk.csv)
 expect_bad(bench_no_flight "nowhere: not a flight folder" bench --flight ${B}/nowhere --rates 1 --windows 20)
-expect_bad(bench_bad_rate "bench: bad case" bench --flight ${DATA}/flight-tiny --rates 0 --windows 20 --threads 1)
+expect_bad(bench_bad_rate "--rates must be in" bench --flight ${DATA}/flight-tiny --rates 0 --windows 20 --threads 1)
+# Every numeric option is range-checked, before any work.
+foreach(duration -1 0 nan)
+  expect_bad(simulate_duration_${duration} "--duration must be in" simulate --out ${B}/sim --duration ${duration})
+endforeach()
+expect_bad(simulate_width "--width must be in" simulate --out ${B}/sim --width 0)
+expect_bad(run_threads "--threads must be in \\[0, 64\\], got 1000" run --flight ${F} --threads 1000)
+expect_bad(bench_threads "--threads must be in" bench --flight ${DATA}/flight-tiny --threads 0 --rates 1 --windows 20)
+# An output that cannot be written is found before the run, not after it has written the trace.
+expect_bad(report_unwritable "no_such_dir/report.json: cannot create output file" run --flight ${F} --out ${B}/trace.csv
+           --report ${B}/no_such_dir/report.json)
+if(EXISTS ${B}/sim)
+  message(SEND_ERROR "a rejected simulate wrote ${B}/sim")
+endif()
 foreach(out trace.csv report.json)
   if(EXISTS ${B}/${out})
     message(SEND_ERROR "a failed run left ${out} behind")

@@ -70,6 +70,7 @@ TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
       {replace("cx: 318", "cx: 900"), "cx must lie in [0, width]"},
       {replace("tilt_deg: 45", "tilt_deg: 120"), "tilt_deg must be -90..90"},
       {replace("dist: [0, 0, 0, 0, 0]", "dist: [0, 0, 0]"), "key 'dist' must be a sequence of 5"},
+      {good + "tilt: 30\n", "unknown key 'tilt' (did you mean 'tilt_deg'?)"},
       {good + "R_cam_imu: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [2, 0, 0, 0, 1, 0, 0, 0, 1]\n",
        "R_cam_imu must be a rotation matrix"},
       {good + "R_cam_imu: !!opencv-matrix\n  rows: 2\n  cols: 2\n  dt: d\n  data: [1, 0, 0, 1]\n",

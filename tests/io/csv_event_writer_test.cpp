@@ -21,6 +21,24 @@ TEST(CsvEventWriter, WritesTheContractLayoutExactly) {
   EXPECT_EQ(test::read_text(path), "t,x,y,p\n1633953690975950,345,259,1\n7,0,0,0\n");
 }
 
+TEST(CsvEventWriter, WritesTxtInExactSeconds) {
+  test::TempDir dir;
+  const auto path = dir / "events.txt";
+  CsvEventWriter writer(path, EventTextLayout::txt_seconds);
+  const Event events[] = {{.t = 7, .x = 0, .y = 0},
+                          {.t = 2'000'000, .x = 1, .y = 2, .polarity = 1},
+                          {.t = 1633953690975950, .x = 345, .y = 259, .polarity = 1}};
+  writer.write(events);
+  writer.close();
+  EXPECT_EQ(test::read_text(path), "0.000007 0 0 0\n2.000000 1 2 1\n1633953690.975950 345 259 1\n");
+  // ...which the reader takes back to the microsecond.
+  CsvEventReader reader(path);
+  EventBuffer back, batch;
+  while (reader.read(batch)) back.insert(back.end(), batch.begin(), batch.end());
+  ASSERT_EQ(back.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(back[i], events[i]);
+}
+
 TEST(CsvEventWriter, RoundTripsThroughTheReader) {
   test::TempDir dir;
   std::mt19937 rng(3);

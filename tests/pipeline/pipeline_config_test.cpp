@@ -82,7 +82,7 @@ TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
 TEST(PipelineConfig, BadValuesNameFileAndKey) {
   test::TempDir dir;
   const std::pair<std::string, std::string> cases[] = {
-      {"tracker:\n  window: big\n", "key 'tracker.window' must be a number"},
+      {"tracker:\n  window: big\n", "key 'tracker.window' must be an integer"},
       {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
       {"adaptive_slicing:\n  min_window_ms: 30\n", "PIAdaptiveSlicer"},
@@ -94,6 +94,12 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
        "key 'accumulator.encoding' unknown edge encoding 'signed' (count, polarity)"},
       {"sensors:\n  max_telemetry_gap_ms: 0\n", "max_telemetry_gap_us must be > 0"},
       {"sensors:\n  forget_above_samples: -1\n", "sensors.forget_above_samples"},
+      {"slicer:\n  window_msx: 5\n", "unknown key 'slicer.window_msx' (did you mean 'slicer.window_ms'?)"},
+      {"trackr:\n  window: 31\n", "unknown key 'trackr'"},
+      {"slicer: 5\n", "key 'slicer' must be a block of keys"},
+      {"features:\n  max_corners: 15.5\n", "key 'features.max_corners' must be an integer"},
+      {"slicer:\n  window_ms: 1e300\n", "key 'slicer.window_ms' must be a finite number of milliseconds"},
+      {"gyro_bias: [0, \"x\", 0]\n", "gyro_bias"},
   };
   for (const auto& [text, expected] : cases) {
     const auto p = dir.write("config.yaml", "%YAML:1.0\n" + text);

@@ -38,4 +38,9 @@ private:
   std::FILE* file_ = nullptr;
 };
 
+/// Checks now that `path` can be written the way `AtomicOutputFile` writes it (its folder
+/// exists and takes a new file; the path is not a folder), so that a long run fails before its
+/// work rather than after it. Throws `InputError` naming the path; leaves nothing behind.
+void check_output_path(const std::filesystem::path& path);
+
 }  // namespace evalt

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Streaming writer for the contract's events CSV (`t,x,y,p`, t in microseconds, p 0/1).
+/// Streaming writer for the contract's text event files: CSV (`t,x,y,p` with a header, t in
+/// microseconds) or TXT (`t x y p` without a header, t in seconds with six decimals, exact).
 
 #include <filesystem>
 #include <string>
@@ -10,12 +11,16 @@
 
 namespace evalt {
 
+/// The two text layouts of the file contract.
+enum class EventTextLayout { csv_microseconds, txt_seconds };
+
 /// Writes events as they come, in constant memory. The file appears under its final name
 /// only on `close()`; destroyed before that, it leaves nothing behind.
 class CsvEventWriter final {
 public:
   /// Creates the output; throws `InputError` when the path cannot be written.
-  explicit CsvEventWriter(const std::filesystem::path& path);
+  explicit CsvEventWriter(const std::filesystem::path& path,
+                          EventTextLayout layout = EventTextLayout::csv_microseconds);
 
   /// Appends events (any batch size).
   void write(EventView events);
@@ -26,6 +31,7 @@ private:
   void flush();
 
   AtomicOutputFile file_;
+  EventTextLayout layout_;
   std::string buffer_;
 };
 

@@ -50,9 +50,10 @@ struct EventFileConversion {
   std::optional<cv::Size> resolution;
 };
 
-/// Converts events between AEDAT4 and CSV, by the output's extension, streaming in constant
-/// memory. AEDAT4 to AEDAT4 carries the IMU stream over. Throws `InputError` (bad input, an
-/// unwritable output) or `ConfigError` (a bad choice); the output appears only when complete.
+/// Converts events between AEDAT4, CSV and TXT, by the output's extension (`.aedat4`, `.csv`,
+/// `.txt`; any other is a `ConfigError`), streaming in constant memory. AEDAT4 to AEDAT4
+/// carries the IMU stream over. Throws `InputError` (bad input, an unwritable output) or
+/// `ConfigError` (a bad choice); the output appears only when complete.
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion = {});
 
