@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/version.hpp"
 
@@ -71,6 +72,7 @@ void evalt::app::check_range(const char* option, double value, double lo, double
 int main(int argc, char** argv) {
   // Errors reach the user as one line of ours; OpenCV's own warnings would add lines to stderr.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  evalt::remove_partial_outputs_on_interrupt();
   CLI::App app{"evalt: altitude above ground from an event camera's optical flow"};
   app.set_version_flag("--version", std::string("evalt ") + EVALT_VERSION);
   app.require_subcommand(0, 1);

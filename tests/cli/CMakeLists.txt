@@ -19,3 +19,10 @@ add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} "-DRUNNER=${EVALT_RUNNER}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/e2e
           -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CLI_DIR}/cli_end_to_end_test.cmake)
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
+
+# SIGINT and SIGTERM remove the partial output and exit 130 and 143.
+find_program(BASH bash)
+if(BASH AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME cli_interrupt COMMAND ${BASH} ${CLI_DIR}/interrupt_test.sh ${EVALT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/interrupt)
+  set_tests_properties(cli_interrupt PROPERTIES TIMEOUT 120)
+endif()

@@ -70,6 +70,28 @@ if(NOT txt STREQUAL "1.000000 3 4 1\n1.500000 9 2 0\n3.000000 0 7 1\n")
 endif()
 expect_run(convert_negative_width 2 "" "--width must be in \\[1, 65535\\], got -5" convert ${WORK}/good.csv ${WORK}/w.aedat4 --width -5 --height 8)
 expect_run(convert_half_size 2 "" "give both --width and --height" convert ${WORK}/good.csv ${WORK}/w.aedat4 --width 16)
+# Outputs that are not regular files: a FIFO is written in place (a reader gets the events), a
+# link is followed (the link stays, the file it names is written).
+file(REMOVE ${WORK}/fifo.csv ${WORK}/fifo_captured.csv)
+execute_process(COMMAND mkfifo ${WORK}/fifo.csv)
+string(REPLACE "|" " " runner_words "${RUNNER}")
+execute_process(COMMAND sh -c "cat ${WORK}/fifo.csv > ${WORK}/fifo_captured.csv & ${runner_words} ${EVALT} convert ${WORK}/good.csv ${WORK}/fifo.csv; rc=$?; wait; exit $rc"
+                RESULT_VARIABLE rc)
+file(READ ${WORK}/fifo_captured.csv captured)
+if(NOT rc EQUAL 0 OR NOT captured STREQUAL "t,x,y,p\n1000000,3,4,1\n1500000,9,2,0\n3000000,0,7,1\n")
+  message(SEND_ERROR "convert into a FIFO: rc=${rc}, the reader got:\n${captured}")
+endif()
+execute_process(COMMAND test -p ${WORK}/fifo.csv RESULT_VARIABLE still_fifo)
+if(NOT still_fifo EQUAL 0)
+  message(SEND_ERROR "convert replaced the FIFO with a file")
+endif()
+file(WRITE ${WORK}/real.csv "old")
+file(CREATE_LINK real.csv ${WORK}/link.csv SYMBOLIC)
+expect_run(convert_into_link 0 "" "" convert ${WORK}/good.csv ${WORK}/link.csv)
+file(READ ${WORK}/real.csv linked)
+if(NOT IS_SYMLINK ${WORK}/link.csv OR NOT linked MATCHES "^t,x,y,p\n1000000")
+  message(SEND_ERROR "convert into a link: the link was replaced or its file not written")
+endif()
 expect_run(convert_unknown_extension 2 "" "name it .aedat4, .csv or .txt" convert ${WORK}/good.csv ${WORK}/out.evt)
 
 # A damaged AEDAT4 file: one line naming the byte offset, exit 2, and no partial output.

@@ -367,6 +367,8 @@ std::string header_bytes(Aedat4Compression compression, std::int64_t table_posit
 }  // namespace
 
 Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config) : config_(std::move(config)), file_(path) {
+  // The header's data-table position is patched in at the end.
+  if (!file_.seekable()) throw InputError(path.string(), "AEDAT4 output must be a regular file, not a stream");
   if (config_.events_per_packet < 1) throw ConfigError("Aedat4Writer: events_per_packet must be >= 1");
   if (config_.resolution.width < 1 || config_.resolution.height < 1 || config_.resolution.width > 32767 ||
       config_.resolution.height > 32767) {
