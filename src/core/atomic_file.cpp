@@ -62,15 +62,20 @@ std::filesystem::path follow_links(std::filesystem::path p) {
   return p;
 }
 
+/// How an output path is written: whether it is an existing stream (device, FIFO, socket),
+/// written in place. A folder in the way is an error naming `path`.
+bool is_stream_output(const std::filesystem::path& path, const std::filesystem::path& target) {
+  struct stat st {};
+  if (::stat(target.c_str(), &st) != 0) return false;  // a new file
+  if (S_ISDIR(st.st_mode)) throw InputError(path.string(), "cannot write: it is a folder");
+  return !S_ISREG(st.st_mode);
+}
+
 }  // namespace
 
 AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)) {
   target_ = follow_links(path_);
-  struct stat st {};
-  if (::stat(target_.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) throw InputError(path_.string(), "cannot write: it is a folder");
-    in_place_ = !S_ISREG(st.st_mode);  // a device, FIFO or socket is written, not replaced
-  }
+  in_place_ = is_stream_output(path_, target_);  // a device, FIFO or socket is written, not replaced
   if (in_place_) {
     file_ = std::fopen(target_.c_str(), "wb");
   } else {
@@ -138,14 +143,9 @@ void AtomicOutputFile::commit() {
 }
 
 void check_output_path(const std::filesystem::path& path) {
-  const std::filesystem::path target = follow_links(path);
-  struct stat st {};
-  if (::stat(target.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) throw InputError(path.string(), "cannot write: it is a folder");
-    // A device or FIFO is checked by opening it when the run writes it: opening a FIFO now would
-    // block until a reader comes, and writing nothing to a device could already do something.
-    if (!S_ISREG(st.st_mode)) return;
-  }
+  // A device or FIFO is checked by opening it when the run writes it: opening a FIFO now would
+  // block until a reader comes, and writing nothing to a device could already do something.
+  if (is_stream_output(path, follow_links(path))) return;
   const AtomicOutputFile probe(path);  // created and, uncommitted, removed again
 }
 

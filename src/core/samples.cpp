@@ -17,15 +17,9 @@ std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us) {
 
 void shift_times(FlightLogs& logs, std::int64_t offset_us) {
   // Check all three before changing any, so that an error leaves the logs as they were.
-  const auto check = [&](const auto& samples) {
-    if (!samples.empty()) {
-      shifted_time(samples.front().t, offset_us);
-      shifted_time(samples.back().t, offset_us);
-    }
-  };
-  check(logs.imu);
-  check(logs.telemetry);
-  check(logs.truth);
+  check_shift(logs.imu, offset_us);
+  check_shift(logs.telemetry, offset_us);
+  check_shift(logs.truth, offset_us);
   shift_times(logs.imu, offset_us);
   shift_times(logs.telemetry, offset_us);
   shift_times(logs.truth, offset_us);

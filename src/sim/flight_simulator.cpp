@@ -60,8 +60,7 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   return cam;
 }
 
-FlightSimulator::FlightSimulator(Config config)
-    : config_(std::move(config)), started_(std::chrono::steady_clock::now()) {
+FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
   if (!(config_.max_step_px > 0) || config_.min_step_us < 1 || config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
@@ -133,7 +132,7 @@ double FlightSimulator::progress() const noexcept {
 SimulationSummary FlightSimulator::summary() const {
   SimulationSummary s = summary_;
   s.simulated_s = static_cast<double>(t_us_) * 1e-6;
-  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  s.wall_s = wall_.ms() * 1e-3;
   return s;
 }
 

@@ -51,13 +51,18 @@ std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us);
 /// Adds `offset_us` to every timestamp of the logs (another clock's offset to the events').
 /// Throws `ConfigError` (and changes nothing) when a timestamp would leave the int64 range.
 void shift_times(FlightLogs& logs, std::int64_t offset_us);
+/// Throws like `shifted_time` when shifting the (time-ordered) `samples` would overflow: the
+/// two ends bound every sum.
+template <class Sample>
+void check_shift(const std::vector<Sample>& samples, std::int64_t offset_us) {
+  if (samples.empty()) return;
+  shifted_time(samples.front().t, offset_us);
+  shifted_time(samples.back().t, offset_us);
+}
 /// The same for one log.
 template <class Sample>
 void shift_times(std::vector<Sample>& samples, std::int64_t offset_us) {
-  if (samples.empty() || offset_us == 0) return;
-  // Timestamps are ordered, so the two ends bound every sum.
-  shifted_time(samples.front().t, offset_us);
-  shifted_time(samples.back().t, offset_us);
+  check_shift(samples, offset_us);
   for (auto& s : samples) s.t += offset_us;
 }
 

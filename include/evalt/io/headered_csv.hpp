@@ -49,7 +49,6 @@ public:
   std::optional<double> optional_number(std::size_t i);
   /// Optional column `i` as text; empty when the column is absent.
   std::string_view optional_text(std::size_t i) const;
-  bool has_optional(std::size_t i) const noexcept { return optional_[i] != absent; }
 
   /// Throws `InputError` at the current line.
   [[noreturn]] void fail(const std::string& message) const;

@@ -4,7 +4,6 @@
 /// events as a stream pulled step by step, the logs whole. `evalt simulate` writes one as a
 /// flight folder (`evalt/io/flight_folder.hpp`); tests and `evalt bench` use it directly.
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -16,6 +15,7 @@
 
 #include "evalt/core/event_source.hpp"
 #include "evalt/core/samples.hpp"
+#include "evalt/core/stopwatch.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/sim/event_camera.hpp"
 #include "evalt/sim/trajectory.hpp"
@@ -105,7 +105,7 @@ private:
   std::unique_ptr<SceneRenderer> renderer_;
   std::unique_ptr<EventCamera> sensor_;
   FlightLogs logs_;
-  std::chrono::steady_clock::time_point started_;
+  Stopwatch wall_;  // since construction
   std::int64_t end_us_ = 0;
   std::int64_t t_us_ = 0;  // simulated so far, from the flight's start
   cv::Mat log_image_;
