@@ -3,6 +3,7 @@
 // library call and prints the result.
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,9 @@ Command add_bench_command(CLI::App& app);
 
 /// True when stderr is a terminal (progress lines are for people, not for logs).
 bool stderr_is_terminal();
+
+/// Prints "warning: <file>: <message>" to stderr: the run goes on, but the user must know.
+void warn(const std::string& file, const std::string& message);
 
 /// Throws `ConfigError` "<option> must be in [lo, hi], got <value>" unless lo <= value <= hi
 /// (so NaN fails too).

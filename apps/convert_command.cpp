@@ -21,6 +21,8 @@ Command add_convert_command(CLI::App& app) {
   cli->add_option("OUT", o->out, "output event file (.aedat4, .csv or .txt)")->required();
   cli->add_option("--compression", o->conversion.compression, "AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high")
       ->capture_default_str();
+  cli->add_flag("--salvage", o->conversion.salvage,
+                "AEDAT4 input: convert what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
   cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
   return {cli, [o, cli] {
@@ -31,6 +33,7 @@ Command add_convert_command(CLI::App& app) {
               check_range("--height", o->height, 1, 65535);
               o->conversion.resolution = cv::Size(o->width, o->height);
             }
+            o->conversion.on_salvaged = [in = o->in](const std::string& summary) { warn(in, summary); };
             convert_event_file(o->in, o->out, o->conversion);
           }};
 }

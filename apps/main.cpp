@@ -62,6 +62,10 @@ std::string one_line(std::string_view text) {
 
 bool evalt::app::stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
 
+void evalt::app::warn(const std::string& file, const std::string& message) {
+  std::cerr << "evalt: warning: " << one_line(file + ": " + message) << '\n';
+}
+
 void evalt::app::check_range(const char* option, double value, double lo, double hi) {
   if (value >= lo && value <= hi) return;
   char text[160];

@@ -24,6 +24,7 @@ Command add_run_command(CLI::App& app) {
     int threads = 0;  // 0: as the config says
     std::int64_t time_offset_us = 0;
     double min_gt_m = 1.0;
+    bool salvage = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
@@ -46,6 +47,8 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--time-offset-us", o->time_offset_us, "added to the IMU, telemetry and RTK timestamps")
       ->capture_default_str();
+  cli->add_flag("--salvage", o->salvage,
+                "AEDAT4 events: run on what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
   return {cli, [o] {
@@ -55,13 +58,17 @@ Command add_run_command(CLI::App& app) {
               if (!out->empty()) check_output_path(*out);  // before the run, not after it
             }
             const FlightFiles files = resolve_flight_files(o->flight, o->files);
-            RecordedFlight flight = read_flight(files, o->time_offset_us);
+            const bool tty = stderr_is_terminal();
+            EventFileOptions events{.salvage = o->salvage, .on_salvaged = [&](const std::string& summary) {
+                                      if (tty) std::fputc('\n', stderr);  // after the progress line
+                                      warn(files.events.string(), summary);
+                                    }};
+            RecordedFlight flight = read_flight(files, o->time_offset_us, std::move(events));
             PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
             if (o->threads >= 1) {
               set_threads(config, o->threads);
               cv::setNumThreads(opencv_threads_for(o->threads));
             }
-            const bool tty = stderr_is_terminal();
             const auto& telemetry = flight.logs.telemetry;
             const double span = static_cast<double>(telemetry.back().t - telemetry.front().t);
             FlightRunOptions options{.video_dir = o->video, .progress = {}};

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+#include <utility>
 
 #include "bench_events.hpp"
 
@@ -13,21 +14,23 @@ namespace {
 
 constexpr std::size_t n_events = 4'000'000;
 
-const std::filesystem::path& file_for(evalt::Aedat4Compression c) {
-  static std::map<evalt::Aedat4Compression, std::filesystem::path> files;
-  auto& p = files[c];
+const std::filesystem::path& file_for(evalt::Aedat4Compression c, bool checksums) {
+  static std::map<std::pair<evalt::Aedat4Compression, bool>, std::filesystem::path> files;
+  auto& p = files[{c, checksums}];
   if (p.empty()) {
-    p = std::filesystem::temp_directory_path() / ("evalt_bench_" + std::string(evalt::to_string(c)) + ".aedat4");
+    p = std::filesystem::temp_directory_path() /
+        ("evalt_bench_" + std::string(evalt::to_string(c)) + (checksums ? "" : "_plain") + ".aedat4");
     // Realistic packets: DV writes one per few milliseconds; at 20 MEPS that is ~20k events.
-    evalt::Aedat4Writer writer(p, {.compression = c, .events_per_packet = 20'000});
+    evalt::Aedat4Writer writer(p, {.compression = c, .events_per_packet = 20'000, .frame_checksums = checksums});
     writer.write_events(evalt::bench::make_events(n_events, evalt::bench::Layout::clustered));
     writer.close();
   }
   return p;
 }
 
-void BM_Aedat4Decode(benchmark::State& state, evalt::Aedat4Compression c) {
-  const auto& path = file_for(c);
+// Our files carry frame checksums, which the reader verifies; DV's do not ("plain").
+void BM_Aedat4Decode(benchmark::State& state, evalt::Aedat4Compression c, bool checksums) {
+  const auto& path = file_for(c, checksums);
   evalt::EventBuffer batch;
   std::int64_t seen = 0;
   for (auto _ : state) {
@@ -55,8 +58,10 @@ void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Aedat4Decode, none, evalt::Aedat4Compression::none)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Aedat4Decode, lz4, evalt::Aedat4Compression::lz4)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Aedat4Decode, zstd, evalt::Aedat4Compression::zstd)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, none, evalt::Aedat4Compression::none, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, lz4, evalt::Aedat4Compression::lz4, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, lz4_plain, evalt::Aedat4Compression::lz4, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, zstd, evalt::Aedat4Compression::zstd, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, zstd_plain, evalt::Aedat4Compression::zstd, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Aedat4Encode, lz4, evalt::Aedat4Compression::lz4)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Aedat4Encode, zstd, evalt::Aedat4Compression::zstd)->Unit(benchmark::kMillisecond);

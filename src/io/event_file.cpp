@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <string>
+#include <utility>
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -27,18 +28,23 @@ struct EventFileReader::State {
   std::optional<CsvEventReader> csv;
   std::optional<Aedat4Reader> aedat;
   cv::Size resolution{0, 0};
+  std::function<void(const std::string&)> on_salvaged;
 };
 
-EventFileReader::EventFileReader(const std::filesystem::path& path, std::optional<cv::Size> resolution)
+EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOptions options)
     : state_(std::make_unique<State>()) {
   if (is_aedat4_path(path)) {
-    state_->aedat.emplace(path);
-    if (const auto* s = state_->aedat->event_stream()) state_->resolution = s->resolution;
+    state_->aedat.emplace(path, Aedat4ReaderConfig{.salvage = options.salvage});
+    const auto* s = state_->aedat->event_stream();
+    // Damage to the header's XML can leave no stream: that is no file of events, not an empty one.
+    if (s == nullptr) throw InputError(path.string(), "the header declares no event stream (type 'EVTS')");
+    state_->resolution = s->resolution;
+    state_->on_salvaged = std::move(options.on_salvaged);
   } else {
     CsvEventReaderConfig c;
-    if (resolution) c.resolution = *resolution;
+    if (options.resolution) c.resolution = *options.resolution;
     state_->csv.emplace(path, c);
-    state_->resolution = resolution.value_or(cv::Size(0, 0));
+    state_->resolution = options.resolution.value_or(cv::Size(0, 0));
   }
 }
 
@@ -47,7 +53,13 @@ EventFileReader::EventFileReader(EventFileReader&&) noexcept = default;
 EventFileReader& EventFileReader::operator=(EventFileReader&&) noexcept = default;
 
 bool EventFileReader::read(EventBuffer& batch) {
-  return state_->aedat ? state_->aedat->read_events(batch) : state_->csv->read(batch);
+  if (!state_->aedat) return state_->csv->read(batch);
+  if (state_->aedat->read_events(batch)) return true;
+  if (state_->on_salvaged) {
+    const std::string summary = state_->aedat->salvage_summary();
+    if (!summary.empty()) std::exchange(state_->on_salvaged, nullptr)(summary);
+  }
+  return false;
 }
 cv::Size EventFileReader::resolution() const noexcept { return state_->resolution; }
 bool EventFileReader::is_aedat4() const noexcept { return state_->aedat.has_value(); }
@@ -62,7 +74,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     const Aedat4Compression compression = parse_aedat4_compression(conversion.compression);
     cv::Size size = conversion.resolution.value_or(cv::Size(0, 0));
     if (size.width == 0) {
-      EventFileReader probe(in);
+      EventFileReader probe(in, {.salvage = conversion.salvage});
       size = probe.resolution();
       if (size.width == 0) {
         int max_x = 0, max_y = 0;
@@ -75,10 +87,11 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
         size = {max_x + 1, max_y + 1};
       }
     }
-    EventFileReader reader(in, conversion.resolution);
+    EventFileReader reader(in, {conversion.resolution, conversion.salvage, conversion.on_salvaged});
+    const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
     Aedat4Writer writer(out, {.compression = compression, .resolution = size});
     while (reader.read(batch)) writer.write_events(batch);
-    writer.write_imu(reader.imu());
+    writer.write_imu(imu);
     writer.close();
     return;
   }
@@ -86,7 +99,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
   if (ext != ".csv" && ext != ".txt") {
     throw ConfigError("cannot tell the output format of '" + out.string() + "': name it .aedat4, .csv or .txt");
   }
-  EventFileReader reader(in, conversion.resolution);
+  EventFileReader reader(in, {conversion.resolution, conversion.salvage, conversion.on_salvaged});
   CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);
   writer.close();

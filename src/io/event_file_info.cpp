@@ -14,8 +14,9 @@ namespace evalt {
 
 namespace {
 
-EventFileInfo describe_aedat4(const std::filesystem::path& path, bool decode) {
-  Aedat4Reader reader(path);
+EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOptions options) {
+  Aedat4Reader reader(path, {.salvage = options.salvage});
+  const bool decode = options.decode || options.salvage;
   EventFileInfo info;
   info.format = "aedat4";
   info.compression = std::string(to_string(reader.compression()));
@@ -65,13 +66,14 @@ EventFileInfo describe_aedat4(const std::filesystem::path& path, bool decode) {
     }
     if (info.imu_samples < 0 || decode) info.imu_samples = static_cast<std::int64_t>(reader.read_imu().size());
   }
+  info.salvaged = reader.salvage_summary();
   return info;
 }
 
 }  // namespace
 
-EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode) {
-  if (is_aedat4_path(path)) return describe_aedat4(path, decode);
+EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileInfoOptions options) {
+  if (is_aedat4_path(path)) return describe_aedat4(path, options);
   CsvEventReader reader(path);
   EventFileInfo info;
   info.format = reader.layout() == CsvEventReader::Layout::csv_microseconds ? "csv" : "txt";
@@ -127,6 +129,7 @@ std::string event_file_info_text(const std::string& file, const EventFileInfo& i
     add("mean rate:   %.3f MEPS\n", info.mean_meps());
   }
   if (info.format == "aedat4") add("imu samples: %lld\n", ll(info.imu_samples));
+  if (!info.salvaged.empty()) out += "salvaged:    " + info.salvaged + "\n";
   return out;
 }
 
@@ -147,6 +150,7 @@ std::string event_file_info_json(const std::string& file, const EventFileInfo& i
   j["duration_s"] = info.duration_s();
   j["mean_meps"] = info.mean_meps();
   j["imu_samples"] = info.imu_samples;
+  j["salvaged"] = info.salvaged.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(info.salvaged);
   j["streams"] = nlohmann::ordered_json::array();
   for (const auto& s : info.streams) {
     j["streams"].push_back({{"id", s.id},

@@ -97,14 +97,15 @@ FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& give
   return files;
 }
 
-RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us) {
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us, EventFileOptions events) {
   if (files.events.empty()) throw ConfigError("read_flight: no events file given");
   if (files.camera.empty()) throw ConfigError("read_flight: no camera file given");
   if (files.telemetry.empty()) throw ConfigError("read_flight: no telemetry file given");
   RecordedFlight flight;
   flight.files = files;
   flight.camera = read_camera_yaml(files.camera);
-  EventFileReader reader(files.events, flight.camera.resolution);
+  events.resolution = flight.camera.resolution;
+  EventFileReader reader(files.events, std::move(events));
   if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
     throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) +
                                                 " but the camera YAML says " + size_text(flight.camera.resolution));

@@ -100,6 +100,27 @@ expect_run(info_damaged_aedat4 2 "" "bad.aedat4: byte 14: " info ${WORK}/bad.aed
 expect_run(convert_damaged_aedat4 2 "" "bad.aedat4: byte 14: " convert ${WORK}/bad.aedat4 ${WORK}/from_bad.csv)
 file(WRITE ${WORK}/text.aedat4 "t,x,y,p\n1000000,3,4,1\n1500000,9,2,0\n")
 expect_run(info_not_aedat4 2 "" "text.aedat4: byte 0: not an AEDAT 4.0 file" info ${WORK}/text.aedat4)
+# A recording cut short (`head -c`): exit 2 naming where it ends, unless --salvage, which reads
+# the whole packets and says how much in one warning line.
+execute_process(COMMAND head -c 1190063 ${DATA}/davis346-aestream/davis.aedat4 OUTPUT_FILE ${WORK}/cut.aedat4)
+expect_run(info_cut_aedat4 2 "" "cut.aedat4: byte 1190063: truncated file" info ${WORK}/cut.aedat4)
+expect_run(info_salvage 0 "events: +117667 .*salvaged: +salvaged 117667 events from 13 whole event packets" ""
+           info --salvage ${WORK}/cut.aedat4)
+expect_run(convert_cut_aedat4 2 "" "cut.aedat4: byte 1190063: truncated file" convert ${WORK}/cut.aedat4 ${WORK}/cut.csv)
+if(EXISTS ${WORK}/cut.csv)
+  message(SEND_ERROR "a failed convert left cut.csv behind")
+endif()
+expect_run(convert_salvage 0 "" "^evalt: warning: [^\n]*cut.aedat4: salvaged 117667 events[^\n]*\n$"
+           convert --salvage ${WORK}/cut.aedat4 ${WORK}/cut.csv)
+file(MAKE_DIRECTORY ${WORK}/cut_flight)
+foreach(f camera.yaml imu.csv rtk.csv telemetry.csv)
+  file(COPY ${DATA}/flight-tiny/${f} DESTINATION ${WORK}/cut_flight)
+endforeach()
+execute_process(COMMAND head -c 461273 ${DATA}/flight-tiny/events.aedat4 OUTPUT_FILE ${WORK}/cut_flight/events.aedat4)
+expect_run(run_cut_aedat4 2 "" "events.aedat4: byte 461273: truncated file" run --flight ${WORK}/cut_flight)
+expect_run(run_salvage 0 "MRE" "warning: [^\n]*events.aedat4: salvaged [0-9]+ events from [0-9]+ whole event packets; [^\n]* 1 damaged packet skipped\n$"
+           run --salvage --flight ${WORK}/cut_flight)
+
 # A CSV whose last line is bad: convert stops with exit 2 and leaves no output behind.
 file(WRITE ${WORK}/late_bad.csv "t,x,y,p\n1,1,1,1\n2,2,2,0\n3,x,3,1\n")
 expect_run(convert_late_error 2 "" "late_bad.csv:4: bad x" convert ${WORK}/late_bad.csv ${WORK}/late.aedat4 --width 8 --height 8)

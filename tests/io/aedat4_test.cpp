@@ -11,6 +11,7 @@
 
 #include "aedat4_schema_generated.h"
 #include "evalt/core/error.hpp"
+#include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
 #include "test_util.hpp"
 
@@ -50,6 +51,16 @@ std::vector<ImuSample> make_imu(std::size_t n) {
 std::string bytes_of(const std::filesystem::path& p) { return test::read_text(p); }
 
 void write_bytes(const std::filesystem::path& p, const std::string& b) { std::ofstream(p, std::ios::binary) << b; }
+
+/// Flips the bits of `mask` at byte `at` of the file, in place: twice restores it.
+void flip_in_place(const std::filesystem::path& p, std::size_t at, int mask) {
+  std::fstream f(p, std::ios::binary | std::ios::in | std::ios::out);
+  char c = 0;
+  f.seekg(static_cast<std::streamoff>(at));
+  f.get(c);
+  f.seekp(static_cast<std::streamoff>(at));
+  f.put(static_cast<char>(c ^ mask));
+}
 
 std::string error_of(const std::filesystem::path& p, Aedat4ReaderConfig c = {}) {
   try {
@@ -110,14 +121,36 @@ TEST(Aedat4Reader, RealDavisRecordingHasItsPublishedContents) {
   EXPECT_FALSE(reader.read_triggers().empty());
 }
 
-TEST(Aedat4Reader, LinearScanMatchesTheDataTable) {
+/// `bytes` with its IOHeader rebuilt to declare the data table at `table_position` (same
+/// streams and compression); the packets move with the header's new size.
+std::string with_table_position(const std::string& bytes, std::int64_t table_position) {
+  std::uint32_t size = 0;
+  std::memcpy(&size, bytes.data() + 14, 4);
+  const auto* old = flatbuffers::GetSizePrefixedRoot<aedat4::fb::IoHeader>(bytes.data() + 14);
+  flatbuffers::FlatBufferBuilder fbb;
+  fbb.ForceDefaults(true);
+  const auto info = fbb.CreateString(old->info_node()->str());
+  fbb.FinishSizePrefixed(aedat4::fb::CreateIoHeader(fbb, old->compression(), table_position, info), "IOHE");
+  EXPECT_EQ(fbb.GetSize(), size + 4) << "the packets' offsets would move";
+  return bytes.substr(0, 14) + std::string(reinterpret_cast<const char*>(fbb.GetBufferPointer()), fbb.GetSize()) +
+         bytes.substr(18 + size);
+}
+
+TEST(Aedat4Reader, CutAtTheDataTableIsTruncatedUnlessSalvaged) {
   ASSERT_TRUE(std::filesystem::exists(davis)) << "bundled recording missing: " << davis;
   test::TempDir dir;
-  // Cut the file at the data table: the reader must find the same packets by scanning.
+  // Every packet whole, the declared table gone: a truncated file, not a complete one.
   std::string b = bytes_of(davis);
   b.resize(1190063);
   write_bytes(dir / "cut.aedat4", b);
-  Aedat4Reader scanned(dir / "cut.aedat4"), indexed(davis);
+  EXPECT_NE(error_of(dir / "cut.aedat4")
+                .find("byte 1190063: truncated file: it ends here, but its header declares the data table at byte "
+                      "1190063 (--salvage"),
+            std::string::npos)
+      << error_of(dir / "cut.aedat4");
+  EXPECT_THROW(describe_event_file(dir / "cut.aedat4"), InputError);
+  // Salvaging, the scan finds the packets that the table lists.
+  Aedat4Reader scanned(dir / "cut.aedat4", {.salvage = true}), indexed(davis);
   EXPECT_FALSE(scanned.has_data_table());
   ASSERT_EQ(scanned.packets().size(), indexed.packets().size());
   for (std::size_t i = 0; i < scanned.packets().size(); ++i) {
@@ -125,31 +158,77 @@ TEST(Aedat4Reader, LinearScanMatchesTheDataTable) {
     EXPECT_EQ(scanned.packets()[i].size, indexed.packets()[i].size);
   }
   EXPECT_EQ(read_all(scanned), read_all(indexed));
-  EXPECT_EQ(describe_event_file(dir / "cut.aedat4").event_count, 117667);
+  EXPECT_EQ(scanned.salvage_summary(),
+            "salvaged 117667 events from 13 whole event packets; byte 1190063: truncated file: it ends here, but its "
+            "header declares the data table at byte 1190063, so the packets were found by a linear scan");
+  EXPECT_TRUE(indexed.salvage_summary().empty());
+  const EventFileInfo info = describe_event_file(dir / "cut.aedat4", {.salvage = true});
+  EXPECT_EQ(info.event_count, 117667);
+  EXPECT_NE(info.salvaged.find("truncated file"), std::string::npos);
 }
 
-TEST(Aedat4Reader, NoFlipInTheDataTableMakesAnAbsurdCount) {
-  // A table entry must name a declared stream and hold no more elements than its packet can
-  // decompress to; else the table is not trusted and the packets are scanned and decoded.
+TEST(Aedat4Reader, NoTableDeclaredIsScannedWithoutComplaint) {
+  // DV leaves the table position at -1 until it closes a recording: such a file has no table
+  // to miss, and its packets are found by scanning.
+  test::TempDir dir;
+  std::string b = bytes_of(davis);
+  b.resize(1190063);
+  write_bytes(dir / "open.aedat4", with_table_position(b, -1));
+  Aedat4Reader reader(dir / "open.aedat4"), indexed(davis);
+  EXPECT_FALSE(reader.has_data_table());
+  EXPECT_EQ(read_all(reader), read_all(indexed));
+  EXPECT_TRUE(reader.salvage_summary().empty());
+  EXPECT_EQ(describe_event_file(dir / "open.aedat4").event_count, 117667);
+  // Any other position outside the file's packets is damage to the header.
+  write_bytes(dir / "inside.aedat4", with_table_position(b, 20));
+  EXPECT_NE(error_of(dir / "inside.aedat4").find("byte 14: damaged header: it puts the data table at byte 20"),
+            std::string::npos);
+}
+
+TEST(Aedat4Reader, NoFlipInTheDataTableChangesWhatIsRead) {
+  // Property: a flipped bit anywhere in the data table is an error, or the file reads exactly as
+  // before. The table's entries are checked against the packet headers when the file opens,
+  // and against the packets' contents when they are decoded. (DV writes LZ4 frames without a
+  // checksum, so the table itself decodes when damaged.)
   const std::string good = bytes_of(davis);
   const std::size_t table = 1'190'063;  // the recording's data table (see data/README.md)
   test::TempDir dir;
   const auto path = dir / "flipped.aedat4";
-  int trusted = 0;
+  const EventFileInfo reference = describe_event_file(davis, {.decode = true});
+  int readable = 0;
+  write_bytes(path, good);
   for (std::size_t at = table; at < good.size(); ++at) {
-    for (const int bit : {1, 64}) {
-      std::string b = good;
-      b[at] = static_cast<char>(b[at] ^ bit);
-      std::ofstream(path, std::ios::binary) << b;
-      try {
-        const EventFileInfo info = describe_event_file(path);
-        ASSERT_GE(info.event_count, 0) << "byte " << at;
-        ASSERT_LE(info.event_count, 40ll << 30) << "byte " << at;  // 40 packets of at most 1 GiB
-        trusted += info.data_table;
-      } catch (const InputError&) {}
-    }
+    const int mask = 1 << (at % 8);
+    flip_in_place(path, at, mask);
+    try {
+      const EventFileInfo info = describe_event_file(path, {.decode = true});
+      ASSERT_EQ(info.event_count, reference.event_count) << "byte " << at;
+      ASSERT_EQ(info.on_count, reference.on_count) << "byte " << at;
+      ASSERT_EQ(info.first_t, reference.first_t) << "byte " << at;
+      ASSERT_EQ(info.last_t, reference.last_t) << "byte " << at;
+      ASSERT_EQ(info.imu_samples, reference.imu_samples) << "byte " << at;
+      ++readable;
+    } catch (const InputError&) {}
+    flip_in_place(path, at, mask);
   }
-  EXPECT_GT(trusted, 0);  // the check does not reject every table
+  EXPECT_GT(readable, 0);  // flips in what is not checked (the frames' entries) still read
+}
+
+TEST(Aedat4Reader, TheUndecodedCountIsTheTablesButBounded) {
+  // Without decoding, `info` reports the table: a flip cannot make an absurd count.
+  const std::string good = bytes_of(davis);
+  test::TempDir dir;
+  const auto path = dir / "flipped.aedat4";
+  write_bytes(path, good);
+  for (std::size_t at = 1'190'063; at < good.size(); ++at) {
+    flip_in_place(path, at, 64);
+    try {
+      const EventFileInfo info = describe_event_file(path);
+      ASSERT_GE(info.event_count, 0) << "byte " << at;
+      ASSERT_LE(info.event_count, 40ll << 30) << "byte " << at;  // 40 packets of at most 1 GiB
+    } catch (const InputError&) {}
+    flip_in_place(path, at, 64);
+  }
 }
 
 TEST(Aedat4Writer, RoundTripsEveryFieldWithEachCompression) {
@@ -233,16 +312,19 @@ TEST_F(DamagedAedat4, NotAnAedat4File) {
 }
 
 TEST_F(DamagedAedat4, TruncatedInsideAPacket) {
-  // Cut in the middle of the third packet: no data table left, the scan finds the cut.
+  // Cut in the middle of the third packet: the declared table is gone, so the file is short.
   const auto& p = packets_[2];
   const std::string cut = good_.substr(0, static_cast<std::size_t>(p.body_offset + p.size / 2));
-  const std::string message = error_of(with(cut));
-  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": packet of"), std::string::npos) << message;
-  EXPECT_NE(message.find("runs past the end"), std::string::npos) << message;
+  std::string message = error_of(with(cut));
+  EXPECT_NE(message.find("byte " + std::to_string(cut.size()) + ": truncated file"), std::string::npos) << message;
   // Asked to, the reader skips the broken tail and reads the two whole packets.
-  Aedat4Reader lenient(dir_ / "bad.aedat4", {.skip_damaged_packets = true});
+  Aedat4Reader lenient(dir_ / "bad.aedat4", {.salvage = true});
   EXPECT_EQ(read_all(lenient).size(), 2000u);
   EXPECT_EQ(lenient.damaged_packets(), 1);
+  // A recording that declares no table is scanned: the scan finds the cut packet.
+  message = error_of(with(with_table_position(cut, -1)));
+  EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": packet of"), std::string::npos) << message;
+  EXPECT_NE(message.find("runs past the end"), std::string::npos) << message;
 }
 
 TEST_F(DamagedAedat4, CorruptPacketBody) {
@@ -252,13 +334,14 @@ TEST_F(DamagedAedat4, CorruptPacketBody) {
   const std::string message = error_of(with(b));
   EXPECT_NE(message.find("byte " + std::to_string(p.body_offset - 8) + ": damaged packet"), std::string::npos)
       << message;
-  Aedat4Reader lenient(dir_ / "bad.aedat4", {.skip_damaged_packets = true});
+  Aedat4Reader lenient(dir_ / "bad.aedat4", {.salvage = true});
   EXPECT_EQ(read_all(lenient).size(), 4000u);
   EXPECT_EQ(lenient.damaged_packets(), 1);
 }
 
 TEST_F(DamagedAedat4, WrongSizeFieldWithoutATable) {
-  std::string b = good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size));
+  std::string b = with_table_position(
+      good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size)), -1);
   const std::int32_t huge = 1 << 30;
   std::memcpy(&b[static_cast<std::size_t>(packets_[0].body_offset - 4)], &huge, 4);
   EXPECT_NE(error_of(with(b)).find("runs past the end"), std::string::npos);
@@ -268,19 +351,183 @@ TEST_F(DamagedAedat4, WrongSizeFieldWithoutATable) {
 }
 
 TEST_F(DamagedAedat4, UnknownStreamIdWithoutATable) {
-  std::string b = good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size));
+  std::string b = with_table_position(
+      good_.substr(0, static_cast<std::size_t>(packets_.back().body_offset + packets_.back().size)), -1);
   const std::int32_t id = 9;
   std::memcpy(&b[static_cast<std::size_t>(packets_[0].body_offset - 8)], &id, 4);
   EXPECT_NE(error_of(with(b)).find("unknown stream id 9"), std::string::npos);
 }
 
-TEST_F(DamagedAedat4, DamagedDataTableFallsBackToTheScan) {
+TEST_F(DamagedAedat4, DamagedDataTableIsAnErrorUnlessSalvaged) {
   std::string b = good_;
   const std::int64_t table = packets_.back().body_offset + packets_.back().size;
   for (std::size_t i = static_cast<std::size_t>(table) + 4; i < b.size(); ++i) b[i] = 'x';
-  Aedat4Reader reader(with(b));
+  const std::string message = error_of(with(b));
+  EXPECT_NE(message.find("byte " + std::to_string(table) + ": damaged data table: it does not decompress"),
+            std::string::npos)
+      << message;
+  Aedat4Reader reader(with(b), {.salvage = true});
   EXPECT_FALSE(reader.has_data_table());
   EXPECT_EQ(read_all(reader), events_);
+  EXPECT_NE(reader.salvage_summary().find("salvaged 5000 events from 5 whole event packets; byte " +
+                                          std::to_string(table) + ": damaged data table"),
+            std::string::npos)
+      << reader.salvage_summary();
+}
+
+TEST_F(DamagedAedat4, CutAtAPacketBoundaryIsTruncatedUnlessSalvaged) {
+  // `head -c` at the end of the second packet: everything left is whole, but the table is gone.
+  const std::size_t cut = static_cast<std::size_t>(packets_[1].body_offset + packets_[1].size);
+  const std::string message = error_of(with(good_.substr(0, cut)));
+  EXPECT_NE(message.find("byte " + std::to_string(cut) + ": truncated file"), std::string::npos) << message;
+  Aedat4Reader reader(dir_ / "bad.aedat4", {.salvage = true});
+  EXPECT_EQ(read_all(reader), EventBuffer(events_.begin(), events_.begin() + 2000));
+  EXPECT_EQ(reader.salvage_summary().rfind(
+                "salvaged 2000 events from 2 whole event packets; byte " + std::to_string(cut) + ": truncated file", 0),
+            0u)
+      << reader.salvage_summary();
+}
+
+TEST_F(DamagedAedat4, HeaderThatDeclaresNoEventStream) {
+  // Damage to the XML can leave no stream at all: the packets then belong to nothing.
+  flatbuffers::FlatBufferBuilder fbb;
+  fbb.ForceDefaults(true);
+  const auto info =
+      fbb.CreateString("<dv version=\"2.0\"><node name=\"outInfo\" path=\"/mainloop/output/\"></node></dv>");
+  fbb.FinishSizePrefixed(aedat4::fb::CreateIoHeader(fbb, aedat4::fb::Compression::Lz4, -1, info), "IOHE");
+  const std::string header(reinterpret_cast<const char*>(fbb.GetBufferPointer()), fbb.GetSize());
+  const std::string packets = good_.substr(static_cast<std::size_t>(packets_[0].body_offset - 8),
+                                           static_cast<std::size_t>(packets_[1].body_offset - packets_[0].body_offset));
+  EXPECT_NE(error_of(with("#!AER-DAT4.0\r\n" + header + packets)).find("unknown stream id 0"), std::string::npos);
+  // Without packets it reads, but it is no event file.
+  EXPECT_NO_THROW(Aedat4Reader(with("#!AER-DAT4.0\r\n" + header)));
+  try {
+    EventFileReader reader(with("#!AER-DAT4.0\r\n" + header));
+    ADD_FAILURE() << "a file without an event stream was opened as events";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the header declares no event stream"), std::string::npos) << e.what();
+  }
+}
+
+/// Rebuilds an uncompressed file's data table with `edit` applied to its entries.
+class EditedDataTable : public ::testing::Test {
+protected:
+  void SetUp() override {
+    events_ = make_events(4'000, 5, 128, 96);
+    Aedat4Writer writer(dir_ / "good.aedat4",
+                        {.compression = Aedat4Compression::none, .resolution = {128, 96}, .events_per_packet = 1000});
+    writer.write_events(events_);
+    writer.write_imu(make_imu(20));
+    writer.close();
+    good_ = bytes_of(dir_ / "good.aedat4");
+    entries_ = Aedat4Reader(dir_ / "good.aedat4").packets();
+  }
+  std::filesystem::path with_entries(const std::vector<Aedat4Packet>& entries) {
+    const std::int64_t table = entries_.back().body_offset + entries_.back().size;
+    flatbuffers::FlatBufferBuilder b;
+    std::vector<flatbuffers::Offset<aedat4::fb::FileDataDefinition>> out;
+    for (const Aedat4Packet& p : entries) {
+      const aedat4::fb::PacketHeader header(p.stream_id, p.size);
+      out.push_back(aedat4::fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
+    }
+    b.FinishSizePrefixed(aedat4::fb::CreateFileDataTable(b, b.CreateVector(out)), "FTAB");
+    write_bytes(dir_ / "edited.aedat4",
+                good_.substr(0, static_cast<std::size_t>(table)) +
+                    std::string(reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()));
+    return dir_ / "edited.aedat4";
+  }
+  test::TempDir dir_;
+  EventBuffer events_;
+  std::string good_;
+  std::vector<Aedat4Packet> entries_;
+};
+
+TEST_F(EditedDataTable, TheUneditedTableReadsBack) {
+  Aedat4Reader reader(with_entries(entries_));
+  EXPECT_TRUE(reader.has_data_table());
+  EXPECT_EQ(read_all(reader), events_);
+}
+
+TEST_F(EditedDataTable, AnotherDeclaredStreamIsCaughtOnOpening) {
+  // Entry 1 (events) relabelled as the IMU stream: the events would silently vanish.
+  auto e = entries_;
+  e[1].stream_id = 1;
+  const std::string message = error_of(with_entries(e));
+  EXPECT_NE(
+      message.find("damaged data table: entry 1: says stream 1, " + std::to_string(e[1].size) +
+                   " bytes, but the packet header at byte " + std::to_string(e[1].body_offset - 8) + " says stream 0"),
+      std::string::npos)
+      << message;
+}
+
+TEST_F(EditedDataTable, ACountOrTimeThatDisagreesWithThePacket) {
+  for (int field = 0; field < 3; ++field) {
+    auto e = entries_;
+    if (field == 0) e[2].elements -= 1;
+    if (field == 1) e[2].t_start += 1;
+    if (field == 2) e[2].t_end -= 1;
+    const std::string message = error_of(with_entries(e));
+    EXPECT_NE(message.find("byte " + std::to_string(e[2].body_offset - 8) +
+                           ": damaged packet or data table: the packet holds 1000 elements"),
+              std::string::npos)
+        << field << ": " << message;
+    Aedat4Reader salvaged(dir_ / "edited.aedat4", {.salvage = true});
+    EXPECT_EQ(read_all(salvaged).size(), 3000u);
+    EXPECT_EQ(salvaged.damaged_packets(), 1);
+  }
+  auto e = entries_;
+  e[4].elements = 21;  // the IMU packet
+  EXPECT_NE(error_of(with_entries(e)).find("the packet holds 20 elements"), std::string::npos);
+}
+
+TEST_F(EditedDataTable, EventPacketsOutOfTimeOrder) {
+  auto e = entries_;
+  std::swap(e[0].t_start, e[3].t_start);
+  std::swap(e[0].t_end, e[3].t_end);
+  EXPECT_NE(error_of(with_entries(e)).find("entry 1: event packet starts at"), std::string::npos)
+      << error_of(with_entries(e));
+}
+
+TEST_F(EditedDataTable, EntriesThatDoNotTileTheFile) {
+  auto e = entries_;
+  e.erase(e.begin() + 1);
+  EXPECT_NE(error_of(with_entries(e)).find("entry 1: packet at byte"), std::string::npos);
+  e = entries_;
+  e.pop_back();
+  EXPECT_NE(error_of(with_entries(e)).find("not where the table starts"), std::string::npos);
+}
+
+TEST(Aedat4Writer, NoFlipInAPacketChangesWhatIsRead) {
+  // The format has no checksum; ours come from the frames (LZ4 content checksum, ZSTD checksum
+  // flag). Without them a flip in an LZ4 literal decodes into another event without any error.
+  // A flip can still leave the content as it was (a match offset into repeating bytes): then
+  // the events are the same.
+  test::TempDir dir;
+  const EventBuffer events = make_events(3'000, 9, 128, 96);
+  std::mt19937 rng(4);
+  for (const auto c : {Aedat4Compression::lz4, Aedat4Compression::zstd}) {
+    const auto path = dir / "c.aedat4";
+    Aedat4Writer writer(path, {.compression = c, .resolution = {128, 96}, .events_per_packet = 3000});
+    writer.write_events(events);
+    writer.close();
+    const std::string good = bytes_of(path);
+    const Aedat4Packet p = Aedat4Reader(path).packets().at(0);
+    int detected = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string b = good;
+      const std::size_t at = static_cast<std::size_t>(p.body_offset) + rng() % static_cast<std::size_t>(p.size);
+      b[at] = static_cast<char>(b[at] ^ (1 << (rng() % 8)));
+      write_bytes(dir / "flipped.aedat4", b);
+      try {
+        Aedat4Reader reader(dir / "flipped.aedat4");
+        ASSERT_EQ(read_all(reader), events) << to_string(c) << " byte " << at;
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged packet"), std::string::npos) << e.what();
+        ++detected;
+      }
+    }
+    EXPECT_GT(detected, 150) << to_string(c);
+  }
 }
 
 TEST_F(DamagedAedat4, UnknownCompressionAndDamagedHeader) {
@@ -328,7 +575,7 @@ TEST_F(DamagedAedat4, ThousandsOfMutationsNeverCrash) {
     }
     for (const bool lenient : {false, true}) {
       try {
-        Aedat4Reader reader(with(b), {.skip_damaged_packets = lenient});
+        Aedat4Reader reader(with(b), {.salvage = lenient});
         // A flipped digit in the header's XML may declare another size: check against it.
         const cv::Size declared = reader.event_stream() ? reader.event_stream()->resolution : cv::Size();
         for (const Event& e : read_all(reader)) {

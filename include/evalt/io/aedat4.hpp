@@ -27,6 +27,9 @@
 #include "evalt/core/samples.hpp"
 
 namespace evalt {
+namespace aedat4 {
+class Compressor;
+}
 
 /// Packet body compression, as numbered in the IOHeader.
 enum class Aedat4Compression : std::int32_t { none = 0, lz4 = 1, lz4_high = 2, zstd = 3, zstd_high = 4 };
@@ -63,19 +66,27 @@ struct Aedat4Trigger {
 struct Aedat4ReaderConfig {
   /// The event stream to read, by name ("events") or id ("0"); empty: the first EVTS stream.
   std::string event_stream = {};
-  /// Skip (and count) a damaged packet instead of failing on it.
-  bool skip_damaged_packets = false;
+  /// Read what is whole of a damaged or truncated file instead of failing on it: a declared
+  /// data table that is missing (the file was cut) or damaged gives way to a linear scan, and a
+  /// damaged packet is skipped and counted. `salvage_summary()` says how much was read.
+  bool salvage = false;
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
 };
 
 /// Reads an AEDAT4 file in constant memory (one packet at a time).
 ///
-/// Every packet is bounds-checked before use: a body that runs past the end of the file, a
-/// frame that does not decompress, a flatbuffer that fails verification, or an event outside
-/// the stream's resolution throws `InputError` with the byte offset of the packet (or, with
-/// `skip_damaged_packets`, is skipped and counted). The data table is read when present and
-/// sane; otherwise the packets are found by a linear scan, which stops at the data table.
+/// Damage is an `InputError` with the byte offset where it is (or, with `salvage`, a packet
+/// skipped and counted):
+/// - a header that declares a data table the file does not hold (a cut file), or a table that
+///   does not decompress, whose entries do not tile the file, name an undeclared stream,
+///   disagree with the packet headers or hold impossible counts or times;
+/// - a packet that runs past the end of the file, does not decompress (frame checksums are
+///   verified where the writer added them), fails flatbuffer verification, holds another count
+///   or time span than its table entry, or has an event outside the stream's resolution.
+/// A file whose header declares no table (DV leaves -1 in a recording it did not close) is
+/// indexed by a linear scan. The format has no checksum of its own: a flipped bit in a packet
+/// written without frame checksums (DV's) can change an event undetectably.
 class Aedat4Reader final {
 public:
   using Config = Aedat4ReaderConfig;
@@ -110,8 +121,11 @@ public:
   /// Every trigger of the first TRIG stream.
   std::vector<Aedat4Trigger> read_triggers();
 
-  /// Packets skipped as damaged so far (with `skip_damaged_packets`).
+  /// Packets skipped as damaged so far (with `salvage`).
   std::int64_t damaged_packets() const noexcept;
+  /// With `salvage`: how much was read and what was not whole ("salvaged 20000 events from 1
+  /// whole event packets; byte 129466: truncated file: ..."); empty when the file was whole.
+  std::string salvage_summary() const;
 
 private:
   struct State;
@@ -125,6 +139,10 @@ struct Aedat4WriterConfig {
   std::string source = "evalt";            ///< written as the streams' `source`
   bool with_imu_stream = true;             ///< declare an IMU stream (id 1)
   std::size_t events_per_packet = 20'000;  ///< >= 1
+  /// LZ4 and ZSTD frames carry a checksum of their content, which readers verify: damage to a
+  /// packet cannot then decode silently. Verifying costs LZ4 decoding about a quarter of its
+  /// speed (ZSTD: about 6 %).
+  bool frame_checksums = true;
 };
 
 /// Writes events (stream 0, "events") and IMU samples (stream 1, "imu") as AEDAT 4.0, with the
@@ -155,6 +173,7 @@ private:
   EventBuffer pending_;
   std::vector<Aedat4Packet> table_;
   std::vector<char> compressed_;
+  std::unique_ptr<aedat4::Compressor> compressor_;
 };
 
 }  // namespace evalt

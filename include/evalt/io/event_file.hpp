@@ -4,6 +4,7 @@
 /// text (CSV with header, or TXT in seconds, told apart by content).
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,11 +18,22 @@
 
 namespace evalt {
 
+/// How `EventFileReader` reads a file.
+struct EventFileOptions {
+  /// Enforced on text files when given (AEDAT4 files declare theirs).
+  std::optional<cv::Size> resolution = std::nullopt;
+  /// AEDAT4: read what is whole of a truncated or damaged file instead of failing (see
+  /// `Aedat4ReaderConfig::salvage`).
+  bool salvage = false;
+  /// With `salvage`: told once, when the events end, how much was salvaged; not called when the
+  /// file was whole.
+  std::function<void(const std::string& summary)> on_salvaged = {};
+};
+
 class EventFileReader final : public EventSource {
 public:
-  /// Opens `path`. `resolution`, when given, is enforced on text files (AEDAT4 files declare
-  /// theirs). Throws `InputError`.
-  explicit EventFileReader(const std::filesystem::path& path, std::optional<cv::Size> resolution = std::nullopt);
+  /// Opens `path`. An AEDAT4 file must declare an event stream. Throws `InputError`.
+  explicit EventFileReader(const std::filesystem::path& path, EventFileOptions options = {});
   ~EventFileReader() override;
   EventFileReader(EventFileReader&&) noexcept;
   EventFileReader& operator=(EventFileReader&&) noexcept;
@@ -48,6 +60,8 @@ struct EventFileConversion {
   /// The sensor size: enforced on text input, and declared by AEDAT4 output. Unset: what the
   /// input declares, else the bounding box of its events (a first pass over it).
   std::optional<cv::Size> resolution;
+  bool salvage = false;                                              ///< as `EventFileOptions::salvage`
+  std::function<void(const std::string& summary)> on_salvaged = {};  ///< as `EventFileOptions::on_salvaged`
 };
 
 /// Converts events between AEDAT4, CSV and TXT, by the output's extension (`.aedat4`, `.csv`,

@@ -33,6 +33,8 @@ struct EventFileInfo {
   std::int64_t on_count = 0;  ///< events of polarity ON; -1 when not decoded
   std::int64_t first_t = 0;   ///< microseconds; meaningful only when event_count > 0
   std::int64_t last_t = 0;    ///< microseconds
+  /// AEDAT4 read with salvage: how much was read and what was not whole; empty when whole.
+  std::string salvaged;
 
   /// last_t - first_t, seconds.
   double duration_s() const noexcept { return event_count > 0 ? double(last_t - first_t) * 1e-6 : 0.0; }
@@ -43,17 +45,27 @@ struct EventFileInfo {
   }
 };
 
+/// `describe_event_file`'s choices.
+struct EventFileInfoOptions {
+  /// AEDAT4: decode every event and IMU packet (checking it against the data table) rather
+  /// than report the table's counts and times unchecked.
+  bool decode = false;
+  /// AEDAT4: describe what is whole of a truncated or damaged file (always decoding), and say
+  /// in `salvaged` what was not.
+  bool salvage = false;
+};
+
 /// Describes a file. Text files are read once (streaming, constant memory). AEDAT4 files are
-/// described from their data table without decoding any packet, unless `decode` is set or the
-/// table is missing, in which case every event packet is decoded (and validated).
+/// described from their data table without decoding any packet, unless decoding is asked for
+/// or there is no table, in which case every event packet is decoded (and validated).
 /// Throws `InputError` on bad input.
-EventFileInfo describe_event_file(const std::filesystem::path& path, bool decode = false);
+EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileInfoOptions options = {});
 
 /// The description as `evalt info` prints it for people, one item per line.
 std::string event_file_info_text(const std::string& file, const EventFileInfo& info);
 /// The description as a JSON object: `file, format, compression, data_table, packets, width,
 /// height, resolution_declared, events, on_events, first_t_us, last_t_us, duration_s,
-/// mean_meps, imu_samples` and `streams`, a list of objects with `id, name, type, width,
+/// mean_meps, imu_samples`, `salvaged` (null when whole) and `streams`, a list of objects with `id, name, type, width,
 /// height, packets, elements`.
 std::string event_file_info_json(const std::string& file, const EventFileInfo& info);
 

@@ -14,6 +14,7 @@
 #include "evalt/core/event_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/geometry/camera_model.hpp"
+#include "evalt/io/event_file.hpp"
 
 namespace evalt {
 
@@ -50,9 +51,10 @@ struct RecordedFlight {
 /// Loads `files`; `time_offset_us` is added to the IMU, telemetry and ground-truth timestamps
 /// (their clock's offset to the camera's). Checks what can be known before the first event:
 /// every file parses, the IMU (from its CSV or the AEDAT4 file) and the telemetry have
-/// samples, and an AEDAT4 file's declared sensor size is the camera's. Throws `InputError`
-/// naming the file (or `ConfigError` when `events`, `telemetry` or `camera` is not given).
-RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0);
+/// samples, and an AEDAT4 file's declared sensor size is the camera's. `events` says how the
+/// event file is read (salvage); its resolution is the camera's. Throws `InputError` naming
+/// the file (or `ConfigError` when `events`, `telemetry` or `camera` is not given).
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0, EventFileOptions events = {});
 
 /// `read_flight(find_flight_files(dir), time_offset_us)`.
 RecordedFlight read_flight_folder(const std::filesystem::path& dir, std::int64_t time_offset_us = 0);

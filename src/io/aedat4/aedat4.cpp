@@ -67,11 +67,13 @@ struct Aedat4Reader::State {
   std::vector<Aedat4Stream> streams;
   std::vector<Aedat4Packet> packets;
   bool has_table = false;
+  std::string table_problem;                                 // why the declared data table was not used (salvage only)
   int event_index = -1, imu_index = -1, trigger_index = -1;  // into streams
   std::size_t cursor = 0;                                    // next packet to look at for events
   std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t damaged = 0;
+  std::int64_t events_read = 0, event_packets_read = 0;
   std::vector<char> body;
   aedat4::Decompressor decompressor;
 
@@ -81,6 +83,12 @@ struct Aedat4Reader::State {
 
   [[noreturn]] void fail(std::int64_t offset, const std::string& message) const {
     throw InputError(name, InputError::Unit::byte, offset, message);
+  }
+
+  /// Damage at `offset`: an error, or when salvaging a packet skipped and counted.
+  void damage(std::int64_t offset, const std::string& message) {
+    if (!config.salvage) fail(offset, message);
+    ++damaged;
   }
 
   void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) {
@@ -134,7 +142,7 @@ struct Aedat4Reader::State {
     if (!config.event_stream.empty() && event_index < 0) {
       throw InputError(name, "no event stream named '" + config.event_stream + "'");
     }
-    if (!read_data_table()) scan_packets();
+    index_packets();
   }
 
   const Aedat4Stream* stream_by_id(std::int32_t id) const {
@@ -144,53 +152,111 @@ struct Aedat4Reader::State {
     return nullptr;
   }
 
-  /// The index from the data table; false (and the caller scans) when absent or not sane.
-  bool read_data_table() {
-    if (data_table_position < first_packet || data_table_position >= file_size) return false;
-    try {
-      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), body);
-      const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
-      const auto* table = verified_root<fb::FileDataTable>(bytes, "FTAB");
-      if (table == nullptr || table->entries() == nullptr) return false;
-      std::vector<Aedat4Packet> index;
-      std::int64_t previous_end = first_packet;
-      for (const fb::FileDataDefinition* d : *table->entries()) {
-        if (d == nullptr || d->packet() == nullptr) return false;
-        Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
-                       d->t_end()};
-        // Packets tile the file between the header and the table, in order, each of a declared
-        // stream, with a count that fits its decompressed size (an element takes a byte at least).
-        if (p.body_offset - 8 != previous_end || p.size < 0 || p.body_offset + p.size > data_table_position)
-          return false;
-        if (stream_by_id(p.stream_id) == nullptr || p.elements < 0 ||
-            p.elements > static_cast<std::int64_t>(max_packet_bytes) || (p.elements > 0 && p.t_end < p.t_start))
-          return false;
-        previous_end = p.body_offset + p.size;
-        index.push_back(p);
-      }
-      if (previous_end != data_table_position) return false;
-      packets = std::move(index);
-      has_table = true;
-      return true;
-    } catch (const aedat4::CodecError&) {
-      return false;
-    } catch (const InputError&) {
-      return false;
+  /// The packet index: from the data table when the header declares one, else by a linear scan
+  /// (a recording that was never closed has none: DV leaves the position at -1). A declared
+  /// table that is missing or damaged is a truncated or damaged file, and only salvaging reads
+  /// on, by scanning what is whole.
+  void index_packets() {
+    constexpr std::int64_t no_table = -1;
+    if (data_table_position == no_table) {
+      scan_packets(file_size);
+      return;
     }
+    if (data_table_position < first_packet) {
+      fail(header_offset,
+           "damaged header: it puts the data table at byte " + std::to_string(data_table_position) + ", inside itself");
+    }
+    std::int64_t at = data_table_position;
+    std::string problem;
+    if (data_table_position >= file_size) {
+      at = file_size;
+      problem = "truncated file: it ends here, but its header declares the data table at byte " +
+                std::to_string(data_table_position);
+    } else {
+      problem = read_data_table();
+      if (problem.empty()) return;
+      problem = "damaged data table: " + problem;
+    }
+    if (!config.salvage) fail(at, problem + " (--salvage reads the packets that are whole)");
+    table_problem = "byte " + std::to_string(at) + ": " + problem;
+    scan_packets(std::min(data_table_position, file_size));
   }
 
-  /// The index by walking packet headers up to the data table (or the end).
-  void scan_packets() {
+  /// Reads the data table and checks every entry against the file; returns what is wrong with
+  /// it, empty when it can be trusted.
+  std::string read_data_table() {
+    std::string_view bytes;
+    try {
+      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), body);
+      bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+    } catch (const aedat4::CodecError& e) {
+      return std::string("it does not decompress (") + e.what() + ")";
+    }
+    const auto* table = verified_root<fb::FileDataTable>(bytes, "FTAB");
+    if (table == nullptr || table->entries() == nullptr) return "not a valid 'FTAB' flatbuffer";
+    std::vector<Aedat4Packet> index;
+    index.reserve(table->entries()->size());
+    std::int64_t previous_end = first_packet;
+    std::int64_t previous_event_t = std::numeric_limits<std::int64_t>::min();
+    const std::int32_t event_id = event_index < 0 ? -1 : streams[static_cast<std::size_t>(event_index)].id;
+    std::vector<char> header;
+    for (const fb::FileDataDefinition* d : *table->entries()) {
+      const std::string entry = "entry " + std::to_string(index.size()) + ": ";
+      if (d == nullptr || d->packet() == nullptr) return entry + "empty";
+      const Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
+                           d->t_end()};
+      // Packets tile the file between the header and the table, in order.
+      if (p.body_offset - 8 != previous_end) {
+        return entry + "packet at byte " + std::to_string(p.body_offset - 8) +
+               ", where the previous one ends at byte " + std::to_string(previous_end);
+      }
+      if (p.size < 0 || p.size > data_table_position - p.body_offset) {
+        return entry + "a packet of " + std::to_string(p.size) + " bytes at byte " + std::to_string(previous_end) +
+               " runs into the data table";
+      }
+      if (stream_by_id(p.stream_id) == nullptr) {
+        return entry + "stream id " + std::to_string(p.stream_id) + " is not declared in the header";
+      }
+      // An element takes a byte at least, and a packet decompresses to at most max_packet_bytes.
+      if (p.elements < 0 || p.elements > static_cast<std::int64_t>(max_packet_bytes)) {
+        return entry + "impossible element count " + std::to_string(p.elements);
+      }
+      if (p.elements > 0 && p.t_end < p.t_start) return entry + "the packet ends before it starts";
+      if (p.stream_id == event_id && p.elements > 0) {
+        if (p.t_start < previous_event_t && previous_event_t - p.t_start > config.reorder_tolerance_us) {
+          return entry + "event packet starts at " + std::to_string(p.t_start) + " us, before the previous one ended";
+        }
+        previous_event_t = p.t_end;
+      }
+      // The packet's own header must say the same.
+      read_exact(p.body_offset - 8, 8, header);
+      std::int32_t stream = 0, size = 0;
+      std::memcpy(&stream, header.data(), 4);
+      std::memcpy(&size, header.data() + 4, 4);
+      if (stream != p.stream_id || size != p.size) {
+        return entry + "says stream " + std::to_string(p.stream_id) + ", " + std::to_string(p.size) +
+               " bytes, but the packet header at byte " + std::to_string(previous_end) + " says stream " +
+               std::to_string(stream) + ", " + std::to_string(size) + " bytes";
+      }
+      previous_end = p.body_offset + p.size;
+      index.push_back(p);
+    }
+    if (previous_end != data_table_position) {
+      return "its packets end at byte " + std::to_string(previous_end) + ", not where the table starts";
+    }
+    packets = std::move(index);
+    has_table = true;
+    return {};
+  }
+
+  /// The index by walking packet headers from the first packet up to `end`.
+  void scan_packets(std::int64_t end) {
     packets.clear();
-    const std::int64_t end =
-        data_table_position >= first_packet && data_table_position <= file_size ? data_table_position : file_size;
     std::int64_t offset = first_packet;
     std::vector<char> header;
     while (offset < end) {
       if (end - offset < 8) {
-        if (!config.skip_damaged_packets)
-          fail(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
-        ++damaged;
+        damage(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
         break;
       }
       read_exact(offset, 8, header);
@@ -198,16 +264,13 @@ struct Aedat4Reader::State {
       std::memcpy(&stream, header.data(), 4);
       std::memcpy(&size, header.data() + 4, 4);
       if (size < 0 || size > end - offset - 8) {
-        if (!config.skip_damaged_packets) {
-          fail(offset, "packet of " + std::to_string(size) + " bytes runs past the end of the data (byte " +
-                           std::to_string(end) + "): truncated or corrupt file");
-        }
-        ++damaged;
+        damage(offset, "packet of " + std::to_string(size) + " bytes runs past the end of the data (byte " +
+                           std::to_string(end) +
+                           "): truncated or corrupt file (--salvage reads the packets before it)");
         break;  // nothing after a broken size can be trusted
       }
       if (stream_by_id(stream) == nullptr) {
-        if (!config.skip_damaged_packets) fail(offset, "packet of unknown stream id " + std::to_string(stream));
-        ++damaged;
+        damage(offset, "packet of unknown stream id " + std::to_string(stream) + " (the header does not declare it)");
       } else {
         packets.push_back({offset + 8, stream, size, -1, 0, 0});
       }
@@ -216,29 +279,42 @@ struct Aedat4Reader::State {
   }
 
   /// Decodes packet `p` as a flatbuffer of root T with `identifier`; null when damaged and
-  /// skipping (counted), throws otherwise.
+  /// salvaging (counted), throws otherwise.
   template <class T>
   const T* decode(const Aedat4Packet& p, const char* identifier) {
     read_exact(p.body_offset, static_cast<std::size_t>(p.size), body);
     const std::int64_t at = p.body_offset - 8;
+    const T* root = nullptr;
     try {
       const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
-      const T* root = verified_root<T>(bytes, identifier);
-      if (root == nullptr) {
-        if (config.skip_damaged_packets) {
-          ++damaged;
-          return nullptr;
-        }
-        fail(at, std::string("damaged packet: not a valid '") + identifier + "' flatbuffer");
-      }
-      return root;
+      root = verified_root<T>(bytes, identifier);
+      if (root == nullptr) damage(at, std::string("damaged packet: not a valid '") + identifier + "' flatbuffer");
     } catch (const aedat4::CodecError& e) {
-      if (config.skip_damaged_packets) {
-        ++damaged;
-        return nullptr;
-      }
-      fail(at, std::string("damaged packet: ") + e.what());
+      damage(at, std::string("damaged packet: ") + e.what());
     }
+    return root;
+  }
+
+  /// A decoded packet must hold what its data-table entry says (count, first and last time);
+  /// false (counted) when it does not and salvaging, throws otherwise. Scanned packets have
+  /// nothing to agree with.
+  template <class Elements>
+  bool agrees_with_table(const Aedat4Packet& p, const Elements& elements) {
+    if (p.elements < 0) return true;
+    const auto count = static_cast<std::int64_t>(elements.size());
+    if (count == p.elements &&
+        (count == 0 || (elements.Get(0)->t() == p.t_start && elements.Get(elements.size() - 1)->t() == p.t_end))) {
+      return true;
+    }
+    std::string holds = std::to_string(count) + " elements";
+    if (count > 0) {
+      holds +=
+          ", t " + std::to_string(elements.Get(0)->t()) + ".." + std::to_string(elements.Get(elements.size() - 1)->t());
+    }
+    damage(p.body_offset - 8, "damaged packet or data table: the packet holds " + holds + ", the table says " +
+                                  std::to_string(p.elements) + ", t " + std::to_string(p.t_start) + ".." +
+                                  std::to_string(p.t_end));
+    return false;
   }
 
   bool read_events(EventBuffer& batch) {
@@ -252,17 +328,15 @@ struct Aedat4Reader::State {
       const auto* packet = decode<fb::EventPacket>(p, "EVTS");
       if (packet == nullptr || packet->elements() == nullptr) continue;
       const auto* elements = packet->elements();
+      if (!agrees_with_table(p, *elements)) continue;
       batch.reserve(elements->size());
       for (const fb::Event* e : *elements) {
         const int x = e->x(), y = e->y();
         if (x < 0 || y < 0 || (w > 0 && (x >= w || y >= h))) {
-          if (config.skip_damaged_packets) {
-            ++damaged;
-            batch.clear();
-            break;
-          }
-          fail(p.body_offset - 8, "event (" + std::to_string(x) + ", " + std::to_string(y) + ") outside the " +
-                                      std::to_string(w) + "x" + std::to_string(h) + " sensor");
+          damage(p.body_offset - 8, "event (" + std::to_string(x) + ", " + std::to_string(y) + ") outside the " +
+                                        std::to_string(w) + "x" + std::to_string(h) + " sensor");
+          batch.clear();
+          break;
         }
         std::int64_t t = e->t();
         if (t < skip_before_t) continue;
@@ -277,7 +351,11 @@ struct Aedat4Reader::State {
         batch.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
                          static_cast<std::uint8_t>(e->on() ? 1 : 0)});
       }
-      if (!batch.empty()) return true;
+      if (!batch.empty()) {
+        events_read += static_cast<std::int64_t>(batch.size());
+        ++event_packets_read;
+        return true;
+      }
     }
     return false;
   }
@@ -298,9 +376,8 @@ struct Aedat4Reader::State {
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
       const auto* packet = decode<fb::ImuPacket>(p, "IMUS");
-      if (packet == nullptr || packet->elements() == nullptr) continue;
+      if (packet == nullptr || packet->elements() == nullptr || !agrees_with_table(p, *packet->elements())) continue;
       for (const fb::Imu* s : *packet->elements()) {
-        if (s == nullptr) continue;
         out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
                        s->accel_y() * g, s->accel_z() * g});
       }
@@ -316,12 +393,20 @@ struct Aedat4Reader::State {
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
       const auto* packet = decode<fb::TriggerPacket>(p, "TRIG");
-      if (packet == nullptr || packet->elements() == nullptr) continue;
-      for (const fb::Trigger* t : *packet->elements()) {
-        if (t != nullptr) out.push_back({t->t(), t->type()});
-      }
+      if (packet == nullptr || packet->elements() == nullptr || !agrees_with_table(p, *packet->elements())) continue;
+      for (const fb::Trigger* t : *packet->elements()) out.push_back({t->t(), t->type()});
     }
     return out;
+  }
+
+  std::string salvage_summary() const {
+    if (table_problem.empty() && damaged == 0) return {};
+    std::string s = "salvaged " + std::to_string(events_read) + " events from " + std::to_string(event_packets_read) +
+                    " whole event packets";
+    if (!table_problem.empty()) s += "; " + table_problem + ", so the packets were found by a linear scan";
+    if (damaged > 0)
+      s += "; " + std::to_string(damaged) + (damaged == 1 ? " damaged packet" : " damaged packets") + " skipped";
+    return s;
   }
 };
 
@@ -349,6 +434,7 @@ void Aedat4Reader::seek_events(std::int64_t t_us) { state_->seek_events(t_us); }
 std::vector<ImuSample> Aedat4Reader::read_imu() { return state_->read_imu(); }
 std::vector<Aedat4Trigger> Aedat4Reader::read_triggers() { return state_->read_triggers(); }
 std::int64_t Aedat4Reader::damaged_packets() const noexcept { return state_->damaged; }
+std::string Aedat4Reader::salvage_summary() const { return state_->salvage_summary(); }
 
 // ------------------------------------------------------------------------------------------
 // Writer
@@ -366,7 +452,10 @@ std::string header_bytes(Aedat4Compression compression, std::int64_t table_posit
 
 }  // namespace
 
-Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config) : config_(std::move(config)), file_(path) {
+Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config)
+    : config_(std::move(config)),
+      file_(path),
+      compressor_(std::make_unique<aedat4::Compressor>(config_.frame_checksums)) {
   // The header's data-table position is patched in at the end.
   if (!file_.seekable()) throw InputError(path.string(), "AEDAT4 output must be a regular file, not a stream");
   if (config_.events_per_packet < 1) throw ConfigError("Aedat4Writer: events_per_packet must be >= 1");
@@ -427,7 +516,7 @@ void Aedat4Writer::write_imu(std::span<const ImuSample> samples) {
 void Aedat4Writer::write_packet(std::int32_t stream, std::string_view flatbuffer, std::int64_t elements,
                                 std::int64_t t0, std::int64_t t1) {
   try {
-    aedat4::compress(config_.compression, flatbuffer, compressed_);
+    compressor_->run(config_.compression, flatbuffer, compressed_);
   } catch (const aedat4::CodecError& e) {
     throw Error(std::string("AEDAT4 compression failed: ") + e.what());
   }
@@ -451,7 +540,7 @@ void Aedat4Writer::close() {
     entries.push_back(fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
   }
   b.FinishSizePrefixed(fb::CreateFileDataTable(b, b.CreateVector(entries)), "FTAB");
-  aedat4::compress(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+  compressor_->run(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
                    compressed_);
   const std::int64_t table_position = position_;
   file_.write({compressed_.data(), compressed_.size()});

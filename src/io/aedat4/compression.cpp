@@ -52,6 +52,8 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
         if (hint == 0) break;  // frame complete
         if (in_pos == body.size() && dst == 0) throw CodecError("LZ4: frame truncated");
       }
+      // A body is one frame: bytes after it mean a damaged header that ended the frame early.
+      if (in_pos != body.size()) throw CodecError("LZ4: bytes after the end of the frame");
       return {buffer_.data(), produced};
     }
     case Aedat4Compression::zstd:
@@ -75,13 +77,21 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
         if (r == 0) break;  // frame complete
         if (in.pos == in.size && o.pos < o.size) throw CodecError("ZSTD: frame truncated");
       }
+      if (in.pos != in.size) throw CodecError("ZSTD: bytes after the end of the frame");
       return {buffer_.data(), produced};
     }
   }
   throw CodecError("unknown compression " + std::to_string(static_cast<int>(c)));
 }
 
-void compress(Aedat4Compression c, std::string_view in, std::vector<char>& out) {
+Compressor::Compressor(bool checksums) : checksums_(checksums) {
+  zstd_ = ZSTD_createCCtx();
+  if (zstd_ == nullptr) throw CodecError("cannot create a ZSTD context");
+}
+
+Compressor::~Compressor() { ZSTD_freeCCtx(zstd_); }
+
+void Compressor::run(Aedat4Compression c, std::string_view in, std::vector<char>& out) {
   switch (c) {
     case Aedat4Compression::none:
       out.assign(in.begin(), in.end());
@@ -92,6 +102,7 @@ void compress(Aedat4Compression c, std::string_view in, std::vector<char>& out) 
       std::memset(&prefs, 0, sizeof prefs);
       prefs.compressionLevel = c == Aedat4Compression::lz4 ? 0 : LZ4HC_CLEVEL_DEFAULT;
       prefs.frameInfo.contentSize = in.size();
+      prefs.frameInfo.contentChecksumFlag = checksums_ ? LZ4F_contentChecksumEnabled : LZ4F_noContentChecksum;
       out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
       const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
       if (LZ4F_isError(n)) throw CodecError(std::string("LZ4: ") + LZ4F_getErrorName(n));
@@ -101,8 +112,10 @@ void compress(Aedat4Compression c, std::string_view in, std::vector<char>& out) 
     case Aedat4Compression::zstd:
     case Aedat4Compression::zstd_high: {
       out.resize(ZSTD_compressBound(in.size()));
-      const int level = c == Aedat4Compression::zstd ? 3 : 19;
-      const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), level);
+      ZSTD_CCtx_reset(zstd_, ZSTD_reset_session_and_parameters);
+      ZSTD_CCtx_setParameter(zstd_, ZSTD_c_compressionLevel, c == Aedat4Compression::zstd ? 3 : 19);
+      ZSTD_CCtx_setParameter(zstd_, ZSTD_c_checksumFlag, checksums_ ? 1 : 0);
+      const std::size_t n = ZSTD_compress2(zstd_, out.data(), out.size(), in.data(), in.size());
       if (ZSTD_isError(n)) throw CodecError(std::string("ZSTD: ") + ZSTD_getErrorName(n));
       out.resize(n);
       return;

@@ -10,6 +10,7 @@
 
 struct LZ4F_dctx_s;
 struct ZSTD_DCtx_s;
+struct ZSTD_CCtx_s;
 
 namespace evalt::aedat4 {
 
@@ -37,7 +38,22 @@ private:
   ZSTD_DCtx_s* zstd_ = nullptr;
 };
 
-/// Compresses `in` as one frame into `out` (capacity kept).
-void compress(Aedat4Compression c, std::string_view in, std::vector<char>& out);
+/// A reusable compression context. With `checksums`, frames carry a checksum of their content
+/// (LZ4's content checksum, ZSTD's checksum flag): the format has none of its own, and a
+/// decoder verifies it whenever it is present.
+class Compressor {
+public:
+  explicit Compressor(bool checksums);
+  ~Compressor();
+  Compressor(const Compressor&) = delete;
+  Compressor& operator=(const Compressor&) = delete;
+
+  /// Compresses `in` as one frame into `out` (capacity kept).
+  void run(Aedat4Compression c, std::string_view in, std::vector<char>& out);
+
+private:
+  ZSTD_CCtx_s* zstd_ = nullptr;
+  bool checksums_;
+};
 
 }  // namespace evalt::aedat4
