@@ -14,6 +14,10 @@ option(EVALT_BUILD_BENCH "Build the Google Benchmark programs" ${EVALT_TOP_LEVEL
 option(EVALT_BUILD_APPS "Build the evalt command line" ${EVALT_TOP_LEVEL})
 option(EVALT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EVALT_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on evalt's own targets" OFF)
+option(EVALT_FUZZ "Build the readers' libFuzzer targets, everything under ASan and UBSan (clang)" OFF)
+if(EVALT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "EVALT_FUZZ needs clang (libFuzzer): configure with the fuzz preset")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -28,6 +32,7 @@ find_package(Threads REQUIRED)
 # Header-only, used inside the library only (never in a public header), so consumers of the
 # installed package do not need it.
 find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
@@ -104,7 +109,7 @@ target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/public>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${EVALT_FBS_DIR})
-target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 
@@ -114,6 +119,9 @@ endif()
 if(EVALT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(EVALT_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(EVALT_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
 # One-command set-up on Debian 12: installs the missing Debian packages, configures and builds
 # evalt (Release), then either runs the main job (`demo`: simulate a flight, estimate its
-# altitude, report the error and plot it) or the whole test suite (`test`).
+# altitude, report the error and plot it) or the whole test suite (`test`); `fuzz` builds the
+# readers' libFuzzer targets with clang and runs each for 30 s.
 #   bash cmake/bootstrap.sh demo     # build and run the main job
 #   bash cmake/bootstrap.sh test     # build and run ctest
+#   bash cmake/bootstrap.sh fuzz     # clang + libFuzzer, the `fuzz` preset, 30 s per target
 set -euo pipefail
 
 mode=${1:-demo}
-case "$mode" in demo|test) ;; *) echo "usage: $0 demo|test" >&2; exit 2 ;; esac
+case "$mode" in demo|test|fuzz) ;; *) echo "usage: $0 demo|test|fuzz" >&2; exit 2 ;; esac
 cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev
+  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
 )
+if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
 # Installed for this machine's architecture (or architecture-independent): a foreign-architecture
 # copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces
 # the native one.
@@ -32,6 +35,14 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if [ "$mode" = fuzz ]; then
+  echo "== configuring and building the fuzz targets (clang, ASan + UBSan, build/fuzz)"
+  cmake --preset fuzz
+  cmake --build --preset fuzz
+  echo "== fuzzing each reader for 30 s (findings land in build/fuzz/tests/fuzz/*/artifacts)"
+  exec ctest --preset fuzz
 fi
 
 echo "== configuring and building (Release, build/release)"

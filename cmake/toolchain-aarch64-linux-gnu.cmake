@@ -2,7 +2,7 @@
 #   sudo dpkg --add-architecture arm64 && sudo apt-get update
 #   sudo apt-get install g++-aarch64-linux-gnu qemu-user libopencv-dev:arm64 libeigen3-dev \
 #        libgtest-dev:arm64 libbenchmark-dev:arm64 libcli11-dev libflatbuffers-dev:arm64 \
-#        liblz4-dev:arm64 libzstd-dev:arm64 flatbuffers-compiler
+#        liblz4-dev:arm64 libzstd-dev:arm64 libyaml-cpp-dev:arm64 flatbuffers-compiler
 #   cmake -S . -B build/aarch64 -G Ninja -DCMAKE_BUILD_TYPE=Release \
 #         -DCMAKE_TOOLCHAIN_FILE=cmake/toolchain-aarch64-linux-gnu.cmake
 #   cmake --build build/aarch64 && ctest --test-dir build/aarch64   # tests run under qemu-aarch64

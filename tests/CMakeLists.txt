@@ -16,7 +16,8 @@ evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/func
                core/enum_names_test.cpp core/event_source_test.cpp core/samples_test.cpp
                core/error_test.cpp)
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
-               io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/flight_folder_test.cpp)
+               io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/yaml_reader_test.cpp
+               io/flight_folder_test.cpp)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
@@ -68,6 +69,8 @@ if(EVALT_BUILD_APPS)
     set_tests_properties(golden_${case} PROPERTIES LABELS "golden" TIMEOUT 600)
   endforeach()
 endif()
+
+add_subdirectory(fuzz)
 
 # The layering of the areas and the include rules (tests/architecture/layering_test.cmake).
 add_test(NAME architecture_layering COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}

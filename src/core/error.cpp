@@ -32,6 +32,14 @@ std::string without_nul(std::string text) {
 }
 }  // namespace
 
+InputError::InputError(std::string source, std::int64_t line, std::int64_t column, std::string message)
+    : Error(without_nul(source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message)),
+      source_(std::move(source)),
+      unit_(Unit::line),
+      position_(line),
+      column_(column),
+      message_(std::move(message)) {}
+
 InputError::InputError(std::string source, std::string message)
     : InputError(std::move(source), Unit::none, -1, std::move(message)) {}
 

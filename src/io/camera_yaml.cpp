@@ -1,5 +1,6 @@
 #include "evalt/io/camera_yaml.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -14,31 +15,21 @@ namespace evalt {
 CameraModel read_camera_yaml(const std::filesystem::path& path) {
   const YamlReader yaml(path, "camera file");
   CameraModel cam;
-  try {
-    cam.resolution = {yaml.required_integer("width"), yaml.required_integer("height")};
-    cam.fx = yaml.required_number("fx");
-    cam.fy = yaml.required_number("fy");
-    cam.cx = yaml.required_number("cx");
-    cam.cy = yaml.required_number("cy");
-    cam.tilt_deg = yaml.required_number("tilt_deg");
-    const cv::FileNode dist = yaml.required("dist");
-    if (!dist.isSeq() || dist.size() != 5) yaml.fail("dist", "must be a sequence of 5 numbers (k1 k2 p1 p2 k3)");
-    for (int i = 0; i < 5; ++i) {
-      const cv::FileNode k = dist[i];
-      if (!k.isReal() && !k.isInt()) yaml.fail("dist", "must be a sequence of 5 numbers");
-      cam.distortion[static_cast<std::size_t>(i)] = static_cast<double>(k);
+  cam.resolution = {yaml.required_integer("width"), yaml.required_integer("height")};
+  cam.fx = yaml.required_number("fx");
+  cam.fy = yaml.required_number("fy");
+  cam.cx = yaml.required_number("cx");
+  cam.cy = yaml.required_number("cy");
+  cam.tilt_deg = yaml.required_number("tilt_deg");
+  const auto dist = yaml.read_numbers("dist", 5, "k1 k2 p1 p2 k3");
+  if (!dist) yaml.fail("missing key 'dist'");
+  std::copy(dist->begin(), dist->end(), cam.distortion.begin());
+  if (const auto R = yaml.read_matrix("R_cam_imu", 3, 3)) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) cam.R_cam_imu(r, c) = (*R)[static_cast<std::size_t>(3 * r + c)];
     }
-    if (yaml.has("R_cam_imu")) {
-      cv::Mat R;
-      yaml.node("R_cam_imu") >> R;
-      if (R.rows != 3 || R.cols != 3) yaml.fail("R_cam_imu", "must be a 3x3 matrix");
-      R.convertTo(R, CV_64F);
-      cv::cv2eigen(R, cam.R_cam_imu);
-    }
-    yaml.reject_unknown_keys();
-  } catch (const cv::Exception& e) {
-    yaml.fail("malformed value: " + std::string(e.err));
   }
+  yaml.reject_unknown_keys();
   try {
     cam.validate();
   } catch (const ConfigError& e) {

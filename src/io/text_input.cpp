@@ -13,7 +13,10 @@ LineSource::LineSource(const std::filesystem::path& path) : name_(path.string())
   if (std::filesystem::is_directory(path, ec)) throw InputError(name_, "is a directory, expected a file");
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) throw InputError(name_, std::string("cannot open: ") + std::strerror(errno));
-  buffer_.resize(chunk_bytes);
+  // A small file gets a buffer of its size (sensor logs and configs are kilobytes, and a run
+  // opens several); a large one or a stream gets a chunk.
+  const std::uintmax_t size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  buffer_.resize(!ec && size > 0 && size < chunk_bytes ? static_cast<std::size_t>(size) + 1 : chunk_bytes);
 }
 
 LineSource::LineSource(std::string name, std::string contents)

@@ -1,75 +1,184 @@
 #include "evalt/io/yaml_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
 #include <system_error>
-#include <vector>
+#include <utility>
 
-#include <opencv2/core.hpp>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/exceptions.h>
+#include <yaml-cpp/parser.h>
 
 #include "evalt/core/error.hpp"
 
 namespace evalt {
-
-YamlReader::YamlReader(const std::filesystem::path& path, std::string_view what) : name_(path.string()) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(name_, "cannot open: no such file");
-  try {
-    if (!storage_.open(name_, cv::FileStorage::READ)) throw InputError(name_, "cannot open as YAML");
-  } catch (const cv::Exception& e) {
-    throw InputError(name_, "not a valid YAML " + std::string(what) + ": " + e.err);
-  }
-}
-
-cv::FileNode YamlReader::node(std::string_view key) const {
-  asked_.emplace(key);
-  cv::FileNode n = storage_.root();
-  while (!key.empty()) {
-    const std::size_t dot = key.find('.');
-    const std::string part(key.substr(0, dot));
-    if (n.empty() || n.isNone() || !n.isMap()) return {};
-    n = n[part];
-    key = dot == std::string_view::npos ? std::string_view{} : key.substr(dot + 1);
-  }
-  return n;
-}
-
-bool YamlReader::has(std::string_view key) const {
-  const cv::FileNode n = node(key);
-  return !n.empty() && !n.isNone();
-}
-
-cv::FileNode YamlReader::required(std::string_view key) const {
-  if (!has(key)) fail("missing key '" + std::string(key) + "'");
-  return node(key);
-}
-
-double YamlReader::required_number(std::string_view key) const {
-  const cv::FileNode n = required(key);
-  if (!n.isInt() && !n.isReal()) fail(key, "must be a number");
-  return static_cast<double>(n);
-}
-
-int YamlReader::required_integer(std::string_view key) const {
-  const cv::FileNode n = required(key);
-  if (!n.isInt()) fail(key, "must be an integer");
-  return static_cast<int>(n);
-}
-
-void YamlReader::read_flag(std::string_view key, bool& value) const {
-  if (!has(key)) return;
-  const cv::FileNode n = node(key);
-  if (!n.isInt()) fail(key, "must be 0 or 1");
-  value = static_cast<int>(n) != 0;
-}
-
-void YamlReader::read_text(std::string_view key, std::string& value) const {
-  if (!has(key)) return;
-  const cv::FileNode n = node(key);
-  if (!n.isString()) fail(key, "must be a string");
-  value = static_cast<std::string>(n);
-}
-
 namespace {
+
+constexpr std::uintmax_t max_file_bytes = 1u << 20;  // a config or camera file is a few KiB
+constexpr std::size_t max_depth = 64;
+
+/// A YAML node as the readers need it: yaml-cpp parses, and this tree keeps every node's
+/// position and whether a scalar was written plain (only a plain scalar can be a number).
+struct Node {
+  enum class Kind { null, scalar, sequence, map };
+  Kind kind = Kind::null;
+  std::string text;    // a scalar's value
+  bool plain = false;  // unquoted and untagged
+  std::string tag;
+  std::int64_t line = 0, column = 0;  // 1-based
+  std::vector<Node> items;            // a sequence's items, or a map's values
+  std::vector<std::string> keys;      // a map's keys, beside their values
+  std::vector<std::pair<std::int64_t, std::int64_t>> key_positions;
+
+  const Node* find(std::string_view key) const {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == key) return &items[i];
+    }
+    return nullptr;
+  }
+};
+
+std::int64_t one_based(int mark) { return mark < 0 ? 1 : static_cast<std::int64_t>(mark) + 1; }
+
+/// Builds the tree from yaml-cpp's parse events, refusing what our files never need and a
+/// hostile file could abuse: aliases, keys that are not plain text, duplicate keys, deep nesting,
+/// more than one document.
+class TreeBuilder final : public YAML::EventHandler {
+public:
+  TreeBuilder(const std::string& name, Node& root) : name_(name), root_(root) {}
+
+  void OnDocumentStart(const YAML::Mark& m) override {
+    if (++documents_ > 1) fail(m, "holds more than one YAML document");
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { add(make(Node::Kind::null, m, "")); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { fail(m, "aliases (*name) are not supported"); }
+  void OnScalar(const YAML::Mark& m, const std::string& tag, YAML::anchor_t, const std::string& value) override {
+    Node n = make(Node::Kind::scalar, m, tag);
+    n.text = value;
+    n.plain = tag == "?";
+    add(std::move(n));
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    open(make(Node::Kind::sequence, m, tag));
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(make(Node::Kind::map, m, tag));
+  }
+  void OnMapEnd() override { close(); }
+
+private:
+  struct Open {
+    Node node;
+    bool has_key = false;  // a map's key read, its value not yet
+  };
+
+  [[noreturn]] void fail(const YAML::Mark& m, const std::string& message) const {
+    throw InputError(name_, one_based(m.line), one_based(m.column), message);
+  }
+
+  static Node make(Node::Kind kind, const YAML::Mark& m, const std::string& tag) {
+    Node n;
+    n.kind = kind;
+    n.tag = tag;
+    n.line = one_based(m.line);
+    n.column = one_based(m.column);
+    return n;
+  }
+
+  void open(Node n) {
+    if (!open_.empty() && open_.back().node.kind == Node::Kind::map && !open_.back().has_key) {
+      throw InputError(name_, n.line, n.column, "a key must be plain text, not a block or a list");
+    }
+    if (open_.size() >= max_depth) {
+      throw InputError(name_, n.line, n.column, "nested deeper than " + std::to_string(max_depth) + " levels");
+    }
+    open_.push_back({std::move(n)});
+  }
+
+  void close() {
+    Node n = std::move(open_.back().node);
+    open_.pop_back();
+    add(std::move(n));
+  }
+
+  void add(Node n) {
+    if (open_.empty()) {
+      root_ = std::move(n);
+      return;
+    }
+    Open& parent = open_.back();
+    Node& p = parent.node;
+    if (p.kind == Node::Kind::sequence) {
+      p.items.push_back(std::move(n));
+      return;
+    }
+    if (parent.has_key) {
+      p.items.push_back(std::move(n));
+      parent.has_key = false;
+      return;
+    }
+    if (n.kind != Node::Kind::scalar) throw InputError(name_, n.line, n.column, "a key must be plain text");
+    for (std::size_t i = 0; i < p.keys.size(); ++i) {
+      if (p.keys[i] == n.text) {
+        throw InputError(
+            name_, n.line, n.column,
+            "duplicate key '" + n.text + "' (first at line " + std::to_string(p.key_positions[i].first) + ")");
+      }
+    }
+    p.keys.push_back(std::move(n.text));
+    p.key_positions.emplace_back(n.line, n.column);
+    parent.has_key = true;
+  }
+
+  const std::string& name_;
+  Node& root_;
+  std::vector<Open> open_;
+  int documents_ = 0;
+};
+
+bool is_null(const Node* n) { return n == nullptr || n->kind == Node::Kind::null; }
+
+/// YAML 1.2's infinities and NaN, in the spellings YAML and OpenCV write.
+std::optional<double> special_real(std::string_view s) {
+  std::string lower(s);
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (lower == ".inf" || lower == "+.inf") return std::numeric_limits<double>::infinity();
+  if (lower == "-.inf") return -std::numeric_limits<double>::infinity();
+  if (lower == ".nan") return std::numeric_limits<double>::quiet_NaN();
+  return std::nullopt;
+}
+
+std::optional<double> as_number(const Node& n) {
+  if (n.kind != Node::Kind::scalar || !n.plain || n.text.empty()) return std::nullopt;
+  if (const auto special = special_real(n.text)) return special;
+  std::string_view s = n.text;
+  if (s.front() == '+') s.remove_prefix(1);
+  double v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc{} || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+std::optional<long long> as_integer(const Node& n) {
+  if (n.kind != Node::Kind::scalar || !n.plain || n.text.empty()) return std::nullopt;
+  std::string_view s = n.text;
+  if (s.front() == '+') s.remove_prefix(1);
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc{} || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
 
 /// Edit distance between two keys (insertions, deletions, substitutions).
 std::size_t edit_distance(std::string_view a, std::string_view b) {
@@ -89,41 +198,193 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-void YamlReader::reject_unknown_keys() const {
-  const cv::FileNode root = storage_.root();
-  if (root.isMap()) check_keys(root, "");
-}
+struct YamlReader::State {
+  std::string name;
+  Node root;
+  mutable std::set<std::string, std::less<>> asked;  // every key looked up, as a path
 
-void YamlReader::check_keys(const cv::FileNode& map, const std::string& prefix) const {
-  for (auto it = map.begin(); it != map.end(); ++it) {
-    const cv::FileNode child = *it;
-    const std::string key = prefix + child.name();
-    if (asked_.count(key) != 0) continue;  // a value asked for as a whole (a sequence, a matrix)
-    const auto inside = asked_.lower_bound(key + ".");
-    if (inside != asked_.end() && inside->starts_with(key + ".")) {  // a block of asked keys
-      if (!child.isMap()) fail(key, "must be a block of keys");
-      check_keys(child, key + ".");
-      continue;
+  const Node* find(std::string_view key) const {
+    asked.emplace(key);
+    const Node* n = &root;
+    while (!key.empty()) {
+      if (n->kind != Node::Kind::map) return nullptr;
+      const std::size_t dot = key.find('.');
+      n = n->find(key.substr(0, dot));
+      if (n == nullptr) return nullptr;
+      key = dot == std::string_view::npos ? std::string_view{} : key.substr(dot + 1);
     }
-    std::string nearest;
-    std::size_t best = std::string::npos;
-    for (const std::string& known : asked_) {
-      // A key cut short or run on ("tilt" for "tilt_deg") is the likeliest slip.
-      const bool extends = known.starts_with(key) || key.starts_with(known);
-      const std::size_t d = extends ? 0 : edit_distance(key, known);
-      if (d < best) {
-        best = d;
-        nearest = known;
+    return n;
+  }
+
+  [[noreturn]] void fail_at(const Node& n, const std::string& message) const {
+    throw InputError(name, n.line, n.column, message);
+  }
+
+  const Node& required(std::string_view key) const {
+    const Node* n = find(key);
+    if (is_null(n)) throw InputError(name, "missing key '" + std::string(key) + "'");
+    return *n;
+  }
+
+  void check_keys(const Node& map, const std::string& prefix) const {
+    for (std::size_t i = 0; i < map.keys.size(); ++i) {
+      const std::string key = prefix + map.keys[i];
+      const Node& child = map.items[i];
+      if (asked.count(key) != 0) continue;  // a value asked for as a whole (a sequence, a matrix)
+      const auto inside = asked.lower_bound(key + ".");
+      if (inside != asked.end() && inside->starts_with(key + ".")) {  // a block of asked keys
+        if (child.kind != Node::Kind::map) fail_at(child, "key '" + key + "' must be a block of keys");
+        check_keys(child, key + ".");
+        continue;
       }
+      std::string nearest;
+      std::size_t best = std::string::npos;
+      for (const std::string& known : asked) {
+        // A key cut short or run on ("tilt" for "tilt_deg") is the likeliest slip.
+        const bool extends = known.starts_with(key) || key.starts_with(known);
+        const std::size_t d = extends ? 0 : edit_distance(key, known);
+        if (d < best) {
+          best = d;
+          nearest = known;
+        }
+      }
+      const auto [line, column] = map.key_positions[i];
+      throw InputError(name, line, column,
+                       "unknown key '" + key + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"));
     }
-    fail("unknown key '" + key + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"));
+  }
+};
+
+YamlReader::YamlReader(const std::filesystem::path& path, std::string_view what) : state_(std::make_unique<State>()) {
+  state_->name = path.string();
+  const std::string& name = state_->name;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(name, "cannot open: no such file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_file_bytes) {
+    throw InputError(name, "too large for a " + std::string(what) + " (" + std::to_string(size) + " bytes; at most " +
+                               std::to_string(max_file_bytes) + ")");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(name, std::string("cannot open: ") + std::strerror(errno));
+  try {
+    YAML::Parser parser(in);
+    TreeBuilder builder(name, state_->root);
+    while (parser.HandleNextDocument(builder)) {}
+  } catch (const YAML::Exception& e) {
+    const std::string message = "not a valid YAML " + std::string(what) + ": " + e.msg;
+    if (e.mark.is_null()) throw InputError(name, message);
+    throw InputError(name, one_based(e.mark.line), one_based(e.mark.column), message);
+  }
+  const Node& root = state_->root;
+  if (root.kind != Node::Kind::map && root.kind != Node::Kind::null) {
+    state_->fail_at(root, "a " + std::string(what) + " must be a block of keys (key: value lines)");
   }
 }
 
-void YamlReader::fail(std::string_view key, const std::string& what) const {
-  throw InputError(name_, "key '" + std::string(key) + "' " + what);
+YamlReader::~YamlReader() = default;
+YamlReader::YamlReader(YamlReader&&) noexcept = default;
+YamlReader& YamlReader::operator=(YamlReader&&) noexcept = default;
+
+const std::string& YamlReader::name() const noexcept { return state_->name; }
+
+bool YamlReader::has(std::string_view key) const { return !is_null(state_->find(key)); }
+
+double YamlReader::required_number(std::string_view key) const {
+  const auto v = as_number(state_->required(key));
+  if (!v) fail(key, "must be a number");
+  // No parameter means "unbounded" by infinity, and NaN passes every range check.
+  if (!std::isfinite(*v)) fail(key, "must be a finite number");
+  return *v;
 }
 
-void YamlReader::fail(const std::string& message) const { throw InputError(name_, message); }
+int YamlReader::required_integer(std::string_view key) const {
+  const auto v = as_integer(state_->required(key));
+  if (!v) fail(key, "must be an integer");
+  if (*v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max()) {
+    fail(key, "is out of range for an integer");
+  }
+  return static_cast<int>(*v);
+}
+
+void YamlReader::read_flag(std::string_view key, bool& value) const {
+  if (!has(key)) return;
+  const auto v = as_integer(state_->required(key));
+  if (!v || (*v != 0 && *v != 1)) fail(key, "must be 0 or 1");
+  value = *v == 1;
+}
+
+void YamlReader::read_text(std::string_view key, std::string& value) const {
+  if (!has(key)) return;
+  const Node& n = state_->required(key);
+  if (n.kind != Node::Kind::scalar) fail(key, "must be a string");
+  value = n.text;
+}
+
+std::optional<std::vector<double>> YamlReader::read_numbers(std::string_view key, std::size_t count,
+                                                            std::string_view meaning) const {
+  if (!has(key)) return std::nullopt;
+  const Node& n = state_->required(key);
+  const std::string expected =
+      "must be a sequence of " + std::to_string(count) + " numbers (" + std::string(meaning) + ")";
+  if (n.kind != Node::Kind::sequence || n.items.size() != count) fail(key, expected);
+  std::vector<double> out;
+  for (const Node& item : n.items) {
+    const auto v = as_number(item);
+    if (!v || !std::isfinite(*v)) state_->fail_at(item, "key '" + std::string(key) + "' " + expected);
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::optional<std::vector<double>> YamlReader::read_matrix(std::string_view key, int rows, int cols) const {
+  if (!has(key)) return std::nullopt;
+  const Node& n = state_->required(key);
+  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
+  const auto count = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  std::vector<const Node*> values;
+  if (n.kind == Node::Kind::map) {  // OpenCV's matrix
+    const Node *r = n.find("rows"), *c = n.find("cols"), *data = n.find("data");
+    if (r == nullptr || c == nullptr || data == nullptr || as_integer(*r) != rows || as_integer(*c) != cols) {
+      fail(key, "must be a " + shape + " matrix (rows: " + std::to_string(rows) + ", cols: " + std::to_string(cols) +
+                    ", data: [...])");
+    }
+    if (data->kind != Node::Kind::sequence)
+      state_->fail_at(*data, "key '" + std::string(key) + "' data must be a list");
+    for (const Node& v : data->items) values.push_back(&v);
+  } else if (n.kind == Node::Kind::sequence) {  // [[a, b, c], ...] or [a, b, c, ...]
+    for (const Node& row : n.items) {
+      if (row.kind == Node::Kind::sequence) {
+        if (row.items.size() != static_cast<std::size_t>(cols)) {
+          state_->fail_at(row, "key '" + std::string(key) + "' must be a " + shape + " matrix");
+        }
+        for (const Node& v : row.items) values.push_back(&v);
+      } else {
+        values.push_back(&row);
+      }
+    }
+  }
+  if (values.size() != count) fail(key, "must be a " + shape + " matrix");
+  std::vector<double> out;
+  for (const Node* v : values) {
+    const auto x = as_number(*v);
+    if (!x || !std::isfinite(*x)) state_->fail_at(*v, "key '" + std::string(key) + "' must hold finite numbers");
+    out.push_back(*x);
+  }
+  return out;
+}
+
+void YamlReader::reject_unknown_keys() const {
+  if (state_->root.kind == Node::Kind::map) state_->check_keys(state_->root, "");
+}
+
+void YamlReader::fail(std::string_view key, const std::string& what) const {
+  const std::string message = "key '" + std::string(key) + "' " + what;
+  const Node* n = state_->find(key);
+  if (n == nullptr) throw InputError(state_->name, message);
+  state_->fail_at(*n, message);
+}
+
+void YamlReader::fail(const std::string& message) const { throw InputError(state_->name, message); }
 
 }  // namespace evalt

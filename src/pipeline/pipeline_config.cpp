@@ -70,78 +70,69 @@ int opencv_threads_for(int threads) noexcept { return std::max(1, threads - 1); 
 PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
   const YamlReader yaml(path, "config");
   PipelineConfig c;
-  try {
-    read_millis(yaml, "slicer.window_ms", c.slicer.window_us);
+  read_millis(yaml, "slicer.window_ms", c.slicer.window_us);
 
-    yaml.read_flag("adaptive_slicing.enabled", c.adaptive_slicing);
-    yaml.read("adaptive_slicing.setpoint_px", c.adaptive.setpoint_px);
-    yaml.read("adaptive_slicing.kp", c.adaptive.kp);
-    yaml.read("adaptive_slicing.ki", c.adaptive.ki);
-    yaml.read("adaptive_slicing.threshold", c.adaptive.threshold);
-    read_millis(yaml, "adaptive_slicing.step_ms", c.adaptive.step_us);
-    read_millis(yaml, "adaptive_slicing.min_window_ms", c.adaptive.min_window_us);
-    read_millis(yaml, "adaptive_slicing.max_window_ms", c.adaptive.max_window_us);
-    read_millis(yaml, "adaptive_slicing.initial_window_ms", c.adaptive.initial_window_us);
+  yaml.read_flag("adaptive_slicing.enabled", c.adaptive_slicing);
+  yaml.read("adaptive_slicing.setpoint_px", c.adaptive.setpoint_px);
+  yaml.read("adaptive_slicing.kp", c.adaptive.kp);
+  yaml.read("adaptive_slicing.ki", c.adaptive.ki);
+  yaml.read("adaptive_slicing.threshold", c.adaptive.threshold);
+  read_millis(yaml, "adaptive_slicing.step_ms", c.adaptive.step_us);
+  read_millis(yaml, "adaptive_slicing.min_window_ms", c.adaptive.min_window_us);
+  read_millis(yaml, "adaptive_slicing.max_window_ms", c.adaptive.max_window_us);
+  read_millis(yaml, "adaptive_slicing.initial_window_ms", c.adaptive.initial_window_us);
 
-    yaml.read("accumulator.contribution", c.accumulator.contribution);
-    read_choice(yaml, "accumulator.encoding", c.accumulator.encoding, parse_edge_encoding);
-    yaml.read("accumulator.neutral", c.accumulator.neutral);
+  yaml.read("accumulator.contribution", c.accumulator.contribution);
+  read_choice(yaml, "accumulator.encoding", c.accumulator.encoding, parse_edge_encoding);
+  yaml.read("accumulator.neutral", c.accumulator.neutral);
 
-    yaml.read("features.threshold", c.flow.features.threshold);
-    yaml.read_flag("features.nonmax_suppression", c.flow.features.nonmax_suppression);
-    yaml.read("features.max_corners", c.flow.features.max_corners);
-    yaml.read("features.min_distance_px", c.flow.features.min_distance_px);
+  yaml.read("features.threshold", c.flow.features.threshold);
+  yaml.read_flag("features.nonmax_suppression", c.flow.features.nonmax_suppression);
+  yaml.read("features.max_corners", c.flow.features.max_corners);
+  yaml.read("features.min_distance_px", c.flow.features.min_distance_px);
 
-    int window = c.flow.tracker.window.width;
-    yaml.read("tracker.window", window);
-    c.flow.tracker.window = {window, window};
-    yaml.read("tracker.levels", c.flow.tracker.levels);
-    yaml.read("tracker.max_iterations", c.flow.tracker.max_iterations);
-    yaml.read("tracker.epsilon", c.flow.tracker.epsilon);
-    yaml.read("tracker.min_eigen_threshold", c.flow.tracker.min_eigen_threshold);
-    yaml.read("tracker.end_support_radius_px", c.flow.tracker.end_support_radius_px);
-    yaml.read_flag("tracker.pipelined", c.threads.detect_beside_track);  // the earlier spelling
+  int window = c.flow.tracker.window.width;
+  yaml.read("tracker.window", window);
+  c.flow.tracker.window = {window, window};
+  yaml.read("tracker.levels", c.flow.tracker.levels);
+  yaml.read("tracker.max_iterations", c.flow.tracker.max_iterations);
+  yaml.read("tracker.epsilon", c.flow.tracker.epsilon);
+  yaml.read("tracker.min_eigen_threshold", c.flow.tracker.min_eigen_threshold);
+  yaml.read("tracker.end_support_radius_px", c.flow.tracker.end_support_radius_px);
+  yaml.read_flag("tracker.pipelined", c.threads.detect_beside_track);  // the earlier spelling
 
-    yaml.read("flow_filter.max_magnitude_px", c.flow.filter.max_magnitude_px);
-    yaml.read("flow_filter.iqr_factor", c.flow.filter.iqr_factor);
+  yaml.read("flow_filter.max_magnitude_px", c.flow.filter.max_magnitude_px);
+  yaml.read("flow_filter.iqr_factor", c.flow.filter.iqr_factor);
 
-    read_choice(yaml, "derotation", c.derotation, parse_derotation_method);
+  read_choice(yaml, "derotation", c.derotation, parse_derotation_method);
 
-    read_choice(yaml, "altitude.aggregation", c.altitude.aggregation, parse_altitude_aggregation);
-    yaml.read("altitude.min_depression_deg", c.altitude.min_depression_deg);
-    yaml.read("altitude.min_angle_from_velocity_deg", c.altitude.min_angle_from_velocity_deg);
-    yaml.read("altitude.min_features", c.altitude.min_features);
-    yaml.read("altitude.max_altitude_m", c.altitude.max_altitude_m);
-    yaml.read_flag("altitude.use_groundspeed", c.use_groundspeed);
-    yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);
+  read_choice(yaml, "altitude.aggregation", c.altitude.aggregation, parse_altitude_aggregation);
+  yaml.read("altitude.min_depression_deg", c.altitude.min_depression_deg);
+  yaml.read("altitude.min_angle_from_velocity_deg", c.altitude.min_angle_from_velocity_deg);
+  yaml.read("altitude.min_features", c.altitude.min_features);
+  yaml.read("altitude.max_altitude_m", c.altitude.max_altitude_m);
+  yaml.read_flag("altitude.use_groundspeed", c.use_groundspeed);
+  yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);
 
-    // A missing key keeps the default, whatever the default is.
-    read_choice(yaml, "altitude_filter.mode", c.filter.mode, parse_altitude_filter_mode);
-    yaml.read("altitude_filter.gain_per_s", c.filter.gain_per_s);
-    yaml.read("altitude_filter.acceleration_noise", c.filter.acceleration_noise);
-    yaml.read("altitude_filter.relative_noise", c.filter.relative_noise);
+  // A missing key keeps the default, whatever the default is.
+  read_choice(yaml, "altitude_filter.mode", c.filter.mode, parse_altitude_filter_mode);
+  yaml.read("altitude_filter.gain_per_s", c.filter.gain_per_s);
+  yaml.read("altitude_filter.acceleration_noise", c.filter.acceleration_noise);
+  yaml.read("altitude_filter.relative_noise", c.filter.relative_noise);
 
-    read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
-    read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);
-    read_millis(yaml, "sensors.keep_history_ms", c.sensors.keep_history_us);
-    read_count(yaml, "sensors.forget_above_samples", c.sensors.forget_above_samples, "samples");
+  read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
+  read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);
+  read_millis(yaml, "sensors.keep_history_ms", c.sensors.keep_history_us);
+  read_count(yaml, "sensors.forget_above_samples", c.sensors.forget_above_samples, "samples");
 
-    yaml.read_flag("threads.accumulate_beside_flow", c.threads.accumulate_beside_flow);
-    yaml.read_flag("threads.detect_beside_track", c.threads.detect_beside_track);
-    read_count(yaml, "threads.split_accumulation_from", c.threads.split_accumulation_from, "events");
+  yaml.read_flag("threads.accumulate_beside_flow", c.threads.accumulate_beside_flow);
+  yaml.read_flag("threads.detect_beside_track", c.threads.detect_beside_track);
+  read_count(yaml, "threads.split_accumulation_from", c.threads.split_accumulation_from, "events");
 
-    if (yaml.has("gyro_bias")) {
-      const cv::FileNode bias = yaml.node("gyro_bias");
-      if (!bias.isSeq() || bias.size() != 3) yaml.fail("gyro_bias", "must be a sequence of 3 numbers (rad/s)");
-      for (int i = 0; i < 3; ++i) {
-        if (!bias[i].isInt() && !bias[i].isReal()) yaml.fail("gyro_bias", "must be a sequence of 3 numbers (rad/s)");
-        c.gyro_bias[i] = static_cast<double>(bias[i]);
-      }
-    }
-    yaml.reject_unknown_keys();
-  } catch (const cv::Exception& e) {
-    yaml.fail("malformed value: " + std::string(e.err));
+  if (const auto bias = yaml.read_numbers("gyro_bias", 3, "rad/s")) {
+    for (int i = 0; i < 3; ++i) c.gyro_bias[i] = (*bias)[static_cast<std::size_t>(i)];
   }
+  yaml.reject_unknown_keys();
   // Let every stage check its own ranges now, with the file's name on the message.
   try {
     const Slicer check_slicer(c.slicer);

@@ -26,8 +26,8 @@ public:
   using Error::Error;
 };
 
-/// Malformed, truncated or inconsistent input. `what()` reads
-/// `"<source>:<line>: <message>"` or `"<source>: byte <offset>: <message>"`.
+/// Malformed, truncated or inconsistent input. `what()` reads `"<source>:<line>: <message>"`,
+/// `"<source>:<line>:<column>: <message>"` or `"<source>: byte <offset>: <message>"`.
 class InputError : public Error {
 public:
   /// Where in the source the problem is.
@@ -35,17 +35,22 @@ public:
 
   InputError(std::string source, std::string message);
   InputError(std::string source, Unit unit, std::int64_t position, std::string message);
+  /// At a 1-based line and column of a text file.
+  InputError(std::string source, std::int64_t line, std::int64_t column, std::string message);
 
   const std::string& source() const noexcept { return source_; }
   Unit unit() const noexcept { return unit_; }
   /// 1-based line number, or 0-based byte offset, depending on `unit()`; -1 when none.
   std::int64_t position() const noexcept { return position_; }
+  /// 1-based column within `position()`'s line; -1 when none.
+  std::int64_t column() const noexcept { return column_; }
   const std::string& message() const noexcept { return message_; }
 
 private:
   std::string source_;
   Unit unit_ = Unit::none;
   std::int64_t position_ = -1;
+  std::int64_t column_ = -1;
   std::string message_;
 };
 

@@ -1,0 +1,73 @@
+%YAML:1.0
+# evalt pipeline configuration: every stage's parameters with their defaults.
+# Sources: the thesis (chapter 4, table 4.1) unless a comment says otherwise. Every key is
+# optional; a missing key keeps the default. Times in the file are milliseconds.
+
+slicer:
+  window_ms: 20            # fixed window when adaptive slicing is off (thesis: 10-25 ms)
+
+adaptive_slicing:          # PI control of the window on the mean derotated flow (Algorithm 1)
+  enabled: 1
+  setpoint_px: 7           # wanted mean flow per slice pair, pixels
+  kp: 0.5
+  ki: 0.05
+  threshold: 10            # |u_PI| must exceed this to move the window (hysteresis)
+  step_ms: 1
+  min_window_ms: 10
+  max_window_ms: 25
+  initial_window_ms: 20
+
+accumulator:               # edge image (thesis 4.2.2)
+  contribution: 100        # w per event; background 0, saturating at 255
+  encoding: "count"        # "count" (polarity ignored) or "polarity" (128 +- w)
+  neutral: 128             # polarity encoding only
+
+features:                  # FAST + gradient scoring (thesis 4.3.3)
+  threshold: 90            # below the contribution: single-event edges can be corners
+  nonmax_suppression: 0    # off: equal scores on edge-image plateaus suppress each other
+  max_corners: 150
+  min_distance_px: 0       # 0: no spacing (thesis)
+
+tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
+  window: 21               # pixels, square (thesis: 50; 21 by measurement, see README)
+  levels: 4                # pyramid levels including the base (thesis: 5)
+  max_iterations: 40
+  epsilon: 0.01
+  min_eigen_threshold: 0.0001
+  end_support_radius_px: 2 # a track must end near an event (-1: off); ours, not the thesis'
+
+flow_filter:               # thesis 4.3.4
+  max_magnitude_px: 60
+  iqr_factor: 1.5
+
+derotation: "spherical"    # "planar", "quaternion" or "spherical" (thesis 4.4)
+
+altitude:                  # thesis 4.5
+  aggregation: "median"    # "thesis-mean", "median" or "ground-plane-ls"; median by measurement
+  min_depression_deg: 5    # rays less far below the horizon are not used
+  min_angle_from_velocity_deg: 5
+  min_features: 3
+  max_altitude_m: 500
+  angle_of_attack_deg: 0   # the thesis' 0; set your airframe's to remove a ~tan(a) bias
+  use_groundspeed: 0       # 1: telemetry ground speed instead of airspeed, when logged
+
+altitude_filter:
+  mode: "kalman"           # "low-pass" (thesis, K below) or "kalman" (tracks the descent rate)
+  gain_per_s: 2.5          # low-pass K, 1/s
+  acceleration_noise: 1.0  # kalman: m/s^2
+  relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude
+
+sensors:                   # waiting for and looking up the IMU and telemetry (ours)
+  max_lag_ms: 500          # events wait this long for the sensors, then run without them
+  max_telemetry_gap_ms: 1000  # telemetry is interpolated across gaps up to this; longer: no state
+  keep_history_ms: 1000    # samples kept before the oldest interval still needed
+  forget_above_samples: 8192  # ...once a buffer holds more than this
+
+threads:                   # evalt run --threads N sets these; results do not depend on them
+  accumulate_beside_flow: 0  # 1: slice i's flow in a worker while slice i+1 accumulates (--threads 2+);
+                           # same results for fixed windows, the adaptive window reacts a slice later
+  detect_beside_track: 0   # 1: FAST on slice i while LK tracks i-1 -> i (--threads 3+; the thesis'
+                           # two threads; `tracker.pipelined` is read as the same key)
+  split_accumulation_from: 100000  # an idle worker accumulates half of each batch this large (0: never)
+
+gyro_bias: [0, 0, 0]       # rad/s, IMU frame

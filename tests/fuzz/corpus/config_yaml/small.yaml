@@ -1,0 +1,5 @@
+%YAML:1.0
+slicer:
+  window_ms: 15
+altitude:
+  aggregation: "median"

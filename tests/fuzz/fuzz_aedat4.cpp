@@ -1,0 +1,37 @@
+// Fuzz target: AEDAT4 files, strict and salvaging, through every reading call. Anything but
+// data or an `InputError` (a crash, a sanitizer report, another exception) is a finding.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+
+#include "evalt/core/error.hpp"
+#include "evalt/io/aedat4.hpp"
+#include "evalt/io/event_file_info.hpp"
+#include "fuzz_input.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto path = evalt::fuzz::write_input(data, size, ".aedat4");
+  for (const bool salvage : {false, true}) {
+    try {
+      evalt::Aedat4Reader reader(path, {.salvage = salvage});
+      const cv::Size sensor = reader.event_stream() ? reader.event_stream()->resolution : cv::Size();
+      evalt::EventBuffer batch;
+      std::int64_t last_t = INT64_MIN;
+      while (reader.read_events(batch)) {
+        for (const evalt::Event& e : batch) {
+          // What the reader promises downstream: inside the declared sensor, in time order.
+          if ((sensor.width > 0 && (e.x >= sensor.width || e.y >= sensor.height)) || e.t < last_t) std::abort();
+          last_t = e.t;
+        }
+      }
+      reader.read_imu();
+      reader.read_triggers();
+      if (!salvage && reader.damaged_packets() != 0) std::abort();
+      (void)reader.salvage_summary();
+    } catch (const evalt::InputError&) {}
+  }
+  try {
+    (void)evalt::describe_event_file(path);
+  } catch (const evalt::InputError&) {}
+  return 0;
+}

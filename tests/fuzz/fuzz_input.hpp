@@ -1,0 +1,50 @@
+#pragma once
+// The readers take paths, as users give them: each fuzz input becomes a file (on tmpfs where
+// there is one) whose extension the reader under test expects.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <system_error>
+
+#include <unistd.h>
+
+namespace evalt::fuzz {
+
+/// A folder of this process's own, removed at exit.
+struct InputFolder {
+  std::filesystem::path path;
+  InputFolder() {
+    std::error_code ec;
+    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm", ec)
+                                           ? std::filesystem::path("/dev/shm")
+                                           : std::filesystem::temp_directory_path();
+    path = base / ("evalt-fuzz-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(path);
+  }
+  ~InputFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+/// The file of this process that holds the current input; `extension` as ".aedat4".
+inline std::filesystem::path input_path(const char* extension) {
+  static const InputFolder folder;
+  return folder.path / (std::string("input") + extension);
+}
+
+/// Writes `data` to `input_path(extension)` and returns that path.
+inline std::filesystem::path write_input(const std::uint8_t* data, std::size_t size, const char* extension) {
+  const auto path = input_path(extension);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  out.close();
+  if (!out) std::abort();  // the harness itself failed: not a finding of the reader
+  return path;
+}
+
+}  // namespace evalt::fuzz

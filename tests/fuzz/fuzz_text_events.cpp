@@ -1,0 +1,32 @@
+// Fuzz target: CSV and TXT event files (one reader, told apart by content; the CSV and TXT
+// targets differ in their seed corpora). With and without a declared sensor size.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+
+#include "evalt/core/error.hpp"
+#include "evalt/io/csv_event_reader.hpp"
+#include "evalt/io/event_file_info.hpp"
+#include "fuzz_input.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto path = evalt::fuzz::write_input(data, size, EVALT_FUZZ_EXTENSION);
+  for (const cv::Size sensor : {cv::Size(0, 0), cv::Size(64, 48)}) {
+    try {
+      evalt::CsvEventReader reader(path, {.resolution = sensor, .batch_size = 7});
+      evalt::EventBuffer batch;
+      std::int64_t last_t = INT64_MIN;
+      while (reader.read(batch)) {
+        for (const evalt::Event& e : batch) {
+          if ((sensor.width > 0 && (e.x >= sensor.width || e.y >= sensor.height)) || e.t < last_t || e.polarity > 1)
+            std::abort();
+          last_t = e.t;
+        }
+      }
+    } catch (const evalt::InputError&) {}
+  }
+  try {
+    (void)evalt::describe_event_file(path);
+  } catch (const evalt::InputError&) {}
+  return 0;
+}

@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Writes the fuzz targets' seed corpora (corpus/<target>/) from the bundled data, and the
+regression inputs (regressions/<target>/) that once crashed or misled a reader.
+Usage: make_seeds.py EVALT_BINARY   (run from anywhere; rewrites both folders)"""
+import os
+import shutil
+import struct
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DATA = os.path.join(HERE, "..", "..", "data")
+evalt = sys.argv[1]
+
+
+def folder(kind, target):
+    d = os.path.join(HERE, kind, target)
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    return d
+
+
+def write(d, name, content):
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(content if isinstance(content, bytes) else content.encode())
+
+
+def read(*parts):
+    with open(os.path.join(DATA, *parts), "rb") as f:
+        return f.read()
+
+
+def head_lines(data, n):
+    return b"".join(data.splitlines(keepends=True)[:n])
+
+
+def packets(aedat, first):
+    """(offset, stream, size) of each packet from `first` to the end or a broken header."""
+    out, at = [], first
+    while at + 8 <= len(aedat):
+        stream, size = struct.unpack_from("<ii", aedat, at)
+        if size < 0 or at + 8 + size > len(aedat):
+            break
+        out.append((at, stream, size))
+        at += 8 + size
+    return out
+
+
+# --- AEDAT4: DV's own header and small packets of the DAVIS346 recording, and our writer's files
+davis = read("davis346-aestream", "davis.aedat4")
+header_size = struct.unpack_from("<I", davis, 14)[0]
+first = 18 + header_size
+table = 1190063
+assert davis.count(struct.pack("<q", table)) == 1
+header = davis[:first]
+open_header = header.replace(struct.pack("<q", table), struct.pack("<q", -1))  # a recording never closed
+body = packets(davis[:table], first)
+small = [p for p in body if p[1] in (2, 3)]  # IMU and triggers
+events = [p for p in body if p[1] == 0]
+
+
+def cat(ps):
+    return b"".join(davis[o : o + 8 + s] for o, _, s in ps)
+
+
+d = folder("corpus", "aedat4")
+write(d, "davis_imu_triggers_no_table.aedat4", open_header + cat(small))
+write(d, "davis_events_no_table.aedat4", open_header + cat([small[0], events[0]]))
+write(d, "davis_cut_before_table.aedat4", header + cat(small[:3]))
+csv = head_lines(read("sample_events.csv"), 120)
+write(d, "..sample.csv", csv)  # temporary input of the conversions below
+for c in ("none", "lz4", "zstd"):
+    out = os.path.join(d, f"ours_{c}.aedat4")
+    subprocess.run([evalt, "convert", os.path.join(d, "..sample.csv"), out, "--compression", c,
+                    "--width", "64", "--height", "48"], check=True)
+os.remove(os.path.join(d, "..sample.csv"))
+
+r = folder("regressions", "aedat4")
+ours = read(os.path.join(HERE, "corpus", "aedat4", "ours_lz4.aedat4"))
+our_header = 18 + struct.unpack_from("<I", ours, 14)[0]
+ours_packets = packets(ours, our_header)
+write(r, "cut_at_packet_boundary.aedat4", ours[: ours_packets[0][0] + 8 + ours_packets[0][2]])
+write(r, "no_event_stream.aedat4", ours.replace(b"EVTS", b"XXXX", 1))
+write(r, "table_inside_header.aedat4", header.replace(struct.pack("<q", table), struct.pack("<q", 20)) + cat(small))
+
+# --- CSV and TXT events
+d = folder("corpus", "csv_events")
+write(d, "sample.csv", csv)
+write(d, "named_header_crlf.csv", "timestamp,x,y,polarity\r\n10,1,2,1\r\n11,3,4,-1\r\n")
+write(d, "bom_comments.csv", "\ufeff# a comment\nt,x,y,p,extra\n\n5,6,7,0,z\n5,8,9,1,z\n")
+r = folder("regressions", "csv_events")
+write(r, "timestamp_beyond_int64.csv", "t,x,y,p\n99999999999999999999,1,1,1\n")
+write(r, "long_field.csv", "t,x,y,p\n1,1,1,1\n" + "7" * 5000 + ",1,1,1\n")
+write(r, "backwards.csv", "t,x,y,p\n5000000,3,4,1\n1000000,3,4,1\n")
+write(r, "binary.csv", b"\x89ULog\x01\x12\x35\x00\x00t,x,y,p\n")
+
+d = folder("corpus", "txt_events")
+lines = [l.split(b",") for l in csv.splitlines()[2:]]
+write(d, "sample.txt", b"".join(b"%.6f %s %s %s\n" % (int(t) / 1e6, x, y, p) for t, x, y, p in lines))
+write(d, "tabs_negative_polarity.txt", "0.000010\t1\t2\t-1\n0.5 3 4 1\n")
+r = folder("regressions", "txt_events")
+write(r, "seconds_beyond_int64.txt", "99999999999999999999.5 1 1 1\n")
+write(r, "huge_exponent.txt", "1e308 1 1 1\n")
+
+# --- sensor CSVs: the first byte picks the reader (0 IMU, 1 telemetry, 2 ground truth)
+d = folder("corpus", "sensor_csv")
+for i, name in enumerate(("imu.csv", "telemetry.csv", "rtk.csv")):
+    write(d, name, bytes([i]) + head_lines(read("flight-tiny", name), 30))
+r = folder("regressions", "sensor_csv")
+write(r, "telemetry_time_at_int64_max.csv", b"\x01t,airspeed,roll,pitch\n9223372036854775807,1,0,0\n1,1,0,0\n")
+write(r, "imu_nan.csv", b"\x00t,gx,gy,gz,ax,ay,az\n1,nan,0,0,0,0,0\n")
+
+# --- camera and config YAML
+d = folder("corpus", "camera_yaml")
+write(d, "dvxplorer_micro.yaml", read("camera_dvxplorer_micro.yaml"))
+write(d, "tiny.yaml", read("flight-tiny", "camera.yaml"))
+r = folder("regressions", "camera_yaml")
+write(r, "unclosed_list.yaml", "%YAML:1.0\nwidth: 160\nfx: [\n")
+write(r, "fractional_width.yaml", read("flight-tiny", "camera.yaml").replace(b"width: 160", b"width: 15.5"))
+
+d = folder("corpus", "config_yaml")
+write(d, "config.yaml", read("config.yaml"))
+write(d, "small.yaml", "%YAML:1.0\nslicer:\n  window_ms: 15\naltitude:\n  aggregation: \"median\"\n")
+r = folder("regressions", "config_yaml")
+write(r, "misspelt_key.yaml", "%YAML:1.0\nslicer:\n  window_msx: 5\n")
+write(r, "fractional_count.yaml", "%YAML:1.0\nfeatures:\n  max_corners: 15.5\n")
+write(r, "tab_indent.yaml", "%YAML:1.0\nslicer:\n\twindow_ms: 5\n")

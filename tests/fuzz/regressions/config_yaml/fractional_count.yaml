@@ -1,0 +1,3 @@
+%YAML:1.0
+features:
+  max_corners: 15.5

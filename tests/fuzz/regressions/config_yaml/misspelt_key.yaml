@@ -1,0 +1,3 @@
+%YAML:1.0
+slicer:
+  window_msx: 5
