@@ -154,8 +154,8 @@ struct CsvEventReader::State {
     }
     if (p != 0 && p != 1 && p != -1) lines.fail("bad polarity " + std::to_string(p) + ": expected 0, 1 or -1");
     if (t < latest_t) {
-      if (latest_t - t > config.reorder_tolerance_us) {
-        lines.fail("timestamp " + std::to_string(t) + " us goes back " + std::to_string(latest_t - t) +
+      if (time_behind(latest_t, t) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
+        lines.fail("timestamp " + std::to_string(t) + " us goes back " + std::to_string(time_behind(latest_t, t)) +
                    " us (tolerance " + std::to_string(config.reorder_tolerance_us) + " us)");
       }
       t = latest_t;

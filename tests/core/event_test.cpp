@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstring>
+#include <limits>
 
 #include "evalt/core/error.hpp"
 
@@ -49,6 +50,17 @@ TEST(InputError, WithoutPosition) {
   const InputError e("f.csv", "empty");
   EXPECT_STREQ(e.what(), "f.csv: empty");
   EXPECT_EQ(e.unit(), InputError::Unit::none);
+}
+
+TEST(Event, TimeBehindIsExactOverAllOfInt64) {
+  constexpr std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
+  EXPECT_EQ(time_behind(10, 3), 7u);
+  EXPECT_EQ(time_behind(3, 10), 0u);
+  EXPECT_EQ(time_behind(5, 5), 0u);
+  // A hostile file's timestamps: the plain difference would overflow (undefined behaviour).
+  EXPECT_EQ(time_behind(hi, lo), std::numeric_limits<std::uint64_t>::max());
+  EXPECT_EQ(time_behind(8144142079976838656, -4898282440888117760), 13042424520864956416u);
+  EXPECT_EQ(time_behind(lo, hi), 0u);
 }
 
 }  // namespace

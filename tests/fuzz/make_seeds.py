@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes the fuzz targets' seed corpora (corpus/<target>/) from the bundled data, and the
-regression inputs (regressions/<target>/) that once crashed or misled a reader.
+hand-made regression inputs (regressions/<target>/: inputs that once crashed or misled a reader;
+those that fuzzing found are copied there by hand and kept).
 Usage: make_seeds.py EVALT_BINARY   (run from anywhere; rewrites both folders)"""
 import os
 import shutil
@@ -14,9 +15,11 @@ evalt = sys.argv[1]
 
 
 def folder(kind, target):
+    """corpus/<target> is rewritten; regressions/<target> keeps what fuzzing found."""
     d = os.path.join(HERE, kind, target)
-    shutil.rmtree(d, ignore_errors=True)
-    os.makedirs(d)
+    if kind == "corpus":
+        shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d, exist_ok=True)
     return d
 
 

@@ -41,4 +41,10 @@ using EventBuffer = std::vector<Event>;
 /// throws `evalt::InputError` on a violation.
 using EventView = std::span<const Event>;
 
+/// How far `t` lies before `latest`, exactly over all of int64 (a hostile timestamp can be
+/// anything); 0 when it does not.
+constexpr std::uint64_t time_behind(std::int64_t latest, std::int64_t t) noexcept {
+  return t < latest ? static_cast<std::uint64_t>(latest) - static_cast<std::uint64_t>(t) : 0;
+}
+
 }  // namespace evalt

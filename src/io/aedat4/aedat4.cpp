@@ -223,7 +223,7 @@ struct Aedat4Reader::State {
       }
       if (p.elements > 0 && p.t_end < p.t_start) return entry + "the packet ends before it starts";
       if (p.stream_id == event_id && p.elements > 0) {
-        if (p.t_start < previous_event_t && previous_event_t - p.t_start > config.reorder_tolerance_us) {
+        if (time_behind(previous_event_t, p.t_start) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
           return entry + "event packet starts at " + std::to_string(p.t_start) + " us, before the previous one ended";
         }
         previous_event_t = p.t_end;
@@ -341,9 +341,9 @@ struct Aedat4Reader::State {
         std::int64_t t = e->t();
         if (t < skip_before_t) continue;
         if (t < latest_t) {
-          if (latest_t - t > config.reorder_tolerance_us) {
-            fail(p.body_offset - 8,
-                 "event timestamp " + std::to_string(t) + " us goes back " + std::to_string(latest_t - t) + " us");
+          if (time_behind(latest_t, t) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
+            fail(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
+                                        std::to_string(time_behind(latest_t, t)) + " us");
           }
           t = latest_t;
         }
@@ -411,6 +411,7 @@ struct Aedat4Reader::State {
 };
 
 Aedat4Reader::Aedat4Reader(const std::filesystem::path& path, Config config) : state_(std::make_unique<State>()) {
+  if (config.reorder_tolerance_us < 0) throw ConfigError("Aedat4Reader: reorder_tolerance_us must be >= 0");
   state_->name = path.string();
   state_->config = std::move(config);
   state_->open(path);
