@@ -40,8 +40,13 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     # New inputs go to the build tree's corpus (listed first), never into the sources.
     set(work ${CMAKE_CURRENT_BINARY_DIR}/${target})
     file(MAKE_DIRECTORY ${work}/corpus ${work}/artifacts)
+    # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet.
+    set(max_len 16384)
+    if(target STREQUAL aedat4)
+      set(max_len 131072)
+    endif()
     add_test(NAME fuzz_${target}
-             COMMAND fuzz_${target} -max_total_time=30 -max_len=65536 -timeout=10 -rss_limit_mb=2048
+             COMMAND fuzz_${target} -max_total_time=30 -max_len=${max_len} -timeout=10 -rss_limit_mb=2048
                      -artifact_prefix=${work}/artifacts/ ${work}/corpus ${FUZZ_DIR}/corpus/${target})
     set_tests_properties(fuzz_${target} PROPERTIES LABELS fuzz TIMEOUT 120)
   endif()

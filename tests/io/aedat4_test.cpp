@@ -168,7 +168,7 @@ TEST(Aedat4Reader, CutAtTheDataTableIsTruncatedUnlessSalvaged) {
 }
 
 TEST(Aedat4Reader, NoTableDeclaredIsScannedWithoutComplaint) {
-  // DV leaves the table position at -1 until it closes a recording: such a file has no table
+  // Position -1 means no table was written (a recording that was never closed): nothing
   // to miss, and its packets are found by scanning.
   test::TempDir dir;
   std::string b = bytes_of(davis);

@@ -84,7 +84,7 @@ struct Aedat4ReaderConfig {
 /// - a packet that runs past the end of the file, does not decompress (frame checksums are
 ///   verified where the writer added them), fails flatbuffer verification, holds another count
 ///   or time span than its table entry, or has an event outside the stream's resolution.
-/// A file whose header declares no table (DV leaves -1 in a recording it did not close) is
+/// A file whose header declares no table (position -1: a recording that was never closed) is
 /// indexed by a linear scan. The format has no checksum of its own: a flipped bit in a packet
 /// written without frame checksums (DV's) can change an event undetectably.
 class Aedat4Reader final {

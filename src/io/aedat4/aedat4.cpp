@@ -153,7 +153,7 @@ struct Aedat4Reader::State {
   }
 
   /// The packet index: from the data table when the header declares one, else by a linear scan
-  /// (a recording that was never closed has none: DV leaves the position at -1). A declared
+  /// (position -1: a recording that was never closed has none). A declared
   /// table that is missing or damaged is a truncated or damaged file, and only salvaging reads
   /// on, by scanning what is whole.
   void index_packets() {
