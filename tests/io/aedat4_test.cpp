@@ -126,7 +126,9 @@ TEST(Aedat4Reader, RealDavisRecordingHasItsPublishedContents) {
 std::string with_table_position(const std::string& bytes, std::int64_t table_position) {
   std::uint32_t size = 0;
   std::memcpy(&size, bytes.data() + 14, 4);
-  const auto* old = flatbuffers::GetSizePrefixedRoot<aedat4::fb::IoHeader>(bytes.data() + 14);
+  std::vector<std::uint64_t> aligned((size + 4) / 8 + 1);  // flatbuffers reads aligned words
+  std::memcpy(aligned.data(), bytes.data() + 14, size + 4);
+  const auto* old = flatbuffers::GetSizePrefixedRoot<aedat4::fb::IoHeader>(aligned.data());
   flatbuffers::FlatBufferBuilder fbb;
   fbb.ForceDefaults(true);
   const auto info = fbb.CreateString(old->info_node()->str());
