@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -328,6 +329,12 @@ struct Aedat4Reader::State {
       const auto* packet = decode<fb::EventPacket>(p, "EVTS");
       if (packet == nullptr || packet->elements() == nullptr) continue;
       const auto* elements = packet->elements();
+      // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
+      // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
+      if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
+        damage(p.body_offset - 8, "damaged packet: misaligned event vector");
+        continue;
+      }
       if (!agrees_with_table(p, *elements)) continue;
       batch.reserve(elements->size());
       for (const fb::Event* e : *elements) {
