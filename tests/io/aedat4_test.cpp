@@ -598,6 +598,16 @@ TEST_F(DamagedAedat4, ThousandsOfMutationsNeverCrash) {
   EXPECT_GT(readable, 100);
 }
 
+TEST(Aedat4Reader, AMisalignedEventVectorIsDamage) {
+  // Found by fuzzing: a packet whose 8-byte event structs sit at 4-byte alignment passes
+  // flatbuffer verification; reading it is undefined (a trap where alignment is enforced).
+  const auto input = std::filesystem::path(EVALT_DATA_DIR) / ".." / "tests" / "fuzz" / "regressions" / "aedat4" /
+                     "misaligned_event_vector.aedat4";
+  Aedat4Reader reader(input, {.salvage = true});
+  EXPECT_TRUE(read_all(reader).empty());
+  EXPECT_EQ(reader.damaged_packets(), 1);
+}
+
 TEST(Aedat4, CompressionNames) {
   EXPECT_EQ(parse_aedat4_compression("zstd-high"), Aedat4Compression::zstd_high);
   EXPECT_EQ(to_string(Aedat4Compression::lz4_high), "lz4-high");
