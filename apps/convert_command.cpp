@@ -33,8 +33,11 @@ Command add_convert_command(CLI::App& app) {
               check_range("--height", o->height, 1, 65535);
               o->conversion.resolution = cv::Size(o->width, o->height);
             }
-            o->conversion.on_salvaged = [in = o->in](const std::string& summary) { warn(in, summary); };
-            convert_event_file(o->in, o->out, o->conversion);
+            std::string salvaged;  // told once the conversion has succeeded
+            EventFileConversion conversion = o->conversion;
+            conversion.on_salvaged = [&salvaged](const std::string& summary) { salvaged = summary; };
+            convert_event_file(o->in, o->out, conversion);
+            if (!salvaged.empty()) warn(o->in, salvaged);
           }};
 }
 

@@ -59,10 +59,10 @@ Command add_run_command(CLI::App& app) {
             }
             const FlightFiles files = resolve_flight_files(o->flight, o->files);
             const bool tty = stderr_is_terminal();
-            EventFileOptions events{.salvage = o->salvage, .on_salvaged = [&](const std::string& summary) {
-                                      if (tty) std::fputc('\n', stderr);  // after the progress line
-                                      warn(files.events.string(), summary);
-                                    }};
+            // Told once the run has succeeded: an error after it must stay the only line.
+            std::string salvaged;
+            EventFileOptions events{.salvage = o->salvage,
+                                    .on_salvaged = [&](const std::string& summary) { salvaged = summary; }};
             RecordedFlight flight = read_flight(files, o->time_offset_us, std::move(events));
             PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
             if (o->threads >= 1) {
@@ -85,6 +85,7 @@ Command add_run_command(CLI::App& app) {
             write_run_outputs(run, metrics, flight.logs.truth,
                               {o->out, o->report, o->plot, "evalt run: " + files.events.string()});
             std::fputs(summary_text(metrics).c_str(), stdout);
+            if (!salvaged.empty()) warn(files.events.string(), salvaged);
           }};
 }
 

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 
 #include <yaml-cpp/eventhandler.h>
@@ -80,7 +81,8 @@ public:
 private:
   struct Open {
     Node node;
-    bool has_key = false;  // a map's key read, its value not yet
+    bool has_key = false;                                 // a map's key read, its value not yet
+    std::unordered_map<std::string, std::int64_t> lines;  // a map's keys so far, and their lines
   };
 
   [[noreturn]] void fail(const YAML::Mark& m, const std::string& message) const {
@@ -103,7 +105,7 @@ private:
     if (open_.size() >= max_depth) {
       throw InputError(name_, n.line, n.column, "nested deeper than " + std::to_string(max_depth) + " levels");
     }
-    open_.push_back({std::move(n)});
+    open_.push_back({std::move(n), false, {}});
   }
 
   void close() {
@@ -129,12 +131,13 @@ private:
       return;
     }
     if (n.kind != Node::Kind::scalar) throw InputError(name_, n.line, n.column, "a key must be plain text");
-    for (std::size_t i = 0; i < p.keys.size(); ++i) {
-      if (p.keys[i] == n.text) {
-        throw InputError(
-            name_, n.line, n.column,
-            "duplicate key '" + n.text + "' (first at line " + std::to_string(p.key_positions[i].first) + ")");
-      }
+    // Keys are looked up as dotted paths: "tracker.window" as one key would match and be ignored.
+    if (n.text.find('.') != std::string::npos) {
+      throw InputError(name_, n.line, n.column, "key '" + n.text + "' must not contain '.': nest it as a block");
+    }
+    if (const auto [first, added] = parent.lines.emplace(n.text, n.line); !added) {
+      throw InputError(name_, n.line, n.column,
+                       "duplicate key '" + n.text + "' (first at line " + std::to_string(first->second) + ")");
     }
     p.keys.push_back(std::move(n.text));
     p.key_positions.emplace_back(n.line, n.column);
@@ -164,6 +167,7 @@ std::optional<double> as_number(const Node& n) {
   if (const auto special = special_real(n.text)) return special;
   std::string_view s = n.text;
   if (s.front() == '+') s.remove_prefix(1);
+  if (n.text.front() == '+' && (s.empty() || s.front() == '+' || s.front() == '-')) return std::nullopt;  // "+-3"
   double v = 0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc{} || end != s.data() + s.size()) return std::nullopt;
@@ -174,6 +178,7 @@ std::optional<long long> as_integer(const Node& n) {
   if (n.kind != Node::Kind::scalar || !n.plain || n.text.empty()) return std::nullopt;
   std::string_view s = n.text;
   if (s.front() == '+') s.remove_prefix(1);
+  if (n.text.front() == '+' && (s.empty() || s.front() == '+' || s.front() == '-')) return std::nullopt;
   long long v = 0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc{} || end != s.data() + s.size()) return std::nullopt;

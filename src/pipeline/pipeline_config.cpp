@@ -25,9 +25,9 @@ void read_millis(const YamlReader& yaml, std::string_view key, std::int64_t& us)
 
 /// A count in the file, `std::size_t` in the config.
 void read_count(const YamlReader& yaml, std::string_view key, std::size_t& value, const char* unit) {
-  double v = static_cast<double>(value);
-  yaml.read(key, v);
-  if (!(v >= 0 && v <= 1e12)) yaml.fail(key, std::string("must be >= 0 (") + unit + ")");
+  if (!yaml.has(key)) return;
+  const int v = yaml.required_integer(key);
+  if (v < 0) yaml.fail(key, std::string("must be >= 0 (") + unit + ")");
   value = static_cast<std::size_t>(v);
 }
 

@@ -6,6 +6,7 @@
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
+#include "evalt/io/event_file.hpp"
 #include "evalt/io/event_file_info.hpp"
 #include "fuzz_input.hpp"
 
@@ -30,8 +31,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)reader.salvage_summary();
     } catch (const evalt::InputError&) {}
   }
+  for (const evalt::EventFileInfoOptions options :
+       {evalt::EventFileInfoOptions{}, {.decode = true}, {.salvage = true}}) {
+    try {
+      const evalt::EventFileInfo info = evalt::describe_event_file(path, options);
+      (void)evalt::event_file_info_text("f", info);
+      (void)evalt::event_file_info_json("f", info);
+    } catch (const evalt::InputError&) {}
+  }
   try {
-    (void)evalt::describe_event_file(path);
+    evalt::EventFileReader reader(path, {.salvage = true});
+    evalt::EventBuffer batch;
+    while (reader.read(batch)) {}
   } catch (const evalt::InputError&) {}
   return 0;
 }

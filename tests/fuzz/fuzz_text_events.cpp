@@ -26,7 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const evalt::InputError&) {}
   }
   try {
-    (void)evalt::describe_event_file(path);
+    const evalt::EventFileInfo info = evalt::describe_event_file(path);
+    (void)evalt::event_file_info_text("f", info);
+    (void)evalt::event_file_info_json("f", info);
   } catch (const evalt::InputError&) {}
   return 0;
 }

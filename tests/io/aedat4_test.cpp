@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -181,10 +182,12 @@ TEST(Aedat4Reader, NoTableDeclaredIsScannedWithoutComplaint) {
   EXPECT_EQ(read_all(reader), read_all(indexed));
   EXPECT_TRUE(reader.salvage_summary().empty());
   EXPECT_EQ(describe_event_file(dir / "open.aedat4").event_count, 117667);
-  // Any other position outside the file's packets is damage to the header.
+  // Any other position outside the file's packets is damage to the header; salvage scans.
   write_bytes(dir / "inside.aedat4", with_table_position(b, 20));
   EXPECT_NE(error_of(dir / "inside.aedat4").find("byte 14: damaged header: it puts the data table at byte 20"),
             std::string::npos);
+  Aedat4Reader salvaged(dir / "inside.aedat4", {.salvage = true}), whole(davis);
+  EXPECT_EQ(read_all(salvaged), read_all(whole));
 }
 
 TEST(Aedat4Reader, NoFlipInTheDataTableChangesWhatIsRead) {
@@ -222,15 +225,18 @@ TEST(Aedat4Reader, TheUndecodedCountIsTheTablesButBounded) {
   test::TempDir dir;
   const auto path = dir / "flipped.aedat4";
   write_bytes(path, good);
+  int readable = 0;
   for (std::size_t at = 1'190'063; at < good.size(); ++at) {
     flip_in_place(path, at, 64);
     try {
       const EventFileInfo info = describe_event_file(path);
       ASSERT_GE(info.event_count, 0) << "byte " << at;
       ASSERT_LE(info.event_count, 40ll << 30) << "byte " << at;  // 40 packets of at most 1 GiB
+      ++readable;
     } catch (const InputError&) {}
     flip_in_place(path, at, 64);
   }
+  EXPECT_GT(readable, 0);
 }
 
 TEST(Aedat4Writer, RoundTripsEveryFieldWithEachCompression) {
@@ -493,10 +499,36 @@ TEST_F(EditedDataTable, EventPacketsOutOfTimeOrder) {
 TEST_F(EditedDataTable, EntriesThatDoNotTileTheFile) {
   auto e = entries_;
   e.erase(e.begin() + 1);
-  EXPECT_NE(error_of(with_entries(e)).find("entry 1: packet at byte"), std::string::npos);
+  EXPECT_NE(error_of(with_entries(e)).find("entry 1: packet body at byte"), std::string::npos);
   e = entries_;
   e.pop_back();
   EXPECT_NE(error_of(with_entries(e)).find("not where the table starts"), std::string::npos);
+  // An offset at the end of int64's range: the check must not overflow (UBSan in the asan preset).
+  e = entries_;
+  e[0].body_offset = std::numeric_limits<std::int64_t>::min();
+  EXPECT_NE(error_of(with_entries(e)).find("entry 0: packet body at byte -9223372036854775808"), std::string::npos);
+}
+
+TEST_F(EditedDataTable, SalvageReadsPastAPacketWhoseTimeRunsBack) {
+  // One corrupted timestamp (DV's frames carry no checksum) costs its packet, not the file;
+  // the packets after it are read as if it had never been there.
+  std::string b = good_;
+  const Aedat4Packet& p = entries_[1];
+  // The uncompressed event vector ends the packet: 16 bytes per event, t first.
+  const std::size_t at = static_cast<std::size_t>(p.body_offset + p.size) - 16 * 500;  // event 1500
+  std::int64_t t = 0;
+  std::memcpy(&t, &b[at], 8);
+  ASSERT_EQ(t, events_[1500].t) << "the uncompressed layout changed";
+  t -= 5'000'000;
+  std::memcpy(&b[at], &t, 8);
+  write_bytes(dir_ / "edited.aedat4", b);
+  EXPECT_NE(error_of(dir_ / "edited.aedat4").find("goes back 4999998 us"), std::string::npos)
+      << error_of(dir_ / "edited.aedat4");
+  Aedat4Reader salvaged(dir_ / "edited.aedat4", {.salvage = true});
+  EventBuffer expected(events_.begin(), events_.begin() + 1000);
+  expected.insert(expected.end(), events_.begin() + 2000, events_.end());
+  EXPECT_EQ(read_all(salvaged), expected);
+  EXPECT_EQ(salvaged.damaged_packets(), 1);
 }
 
 TEST(Aedat4Writer, NoFlipInAPacketChangesWhatIsRead) {

@@ -60,6 +60,11 @@ TEST(YamlReader, RefusesWhatOurFilesNeverNeed) {
   EXPECT_EQ(config_error("slicer:\n  window_ms: 5\n---\nslicer:\n  window_ms: 6\n"),
             "f.yaml:3:1: holds more than one YAML document");
   EXPECT_EQ(config_error("- 1\n- 2\n"), "f.yaml:1:1: a config must be a block of keys (key: value lines)");
+  EXPECT_EQ(config_error("tracker.window: 5\n"),
+            "f.yaml:1:1: key 'tracker.window' must not contain '.': nest it as a block");
+  EXPECT_EQ(config_error("tracker:\n  window: +-3\n"), "f.yaml:2:11: key 'tracker.window' must be an integer");
+  EXPECT_EQ(config_error("sensors:\n  forget_above_samples: 15.5\n"),
+            "f.yaml:2:25: key 'sensors.forget_above_samples' must be an integer");
   const std::string deep = "a: " + std::string(100, '[') + std::string(100, ']') + "\n";
   EXPECT_NE(config_error(deep).find("nested deeper than 64 levels"), std::string::npos);
   EXPECT_NE(config_error(std::string(2 << 20, '#')).find("too large for a config"), std::string::npos);

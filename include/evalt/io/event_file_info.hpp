@@ -37,7 +37,10 @@ struct EventFileInfo {
   std::string salvaged;
 
   /// last_t - first_t, seconds.
-  double duration_s() const noexcept { return event_count > 0 ? double(last_t - first_t) * 1e-6 : 0.0; }
+  double duration_s() const noexcept {
+    // In doubles: times from an undecoded table may span all of int64.
+    return event_count > 0 ? (static_cast<double>(last_t) - static_cast<double>(first_t)) * 1e-6 : 0.0;
+  }
   /// Mean rate, million events per second; 0 when the duration is 0.
   double mean_meps() const noexcept {
     const double d = duration_s();

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <set>
 #include <string>
 
 #include <flatbuffers/flatbuffers.h>
@@ -73,7 +74,7 @@ struct Aedat4Reader::State {
   std::size_t cursor = 0;                                    // next packet to look at for events
   std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
-  std::int64_t damaged = 0;
+  std::set<std::int64_t> damaged;  // offsets of the damaged packets: each counted once, however often read
   std::int64_t events_read = 0, event_packets_read = 0;
   std::vector<char> body;
   aedat4::Decompressor decompressor;
@@ -89,7 +90,7 @@ struct Aedat4Reader::State {
   /// Damage at `offset`: an error, or when salvaging a packet skipped and counted.
   void damage(std::int64_t offset, const std::string& message) {
     if (!config.salvage) fail(offset, message);
-    ++damaged;
+    damaged.insert(offset);
   }
 
   void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) {
@@ -163,13 +164,14 @@ struct Aedat4Reader::State {
       scan_packets(file_size);
       return;
     }
-    if (data_table_position < first_packet) {
-      fail(header_offset,
-           "damaged header: it puts the data table at byte " + std::to_string(data_table_position) + ", inside itself");
-    }
     std::int64_t at = data_table_position;
     std::string problem;
-    if (data_table_position >= file_size) {
+    if (data_table_position < first_packet) {
+      at = header_offset;
+      problem = "damaged header: it puts the data table at byte " + std::to_string(data_table_position) +
+                ", before the first packet";
+      data_table_position = file_size;  // salvaging, scan to the end
+    } else if (data_table_position >= file_size) {
       at = file_size;
       problem = "truncated file: it ends here, but its header declares the data table at byte " +
                 std::to_string(data_table_position);
@@ -207,8 +209,8 @@ struct Aedat4Reader::State {
       const Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
                            d->t_end()};
       // Packets tile the file between the header and the table, in order.
-      if (p.body_offset - 8 != previous_end) {
-        return entry + "packet at byte " + std::to_string(p.body_offset - 8) +
+      if (p.body_offset != previous_end + 8) {
+        return entry + "packet body at byte " + std::to_string(p.body_offset) +
                ", where the previous one ends at byte " + std::to_string(previous_end);
       }
       if (p.size < 0 || p.size > data_table_position - p.body_offset) {
@@ -301,17 +303,16 @@ struct Aedat4Reader::State {
   /// nothing to agree with.
   template <class Elements>
   bool agrees_with_table(const Aedat4Packet& p, const Elements& elements) {
-    if (p.elements < 0) return true;
     const auto count = static_cast<std::int64_t>(elements.size());
-    if (count == p.elements &&
-        (count == 0 || (elements.Get(0)->t() == p.t_start && elements.Get(elements.size() - 1)->t() == p.t_end))) {
-      return true;
-    }
+    return count == 0 ? agrees_with_table(p, 0, 0, 0)
+                      : agrees_with_table(p, count, elements.Get(0)->t(), elements.Get(elements.size() - 1)->t());
+  }
+
+  bool agrees_with_table(const Aedat4Packet& p, std::int64_t count, std::int64_t t_first, std::int64_t t_last) {
+    if (p.elements < 0) return true;
+    if (count == p.elements && (count == 0 || (t_first == p.t_start && t_last == p.t_end))) return true;
     std::string holds = std::to_string(count) + " elements";
-    if (count > 0) {
-      holds +=
-          ", t " + std::to_string(elements.Get(0)->t()) + ".." + std::to_string(elements.Get(elements.size() - 1)->t());
-    }
+    if (count > 0) holds += ", t " + std::to_string(t_first) + ".." + std::to_string(t_last);
     damage(p.body_offset - 8, "damaged packet or data table: the packet holds " + holds + ", the table says " +
                                   std::to_string(p.elements) + ", t " + std::to_string(p.t_start) + ".." +
                                   std::to_string(p.t_end));
@@ -327,8 +328,12 @@ struct Aedat4Reader::State {
       const Aedat4Packet& p = packets[cursor++];
       if (p.stream_id != s.id) continue;
       const auto* packet = decode<fb::EventPacket>(p, "EVTS");
-      if (packet == nullptr || packet->elements() == nullptr) continue;
+      if (packet == nullptr) continue;
       const auto* elements = packet->elements();
+      if (elements == nullptr) {  // no vector: no events, which the table must say too
+        agrees_with_table(p, 0, 0, 0);
+        continue;
+      }
       // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
       // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
       if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
@@ -337,6 +342,7 @@ struct Aedat4Reader::State {
       }
       if (!agrees_with_table(p, *elements)) continue;
       batch.reserve(elements->size());
+      std::int64_t latest = latest_t;  // taken over only with the packet
       for (const fb::Event* e : *elements) {
         const int x = e->x(), y = e->y();
         if (x < 0 || y < 0 || (w > 0 && (x >= w || y >= h))) {
@@ -347,18 +353,21 @@ struct Aedat4Reader::State {
         }
         std::int64_t t = e->t();
         if (t < skip_before_t) continue;
-        if (t < latest_t) {
-          if (time_behind(latest_t, t) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
-            fail(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
-                                        std::to_string(time_behind(latest_t, t)) + " us");
+        if (t < latest) {
+          if (time_behind(latest, t) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
+            damage(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
+                                          std::to_string(time_behind(latest, t)) + " us");
+            batch.clear();
+            break;
           }
-          t = latest_t;
+          t = latest;
         }
-        latest_t = t;
+        latest = t;
         batch.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
                          static_cast<std::uint8_t>(e->on() ? 1 : 0)});
       }
       if (!batch.empty()) {
+        latest_t = latest;
         events_read += static_cast<std::int64_t>(batch.size());
         ++event_packets_read;
         return true;
@@ -369,6 +378,7 @@ struct Aedat4Reader::State {
 
   void seek_events(std::int64_t t) {
     cursor = 0;
+    events_read = event_packets_read = 0;
     latest_t = std::numeric_limits<std::int64_t>::min();
     skip_before_t = t;
     if (!has_table || event_index < 0) return;
@@ -383,7 +393,12 @@ struct Aedat4Reader::State {
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
       const auto* packet = decode<fb::ImuPacket>(p, "IMUS");
-      if (packet == nullptr || packet->elements() == nullptr || !agrees_with_table(p, *packet->elements())) continue;
+      if (packet == nullptr) continue;
+      if (packet->elements() == nullptr) {
+        agrees_with_table(p, 0, 0, 0);
+        continue;
+      }
+      if (!agrees_with_table(p, *packet->elements())) continue;
       for (const fb::Imu* s : *packet->elements()) {
         out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
                        s->accel_y() * g, s->accel_z() * g});
@@ -400,19 +415,27 @@ struct Aedat4Reader::State {
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
       const auto* packet = decode<fb::TriggerPacket>(p, "TRIG");
-      if (packet == nullptr || packet->elements() == nullptr || !agrees_with_table(p, *packet->elements())) continue;
+      if (packet == nullptr) continue;
+      if (packet->elements() == nullptr) {
+        agrees_with_table(p, 0, 0, 0);
+        continue;
+      }
+      if (!agrees_with_table(p, *packet->elements())) continue;
       for (const fb::Trigger* t : *packet->elements()) out.push_back({t->t(), t->type()});
     }
     return out;
   }
 
   std::string salvage_summary() const {
-    if (table_problem.empty() && damaged == 0) return {};
+    const auto damaged_count = static_cast<std::int64_t>(damaged.size());
+    if (table_problem.empty() && damaged_count == 0) return {};
     std::string s = "salvaged " + std::to_string(events_read) + " events from " + std::to_string(event_packets_read) +
                     " whole event packets";
     if (!table_problem.empty()) s += "; " + table_problem + ", so the packets were found by a linear scan";
-    if (damaged > 0)
-      s += "; " + std::to_string(damaged) + (damaged == 1 ? " damaged packet" : " damaged packets") + " skipped";
+    if (damaged_count > 0) {
+      s += "; " + std::to_string(damaged_count) + (damaged_count == 1 ? " damaged packet" : " damaged packets") +
+           " skipped";
+    }
     return s;
   }
 };
@@ -441,7 +464,9 @@ bool Aedat4Reader::read_events(EventBuffer& batch) { return state_->read_events(
 void Aedat4Reader::seek_events(std::int64_t t_us) { state_->seek_events(t_us); }
 std::vector<ImuSample> Aedat4Reader::read_imu() { return state_->read_imu(); }
 std::vector<Aedat4Trigger> Aedat4Reader::read_triggers() { return state_->read_triggers(); }
-std::int64_t Aedat4Reader::damaged_packets() const noexcept { return state_->damaged; }
+std::int64_t Aedat4Reader::damaged_packets() const noexcept {
+  return static_cast<std::int64_t>(state_->damaged.size());
+}
 std::string Aedat4Reader::salvage_summary() const { return state_->salvage_summary(); }
 
 // ------------------------------------------------------------------------------------------
