@@ -31,9 +31,8 @@ constexpr std::size_t max_depth = 64;
 struct Node {
   enum class Kind { null, scalar, sequence, map };
   Kind kind = Kind::null;
-  std::string text;    // a scalar's value
-  bool plain = false;  // unquoted and untagged
-  std::string tag;
+  std::string text;                   // a scalar's value
+  bool plain = false;                 // unquoted and untagged
   std::int64_t line = 0, column = 0;  // 1-based
   std::vector<Node> items;            // a sequence's items, or a map's values
   std::vector<std::string> keys;      // a map's keys, beside their values
@@ -60,21 +59,20 @@ public:
     if (++documents_ > 1) fail(m, "holds more than one YAML document");
   }
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { add(make(Node::Kind::null, m, "")); }
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { add(make(Node::Kind::null, m)); }
   void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { fail(m, "aliases (*name) are not supported"); }
   void OnScalar(const YAML::Mark& m, const std::string& tag, YAML::anchor_t, const std::string& value) override {
-    Node n = make(Node::Kind::scalar, m, tag);
+    Node n = make(Node::Kind::scalar, m);
     n.text = value;
     n.plain = tag == "?";
     add(std::move(n));
   }
-  void OnSequenceStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {
-    open(make(Node::Kind::sequence, m, tag));
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(make(Node::Kind::sequence, m));
   }
   void OnSequenceEnd() override { close(); }
-  void OnMapStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    open(make(Node::Kind::map, m, tag));
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(make(Node::Kind::map, m));
   }
   void OnMapEnd() override { close(); }
 
@@ -89,10 +87,9 @@ private:
     throw InputError(name_, one_based(m.line), one_based(m.column), message);
   }
 
-  static Node make(Node::Kind kind, const YAML::Mark& m, const std::string& tag) {
+  static Node make(Node::Kind kind, const YAML::Mark& m) {
     Node n;
     n.kind = kind;
-    n.tag = tag;
     n.line = one_based(m.line);
     n.column = one_based(m.column);
     return n;

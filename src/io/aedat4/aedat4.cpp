@@ -8,6 +8,8 @@
 #include <numbers>
 #include <set>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include <flatbuffers/flatbuffers.h>
 
@@ -164,13 +166,13 @@ struct Aedat4Reader::State {
       scan_packets(file_size);
       return;
     }
-    std::int64_t at = data_table_position;
+    std::int64_t at = data_table_position, scan_end = std::min(data_table_position, file_size);
     std::string problem;
     if (data_table_position < first_packet) {
       at = header_offset;
       problem = "damaged header: it puts the data table at byte " + std::to_string(data_table_position) +
                 ", before the first packet";
-      data_table_position = file_size;  // salvaging, scan to the end
+      scan_end = file_size;
     } else if (data_table_position >= file_size) {
       at = file_size;
       problem = "truncated file: it ends here, but its header declares the data table at byte " +
@@ -182,7 +184,7 @@ struct Aedat4Reader::State {
     }
     if (!config.salvage) fail(at, problem + " (--salvage reads the packets that are whole)");
     table_problem = "byte " + std::to_string(at) + ": " + problem;
-    scan_packets(std::min(data_table_position, file_size));
+    scan_packets(scan_end);
   }
 
   /// Reads the data table and checks every entry against the file; returns what is wrong with
@@ -319,6 +321,28 @@ struct Aedat4Reader::State {
     return false;
   }
 
+  /// The elements of packet `p` decoded as `Packet`, checked against its table entry; null when
+  /// it holds none, or is damaged and salvaging (counted); throws when damaged otherwise.
+  template <class Packet>
+  auto checked_elements(const Aedat4Packet& p, const char* identifier) -> decltype(std::declval<Packet>().elements()) {
+    const Packet* packet = decode<Packet>(p, identifier);
+    if (packet == nullptr) return nullptr;
+    const auto* elements = packet->elements();
+    if (elements == nullptr) {  // no vector: no elements, which the table must say too
+      agrees_with_table(p, 0, 0, 0);
+      return nullptr;
+    }
+    if constexpr (std::is_same_v<Packet, fb::EventPacket>) {
+      // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
+      // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
+      if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
+        damage(p.body_offset - 8, "damaged packet: misaligned event vector");
+        return nullptr;
+      }
+    }
+    return agrees_with_table(p, *elements) ? elements : nullptr;
+  }
+
   bool read_events(EventBuffer& batch) {
     batch.clear();
     if (event_index < 0) return false;
@@ -327,20 +351,8 @@ struct Aedat4Reader::State {
     while (cursor < packets.size()) {
       const Aedat4Packet& p = packets[cursor++];
       if (p.stream_id != s.id) continue;
-      const auto* packet = decode<fb::EventPacket>(p, "EVTS");
-      if (packet == nullptr) continue;
-      const auto* elements = packet->elements();
-      if (elements == nullptr) {  // no vector: no events, which the table must say too
-        agrees_with_table(p, 0, 0, 0);
-        continue;
-      }
-      // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
-      // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
-      if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
-        damage(p.body_offset - 8, "damaged packet: misaligned event vector");
-        continue;
-      }
-      if (!agrees_with_table(p, *elements)) continue;
+      const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS");
+      if (elements == nullptr) continue;
       batch.reserve(elements->size());
       std::int64_t latest = latest_t;  // taken over only with the packet
       for (const fb::Event* e : *elements) {
@@ -392,14 +404,9 @@ struct Aedat4Reader::State {
     const std::int32_t id = streams[static_cast<std::size_t>(imu_index)].id;
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
-      const auto* packet = decode<fb::ImuPacket>(p, "IMUS");
-      if (packet == nullptr) continue;
-      if (packet->elements() == nullptr) {
-        agrees_with_table(p, 0, 0, 0);
-        continue;
-      }
-      if (!agrees_with_table(p, *packet->elements())) continue;
-      for (const fb::Imu* s : *packet->elements()) {
+      const auto* elements = checked_elements<fb::ImuPacket>(p, "IMUS");
+      if (elements == nullptr) continue;
+      for (const fb::Imu* s : *elements) {
         out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
                        s->accel_y() * g, s->accel_z() * g});
       }
@@ -414,14 +421,9 @@ struct Aedat4Reader::State {
     const std::int32_t id = streams[static_cast<std::size_t>(trigger_index)].id;
     for (const Aedat4Packet& p : packets) {
       if (p.stream_id != id) continue;
-      const auto* packet = decode<fb::TriggerPacket>(p, "TRIG");
-      if (packet == nullptr) continue;
-      if (packet->elements() == nullptr) {
-        agrees_with_table(p, 0, 0, 0);
-        continue;
-      }
-      if (!agrees_with_table(p, *packet->elements())) continue;
-      for (const fb::Trigger* t : *packet->elements()) out.push_back({t->t(), t->type()});
+      const auto* elements = checked_elements<fb::TriggerPacket>(p, "TRIG");
+      if (elements == nullptr) continue;
+      for (const fb::Trigger* t : *elements) out.push_back({t->t(), t->type()});
     }
     return out;
   }
