@@ -40,7 +40,7 @@ Command add_bench_command(CLI::App& app) {
             ReplayFlight replay;
             if (!o->flight.empty()) {
               RecordedFlight flight = read_flight_folder(o->flight);
-              replay = make_replay(flight.camera, *flight.events, flight.logs);
+              replay = make_replay(flight.camera, *flight.events, flight.read_logs());
             } else {
               std::fprintf(stderr, "bench: simulating 0.6 s of cruise at 640x480 to replay...\n");
               sim::FlightSimulatorConfig cruise;

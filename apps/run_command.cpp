@@ -51,42 +51,42 @@ Command add_run_command(CLI::App& app) {
                 "AEDAT4 events: run on what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
-  return {cli, [o] {
-            check_range("--threads", o->threads, 0, 64);
-            check_range("--min-gt", o->min_gt_m, 0, 1e5);
-            for (const auto* out : {&o->out, &o->report, &o->plot}) {
-              if (!out->empty()) check_output_path(*out);  // before the run, not after it
-            }
-            const FlightFiles files = resolve_flight_files(o->flight, o->files);
-            const bool tty = stderr_is_terminal();
-            // Told once the run has succeeded: an error after it must stay the only line.
-            std::string salvaged;
-            EventFileOptions events{.salvage = o->salvage,
-                                    .on_salvaged = [&](const std::string& summary) { salvaged = summary; }};
-            RecordedFlight flight = read_flight(files, o->time_offset_us, std::move(events));
-            PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
-            if (o->threads >= 1) {
-              set_threads(config, o->threads);
-              cv::setNumThreads(opencv_threads_for(o->threads));
-            }
-            const auto& telemetry = flight.logs.telemetry;
-            const double span = static_cast<double>(telemetry.back().t - telemetry.front().t);
-            FlightRunOptions options{.video_dir = o->video, .progress = {}};
-            if (tty && span > 0) {
-              options.progress = [&](std::int64_t events, std::int64_t last_t) {
-                const double done = std::clamp(static_cast<double>(last_t - telemetry.front().t) / span, 0.0, 1.0);
-                std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
-                             static_cast<long long>(events));
-              };
-            }
-            const FlightRun run = run_flight(flight.camera, *flight.events, flight.logs, config, options);
-            if (tty) std::fprintf(stderr, "\n");
-            const Metrics metrics = evaluate(run.trace, flight.logs.truth, o->min_gt_m);
-            write_run_outputs(run, metrics, flight.logs.truth,
-                              {o->out, o->report, o->plot, "evalt run: " + files.events.string()});
-            std::fputs(summary_text(metrics).c_str(), stdout);
-            if (!salvaged.empty()) warn(files.events.string(), salvaged);
-          }};
+  return {
+      cli, [o] {
+        check_range("--threads", o->threads, 0, 64);
+        check_range("--min-gt", o->min_gt_m, 0, 1e5);
+        for (const auto* out : {&o->out, &o->report, &o->plot}) {
+          if (!out->empty()) check_output_path(*out);  // before the run, not after it
+        }
+        const FlightFiles files = resolve_flight_files(o->flight, o->files);
+        const bool tty = stderr_is_terminal();
+        // Told once the run has succeeded: an error after it must stay the only line.
+        std::string salvaged;
+        EventFileOptions events{.salvage = o->salvage,
+                                .on_salvaged = [&](const std::string& summary) { salvaged = summary; }};
+        RecordedFlight flight = read_flight(files, o->time_offset_us, std::move(events));
+        PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
+        if (o->threads >= 1) {
+          set_threads(config, o->threads);
+          cv::setNumThreads(opencv_threads_for(o->threads));
+        }
+        const SampleSpan& telemetry = flight.telemetry_span;
+        const double span = static_cast<double>(telemetry.last_t - telemetry.first_t);
+        FlightRunOptions options{
+            .video_dir = o->video, .progress = {}, .trace_csv = o->out, .keep_trace = false, .min_gt_m = o->min_gt_m};
+        if (tty && span > 0) {
+          options.progress = [&](std::int64_t events, std::int64_t last_t) {
+            const double done = std::clamp(static_cast<double>(last_t - telemetry.first_t) / span, 0.0, 1.0);
+            std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
+                         static_cast<long long>(events));
+          };
+        }
+        const FlightRun run = run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
+        if (tty) std::fprintf(stderr, "\n");
+        write_run_outputs(run, {o->report, o->plot, "evalt run: " + files.events.string()});
+        std::fputs(summary_text(run.metrics).c_str(), stdout);
+        if (!salvaged.empty()) warn(files.events.string(), salvaged);
+      }};
 }
 
 }  // namespace evalt::app

@@ -1,17 +1,65 @@
 #include "evalt/evaluation/flight_run.hpp"
 
+#include <limits>
+#include <optional>
 #include <system_error>
+#include <utility>
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flow_video.hpp"
+#include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/plot.hpp"
 #include "evalt/evaluation/report.hpp"
 #include "evalt/pipeline/pipeline.hpp"
 
 namespace evalt {
 
-FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+namespace {
+
+/// A slice's end may pass the newest event (the last slice is flushed at its full window):
+/// the sensors are pulled this far ahead of the events.
+constexpr std::int64_t sensor_lookahead_us = 1'000'000;
+
+/// Pulls one sensor stream into the pipeline just ahead of the events, a chunk at a time.
+template <class Sample>
+class SensorFeed {
+public:
+  explicit SensorFeed(SampleSource<Sample>& source) : source_(&source) {}
+
+  /// Pushes samples until one is later than `t` or the stream ends.
+  template <class Push>
+  void until(std::int64_t t, Push&& push) {
+    while (!ended_ && !(any_ && last_t_ > t)) {
+      const Sample* s = source_->next();
+      if (s == nullptr) {
+        ended_ = true;
+        break;
+      }
+      chunk_.push_back(*s);
+      last_t_ = s->t;
+      any_ = true;
+    }
+    if (chunk_.empty()) return;
+    push(std::span<const Sample>(chunk_));
+    chunk_.clear();
+  }
+
+private:
+  SampleSource<Sample>* source_;
+  std::vector<Sample> chunk_;
+  std::int64_t last_t_ = 0;
+  bool any_ = false, ended_ = false;
+};
+
+std::int64_t ahead(std::int64_t t) {
+  return t > std::numeric_limits<std::int64_t>::max() - sensor_lookahead_us ? std::numeric_limits<std::int64_t>::max()
+                                                                            : t + sensor_lookahead_us;
+}
+
+}  // namespace
+
+FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSensors sensors,
                      const PipelineConfig& config, const FlightRunOptions& options) {
   namespace fs = std::filesystem;
   FlightRun run;
@@ -21,41 +69,70 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, const Fligh
     fs::create_directories(options.video_dir, ec);
     if (ec) throw InputError(options.video_dir.string(), "cannot create the video folder: " + ec.message());
   }
+  std::optional<TraceCsvWriter> trace_csv;
+  if (!options.trace_csv.empty()) trace_csv.emplace(options.trace_csv, sensors.truth != nullptr);
+  SampleViewSource<GroundTruthSample> no_truth({});
+  TruthCursor truth(sensors.truth != nullptr ? *sensors.truth : no_truth);
+  MetricsAccumulator metrics(options.min_gt_m);
+  PlotRows plot;
+  std::int64_t slices = 0;
+
   const Pipeline* pipeline_ptr = nullptr;
   Pipeline pipeline(config, camera, [&](const SliceResult& r) {
-    run.trace.push_back(TraceRow::from(r));
+    TraceRow row = TraceRow::from(r);
+    const TruthCursor::Reading gt = truth.at(row.t_us);
+    row.gt_m = gt.altitude;
+    metrics.add(row, gt.altitude, gt.phase);
+    plot.add(row);
+    if (trace_csv) trace_csv->write(row);
+    ++slices;
     if (video && pipeline_ptr != nullptr) {
-      write_flow_frame(options.video_dir / flow_frame_name(run.trace.size()), pipeline_ptr->edge_image(),
-                       pipeline_ptr->flow(), pipeline_ptr->kept(), r);
+      write_flow_frame(options.video_dir / flow_frame_name(static_cast<std::size_t>(slices)),
+                       pipeline_ptr->edge_image(), pipeline_ptr->flow(), pipeline_ptr->kept(), r);
     }
+    if (options.keep_trace) run.trace.push_back(std::move(row));
   });
   pipeline_ptr = &pipeline;
-  pipeline.push_imu(logs.imu);
-  pipeline.push_telemetry(logs.telemetry);
+  SensorFeed<ImuSample> imu(sensors.imu);
+  SensorFeed<TelemetrySample> telemetry(sensors.telemetry);
+  const auto feed_sensors = [&](std::int64_t t) {
+    imu.until(t, [&](std::span<const ImuSample> s) { pipeline.push_imu(s); });
+    telemetry.until(t, [&](std::span<const TelemetrySample> s) { pipeline.push_telemetry(s); });
+  };
 
   EventBuffer batch;
   std::int64_t count = 0;
   while (events.read(batch)) {
     if (batch.empty()) continue;
     count += static_cast<std::int64_t>(batch.size());
+    feed_sensors(ahead(batch.back().t));
     pipeline.push_events(batch);
     if (options.progress) options.progress(count, batch.back().t);
   }
   pipeline.finish();
   run.config = pipeline.config();
-  for (TraceRow& r : run.trace) r.gt_m = truth_at(logs.truth, r.t_us);
+  run.metrics = metrics.result();
+  run.plot_rows = plot.rows();
+  if (trace_csv) trace_csv->close();
   return run;
 }
 
-void write_run_outputs(const FlightRun& run, const Metrics& metrics, std::span<const GroundTruthSample> truth,
-                       const RunOutputs& outputs) {
-  if (!outputs.trace.empty()) write_trace_csv(outputs.trace, run.trace, !truth.empty());
+FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
+                     const PipelineConfig& config, const FlightRunOptions& options) {
+  SampleViewSource<ImuSample> imu(logs.imu);
+  SampleViewSource<TelemetrySample> telemetry(logs.telemetry);
+  SampleViewSource<GroundTruthSample> truth(logs.truth);
+  return run_flight(camera, events, FlightSensors{imu, telemetry, logs.truth.empty() ? nullptr : &truth}, config,
+                    options);
+}
+
+void write_run_outputs(const FlightRun& run, const RunOutputs& outputs) {
   if (!outputs.report.empty()) {
     AtomicOutputFile f(outputs.report);
-    f.write(report_json(metrics, settings_json(run.config)));
+    f.write(report_json(run.metrics, settings_json(run.config)));
     f.commit();
   }
-  if (!outputs.plot.empty()) write_altitude_plot(outputs.plot, run.trace, truth, outputs.plot_title);
+  if (!outputs.plot.empty()) write_altitude_plot(outputs.plot, run.plot_rows, {}, outputs.plot_title);
 }
 
 }  // namespace evalt

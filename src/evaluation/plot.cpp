@@ -93,6 +93,27 @@ struct Panel {
 
 }  // namespace
 
+PlotRows::PlotRows(std::size_t capacity) : capacity_(std::max<std::size_t>(capacity, 2)) { kept_.reserve(capacity_); }
+
+void PlotRows::add(const TraceRow& row) {
+  last_ = row;
+  if (seen_++ % static_cast<std::int64_t>(stride_) != 0) return;
+  if (kept_.size() == capacity_) {
+    // Keep every second row: those at multiples of the doubled stride.
+    for (std::size_t i = 0; 2 * i < kept_.size(); ++i) kept_[i] = kept_[2 * i];
+    kept_.resize((kept_.size() + 1) / 2);
+    stride_ *= 2;
+    if ((seen_ - 1) % static_cast<std::int64_t>(stride_) != 0) return;
+  }
+  kept_.push_back(row);
+}
+
+std::vector<TraceRow> PlotRows::rows() const {
+  std::vector<TraceRow> out = kept_;
+  if (last_ && (out.empty() || out.back().t_us != last_->t_us)) out.push_back(*last_);
+  return out;
+}
+
 void write_altitude_plot(const std::filesystem::path& path, std::span<const TraceRow> trace,
                          std::span<const GroundTruthSample> truth, const std::string& title) {
   const int W = 1400, H = 1000, left = 110, right = 30;
@@ -118,6 +139,12 @@ void write_altitude_plot(const std::filesystem::path& path, std::span<const Trac
     if (t < 0 || t > t_end) continue;
     gt.emplace_back(t, g.altitude);
     top = std::max(top, g.altitude);
+  }
+  if (truth.empty()) {
+    for (const TraceRow& r : trace) {
+      gt.emplace_back(static_cast<double>(r.t_us - t_start) * 1e-6, r.gt_m.value_or(nan));
+      if (r.gt_m) top = std::max(top, *r.gt_m);
+    }
   }
   top *= 1.3;  // raw estimates above the truth stay visible up to 30 % over
 

@@ -21,12 +21,12 @@ std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::
 /// The event file's stream, checked against the telemetry's time span as it goes.
 class CoverageCheckedEvents final : public EventSource {
 public:
-  CoverageCheckedEvents(EventFileReader reader, const FlightFiles& files, const std::vector<TelemetrySample>& telemetry)
+  CoverageCheckedEvents(EventFileReader reader, const FlightFiles& files, const SampleSpan& telemetry)
       : reader_(std::move(reader)),
         events_name_(files.events.string()),
         telemetry_name_(files.telemetry.string()),
-        telemetry_first_(telemetry.front().t),
-        telemetry_last_(telemetry.back().t) {}
+        telemetry_first_(telemetry.first_t),
+        telemetry_last_(telemetry.last_t) {}
 
   bool read(EventBuffer& batch) override {
     while (reader_.read(batch)) {
@@ -57,7 +57,33 @@ private:
   std::int64_t last_t_ = 0;
 };
 
+/// One pass through a sensor CSV: it parses, and its extent.
+template <class Sample>
+SampleSpan scan_sample_csv(const fs::path& path, std::int64_t offset_us) {
+  SampleCsvReader<Sample> csv(path, offset_us);
+  SampleSpan span;
+  while (const Sample* s = csv.next()) {
+    if (span.samples++ == 0) span.first_t = s->t;
+    span.last_t = s->t;
+  }
+  return span;
+}
+
+template <class Sample>
+SampleSpan span_of(const std::vector<Sample>& samples) {
+  if (samples.empty()) return {};
+  return {static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t};
+}
+
 }  // namespace
+
+FlightLogs RecordedFlight::read_logs() {
+  FlightLogs logs;
+  if (imu) logs.imu = read_all(*imu);
+  if (telemetry) logs.telemetry = read_all(*telemetry);
+  if (truth) logs.truth = read_all(*truth);
+  return logs;
+}
 
 FlightFiles find_flight_files(const fs::path& dir) {
   std::error_code ec;
@@ -110,15 +136,28 @@ RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us
     throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) +
                                                 " but the camera YAML says " + size_text(flight.camera.resolution));
   }
-  flight.logs.imu = files.imu.empty() ? reader.imu() : read_imu_csv(files.imu);
-  if (flight.logs.imu.empty()) {
+  if (files.imu.empty()) {
+    std::vector<ImuSample> imu = reader.imu();
+    shift_times(imu, time_offset_us);
+    flight.imu_span = span_of(imu);
+    flight.imu = std::make_unique<SampleVectorSource<ImuSample>>(std::move(imu));
+  } else {
+    flight.imu_span = scan_sample_csv<ImuSample>(files.imu, time_offset_us);
+    flight.imu = std::make_unique<SampleCsvReader<ImuSample>>(files.imu, time_offset_us);
+  }
+  if (flight.imu_span.samples == 0) {
     throw InputError(files.imu.empty() ? files.events.string() : files.imu.string(), "no IMU samples (give --imu)");
   }
-  flight.logs.telemetry = read_telemetry_csv(files.telemetry);
-  if (flight.logs.telemetry.empty()) throw InputError(files.telemetry.string(), "no telemetry samples");
-  if (!files.truth.empty()) flight.logs.truth = read_ground_truth_csv(files.truth);
-  shift_times(flight.logs, time_offset_us);
-  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files, flight.logs.telemetry);
+  flight.telemetry_span = scan_sample_csv<TelemetrySample>(files.telemetry, time_offset_us);
+  if (flight.telemetry_span.samples == 0) throw InputError(files.telemetry.string(), "no telemetry samples");
+  flight.telemetry = std::make_unique<SampleCsvReader<TelemetrySample>>(files.telemetry, time_offset_us);
+  if (!files.truth.empty()) {
+    flight.truth_span = scan_sample_csv<GroundTruthSample>(files.truth, time_offset_us);
+    if (flight.truth_span.samples > 0) {
+      flight.truth = std::make_unique<SampleCsvReader<GroundTruthSample>>(files.truth, time_offset_us);
+    }
+  }
+  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files, flight.telemetry_span);
   return flight;
 }
 

@@ -33,55 +33,73 @@ void append_row(std::string& out, std::int64_t t, std::initializer_list<std::opt
 
 }  // namespace
 
+namespace {
+
+constexpr std::string_view imu_columns[] = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
+constexpr std::string_view telemetry_columns[] = {"t", "airspeed", "roll", "pitch"};
+constexpr std::string_view telemetry_optional_columns[] = {"yaw", "groundspeed"};
+constexpr std::string_view truth_columns[] = {"t", "altitude"};
+constexpr std::string_view truth_optional_columns[] = {"phase"};
+
+HeaderedCsvReader open_csv(const std::filesystem::path& path, ImuSample*) { return {path, imu_columns}; }
+HeaderedCsvReader open_csv(const std::filesystem::path& path, TelemetrySample*) {
+  return {path, telemetry_columns, telemetry_optional_columns};
+}
+HeaderedCsvReader open_csv(const std::filesystem::path& path, GroundTruthSample*) {
+  return {path, truth_columns, truth_optional_columns};
+}
+
+void parse_row(HeaderedCsvReader& csv, ImuSample& s) {
+  s.gx = csv.number(1);
+  s.gy = csv.number(2);
+  s.gz = csv.number(3);
+  s.ax = csv.number(4);
+  s.ay = csv.number(5);
+  s.az = csv.number(6);
+}
+void parse_row(HeaderedCsvReader& csv, TelemetrySample& s) {
+  s.airspeed = csv.number(1);
+  s.roll = csv.number(2);
+  s.pitch = csv.number(3);
+  s.yaw = csv.optional_number(0);
+  s.groundspeed = csv.optional_number(1);
+}
+void parse_row(HeaderedCsvReader& csv, GroundTruthSample& s) {
+  s.altitude = csv.number(1);
+  s.phase.assign(csv.optional_text(0));
+}
+
+}  // namespace
+
+template <class Sample>
+SampleCsvReader<Sample>::SampleCsvReader(const std::filesystem::path& path, std::int64_t offset_us)
+    : csv_(open_csv(path, static_cast<Sample*>(nullptr))), offset_us_(offset_us) {}
+
+template <class Sample>
+const Sample* SampleCsvReader<Sample>::next() {
+  if (!csv_.next()) return nullptr;
+  sample_.t = shifted_time(csv_.time_us(0), offset_us_);
+  parse_row(csv_, sample_);
+  return &sample_;
+}
+
+template class SampleCsvReader<ImuSample>;
+template class SampleCsvReader<TelemetrySample>;
+template class SampleCsvReader<GroundTruthSample>;
+
 std::vector<ImuSample> read_imu_csv(const std::filesystem::path& path) {
-  static constexpr std::string_view cols[] = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
-  HeaderedCsvReader csv(path, cols, {});
-  std::vector<ImuSample> out;
-  while (csv.next()) {
-    ImuSample s;
-    s.t = csv.time_us(0);
-    s.gx = csv.number(1);
-    s.gy = csv.number(2);
-    s.gz = csv.number(3);
-    s.ax = csv.number(4);
-    s.ay = csv.number(5);
-    s.az = csv.number(6);
-    out.push_back(s);
-  }
-  return out;
+  SampleCsvReader<ImuSample> csv(path);
+  return read_all(csv);
 }
 
 std::vector<TelemetrySample> read_telemetry_csv(const std::filesystem::path& path) {
-  static constexpr std::string_view cols[] = {"t", "airspeed", "roll", "pitch"};
-  static constexpr std::string_view optional_cols[] = {"yaw", "groundspeed"};
-  HeaderedCsvReader csv(path, cols, optional_cols);
-  std::vector<TelemetrySample> out;
-  while (csv.next()) {
-    TelemetrySample s;
-    s.t = csv.time_us(0);
-    s.airspeed = csv.number(1);
-    s.roll = csv.number(2);
-    s.pitch = csv.number(3);
-    s.yaw = csv.optional_number(0);
-    s.groundspeed = csv.optional_number(1);
-    out.push_back(s);
-  }
-  return out;
+  SampleCsvReader<TelemetrySample> csv(path);
+  return read_all(csv);
 }
 
 std::vector<GroundTruthSample> read_ground_truth_csv(const std::filesystem::path& path) {
-  static constexpr std::string_view cols[] = {"t", "altitude"};
-  static constexpr std::string_view optional_cols[] = {"phase"};
-  HeaderedCsvReader csv(path, cols, optional_cols);
-  std::vector<GroundTruthSample> out;
-  while (csv.next()) {
-    GroundTruthSample s;
-    s.t = csv.time_us(0);
-    s.altitude = csv.number(1);
-    s.phase = std::string(csv.optional_text(0));
-    out.push_back(std::move(s));
-  }
-  return out;
+  SampleCsvReader<GroundTruthSample> csv(path);
+  return read_all(csv);
 }
 
 void write_imu_csv(const std::filesystem::path& path, std::span<const ImuSample> samples) {

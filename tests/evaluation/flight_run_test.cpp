@@ -2,13 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "evalt/evaluation/flow_video.hpp"
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/io/flight_folder.hpp"
+#include "evalt/pipeline/pipeline.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 #include "support/same_estimates.hpp"
 #include "test_util.hpp"
@@ -38,8 +41,69 @@ TEST(FlightRun, ASimulatedFlightRunsTheSameInMemoryAndFromItsFolder) {
   sim::FlightSimulator to_disk(short_landing());
   write_flight_folder(dir / "flight", to_disk.camera(), to_disk, to_disk.logs());
   RecordedFlight folder = read_flight_folder(dir / "flight");
-  const FlightRun b = run_flight(folder.camera, *folder.events, folder.logs, {});
+  const FlightRun b = run_flight(folder.camera, *folder.events, folder.sensors(), {});
   test::expect_same_estimates(a.trace, b.trace);
+}
+
+TEST(FlightRun, PullingTheSensorsAlongTheEventsGivesTheRunOfAllSensorsPushedFirst) {
+  sim::FlightSimulator simulator(short_landing());
+  const CameraModel camera = simulator.camera();
+  const EventBuffer events = read_all(simulator);
+  const FlightLogs& logs = simulator.logs();
+  std::vector<TraceRow> upfront;
+  Pipeline pipeline({}, camera, [&](const SliceResult& r) { upfront.push_back(TraceRow::from(r)); });
+  pipeline.push_imu(logs.imu);
+  pipeline.push_telemetry(logs.telemetry);
+  pipeline.push_events(events);
+  pipeline.finish();
+  for (TraceRow& r : upfront) r.gt_m = truth_at(logs.truth, r.t_us);
+
+  EventViewSource batches(events, 4096);  // sensors pulled 4,096 events at a time
+  const FlightRun run = run_flight(camera, batches, logs, {});
+  ASSERT_GT(run.trace.size(), 40u);
+  test::expect_same_estimates(upfront, run.trace);
+}
+
+TEST(FlightRun, TheStreamedTraceFileAndTheMetricsAreThoseOfTheKeptTrace) {
+  test::TempDir dir;
+  RecordedFlight kept = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
+  const FlightRun a = run_flight(kept.camera, *kept.events, kept.sensors(), {});
+  RecordedFlight streamed = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
+  FlightRunOptions options;
+  options.trace_csv = dir / "trace.csv";
+  options.keep_trace = false;
+  const FlightRun b = run_flight(streamed.camera, *streamed.events, streamed.sensors(), {}, options);
+  EXPECT_TRUE(b.trace.empty());
+  ASSERT_GT(a.trace.size(), 10u);
+  const std::vector<TraceRow> file = read_trace_csv(dir / "trace.csv");
+  ASSERT_EQ(file.size(), a.trace.size());
+  const auto same = [](std::optional<double> x, std::optional<double> y) {
+    return x.has_value() == y.has_value() && (!x || std::abs(*x - *y) <= 1e-8 * std::abs(*y));  // nine digits
+  };
+  for (std::size_t i = 0; i < file.size(); ++i) {
+    EXPECT_EQ(file[i].t_us, a.trace[i].t_us) << i;
+    EXPECT_EQ(file[i].skip, a.trace[i].skip) << i;
+    EXPECT_TRUE(same(file[i].altitude_m, a.trace[i].altitude_m)) << i;
+    EXPECT_TRUE(same(file[i].gt_m, a.trace[i].gt_m)) << i;
+  }
+
+  // The accumulated metrics are `evaluate` over the whole trace, as `evalt eval` computes them.
+  RecordedFlight again = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
+  const std::vector<GroundTruthSample> truth = again.read_logs().truth;
+  const Metrics m = evaluate(a.trace, truth, 1.0);
+  for (const Metrics* x : {&a.metrics, &b.metrics}) {
+    EXPECT_EQ(x->slices, m.slices);
+    EXPECT_EQ(x->events_total, m.events_total);
+    EXPECT_EQ(x->duration_s, m.duration_s);
+    EXPECT_EQ(x->error.mre, m.error.mre);
+    EXPECT_EQ(x->error.rmse_m, m.error.rmse_m);
+    EXPECT_EQ(x->error.p90_rel_error, m.error.p90_rel_error);
+    EXPECT_EQ(x->error.estimated, m.error.estimated);
+    EXPECT_EQ(x->per_phase.size(), m.per_phase.size());
+  }
+  EXPECT_GT(m.error.estimated, 0);
+  ASSERT_FALSE(b.plot_rows.empty());
+  EXPECT_EQ(b.plot_rows.back().t_us, a.trace.back().t_us);
 }
 
 TEST(FlightRun, TheVideoHasAFramePerSlice) {
@@ -47,12 +111,14 @@ TEST(FlightRun, TheVideoHasAFramePerSlice) {
   RecordedFlight flight = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
   int progress_calls = 0;
   std::int64_t last_events = 0;
-  const FlightRun run = run_flight(flight.camera, *flight.events, flight.logs, {},
-                                   {.video_dir = dir / "video", .progress = [&](std::int64_t events, std::int64_t) {
-                                      ++progress_calls;
-                                      EXPECT_GT(events, last_events);
-                                      last_events = events;
-                                    }});
+  FlightRunOptions options;
+  options.video_dir = dir / "video";
+  options.progress = [&](std::int64_t events, std::int64_t) {
+    ++progress_calls;
+    EXPECT_GT(events, last_events);
+    last_events = events;
+  };
+  const FlightRun run = run_flight(flight.camera, *flight.events, flight.sensors(), {}, options);
   EXPECT_GT(progress_calls, 0);
   std::size_t frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir / "video"))

@@ -2,7 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "evalt/evaluation/plot.hpp"
 
 namespace evalt {
 namespace {
@@ -56,6 +62,69 @@ TEST(Evaluation, TruthIsInterpolatedInsideItsSpanOnly) {
   EXPECT_FALSE(truth_at(truth, 999'999).has_value());
   EXPECT_FALSE(truth_at(truth, 2'000'001).has_value());
   EXPECT_FALSE(truth_at({}, 0).has_value());
+}
+
+TEST(Evaluation, TheTruthCursorAnswersAsTheLookupsOverTheWholeLog) {
+  // Irregular times, a repeated timestamp and phases that change between samples.
+  const std::vector<GroundTruthSample> truth = {{1'000, 10, "a"}, {1'500, 12, "a"}, {1'500, 13, "b"},
+                                                {4'000, 7, "b"},  {4'010, 8, ""},   {9'000, 2, "c"}};
+  SampleViewSource<GroundTruthSample> source(truth);
+  TruthCursor cursor(source);
+  for (std::int64_t t = 0; t <= 10'000; t += 7) {
+    const TruthCursor::Reading r = cursor.at(t);
+    EXPECT_EQ(r.altitude, truth_at(truth, t)) << t;
+    if (!r.altitude) continue;
+    // The nearest sample's phase; on a tie the earlier one.
+    const auto after = std::lower_bound(truth.begin(), truth.end(), t,
+                                        [](const GroundTruthSample& g, std::int64_t v) { return g.t < v; });
+    const GroundTruthSample& expected =
+        after == truth.begin() || after->t - t < t - std::prev(after)->t ? *after : *std::prev(after);
+    EXPECT_EQ(r.phase, expected.phase) << t;
+  }
+  EXPECT_THROW(cursor.at(5), std::invalid_argument);
+}
+
+TEST(Evaluation, TheP90IsExactThenWithinItsBinOnLongFlights) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> error(-0.4, 0.4);
+  for (const std::size_t n : {std::size_t{1000}, ErrorAccumulator::exact_p90_up_to + 1, std::size_t{300'000}}) {
+    ErrorAccumulator acc;
+    std::vector<double> rel;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double truth = 10.0 + static_cast<double>(i % 7);
+      const double estimate = truth * (1 + error(rng));
+      acc.add(truth, estimate);
+      rel.push_back(std::abs(estimate - truth) / truth);
+    }
+    acc.add(20.0, std::nullopt);
+    std::sort(rel.begin(), rel.end());
+    const double exact = rel[static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(n))) - 1];
+    const ErrorMetrics m = acc.result();
+    EXPECT_EQ(m.estimated, static_cast<std::int64_t>(n));
+    EXPECT_EQ(m.eligible, static_cast<std::int64_t>(n) + 1);
+    if (n <= ErrorAccumulator::exact_p90_up_to) {
+      EXPECT_EQ(m.p90_rel_error, exact);
+    } else {
+      EXPECT_GE(m.p90_rel_error, exact * (1 - 5e-4));
+      EXPECT_LE(m.p90_rel_error, exact * (1 + 5e-4));
+    }
+  }
+}
+
+TEST(Evaluation, PlotRowsStayBoundedAndKeepTheEnds) {
+  for (const std::int64_t n : {5, 100, 101, 1'000, 100'003}) {
+    PlotRows plot(100);
+    for (std::int64_t i = 0; i < n; ++i) plot.add(row(i * 1'000, 1.0));
+    const std::vector<TraceRow> rows = plot.rows();
+    EXPECT_LE(rows.size(), 101u) << n;
+    EXPECT_GE(rows.size(), std::min<std::size_t>(static_cast<std::size_t>(n), 50u)) << n;
+    EXPECT_EQ(rows.front().t_us, 0);
+    EXPECT_EQ(rows.back().t_us, (n - 1) * 1'000);
+    // Evenly spaced but for the last.
+    for (std::size_t i = 2; i + 1 < rows.size(); ++i) {
+      EXPECT_EQ(rows[i].t_us - rows[i - 1].t_us, rows[1].t_us - rows[0].t_us) << n;
+    }
+  }
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace {
 
 ReplayFlight tiny(std::int64_t span_us = 10'000'000) {
   RecordedFlight flight = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");
-  return make_replay(flight.camera, *flight.events, flight.logs, span_us);
+  return make_replay(flight.camera, *flight.events, flight.read_logs(), span_us);
 }
 
 TEST(Throughput, MeasuresEverySliceAtTheRequestedRate) {

@@ -73,12 +73,20 @@ TEST(FlightFolder, FilesGivenOneByOneWinOverTheFolders) {
 }
 
 TEST(FlightFolder, ReadsTheTinyFlightOnTheGivenClock) {
-  const RecordedFlight a = read_flight_folder(tiny), b = read_flight_folder(tiny, 250);
+  RecordedFlight a = read_flight_folder(tiny), b = read_flight_folder(tiny, 250);
   EXPECT_EQ(a.camera.resolution, cv::Size(160, 120));
-  ASSERT_FALSE(a.logs.truth.empty());
-  EXPECT_EQ(b.logs.imu.front().t, a.logs.imu.front().t + 250);
-  EXPECT_EQ(b.logs.telemetry.back().t, a.logs.telemetry.back().t + 250);
-  EXPECT_EQ(b.logs.truth.front().t, a.logs.truth.front().t + 250);
+  const FlightLogs la = a.read_logs(), lb = b.read_logs();
+  ASSERT_FALSE(la.truth.empty());
+  EXPECT_EQ(lb.imu.front().t, la.imu.front().t + 250);
+  EXPECT_EQ(lb.telemetry.back().t, la.telemetry.back().t + 250);
+  EXPECT_EQ(lb.truth.front().t, la.truth.front().t + 250);
+  // The spans found when opening are those of the streams.
+  EXPECT_EQ(b.telemetry_span.samples, static_cast<std::int64_t>(lb.telemetry.size()));
+  EXPECT_EQ(b.telemetry_span.first_t, lb.telemetry.front().t);
+  EXPECT_EQ(b.telemetry_span.last_t, lb.telemetry.back().t);
+  EXPECT_EQ(b.imu_span.last_t, lb.imu.back().t);
+  EXPECT_EQ(b.truth_span.samples, static_cast<std::int64_t>(lb.truth.size()));
+  EXPECT_EQ(a.read_logs().imu.size(), 0u);  // streams: read once
   const EventBuffer events = read_all(*read_flight_folder(tiny).events);
   Aedat4Reader direct(tiny / "events.aedat4");
   EventBuffer expected, batch;
@@ -145,7 +153,11 @@ TEST(FlightFolder, WhatCanBeCheckedBeforeTheFirstEventIs) {
 }
 
 TEST(FlightFolder, AWrittenFolderReadsBackExactly) {
-  RecordedFlight source = read_flight_folder(tiny);
+  RecordedFlight source_flight = read_flight_folder(tiny);
+  const struct {
+    CameraModel camera;
+    FlightLogs logs;
+  } source{source_flight.camera, source_flight.read_logs()};
   const EventBuffer events = read_all(*read_flight_folder(tiny).events);
   for (const FlightEventFormat format : {FlightEventFormat::aedat4, FlightEventFormat::csv}) {
     test::TempDir dir;
@@ -153,9 +165,14 @@ TEST(FlightFolder, AWrittenFolderReadsBackExactly) {
     write_flight_folder(dir / "flight", source.camera, *read_flight_folder(tiny).events, source.logs,
                         {.format = format, .source = "test", .after_batch = [&] { ++batches; }});
     EXPECT_GT(batches, 0);
-    const RecordedFlight back = read_flight_folder(dir / "flight");
-    EXPECT_EQ(back.files.events.filename(), format == FlightEventFormat::aedat4 ? "events.aedat4" : "events.csv");
-    EXPECT_EQ(read_all(*back.events), events);
+    RecordedFlight back_flight = read_flight_folder(dir / "flight");
+    EXPECT_EQ(back_flight.files.events.filename(),
+              format == FlightEventFormat::aedat4 ? "events.aedat4" : "events.csv");
+    EXPECT_EQ(read_all(*back_flight.events), events);
+    const struct {
+      CameraModel camera;
+      FlightLogs logs;
+    } back{back_flight.camera, back_flight.read_logs()};
     ASSERT_EQ(back.logs.imu.size(), source.logs.imu.size());
     for (std::size_t i = 0; i < back.logs.imu.size(); ++i) {
       EXPECT_EQ(back.logs.imu[i].t, source.logs.imu[i].t);

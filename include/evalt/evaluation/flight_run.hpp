@@ -1,7 +1,9 @@
 #pragma once
 /// @file
-/// The pipeline over a whole recorded (or simulated) flight, as `evalt run` does it: the
-/// sensor logs pushed first, then the events batch by batch, one trace row per slice.
+/// The pipeline over a whole recorded (or simulated) flight, as `evalt run` does it: the events
+/// batch by batch, the sensor streams pulled just ahead of them, one trace row per slice. The
+/// trace streams to its file and the metrics accumulate, so that memory does not grow with
+/// the flight's length.
 
 #include <cstdint>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "evalt/core/event_source.hpp"
+#include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/trace.hpp"
@@ -25,30 +28,40 @@ struct FlightRunOptions {
   std::filesystem::path video_dir;
   /// Called after each batch with the events pushed so far and the newest event's time.
   std::function<void(std::int64_t events, std::int64_t last_t_us)> progress;
+  /// The trace CSV, written row by row as the run goes (with `gt_m` when there is truth); it
+  /// appears under this name only when the run completes. Empty: none.
+  std::filesystem::path trace_csv;
+  /// Keep every row in `FlightRun::trace`; false for long flights (memory then stays bounded).
+  bool keep_trace = true;
+  /// Errors count only where the truth is at least this, metres.
+  double min_gt_m = 1.0;
 };
 
 /// A finished run.
 struct FlightRun {
-  std::vector<TraceRow> trace;  ///< one row per slice, `gt_m` from the logs' truth
-  PipelineConfig config;        ///< as run (prepared for the camera)
+  std::vector<TraceRow> trace;      ///< one row per slice with `keep_trace`, `gt_m` from the truth
+  std::vector<TraceRow> plot_rows;  ///< the rows the plot draws (`PlotRows`: bounded)
+  Metrics metrics;                  ///< against the truth
+  PipelineConfig config;            ///< as run (prepared for the camera)
 };
 
-/// Runs `config` over the flight. Throws what the source, the pipeline or the video writer
+/// Runs `config` over the flight. Throws what the sources, the pipeline or the output writers
 /// throw (`InputError`, `ConfigError`).
+FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSensors sensors,
+                     const PipelineConfig& config, const FlightRunOptions& options = {});
+/// The same over logs in memory.
 FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
                      const PipelineConfig& config, const FlightRunOptions& options = {});
 
 /// Where `write_run_outputs` puts a run's files; an empty path skips that file.
 struct RunOutputs {
-  std::filesystem::path trace;   ///< trace CSV
   std::filesystem::path report;  ///< report JSON, with the run's settings
   std::filesystem::path plot;    ///< altitude plot PNG
   std::string plot_title;
 };
 
-/// Writes the trace (with `gt_m` when `truth` is not empty), the report and the plot. Each file
-/// appears complete or not at all; throws `InputError` when one cannot be written.
-void write_run_outputs(const FlightRun& run, const Metrics& metrics, std::span<const GroundTruthSample> truth,
-                       const RunOutputs& outputs);
+/// Writes the report and the plot. Each file appears complete or not at all; throws
+/// `InputError` when one cannot be written.
+void write_run_outputs(const FlightRun& run, const RunOutputs& outputs);
 
 }  // namespace evalt

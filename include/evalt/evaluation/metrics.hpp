@@ -7,7 +7,10 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
+#include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/evaluation/trace.hpp"
 
@@ -38,6 +41,68 @@ struct Metrics {
 
 /// Ground truth interpolated linearly at `t`; nothing outside the samples.
 std::optional<double> truth_at(std::span<const GroundTruthSample> truth, std::int64_t t);
+
+/// `truth_at` and the nearest sample's phase over a truth stream, asked at times that never
+/// decrease (a run's slices): it keeps only the two samples around the time asked.
+class TruthCursor final {
+public:
+  explicit TruthCursor(SampleSource<GroundTruthSample>& truth);
+
+  struct Reading {
+    std::optional<double> altitude;  ///< as `truth_at`
+    std::string_view phase;          ///< of the nearest sample, when `altitude` is set; valid until the next call
+  };
+  /// The truth at `t`; `t` must not be earlier than the previous call's (else `std::invalid_argument`).
+  Reading at(std::int64_t t);
+
+private:
+  SampleSource<GroundTruthSample>* source_;
+  GroundTruthSample before_, after_;  // before_.t < t <= after_.t, the samples around the time asked
+  bool has_before_ = false, has_after_ = false;
+  std::int64_t last_t_;
+};
+
+/// Error figures accumulated one slice at a time in bounded memory. The p90 is exact over the
+/// first `exact_p90_up_to` estimates; beyond them it comes from a histogram of the relative
+/// error with bins 0.05 % wide (a bin's largest value is returned), so it is within 0.05 % of
+/// its value.
+class ErrorAccumulator final {
+public:
+  static constexpr std::size_t exact_p90_up_to = 65'536;
+
+  /// One truth-eligible slice: its truth and its estimate (none: not estimated).
+  void add(double truth_m, std::optional<double> estimate_m);
+  ErrorMetrics result() const;
+
+private:
+  struct Bin {
+    std::int64_t count = 0;
+    double max = 0;
+  };
+  ErrorMetrics m_;
+  double rel_sum_ = 0, abs_sum_ = 0, sq_sum_ = 0;
+  bool exact_ = true;
+  std::vector<double> rel_;           // while exact
+  std::map<std::int32_t, Bin> bins_;  // always
+};
+
+/// The report's figures accumulated one trace row at a time in bounded memory (rows in time
+/// order, as a run makes them); `evaluate` is this over a whole trace.
+class MetricsAccumulator final {
+public:
+  explicit MetricsAccumulator(double min_gt_m);
+  /// One slice; `truth_m` is its truth, `phase` the nearest truth sample's (empty: none).
+  void add(const TraceRow& row, std::optional<double> truth_m, std::string_view phase);
+  Metrics result() const;
+
+private:
+  Metrics m_;
+  ErrorAccumulator all_;
+  std::map<std::string, ErrorAccumulator, std::less<>> phases_;
+  std::int64_t realtime_ = 0;
+  double process_ = 0;
+  std::optional<TraceRow> first_, last_;
+};
 
 /// Computes the metrics. MRE and friends use `altitude_m` (the filtered output) against the
 /// truth interpolated at `t_us`, over the slices whose truth is >= `min_gt_m`; a slice counts

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "evalt/core/event_source.hpp"
+#include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/io/event_file.hpp"
@@ -37,23 +38,42 @@ FlightFiles find_flight_files(const std::filesystem::path& dir);
 /// the events, telemetry or camera file is missing from both.
 FlightFiles resolve_flight_files(const std::filesystem::path& folder, const FlightFiles& given);
 
-/// A flight loaded for a run: the camera and the sensor logs in memory, the events as a stream.
+/// The extent of a sensor log, found when the flight is opened.
+struct SampleSpan {
+  std::int64_t samples = 0;
+  std::int64_t first_t = 0, last_t = 0;  ///< us, on the events' clock; meaningful with samples
+};
+
+/// A flight opened for a run: the camera, and the events and sensor logs as streams on the
+/// events' clock (the time offset applied). A run pulls them together, so that its memory does
+/// not grow with the flight.
 struct RecordedFlight {
   FlightFiles files;
   CameraModel camera;
-  FlightLogs logs;  ///< on the events' clock: the time offset is applied
+  std::unique_ptr<SampleSource<ImuSample>> imu;
+  std::unique_ptr<SampleSource<TelemetrySample>> telemetry;
+  std::unique_ptr<SampleSource<GroundTruthSample>> truth;  ///< nullptr when there is no truth
+  SampleSpan imu_span, telemetry_span, truth_span;
   /// Streams the events and checks, as it goes, what only the events can tell: that there are
   /// any, and that the telemetry covers them (it must not end before the first event or start
   /// after the last). Throws `InputError` naming the file.
   std::unique_ptr<EventSource> events;
+
+  /// The sensor streams, for `run_flight`.
+  FlightSensors sensors() noexcept { return {*imu, *telemetry, truth.get()}; }
+  /// The rest of the sensor streams read into memory (short flights: tests, benchmarks).
+  FlightLogs read_logs();
 };
 
-/// Loads `files`; `time_offset_us` is added to the IMU, telemetry and ground-truth timestamps
-/// (their clock's offset to the camera's). Checks what can be known before the first event:
-/// every file parses, the IMU (from its CSV or the AEDAT4 file) and the telemetry have
-/// samples, and an AEDAT4 file's declared sensor size is the camera's. `events` says how the
-/// event file is read (salvage); its resolution is the camera's. Throws `InputError` naming
-/// the file (or `ConfigError` when `events`, `telemetry` or `camera` is not given).
+/// Opens `files`; `time_offset_us` is added to the IMU, telemetry and ground-truth timestamps
+/// (their clock's offset to the camera's). Checks what can be known before the first event,
+/// reading each sensor CSV once through (in constant memory): every file parses, its times
+/// are ordered and stay in range after the offset, the IMU (from its CSV or the AEDAT4 file)
+/// and the telemetry have samples, and an AEDAT4 file's declared sensor size is the camera's.
+/// The AEDAT4 file's own IMU stream is read into memory. `events` says how the event file is
+/// read (salvage); its resolution is the camera's. Throws `InputError` naming the file (or
+/// `ConfigError` when `events`, `telemetry` or `camera` is not given, or the offset takes a
+/// time out of range).
 RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0, EventFileOptions events = {});
 
 /// `read_flight(find_flight_files(dir), time_offset_us)`.

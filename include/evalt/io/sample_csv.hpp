@@ -8,13 +8,39 @@
 /// `InputError` naming the file, the line and what was expected. Writers produce the files
 /// under their final name only when complete.
 
+#include <cstdint>
 #include <filesystem>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
+#include "evalt/io/headered_csv.hpp"
 
 namespace evalt {
+
+/// Streams one of the files below a row at a time, in constant memory (`Sample`:
+/// `ImuSample`, `TelemetrySample` or `GroundTruthSample`), adding `offset_us` (another clock's
+/// offset to the events') to every timestamp.
+template <class Sample>
+class SampleCsvReader final : public SampleSource<Sample> {
+public:
+  /// Opens `path` and reads its header. Throws `InputError`.
+  explicit SampleCsvReader(const std::filesystem::path& path, std::int64_t offset_us = 0);
+  /// The next row; nullptr at the end. Throws `InputError` at a bad row, `ConfigError` when
+  /// the offset takes a timestamp out of the int64 range.
+  const Sample* next() override;
+  const std::string& name() const noexcept { return csv_.name(); }
+
+private:
+  HeaderedCsvReader csv_;
+  std::int64_t offset_us_;
+  Sample sample_{};
+};
+extern template class SampleCsvReader<ImuSample>;
+extern template class SampleCsvReader<TelemetrySample>;
+extern template class SampleCsvReader<GroundTruthSample>;
 
 /// `t,gx,gy,gz,ax,ay,az`: us; rad/s; m/s^2; in the IMU's own frame.
 std::vector<ImuSample> read_imu_csv(const std::filesystem::path& path);
