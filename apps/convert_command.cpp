@@ -1,31 +1,112 @@
-// `evalt convert IN OUT`: events between AEDAT4 and CSV.
+// `evalt convert IN OUT`: events between AEDAT4, CSV and TXT; a PX4 ULog into sensor CSVs.
+#include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "commands.hpp"
+#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/io/event_file.hpp"
+#include "evalt/io/sample_csv.hpp"
+#include "evalt/io/ulog_flight.hpp"
 
 namespace evalt::app {
 
+namespace {
+
+struct ConvertOptions {
+  std::string in, out;
+  EventFileConversion conversion;
+  int width = 0, height = 0;
+  UlogMapping ulog;
+  std::string truth = "auto";
+  double ground_alt_m = 0;
+};
+
+UlogTruthSource parse_truth(const std::string& s) {
+  for (const auto t :
+       {UlogTruthSource::automatic, UlogTruthSource::rtk, UlogTruthSource::lidar, UlogTruthSource::none}) {
+    if (s == to_string(t) || (s == "auto" && t == UlogTruthSource::automatic)) return t;
+  }
+  throw ConfigError("--truth must be auto, rtk, lidar or none, not '" + s + "'");
+}
+
+void convert_ulog(const ConvertOptions& o, bool ground_given) {
+  UlogMapping mapping = o.ulog;
+  mapping.truth = parse_truth(o.truth);
+  check_range("--instance", mapping.instance, 0, 255);
+  check_range("--min-rtk-fix", mapping.min_rtk_fix, 0, 255);
+  if (ground_given) {
+    check_range("--ground-alt-m", o.ground_alt_m, -1e4, 1e5);
+    mapping.ground_alt_m = o.ground_alt_m;
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = o.out;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(o.out, "exists and is not a folder");
+  if (fs::is_directory(dir, ec)) {
+    for (const char* name : {"imu.csv", "telemetry.csv", "rtk.csv"}) check_output_path(dir / name);
+  } else {
+    check_output_path(dir);  // a new folder where one can be made
+  }
+  const UlogFlight flight = read_ulog_flight(o.in, mapping);
+  if (flight.logs.telemetry.empty()) {
+    throw InputError(o.in,
+                     "no telemetry: no '" + mapping.attitude_topic + "' sample lies within the airspeed's samples");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(o.out, "cannot create the folder: " + ec.message());
+  write_imu_csv(dir / "imu.csv", flight.logs.imu);
+  write_telemetry_csv(dir / "telemetry.csv", flight.logs.telemetry);
+  if (!flight.logs.truth.empty()) write_ground_truth_csv(dir / "rtk.csv", flight.logs.truth);
+  std::printf(
+      "%s: %zu IMU, %zu telemetry and %zu ground-truth samples (truth: %s; %lld of %lld GPS samples with an "
+      "RTK fix)\n",
+      o.out.c_str(), flight.logs.imu.size(), flight.logs.telemetry.size(), flight.logs.truth.size(),
+      std::string(to_string(flight.truth_source)).c_str(), static_cast<long long>(flight.rtk_samples),
+      static_cast<long long>(flight.gps_samples));
+  if (!flight.truncation.empty()) warn(o.in, "log cut off: read to its last whole message; " + flight.truncation);
+}
+
+}  // namespace
+
 Command add_convert_command(CLI::App& app) {
-  struct Options {
-    std::string in, out;
-    EventFileConversion conversion;
-    int width = 0, height = 0;
-  };
+  using Options = ConvertOptions;
   auto o = std::make_shared<Options>();
   CLI::App* cli =
-      app.add_subcommand("convert", "Convert events between AEDAT4, CSV and TXT (by the output's extension)");
-  cli->add_option("IN", o->in, "input event file (.aedat4, .csv or .txt)")->required();
-  cli->add_option("OUT", o->out, "output event file (.aedat4, .csv or .txt)")->required();
+      app.add_subcommand("convert",
+                         "Convert events between AEDAT4, CSV and TXT (by the output's extension), or a PX4 ULog "
+                         "(.ulg) into a flight folder's imu.csv, telemetry.csv and rtk.csv");
+  cli->add_option("IN", o->in, "input event file (.aedat4, .csv or .txt) or PX4 log (.ulg)")->required();
+  cli->add_option("OUT", o->out, "output event file (.aedat4, .csv or .txt); for a ULog, a folder")->required();
   cli->add_option("--compression", o->conversion.compression, "AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high")
       ->capture_default_str();
   cli->add_flag("--salvage", o->conversion.salvage,
                 "AEDAT4 input: convert what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
   cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
+  cli->add_option("--instance", o->ulog.instance, "ULog: the multi-instance id of every topic read")
+      ->capture_default_str();
+  cli->add_option("--imu-topic", o->ulog.imu_topic, "ULog: sensor_combined or vehicle_angular_velocity")
+      ->capture_default_str();
+  cli->add_option("--attitude-topic", o->ulog.attitude_topic, "ULog: quaternion q[4], body FRD to NED")
+      ->capture_default_str();
+  cli->add_option("--airspeed-topic", o->ulog.airspeed_topic, "ULog: the airspeed's topic")->capture_default_str();
+  cli->add_option("--airspeed-field", o->ulog.airspeed_field, "ULog: the airspeed's field")->capture_default_str();
+  cli->add_option("--groundspeed-topic", o->ulog.groundspeed_topic, "ULog: vx, vy give the ground speed")
+      ->capture_default_str();
+  cli->add_option("--truth", o->truth, "ULog: ground truth from auto, rtk, lidar or none")->capture_default_str();
+  cli->add_option("--min-rtk-fix", o->ulog.min_rtk_fix, "ULog: the least GPS fix type taken as RTK (5 float, 6 fixed)")
+      ->capture_default_str();
+  cli->add_option("--ground-alt-m", o->ground_alt_m,
+                  "ULog: the ground's altitude above mean sea level for RTK truth (default: home_position)");
   return {cli, [o, cli] {
+            if (is_ulog_path(o->in)) {
+              convert_ulog(*o, cli->count("--ground-alt-m") > 0);
+              return;
+            }
             const bool width = cli->count("--width") > 0, height = cli->count("--height") > 0;
             if (width != height) throw ConfigError("give both --width and --height, or neither");
             if (width) {

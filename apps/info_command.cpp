@@ -4,7 +4,9 @@
 #include <string>
 
 #include "commands.hpp"
+#include "evalt/core/error.hpp"
 #include "evalt/io/event_file_info.hpp"
+#include "evalt/io/ulog_flight.hpp"
 
 namespace evalt::app {
 
@@ -15,14 +17,25 @@ Command add_info_command(CLI::App& app) {
     EventFileInfoOptions describe;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events)");
-  cli->add_option("FILE", o->file, "event file")->required();
+  CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events) or a PX4 log (.ulg)");
+  cli->add_option("FILE", o->file, "event file or PX4 ULog")->required();
   cli->add_flag("--json", o->json, "machine-readable output");
   cli->add_flag("--decode", o->describe.decode,
                 "AEDAT4: decode and check every event packet instead of trusting the data table");
   cli->add_flag("--salvage", o->describe.salvage,
                 "AEDAT4: describe what is whole of a truncated or damaged file, and say what is not");
   return {cli, [o] {
+            if (is_ulog_path(o->file)) {
+              if (o->describe.decode || o->describe.salvage) {
+                throw ConfigError(
+                    "--decode and --salvage are for AEDAT4 files (a cut-off ULog is read to its last whole message)");
+              }
+              const UlogInfo info = describe_ulog(o->file);
+              std::fputs((o->json ? ulog_info_json(o->file, info) : ulog_info_text(o->file, info)).c_str(), stdout);
+              if (!info.truncation.empty())
+                warn(o->file, "log cut off: read to its last whole message; " + info.truncation);
+              return;
+            }
             const EventFileInfo info = describe_event_file(o->file, o->describe);
             const std::string text =
                 o->json ? event_file_info_json(o->file, info) : event_file_info_text(o->file, info);

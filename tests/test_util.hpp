@@ -8,6 +8,8 @@
 #include <random>
 #include <string>
 
+#include "evalt/core/error.hpp"
+
 namespace evalt::test {
 
 /// A fresh folder under the system temp dir, removed with the object.
@@ -43,6 +45,18 @@ private:
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// The message of the InputError `f` throws; fails the test when it throws nothing.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return {};
 }
 
 }  // namespace evalt::test

@@ -17,9 +17,12 @@ namespace evalt {
 
 namespace {
 
-/// A slice's end may pass the newest event (the last slice is flushed at its full window):
-/// the sensors are pulled this far ahead of the events.
+/// The sensors are pulled this far ahead of the newest event, and kept from this far behind
+/// the first (with the last sample before, which a lookup across a gap needs).
 constexpr std::int64_t sensor_lookahead_us = 1'000'000;
+/// The last slice is flushed at its full window, which can reach this far past the newest
+/// event (the slicer's longest window).
+constexpr std::int64_t longest_window_us = 10'000'000;
 
 /// Pulls one sensor stream into the pipeline just ahead of the events, a chunk at a time.
 template <class Sample>
@@ -27,18 +30,31 @@ class SensorFeed {
 public:
   explicit SensorFeed(SampleSource<Sample>& source) : source_(&source) {}
 
-  /// Pushes samples until one is later than `t` or the stream ends.
+  /// Pushes samples until one is later than `t` or the stream ends. Samples before `from`
+  /// are dropped but for the last of them: a long log before the events costs no memory.
   template <class Push>
-  void until(std::int64_t t, Push&& push) {
+  void until(std::int64_t from, std::int64_t t, Push&& push) {
     while (!ended_ && !(any_ && last_t_ > t)) {
       const Sample* s = source_->next();
       if (s == nullptr) {
         ended_ = true;
         break;
       }
+      if (!any_ && s->t < from) {
+        held_ = *s;
+        continue;
+      }
+      if (!any_ && held_) {
+        chunk_.push_back(*held_);
+        held_.reset();
+      }
       chunk_.push_back(*s);
       last_t_ = s->t;
       any_ = true;
+    }
+    if (!any_ && ended_ && held_) {
+      chunk_.push_back(*held_);
+      held_.reset();
     }
     if (chunk_.empty()) return;
     push(std::span<const Sample>(chunk_));
@@ -48,13 +64,15 @@ public:
 private:
   SampleSource<Sample>* source_;
   std::vector<Sample> chunk_;
+  std::optional<Sample> held_;
   std::int64_t last_t_ = 0;
   bool any_ = false, ended_ = false;
 };
 
-std::int64_t ahead(std::int64_t t) {
-  return t > std::numeric_limits<std::int64_t>::max() - sensor_lookahead_us ? std::numeric_limits<std::int64_t>::max()
-                                                                            : t + sensor_lookahead_us;
+/// `t + d`, saturated.
+std::int64_t plus(std::int64_t t, std::int64_t d) {
+  constexpr auto lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
+  return d >= 0 ? (t > hi - d ? hi : t + d) : (t < lo - d ? lo : t + d);
 }
 
 }  // namespace
@@ -95,20 +113,24 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   pipeline_ptr = &pipeline;
   SensorFeed<ImuSample> imu(sensors.imu);
   SensorFeed<TelemetrySample> telemetry(sensors.telemetry);
+  std::int64_t from = 0;  // where the sensors are kept from: set by the first event
   const auto feed_sensors = [&](std::int64_t t) {
-    imu.until(t, [&](std::span<const ImuSample> s) { pipeline.push_imu(s); });
-    telemetry.until(t, [&](std::span<const TelemetrySample> s) { pipeline.push_telemetry(s); });
+    imu.until(from, t, [&](std::span<const ImuSample> s) { pipeline.push_imu(s); });
+    telemetry.until(from, t, [&](std::span<const TelemetrySample> s) { pipeline.push_telemetry(s); });
   };
 
   EventBuffer batch;
-  std::int64_t count = 0;
+  std::int64_t count = 0, newest = 0;
   while (events.read(batch)) {
     if (batch.empty()) continue;
+    if (count == 0) from = plus(batch.front().t, -sensor_lookahead_us);
     count += static_cast<std::int64_t>(batch.size());
-    feed_sensors(ahead(batch.back().t));
+    newest = batch.back().t;
+    feed_sensors(plus(newest, sensor_lookahead_us));
     pipeline.push_events(batch);
-    if (options.progress) options.progress(count, batch.back().t);
+    if (options.progress) options.progress(count, newest);
   }
+  if (count > 0) feed_sensors(plus(newest, longest_window_us + sensor_lookahead_us));
   pipeline.finish();
   run.config = pipeline.config();
   run.metrics = metrics.result();

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "evalt/core/error.hpp"
 
 namespace evalt {
 namespace {
@@ -58,7 +59,7 @@ TruthCursor::TruthCursor(SampleSource<GroundTruthSample>& truth)
 
 TruthCursor::Reading TruthCursor::at(std::int64_t t) {
   if (t < last_t_) {
-    throw std::invalid_argument("TruthCursor: asked at " + std::to_string(t) + " us after " + std::to_string(last_t_));
+    throw ConfigError("TruthCursor: asked at " + std::to_string(t) + " us after " + std::to_string(last_t_));
   }
   last_t_ = t;
   while (has_after_ && after_.t < t) {
@@ -137,7 +138,7 @@ void MetricsAccumulator::add(const TraceRow& r, std::optional<double> truth_m, s
   process_ += r.process_ms;
   if (!first_) first_ = r;
   last_ = r;
-  if (!truth_m || *truth_m < m_.min_gt_m) return;
+  if (!truth_m || *truth_m < m_.min_gt_m || !(*truth_m > 0)) return;  // no relative error at or below 0
   all_.add(*truth_m, r.altitude_m);
   if (phase.empty()) return;
   auto it = phases_.find(phase);

@@ -57,16 +57,28 @@ private:
   std::int64_t last_t_ = 0;
 };
 
-/// One pass through a sensor CSV: it parses, and its extent.
 template <class Sample>
-SampleSpan scan_sample_csv(const fs::path& path, std::int64_t offset_us) {
+SampleSpan span_of(const std::vector<Sample>& samples);
+
+/// A sensor CSV opened for a run, with its extent. A regular file is read once through to
+/// check it (constant memory) and then streamed; a pipe can be read only once, so it is read
+/// into memory.
+template <class Sample>
+std::unique_ptr<SampleSource<Sample>> open_sample_csv(const fs::path& path, std::int64_t offset_us, SampleSpan& span) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    SampleCsvReader<Sample> csv(path, offset_us);
+    std::vector<Sample> all = read_all(csv);
+    span = span_of(all);
+    return std::make_unique<SampleVectorSource<Sample>>(std::move(all));
+  }
   SampleCsvReader<Sample> csv(path, offset_us);
-  SampleSpan span;
+  span = {};
   while (const Sample* s = csv.next()) {
     if (span.samples++ == 0) span.first_t = s->t;
     span.last_t = s->t;
   }
-  return span;
+  return std::make_unique<SampleCsvReader<Sample>>(path, offset_us);
 }
 
 template <class Sample>
@@ -142,20 +154,16 @@ RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us
     flight.imu_span = span_of(imu);
     flight.imu = std::make_unique<SampleVectorSource<ImuSample>>(std::move(imu));
   } else {
-    flight.imu_span = scan_sample_csv<ImuSample>(files.imu, time_offset_us);
-    flight.imu = std::make_unique<SampleCsvReader<ImuSample>>(files.imu, time_offset_us);
+    flight.imu = open_sample_csv<ImuSample>(files.imu, time_offset_us, flight.imu_span);
   }
   if (flight.imu_span.samples == 0) {
     throw InputError(files.imu.empty() ? files.events.string() : files.imu.string(), "no IMU samples (give --imu)");
   }
-  flight.telemetry_span = scan_sample_csv<TelemetrySample>(files.telemetry, time_offset_us);
+  flight.telemetry = open_sample_csv<TelemetrySample>(files.telemetry, time_offset_us, flight.telemetry_span);
   if (flight.telemetry_span.samples == 0) throw InputError(files.telemetry.string(), "no telemetry samples");
-  flight.telemetry = std::make_unique<SampleCsvReader<TelemetrySample>>(files.telemetry, time_offset_us);
   if (!files.truth.empty()) {
-    flight.truth_span = scan_sample_csv<GroundTruthSample>(files.truth, time_offset_us);
-    if (flight.truth_span.samples > 0) {
-      flight.truth = std::make_unique<SampleCsvReader<GroundTruthSample>>(files.truth, time_offset_us);
-    }
+    flight.truth = open_sample_csv<GroundTruthSample>(files.truth, time_offset_us, flight.truth_span);
+    if (flight.truth_span.samples == 0) flight.truth.reset();
   }
   flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files, flight.telemetry_span);
   return flight;

@@ -32,8 +32,10 @@ void SensorSync::append(std::vector<Sample>& to, std::span<const Sample> samples
   if (oldest_needed_t_ == never) return;
   const std::int64_t keep_from = oldest_needed_t_ - config_.keep_history_us;
   if (to.size() > config_.forget_above_samples && to.front().t < keep_from) {
-    const auto it =
-        std::lower_bound(to.begin(), to.end(), keep_from, [](const Sample& x, std::int64_t v) { return x.t < v; });
+    // The last sample before `keep_from` stays: a lookup after a gap still has its sample
+    // before the gap (the gyro integrates from it, the telemetry bridges from it).
+    const auto it = std::prev(
+        std::lower_bound(to.begin(), to.end(), keep_from, [](const Sample& x, std::int64_t v) { return x.t < v; }));
     if (static_cast<std::size_t>(it - to.begin()) > to.size() / 2) to.erase(to.begin(), it);
   }
 }

@@ -49,7 +49,26 @@ if(NOT rc EQUAL 2 OR NOT err MATCHES "Subcommands:")
   message(SEND_ERROR "no arguments: rc=${rc} (want 2 and the help on stderr)\n${err}")
 endif()
 # A binary file where text is expected: its bytes are escaped, the message stays one line.
-expect_run(binary_as_events 2 "" "\\\\x[0-9a-f][0-9a-f]" info ${DATA}/px4-fixedwing-ulog/log_52_2021-5-22-12-42-56.ulg)
+set(ULOG ${DATA}/px4-fixedwing-ulog/log_52_2021-5-22-12-42-56.ulg)
+file(COPY_FILE ${ULOG} ${WORK}/binary.csv)
+expect_run(binary_as_events 2 "" "\\\\x[0-9a-f][0-9a-f]" info ${WORK}/binary.csv)
+
+# PX4 ULog: info (text and JSON), convert into a flight folder's sensor CSVs, a cut-off log.
+expect_run(info_ulog 0 "FW_AIRSPD_TRIM: 15.*gps: 62 samples, fix type 3\\.\\.4, 0 with an RTK fix" "" info ${ULOG})
+expect_run(info_ulog_json 0 "\"topic\": \"sensor_gyro\",[ \n]*\"instance\": 1,[ \n]*\"samples\": 62" "" info --json ${ULOG})
+expect_run(convert_ulog 0 "11986 IMU, 1201 telemetry and 0 ground-truth samples" "" convert ${ULOG} ${WORK}/px4)
+foreach(name imu.csv telemetry.csv)
+  if(NOT EXISTS ${WORK}/px4/${name})
+    message(SEND_ERROR "convert LOG.ulg DIR wrote no ${name}")
+  endif()
+endforeach()
+if(EXISTS ${WORK}/px4/rtk.csv)
+  message(SEND_ERROR "convert LOG.ulg DIR wrote rtk.csv from a log without an RTK fix")
+endif()
+execute_process(COMMAND head -c 700001 ${ULOG} OUTPUT_FILE ${WORK}/cut.ulg)
+expect_run(info_ulog_cut 0 "topics:" "warning: .*cut.ulg: log cut off: read to its last whole message; byte [0-9]+: the log ends" info ${WORK}/cut.ulg)
+expect_run(convert_ulog_gps_as_truth 0 "62 ground-truth samples \\(truth: rtk; 62 of 62" "" convert ${ULOG} ${WORK}/px4b --truth rtk --min-rtk-fix 3)
+expect_run(convert_ulog_bad_truth 2 "" "--truth must be auto, rtk, lidar or none" convert ${ULOG} ${WORK}/px4c --truth gps)
 
 # AEDAT4: convert CSV -> AEDAT4 -> CSV keeps the events exactly; info reads the table.
 expect_run(convert_to_aedat4 0 "" "" convert ${WORK}/good.csv ${WORK}/good.aedat4 --width 16 --height 8)

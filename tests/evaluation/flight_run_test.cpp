@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <optional>
 
 #include <opencv2/imgcodecs.hpp>
@@ -62,6 +63,79 @@ TEST(FlightRun, PullingTheSensorsAlongTheEventsGivesTheRunOfAllSensorsPushedFirs
   const FlightRun run = run_flight(camera, batches, logs, {});
   ASSERT_GT(run.trace.size(), 40u);
   test::expect_same_estimates(upfront, run.trace);
+}
+
+/// The run of `config` with every sensor sample pushed before the events.
+std::vector<TraceRow> run_all_sensors_first(const CameraModel& camera, const EventBuffer& events,
+                                            const FlightLogs& logs, const PipelineConfig& config) {
+  std::vector<TraceRow> rows;
+  Pipeline pipeline(config, camera, [&](const SliceResult& r) { rows.push_back(TraceRow::from(r)); });
+  pipeline.push_imu(logs.imu);
+  pipeline.push_telemetry(logs.telemetry);
+  pipeline.push_events(events);
+  pipeline.finish();
+  for (TraceRow& r : rows) r.gt_m = truth_at(logs.truth, r.t_us);
+  return rows;
+}
+
+TEST(FlightRun, ForgettingOldSensorSamplesKeepsWhatALookupAcrossAGapNeeds) {
+  sim::FlightSimulatorConfig c = short_landing();
+  c.duration_s = 4.5;
+  sim::FlightSimulator simulator(c);
+  const CameraModel camera = simulator.camera();
+  const EventBuffer events = read_all(simulator);
+  FlightLogs logs = simulator.logs();
+  // A 2.5 s IMU dropout, longer than the history kept, with forgetting made frequent.
+  const std::int64_t t0 = events.front().t;
+  std::erase_if(logs.imu, [&](const ImuSample& s) { return s.t > t0 + 1'000'000 && s.t < t0 + 3'500'000; });
+  PipelineConfig config;
+  config.sensors.forget_above_samples = 200;
+  const std::vector<TraceRow> expected = run_all_sensors_first(camera, events, logs, config);
+  EventViewSource batches(events, 4096);
+  const FlightRun run = run_flight(camera, batches, logs, config);
+  ASSERT_GT(run.trace.size(), 100u);
+  test::expect_same_estimates(expected, run.trace);
+}
+
+/// Passes a stream on and remembers the latest time it handed out.
+template <class Sample>
+struct PulledUntil final : SampleSource<Sample> {
+  SampleSource<Sample>& in;
+  std::int64_t t = std::numeric_limits<std::int64_t>::min();
+  explicit PulledUntil(SampleSource<Sample>& source) : in(source) {}
+  const Sample* next() override {
+    const Sample* s = in.next();
+    if (s != nullptr) t = s->t;
+    return s;
+  }
+};
+
+TEST(FlightRun, TheLastLongWindowHasTheSensorsPastTheNewestEvent) {
+  sim::FlightSimulatorConfig c = short_landing();
+  c.duration_s = 4.0;
+  sim::FlightSimulator simulator(c);
+  const CameraModel camera = simulator.camera();
+  EventBuffer events = read_all(simulator);
+  const std::int64_t t0 = events.front().t;
+  std::erase_if(events, [&](const Event& e) { return e.t >= t0 + 2'510'000; });  // the logs go on to 4 s
+  PipelineConfig config;
+  config.adaptive_slicing = false;
+  config.slicer.window_us = 2'500'000;  // the flushed last slice ends 2.5 s past the newest event
+  const FlightLogs& logs = simulator.logs();
+  EventViewSource batches(events, 4096);
+  SampleViewSource<ImuSample> imu_log(logs.imu);
+  SampleViewSource<TelemetrySample> telemetry_log(logs.telemetry);
+  PulledUntil<ImuSample> imu(imu_log);
+  PulledUntil<TelemetrySample> telemetry(telemetry_log);
+  const FlightRun run = run_flight(camera, batches, FlightSensors{imu, telemetry, nullptr}, config);
+  ASSERT_EQ(run.trace.size(), 2u);
+  const std::int64_t last_end = run.trace.back().t_us + config.slicer.window_us / 2;
+  EXPECT_GT(last_end, events.back().t + 1'000'000);
+  // The logs end (at 4 s) before the last slice does: all of them were pulled, where the
+  // lookahead alone would have stopped a second past the newest event.
+  EXPECT_EQ(imu.t, logs.imu.back().t);
+  EXPECT_EQ(telemetry.t, logs.telemetry.back().t);
+  EXPECT_GT(logs.imu.back().t, events.back().t + 1'200'000);
 }
 
 TEST(FlightRun, TheStreamedTraceFileAndTheMetricsAreThoseOfTheKeptTrace) {

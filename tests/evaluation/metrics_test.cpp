@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <stdexcept>
 #include <vector>
 
+#include "evalt/core/error.hpp"
 #include "evalt/evaluation/plot.hpp"
 
 namespace evalt {
@@ -55,6 +55,15 @@ TEST(Evaluation, HandComputedMetrics) {
   EXPECT_EQ(evaluate(trace, truth, 0.2).error.eligible, 5);
 }
 
+TEST(Evaluation, ATruthOfZeroHasNoRelativeErrorEvenWithNoFloor) {
+  const std::vector<GroundTruthSample> truth = {{0, 0, ""}, {1'000'000, 0, ""}, {2'000'000, 10, ""}};
+  const std::vector<TraceRow> trace = {row(500'000, 0.0), row(2'000'000, 11.0)};
+  const Metrics m = evaluate(trace, truth, 0.0);
+  EXPECT_EQ(m.error.eligible, 1);
+  EXPECT_DOUBLE_EQ(m.error.p90_rel_error, 0.1);
+  EXPECT_DOUBLE_EQ(m.error.mre, 0.1);
+}
+
 TEST(Evaluation, TruthIsInterpolatedInsideItsSpanOnly) {
   const std::vector<GroundTruthSample> truth = {{1'000'000, 10, ""}, {2'000'000, 20, ""}};
   EXPECT_DOUBLE_EQ(*truth_at(truth, 1'500'000), 15.0);
@@ -81,7 +90,7 @@ TEST(Evaluation, TheTruthCursorAnswersAsTheLookupsOverTheWholeLog) {
         after == truth.begin() || after->t - t < t - std::prev(after)->t ? *after : *std::prev(after);
     EXPECT_EQ(r.phase, expected.phase) << t;
   }
-  EXPECT_THROW(cursor.at(5), std::invalid_argument);
+  EXPECT_THROW(cursor.at(5), ConfigError);
 }
 
 TEST(Evaluation, TheP90IsExactThenWithinItsBinOnLongFlights) {

@@ -2,7 +2,7 @@
 # once crashed or misled a reader) through each target, in the default suite. With
 # EVALT_FUZZ (clang, the `fuzz` preset) the same targets are also libFuzzer programs, and the
 # `fuzz` label runs each for 30 s on its corpus.
-set(EVALT_FUZZ_TARGETS aedat4 csv_events txt_events sensor_csv camera_yaml config_yaml)
+set(EVALT_FUZZ_TARGETS aedat4 csv_events txt_events sensor_csv camera_yaml config_yaml ulog)
 set(FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(evalt_fuzz_sources target out)
@@ -40,9 +40,10 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     # New inputs go to the build tree's corpus (listed first), never into the sources.
     set(work ${CMAKE_CURRENT_BINARY_DIR}/${target})
     file(MAKE_DIRECTORY ${work}/corpus ${work}/artifacts)
-    # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet.
+    # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet, a
+    # ULog seed PX4's definitions section.
     set(max_len 16384)
-    if(target STREQUAL aedat4)
+    if(target STREQUAL aedat4 OR target STREQUAL ulog)
       set(max_len 131072)
     endif()
     add_test(NAME fuzz_${target}

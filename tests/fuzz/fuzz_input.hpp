@@ -2,6 +2,7 @@
 // The readers take paths, as users give them: each fuzz input becomes a file (on tmpfs where
 // there is one) whose extension the reader under test expects.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -45,6 +46,13 @@ inline std::filesystem::path write_input(const std::uint8_t* data, std::size_t s
   out.close();
   if (!out) std::abort();  // the harness itself failed: not a finding of the reader
   return path;
+}
+
+/// Aborts (a finding) when `samples` are not in time order, which the readers promise.
+template <class Samples>
+void check_ordered(const Samples& samples) {
+  if (!std::is_sorted(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.t < b.t; }))
+    std::abort();
 }
 
 }  // namespace evalt::fuzz

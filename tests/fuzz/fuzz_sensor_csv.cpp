@@ -8,16 +8,7 @@
 #include "evalt/io/sample_csv.hpp"
 #include "fuzz_input.hpp"
 
-namespace {
-
-template <class Samples>
-void check_ordered(const Samples& samples) {
-  // The readers promise non-decreasing time to SensorSync.
-  if (!std::is_sorted(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.t < b.t; }))
-    std::abort();
-}
-
-}  // namespace
+using evalt::fuzz::check_ordered;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

@@ -128,3 +128,66 @@ r = folder("regressions", "config_yaml")
 write(r, "misspelt_key.yaml", "%YAML:1.0\nslicer:\n  window_msx: 5\n")
 write(r, "fractional_count.yaml", "%YAML:1.0\nfeatures:\n  max_corners: 15.5\n")
 write(r, "tab_indent.yaml", "%YAML:1.0\nslicer:\n\twindow_ms: 5\n")
+
+# --- PX4 ULog: the real log's definitions and subscriptions with its first data messages, and
+# small hand-made logs (nesting, multi-instance, appended data, damage)
+ulog = read("px4-fixedwing-ulog", "log_52_2021-5-22-12-42-56.ulg")
+
+
+def ulog_messages(b):
+    """(offset, type, whole message bytes) of each whole message after the 16-byte header."""
+    out, at = [], 16
+    while at + 3 <= len(b):
+        n = struct.unpack_from("<H", b, at)[0]
+        if at + 3 + n > len(b):
+            break
+        out.append((at, chr(b[at + 2]), b[at:at + 3 + n]))
+        at += 3 + n
+    return out
+
+
+def msg(t, payload):
+    return struct.pack("<HB", len(payload), ord(t)) + payload
+
+
+def small_ulog(body, appended_at=None):
+    flags = bytearray(40)
+    if appended_at is not None:
+        flags[8] = 1
+        struct.pack_into("<Q", flags, 16, appended_at)
+    return b"ULog\x01\x12\x35\x01" + struct.pack("<Q", 1000) + msg("B", bytes(flags)) + body
+
+
+d = folder("corpus", "ulog")
+kept, per_id = [], {}
+for at, t, m in ulog_messages(ulog):
+    if t == "D":
+        msg_id = struct.unpack_from("<H", m, 3)[0]
+        per_id[msg_id] = per_id.get(msg_id, 0) + 1
+        if per_id[msg_id] > 2:
+            continue
+    if t in "MI" and len(m) > 200:
+        continue  # long console dumps: no new structure
+    kept.append(m)
+px4 = ulog[:16] + b"".join(kept)
+write(d, "px4_fixedwing_first_samples.ulg", px4)
+write(d, "px4_fixedwing_cut.ulg", px4[: len(px4) * 2 // 3])
+vec = msg("F", b"vec3:float x;float y;float z;")
+pose = msg("F", b"pose:uint64_t timestamp;vec3[2] corners;char[4] tag;uint8_t[3] _padding0;")
+sub = msg("A", b"\x00\x00\x00pose") + msg("A", b"\x01\x01\x00pose")
+data = b"".join(msg("D", struct.pack("<HQ", i % 2, 10 + i) + struct.pack("<6f", *range(6)) + b"abcd") for i in range(4))
+strings = msg("L", b"\x06" + struct.pack("<Q", 12) + b"hello") + msg("O", struct.pack("<H", 40))
+sync = msg("S", bytes([0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12]))
+params = msg("P", bytes([len(b"float FW_AIRSPD_TRIM")]) + b"float FW_AIRSPD_TRIM" + struct.pack("<f", 15))
+body = vec + pose + params + sub + data + sync + strings
+write(d, "nested_multi_instance.ulg", small_ulog(body))
+cut_body = body[:-5]  # the log stopped mid-message, then data was appended after it
+write(d, "appended_after_cut.ulg", small_ulog(cut_body, appended_at=16 + 43 + len(cut_body)) +
+      msg("D", struct.pack("<HQ", 0, 99) + struct.pack("<6f", *range(6)) + b"abcd"))
+r = folder("regressions", "ulog")
+write(r, "circular_nesting.ulg", small_ulog(msg("F", b"a:uint64_t timestamp;b x;") + msg("F", b"b:a y;") +
+                                            msg("A", b"\x00\x00\x00a")))
+chain = b"".join(msg("F", b"f%d:f%d a;f%d b;" % (i, i + 1, i + 1)) for i in range(30))
+write(r, "exponential_nesting.ulg", small_ulog(chain + msg("F", b"f30:uint8_t x;") +
+                                               msg("F", b"top:uint64_t timestamp;f0 deep;") + msg("A", b"\x00\x00\x00top")))
+write(r, "data_before_subscription.ulg", small_ulog(vec + msg("D", struct.pack("<HQ", 3, 1))))

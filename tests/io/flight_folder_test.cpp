@@ -3,6 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+
+#include <sys/stat.h>
 
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -17,17 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path tiny = fs::path(EVALT_DATA_DIR) / "flight-tiny";
 
-/// The message of the InputError `f` throws; fails the test when it throws nothing.
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return {};
-}
+using test::error_of;
 
 /// A flight folder of `events` and `telemetry` (the tiny flight's camera and IMU).
 fs::path make_folder(const test::TempDir& dir, const EventBuffer& events,
@@ -185,6 +181,23 @@ TEST(FlightFolder, AWrittenFolderReadsBackExactly) {
     EXPECT_EQ(back.camera.fx, source.camera.fx);
     EXPECT_EQ(back.camera.R_cam_imu, source.camera.R_cam_imu);
   }
+}
+
+TEST(FlightFolder, ASensorFileThatIsAPipeIsReadOnce) {
+  test::TempDir dir;
+  const fs::path fifo = dir / "telemetry.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::ifstream in(tiny / "telemetry.csv", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });  // one writer, one read
+  FlightFiles files = find_flight_files(tiny);
+  files.telemetry = fifo;
+  RecordedFlight flight = read_flight(files);
+  writer.join();
+  const std::vector<TelemetrySample> expected = read_telemetry_csv(tiny / "telemetry.csv");
+  EXPECT_EQ(flight.telemetry_span.samples, static_cast<std::int64_t>(expected.size()));
+  EXPECT_EQ(flight.telemetry_span.last_t, expected.back().t);
+  EXPECT_EQ(flight.read_logs().telemetry.size(), expected.size());
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ class SampleSource {
 public:
   virtual ~SampleSource() = default;
   /// The next sample, or nullptr at the end; valid until the next call. Throws `InputError`
-  /// on bad input.
+  /// on bad input (`ConfigError` when a clock offset takes a time out of range).
   virtual const Sample* next() = 0;
 };
 

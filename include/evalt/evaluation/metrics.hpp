@@ -22,7 +22,7 @@ struct ErrorMetrics {
   double mae_m = 0, rmse_m = 0;
   double p90_rel_error = 0;    ///< 90th percentile of the relative error
   double coverage = 0;         ///< of the truth-eligible slices, the fraction with an estimate
-  std::int64_t eligible = 0;   ///< slices with truth >= min_gt_m
+  std::int64_t eligible = 0;   ///< slices with truth >= min_gt_m and > 0
   std::int64_t estimated = 0;  ///< of those, with an estimate
 };
 
@@ -52,7 +52,7 @@ public:
     std::optional<double> altitude;  ///< as `truth_at`
     std::string_view phase;          ///< of the nearest sample, when `altitude` is set; valid until the next call
   };
-  /// The truth at `t`; `t` must not be earlier than the previous call's (else `std::invalid_argument`).
+  /// The truth at `t`; `t` must not be earlier than the previous call's (else `ConfigError`).
   Reading at(std::int64_t t);
 
 private:
@@ -86,8 +86,9 @@ private:
   std::map<std::int32_t, Bin> bins_;  // always
 };
 
-/// The report's figures accumulated one trace row at a time in bounded memory (rows in time
-/// order, as a run makes them); `evaluate` is this over a whole trace.
+/// The report's figures accumulated one trace row at a time (rows in time order, as a run
+/// makes them); `evaluate` is this over a whole trace. Memory is bounded but for one error
+/// accumulator (at most about 600 KB) per distinct phase name of the truth.
 class MetricsAccumulator final {
 public:
   explicit MetricsAccumulator(double min_gt_m);

@@ -59,7 +59,7 @@ struct RecordedFlight {
   /// after the last). Throws `InputError` naming the file.
   std::unique_ptr<EventSource> events;
 
-  /// The sensor streams, for `run_flight`.
+  /// The sensor streams, for `run_flight`; they are read once.
   FlightSensors sensors() noexcept { return {*imu, *telemetry, truth.get()}; }
   /// The rest of the sensor streams read into memory (short flights: tests, benchmarks).
   FlightLogs read_logs();
@@ -67,7 +67,8 @@ struct RecordedFlight {
 
 /// Opens `files`; `time_offset_us` is added to the IMU, telemetry and ground-truth timestamps
 /// (their clock's offset to the camera's). Checks what can be known before the first event,
-/// reading each sensor CSV once through (in constant memory): every file parses, its times
+/// reading each sensor CSV once through (in constant memory; a pipe, which can be read only
+/// once, is read into memory): every file parses, its times
 /// are ordered and stay in range after the offset, the IMU (from its CSV or the AEDAT4 file)
 /// and the telemetry have samples, and an AEDAT4 file's declared sensor size is the camera's.
 /// The AEDAT4 file's own IMU stream is read into memory. `events` says how the event file is

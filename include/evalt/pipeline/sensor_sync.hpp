@@ -36,7 +36,8 @@ struct SensorSyncConfig {
   /// Telemetry is interpolated across gaps up to this long; across a longer one there is no
   /// flight state (stale attitude is worse than none), us, > 0.
   std::int64_t max_telemetry_gap_us = 1'000'000;
-  /// Samples older than this before the oldest interval still needed are forgotten, us, >= 0.
+  /// Samples older than this before the oldest interval still needed are forgotten (but the
+  /// last of them, which a lookup across a gap needs), us, >= 0.
   std::int64_t keep_history_us = 1'000'000;
   /// ...once a buffer holds more than this many samples, and only when that frees at least
   /// half of it (forgetting moves the rest, so it must not happen per push).

@@ -13,6 +13,7 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include "io/binary_file.hpp"
 #include "aedat4_schema_generated.h"
 #include "compression.hpp"
 #include "evalt/core/enum_names.hpp"
@@ -106,12 +107,7 @@ struct Aedat4Reader::State {
   }
 
   void open(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw InputError(name, "is a directory, expected a file");
-    file = std::fopen(path.c_str(), "rb");
-    if (file == nullptr) throw InputError(name, std::string("cannot open: ") + std::strerror(errno));
-    std::fseek(file, 0, SEEK_END);
-    file_size = std::ftell(file);
+    file = io_detail::open_seekable(path, name, file_size);
     std::vector<char> buf;
     if (file_size < static_cast<std::int64_t>(version_line.size()) + 4) fail(0, "too short for an AEDAT 4.0 file");
     read_exact(0, version_line.size() + 4, buf);

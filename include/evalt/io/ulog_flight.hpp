@@ -1,0 +1,100 @@
+#pragma once
+/// @file
+/// A PX4 ULog as a flight's sensor logs: telemetry, IMU and ground truth on the autopilot's
+/// clock (microseconds since boot), and `evalt info`'s description of the log.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "evalt/core/samples.hpp"
+#include "evalt/io/ulog.hpp"
+
+namespace evalt {
+
+/// Where the ground truth comes from.
+enum class UlogTruthSource {
+  automatic,  ///< RTK GPS where the log has RTK fixes, else the downward lidar, else none
+  rtk,        ///< GPS samples with an RTK fix, minus the ground's altitude
+  lidar,      ///< a downward `distance_sensor`, corrected for the tilt
+  none,
+};
+
+std::string_view to_string(UlogTruthSource s) noexcept;
+
+/// Which topics and fields give evalt's samples (PX4's names since v1.12), each overridable.
+struct UlogMapping {
+  int instance = 0;  ///< the multi-instance id read for every topic
+  /// Telemetry rows at the attitude's times, within the airspeed's time span.
+  std::string attitude_topic = "vehicle_attitude";           ///< `q[0..3]`: w, x, y, z, body FRD to NED
+  std::string airspeed_topic = "airspeed_validated";         ///< interpolated linearly
+  std::string airspeed_field = "true_airspeed_m_s";          ///< true airspeed, m/s
+  std::string groundspeed_topic = "vehicle_local_position";  ///< |(vx, vy)|, m/s; optional
+  /// `sensor_combined` (`gyro_rad[3]`, `accelerometer_m_s2[3]`) or `vehicle_angular_velocity`
+  /// (`xyz[3]`, no accelerometer: 0), body FRD.
+  std::string imu_topic = "sensor_combined";
+  UlogTruthSource truth = UlogTruthSource::automatic;
+  std::string gps_topic = "vehicle_gps_position";  ///< `alt` (mm above mean sea level), `fix_type`
+  int min_rtk_fix = 5;                             ///< 5: RTK float, 6: RTK fixed
+  std::optional<double> ground_alt_m;              ///< the ground's altitude; unset: `home_position.alt`
+  std::string home_topic = "home_position";
+  std::string lidar_topic = "distance_sensor";  ///< `current_distance`, m; `orientation` 25 (down) when present
+};
+
+/// A ULog read as sensor logs, with what the mapping found.
+struct UlogFlight {
+  FlightLogs logs;  ///< the autopilot's clock
+  UlogTruthSource truth_source = UlogTruthSource::none;
+  std::int64_t gps_samples = 0, rtk_samples = 0;  ///< GPS samples, and those with an RTK fix
+  std::optional<double> ground_alt_m;             ///< as used for RTK truth
+  std::string truncation;                         ///< the reader's, when the log was cut off
+};
+
+/// Reads `path` through `mapping`. Throws `InputError` (a damaged log, a topic or field the
+/// mapping names that the log lacks) or `ConfigError` (RTK truth without a ground altitude).
+UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping = {});
+
+/// One topic instance of a log.
+struct UlogTopicInfo {
+  std::string topic;
+  int instance = 0;
+  std::int64_t samples = 0;
+  std::int64_t first_us = 0, last_us = 0;
+};
+
+/// What `evalt info` says of a ULog.
+struct UlogInfo {
+  int version = 0;
+  std::int64_t start_us = 0;
+  std::int64_t file_bytes = 0;
+  std::int64_t first_us = 0, last_us = 0;    ///< of the data messages
+  std::vector<UlogTopicInfo> topics;         ///< by name, then instance
+  std::vector<UlogValue> info;               ///< information messages (not multi)
+  std::vector<std::string> multi_info_keys;  ///< of the multi-information values, in order
+  std::vector<UlogValue> parameters;         ///< as the log starts
+  std::int64_t parameter_changes = 0;
+  std::vector<std::string> logged_strings;  ///< "[t us] text"
+  std::int64_t dropouts = 0, dropout_ms = 0;
+  std::int64_t unknown_messages = 0;
+  bool appended_data = false;
+  std::int64_t airspeed_samples = 0;  ///< of `airspeed_validated`
+  std::int64_t gps_samples = 0, rtk_samples = 0;
+  int min_fix = -1, max_fix = -1;
+  /// UTC minus the autopilot's clock, from `vehicle_gps_position.time_utc_usec` (the median
+  /// over its samples); unset when the log has no GPS time.
+  std::optional<std::int64_t> utc_offset_us;
+  std::string truncation;
+};
+
+/// Reads the whole log once. Throws `InputError`.
+UlogInfo describe_ulog(const std::filesystem::path& path);
+std::string ulog_info_text(const std::string& file, const UlogInfo& info);
+std::string ulog_info_json(const std::string& file, const UlogInfo& info);
+
+/// True when `path` names a ULog file (by its `.ulg` extension).
+bool is_ulog_path(const std::filesystem::path& path);
+
+}  // namespace evalt

@@ -1,0 +1,644 @@
+#include "evalt/io/ulog.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <system_error>
+#include <utility>
+
+#include "io/binary_file.hpp"
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr std::array<std::uint8_t, 7> magic = {0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35};
+constexpr std::array<std::uint8_t, 8> sync_magic = {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12};
+constexpr std::int64_t header_bytes = 16;
+constexpr std::int64_t message_header_bytes = 3;
+constexpr std::uint32_t max_format_bytes = 65535;  // a data message's payload cannot hold more
+constexpr int max_nesting = 32;
+
+struct Primitive {
+  std::string_view name;
+  UlogType type;
+  std::uint32_t size;
+};
+constexpr Primitive primitives[] = {
+    {"int8_t", UlogType::int8, 1},     {"uint8_t", UlogType::uint8, 1},   {"int16_t", UlogType::int16, 2},
+    {"uint16_t", UlogType::uint16, 2}, {"int32_t", UlogType::int32, 4},   {"uint32_t", UlogType::uint32, 4},
+    {"int64_t", UlogType::int64, 8},   {"uint64_t", UlogType::uint64, 8}, {"float", UlogType::float32, 4},
+    {"double", UlogType::float64, 8},  {"bool", UlogType::boolean, 1},    {"char", UlogType::character, 1},
+};
+
+const Primitive* primitive(std::string_view name) {
+  for (const Primitive& p : primitives) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+std::uint32_t size_of(UlogType t) {
+  for (const Primitive& p : primitives) {
+    if (p.type == t) return p.size;
+  }
+  return 1;
+}
+
+template <class T>
+T load(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);  // little-endian hosts only, as every board we target
+  return v;
+}
+
+/// `type[n] name` or `type name`, as the format and key strings write a field.
+struct FieldDecl {
+  std::string_view type;
+  std::uint32_t array = 0;  // 0: a scalar
+  std::string_view name;
+};
+
+/// `allow_empty_array`: keys of information messages may say `char[0]` for text of any length
+/// (PX4 writes its multi-information this way).
+std::optional<FieldDecl> parse_field(std::string_view text, bool allow_empty_array = false) {
+  const auto space = text.find(' ');
+  if (space == std::string_view::npos || space == 0 || space + 1 >= text.size()) return std::nullopt;
+  FieldDecl f;
+  f.type = text.substr(0, space);
+  f.name = text.substr(space + 1);
+  if (f.name.find_first_of(" [];:") != std::string_view::npos) return std::nullopt;
+  if (const auto open = f.type.find('['); open != std::string_view::npos) {
+    if (f.type.back() != ']' || open == 0) return std::nullopt;
+    const std::string_view digits = f.type.substr(open + 1, f.type.size() - open - 2);
+    std::uint32_t n = 0;
+    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), n);
+    if (digits.empty() || r.ec != std::errc() || r.ptr != digits.data() + digits.size() ||
+        (n == 0 && !allow_empty_array) || n > max_format_bytes) {
+      return std::nullopt;
+    }
+    f.array = std::max<std::uint32_t>(n, 1);
+    f.type = f.type.substr(0, open);
+  }
+  return f;
+}
+
+std::string shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return {buf, r.ptr};
+}
+
+/// Decodes the value of an 'I', 'M', 'P' or 'Q' message; nullopt when it does not fit its key.
+std::optional<UlogValue> decode_value(std::string_view key, std::span<const std::uint8_t> bytes) {
+  const auto decl = parse_field(key, true);
+  if (!decl) return std::nullopt;
+  UlogValue v;
+  v.name = std::string(decl->name);
+  v.type = std::string(key.substr(0, key.size() - decl->name.size() - 1));
+  const Primitive* p = primitive(decl->type);
+  if (p != nullptr && p->type == UlogType::character && decl->array > 0) {
+    v.text.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    if (const auto nul = v.text.find('\0'); nul != std::string::npos) v.text.resize(nul);
+    return v;
+  }
+  if (p == nullptr || decl->array > 0) return v;  // a custom or array type: kept by name only
+  if (bytes.size() != p->size) return std::nullopt;
+  const UlogField f{v.name, p->type, 0, 1};
+  const double x = ulog_number(bytes, f);
+  v.number = x;
+  switch (p->type) {
+    case UlogType::int64:
+      v.text = std::to_string(load<std::int64_t>(bytes.data()));
+      break;
+    case UlogType::uint64:
+      v.text = std::to_string(load<std::uint64_t>(bytes.data()));
+      break;
+    case UlogType::float32:
+    case UlogType::float64:
+      v.text = shortest(x);
+      break;
+    default:
+      v.text = std::to_string(static_cast<std::int64_t>(x));
+      break;
+  }
+  return v;
+}
+
+}  // namespace
+
+const UlogField* UlogFormat::find(std::string_view field_name) const noexcept {
+  for (const UlogField& f : fields) {
+    if (f.name == field_name) return &f;
+  }
+  return nullptr;
+}
+
+double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field, std::uint32_t index) {
+  const std::uint32_t size = size_of(field.type);
+  const std::uint64_t at = std::uint64_t{field.offset} + std::uint64_t{index} * size;
+  if (index >= field.count || at + size > payload.size()) return std::numeric_limits<double>::quiet_NaN();
+  const std::uint8_t* p = payload.data() + at;
+  switch (field.type) {
+    case UlogType::int8:
+      return load<std::int8_t>(p);
+    case UlogType::uint8:
+      return load<std::uint8_t>(p);
+    case UlogType::int16:
+      return load<std::int16_t>(p);
+    case UlogType::uint16:
+      return load<std::uint16_t>(p);
+    case UlogType::int32:
+      return load<std::int32_t>(p);
+    case UlogType::uint32:
+      return load<std::uint32_t>(p);
+    case UlogType::int64:
+      return static_cast<double>(load<std::int64_t>(p));
+    case UlogType::uint64:
+      return static_cast<double>(load<std::uint64_t>(p));
+    case UlogType::float32:
+      return load<float>(p);
+    case UlogType::float64:
+      return load<double>(p);
+    case UlogType::boolean:
+      return *p != 0 ? 1.0 : 0.0;
+    case UlogType::character:
+      return static_cast<double>(*p);
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+struct UlogReader::State {
+  std::string name;
+  std::FILE* file = nullptr;
+  std::int64_t size = 0;
+  std::uint8_t version = 0;
+  std::int64_t start_time = 0;
+
+  // The read buffer: bytes [buffer_start, buffer_start + buffer.size()) of the file.
+  std::vector<std::uint8_t> buffer;
+  std::int64_t buffer_start = 0;
+  std::size_t buffer_used = 0;
+  std::int64_t at = 0;  // the next message's offset
+
+  // Where the data section's pieces end: the appended offsets, then the file's end.
+  std::vector<std::int64_t> segment_ends;
+  std::size_t segment = 0;
+  bool appended = false;
+
+  std::map<std::string, std::vector<FieldDecl>, std::less<>> declared;  // views into `format_text`
+  std::vector<std::unique_ptr<std::string>> format_text;
+  std::map<std::string, std::uint32_t, std::less<>> sizes;
+  std::map<std::string, UlogFormat, std::less<>> formats;
+  std::map<std::uint16_t, UlogSubscription> subscriptions;
+  std::map<std::uint16_t, std::int64_t> last_timestamp;
+  std::map<std::uint16_t, const UlogField*> timestamp_field;
+  std::vector<UlogValue> info, multi_info, parameters;
+  UlogValue current_value;
+  std::string truncation;
+  std::int64_t unknown = 0;
+  bool in_data = false, ended = false;
+
+  ~State() {
+    if (file != nullptr) std::fclose(file);
+  }
+
+  [[noreturn]] void fail(std::int64_t offset, const std::string& message) const {
+    throw InputError(name, InputError::Unit::byte, offset, message);
+  }
+
+  /// Makes bytes [offset, offset + n) available; false when the file ends first.
+  const std::uint8_t* bytes(std::int64_t offset, std::size_t n) {
+    if (offset < 0 || offset > size || static_cast<std::int64_t>(n) > size - offset) return nullptr;
+    if (offset >= buffer_start &&
+        offset + static_cast<std::int64_t>(n) <= buffer_start + static_cast<std::int64_t>(buffer_used)) {
+      return buffer.data() + (offset - buffer_start);
+    }
+    const std::size_t want = std::max<std::size_t>(n, 256 * 1024);
+    if (buffer.size() < want) buffer.resize(want);
+    if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0)
+      fail(offset, std::string("read error: ") + std::strerror(errno));
+    const std::size_t got = std::fread(buffer.data(), 1, want, file);
+    if (got < n) fail(offset, std::string("read error: ") + std::strerror(errno));
+    buffer_start = offset;
+    buffer_used = got;
+    return buffer.data();
+  }
+
+  void open(const std::filesystem::path& path) {
+    file = io_detail::open_seekable(path, name, size);
+    const std::uint8_t* h = bytes(0, header_bytes);
+    if (h == nullptr) fail(0, "too short for a ULog file (16-byte header)");
+    if (!std::equal(magic.begin(), magic.end(), h)) fail(0, "not a ULog file (bad magic)");
+    version = h[7];
+    const auto t = load<std::uint64_t>(h + 8);
+    if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      fail(8, "start timestamp out of range");
+    start_time = static_cast<std::int64_t>(t);
+    at = header_bytes;
+    segment_ends = {size};
+    read_flag_bits();
+    read_definitions();
+  }
+
+  void read_flag_bits() {
+    const std::uint8_t* m = bytes(at, message_header_bytes);
+    if (m == nullptr || m[2] != 'B') return;  // logs before the flag bits existed start with formats
+    const std::uint16_t n = load<std::uint16_t>(m);
+    const std::uint8_t* p = bytes(at + message_header_bytes, n);
+    if (p == nullptr) fail(at, "the log ends inside its flag bits");
+    if (n < 40) fail(at, "flag bits message of " + std::to_string(n) + " bytes, expected at least 40");
+    const std::uint8_t* incompat = p + 8;
+    if ((incompat[0] & ~1u) != 0 || std::any_of(incompat + 1, incompat + 8, [](std::uint8_t b) { return b != 0; })) {
+      fail(at + message_header_bytes + 8, "incompatible flags this reader does not know: refusing the log");
+    }
+    const std::int64_t data_start = at + message_header_bytes + n;
+    if ((incompat[0] & 1u) != 0) {
+      std::vector<std::int64_t> ends;
+      for (int i = 0; i < 3; ++i) {
+        const auto off = load<std::uint64_t>(p + 16 + 8 * i);
+        if (off == 0) continue;
+        if (off > static_cast<std::uint64_t>(size) || static_cast<std::int64_t>(off) < data_start ||
+            (!ends.empty() && static_cast<std::int64_t>(off) <= ends.back())) {
+          fail(at + message_header_bytes + 16 + 8 * i,
+               "appended-data offset " + std::to_string(off) + " is outside the log or out of order");
+        }
+        ends.push_back(static_cast<std::int64_t>(off));
+      }
+      appended = !ends.empty();
+      ends.push_back(size);
+      segment_ends = std::move(ends);
+    }
+    at = data_start;
+  }
+
+  /// The end of the piece of the data section `at` is in.
+  std::int64_t segment_end() const { return segment_ends[segment]; }
+
+  /// The next whole message's header and payload, moving to the next appended piece where one
+  /// ends early; nullptr at the end (with `truncation` set when the log was cut).
+  struct Raw {
+    std::int64_t offset;
+    char type;
+    std::span<const std::uint8_t> payload;
+  };
+  std::optional<Raw> next_raw() {
+    for (;;) {
+      const std::int64_t end = segment_end();
+      if (at >= end) {
+        if (segment + 1 < segment_ends.size()) {
+          at = segment_ends[segment++];
+          continue;
+        }
+        return std::nullopt;
+      }
+      const std::uint8_t* m = end - at >= message_header_bytes ? bytes(at, message_header_bytes) : nullptr;
+      const std::uint16_t n = m != nullptr ? load<std::uint16_t>(m) : 0;
+      if (m == nullptr || n > end - at - message_header_bytes) {
+        // Cut off mid-message: the rest of this piece is discarded.
+        const std::string what = m == nullptr ? "a message header"
+                                              : "a " + std::to_string(n + message_header_bytes) + "-byte '" +
+                                                    printable(static_cast<char>(m[2])) + "' message";
+        if (segment + 1 < segment_ends.size()) {
+          at = segment_ends[segment++];
+          continue;
+        }
+        truncation =
+            "byte " + std::to_string(at) + ": the log ends " + std::to_string(end - at) + " bytes into " + what;
+        at = end;
+        return std::nullopt;
+      }
+      const auto type = static_cast<char>(m[2]);  // before `bytes` may refill the buffer
+      Raw r{at, type, {bytes(at + message_header_bytes, n), n}};
+      at += message_header_bytes + n;
+      return r;
+    }
+  }
+
+  static std::string printable(char c) {
+    if (c >= 0x20 && c < 0x7f) return std::string(1, c);
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    return buf;
+  }
+
+  static bool is_data_section(char type) { return type == 'A' || type == 'L' || type == 'C' || type == 'D'; }
+
+  void read_definitions() {
+    for (;;) {
+      const std::int64_t before = at;
+      const std::size_t segment_before = segment;
+      const auto raw = next_raw();
+      if (!raw) return;
+      if (is_data_section(raw->type)) {
+        at = before;  // the data section starts here
+        segment = segment_before;
+        in_data = true;
+        return;
+      }
+      UlogMessage unused;
+      handle(*raw, unused);
+    }
+  }
+
+  void declare_format(const Raw& r) {
+    auto text = std::make_unique<std::string>(reinterpret_cast<const char*>(r.payload.data()), r.payload.size());
+    const std::string_view all(*text);
+    const auto colon = all.find(':');
+    if (colon == std::string_view::npos || colon == 0) fail(r.offset, "format without 'name:'");
+    const std::string_view format_name = all.substr(0, colon);
+    std::vector<FieldDecl> fields;
+    std::string_view rest = all.substr(colon + 1);
+    while (!rest.empty()) {
+      const auto semi = rest.find(';');
+      const std::string_view decl = rest.substr(0, semi);
+      if (!decl.empty()) {
+        const auto f = parse_field(decl);
+        if (!f) fail(r.offset, "format '" + std::string(format_name) + "': bad field '" + std::string(decl) + "'");
+        fields.push_back(*f);
+      }
+      if (semi == std::string_view::npos) break;
+      rest = rest.substr(semi + 1);
+    }
+    if (fields.empty()) fail(r.offset, "format '" + std::string(format_name) + "' has no fields");
+    if (declared.count(format_name) != 0) fail(r.offset, "format '" + std::string(format_name) + "' defined twice");
+    declared.emplace(std::string(format_name), std::move(fields));
+    format_text.push_back(std::move(text));
+  }
+
+  /// The byte size of a declared format (padding included), each computed once; fails on a
+  /// circle, an unknown type or a size no message can hold.
+  std::uint32_t format_size(std::string_view format_name, std::int64_t offset, int depth) {
+    if (const auto it = sizes.find(format_name); it != sizes.end()) {
+      if (it->second == 0) fail(offset, "format '" + std::string(format_name) + "' nests itself");
+      return it->second;
+    }
+    if (depth > max_nesting) fail(offset, "format '" + std::string(format_name) + "' nests too deep");
+    const auto it = declared.find(format_name);
+    if (it == declared.end()) fail(offset, "format '" + std::string(format_name) + "' is not defined");
+    sizes.emplace(std::string(format_name), 0);  // 0: being computed
+    std::uint64_t total = 0;
+    for (const FieldDecl& f : it->second) {
+      const Primitive* p = primitive(f.type);
+      const std::uint64_t one = p != nullptr ? p->size : format_size(f.type, offset, depth + 1);
+      total += one * std::max<std::uint32_t>(f.array, 1);
+      if (total > max_format_bytes) fail(offset, "format '" + std::string(format_name) + "' is larger than a message");
+    }
+    sizes.find(format_name)->second = static_cast<std::uint32_t>(total);
+    return static_cast<std::uint32_t>(total);
+  }
+
+  void flatten(std::string_view format_name, const std::string& prefix, std::uint32_t base,
+               std::vector<UlogField>& out) {
+    std::uint32_t offset = base;
+    for (const FieldDecl& f : declared.find(format_name)->second) {
+      const Primitive* p = primitive(f.type);
+      const std::uint32_t count = std::max<std::uint32_t>(f.array, 1);
+      const bool padding = f.name.substr(0, 8) == "_padding";
+      if (p != nullptr) {
+        if (!padding && p->type == UlogType::character && f.array > 0) {
+          out.push_back({prefix + std::string(f.name), p->type, offset, f.array});
+        } else if (!padding) {
+          for (std::uint32_t i = 0; i < count; ++i) {
+            std::string n = prefix + std::string(f.name);
+            if (f.array > 0) n += "[" + std::to_string(i) + "]";
+            out.push_back({std::move(n), p->type, offset + i * p->size, 1});
+          }
+        }
+        offset += count * p->size;
+        continue;
+      }
+      const std::uint32_t one = formats.find(f.type)->second.size;
+      for (std::uint32_t i = 0; i < count; ++i) {
+        std::string n = prefix + std::string(f.name);
+        if (f.array > 0) n += "[" + std::to_string(i) + "]";
+        flatten(f.type, n + ".", offset + i * one, out);
+      }
+      offset += count * one;
+    }
+  }
+
+  /// Compiles `format_name` and every format it nests.
+  const UlogFormat& compile(std::string_view format_name, std::int64_t offset, int depth = 0) {
+    if (const auto it = formats.find(format_name); it != formats.end()) return it->second;
+    const std::uint32_t size = format_size(format_name, offset, depth);
+    const auto& decls = declared.find(format_name)->second;
+    for (const FieldDecl& f : decls) {
+      if (primitive(f.type) == nullptr) compile(f.type, offset, depth + 1);
+    }
+    UlogFormat format;
+    format.name = std::string(format_name);
+    format.size = size;
+    format.logged_size = size;
+    const FieldDecl& last = decls.back();
+    if (last.name.substr(0, 8) == "_padding" && primitive(last.type) != nullptr) {
+      format.logged_size -= primitive(last.type)->size * std::max<std::uint32_t>(last.array, 1);
+    }
+    flatten(format_name, "", 0, format.fields);
+    return formats.emplace(format.name, std::move(format)).first->second;
+  }
+
+  const UlogValue& value(const Raw& r, std::size_t skip, const char* what) {
+    if (r.payload.size() < skip + 1) fail(r.offset, std::string(what) + " message too short");
+    const std::size_t key_len = r.payload[skip];
+    if (r.payload.size() < skip + 1 + key_len) fail(r.offset, std::string(what) + " key runs past its message");
+    const std::string_view key(reinterpret_cast<const char*>(r.payload.data()) + skip + 1, key_len);
+    auto v = decode_value(key, r.payload.subspan(skip + 1 + key_len));
+    if (!v) fail(r.offset, std::string(what) + " '" + std::string(key) + "': the value does not fit its key");
+    current_value = std::move(*v);
+    return current_value;
+  }
+
+  /// Decodes one message into `m` (data-section messages) or the definitions' state.
+  void handle(const Raw& r, UlogMessage& m) {
+    m = UlogMessage{};
+    m.type = r.type;
+    m.offset = r.offset;
+    const auto& p = r.payload;
+    switch (r.type) {
+      case 'B':
+        fail(r.offset, "flag bits message after the start of the log");
+      case 'F':
+        declare_format(r);
+        m.kind = UlogMessage::Kind::unknown;
+        return;
+      case 'I':
+      case 'M': {
+        m.kind = UlogMessage::Kind::info;
+        m.multi = r.type == 'M';
+        if (m.multi && p.empty()) fail(r.offset, "multi-information message too short");
+        m.is_continued = m.multi && p[0] != 0;
+        const UlogValue& v = value(r, m.multi ? 1 : 0, m.multi ? "multi-information" : "information");
+        m.value = &v;
+        if (!m.multi) {
+          info.push_back(v);
+        } else if (m.is_continued && !multi_info.empty() && multi_info.back().name == v.name) {
+          multi_info.back().text += v.text;  // a value split over several messages
+        } else {
+          multi_info.push_back(v);
+        }
+        return;
+      }
+      case 'P': {
+        m.kind = UlogMessage::Kind::parameter;
+        const UlogValue& v = value(r, 0, "parameter");
+        if (!in_data) parameters.push_back(v);
+        m.value = &current_value;
+        return;
+      }
+      case 'Q': {
+        m.kind = UlogMessage::Kind::default_parameter;
+        if (p.empty()) fail(r.offset, "default parameter message too short");
+        m.default_types = p[0];
+        value(r, 1, "default parameter");
+        m.value = &current_value;
+        return;
+      }
+      case 'A': {
+        if (p.size() < 4) fail(r.offset, "subscription message too short");
+        UlogSubscription s;
+        s.multi_id = p[0];
+        s.msg_id = load<std::uint16_t>(p.data() + 1);
+        s.topic.assign(reinterpret_cast<const char*>(p.data()) + 3, p.size() - 3);
+        if (subscriptions.count(s.msg_id) != 0)
+          fail(r.offset, "message id " + std::to_string(s.msg_id) + " subscribed twice");
+        s.format = &compile(s.topic, r.offset);
+        const UlogField* ts = s.format->find("timestamp");
+        if (ts == nullptr || (ts->type != UlogType::uint64 && ts->type != UlogType::uint32 &&
+                              ts->type != UlogType::uint16 && ts->type != UlogType::uint8)) {
+          fail(r.offset, "subscribed format '" + s.topic + "' has no unsigned timestamp field");
+        }
+        timestamp_field[s.msg_id] = ts;
+        m.kind = UlogMessage::Kind::subscription;
+        m.subscription = &subscriptions.emplace(s.msg_id, std::move(s)).first->second;
+        return;
+      }
+      case 'R': {
+        if (p.size() < 2) fail(r.offset, "unsubscription message too short");
+        const auto it = subscriptions.find(load<std::uint16_t>(p.data()));
+        if (it == subscriptions.end()) fail(r.offset, "unsubscription of a message id never subscribed");
+        m.kind = UlogMessage::Kind::unsubscription;
+        m.subscription = &it->second;
+        return;
+      }
+      case 'D': {
+        if (p.size() < 2) fail(r.offset, "data message too short");
+        const std::uint16_t id = load<std::uint16_t>(p.data());
+        const auto it = subscriptions.find(id);
+        if (it == subscriptions.end())
+          fail(r.offset, "data for message id " + std::to_string(id) + ", never subscribed");
+        const UlogFormat& f = *it->second.format;
+        const std::size_t n = p.size() - 2;
+        if (n < f.logged_size || n > f.size) {
+          fail(r.offset, "data of '" + it->second.topic + "' holds " + std::to_string(n) + " bytes, its format " +
+                             std::to_string(f.logged_size) +
+                             (f.logged_size == f.size ? "" : " to " + std::to_string(f.size)));
+        }
+        m.kind = UlogMessage::Kind::data;
+        m.subscription = &it->second;
+        m.payload = p.subspan(2);
+        const UlogField& ts = *timestamp_field[id];
+        const std::uint32_t tsize = size_of(ts.type);
+        std::uint64_t t = 0;
+        std::memcpy(&t, m.payload.data() + ts.offset, tsize);
+        if (ts.type == UlogType::uint8) t *= 1000;  // milliseconds
+        if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+          fail(r.offset, "timestamp out of range");
+        m.timestamp_us = static_cast<std::int64_t>(t);
+        auto& last = last_timestamp[id];
+        if (m.timestamp_us < last) {
+          fail(r.offset, "'" + it->second.topic + "' timestamp " + std::to_string(m.timestamp_us) +
+                             " us runs back from " + std::to_string(last) + " us");
+        }
+        last = m.timestamp_us;
+        return;
+      }
+      case 'L':
+      case 'C': {
+        const std::size_t head = r.type == 'L' ? 9 : 11;
+        if (p.size() < head) fail(r.offset, "logged string message too short");
+        m.kind = UlogMessage::Kind::logged_string;
+        m.log_level = p[0];
+        if (r.type == 'C') m.tag = load<std::uint16_t>(p.data() + 1);
+        const auto t = load<std::uint64_t>(p.data() + head - 8);
+        if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+          fail(r.offset, "timestamp out of range");
+        m.timestamp_us = static_cast<std::int64_t>(t);
+        m.text = {reinterpret_cast<const char*>(p.data()) + head, p.size() - head};
+        return;
+      }
+      case 'S':
+        if (p.size() < sync_magic.size() || !std::equal(sync_magic.begin(), sync_magic.end(), p.data())) {
+          fail(r.offset, "damaged sync message (bad magic)");
+        }
+        m.kind = UlogMessage::Kind::sync;
+        return;
+      case 'O':
+        if (p.size() < 2) fail(r.offset, "dropout message too short");
+        m.kind = UlogMessage::Kind::dropout;
+        m.dropout_ms = load<std::uint16_t>(p.data());
+        return;
+      default:
+        ++unknown;
+        m.kind = UlogMessage::Kind::unknown;
+        return;
+    }
+  }
+
+  bool next(UlogMessage& m) {
+    for (;;) {
+      if (ended) return false;
+      const auto raw = next_raw();
+      if (!raw) {
+        ended = true;
+        return false;
+      }
+      in_data = true;
+      handle(*raw, m);
+      if (raw->type != 'F') return true;
+    }
+  }
+};
+
+UlogReader::UlogReader(const std::filesystem::path& path) : state_(std::make_unique<State>()) {
+  state_->name = path.string();
+  state_->open(path);
+}
+UlogReader::~UlogReader() = default;
+UlogReader::UlogReader(UlogReader&&) noexcept = default;
+UlogReader& UlogReader::operator=(UlogReader&&) noexcept = default;
+
+std::uint8_t UlogReader::version() const noexcept { return state_->version; }
+std::int64_t UlogReader::start_time_us() const noexcept { return state_->start_time; }
+std::int64_t UlogReader::file_size() const noexcept { return state_->size; }
+bool UlogReader::has_appended_data() const noexcept { return state_->appended; }
+const std::map<std::string, UlogFormat, std::less<>>& UlogReader::formats() const noexcept { return state_->formats; }
+const std::vector<UlogValue>& UlogReader::info() const noexcept { return state_->info; }
+const std::vector<UlogValue>& UlogReader::multi_info() const noexcept { return state_->multi_info; }
+const std::vector<UlogValue>& UlogReader::parameters() const noexcept { return state_->parameters; }
+const std::map<std::uint16_t, UlogSubscription>& UlogReader::subscriptions() const noexcept {
+  return state_->subscriptions;
+}
+const UlogValue* UlogReader::find_info(std::string_view n) const noexcept {
+  for (const UlogValue& v : state_->info) {
+    if (v.name == n) return &v;
+  }
+  return nullptr;
+}
+const UlogValue* UlogReader::find_parameter(std::string_view n) const noexcept {
+  for (const UlogValue& v : state_->parameters) {
+    if (v.name == n) return &v;
+  }
+  return nullptr;
+}
+bool UlogReader::next(UlogMessage& message) { return state_->next(message); }
+const std::string& UlogReader::truncation() const noexcept { return state_->truncation; }
+std::int64_t UlogReader::unknown_messages() const noexcept { return state_->unknown; }
+
+}  // namespace evalt

@@ -1,0 +1,413 @@
+#include "evalt/io/ulog_flight.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr int downward_facing = 25;  // PX4's ROTATION_DOWNWARD_FACING
+
+/// A (time, value) series, interpolated linearly inside its span.
+struct Series {
+  std::vector<std::pair<std::int64_t, double>> points;
+
+  std::optional<double> at(std::int64_t t) const {
+    if (points.empty() || t < points.front().first || t > points.back().first) return std::nullopt;
+    const auto it =
+        std::lower_bound(points.begin(), points.end(), t, [](const auto& p, std::int64_t v) { return p.first < v; });
+    if (it->first == t || it == points.begin()) return it->second;
+    const auto& a = *std::prev(it);
+    const double f = static_cast<double>(t - a.first) / static_cast<double>(it->first - a.first);
+    return a.second + f * (it->second - a.second);
+  }
+};
+
+struct Attitude {
+  std::int64_t t;
+  double roll, pitch, yaw;
+};
+
+/// Roll, pitch and yaw of a body-FRD-to-NED quaternion (w, x, y, z), the aerospace sequence.
+Attitude euler(std::int64_t t, double w, double x, double y, double z) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  if (n > 0) {
+    w /= n;
+    x /= n;
+    y /= n;
+    z /= n;
+  }
+  return {t, std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+          std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)),
+          std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))};
+}
+
+/// The fields one role reads from its topic, looked up when the topic is subscribed.
+struct Role {
+  enum Kind { attitude, airspeed, groundspeed, imu, gps, home, lidar } kind;
+  std::vector<const UlogField*> fields;
+  const UlogField* optional = nullptr;
+};
+
+const UlogField& need(const UlogSubscription& s, const std::string& field, const std::string& source) {
+  const UlogField* f = s.format->find(field);
+  if (f == nullptr) throw InputError(source, "topic '" + s.topic + "' has no field '" + field + "'");
+  return *f;
+}
+
+/// Text as a terminal can show it: bytes outside printable ASCII as \xNN.
+std::string escaped(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += c;
+      continue;
+    }
+    char code[8];
+    std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    out += code;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view to_string(UlogTruthSource s) noexcept {
+  switch (s) {
+    case UlogTruthSource::automatic:
+      return "automatic";
+    case UlogTruthSource::rtk:
+      return "rtk";
+    case UlogTruthSource::lidar:
+      return "lidar";
+    case UlogTruthSource::none:
+      return "none";
+  }
+  return "none";
+}
+
+bool is_ulog_path(const std::filesystem::path& path) { return path.extension() == ".ulg"; }
+
+UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping) {
+  const std::string source = path.string();
+  UlogReader reader(path);
+  std::map<std::uint16_t, Role> roles;
+  std::vector<Attitude> attitude;
+  Series airspeed, groundspeed, home;
+  std::vector<std::pair<std::int64_t, double>> rtk_alt_m, lidar_m;
+  UlogFlight out;
+  bool imu_seen = false, airspeed_seen = false;
+
+  const auto role_for = [&](const UlogSubscription& s) -> std::optional<Role> {
+    if (s.multi_id != mapping.instance) return std::nullopt;
+    if (s.topic == mapping.attitude_topic) {
+      return Role{
+          Role::attitude,
+          {&need(s, "q[0]", source), &need(s, "q[1]", source), &need(s, "q[2]", source), &need(s, "q[3]", source)}};
+    }
+    if (s.topic == mapping.airspeed_topic) {
+      airspeed_seen = true;
+      return Role{Role::airspeed, {&need(s, mapping.airspeed_field, source)}};
+    }
+    if (s.topic == mapping.groundspeed_topic)
+      return Role{Role::groundspeed, {&need(s, "vx", source), &need(s, "vy", source)}};
+    if (s.topic == mapping.imu_topic) {
+      imu_seen = true;
+      if (s.format->find("gyro_rad[0]") != nullptr) {
+        return Role{Role::imu,
+                    {&need(s, "gyro_rad[0]", source), &need(s, "gyro_rad[1]", source), &need(s, "gyro_rad[2]", source),
+                     &need(s, "accelerometer_m_s2[0]", source), &need(s, "accelerometer_m_s2[1]", source),
+                     &need(s, "accelerometer_m_s2[2]", source)}};
+      }
+      return Role{Role::imu, {&need(s, "xyz[0]", source), &need(s, "xyz[1]", source), &need(s, "xyz[2]", source)}};
+    }
+    if (s.topic == mapping.gps_topic) return Role{Role::gps, {&need(s, "alt", source), &need(s, "fix_type", source)}};
+    if (s.topic == mapping.home_topic) return Role{Role::home, {&need(s, "alt", source)}};
+    if (s.topic == mapping.lidar_topic) {
+      return Role{Role::lidar, {&need(s, "current_distance", source)}, s.format->find("orientation")};
+    }
+    return std::nullopt;
+  };
+
+  UlogMessage m;
+  while (reader.next(m)) {
+    if (m.kind == UlogMessage::Kind::subscription) {
+      if (auto r = role_for(*m.subscription)) roles.emplace(m.subscription->msg_id, std::move(*r));
+      continue;
+    }
+    if (m.kind != UlogMessage::Kind::data) continue;
+    const auto it = roles.find(m.subscription->msg_id);
+    if (it == roles.end()) continue;
+    const Role& r = it->second;
+    const auto value = [&](std::size_t i) { return ulog_number(m.payload, *r.fields[i]); };
+    const std::int64_t t = m.timestamp_us;
+    switch (r.kind) {
+      case Role::attitude:
+        attitude.push_back(euler(t, value(0), value(1), value(2), value(3)));
+        break;
+      case Role::airspeed:
+        if (std::isfinite(value(0))) airspeed.points.emplace_back(t, value(0));
+        break;
+      case Role::groundspeed:
+        if (std::isfinite(value(0)) && std::isfinite(value(1)))
+          groundspeed.points.emplace_back(t, std::hypot(value(0), value(1)));
+        break;
+      case Role::imu:
+        if (r.fields.size() == 6) {
+          out.logs.imu.push_back({t, value(0), value(1), value(2), value(3), value(4), value(5)});
+        } else {
+          out.logs.imu.push_back({t, value(0), value(1), value(2), 0, 0, 0});
+        }
+        break;
+      case Role::gps:
+        ++out.gps_samples;
+        if (value(1) >= mapping.min_rtk_fix) rtk_alt_m.emplace_back(t, value(0) * 1e-3);
+        break;
+      case Role::home:
+        if (std::isfinite(value(0))) home.points.emplace_back(t, value(0));
+        break;
+      case Role::lidar:
+        if (r.optional != nullptr && ulog_number(m.payload, *r.optional) != downward_facing) break;
+        if (std::isfinite(value(0)) && value(0) > 0) lidar_m.emplace_back(t, value(0));
+        break;
+    }
+  }
+  out.truncation = reader.truncation();
+  out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
+  if (!imu_seen)
+    throw InputError(
+        source, "no topic '" + mapping.imu_topic + "' (instance " + std::to_string(mapping.instance) + ") for the IMU");
+  if (!airspeed_seen) {
+    throw InputError(source, "no topic '" + mapping.airspeed_topic + "' (instance " + std::to_string(mapping.instance) +
+                                 ") for the airspeed");
+  }
+  if (attitude.empty()) throw InputError(source, "no '" + mapping.attitude_topic + "' samples for the attitude");
+
+  for (const Attitude& a : attitude) {
+    const auto v = airspeed.at(a.t);
+    if (!v) continue;
+    out.logs.telemetry.push_back({a.t, *v, a.roll, a.pitch, a.yaw, groundspeed.at(a.t)});
+  }
+
+  UlogTruthSource truth = mapping.truth;
+  if (truth == UlogTruthSource::automatic) {
+    truth = !rtk_alt_m.empty() ? UlogTruthSource::rtk
+            : !lidar_m.empty() ? UlogTruthSource::lidar
+                               : UlogTruthSource::none;
+  }
+  out.truth_source = truth;
+  if (truth == UlogTruthSource::rtk) {
+    out.ground_alt_m = mapping.ground_alt_m;
+    if (!out.ground_alt_m && !home.points.empty()) out.ground_alt_m = home.points.front().second;
+    if (!out.ground_alt_m) {
+      throw ConfigError(source + ": RTK ground truth needs the ground's altitude: the log has no '" +
+                        mapping.home_topic + "'; give it (--ground-alt-m)");
+    }
+    for (const auto& [t, alt] : rtk_alt_m) out.logs.truth.push_back({t, alt - *out.ground_alt_m, {}});
+  } else if (truth == UlogTruthSource::lidar) {
+    for (const auto& [t, d] : lidar_m) {
+      // The range along the body's down axis, tilted by the attitude nearest in time.
+      const auto a = std::lower_bound(attitude.begin(), attitude.end(), t,
+                                      [](const Attitude& x, std::int64_t v) { return x.t < v; });
+      const Attitude& near = a == attitude.end() ? attitude.back() : *a;
+      out.logs.truth.push_back({t, d * std::cos(near.roll) * std::cos(near.pitch), {}});
+    }
+  }
+  return out;
+}
+
+UlogInfo describe_ulog(const std::filesystem::path& path) {
+  UlogReader reader(path);
+  UlogInfo info;
+  info.version = reader.version();
+  info.start_us = reader.start_time_us();
+  info.file_bytes = reader.file_size();
+  info.appended_data = reader.has_appended_data();
+  std::map<std::pair<std::string, int>, UlogTopicInfo> topics;
+  std::map<std::uint16_t, std::array<const UlogField*, 3>> gps;  // fix_type, time_utc_usec, alt
+  std::vector<std::int64_t> utc_offsets;
+  bool any = false;
+  UlogMessage m;
+  while (reader.next(m)) {
+    switch (m.kind) {
+      case UlogMessage::Kind::subscription: {
+        const UlogSubscription& s = *m.subscription;
+        auto& t = topics[{s.topic, s.multi_id}];
+        t.topic = s.topic;
+        t.instance = s.multi_id;
+        if (s.topic == "vehicle_gps_position" && s.multi_id == 0) {
+          gps[s.msg_id] = {s.format->find("fix_type"), s.format->find("time_utc_usec"), s.format->find("alt")};
+        }
+        break;
+      }
+      case UlogMessage::Kind::data: {
+        const UlogSubscription& s = *m.subscription;
+        auto& t = topics[{s.topic, s.multi_id}];
+        if (t.samples++ == 0) t.first_us = m.timestamp_us;
+        t.last_us = m.timestamp_us;
+        if (!any || m.timestamp_us < info.first_us) info.first_us = m.timestamp_us;
+        if (!any || m.timestamp_us > info.last_us) info.last_us = m.timestamp_us;
+        any = true;
+        if (s.topic == "airspeed_validated" && s.multi_id == 0) ++info.airspeed_samples;
+        if (const auto g = gps.find(s.msg_id); g != gps.end()) {
+          ++info.gps_samples;
+          if (const UlogField* fix = g->second[0]) {
+            const int f = static_cast<int>(ulog_number(m.payload, *fix));
+            info.min_fix = info.min_fix < 0 ? f : std::min(info.min_fix, f);
+            info.max_fix = std::max(info.max_fix, f);
+            if (f >= 5) ++info.rtk_samples;
+          }
+          if (const UlogField* utc = g->second[1]; utc != nullptr && utc->type == UlogType::uint64) {
+            std::uint64_t u = 0;
+            std::memcpy(&u, m.payload.data() + utc->offset, sizeof u);
+            if (u > 0 && u < (std::uint64_t{1} << 62))
+              utc_offsets.push_back(static_cast<std::int64_t>(u) - m.timestamp_us);
+          }
+        }
+        break;
+      }
+      case UlogMessage::Kind::logged_string: {
+        std::string l = "[";
+        l.append(std::to_string(m.timestamp_us)).append(" us] ").append(m.text);
+        info.logged_strings.push_back(std::move(l));
+      } break;
+      case UlogMessage::Kind::parameter:
+        ++info.parameter_changes;
+        break;
+      case UlogMessage::Kind::dropout:
+        ++info.dropouts;
+        info.dropout_ms += m.dropout_ms;
+        break;
+      default:
+        break;
+    }
+  }
+  for (auto& [key, t] : topics) info.topics.push_back(std::move(t));
+  info.info = reader.info();
+  for (const UlogValue& v : reader.multi_info()) info.multi_info_keys.push_back(v.name);
+  info.parameters = reader.parameters();
+  info.unknown_messages = reader.unknown_messages();
+  info.truncation = reader.truncation();
+  if (!utc_offsets.empty()) {
+    std::nth_element(utc_offsets.begin(), utc_offsets.begin() + static_cast<std::ptrdiff_t>(utc_offsets.size() / 2),
+                     utc_offsets.end());
+    info.utc_offset_us = utc_offsets[utc_offsets.size() / 2];
+  }
+  return info;
+}
+
+namespace {
+
+const UlogValue* find(const std::vector<UlogValue>& values, std::string_view name) {
+  for (const UlogValue& v : values) {
+    if (v.name == name) return &v;
+  }
+  return nullptr;
+}
+
+constexpr const char* key_parameters[] = {"FW_AIRSPD_TRIM", "FW_AIRSPD_MIN", "FW_AIRSPD_MAX", "SYS_AUTOSTART",
+                                          "MAV_TYPE"};
+
+/// A value as JSON: integer types as integers, floats as numbers, text as strings.
+nlohmann::ordered_json json_value(const UlogValue& v) {
+  if (!v.number) return v.text;
+  if (v.type == "float" || v.type == "double") return *v.number;
+  const auto j = nlohmann::ordered_json::parse(v.text, nullptr, false);  // the integer's exact text
+  return j.is_number() ? j : nlohmann::ordered_json(*v.number);
+}
+
+}  // namespace
+
+std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
+  std::string s =
+      file + ": PX4 ULog version " + std::to_string(info.version) + ", " + std::to_string(info.file_bytes) + " bytes\n";
+  const auto line = [&](const std::string& k, const std::string& v) { s += "  " + k + ": " + v + "\n"; };
+  for (const char* k : {"sys_name", "ver_hw", "ver_sw", "sys_os_name"}) {
+    if (const UlogValue* v = find(info.info, k)) line(k, escaped(v->text));
+  }
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%lld .. %lld us since boot (%.1f s)", static_cast<long long>(info.first_us),
+                static_cast<long long>(info.last_us), static_cast<double>(info.last_us - info.first_us) * 1e-6);
+  line("data", buf);
+  for (const char* k : key_parameters) {
+    if (const UlogValue* v = find(info.parameters, k)) line(k, v->text);
+  }
+  line("airspeed", info.airspeed_samples > 0 ? std::to_string(info.airspeed_samples) + " airspeed_validated samples"
+                                             : "none (no airspeed_validated)");
+  std::string gps = std::to_string(info.gps_samples) + " samples";
+  if (info.gps_samples > 0) {
+    gps += ", fix type " + std::to_string(info.min_fix) + ".." + std::to_string(info.max_fix) + ", " +
+           std::to_string(info.rtk_samples) + " with an RTK fix";
+  }
+  line("gps", gps);
+  if (info.utc_offset_us) line("utc offset", std::to_string(*info.utc_offset_us) + " us (UTC minus the log's clock)");
+  line("logged strings", std::to_string(info.logged_strings.size()));
+  if (info.dropouts > 0)
+    line("dropouts", std::to_string(info.dropouts) + " (" + std::to_string(info.dropout_ms) + " ms)");
+  if (info.unknown_messages > 0) line("unknown messages skipped", std::to_string(info.unknown_messages));
+  if (!info.truncation.empty()) line("cut off", info.truncation);
+  for (const std::string& l : info.logged_strings) line("logged", escaped(l));
+  s += "  topics:\n";
+  for (const UlogTopicInfo& t : info.topics) {
+    std::snprintf(buf, sizeof buf, "    %-40s %3d %8lld\n", escaped(t.topic).c_str(), t.instance,
+                  static_cast<long long>(t.samples));
+    s += buf;
+  }
+  return s;
+}
+
+std::string ulog_info_json(const std::string& file, const UlogInfo& info) {
+  using json = nlohmann::ordered_json;
+  json j;
+  j["file"] = file;
+  j["format"] = "ulog";
+  j["version"] = info.version;
+  j["bytes"] = info.file_bytes;
+  j["start_us"] = info.start_us;
+  j["first_us"] = info.first_us;
+  j["last_us"] = info.last_us;
+  j["duration_s"] = static_cast<double>(info.last_us - info.first_us) * 1e-6;
+  json values = json::object();
+  for (const UlogValue& v : info.info) values[v.name] = json_value(v);
+  j["info"] = values;
+  json multi = json::object();
+  for (const std::string& k : info.multi_info_keys) multi[k] = multi.contains(k) ? multi[k].get<int>() + 1 : 1;
+  j["multi_info"] = multi;
+  json params = json::object();
+  for (const UlogValue& v : info.parameters) params[v.name] = json_value(v);
+  j["parameters"] = params;
+  j["parameter_changes"] = info.parameter_changes;
+  j["airspeed"] = info.airspeed_samples > 0;
+  j["airspeed_samples"] = info.airspeed_samples;
+  j["gps_samples"] = info.gps_samples;
+  j["rtk_samples"] = info.rtk_samples;
+  j["rtk"] = info.rtk_samples > 0;
+  j["utc_offset_us"] = info.utc_offset_us ? json(*info.utc_offset_us) : json();
+  j["logged_strings"] = info.logged_strings;
+  j["dropouts"] = info.dropouts;
+  j["dropout_ms"] = info.dropout_ms;
+  j["unknown_messages"] = info.unknown_messages;
+  j["appended_data"] = info.appended_data;
+  j["truncated"] = info.truncation.empty() ? json() : json(info.truncation);
+  json topics = json::array();
+  for (const UlogTopicInfo& t : info.topics) {
+    topics.push_back({{"topic", t.topic},
+                      {"instance", t.instance},
+                      {"samples", t.samples},
+                      {"first_us", t.first_us},
+                      {"last_us", t.last_us}});
+  }
+  j["topics"] = topics;
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";  // log text need not be UTF-8
+}
+
+}  // namespace evalt
