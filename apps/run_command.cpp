@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <opencv2/core/utility.hpp>
@@ -25,6 +26,7 @@ Command add_run_command(CLI::App& app) {
     std::int64_t time_offset_us = 0;
     double min_gt_m = 1.0;
     bool salvage = false;
+    double tilt_deg = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
@@ -35,7 +37,9 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--imu", o->files.imu, "IMU CSV (default: the AEDAT4 file's imu stream)");
   cli->add_option("--telemetry", o->files.telemetry, "telemetry CSV");
   cli->add_option("--rtk", o->files.truth, "ground truth CSV");
-  cli->add_option("--camera", o->files.camera, "camera YAML");
+  cli->add_option("--camera", o->files.camera, "camera YAML or Kalibr camchain YAML");
+  cli->add_option("--tilt-deg", o->tilt_deg,
+                  "the camera's downward tilt below the body x axis, degrees (overrides the camera file's)");
   cli->add_option("--config", o->files.config, "pipeline config YAML (default: the thesis' values)");
   cli->add_option("--out", o->out, "trace CSV to write");
   cli->add_option("--report", o->report, "report JSON to write");

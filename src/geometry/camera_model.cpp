@@ -1,5 +1,6 @@
 #include "evalt/geometry/camera_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -17,6 +18,21 @@ cv::Point2d distort(const std::array<double, 5>& k, double x, double y) {
   const double radial = 1 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
   return {x * radial + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x),
           y * radial + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y};
+}
+
+/// The equidistant model's distorted angle theta_d of the angle theta.
+double equidistant(const std::array<double, 5>& k, double theta) {
+  const double t2 = theta * theta;
+  return theta * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+}
+
+/// Distorts normalised coordinates with `model`.
+cv::Point2d distort(DistortionModel model, const std::array<double, 5>& k, double x, double y) {
+  if (model == DistortionModel::radtan) return distort(k, x, y);
+  const double r = std::hypot(x, y);
+  if (r < 1e-15) return {x, y};
+  const double s = equidistant(k, std::atan(r)) / r;
+  return {x * s, y * s};
 }
 
 std::string text(double v) {
@@ -37,6 +53,23 @@ bool CameraModel::has_distortion() const noexcept {
 Eigen::Vector3d CameraModel::ray(cv::Point2d pixel) const {
   const double xd = (pixel.x - cx) / fx, yd = (pixel.y - cy) / fy;
   if (!has_distortion()) return {xd, yd, 1.0};
+  if (distortion_model == DistortionModel::equidistant) {
+    // Newton on theta_d(theta) = |x_d|, from theta = theta_d.
+    const double rd = std::hypot(xd, yd);
+    if (rd < 1e-15) return {xd, yd, 1.0};
+    double theta = std::min(rd, 1.5);
+    for (int i = 0; i < 50; ++i) {
+      const double t2 = theta * theta;
+      const auto& k = distortion;
+      const double f = equidistant(k, theta) - rd;
+      const double df = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+      const double step = f / df;
+      theta = std::clamp(theta - step, 0.0, 1.5707963);
+      if (std::abs(step) < 1e-12) break;
+    }
+    const double s = std::tan(theta) / rd;
+    return {xd * s, yd * s, 1.0};
+  }
   // Fixed-point iteration x = (x_d - tangential(x)) / radial(x), as OpenCV does, run until
   // converged rather than for a fixed five steps.
   double x = xd, y = yd;
@@ -56,7 +89,7 @@ Eigen::Vector3d CameraModel::ray(cv::Point2d pixel) const {
 
 cv::Point2d CameraModel::project(const Eigen::Vector3d& d) const {
   const double x = d.x() / d.z(), y = d.y() / d.z();
-  const cv::Point2d n = has_distortion() ? distort(distortion, x, y) : cv::Point2d(x, y);
+  const cv::Point2d n = has_distortion() ? distort(distortion_model, distortion, x, y) : cv::Point2d(x, y);
   return {fx * n.x + cx, fy * n.y + cy};
 }
 
@@ -72,6 +105,9 @@ void CameraModel::validate() const {
   if (!(cy >= 0 && cy <= resolution.height)) fail("cy must lie in [0, height], got " + text(cy));
   for (const double k : distortion) {
     if (!(std::abs(k) < 100)) fail("distortion coefficients must be finite and below 100, got " + text(k));
+  }
+  if (distortion_model == DistortionModel::equidistant && distortion[4] != 0) {
+    fail("the equidistant model has four coefficients k1..k4: the fifth must be 0");
   }
   if (!(tilt_deg >= -90 && tilt_deg <= 90)) fail("tilt_deg must be -90..90, got " + text(tilt_deg));
   const double orthogonality = (R_cam_imu.transpose() * R_cam_imu - Eigen::Matrix3d::Identity()).norm();

@@ -135,13 +135,16 @@ FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& give
   return files;
 }
 
-RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us, EventFileOptions events) {
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us, EventFileOptions events,
+                           std::optional<double> tilt_deg) {
   if (files.events.empty()) throw ConfigError("read_flight: no events file given");
   if (files.camera.empty()) throw ConfigError("read_flight: no camera file given");
   if (files.telemetry.empty()) throw ConfigError("read_flight: no telemetry file given");
   RecordedFlight flight;
   flight.files = files;
-  flight.camera = read_camera_yaml(files.camera);
+  flight.camera = read_camera_yaml(files.camera, tilt_deg);
+  // t_imu = t_cam + shift: the IMU's times come onto the camera's clock.
+  const std::int64_t imu_offset_us = shifted_time(time_offset_us, -flight.camera.imu_time_shift_us);
   events.resolution = flight.camera.resolution;
   EventFileReader reader(files.events, std::move(events));
   if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
@@ -150,11 +153,11 @@ RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us
   }
   if (files.imu.empty()) {
     std::vector<ImuSample> imu = reader.imu();
-    shift_times(imu, time_offset_us);
+    shift_times(imu, imu_offset_us);
     flight.imu_span = span_of(imu);
     flight.imu = std::make_unique<SampleVectorSource<ImuSample>>(std::move(imu));
   } else {
-    flight.imu = open_sample_csv<ImuSample>(files.imu, time_offset_us, flight.imu_span);
+    flight.imu = open_sample_csv<ImuSample>(files.imu, imu_offset_us, flight.imu_span);
   }
   if (flight.imu_span.samples == 0) {
     throw InputError(files.imu.empty() ? files.events.string() : files.imu.string(), "no IMU samples (give --imu)");

@@ -12,8 +12,8 @@
 #include <system_error>
 #include <utility>
 
-#include "io/binary_file.hpp"
 #include "evalt/core/error.hpp"
+#include "io/binary_file.hpp"
 
 namespace evalt {
 namespace {

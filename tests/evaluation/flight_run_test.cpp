@@ -3,14 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <string>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "evalt/evaluation/flow_video.hpp"
 #include "evalt/evaluation/metrics.hpp"
+#include "evalt/io/camera_yaml.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "evalt/pipeline/pipeline.hpp"
 #include "evalt/sim/flight_simulator.hpp"
@@ -178,6 +181,34 @@ TEST(FlightRun, TheStreamedTraceFileAndTheMetricsAreThoseOfTheKeptTrace) {
   EXPECT_GT(m.error.estimated, 0);
   ASSERT_FALSE(b.plot_rows.empty());
   EXPECT_EQ(b.plot_rows.back().t_us, a.trace.back().t_us);
+}
+
+TEST(FlightRun, AKalibrCamchainGivesTheTraceOfItsOpenCVCameraFile) {
+  test::TempDir dir;
+  const std::filesystem::path tiny = std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny";
+  const CameraModel c = read_camera_yaml(tiny / "camera.yaml");
+  std::string t = "cam0:\n  camera_model: pinhole\n  distortion_model: radtan\n";
+  char line[200];
+  std::snprintf(line, sizeof line, "  distortion_coeffs: [0, 0, 0, 0]\n  intrinsics: [%.17g, %.17g, %.17g, %.17g]\n",
+                c.fx, c.fy, c.cx, c.cy);
+  t += line;
+  std::snprintf(line, sizeof line, "  resolution: [%d, %d]\n  tilt_deg: %.17g\n  T_cam_imu:\n", c.resolution.width,
+                c.resolution.height, c.tilt_deg);
+  t += line;
+  for (int r = 0; r < 3; ++r) {
+    std::snprintf(line, sizeof line, "  - [%.17g, %.17g, %.17g, 0.1]\n", c.R_cam_imu(r, 0), c.R_cam_imu(r, 1),
+                  c.R_cam_imu(r, 2));
+    t += line;
+  }
+  t += "  - [0, 0, 0, 1]\n";
+  FlightFiles files = find_flight_files(tiny);
+  RecordedFlight opencv = read_flight(files);
+  const FlightRun a = run_flight(opencv.camera, *opencv.events, opencv.sensors(), {});
+  files.camera = dir.write("camchain.yaml", t);
+  RecordedFlight kalibr = read_flight(files);
+  const FlightRun b = run_flight(kalibr.camera, *kalibr.events, kalibr.sensors(), {});
+  ASSERT_GT(a.trace.size(), 10u);
+  test::expect_same_estimates(a.trace, b.trace);
 }
 
 TEST(FlightRun, TheVideoHasAFramePerSlice) {

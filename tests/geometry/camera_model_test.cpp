@@ -56,5 +56,26 @@ TEST(CameraModel, RayMatchesOpenCVsUndistortion) {
   }
 }
 
+TEST(CameraModel, EquidistantMatchesOpenCVsFisheyeModelBothWays) {
+  CameraModel c = dvxplorer(false);
+  c.distortion_model = DistortionModel::equidistant;
+  c.distortion = {-0.012, 0.004, -0.0011, 0.0002, 0};
+  c.validate();
+  const cv::Matx33d K(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+  const cv::Vec4d k(c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3]);
+  std::vector<cv::Point2d> normalised{{0.3, -0.2}, {-0.5, 0.4}, {0.05, 0.01}, {0.7, 0.6}}, pixels;
+  cv::fisheye::distortPoints(normalised, pixels, K, k);
+  for (std::size_t i = 0; i < normalised.size(); ++i) {
+    const cv::Point2d p = c.project({normalised[i].x, normalised[i].y, 1.0});
+    EXPECT_NEAR(p.x, pixels[i].x, 1e-9);
+    EXPECT_NEAR(p.y, pixels[i].y, 1e-9);
+    const Eigen::Vector3d a = c.ray(pixels[i]);
+    EXPECT_NEAR(a.x(), normalised[i].x, 1e-9);
+    EXPECT_NEAR(a.y(), normalised[i].y, 1e-9);
+  }
+  c.distortion[4] = 0.1;  // the model has four coefficients
+  EXPECT_THROW(c.validate(), ConfigError);
+}
+
 }  // namespace
 }  // namespace evalt

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <numbers>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -94,6 +97,78 @@ TEST(CameraYaml, GarbageAndMissingFilesAreInputErrors) {
   EXPECT_THROW(read_camera_yaml(dir.write("bad.yaml", "%YAML:1.0\nfx: [1, 2\n  : : :\n")), InputError);
   EXPECT_THROW(read_camera_yaml(dir.write("bin.yaml", std::string("\x00\x01\x02\xff", 4))), InputError);
   EXPECT_THROW(read_camera_yaml(dir.write("empty.yaml", "")), InputError);
+}
+
+/// The tiny flight's camera as Kalibr writes a camchain, with our `tilt_deg` added.
+std::string camchain_of(const CameraModel& c, const std::string& extra = "  tilt_deg: 45\n") {
+  std::string t = "cam0:\n  T_cam_imu:\n";
+  char row[256];
+  for (int r = 0; r < 3; ++r) {
+    std::snprintf(row, sizeof row, "  - [%.17g, %.17g, %.17g, 0.0]\n", c.R_cam_imu(r, 0), c.R_cam_imu(r, 1),
+                  c.R_cam_imu(r, 2));
+    t += row;
+  }
+  t += "  - [0.0, 0.0, 0.0, 1.0]\n  cam_overlaps: []\n  camera_model: pinhole\n";
+  std::snprintf(row, sizeof row,
+                "  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]\n  distortion_model: radtan\n"
+                "  intrinsics: [%.17g, %.17g, %.17g, %.17g]\n",
+                c.fx, c.fy, c.cx, c.cy);
+  t += row;
+  std::snprintf(row, sizeof row, "  resolution: [%d, %d]\n", c.resolution.width, c.resolution.height);
+  t += row;
+  t += "  rostopic: /dvs/events\n  timeshift_cam_imu: 0.0012345\n";
+  return t + extra;
+}
+
+TEST(CameraYaml, AKalibrCamchainReadsAsItsOpenCVFile) {
+  test::TempDir dir;
+  const CameraModel tiny = read_camera_yaml(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "camera.yaml");
+  const CameraModel k = read_camera_yaml(dir.write("camchain.yaml", camchain_of(tiny)));
+  EXPECT_EQ(k.resolution, tiny.resolution);
+  EXPECT_EQ(k.fx, tiny.fx);
+  EXPECT_EQ(k.fy, tiny.fy);
+  EXPECT_EQ(k.cx, tiny.cx);
+  EXPECT_EQ(k.cy, tiny.cy);
+  EXPECT_EQ(k.distortion, tiny.distortion);
+  EXPECT_EQ(k.tilt_deg, tiny.tilt_deg);
+  EXPECT_EQ(k.R_cam_imu, tiny.R_cam_imu);
+  EXPECT_EQ(k.imu_time_shift_us, 1235);  // 0.0012345 s, to the microsecond
+  EXPECT_EQ(read_camera_yaml(dir / "camchain.yaml", 30.0).tilt_deg, 30.0);
+
+  // Without our tilt the mounting is unknown: the message says how to give it.
+  const auto no_tilt = dir.write("no_tilt.yaml", camchain_of(tiny, ""));
+  EXPECT_EQ(read_camera_yaml(no_tilt, 20.0).tilt_deg, 20.0);
+  try {
+    read_camera_yaml(no_tilt);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--tilt-deg"), std::string::npos);
+  }
+  std::string omni = camchain_of(tiny);
+  omni.replace(omni.find("camera_model: pinhole"), 21, "camera_model: omni");
+  EXPECT_THROW(read_camera_yaml(dir.write("omni.yaml", omni)), InputError);
+  std::string equi = camchain_of(tiny);
+  equi.replace(equi.find("distortion_model: radtan"), 24, "distortion_model: equidistant");
+  EXPECT_EQ(read_camera_yaml(dir.write("equi.yaml", equi)).distortion_model, DistortionModel::equidistant);
+  std::string skew = camchain_of(tiny);
+  skew.replace(skew.find("[0.0, 0.0, 0.0, 1.0]"), 20, "[0.0, 0.0, 0.5, 1.0]");
+  EXPECT_THROW(read_camera_yaml(dir.write("skew.yaml", skew)), InputError);
+}
+
+TEST(CameraYaml, TheEquidistantModelAndTheImuTimeShiftRoundTrip) {
+  test::TempDir dir;
+  CameraModel c;
+  c.fx = c.fy = 300;
+  c.cx = 320;
+  c.cy = 240;
+  c.distortion_model = DistortionModel::equidistant;
+  c.distortion = {-0.01, 0.002, -0.0003, 0.00004, 0};
+  c.imu_time_shift_us = -2500;
+  write_camera_yaml(dir / "camera.yaml", c);
+  const CameraModel back = read_camera_yaml(dir / "camera.yaml");
+  EXPECT_EQ(back.distortion_model, DistortionModel::equidistant);
+  EXPECT_EQ(back.distortion, c.distortion);
+  EXPECT_EQ(back.imu_time_shift_us, -2500);
 }
 
 }  // namespace

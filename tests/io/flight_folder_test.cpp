@@ -183,6 +183,21 @@ TEST(FlightFolder, AWrittenFolderReadsBackExactly) {
   }
 }
 
+TEST(FlightFolder, TheCamerasImuTimeShiftComesOffTheImuTimes) {
+  test::TempDir dir;
+  CameraModel camera = read_camera_yaml(tiny / "camera.yaml");
+  camera.imu_time_shift_us = 700;  // t_imu = t_cam + 700 us
+  write_camera_yaml(dir / "camera.yaml", camera);
+  FlightFiles files = find_flight_files(tiny);
+  RecordedFlight plain = read_flight(files, 50);
+  files.camera = dir / "camera.yaml";
+  RecordedFlight shifted = read_flight(files, 50);
+  const FlightLogs a = plain.read_logs(), b = shifted.read_logs();
+  ASSERT_EQ(a.imu.size(), b.imu.size());
+  EXPECT_EQ(b.imu.front().t, a.imu.front().t - 700);
+  EXPECT_EQ(b.telemetry.front().t, a.telemetry.front().t);  // the other logs keep their clock
+}
+
 TEST(FlightFolder, ASensorFileThatIsAPipeIsReadOnce) {
   test::TempDir dir;
   const fs::path fifo = dir / "telemetry.fifo";

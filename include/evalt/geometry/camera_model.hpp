@@ -4,30 +4,43 @@
 /// and unit directions (the camera YAML that describes one is read in `evalt/io/camera_yaml.hpp`).
 
 #include <array>
+#include <cstdint>
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
 
 namespace evalt {
 
+/// How a lens distorts: the two models Kalibr calibrates for pinhole cameras.
+enum class DistortionModel {
+  radtan,       ///< OpenCV's radial-tangential model: k1, k2, p1, p2, k3 (Kalibr's `radtan`: k3 = 0)
+  equidistant,  ///< the fisheye model (OpenCV's fisheye, Kalibr's `equidistant`): k1..k4, the fifth 0
+};
+
 /// Intrinsics, distortion, mounting tilt and IMU alignment of the event camera.
 ///
 /// Pixel p = (x, y) maps to the normalised ray a = ((x_u - cx) / fx, (y_u - cy) / fy, 1) of its
 /// undistorted position (x_u, y_u), and to the unit direction d = a / |a| (camera frame).
-/// Distortion is OpenCV's five-parameter model (k1, k2, p1, p2, k3).
+/// Radial-tangential: x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + tangential(p1, p2). Equidistant:
+/// with theta = atan(r), x_d = x theta_d / r, theta_d = theta (1 + k1 theta^2 + ... + k4 theta^8).
 struct CameraModel {
-  cv::Size resolution{640, 480};       ///< (width, height), pixels
-  double fx = 0, fy = 0;               ///< focal lengths, pixels
-  double cx = 0, cy = 0;               ///< principal point, pixels
-  std::array<double, 5> distortion{};  ///< k1, k2, p1, p2, k3
+  cv::Size resolution{640, 480};  ///< (width, height), pixels
+  double fx = 0, fy = 0;          ///< focal lengths, pixels
+  double cx = 0, cy = 0;          ///< principal point, pixels
+  DistortionModel distortion_model = DistortionModel::radtan;
+  std::array<double, 5> distortion{};  ///< radtan: k1, k2, p1, p2, k3; equidistant: k1, k2, k3, k4, 0
   double tilt_deg = 45;                ///< downward tilt of the optical axis below the body x axis, degrees
   /// Rotates IMU-frame vectors into the camera frame: w_cam = R_cam_imu w_imu.
   Eigen::Matrix3d R_cam_imu = Eigen::Matrix3d::Identity();
+  /// The camera IMU's clock minus the camera's, us (Kalibr's `timeshift_cam_imu`:
+  /// t_imu = t_cam + shift); `read_flight` takes it off the IMU's timestamps.
+  std::int64_t imu_time_shift_us = 0;
 
   bool has_distortion() const noexcept;
 
   /// Normalised ray a (z = 1) of a distorted pixel. Undistorts iteratively (to 1e-10 in
-  /// normalised units); exact for zero distortion.
+  /// normalised units); exact for zero distortion. Equidistant: rays within 90 degrees of the
+  /// axis only.
   Eigen::Vector3d ray(cv::Point2d pixel) const;
   /// Unit direction of a pixel, camera frame.
   Eigen::Vector3d direction(cv::Point2d pixel) const { return ray(pixel).normalized(); }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "evalt/core/event_source.hpp"
@@ -72,10 +73,12 @@ struct RecordedFlight {
 /// are ordered and stay in range after the offset, the IMU (from its CSV or the AEDAT4 file)
 /// and the telemetry have samples, and an AEDAT4 file's declared sensor size is the camera's.
 /// The AEDAT4 file's own IMU stream is read into memory. `events` says how the event file is
-/// read (salvage); its resolution is the camera's. Throws `InputError` naming the file (or
-/// `ConfigError` when `events`, `telemetry` or `camera` is not given, or the offset takes a
-/// time out of range).
-RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0, EventFileOptions events = {});
+/// read (salvage); its resolution is the camera's. The camera file's `imu_time_shift_us`
+/// (Kalibr's `timeshift_cam_imu`) is taken off the IMU's timestamps; `tilt_deg`, when given,
+/// overrides its mounting tilt. Throws `InputError` naming the file (or `ConfigError` when
+/// `events`, `telemetry` or `camera` is not given, or the offset takes a time out of range).
+RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0, EventFileOptions events = {},
+                           std::optional<double> tilt_deg = std::nullopt);
 
 /// `read_flight(find_flight_files(dir), time_offset_us)`.
 RecordedFlight read_flight_folder(const std::filesystem::path& dir, std::int64_t time_offset_us = 0);

@@ -13,11 +13,11 @@
 
 #include <flatbuffers/flatbuffers.h>
 
-#include "io/binary_file.hpp"
 #include "aedat4_schema_generated.h"
 #include "compression.hpp"
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
+#include "io/binary_file.hpp"
 #include "stream_xml.hpp"
 
 namespace evalt {
