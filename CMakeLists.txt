@@ -68,6 +68,7 @@ add_library(evalt
   src/io/aedat4/aedat4.cpp
   src/io/ulog.cpp
   src/io/ulog_flight.cpp
+  src/io/clock_alignment.cpp
   src/io/aedat4/compression.cpp
   src/io/aedat4/stream_xml.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h

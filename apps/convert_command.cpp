@@ -60,13 +60,23 @@ void convert_ulog(const ConvertOptions& o, bool ground_given) {
   if (ec) throw InputError(o.out, "cannot create the folder: " + ec.message());
   write_imu_csv(dir / "imu.csv", flight.logs.imu);
   write_telemetry_csv(dir / "telemetry.csv", flight.logs.telemetry);
-  if (!flight.logs.truth.empty()) write_ground_truth_csv(dir / "rtk.csv", flight.logs.truth);
+  bool removed_truth = false;
+  if (!flight.logs.truth.empty()) {
+    write_ground_truth_csv(dir / "rtk.csv", flight.logs.truth);
+  } else if (fs::is_regular_file(dir / "rtk.csv", ec)) {
+    // Another flight's truth must not stay beside this flight's logs.
+    removed_truth = fs::remove(dir / "rtk.csv", ec);
+  }
   std::printf(
       "%s: %zu IMU, %zu telemetry and %zu ground-truth samples (truth: %s; %lld of %lld GPS samples with an "
       "RTK fix)\n",
       o.out.c_str(), flight.logs.imu.size(), flight.logs.telemetry.size(), flight.logs.truth.size(),
       std::string(to_string(flight.truth_source)).c_str(), static_cast<long long>(flight.rtk_samples),
       static_cast<long long>(flight.gps_samples));
+  if (removed_truth) std::printf("%s: removed the rtk.csv that was there (this log gives no truth)\n", o.out.c_str());
+  if (flight.out_of_order > 0) {
+    warn(o.in, std::to_string(flight.out_of_order) + " data messages skipped: their time ran back within their topic");
+  }
   if (!flight.truncation.empty()) warn(o.in, "log cut off: read to its last whole message; " + flight.truncation);
 }
 

@@ -24,6 +24,13 @@ constexpr std::int64_t header_bytes = 16;
 constexpr std::int64_t message_header_bytes = 3;
 constexpr std::uint32_t max_format_bytes = 65535;  // a data message's payload cannot hold more
 constexpr int max_nesting = 32;
+// Real logs hold a few hundred formats of a few hundred fields; hostile ones are refused.
+constexpr std::size_t max_fields = 1 << 18;
+constexpr std::size_t max_name_bytes = std::size_t{32} << 20;
+constexpr std::size_t max_formats = 16384;
+constexpr std::size_t max_format_text = std::size_t{4} << 20;
+constexpr std::size_t max_info_values = 4096;
+constexpr std::size_t max_multi_info_text = std::size_t{16} << 20;
 
 struct Primitive {
   std::string_view name;
@@ -197,7 +204,17 @@ struct UlogReader::State {
   std::map<std::string, std::uint32_t, std::less<>> sizes;
   std::map<std::string, UlogFormat, std::less<>> formats;
   std::map<std::uint16_t, UlogSubscription> subscriptions;
-  std::map<std::uint16_t, std::int64_t> last_timestamp;
+  /// Per subscription: the last raw timestamp and, for narrow types, the wraps counted.
+  struct Clock {
+    std::uint64_t last_raw = 0, epoch = 0;
+    std::int64_t last = 0;
+    bool any = false;
+  };
+  std::map<std::uint16_t, Clock> clocks;
+  std::int64_t out_of_order = 0;
+  bool skip_message = false;
+  std::size_t field_budget = max_fields, name_budget = max_name_bytes, format_text_bytes = 0, multi_info_bytes = 0;
+  std::set<std::string, std::less<>> info_names;
   std::map<std::uint16_t, const UlogField*> timestamp_field;
   std::vector<UlogValue> info, multi_info, parameters;
   UlogValue current_value;
@@ -368,6 +385,10 @@ struct UlogReader::State {
     }
     if (fields.empty()) fail(r.offset, "format '" + std::string(format_name) + "' has no fields");
     if (declared.count(format_name) != 0) fail(r.offset, "format '" + std::string(format_name) + "' defined twice");
+    format_text_bytes += text->size();
+    if (declared.size() >= max_formats || format_text_bytes > max_format_text) {
+      fail(r.offset, "more formats than any log holds (" + std::to_string(max_formats) + ", or 4 MiB of them)");
+    }
     declared.emplace(std::string(format_name), std::move(fields));
     format_text.push_back(std::move(text));
   }
@@ -394,33 +415,48 @@ struct UlogReader::State {
     return static_cast<std::uint32_t>(total);
   }
 
-  void flatten(std::string_view format_name, const std::string& prefix, std::uint32_t base,
-               std::vector<UlogField>& out) {
-    std::uint32_t offset = base;
-    for (const FieldDecl& f : declared.find(format_name)->second) {
+  /// Appends a field, within the log's budget: hostile formats must not expand without end.
+  void add_field(std::vector<UlogField>& out, UlogField f, std::int64_t offset) {
+    if (field_budget == 0 || name_budget < f.name.size()) {
+      fail(offset, "the formats expand to more than " + std::to_string(max_fields) + " fields (or field names over " +
+                       std::to_string(max_name_bytes >> 20) + " MiB)");
+    }
+    --field_budget;
+    name_budget -= f.name.size();
+    out.push_back(std::move(f));
+  }
+
+  /// The fields of `decls`, nested formats (already compiled) taken with their own fields.
+  void flatten(const std::vector<FieldDecl>& decls, std::vector<UlogField>& out, std::int64_t at) {
+    std::uint32_t offset = 0;
+    for (const FieldDecl& f : decls) {
       const Primitive* p = primitive(f.type);
       const std::uint32_t count = std::max<std::uint32_t>(f.array, 1);
       const bool padding = f.name.substr(0, 8) == "_padding";
+      const auto element = [&](std::uint32_t i) {
+        std::string n(f.name);
+        if (f.array > 0) n.append("[").append(std::to_string(i)).append("]");
+        return n;
+      };
       if (p != nullptr) {
         if (!padding && p->type == UlogType::character && f.array > 0) {
-          out.push_back({prefix + std::string(f.name), p->type, offset, f.array});
+          add_field(out, {std::string(f.name), p->type, offset, f.array}, at);
         } else if (!padding) {
-          for (std::uint32_t i = 0; i < count; ++i) {
-            std::string n = prefix + std::string(f.name);
-            if (f.array > 0) n += "[" + std::to_string(i) + "]";
-            out.push_back({std::move(n), p->type, offset + i * p->size, 1});
-          }
+          for (std::uint32_t i = 0; i < count; ++i) add_field(out, {element(i), p->type, offset + i * p->size, 1}, at);
         }
         offset += count * p->size;
         continue;
       }
-      const std::uint32_t one = formats.find(f.type)->second.size;
-      for (std::uint32_t i = 0; i < count; ++i) {
-        std::string n = prefix + std::string(f.name);
-        if (f.array > 0) n += "[" + std::to_string(i) + "]";
-        flatten(f.type, n + ".", offset + i * one, out);
+      const UlogFormat& child = formats.find(f.type)->second;
+      if (!padding && !child.fields.empty()) {
+        for (std::uint32_t i = 0; i < count; ++i) {
+          const std::string prefix = element(i) + ".";
+          for (const UlogField& c : child.fields) {
+            add_field(out, {prefix + c.name, c.type, offset + i * child.size + c.offset, c.count}, at);
+          }
+        }
       }
-      offset += count * one;
+      offset += count * child.size;
     }
   }
 
@@ -440,7 +476,7 @@ struct UlogReader::State {
     if (last.name.substr(0, 8) == "_padding" && primitive(last.type) != nullptr) {
       format.logged_size -= primitive(last.type)->size * std::max<std::uint32_t>(last.array, 1);
     }
-    flatten(format_name, "", 0, format.fields);
+    flatten(decls, format.fields, offset);
     return formats.emplace(format.name, std::move(format)).first->second;
   }
 
@@ -477,10 +513,15 @@ struct UlogReader::State {
         const UlogValue& v = value(r, m.multi ? 1 : 0, m.multi ? "multi-information" : "information");
         m.value = &v;
         if (!m.multi) {
-          info.push_back(v);
+          // The first value of a key (the format allows one), and only so many keys.
+          if (info.size() < max_info_values && info_names.insert(v.name).second) info.push_back(v);
+        } else if (multi_info_bytes + v.text.size() > max_multi_info_text) {
+          // Beyond what any log needs: not kept.
         } else if (m.is_continued && !multi_info.empty() && multi_info.back().name == v.name) {
+          multi_info_bytes += v.text.size();
           multi_info.back().text += v.text;  // a value split over several messages
-        } else {
+        } else if (multi_info.size() < max_info_values) {
+          multi_info_bytes += v.text.size();
           multi_info.push_back(v);
         }
         return;
@@ -545,18 +586,25 @@ struct UlogReader::State {
         m.payload = p.subspan(2);
         const UlogField& ts = *timestamp_field[id];
         const std::uint32_t tsize = size_of(ts.type);
-        std::uint64_t t = 0;
-        std::memcpy(&t, m.payload.data() + ts.offset, tsize);
+        std::uint64_t raw = 0;
+        std::memcpy(&raw, m.payload.data() + ts.offset, tsize);
+        Clock& clock = clocks[id];
+        if (tsize < 8 && clock.any && raw < clock.last_raw) clock.epoch += std::uint64_t{1} << (8 * tsize);  // a wrap
+        clock.last_raw = raw;
+        std::uint64_t t = clock.epoch + raw;
         if (ts.type == UlogType::uint8) t *= 1000;  // milliseconds
         if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
           fail(r.offset, "timestamp out of range");
         m.timestamp_us = static_cast<std::int64_t>(t);
-        auto& last = last_timestamp[id];
-        if (m.timestamp_us < last) {
-          fail(r.offset, "'" + it->second.topic + "' timestamp " + std::to_string(m.timestamp_us) +
-                             " us runs back from " + std::to_string(last) + " us");
+        if (clock.any && m.timestamp_us < clock.last) {
+          // Out of order within its topic (two publishers, or damage): skipped and counted,
+          // as readers downstream rely on time order.
+          ++out_of_order;
+          skip_message = true;
+          return;
         }
-        last = m.timestamp_us;
+        clock.any = true;
+        clock.last = m.timestamp_us;
         return;
       }
       case 'L':
@@ -600,8 +648,9 @@ struct UlogReader::State {
         return false;
       }
       in_data = true;
+      skip_message = false;
       handle(*raw, m);
-      if (raw->type != 'F') return true;
+      if (raw->type != 'F' && !skip_message) return true;
     }
   }
 };
@@ -640,5 +689,6 @@ const UlogValue* UlogReader::find_parameter(std::string_view n) const noexcept {
 bool UlogReader::next(UlogMessage& message) { return state_->next(message); }
 const std::string& UlogReader::truncation() const noexcept { return state_->truncation; }
 std::int64_t UlogReader::unknown_messages() const noexcept { return state_->unknown; }
+std::int64_t UlogReader::out_of_order_messages() const noexcept { return state_->out_of_order; }
 
 }  // namespace evalt

@@ -56,6 +56,7 @@ struct Role {
   enum Kind { attitude, airspeed, groundspeed, imu, gps, home, lidar } kind;
   std::vector<const UlogField*> fields;
   const UlogField* optional = nullptr;
+  double altitude_to_m = 1e-3;  ///< gps: `alt` is in millimetres, `altitude_msl_m` in metres
 };
 
 const UlogField& need(const UlogSubscription& s, const std::string& field, const std::string& source) {
@@ -107,6 +108,21 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   UlogFlight out;
   bool imu_seen = false, airspeed_seen = false;
 
+  // Truth topics are read only when that truth is wanted; in the automatic choice a topic
+  // without the fields simply does not give truth.
+  const bool want_rtk = mapping.truth == UlogTruthSource::rtk || mapping.truth == UlogTruthSource::automatic;
+  const bool want_lidar = mapping.truth == UlogTruthSource::lidar || mapping.truth == UlogTruthSource::automatic;
+  const auto optional_fields = [&](const UlogSubscription& s, std::initializer_list<const char*> names,
+                                   bool required) -> std::optional<std::vector<const UlogField*>> {
+    std::vector<const UlogField*> out;
+    for (const char* n : names) {
+      const UlogField* f = s.format->find(n);
+      if (f == nullptr && required) need(s, n, source);
+      if (f == nullptr) return std::nullopt;
+      out.push_back(f);
+    }
+    return out;
+  };
   const auto role_for = [&](const UlogSubscription& s) -> std::optional<Role> {
     if (s.multi_id != mapping.instance) return std::nullopt;
     if (s.topic == mapping.attitude_topic) {
@@ -118,8 +134,10 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       airspeed_seen = true;
       return Role{Role::airspeed, {&need(s, mapping.airspeed_field, source)}};
     }
-    if (s.topic == mapping.groundspeed_topic)
-      return Role{Role::groundspeed, {&need(s, "vx", source), &need(s, "vy", source)}};
+    if (s.topic == mapping.groundspeed_topic) {
+      if (auto f = optional_fields(s, {"vx", "vy"}, false)) return Role{Role::groundspeed, *f};
+      return std::nullopt;
+    }
     if (s.topic == mapping.imu_topic) {
       imu_seen = true;
       if (s.format->find("gyro_rad[0]") != nullptr) {
@@ -130,10 +148,23 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       }
       return Role{Role::imu, {&need(s, "xyz[0]", source), &need(s, "xyz[1]", source), &need(s, "xyz[2]", source)}};
     }
-    if (s.topic == mapping.gps_topic) return Role{Role::gps, {&need(s, "alt", source), &need(s, "fix_type", source)}};
-    if (s.topic == mapping.home_topic) return Role{Role::home, {&need(s, "alt", source)}};
-    if (s.topic == mapping.lidar_topic) {
-      return Role{Role::lidar, {&need(s, "current_distance", source)}, s.format->find("orientation")};
+    const bool explicit_truth = mapping.truth != UlogTruthSource::automatic;
+    if (want_rtk && s.topic == mapping.gps_topic) {
+      // PX4 before v1.15 logs `alt` (int32, mm), later `altitude_msl_m` (float64, m).
+      if (auto f = optional_fields(s, {"alt", "fix_type"}, false)) return Role{Role::gps, *f};
+      if (auto f = optional_fields(s, {"altitude_msl_m", "fix_type"}, explicit_truth)) {
+        return Role{Role::gps, *f, nullptr, 1.0};
+      }
+      return std::nullopt;
+    }
+    if (want_rtk && s.topic == mapping.home_topic) {
+      if (auto f = optional_fields(s, {"alt"}, false)) return Role{Role::home, *f};
+      return std::nullopt;
+    }
+    if (want_lidar && s.topic == mapping.lidar_topic) {
+      if (auto f = optional_fields(s, {"current_distance"}, explicit_truth)) {
+        return Role{Role::lidar, *f, s.format->find("orientation")};
+      }
     }
     return std::nullopt;
   };
@@ -151,9 +182,12 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     const auto value = [&](std::size_t i) { return ulog_number(m.payload, *r.fields[i]); };
     const std::int64_t t = m.timestamp_us;
     switch (r.kind) {
-      case Role::attitude:
-        attitude.push_back(euler(t, value(0), value(1), value(2), value(3)));
+      case Role::attitude: {
+        const double w = value(0), x = value(1), y = value(2), z = value(3);
+        const double n = w * w + x * x + y * y + z * z;
+        if (std::isfinite(n) && n > 0.25 && n < 4) attitude.push_back(euler(t, w, x, y, z));  // else not a rotation
         break;
+      }
       case Role::airspeed:
         if (std::isfinite(value(0))) airspeed.points.emplace_back(t, value(0));
         break;
@@ -162,7 +196,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
           groundspeed.points.emplace_back(t, std::hypot(value(0), value(1)));
         break;
       case Role::imu:
+        if (!std::isfinite(value(0)) || !std::isfinite(value(1)) || !std::isfinite(value(2))) break;
         if (r.fields.size() == 6) {
+          if (!std::isfinite(value(3)) || !std::isfinite(value(4)) || !std::isfinite(value(5))) break;
           out.logs.imu.push_back({t, value(0), value(1), value(2), value(3), value(4), value(5)});
         } else {
           out.logs.imu.push_back({t, value(0), value(1), value(2), 0, 0, 0});
@@ -170,7 +206,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
         break;
       case Role::gps:
         ++out.gps_samples;
-        if (value(1) >= mapping.min_rtk_fix) rtk_alt_m.emplace_back(t, value(0) * 1e-3);
+        if (value(1) >= mapping.min_rtk_fix && std::isfinite(value(0))) {
+          rtk_alt_m.emplace_back(t, value(0) * r.altitude_to_m);
+        }
         break;
       case Role::home:
         if (std::isfinite(value(0))) home.points.emplace_back(t, value(0));
@@ -182,6 +220,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     }
   }
   out.truncation = reader.truncation();
+  out.out_of_order = reader.out_of_order_messages();
   out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
   if (!imu_seen)
     throw InputError(
@@ -199,6 +238,14 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   }
 
   UlogTruthSource truth = mapping.truth;
+  if (truth == UlogTruthSource::rtk && rtk_alt_m.empty()) {
+    throw InputError(source, "RTK truth asked for, but none of the " + std::to_string(out.gps_samples) + " '" +
+                                 mapping.gps_topic +
+                                 "' samples has an RTK fix (fix type >= " + std::to_string(mapping.min_rtk_fix) + ")");
+  }
+  if (truth == UlogTruthSource::lidar && lidar_m.empty()) {
+    throw InputError(source, "lidar truth asked for, but the log has no downward '" + mapping.lidar_topic + "' range");
+  }
   if (truth == UlogTruthSource::automatic) {
     truth = !rtk_alt_m.empty() ? UlogTruthSource::rtk
             : !lidar_m.empty() ? UlogTruthSource::lidar
@@ -218,7 +265,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       // The range along the body's down axis, tilted by the attitude nearest in time.
       const auto a = std::lower_bound(attitude.begin(), attitude.end(), t,
                                       [](const Attitude& x, std::int64_t v) { return x.t < v; });
-      const Attitude& near = a == attitude.end() ? attitude.back() : *a;
+      const Attitude& near = a == attitude.end()                                        ? attitude.back()
+                             : a == attitude.begin() || a->t - t <= t - std::prev(a)->t ? *a
+                                                                                        : *std::prev(a);
       out.logs.truth.push_back({t, d * std::cos(near.roll) * std::cos(near.pitch), {}});
     }
   }
@@ -296,6 +345,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
   for (const UlogValue& v : reader.multi_info()) info.multi_info_keys.push_back(v.name);
   info.parameters = reader.parameters();
   info.unknown_messages = reader.unknown_messages();
+  info.out_of_order = reader.out_of_order_messages();
   info.truncation = reader.truncation();
   if (!utc_offsets.empty()) {
     std::nth_element(utc_offsets.begin(), utc_offsets.begin() + static_cast<std::ptrdiff_t>(utc_offsets.size() / 2),
@@ -354,6 +404,7 @@ std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
   if (info.dropouts > 0)
     line("dropouts", std::to_string(info.dropouts) + " (" + std::to_string(info.dropout_ms) + " ms)");
   if (info.unknown_messages > 0) line("unknown messages skipped", std::to_string(info.unknown_messages));
+  if (info.out_of_order > 0) line("data skipped, time ran back", std::to_string(info.out_of_order));
   if (!info.truncation.empty()) line("cut off", info.truncation);
   for (const std::string& l : info.logged_strings) line("logged", escaped(l));
   s += "  topics:\n";
@@ -396,6 +447,7 @@ std::string ulog_info_json(const std::string& file, const UlogInfo& info) {
   j["dropouts"] = info.dropouts;
   j["dropout_ms"] = info.dropout_ms;
   j["unknown_messages"] = info.unknown_messages;
+  j["out_of_order"] = info.out_of_order;
   j["appended_data"] = info.appended_data;
   j["truncated"] = info.truncation.empty() ? json() : json(info.truncation);
   json topics = json::array();

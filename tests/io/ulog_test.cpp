@@ -366,15 +366,103 @@ TEST(Ulog, AppendedDataIsReadAfterACutOffMainPart) {
   EXPECT_TRUE(reader.truncation().empty());
 }
 
-/// The error of reading the whole log `b` writes.
+/// The error of reading the whole log `b` writes; empty when it reads.
 std::string read_error(test::UlogBuilder& b) {
   test::TempDir dir;
   b.write(dir / "d.ulg");
-  return test::error_of([&] {
+  try {
     UlogReader reader(dir / "d.ulg");
     UlogMessage m;
     while (reader.next(m)) {}
-  });
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(Ulog, TimesRunningBackAreSkippedAndNarrowTimestampsUnwrapped) {
+  test::TempDir dir;
+  test::UlogBuilder b;
+  b.format("t:uint64_t timestamp;float v;").format("n:uint16_t timestamp;float v;");
+  b.subscribe(0, 0, "t").subscribe(1, 0, "n");
+  b.data(0, u64(5) + bytes_of(1.0f)).data(0, u64(4) + bytes_of(2.0f)).data(0, u64(6) + bytes_of(3.0f));
+  for (const std::uint16_t t : {65000, 65500, 100, 600}) b.data(1, bytes_of(t) + bytes_of(0.0f));  // wraps once
+  b.write(dir / "t.ulg");
+  UlogReader reader(dir / "t.ulg");
+  UlogMessage m;
+  std::vector<std::int64_t> t64, t16;
+  while (reader.next(m)) {
+    if (m.kind != UlogMessage::Kind::data) continue;
+    (m.subscription->msg_id == 0 ? t64 : t16).push_back(m.timestamp_us);
+  }
+  EXPECT_EQ(t64, (std::vector<std::int64_t>{5, 6}));
+  EXPECT_EQ(t16, (std::vector<std::int64_t>{65000, 65500, 65636, 66136}));
+  EXPECT_EQ(reader.out_of_order_messages(), 1);
+}
+
+TEST(Ulog, FormatsThatExpandWithoutEndAreRefusedQuickly) {
+  {
+    // Wrappers of a 60,000-field format, each subscribed: the fields would run into gigabytes.
+    test::UlogBuilder b;
+    b.format("big:uint64_t timestamp;uint8_t[60000] bytes;");
+    for (int i = 0; i < 20; ++i) {
+      std::string name(1, 'w');
+      name.append(std::to_string(i));
+      std::string text = name;
+      text.append(":uint64_t timestamp;big inner;");
+      b.format(text).subscribe(static_cast<std::uint16_t>(i), 0, name);
+    }
+    EXPECT_NE(read_error(b).find("expand to more than"), std::string::npos);
+  }
+  {
+    // Arrays of a nested type that holds only padding have no fields to name: nothing to do.
+    test::UlogBuilder b;
+    b.format("pad:uint8_t[4] _padding0;");
+    b.format("p1:pad[8000] a;").format("p2:p1[2] b;").format("top:uint64_t timestamp;p2 c;").subscribe(0, 0, "top");
+    b.data(0, u64(1) + std::string(64000, '\0'));
+    EXPECT_EQ(read_error(b), "");
+  }
+}
+
+/// A small flight log as recent PX4 writes it (GPS altitude as `altitude_msl_m`), with a
+/// NaN and a zero quaternion among the attitudes.
+test::UlogBuilder recent_px4_log(int fix_type) {
+  test::UlogBuilder b;
+  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
+  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
+  b.format("vehicle_gps_position:uint64_t timestamp;double altitude_msl_m;uint8_t fix_type;uint8_t[7] _padding0;");
+  b.format("home_position:uint64_t timestamp;float alt;");
+  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
+  b.subscribe(3, 0, "vehicle_gps_position").subscribe(4, 0, "home_position");
+  b.data(4, u64(500) + bytes_of(100.0f));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const std::uint64_t t = 1'000 + 100'000 * k;
+    const float q0 = k == 3 ? nan : k == 4 ? 0.0f : 1.0f;
+    b.data(0, u64(t) + bytes_of(q0) + bytes_of(0.0f) + bytes_of(0.0f) + bytes_of(0.0f));
+    b.data(1, u64(t) + bytes_of(20.0f + static_cast<float>(k)));
+    b.data(2, u64(t) + std::string(24, '\0'));
+    b.data(3, u64(t) + bytes_of(150.0 + static_cast<double>(k)) + bytes_of(static_cast<std::uint8_t>(fix_type)));
+  }
+  return b;
+}
+
+TEST(Ulog, TheMappingSkipsWhatIsNoRotationAndReadsRecentGpsAltitudes) {
+  test::TempDir dir;
+  recent_px4_log(6).write(dir / "rtk.ulg");
+  const UlogFlight flight = read_ulog_flight(dir / "rtk.ulg");
+  EXPECT_EQ(flight.logs.telemetry.size(), 8u);  // 10 attitudes, a NaN and a zero one skipped
+  for (const auto& s : flight.logs.telemetry) EXPECT_EQ(s.roll, 0.0);
+  EXPECT_EQ(flight.truth_source, UlogTruthSource::rtk);
+  ASSERT_EQ(flight.logs.truth.size(), 10u);
+  EXPECT_DOUBLE_EQ(flight.logs.truth[2].altitude, 52.0);  // 152 m above sea level, home at 100 m
+  recent_px4_log(3).write(dir / "no_rtk.ulg");
+  EXPECT_TRUE(read_ulog_flight(dir / "no_rtk.ulg").logs.truth.empty());
+  UlogMapping rtk;
+  rtk.truth = UlogTruthSource::rtk;
+  EXPECT_NE(test::error_of([&] { read_ulog_flight(dir / "no_rtk.ulg", rtk); }).find("none of the 10"),
+            std::string::npos);
 }
 
 TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
@@ -395,11 +483,6 @@ TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
     auto b = base();
     b.data(0, u64(1));
     EXPECT_NE(read_error(b).find("holds 8 bytes, its format 12"), std::string::npos);
-  }
-  {
-    auto b = base();
-    b.data(0, u64(5) + bytes_of(1.0f)).data(0, u64(4) + bytes_of(1.0f));
-    EXPECT_NE(read_error(b).find("runs back"), std::string::npos);
   }
   {
     auto b = base();

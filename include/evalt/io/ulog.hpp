@@ -118,9 +118,12 @@ double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field
 /// `truncation()` then says where it ends. Damage is an `InputError` naming the byte offset:
 /// a bad magic, incompatible flags this reader does not know, a format that does not parse
 /// or nests in a circle, a subscription of an undefined format, data for a message id never
-/// subscribed, data shorter or longer than its format, a bad sync marker, a timestamp that
-/// runs back within a subscription. Unknown message types are skipped and counted, as the
-/// format requires of readers.
+/// subscribed, data shorter or longer than its format, a bad sync marker; and formats that
+/// expand beyond what any log holds (262,144 fields). Unknown message types are skipped and
+/// counted, as the format requires of readers, and so are data messages whose time runs back
+/// within their subscription (narrower timestamps than 64 bits are unwrapped first).
+/// Information values keep the first of each key (at most 4,096 keys); multi-information up
+/// to 16 MiB.
 class UlogReader final {
 public:
   /// Opens `path` and reads the header and the definitions section. Throws `InputError`.
@@ -158,6 +161,8 @@ public:
   const std::string& truncation() const noexcept;
   /// Unknown message types skipped so far.
   std::int64_t unknown_messages() const noexcept;
+  /// Data messages skipped so far because their time ran back within their subscription.
+  std::int64_t out_of_order_messages() const noexcept;
 
   struct State;
 

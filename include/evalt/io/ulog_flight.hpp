@@ -37,9 +37,10 @@ struct UlogMapping {
   /// (`xyz[3]`, no accelerometer: 0), body FRD.
   std::string imu_topic = "sensor_combined";
   UlogTruthSource truth = UlogTruthSource::automatic;
-  std::string gps_topic = "vehicle_gps_position";  ///< `alt` (mm above mean sea level), `fix_type`
-  int min_rtk_fix = 5;                             ///< 5: RTK float, 6: RTK fixed
-  std::optional<double> ground_alt_m;              ///< the ground's altitude; unset: `home_position.alt`
+  /// `fix_type` and `alt` (mm above mean sea level; PX4 from v1.15: `altitude_msl_m`, m)
+  std::string gps_topic = "vehicle_gps_position";
+  int min_rtk_fix = 5;                 ///< 5: RTK float, 6: RTK fixed
+  std::optional<double> ground_alt_m;  ///< the ground's altitude; unset: `home_position.alt`
   std::string home_topic = "home_position";
   std::string lidar_topic = "distance_sensor";  ///< `current_distance`, m; `orientation` 25 (down) when present
 };
@@ -51,10 +52,14 @@ struct UlogFlight {
   std::int64_t gps_samples = 0, rtk_samples = 0;  ///< GPS samples, and those with an RTK fix
   std::optional<double> ground_alt_m;             ///< as used for RTK truth
   std::string truncation;                         ///< the reader's, when the log was cut off
+  std::int64_t out_of_order = 0;                  ///< data messages skipped: their time ran back
 };
 
-/// Reads `path` through `mapping`. Throws `InputError` (a damaged log, a topic or field the
-/// mapping names that the log lacks) or `ConfigError` (RTK truth without a ground altitude).
+/// Reads `path` through `mapping`. Samples that are not finite, and quaternions that are not
+/// rotations, are skipped. Truth topics are read only for the truth asked for (`automatic`:
+/// whichever the log has). Throws `InputError` (a damaged log, a topic or field the mapping
+/// needs that the log lacks, RTK or lidar truth asked for and absent) or `ConfigError` (RTK
+/// truth without a ground altitude).
 UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping = {});
 
 /// One topic instance of a log.
@@ -87,6 +92,7 @@ struct UlogInfo {
   /// over its samples); unset when the log has no GPS time.
   std::optional<std::int64_t> utc_offset_us;
   std::string truncation;
+  std::int64_t out_of_order = 0;  ///< data messages skipped: their time ran back
 };
 
 /// Reads the whole log once. Throws `InputError`.
