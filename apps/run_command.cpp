@@ -27,6 +27,7 @@ Command add_run_command(CLI::App& app) {
     double min_gt_m = 1.0;
     bool salvage = false;
     double tilt_deg = 0;
+    std::string time_offset;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
@@ -37,6 +38,8 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--imu", o->files.imu, "IMU CSV (default: the AEDAT4 file's imu stream)");
   cli->add_option("--telemetry", o->files.telemetry, "telemetry CSV");
   cli->add_option("--rtk", o->files.truth, "ground truth CSV");
+  cli->add_option("--ulog", o->files.ulog,
+                  "PX4 log (.ulg): the telemetry, and the truth and IMU where no other file gives them");
   cli->add_option("--camera", o->files.camera, "camera YAML or Kalibr camchain YAML");
   cli->add_option("--tilt-deg", o->tilt_deg,
                   "the camera's downward tilt below the body x axis, degrees (overrides the camera file's)");
@@ -51,13 +54,26 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--time-offset-us", o->time_offset_us, "added to the IMU, telemetry and RTK timestamps")
       ->capture_default_str();
+  cli->add_option("--time-offset", o->time_offset,
+                  "auto: with --ulog, find the offset from GPS time and the camera's gyro against the autopilot's");
   cli->add_flag("--salvage", o->salvage,
                 "AEDAT4 events: run on what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
   return {
-      cli, [o] {
+      cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);
+        std::optional<double> tilt;
+        if (cli->count("--tilt-deg") > 0) {
+          check_range("--tilt-deg", o->tilt_deg, -90, 90);
+          tilt = o->tilt_deg;
+        }
+        if (!o->time_offset.empty() && o->time_offset != "auto") {
+          throw ConfigError("--time-offset takes 'auto' (give a number with --time-offset-us)");
+        }
+        if (!o->time_offset.empty() && cli->count("--time-offset-us") > 0) {
+          throw ConfigError("give --time-offset auto or --time-offset-us, not both");
+        }
         check_range("--min-gt", o->min_gt_m, 0, 1e5);
         for (const auto* out : {&o->out, &o->report, &o->plot}) {
           if (!out->empty()) check_output_path(*out);  // before the run, not after it
@@ -68,7 +84,20 @@ Command add_run_command(CLI::App& app) {
         std::string salvaged;
         EventFileOptions events{.salvage = o->salvage,
                                 .on_salvaged = [&](const std::string& summary) { salvaged = summary; }};
-        RecordedFlight flight = read_flight(files, o->time_offset_us, std::move(events));
+        FlightReadOptions read;
+        read.time_offset_us = o->time_offset_us;
+        read.auto_time_offset = o->time_offset == "auto";
+        read.events = std::move(events);
+        read.tilt_deg = tilt;
+        RecordedFlight flight = read_flight(files, std::move(read));
+        std::string clock;
+        if (flight.clock) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "clock      offset %lld us (GPS time, then the gyros: correlation %.3f, %.2fx the next peak)\n",
+                        static_cast<long long>(flight.clock->offset_us), flight.clock->peak, flight.clock->quality);
+          clock = buf;
+        }
         PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
         if (o->threads >= 1) {
           set_threads(config, o->threads);
@@ -87,7 +116,12 @@ Command add_run_command(CLI::App& app) {
         }
         const FlightRun run = run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
         if (tty) std::fprintf(stderr, "\n");
-        write_run_outputs(run, {o->report, o->plot, "evalt run: " + files.events.string()});
+        RunOutputs outputs{o->report, o->plot, "evalt run: " + files.events.string(), {}};
+        if (flight.clock) {
+          outputs.clock = ReportClock{flight.clock->offset_us, flight.clock->peak, flight.clock->quality};
+        }
+        write_run_outputs(run, outputs);
+        std::fputs(clock.c_str(), stdout);
         std::fputs(summary_text(run.metrics).c_str(), stdout);
         if (!salvaged.empty()) warn(files.events.string(), salvaged);
       }};

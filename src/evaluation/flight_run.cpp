@@ -5,6 +5,8 @@
 #include <system_error>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flow_video.hpp"
@@ -151,7 +153,14 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, const Fligh
 void write_run_outputs(const FlightRun& run, const RunOutputs& outputs) {
   if (!outputs.report.empty()) {
     AtomicOutputFile f(outputs.report);
-    f.write(report_json(run.metrics, settings_json(run.config)));
+    auto settings = nlohmann::ordered_json::parse(settings_json(run.config));
+    if (outputs.clock) {
+      settings["clock"] = {{"offset_us", outputs.clock->offset_us},
+                           {"correlation", outputs.clock->correlation},
+                           {"quality", outputs.clock->quality},
+                           {"method", "gps time, then gyro correlation"}};
+    }
+    f.write(report_json(run.metrics, settings.dump()));
     f.commit();
   }
   if (!outputs.plot.empty()) write_altitude_plot(outputs.plot, run.plot_rows, {}, outputs.plot_title);

@@ -1,5 +1,6 @@
 #include "evalt/io/flight_folder.hpp"
 
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -11,6 +12,7 @@
 #include "evalt/io/csv_event_writer.hpp"
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/sample_csv.hpp"
+#include "evalt/io/ulog_flight.hpp"
 
 namespace evalt {
 namespace fs = std::filesystem;
@@ -21,10 +23,11 @@ std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::
 /// The event file's stream, checked against the telemetry's time span as it goes.
 class CoverageCheckedEvents final : public EventSource {
 public:
-  CoverageCheckedEvents(EventFileReader reader, const FlightFiles& files, const SampleSpan& telemetry)
+  CoverageCheckedEvents(EventFileReader reader, std::string events_name, std::string telemetry_name,
+                        const SampleSpan& telemetry)
       : reader_(std::move(reader)),
-        events_name_(files.events.string()),
-        telemetry_name_(files.telemetry.string()),
+        events_name_(std::move(events_name)),
+        telemetry_name_(std::move(telemetry_name)),
         telemetry_first_(telemetry.first_t),
         telemetry_last_(telemetry.last_t) {}
 
@@ -124,51 +127,114 @@ FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& give
                           {&given.telemetry, &files.telemetry},
                           {&given.truth, &files.truth},
                           {&given.camera, &files.camera},
-                          {&given.config, &files.config}}) {
+                          {&given.config, &files.config},
+                          {&given.ulog, &files.ulog}}) {
     if (!from->empty()) *to = *from;
   }
   if (files.events.empty()) throw ConfigError("no events file: give a flight folder or the events file (--events)");
   if (files.camera.empty()) throw ConfigError("no camera file: give a flight folder with camera.yaml or --camera");
-  if (files.telemetry.empty()) {
-    throw ConfigError("no telemetry file: give a flight folder with telemetry.csv or --telemetry");
+  if (files.telemetry.empty() && files.ulog.empty()) {
+    throw ConfigError("no telemetry file: give a flight folder with telemetry.csv, --telemetry or --ulog");
   }
   return files;
 }
 
 RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us, EventFileOptions events,
                            std::optional<double> tilt_deg) {
+  FlightReadOptions options;
+  options.time_offset_us = time_offset_us;
+  options.events = std::move(events);
+  options.tilt_deg = tilt_deg;
+  return read_flight(files, std::move(options));
+}
+
+RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) {
   if (files.events.empty()) throw ConfigError("read_flight: no events file given");
   if (files.camera.empty()) throw ConfigError("read_flight: no camera file given");
-  if (files.telemetry.empty()) throw ConfigError("read_flight: no telemetry file given");
+  if (files.telemetry.empty() && files.ulog.empty()) throw ConfigError("read_flight: no telemetry file given");
+  if (options.auto_time_offset && files.ulog.empty()) {
+    throw ConfigError("the time offset is found automatically only with a PX4 log (--ulog)");
+  }
   RecordedFlight flight;
   flight.files = files;
-  flight.camera = read_camera_yaml(files.camera, tilt_deg);
-  // t_imu = t_cam + shift: the IMU's times come onto the camera's clock.
-  const std::int64_t imu_offset_us = shifted_time(time_offset_us, -flight.camera.imu_time_shift_us);
-  events.resolution = flight.camera.resolution;
-  EventFileReader reader(files.events, std::move(events));
+  flight.camera = read_camera_yaml(files.camera, options.tilt_deg);
+  options.events.resolution = flight.camera.resolution;
+  EventFileReader reader(files.events, std::move(options.events));
   if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
     throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) +
                                                 " but the camera YAML says " + size_text(flight.camera.resolution));
   }
-  if (files.imu.empty()) {
-    std::vector<ImuSample> imu = reader.imu();
-    shift_times(imu, imu_offset_us);
+  // The camera's own IMU (AEDAT4), on the camera's clock once its time shift is off:
+  // t_imu = t_cam + shift.
+  std::vector<ImuSample> camera_imu = files.imu.empty() ? reader.imu() : std::vector<ImuSample>{};
+  shift_times(camera_imu, -flight.camera.imu_time_shift_us);
+
+  std::optional<UlogFlight> ulog;
+  std::int64_t offset = options.time_offset_us;
+  if (!files.ulog.empty()) {
+    ulog = read_ulog_flight(files.ulog, options.ulog);
+    if (options.auto_time_offset) {
+      const std::string name = files.ulog.string();
+      if (!ulog->utc_offset_us) {
+        throw InputError(name, "no GPS time in the log to align its clock with the camera's: give --time-offset-us");
+      }
+      if (camera_imu.size() < 2) {
+        throw InputError(files.events.string(),
+                         "no IMU stream: the clocks are aligned by the camera's gyro (this "
+                         "file's IMU stream, not --imu) against the autopilot's; give "
+                         "--time-offset-us");
+      }
+      ClockAlignment a;
+      try {
+        a = align_gyro_clocks(camera_imu, ulog->logs.imu, *ulog->utc_offset_us, options.clock);
+      } catch (const ConfigError& e) {
+        throw InputError(name, std::string(e.what()) + ": give --time-offset-us");
+      }
+      if (a.ambiguous) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the clock offset is ambiguous (gyro correlation %.2f, %.2fx the next peak)",
+                      a.peak, a.quality);
+        throw InputError(name, std::string(buf) + ": give --time-offset-us");
+      }
+      offset = a.offset_us;
+      flight.clock = a;
+    }
+    shift_times(ulog->logs, offset);
+  }
+  flight.time_offset_us = offset;
+
+  const std::string imu_name = !files.imu.empty()             ? files.imu.string()
+                               : !camera_imu.empty() || !ulog ? files.events.string()
+                                                              : files.ulog.string();
+  if (!files.imu.empty()) {
+    const std::int64_t imu_offset = shifted_time(offset, -flight.camera.imu_time_shift_us);
+    flight.imu = open_sample_csv<ImuSample>(files.imu, imu_offset, flight.imu_span);
+  } else {
+    std::vector<ImuSample> imu = !camera_imu.empty() || !ulog ? std::move(camera_imu) : std::move(ulog->logs.imu);
+    if (!ulog) shift_times(imu, offset);  // the contract's route: the offset applies to every log
     flight.imu_span = span_of(imu);
     flight.imu = std::make_unique<SampleVectorSource<ImuSample>>(std::move(imu));
+  }
+  if (flight.imu_span.samples == 0) throw InputError(imu_name, "no IMU samples (give --imu)");
+
+  std::string telemetry_name = files.telemetry.string();
+  if (!files.telemetry.empty()) {
+    flight.telemetry = open_sample_csv<TelemetrySample>(files.telemetry, offset, flight.telemetry_span);
   } else {
-    flight.imu = open_sample_csv<ImuSample>(files.imu, imu_offset_us, flight.imu_span);
+    telemetry_name = files.ulog.string();
+    flight.telemetry_span = span_of(ulog->logs.telemetry);
+    flight.telemetry = std::make_unique<SampleVectorSource<TelemetrySample>>(std::move(ulog->logs.telemetry));
   }
-  if (flight.imu_span.samples == 0) {
-    throw InputError(files.imu.empty() ? files.events.string() : files.imu.string(), "no IMU samples (give --imu)");
-  }
-  flight.telemetry = open_sample_csv<TelemetrySample>(files.telemetry, time_offset_us, flight.telemetry_span);
-  if (flight.telemetry_span.samples == 0) throw InputError(files.telemetry.string(), "no telemetry samples");
+  if (flight.telemetry_span.samples == 0) throw InputError(telemetry_name, "no telemetry samples");
   if (!files.truth.empty()) {
-    flight.truth = open_sample_csv<GroundTruthSample>(files.truth, time_offset_us, flight.truth_span);
-    if (flight.truth_span.samples == 0) flight.truth.reset();
+    flight.truth = open_sample_csv<GroundTruthSample>(files.truth, offset, flight.truth_span);
+  } else if (ulog && !ulog->logs.truth.empty()) {
+    flight.truth_span = span_of(ulog->logs.truth);
+    flight.truth = std::make_unique<SampleVectorSource<GroundTruthSample>>(std::move(ulog->logs.truth));
   }
-  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files, flight.telemetry_span);
+  if (flight.truth_span.samples == 0) flight.truth.reset();
+  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files.events.string(), telemetry_name,
+                                                          flight.telemetry_span);
   return flight;
 }
 

@@ -56,8 +56,24 @@ struct Role {
   enum Kind { attitude, airspeed, groundspeed, imu, gps, home, lidar } kind;
   std::vector<const UlogField*> fields;
   const UlogField* optional = nullptr;
-  double altitude_to_m = 1e-3;  ///< gps: `alt` is in millimetres, `altitude_msl_m` in metres
+  double altitude_to_m = 1e-3;     ///< gps: `alt` is in millimetres, `altitude_msl_m` in metres
+  const UlogField* utc = nullptr;  ///< gps: `time_utc_usec`
 };
+
+/// UTC minus the log's clock from a GPS sample, when it carries GPS time.
+std::optional<std::int64_t> utc_offset_of(const UlogMessage& m, const UlogField* utc) {
+  if (utc == nullptr || utc->type != UlogType::uint64) return std::nullopt;
+  std::uint64_t u = 0;
+  std::memcpy(&u, m.payload.data() + utc->offset, sizeof u);
+  if (u == 0 || u >= (std::uint64_t{1} << 62)) return std::nullopt;
+  return static_cast<std::int64_t>(u) - m.timestamp_us;
+}
+
+std::optional<std::int64_t> median(std::vector<std::int64_t> v) {
+  if (v.empty()) return std::nullopt;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 const UlogField& need(const UlogSubscription& s, const std::string& field, const std::string& source) {
   const UlogField* f = s.format->find(field);
@@ -105,6 +121,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   std::vector<Attitude> attitude;
   Series airspeed, groundspeed, home;
   std::vector<std::pair<std::int64_t, double>> rtk_alt_m, lidar_m;
+  std::vector<std::int64_t> utc_offsets;
   UlogFlight out;
   bool imu_seen = false, airspeed_seen = false;
 
@@ -149,13 +166,18 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       return Role{Role::imu, {&need(s, "xyz[0]", source), &need(s, "xyz[1]", source), &need(s, "xyz[2]", source)}};
     }
     const bool explicit_truth = mapping.truth != UlogTruthSource::automatic;
-    if (want_rtk && s.topic == mapping.gps_topic) {
-      // PX4 before v1.15 logs `alt` (int32, mm), later `altitude_msl_m` (float64, m).
-      if (auto f = optional_fields(s, {"alt", "fix_type"}, false)) return Role{Role::gps, *f};
-      if (auto f = optional_fields(s, {"altitude_msl_m", "fix_type"}, explicit_truth)) {
-        return Role{Role::gps, *f, nullptr, 1.0};
+    if (s.topic == mapping.gps_topic) {
+      // PX4 before v1.15 logs `alt` (int32, mm), later `altitude_msl_m` (float64, m). GPS time
+      // is read whatever the truth.
+      Role gps{Role::gps, {}, nullptr, 1e-3, s.format->find("time_utc_usec")};
+      if (!want_rtk) return gps;
+      if (auto f = optional_fields(s, {"alt", "fix_type"}, false)) {
+        gps.fields = *f;
+      } else if (auto g = optional_fields(s, {"altitude_msl_m", "fix_type"}, explicit_truth)) {
+        gps.fields = *g;
+        gps.altitude_to_m = 1.0;
       }
-      return std::nullopt;
+      return gps;
     }
     if (want_rtk && s.topic == mapping.home_topic) {
       if (auto f = optional_fields(s, {"alt"}, false)) return Role{Role::home, *f};
@@ -206,7 +228,8 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
         break;
       case Role::gps:
         ++out.gps_samples;
-        if (value(1) >= mapping.min_rtk_fix && std::isfinite(value(0))) {
+        if (const auto u = utc_offset_of(m, r.utc)) utc_offsets.push_back(*u);
+        if (r.fields.size() == 2 && value(1) >= mapping.min_rtk_fix && std::isfinite(value(0))) {
           rtk_alt_m.emplace_back(t, value(0) * r.altitude_to_m);
         }
         break;
@@ -221,6 +244,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   }
   out.truncation = reader.truncation();
   out.out_of_order = reader.out_of_order_messages();
+  out.utc_offset_us = median(std::move(utc_offsets));
   out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
   if (!imu_seen)
     throw InputError(
@@ -315,12 +339,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
             info.max_fix = std::max(info.max_fix, f);
             if (f >= 5) ++info.rtk_samples;
           }
-          if (const UlogField* utc = g->second[1]; utc != nullptr && utc->type == UlogType::uint64) {
-            std::uint64_t u = 0;
-            std::memcpy(&u, m.payload.data() + utc->offset, sizeof u);
-            if (u > 0 && u < (std::uint64_t{1} << 62))
-              utc_offsets.push_back(static_cast<std::int64_t>(u) - m.timestamp_us);
-          }
+          if (const auto u = utc_offset_of(m, g->second[1])) utc_offsets.push_back(*u);
         }
         break;
       }
@@ -347,11 +366,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
   info.unknown_messages = reader.unknown_messages();
   info.out_of_order = reader.out_of_order_messages();
   info.truncation = reader.truncation();
-  if (!utc_offsets.empty()) {
-    std::nth_element(utc_offsets.begin(), utc_offsets.begin() + static_cast<std::ptrdiff_t>(utc_offsets.size() / 2),
-                     utc_offsets.end());
-    info.utc_offset_us = utc_offsets[utc_offsets.size() / 2];
-  }
+  info.utc_offset_us = median(std::move(utc_offsets));
   return info;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -53,11 +54,20 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
 FlightRun run_flight(const CameraModel& camera, EventSource& events, const FlightLogs& logs,
                      const PipelineConfig& config, const FlightRunOptions& options = {});
 
+/// The clock offset a run's sensor logs were put on the events' clock with, when it was found
+/// (not given): the report's `clock`.
+struct ReportClock {
+  std::int64_t offset_us = 0;
+  double correlation = 0;  ///< the gyros' correlation at the offset
+  double quality = 0;      ///< over the next peak
+};
+
 /// Where `write_run_outputs` puts a run's files; an empty path skips that file.
 struct RunOutputs {
-  std::filesystem::path report;  ///< report JSON, with the run's settings
+  std::filesystem::path report;  ///< report JSON, with the run's settings (and `clock`)
   std::filesystem::path plot;    ///< altitude plot PNG
   std::string plot_title;
+  std::optional<ReportClock> clock;
 };
 
 /// Writes the report and the plot. Each file appears complete or not at all; throws

@@ -16,7 +16,9 @@
 #include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/geometry/camera_model.hpp"
+#include "evalt/io/clock_alignment.hpp"
 #include "evalt/io/event_file.hpp"
+#include "evalt/io/ulog_flight.hpp"
 
 namespace evalt {
 
@@ -28,6 +30,9 @@ struct FlightFiles {
   std::filesystem::path truth;      ///< ground truth (RTK) CSV; empty: none
   std::filesystem::path camera;     ///< camera YAML
   std::filesystem::path config;     ///< pipeline config YAML; empty: the defaults
+  /// A PX4 log (ULog): the telemetry, and the truth and the IMU where no file above (and, for
+  /// the IMU, no AEDAT4 IMU stream) gives them. Empty: none.
+  std::filesystem::path ulog;
 };
 
 /// The files of the flight folder `dir`. Throws `InputError` when `dir` is not a folder or
@@ -59,6 +64,10 @@ struct RecordedFlight {
   /// any, and that the telemetry covers them (it must not end before the first event or start
   /// after the last). Throws `InputError` naming the file.
   std::unique_ptr<EventSource> events;
+  /// The offset added to the sensor logs' times (a PX4 log's included), us.
+  std::int64_t time_offset_us = 0;
+  /// How the offset was found, with `FlightReadOptions::auto_time_offset`.
+  std::optional<ClockAlignment> clock;
 
   /// The sensor streams, for `run_flight`; they are read once.
   FlightSensors sensors() noexcept { return {*imu, *telemetry, truth.get()}; }
@@ -79,6 +88,25 @@ struct RecordedFlight {
 /// `events`, `telemetry` or `camera` is not given, or the offset takes a time out of range).
 RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us = 0, EventFileOptions events = {},
                            std::optional<double> tilt_deg = std::nullopt);
+
+/// How `read_flight` reads a flight.
+struct FlightReadOptions {
+  /// Added to the IMU, telemetry and ground-truth timestamps: their clock's offset to the
+  /// camera's. With a PX4 log it applies to the log and the CSVs, not to the AEDAT4 file's IMU.
+  std::int64_t time_offset_us = 0;
+  /// With a PX4 log, find the offset instead: GPS time maps the log's clock to UTC (the clock
+  /// of DV's recordings), then the camera's gyro (the AEDAT4 IMU stream) against the log's
+  /// refines it (`align_gyro_clocks`). An ambiguous correlation is an `InputError`.
+  bool auto_time_offset = false;
+  ClockAlignmentConfig clock = {};
+  EventFileOptions events = {};    ///< how the event file is read (salvage)
+  std::optional<double> tilt_deg;  ///< overrides the camera file's mounting tilt
+  UlogMapping ulog = {};           ///< the PX4 log's topics
+};
+
+/// `read_flight` with a PX4 log, a found time offset or other options. The PX4 log's samples
+/// are read into memory.
+RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options);
 
 /// `read_flight(find_flight_files(dir), time_offset_us)`.
 RecordedFlight read_flight_folder(const std::filesystem::path& dir, std::int64_t time_offset_us = 0);

@@ -53,6 +53,9 @@ struct UlogFlight {
   std::optional<double> ground_alt_m;             ///< as used for RTK truth
   std::string truncation;                         ///< the reader's, when the log was cut off
   std::int64_t out_of_order = 0;                  ///< data messages skipped: their time ran back
+  /// UTC minus the log's clock from `time_utc_usec` of the GPS topic (the median over its
+  /// samples); unset without GPS time.
+  std::optional<std::int64_t> utc_offset_us;
 };
 
 /// Reads `path` through `mapping`. Samples that are not finite, and quaternions that are not

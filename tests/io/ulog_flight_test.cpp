@@ -1,0 +1,141 @@
+// A flight recorded the real way: the events (and the camera's IMU) from the camera, the
+// telemetry, the autopilot's gyro and the RTK truth from a PX4 log on the autopilot's clock.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "evalt/core/error.hpp"
+#include "evalt/evaluation/flight_run.hpp"
+#include "evalt/io/aedat4.hpp"
+#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/sample_csv.hpp"
+#include "support/ulog_builder.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path tiny = fs::path(EVALT_DATA_DIR) / "flight-tiny";
+
+template <class T>
+std::string bytes_of(T v) {
+  std::string s;
+  test::UlogBuilder::append(s, v);
+  return s;
+}
+
+/// The tiny flight's logs as a PX4 log whose clock reads the camera's plus `ahead_us`, with GPS
+/// time saying the camera's clock is UTC give or take `gps_error_us`.
+void write_px4_log(const fs::path& path, std::int64_t ahead_us, std::int64_t gps_error_us) {
+  const auto telemetry = read_telemetry_csv(tiny / "telemetry.csv");
+  const auto imu = read_imu_csv(tiny / "imu.csv");
+  const auto truth = read_ground_truth_csv(tiny / "rtk.csv");
+  test::UlogBuilder b(1000);
+  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
+  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
+  b.format(
+      "vehicle_gps_position:uint64_t timestamp;uint64_t time_utc_usec;int32_t alt;uint8_t fix_type;uint8_t[3] "
+      "_padding0;");
+  b.format("home_position:uint64_t timestamp;float alt;");
+  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
+  b.subscribe(3, 0, "vehicle_gps_position").subscribe(4, 0, "home_position");
+  const auto t = [&](std::int64_t camera_t) { return bytes_of(static_cast<std::uint64_t>(camera_t + ahead_us)); };
+  b.data(4, t(telemetry.front().t - 1) + bytes_of(40.0f));  // the ground 40 m above sea level
+  std::size_t i = 0, k = 0, g = 0;
+  // Interleaved in time, as the logger writes.
+  while (i < telemetry.size() || k < imu.size()) {
+    if (k < imu.size() && (i >= telemetry.size() || imu[k].t <= telemetry[i].t)) {
+      const ImuSample& s = imu[k++];
+      b.data(2, t(s.t) + bytes_of(static_cast<float>(s.gx)) + bytes_of(static_cast<float>(s.gy)) +
+                    bytes_of(static_cast<float>(s.gz)) + bytes_of(static_cast<float>(s.ax)) +
+                    bytes_of(static_cast<float>(s.ay)) + bytes_of(static_cast<float>(s.az)));
+      continue;
+    }
+    const TelemetrySample& s = telemetry[i++];
+    const Eigen::Quaterniond q = Eigen::AngleAxisd(s.yaw.value_or(0), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(s.pitch, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(s.roll, Eigen::Vector3d::UnitX());
+    b.data(0, t(s.t) + bytes_of(static_cast<float>(q.w())) + bytes_of(static_cast<float>(q.x())) +
+                  bytes_of(static_cast<float>(q.y())) + bytes_of(static_cast<float>(q.z())));
+    b.data(1, t(s.t) + bytes_of(static_cast<float>(s.airspeed)));
+    for (; g < truth.size() && truth[g].t <= s.t; ++g) {
+      const auto mm = static_cast<std::int32_t>(std::lround((truth[g].altitude + 40.0) * 1e3));
+      b.data(3, t(truth[g].t) + bytes_of(static_cast<std::uint64_t>(truth[g].t + gps_error_us)) + bytes_of(mm) +
+                    bytes_of(static_cast<std::uint8_t>(6)));
+    }
+  }
+  b.write(path);
+}
+
+double mre_of(RecordedFlight flight) {
+  return run_flight(flight.camera, *flight.events, flight.sensors(), {}).metrics.error.mre;
+}
+
+TEST(UlogFlight, APx4LogOnItsOwnClockRunsAsTheFolderOnOne) {
+  test::TempDir dir;
+  write_px4_log(dir / "flight.ulg", 3'217'000, 0);
+  const double folder = mre_of(read_flight_folder(tiny));
+  FlightFiles files;
+  files.events = tiny / "events.aedat4";
+  files.camera = tiny / "camera.yaml";
+  files.ulog = dir / "flight.ulg";
+  FlightReadOptions options;
+  options.time_offset_us = -3'217'000;
+  RecordedFlight flight = read_flight(files, options);
+  EXPECT_EQ(flight.truth_span.samples, static_cast<std::int64_t>(read_ground_truth_csv(tiny / "rtk.csv").size()));
+  EXPECT_EQ(flight.telemetry_span.first_t, read_telemetry_csv(tiny / "telemetry.csv").front().t);
+  const double ulog = mre_of(std::move(flight));
+  EXPECT_GT(folder, 0.0);
+  EXPECT_NEAR(ulog, folder, 0.002);
+
+  // Without the offset the log's telemetry starts 3.2 s after the events end.
+  options.time_offset_us = 0;
+  RecordedFlight wrong = read_flight(files, options);
+  EXPECT_NE(test::error_of([&] { (void)mre_of(std::move(wrong)); }).find("does not cover the flight"),
+            std::string::npos);
+}
+
+TEST(UlogFlight, TheTimeOffsetIsFoundFromGpsTimeAndTheGyros) {
+  test::TempDir dir;
+  // The camera's own IMU in the AEDAT4 file, as DV records it.
+  {
+    Aedat4Reader events(tiny / "events.aedat4");
+    Aedat4Writer out(dir / "events.aedat4", {.resolution = {160, 120}});
+    EventBuffer batch;
+    while (events.read_events(batch)) out.write_events(batch);
+    out.write_imu(read_imu_csv(tiny / "imu.csv"));
+    out.close();
+  }
+  write_px4_log(dir / "flight.ulg", 3'217'000, 30'000);  // GPS time 30 ms off
+  FlightFiles files;
+  files.events = dir / "events.aedat4";
+  files.camera = tiny / "camera.yaml";
+  files.ulog = dir / "flight.ulg";
+  FlightReadOptions options;
+  options.auto_time_offset = true;
+  options.clock.search_us = 100'000;  // a 2 s flight: GPS time within 100 ms
+  options.clock.peak_separation_us = 10'000;
+  const RecordedFlight flight = read_flight(files, options);
+  ASSERT_TRUE(flight.clock.has_value());
+  EXPECT_NEAR(static_cast<double>(flight.time_offset_us), -3'217'000.0, 500.0);
+  EXPECT_GT(flight.clock->quality, 1.2);
+
+  // The offset is found only with a PX4 log, and with the camera's IMU.
+  FlightFiles no_log = files;
+  no_log.ulog.clear();
+  no_log.telemetry = tiny / "telemetry.csv";
+  EXPECT_THROW(read_flight(no_log, options), ConfigError);
+  FlightFiles no_camera_imu = files;
+  no_camera_imu.events = tiny / "events.aedat4";  // written without its IMU stream
+  EXPECT_NE(test::error_of([&] { read_flight(no_camera_imu, options); }).find("give --time-offset-us"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace evalt
