@@ -117,6 +117,22 @@ write(r, "imu_nan.csv", b"\x00t,gx,gy,gz,ax,ay,az\n1,nan,0,0,0,0,0\n")
 d = folder("corpus", "camera_yaml")
 write(d, "dvxplorer_micro.yaml", read("camera_dvxplorer_micro.yaml"))
 write(d, "tiny.yaml", read("flight-tiny", "camera.yaml"))
+write(d, "kalibr_camchain.yaml", """cam0:
+  T_cam_imu:
+  - [0.0, 1.0, 0.0, 0.01]
+  - [-0.7071067811865475, 0.0, 0.7071067811865476, 0.02]
+  - [0.7071067811865476, 0.0, 0.7071067811865475, -0.03]
+  - [0.0, 0.0, 0.0, 1.0]
+  cam_overlaps: []
+  camera_model: pinhole
+  distortion_coeffs: [-0.01, 0.002, -0.0003, 0.00004]
+  distortion_model: equidistant
+  intrinsics: [110.9, 110.9, 79.5, 59.5]
+  resolution: [160, 120]
+  rostopic: /dvs/events
+  timeshift_cam_imu: 0.0012
+  tilt_deg: 45
+""")
 r = folder("regressions", "camera_yaml")
 write(r, "unclosed_list.yaml", "%YAML:1.0\nwidth: 160\nfx: [\n")
 write(r, "fractional_width.yaml", read("flight-tiny", "camera.yaml").replace(b"width: 160", b"width: 15.5"))
