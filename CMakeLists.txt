@@ -69,6 +69,7 @@ add_library(evalt
   src/io/ulog.cpp
   src/io/ulog_flight.cpp
   src/io/clock_alignment.cpp
+  src/io/ulog_writer.cpp
   src/io/aedat4/compression.cpp
   src/io/aedat4/stream_xml.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h

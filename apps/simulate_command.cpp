@@ -1,11 +1,15 @@
 // `evalt simulate --out DIR`: a simulated flight folder with ground truth.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "commands.hpp"
+#include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/io/flight_folder.hpp"
+#include "evalt/io/ulog_writer.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 
 namespace evalt::app {
@@ -16,6 +20,8 @@ Command add_simulate_command(CLI::App& app) {
     std::string out, scenario = "mission", sensitivity = "medium", format = "aedat4", texture;
     int width = 640, height = 480;
     unsigned long long seed = 1;
+    bool px4_log = false;
+    Px4LogOptions px4;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
@@ -35,6 +41,15 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--buildings", o->sim.buildings, "box buildings beside the path")->capture_default_str();
   cli->add_option("--format", o->format, "events file: aedat4 or csv")->capture_default_str();
+  cli->add_flag("--px4-log", o->px4_log,
+                "also write flight.ulg, a PX4 log of the telemetry, IMU and RTK truth on the autopilot's clock, and "
+                "the camera's IMU into the AEDAT4 file (the real way: two recorders, two clocks)");
+  cli->add_option("--px4-boot-us", o->px4.boot_us, "the autopilot's clock at the flight's start, us")
+      ->capture_default_str();
+  cli->add_option("--px4-drift-ppm", o->px4.drift_ppm, "how much faster the autopilot's clock runs, ppm")
+      ->capture_default_str();
+  cli->add_option("--gps-time-error-us", o->px4.gps_time_error_us, "the log's GPS time minus the camera's clock, us")
+      ->capture_default_str();
   return {cli, [o, cli] {
             if (cli->count("--duration") > 0) check_range("--duration", o->sim.duration_s, 1e-3, 1e5);
             check_range("--width", o->width, 1, 32767);
@@ -62,7 +77,18 @@ Command add_simulate_command(CLI::App& app) {
               if (tty)
                 std::fprintf(stderr, "\rsimulating %s: %5.1f %%", o->scenario.c_str(), 100 * simulator.progress());
             };
+            if (o->px4_log) {
+              if (o->format != "aedat4") throw ConfigError("--px4-log writes the camera's IMU into AEDAT4 events");
+              check_range("--px4-boot-us", static_cast<double>(o->px4.boot_us), 0, 1e15);
+              check_range("--px4-drift-ppm", o->px4.drift_ppm, -1000, 1000);
+              check_range("--gps-time-error-us", static_cast<double>(o->px4.gps_time_error_us), -1e9, 1e9);
+              std::error_code ec;
+              if (std::filesystem::is_directory(o->out, ec))
+                check_output_path(std::filesystem::path(o->out) / "flight.ulg");
+              folder.imu_in_events = true;
+            }
             write_flight_folder(o->out, simulator.camera(), simulator, simulator.logs(), folder);
+            if (o->px4_log) write_px4_log(std::filesystem::path(o->out) / "flight.ulg", simulator.logs(), o->px4);
             if (tty) std::fprintf(stderr, "\n");
             const sim::SimulationSummary s = simulator.summary();
             std::printf(

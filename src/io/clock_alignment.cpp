@@ -29,12 +29,19 @@ std::vector<double> rate_magnitude(std::span<const ImuSample> log, std::int64_t 
   return out;
 }
 
+/// Changes over `lag` values (`lag` fewer); NaN where either end is.
+std::vector<double> changes(const std::vector<double>& v, std::size_t lag) {
+  std::vector<double> out(v.size() > lag ? v.size() - lag : 0);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = v[i + lag] - v[i];
+  return out;
+}
+
 }  // namespace
 
 ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
                                  std::int64_t guess_us, const ClockAlignmentConfig& config) {
-  if (config.search_us <= 0 || config.step_us <= 0 || config.max_span_us <= config.step_us) {
-    throw ConfigError("align_gyro_clocks: search_us, step_us and max_span_us must be > 0");
+  if (config.search_us <= 0 || config.step_us <= 0 || config.max_span_us <= config.step_us || config.change_us <= 0) {
+    throw ConfigError("align_gyro_clocks: search_us, step_us, change_us and max_span_us must be > 0");
   }
   if (reference.size() < 2 || other.size() < 2) throw ConfigError("align_gyro_clocks: a gyro log is empty");
   // The reference's grid covers the overlap with `other` at the guess, trimmed by the search so
@@ -48,10 +55,14 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
                       " ms) to find the clock offset within +-" + std::to_string(config.search_us / 1000) + " ms");
   }
   const auto n = static_cast<std::size_t>((hi - lo) / config.step_us);
-  const std::vector<double> ref = rate_magnitude(reference, 0, lo, config.step_us, n);
+  // The rate of change of |gyro|: its slow swings (a turn, a periodic manoeuvre) would give
+  // broad, repeating peaks; its changes align sharply.
+  const auto lag = static_cast<std::size_t>(std::max<std::int64_t>(1, config.change_us / config.step_us));
+  const std::vector<double> ref = changes(rate_magnitude(reference, 0, lo, config.step_us, n + lag), lag);
   // `other` resampled over the reference's grid widened by the search.
-  const std::vector<double> oth = rate_magnitude(other, guess_us, lo - lags * config.step_us, config.step_us,
-                                                 n + 2 * static_cast<std::size_t>(lags));
+  const std::vector<double> oth = changes(rate_magnitude(other, guess_us, lo - lags * config.step_us, config.step_us,
+                                                         n + lag + 2 * static_cast<std::size_t>(lags)),
+                                          lag);
   std::vector<double> score(2 * static_cast<std::size_t>(lags) + 1, -2.0);
   for (std::int64_t k = -lags; k <= lags; ++k) {
     // other shifted by +k steps: other(t - k step) against ref(t).

@@ -253,7 +253,7 @@ void write_flight_folder(const fs::path& dir, const CameraModel& camera, EventSo
     aedat.emplace(dir / "events.aedat4", Aedat4WriterConfig{.compression = Aedat4Compression::lz4,
                                                             .resolution = camera.resolution,
                                                             .source = options.source,
-                                                            .with_imu_stream = false});
+                                                            .with_imu_stream = options.imu_in_events});
   } else {
     csv.emplace(dir / "events.csv");
   }
@@ -265,6 +265,7 @@ void write_flight_folder(const fs::path& dir, const CameraModel& camera, EventSo
       csv->write(batch);
     if (options.after_batch) options.after_batch();
   }
+  if (aedat && options.imu_in_events) aedat->write_imu(logs.imu);
   write_imu_csv(dir / "imu.csv", logs.imu);
   write_telemetry_csv(dir / "telemetry.csv", logs.telemetry);
   if (!logs.truth.empty()) write_ground_truth_csv(dir / "rtk.csv", logs.truth);

@@ -44,7 +44,7 @@ TEST(ClockAlignment, FindsTheOffsetOfTwoGyrosToASmallFractionOfAMillisecond) {
   const std::int64_t true_offset = 1'621'712'000'000'000 - 598'000'000;
   const ClockAlignment a = align_gyro_clocks(camera, autopilot, true_offset + 150'000);  // GPS: 150 ms off
   EXPECT_FALSE(a.ambiguous);
-  EXPECT_GT(a.peak, 0.9);
+  EXPECT_GT(a.peak, 0.6);  // the sensors' own noise does not correlate
   EXPECT_GT(a.quality, 1.2);
   EXPECT_NEAR(static_cast<double>(a.offset_us - true_offset), -20e-6 * 30e6, 500);
 }

@@ -2,6 +2,7 @@
 // telemetry, the autopilot's gyro and the RTK truth from a PX4 log on the autopilot's clock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -13,6 +14,8 @@
 #include "evalt/io/aedat4.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "evalt/io/sample_csv.hpp"
+#include "evalt/io/ulog_writer.hpp"
+#include "evalt/sim/flight_simulator.hpp"
 #include "support/ulog_builder.hpp"
 #include "test_util.hpp"
 
@@ -135,6 +138,41 @@ TEST(UlogFlight, TheTimeOffsetIsFoundFromGpsTimeAndTheGyros) {
   no_camera_imu.events = tiny / "events.aedat4";  // written without its IMU stream
   EXPECT_NE(test::error_of([&] { read_flight(no_camera_imu, options); }).find("give --time-offset-us"),
             std::string::npos);
+}
+
+TEST(UlogFlight, ASimulatedFlightOnTwoClocksRunsAsOnOne) {
+  // Two recorders: the camera (events and its IMU) and the autopilot, whose clock is 3.217 s
+  // ahead and runs 20 ppm fast; GPS time is 80 ms off.
+  test::TempDir dir;
+  sim::FlightSimulatorConfig c;
+  c.scenario = sim::Scenario::mission;
+  c.duration_s = 8;
+  c.resolution = {160, 120};
+  sim::FlightSimulator simulator(c);
+  FlightFolderOptions folder;
+  folder.imu_in_events = true;
+  write_flight_folder(dir / "flight", simulator.camera(), simulator, simulator.logs(), folder);
+  const FlightLogs& logs = simulator.logs();
+  const std::int64_t first = std::min(logs.telemetry.front().t, logs.imu.front().t);
+  const Px4LogOptions px4{.boot_us = first + 3'217'000, .drift_ppm = 20, .gps_time_error_us = 80'000};
+  write_px4_log(dir / "flight" / "flight.ulg", logs, px4);
+
+  const double one_clock = mre_of(read_flight_folder(dir / "flight"));
+  FlightFiles files;
+  files.events = dir / "flight" / "events.aedat4";
+  files.camera = dir / "flight" / "camera.yaml";
+  files.ulog = dir / "flight" / "flight.ulg";
+  FlightReadOptions options;
+  options.auto_time_offset = true;
+  options.clock.search_us = 1'000'000;  // an 8 s flight: GPS time within 1 s
+  RecordedFlight two = read_flight(files, options);
+  ASSERT_TRUE(two.clock.has_value());
+  // The offset at the middle of the flight, where the correlation centres it.
+  const std::int64_t mid = first + 4'000'000;
+  EXPECT_NEAR(static_cast<double>(two.time_offset_us), static_cast<double>(mid - px4_clock(mid, first, px4)), 500.0);
+  const double two_clocks = mre_of(std::move(two));
+  EXPECT_LT(one_clock, 0.1);
+  EXPECT_NEAR(two_clocks, one_clock, 0.002);
 }
 
 }  // namespace

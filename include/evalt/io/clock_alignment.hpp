@@ -16,6 +16,10 @@ struct ClockAlignmentConfig {
   std::int64_t search_us = 2'000'000;      ///< offsets tried: the guess +- this, us, > 0
   std::int64_t step_us = 1'000;            ///< the resampling grid, us, > 0
   std::int64_t max_span_us = 120'000'000;  ///< at most this much of the overlap is correlated, us
+  /// What is correlated is the change of |gyro| over this much time: slow swings (a turn, a
+  /// periodic manoeuvre) give broad, repeating peaks, while the changes align sharply; long
+  /// enough that sensor noise does not drown them, us, > 0.
+  std::int64_t change_us = 10'000;
   /// The correlation peak must reach this (normalised, 0..1)...
   double min_peak = 0.3;
   /// ...and exceed every other peak (outside its own lobe, which reaches at least
@@ -33,7 +37,7 @@ struct ClockAlignment {
   bool ambiguous = true;       ///< the peak is too low, or another one is too close to it
 };
 
-/// Cross-correlates |gyro| of `reference` and of `other` (shifted by `guess_us`, e.g. from GPS
+/// Cross-correlates the change of |gyro| of `reference` and of `other` (shifted by `guess_us`, e.g. from GPS
 /// time) over offsets within `search_us` of the guess, on a `step_us` grid refined to a
 /// fraction of a step by a parabola through the peak. Both logs must be in time order. Throws
 /// `ConfigError` for a bad config or when the logs do not overlap enough to correlate.

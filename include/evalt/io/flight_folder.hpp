@@ -118,7 +118,8 @@ enum class FlightEventFormat { aedat4, csv };
 struct FlightFolderOptions {
   FlightEventFormat format = FlightEventFormat::aedat4;  ///< AEDAT4: LZ4, no IMU stream (imu.csv has it)
   std::string source = "evalt";                          ///< AEDAT4: the streams' `source`
-  std::function<void()> after_batch;                     ///< called after each batch (progress)
+  bool imu_in_events = false;         ///< AEDAT4: the IMU in the file's IMU stream too, as DV records the camera's
+  std::function<void()> after_batch;  ///< called after each batch (progress)
 };
 
 /// Writes a flight folder: the events pulled from `events` (streaming, constant memory),
