@@ -61,7 +61,10 @@ private:
 };
 
 template <class Sample>
-SampleSpan span_of(const std::vector<Sample>& samples);
+SampleSpan span_of(const std::vector<Sample>& samples) {
+  if (samples.empty()) return {};
+  return {static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t};
+}
 
 /// A sensor CSV opened for a run, with its extent. A regular file is read once through to
 /// check it (constant memory) and then streamed; a pipe can be read only once, so it is read
@@ -82,12 +85,6 @@ std::unique_ptr<SampleSource<Sample>> open_sample_csv(const fs::path& path, std:
     span.last_t = s->t;
   }
   return std::make_unique<SampleCsvReader<Sample>>(path, offset_us);
-}
-
-template <class Sample>
-SampleSpan span_of(const std::vector<Sample>& samples) {
-  if (samples.empty()) return {};
-  return {static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t};
 }
 
 }  // namespace

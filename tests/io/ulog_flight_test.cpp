@@ -7,8 +7,6 @@
 #include <filesystem>
 #include <string>
 
-#include <Eigen/Geometry>
-
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -16,7 +14,6 @@
 #include "evalt/io/sample_csv.hpp"
 #include "evalt/io/ulog_writer.hpp"
 #include "evalt/sim/flight_simulator.hpp"
-#include "support/ulog_builder.hpp"
 #include "test_util.hpp"
 
 namespace evalt {
@@ -25,55 +22,14 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path tiny = fs::path(EVALT_DATA_DIR) / "flight-tiny";
 
-template <class T>
-std::string bytes_of(T v) {
-  std::string s;
-  test::UlogBuilder::append(s, v);
-  return s;
-}
-
 /// The tiny flight's logs as a PX4 log whose clock reads the camera's plus `ahead_us`, with GPS
 /// time saying the camera's clock is UTC give or take `gps_error_us`.
 void write_px4_log(const fs::path& path, std::int64_t ahead_us, std::int64_t gps_error_us) {
-  const auto telemetry = read_telemetry_csv(tiny / "telemetry.csv");
-  const auto imu = read_imu_csv(tiny / "imu.csv");
-  const auto truth = read_ground_truth_csv(tiny / "rtk.csv");
-  test::UlogBuilder b(1000);
-  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
-  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
-  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
-  b.format(
-      "vehicle_gps_position:uint64_t timestamp;uint64_t time_utc_usec;int32_t alt;uint8_t fix_type;uint8_t[3] "
-      "_padding0;");
-  b.format("home_position:uint64_t timestamp;float alt;");
-  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
-  b.subscribe(3, 0, "vehicle_gps_position").subscribe(4, 0, "home_position");
-  const auto t = [&](std::int64_t camera_t) { return bytes_of(static_cast<std::uint64_t>(camera_t + ahead_us)); };
-  b.data(4, t(telemetry.front().t - 1) + bytes_of(40.0f));  // the ground 40 m above sea level
-  std::size_t i = 0, k = 0, g = 0;
-  // Interleaved in time, as the logger writes.
-  while (i < telemetry.size() || k < imu.size()) {
-    if (k < imu.size() && (i >= telemetry.size() || imu[k].t <= telemetry[i].t)) {
-      const ImuSample& s = imu[k++];
-      b.data(2, t(s.t) + bytes_of(static_cast<float>(s.gx)) + bytes_of(static_cast<float>(s.gy)) +
-                    bytes_of(static_cast<float>(s.gz)) + bytes_of(static_cast<float>(s.ax)) +
-                    bytes_of(static_cast<float>(s.ay)) + bytes_of(static_cast<float>(s.az)));
-      continue;
-    }
-    const TelemetrySample& s = telemetry[i++];
-    const Eigen::Quaterniond q = Eigen::AngleAxisd(s.yaw.value_or(0), Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(s.pitch, Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(s.roll, Eigen::Vector3d::UnitX());
-    b.data(0, t(s.t) + bytes_of(static_cast<float>(q.w())) + bytes_of(static_cast<float>(q.x())) +
-                  bytes_of(static_cast<float>(q.y())) + bytes_of(static_cast<float>(q.z())));
-    b.data(1, t(s.t) + bytes_of(static_cast<float>(s.airspeed)));
-    for (; g < truth.size() && truth[g].t <= s.t; ++g) {
-      const auto mm = static_cast<std::int32_t>(std::lround((truth[g].altitude + 40.0) * 1e3));
-      b.data(3, t(truth[g].t) + bytes_of(static_cast<std::uint64_t>(truth[g].t + gps_error_us)) + bytes_of(mm) +
-                    bytes_of(static_cast<std::uint8_t>(6)));
-    }
-  }
-  b.write(path);
+  FlightLogs logs{read_imu_csv(tiny / "imu.csv"), read_telemetry_csv(tiny / "telemetry.csv"),
+                  read_ground_truth_csv(tiny / "rtk.csv")};
+  const std::int64_t first = std::min(logs.telemetry.front().t, logs.imu.front().t);
+  // The autopilot's IMU at the camera IMU's own 800 Hz: the flight runs on either.
+  write_px4_log(path, logs, {.boot_us = first + ahead_us, .gps_time_error_us = gps_error_us, .gyro_period_us = 1250});
 }
 
 double mre_of(RecordedFlight flight) {

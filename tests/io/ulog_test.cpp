@@ -248,17 +248,8 @@ TEST(Ulog, ALogCutAnywhereReadsItsWholeMessagesAndSaysWhereItEnds) {
   }
 }
 
-std::string u64(std::uint64_t v) {
-  std::string s;
-  test::UlogBuilder::append(s, v);
-  return s;
-}
-template <class T>
-std::string bytes_of(T v) {
-  std::string s;
-  test::UlogBuilder::append(s, v);
-  return s;
-}
+using test::bytes_of;
+std::string u64(std::uint64_t v) { return bytes_of(v); }
 
 /// A log with a nested type, an array, multi-instance topics and trailing padding.
 test::UlogBuilder nested_log() {

@@ -12,6 +12,14 @@
 
 namespace evalt::test {
 
+/// `v` as the little-endian bytes a ULog message holds.
+template <class T>
+std::string bytes_of(T v) {
+  std::string s(sizeof v, '\0');
+  std::memcpy(s.data(), &v, sizeof v);
+  return s;
+}
+
 class UlogBuilder {
 public:
   explicit UlogBuilder(std::uint64_t start_us = 1000, bool flag_bits = true) {
@@ -23,12 +31,9 @@ public:
     }
   }
 
-  /// The payload of the next message, little-endian.
   template <class T>
   static void append(std::string& out, T v) {
-    char b[sizeof v];
-    std::memcpy(b, &v, sizeof v);
-    out.append(b, sizeof v);
+    out += bytes_of(v);
   }
 
   UlogBuilder& message(char type, std::string_view payload) {
