@@ -92,11 +92,21 @@ Command add_run_command(CLI::App& app) {
         RecordedFlight flight = read_flight(files, std::move(read));
         std::string clock;
         if (flight.clock) {
-          char buf[200];
+          const ClockAlignment& a = *flight.clock;
+          char buf[320];
           std::snprintf(buf, sizeof buf,
                         "clock      offset %lld us (GPS time, then the gyros: correlation %.3f, %.2fx the next peak)\n",
-                        static_cast<long long>(flight.clock->offset_us), flight.clock->peak, flight.clock->quality);
+                        static_cast<long long>(a.offset_us), a.peak, a.quality);
           clock = buf;
+          if (a.drift_windows > 0) {
+            std::snprintf(buf, sizeof buf,
+                          "clock      drift %+.2f ppm from %d windows of the gyros (within %.0f us of the line), "
+                          "the offset at log time %lld us\n",
+                          a.drift_ppm, a.drift_windows, a.residual_us, static_cast<long long>(a.anchor_us));
+          } else {
+            std::snprintf(buf, sizeof buf, "clock      drift not estimated (the flight is too short)\n");
+          }
+          clock += buf;
         }
         PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
         if (o->threads >= 1) {
@@ -118,7 +128,8 @@ Command add_run_command(CLI::App& app) {
         if (tty) std::fprintf(stderr, "\n");
         RunOutputs outputs{o->report, o->plot, "evalt run: " + files.events.string(), {}};
         if (flight.clock) {
-          outputs.clock = ReportClock{flight.clock->offset_us, flight.clock->peak, flight.clock->quality};
+          const ClockAlignment& a = *flight.clock;
+          outputs.clock = ReportClock{a.offset_us, a.peak, a.quality, a.anchor_us, a.drift_ppm, a.drift_windows};
         }
         write_run_outputs(run, outputs);
         std::fputs(clock.c_str(), stdout);

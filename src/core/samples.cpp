@@ -1,5 +1,7 @@
 #include "evalt/core/samples.hpp"
 
+#include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "evalt/core/error.hpp"
@@ -23,6 +25,35 @@ void shift_times(FlightLogs& logs, std::int64_t offset_us) {
   shift_times(logs.imu, offset_us);
   shift_times(logs.telemetry, offset_us);
   shift_times(logs.truth, offset_us);
+}
+
+std::int64_t ClockMap::operator()(std::int64_t t) const {
+  if (!(std::abs(drift_ppm) <= 1000)) {
+    throw ConfigError("clock drift " + std::to_string(drift_ppm) + " ppm is out of range (at most 1000)");
+  }
+  if (drift_ppm == 0) return shifted_time(t, offset_us);
+  std::int64_t since = 0;
+  if (__builtin_sub_overflow(t, anchor_us, &since)) since = t < anchor_us ? INT64_MIN : INT64_MAX;
+  // |drift| <= 1e-3 keeps the product 1000 times inside the int64 range.
+  const auto drift = static_cast<std::int64_t>(std::llround(drift_ppm * 1e-6 * static_cast<double>(since)));
+  std::int64_t out = 0;
+  if (__builtin_add_overflow(t, offset_us, &out) || __builtin_add_overflow(out, drift, &out)) {
+    throw ConfigError("time offset " + std::to_string(offset_us) + " us and drift " + std::to_string(drift_ppm) +
+                      " ppm take timestamp " + std::to_string(t) + " us out of range");
+  }
+  return out;
+}
+
+void map_times(FlightLogs& logs, const ClockMap& clock) {
+  const auto check = [&](const auto& samples) {
+    if (!samples.empty()) clock(samples.front().t), clock(samples.back().t);
+  };
+  check(logs.imu);
+  check(logs.telemetry);
+  check(logs.truth);
+  map_times(logs.imu, clock);
+  map_times(logs.telemetry, clock);
+  map_times(logs.truth, clock);
 }
 
 }  // namespace evalt

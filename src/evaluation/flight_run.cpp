@@ -158,6 +158,9 @@ void write_run_outputs(const FlightRun& run, const RunOutputs& outputs) {
       settings["clock"] = {{"offset_us", outputs.clock->offset_us},
                            {"correlation", outputs.clock->correlation},
                            {"quality", outputs.clock->quality},
+                           {"anchor_us", outputs.clock->anchor_us},
+                           {"drift_ppm", outputs.clock->drift_ppm},
+                           {"drift_windows", outputs.clock->drift_windows},
                            {"method", "gps time, then gyro correlation"}};
     }
     f.write(report_json(run.metrics, settings.dump()));

@@ -15,7 +15,10 @@ namespace {
 std::vector<double> rate_magnitude(std::span<const ImuSample> log, std::int64_t shift_us, std::int64_t t0,
                                    std::int64_t step, std::size_t n) {
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
-  std::size_t j = 0;
+  // Start at the last sample at or before t0: a window late in a long log need not walk it all.
+  const auto after = std::upper_bound(log.begin(), log.end(), t0 - shift_us,
+                                      [](std::int64_t t, const ImuSample& s) { return t < s.t; });
+  std::size_t j = after == log.begin() ? 0 : static_cast<std::size_t>(after - log.begin()) - 1;
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t t = t0 + static_cast<std::int64_t>(i) * step;
     while (j + 1 < log.size() && log[j + 1].t + shift_us <= t) ++j;
@@ -36,24 +39,17 @@ std::vector<double> changes(const std::vector<double>& v, std::size_t lag) {
   return out;
 }
 
-}  // namespace
+/// One correlation of `other` (shifted by `guess_us`) against `reference` on the grid
+/// [lo, hi) of the reference's clock, over lags within `search_us`.
+struct Correlation {
+  std::int64_t offset_us = 0;
+  double peak = 0, next_peak = -1;
+  bool at_edge = false;  ///< the best lag is the last one tried: the peak may lie beyond
+};
 
-ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
-                                 std::int64_t guess_us, const ClockAlignmentConfig& config) {
-  if (config.search_us <= 0 || config.step_us <= 0 || config.max_span_us <= config.step_us || config.change_us <= 0) {
-    throw ConfigError("align_gyro_clocks: search_us, step_us, change_us and max_span_us must be > 0");
-  }
-  if (reference.size() < 2 || other.size() < 2) throw ConfigError("align_gyro_clocks: a gyro log is empty");
-  // The reference's grid covers the overlap with `other` at the guess, trimmed by the search so
-  // that every offset tried still overlaps.
-  const std::int64_t lo = std::max(reference.front().t, other.front().t + guess_us + config.search_us);
-  const std::int64_t hi =
-      std::min({reference.back().t, other.back().t + guess_us - config.search_us, lo + config.max_span_us});
-  const std::int64_t lags = config.search_us / config.step_us;
-  if (hi - lo < 4 * config.search_us || hi - lo < 1000 * config.step_us) {
-    throw ConfigError("align_gyro_clocks: the gyro logs overlap too little (" + std::to_string((hi - lo) / 1000) +
-                      " ms) to find the clock offset within +-" + std::to_string(config.search_us / 1000) + " ms");
-  }
+Correlation correlate(std::span<const ImuSample> reference, std::span<const ImuSample> other, std::int64_t guess_us,
+                      const ClockAlignmentConfig& config, std::int64_t search_us, std::int64_t lo, std::int64_t hi) {
+  const std::int64_t lags = search_us / config.step_us;
   const auto n = static_cast<std::size_t>((hi - lo) / config.step_us);
   // The rate of change of |gyro|: its slow swings (a turn, a periodic manoeuvre) would give
   // broad, repeating peaks; its changes align sharply.
@@ -82,11 +78,12 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
     score[static_cast<std::size_t>(k + lags)] = va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
   }
   const auto best = static_cast<std::int64_t>(std::max_element(score.begin(), score.end()) - score.begin());
-  ClockAlignment out;
+  Correlation out;
   out.peak = score[static_cast<std::size_t>(best)];
+  const auto size = static_cast<std::int64_t>(score.size());
+  out.at_edge = best == 0 || best + 1 == size;
   // The main peak's lobe runs down to the first minimum on each side (and at least
   // `peak_separation_us`); the next peak is the best score outside it.
-  const auto size = static_cast<std::int64_t>(score.size());
   const std::int64_t apart = config.peak_separation_us / config.step_us;
   std::int64_t left = best, right = best;
   while (left > 0 &&
@@ -95,12 +92,11 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
   while (right + 1 < size &&
          (score[static_cast<std::size_t>(right + 1)] <= score[static_cast<std::size_t>(right)] || right - best < apart))
     ++right;
-  out.next_peak = -1;
   for (std::int64_t i = 0; i < size; ++i) {
     if (i < left || i > right) out.next_peak = std::max(out.next_peak, score[static_cast<std::size_t>(i)]);
   }
   double frac = 0;
-  if (best > 0 && best + 1 < static_cast<std::int64_t>(score.size())) {
+  if (!out.at_edge) {
     const double a = score[static_cast<std::size_t>(best - 1)], b = out.peak,
                  c = score[static_cast<std::size_t>(best + 1)];
     const double d = a - 2 * b + c;
@@ -108,8 +104,109 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
   }
   const double lag_steps = static_cast<double>(best - lags) + frac;
   out.offset_us = guess_us + std::llround(lag_steps * static_cast<double>(config.step_us));
+  return out;
+}
+
+/// One window's offset, at its centre on `other`'s clock, both relative to the global result.
+struct WindowOffset {
+  double centre_us, offset_us;
+};
+
+/// Fits offset = a + b (centre - mean centre) through `windows`, dropping the worst one while
+/// it lies far from the line (a window fooled by a repeated manoeuvre). Leaves `out` alone
+/// when too few windows, or too short a span of them, remain.
+void fit_drift(std::vector<WindowOffset> windows, const ClockAlignmentConfig& config, ClockAlignment& out) {
+  while (windows.size() >= 3) {
+    double mx = 0, my = 0;
+    for (const auto& w : windows) mx += w.centre_us, my += w.offset_us;
+    mx /= static_cast<double>(windows.size());
+    my /= static_cast<double>(windows.size());
+    double sxx = 0, sxy = 0;
+    for (const auto& w : windows) {
+      sxx += (w.centre_us - mx) * (w.centre_us - mx);
+      sxy += (w.centre_us - mx) * (w.offset_us - my);
+    }
+    const double slope = sxx > 0 ? sxy / sxx : 0.0;
+    std::vector<double> residual(windows.size());
+    for (std::size_t i = 0; i < windows.size(); ++i) {
+      residual[i] = std::abs(windows[i].offset_us - (my + slope * (windows[i].centre_us - mx)));
+    }
+    std::vector<double> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const auto worst = static_cast<std::size_t>(std::max_element(residual.begin(), residual.end()) - residual.begin());
+    // A window is a step (1 ms) wide at worst; beyond that, an outlier is many medians away.
+    if (residual[worst] > std::max(static_cast<double>(config.step_us), 6 * median)) {
+      windows.erase(windows.begin() + static_cast<std::ptrdiff_t>(worst));
+      continue;
+    }
+    const auto [lo, hi] = std::minmax_element(windows.begin(), windows.end(),
+                                              [](const auto& a, const auto& b) { return a.centre_us < b.centre_us; });
+    if (hi->centre_us - lo->centre_us < static_cast<double>(config.min_drift_span_us) ||
+        !(std::abs(slope) * 1e6 <= 1000)) {
+      return;
+    }
+    out.anchor_us += std::llround(mx);
+    out.offset_us += std::llround(my);
+    out.drift_ppm = slope * 1e6;
+    out.drift_windows = static_cast<int>(windows.size());
+    out.residual_us = residual[worst];
+    return;
+  }
+}
+
+}  // namespace
+
+ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
+                                 std::int64_t guess_us, const ClockAlignmentConfig& config) {
+  if (config.search_us <= 0 || config.step_us <= 0 || config.max_span_us <= config.step_us || config.change_us <= 0 ||
+      config.drift_window_us <= 0 || config.drift_search_us <= 0) {
+    throw ConfigError(
+        "align_gyro_clocks: search_us, step_us, change_us, max_span_us and the drift's window and search must be > 0");
+  }
+  if (reference.size() < 2 || other.size() < 2) throw ConfigError("align_gyro_clocks: a gyro log is empty");
+  // The reference's grid covers the overlap with `other` at the guess, trimmed by the search so
+  // that every offset tried still overlaps.
+  const std::int64_t lo = std::max(reference.front().t, other.front().t + guess_us + config.search_us);
+  const std::int64_t hi =
+      std::min({reference.back().t, other.back().t + guess_us - config.search_us, lo + config.max_span_us});
+  if (hi - lo < 4 * config.search_us || hi - lo < 1000 * config.step_us) {
+    throw ConfigError("align_gyro_clocks: the gyro logs overlap too little (" + std::to_string((hi - lo) / 1000) +
+                      " ms) to find the clock offset within +-" + std::to_string(config.search_us / 1000) + " ms");
+  }
+  const Correlation global = correlate(reference, other, guess_us, config, config.search_us, lo, hi);
+  ClockAlignment out;
+  out.offset_us = global.offset_us;
+  out.anchor_us = lo + (hi - lo) / 2 - global.offset_us;
+  out.peak = global.peak;
+  out.next_peak = global.next_peak;
   out.quality = out.next_peak > 0 ? out.peak / out.next_peak : (out.peak > 0 ? 1e9 : 0.0);
   out.ambiguous = !(out.peak >= config.min_peak) || !(out.quality >= config.min_peak_ratio);
+  if (out.ambiguous) return out;
+
+  // The drift: windows along the whole overlap, each searched near its neighbour's offset
+  // (a few ms apart at most: 100 ppm over 20 s is 2 ms).
+  const std::int64_t first = std::max(reference.front().t, other.front().t + out.offset_us);
+  const std::int64_t last = std::min(reference.back().t, other.back().t + out.offset_us);
+  const std::int64_t count = (last - first) / config.drift_window_us;
+  if (count < 3 || (count - 1) * config.drift_window_us < config.min_drift_span_us) return out;
+  std::vector<WindowOffset> windows;
+  std::int64_t guess = out.offset_us;
+  for (std::int64_t i = 0; i < count; ++i) {
+    const std::int64_t wlo =
+        std::max(first + i * config.drift_window_us, other.front().t + guess + config.drift_search_us);
+    const std::int64_t whi =
+        std::min(first + (i + 1) * config.drift_window_us, other.back().t + guess - config.drift_search_us);
+    if (whi - wlo < config.drift_window_us / 2 || whi - wlo < 1000 * config.step_us) continue;
+    const Correlation w = correlate(reference, other, guess, config, config.drift_search_us, wlo, whi);
+    if (w.at_edge || !(w.peak >= config.min_peak)) continue;
+    // Relative to the global result: absolute clock readings (1.6e15 us since 1970) summed
+    // in doubles would lose the microseconds.
+    const std::int64_t centre = wlo + (whi - wlo) / 2 - w.offset_us;
+    windows.push_back({static_cast<double>(centre - out.anchor_us), static_cast<double>(w.offset_us - out.offset_us)});
+    guess = w.offset_us;
+  }
+  fit_drift(std::move(windows), config, out);
   return out;
 }
 

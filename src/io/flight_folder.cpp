@@ -70,21 +70,21 @@ SampleSpan span_of(const std::vector<Sample>& samples) {
 /// check it (constant memory) and then streamed; a pipe can be read only once, so it is read
 /// into memory.
 template <class Sample>
-std::unique_ptr<SampleSource<Sample>> open_sample_csv(const fs::path& path, std::int64_t offset_us, SampleSpan& span) {
+std::unique_ptr<SampleSource<Sample>> open_sample_csv(const fs::path& path, const ClockMap& clock, SampleSpan& span) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    SampleCsvReader<Sample> csv(path, offset_us);
+    SampleCsvReader<Sample> csv(path, clock);
     std::vector<Sample> all = read_all(csv);
     span = span_of(all);
     return std::make_unique<SampleVectorSource<Sample>>(std::move(all));
   }
-  SampleCsvReader<Sample> csv(path, offset_us);
+  SampleCsvReader<Sample> csv(path, clock);
   span = {};
   while (const Sample* s = csv.next()) {
     if (span.samples++ == 0) span.first_t = s->t;
     span.last_t = s->t;
   }
-  return std::make_unique<SampleCsvReader<Sample>>(path, offset_us);
+  return std::make_unique<SampleCsvReader<Sample>>(path, clock);
 }
 
 }  // namespace
@@ -167,7 +167,7 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
   shift_times(camera_imu, -flight.camera.imu_time_shift_us);
 
   std::optional<UlogFlight> ulog;
-  std::int64_t offset = options.time_offset_us;
+  ClockMap clock{options.time_offset_us};
   if (!files.ulog.empty()) {
     ulog = read_ulog_flight(files.ulog, options.ulog);
     if (options.auto_time_offset) {
@@ -193,22 +193,23 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
                       a.peak, a.quality);
         throw InputError(name, std::string(buf) + ": give --time-offset-us");
       }
-      offset = a.offset_us;
+      clock = a.map();
       flight.clock = a;
     }
-    shift_times(ulog->logs, offset);
+    map_times(ulog->logs, clock);
   }
-  flight.time_offset_us = offset;
+  flight.time_offset_us = clock.offset_us;
 
   const std::string imu_name = !files.imu.empty()             ? files.imu.string()
                                : !camera_imu.empty() || !ulog ? files.events.string()
                                                               : files.ulog.string();
   if (!files.imu.empty()) {
-    const std::int64_t imu_offset = shifted_time(offset, -flight.camera.imu_time_shift_us);
-    flight.imu = open_sample_csv<ImuSample>(files.imu, imu_offset, flight.imu_span);
+    ClockMap imu_clock = clock;
+    imu_clock.offset_us = shifted_time(clock.offset_us, -flight.camera.imu_time_shift_us);
+    flight.imu = open_sample_csv<ImuSample>(files.imu, imu_clock, flight.imu_span);
   } else {
     std::vector<ImuSample> imu = !camera_imu.empty() || !ulog ? std::move(camera_imu) : std::move(ulog->logs.imu);
-    if (!ulog) shift_times(imu, offset);  // the contract's route: the offset applies to every log
+    if (!ulog) map_times(imu, clock);  // the contract's route: the offset applies to every log
     flight.imu_span = span_of(imu);
     flight.imu = std::make_unique<SampleVectorSource<ImuSample>>(std::move(imu));
   }
@@ -216,7 +217,7 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
 
   std::string telemetry_name = files.telemetry.string();
   if (!files.telemetry.empty()) {
-    flight.telemetry = open_sample_csv<TelemetrySample>(files.telemetry, offset, flight.telemetry_span);
+    flight.telemetry = open_sample_csv<TelemetrySample>(files.telemetry, clock, flight.telemetry_span);
   } else {
     telemetry_name = files.ulog.string();
     flight.telemetry_span = span_of(ulog->logs.telemetry);
@@ -224,7 +225,7 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
   }
   if (flight.telemetry_span.samples == 0) throw InputError(telemetry_name, "no telemetry samples");
   if (!files.truth.empty()) {
-    flight.truth = open_sample_csv<GroundTruthSample>(files.truth, offset, flight.truth_span);
+    flight.truth = open_sample_csv<GroundTruthSample>(files.truth, clock, flight.truth_span);
   } else if (ulog && !ulog->logs.truth.empty()) {
     flight.truth_span = span_of(ulog->logs.truth);
     flight.truth = std::make_unique<SampleVectorSource<GroundTruthSample>>(std::move(ulog->logs.truth));

@@ -72,13 +72,13 @@ void parse_row(HeaderedCsvReader& csv, GroundTruthSample& s) {
 }  // namespace
 
 template <class Sample>
-SampleCsvReader<Sample>::SampleCsvReader(const std::filesystem::path& path, std::int64_t offset_us)
-    : csv_(open_csv(path, static_cast<Sample*>(nullptr))), offset_us_(offset_us) {}
+SampleCsvReader<Sample>::SampleCsvReader(const std::filesystem::path& path, ClockMap clock)
+    : csv_(open_csv(path, static_cast<Sample*>(nullptr))), clock_(clock) {}
 
 template <class Sample>
 const Sample* SampleCsvReader<Sample>::next() {
   if (!csv_.next()) return nullptr;
-  sample_.t = shifted_time(csv_.time_us(0), offset_us_);
+  sample_.t = clock_(csv_.time_us(0));
   parse_row(csv_, sample_);
   return &sample_;
 }

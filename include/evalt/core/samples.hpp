@@ -51,6 +51,21 @@ std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us);
 /// Adds `offset_us` to every timestamp of the logs (another clock's offset to the events').
 /// Throws `ConfigError` (and changes nothing) when a timestamp would leave the int64 range.
 void shift_times(FlightLogs& logs, std::int64_t offset_us);
+
+/// One recorder's clock mapped onto the events': `t + offset_us + drift_ppm 1e-6 (t - anchor_us)`.
+/// Two recorders' oscillators differ by tens of ppm, and 20 ppm is 20 ms after 1,000 s: more
+/// than a slice's worth on a long flight, so one offset is not enough.
+struct ClockMap {
+  std::int64_t offset_us = 0;  ///< at `anchor_us`
+  double drift_ppm = 0;        ///< |drift| <= 1000: the map keeps the order of times
+  std::int64_t anchor_us = 0;  ///< on the mapped clock
+  /// Throws `ConfigError` when the result leaves the int64 range.
+  std::int64_t operator()(std::int64_t t) const;
+};
+/// Maps every timestamp of the logs through `clock`; throws `ConfigError` (and changes
+/// nothing) when one would leave the int64 range or the drift is out of range.
+void map_times(FlightLogs& logs, const ClockMap& clock);
+
 /// Throws like `shifted_time` when shifting the (time-ordered) `samples` would overflow: the
 /// two ends bound every sum.
 template <class Sample>
@@ -64,6 +79,13 @@ template <class Sample>
 void shift_times(std::vector<Sample>& samples, std::int64_t offset_us) {
   check_shift(samples, offset_us);
   for (auto& s : samples) s.t += offset_us;
+}
+/// The same for one log.
+template <class Sample>
+void map_times(std::vector<Sample>& samples, const ClockMap& clock) {
+  if (clock.drift_ppm == 0) return shift_times(samples, clock.offset_us);
+  if (!samples.empty()) clock(samples.front().t), clock(samples.back().t);  // the ends bound the rest
+  for (auto& s : samples) s.t = clock(s.t);
 }
 
 }  // namespace evalt

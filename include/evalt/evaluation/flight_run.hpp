@@ -58,8 +58,11 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, const Fligh
 /// (not given): the report's `clock`.
 struct ReportClock {
   std::int64_t offset_us = 0;
-  double correlation = 0;  ///< the gyros' correlation at the offset
-  double quality = 0;      ///< over the next peak
+  double correlation = 0;      ///< the gyros' correlation at the offset
+  double quality = 0;          ///< over the next peak
+  std::int64_t anchor_us = 0;  ///< where `offset_us` holds, on the log's clock
+  double drift_ppm = 0;        ///< the offset changes by this much per second of log time, us
+  int drift_windows = 0;       ///< windows the drift was fitted through; 0: not estimated
 };
 
 /// Where `write_run_outputs` puts a run's files; an empty path skips that file.

@@ -26,20 +26,37 @@ struct ClockAlignmentConfig {
   /// `peak_separation_us` to each side) by this factor.
   double min_peak_ratio = 1.2;
   std::int64_t peak_separation_us = 50'000;
+  /// The drift of one clock against the other: the overlap is cut into windows this long, each
+  /// correlated on its own near the offset found (within `drift_search_us` of its neighbour's),
+  /// and a line is fitted through their offsets, us.
+  std::int64_t drift_window_us = 20'000'000;
+  std::int64_t drift_search_us = 20'000;
+  /// The line is fitted only through at least 3 windows whose centres span this much: a
+  /// shorter flight gets one offset (20 ppm over 40 s is 0.8 ms), us.
+  std::int64_t min_drift_span_us = 40'000'000;
 };
 
 /// What align_gyro_clocks found.
 struct ClockAlignment {
-  std::int64_t offset_us = 0;  ///< add to `other`'s times to put them on `reference`'s clock
-  double peak = 0;             ///< the normalised correlation at the offset, -1..1
-  double next_peak = 0;        ///< the best correlation outside the peak's lobe
-  double quality = 0;          ///< peak / next_peak (higher is more certain)
-  bool ambiguous = true;       ///< the peak is too low, or another one is too close to it
+  /// Add to `other`'s times at `anchor_us` (on `other`'s clock) to put them on `reference`'s;
+  /// elsewhere `map()` adds the drift too.
+  std::int64_t offset_us = 0;
+  std::int64_t anchor_us = 0;
+  double drift_ppm = 0;    ///< how much faster `reference`'s clock runs; 0 when not estimated
+  int drift_windows = 0;   ///< windows the drift was fitted through (0: not estimated)
+  double residual_us = 0;  ///< the largest distance of a window's offset from the fitted line
+  double peak = 0;         ///< the normalised correlation at the offset, -1..1
+  double next_peak = 0;    ///< the best correlation outside the peak's lobe
+  double quality = 0;      ///< peak / next_peak (higher is more certain)
+  bool ambiguous = true;   ///< the peak is too low, or another one is too close to it
+  /// `other`'s clock onto `reference`'s.
+  ClockMap map() const { return {offset_us, drift_ppm, anchor_us}; }
 };
 
 /// Cross-correlates the change of |gyro| of `reference` and of `other` (shifted by `guess_us`, e.g. from GPS
 /// time) over offsets within `search_us` of the guess, on a `step_us` grid refined to a
-/// fraction of a step by a parabola through the peak. Both logs must be in time order. Throws
+/// fraction of a step by a parabola through the peak; then the drift, from windows along the
+/// whole overlap (see the config). Both logs must be in time order. Throws
 /// `ConfigError` for a bad config or when the logs do not overlap enough to correlate.
 ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
                                  std::int64_t guess_us, const ClockAlignmentConfig& config = {});

@@ -64,7 +64,8 @@ struct RecordedFlight {
   /// any, and that the telemetry covers them (it must not end before the first event or start
   /// after the last). Throws `InputError` naming the file.
   std::unique_ptr<EventSource> events;
-  /// The offset added to the sensor logs' times (a PX4 log's included), us.
+  /// The offset added to the sensor logs' times (a PX4 log's included), us; where `clock`
+  /// found a drift too, the offset at its anchor.
   std::int64_t time_offset_us = 0;
   /// How the offset was found, with `FlightReadOptions::auto_time_offset`.
   std::optional<ClockAlignment> clock;

@@ -21,21 +21,21 @@
 namespace evalt {
 
 /// Streams one of the files below a row at a time, in constant memory (`Sample`:
-/// `ImuSample`, `TelemetrySample` or `GroundTruthSample`), adding `offset_us` (another clock's
-/// offset to the events') to every timestamp.
+/// `ImuSample`, `TelemetrySample` or `GroundTruthSample`), mapping every timestamp through
+/// `clock` (another recorder's clock onto the events').
 template <class Sample>
 class SampleCsvReader final : public SampleSource<Sample> {
 public:
   /// Opens `path` and reads its header. Throws `InputError`.
-  explicit SampleCsvReader(const std::filesystem::path& path, std::int64_t offset_us = 0);
+  explicit SampleCsvReader(const std::filesystem::path& path, ClockMap clock = {});
   /// The next row; nullptr at the end. Throws `InputError` at a bad row, `ConfigError` when
-  /// the offset takes a timestamp out of the int64 range.
+  /// the clock map takes a timestamp out of the int64 range.
   const Sample* next() override;
   const std::string& name() const noexcept { return csv_.name(); }
 
 private:
   HeaderedCsvReader csv_;
-  std::int64_t offset_us_;
+  ClockMap clock_;
   Sample sample_{};
 };
 extern template class SampleCsvReader<ImuSample>;
