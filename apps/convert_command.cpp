@@ -11,6 +11,7 @@
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/sample_csv.hpp"
 #include "evalt/io/ulog_flight.hpp"
+#include "ulog_options.hpp"
 
 namespace evalt::app {
 
@@ -20,28 +21,11 @@ struct ConvertOptions {
   std::string in, out;
   EventFileConversion conversion;
   int width = 0, height = 0;
-  UlogMapping ulog;
-  std::string truth = "auto";
-  double ground_alt_m = 0;
+  UlogOptions ulog;
 };
 
-UlogTruthSource parse_truth(const std::string& s) {
-  for (const auto t :
-       {UlogTruthSource::automatic, UlogTruthSource::rtk, UlogTruthSource::lidar, UlogTruthSource::none}) {
-    if (s == to_string(t) || (s == "auto" && t == UlogTruthSource::automatic)) return t;
-  }
-  throw ConfigError("--truth must be auto, rtk, lidar or none, not '" + s + "'");
-}
-
-void convert_ulog(const ConvertOptions& o, bool ground_given) {
-  UlogMapping mapping = o.ulog;
-  mapping.truth = parse_truth(o.truth);
-  check_range("--instance", mapping.instance, 0, 255);
-  check_range("--min-rtk-fix", mapping.min_rtk_fix, 0, 255);
-  if (ground_given) {
-    check_range("--ground-alt-m", o.ground_alt_m, -1e4, 1e5);
-    mapping.ground_alt_m = o.ground_alt_m;
-  }
+void convert_ulog(const ConvertOptions& o, const CLI::App& cli) {
+  const UlogMapping mapping = ulog_mapping(o.ulog, cli);
   namespace fs = std::filesystem;
   const fs::path dir = o.out;
   std::error_code ec;
@@ -97,26 +81,13 @@ Command add_convert_command(CLI::App& app) {
                 "AEDAT4 input: convert what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
   cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
-  cli->add_option("--instance", o->ulog.instance, "ULog: the multi-instance id of every topic read")
-      ->capture_default_str();
-  cli->add_option("--imu-topic", o->ulog.imu_topic, "ULog: sensor_combined or vehicle_angular_velocity")
-      ->capture_default_str();
-  cli->add_option("--attitude-topic", o->ulog.attitude_topic, "ULog: quaternion q[4], body FRD to NED")
-      ->capture_default_str();
-  cli->add_option("--airspeed-topic", o->ulog.airspeed_topic, "ULog: the airspeed's topic")->capture_default_str();
-  cli->add_option("--airspeed-field", o->ulog.airspeed_field, "ULog: the airspeed's field")->capture_default_str();
-  cli->add_option("--groundspeed-topic", o->ulog.groundspeed_topic, "ULog: vx, vy give the ground speed")
-      ->capture_default_str();
-  cli->add_option("--truth", o->truth, "ULog: ground truth from auto, rtk, lidar or none")->capture_default_str();
-  cli->add_option("--min-rtk-fix", o->ulog.min_rtk_fix, "ULog: the least GPS fix type taken as RTK (5 float, 6 fixed)")
-      ->capture_default_str();
-  cli->add_option("--ground-alt-m", o->ground_alt_m,
-                  "ULog: the ground's altitude above mean sea level for RTK truth (default: home_position)");
+  add_ulog_options(*cli, o->ulog);
   return {cli, [o, cli] {
             if (is_ulog_path(o->in)) {
-              convert_ulog(*o, cli->count("--ground-alt-m") > 0);
+              convert_ulog(*o, *cli);
               return;
             }
+            ulog_mapping(o->ulog, *cli, false);  // a ULog option on events would be ignored
             const bool width = cli->count("--width") > 0, height = cli->count("--height") > 0;
             if (width != height) throw ConfigError("give both --width and --height, or neither");
             if (width) {

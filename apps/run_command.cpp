@@ -14,6 +14,7 @@
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/report.hpp"
 #include "evalt/io/flight_folder.hpp"
+#include "ulog_options.hpp"
 
 namespace evalt::app {
 
@@ -28,6 +29,7 @@ Command add_run_command(CLI::App& app) {
     bool salvage = false;
     double tilt_deg = 0;
     std::string time_offset;
+    UlogOptions ulog;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
@@ -60,6 +62,7 @@ Command add_run_command(CLI::App& app) {
                 "AEDAT4 events: run on what is whole of a truncated or damaged file (a warning says how much)");
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
+  add_ulog_options(*cli, o->ulog);
   return {
       cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);
@@ -89,6 +92,7 @@ Command add_run_command(CLI::App& app) {
         read.auto_time_offset = o->time_offset == "auto";
         read.events = std::move(events);
         read.tilt_deg = tilt;
+        read.ulog = ulog_mapping(o->ulog, *cli, !files.ulog.empty());
         RecordedFlight flight = read_flight(files, std::move(read));
         std::string clock;
         if (flight.clock) {

@@ -21,12 +21,14 @@ constexpr int downward_facing = 25;  // PX4's ROTATION_DOWNWARD_FACING
 struct Series {
   std::vector<std::pair<std::int64_t, double>> points;
 
-  std::optional<double> at(std::int64_t t) const {
+  /// Linear between the samples around `t`, unless they are more than `max_gap_us` apart.
+  std::optional<double> at(std::int64_t t, std::int64_t max_gap_us) const {
     if (points.empty() || t < points.front().first || t > points.back().first) return std::nullopt;
     const auto it =
         std::lower_bound(points.begin(), points.end(), t, [](const auto& p, std::int64_t v) { return p.first < v; });
     if (it->first == t || it == points.begin()) return it->second;
     const auto& a = *std::prev(it);
+    if (it->first - a.first > max_gap_us) return std::nullopt;
     const double f = static_cast<double>(t - a.first) / static_cast<double>(it->first - a.first);
     return a.second + f * (it->second - a.second);
   }
@@ -256,9 +258,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   if (attitude.empty()) throw InputError(source, "no '" + mapping.attitude_topic + "' samples for the attitude");
 
   for (const Attitude& a : attitude) {
-    const auto v = airspeed.at(a.t);
+    const auto v = airspeed.at(a.t, mapping.max_gap_us);
     if (!v) continue;
-    out.logs.telemetry.push_back({a.t, *v, a.roll, a.pitch, a.yaw, groundspeed.at(a.t)});
+    out.logs.telemetry.push_back({a.t, *v, a.roll, a.pitch, a.yaw, groundspeed.at(a.t, mapping.max_gap_us)});
   }
 
   UlogTruthSource truth = mapping.truth;

@@ -69,6 +69,10 @@ execute_process(COMMAND head -c 700001 ${ULOG} OUTPUT_FILE ${WORK}/cut.ulg)
 expect_run(info_ulog_cut 0 "topics:" "warning: .*cut.ulg: log cut off: read to its last whole message; byte [0-9]+: the log ends" info ${WORK}/cut.ulg)
 expect_run(convert_ulog_gps_as_truth 0 "62 ground-truth samples \\(truth: rtk; 62 of 62" "" convert ${ULOG} ${WORK}/px4b --truth rtk --min-rtk-fix 3)
 expect_run(convert_ulog_bad_truth 2 "" "--truth must be auto, rtk, lidar or none" convert ${ULOG} ${WORK}/px4c --truth gps)
+# Every topic of the mapping can be renamed; a mapping option without a log is refused, not ignored.
+expect_run(convert_ulog_gps_topic 2 "" "none of the 0 'vehicle_gps_nope' samples has an RTK fix" convert ${ULOG} ${WORK}/px4d --truth rtk --min-rtk-fix 3 --gps-topic vehicle_gps_nope)
+expect_run(convert_ulog_lidar_topic 2 "" "no downward 'range_nope' range" convert ${ULOG} ${WORK}/px4e --truth lidar --lidar-topic range_nope)
+expect_run(convert_events_with_ulog_option 2 "" "--home-topic is for a PX4 log, and none is given" convert ${WORK}/good.csv ${WORK}/h.csv --home-topic home)
 
 # AEDAT4: convert CSV -> AEDAT4 -> CSV keeps the events exactly; info reads the table.
 expect_run(convert_to_aedat4 0 "" "" convert ${WORK}/good.csv ${WORK}/good.aedat4 --width 16 --height 8)

@@ -80,6 +80,21 @@ endif()
 run_ok(run_files run --events ${WORK}/flight/events.aedat4 --imu ${WORK}/flight/imu.csv --telemetry ${WORK}/flight/telemetry.csv
        --camera ${WORK}/flight/camera.yaml --config ${DATA}/config.yaml --threads 2)
 
+# Recorded the real way: a PX4 log on the autopilot's clock, 3.217 s ahead and 20 ppm fast;
+# --time-offset auto finds the offset (13 s: too short for the drift) and reports it.
+run_ok(simulate_px4 simulate --out ${WORK}/px4 --scenario mission --duration 13 --width 80 --height 60 --seed 5
+       --px4-log --px4-boot-us 4217000 --px4-drift-ppm 20)
+run_ok(run_ulog run --events ${WORK}/px4/events.aedat4 --ulog ${WORK}/px4/flight.ulg --camera ${WORK}/px4/camera.yaml
+       --time-offset auto --report ${WORK}/px4_report.json)
+if(NOT last_out MATCHES "clock      offset -321[67][0-9][0-9][0-9] us \\(GPS time, then the gyros" OR
+   NOT last_out MATCHES "clock      drift not estimated")
+  message(SEND_ERROR "run --ulog --time-offset auto printed:\n${last_out}")
+endif()
+file(READ ${WORK}/px4_report.json px4_report)
+if(NOT px4_report MATCHES "\"clock\": {[ \n]*\"offset_us\": -321[67][0-9]+,.*\"drift_windows\": 0,")
+  message(SEND_ERROR "the report's settings.clock:\n${px4_report}")
+endif()
+
 # The throughput harness on the tiny flight, small rates: its JSON has the contract's keys.
 run_ok(bench bench --flight ${DATA}/flight-tiny --rates 1,3 --windows 20 --threads 1 --slices 5 --max-rate 4 --json ${WORK}/bench.json)
 file(READ ${WORK}/bench.json bench_json)

@@ -456,6 +456,30 @@ TEST(Ulog, TheMappingSkipsWhatIsNoRotationAndReadsRecentGpsAltitudes) {
             std::string::npos);
 }
 
+TEST(Ulog, AirspeedIsNotInterpolatedAcrossADropout) {
+  // Attitude every 100 ms for 10 s, airspeed the same but for a 6 s dropout.
+  test::UlogBuilder b;
+  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
+  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
+  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
+  for (std::uint64_t k = 0; k <= 100; ++k) {
+    const std::uint64_t t = 1'000'000 + 100'000 * k;
+    b.data(0, u64(t) + bytes_of(1.0f) + bytes_of(0.0f) + bytes_of(0.0f) + bytes_of(0.0f));
+    if (k <= 20 || k >= 81) b.data(1, u64(t) + bytes_of(20.0f));
+    b.data(2, u64(t) + std::string(24, '\0'));
+  }
+  test::TempDir dir;
+  b.write(dir / "gap.ulg");
+  const UlogFlight flight = read_ulog_flight(dir / "gap.ulg");
+  ASSERT_EQ(flight.logs.telemetry.size(), 21u + 20u);  // the 60 attitudes inside the dropout have no airspeed
+  EXPECT_EQ(flight.logs.telemetry[20].t, 3'000'000);
+  EXPECT_EQ(flight.logs.telemetry[21].t, 9'100'000);
+  UlogMapping bridging;
+  bridging.max_gap_us = 7'000'000;
+  EXPECT_EQ(read_ulog_flight(dir / "gap.ulg", bridging).logs.telemetry.size(), 101u);
+}
+
 TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
   const auto base = [] {
     test::UlogBuilder b;

@@ -33,6 +33,10 @@ struct UlogMapping {
   std::string airspeed_topic = "airspeed_validated";         ///< interpolated linearly
   std::string airspeed_field = "true_airspeed_m_s";          ///< true airspeed, m/s
   std::string groundspeed_topic = "vehicle_local_position";  ///< |(vx, vy)|, m/s; optional
+  /// Airspeed and ground speed are interpolated between samples at most this far apart: across
+  /// a longer dropout the telemetry has a gap too, as the log does, instead of a guess. Logging
+  /// profiles write airspeed as rarely as every 2 s, us.
+  std::int64_t max_gap_us = 5'000'000;
   /// `sensor_combined` (`gyro_rad[3]`, `accelerometer_m_s2[3]`) or `vehicle_angular_velocity`
   /// (`xyz[3]`, no accelerometer: 0), body FRD.
   std::string imu_topic = "sensor_combined";
