@@ -98,6 +98,26 @@ std::string escaped(std::string_view text) {
   return out;
 }
 
+/// A mapping's topic: `name`, or `name:N` for multi-instance id N (a ULog topic name holds no
+/// ':', its format message uses it as the separator).
+struct TopicRef {
+  std::string name;
+  int instance = 0;
+  bool matches(const UlogSubscription& s) const { return s.multi_id == instance && s.topic == name; }
+  std::string text() const { return "'" + name + "' (instance " + std::to_string(instance) + ")"; }
+};
+
+TopicRef topic_ref(const std::string& spec, int instance) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) return {spec, instance};
+  const std::string id = spec.substr(colon + 1);
+  if (colon == 0 || id.empty() || id.size() > 3 || id.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(id) > 255) {
+    throw ConfigError("ULog topic '" + spec + "': give a name, or name:N with the instance N in 0..255");
+  }
+  return {spec.substr(0, colon), std::stoi(id)};
+}
+
 }  // namespace
 
 std::string_view to_string(UlogTruthSource s) noexcept {
@@ -142,22 +162,28 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     }
     return out;
   };
+  const TopicRef attitude_topic = topic_ref(mapping.attitude_topic, mapping.instance),
+                 airspeed_topic = topic_ref(mapping.airspeed_topic, mapping.instance),
+                 groundspeed_topic = topic_ref(mapping.groundspeed_topic, mapping.instance),
+                 imu_topic = topic_ref(mapping.imu_topic, mapping.instance),
+                 gps_topic = topic_ref(mapping.gps_topic, mapping.instance),
+                 home_topic = topic_ref(mapping.home_topic, mapping.instance),
+                 lidar_topic = topic_ref(mapping.lidar_topic, mapping.instance);
   const auto role_for = [&](const UlogSubscription& s) -> std::optional<Role> {
-    if (s.multi_id != mapping.instance) return std::nullopt;
-    if (s.topic == mapping.attitude_topic) {
+    if (attitude_topic.matches(s)) {
       return Role{
           Role::attitude,
           {&need(s, "q[0]", source), &need(s, "q[1]", source), &need(s, "q[2]", source), &need(s, "q[3]", source)}};
     }
-    if (s.topic == mapping.airspeed_topic) {
+    if (airspeed_topic.matches(s)) {
       airspeed_seen = true;
       return Role{Role::airspeed, {&need(s, mapping.airspeed_field, source)}};
     }
-    if (s.topic == mapping.groundspeed_topic) {
+    if (groundspeed_topic.matches(s)) {
       if (auto f = optional_fields(s, {"vx", "vy"}, false)) return Role{Role::groundspeed, *f};
       return std::nullopt;
     }
-    if (s.topic == mapping.imu_topic) {
+    if (imu_topic.matches(s)) {
       imu_seen = true;
       if (s.format->find("gyro_rad[0]") != nullptr) {
         return Role{Role::imu,
@@ -168,7 +194,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       return Role{Role::imu, {&need(s, "xyz[0]", source), &need(s, "xyz[1]", source), &need(s, "xyz[2]", source)}};
     }
     const bool explicit_truth = mapping.truth != UlogTruthSource::automatic;
-    if (s.topic == mapping.gps_topic) {
+    if (gps_topic.matches(s)) {
       // PX4 before v1.15 logs `alt` (int32, mm), later `altitude_msl_m` (float64, m). GPS time
       // is read whatever the truth.
       Role gps{Role::gps, {}, nullptr, 1e-3, s.format->find("time_utc_usec")};
@@ -181,11 +207,11 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       }
       return gps;
     }
-    if (want_rtk && s.topic == mapping.home_topic) {
+    if (want_rtk && home_topic.matches(s)) {
       if (auto f = optional_fields(s, {"alt"}, false)) return Role{Role::home, *f};
       return std::nullopt;
     }
-    if (want_lidar && s.topic == mapping.lidar_topic) {
+    if (want_lidar && lidar_topic.matches(s)) {
       if (auto f = optional_fields(s, {"current_distance"}, explicit_truth)) {
         return Role{Role::lidar, *f, s.format->find("orientation")};
       }
@@ -248,14 +274,11 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   out.out_of_order = reader.out_of_order_messages();
   out.utc_offset_us = median(std::move(utc_offsets));
   out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
-  if (!imu_seen)
-    throw InputError(
-        source, "no topic '" + mapping.imu_topic + "' (instance " + std::to_string(mapping.instance) + ") for the IMU");
+  if (!imu_seen) throw InputError(source, "no topic " + imu_topic.text() + " for the IMU");
   if (!airspeed_seen) {
-    throw InputError(source, "no topic '" + mapping.airspeed_topic + "' (instance " + std::to_string(mapping.instance) +
-                                 ") for the airspeed");
+    throw InputError(source, "no topic " + airspeed_topic.text() + " for the airspeed");
   }
-  if (attitude.empty()) throw InputError(source, "no '" + mapping.attitude_topic + "' samples for the attitude");
+  if (attitude.empty()) throw InputError(source, "no " + attitude_topic.text() + " samples for the attitude");
 
   for (const Attitude& a : attitude) {
     const auto v = airspeed.at(a.t, mapping.max_gap_us);
@@ -266,11 +289,11 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   UlogTruthSource truth = mapping.truth;
   if (truth == UlogTruthSource::rtk && rtk_alt_m.empty()) {
     throw InputError(source, "RTK truth asked for, but none of the " + std::to_string(out.gps_samples) + " '" +
-                                 mapping.gps_topic +
+                                 gps_topic.name +
                                  "' samples has an RTK fix (fix type >= " + std::to_string(mapping.min_rtk_fix) + ")");
   }
   if (truth == UlogTruthSource::lidar && lidar_m.empty()) {
-    throw InputError(source, "lidar truth asked for, but the log has no downward '" + mapping.lidar_topic + "' range");
+    throw InputError(source, "lidar truth asked for, but the log has no downward '" + lidar_topic.name + "' range");
   }
   if (truth == UlogTruthSource::automatic) {
     truth = !rtk_alt_m.empty() ? UlogTruthSource::rtk
@@ -282,8 +305,8 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     out.ground_alt_m = mapping.ground_alt_m;
     if (!out.ground_alt_m && !home.points.empty()) out.ground_alt_m = home.points.front().second;
     if (!out.ground_alt_m) {
-      throw ConfigError(source + ": RTK ground truth needs the ground's altitude: the log has no '" +
-                        mapping.home_topic + "'; give it (--ground-alt-m)");
+      throw ConfigError(source + ": RTK ground truth needs the ground's altitude: the log has no '" + home_topic.name +
+                        "'; give it (--ground-alt-m)");
     }
     for (const auto& [t, alt] : rtk_alt_m) out.logs.truth.push_back({t, alt - *out.ground_alt_m, {}});
   } else if (truth == UlogTruthSource::lidar) {

@@ -480,6 +480,42 @@ TEST(Ulog, AirspeedIsNotInterpolatedAcrossADropout) {
   EXPECT_EQ(read_ulog_flight(dir / "gap.ulg", bridging).logs.telemetry.size(), 101u);
 }
 
+TEST(Ulog, EachTopicOfTheMappingCanNameItsInstance) {
+  // Two airspeed sensors (instances 0 and 1), one attitude and one IMU (instance 0).
+  test::UlogBuilder b;
+  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
+  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
+  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
+  b.subscribe(3, 1, "airspeed_validated");
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    const std::uint64_t t = 1'000'000 + 100'000 * k;
+    b.data(0, u64(t) + bytes_of(1.0f) + bytes_of(0.0f) + bytes_of(0.0f) + bytes_of(0.0f));
+    b.data(1, u64(t) + bytes_of(20.0f));
+    b.data(3, u64(t) + bytes_of(30.0f));
+    b.data(2, u64(t) + std::string(24, '\0'));
+  }
+  test::TempDir dir;
+  b.write(dir / "two.ulg");
+  EXPECT_EQ(read_ulog_flight(dir / "two.ulg").logs.telemetry.at(2).airspeed, 20.0);
+  UlogMapping second;
+  second.airspeed_topic = "airspeed_validated:1";
+  const UlogFlight flight = read_ulog_flight(dir / "two.ulg", second);
+  ASSERT_EQ(flight.logs.telemetry.size(), 5u);
+  EXPECT_EQ(flight.logs.telemetry[2].airspeed, 30.0);
+  EXPECT_EQ(flight.logs.imu.size(), 5u);  // the others still instance 0
+  UlogMapping all_second;
+  all_second.instance = 1;
+  EXPECT_NE(test::error_of([&] {
+              read_ulog_flight(dir / "two.ulg", all_second);
+            }).find("no topic 'sensor_combined' (instance 1) for the IMU"),
+            std::string::npos);
+  for (const char* bad : {"airspeed_validated:", "airspeed_validated:256", "airspeed_validated:x", ":1"}) {
+    second.airspeed_topic = bad;
+    EXPECT_THROW(read_ulog_flight(dir / "two.ulg", second), ConfigError) << bad;
+  }
+}
+
 TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
   const auto base = [] {
     test::UlogBuilder b;

@@ -27,7 +27,9 @@ std::string_view to_string(UlogTruthSource s) noexcept;
 
 /// Which topics and fields give evalt's samples (PX4's names since v1.12), each overridable.
 struct UlogMapping {
-  int instance = 0;  ///< the multi-instance id read for every topic
+  /// The multi-instance id read for every topic, unless a topic below is given as `name:N`
+  /// (e.g. `airspeed_validated:1` for a second airspeed sensor).
+  int instance = 0;
   /// Telemetry rows at the attitude's times, within the airspeed's time span.
   std::string attitude_topic = "vehicle_attitude";           ///< `q[0..3]`: w, x, y, z, body FRD to NED
   std::string airspeed_topic = "airspeed_validated";         ///< interpolated linearly
