@@ -58,10 +58,7 @@ void convert_ulog(const ConvertOptions& o, const CLI::App& cli) {
       std::string(to_string(flight.truth_source)).c_str(), static_cast<long long>(flight.rtk_samples),
       static_cast<long long>(flight.gps_samples));
   if (removed_truth) std::printf("%s: removed the rtk.csv that was there (this log gives no truth)\n", o.out.c_str());
-  if (flight.out_of_order > 0) {
-    warn(o.in, std::to_string(flight.out_of_order) + " data messages skipped: their time ran back within their topic");
-  }
-  if (!flight.truncation.empty()) warn(o.in, "log cut off: read to its last whole message; " + flight.truncation);
+  for (const std::string& w : ulog_warnings(flight)) warn(o.in, w);
 }
 
 }  // namespace

@@ -138,6 +138,7 @@ Command add_run_command(CLI::App& app) {
         write_run_outputs(run, outputs);
         std::fputs(clock.c_str(), stdout);
         std::fputs(summary_text(run.metrics).c_str(), stdout);
+        for (const auto& [file, message] : flight.warnings) warn(file, message);
         if (!salvaged.empty()) warn(files.events.string(), salvaged);
       }};
 }

@@ -170,6 +170,7 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
   ClockMap clock{options.time_offset_us};
   if (!files.ulog.empty()) {
     ulog = read_ulog_flight(files.ulog, options.ulog);
+    for (std::string& w : ulog_warnings(*ulog)) flight.warnings.emplace_back(files.ulog.string(), std::move(w));
     if (options.auto_time_offset) {
       const std::string name = files.ulog.string();
       if (!ulog->utc_offset_us) {

@@ -120,6 +120,20 @@ TopicRef topic_ref(const std::string& spec, int instance) {
 
 }  // namespace
 
+std::vector<std::string> ulog_warnings(const UlogFlight& flight) {
+  std::vector<std::string> out;
+  if (flight.out_of_order > 0) {
+    out.push_back(std::to_string(flight.out_of_order) +
+                  " data messages skipped: their time ran back within their topic");
+  }
+  if (flight.unknown_messages > 0) {
+    out.push_back(std::to_string(flight.unknown_messages) +
+                  " messages of a type the ULog format does not define skipped (a newer logger, or damage)");
+  }
+  if (!flight.truncation.empty()) out.push_back("log cut off: read to its last whole message; " + flight.truncation);
+  return out;
+}
+
 std::string_view to_string(UlogTruthSource s) noexcept {
   switch (s) {
     case UlogTruthSource::automatic:
@@ -272,6 +286,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   }
   out.truncation = reader.truncation();
   out.out_of_order = reader.out_of_order_messages();
+  out.unknown_messages = reader.unknown_messages();
   out.utc_offset_us = median(std::move(utc_offsets));
   out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
   if (!imu_seen) throw InputError(source, "no topic " + imu_topic.text() + " for the IMU");

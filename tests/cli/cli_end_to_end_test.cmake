@@ -90,6 +90,16 @@ if(NOT last_out MATCHES "clock      offset -321[67][0-9][0-9][0-9] us \\(GPS tim
    NOT last_out MATCHES "clock      drift not estimated")
   message(SEND_ERROR "run --ulog --time-offset auto printed:\n${last_out}")
 endif()
+# A log cut off mid-message (power lost): the run goes on, and says so last.
+file(SIZE ${WORK}/px4/flight.ulg ulog_size)
+math(EXPR ulog_cut "${ulog_size} - 7")
+execute_process(COMMAND head -c ${ulog_cut} ${WORK}/px4/flight.ulg OUTPUT_FILE ${WORK}/px4/cut.ulg)
+execute_process(COMMAND ${RUNNER_LIST} ${EVALT} run --events ${WORK}/px4/events.aedat4 --ulog ${WORK}/px4/cut.ulg
+                        --camera ${WORK}/px4/camera.yaml --time-offset auto
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "warning: [^\n]*cut.ulg: log cut off: read to its last whole message")
+  message(SEND_ERROR "run --ulog on a cut log: rc=${rc}\n${err}")
+endif()
 file(READ ${WORK}/px4_report.json px4_report)
 if(NOT px4_report MATCHES "\"clock\": {[ \n]*\"offset_us\": -321[67][0-9]+,.*\"drift_windows\": 0,")
   message(SEND_ERROR "the report's settings.clock:\n${px4_report}")

@@ -495,9 +495,15 @@ TEST(Ulog, EachTopicOfTheMappingCanNameItsInstance) {
     b.data(3, u64(t) + bytes_of(30.0f));
     b.data(2, u64(t) + std::string(24, '\0'));
   }
+  b.message('X', "a type the format does not define");
   test::TempDir dir;
   b.write(dir / "two.ulg");
-  EXPECT_EQ(read_ulog_flight(dir / "two.ulg").logs.telemetry.at(2).airspeed, 20.0);
+  const UlogFlight first = read_ulog_flight(dir / "two.ulg");
+  EXPECT_EQ(first.logs.telemetry.at(2).airspeed, 20.0);
+  EXPECT_EQ(first.unknown_messages, 1);
+  ASSERT_EQ(ulog_warnings(first).size(), 1u);
+  EXPECT_EQ(ulog_warnings(first)[0],
+            "1 messages of a type the ULog format does not define skipped (a newer logger, or damage)");
   UlogMapping second;
   second.airspeed_topic = "airspeed_validated:1";
   const UlogFlight flight = read_ulog_flight(dir / "two.ulg", second);

@@ -11,6 +11,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "evalt/core/event_source.hpp"
 #include "evalt/core/sample_source.hpp"
@@ -69,6 +71,9 @@ struct RecordedFlight {
   std::int64_t time_offset_us = 0;
   /// How the offset was found, with `FlightReadOptions::auto_time_offset`.
   std::optional<ClockAlignment> clock;
+  /// What the user must be told once the run has succeeded, as (file, message): a PX4 log cut
+  /// off or with messages skipped.
+  std::vector<std::pair<std::string, std::string>> warnings;
 
   /// The sensor streams, for `run_flight`; they are read once.
   FlightSensors sensors() noexcept { return {*imu, *telemetry, truth.get()}; }

@@ -59,6 +59,7 @@ struct UlogFlight {
   std::optional<double> ground_alt_m;             ///< as used for RTK truth
   std::string truncation;                         ///< the reader's, when the log was cut off
   std::int64_t out_of_order = 0;                  ///< data messages skipped: their time ran back
+  std::int64_t unknown_messages = 0;              ///< of a type the format does not define, skipped
   /// UTC minus the log's clock from `time_utc_usec` of the GPS topic (the median over its
   /// samples); unset without GPS time.
   std::optional<std::int64_t> utc_offset_us;
@@ -70,6 +71,9 @@ struct UlogFlight {
 /// needs that the log lacks, RTK or lidar truth asked for and absent) or `ConfigError` (RTK
 /// truth without a ground altitude).
 UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping = {});
+/// What a user must be told of a log that was read (cut off, messages skipped), one line
+/// each, without the file's name.
+std::vector<std::string> ulog_warnings(const UlogFlight& flight);
 
 /// One topic instance of a log.
 struct UlogTopicInfo {
