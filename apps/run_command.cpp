@@ -104,11 +104,12 @@ Command add_run_command(CLI::App& app) {
           clock = buf;
           if (a.drift_windows > 0) {
             std::snprintf(buf, sizeof buf,
-                          "clock      drift %+.2f ppm from %d windows of the gyros (within %.0f us of the line), "
-                          "the offset at log time %lld us\n",
-                          a.drift_ppm, a.drift_windows, a.residual_us, static_cast<long long>(a.anchor_us));
+                          "clock      drift %+.2f ppm (the %s clock runs faster) from %d windows of the gyros (within "
+                          "%.0f us of the line), the offset at log time %lld us\n",
+                          a.drift_ppm, a.drift_ppm > 0 ? "camera's" : "autopilot's", a.drift_windows, a.residual_us,
+                          static_cast<long long>(a.anchor_us));
           } else {
-            std::snprintf(buf, sizeof buf, "clock      drift not estimated (the flight is too short)\n");
+            std::snprintf(buf, sizeof buf, "clock      drift not estimated: %s\n", a.drift_note.c_str());
           }
           clock += buf;
         }
@@ -133,7 +134,8 @@ Command add_run_command(CLI::App& app) {
         RunOutputs outputs{o->report, o->plot, "evalt run: " + files.events.string(), {}};
         if (flight.clock) {
           const ClockAlignment& a = *flight.clock;
-          outputs.clock = ReportClock{a.offset_us, a.peak, a.quality, a.anchor_us, a.drift_ppm, a.drift_windows};
+          outputs.clock =
+              ReportClock{a.offset_us, a.peak, a.quality, a.anchor_us, a.drift_ppm, a.drift_windows, a.drift_note};
         }
         write_run_outputs(run, outputs);
         std::fputs(clock.c_str(), stdout);

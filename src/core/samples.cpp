@@ -32,10 +32,11 @@ std::int64_t ClockMap::operator()(std::int64_t t) const {
     throw ConfigError("clock drift " + std::to_string(drift_ppm) + " ppm is out of range (at most 1000)");
   }
   if (drift_ppm == 0) return shifted_time(t, offset_us);
-  std::int64_t since = 0;
-  if (__builtin_sub_overflow(t, anchor_us, &since)) since = t < anchor_us ? INT64_MIN : INT64_MAX;
-  // |drift| <= 1e-3 keeps the product 1000 times inside the int64 range.
-  const auto drift = static_cast<std::int64_t>(std::llround(drift_ppm * 1e-6 * static_cast<double>(since)));
+  // In long double (a 64-bit mantissa; quad precision on aarch64): far from the anchor the
+  // distance neither overflows nor loses the microseconds that keep the order of times, as
+  // with |drift| <= 1e-3 one us more moves the rounded term by at most -1.
+  const long double since = static_cast<long double>(t) - static_cast<long double>(anchor_us);
+  const auto drift = static_cast<std::int64_t>(std::llroundl(static_cast<long double>(drift_ppm) * 1e-6L * since));
   std::int64_t out = 0;
   if (__builtin_add_overflow(t, offset_us, &out) || __builtin_add_overflow(out, drift, &out)) {
     throw ConfigError("time offset " + std::to_string(offset_us) + " us and drift " + std::to_string(drift_ppm) +

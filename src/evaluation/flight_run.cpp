@@ -155,11 +155,10 @@ void write_run_outputs(const FlightRun& run, const RunOutputs& outputs) {
     AtomicOutputFile f(outputs.report);
     auto settings = nlohmann::ordered_json::parse(settings_json(run.config));
     if (outputs.clock) {
-      settings["clock"] = {
-          {"offset_us", outputs.clock->offset_us},      {"correlation", outputs.clock->correlation},
-          {"quality", outputs.clock->quality},          {"anchor_us", outputs.clock->anchor_us},
-          {"drift_ppm", outputs.clock->drift_ppm},      {"drift_windows", outputs.clock->drift_windows},
-          {"method", "gps time, then gyro correlation"}};
+      settings["clock"] = {{"offset_us", outputs.clock->offset_us},   {"correlation", outputs.clock->correlation},
+                           {"quality", outputs.clock->quality},       {"anchor_us", outputs.clock->anchor_us},
+                           {"drift_ppm", outputs.clock->drift_ppm},   {"drift_windows", outputs.clock->drift_windows},
+                           {"drift_note", outputs.clock->drift_note}, {"method", "gps time, then gyro correlation"}};
     }
     f.write(report_json(run.metrics, settings.dump()));
     f.commit();

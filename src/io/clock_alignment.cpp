@@ -112,47 +112,74 @@ struct WindowOffset {
   double centre_us, offset_us;
 };
 
-/// Fits offset = a + b (centre - mean centre) through `windows`, dropping the worst one while
-/// it lies far from the line (a window fooled by a repeated manoeuvre). Leaves `out` alone
-/// when too few windows, or too short a span of them, remain.
+/// Fits offset = a + b (centre - mean centre) through `windows`: a Theil-Sen line (the median
+/// of the pairwise slopes, robust to a window fooled by a repeated manoeuvre, which a least
+/// squares line through it would follow), then least squares through the windows near it.
+/// Leaves `out`'s single offset, and says why in `drift_note`, unless the fit is sound: at
+/// least 3 windows spanning `min_drift_span_us`, all within `max_drift_residual_us` of the
+/// line, and a drift a crystal can have.
 void fit_drift(std::vector<WindowOffset> windows, const ClockAlignmentConfig& config, ClockAlignment& out) {
-  while (windows.size() >= 3) {
-    double mx = 0, my = 0;
-    for (const auto& w : windows) mx += w.centre_us, my += w.offset_us;
-    mx /= static_cast<double>(windows.size());
-    my /= static_cast<double>(windows.size());
-    double sxx = 0, sxy = 0;
-    for (const auto& w : windows) {
-      sxx += (w.centre_us - mx) * (w.centre_us - mx);
-      sxy += (w.centre_us - mx) * (w.offset_us - my);
-    }
-    const double slope = sxx > 0 ? sxy / sxx : 0.0;
-    std::vector<double> residual(windows.size());
-    for (std::size_t i = 0; i < windows.size(); ++i) {
-      residual[i] = std::abs(windows[i].offset_us - (my + slope * (windows[i].centre_us - mx)));
-    }
-    std::vector<double> sorted = residual;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    const auto worst = static_cast<std::size_t>(std::max_element(residual.begin(), residual.end()) - residual.begin());
-    // A window is a step (1 ms) wide at worst; beyond that, an outlier is many medians away.
-    if (residual[worst] > std::max(static_cast<double>(config.step_us), 6 * median)) {
-      windows.erase(windows.begin() + static_cast<std::ptrdiff_t>(worst));
-      continue;
-    }
+  const auto span = [&] {
     const auto [lo, hi] = std::minmax_element(windows.begin(), windows.end(),
                                               [](const auto& a, const auto& b) { return a.centre_us < b.centre_us; });
-    if (hi->centre_us - lo->centre_us < static_cast<double>(config.min_drift_span_us) ||
-        !(std::abs(slope) * 1e6 <= 1000)) {
-      return;
-    }
-    out.anchor_us += std::llround(mx);
-    out.offset_us += std::llround(my);
-    out.drift_ppm = slope * 1e6;
-    out.drift_windows = static_cast<int>(windows.size());
-    out.residual_us = residual[worst];
+    return windows.empty() ? 0.0 : hi->centre_us - lo->centre_us;
+  };
+  char note[200];
+  if (windows.size() < 3 || span() < static_cast<double>(config.min_drift_span_us)) {
+    std::snprintf(note, sizeof note, "%zu windows with a clear gyro correlation, spanning %.0f s: too few",
+                  windows.size(), span() * 1e-6);
+    out.drift_note = note;
     return;
   }
+  std::vector<double> slopes;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    for (std::size_t j = i + 1; j < windows.size(); ++j) {
+      const double dx = windows[j].centre_us - windows[i].centre_us;
+      if (dx != 0) slopes.push_back((windows[j].offset_us - windows[i].offset_us) / dx);
+    }
+  }
+  std::nth_element(slopes.begin(), slopes.begin() + static_cast<std::ptrdiff_t>(slopes.size() / 2), slopes.end());
+  const double robust_slope = slopes[slopes.size() / 2];
+  std::vector<double> intercepts;
+  for (const auto& w : windows) intercepts.push_back(w.offset_us - robust_slope * w.centre_us);
+  std::nth_element(intercepts.begin(), intercepts.begin() + static_cast<std::ptrdiff_t>(intercepts.size() / 2),
+                   intercepts.end());
+  const double robust_intercept = intercepts[intercepts.size() / 2];
+  const auto limit = static_cast<double>(config.max_drift_residual_us);
+  std::erase_if(windows, [&](const WindowOffset& w) {
+    return std::abs(w.offset_us - (robust_intercept + robust_slope * w.centre_us)) > limit;
+  });
+  if (windows.size() < 3 || span() < static_cast<double>(config.min_drift_span_us)) {
+    out.drift_note = "the windows' offsets do not lie on a line";
+    return;
+  }
+  double mx = 0, my = 0;
+  for (const auto& w : windows) mx += w.centre_us, my += w.offset_us;
+  mx /= static_cast<double>(windows.size());
+  my /= static_cast<double>(windows.size());
+  double sxx = 0, sxy = 0;
+  for (const auto& w : windows) {
+    sxx += (w.centre_us - mx) * (w.centre_us - mx);
+    sxy += (w.centre_us - mx) * (w.offset_us - my);
+  }
+  const double slope = sxy / sxx;  // sxx > 0: the centres span min_drift_span_us > 0
+  double worst = 0;
+  for (const auto& w : windows) worst = std::max(worst, std::abs(w.offset_us - (my + slope * (w.centre_us - mx))));
+  if (worst > limit) {
+    std::snprintf(note, sizeof note, "a window lies %.0f us from the fitted line", worst);
+    out.drift_note = note;
+    return;
+  }
+  if (!(std::abs(slope) * 1e6 <= config.max_drift_ppm)) {
+    std::snprintf(note, sizeof note, "the fit gives %.0f ppm, more than a clock drifts", slope * 1e6);
+    out.drift_note = note;
+    return;
+  }
+  out.anchor_us += std::llround(mx);
+  out.offset_us += std::llround(my);
+  out.drift_ppm = slope * 1e6;
+  out.drift_windows = static_cast<int>(windows.size());
+  out.residual_us = worst;
 }
 
 }  // namespace
@@ -160,9 +187,11 @@ void fit_drift(std::vector<WindowOffset> windows, const ClockAlignmentConfig& co
 ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
                                  std::int64_t guess_us, const ClockAlignmentConfig& config) {
   if (config.search_us <= 0 || config.step_us <= 0 || config.max_span_us <= config.step_us || config.change_us <= 0 ||
-      config.drift_window_us <= 0 || config.drift_search_us <= 0) {
+      config.drift_window_us <= 0 || config.drift_search_us <= 0 || config.max_drift_residual_us <= 0 ||
+      !(config.max_drift_ppm > 0 && config.max_drift_ppm <= 1000)) {
     throw ConfigError(
-        "align_gyro_clocks: search_us, step_us, change_us, max_span_us and the drift's window and search must be > 0");
+        "align_gyro_clocks: search_us, step_us, change_us, max_span_us and the drift's window, search and residual "
+        "must be > 0, max_drift_ppm in (0, 1000]");
   }
   if (reference.size() < 2 || other.size() < 2) throw ConfigError("align_gyro_clocks: a gyro log is empty");
   // The reference's grid covers the overlap with `other` at the guess, trimmed by the search so
@@ -189,9 +218,13 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
   const std::int64_t first = std::max(reference.front().t, other.front().t + out.offset_us);
   const std::int64_t last = std::min(reference.back().t, other.back().t + out.offset_us);
   const std::int64_t count = (last - first) / config.drift_window_us;
-  if (count < 3 || (count - 1) * config.drift_window_us < config.min_drift_span_us) return out;
+  if (count < 3 || (count - 1) * config.drift_window_us < config.min_drift_span_us) {
+    out.drift_note = "the flight is too short";
+    return out;
+  }
   std::vector<WindowOffset> windows;
   std::int64_t guess = out.offset_us;
+  double rate = 0;  // the offset's change per us, from the last two windows
   for (std::int64_t i = 0; i < count; ++i) {
     const std::int64_t wlo =
         std::max(first + i * config.drift_window_us, other.front().t + guess + config.drift_search_us);
@@ -199,11 +232,20 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
         std::min(first + (i + 1) * config.drift_window_us, other.back().t + guess - config.drift_search_us);
     if (whi - wlo < config.drift_window_us / 2 || whi - wlo < 1000 * config.step_us) continue;
     const Correlation w = correlate(reference, other, guess, config, config.drift_search_us, wlo, whi);
-    if (w.at_edge || !(w.peak >= config.min_peak)) continue;
+    if (w.at_edge || !(w.peak >= config.min_peak)) {
+      // Across a window without a clear peak, the offset goes on drifting as it did.
+      guess += std::llround(rate * static_cast<double>(config.drift_window_us));
+      continue;
+    }
     // Relative to the global result: absolute clock readings (1.6e15 us since 1970) summed
     // in doubles would lose the microseconds.
     const std::int64_t centre = wlo + (whi - wlo) / 2 - w.offset_us;
     windows.push_back({static_cast<double>(centre - out.anchor_us), static_cast<double>(w.offset_us - out.offset_us)});
+    if (windows.size() >= 2) {
+      const WindowOffset& a = windows[windows.size() - 2];
+      const WindowOffset& b = windows.back();
+      rate = b.centre_us > a.centre_us ? (b.offset_us - a.offset_us) / (b.centre_us - a.centre_us) : rate;
+    }
     guess = w.offset_us;
   }
   fit_drift(std::move(windows), config, out);

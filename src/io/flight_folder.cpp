@@ -119,6 +119,13 @@ FlightFiles find_flight_files(const fs::path& dir) {
 
 FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& given) {
   FlightFiles files = folder.empty() ? FlightFiles{} : find_flight_files(folder);
+  if (!given.ulog.empty()) {
+    // The folder's sensor CSVs are on the camera's clock, the ones given with a PX4 log on the
+    // log's: with a log, the folder gives only the events, the camera and the config.
+    files.imu.clear();
+    files.telemetry.clear();
+    files.truth.clear();
+  }
   for (auto [from, to] : {std::pair{&given.events, &files.events},
                           {&given.imu, &files.imu},
                           {&given.telemetry, &files.telemetry},

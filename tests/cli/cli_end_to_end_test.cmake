@@ -87,7 +87,7 @@ run_ok(simulate_px4 simulate --out ${WORK}/px4 --scenario mission --duration 13 
 run_ok(run_ulog run --events ${WORK}/px4/events.aedat4 --ulog ${WORK}/px4/flight.ulg --camera ${WORK}/px4/camera.yaml
        --time-offset auto --report ${WORK}/px4_report.json)
 if(NOT last_out MATCHES "clock      offset -321[67][0-9][0-9][0-9] us \\(GPS time, then the gyros" OR
-   NOT last_out MATCHES "clock      drift not estimated")
+   NOT last_out MATCHES "clock      drift not estimated: the flight is too short")
   message(SEND_ERROR "run --ulog --time-offset auto printed:\n${last_out}")
 endif()
 # A log cut off mid-message (power lost): the run goes on, and says so last.

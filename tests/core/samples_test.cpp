@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <limits>
 
 #include "evalt/core/error.hpp"
@@ -57,8 +58,14 @@ TEST(Samples, AClockMapOutOfRangeIsAnErrorAndChangesNothing) {
   EXPECT_EQ(ClockMap({0, -1, 0})(int64_max - 10), int64_max - 10 - 9'223'372'036'855);
   EXPECT_THROW(ClockMap({0, 1001, 0})(0), ConfigError);
   EXPECT_THROW(ClockMap({0, std::numeric_limits<double>::quiet_NaN(), 0})(0), ConfigError);
-  // An anchor at the other end of the range: the distance saturates instead of overflowing.
-  EXPECT_NO_THROW(ClockMap({0, 1, std::numeric_limits<std::int64_t>::min()})(-1));
+  // An anchor at the other end of the range: the distance (over 2^63) is not clamped.
+  const std::int64_t far = ClockMap({0, 1000, std::numeric_limits<std::int64_t>::min()})(1'000'000'000'000'000'000);
+  EXPECT_LE(std::abs(far - 1'010'223'372'036'854'776), 2);
+  // Far from the anchor, where a double's spacing is 1024 us, the order of times is kept.
+  const ClockMap slow{0, -1000, 0};
+  for (std::int64_t t = std::int64_t{1} << 62; t < (std::int64_t{1} << 62) + 5'000; ++t) {
+    ASSERT_LE(slow(t), slow(t + 1)) << t;
+  }
 }
 
 }  // namespace

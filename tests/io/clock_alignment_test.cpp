@@ -10,50 +10,12 @@
 #include <Eigen/Geometry>
 
 #include "evalt/core/error.hpp"
+#include "support/gyro_logs.hpp"
 
 namespace evalt {
 namespace {
 
-/// Turbulence and control: 24 incommensurate tones per axis between 2 and 25 Hz. Without such
-/// content the correlation peak is a few hundred ms wide and noise moves it by a millisecond.
-struct Turbulence {
-  std::array<double, 72> hz{}, phase{};
-  Turbulence() {
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> f(2, 25), p(0, 2 * M_PI);
-    for (std::size_t i = 0; i < hz.size(); ++i) hz[i] = f(rng), phase[i] = p(rng);
-  }
-  double axis(int a, double t) const {
-    double sum = 0;
-    for (std::size_t i = 24 * static_cast<std::size_t>(a); i < 24 * static_cast<std::size_t>(a + 1); ++i) {
-      sum += 0.04 * std::sin(2 * M_PI * hz[i] * t + phase[i]);
-    }
-    return sum;
-  }
-};
-
-/// A manoeuvring airframe's angular rate: slow irregular swings plus turbulence, rad/s.
-Eigen::Vector3d rate(double t) {
-  static const Turbulence turbulence;
-  return {0.6 * std::sin(1.3 * t) + 0.3 * std::sin(4.1 * t + 1) + 0.2 * std::sin(0.37 * t * t) + turbulence.axis(0, t),
-          0.4 * std::sin(2.2 * t + 0.5) + 0.25 * std::cos(5.3 * t) + turbulence.axis(1, t),
-          0.5 * std::sin(0.7 * t + 2) + 0.15 * std::sin(9.7 * t) + turbulence.axis(2, t)};
-}
-
-/// The rate sampled every `period_us` on a clock that reads `offset_us` + (1 + drift) t, in its
-/// own mounting (a rotation: the magnitude is what is compared), with noise.
-std::vector<ImuSample> gyro_log(double seconds, std::int64_t period_us, std::int64_t offset_us, double drift,
-                                const Eigen::Matrix3d& mounting, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 0.01);
-  std::vector<ImuSample> out;
-  for (std::int64_t t = 0; t < static_cast<std::int64_t>(seconds * 1e6); t += period_us) {
-    const Eigen::Vector3d w = mounting * rate(static_cast<double>(t) * 1e-6);
-    const auto clock = offset_us + static_cast<std::int64_t>(std::llround(static_cast<double>(t) * (1 + drift)));
-    out.push_back({clock, w.x() + noise(rng), w.y() + noise(rng), w.z() + noise(rng), 0, 0, 0});
-  }
-  return out;
-}
+using test::gyro_log;
 
 TEST(ClockAlignment, FindsTheOffsetOfTwoGyrosToASmallFractionOfAMillisecond) {
   const Eigen::Matrix3d tilted = Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 0.3, 0).normalized()).toRotationMatrix();
@@ -94,6 +56,72 @@ TEST(ClockAlignment, FindsTheDriftOfALongFlightAndMapsEveryTimeToWithinAFraction
   EXPECT_LT(worst, 300);
 }
 
+/// The largest error of `map` against the true map of a clock `drift` fast that read
+/// `autopilot_start` when the camera's read `camera_start`, over `seconds`.
+double worst_map_error_us(const ClockMap& map, double seconds, std::int64_t camera_start, std::int64_t autopilot_start,
+                          double drift) {
+  double worst = 0;
+  for (double s = 0; s <= seconds; s += 5) {
+    const auto t_camera = static_cast<std::int64_t>(s * 1e6);
+    const auto t_autopilot = autopilot_start + std::llround(static_cast<double>(t_camera) * (1 + drift));
+    worst = std::max(worst, std::abs(static_cast<double>(map(t_autopilot) - (camera_start + t_camera))));
+  }
+  return worst;
+}
+
+TEST(ClockAlignment, AFooledWindowAmongFewNeverGivesAWrongDrift) {
+  // One 20 s stretch of the camera's gyro repeats what came 8 ms later; the autopilot runs
+  // 20 ppm fast. The drift is either right or not estimated, never pulled by that window.
+  for (const double seconds : {100.0, 140.0, 180.0}) {
+    auto camera = gyro_log(seconds, 1'000, 0, 0, Eigen::Matrix3d::Identity(), 8);
+    const auto autopilot = gyro_log(seconds + 10, 4'000, 5'000'000, 20e-6, Eigen::Matrix3d::Identity(), 9);
+    for (std::size_t i = 40'000; i < 60'000; ++i) {
+      camera[i] = {camera[i].t, camera[i + 8].gx, camera[i + 8].gy, camera[i + 8].gz, 0, 0, 0};
+    }
+    const ClockAlignment a = align_gyro_clocks(camera, autopilot, -5'000'000);
+    ASSERT_FALSE(a.ambiguous) << seconds;
+    if (a.drift_windows > 0) {
+      EXPECT_NEAR(a.drift_ppm, -20, 2) << seconds;
+      EXPECT_LT(worst_map_error_us(a.map(), seconds, 0, 5'000'000, 20e-6), 300) << seconds;
+    } else {
+      EXPECT_FALSE(a.drift_note.empty());
+    }
+  }
+}
+
+TEST(ClockAlignment, TheDriftIsFollowedAcrossAStretchWithoutMotion) {
+  // 400 s, the autopilot 150 ppm fast (60 ms by the end), and 100 s in the middle in which
+  // the camera's gyro sees only noise: the windows after it are searched where the drift
+  // has taken the offset.
+  auto camera = gyro_log(400, 1'000, 0, 0, Eigen::Matrix3d::Identity(), 10);
+  const auto autopilot = gyro_log(410, 4'000, 5'000'000, 150e-6, Eigen::Matrix3d::Identity(), 11);
+  std::mt19937 rng(12);
+  std::normal_distribution<double> noise(0, 0.01);
+  for (std::size_t i = 150'000; i < 250'000; ++i)
+    camera[i] = {camera[i].t, noise(rng), noise(rng), noise(rng), 0, 0, 0};
+  const ClockAlignment a = align_gyro_clocks(camera, autopilot, -5'000'000);
+  ASSERT_FALSE(a.ambiguous);
+  ASSERT_GT(a.drift_windows, 0) << a.drift_note;
+  EXPECT_NEAR(a.drift_ppm, -150, 1);
+  EXPECT_LT(worst_map_error_us(a.map(), 400, 0, 5'000'000, 150e-6), 300);
+}
+
+TEST(ClockAlignment, WhetherTheDriftIsEstimatedDoesNotDependOnItsSign) {
+  for (const double seconds : {65.0, 70.0, 80.0}) {
+    const auto camera = gyro_log(seconds, 1'000, 0, 0, Eigen::Matrix3d::Identity(), 13);
+    const auto fast = gyro_log(seconds + 5, 4'000, 5'000'000, 50e-6, Eigen::Matrix3d::Identity(), 14);
+    const auto slow = gyro_log(seconds + 5, 4'000, 5'000'000, -50e-6, Eigen::Matrix3d::Identity(), 14);
+    const ClockAlignment a = align_gyro_clocks(camera, fast, -5'000'000);
+    const ClockAlignment b = align_gyro_clocks(camera, slow, -5'000'000);
+    EXPECT_GT(a.drift_windows, 0) << seconds << ": " << a.drift_note;
+    EXPECT_EQ(a.drift_windows, b.drift_windows) << seconds;
+    if (a.drift_windows > 0) {
+      EXPECT_NEAR(a.drift_ppm, -50, 3) << seconds;
+      EXPECT_NEAR(b.drift_ppm, 50, 3) << seconds;
+    }
+  }
+}
+
 TEST(ClockAlignment, AShortFlightGetsOneOffset) {
   const auto camera = gyro_log(50, 1'000, 0, 0, Eigen::Matrix3d::Identity(), 6);
   const auto autopilot = gyro_log(50, 4'000, 7'000, 0, Eigen::Matrix3d::Identity(), 7);
@@ -101,6 +129,7 @@ TEST(ClockAlignment, AShortFlightGetsOneOffset) {
   ASSERT_FALSE(a.ambiguous);
   EXPECT_EQ(a.drift_windows, 0);
   EXPECT_EQ(a.drift_ppm, 0);
+  EXPECT_EQ(a.drift_note, "the flight is too short");
   EXPECT_NEAR(static_cast<double>(a.offset_us), -7'000, 300);
 }
 

@@ -83,6 +83,17 @@ TEST(SampleCsv, RoundTripsExactly) {
   EXPECT_EQ(test::read_text(dir / "rtk.csv"), "t,altitude,phase\n0,20.125,cruise\n100000,0.5,landing\n");
 }
 
+TEST(SampleCsv, TheStreamingReaderMapsEveryTimeThroughItsClock) {
+  test::TempDir dir;
+  const auto path = dir / "telemetry.csv";
+  write_telemetry_csv(path,
+                      std::vector<TelemetrySample>{{0, 15, 0, 0}, {10'000'000, 15, 0, 0}, {20'000'000, 15, 0, 0}});
+  SampleCsvReader<TelemetrySample> reader(path, ClockMap{500, -50, 10'000'000});
+  std::vector<std::int64_t> times;
+  while (const TelemetrySample* s = reader.next()) times.push_back(s->t);
+  EXPECT_EQ(times, (std::vector<std::int64_t>{500 + 500, 10'000'500, 20'000'500 - 500}));
+}
+
 TEST(SampleCsv, BadInputNamesFileLineAndProblem) {
   EXPECT_EQ(error_of(imu, ""), "in.csv: empty file: expected a header 't,gx,gy,gz,ax,ay,az'");
   EXPECT_EQ(error_of(imu, "t,gx,gy,gz,ax,ay\n"), "in.csv:1: header lacks column 'az' (expected 't,gx,gy,gz,ax,ay,az')");

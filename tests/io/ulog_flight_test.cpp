@@ -14,6 +14,7 @@
 #include "evalt/io/sample_csv.hpp"
 #include "evalt/io/ulog_writer.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "support/gyro_logs.hpp"
 #include "test_util.hpp"
 
 namespace evalt {
@@ -94,6 +95,47 @@ TEST(UlogFlight, TheTimeOffsetIsFoundFromGpsTimeAndTheGyros) {
   no_camera_imu.events = tiny / "events.aedat4";  // written without its IMU stream
   EXPECT_NE(test::error_of([&] { read_flight(no_camera_imu, options); }).find("give --time-offset-us"),
             std::string::npos);
+}
+
+TEST(UlogFlight, ALongFlightsClockDriftIsFoundAndEveryLogMappedThroughIt) {
+  // 100 s on two clocks: the camera (a few events, its IMU in the AEDAT4 file) and the
+  // autopilot, 3.217 s ahead and 50 ppm fast, 5 ms by the end. One offset would be 2.5 ms
+  // off at the ends; the drift puts every sample back to well under a millisecond.
+  test::TempDir dir;
+  const std::int64_t start = 1'621'712'000'000'000;  // UTC, as DV stamps
+  FlightLogs logs;
+  logs.imu = test::gyro_log(100, 1'000, start, 0, Eigen::Matrix3d::Identity(), 21);
+  for (std::int64_t t = start; t <= start + 100'000'000; t += 20'000) logs.telemetry.push_back({t, 15, 0, 0});
+  for (std::int64_t t = start; t <= start + 100'000'000; t += 100'000) logs.truth.push_back({t, 30, {}});
+  {
+    Aedat4Writer out(dir / "events.aedat4", {.resolution = {160, 120}});
+    EventBuffer batch;
+    for (std::int64_t t = start + 1'000'000; t < start + 99'000'000; t += 1'000'000) {
+      batch.push_back({t, 10, 10, 1});
+    }
+    out.write_events(batch);
+    out.write_imu(logs.imu);
+    out.close();
+  }
+  const Px4LogOptions px4{.boot_us = start + 3'217'000, .drift_ppm = 50, .gps_time_error_us = 40'000};
+  write_px4_log(dir / "flight.ulg", logs, px4);
+  FlightFiles files;
+  files.events = dir / "events.aedat4";
+  files.camera = tiny / "camera.yaml";
+  files.ulog = dir / "flight.ulg";
+  FlightReadOptions options;
+  options.auto_time_offset = true;
+  RecordedFlight flight = read_flight(files, options);
+  ASSERT_TRUE(flight.clock.has_value());
+  ASSERT_GT(flight.clock->drift_windows, 0) << flight.clock->drift_note;
+  EXPECT_NEAR(flight.clock->drift_ppm, -50, 1);
+  const FlightLogs mapped = flight.read_logs();
+  ASSERT_EQ(mapped.telemetry.size(), logs.telemetry.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < mapped.telemetry.size(); ++i) {
+    worst = std::max(worst, std::abs(static_cast<double>(mapped.telemetry[i].t - logs.telemetry[i].t)));
+  }
+  EXPECT_LT(worst, 300);
 }
 
 TEST(UlogFlight, ASimulatedFlightOnTwoClocksRunsAsOnOne) {

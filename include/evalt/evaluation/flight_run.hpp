@@ -63,6 +63,7 @@ struct ReportClock {
   std::int64_t anchor_us = 0;  ///< where `offset_us` holds, on the log's clock
   double drift_ppm = 0;        ///< the offset changes by this much per second of log time, us
   int drift_windows = 0;       ///< windows the drift was fitted through; 0: not estimated
+  std::string drift_note;      ///< why not, then
 };
 
 /// Where `write_run_outputs` puts a run's files; an empty path skips that file.

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include "evalt/core/samples.hpp"
 
@@ -32,8 +33,13 @@ struct ClockAlignmentConfig {
   std::int64_t drift_window_us = 20'000'000;
   std::int64_t drift_search_us = 20'000;
   /// The line is fitted only through at least 3 windows whose centres span this much: a
-  /// shorter flight gets one offset (20 ppm over 40 s is 0.8 ms), us.
-  std::int64_t min_drift_span_us = 40'000'000;
+  /// shorter flight gets one offset (20 ppm over 35 s is 0.7 ms), us.
+  std::int64_t min_drift_span_us = 35'000'000;
+  /// A window's offset is measured to tens of us: one farther than this from the line is
+  /// fooled (a repeated manoeuvre); if the line cannot be fitted within it, one offset is kept, us.
+  std::int64_t max_drift_residual_us = 1'000;
+  /// Crystal clocks drift by tens of ppm: a larger fit is a failure, ppm.
+  double max_drift_ppm = 200;
 };
 
 /// What align_gyro_clocks found.
@@ -45,6 +51,7 @@ struct ClockAlignment {
   double drift_ppm = 0;    ///< how much faster `reference`'s clock runs; 0 when not estimated
   int drift_windows = 0;   ///< windows the drift was fitted through (0: not estimated)
   double residual_us = 0;  ///< the largest distance of a window's offset from the fitted line
+  std::string drift_note;  ///< why the drift was not estimated; empty when it was
   double peak = 0;         ///< the normalised correlation at the offset, -1..1
   double next_peak = 0;    ///< the best correlation outside the peak's lobe
   double quality = 0;      ///< peak / next_peak (higher is more certain)

@@ -42,7 +42,9 @@ struct FlightFiles {
 FlightFiles find_flight_files(const std::filesystem::path& dir);
 
 /// The files of a flight given as a folder (empty: none), one by one, or both: those given one
-/// by one win over the folder's. Throws `InputError` for a bad folder and `ConfigError` when
+/// by one win over the folder's. With a PX4 log given, the folder gives only the events, the
+/// camera and the config: its sensor CSVs are on the camera's clock, not the log's. Throws
+/// `InputError` for a bad folder and `ConfigError` when
 /// the events, telemetry or camera file is missing from both.
 FlightFiles resolve_flight_files(const std::filesystem::path& folder, const FlightFiles& given);
 
