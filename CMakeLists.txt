@@ -103,6 +103,7 @@ add_library(evalt
   src/evaluation/flow_video.cpp
   src/evaluation/flight_run.cpp
   src/evaluation/throughput.cpp
+  src/study/study.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)

@@ -81,8 +81,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("evalt ") + EVALT_VERSION);
   app.require_subcommand(0, 1);
   const std::vector<evalt::app::Command> commands = {
-      evalt::app::add_info_command(app), evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
-      evalt::app::add_run_command(app),  evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
+      evalt::app::add_info_command(app),  evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
+      evalt::app::add_run_command(app),   evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
+      evalt::app::add_study_command(app),
   };
 
   try {

@@ -269,6 +269,22 @@ YamlReader::YamlReader(const std::filesystem::path& path, std::string_view what)
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(name, std::string("cannot open: ") + std::strerror(errno));
+  parse(in, what);
+}
+
+YamlReader::YamlReader() : state_(std::make_unique<State>()) {}
+
+YamlReader YamlReader::from_text(std::string_view text, std::string name, std::string_view what) {
+  YamlReader reader;
+  reader.state_->name = std::move(name);
+  if (text.size() > max_file_bytes) throw InputError(reader.state_->name, "too large for a " + std::string(what));
+  std::istringstream in{std::string(text)};
+  reader.parse(in, what);
+  return reader;
+}
+
+void YamlReader::parse(std::istream& in, std::string_view what) {
+  const std::string& name = state_->name;
   try {
     YAML::Parser parser(in);
     TreeBuilder builder(name, state_->root);

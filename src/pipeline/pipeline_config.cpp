@@ -67,8 +67,9 @@ int threads_of(const PipelineConfig& config) noexcept {
 
 int opencv_threads_for(int threads) noexcept { return std::max(1, threads - 1); }
 
-PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
-  const YamlReader yaml(path, "config");
+namespace {
+
+PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   PipelineConfig c;
   read_millis(yaml, "slicer.window_ms", c.slicer.window_us);
 
@@ -146,6 +147,16 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
     yaml.fail(e.what());
   }
   return c;
+}
+
+}  // namespace
+
+PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
+  return pipeline_config_from(YamlReader(path, "config"));
+}
+
+PipelineConfig read_pipeline_config_text(std::string_view yaml, const std::string& name) {
+  return pipeline_config_from(YamlReader::from_text(yaml, name, "config"));
 }
 
 std::string settings_json(const PipelineConfig& c) {

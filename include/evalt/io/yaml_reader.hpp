@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +24,9 @@ class YamlReader final {
 public:
   /// Opens and parses `path`; `what` names the kind of file in messages ("camera file").
   YamlReader(const std::filesystem::path& path, std::string_view what);
+  /// Parses `text`, a file's part held elsewhere (a study's variant); `name` stands for the
+  /// file in messages.
+  static YamlReader from_text(std::string_view text, std::string name, std::string_view what);
   ~YamlReader();
   YamlReader(YamlReader&&) noexcept;
   YamlReader& operator=(YamlReader&&) noexcept;
@@ -69,6 +73,8 @@ public:
   const std::string& name() const noexcept;
 
 private:
+  YamlReader();
+  void parse(std::istream& in, std::string_view what);
   struct State;
   std::unique_ptr<State> state_;
 };

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -85,6 +86,8 @@ int opencv_threads_for(int threads) noexcept;
 /// Loads a pipeline config YAML (every key optional, see data/config.yaml). Throws
 /// `InputError` naming the file and the key.
 PipelineConfig read_pipeline_config(const std::filesystem::path& path);
+/// The same from YAML text (a study's variant), `name` standing for the file in messages.
+PipelineConfig read_pipeline_config_text(std::string_view yaml, const std::string& name);
 
 /// The settings a report records (windows, methods, LK, schedule), as a JSON object.
 std::string settings_json(const PipelineConfig& config);

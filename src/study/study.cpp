@@ -1,0 +1,588 @@
+#include "evalt/study/study.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "evalt/core/atomic_file.hpp"
+#include "evalt/core/error.hpp"
+#include "evalt/evaluation/flight_run.hpp"
+#include "evalt/evaluation/metrics.hpp"
+#include "evalt/evaluation/report.hpp"
+#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/sample_csv.hpp"
+
+namespace evalt {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+/// FNV-1a, 64 bits, as 16 hex digits: a stable name for a cell's settings.
+std::string content_id(std::string_view text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016" PRIx64, h);
+  return out;
+}
+
+/// Where a spec node is, for messages.
+struct Where {
+  const std::string& file;
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& message) const {
+    const YAML::Mark m = at.Mark();
+    if (m.is_null()) throw InputError(file, message);
+    throw InputError(file, m.line + 1, m.column + 1, message);
+  }
+};
+
+/// The entries of a map node in the file's order, refusing a repeated key.
+std::vector<std::pair<std::string, YAML::Node>> entries(const Where& where, const YAML::Node& map,
+                                                        const std::string& what) {
+  std::vector<std::pair<std::string, YAML::Node>> out;
+  if (!map || map.IsNull()) return out;
+  if (!map.IsMap()) where.fail(map, what + " must be a block of keys (key: value lines)");
+  std::set<std::string> seen;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) where.fail(kv.first, what + ": a key must be a name");
+    const std::string key = kv.first.Scalar();
+    if (!seen.insert(key).second) where.fail(kv.first, "key '" + key + "' given twice");
+    out.emplace_back(key, kv.second);
+  }
+  return out;
+}
+
+/// The values a grid key takes: a scalar, or a non-empty list of scalars.
+std::vector<YAML::Node> values_of(const Where& where, const std::string& key, const YAML::Node& v) {
+  if (v.IsScalar()) return {v};
+  if (!v.IsSequence()) where.fail(v, "key '" + key + "' must be a value or a list of values");
+  if (v.size() == 0) where.fail(v, "key '" + key + "' is an empty list: give at least one value");
+  std::vector<YAML::Node> out;
+  for (const auto& e : v) {
+    if (!e.IsScalar()) where.fail(e, "key '" + key + "': each value of the list must be a single value");
+    out.push_back(e);
+  }
+  return out;
+}
+
+double number_at(const Where& where, const std::string& key, const YAML::Node& v, double lo, double hi) {
+  const std::string& text = v.Scalar();
+  std::size_t used = 0;
+  double x = std::nan("");
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || !std::isfinite(x)) {
+    where.fail(v, "key '" + key + "' must be a number, not '" + text + "'");
+  }
+  if (!(x >= lo && x <= hi)) {
+    char range[96];
+    std::snprintf(range, sizeof range, " must be in [%g, %g], got %s", lo, hi, text.c_str());
+    where.fail(v, "key '" + key + "'" + range);
+  }
+  return x;
+}
+
+std::int64_t integer_at(const Where& where, const std::string& key, const YAML::Node& v, double lo, double hi) {
+  const double x = number_at(where, key, v, lo, hi);
+  if (x != std::floor(x) || v.Scalar().find_first_of(".eE") != std::string::npos) {
+    where.fail(v, "key '" + key + "' must be a whole number, not '" + v.Scalar() + "'");
+  }
+  return static_cast<std::int64_t>(x);
+}
+
+std::string canonical(double x) {
+  char out[40];
+  std::snprintf(out, sizeof out, "%.17g", x);
+  return out;
+}
+
+/// Sets one flight key of `flight` from `v`; returns the value's canonical text.
+std::string set_flight_key(const Where& where, const fs::path& spec_dir, const std::string& key, const YAML::Node& v,
+                           StudyFlight& flight) {
+  sim::FlightSimulatorConfig& c = flight.simulator;
+  StudyFaults& f = flight.faults;
+  const auto number = [&](double lo, double hi) { return number_at(where, key, v, lo, hi); };
+  try {
+    if (key == "scenario") {
+      c.scenario = sim::parse_scenario(v.Scalar());
+      return std::string(sim::to_string(c.scenario));
+    }
+    if (key == "sensitivity") {
+      c.sensitivity = sim::parse_sensitivity(v.Scalar());
+      return std::string(sim::to_string(c.sensitivity));
+    }
+  } catch (const ConfigError& e) {
+    where.fail(v, "key '" + key + "': " + e.what());
+  }
+  if (key == "duration") return canonical(c.duration_s = number(0, 3600));
+  if (key == "seed") {
+    c.seed = static_cast<std::uint64_t>(integer_at(where, key, v, 0, 9007199254740992.0));
+    return std::to_string(c.seed);
+  }
+  if (key == "resolution") {
+    int w = 0, h = 0;
+    char x = 0, rest = 0;
+    if (std::sscanf(v.Scalar().c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 1 || h < 1 ||
+        w > 32767 || h > 32767) {
+      where.fail(v, "key 'resolution' must be WIDTHxHEIGHT (1..32767 each), not '" + v.Scalar() + "'");
+    }
+    c.resolution = {w, h};
+    return std::to_string(w) + "x" + std::to_string(h);
+  }
+  if (key == "efps") {
+    c.efps = static_cast<int>(integer_at(where, key, v, 0, 15000));
+    if (c.efps != 0 && c.efps < 100) where.fail(v, "key 'efps' must be 100..15000, or 0 (continuous timestamps)");
+    return std::to_string(c.efps);
+  }
+  if (key == "lux") return canonical(c.lux = number(1e-3, 1e6));
+  if (key == "texture") {
+    const fs::path p = fs::path(v.Scalar()).is_absolute() ? fs::path(v.Scalar()) : spec_dir / v.Scalar();
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) where.fail(v, "key 'texture': no image file " + p.string());
+    c.texture = p;
+    return p.lexically_normal().string();
+  }
+  if (key == "texture_scale") return canonical(c.texture_metres_per_pixel = number(1e-4, 1e3));
+  if (key == "buildings") return std::to_string(c.buildings = static_cast<int>(integer_at(where, key, v, 0, 1000)));
+  if (key == "tilt_deg") return canonical(c.tilt_deg = number(0, 90));
+  if (key == "fov_deg") return canonical(c.horizontal_fov_deg = number(1, 179));
+  if (key == "gyro_bias_deg_s") return canonical(f.gyro_bias_deg_s = number(-100, 100));
+  if (key == "time_offset_ms") return canonical(f.time_offset_ms = number(-1e6, 1e6));
+  if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
+  if (key == "imu_dropout_s") return canonical(f.imu_dropout_s = number(0, 3600));
+  if (key == "airspeed_error_m_s") return canonical(f.airspeed_error_m_s = number(-100, 100));
+  static const char* const known[] = {"scenario",
+                                      "duration",
+                                      "seed",
+                                      "resolution",
+                                      "efps",
+                                      "sensitivity",
+                                      "lux",
+                                      "texture",
+                                      "texture_scale",
+                                      "buildings",
+                                      "tilt_deg",
+                                      "fov_deg",
+                                      "gyro_bias_deg_s",
+                                      "time_offset_ms",
+                                      "telemetry_dropout_s",
+                                      "imu_dropout_s",
+                                      "airspeed_error_m_s"};
+  std::string list;
+  for (const char* k : known) list.append(list.empty() ? "" : ", ").append(k);
+  where.fail(v, "unknown flight key '" + key + "' (known: " + list + ")");
+}
+
+/// The canonical settings of a flight whatever the spec leaves out: every key with its
+/// value, so that a key added with its default value changes no flight's id.
+std::string flight_identity(const StudyFlight& f) {
+  const sim::FlightSimulatorConfig& c = f.simulator;
+  std::string s = "evalt-study-flight-1\n";
+  const auto add = [&](const char* key, const std::string& value) { s.append(key).append("=").append(value) += '\n'; };
+  add("scenario", std::string(sim::to_string(c.scenario)));
+  add("duration", canonical(c.duration_s));
+  add("seed", std::to_string(c.seed));
+  add("resolution", std::to_string(c.resolution.width) + "x" + std::to_string(c.resolution.height));
+  add("efps", std::to_string(c.efps));
+  add("sensitivity", std::string(sim::to_string(c.sensitivity)));
+  add("lux", canonical(c.lux));
+  add("texture", c.texture ? c.texture->lexically_normal().string() : "");
+  add("texture_scale", canonical(c.texture_metres_per_pixel));
+  add("buildings", std::to_string(c.buildings));
+  add("tilt_deg", canonical(c.tilt_deg));
+  add("fov_deg", canonical(c.horizontal_fov_deg));
+  add("gyro_bias_deg_s", canonical(f.faults.gyro_bias_deg_s));
+  add("time_offset_ms", canonical(f.faults.time_offset_ms));
+  add("telemetry_dropout_s", canonical(f.faults.telemetry_dropout_s));
+  add("imu_dropout_s", canonical(f.faults.imu_dropout_s));
+  add("airspeed_error_m_s", canonical(f.faults.airspeed_error_m_s));
+  return s;
+}
+
+/// A leaf of a variant whose value is a list to multiply: its path and values.
+struct SweptLeaf {
+  std::vector<std::string> path;
+  std::vector<YAML::Node> values;
+};
+
+void find_swept(const Where& where, const YAML::Node& node, std::vector<std::string>& path,
+                std::vector<SweptLeaf>& out) {
+  if (node.IsMap()) {
+    for (const auto& [key, value] : entries(where, node, "a variant")) {
+      path.push_back(key);
+      find_swept(where, value, path, out);
+      path.pop_back();
+    }
+    return;
+  }
+  if (!node.IsSequence()) return;
+  std::string dotted;
+  for (const auto& p : path) dotted.append(dotted.empty() ? "" : ".").append(p);
+  // A key whose value is itself a list multiplies only as a list of lists.
+  const bool list_valued = dotted == "gyro_bias";
+  if (list_valued && node.size() > 0 && !node[0].IsSequence()) return;
+  if (node.size() == 0) where.fail(node, "key '" + dotted + "' is an empty list: give at least one value");
+  SweptLeaf leaf{path, {}};
+  for (const auto& e : node) leaf.values.push_back(e);
+  out.push_back(std::move(leaf));
+}
+
+std::string dotted_path(const std::vector<std::string>& path) {
+  std::string out;
+  for (const auto& p : path) out.append(out.empty() ? "" : ".").append(p);
+  return out;
+}
+
+std::string scalar_text(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+/// `node` with the leaf at `path` replaced by `value`.
+void set_leaf(YAML::Node node, const std::vector<std::string>& path, std::size_t at, const YAML::Node& value) {
+  if (at + 1 == path.size()) {
+    node[path[at]] = YAML::Clone(value);
+    return;
+  }
+  set_leaf(node[path[at]], path, at + 1, value);
+}
+
+void add_variants(const Where& where, const std::string& name, const YAML::Node& node, StudySpec& spec) {
+  if (node && !node.IsNull() && !node.IsMap()) {
+    where.fail(node, "variant '" + name + "' must be a block of config keys (or {})");
+  }
+  std::vector<SweptLeaf> swept;
+  std::vector<std::string> path;
+  if (node && node.IsMap()) find_swept(where, node, path, swept);
+  std::vector<std::size_t> pick(swept.size(), 0);
+  while (true) {
+    YAML::Node chosen = node && node.IsMap() ? YAML::Clone(node) : YAML::Node(YAML::NodeType::Map);
+    std::string suffix;
+    for (std::size_t i = 0; i < swept.size(); ++i) {
+      set_leaf(chosen, swept[i].path, 0, swept[i].values[pick[i]]);
+      suffix.append(suffix.empty() ? "" : ",")
+          .append(dotted_path(swept[i].path))
+          .append("=")
+          .append(scalar_text(swept[i].values[pick[i]]));
+    }
+    StudyVariant v;
+    v.name = suffix.empty() ? name : name + "[" + suffix + "]";
+    YAML::Emitter e;
+    e << chosen;
+    v.overrides = chosen.size() == 0 ? std::string("{}") : std::string(e.c_str());
+    v.id = content_id("evalt-study-variant-1\n" + v.overrides);
+    try {
+      v.config = read_pipeline_config_text(v.overrides, where.file);
+    } catch (const InputError& err) {
+      where.fail(node ? node : YAML::Node(), "variant '" + v.name + "': " + err.message());
+    }
+    spec.variants.push_back(std::move(v));
+    // The next combination, the last list varying fastest.
+    std::size_t i = swept.size();
+    while (i > 0 && ++pick[i - 1] == swept[i - 1].values.size()) pick[--i] = 0;
+    if (i == 0) break;
+  }
+}
+
+std::string json_cell(const Json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+/// The report's keys in results.csv: what a flight and variant give, then the timings, which
+/// differ from machine to machine and run to run.
+const char* const accuracy_keys[] = {"events_total", "duration_s", "slices",        "mean_meps", "peak_meps", "mre",
+                                     "mae_m",        "rmse_m",     "p90_rel_error", "coverage",  "min_gt_m"};
+const char* const timing_keys[] = {"realtime_fraction", "mean_process_ms"};
+
+std::string percent(double x) {
+  char out[32];
+  std::snprintf(out, sizeof out, "%.2f", 100 * x);
+  return out;
+}
+
+}  // namespace
+
+void apply_faults(FlightLogs& logs, const StudyFaults& faults) {
+  const double bias = faults.gyro_bias_deg_s * std::numbers::pi / 180;
+  for (ImuSample& s : logs.imu) s.gx += bias, s.gy += bias, s.gz += bias;
+  for (TelemetrySample& s : logs.telemetry) s.airspeed += faults.airspeed_error_m_s;
+  const auto drop = [](auto& samples, double seconds) {
+    if (samples.empty() || seconds <= 0) return;
+    const std::int64_t mid = samples.front().t + (samples.back().t - samples.front().t) / 2;
+    const auto half = static_cast<std::int64_t>(std::llround(seconds * 0.5e6));
+    std::erase_if(samples, [&](const auto& s) { return s.t >= mid - half && s.t < mid + half; });
+  };
+  drop(logs.telemetry, faults.telemetry_dropout_s);
+  drop(logs.imu, faults.imu_dropout_s);
+  const auto offset = static_cast<std::int64_t>(std::llround(faults.time_offset_ms * 1e3));
+  shift_times(logs.imu, offset);
+  shift_times(logs.telemetry, offset);
+}
+
+StudySpec read_study_spec(const fs::path& path) {
+  StudySpec spec;
+  spec.path = path;
+  const std::string file = path.string();
+  const Where where{file};
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(file, "cannot open: no such file");
+  YAML::Node root;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(file, "cannot open");
+    root = YAML::Load(in);
+  } catch (const YAML::Exception& e) {
+    if (e.mark.is_null()) throw InputError(file, "not a valid YAML study spec: " + e.msg);
+    throw InputError(file, e.mark.line + 1, e.mark.column + 1, "not a valid YAML study spec: " + e.msg);
+  }
+  if (!root.IsMap()) where.fail(root, "a study spec must be a block of keys: name, min_gt_m, flights, variants");
+  YAML::Node flights, variants;
+  for (const auto& [key, value] : entries(where, root, "a study spec")) {
+    if (key == "name") {
+      if (!value.IsScalar()) where.fail(value, "key 'name' must be a text");
+      spec.name = value.Scalar();
+    } else if (key == "min_gt_m") {
+      spec.min_gt_m = number_at(where, key, value, 0, 1e5);
+    } else if (key == "flights") {
+      flights = value;
+    } else if (key == "variants") {
+      variants = value;
+    } else {
+      where.fail(value, "unknown key '" + key + "' (known: name, min_gt_m, flights, variants)");
+    }
+  }
+  if (spec.name.empty()) spec.name = path.stem().string();
+  if (!flights) where.fail(root, "missing key 'flights'");
+
+  // The flight grid: every key's values, the first key varying slowest.
+  std::vector<std::pair<std::string, std::vector<YAML::Node>>> grid;
+  for (const auto& [key, value] : entries(where, flights, "flights")) {
+    grid.emplace_back(key, values_of(where, key, value));
+    spec.flight_keys.push_back(key);
+    if (grid.back().second.size() > 1) spec.swept_keys.push_back(key);
+  }
+  const fs::path spec_dir = path.parent_path();
+  std::vector<std::size_t> pick(grid.size(), 0);
+  while (true) {
+    StudyFlight flight;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const YAML::Node& v = grid[i].second[pick[i]];
+      set_flight_key(where, spec_dir, grid[i].first, v, flight);
+      flight.params.emplace_back(grid[i].first, v.Scalar());
+    }
+    flight.id = content_id(flight_identity(flight));
+    spec.flights.push_back(std::move(flight));
+    std::size_t i = grid.size();
+    while (i > 0 && ++pick[i - 1] == grid[i - 1].second.size()) pick[--i] = 0;
+    if (i == 0) break;
+  }
+  if (spec.flights.size() > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
+
+  if (!variants || variants.IsNull()) {
+    add_variants(where, "default", YAML::Node(), spec);
+  } else {
+    const auto list = entries(where, variants, "variants");
+    if (list.empty()) where.fail(variants, "key 'variants' is empty: give at least one (default: {})");
+    for (const auto& [name, node] : list) add_variants(where, name, node, spec);
+  }
+  std::set<std::string> ids;
+  for (const StudyVariant& v : spec.variants) {
+    if (!ids.insert(v.id).second) where.fail(variants, "variant '" + v.name + "' repeats another's settings");
+  }
+  std::set<std::string> flight_ids;
+  for (const StudyFlight& f : spec.flights) {
+    if (!flight_ids.insert(f.id).second) where.fail(flights, "two flights of the grid have the same settings");
+  }
+  return spec;
+}
+
+fs::path study_result_path(const fs::path& out, const StudyFlight& flight, const StudyVariant& variant) {
+  return out / "cells" / flight.id / (variant.id + ".json");
+}
+
+bool study_flight_done(const StudySpec& spec, const fs::path& out, const StudyFlight& flight) {
+  std::error_code ec;
+  return std::all_of(spec.variants.begin(), spec.variants.end(),
+                     [&](const StudyVariant& v) { return fs::is_regular_file(study_result_path(out, flight, v), ec); });
+}
+
+void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFlight& flight,
+                      const std::function<void(const StudyVariant&)>& progress) {
+  if (study_flight_done(spec, out, flight)) return;
+  const fs::path cell = out / "cells" / flight.id;
+  const fs::path scratch = cell / "flight";
+  std::error_code ec;
+  fs::remove_all(scratch, ec);  // a killed run's half-written flight
+  fs::create_directories(cell, ec);
+  if (ec) throw InputError(cell.string(), "cannot create the folder: " + ec.message());
+  {
+    sim::FlightSimulator simulator(flight.simulator);
+    FlightLogs logs = simulator.logs();
+    apply_faults(logs, flight.faults);
+    write_flight_folder(scratch, simulator.camera(), simulator, logs);
+  }
+  const std::vector<GroundTruthSample> truth = read_ground_truth_csv(scratch / "rtk.csv");
+  Json params = Json::object();
+  for (const auto& [k, v] : flight.params) params[k] = v;
+  for (const StudyVariant& variant : spec.variants) {
+    const fs::path result = study_result_path(out, flight, variant);
+    if (fs::is_regular_file(result, ec)) continue;
+    if (progress) progress(variant);
+    RecordedFlight recorded = read_flight_folder(scratch);
+    FlightRunOptions options;
+    options.keep_trace = true;
+    options.min_gt_m = spec.min_gt_m;
+    const FlightRun run = run_flight(recorded.camera, *recorded.events, recorded.sensors(), variant.config, options);
+    std::vector<TraceRow> raw = run.trace;
+    for (TraceRow& r : raw) r.altitude_m = r.altitude_raw_m;
+    const ErrorMetrics raw_error = evaluate(raw, truth, spec.min_gt_m).error;
+    Json j = Json::object();
+    j["flight_id"] = flight.id;
+    j["flight"] = params;
+    j["variant"] = variant.name;
+    j["variant_id"] = variant.id;
+    j["overrides"] = variant.overrides;
+    j["report"] = Json::parse(report_json(run.metrics, settings_json(run.config)));
+    j["mre_raw"] = raw_error.estimated > 0 ? Json(raw_error.mre) : Json(nullptr);
+    j["coverage_raw"] = raw_error.eligible > 0 ? Json(raw_error.coverage) : Json(nullptr);
+    AtomicOutputFile f(result);
+    f.write(j.dump(2));
+    f.write("\n");
+    f.commit();
+  }
+  fs::remove_all(scratch, ec);
+}
+
+StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) {
+  StudyCollection got;
+  std::string csv = "flight";
+  for (const auto& k : spec.flight_keys) csv.append(",").append(k);
+  csv.append(",variant");
+  for (const char* k : accuracy_keys) csv.append(",").append(k);
+  csv.append(",mre_raw,coverage_raw");
+  for (const char* k : timing_keys) csv.append(",").append(k);
+  csv.append("\n");
+
+  // Per variant and value of the swept keys but the seed: the flights' figures.
+  struct Group {
+    std::vector<double> mre, mre_raw, coverage;
+    std::int64_t flights = 0;
+  };
+  std::map<std::pair<std::size_t, std::string>, Group> groups;
+  std::vector<std::pair<std::size_t, std::string>> order;
+  for (const StudyFlight& flight : spec.flights) {
+    std::string swept;
+    for (const auto& [k, v] : flight.params) {
+      if (k != "seed" && std::find(spec.swept_keys.begin(), spec.swept_keys.end(), k) != spec.swept_keys.end()) {
+        swept.append(" | ").append(v);
+      }
+    }
+    for (std::size_t vi = 0; vi < spec.variants.size(); ++vi) {
+      const StudyVariant& variant = spec.variants[vi];
+      const fs::path path = study_result_path(out, flight, variant);
+      std::ifstream in(path, std::ios::binary);
+      if (!in) {
+        ++got.missing;
+        continue;
+      }
+      Json j;
+      try {
+        j = Json::parse(in);
+      } catch (const Json::exception& e) {
+        throw InputError(path.string(), std::string("not a study result: ") + e.what());
+      }
+      ++got.rows;
+      csv.append(flight.id);
+      for (const auto& [k, v] : flight.params) csv.append(",").append(v);
+      csv.append(",").append(variant.name);
+      const Json& report = j.at("report");
+      for (const char* k : accuracy_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
+      csv.append(",").append(json_cell(j.value("mre_raw", Json(nullptr))));
+      csv.append(",").append(json_cell(j.value("coverage_raw", Json(nullptr))));
+      for (const char* k : timing_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
+      csv.append("\n");
+
+      const auto key = std::make_pair(vi, swept);
+      if (!groups.count(key)) order.push_back(key);
+      Group& g = groups[key];
+      ++g.flights;
+      if (report.value("mre", Json(nullptr)).is_number()) g.mre.push_back(report["mre"].get<double>());
+      if (j.value("mre_raw", Json(nullptr)).is_number()) g.mre_raw.push_back(j["mre_raw"].get<double>());
+      if (report.value("coverage", Json(nullptr)).is_number()) g.coverage.push_back(report["coverage"].get<double>());
+    }
+  }
+  {
+    AtomicOutputFile f(out / "results.csv");
+    f.write(csv);
+    f.commit();
+  }
+
+  // Variant by variant, each in the grid's order.
+  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string md = "# Study: " + spec.name + "\n\n";
+  md += std::to_string(spec.flights.size()) + " flights x " + std::to_string(spec.variants.size()) +
+        " variants; MRE in %, over the flights of each row (seeds";
+  md += got.missing > 0 ? ("; " + std::to_string(got.missing) + " results missing)") : ")";
+  md += ". Raw: before the output filter. Worst: the largest MRE of the row's flights.\n\n| variant |";
+  for (const auto& k : spec.swept_keys) {
+    if (k != "seed") md.append(" ").append(k).append(" |");
+  }
+  md += " flights | estimated | MRE mean | MRE sd | MRE worst | raw MRE mean | raw MRE worst | coverage mean |\n|---|";
+  for (const auto& k : spec.swept_keys) {
+    if (k != "seed") md += "---|";
+  }
+  md += "---|---|---|---|---|---|---|---|\n";
+  const auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (const double x : v) s += x;
+    return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
+  };
+  const auto sd = [&](const std::vector<double>& v) {
+    if (v.size() < 2) return 0.0;
+    const double m = mean(v);
+    double s = 0;
+    for (const double x : v) s += (x - m) * (x - m);
+    return std::sqrt(s / static_cast<double>(v.size() - 1));
+  };
+  const auto worst = [](const std::vector<double>& v) {
+    return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
+  };
+  const auto cell = [](double x) { return std::isnan(x) ? std::string("-") : percent(x); };
+  for (const auto& key : order) {
+    const Group& g = groups[key];
+    md += "| " + spec.variants[key.first].name + key.second + " | " + std::to_string(g.flights) + " | " +
+          std::to_string(g.mre.size()) + " | " + cell(mean(g.mre)) + " | " +
+          (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + cell(worst(g.mre)) + " | " + cell(mean(g.mre_raw)) +
+          " | " + cell(worst(g.mre_raw)) + " | " + cell(mean(g.coverage)) + " |\n";
+  }
+  {
+    AtomicOutputFile f(out / "summary.md");
+    f.write(md);
+    f.commit();
+  }
+  return got;
+}
+
+}  // namespace evalt
