@@ -25,4 +25,8 @@ find_program(BASH bash)
 if(BASH AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME cli_interrupt COMMAND ${BASH} ${CLI_DIR}/interrupt_test.sh ${EVALT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/interrupt)
   set_tests_properties(cli_interrupt PROPERTIES TIMEOUT 120)
+  # evalt study on data/studies/smoke.yaml: exact results, resuming, --emit-jobs and --collect.
+  add_test(NAME cli_study COMMAND ${BASH} ${CLI_DIR}/study_test.sh ${EVALT_BIN} ${PROJECT_SOURCE_DIR}/data/studies/smoke.yaml
+                                  ${CMAKE_CURRENT_BINARY_DIR}/study)
+  set_tests_properties(cli_study PROPERTIES TIMEOUT 300)
 endif()

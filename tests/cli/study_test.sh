@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# evalt study on the bundled smoke spec: the exact rows and columns, a second call that does
+# no work, a study killed halfway and called again, and --emit-jobs run by xargs then
+# --collect, each giving the same results as a direct run (but the timing columns, last).
+# Usage: study_test.sh EVALT SPEC WORK
+set -u
+set -m  # background jobs get their own process group
+evalt=$1 spec=$2 work=$3
+rm -rf "$work" && mkdir -p "$work" || exit 1
+failures=0
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+accuracy() { sed -E 's/,[^,]*,[^,]*$//' "$1"; }  # results.csv without the timings
+
+out=$("$evalt" study "$spec" --out "$work/direct" -j 2) || fail "direct run: exit $?"
+header='flight,scenario,duration,seed,resolution,efps,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,realtime_fraction,mean_process_ms'
+[ "$(head -n 1 "$work/direct/results.csv")" = "$header" ] || fail "results.csv header: $(head -n 1 "$work/direct/results.csv")"
+rows=$(tail -n +2 "$work/direct/results.csv" | sed -E 's/^[0-9a-f]{16},//' | cut -d, -f1-6)
+want=$'mission,1.5,1,160x120,1000,default\nmission,1.5,1,160x120,1000,low-pass\nmission,1.5,2,160x120,1000,default\nmission,1.5,2,160x120,1000,low-pass'
+[ "$rows" = "$want" ] || fail "results.csv rows:"$'\n'"$rows"
+# Every row has every column, and the default pipeline is accurate on these flights.
+awk -F, -v n=22 'NR > 1 && NF != n { bad = 1 } NR > 1 && $7 == "default" && !($13 < 0.15) { bad = 1 } END { exit bad }' \
+  "$work/direct/results.csv" || fail "a row lacks columns or the default MRE is not below 15 %"
+grep -q '^| default | 2 | 2 | ' "$work/direct/summary.md" || fail "summary.md: $(cat "$work/direct/summary.md")"
+
+out=$("$evalt" study "$spec" --out "$work/direct" -j 2) || fail "second run: exit $?"
+case "$out" in *"0 flights run, 2 already done"*) ;; *) fail "second run did work: $out" ;; esac
+
+# Killed once the first flight's results are in, then called again.
+"$evalt" study "$spec" --out "$work/killed" -j 1 > /dev/null &
+pid=$!
+for _ in $(seq 1 400); do
+  [ "$(find "$work/killed/cells" -name '*.json' 2> /dev/null | wc -l)" -ge 2 ] && break
+  sleep 0.05
+done
+kill -s TERM -- -"$pid" 2> /dev/null
+wait "$pid" 2> /dev/null
+[ -e "$work/killed/results.csv" ] && fail "the killed study wrote results.csv"
+"$evalt" study "$spec" --out "$work/killed" -j 1 > /dev/null || fail "resumed run: exit $?"
+[ "$(accuracy "$work/killed/results.csv")" = "$(accuracy "$work/direct/results.csv")" ] || fail "resumed results differ"
+find "$work/killed" -name '*.partial-*' -o -type d -name flight | grep -q . && fail "leftovers after resuming"
+
+# The jobs written out, run by xargs (for GNU parallel or a Slurm array), then collected.
+"$evalt" study "$spec" --out "$work/jobs" --emit-jobs "$work/jobs.txt" > /dev/null || fail "--emit-jobs: exit $?"
+[ "$(wc -l < "$work/jobs.txt")" = 2 ] || fail "jobs.txt: $(cat "$work/jobs.txt")"
+xargs -d '\n' -P 2 -I{} sh -c {} < "$work/jobs.txt" || fail "the jobs failed"
+"$evalt" study "$spec" --out "$work/jobs" --collect > /dev/null || fail "--collect: exit $?"
+[ "$(accuracy "$work/jobs/results.csv")" = "$(accuracy "$work/direct/results.csv")" ] || fail "collected results differ"
+
+# A bad spec: one line naming the file, line and key, exit 2, before anything runs.
+printf 'flights:\n  seed: [1, 2]\n  efps: 50\n' > "$work/bad.yaml"
+err=$("$evalt" study "$work/bad.yaml" --out "$work/bad" 2>&1 > /dev/null)
+rc=$?
+[ "$rc" = 2 ] || fail "bad spec: exit $rc"
+[ "$(printf '%s\n' "$err" | wc -l)" = 1 ] || fail "bad spec: more than one line: $err"
+case "$err" in *"bad.yaml:3:9: key 'efps' must be 100..15000"*) ;; *) fail "bad spec message: $err" ;; esac
+[ -e "$work/bad" ] && fail "a bad spec created its output folder"
+
+[ "$failures" = 0 ] && echo "study: all passed"
+exit "$failures"

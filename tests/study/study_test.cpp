@@ -1,0 +1,168 @@
+#include "evalt/study/study.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "evalt/core/error.hpp"
+#include "test_util.hpp"
+
+namespace evalt {
+namespace {
+
+StudySpec spec_of(test::TempDir& dir, const std::string& text) { return read_study_spec(dir.write("spec.yaml", text)); }
+
+std::string error_of(const std::string& text) {
+  test::TempDir dir;
+  return test::error_of([&] { spec_of(dir, text); });
+}
+
+TEST(StudySpec, ListsMultiplyIntoAGridTheFirstKeyVaryingSlowest) {
+  test::TempDir dir;
+  const StudySpec spec = spec_of(dir,
+                                 "name: grid\n"
+                                 "flights:\n"
+                                 "  efps: [100, 1000, 15000]\n"
+                                 "  resolution: 80x60\n"
+                                 "  seed: [1, 2]\n");
+  EXPECT_EQ(spec.name, "grid");
+  ASSERT_EQ(spec.flights.size(), 6u);
+  EXPECT_EQ(spec.flight_keys, (std::vector<std::string>{"efps", "resolution", "seed"}));
+  EXPECT_EQ(spec.swept_keys, (std::vector<std::string>{"efps", "seed"}));
+  const int efps[] = {100, 100, 1000, 1000, 15000, 15000};
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(spec.flights[i].simulator.efps, efps[i]);
+    EXPECT_EQ(spec.flights[i].simulator.seed, 1 + i % 2);
+    EXPECT_EQ(spec.flights[i].simulator.resolution, cv::Size(80, 60));
+    EXPECT_EQ(spec.flights[i].params[1], (std::pair<std::string, std::string>{"resolution", "80x60"}));
+  }
+  ASSERT_EQ(spec.variants.size(), 1u);  // no variants: the defaults
+  EXPECT_EQ(spec.variants[0].name, "default");
+}
+
+TEST(StudySpec, AVariantsListsMultiplyTooAndOverrideTheConfig) {
+  test::TempDir dir;
+  const StudySpec spec = spec_of(dir,
+                                 "flights: {seed: 1}\n"
+                                 "variants:\n"
+                                 "  base: {}\n"
+                                 "  lk:\n"
+                                 "    tracker: {window: [21, 50], levels: 5}\n"
+                                 "  bias: {gyro_bias: [0.01, 0, 0]}\n");
+  ASSERT_EQ(spec.variants.size(), 4u);
+  EXPECT_EQ(spec.variants[0].name, "base");
+  EXPECT_EQ(spec.variants[1].name, "lk[tracker.window=21]");
+  EXPECT_EQ(spec.variants[2].name, "lk[tracker.window=50]");
+  EXPECT_EQ(spec.variants[2].config.flow.tracker.window.width, 50);
+  EXPECT_EQ(spec.variants[2].config.flow.tracker.levels, 5);
+  EXPECT_EQ(spec.variants[3].name, "bias");  // a list-valued key is a value, not a sweep
+  EXPECT_DOUBLE_EQ(spec.variants[3].config.gyro_bias.x(), 0.01);
+  EXPECT_EQ(spec.variants[0].config.flow.tracker.window.width, PipelineConfig{}.flow.tracker.window.width);
+}
+
+TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
+  test::TempDir dir;
+  const StudySpec a = spec_of(dir, "flights: {seed: [1, 2], resolution: 80x60}\n");
+  const StudySpec b = spec_of(dir, "flights: {seed: [1, 2], resolution: 80x60, lux: 1000, buildings: 0}\n");
+  const StudySpec c = spec_of(dir, "flights: {seed: [1, 3], resolution: 80x60}\n");
+  EXPECT_EQ(a.flights[0].id, b.flights[0].id);
+  EXPECT_EQ(a.flights[1].id, b.flights[1].id);
+  EXPECT_EQ(a.flights[0].id, c.flights[0].id);
+  EXPECT_NE(a.flights[1].id, c.flights[1].id);
+  EXPECT_NE(a.flights[0].id, a.flights[1].id);
+}
+
+TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
+  EXPECT_NE(error_of("flights:\n  seed: 1\n  efps: 50\n").find("spec.yaml:3:9: key 'efps' must be 100..15000"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights:\n  seed: []\n").find("spec.yaml:2:9: key 'seed' is an empty list"), std::string::npos);
+  EXPECT_NE(error_of("flights:\n  scenario: loop\n").find("spec.yaml:2:13: key 'scenario': unknown scenario 'loop'"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights:\n  sead: 1\n").find("unknown flight key 'sead'"), std::string::npos);
+  EXPECT_NE(error_of("flight:\n  seed: 1\n").find("unknown key 'flight'"), std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1.5}\n").find("key 'seed' must be a whole number"), std::string::npos);
+  EXPECT_NE(error_of("flights: {resolution: 80x}\n").find("key 'resolution' must be WIDTHxHEIGHT"), std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1}\nvariants:\n  v: {tracker: {windw: 5}}\n")
+                .find("spec.yaml:3:6: variant 'v': unknown key 'tracker.windw' (did you mean 'tracker.window'?)"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1}\nvariants:\n  v: {features: {max_corners: 15.5}}\n").find("variant 'v'"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1, seed: 2}\n").find("key 'seed' given twice"), std::string::npos);
+  EXPECT_NE(error_of("flights: [1, 2]\n").find("flights must be a block of keys"), std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1}\nvariants: {}\n").find("key 'variants' is empty"), std::string::npos);
+  EXPECT_NE(error_of("a: [\n").find("not a valid YAML study spec"), std::string::npos);
+}
+
+TEST(StudyFaults, AreAppliedToTheSensorLogsAndNeverToTheTruth) {
+  FlightLogs logs;
+  for (std::int64_t t = 0; t <= 10'000'000; t += 1'000'000) {
+    logs.imu.push_back({t, 0.1, 0, 0, 0, 0, 9.81});
+    logs.telemetry.push_back({t, 15, 0, 0});
+    logs.truth.push_back({t, 30, {}});
+  }
+  apply_faults(logs, {.gyro_bias_deg_s = 0.5,
+                      .time_offset_ms = 2.5,
+                      .telemetry_dropout_s = 2,
+                      .imu_dropout_s = 0,
+                      .airspeed_error_m_s = 3});
+  ASSERT_EQ(logs.imu.size(), 11u);
+  EXPECT_DOUBLE_EQ(logs.imu[0].gx, 0.1 + 0.5 * std::numbers::pi / 180);
+  EXPECT_DOUBLE_EQ(logs.imu[0].gz, 0.5 * std::numbers::pi / 180);
+  EXPECT_EQ(logs.imu[3].t, 3'002'500);
+  // 2 s centred on 5 s: the samples at 4 and 5 s go; the one at 6 s (the end) stays.
+  ASSERT_EQ(logs.telemetry.size(), 9u);
+  EXPECT_EQ(logs.telemetry[3].t, 3'002'500);
+  EXPECT_EQ(logs.telemetry[4].t, 6'002'500);
+  EXPECT_DOUBLE_EQ(logs.telemetry[0].airspeed, 18);
+  ASSERT_EQ(logs.truth.size(), 11u);
+  EXPECT_EQ(logs.truth[3].t, 3'000'000);
+  EXPECT_DOUBLE_EQ(logs.truth[3].altitude, 30);
+}
+
+TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
+  test::TempDir dir;
+  const StudySpec spec =
+      spec_of(dir,
+              "flights: {scenario: cruise, duration: 0.6, resolution: 80x60, seed: [1, 2]}\n"
+              "variants:\n  a: {}\n  b: {slicer: {window_ms: 15}, adaptive_slicing: {enabled: 0}}\n");
+  const auto out = dir / "out";
+  int runs = 0;
+  for (const StudyFlight& f : spec.flights) {
+    EXPECT_FALSE(study_flight_done(spec, out, f));
+    run_study_flight(spec, out, f, [&](const StudyVariant&) { ++runs; });
+    EXPECT_TRUE(study_flight_done(spec, out, f));
+    EXPECT_FALSE(std::filesystem::exists(out / "cells" / f.id / "flight"));  // the scratch flight is gone
+  }
+  EXPECT_EQ(runs, 4);
+  run_study_flight(spec, out, spec.flights[0], [&](const StudyVariant&) { ++runs; });
+  EXPECT_EQ(runs, 4);  // done: nothing ran
+  std::filesystem::remove(study_result_path(out, spec.flights[1], spec.variants[1]));
+  run_study_flight(spec, out, spec.flights[1], [&](const StudyVariant& v) {
+    ++runs;
+    EXPECT_EQ(v.name, "b");
+  });
+  EXPECT_EQ(runs, 5);
+  const StudyCollection got = write_study_outputs(spec, out);
+  EXPECT_EQ(got.rows, 4);
+  EXPECT_EQ(got.missing, 0);
+  std::ifstream csv(out / "results.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "flight,scenario,duration,resolution,seed,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,"
+            "mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,realtime_fraction,mean_process_ms");
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    const std::string want = spec.flights[static_cast<std::size_t>(rows / 2)].id + ",cruise,0.6,80x60," +
+                             std::to_string(1 + rows / 2) + "," + (rows % 2 == 0 ? "a," : "b,");
+    EXPECT_EQ(line.substr(0, want.size()), want);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+}  // namespace
+}  // namespace evalt
