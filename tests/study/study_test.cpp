@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
@@ -94,6 +95,16 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   EXPECT_NE(error_of("flights: [1, 2]\n").find("flights must be a block of keys"), std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1}\nvariants: {}\n").find("key 'variants' is empty"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("not a valid YAML study spec"), std::string::npos);
+}
+
+TEST(StudySpec, TheBundledSpecsAreValid) {
+  int specs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(EVALT_DATA_DIR) / "studies")) {
+    const StudySpec spec = read_study_spec(entry.path());
+    EXPECT_FALSE(spec.flights.empty()) << entry.path();
+    ++specs;
+  }
+  EXPECT_GE(specs, 4);
 }
 
 TEST(StudyFaults, AreAppliedToTheSensorLogsAndNeverToTheTruth) {
