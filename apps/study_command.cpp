@@ -2,7 +2,9 @@
 // its own (`--cell ID`), N at a time or written out for GNU parallel or a Slurm array.
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -13,6 +15,9 @@
 #include <opencv2/core/utility.hpp>
 #include <spawn.h>
 #include <sys/wait.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <unistd.h>
 
 #include "commands.hpp"
@@ -54,12 +59,22 @@ std::vector<std::string> cell_command(const std::string& self, const fs::path& s
   return {self, "study", fs::absolute(spec).string(), "--out", fs::absolute(out).string(), "--cell", flight.id};
 }
 
+/// Set in the environment of the jobs a study starts itself: they end when it ends.
+constexpr const char* parent_variable = "EVALT_STUDY_PARENT";
+
 pid_t spawn(const std::vector<std::string>& argv) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::string mark = std::string(parent_variable) + "=" + std::to_string(::getpid());
+  std::vector<char*> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, parent_variable, std::strlen(parent_variable)) != 0) env.push_back(*e);
+  }
+  env.push_back(mark.data());
+  env.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), env.data());
   if (rc != 0) throw ConfigError("evalt study: cannot start a job: " + std::string(std::strerror(rc)));
   return pid;
 }
@@ -92,15 +107,25 @@ Command add_study_command(CLI::App& app) {
             std::error_code ec;
             if (fs::exists(out, ec) && !fs::is_directory(out, ec))
               throw InputError(o->out, "exists and is not a folder");
+            const auto cell = std::find_if(spec.flights.begin(), spec.flights.end(),
+                                           [&](const StudyFlight& f) { return f.id == o->cell; });
+            if (!o->cell.empty() && cell == spec.flights.end()) {
+              throw ConfigError("--cell " + o->cell + ": no such flight in the spec");
+            }
             fs::create_directories(out / "cells", ec);
             if (ec) throw InputError(o->out, "cannot create the folder: " + ec.message());
 
             if (!o->cell.empty()) {
-              const auto it = std::find_if(spec.flights.begin(), spec.flights.end(),
-                                           [&](const StudyFlight& f) { return f.id == o->cell; });
-              if (it == spec.flights.end()) throw ConfigError("--cell " + o->cell + ": no such flight in the spec");
+#ifdef __linux__
+              // A job this study started ends with it: a killed study leaves no flight running
+              // to race the next call on the same folder.
+              if (const char* parent = std::getenv(parent_variable)) {
+                ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+                if (std::to_string(::getppid()) != parent) return;  // already gone
+              }
+#endif
               cv::setNumThreads(1);  // the jobs are the parallelism
-              run_study_flight(spec, out, *it);
+              run_study_flight(spec, out, *cell);
               return;
             }
             std::vector<const StudyFlight*> todo;

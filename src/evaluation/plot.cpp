@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -91,6 +92,14 @@ struct Panel {
   }
 };
 
+void write_png(const std::filesystem::path& path, const cv::Mat& img) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw InputError(path.string(), "PNG encoding failed");
+  AtomicOutputFile file(path);
+  file.write({reinterpret_cast<const char*>(png.data()), png.size()});
+  file.commit();
+}
+
 }  // namespace
 
 PlotRows::PlotRows(std::size_t capacity) : capacity_(std::max<std::size_t>(capacity, 2)) { kept_.reserve(capacity_); }
@@ -174,11 +183,74 @@ void write_altitude_plot(const std::filesystem::path& path, std::span<const Trac
     cv::line(img, {lx, ly + 25 * i - 5}, {lx + 40, ly + 25 * i - 5}, entries[i].first, 2, cv::LINE_AA);
     cv::putText(img, entries[i].second, {lx + 50, ly + 25 * i}, font, 0.5, black, 1, cv::LINE_AA);
   }
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) throw InputError(path.string(), "PNG encoding failed");
-  AtomicOutputFile file(path);
-  file.write({reinterpret_cast<const char*>(png.data()), png.size()});
-  file.commit();
+  write_png(path, img);
+}
+
+void write_series_plot(const std::filesystem::path& path, const std::string& title, const std::string& x_label,
+                       const std::vector<std::string>& x, const std::string& y_label,
+                       const std::vector<PlotSeries>& series) {
+  const int W = 1100, H = 700, left = 110, right = 30;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double top = 0;
+  for (const PlotSeries& s : series) {
+    for (std::size_t i = 0; i < s.value.size(); ++i) {
+      const double spread = i < s.spread.size() && std::isfinite(s.spread[i]) ? s.spread[i] : 0.0;
+      if (std::isfinite(s.value[i])) top = std::max(top, s.value[i] + spread);
+    }
+  }
+  top = top > 0 ? top * 1.15 : 1.0;
+  const double n = static_cast<double>(std::max<std::size_t>(x.size(), 1));
+  const Panel panel{{left, 60, W - left - right, H - 230}, -0.5, n - 0.5, 0, top};
+  // The categories are the x axis: no numeric ticks, a label under each.
+  cv::rectangle(img, panel.area, black, 1);
+  const double ys = nice_step(top, 5);
+  for (double y = 0; y <= top + 1e-9; y += ys) {
+    const cv::Point p = panel.at(-0.5, y);
+    cv::line(img, {panel.area.x, p.y}, {panel.area.x + panel.area.width, p.y}, grey, 1);
+    cv::putText(img, label(y), {panel.area.x - 50, p.y + 5}, font, 0.45, black, 1, cv::LINE_AA);
+  }
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const cv::Point p = panel.at(static_cast<double>(i), 0);
+    int baseline = 0;
+    const cv::Size extent = cv::getTextSize(x[i], font, 0.45, 1, &baseline);
+    cv::putText(img, x[i], {p.x - extent.width / 2, p.y + 20}, font, 0.45, black, 1, cv::LINE_AA);
+  }
+  cv::putText(img, x_label, {W / 2 - 40, panel.area.y + panel.area.height + 45}, font, 0.55, black, 1, cv::LINE_AA);
+  cv::putText(img, y_label, {10, 40}, font, 0.5, black, 1, cv::LINE_AA);
+  cv::putText(img, title, {left, 40}, font, 0.7, black, 1, cv::LINE_AA);
+  const cv::Scalar palette[] = {{30, 30, 220},  {200, 120, 20}, {40, 160, 40}, {160, 40, 160},
+                                {20, 140, 200}, {120, 120, 0},  {90, 90, 90},  {0, 90, 180}};
+  int colour = -1;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const PlotSeries& s = series[k];
+    if (!s.dashed || colour < 0) ++colour;
+    const cv::Scalar c = palette[colour % 8];
+    const int thickness = s.dashed ? 1 : 2;
+    std::vector<cv::Point2d> pts;
+    // Series side by side within a category, so that error bars do not hide each other.
+    const double shift =
+        series.size() > 1 ? 0.3 * (static_cast<double>(k) / static_cast<double>(series.size() - 1) - 0.5) : 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double v = i < s.value.size() ? s.value[i] : std::numeric_limits<double>::quiet_NaN();
+      pts.emplace_back(static_cast<double>(i) + shift, v);
+      if (!std::isfinite(v)) continue;
+      const cv::Point centre = panel.at(static_cast<double>(i) + shift, std::min(v, top));
+      cv::circle(img, centre, s.dashed ? 3 : 4, c, cv::FILLED, cv::LINE_AA);
+      const double spread = i < s.spread.size() && std::isfinite(s.spread[i]) ? s.spread[i] : 0.0;
+      if (spread > 0) {
+        const cv::Point lo = panel.at(static_cast<double>(i) + shift, std::max(0.0, v - spread));
+        const cv::Point hi = panel.at(static_cast<double>(i) + shift, std::min(top, v + spread));
+        cv::line(img, lo, hi, c, 1, cv::LINE_AA);
+        cv::line(img, {lo.x - 4, lo.y}, {lo.x + 4, lo.y}, c, 1, cv::LINE_AA);
+        cv::line(img, {hi.x - 4, hi.y}, {hi.x + 4, hi.y}, c, 1, cv::LINE_AA);
+      }
+    }
+    panel.polyline(img, pts, c, thickness);
+    const int ly = H - 85 + 22 * static_cast<int>(k % 4), lx = left + 10 + 340 * static_cast<int>(k / 4);
+    cv::line(img, {lx, ly - 5}, {lx + 40, ly - 5}, c, thickness, cv::LINE_AA);
+    cv::putText(img, s.name, {lx + 50, ly}, font, 0.45, black, 1, cv::LINE_AA);
+  }
+  write_png(path, img);
 }
 
 }  // namespace evalt

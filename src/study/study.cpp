@@ -13,12 +13,14 @@
 #include <system_error>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/metrics.hpp"
+#include "evalt/evaluation/plot.hpp"
 #include "evalt/evaluation/report.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "evalt/io/sample_csv.hpp"
@@ -154,11 +156,15 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   }
   if (key == "lux") return canonical(c.lux = number(1e-3, 1e6));
   if (key == "texture") {
-    const fs::path p = fs::path(v.Scalar()).is_absolute() ? fs::path(v.Scalar()) : spec_dir / v.Scalar();
+    // Absolute and canonical: the flight's id must not depend on how the spec was named.
     std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) where.fail(v, "key 'texture': no image file " + p.string());
+    const fs::path given = fs::path(v.Scalar()).is_absolute() ? fs::path(v.Scalar()) : spec_dir / v.Scalar();
+    const fs::path p = fs::weakly_canonical(fs::absolute(given, ec), ec);
+    if (!fs::is_regular_file(p, ec) || !cv::haveImageReader(p.string())) {
+      where.fail(v, "key 'texture': no image file " + given.string());
+    }
     c.texture = p;
-    return p.lexically_normal().string();
+    return p.string();
   }
   if (key == "texture_scale") return canonical(c.texture_metres_per_pixel = number(1e-4, 1e3));
   if (key == "buildings") return std::to_string(c.buildings = static_cast<int>(integer_at(where, key, v, 0, 1000)));
@@ -204,7 +210,7 @@ std::string flight_identity(const StudyFlight& f) {
   add("efps", std::to_string(c.efps));
   add("sensitivity", std::string(sim::to_string(c.sensitivity)));
   add("lux", canonical(c.lux));
-  add("texture", c.texture ? c.texture->lexically_normal().string() : "");
+  add("texture", c.texture ? c.texture->string() : "");
   add("texture_scale", canonical(c.texture_metres_per_pixel));
   add("buildings", std::to_string(c.buildings));
   add("tilt_deg", canonical(c.tilt_deg));
@@ -274,6 +280,11 @@ void add_variants(const Where& where, const std::string& name, const YAML::Node&
   std::vector<SweptLeaf> swept;
   std::vector<std::string> path;
   if (node && node.IsMap()) find_swept(where, node, path, swept);
+  double combinations = 1;
+  for (const SweptLeaf& leaf : swept) combinations *= static_cast<double>(leaf.values.size());
+  if (combinations + static_cast<double>(spec.variants.size()) > 10'000) {
+    where.fail(node, "variant '" + name + "': the variants' grid has over 10,000 variants");
+  }
   std::vector<std::size_t> pick(swept.size(), 0);
   while (true) {
     YAML::Node chosen = node && node.IsMap() ? YAML::Clone(node) : YAML::Node(YAML::NodeType::Map);
@@ -290,7 +301,8 @@ void add_variants(const Where& where, const std::string& name, const YAML::Node&
     YAML::Emitter e;
     e << chosen;
     v.overrides = chosen.size() == 0 ? std::string("{}") : std::string(e.c_str());
-    v.id = content_id("evalt-study-variant-1\n" + v.overrides);
+    // The truth floor decides the figures too: part of every result's identity.
+    v.id = content_id("evalt-study-variant-1\nmin_gt_m=" + canonical(spec.min_gt_m) + "\n" + v.overrides);
     try {
       v.config = read_pipeline_config_text(v.overrides, where.file);
     } catch (const InputError& err) {
@@ -302,6 +314,17 @@ void add_variants(const Where& where, const std::string& name, const YAML::Node&
     while (i > 0 && ++pick[i - 1] == swept[i - 1].values.size()) pick[--i] = 0;
     if (i == 0) break;
   }
+}
+
+/// A CSV field, quoted where it holds a comma, a quote or a line break (RFC 4180).
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
 }
 
 std::string json_cell(const Json& v) {
@@ -359,6 +382,7 @@ StudySpec read_study_spec(const fs::path& path) {
   }
   if (!root.IsMap()) where.fail(root, "a study spec must be a block of keys: name, min_gt_m, flights, variants");
   YAML::Node flights, variants;
+  bool have_flights = false;
   for (const auto& [key, value] : entries(where, root, "a study spec")) {
     if (key == "name") {
       if (!value.IsScalar()) where.fail(value, "key 'name' must be a text");
@@ -367,6 +391,7 @@ StudySpec read_study_spec(const fs::path& path) {
       spec.min_gt_m = number_at(where, key, value, 0, 1e5);
     } else if (key == "flights") {
       flights = value;
+      have_flights = true;
     } else if (key == "variants") {
       variants = value;
     } else {
@@ -374,7 +399,7 @@ StudySpec read_study_spec(const fs::path& path) {
     }
   }
   if (spec.name.empty()) spec.name = path.stem().string();
-  if (!flights) where.fail(root, "missing key 'flights'");
+  if (!have_flights || flights.IsNull()) where.fail(root, "missing key 'flights' (the simulated flights)");
 
   // The flight grid: every key's values, the first key varying slowest.
   std::vector<std::pair<std::string, std::vector<YAML::Node>>> grid;
@@ -383,6 +408,9 @@ StudySpec read_study_spec(const fs::path& path) {
     spec.flight_keys.push_back(key);
     if (grid.back().second.size() > 1) spec.swept_keys.push_back(key);
   }
+  double size = 1;
+  for (const auto& [key, values] : grid) size *= static_cast<double>(values.size());
+  if (size > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
   const fs::path spec_dir = path.parent_path();
   std::vector<std::size_t> pick(grid.size(), 0);
   while (true) {
@@ -398,7 +426,6 @@ StudySpec read_study_spec(const fs::path& path) {
     while (i > 0 && ++pick[i - 1] == grid[i - 1].second.size()) pick[--i] = 0;
     if (i == 0) break;
   }
-  if (spec.flights.size() > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
 
   if (!variants || variants.IsNull()) {
     add_variants(where, "default", YAML::Node(), spec);
@@ -437,6 +464,14 @@ void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFli
   fs::remove_all(scratch, ec);  // a killed run's half-written flight
   fs::create_directories(cell, ec);
   if (ec) throw InputError(cell.string(), "cannot create the folder: " + ec.message());
+  // A failed flight leaves no simulated flight behind.
+  struct Scratch {
+    const fs::path& path;
+    ~Scratch() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } remove_at_exit{scratch};
   {
     sim::FlightSimulator simulator(flight.simulator);
     FlightLogs logs = simulator.logs();
@@ -472,7 +507,6 @@ void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFli
     f.write("\n");
     f.commit();
   }
-  fs::remove_all(scratch, ec);
 }
 
 StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) {
@@ -491,6 +525,13 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
     std::int64_t flights = 0;
   };
   std::map<std::pair<std::size_t, std::string>, Group> groups;
+  struct Row {
+    std::size_t variant;
+    const StudyFlight* flight;
+    double mre, mre_raw;  // NaN: no estimate
+  };
+  std::vector<Row> rows;
+  const double nan = std::nan("");
   std::vector<std::pair<std::size_t, std::string>> order;
   for (const StudyFlight& flight : spec.flights) {
     std::string swept;
@@ -515,8 +556,8 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
       }
       ++got.rows;
       csv.append(flight.id);
-      for (const auto& [k, v] : flight.params) csv.append(",").append(v);
-      csv.append(",").append(variant.name);
+      for (const auto& [k, v] : flight.params) csv.append(",").append(csv_field(v));
+      csv.append(",").append(csv_field(variant.name));
       const Json& report = j.at("report");
       for (const char* k : accuracy_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
       csv.append(",").append(json_cell(j.value("mre_raw", Json(nullptr))));
@@ -531,6 +572,8 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
       if (report.value("mre", Json(nullptr)).is_number()) g.mre.push_back(report["mre"].get<double>());
       if (j.value("mre_raw", Json(nullptr)).is_number()) g.mre_raw.push_back(j["mre_raw"].get<double>());
       if (report.value("coverage", Json(nullptr)).is_number()) g.coverage.push_back(report["coverage"].get<double>());
+      rows.push_back({vi, &flight, report.value("mre", Json(nullptr)).is_number() ? report["mre"].get<double>() : nan,
+                      j.value("mre_raw", Json(nullptr)).is_number() ? j["mre_raw"].get<double>() : nan});
     }
   }
   {
@@ -576,6 +619,55 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
           std::to_string(g.mre.size()) + " | " + cell(mean(g.mre)) + " | " +
           (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + cell(worst(g.mre)) + " | " + cell(mean(g.mre_raw)) +
           " | " + cell(worst(g.mre_raw)) + " | " + cell(mean(g.coverage)) + " |\n";
+  }
+  // A figure per swept key but the seed: MRE (filtered, and raw beside it) against its values,
+  // a line per variant and value of the other swept keys, mean and sd over the seeds.
+  for (const std::string& key : spec.swept_keys) {
+    if (key == "seed") continue;
+    const auto value_of = [&](const StudyFlight& f, const std::string& k) {
+      for (const auto& [name, v] : f.params) {
+        if (name == k) return v;
+      }
+      return std::string();
+    };
+    std::vector<std::string> xs;
+    for (const StudyFlight& f : spec.flights) {
+      const std::string v = value_of(f, key);
+      if (std::find(xs.begin(), xs.end(), v) == xs.end()) xs.push_back(v);
+    }
+    std::vector<std::pair<std::size_t, std::string>> lines;  // variant, the other swept values
+    std::map<std::pair<std::size_t, std::string>, std::vector<std::vector<double>>> mre, raw;
+    for (const Row& r : rows) {
+      std::string others;
+      for (const auto& k : spec.swept_keys) {
+        if (k != key && k != "seed") others.append(others.empty() ? "" : ", ").append(k + " " + value_of(*r.flight, k));
+      }
+      const auto line = std::make_pair(r.variant, others);
+      if (!mre.count(line)) {
+        lines.push_back(line);
+        mre[line].resize(xs.size());
+        raw[line].resize(xs.size());
+      }
+      const auto x = static_cast<std::size_t>(std::find(xs.begin(), xs.end(), value_of(*r.flight, key)) - xs.begin());
+      if (std::isfinite(r.mre)) mre[line][x].push_back(100 * r.mre);
+      if (std::isfinite(r.mre_raw)) raw[line][x].push_back(100 * r.mre_raw);
+    }
+    std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<PlotSeries> series;
+    for (const auto& line : lines) {
+      const std::string name = spec.variants[line.first].name + (line.second.empty() ? "" : ", " + line.second);
+      PlotSeries filtered{name, {}, {}, false}, unfiltered{name + " (raw)", {}, {}, true};
+      for (std::size_t i = 0; i < xs.size(); ++i) {
+        filtered.value.push_back(mean(mre[line][i]));
+        filtered.spread.push_back(sd(mre[line][i]));
+        unfiltered.value.push_back(mean(raw[line][i]));
+        unfiltered.spread.push_back(sd(raw[line][i]));
+      }
+      series.push_back(std::move(filtered));
+      series.push_back(std::move(unfiltered));
+    }
+    write_series_plot(out / ("mre_" + key + ".png"), "study " + spec.name + ": MRE against " + key, key, xs,
+                      "MRE [%], mean +- sd over the seeds", series);
   }
   {
     AtomicOutputFile f(out / "summary.md");

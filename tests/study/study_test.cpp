@@ -8,6 +8,8 @@
 #include <numbers>
 #include <string>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "evalt/core/error.hpp"
 #include "test_util.hpp"
 
@@ -74,6 +76,16 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
   EXPECT_EQ(a.flights[0].id, c.flights[0].id);
   EXPECT_NE(a.flights[1].id, c.flights[1].id);
   EXPECT_NE(a.flights[0].id, a.flights[1].id);
+  // The truth floor changes every result; a texture is named by its canonical path.
+  const StudySpec floor = spec_of(dir, "min_gt_m: 2\nflights: {seed: [1, 2], resolution: 80x60}\n");
+  EXPECT_NE(floor.variants[0].id, a.variants[0].id);
+  EXPECT_EQ(floor.flights[0].id, a.flights[0].id);
+  cv::imwrite((dir / "ground.png").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(128)));
+  std::filesystem::create_directories(dir / "sub");
+  const std::string textured = "flights: {seed: 1, texture: ground.png}\n";
+  const StudySpec direct = spec_of(dir, textured);
+  const StudySpec roundabout = read_study_spec(dir.write("sub/../spec2.yaml", textured));
+  EXPECT_EQ(direct.flights[0].id, roundabout.flights[0].id);
 }
 
 TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
@@ -95,6 +107,14 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   EXPECT_NE(error_of("flights: [1, 2]\n").find("flights must be a block of keys"), std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1}\nvariants: {}\n").find("key 'variants' is empty"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("not a valid YAML study spec"), std::string::npos);
+  EXPECT_NE(error_of("name: x\n").find("missing key 'flights'"), std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1, texture: spec.yaml}\n").find("key 'texture': no image file"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], efps: [100, 200, 300, 400, 500, 600, 700, 800, "
+                     "900, 1000], lux: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], tilt_deg: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], "
+                     "buildings: [0, 1], fov_deg: [10, 20, 30, 40, 50, 60, 70, 80, 90, 100]}\n")
+                .find("over 100,000 flights"),
+            std::string::npos);
 }
 
 TEST(StudySpec, TheBundledSpecsAreValid) {
@@ -138,7 +158,8 @@ TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
   const StudySpec spec =
       spec_of(dir,
               "flights: {scenario: cruise, duration: 0.6, resolution: 80x60, seed: [1, 2]}\n"
-              "variants:\n  a: {}\n  b: {slicer: {window_ms: 15}, adaptive_slicing: {enabled: 0}}\n");
+              "variants:\n  a: {}\n"
+              "  b: {slicer: {window_ms: [15]}, tracker: {levels: [3]}, adaptive_slicing: {enabled: 0}}\n");
   const auto out = dir / "out";
   int runs = 0;
   for (const StudyFlight& f : spec.flights) {
@@ -153,7 +174,7 @@ TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
   std::filesystem::remove(study_result_path(out, spec.flights[1], spec.variants[1]));
   run_study_flight(spec, out, spec.flights[1], [&](const StudyVariant& v) {
     ++runs;
-    EXPECT_EQ(v.name, "b");
+    EXPECT_EQ(v.name, "b[slicer.window_ms=15,tracker.levels=3]");
   });
   EXPECT_EQ(runs, 5);
   const StudyCollection got = write_study_outputs(spec, out);
@@ -168,7 +189,8 @@ TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
   int rows = 0;
   while (std::getline(csv, line)) {
     const std::string want = spec.flights[static_cast<std::size_t>(rows / 2)].id + ",cruise,0.6,80x60," +
-                             std::to_string(1 + rows / 2) + "," + (rows % 2 == 0 ? "a," : "b,");
+                             std::to_string(1 + rows / 2) + "," +
+                             (rows % 2 == 0 ? "a," : "\"b[slicer.window_ms=15,tracker.levels=3]\",");
     EXPECT_EQ(line.substr(0, want.size()), want);
     ++rows;
   }

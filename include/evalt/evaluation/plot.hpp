@@ -40,4 +40,18 @@ private:
 void write_altitude_plot(const std::filesystem::path& path, std::span<const TraceRow> trace,
                          std::span<const GroundTruthSample> truth, const std::string& title);
 
+/// One line of a plot over categories: a value and its spread per category (NaN: none there).
+struct PlotSeries {
+  std::string name;
+  std::vector<double> value, spread;
+  bool dashed = false;  ///< drawn thin, as a companion of the line before it
+};
+
+/// Draws each series over the categories `x` (evenly spaced, labelled), with error bars of
+/// +- its spread, and a legend: a study's figure, in the manner of the thesis' (MRE against
+/// the event rate). Throws `InputError` when the file cannot be written.
+void write_series_plot(const std::filesystem::path& path, const std::string& title, const std::string& x_label,
+                       const std::vector<std::string>& x, const std::string& y_label,
+                       const std::vector<PlotSeries>& series);
+
 }  // namespace evalt
