@@ -33,7 +33,7 @@ evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/fl
 evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp pipeline/threaded_job_runner_test.cpp
                pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp)
 evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
-               evaluation/flight_run_test.cpp evaluation/throughput_test.cpp)
+               evaluation/flight_run_test.cpp evaluation/throughput_test.cpp evaluation/plot_test.cpp)
 evalt_add_test(study_test study/study_test.cpp)
 # The report and bench tests parse the JSON with an independent reader.
 target_link_libraries(evaluation_test PRIVATE nlohmann_json::nlohmann_json)
