@@ -216,8 +216,8 @@ void write_series_plot(const std::filesystem::path& path, const std::string& tit
     cv::putText(img, x[i], {p.x - extent.width / 2, p.y + 20}, font, 0.45, black, 1, cv::LINE_AA);
   }
   cv::putText(img, x_label, {W / 2 - 40, panel.area.y + panel.area.height + 45}, font, 0.55, black, 1, cv::LINE_AA);
-  cv::putText(img, y_label, {10, 40}, font, 0.5, black, 1, cv::LINE_AA);
-  cv::putText(img, title, {left, 40}, font, 0.7, black, 1, cv::LINE_AA);
+  cv::putText(img, title, {left, 28}, font, 0.7, black, 1, cv::LINE_AA);
+  cv::putText(img, y_label, {left, 52}, font, 0.5, black, 1, cv::LINE_AA);
   const cv::Scalar palette[] = {{30, 30, 220},  {200, 120, 20}, {40, 160, 40}, {160, 40, 160},
                                 {20, 140, 200}, {120, 120, 0},  {90, 90, 90},  {0, 90, 180}};
   int colour = -1;
