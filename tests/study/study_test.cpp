@@ -120,6 +120,7 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
 TEST(StudySpec, TheBundledSpecsAreValid) {
   int specs = 0;
   for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(EVALT_DATA_DIR) / "studies")) {
+    if (entry.path().extension() != ".yaml") continue;
     const StudySpec spec = read_study_spec(entry.path());
     EXPECT_FALSE(spec.flights.empty()) << entry.path();
     ++specs;
