@@ -53,6 +53,23 @@ struct Where {
   }
 };
 
+/// Counts the nodes under `n` as a walk meets them, aliases again at each use, up to `budget`:
+/// a few lines of YAML aliases can stand for billions of values.
+std::size_t walked_nodes(const YAML::Node& n, std::size_t budget) {
+  std::size_t count = 1;
+  if (n.IsMap() || n.IsSequence()) {
+    for (const auto& child : n) {
+      if (count > budget) break;
+      if (n.IsMap()) {
+        count += walked_nodes(child.first, budget - count) + walked_nodes(child.second, budget - count);
+      } else {
+        count += walked_nodes(child, budget - count);
+      }
+    }
+  }
+  return count;
+}
+
 /// The entries of a map node in the file's order, refusing a repeated key.
 std::vector<std::pair<std::string, YAML::Node>> entries(const Where& where, const YAML::Node& map,
                                                         const std::string& what) {
@@ -381,6 +398,9 @@ StudySpec read_study_spec(const fs::path& path) {
     throw InputError(file, e.mark.line + 1, e.mark.column + 1, "not a valid YAML study spec: " + e.msg);
   }
   if (!root.IsMap()) where.fail(root, "a study spec must be a block of keys: name, min_gt_m, flights, variants");
+  if (walked_nodes(root, 100'000) > 100'000) {
+    where.fail(root, "a study spec of over 100,000 values (YAML aliases used over and over?)");
+  }
   YAML::Node flights, variants;
   bool have_flights = false;
   for (const auto& [key, value] : entries(where, root, "a study spec")) {

@@ -145,6 +145,16 @@ write(r, "misspelt_key.yaml", "%YAML:1.0\nslicer:\n  window_msx: 5\n")
 write(r, "fractional_count.yaml", "%YAML:1.0\nfeatures:\n  max_corners: 15.5\n")
 write(r, "tab_indent.yaml", "%YAML:1.0\nslicer:\n\twindow_ms: 5\n")
 
+d = folder("corpus", "study_spec")
+for name in ("smoke.yaml", "efps.yaml", "sensitivity.yaml", "ablation.yaml"):
+    write(d, name, read("studies", name))
+r = folder("regressions", "study_spec")
+write(r, "two_key_sweep.yaml", "flights: {seed: 1}\nvariants:\n  sw: {slicer: {window_ms: [10, 25]}, tracker: {levels: [2, 3]}}\n")
+write(r, "no_flights.yaml", "name: x\n")
+write(r, "alias_bomb.yaml", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+      "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\nd: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
+      "e: &e [*d, *d, *d, *d, *d, *d, *d, *d, *d, *d]\nflights: {seed: 1}\nvariants:\n  v: {gyro_bias: [*e, *e]}\n")
+
 # --- PX4 ULog: the real log's definitions and subscriptions with its first data messages, and
 # small hand-made logs (nesting, multi-instance, appended data, damage)
 ulog = read("px4-fixedwing-ulog", "log_52_2021-5-22-12-42-56.ulg")

@@ -108,6 +108,16 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   EXPECT_NE(error_of("flights: {seed: 1}\nvariants: {}\n").find("key 'variants' is empty"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("not a valid YAML study spec"), std::string::npos);
   EXPECT_NE(error_of("name: x\n").find("missing key 'flights'"), std::string::npos);
+  // Five lines of aliases stand for 100,000 values.
+  std::string bomb = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (const char* level : {"b", "c", "d", "e"}) {
+    const char previous = static_cast<char>(level[0] - 1);
+    bomb.append(level).append(": &").append(level).append(" [");
+    for (int i = 0; i < 10; ++i) bomb.append(i ? ", *" : "*").append(1, previous);
+    bomb.append("]\n");
+  }
+  bomb += "flights: {seed: 1}\nvariants:\n  v: {gyro_bias: [*e, *e]}\n";
+  EXPECT_NE(error_of(bomb).find("over 100,000 values"), std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1, texture: spec.yaml}\n").find("key 'texture': no image file"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], efps: [100, 200, 300, 400, 500, 600, 700, 800, "
