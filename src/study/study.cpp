@@ -246,6 +246,12 @@ struct SweptLeaf {
   std::vector<YAML::Node> values;
 };
 
+std::string dotted_path(const std::vector<std::string>& path) {
+  std::string out;
+  for (const auto& p : path) out.append(out.empty() ? "" : ".").append(p);
+  return out;
+}
+
 void find_swept(const Where& where, const YAML::Node& node, std::vector<std::string>& path,
                 std::vector<SweptLeaf>& out) {
   if (node.IsMap()) {
@@ -257,8 +263,7 @@ void find_swept(const Where& where, const YAML::Node& node, std::vector<std::str
     return;
   }
   if (!node.IsSequence()) return;
-  std::string dotted;
-  for (const auto& p : path) dotted.append(dotted.empty() ? "" : ".").append(p);
+  const std::string dotted = dotted_path(path);
   // A key whose value is itself a list multiplies only as a list of lists.
   const bool list_valued = dotted == "gyro_bias";
   if (list_valued && node.size() > 0 && !node[0].IsSequence()) return;
@@ -266,12 +271,6 @@ void find_swept(const Where& where, const YAML::Node& node, std::vector<std::str
   SweptLeaf leaf{path, {}};
   for (const auto& e : node) leaf.values.push_back(e);
   out.push_back(std::move(leaf));
-}
-
-std::string dotted_path(const std::vector<std::string>& path) {
-  std::string out;
-  for (const auto& p : path) out.append(out.empty() ? "" : ".").append(p);
-  return out;
 }
 
 std::string scalar_text(const YAML::Node& n) {
@@ -539,27 +538,19 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
   for (const char* k : timing_keys) csv.append(",").append(k);
   csv.append("\n");
 
-  // Per variant and value of the swept keys but the seed: the flights' figures.
-  struct Group {
-    std::vector<double> mre, mre_raw, coverage;
-    std::int64_t flights = 0;
-  };
-  std::map<std::pair<std::size_t, std::string>, Group> groups;
+  // A row per result; the summary and the figures are drawn from them.
   struct Row {
     std::size_t variant;
     const StudyFlight* flight;
-    double mre, mre_raw;  // NaN: no estimate
+    double mre, mre_raw, coverage;  // NaN: no estimate
   };
   std::vector<Row> rows;
   const double nan = std::nan("");
-  std::vector<std::pair<std::size_t, std::string>> order;
+  const auto number = [&](const Json& j, const char* key) {
+    const Json v = j.value(key, Json(nullptr));
+    return v.is_number() ? v.get<double>() : nan;
+  };
   for (const StudyFlight& flight : spec.flights) {
-    std::string swept;
-    for (const auto& [k, v] : flight.params) {
-      if (k != "seed" && std::find(spec.swept_keys.begin(), spec.swept_keys.end(), k) != spec.swept_keys.end()) {
-        swept.append(" | ").append(v);
-      }
-    }
     for (std::size_t vi = 0; vi < spec.variants.size(); ++vi) {
       const StudyVariant& variant = spec.variants[vi];
       const fs::path path = study_result_path(out, flight, variant);
@@ -584,16 +575,7 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
       csv.append(",").append(json_cell(j.value("coverage_raw", Json(nullptr))));
       for (const char* k : timing_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
       csv.append("\n");
-
-      const auto key = std::make_pair(vi, swept);
-      if (!groups.count(key)) order.push_back(key);
-      Group& g = groups[key];
-      ++g.flights;
-      if (report.value("mre", Json(nullptr)).is_number()) g.mre.push_back(report["mre"].get<double>());
-      if (j.value("mre_raw", Json(nullptr)).is_number()) g.mre_raw.push_back(j["mre_raw"].get<double>());
-      if (report.value("coverage", Json(nullptr)).is_number()) g.coverage.push_back(report["coverage"].get<double>());
-      rows.push_back({vi, &flight, report.value("mre", Json(nullptr)).is_number() ? report["mre"].get<double>() : nan,
-                      j.value("mre_raw", Json(nullptr)).is_number() ? j["mre_raw"].get<double>() : nan});
+      rows.push_back({vi, &flight, number(report, "mre"), number(j, "mre_raw"), number(report, "coverage")});
     }
   }
   {
@@ -602,7 +584,29 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
     f.commit();
   }
 
-  // Variant by variant, each in the grid's order.
+  // Per variant and value of the swept keys but the seed: the flights' figures, variant by
+  // variant, each in the grid's order.
+  struct Group {
+    std::vector<double> mre, mre_raw, coverage;
+    std::int64_t flights = 0;
+  };
+  std::map<std::pair<std::size_t, std::string>, Group> groups;
+  std::vector<std::pair<std::size_t, std::string>> order;
+  for (const Row& r : rows) {
+    std::string swept;
+    for (const auto& [k, v] : r.flight->params) {
+      if (k != "seed" && std::find(spec.swept_keys.begin(), spec.swept_keys.end(), k) != spec.swept_keys.end()) {
+        swept.append(" | ").append(v);
+      }
+    }
+    const auto key = std::make_pair(r.variant, swept);
+    if (!groups.count(key)) order.push_back(key);
+    Group& g = groups[key];
+    ++g.flights;
+    for (const auto& [value, list] : {std::pair{r.mre, &g.mre}, {r.mre_raw, &g.mre_raw}, {r.coverage, &g.coverage}}) {
+      if (std::isfinite(value)) list->push_back(value);
+    }
+  }
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::string md = "# Study: " + spec.name + "\n\n";
   md += std::to_string(spec.flights.size()) + " flights x " + std::to_string(spec.variants.size()) +

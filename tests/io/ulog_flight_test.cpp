@@ -33,6 +33,16 @@ void write_px4_log(const fs::path& path, std::int64_t ahead_us, std::int64_t gps
   write_px4_log(path, logs, {.boot_us = first + ahead_us, .gps_time_error_us = gps_error_us, .gyro_period_us = 1250});
 }
 
+/// The camera's recording (`dir`/events.aedat4, the tiny flight's camera) and the autopilot's
+/// (`dir`/flight.ulg), without sensor CSVs.
+FlightFiles camera_and_log(const fs::path& dir) {
+  FlightFiles files;
+  files.events = dir / "events.aedat4";
+  files.camera = tiny / "camera.yaml";
+  files.ulog = dir / "flight.ulg";
+  return files;
+}
+
 double mre_of(RecordedFlight flight) {
   return run_flight(flight.camera, *flight.events, flight.sensors(), {}).metrics.error.mre;
 }
@@ -73,10 +83,7 @@ TEST(UlogFlight, TheTimeOffsetIsFoundFromGpsTimeAndTheGyros) {
     out.close();
   }
   write_px4_log(dir / "flight.ulg", 3'217'000, 30'000);  // GPS time 30 ms off
-  FlightFiles files;
-  files.events = dir / "events.aedat4";
-  files.camera = tiny / "camera.yaml";
-  files.ulog = dir / "flight.ulg";
+  const FlightFiles files = camera_and_log(dir.path());
   FlightReadOptions options;
   options.auto_time_offset = true;
   options.clock.search_us = 100'000;  // a 2 s flight: GPS time within 100 ms
@@ -119,10 +126,7 @@ TEST(UlogFlight, ALongFlightsClockDriftIsFoundAndEveryLogMappedThroughIt) {
   }
   const Px4LogOptions px4{.boot_us = start + 3'217'000, .drift_ppm = 50, .gps_time_error_us = 40'000};
   write_px4_log(dir / "flight.ulg", logs, px4);
-  FlightFiles files;
-  files.events = dir / "events.aedat4";
-  files.camera = tiny / "camera.yaml";
-  files.ulog = dir / "flight.ulg";
+  const FlightFiles files = camera_and_log(dir.path());
   FlightReadOptions options;
   options.auto_time_offset = true;
   RecordedFlight flight = read_flight(files, options);

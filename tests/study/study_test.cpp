@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <string>
 
@@ -86,6 +88,47 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
   const StudySpec direct = spec_of(dir, textured);
   const StudySpec roundabout = read_study_spec(dir.write("sub/../spec2.yaml", textured));
   EXPECT_EQ(direct.flights[0].id, roundabout.flights[0].id);
+}
+
+TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
+  // A value off the default for every key the spec knows (the unknown-key message lists
+  // them): a key left out of the id would let two different flights share results.
+  const std::map<std::string, std::string> changed = {{"scenario", "cruise"},
+                                                      {"duration", "2"},
+                                                      {"seed", "7"},
+                                                      {"resolution", "80x60"},
+                                                      {"efps", "5000"},
+                                                      {"sensitivity", "high"},
+                                                      {"lux", "50"},
+                                                      {"texture", "ground.png"},
+                                                      {"texture_scale", "0.1"},
+                                                      {"buildings", "2"},
+                                                      {"tilt_deg", "30"},
+                                                      {"fov_deg", "60"},
+                                                      {"gyro_bias_deg_s", "0.5"},
+                                                      {"time_offset_ms", "3"},
+                                                      {"telemetry_dropout_s", "1"},
+                                                      {"imu_dropout_s", "1"},
+                                                      {"airspeed_error_m_s", "3"}};
+  const std::string message = error_of("flights: {no_such_key: 1}\n");
+  const auto from = message.find("(known: ") + 8;
+  std::string known = message.substr(from, message.find(')', from) - from);
+  std::vector<std::string> a, b;
+  for (std::size_t p = 0; p != std::string::npos;) {
+    const auto q = known.find(", ", p);
+    a.push_back(known.substr(p, q == std::string::npos ? q : q - p));
+    p = q == std::string::npos ? q : q + 2;
+  }
+  for (const auto& [key, value] : changed) b.push_back(key);
+  std::sort(a.begin(), a.end());
+  EXPECT_EQ(a, b);
+  test::TempDir dir;
+  cv::imwrite((dir / "ground.png").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(128)));
+  const std::string base = spec_of(dir, "flights: {seed: 1}\n").flights[0].id;
+  for (const auto& [key, value] : changed) {
+    const std::string seed = key == "seed" ? "" : "seed: 1, ";
+    EXPECT_NE(spec_of(dir, "flights: {" + seed + key + ": " + value + "}\n").flights[0].id, base) << key;
+  }
 }
 
 TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
