@@ -41,6 +41,7 @@ EventCamera::EventCamera(cv::Size resolution, Config config) : size_(resolution)
   const auto n = static_cast<std::size_t>(size_.area());
   reference_.assign(n, 0);
   level_.assign(n, 0);
+  previous_.assign(n, 0);
   threshold_on_.resize(n);
   threshold_off_.resize(n);
   std::mt19937_64 rng(config_.seed);
@@ -98,29 +99,44 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
   const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;
   chunks_.resize(static_cast<std::size_t>(chunks));
   cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
+    std::vector<int> crossing;  // columns of one row whose level crossed a threshold
+    crossing.reserve(static_cast<std::size_t>(size_.width));
     for (int c = r.start; c < r.end; ++c) {
       EventBuffer& events = chunks_[static_cast<std::size_t>(c)];
       events.clear();
       Event e;
       for (int y = c * chunk_rows; y < std::min(size_.height, (c + 1) * chunk_rows); ++y) {
         const float* row = log_image.ptr<float>(y);
+        const auto base = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.width);
+        float* level = &level_[base];
+        float* previous = &previous_[base];
+        const float* ref = &reference_[base];
+        const float* on = &threshold_on_[base];
+        const float* off = &threshold_off_[base];
+        // Most pixels cross nothing in a step: one pass that the compiler can vectorise finds
+        // the few that do.
+        crossing.clear();
         for (int x = 0; x < size_.width; ++x) {
-          const auto i = static_cast<std::size_t>(y * size_.width + x);
-          const float l0 = level_[i];
-          const float l1 = l0 + follow * (row[x] - l0);
-          level_[i] = l1;
+          const float l0 = level[x], l1 = l0 + follow * (row[x] - l0);
+          previous[x] = l0;
+          level[x] = l1;
+          if (l1 - ref[x] >= on[x] || ref[x] - l1 >= off[x]) crossing.push_back(x);
+        }
+        for (const int x : crossing) {
+          const std::size_t i = base + static_cast<std::size_t>(x);
+          const float l0 = previous_[i], l1 = level_[i];
           const float span = l1 - l0;
-          float& ref = reference_[i];
+          float& reference = reference_[i];
           // Crossings upward, then downward (a linear step can only go one way).
-          while (l1 - ref >= threshold_on_[i]) {
-            ref += threshold_on_[i];
-            const double frac = span != 0 ? std::clamp((ref - l0) / span, 0.0f, 1.0f) : 1.0;
+          while (l1 - reference >= threshold_on_[i]) {
+            reference += threshold_on_[i];
+            const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
             const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
             if (emit(i, t, true, e)) events.push_back(e);
           }
-          while (ref - l1 >= threshold_off_[i]) {
-            ref -= threshold_off_[i];
-            const double frac = span != 0 ? std::clamp((ref - l0) / span, 0.0f, 1.0f) : 1.0;
+          while (reference - l1 >= threshold_off_[i]) {
+            reference -= threshold_off_[i];
+            const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
             const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
             if (emit(i, t, false, e)) events.push_back(e);
           }

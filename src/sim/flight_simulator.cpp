@@ -61,7 +61,9 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
 }
 
 FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
-  if (!(config_.max_step_px > 0) || config_.min_step_us < 1 || config_.max_step_us < config_.min_step_us) {
+  if (!(config_.max_step_px > 0) || !(config_.keyframe_px >= config_.max_step_px) ||
+      !(config_.keyframe_px <= 64 * config_.max_step_px) || config_.min_step_us < 1 ||
+      config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
   trajectory_ =
@@ -75,11 +77,37 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
   make_logs();
 
   end_us_ = static_cast<std::int64_t>(std::llround(trajectory_->duration() * 1e6));
-  const FlightState s = trajectory_->state(0);
+  render(0, key_b_);
+  sensor_->reset(key_b_.log_image, clock_start_us);
+}
+
+void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
+  const FlightState s = trajectory_->state(static_cast<double>(t_us) * 1e-6);
   R_world_cam_ = s.R_world_body * R_body_cam(config_.tilt_deg * deg);
   position_ = s.position;
-  renderer_->render(R_world_cam_, position_, log_image_);
-  sensor_->reset(log_image_, clock_start_us);
+  // The camera is rigid on the body: its angular velocity in the world is the body's.
+  const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
+  renderer_->render(R_world_cam_, position_, motion, key.log_image, key.log_rate);
+  key.t_us = t_us;
+  ++summary_.renders;
+}
+
+void FlightSimulator::interpolate(double s) {
+  // Cubic Hermite basis on [0, 1]; the derivatives scale by the interval, in seconds.
+  const double dt = static_cast<double>(key_b_.t_us - key_a_.t_us) * 1e-6;
+  const auto h00 = static_cast<float>((1 + 2 * s) * (1 - s) * (1 - s)), h01 = 1 - h00;
+  const auto h10 = static_cast<float>(s * (1 - s) * (1 - s) * dt), h11 = static_cast<float>(s * s * (s - 1) * dt);
+  const auto linear = static_cast<float>(s);
+  log_image_.create(key_a_.log_image.size(), CV_32F);
+  const auto n = static_cast<std::size_t>(log_image_.total());
+  const auto *l0 = key_a_.log_image.ptr<float>(), *l1 = key_b_.log_image.ptr<float>();
+  const auto *d0 = key_a_.log_rate.ptr<float>(), *d1 = key_b_.log_rate.ptr<float>();
+  float* out = log_image_.ptr<float>();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float cubic = h00 * l0[i] + h01 * l1[i] + h10 * d0[i] + h11 * d1[i];
+    // A derivative not modelled (NaN, a building) leaves that pixel linear.
+    out[i] = cubic == cubic ? cubic : l0[i] + linear * (l1[i] - l0[i]);
+  }
 }
 
 FlightSimulator::~FlightSimulator() = default;
@@ -113,13 +141,26 @@ double FlightSimulator::step_us() const {
 bool FlightSimulator::read(EventBuffer& batch) {
   batch.clear();
   if (t_us_ >= end_us_) return false;
-  const auto dt = std::clamp(static_cast<std::int64_t>(step_us()), config_.min_step_us, config_.max_step_us);
-  t_us_ = std::min(end_us_, t_us_ + dt);
-  const FlightState s = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
-  R_world_cam_ = s.R_world_body * R_body_cam(config_.tilt_deg * deg);
-  position_ = s.position;
-  renderer_->render(R_world_cam_, position_, log_image_);
-  sensor_->step(log_image_, t_us_ + clock_start_us, batch);
+  if (substep_ == substeps_) {
+    // The next render: as many image steps on as keyframe_px allows, each at most max_step_px
+    // of image motion (as measured now) and max_step_us long.
+    std::swap(key_a_, key_b_);
+    substeps_ = std::max(1, static_cast<int>(std::ceil(config_.keyframe_px / config_.max_step_px - 1e-9)));
+    const auto dt = std::clamp(static_cast<std::int64_t>(step_us()), config_.min_step_us, config_.max_step_us);
+    const std::int64_t t_b = std::min(end_us_, key_a_.t_us + substeps_ * dt);
+    substeps_ = static_cast<int>(std::clamp<std::int64_t>(t_b - key_a_.t_us, 1, substeps_));
+    render(t_b, key_b_);
+    substep_ = 0;
+  }
+  ++substep_;
+  const std::int64_t span = key_b_.t_us - key_a_.t_us;
+  t_us_ = key_a_.t_us + span * substep_ / substeps_;
+  if (substep_ < substeps_) {
+    interpolate(static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span));
+    sensor_->step(log_image_, t_us_ + clock_start_us, batch);
+  } else {
+    sensor_->step(key_b_.log_image, t_us_ + clock_start_us, batch);
+  }
   summary_.events += static_cast<std::int64_t>(batch.size());
   ++summary_.steps;
   return true;

@@ -1,11 +1,14 @@
 #include "evalt/sim/scene.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,7 +18,6 @@
 namespace evalt::sim {
 namespace {
 
-constexpr double sky_intensity = 1.3;
 constexpr double max_distance = 3000;
 
 /// Seamless multi-scale noise on an n x n tile (n a power of two): white noise filtered in the
@@ -69,7 +71,6 @@ std::vector<cv::Mat> mip_chain(const cv::Mat& base) {
 
 /// Wraps texel coordinate i into [0, n): periodic, or mirrored (0 1 .. n-1 n-1 .. 1 0 0 1 ..).
 int wrap(long long i, int n, bool mirror) {
-  if (!mirror && (n & (n - 1)) == 0) return static_cast<int>(i & (n - 1));  // power of two
   if (!mirror) {
     const long long m = i % n;
     return static_cast<int>(m < 0 ? m + n : m);
@@ -80,32 +81,90 @@ int wrap(long long i, int n, bool mirror) {
   return static_cast<int>(m < n ? m : period - 1 - m);
 }
 
-float bilinear(const cv::Mat& img, double u, double v, bool mirror) {
-  // u, v in texels of this level, texel centres at integers.
-  const double fu = std::floor(u), fv = std::floor(v);
-  const double a = u - fu, b = v - fv;
-  const long long iu = static_cast<long long>(fu), iv = static_cast<long long>(fv);
-  const int x0 = wrap(iu, img.cols, mirror), x1 = wrap(iu + 1, img.cols, mirror);
-  const int y0 = wrap(iv, img.rows, mirror), y1 = wrap(iv + 1, img.rows, mirror);
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y1);
-  return static_cast<float>((1 - b) * ((1 - a) * r0[x0] + a * r0[x1]) + b * ((1 - a) * r1[x0] + a * r1[x1]));
+/// log2 of a positive normal number, within 1e-7 of std::log2 and continuous: the exponent,
+/// then atanh's series on the mantissa taken into [1/sqrt 2, sqrt 2). Four times cheaper than
+/// the library's, which matters at two calls per pixel and image.
+inline double fast_log2(double x) {
+  auto bits = std::bit_cast<std::uint64_t>(x);
+  int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  bits = (bits & 0x000f'ffff'ffff'ffffull) | 0x3ff0'0000'0000'0000ull;  // mantissa in [1, 2)
+  double m = std::bit_cast<double>(bits);
+  if (m > std::numbers::sqrt2) {
+    m *= 0.5;
+    ++exponent;
+  }
+  const double s = (m - 1) / (m + 1), s2 = s * s;  // |s| <= 0.172
+  constexpr double k = 2 / std::numbers::ln2;
+  return exponent + s * k * (1 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7))));
 }
 
 }  // namespace
 
-float GroundTexture::Mip::sample(double x, double y, double footprint_m) const {
-  const double lod =
-      std::clamp(std::log2(std::max(footprint_m, 1e-9) / texel_m), 0.0, static_cast<double>(levels.size() - 1));
+/// Texel centres at integer coordinates.
+/// Rounds down: truncation corrected, cheaper than std::floor without SSE4.1.
+inline long long floor_to_int(double v) {
+  const auto i = static_cast<long long>(v);
+  return i - (static_cast<double>(i) > v ? 1 : 0);
+}
+
+float GroundTexture::Level::bilinear(double x_m, double y_m, float* gradient) const {
+  // World (x = north, y = east) to texels: columns along east, rows along north; texel centres
+  // at integer coordinates.
+  const double u = y_m * texels_per_m - 0.5, v = x_m * texels_per_m - 0.5;
+  const long long iu = floor_to_int(u), iv = floor_to_int(v);
+  const auto a = static_cast<float>(u - static_cast<double>(iu)), b = static_cast<float>(v - static_cast<double>(iv));
+  int x0, x1, y0, y1;
+  if (power_of_two) {
+    x0 = static_cast<int>(iu & (cols - 1)), x1 = static_cast<int>((iu + 1) & (cols - 1));
+    y0 = static_cast<int>(iv & (rows - 1)), y1 = static_cast<int>((iv + 1) & (rows - 1));
+  } else {
+    x0 = wrap(iu, cols, mirror), x1 = wrap(iu + 1, cols, mirror);
+    y0 = wrap(iv, rows, mirror), y1 = wrap(iv + 1, rows, mirror);
+  }
+  const float* r0 = texels + static_cast<std::size_t>(y0) * stride;
+  const float* r1 = texels + static_cast<std::size_t>(y1) * stride;
+  const float t00 = r0[x0], t10 = r0[x1], t01 = r1[x0], t11 = r1[x1];
+  const float top = t00 + a * (t10 - t00), bottom = t01 + a * (t11 - t01);
+  if (gradient) {
+    // The bilinear surface's own slopes, per metre: d/dx along rows (v), d/dy along columns (u).
+    const auto scale = static_cast<float>(texels_per_m);
+    gradient[0] = (bottom - top) * scale;
+    gradient[1] = ((t10 - t00) + b * ((t11 - t01) - (t10 - t00))) * scale;
+  }
+  return top + b * (bottom - top);
+}
+
+float GroundTexture::Mip::sample(double x, double y, double lod, float* gradient) const {
+  const double top = static_cast<double>(levels.size() - 1);
+  const bool clamped = !(lod > 0 && lod < top);
+  lod = std::clamp(lod, 0.0, top);
   const auto l0 = static_cast<std::size_t>(lod);
-  const std::size_t l1 = std::min(l0 + 1, levels.size() - 1);
-  const double f = lod - static_cast<double>(l0);
-  // World (x = north, y = east) to texels: columns along east, rows along north.
-  const double s0 = texel_m * static_cast<double>(1u << l0), s1 = texel_m * static_cast<double>(1u << l1);
-  const float v0 = bilinear(levels[l0], y / s0 - 0.5, x / s0 - 0.5, mirror);
-  if (f <= 0) return v0;
-  const float v1 = bilinear(levels[l1], y / s1 - 0.5, x / s1 - 0.5, mirror);
-  return static_cast<float>((1 - f) * v0 + f * v1);
+  const float v0 = levels[l0].bilinear(x, y, gradient);
+  const auto f = static_cast<float>(lod - static_cast<double>(l0));
+  if (!gradient) return f <= 0 ? v0 : v0 + f * (levels[l0 + 1].bilinear(x, y, nullptr) - v0);
+  // With the gradient, also the change per octave of footprint (0 where the level is clamped).
+  if (clamped) {
+    gradient[2] = 0;
+    return v0;
+  }
+  float g1[3];
+  const float v1 = levels[l0 + 1].bilinear(x, y, g1);
+  gradient[0] += f * (g1[0] - gradient[0]);
+  gradient[1] += f * (g1[1] - gradient[1]);
+  gradient[2] = v1 - v0;
+  return v0 + f * (v1 - v0);
+}
+
+void GroundTexture::Mip::build(std::vector<cv::Mat> chain, double texel_m, bool mirror) {
+  images = std::move(chain);
+  levels.clear();
+  for (std::size_t l = 0; l < images.size(); ++l) {
+    const cv::Mat& m = images[l];
+    const bool pow2 = !mirror && (m.cols & (m.cols - 1)) == 0 && (m.rows & (m.rows - 1)) == 0;
+    levels.push_back(
+        {m.ptr<float>(0), m.cols, m.rows, m.step1(), 1.0 / (texel_m * static_cast<double>(1u << l)), pow2, mirror});
+  }
+  log2_texel_m = std::log2(texel_m);
 }
 
 GroundTexture::GroundTexture(Config config) {
@@ -118,9 +177,7 @@ GroundTexture::GroundTexture(Config config) {
     if (!(config.image_metres_per_pixel > 0)) throw ConfigError("texture: metres per pixel must be > 0");
     cv::Mat f;
     img.convertTo(f, CV_32F, 1.0 / 255.0, 0.02);
-    fine_.levels = mip_chain(f);
-    fine_.texel_m = config.image_metres_per_pixel;
-    fine_.mirror = true;
+    fine_.build(mip_chain(f), config.image_metres_per_pixel, true);
     has_coarse_ = false;
     return;
   }
@@ -151,8 +208,7 @@ GroundTexture::GroundTexture(Config config) {
   fine = (fine - mean[0]) / (4 * stddev[0]) + 0.5;  // ~[0, 1], mean 0.5
   cv::max(fine, 0.0, fine);
   cv::min(fine, 1.0, fine);
-  fine_.levels = mip_chain(fine);
-  fine_.texel_m = 0.02;
+  fine_.build(mip_chain(fine), 0.02, false);
 
   // Coarse layer: 1024 texels of 0.5 m (a 512 m tile): fields of different brightness, roads,
   // soft variation.
@@ -182,14 +238,26 @@ GroundTexture::GroundTexture(Config config) {
   }
   coarse += 0.08 * periodic_noise(rng, n, {{24.0, 1.0}});
   cv::max(coarse, 0.05, coarse);
-  coarse_.levels = mip_chain(coarse);
-  coarse_.texel_m = 0.5;
+  coarse_.build(mip_chain(coarse), 0.5, false);
 }
 
-float GroundTexture::sample(double x, double y, double footprint_m) const {
-  const float f = fine_.sample(x, y, footprint_m);
+float GroundTexture::sample(double x, double y, double footprint_m, float* gradient) const {
+  // The level of detail: how many texels of the finest level one footprint covers, in octaves.
+  const double log2_footprint = fast_log2(std::max(footprint_m, 1e-9));
+  const float f = fine_.sample(x, y, log2_footprint - fine_.log2_texel_m, gradient);
   if (!has_coarse_) return f;
-  return coarse_.sample(x, y, footprint_m) * (0.35f + 1.3f * f);
+  float gc[3];
+  const float c = coarse_.sample(x, y, log2_footprint - coarse_.log2_texel_m, gradient ? gc : nullptr);
+  if (gradient) {  // of the product c (0.35 + 1.3 f)
+    for (int k = 0; k < 3; ++k) gradient[k] = gc[k] * (0.35f + 1.3f * f) + c * 1.3f * gradient[k];
+  }
+  return c * (0.35f + 1.3f * f);
+}
+
+float GroundTexture::sample(double x, double y, double footprint_m) const { return sample(x, y, footprint_m, nullptr); }
+
+float GroundTexture::sample(double x, double y, double footprint_m, Eigen::Vector3f& gradient) const {
+  return sample(x, y, footprint_m, gradient.data());
 }
 
 SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& texture, std::vector<Building> buildings)
@@ -205,20 +273,20 @@ SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& tex
   pixel_angle_ = 1.0 / std::sqrt(camera_.fx * camera_.fy);
 }
 
-float SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double& distance) const {
-  distance = std::numeric_limits<double>::infinity();
-  double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
-  float intensity = static_cast<float>(sky_intensity);
+SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const {
+  Hit hit;
+  const double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
   if (t_ground < max_distance) {
-    const Eigen::Vector3d hit = p + t_ground * d;
+    const double x = p.x() + t_ground * d.x(), y = p.y() + t_ground * d.y();
     // The footprint of a pixel: its angular size at that distance, stretched by the slant.
     const double footprint = t_ground * pixel_angle_ / std::sqrt(std::max(d.z(), 0.02));
-    intensity = texture_.sample(hit.x(), hit.y(), footprint);
-    distance = t_ground;
+    hit.intensity = texture_.sample(x, y, footprint, gradient ? hit.gradient : nullptr);
+    hit.distance = t_ground;
+    hit.what = Hit::ground;
   }
   for (const Building& b : buildings_) {
     // Slab test against the box [north] x [east] x [-height, 0].
-    double t0 = 0, t1 = std::min(distance, max_distance);
+    double t0 = 0, t1 = std::min(hit.distance, max_distance);
     const double lo[3] = {b.north_min, b.east_min, -b.height}, hi[3] = {b.north_max, b.east_max, 0};
     int axis = -1;
     bool miss = false;
@@ -236,30 +304,65 @@ float SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, d
       t1 = std::min(t1, c);
       if (t0 > t1) miss = true;
     }
-    if (miss || axis < 0 || t0 >= distance) continue;
-    const Eigen::Vector3d hit = p + t0 * d;
+    if (miss || axis < 0 || t0 >= hit.distance) continue;
+    const Eigen::Vector3d at = p + t0 * d;
     // Walls show the detail texture in (along-wall, height) coordinates, the roof in (n, e).
     const double footprint = t0 * pixel_angle_ / std::sqrt(std::max(std::abs(d[axis]), 0.02));
-    const double s = axis == 0 ? hit.y() : hit.x();
-    const double r = axis == 2 ? hit.y() : hit.z();
-    intensity = b.brightness * texture_.sample(axis == 2 ? hit.x() : s, r + 1000.0, footprint);
-    distance = t0;
+    const double s = axis == 0 ? at.y() : at.x();
+    const double r = axis == 2 ? at.y() : at.z();
+    hit.intensity = b.brightness * texture_.sample(axis == 2 ? at.x() : s, r + 1000.0, footprint);
+    hit.distance = t0;
+    hit.what = Hit::building;
   }
-  return intensity;
+  return hit;
 }
+
+/// ln x for the positive normal floats that shading gives, from fast_log2.
+inline float fast_log(float x) { return static_cast<float>(std::numbers::ln2 * fast_log2(x)); }
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                            cv::Mat& log_image) const {
+  render_rows(R_world_cam, position, nullptr, log_image, nullptr);
+}
+
+void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
+                           const CameraMotion& motion, cv::Mat& log_image, cv::Mat& log_rate) const {
+  render_rows(R_world_cam, position, &motion, log_image, &log_rate);
+}
+
+void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
+                                const CameraMotion* motion, cv::Mat& log_image, cv::Mat* log_rate) const {
   const cv::Size size = camera_.resolution;
   log_image.create(size, CV_32F);
+  if (log_rate) log_rate->create(size, CV_32F);
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
   cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image.ptr<float>(y);
+      float* rate = log_rate ? log_rate->ptr<float>(y) : nullptr;
       for (int x = 0; x < size.width; ++x) {
         const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * size.width + x)]).cast<double>();
-        double distance;
-        out[x] = std::log(shade(position, d, distance) + 1e-3f);
+        const Hit hit = shade(position, d, rate != nullptr);
+        const float intensity = hit.intensity + 1e-3f;
+        out[x] = fast_log(intensity);
+        if (!rate) continue;
+        if (hit.what == Hit::sky) {
+          rate[x] = 0;  // uniform
+        } else if (hit.what == Hit::building) {
+          rate[x] = std::numeric_limits<float>::quiet_NaN();  // not modelled: interpolate linearly
+        } else {
+          // The ground point X = p + t d that the pixel sees moves as the camera does: with
+          // d' = w x d and t = -p_z / d_z, t' = (-v_z - t d'_z) / d_z and X' = v + t' d + t d'.
+          const Eigen::Vector3d d_dot = motion->angular_velocity.cross(d);
+          const double t = hit.distance, t_dot = (-motion->velocity.z() - t * d_dot.z()) / d.z();
+          const double x_dot = motion->velocity.x() + t_dot * d.x() + t * d_dot.x();
+          const double y_dot = motion->velocity.y() + t_dot * d.y() + t * d_dot.y();
+          // The footprint t angle / sqrt(d_z) drifts too, and with it the level of detail.
+          const double octaves_dot = (t_dot / t - (d.z() > 0.02 ? 0.5 * d_dot.z() / d.z() : 0.0)) / std::numbers::ln2;
+          // d ln(I + eps) / dt
+          rate[x] = static_cast<float>(
+              (hit.gradient[0] * x_dot + hit.gradient[1] * y_dot + hit.gradient[2] * octaves_dot) / intensity);
+        }
       }
     }
   });
@@ -271,9 +374,7 @@ double SceneRenderer::depth_at(const Eigen::Matrix3d& R_world_cam, const Eigen::
   const int x = std::clamp(static_cast<int>(u * (size.width - 1)), 0, size.width - 1);
   const int y = std::clamp(static_cast<int>(v * (size.height - 1)), 0, size.height - 1);
   const Eigen::Vector3d d = R_world_cam * rays_[static_cast<std::size_t>(y * size.width + x)].cast<double>();
-  double distance;
-  shade(position, d, distance);
-  return distance;
+  return shade(position, d, false).distance;
 }
 
 }  // namespace evalt::sim

@@ -220,6 +220,7 @@ std::string flight_identity(const StudyFlight& f) {
   const sim::FlightSimulatorConfig& c = f.simulator;
   std::string s = "evalt-study-flight-1\n";
   const auto add = [&](const char* key, const std::string& value) { s.append(key).append("=").append(value) += '\n'; };
+  add("simulator", std::to_string(sim::simulator_version));
   add("scenario", std::string(sim::to_string(c.scenario)));
   add("duration", canonical(c.duration_s));
   add("seed", std::to_string(c.seed));

@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <unordered_map>
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "evalt/geometry/frames.hpp"
 #include "evalt/sim/scene.hpp"
+#include "evalt/sim/trajectory.hpp"
 #include "test_util.hpp"
 
 namespace evalt::sim {
@@ -55,6 +58,96 @@ TEST(SceneRenderer, ACheckerboardSeenFromAboveHasThePredictedSquareSize) {
   for (int x = 1; x < 320; ++x) transitions += (row[x] > -0.8f) != (row[x - 1] > -0.8f);
   EXPECT_NEAR(transitions, 64, 1);
   EXPECT_NEAR(renderer.depth_at(R_body_cam(90 * deg), {0, 0, -h}, 0.5, 0.5), h, 0.1);
+}
+
+/// The camera's pose and motion at time t of a trajectory, as the simulator mounts it.
+struct Pose {
+  Eigen::Matrix3d R_world_cam;
+  Eigen::Vector3d position;
+  CameraMotion motion;
+};
+Pose pose_at(const Trajectory& trajectory, double t, double tilt_deg = 45) {
+  const FlightState s = trajectory.state(t);
+  return {s.R_world_body * R_body_cam(tilt_deg * deg), s.position, {s.velocity, s.R_world_body * s.rate_body}};
+}
+
+/// The simulator's default camera at 160x120 over the procedural ground.
+struct Scene160 {
+  static CameraModel camera_160() {
+    FlightSimulatorConfig config;
+    config.resolution = {160, 120};
+    return simulated_camera(config);
+  }
+  CameraModel camera = camera_160();
+  GroundTexture texture{GroundTexture::Config{}};
+  SceneRenderer renderer{camera, texture};
+};
+
+TEST(SceneRenderer, TheLogRateIsTheTimeDerivativeOfTheRenderedImage) {
+  const Scene160 scene;
+  const SceneRenderer& renderer = scene.renderer;
+  // Level flight, a descent and the turn (rotation as well as translation).
+  for (const Scenario scenario : {Scenario::cruise, Scenario::mission, Scenario::turn}) {
+    const Trajectory trajectory({scenario});
+    const double t = scenario == Scenario::mission ? 40 : 3;
+    const Pose now = pose_at(trajectory, t), before = pose_at(trajectory, t - 1e-4),
+               after = pose_at(trajectory, t + 1e-4);
+    cv::Mat L, rate, L_before, L_after;
+    renderer.render(now.R_world_cam, now.position, now.motion, L, rate);
+    renderer.render(before.R_world_cam, before.position, L_before);
+    renderer.render(after.R_world_cam, after.position, L_after);
+    cv::Mat L_again;
+    renderer.render(now.R_world_cam, now.position, L_again);
+    EXPECT_EQ(cv::norm(L, L_again, cv::NORM_INF), 0) << "the image must not depend on asking for its rate";
+    // Against the central difference over 0.2 ms: the same up to the texture's kinks between
+    // texels and the drift of the level of detail, which the rate leaves out.
+    // Where the ground is beyond 500 m (toward the horizon in the turn's bank) the image is not
+    // smooth: the footprint's slant clamps, and the ground ends at 3 km.
+    const cv::Mat central = (L_after - L_before) / 2e-4;
+    cv::Mat near(L.size(), CV_8U);
+    for (int y = 0; y < L.rows; ++y) {
+      for (int x = 0; x < L.cols; ++x) {
+        const double depth = renderer.depth_at(now.R_world_cam, now.position, x / (L.cols - 1.0), y / (L.rows - 1.0));
+        near.at<std::uint8_t>(y, x) = depth < 500 ? 255 : 0;
+      }
+    }
+    EXPECT_GT(cv::countNonZero(near), 0.9 * static_cast<double>(L.total()));
+    const double error = cv::norm(rate, central, cv::NORM_L2, near) / cv::norm(central, cv::NORM_L2, near);
+    EXPECT_LT(error, 0.1) << to_string(scenario);
+    EXPECT_GT(cv::norm(central) / std::sqrt(static_cast<double>(L.total())), 1.0) << "the image must move";
+  }
+}
+
+TEST(SceneRenderer, TheLogRateIsZeroForTheSkyAndUnknownOnBuildings) {
+  FlightSimulatorConfig config = small(Scenario::cruise, 0);
+  config.tilt_deg = 0;  // looking ahead: the upper half is sky
+  const CameraModel camera = simulated_camera(config);
+  const GroundTexture texture(GroundTexture::Config{});
+  const Trajectory trajectory({Scenario::cruise});
+  const Pose now = pose_at(trajectory, 1, 0);
+  // A building ahead of the aircraft, filling the lower middle of the view.
+  const Eigen::Vector3d ahead = now.position + now.R_world_cam.col(2) * 60;
+  const SceneRenderer renderer(camera, texture,
+                               {{ahead.x() - 5, ahead.x() + 5, ahead.y() - 10, ahead.y() + 10, 15, 1.0f}});
+  cv::Mat L, rate;
+  renderer.render(now.R_world_cam, now.position, now.motion, L, rate);
+  int sky = 0, building = 0;
+  for (int y = 0; y < rate.rows; ++y) {
+    for (int x = 0; x < rate.cols; ++x) {
+      const double u = x / (rate.cols - 1.0), v = y / (rate.rows - 1.0);
+      const double depth = renderer.depth_at(now.R_world_cam, now.position, u, v);
+      const float r = rate.at<float>(y, x);
+      if (!std::isfinite(depth)) {
+        ++sky;
+        EXPECT_EQ(r, 0.0f);
+      } else if (std::isnan(r)) {
+        ++building;
+        EXPECT_LT(depth, 70) << "only the building's pixels lack a rate";
+      }
+    }
+  }
+  EXPECT_GT(sky, 1000);
+  EXPECT_GT(building, 100);
 }
 
 TEST(FlightSimulator, MakesAFlightWhoseTruthIsTheCameraHeight) {
@@ -112,6 +205,60 @@ TEST(FlightSimulator, DeterministicForASeedWhateverTheThreads) {
   const FlightSimulator x(small(Scenario::cruise, 0.2)), y(small(Scenario::cruise, 0.2));
   ASSERT_EQ(x.logs().imu.size(), y.logs().imu.size());
   for (std::size_t i = 0; i < x.logs().imu.size(); ++i) EXPECT_EQ(x.logs().imu[i].gx, y.logs().imu[i].gx);
+}
+
+TEST(FlightSimulator, RendersAnImageEveryKeyframeAndInterpolatesTheOthers) {
+  FlightSimulatorConfig every = small(Scenario::cruise, 0.2);
+  every.keyframe_px = every.max_step_px;
+  FlightSimulator a(every);
+  read_all(a);
+  EXPECT_EQ(a.summary().renders, a.summary().steps + 1);  // and the first image
+  FlightSimulatorConfig fourth = small(Scenario::cruise, 0.2);
+  fourth.keyframe_px = 4 * fourth.max_step_px;
+  FlightSimulator b(fourth);
+  read_all(b);
+  EXPECT_NEAR(b.summary().steps, a.summary().steps, 2);  // step lengths are measured per render
+  EXPECT_NEAR(static_cast<double>(b.summary().renders), a.summary().steps / 4.0 + 1, 1.0);
+  FlightSimulatorConfig bad = small(Scenario::cruise, 0.2);
+  bad.keyframe_px = bad.max_step_px / 2;
+  EXPECT_THROW(FlightSimulator{bad}, ConfigError);
+}
+
+TEST(SceneRenderer, ItsLogRateMakesACubicThatFollowsTheImageBetweenTwoRenders) {
+  // The simulator's interpolation between keyframes: cubic Hermite on the two images and their
+  // rates, against rendering the time between, and against a linear blend.
+  const Scene160 scene;
+  const SceneRenderer& renderer = scene.renderer;
+  const Trajectory trajectory({Scenario::mission});
+  const double t0 = 1, dt = 5e-3;  // about 1.5 px of image motion
+  const Pose a = pose_at(trajectory, t0), b = pose_at(trajectory, t0 + dt);
+  cv::Mat L0, D0, L1, D1;
+  renderer.render(a.R_world_cam, a.position, a.motion, L0, D0);
+  renderer.render(b.R_world_cam, b.position, b.motion, L1, D1);
+  for (const double s : {0.25, 0.5, 0.75}) {
+    const Pose m = pose_at(trajectory, t0 + s * dt);
+    cv::Mat L;
+    renderer.render(m.R_world_cam, m.position, L);
+    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s) * dt, h11 = s * s * (s - 1) * dt;
+    const cv::Mat cubic = h00 * L0 + (1 - h00) * L1 + h10 * D0 + h11 * D1, linear = (1 - s) * L0 + s * L1;
+    EXPECT_LT(cv::norm(cubic, L), 0.6 * cv::norm(linear, L)) << s;
+  }
+}
+
+TEST(FlightSimulator, InterpolatedImagesKeepTheEventCountOfAConvergedSimulation) {
+  const auto flight = [](double step_px, double keyframe_px) {
+    FlightSimulatorConfig c = small(Scenario::mission, 0.6);
+    c.resolution = {160, 120};
+    c.max_step_px = step_px;
+    c.keyframe_px = keyframe_px;
+    return events_of(c);
+  };
+  // The reference renders every 0.125 px of image motion; halving that again changes little.
+  const auto converged = static_cast<double>(flight(0.125, 0.125).size());
+  const auto cubic = static_cast<double>(flight(0.25, 1.0).size());
+  const auto linear = static_cast<double>(flight(1.0, 1.0).size());  // the same renders
+  EXPECT_LT(std::abs(cubic - converged), std::abs(linear - converged));
+  EXPECT_NEAR(cubic, converged, 0.06 * converged);
 }
 
 TEST(FlightSimulator, EventsFollowTheReadoutGrid) {

@@ -73,6 +73,7 @@ private:
   Config config_;
   double readout_us_ = 0;
   std::vector<float> reference_, level_;  // per pixel: reference, (filtered) current level
+  std::vector<float> previous_;           // the level before the step
   std::vector<float> threshold_on_, threshold_off_;
   std::vector<std::int64_t> refractory_until_, last_slot_on_, last_slot_off_;
   std::vector<EventBuffer> chunks_;

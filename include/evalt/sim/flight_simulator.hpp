@@ -40,9 +40,18 @@ struct FlightSimulatorConfig {
   double texture_metres_per_pixel = 0.05;
   int buildings = 0;  ///< box buildings beside the flight path
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
-  double max_step_px = 0.5;  ///< image motion allowed between two rendered images
+  double max_step_px = 0.5;  ///< image motion allowed between two images the event camera sees
+  /// Image motion allowed between two rendered images, max_step_px .. 64 max_step_px. The images
+  /// between are interpolated per pixel (cubic Hermite on the rendered log intensities and their
+  /// time derivatives) at a tenth of a render's cost. Equal to max_step_px (the default) renders
+  /// every image. Against a converged simulation (every 0.125 px rendered), at 320x240 on the
+  /// mission's start: rendering every 0.5 px misses 4.1 % of the events and 21 % differ in count
+  /// per pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs 1.9 times as fast and misses
+  /// 3.5 %, but 24 % differ (29 % against 24 % at 160x120): the interpolation's small errors move
+  /// the crossings of slowly changing pixels.
+  double keyframe_px = 0.5;
   std::int64_t min_step_us = 20;
-  std::int64_t max_step_us = 5'000;
+  std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees
   // Other sensors
   double imu_rate_hz = 800, gyro_noise = 0.003, accel_noise = 0.05;  ///< rad/s, m/s^2 per sample
   double gyro_bias_sigma = 0.002;  ///< a constant bias per axis drawn with this spread, rad/s
@@ -50,12 +59,17 @@ struct FlightSimulatorConfig {
   double truth_rate_hz = 10, truth_noise = 0.02;
 };
 
+/// Changes whenever the events made for a given config change: results cached by a config
+/// (a study's cells) are stale across versions.
+inline constexpr int simulator_version = 2;
+
 /// What a run produced so far.
 struct SimulationSummary {
   std::int64_t events = 0;
-  std::int64_t steps = 0;  ///< rendered images
-  double simulated_s = 0;  ///< flight time covered by the events handed out
-  double wall_s = 0;       ///< since construction
+  std::int64_t steps = 0;    ///< images the event camera saw
+  std::int64_t renders = 0;  ///< of them rendered; the others interpolated
+  double simulated_s = 0;    ///< flight time covered by the events handed out
+  double wall_s = 0;         ///< since construction
 };
 
 /// The camera model the simulator uses for `config`.
@@ -66,8 +80,11 @@ class SceneRenderer;
 
 /// Renders the scene along the trajectory and turns the images into events.
 ///
-/// The renderer steps so that the image moves by at most `max_step_px` between two images;
-/// each `read` hands out the events of one step, in time order. The IMU, telemetry and
+/// The event camera sees images at most `max_step_px` of image motion apart. The renderer draws
+/// one every `keyframe_px`, with the time derivative of each pixel; the images between are
+/// cubic Hermite interpolations of the two around them, which follow a texture detail passing a
+/// pixel between two renders where a linear blend would cut it off. Each `read` hands out the
+/// events of one image step, in time order. The IMU, telemetry and
 /// ground-truth logs are sampled from the same trajectory at construction, with their own
 /// random streams, so they do not depend on how far the events have been read.
 /// Deterministic for a given seed and config, whatever the thread count. Timestamps start
@@ -95,8 +112,15 @@ public:
   SimulationSummary summary() const;
 
 private:
+  /// A rendered image with the time derivative of each pixel's log intensity.
+  struct Keyframe {
+    std::int64_t t_us = 0;  // from the flight's start
+    cv::Mat log_image, log_rate;
+  };
   void make_logs();
   double step_us() const;  // the next step's length, from the image motion
+  void render(std::int64_t t_us, Keyframe& key);
+  void interpolate(double s);  // log_image_ at fraction s of the way from key_a_ to key_b_
 
   Config config_;
   CameraModel camera_;
@@ -107,7 +131,9 @@ private:
   FlightLogs logs_;
   Stopwatch wall_;  // since construction
   std::int64_t end_us_ = 0;
-  std::int64_t t_us_ = 0;  // simulated so far, from the flight's start
+  std::int64_t t_us_ = 0;           // simulated so far, from the flight's start
+  Keyframe key_a_, key_b_;          // the renders around t_us_
+  int substeps_ = 1, substep_ = 1;  // images from key_a_ to key_b_, and how many were seen
   cv::Mat log_image_;
   Eigen::Matrix3d R_world_cam_;
   Eigen::Vector3d position_;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -36,13 +37,31 @@ public:
 
   /// Linear intensity (about 0.02 .. 1.5) at world (x, y), metres, averaged over `footprint_m`.
   float sample(double x, double y, double footprint_m) const;
+  /// As `sample`, with the intensity's derivatives: over world x and y (per metre), and over
+  /// log2 of the footprint (0 where the footprint is beyond the finest or coarsest level).
+  float sample(double x, double y, double footprint_m, Eigen::Vector3f& gradient) const;
 
 private:
-  struct Mip {
-    std::vector<cv::Mat> levels;  // CV_32F, level 0 finest
-    double texel_m = 1;
+  friend class SceneRenderer;
+  float sample(double x, double y, double footprint_m, float* gradient) const;
+
+  /// One mip level, as sampling reads it.
+  struct Level {
+    const float* texels = nullptr;
+    int cols = 0, rows = 0;
+    std::size_t stride = 0;  // floats per row
+    double texels_per_m = 1;
+    bool power_of_two = false;  // periodic, wrapped with masks (the procedural tiles)
     bool mirror = false;
-    float sample(double x, double y, double footprint_m) const;
+    float bilinear(double x_m, double y_m, float* gradient) const;
+  };
+  struct Mip {
+    std::vector<cv::Mat> images;  // CV_32F, level 0 finest
+    std::vector<Level> levels;    // views of `images`
+    double log2_texel_m = 0;
+    void build(std::vector<cv::Mat> chain, double texel_m, bool mirror);
+    /// Trilinear: bilinear in the two levels around `lod` (octaves above level 0), blended.
+    float sample(double x, double y, double lod, float* gradient) const;
   };
   Mip fine_, coarse_;
   bool has_coarse_ = true;
@@ -55,6 +74,12 @@ struct Building {
   float brightness;                                 ///< relative to the ground texture
 };
 
+/// How the camera moves, in the world frame (NED).
+struct CameraMotion {
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          ///< m/s
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< rad/s
+};
+
 /// Renders log intensity images of the scene for a camera pose.
 class SceneRenderer {
 public:
@@ -64,14 +89,28 @@ public:
   /// (NED, metres) with orientation `R_world_cam`. Rows are rendered in parallel.
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image) const;
 
+  /// As `render`, and the time derivative of each pixel's log intensity while the camera moves
+  /// with `motion` (CV_32F, 1/s): zero for the sky, exact for the rendered ground but for the
+  /// drift of its level of detail, NaN where a building is seen (not modelled).
+  void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
+              cv::Mat& log_image, cv::Mat& log_rate) const;
+
   /// Distance to what the pixel at normalised grid point (u, v in 0..1) sees; +inf for sky.
   double depth_at(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, double u, double v) const;
 
   const CameraModel& camera() const noexcept { return camera_; }
 
 private:
-  /// Intensity seen along world ray `d` from `p`, and the hit distance.
-  float shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double& distance) const;
+  struct Hit {
+    enum What { sky, ground, building } what = sky;
+    float intensity = 1.3f;  // linear; the sky's
+    double distance = std::numeric_limits<double>::infinity();
+    float gradient[3] = {0, 0, 0};  // as GroundTexture::sample's, when asked for
+  };
+  /// What world ray `d` from `p` sees.
+  Hit shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const;
+  void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion* motion,
+                   cv::Mat& log_image, cv::Mat* log_rate) const;
 
   CameraModel camera_;
   const GroundTexture& texture_;

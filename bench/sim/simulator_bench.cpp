@@ -1,0 +1,94 @@
+// The simulator's cost, on one core: rendering one log-intensity image, turning one image into
+// events, and whole flights in simulated seconds per wall second (the figure a study pays).
+#include <benchmark/benchmark.h>
+
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+
+#include "evalt/sim/event_camera.hpp"
+#include "evalt/sim/flight_simulator.hpp"
+#include "evalt/sim/scene.hpp"
+#include "evalt/sim/trajectory.hpp"
+
+namespace {
+
+using namespace evalt;
+using namespace evalt::sim;
+
+/// One core, as a study's cell runs: OpenCV's thread pool off.
+struct SingleThread {
+  SingleThread() { cv::setNumThreads(1); }
+};
+
+FlightSimulatorConfig flight(int width, int height) {
+  FlightSimulatorConfig c;
+  c.resolution = {width, height};
+  c.duration_s = 3;
+  return c;
+}
+
+/// A pose 20 m up on the mission's approach, looking 45 degrees down.
+void BM_SceneRender(benchmark::State& state) {
+  SingleThread one;
+  const FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const CameraModel camera = simulated_camera(config);
+  GroundTexture::Config texture_config;
+  const GroundTexture texture(texture_config);
+  const SceneRenderer renderer(camera, texture);
+  const Trajectory trajectory(Trajectory::Config{});
+  const FlightState s = trajectory.state(0.5 * trajectory.duration());
+  const Eigen::Matrix3d R = s.R_world_body * camera.R_cam_imu.transpose();
+  cv::Mat image;
+  double t = 0;
+  for (auto _ : state) {
+    // Move a little each time so no cache of the last image could help.
+    renderer.render(R, s.position + Eigen::Vector3d(t, 0, 0), image);
+    t += 0.01;
+    benchmark::DoNotOptimize(image.data);
+  }
+  if (cv::countNonZero(image != image) != 0) throw std::logic_error("rendered NaN");
+  state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
+  state.counters["pixels"] = static_cast<double>(state.range(0) * state.range(1));
+}
+
+/// A flight from its start, in simulated seconds per wall second.
+void BM_FlightSimulator(benchmark::State& state) {
+  SingleThread one;
+  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  config.efps = static_cast<int>(state.range(2));
+  if (state.range(3) > 0) {  // interpolated images: every 0.25 px seen, one rendered per this many quarters
+    config.max_step_px = 0.25;
+    config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
+  }
+  double simulated_s = 0;
+  std::int64_t events = 0, steps = 0, renders = 0;
+  for (auto _ : state) {
+    FlightSimulator sim(config);
+    EventBuffer batch;
+    while (sim.read(batch)) benchmark::DoNotOptimize(batch.data());
+    simulated_s += sim.summary().simulated_s;
+    events += sim.summary().events;
+    steps += sim.summary().steps;
+    renders += sim.summary().renders;
+  }
+  if (events == 0) throw std::logic_error("simulated no events");
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
+  state.counters["events_per_sim_s"] = static_cast<double>(events) / simulated_s;
+  state.counters["images_per_sim_s"] = static_cast<double>(steps) / simulated_s;
+  state.counters["renders_per_sim_s"] = static_cast<double>(renders) / simulated_s;
+}
+
+}  // namespace
+
+BENCHMARK(BM_SceneRender)->Args({320, 240})->Args({346, 260})->Args({640, 480})->Unit(benchmark::kMillisecond);
+// The last argument 0: the default (every image rendered); 4: max_step_px 0.25, keyframe_px 1.
+BENCHMARK(BM_FlightSimulator)
+    ->Args({320, 240, 1000, 0})
+    ->Args({320, 240, 1000, 4})
+    ->Args({346, 260, 1000, 0})
+    ->Args({346, 260, 1000, 4})
+    ->Args({640, 480, 1000, 0})
+    ->Args({640, 480, 1000, 4})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
