@@ -40,6 +40,12 @@ Command add_simulate_command(CLI::App& app) {
   cli->add_option("--texture-scale", o->sim.texture_metres_per_pixel, "metres per texture pixel")
       ->capture_default_str();
   cli->add_option("--buildings", o->sim.buildings, "box buildings beside the path")->capture_default_str();
+  cli->add_option("--step-px", o->sim.max_step_px, "image motion between the images the event camera sees, px")
+      ->capture_default_str();
+  cli->add_option("--keyframe-px", o->sim.keyframe_px,
+                  "image motion between rendered images (--step-px .. 64 --step-px; the others interpolated; "
+                  "0.25 and 1 run twice as fast)")
+      ->capture_default_str();
   cli->add_option("--format", o->format, "events file: aedat4 or csv")->capture_default_str();
   cli->add_flag("--px4-log", o->px4_log,
                 "also write flight.ulg, a PX4 log of the telemetry, IMU and RTK truth on the autopilot's clock, and "
@@ -57,6 +63,9 @@ Command add_simulate_command(CLI::App& app) {
             check_range("--lux", o->sim.lux, 1e-3, 1e6);
             check_range("--texture-scale", o->sim.texture_metres_per_pixel, 1e-4, 1e3);
             check_range("--buildings", o->sim.buildings, 0, 1000);
+            check_range("--step-px", o->sim.max_step_px, 0.01, 4.0);
+            if (cli->count("--keyframe-px") == 0) o->sim.keyframe_px = o->sim.max_step_px;
+            check_range("--keyframe-px", o->sim.keyframe_px, o->sim.max_step_px, 64 * o->sim.max_step_px);
             sim::FlightSimulatorConfig c = o->sim;
             c.scenario = sim::parse_scenario(o->scenario);
             c.sensitivity = sim::parse_sensitivity(o->sensitivity);
@@ -92,11 +101,11 @@ Command add_simulate_command(CLI::App& app) {
             if (tty) std::fprintf(stderr, "\n");
             const sim::SimulationSummary s = simulator.summary();
             std::printf(
-                "simulated %s: %.1f s of flight, %lld events (%.2f MEPS mean), %lld rendered images, %.1f s wall "
-                "(%.2f simulated s per wall s) into %s\n",
+                "simulated %s: %.1f s of flight, %lld events (%.2f MEPS mean), %lld images (%lld rendered), %.1f s "
+                "wall (%.2f simulated s per wall s) into %s\n",
                 o->scenario.c_str(), s.simulated_s, static_cast<long long>(s.events),
-                static_cast<double>(s.events) / s.simulated_s * 1e-6, static_cast<long long>(s.steps), s.wall_s,
-                s.simulated_s / s.wall_s, o->out.c_str());
+                static_cast<double>(s.events) / s.simulated_s * 1e-6, static_cast<long long>(s.steps),
+                static_cast<long long>(s.renders), s.wall_s, s.simulated_s / s.wall_s, o->out.c_str());
           }};
 }
 

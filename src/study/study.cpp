@@ -187,6 +187,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "buildings") return std::to_string(c.buildings = static_cast<int>(integer_at(where, key, v, 0, 1000)));
   if (key == "tilt_deg") return canonical(c.tilt_deg = number(0, 90));
   if (key == "fov_deg") return canonical(c.horizontal_fov_deg = number(1, 179));
+  if (key == "step_px") return canonical(c.max_step_px = number(0.01, 4));
+  if (key == "keyframe_px") return canonical(c.keyframe_px = number(0.01, 64));
   if (key == "gyro_bias_deg_s") return canonical(f.gyro_bias_deg_s = number(-100, 100));
   if (key == "time_offset_ms") return canonical(f.time_offset_ms = number(-1e6, 1e6));
   if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
@@ -204,6 +206,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "buildings",
                                       "tilt_deg",
                                       "fov_deg",
+                                      "step_px",
+                                      "keyframe_px",
                                       "gyro_bias_deg_s",
                                       "time_offset_ms",
                                       "telemetry_dropout_s",
@@ -233,6 +237,8 @@ std::string flight_identity(const StudyFlight& f) {
   add("buildings", std::to_string(c.buildings));
   add("tilt_deg", canonical(c.tilt_deg));
   add("fov_deg", canonical(c.horizontal_fov_deg));
+  add("step_px", canonical(c.max_step_px));
+  add("keyframe_px", canonical(c.keyframe_px));
   add("gyro_bias_deg_s", canonical(f.faults.gyro_bias_deg_s));
   add("time_offset_ms", canonical(f.faults.time_offset_ms));
   add("telemetry_dropout_s", canonical(f.faults.telemetry_dropout_s));
@@ -432,6 +438,8 @@ StudySpec read_study_spec(const fs::path& path) {
   for (const auto& [key, values] : grid) size *= static_cast<double>(values.size());
   if (size > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
   const fs::path spec_dir = path.parent_path();
+  const bool has_keyframe =
+      std::any_of(grid.begin(), grid.end(), [](const auto& g) { return g.first == "keyframe_px"; });
   std::vector<std::size_t> pick(grid.size(), 0);
   while (true) {
     StudyFlight flight;
@@ -439,6 +447,12 @@ StudySpec read_study_spec(const fs::path& path) {
       const YAML::Node& v = grid[i].second[pick[i]];
       set_flight_key(where, spec_dir, grid[i].first, v, flight);
       flight.params.emplace_back(grid[i].first, v.Scalar());
+    }
+    sim::FlightSimulatorConfig& c = flight.simulator;
+    if (!has_keyframe) c.keyframe_px = c.max_step_px;  // every image rendered unless asked
+    if (!(c.keyframe_px >= c.max_step_px && c.keyframe_px <= 64 * c.max_step_px)) {
+      where.fail(flights, "key 'keyframe_px' must be step_px (" + canonical(c.max_step_px) + ") .. 64 step_px, not " +
+                              canonical(c.keyframe_px));
     }
     flight.id = content_id(flight_identity(flight));
     spec.flights.push_back(std::move(flight));

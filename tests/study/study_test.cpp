@@ -73,6 +73,9 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
   const StudySpec a = spec_of(dir, "flights: {seed: [1, 2], resolution: 80x60}\n");
   const StudySpec b = spec_of(dir, "flights: {seed: [1, 2], resolution: 80x60, lux: 1000, buildings: 0}\n");
   const StudySpec c = spec_of(dir, "flights: {seed: [1, 3], resolution: 80x60}\n");
+  // Without keyframe_px every image is rendered, whatever step_px is.
+  EXPECT_EQ(spec_of(dir, "flights: {step_px: 1}\n").flights[0].id,
+            spec_of(dir, "flights: {step_px: 1, keyframe_px: 1}\n").flights[0].id);
   EXPECT_EQ(a.flights[0].id, b.flights[0].id);
   EXPECT_EQ(a.flights[1].id, b.flights[1].id);
   EXPECT_EQ(a.flights[0].id, c.flights[0].id);
@@ -105,6 +108,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"buildings", "2"},
                                                       {"tilt_deg", "30"},
                                                       {"fov_deg", "60"},
+                                                      {"step_px", "0.25"},
+                                                      {"keyframe_px", "1"},
                                                       {"gyro_bias_deg_s", "0.5"},
                                                       {"time_offset_ms", "3"},
                                                       {"telemetry_dropout_s", "1"},
@@ -161,6 +166,8 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   }
   bomb += "flights: {seed: 1}\nvariants:\n  v: {gyro_bias: [*e, *e]}\n";
   EXPECT_NE(error_of(bomb).find("over 100,000 values"), std::string::npos);
+  EXPECT_NE(error_of("flights: {step_px: 1, keyframe_px: 0.5}\n").find("key 'keyframe_px' must be step_px (1) .. 64"),
+            std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1, texture: spec.yaml}\n").find("key 'texture': no image file"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], efps: [100, 200, 300, 400, 500, 600, 700, 800, "

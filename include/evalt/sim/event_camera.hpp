@@ -45,7 +45,7 @@ struct EventCameraConfig {
 
 /// Converts a sequence of log-intensity images into events.
 ///
-/// Between two rendered images the log intensity of each pixel is taken as linear in time;
+/// Between two images the log intensity of each pixel is taken as linear in time;
 /// each crossing of the pixel's reference level plus or minus its threshold is an event at the
 /// interpolated crossing time, so a large change produces several events in one step, and the
 /// reference moves by one threshold per event. A crossing during the refractory period is lost

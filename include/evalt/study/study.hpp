@@ -24,6 +24,9 @@
 ///       buildings: 0
 ///       tilt_deg: 45
 ///       fov_deg: 71.6
+///       step_px: 0.5             # image motion between the images the event camera sees
+///       keyframe_px: 0.5         # between rendered images, step_px .. 64 step_px; the others
+///                                #   interpolated (0.25 and 1: twice as fast)
 ///       gyro_bias_deg_s: 0       # faults put into the logs the run reads (never the truth):
 ///       time_offset_ms: 0        #   a constant gyro bias on every axis, a clock offset of
 ///       telemetry_dropout_s: 0   #   the IMU and telemetry, a gap of that length in the
