@@ -50,12 +50,22 @@ altitude:                  # thesis 4.5
   max_altitude_m: 500
   angle_of_attack_deg: 0   # the thesis' 0; set your airframe's to remove a ~tan(a) bias
   use_groundspeed: 0       # 1: telemetry ground speed instead of airspeed, when logged
+  speed_sigma_mps: 0.5     # the speed's noise, m/s: part of each estimate's sigma
+  min_relative_sigma: 0.03 # no estimate claims a sigma below 3 % of itself
 
 altitude_filter:
-  mode: "kalman"           # "low-pass" (thesis, K below) or "kalman" (tracks the descent rate)
+  mode: "kalman"           # "low-pass" (thesis, K below), "kalman" (tracks the descent rate) or
+                           # "robust" (kalman in log altitude that outliers and bad starts cannot wreck)
   gain_per_s: 2.5          # low-pass K, 1/s
-  acceleration_noise: 1.0  # kalman: m/s^2
+  acceleration_noise: 1.0  # kalman, robust: m/s^2
   relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude
+  max_hold_ms: 300         # without an accepted estimate: hold or predict this long, then no altitude
+  gate_sigma: 3            # robust: reject an estimate this many sigmas off the prediction
+  huber_sigma: 2           # robust: down-weight beyond this many
+  max_rejections: 5        # robust: this many rejections in a row start it again
+  agreement_sigma: 3       # robust: two estimates this close may start it
+  max_flight_path_deg: 15  # robust: vertical rate at most airspeed x sin(this)
+  shared_relative_sigma: 0.03  # robust: the error slices share; the output's sigma floor
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

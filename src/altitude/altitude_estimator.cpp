@@ -50,6 +50,8 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.min_angle_from_velocity_deg, 0, 89, "min_angle_from_velocity_deg");
   range(config_.max_altitude_m, 1e-3, 1e5, "max_altitude_m");
   range(config_.angle_of_attack_deg, -20, 20, "angle_of_attack_deg");
+  range(config_.speed_sigma_mps, 0, 100, "speed_sigma_mps");
+  range(config_.min_relative_sigma, 0, 1, "min_relative_sigma");
   if (config_.min_features < 1) {
     throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
   }
@@ -99,7 +101,19 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
       h = ground_plane_ls();
       break;
   }
-  if (h && std::isfinite(*h) && *h > 0 && *h <= config_.max_altitude_m) out.altitude_m = h;
+  if (!(h && std::isfinite(*h) && *h > 0 && *h <= config_.max_altitude_m)) return out;
+  out.altitude_m = h;
+  // The spread of the evidence in log altitude, where the errors of depth from flow are
+  // multiplicative; the median's standard error from it.
+  scratch_.resize(h_.size());
+  for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = std::log(h_[i]);
+  const double centre = median_of(scratch_);
+  for (double& x : scratch_) x = std::abs(x - centre);
+  const double spread = 1.4826 * median_of(scratch_);
+  const double evidence = 1.2533 * spread / std::sqrt(static_cast<double>(h_.size()));
+  const double speed = config_.speed_sigma_mps / std::abs(state.airspeed);  // |airspeed| > 0 here
+  const double floor = config_.min_relative_sigma;
+  out.sigma_m = *h * std::sqrt(evidence * evidence + speed * speed + floor * floor);
   return out;
 }
 

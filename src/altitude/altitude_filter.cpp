@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <string>
 
 #include "evalt/core/enum_names.hpp"
@@ -12,6 +14,7 @@ namespace evalt {
 constexpr EnumName<AltitudeFilterMode> filter_mode_names[] = {
     {AltitudeFilterMode::low_pass, "low-pass"},
     {AltitudeFilterMode::kalman, "kalman"},
+    {AltitudeFilterMode::robust, "robust"},
 };
 
 AltitudeFilterMode parse_altitude_filter_mode(std::string_view name) {
@@ -21,24 +24,59 @@ AltitudeFilterMode parse_altitude_filter_mode(std::string_view name) {
 std::string_view to_string(AltitudeFilterMode mode) noexcept { return enum_name(filter_mode_names, mode); }
 
 AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
-  if (!(config_.gain_per_s > 0 && config_.gain_per_s < 1e3)) {
-    throw ConfigError("AltitudeFilter: gain_per_s must be in (0, 1000), got " + std::to_string(config_.gain_per_s));
+  const auto fail = [](const std::string& what, double v) {
+    throw ConfigError("AltitudeFilter: " + what + ", got " + std::to_string(v));
+  };
+  if (!(config_.gain_per_s > 0 && config_.gain_per_s < 1e3))
+    fail("gain_per_s must be in (0, 1000)", config_.gain_per_s);
+  if (!(config_.acceleration_noise > 0 && config_.acceleration_noise < 1e3)) {
+    fail("acceleration_noise must be in (0, 1000)", config_.acceleration_noise);
   }
-  if (!(config_.acceleration_noise > 0)) {
-    throw ConfigError("AltitudeFilter: acceleration_noise must be > 0, got " +
-                      std::to_string(config_.acceleration_noise));
+  if (!(config_.relative_noise > 0 && config_.relative_noise < 10)) {
+    fail("relative_noise must be in (0, 10)", config_.relative_noise);
   }
-  if (!(config_.relative_noise > 0)) {
-    throw ConfigError("AltitudeFilter: relative_noise must be > 0, got " + std::to_string(config_.relative_noise));
+  if (!(config_.max_hold_ms > 0 && config_.max_hold_ms <= 1e7))
+    fail("max_hold_ms must be in (0, 1e7]", config_.max_hold_ms);
+  if (!(config_.gate_sigma > 0 && config_.gate_sigma < 1e3))
+    fail("gate_sigma must be in (0, 1000)", config_.gate_sigma);
+  if (!(config_.huber_sigma > 0 && config_.huber_sigma <= config_.gate_sigma)) {
+    fail("huber_sigma must be in (0, gate_sigma]", config_.huber_sigma);
+  }
+  if (config_.max_rejections < 1 || config_.max_rejections > 1000) {
+    fail("max_rejections must be 1..1000", config_.max_rejections);
+  }
+  if (!(config_.agreement_sigma > 0 && config_.agreement_sigma < 1e3)) {
+    fail("agreement_sigma must be in (0, 1000)", config_.agreement_sigma);
+  }
+  if (!(config_.max_flight_path_deg > 0 && config_.max_flight_path_deg <= 90)) {
+    fail("max_flight_path_deg must be in (0, 90]", config_.max_flight_path_deg);
+  }
+  if (!(config_.shared_relative_sigma >= 0 && config_.shared_relative_sigma <= 1)) {
+    fail("shared_relative_sigma must be 0..1", config_.shared_relative_sigma);
   }
 }
 
-FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw) {
+void AltitudeFilter::reset() noexcept {
+  started_ = false;
+  rejections_ = 0;
+  candidates_.clear();
+}
+
+FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
+                                        double speed_mps) {
+  // An altitude outside 1 mm .. 1000 km is no estimate, and time never runs back.
+  if (raw && !(*raw >= 1e-3 && *raw <= 1e6)) raw.reset();
+  if (started_) t_us = std::max(t_us, last_t_);
+  if (!(speed_mps > 0 && speed_mps < 1e4)) speed_mps = 0;
+  // Held too long: no altitude until the filter starts again.
+  const auto hold_us = static_cast<std::int64_t>(config_.max_hold_ms * 1e3);
+  if (started_ && t_us - last_accepted_t_ > hold_us) started_ = false;
+  if (config_.mode == AltitudeFilterMode::robust) return update_robust(t_us, raw, raw_sigma_m, speed_mps);
   FilteredAltitude out;
   if (!started_) {
     if (!raw) return out;
     started_ = true;
-    last_t_ = t_us;
+    last_t_ = last_accepted_t_ = t_us;
     h_ = *raw;
     rate_ = 0;
     const double r = config_.relative_noise * *raw;
@@ -46,8 +84,13 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
     p01_ = 0;
     p11_ = 4.0;  // (2 m/s)^2: the descent rate is unknown at first
     out.altitude_m = h_;
+    if (config_.mode == AltitudeFilterMode::kalman) out.sigma_m = r;
+    out.state = AltitudeState::fresh;
     return out;
   }
+  out.state = raw ? AltitudeState::fresh : AltitudeState::held;
+  out.held = !raw;
+  if (raw) last_accepted_t_ = t_us;
   if (config_.mode == AltitudeFilterMode::low_pass) {
     if (raw) {
       // dt is the time since the last measurement (thesis 4.5.2), a held slice included.
@@ -57,7 +100,6 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
       h_ += std::min(1.0, config_.gain_per_s * dt) * (*raw - h_);
     }
     out.altitude_m = h_;
-    out.held = !raw;
     return out;
   }
 
@@ -86,8 +128,125 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
     p11_ = c - k1 * b;
   }
   out.altitude_m = h_;
+  out.sigma_m = std::sqrt(std::max(p00_, 0.0));
   out.vertical_rate_mps = rate_;
-  out.held = !raw;
+  return out;
+}
+
+double AltitudeFilter::rate_bound(double speed_mps) const {
+  if (!(speed_mps > 0) || !started_) return std::numeric_limits<double>::infinity();
+  // |dh/dt| <= V sin(gamma), and d ln h / dt = (dh/dt) / h.
+  return speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180) / std::exp(h_);
+}
+
+bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps) {
+  // The newest estimate against each recent one: do they see the same ground, allowing for
+  // what the altitude may have done in between?
+  const double max_climb = speed_mps > 0 ? speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180)
+                                         : 5.0;  // m/s, without an airspeed
+  for (auto c = candidates_.rbegin(); c != candidates_.rend(); ++c) {
+    const double dt = static_cast<double>(t_us - c->t_us) * 1e-6;
+    const double drift = max_climb * dt / std::exp(z);  // in ln h
+    const double k = config_.agreement_sigma;
+    if (std::abs(z - c->z) <= k * std::sqrt(variance + c->variance) + drift) {
+      // Start from the two combined, weighted by their variances.
+      const double w = c->variance / (variance + c->variance);
+      h_ = w * z + (1 - w) * c->z;
+      p00_ = variance * c->variance / (variance + c->variance);
+      rate_ = 0;
+      p01_ = 0;
+      const double rate_sigma = max_climb / std::exp(h_);
+      p11_ = rate_sigma * rate_sigma;
+      started_ = true;
+      rejections_ = 0;
+      last_t_ = last_accepted_t_ = t_us;
+      candidates_.clear();
+      return true;
+    }
+  }
+  return false;
+}
+
+FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
+                                               double speed_mps) {
+  FilteredAltitude out;
+  double z = 0, variance = 0;
+  if (raw) {
+    z = std::log(*raw);
+    const double relative = raw_sigma_m > 0 && std::isfinite(raw_sigma_m) ? raw_sigma_m / *raw : config_.relative_noise;
+    // An estimate that claims no better than 50 % is no evidence.
+    if (relative > 0.5) raw.reset();
+    const double r = std::max(relative, 1e-4);
+    variance = r * r;
+  }
+  bool accepted = false;
+  if (started_) {
+    // Predict: constant d ln h / dt, white vertical acceleration a, which is a / h in ln h.
+    const double dt = std::max(0.0, static_cast<double>(t_us - last_t_) * 1e-6);
+    last_t_ = t_us;
+    const double a = config_.acceleration_noise / std::exp(h_);
+    const double q = a * a;
+    h_ += rate_ * dt;
+    const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt;
+    const double n00 = p00_ + 2 * dt * p01_ + dt2 * p11_ + q * dt4 / 4;
+    const double n01 = p01_ + dt * p11_ + q * dt3 / 2;
+    p11_ += q * dt2;
+    p00_ = n00;
+    p01_ = n01;
+    if (raw) {
+      const double innovation = z - h_;
+      const double normalised = std::abs(innovation) / std::sqrt(p00_ + variance);
+      if (!(normalised <= config_.gate_sigma)) {
+        out.rejected = true;
+        ++rejections_;
+      } else {
+        // Huber: full weight within huber_sigma, then a variance growing with the innovation.
+        const double r = normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance;
+        const double s = p00_ + r;
+        const double k0 = p00_ / s, k1 = p01_ / s;
+        h_ += k0 * innovation;
+        rate_ += k1 * innovation;
+        const double p00 = p00_, p01 = p01_;
+        p00_ = (1 - k0) * p00;
+        p01_ = (1 - k0) * p01;
+        p11_ -= k1 * p01;
+        // Rejections decay rather than reset: a wrong track that a few estimates still agree
+        // with must not outlast the many that do not.
+        rejections_ = std::max(0, rejections_ - 1);
+        accepted = true;
+        last_accepted_t_ = t_us;
+      }
+    }
+    const double bound = rate_bound(speed_mps);
+    rate_ = std::clamp(rate_, -bound, bound);
+    // Too many rejections: the estimates agree on something else, so start again from them.
+    if (rejections_ >= config_.max_rejections) {
+      started_ = false;
+      rejections_ = 0;
+    }
+  }
+  if (raw && !accepted) {
+    // Only estimates from within the hold count toward a start: a rejected run, or the
+    // estimates before the first start.
+    const auto hold_us = static_cast<std::int64_t>(config_.max_hold_ms * 1e3);
+    std::erase_if(candidates_, [&](const Candidate& c) { return t_us - c.t_us > hold_us; });
+    if (!started_) {
+      accepted = start_from_agreement(t_us, z, variance, speed_mps);
+      if (accepted) out.rejected = false;  // the estimate that ended a rejected run starts it again
+    }
+    if (!accepted) {
+      if (candidates_.size() >= 8) candidates_.erase(candidates_.begin());
+      candidates_.push_back({t_us, z, variance});
+    }
+  }
+  if (!started_) return out;
+  out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
+  out.held = !accepted;
+  const double h = std::exp(h_);
+  out.altitude_m = h;
+  const double shared = config_.shared_relative_sigma;
+  out.sigma_m = h * std::sqrt(std::max(p00_, 0.0) + shared * shared);
+  out.vertical_rate_mps = h * rate_;
   return out;
 }
 

@@ -140,6 +140,15 @@ void MetricsAccumulator::add(const TraceRow& r, std::optional<double> truth_m, s
   last_ = r;
   if (!truth_m || *truth_m < m_.min_gt_m || !(*truth_m > 0)) return;  // no relative error at or below 0
   all_.add(*truth_m, r.altitude_m);
+  raw_.add(*truth_m, r.altitude_raw_m);
+  if (r.altitude_m) {
+    fresh_ += r.state == AltitudeState::fresh ? 1 : 0;
+    held_ += r.state == AltitudeState::held ? 1 : 0;
+    if (r.altitude_sigma_m) {
+      ++with_sigma_;
+      within_2sigma_ += std::abs(*r.altitude_m - *truth_m) <= 2 * *r.altitude_sigma_m ? 1 : 0;
+    }
+  }
   if (phase.empty()) return;
   auto it = phases_.find(phase);
   if (it == phases_.end()) it = phases_.emplace(std::string(phase), ErrorAccumulator{}).first;
@@ -156,6 +165,13 @@ Metrics MetricsAccumulator::result() const {
   }
   m.mean_meps = m.duration_s > 0 ? static_cast<double>(m.events_total) / m.duration_s * 1e-6 : 0.0;
   m.error = all_.result();
+  m.raw = raw_.result();
+  if (m.error.estimated > 0 && m.raw.estimated > 0) m.filter_gain = m.raw.mre - m.error.mre;
+  if (m.error.eligible > 0) {
+    m.fresh_fraction = static_cast<double>(fresh_) / static_cast<double>(m.error.eligible);
+    m.held_fraction = static_cast<double>(held_) / static_cast<double>(m.error.eligible);
+  }
+  if (with_sigma_ > 0) m.within_2sigma = static_cast<double>(within_2sigma_) / static_cast<double>(with_sigma_);
   for (const auto& [name, errors] : phases_) m.per_phase[name] = errors.result();
   return m;
 }

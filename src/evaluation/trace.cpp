@@ -26,6 +26,13 @@ std::string altitude(const std::optional<double>& v) {
   return buf;
 }
 
+std::string sigma(const std::optional<double>& v) {
+  if (!v) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", *v);
+  return buf;
+}
+
 }  // namespace
 
 TraceRow TraceRow::from(const SliceResult& r) {
@@ -40,6 +47,9 @@ TraceRow TraceRow::from(const SliceResult& r) {
   row.process_ms = r.process_ms;
   row.slack_ms = r.slack_ms;
   row.skip = r.skip_reason;
+  row.altitude_raw_sigma_m = r.altitude_raw_sigma_m;
+  row.altitude_sigma_m = r.altitude_sigma_m;
+  row.state = r.state;
   return row;
 }
 
@@ -53,7 +63,8 @@ struct TraceCsvWriter::State {
 TraceCsvWriter::TraceCsvWriter(const std::filesystem::path& path, bool with_truth)
     : state_(std::make_unique<State>(path, with_truth)) {
   state_->buffer = "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms";
-  state_->buffer += with_truth ? ",gt_m,skip\n" : ",skip\n";
+  state_->buffer += with_truth ? ",gt_m,skip" : ",skip";
+  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state\n";
 }
 
 TraceCsvWriter::~TraceCsvWriter() = default;
@@ -68,6 +79,8 @@ void TraceCsvWriter::write(const TraceRow& r) {
   if (state_->with_truth) b += ',' + altitude(r.gt_m);
   b += ',';
   b += to_string(r.skip);
+  b += ',' + sigma(r.altitude_raw_sigma_m) + ',' + sigma(r.altitude_sigma_m) + ',';
+  b += to_string(r.state);
   b += '\n';
   if (b.size() > (std::size_t{1} << 16)) {
     state_->file.write(b);
@@ -89,8 +102,9 @@ void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow
 
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
   static constexpr std::string_view required[] = {"t_us", "window_ms", "events", "altitude_m"};
-  static constexpr std::string_view optional[] = {"features", "vectors", "altitude_raw_m", "process_ms", "slack_ms",
-                                                  "gt_m",     "skip"};
+  static constexpr std::string_view optional[] = {
+      "features", "vectors", "altitude_raw_m",       "process_ms",       "slack_ms",
+      "gt_m",     "skip",    "altitude_raw_sigma_m", "altitude_sigma_m", "state"};
   HeaderedCsvReader csv(path, required, optional);
   std::vector<TraceRow> rows;
   while (csv.next()) {
@@ -109,6 +123,15 @@ std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
       r.skip = parse_skip_reason(csv.optional_text(6));
     } catch (const ConfigError& e) {
       csv.fail(std::string("column 'skip': ") + e.what());
+    }
+    r.altitude_raw_sigma_m = csv.optional_number(7);
+    r.altitude_sigma_m = csv.optional_number(8);
+    const std::string_view state = csv.optional_text(9);
+    try {
+      r.state =
+          state.empty() ? (r.altitude_m ? AltitudeState::fresh : AltitudeState::none) : parse_altitude_state(state);
+    } catch (const ConfigError& e) {
+      csv.fail(std::string("column 'state': ") + e.what());
     }
     rows.push_back(r);
   }

@@ -114,12 +114,21 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.max_altitude_m", c.altitude.max_altitude_m);
   yaml.read_flag("altitude.use_groundspeed", c.use_groundspeed);
   yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);
+  yaml.read("altitude.speed_sigma_mps", c.altitude.speed_sigma_mps);
+  yaml.read("altitude.min_relative_sigma", c.altitude.min_relative_sigma);
 
   // A missing key keeps the default, whatever the default is.
   read_choice(yaml, "altitude_filter.mode", c.filter.mode, parse_altitude_filter_mode);
   yaml.read("altitude_filter.gain_per_s", c.filter.gain_per_s);
   yaml.read("altitude_filter.acceleration_noise", c.filter.acceleration_noise);
   yaml.read("altitude_filter.relative_noise", c.filter.relative_noise);
+  yaml.read("altitude_filter.max_hold_ms", c.filter.max_hold_ms);
+  yaml.read("altitude_filter.gate_sigma", c.filter.gate_sigma);
+  yaml.read("altitude_filter.huber_sigma", c.filter.huber_sigma);
+  yaml.read("altitude_filter.max_rejections", c.filter.max_rejections);
+  yaml.read("altitude_filter.agreement_sigma", c.filter.agreement_sigma);
+  yaml.read("altitude_filter.max_flight_path_deg", c.filter.max_flight_path_deg);
+  yaml.read("altitude_filter.shared_relative_sigma", c.filter.shared_relative_sigma);
 
   read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
   read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);

@@ -29,6 +29,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   derotated_.clear();
 
   std::optional<double> raw;
+  double speed_mps = 0;
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -50,14 +51,19 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       const AltitudeEstimate e = estimator_.estimate(derotated_, {speed, state.roll, state.pitch});
       r.estimate_ms = watch.ms();
       raw = e.altitude_m;
+      speed_mps = speed;
+      if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
     }
   }
   processed_any_ = true;
   r.altitude_raw_m = raw;
-  const FilteredAltitude f = filter_.update(r.t_us, raw);
+  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps);
   r.altitude_m = f.altitude_m;
+  r.altitude_sigma_m = f.sigma_m;
+  r.state = f.state;
   r.held = f.held;
+  if (f.rejected) r.skip_reason = SkipReason::rejected;
 
   if (config_.adaptive_slicing && !derotated_.vectors.empty()) out.next_window_us = adaptive_.update(r.mean_flow_px);
   return out;

@@ -14,6 +14,7 @@ constexpr EnumName<SkipReason> skip_names[] = {
     {SkipReason::no_imu, "no imu"},
     {SkipReason::no_telemetry, "no telemetry"},
     {SkipReason::unobservable, "unobservable"},
+    {SkipReason::rejected, "rejected"},
 };
 
 }  // namespace

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <numeric>
+#include <string>
 
 #include "evalt/core/error.hpp"
 #include "support/exact_camera.hpp"
@@ -17,6 +19,7 @@ constexpr double deg = std::numbers::pi / 180;
 struct Result {
   std::optional<double> altitude;
   int features;
+  double sigma_m;
 };
 
 /// The interval that keeps the largest displacement near 10 px, as the adaptive slicer would.
@@ -25,7 +28,8 @@ std::int64_t interval_for(const test::ExactFlight& f) {
   return std::clamp<std::int64_t>(static_cast<std::int64_t>(10.0 / px_per_s * 1e6), 2'000, 25'000);
 }
 
-Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1) {
+Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1,
+                AltitudeEstimatorConfig config = {}) {
   f.t_to = f.t_from + interval_for(f);
   const auto exact = test::make_exact_flow(f, noise_px, seed);
   const CameraModel cam = test::camera_of(f);
@@ -34,9 +38,42 @@ Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px =
   std::iota(all.begin(), all.end(), 0u);
   DerotatedFlow derotated;
   SphericalDerotator(cam).derotate(exact.flow, all, *rotation, derotated);
-  AltitudeEstimator estimator({.aggregation = mode, .tilt_deg = cam.tilt_deg});
+  config.aggregation = mode;
+  config.tilt_deg = cam.tilt_deg;
+  AltitudeEstimator estimator(config);
   const auto e = estimator.estimate(derotated, {f.airspeed, f.roll, f.pitch});
-  return {e.altitude_m, e.features_used};
+  return {e.altitude_m, e.features_used, e.sigma_m};
+}
+
+TEST(AltitudeEstimator, ItsSigmaIsTheSpeedsAndTheFloorOnExactFlow) {
+  test::ExactFlight f;
+  f.altitude_m = 20;
+  f.airspeed = 15;
+  const Result r = estimate(f, AltitudeAggregation::median);
+  ASSERT_TRUE(r.altitude);
+  // No spread in the evidence: the speed's 0.5 m/s of 15 and the 3 % floor.
+  EXPECT_NEAR(r.sigma_m, *r.altitude * std::hypot(0.5 / 15, 0.03), 0.002 * *r.altitude);
+}
+
+TEST(AltitudeEstimator, ItsSigmaFromTheEvidenceCoversTheErrorAsOftenAsItClaims) {
+  // Pixel noise only, the speed's and the floor's parts off: the median's standard error
+  // from the spread of the h_i must cover the error within 2 sigma about 95 % of the time.
+  int within = 0, n = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    test::ExactFlight f;
+    f.altitude_m = 10 + seed % 20;
+    f.airspeed = 15;
+    const Result r =
+        estimate(f, AltitudeAggregation::median, 0.5, seed, {.speed_sigma_mps = 0, .min_relative_sigma = 0});
+    if (!r.altitude) continue;
+    ++n;
+    within += std::abs(*r.altitude - f.altitude_m) <= 2 * r.sigma_m ? 1 : 0;
+  }
+  ASSERT_GT(n, 190);
+  const double coverage = static_cast<double>(within) / n;
+  RecordProperty("coverage", std::to_string(coverage));
+  EXPECT_GT(coverage, 0.85);
+  EXPECT_LT(coverage, 0.995);
 }
 
 TEST(AltitudeEstimator, EveryModeRecoversTheAltitudeFromExactFlow) {

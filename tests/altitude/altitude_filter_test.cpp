@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
 
 #include "evalt/core/error.hpp"
 
@@ -69,10 +74,139 @@ TEST(AltitudeFilter, KalmanEstimatesTheVerticalRate) {
   EXPECT_NEAR(out.vertical_rate_mps, -1.5, 0.05);
 }
 
+/// The robust filter fed one estimate (or none) per 20 ms slice at 15 m/s, each with a 5 %
+/// sigma; returns the states, "f", "h" or "-", and whether each was rejected ("r").
+struct RobustRun {
+  AltitudeFilter filter{{.mode = AltitudeFilterMode::robust}};
+  std::string states;
+  std::vector<FilteredAltitude> outputs;
+  std::int64_t t_us = 0;
+  void feed(std::initializer_list<std::optional<double>> estimates) {
+    for (const std::optional<double>& raw : estimates) {
+      const FilteredAltitude out = filter.update(t_us, raw, raw ? 0.05 * *raw : 0, 15);
+      t_us += 20'000;
+      states += out.state == AltitudeState::fresh ? 'f' : out.state == AltitudeState::held ? 'h' : '-';
+      if (out.rejected) states += 'r';
+      outputs.push_back(out);
+    }
+  }
+};
+
+TEST(RobustAltitudeFilter, AnOutlierFirstDoesNotStartIt) {
+  // The sparse first slice of a real flight: 1.19 m against 9 m.
+  RobustRun run;
+  run.feed({1.19, 9.0, 9.1, 8.9, 9.0});
+  EXPECT_EQ(run.states, "--fff");  // started when 9.1 confirmed 9.0
+  EXPECT_NEAR(*run.outputs[2].altitude_m, 9.05, 0.01);
+  for (std::size_t i = 2; i < run.outputs.size(); ++i) EXPECT_NEAR(*run.outputs[i].altitude_m, 9, 0.2);
+}
+
+TEST(RobustAltitudeFilter, AnOutlierLaterIsRejectedAndHeld) {
+  RobustRun run;
+  run.feed({10.0, 10.0, 10.0, 10.0, 30.0, 10.0});
+  EXPECT_EQ(run.states, "-fffhrf");
+  EXPECT_NEAR(*run.outputs[4].altitude_m, 10, 0.05);
+  EXPECT_TRUE(run.outputs[4].held);
+}
+
+TEST(RobustAltitudeFilter, AShortRunOfOutliersIsRejectedAStepInTruthRestartsIt) {
+  RobustRun run;
+  run.feed({10.0, 10.0, 10.0, 30.0, 31.0, 29.0, 30.0, 10.0});  // four outliers, then the truth again
+  EXPECT_EQ(run.states, "-ffhrhrhrhrf");
+  EXPECT_NEAR(*run.outputs.back().altitude_m, 10, 0.1);
+  RobustRun step;
+  step.feed({10.0, 10.0, 10.0, 20.0, 20.0, 20.0, 20.0, 20.0, 20.0});  // a step: the fifth rejection restarts
+  EXPECT_EQ(step.states, "-ffhrhrhrhrff");
+  EXPECT_NEAR(*step.outputs[7].altitude_m, 20, 0.05);
+}
+
+TEST(RobustAltitudeFilter, AGapLongerThanTheHoldEndsTheAltitude) {
+  RobustRun run;
+  run.feed({10.0, 10.0});
+  for (int i = 0; i < 20; ++i) run.feed({std::nullopt});  // 400 ms: held to 300 ms, then none
+  run.feed({12.0, 12.0});
+  EXPECT_EQ(run.states, "-f" + std::string(15, 'h') + std::string(5, '-') + "-f");
+  EXPECT_FALSE(run.outputs[17].altitude_m.has_value());
+  EXPECT_NEAR(*run.outputs.back().altitude_m, 12, 0.01);
+}
+
+TEST(RobustAltitudeFilter, TheVerticalRateIsBoundedByTheFlightPath) {
+  // Estimates climbing at 10 m/s with the airspeed at 15 m/s: at most 15 sin 15 deg = 3.9 m/s.
+  RobustRun run;
+  for (int i = 0; i < 100; ++i) run.feed({20.0 + 10.0 * 0.02 * i});
+  EXPECT_LE(run.outputs.back().vertical_rate_mps, 15 * std::sin(15 * std::numbers::pi / 180) + 1e-9);
+  EXPECT_GT(run.outputs.back().vertical_rate_mps, 3.0);
+}
+
+TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
+  AltitudeFilter tight({.mode = AltitudeFilterMode::robust}), loose({.mode = AltitudeFilterMode::robust});
+  std::vector<FilteredAltitude> a, b;
+  for (std::int64_t t = 0; t < 2'000'000; t += 20'000) {
+    a.push_back(tight.update(t, 10.0, 0.1, 15));
+    b.push_back(loose.update(t, 10.0, 1.0, 15));
+  }
+  ASSERT_TRUE(a[1].sigma_m && b[1].sigma_m);
+  // At the start, from two estimates: sqrt(sigma^2 / 2 + (3 %)^2) of 10 m.
+  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + 0.03 * 0.03), 1e-9);
+  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + 0.03 * 0.03), 1e-9);
+  // Later: never below the shared 3 %, however many estimates agree.
+  EXPECT_GE(*a.back().sigma_m, 0.3);
+  EXPECT_LT(*a.back().sigma_m, 0.31);
+  EXPECT_GT(*b.back().sigma_m, *a.back().sigma_m);
+  EXPECT_LT(*b.back().sigma_m, *b[1].sigma_m);
+  // An estimate claiming no better than 50 % is none.
+  AltitudeFilter vague({.mode = AltitudeFilterMode::robust});
+  for (std::int64_t t = 0; t < 200'000; t += 20'000)
+    EXPECT_EQ(vague.update(t, 10.0, 6.0, 15).state, AltitudeState::none);
+}
+
+TEST(RobustAltitudeFilter, AWrongTrackThatFewEstimatesConfirmDoesNotLast) {
+  // Started on 50 m, then four estimates of 100 for every one of 50: the rejections outweigh
+  // the acceptances and the filter moves to 100 (it would lock on 50 if an accepted estimate
+  // cleared the count).
+  RobustRun run;
+  run.feed({50.0, 50.0});
+  for (int i = 0; i < 10; ++i) run.feed({100.0, 100.0, 100.0, 100.0, 50.0});
+  EXPECT_NEAR(*run.outputs[run.outputs.size() - 2].altitude_m, 100, 1);
+}
+
+TEST(RobustAltitudeFilter, AfterAGapLongerThanTheHoldOneEstimateDoesNotReviveIt) {
+  AltitudeFilter f({.mode = AltitudeFilterMode::robust});
+  for (std::int64_t t = 0; t < 200'000; t += 20'000) f.update(t, 100.0, 5.0, 20);
+  EXPECT_EQ(f.update(10'200'000, 30.0, 1.5, 20).state, AltitudeState::none);
+  EXPECT_EQ(f.update(10'220'000, 30.0, 1.5, 20).state, AltitudeState::fresh);
+}
+
+TEST(RobustAltitudeFilter, HostileNumbersNeverMakeANaN) {
+  AltitudeFilter f({.mode = AltitudeFilterMode::robust});
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t t = 0;
+  for (const double sigma : {5.0, inf, nan, -1.0, 1e-300, 1e300, 5.0, 5.0}) {
+    for (const double speed : {20.0, inf, nan, -5.0, 1e300}) {
+      for (const double raw : {100.0, 1e-200, 1e200, inf, nan, 100.0}) {
+        const FilteredAltitude out = f.update(t, raw, sigma, speed);
+        t += 20'000;
+        if (out.altitude_m) {
+          ASSERT_TRUE(std::isfinite(*out.altitude_m));
+          ASSERT_TRUE(out.sigma_m && std::isfinite(*out.sigma_m));
+          ASSERT_TRUE(std::isfinite(out.vertical_rate_mps));
+        }
+      }
+    }
+  }
+  // It still follows the truth afterwards.
+  FilteredAltitude out;
+  for (int i = 0; i < 20; ++i, t += 20'000) out = f.update(t, 40.0, 2.0, 20);
+  ASSERT_TRUE(out.altitude_m);
+  EXPECT_NEAR(*out.altitude_m, 40, 0.5);
+}
+
 TEST(AltitudeFilter, NamesParseAndConfigIsChecked) {
   EXPECT_EQ(parse_altitude_filter_mode("kalman"), AltitudeFilterMode::kalman);
   EXPECT_THROW(parse_altitude_filter_mode("ekf"), ConfigError);
   EXPECT_THROW(AltitudeFilter({.gain_per_s = 0}), ConfigError);
+  EXPECT_EQ(parse_altitude_filter_mode("robust"), AltitudeFilterMode::robust);
+  EXPECT_THROW(AltitudeFilter({.mode = AltitudeFilterMode::robust, .gate_sigma = 1, .huber_sigma = 2}), ConfigError);
 }
 
 }  // namespace

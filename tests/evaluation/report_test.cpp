@@ -24,9 +24,11 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 10, ""}};
   const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0));
   const auto j = nlohmann::ordered_json::parse(text);
-  const char* keys[] = {"events_total",    "duration_s", "slices",        "mean_meps", "peak_meps", "mre",
-                        "mae_m",           "rmse_m",     "p90_rel_error", "coverage",  "min_gt_m",  "realtime_fraction",
-                        "mean_process_ms", "per_phase",  "settings"};
+  const char* keys[] = {
+      "events_total",    "duration_s",     "slices",        "mean_meps",     "peak_meps", "mre",
+      "mae_m",           "rmse_m",         "p90_rel_error", "coverage",      "min_gt_m",  "realtime_fraction",
+      "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma", "mre_raw",   "coverage_raw",
+      "filter_gain",     "per_phase",      "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));
@@ -35,6 +37,32 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   EXPECT_EQ(i, std::size(keys));
   EXPECT_TRUE(j["mre"].is_null());
   EXPECT_EQ(j["coverage"], 0.0);
+  EXPECT_TRUE(j["within_2sigma"].is_null());
+  EXPECT_TRUE(j["filter_gain"].is_null());
+  EXPECT_NE(summary_text(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0))
+                .find("accuracy   no estimate in 1 slices with truth"),
+            std::string::npos);
+}
+
+TEST(Report, CountsFreshAndHeldSlicesTheSigmasCoverageAndTheFiltersGain) {
+  const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 10, ""}};
+  std::vector<TraceRow> trace(4);
+  for (std::size_t i = 0; i < trace.size(); ++i) trace[i].t_us = 100'000 * static_cast<std::int64_t>(i + 1);
+  // Output errors 0.5, 1, 1, none; raw errors 1, 2, none, none.
+  trace[0].altitude_m = 10.5, trace[0].altitude_raw_m = 11.0, trace[0].altitude_sigma_m = 0.3;  // within 2 sigma
+  trace[1].altitude_m = 9.0, trace[1].altitude_raw_m = 8.0, trace[1].altitude_sigma_m = 0.4;    // beyond
+  trace[2].altitude_m = 11.0, trace[2].altitude_sigma_m = 1.0;
+  trace[0].state = trace[1].state = AltitudeState::fresh;
+  trace[2].state = AltitudeState::held;
+  const Metrics m = evaluate(trace, truth, 1.0);
+  EXPECT_DOUBLE_EQ(m.fresh_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(m.held_fraction, 0.25);
+  EXPECT_DOUBLE_EQ(m.error.coverage, 0.75);
+  ASSERT_TRUE(m.within_2sigma);
+  EXPECT_DOUBLE_EQ(*m.within_2sigma, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.raw.mre, 0.15);
+  ASSERT_TRUE(m.filter_gain);
+  EXPECT_NEAR(*m.filter_gain, 0.15 - 2.5 / 30, 1e-12);
 }
 
 TEST(Report, PhaseNamesAreEscapedAndSettingsEmbedded) {

@@ -11,15 +11,55 @@ namespace {
 TEST(Trace, RowsRoundTripThroughCsvExactly) {
   test::TempDir dir;
   std::vector<TraceRow> trace(3);
-  trace[0] = {1000, 20, 5000, 150, 140, 12.3456789012, 12.5, 3.25, 16.75, 12.0, SkipReason::none};
-  trace[1] = {21000, 19, 0, 0, 0, std::nullopt, 12.5, 0.5, 18.5, std::nullopt, SkipReason::no_events};
-  trace[2] = {40000, 18, 42, 7, 0, std::nullopt, std::nullopt, 1, 17, 11.0, SkipReason::no_vectors};
+  trace[0] = {1000,
+              20,
+              5000,
+              150,
+              140,
+              12.3456789012,
+              12.5,
+              3.25,
+              16.75,
+              12.0,
+              SkipReason::none,
+              0.61728394,
+              0.25,
+              AltitudeState::fresh};
+  trace[1] = {21000,
+              19,
+              0,
+              0,
+              0,
+              std::nullopt,
+              12.5,
+              0.5,
+              18.5,
+              std::nullopt,
+              SkipReason::no_events,
+              std::nullopt,
+              0.5,
+              AltitudeState::held};
+  trace[2] = {40000,
+              18,
+              42,
+              7,
+              0,
+              std::nullopt,
+              std::nullopt,
+              1,
+              17,
+              11.0,
+              SkipReason::no_vectors,
+              std::nullopt,
+              std::nullopt,
+              AltitudeState::none};
   write_trace_csv(dir / "t.csv", trace, true);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
-            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip\n"
-            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,\n"
-            "21000,19,0,0,0,,12.5,0.5,18.5,,no events\n"
-            "40000,18,42,7,0,,,1,17,11,no vectors\n");
+            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip,"
+            "altitude_raw_sigma_m,altitude_sigma_m,state\n"
+            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,,0.6173,0.25,fresh\n"
+            "21000,19,0,0,0,,12.5,0.5,18.5,,no events,,0.5,held\n"
+            "40000,18,42,7,0,,,1,17,11,no vectors,,,none\n");
   const auto back = read_trace_csv(dir / "t.csv");
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back[0].t_us, 1000);
@@ -29,20 +69,26 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
   EXPECT_EQ(back[1].skip, SkipReason::no_events);
   EXPECT_FALSE(back[2].altitude_m.has_value());
   EXPECT_EQ(back[2].skip, SkipReason::no_vectors);
+  EXPECT_EQ(back[0].altitude_raw_sigma_m, 0.6173);  // four digits
+  EXPECT_EQ(back[1].altitude_sigma_m, 0.5);
+  EXPECT_EQ(back[0].state, AltitudeState::fresh);
+  EXPECT_EQ(back[1].state, AltitudeState::held);
+  EXPECT_EQ(back[2].state, AltitudeState::none);
 }
 
 TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
   test::TempDir dir;
   write_trace_csv(dir / "t.csv", std::vector<TraceRow>{TraceRow{}}, false);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
-            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip\n"
-            "0,0,0,0,0,,,0,0,\n");
+            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip,"
+            "altitude_raw_sigma_m,altitude_sigma_m,state\n"
+            "0,0,0,0,0,,,0,0,,,,none\n");
 }
 
 TEST(Trace, TheSkipNamesAreOneTable) {
-  for (const SkipReason r :
-       {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
-        SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry, SkipReason::unobservable}) {
+  for (const SkipReason r : {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
+                             SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,
+                             SkipReason::unobservable, SkipReason::rejected}) {
     EXPECT_EQ(parse_skip_reason(to_string(r)), r);
   }
   EXPECT_EQ(to_string(SkipReason::no_imu), "no imu");

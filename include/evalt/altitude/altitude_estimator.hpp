@@ -48,6 +48,12 @@ struct AltitudeEstimatorConfig {
   /// thesis takes a = 0 (velocity along the nose), which biases the depth of a ray 45 degrees
   /// off the velocity by about tan(a), 5 % at a = 3 degrees.
   double angle_of_attack_deg = 0;
+  /// The speed's standard deviation, m/s: the depth scales with it (an airspeed sensor's noise;
+  /// wind is not in it).
+  double speed_sigma_mps = 0.5;
+  /// The smallest relative standard deviation an estimate claims, 0..1: errors that every
+  /// feature shares (the derotation's, the attitude's) do not shrink with their number.
+  double min_relative_sigma = 0.03;
 };
 
 /// The flight state at the middle of the slice pair's interval.
@@ -60,8 +66,12 @@ struct FlightState {
 /// One slice's altitude evidence.
 struct AltitudeEstimate {
   std::optional<double> altitude_m;  ///< raw (unfiltered) altitude; empty when unobservable
-  int features_used = 0;             ///< features that passed the geometric checks
-  double mean_flow_px = 0;           ///< mean derotated displacement, pixels (adaptive slicer input)
+  /// Its standard deviation, m, with an altitude: the spread of the per-feature evidence
+  /// (1.4826 MAD of ln h_i, times 1.2533 / sqrt(n), a median's standard error), the speed's
+  /// and the floor `min_relative_sigma`, in quadrature, as a fraction of the altitude.
+  double sigma_m = 0;
+  int features_used = 0;    ///< features that passed the geometric checks
+  double mean_flow_px = 0;  ///< mean derotated displacement, pixels (adaptive slicer input)
   bool valid() const noexcept { return altitude_m.has_value(); }
 };
 

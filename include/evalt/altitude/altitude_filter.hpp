@@ -1,23 +1,33 @@
 #pragma once
 /// @file
-/// Smoothing of the raw altitude (thesis section 4.5.2) and a rate-aware alternative.
+/// The output stage: smoothing of the raw altitude (thesis section 4.5.2), a Kalman filter, and
+/// the robust filter that neither a bad slice nor a bad start can wreck.
 
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <vector>
+
+#include "evalt/core/altitude_state.hpp"
 
 namespace evalt {
 
 enum class AltitudeFilterMode {
   /// Thesis: h_f += K (h - h_f) dt. Lags a ramp by v / K (0.3 m at 0.75 m/s and K = 2.5).
   low_pass,
-  /// Constant-velocity Kalman filter on (h, h_dot): follows a steady descent without lag.
-  /// The measurement noise is relative (sigma = relative_noise * h): altitude errors scale
-  /// with altitude, since depth from flow does.
+  /// Constant-velocity Kalman filter on (h, h_dot), started from the first estimate, every
+  /// estimate accepted; the measurement noise is relative (sigma = relative_noise * h).
   kalman,
+  /// Constant-velocity Kalman filter on (ln h, d ln h / dt): depth from flow errs by a factor,
+  /// so in log altitude the noise is closest to constant. It starts only when two estimates
+  /// agree within their sigmas, weighs each by its own sigma, down-weights (Huber) and beyond
+  /// a gate rejects an estimate its prediction does not expect, re-starts after a run of
+  /// rejections (the truth moved, not the estimates), and bounds the vertical rate by the
+  /// airspeed and a fixed-wing's steepest flight path.
+  robust,
 };
 
-/// Parses "low-pass" or "kalman"; throws `ConfigError` otherwise.
+/// Parses "low-pass", "kalman" or "robust"; throws `ConfigError` otherwise.
 AltitudeFilterMode parse_altitude_filter_mode(std::string_view name);
 std::string_view to_string(AltitudeFilterMode mode) noexcept;
 
@@ -25,19 +35,47 @@ std::string_view to_string(AltitudeFilterMode mode) noexcept;
 struct AltitudeFilterConfig {
   AltitudeFilterMode mode = AltitudeFilterMode::low_pass;
   double gain_per_s = 2.5;          ///< low_pass: K, 1/s, > 0 (thesis: 2.5)
-  double acceleration_noise = 1.0;  ///< kalman: vertical acceleration noise density, m/s^2, > 0
-  double relative_noise = 0.15;     ///< kalman: raw altitude noise, fraction of the altitude, > 0
+  double acceleration_noise = 1.0;  ///< kalman, robust: vertical acceleration noise density, m/s^2, > 0
+  /// kalman: raw altitude noise, fraction of the altitude, > 0; robust: the same for an estimate
+  /// that brings no sigma of its own.
+  double relative_noise = 0.15;
+  /// Every mode: without an accepted estimate the output holds (low_pass) or predicts for at
+  /// most this long, then there is no altitude until the filter starts again. ms, > 0.
+  double max_hold_ms = 300;
+  /// robust: an estimate whose normalised innovation exceeds this is rejected, > 0.
+  double gate_sigma = 3;
+  /// robust: beyond this normalised innovation an estimate's variance grows with it (Huber),
+  /// 0 < huber_sigma <= gate_sigma.
+  double huber_sigma = 2;
+  /// robust: this many rejections start the filter again from the estimates, >= 1; each
+  /// accepted estimate takes one off the count.
+  int max_rejections = 5;
+  /// robust: two estimates agree, and may start the filter, within this many sigmas of their
+  /// difference, > 0.
+  double agreement_sigma = 3;
+  /// robust: the steepest flight path, degrees above or below the horizon (0..90): the vertical
+  /// rate is at most the airspeed times its sine. A fixed-wing approaches at 3-6 degrees and
+  /// climbs at about 10; 15 leaves room for gusts.
+  double max_flight_path_deg = 15;
+  /// robust: the part of every estimate's relative error that consecutive slices share (the
+  /// speed's error, a derotation or attitude bias, the ground's slope), 0..1. Averaging slices
+  /// does not shrink it, so the output's sigma never falls below it.
+  double shared_relative_sigma = 0.03;
 };
 
 /// One filtered output.
 struct FilteredAltitude {
-  std::optional<double> altitude_m;  ///< empty before the first valid raw estimate
-  double vertical_rate_mps = 0;      ///< kalman: d(altitude)/dt, m/s (positive climbing); 0 for low_pass
-  bool held = false;                 ///< true when this slice had no raw estimate and the last value was held
+  std::optional<double> altitude_m;  ///< empty in state none
+  /// The output's standard deviation, m (kalman, robust; empty for low_pass and in state none).
+  std::optional<double> sigma_m;
+  double vertical_rate_mps = 0;  ///< kalman, robust: d(altitude)/dt, m/s (positive climbing); 0 for low_pass
+  AltitudeState state = AltitudeState::none;
+  bool held = false;      ///< state == held
+  bool rejected = false;  ///< robust: this slice's estimate was rejected as an outlier
 };
 
-/// Filters raw altitudes slice by slice. It starts from the first valid estimate (never from
-/// 0 m), and when a slice has no estimate it holds (low_pass) or predicts (kalman) and says so.
+/// Filters raw altitudes slice by slice. It never starts from 0 m, and it says of every slice
+/// whether its output is fresh, held or none.
 class AltitudeFilter final {
 public:
   using Config = AltitudeFilterConfig;
@@ -45,16 +83,30 @@ public:
   /// Validates the config; throws `ConfigError` with the bad value.
   explicit AltitudeFilter(Config config = {});
 
-  /// `t_us`: the slice's timestamp; `raw`: its raw altitude, if any.
-  FilteredAltitude update(std::int64_t t_us, std::optional<double> raw);
-  void reset() noexcept { started_ = false; }
+  /// `t_us`: the slice's timestamp (an earlier one than the last counts as the last); `raw`: its
+  /// raw altitude, if any (outside 1 mm .. 1000 km: none), with its standard deviation
+  /// `raw_sigma_m` (robust; <= 0 or not finite: relative_noise of it; over half of it: no
+  /// evidence, as none) and the speed the estimate used, `speed_mps` (robust: bounds the
+  /// vertical rate; <= 0: unbounded).
+  FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0);
+  void reset() noexcept;
 
 private:
+  struct Candidate {  // robust: a recent estimate that may start the filter with another
+    std::int64_t t_us;
+    double z, variance;  // ln h and its variance
+  };
+  FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps);
+  bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
+  double rate_bound(double speed_mps) const;  // robust: |d ln h / dt| at most this
+
   Config config_;
   bool started_ = false;
-  std::int64_t last_t_ = 0;
-  double h_ = 0, rate_ = 0;             // state
-  double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman covariance
+  std::int64_t last_t_ = 0, last_accepted_t_ = 0;
+  double h_ = 0, rate_ = 0;             // state (robust: ln h, d ln h / dt)
+  double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman, robust covariance
+  int rejections_ = 0;
+  std::vector<Candidate> candidates_;
 };
 
 }  // namespace evalt

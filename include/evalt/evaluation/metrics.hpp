@@ -37,6 +37,16 @@ struct Metrics {
   double realtime_fraction = 0;  ///< of slices with slack_ms >= 0
   double mean_process_ms = 0;
   std::map<std::string, ErrorMetrics> per_phase;  ///< when the truth has a phase column
+  /// The same figures of the raw (unfiltered) estimate; `filter_gain` = raw MRE - MRE, set when
+  /// both have estimates (positive: the filter helped).
+  ErrorMetrics raw;
+  std::optional<double> filter_gain;
+  /// Of the truth-eligible slices: with an altitude accepted this slice, and held within the
+  /// filter's limit (coverage is their sum).
+  double fresh_fraction = 0, held_fraction = 0;
+  /// Of the truth-eligible slices with an altitude and its sigma: those within two sigmas of
+  /// the truth (0.95 if the sigma is right and the errors Gaussian); empty without sigmas.
+  std::optional<double> within_2sigma;
 };
 
 /// Ground truth interpolated linearly at `t`; nothing outside the samples.
@@ -98,7 +108,8 @@ public:
 
 private:
   Metrics m_;
-  ErrorAccumulator all_;
+  ErrorAccumulator all_, raw_;
+  std::int64_t fresh_ = 0, held_ = 0, with_sigma_ = 0, within_2sigma_ = 0;
   std::map<std::string, ErrorAccumulator, std::less<>> phases_;
   std::int64_t realtime_ = 0;
   double process_ = 0;

@@ -27,6 +27,9 @@ struct TraceRow {
   double process_ms = 0, slack_ms = 0;
   std::optional<double> gt_m;  ///< the truth interpolated at `t_us`
   SkipReason skip = SkipReason::none;
+  std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;
+  /// Of the output; a trace without the column reads as fresh where it has an altitude.
+  AltitudeState state = AltitudeState::none;
 
   static TraceRow from(const SliceResult& r);
 };

@@ -8,9 +8,11 @@
 #include <optional>
 #include <string_view>
 
+#include "evalt/core/altitude_state.hpp"
+
 namespace evalt {
 
-/// Why a slice has no raw altitude.
+/// Why a slice has no raw altitude, or why its raw altitude did not reach the output.
 enum class SkipReason {
   none,          ///< an estimate was made
   first_slice,   ///< nothing to track from yet
@@ -20,10 +22,11 @@ enum class SkipReason {
   no_imu,        ///< the gyro does not cover the interval between the two slices
   no_telemetry,  ///< no airspeed and attitude at the slice's mid-time
   unobservable,  ///< the estimator rejected the geometry (horizon, low parallax, too few features)
+  rejected,      ///< there was a raw altitude, and the output filter rejected it as an outlier
 };
 
 /// The name in traces: "" for `none`, else "first slice", "no events", "no features",
-/// "no vectors", "no imu", "no telemetry", "unobservable".
+/// "no vectors", "no imu", "no telemetry", "unobservable", "rejected".
 std::string_view to_string(SkipReason reason) noexcept;
 /// Parses a trace's name (the empty name is `none`); throws `ConfigError` otherwise.
 SkipReason parse_skip_reason(std::string_view name);
@@ -36,10 +39,12 @@ struct SliceResult {
   std::size_t features = 0;  ///< corners tracked into this slice (from the previous one)
   std::size_t vectors = 0;   ///< flow vectors that passed the filter
   std::optional<double> altitude_raw_m;
-  std::optional<double> altitude_m;  ///< filtered; held from the last estimate when `held`
+  std::optional<double> altitude_m;                              ///< filtered; held from the last estimate when `held`
+  std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
+  AltitudeState state = AltitudeState::none;
   bool held = false;
   double mean_flow_px = 0;                    ///< mean derotated displacement
-  SkipReason skip_reason = SkipReason::none;  ///< why there is no raw altitude
+  SkipReason skip_reason = SkipReason::none;  ///< why there is no raw altitude, or it was rejected
   /// Time spent on this slice: accumulation plus everything after it. With accumulation
   /// beside flow the two parts run on different threads, overlapping other slices.
   double process_ms = 0;
