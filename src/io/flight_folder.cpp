@@ -20,42 +20,48 @@ namespace {
 
 std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
-/// The event file's stream, checked against the telemetry's time span as it goes.
+/// A sensor the flight needs, by its name in messages, its file and its time span.
+struct NeededSensor {
+  std::string what, file;
+  SampleSpan span;
+};
+
+/// The event file's stream, checked as it goes against the time spans of the sensors it needs:
+/// one that ends before the first event or starts after the last covers none of the flight.
 class CoverageCheckedEvents final : public EventSource {
 public:
-  CoverageCheckedEvents(EventFileReader reader, std::string events_name, std::string telemetry_name,
-                        const SampleSpan& telemetry)
-      : reader_(std::move(reader)),
-        events_name_(std::move(events_name)),
-        telemetry_name_(std::move(telemetry_name)),
-        telemetry_first_(telemetry.first_t),
-        telemetry_last_(telemetry.last_t) {}
+  CoverageCheckedEvents(EventFileReader reader, std::string events_name, std::vector<NeededSensor> sensors)
+      : reader_(std::move(reader)), events_name_(std::move(events_name)), sensors_(std::move(sensors)) {}
 
   bool read(EventBuffer& batch) override {
     while (reader_.read(batch)) {
       if (batch.empty()) continue;
-      if (count_ == 0 && telemetry_last_ < batch.front().t) {
-        throw InputError(telemetry_name_, "telemetry ends at " + std::to_string(telemetry_last_) +
-                                              " us, before the first event at " + std::to_string(batch.front().t) +
-                                              " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+      for (const NeededSensor& s : sensors_) {
+        if (count_ == 0 && s.span.last_t < batch.front().t) {
+          throw InputError(s.file, s.what + " ends at " + std::to_string(s.span.last_t) +
+                                       " us, before the first event at " + std::to_string(batch.front().t) +
+                                       " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+        }
       }
       count_ += batch.size();
       last_t_ = batch.back().t;
       return true;
     }
     if (count_ == 0) throw InputError(events_name_, "no events in the file");
-    if (telemetry_first_ > last_t_) {
-      throw InputError(telemetry_name_, "telemetry starts at " + std::to_string(telemetry_first_) +
-                                            " us, after the last event at " + std::to_string(last_t_) +
-                                            " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+    for (const NeededSensor& s : sensors_) {
+      if (s.span.first_t > last_t_) {
+        throw InputError(s.file, s.what + " starts at " + std::to_string(s.span.first_t) +
+                                     " us, after the last event at " + std::to_string(last_t_) +
+                                     " us: it does not cover the flight (wrong clock? see --time-offset-us)");
+      }
     }
     return false;
   }
 
 private:
   EventFileReader reader_;
-  std::string events_name_, telemetry_name_;
-  std::int64_t telemetry_first_, telemetry_last_;
+  std::string events_name_;
+  std::vector<NeededSensor> sensors_;
   std::size_t count_ = 0;
   std::int64_t last_t_ = 0;
 };
@@ -239,8 +245,10 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
     flight.truth = std::make_unique<SampleVectorSource<GroundTruthSample>>(std::move(ulog->logs.truth));
   }
   if (flight.truth_span.samples == 0) flight.truth.reset();
-  flight.events = std::make_unique<CoverageCheckedEvents>(std::move(reader), files.events.string(), telemetry_name,
-                                                          flight.telemetry_span);
+  flight.events = std::make_unique<CoverageCheckedEvents>(
+      std::move(reader), files.events.string(),
+      std::vector<NeededSensor>{{"telemetry", telemetry_name, flight.telemetry_span},
+                                {"the IMU", imu_name, flight.imu_span}});
   return flight;
 }
 

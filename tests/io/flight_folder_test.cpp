@@ -116,6 +116,15 @@ TEST(FlightFolder, TheEventsTellWhetherTheTelemetryCoversThem) {
               std::string::npos);
   }
   {
+    // The IMU alike: from another time, it covers none of the flight.
+    test::TempDir dir;
+    const fs::path folder = make_folder(dir, events, telemetry(2'100'000, 2'900'000));
+    write_imu_csv(folder / "imu.csv", std::vector<ImuSample>{{10, 0, 0, 0, 0, 0, -9.8}, {20, 0, 0, 0, 0, 0, -9.8}});
+    RecordedFlight f = read_flight_folder(folder);
+    EXPECT_NE(error_of([&] { read_all(*f.events); }).find("imu.csv: the IMU ends at 20 us, before the first event"),
+              std::string::npos);
+  }
+  {
     test::TempDir dir;
     RecordedFlight f = read_flight_folder(make_folder(dir, {}, telemetry(10, 20)));
     EXPECT_NE(error_of([&] { read_all(*f.events); }).find("events.csv: no events in the file"), std::string::npos);
