@@ -113,8 +113,8 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
         const float* ref = &reference_[base];
         const float* on = &threshold_on_[base];
         const float* off = &threshold_off_[base];
-        // Most pixels cross nothing in a step: one pass that the compiler can vectorise finds
-        // the few that do.
+        // Most pixels cross nothing in a step: one cheap pass updates every level and finds the
+        // few that do.
         crossing.clear();
         for (int x = 0; x < size_.width; ++x) {
           const float l0 = level[x], l1 = l0 + follow * (row[x] - l0);

@@ -61,6 +61,7 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
 }
 
 FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
+  if (config_.keyframe_px == 0) config_.keyframe_px = config_.max_step_px;
   if (!(config_.max_step_px > 0) || !(config_.keyframe_px >= config_.max_step_px) ||
       !(config_.keyframe_px <= 64 * config_.max_step_px) || config_.min_step_us < 1 ||
       config_.max_step_us < config_.min_step_us) {
@@ -87,7 +88,11 @@ void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
   position_ = s.position;
   // The camera is rigid on the body: its angular velocity in the world is the body's.
   const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
-  renderer_->render(R_world_cam_, position_, motion, key.log_image, key.log_rate);
+  if (config_.keyframe_px > config_.max_step_px) {
+    renderer_->render(R_world_cam_, position_, motion, key.log_image, key.log_rate);
+  } else {
+    renderer_->render(R_world_cam_, position_, key.log_image);  // every image rendered: no rate needed
+  }
   key.t_us = t_us;
   ++summary_.renders;
 }
@@ -145,7 +150,7 @@ bool FlightSimulator::read(EventBuffer& batch) {
     // The next render: as many image steps on as keyframe_px allows, each at most max_step_px
     // of image motion (as measured now) and max_step_us long.
     std::swap(key_a_, key_b_);
-    substeps_ = std::max(1, static_cast<int>(std::ceil(config_.keyframe_px / config_.max_step_px - 1e-9)));
+    substeps_ = std::max(1, static_cast<int>(std::floor(config_.keyframe_px / config_.max_step_px + 1e-9)));
     const auto dt = std::clamp(static_cast<std::int64_t>(step_us()), config_.min_step_us, config_.max_step_us);
     const std::int64_t t_b = std::min(end_us_, key_a_.t_us + substeps_ * dt);
     substeps_ = static_cast<int>(std::clamp<std::int64_t>(t_b - key_a_.t_us, 1, substeps_));

@@ -41,15 +41,15 @@ struct FlightSimulatorConfig {
   int buildings = 0;  ///< box buildings beside the flight path
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
   double max_step_px = 0.5;  ///< image motion allowed between two images the event camera sees
-  /// Image motion allowed between two rendered images, max_step_px .. 64 max_step_px. The images
+  /// Image motion allowed between two rendered images: 0 (the default) or max_step_px .. 64
+  /// max_step_px; renders are a whole number of image steps apart, at most this. The images
   /// between are interpolated per pixel (cubic Hermite on the rendered log intensities and their
-  /// time derivatives) at a tenth of a render's cost. Equal to max_step_px (the default) renders
-  /// every image. Against a converged simulation (every 0.125 px rendered), at 320x240 on the
-  /// mission's start: rendering every 0.5 px misses 4.1 % of the events and 21 % differ in count
-  /// per pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs 1.9 times as fast and misses
-  /// 3.5 %, but 24 % differ (29 % against 24 % at 160x120): the interpolation's small errors move
-  /// the crossings of slowly changing pixels.
-  double keyframe_px = 0.5;
+  /// time derivatives) at a tenth of a render's cost. 0 or max_step_px renders every image. Against a converged
+  /// simulation (every 0.125 px rendered), at 320x240 on the mission's start: rendering every 0.5 px misses 4.1 % of
+  /// the events and 21 % differ in count per pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs 1.6 times as fast
+  /// and misses 3.5 %, but 24 % differ (29 % against 24 % at 160x120): the interpolation's small errors move the
+  /// crossings of slowly changing pixels.
+  double keyframe_px = 0;
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees
   // Other sensors

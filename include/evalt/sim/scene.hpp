@@ -90,8 +90,9 @@ public:
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image) const;
 
   /// As `render`, and the time derivative of each pixel's log intensity while the camera moves
-  /// with `motion` (CV_32F, 1/s): zero for the sky, exact for the rendered ground but for the
-  /// drift of its level of detail, NaN where a building is seen (not modelled).
+  /// with `motion` (CV_32F, 1/s): zero for the sky, exact for the rendered ground (its level of
+  /// detail's drift included) but at the kinks between texels, NaN where a building is seen (not
+  /// modelled).
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
               cv::Mat& log_image, cv::Mat& log_rate) const;
 
