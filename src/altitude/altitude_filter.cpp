@@ -89,7 +89,6 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
     return out;
   }
   out.state = raw ? AltitudeState::fresh : AltitudeState::held;
-  out.held = !raw;
   if (raw) last_accepted_t_ = t_us;
   if (config_.mode == AltitudeFilterMode::low_pass) {
     if (raw) {
@@ -103,29 +102,10 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
     return out;
   }
 
-  // Predict with constant vertical rate to this slice; white acceleration noise q.
-  const double dt = std::max(0.0, static_cast<double>(t_us - last_t_) * 1e-6);
-  last_t_ = t_us;
-  const double q = config_.acceleration_noise * config_.acceleration_noise;
-  h_ += rate_ * dt;
-  const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt;
-  const double n00 = p00_ + 2 * dt * p01_ + dt2 * p11_ + q * dt4 / 4;
-  const double n01 = p01_ + dt * p11_ + q * dt3 / 2;
-  const double n11 = p11_ + q * dt2;
-  p00_ = n00;
-  p01_ = n01;
-  p11_ = n11;
+  predict(t_us, config_.acceleration_noise * config_.acceleration_noise);
   if (raw) {
     const double sigma = config_.relative_noise * std::max(std::abs(*raw), 0.1);
-    const double s = p00_ + sigma * sigma;
-    const double k0 = p00_ / s, k1 = p01_ / s;
-    const double innovation = *raw - h_;
-    h_ += k0 * innovation;
-    rate_ += k1 * innovation;
-    const double a = p00_, b = p01_, c = p11_;
-    p00_ = (1 - k0) * a;
-    p01_ = (1 - k0) * b;
-    p11_ = c - k1 * b;
+    correct(*raw - h_, sigma * sigma);
   }
   out.altitude_m = h_;
   out.sigma_m = std::sqrt(std::max(p00_, 0.0));
@@ -133,17 +113,43 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
   return out;
 }
 
+void AltitudeFilter::predict(std::int64_t t_us, double q) {
+  // Constant rate to this slice; white acceleration noise of density q.
+  const double dt = std::max(0.0, static_cast<double>(t_us - last_t_) * 1e-6);
+  last_t_ = t_us;
+  h_ += rate_ * dt;
+  const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt;
+  const double n00 = p00_ + 2 * dt * p01_ + dt2 * p11_ + q * dt4 / 4;
+  const double n01 = p01_ + dt * p11_ + q * dt3 / 2;
+  p11_ += q * dt2;
+  p00_ = n00;
+  p01_ = n01;
+}
+
+void AltitudeFilter::correct(double innovation, double variance) {
+  const double s = p00_ + variance;
+  const double k0 = p00_ / s, k1 = p01_ / s;
+  h_ += k0 * innovation;
+  rate_ += k1 * innovation;
+  const double p00 = p00_, p01 = p01_;
+  p00_ = (1 - k0) * p00;
+  p01_ = (1 - k0) * p01;
+  p11_ -= k1 * p01;
+}
+
+double AltitudeFilter::max_climb_mps(double speed_mps) const {
+  return speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180);
+}
+
 double AltitudeFilter::rate_bound(double speed_mps) const {
   if (!(speed_mps > 0) || !started_) return std::numeric_limits<double>::infinity();
-  // |dh/dt| <= V sin(gamma), and d ln h / dt = (dh/dt) / h.
-  return speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180) / std::exp(h_);
+  return max_climb_mps(speed_mps) / std::exp(h_);  // d ln h / dt = (dh/dt) / h
 }
 
 bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps) {
   // The newest estimate against each recent one: do they see the same ground, allowing for
   // what the altitude may have done in between?
-  const double max_climb = speed_mps > 0 ? speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180)
-                                         : 5.0;  // m/s, without an airspeed
+  const double max_climb = speed_mps > 0 ? max_climb_mps(speed_mps) : 5.0;  // m/s, without an airspeed
   for (auto c = candidates_.rbegin(); c != candidates_.rend(); ++c) {
     const double dt = static_cast<double>(t_us - c->t_us) * 1e-6;
     const double drift = max_climb * dt / std::exp(z);  // in ln h
@@ -181,18 +187,9 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   }
   bool accepted = false;
   if (started_) {
-    // Predict: constant d ln h / dt, white vertical acceleration a, which is a / h in ln h.
-    const double dt = std::max(0.0, static_cast<double>(t_us - last_t_) * 1e-6);
-    last_t_ = t_us;
+    // Constant d ln h / dt; a white vertical acceleration a is a / h in ln h.
     const double a = config_.acceleration_noise / std::exp(h_);
-    const double q = a * a;
-    h_ += rate_ * dt;
-    const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt;
-    const double n00 = p00_ + 2 * dt * p01_ + dt2 * p11_ + q * dt4 / 4;
-    const double n01 = p01_ + dt * p11_ + q * dt3 / 2;
-    p11_ += q * dt2;
-    p00_ = n00;
-    p01_ = n01;
+    predict(t_us, a * a);
     if (raw) {
       const double innovation = z - h_;
       const double normalised = std::abs(innovation) / std::sqrt(p00_ + variance);
@@ -201,15 +198,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
         ++rejections_;
       } else {
         // Huber: full weight within huber_sigma, then a variance growing with the innovation.
-        const double r = normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance;
-        const double s = p00_ + r;
-        const double k0 = p00_ / s, k1 = p01_ / s;
-        h_ += k0 * innovation;
-        rate_ += k1 * innovation;
-        const double p00 = p00_, p01 = p01_;
-        p00_ = (1 - k0) * p00;
-        p01_ = (1 - k0) * p01;
-        p11_ -= k1 * p01;
+        correct(innovation, normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance);
         // Rejections decay rather than reset: a wrong track that a few estimates still agree
         // with must not outlast the many that do not.
         rejections_ = std::max(0, rejections_ - 1);
@@ -241,7 +230,6 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   }
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
-  out.held = !accepted;
   const double h = std::exp(h_);
   out.altitude_m = h;
   const double shared = config_.shared_relative_sigma;

@@ -62,34 +62,33 @@ std::string summary_text(const Metrics& m) {
                 static_cast<long long>(m.events_total), m.duration_s, static_cast<long long>(m.slices), m.mean_meps,
                 m.peak_meps);
   s += buf;
-  if (m.error.eligible > 0 && m.error.estimated == 0) {
-    std::snprintf(buf, sizeof buf, "accuracy   no estimate in %lld slices with truth\n",
-                  static_cast<long long>(m.error.eligible));
+  if (m.error.eligible > 0) {
+    if (m.error.estimated == 0) {
+      std::snprintf(buf, sizeof buf, "accuracy   no estimate in %lld slices with truth\n",
+                    static_cast<long long>(m.error.eligible));
+    } else {
+      std::snprintf(buf, sizeof buf, "accuracy   MRE %.1f %%, MAE %.2f m, RMSE %.2f m, p90 %.1f %% (truth >= %.1f m)\n",
+                    100 * m.error.mre, m.error.mae_m, m.error.rmse_m, 100 * m.error.p90_rel_error, m.min_gt_m);
+    }
     s += buf;
     if (m.raw.estimated > 0) {
       std::snprintf(buf, sizeof buf, "raw        MRE %.1f %% before the output filter\n", 100 * m.raw.mre);
       s += buf;
     }
-  } else if (m.error.eligible > 0) {
-    std::snprintf(buf, sizeof buf, "accuracy   MRE %.1f %%, MAE %.2f m, RMSE %.2f m, p90 %.1f %% (truth >= %.1f m)\n",
-                  100 * m.error.mre, m.error.mae_m, m.error.rmse_m, 100 * m.error.p90_rel_error, m.min_gt_m);
-    s += buf;
-    if (m.raw.estimated > 0) {
-      std::snprintf(buf, sizeof buf, "raw        MRE %.1f %% before the output filter\n", 100 * m.raw.mre);
+    if (m.error.estimated > 0) {
+      std::snprintf(buf, sizeof buf, "coverage   %.1f %% of %lld slices with truth (%.1f %% fresh, %.1f %% held)\n",
+                    100 * m.error.coverage, static_cast<long long>(m.error.eligible), 100 * m.fresh_fraction,
+                    100 * m.held_fraction);
       s += buf;
-    }
-    std::snprintf(buf, sizeof buf, "coverage   %.1f %% of %lld slices with truth (%.1f %% fresh, %.1f %% held)\n",
-                  100 * m.error.coverage, static_cast<long long>(m.error.eligible), 100 * m.fresh_fraction,
-                  100 * m.held_fraction);
-    s += buf;
-    if (m.within_2sigma) {
-      std::snprintf(buf, sizeof buf, "sigma      %.1f %% of the errors within 2 sigma\n", 100 * *m.within_2sigma);
-      s += buf;
-    }
-    for (const auto& [name, e] : m.per_phase) {
-      std::snprintf(buf, sizeof buf, "  %-9s MRE %5.1f %%, coverage %5.1f %% (%lld slices)\n", name.c_str(),
-                    100 * e.mre, 100 * e.coverage, static_cast<long long>(e.eligible));
-      s += buf;
+      if (m.within_2sigma) {
+        std::snprintf(buf, sizeof buf, "sigma      %.1f %% of the errors within 2 sigma\n", 100 * *m.within_2sigma);
+        s += buf;
+      }
+      for (const auto& [name, e] : m.per_phase) {
+        std::snprintf(buf, sizeof buf, "  %-9s MRE %5.1f %%, coverage %5.1f %% (%lld slices)\n", name.c_str(),
+                      100 * e.mre, 100 * e.coverage, static_cast<long long>(e.eligible));
+        s += buf;
+      }
     }
   } else {
     s += "accuracy   no ground truth at or above the floor\n";

@@ -62,7 +62,6 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   r.altitude_m = f.altitude_m;
   r.altitude_sigma_m = f.sigma_m;
   r.state = f.state;
-  r.held = f.held;
   if (f.rejected) r.skip_reason = SkipReason::rejected;
 
   if (config_.adaptive_slicing && !derotated_.vectors.empty()) out.next_window_us = adaptive_.update(r.mean_flow_px);

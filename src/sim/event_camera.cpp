@@ -98,11 +98,11 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
   const int chunk_rows = 16;
   const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;
   chunks_.resize(static_cast<std::size_t>(chunks));
+  crossings_.resize(static_cast<std::size_t>(chunks));
   cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
-    std::vector<int> crossing;  // columns of one row whose level crossed a threshold
-    crossing.reserve(static_cast<std::size_t>(size_.width));
     for (int c = r.start; c < r.end; ++c) {
       EventBuffer& events = chunks_[static_cast<std::size_t>(c)];
+      std::vector<int>& crossing = crossings_[static_cast<std::size_t>(c)];
       events.clear();
       Event e;
       for (int y = c * chunk_rows; y < std::min(size_.height, (c + 1) * chunk_rows); ++y) {

@@ -27,7 +27,7 @@ TEST(AltitudeFilter, LowPassStepIsKTimesDt) {
   f.update(0, 10.0);
   const auto next = f.update(20'000, 20.0);  // dt = 0.02 s: 10 + 2.5 * 0.02 * 10 = 10.5
   EXPECT_DOUBLE_EQ(*next.altitude_m, 10.5);
-  EXPECT_FALSE(next.held);
+  EXPECT_FALSE(next.held());
 }
 
 TEST(AltitudeFilter, HoldsAndSaysSoWithoutAnEstimate) {
@@ -35,7 +35,7 @@ TEST(AltitudeFilter, HoldsAndSaysSoWithoutAnEstimate) {
   f.update(0, 10.0);
   f.update(20'000, 20.0);
   const auto held = f.update(40'000, std::nullopt);
-  EXPECT_TRUE(held.held);
+  EXPECT_TRUE(held.held());
   EXPECT_DOUBLE_EQ(*held.altitude_m, 10.5);
   // dt runs from the last measurement: the held slice does not count, 0.04 s.
   EXPECT_DOUBLE_EQ(*f.update(60'000, 20.0).altitude_m, 10.5 + 2.5 * 0.04 * 9.5);
@@ -106,7 +106,7 @@ TEST(RobustAltitudeFilter, AnOutlierLaterIsRejectedAndHeld) {
   run.feed({10.0, 10.0, 10.0, 10.0, 30.0, 10.0});
   EXPECT_EQ(run.states, "-fffhrf");
   EXPECT_NEAR(*run.outputs[4].altitude_m, 10, 0.05);
-  EXPECT_TRUE(run.outputs[4].held);
+  EXPECT_TRUE(run.outputs[4].held());
 }
 
 TEST(RobustAltitudeFilter, AShortRunOfOutliersIsRejectedAStepInTruthRestartsIt) {

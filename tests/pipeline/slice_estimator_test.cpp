@@ -75,7 +75,7 @@ TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
     EXPECT_EQ(o.result.skip_reason, reason) << to_string(o.result.skip_reason);
     EXPECT_EQ(o.result.altitude_raw_m.has_value(), reason == SkipReason::none);
     EXPECT_EQ(o.result.altitude_m.has_value(), altitude);
-    EXPECT_EQ(o.result.held, held);
+    EXPECT_EQ(o.result.held(), held);
   };
   expect(estimator.process(ground_at(0), input(0, 1000)), SkipReason::first_slice, false, false);
   expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(1, 0)), SkipReason::no_events, false, false);

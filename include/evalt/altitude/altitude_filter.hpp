@@ -70,7 +70,7 @@ struct FilteredAltitude {
   std::optional<double> sigma_m;
   double vertical_rate_mps = 0;  ///< kalman, robust: d(altitude)/dt, m/s (positive climbing); 0 for low_pass
   AltitudeState state = AltitudeState::none;
-  bool held = false;      ///< state == held
+  bool held() const noexcept { return state == AltitudeState::held; }
   bool rejected = false;  ///< robust: this slice's estimate was rejected as an outlier
 };
 
@@ -99,6 +99,10 @@ private:
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps);
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double rate_bound(double speed_mps) const;  // robust: |d ln h / dt| at most this
+  double max_climb_mps(double speed_mps) const;
+  // The constant-velocity Kalman filter on (h_, rate_) that kalman and robust (in ln h) share.
+  void predict(std::int64_t t_us, double acceleration_variance);
+  void correct(double innovation, double variance);
 
   Config config_;
   bool started_ = false;

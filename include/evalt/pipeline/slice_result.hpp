@@ -42,7 +42,7 @@ struct SliceResult {
   std::optional<double> altitude_m;                              ///< filtered; held from the last estimate when `held`
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
   AltitudeState state = AltitudeState::none;
-  bool held = false;
+  bool held() const noexcept { return state == AltitudeState::held; }
   double mean_flow_px = 0;                    ///< mean derotated displacement
   SkipReason skip_reason = SkipReason::none;  ///< why there is no raw altitude, or it was rejected
   /// Time spent on this slice: accumulation plus everything after it. With accumulation

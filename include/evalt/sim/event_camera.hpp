@@ -77,6 +77,7 @@ private:
   std::vector<float> threshold_on_, threshold_off_;
   std::vector<std::int64_t> refractory_until_, last_slot_on_, last_slot_off_;
   std::vector<EventBuffer> chunks_;
+  std::vector<std::vector<int>> crossings_;  // per chunk: the columns of a row that crossed
   std::int64_t t_us_ = 0;
   std::uint64_t step_index_ = 0;
 };
