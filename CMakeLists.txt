@@ -84,6 +84,7 @@ add_library(evalt
   src/geometry/gyro_integrator.cpp
   src/geometry/derotation.cpp
   src/altitude/altitude_estimator.cpp
+  src/altitude/focus_of_expansion.cpp
   src/altitude/altitude_filter.cpp
   src/sim/trajectory.cpp
   src/sim/scene.cpp

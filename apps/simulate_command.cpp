@@ -29,6 +29,9 @@ Command add_simulate_command(CLI::App& app) {
   cli->add_option("--out", o->out, "flight folder to write")->required();
   cli->add_option("--scenario", o->scenario, "mission, cruise, turn, landing or rotation")->capture_default_str();
   cli->add_option("--duration", o->sim.duration_s, "seconds (default: the scenario's length)");
+  cli->add_option("--start", o->sim.start_s,
+                  "seconds into the scenario where the flight begins (in its bank, mid-descent, low)")
+      ->capture_default_str();
   cli->add_option("--seed", o->seed, "random seed")->capture_default_str();
   cli->add_option("--width", o->width, "sensor width, pixels")->capture_default_str();
   cli->add_option("--height", o->height, "sensor height, pixels")->capture_default_str();
@@ -46,6 +49,11 @@ Command add_simulate_command(CLI::App& app) {
                   "image motion between rendered images (--step-px .. 64 --step-px; the others interpolated; "
                   "0.25 and 1 run twice as fast)")
       ->capture_default_str();
+  cli->add_option("--distortion-k1", o->sim.distortion[0], "the lens' radial distortion k1 (barrel: negative)")
+      ->capture_default_str();
+  cli->add_option("--wind-n", o->sim.wind_ned[0], "steady wind towards north, m/s (the airspeed stays the air's)")
+      ->capture_default_str();
+  cli->add_option("--wind-e", o->sim.wind_ned[1], "steady wind towards east, m/s")->capture_default_str();
   cli->add_option("--format", o->format, "events file: aedat4 or csv")->capture_default_str();
   cli->add_flag("--px4-log", o->px4_log,
                 "also write flight.ulg, a PX4 log of the telemetry, IMU and RTK truth on the autopilot's clock, and "
@@ -58,6 +66,10 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   return {cli, [o, cli] {
             if (cli->count("--duration") > 0) check_range("--duration", o->sim.duration_s, 1e-3, 1e5);
+            check_range("--start", o->sim.start_s, 0, 3600);
+            check_range("--distortion-k1", o->sim.distortion[0], -1, 1);
+            check_range("--wind-n", o->sim.wind_ned[0], -50, 50);
+            check_range("--wind-e", o->sim.wind_ned[1], -50, 50);
             check_range("--width", o->width, 1, 32767);
             check_range("--height", o->height, 1, 32767);
             check_range("--lux", o->sim.lux, 1e-3, 1e6);

@@ -54,11 +54,12 @@ altitude:                  # thesis 4.5
   min_relative_sigma: 0.03 # no estimate claims a sigma below 3 % of itself
 
 altitude_filter:
-  mode: "kalman"           # "low-pass" (thesis, K below), "kalman" (tracks the descent rate) or
-                           # "robust" (kalman in log altitude that outliers and bad starts cannot wreck)
+  mode: "robust"           # "robust" (a Kalman filter that outliers and bad starts cannot wreck),
+                           # "kalman" (trusts every estimate) or "low-pass" (thesis, K below)
   gain_per_s: 2.5          # low-pass K, 1/s
   acceleration_noise: 1.0  # kalman, robust: m/s^2
-  relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude
+  relative_noise: 0.15     # kalman: raw altitude noise as a fraction of the altitude (robust: of
+                           # an estimate without a sigma of its own)
   max_hold_ms: 300         # without an accepted estimate: hold or predict this long, then no altitude
   gate_sigma: 3            # robust: reject an estimate this many sigmas off the prediction
   huber_sigma: 2           # robust: down-weight beyond this many

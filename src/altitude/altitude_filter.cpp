@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <string>
 
@@ -141,28 +140,23 @@ double AltitudeFilter::max_climb_mps(double speed_mps) const {
   return speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180);
 }
 
-double AltitudeFilter::rate_bound(double speed_mps) const {
-  if (!(speed_mps > 0) || !started_) return std::numeric_limits<double>::infinity();
-  return max_climb_mps(speed_mps) / std::exp(h_);  // d ln h / dt = (dh/dt) / h
-}
-
 bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps) {
   // The newest estimate against each recent one: do they see the same ground, allowing for
   // what the altitude may have done in between?
   const double max_climb = speed_mps > 0 ? max_climb_mps(speed_mps) : 5.0;  // m/s, without an airspeed
   for (auto c = candidates_.rbegin(); c != candidates_.rend(); ++c) {
     const double dt = static_cast<double>(t_us - c->t_us) * 1e-6;
-    const double drift = max_climb * dt / std::exp(z);  // in ln h
+    const double drift = max_climb * dt / std::exp(z);  // in ln h (dh / h)
     const double k = config_.agreement_sigma;
     if (std::abs(z - c->z) <= k * std::sqrt(variance + c->variance) + drift) {
-      // Start from the two combined, weighted by their variances.
+      // Start from the two combined (in ln h, weighted by their variances); the vertical rate
+      // is unknown within what the airframe can do.
       const double w = c->variance / (variance + c->variance);
-      h_ = w * z + (1 - w) * c->z;
-      p00_ = variance * c->variance / (variance + c->variance);
+      h_ = std::exp(w * z + (1 - w) * c->z);
+      p00_ = h_ * h_ * variance * c->variance / (variance + c->variance);
       rate_ = 0;
       p01_ = 0;
-      const double rate_sigma = max_climb / std::exp(h_);
-      p11_ = rate_sigma * rate_sigma;
+      p11_ = max_climb * max_climb;
       started_ = true;
       rejections_ = 0;
       last_t_ = last_accepted_t_ = t_us;
@@ -187,18 +181,24 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   }
   bool accepted = false;
   if (started_) {
-    // Constant d ln h / dt; a white vertical acceleration a is a / h in ln h.
-    const double a = config_.acceleration_noise / std::exp(h_);
-    predict(t_us, a * a);
+    predict(t_us, config_.acceleration_noise * config_.acceleration_noise);
+    // A prediction through the ground (a long hold in a descent) is not an altitude.
+    h_ = std::max(h_, min_altitude_m);
     if (raw) {
-      const double innovation = z - h_;
-      const double normalised = std::abs(innovation) / std::sqrt(p00_ + variance);
+      // The estimate is ln h with a constant variance: linearised, an altitude h_ e^(z - ln h_)
+      // with variance (h_ sigma)^2, the innovation taken in ln h.
+      const double innovation = z - std::log(h_);
+      const double relative_p = p00_ / (h_ * h_);
+      const double normalised = std::abs(innovation) / std::sqrt(relative_p + variance);
       if (!(normalised <= config_.gate_sigma)) {
         out.rejected = true;
         ++rejections_;
       } else {
         // Huber: full weight within huber_sigma, then a variance growing with the innovation.
-        correct(innovation, normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance);
+        const double weighted =
+            normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance;
+        correct(innovation * h_, weighted * h_ * h_);
+        h_ = std::max(h_, min_altitude_m);
         // Rejections decay rather than reset: a wrong track that a few estimates still agree
         // with must not outlast the many that do not.
         rejections_ = std::max(0, rejections_ - 1);
@@ -206,8 +206,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
         last_accepted_t_ = t_us;
       }
     }
-    const double bound = rate_bound(speed_mps);
-    rate_ = std::clamp(rate_, -bound, bound);
+    if (speed_mps > 0) rate_ = std::clamp(rate_, -max_climb_mps(speed_mps), max_climb_mps(speed_mps));
     // Too many rejections: the estimates agree on something else, so start again from them.
     if (rejections_ >= config_.max_rejections) {
       started_ = false;
@@ -230,11 +229,10 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   }
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
-  const double h = std::exp(h_);
-  out.altitude_m = h;
-  const double shared = config_.shared_relative_sigma;
-  out.sigma_m = h * std::sqrt(std::max(p00_, 0.0) + shared * shared);
-  out.vertical_rate_mps = h * rate_;
+  out.altitude_m = h_;
+  const double shared = config_.shared_relative_sigma * h_;
+  out.sigma_m = std::sqrt(std::max(p00_, 0.0) + shared * shared);
+  out.vertical_rate_mps = rate_;
   return out;
 }
 

@@ -67,8 +67,11 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
       config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
-  trajectory_ =
-      std::make_unique<Trajectory>(Trajectory::Config{config_.scenario, config_.duration_s, config_.wind_ned, 3.0});
+  trajectory_ = std::make_unique<Trajectory>(Trajectory::Config{.scenario = config_.scenario,
+                                                                .duration_s = config_.duration_s,
+                                                                .start_s = config_.start_s,
+                                                                .wind_ned = config_.wind_ned,
+                                                                .angle_of_attack_deg = 3.0});
   camera_ = simulated_camera(config_);
   texture_ = std::make_unique<GroundTexture>(
       GroundTexture::Config{config_.seed, config_.texture, config_.texture_metres_per_pixel});

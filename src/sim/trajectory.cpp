@@ -109,14 +109,21 @@ Trajectory::Trajectory(Config config) : config_(config) {
       natural = 10;
       break;
   }
-  duration_ = config_.duration_s > 0 ? config_.duration_s : natural;
-  if (!(duration_ > 0 && duration_ < 3600)) throw ConfigError("Trajectory: duration must be in (0, 3600) s");
+  start_ = config_.start_s;
+  if (!(start_ >= 0 && start_ < 3600)) throw ConfigError("Trajectory: start must be in [0, 3600) s");
+  if (config_.duration_s <= 0 && !(start_ < natural)) {
+    throw ConfigError("Trajectory: the start (" + std::to_string(start_) + " s) is past the scenario's end (" +
+                      std::to_string(natural) + " s)");
+  }
+  duration_ = config_.duration_s > 0 ? config_.duration_s : natural - start_;
+  if (!(duration_ > 0 && start_ + duration_ < 3600))
+    throw ConfigError("Trajectory: start + duration must be in (0, 3600) s");
   if (!(std::abs(config_.angle_of_attack_deg) < 20))
     throw ConfigError("Trajectory: |angle_of_attack_deg| must be < 20");
 
   // Integrate heading and horizontal position at 1 kHz (trapezoid): smooth inputs, so the
   // interpolation error between samples is far below a millimetre.
-  const std::size_t n = static_cast<std::size_t>(std::ceil(duration_ / table_dt)) + 2;
+  const std::size_t n = static_cast<std::size_t>(std::ceil((start_ + duration_) / table_dt)) + 2;
   table_.resize(n);
   double x = 0, y = 0, heading = 0;
   Eigen::Vector2d v_prev(0, 0);
@@ -142,10 +149,11 @@ Trajectory::Trajectory(Config config) : config_(config) {
   }
 }
 
-FlightState Trajectory::state(double t) const {
-  t = std::clamp(t, 0.0, duration_);
+FlightState Trajectory::state(double t_flight) const {
+  t_flight = std::clamp(t_flight, 0.0, duration_);
   FlightState s;
-  s.t = t;
+  s.t = t_flight;
+  const double t = start_ + t_flight;  // scenario time
   double V, dV, ddV, h, dh, ddh, mu, dmu, ddmu;
   airspeed_.eval(t, V, dV, ddV);
   altitude_.eval(t, h, dh, ddh);

@@ -152,6 +152,11 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
     where.fail(v, "key '" + key + "': " + e.what());
   }
   if (key == "duration") return canonical(c.duration_s = number(0, 3600));
+  if (key == "group") return v.Scalar();  // a label: it changes nothing simulated
+  if (key == "start") return canonical(c.start_s = number(0, 3600));
+  if (key == "distortion_k1") return canonical(c.distortion[0] = number(-1, 1));
+  if (key == "wind_n") return canonical(c.wind_ned[0] = number(-50, 50));
+  if (key == "wind_e") return canonical(c.wind_ned[1] = number(-50, 50));
   if (key == "seed") {
     c.seed = static_cast<std::uint64_t>(integer_at(where, key, v, 0, 9007199254740992.0));
     return std::to_string(c.seed);
@@ -194,8 +199,10 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
   if (key == "imu_dropout_s") return canonical(f.imu_dropout_s = number(0, 3600));
   if (key == "airspeed_error_m_s") return canonical(f.airspeed_error_m_s = number(-100, 100));
-  static const char* const known[] = {"scenario",
+  static const char* const known[] = {"group",
+                                      "scenario",
                                       "duration",
+                                      "start",
                                       "seed",
                                       "resolution",
                                       "efps",
@@ -206,6 +213,9 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "buildings",
                                       "tilt_deg",
                                       "fov_deg",
+                                      "distortion_k1",
+                                      "wind_n",
+                                      "wind_e",
                                       "step_px",
                                       "keyframe_px",
                                       "gyro_bias_deg_s",
@@ -244,6 +254,12 @@ std::string flight_identity(const StudyFlight& f) {
   add("telemetry_dropout_s", canonical(f.faults.telemetry_dropout_s));
   add("imu_dropout_s", canonical(f.faults.imu_dropout_s));
   add("airspeed_error_m_s", canonical(f.faults.airspeed_error_m_s));
+  // Keys added later count only when set, so that the flights of older specs keep their ids
+  // (and their cached results).
+  if (c.start_s != 0) add("start", canonical(c.start_s));
+  if (c.distortion[0] != 0) add("distortion_k1", canonical(c.distortion[0]));
+  if (c.wind_ned[0] != 0) add("wind_n", canonical(c.wind_ned[0]));
+  if (c.wind_ned[1] != 0) add("wind_e", canonical(c.wind_ned[1]));
   return s;
 }
 
@@ -360,12 +376,74 @@ std::string json_cell(const Json& v) {
 /// differ from machine to machine and run to run.
 const char* const accuracy_keys[] = {"events_total", "duration_s", "slices",        "mean_meps", "peak_meps", "mre",
                                      "mae_m",        "rmse_m",     "p90_rel_error", "coverage",  "min_gt_m"};
+// How far the output may be trusted: fresh or held, and how often the error is within 2 sigma.
+const char* const honesty_keys[] = {"fresh_fraction", "held_fraction", "within_2sigma"};
 const char* const timing_keys[] = {"realtime_fraction", "mean_process_ms"};
 
 std::string percent(double x) {
   char out[32];
   std::snprintf(out, sizeof out, "%.2f", 100 * x);
   return out;
+}
+
+/// One flight run by one variant, as the summary sees it.
+struct StudyRow {
+  std::size_t variant;
+  const StudyFlight* flight;
+  double mre, mre_raw, coverage, within_2sigma;  // NaN: no estimate
+};
+
+/// A suite's verdict per variant over all its flights: the median and the worst flight, the
+/// flights the output filter made worse than its input, and how often the error was within
+/// 2 sigma.
+std::string suite_summary(const StudySpec& spec, const std::vector<StudyRow>& rows) {
+  std::string md =
+      "\n## The suite as a whole\n\nPer variant over every flight. Worse than raw: flights whose output MRE "
+      "exceeds their raw MRE. Within 2 sigma: the mean over the flights of the fraction of slices whose error was "
+      "at most twice the printed sigma.\n\n| variant | flights | estimated | MRE median | MRE worst | worst "
+      "flight | raw MRE median | raw MRE worst | worse than raw | coverage lowest | within 2 sigma |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const auto cell = [](double x) { return std::isnan(x) ? std::string("-") : percent(x); };
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return std::nan("");
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  for (std::size_t vi = 0; vi < spec.variants.size(); ++vi) {
+    std::vector<double> mre, raw, coverage, within;
+    std::int64_t flights = 0, worse = 0;
+    double worst = -1;
+    std::string worst_flight = "-";
+    for (const StudyRow& r : rows) {
+      if (r.variant != vi) continue;
+      ++flights;
+      if (std::isfinite(r.mre)) mre.push_back(r.mre);
+      if (std::isfinite(r.mre_raw)) raw.push_back(r.mre_raw);
+      if (std::isfinite(r.coverage)) coverage.push_back(r.coverage);
+      if (std::isfinite(r.within_2sigma)) within.push_back(r.within_2sigma);
+      if (std::isfinite(r.mre) && std::isfinite(r.mre_raw) && r.mre > r.mre_raw) ++worse;
+      if (std::isfinite(r.mre) && r.mre > worst) {
+        worst = r.mre;
+        worst_flight.clear();
+        for (const auto& [k, v] : r.flight->params) {
+          if ((k == "group" || k == "seed") && !v.empty()) worst_flight.append(worst_flight.empty() ? "" : " ").append(v);
+        }
+      }
+    }
+    double within_mean = std::nan("");
+    if (!within.empty()) {
+      within_mean = 0;
+      for (const double w : within) within_mean += w / static_cast<double>(within.size());
+    }
+    md += "| " + spec.variants[vi].name + " | " + std::to_string(flights) + " | " + std::to_string(mre.size()) + " | " +
+          cell(median(mre)) + " | " + cell(mre.empty() ? std::nan("") : worst) + " | " + worst_flight + " | " +
+          cell(median(raw)) + " | " + cell(raw.empty() ? std::nan("") : *std::max_element(raw.begin(), raw.end())) +
+          " | " + std::to_string(worse) + " | " +
+          cell(coverage.empty() ? std::nan("") : *std::min_element(coverage.begin(), coverage.end())) + " | " +
+          cell(within_mean) + " |\n";
+  }
+  return md;
 }
 
 }  // namespace
@@ -427,38 +505,82 @@ StudySpec read_study_spec(const fs::path& path) {
   if (spec.name.empty()) spec.name = path.stem().string();
   if (!have_flights || flights.IsNull()) where.fail(root, "missing key 'flights' (the simulated flights)");
 
-  // The flight grid: every key's values, the first key varying slowest.
-  std::vector<std::pair<std::string, std::vector<YAML::Node>>> grid;
-  for (const auto& [key, value] : entries(where, flights, "flights")) {
-    grid.emplace_back(key, values_of(where, key, value));
-    spec.flight_keys.push_back(key);
-    if (grid.back().second.size() > 1) spec.swept_keys.push_back(key);
-  }
-  double size = 1;
-  for (const auto& [key, values] : grid) size *= static_cast<double>(values.size());
-  if (size > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
+  // The flight grid: every key's values, the first key varying slowest. A list of blocks is
+  // a suite: one grid per block, each named by its `group`.
   const fs::path spec_dir = path.parent_path();
-  const bool has_keyframe =
-      std::any_of(grid.begin(), grid.end(), [](const auto& g) { return g.first == "keyframe_px"; });
-  std::vector<std::size_t> pick(grid.size(), 0);
-  while (true) {
-    StudyFlight flight;
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      const YAML::Node& v = grid[i].second[pick[i]];
-      set_flight_key(where, spec_dir, grid[i].first, v, flight);
-      flight.params.emplace_back(grid[i].first, v.Scalar());
+  std::vector<YAML::Node> blocks;
+  const bool suite = flights.IsSequence();
+  if (suite) {
+    if (flights.size() == 0) where.fail(flights, "key 'flights' is an empty list: give at least one group");
+    for (const auto& b : flights) blocks.push_back(b);
+    spec.flight_keys.push_back("group");
+    spec.swept_keys.push_back("group");
+  } else {
+    blocks.push_back(flights);
+  }
+  std::set<std::string> groups;
+  double size = 0;
+  for (const YAML::Node& block : blocks) {
+    std::vector<std::pair<std::string, std::vector<YAML::Node>>> grid;
+    for (const auto& [key, value] : entries(where, block, suite ? "a group of flights" : "flights")) {
+      grid.emplace_back(key, values_of(where, key, value));
+      if (suite) {
+        if (key == "group") {
+          if (grid.back().second.size() != 1) where.fail(value, "key 'group' names one group: a single value");
+          if (!groups.insert(value.Scalar()).second) where.fail(value, "group '" + value.Scalar() + "' given twice");
+          continue;
+        }
+        if (std::find(spec.flight_keys.begin(), spec.flight_keys.end(), key) == spec.flight_keys.end())
+          spec.flight_keys.push_back(key);
+      } else {
+        spec.flight_keys.push_back(key);
+        if (grid.back().second.size() > 1) spec.swept_keys.push_back(key);
+      }
     }
-    sim::FlightSimulatorConfig& c = flight.simulator;
-    if (!has_keyframe) c.keyframe_px = c.max_step_px;  // every image rendered unless asked
-    if (!(c.keyframe_px >= c.max_step_px && c.keyframe_px <= 64 * c.max_step_px)) {
-      where.fail(flights, "key 'keyframe_px' must be step_px (" + canonical(c.max_step_px) + ") .. 64 step_px, not " +
+    if (suite && std::none_of(grid.begin(), grid.end(), [](const auto& g) { return g.first == "group"; })) {
+      where.fail(block, "each group of flights needs a key 'group' naming it");
+    }
+    double block_size = 1;
+    for (const auto& [key, values] : grid) block_size *= static_cast<double>(values.size());
+    size += block_size;
+    if (size > 100'000) where.fail(flights, "the flight grid has over 100,000 flights");
+    const bool has_keyframe =
+        std::any_of(grid.begin(), grid.end(), [](const auto& g) { return g.first == "keyframe_px"; });
+    std::vector<std::size_t> pick(grid.size(), 0);
+    while (true) {
+      StudyFlight flight;
+      for (std::size_t i = 0; i < grid.size(); ++i)
+        set_flight_key(where, spec_dir, grid[i].first, grid[i].second[pick[i]], flight);
+      for (std::size_t i = 0; i < grid.size(); ++i)
+        flight.params.emplace_back(grid[i].first, grid[i].second[pick[i]].Scalar());
+      sim::FlightSimulatorConfig& c = flight.simulator;
+      if (!has_keyframe) c.keyframe_px = c.max_step_px;  // every image rendered unless asked
+      if (!(c.keyframe_px >= c.max_step_px && c.keyframe_px <= 64 * c.max_step_px)) {
+        where.fail(block, "key 'keyframe_px' must be step_px (" + canonical(c.max_step_px) + ") .. 64 step_px, not " +
                               canonical(c.keyframe_px));
+      }
+      try {
+        const sim::Trajectory check({.scenario = c.scenario, .duration_s = c.duration_s, .start_s = c.start_s});
+      } catch (const ConfigError& e) {
+        where.fail(block, e.what());
+      }
+      flight.id = content_id(flight_identity(flight));
+      spec.flights.push_back(std::move(flight));
+      std::size_t i = grid.size();
+      while (i > 0 && ++pick[i - 1] == grid[i - 1].second.size()) pick[--i] = 0;
+      if (i == 0) break;
     }
-    flight.id = content_id(flight_identity(flight));
-    spec.flights.push_back(std::move(flight));
-    std::size_t i = grid.size();
-    while (i > 0 && ++pick[i - 1] == grid[i - 1].second.size()) pick[--i] = 0;
-    if (i == 0) break;
+  }
+
+  // Every flight's parameters in the spec's key order; a key its group does not give is empty.
+  for (StudyFlight& flight : spec.flights) {
+    std::vector<std::pair<std::string, std::string>> params;
+    for (const std::string& key : spec.flight_keys) {
+      const auto given =
+          std::find_if(flight.params.begin(), flight.params.end(), [&](const auto& p) { return p.first == key; });
+      params.emplace_back(key, given == flight.params.end() ? std::string() : given->second);
+    }
+    flight.params = std::move(params);
   }
 
   if (!variants || variants.IsNull()) {
@@ -550,15 +672,12 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
   csv.append(",variant");
   for (const char* k : accuracy_keys) csv.append(",").append(k);
   csv.append(",mre_raw,coverage_raw");
+  for (const char* k : honesty_keys) csv.append(",").append(k);
   for (const char* k : timing_keys) csv.append(",").append(k);
   csv.append("\n");
 
   // A row per result; the summary and the figures are drawn from them.
-  struct Row {
-    std::size_t variant;
-    const StudyFlight* flight;
-    double mre, mre_raw, coverage;  // NaN: no estimate
-  };
+  using Row = StudyRow;
   std::vector<Row> rows;
   const double nan = std::nan("");
   const auto number = [&](const Json& j, const char* key) {
@@ -588,9 +707,11 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
       for (const char* k : accuracy_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
       csv.append(",").append(json_cell(j.value("mre_raw", Json(nullptr))));
       csv.append(",").append(json_cell(j.value("coverage_raw", Json(nullptr))));
+      for (const char* k : honesty_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
       for (const char* k : timing_keys) csv.append(",").append(json_cell(report.value(k, Json(nullptr))));
       csv.append("\n");
-      rows.push_back({vi, &flight, number(report, "mre"), number(j, "mre_raw"), number(report, "coverage")});
+      rows.push_back({vi, &flight, number(report, "mre"), number(j, "mre_raw"), number(report, "coverage"),
+                      number(report, "within_2sigma")});
     }
   }
   {
@@ -659,6 +780,7 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
           (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + cell(worst(g.mre)) + " | " + cell(mean(g.mre_raw)) +
           " | " + cell(worst(g.mre_raw)) + " | " + cell(mean(g.coverage)) + " |\n";
   }
+  if (spec.swept_keys.size() == 1 && spec.swept_keys[0] == "group") md += suite_summary(spec, rows);
   // A figure per swept key but the seed: MRE (filtered, and raw beside it) against its values,
   // a line per variant and value of the other swept keys, mean and sd over the seeds.
   for (const std::string& key : spec.swept_keys) {

@@ -138,6 +138,18 @@ TEST(RobustAltitudeFilter, TheVerticalRateIsBoundedByTheFlightPath) {
   EXPECT_GT(run.outputs.back().vertical_rate_mps, 3.0);
 }
 
+TEST(RobustAltitudeFilter, FollowsASteadyDescentToTheGroundWithoutLag) {
+  // 1 m/s from 20 m to 1 m: d ln h / dt grows twentyfold, so a constant rate in log altitude
+  // would lag near the ground; in metres the descent is constant.
+  RobustRun run;
+  for (int i = 0; i <= 950; ++i) run.feed({20.0 - 1.0 * 0.02 * i});
+  const FilteredAltitude& last = run.outputs.back();
+  ASSERT_TRUE(last.altitude_m);
+  EXPECT_NEAR(*last.altitude_m, 1.0, 0.01);
+  EXPECT_NEAR(last.vertical_rate_mps, -1.0, 0.01);
+  EXPECT_EQ(ramp_lag(AltitudeFilterMode::robust, 0.75) < 0.01, true);
+}
+
 TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
   AltitudeFilter tight({.mode = AltitudeFilterMode::robust}), loose({.mode = AltitudeFilterMode::robust});
   std::vector<FilteredAltitude> a, b;

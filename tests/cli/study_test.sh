@@ -15,13 +15,13 @@ fail() {
 accuracy() { sed -E 's/,[^,]*,[^,]*$//' "$1"; }  # results.csv without the timings
 
 out=$("$evalt" study "$spec" --out "$work/direct" -j 2) || fail "direct run: exit $?"
-header='flight,scenario,duration,seed,resolution,efps,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,realtime_fraction,mean_process_ms'
+header='flight,scenario,duration,seed,resolution,efps,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,fresh_fraction,held_fraction,within_2sigma,realtime_fraction,mean_process_ms'
 [ "$(head -n 1 "$work/direct/results.csv")" = "$header" ] || fail "results.csv header: $(head -n 1 "$work/direct/results.csv")"
 rows=$(tail -n +2 "$work/direct/results.csv" | sed -E 's/^[0-9a-f]{16},//' | cut -d, -f1-6)
 want=$'mission,1.5,1,160x120,1000,default\nmission,1.5,1,160x120,1000,low-pass\nmission,1.5,2,160x120,1000,default\nmission,1.5,2,160x120,1000,low-pass'
 [ "$rows" = "$want" ] || fail "results.csv rows:"$'\n'"$rows"
 # Every row has every column, and the default pipeline is accurate on these flights.
-awk -F, -v n=22 'NR > 1 && NF != n { bad = 1 } NR > 1 && $7 == "default" && !($13 < 0.15) { bad = 1 } END { exit bad }' \
+awk -F, -v n=25 'NR > 1 && NF != n { bad = 1 } NR > 1 && $7 == "default" && !($13 < 0.15) { bad = 1 } END { exit bad }' \
   "$work/direct/results.csv" || fail "a row lacks columns or the default MRE is not below 15 %"
 grep -q '^| default | 2 | 2 | ' "$work/direct/summary.md" || fail "summary.md: $(cat "$work/direct/summary.md")"
 

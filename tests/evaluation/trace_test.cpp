@@ -110,6 +110,8 @@ TEST(Trace, BadFilesNameTheLine) {
   expect_error("t_us,window_ms,events,altitude_m,skip\n1000,20,5,,bored\n",
                "bad.csv:2: column 'skip': unknown skip reason");
   expect_error("t_us,window_ms,events,altitude_m\n2000,20,5,1\n1000,20,5,1\n", "bad.csv:3: timestamp 1000 goes back");
+  expect_error("t_us,window_ms,events,altitude_m,state\n1000,20,5,12.5,fresh\n2000,20,5,12.5,stale\n",
+               "bad.csv:3: column 'state': unknown altitude state 'stale'");
   // A UTF-8 byte-order mark before the header is fine.
   EXPECT_EQ(read_trace_csv(dir.write("bom.csv", "\xEF\xBB\xBFt_us,window_ms,events,altitude_m\n1,2,3,4\n")).size(), 1u);
 }

@@ -61,10 +61,15 @@ TEST(SliceEstimator, AltitudeFromAKnownShiftOfTheGround) {
     const SliceOutcome o = estimator.process(ground_at(shift), input(1, 1000));
     ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << h << " m: " << to_string(o.result.skip_reason);
     EXPECT_NEAR(*o.result.altitude_raw_m, h, 0.02 * h) << shift << " px";
-    EXPECT_EQ(o.result.altitude_m, o.result.altitude_raw_m);  // the filter starts from its first estimate
+    // The robust filter waits for a second estimate that agrees with the first.
+    EXPECT_FALSE(o.result.altitude_m.has_value());
     EXPECT_NEAR(o.result.mean_flow_px, shift, 0.02 * shift);
     EXPECT_GE(o.result.vectors, 100u);
     EXPECT_FALSE(o.next_window_us.has_value());  // adaptive slicing off
+    const SliceOutcome second = estimator.process(ground_at(2 * shift), input(2, 1000));
+    ASSERT_TRUE(second.result.altitude_m.has_value());
+    EXPECT_NEAR(*second.result.altitude_m, h, 0.02 * h);
+    EXPECT_EQ(second.result.state, AltitudeState::fresh);
   }
 }
 
@@ -84,12 +89,13 @@ TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
   expect(estimator.process(ground_at(3 * shift), input(3, 1000, false)), SkipReason::no_imu, false, false);
   expect(estimator.process(ground_at(4 * shift), input(4, 1000, true, false)), SkipReason::no_telemetry, false, false);
   const SliceOutcome first = estimator.process(ground_at(5 * shift), input(5, 1000));
-  expect(first, SkipReason::none, true, false);
+  expect(first, SkipReason::none, false, false);  // one estimate does not start the robust filter
   EXPECT_NEAR(*first.result.altitude_raw_m, f_px * airspeed * slice_s / shift, 0.5);
+  expect(estimator.process(ground_at(6 * shift), input(6, 1000)), SkipReason::none, true, false);
   // Now the filter has a state: without a raw estimate it predicts, and says it held.
-  expect(estimator.process(ground_at(6 * shift), input(6, 1000, true, false)), SkipReason::no_telemetry, true, true);
+  expect(estimator.process(ground_at(7 * shift), input(7, 1000, true, false)), SkipReason::no_telemetry, true, true);
   // A track lost entirely: a blank edge image with events (the filter still holds).
-  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(7, 1000)), SkipReason::no_vectors, true, true);
+  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(8, 1000)), SkipReason::no_vectors, true, true);
 }
 
 TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {

@@ -69,7 +69,7 @@ TEST(Trajectory, MissionFollowsTheThesisProfile) {
 }
 
 TEST(Trajectory, VelocityIsTheDerivativeOfPositionAndWindShiftsIt) {
-  const Trajectory calm({Scenario::mission}), windy({Scenario::mission, 0, Eigen::Vector3d(3, -2, 0)});
+  const Trajectory calm({Scenario::mission}), windy({.scenario = Scenario::mission, .wind_ned = Eigen::Vector3d(3, -2, 0)});
   for (const double at : {10.0, 50.0, 80.0}) {
     const double h = 0.01;
     const Eigen::Vector3d numeric = (windy.state(at + h).position - windy.state(at - h).position) / (2 * h);
@@ -77,6 +77,25 @@ TEST(Trajectory, VelocityIsTheDerivativeOfPositionAndWindShiftsIt) {
     EXPECT_LT((windy.state(at).velocity - calm.state(at).velocity - Eigen::Vector3d(3, -2, 0)).norm(), 1e-9);
     EXPECT_DOUBLE_EQ(windy.state(at).airspeed, calm.state(at).airspeed);
   }
+}
+
+TEST(Trajectory, AStartedFlightIsTheScenarioFromThere) {
+  const Trajectory whole({Scenario::mission}), banked({.scenario = Scenario::mission, .start_s = 50});
+  EXPECT_DOUBLE_EQ(banked.duration(), 50);
+  for (const double at : {0.0, 3.0, 20.0, 49.0}) {
+    const FlightState a = banked.state(at), b = whole.state(50 + at);
+    EXPECT_DOUBLE_EQ(a.t, at);
+    EXPECT_DOUBLE_EQ(a.altitude, b.altitude);
+    EXPECT_LT((a.position - b.position).norm(), 1e-9);
+    EXPECT_LT((a.velocity - b.velocity).norm(), 1e-9);
+    EXPECT_LT((a.R_world_body - b.R_world_body).norm(), 1e-9);
+    EXPECT_LT((a.rate_body - b.rate_body).norm(), 1e-9);
+    EXPECT_EQ(a.phase, b.phase);
+  }
+  EXPECT_NEAR(banked.state(0).roll, 30 * deg, 0.5 * deg);  // it begins in the turn's bank
+  EXPECT_DOUBLE_EQ(Trajectory({.scenario = Scenario::mission, .duration_s = 4, .start_s = 50}).duration(), 4);
+  EXPECT_THROW(Trajectory({.scenario = Scenario::mission, .start_s = 100}), ConfigError);
+  EXPECT_THROW(Trajectory({.scenario = Scenario::mission, .start_s = -1}), ConfigError);
 }
 
 TEST(Trajectory, RotationPeaksAt150DegPerSecond) {

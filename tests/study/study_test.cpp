@@ -114,7 +114,11 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"time_offset_ms", "3"},
                                                       {"telemetry_dropout_s", "1"},
                                                       {"imu_dropout_s", "1"},
-                                                      {"airspeed_error_m_s", "3"}};
+                                                      {"airspeed_error_m_s", "3"},
+                                                      {"start", "5"},
+                                                      {"distortion_k1", "-0.1"},
+                                                      {"wind_n", "3"},
+                                                      {"wind_e", "-2"}};
   const std::string message = error_of("flights: {no_such_key: 1}\n");
   const auto from = message.find("(known: ") + 8;
   std::string known = message.substr(from, message.find(')', from) - from);
@@ -125,6 +129,7 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
     p = q == std::string::npos ? q : q + 2;
   }
   for (const auto& [key, value] : changed) b.push_back(key);
+  std::erase(a, "group");  // a suite's label, which changes nothing simulated
   std::sort(a.begin(), a.end());
   EXPECT_EQ(a, b);
   test::TempDir dir;
@@ -152,7 +157,12 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   EXPECT_NE(error_of("flights: {seed: 1}\nvariants:\n  v: {features: {max_corners: 15.5}}\n").find("variant 'v'"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1, seed: 2}\n").find("key 'seed' given twice"), std::string::npos);
-  EXPECT_NE(error_of("flights: [1, 2]\n").find("flights must be a block of keys"), std::string::npos);
+  EXPECT_NE(error_of("flights: [1, 2]\n").find("a group of flights must be a block of keys"), std::string::npos);
+  EXPECT_NE(error_of("flights:\n  - {seed: 1}\n").find("spec.yaml:2:5: each group of flights needs a key 'group'"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights:\n  - {group: a, seed: 1}\n  - {group: a, seed: 2}\n").find("group 'a' given twice"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {scenario: landing, start: 30}\n").find("past the scenario's end"), std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1}\nvariants: {}\n").find("key 'variants' is empty"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("not a valid YAML study spec"), std::string::npos);
   EXPECT_NE(error_of("name: x\n").find("missing key 'flights'"), std::string::npos);
@@ -175,6 +185,34 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
                      "buildings: [0, 1], fov_deg: [10, 20, 30, 40, 50, 60, 70, 80, 90, 100]}\n")
                 .find("over 100,000 flights"),
             std::string::npos);
+}
+
+TEST(StudySpec, ASuiteIsAListOfGridsEachNamedByItsGroup) {
+  test::TempDir dir;
+  const StudySpec spec = spec_of(dir,
+                                 "flights:\n"
+                                 "  - {group: calm, scenario: cruise, duration: 2, seed: [1, 2]}\n"
+                                 "  - {group: banked, scenario: mission, start: 50, duration: 3, lux: 50}\n");
+  EXPECT_EQ(spec.flight_keys, (std::vector<std::string>{"group", "scenario", "duration", "seed", "start", "lux"}));
+  EXPECT_EQ(spec.swept_keys, (std::vector<std::string>{"group"}));
+  ASSERT_EQ(spec.flights.size(), 3u);
+  using Params = std::vector<std::pair<std::string, std::string>>;
+  EXPECT_EQ(
+      spec.flights[1].params,
+      (Params{
+          {"group", "calm"}, {"scenario", "cruise"}, {"duration", "2"}, {"seed", "2"}, {"start", ""}, {"lux", ""}}));
+  EXPECT_EQ(spec.flights[2].params, (Params{{"group", "banked"},
+                                            {"scenario", "mission"},
+                                            {"duration", "3"},
+                                            {"seed", ""},
+                                            {"start", "50"},
+                                            {"lux", "50"}}));
+  EXPECT_EQ(spec.flights[2].simulator.start_s, 50);
+  EXPECT_EQ(spec.flights[2].simulator.lux, 50);
+  EXPECT_EQ(spec.flights[2].simulator.seed, 1u);
+  // The label is not the flight: the same settings under another group name share an id.
+  const StudySpec renamed = spec_of(dir, "flights:\n  - {group: other, scenario: cruise, duration: 2, seed: 1}\n");
+  EXPECT_EQ(renamed.flights[0].id, spec.flights[0].id);
 }
 
 TEST(StudySpec, TheBundledSpecsAreValid) {
@@ -214,6 +252,41 @@ TEST(StudyFaults, AreAppliedToTheSensorLogsAndNeverToTheTruth) {
   EXPECT_DOUBLE_EQ(logs.truth[3].altitude, 30);
 }
 
+TEST(Study, ASuitesSummaryGivesTheMedianTheWorstFlightAndWhereTheFilterHurt) {
+  test::TempDir dir;
+  const StudySpec spec = spec_of(dir,
+                                 "flights:\n"
+                                 "  - {group: calm, scenario: cruise, seed: [1, 2]}\n"
+                                 "  - {group: banked, scenario: mission, start: 50, duration: 3}\n"
+                                 "variants: {robust: {}, low-pass: {altitude_filter: {mode: low-pass}}}\n");
+  const auto out = dir / "out";
+  // Results written by hand: (MRE, raw MRE, coverage, within 2 sigma) per flight and variant.
+  const double results[3][2][4] = {{{0.03, 0.04, 1.0, 0.9}, {0.05, 0.04, 1.0, -1}},
+                                   {{0.02, 0.05, 0.99, 0.96}, {0.04, 0.05, 0.98, -1}},
+                                   {{0.07, 0.06, 0.97, 0.93}, {0.10, 0.06, 0.96, -1}}};
+  for (std::size_t f = 0; f < 3; ++f) {
+    for (std::size_t v = 0; v < 2; ++v) {
+      const double* r = results[f][v];
+      const std::string within = r[3] < 0 ? "null" : std::to_string(r[3]);
+      const auto path = study_result_path(out, spec.flights[f], spec.variants[v]);
+      std::filesystem::create_directories(path.parent_path());
+      std::ofstream(path) << "{\"report\": {\"mre\": " << r[0] << ", \"coverage\": " << r[2]
+                          << ", \"within_2sigma\": " << within << "}, \"mre_raw\": " << r[1] << "}\n";
+    }
+  }
+  EXPECT_EQ(write_study_outputs(spec, out).rows, 6);
+  std::ifstream in(out / "summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| robust | calm | 2 | 2 | 2.50 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| low-pass | banked | 1 | 1 | 10.00 |"), std::string::npos) << md;
+  // Median of 3, 2, 7 %; worst 7 % on the banked flight; the filter hurt once; lowest
+  // coverage 97 %; within 2 sigma the mean of 0.9, 0.96, 0.93. Low-pass hurt on two of three.
+  EXPECT_NE(md.find("| robust | 3 | 3 | 3.00 | 7.00 | banked | 5.00 | 6.00 | 1 | 97.00 | 93.00 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| low-pass | 3 | 3 | 5.00 | 10.00 | banked | 5.00 | 6.00 | 2 | 96.00 | - |"), std::string::npos)
+      << md;
+}
+
 TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
   test::TempDir dir;
   const StudySpec spec =
@@ -244,9 +317,11 @@ TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {
   std::ifstream csv(out / "results.csv");
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header,
-            "flight,scenario,duration,resolution,seed,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,"
-            "mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,realtime_fraction,mean_process_ms");
+  EXPECT_EQ(
+      header,
+      "flight,scenario,duration,resolution,seed,variant,events_total,duration_s,slices,mean_meps,peak_meps,mre,"
+      "mae_m,rmse_m,p90_rel_error,coverage,min_gt_m,mre_raw,coverage_raw,fresh_fraction,held_fraction,within_2sigma,"
+      "realtime_fraction,mean_process_ms");
   int rows = 0;
   while (std::getline(csv, line)) {
     const std::string want = spec.flights[static_cast<std::size_t>(rows / 2)].id + ",cruise,0.6,80x60," +

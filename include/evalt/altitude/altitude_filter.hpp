@@ -18,12 +18,13 @@ enum class AltitudeFilterMode {
   /// Constant-velocity Kalman filter on (h, h_dot), started from the first estimate, every
   /// estimate accepted; the measurement noise is relative (sigma = relative_noise * h).
   kalman,
-  /// Constant-velocity Kalman filter on (ln h, d ln h / dt): depth from flow errs by a factor,
-  /// so in log altitude the noise is closest to constant. It starts only when two estimates
-  /// agree within their sigmas, weighs each by its own sigma, down-weights (Huber) and beyond
-  /// a gate rejects an estimate its prediction does not expect, re-starts after a run of
-  /// rejections (the truth moved, not the estimates), and bounds the vertical rate by the
-  /// airspeed and a fixed-wing's steepest flight path.
+  /// Constant-velocity Kalman filter on (h, dh/dt) whose measurement is ln h: depth from flow
+  /// errs by a factor, so in log altitude the noise is closest to constant, while the motion
+  /// (a steady descent, a vertical acceleration) is plain in metres. It starts only when two
+  /// estimates agree within their sigmas, weighs each by its own sigma, down-weights (Huber)
+  /// and beyond a gate rejects an estimate its prediction does not expect, re-starts after a
+  /// run of rejections (the truth moved, not the estimates), and bounds the vertical rate by
+  /// the airspeed and a fixed-wing's steepest flight path.
   robust,
 };
 
@@ -98,7 +99,6 @@ private:
   };
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps);
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
-  double rate_bound(double speed_mps) const;  // robust: |d ln h / dt| at most this
   double max_climb_mps(double speed_mps) const;
   // The constant-velocity Kalman filter on (h_, rate_) that kalman and robust (in ln h) share.
   void predict(std::int64_t t_us, double acceleration_variance);
@@ -107,7 +107,8 @@ private:
   Config config_;
   bool started_ = false;
   std::int64_t last_t_ = 0, last_accepted_t_ = 0;
-  double h_ = 0, rate_ = 0;             // state (robust: ln h, d ln h / dt)
+  static constexpr double min_altitude_m = 0.01;
+  double h_ = 0, rate_ = 0;             // state: h, dh/dt
   double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman, robust covariance
   int rejections_ = 0;
   std::vector<Candidate> candidates_;

@@ -58,9 +58,10 @@ struct PipelineConfig {
   /// Its tilt is taken from the camera. Aggregation: the median, not the thesis' mean: on the
   /// simulated landing the mean's heavy tail gave 31 % MRE against 13 % (low-pass filter).
   AltitudeEstimatorConfig altitude = {};
-  /// The Kalman mode, not the thesis' low-pass: the low-pass lags a descent by v / K, which
-  /// doubled the error near the ground (simulated landing: 13 % MRE against 7 %).
-  AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::kalman};
+  /// The robust mode, not the thesis' low-pass: the low-pass lags a descent by v / K, which
+  /// doubled the error near the ground (simulated landing: 13 % MRE against 7 % for a Kalman
+  /// filter), and a plain Kalman filter trusts a bad first slice or a run of sparse ones.
+  AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::robust};
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< rad/s, IMU frame
   /// Use telemetry ground speed instead of airspeed when the log has it.
   bool use_groundspeed = false;

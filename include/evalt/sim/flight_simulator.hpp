@@ -25,7 +25,10 @@ namespace evalt::sim {
 /// FlightSimulator's parameters.
 struct FlightSimulatorConfig {
   Scenario scenario = Scenario::mission;
-  double duration_s = 0;  ///< 0: the scenario's own length
+  double duration_s = 0;  ///< 0: the scenario's own length from `start_s`
+  /// The flight begins this far into the scenario, s: in its bank, mid-descent, low over the
+  /// ground. The events, logs and truth still start at the flight's start.
+  double start_s = 0;
   std::uint64_t seed = 1;
   cv::Size resolution{640, 480};
   /// Lens: horizontal field of view, degrees. The default 71.6 degrees is a 4 mm lens on the

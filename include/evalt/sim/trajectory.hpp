@@ -64,12 +64,16 @@ public:
   struct Config {
     Scenario scenario = Scenario::mission;
     double duration_s = 0;  ///< 0: the scenario's own length; shorter cuts it, longer extends its end
+    /// The flight begins this far into the scenario (in its bank, mid-descent, low over the
+    /// ground), s, >= 0; `duration_s` counts from there. State times still start at 0.
+    double start_s = 0;
     Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();  ///< m/s
     double angle_of_attack_deg = 3.0;
   };
 
   explicit Trajectory(Config config);
 
+  /// The state `t` s after the flight's start (clamped to the flight).
   FlightState state(double t) const;
   double duration() const noexcept { return duration_; }
 
@@ -83,7 +87,8 @@ private:
   };
 
   Config config_;
-  double duration_ = 0;
+  double duration_ = 0;                             // from the start
+  double start_ = 0;                                // into the scenario
   SmoothProfile altitude_, airspeed_, bank_, yaw_;  // yaw_: rotation scenario only
   std::vector<Phase> phases_;
   std::vector<Sample> table_;  // 1 kHz: position and heading, integrated

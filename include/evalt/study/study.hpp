@@ -13,7 +13,8 @@
 ///     min_gt_m: 1                # optional: errors only where the truth is at least this
 ///     flights:                   # the simulator's settings, as `evalt simulate` takes them
 ///       scenario: mission        # mission, cruise, turn, landing, rotation
-///       duration: 10             # s; 0: the scenario's own length
+///       duration: 10             # s; 0: the scenario's own length from the start
+///       start: 0                 # s into the scenario where the flight begins
 ///       seed: [1, 2, 3]          # a list: one flight per value
 ///       resolution: 320x240
 ///       efps: [100, 1000, 15000]
@@ -24,6 +25,9 @@
 ///       buildings: 0
 ///       tilt_deg: 45
 ///       fov_deg: 71.6
+///       distortion_k1: 0         # the lens' radial distortion (barrel: negative)
+///       wind_n: 0                # steady wind, m/s towards north and east: the ground
+///       wind_e: 0                #   velocity differs from the airspeed along the nose
 ///       step_px: 0.5             # image motion between the images the event camera sees
 ///       keyframe_px: 0.5         # between rendered images, step_px .. 64 step_px; the others
 ///                                #   interpolated (0.25 and 1: twice as fast)
@@ -38,6 +42,14 @@
 ///       windows: {slicer: {window_ms: [10, 25]}}   # lists multiply here too
 ///
 /// `gyro_bias` (a list of three) multiplies only as a list of lists.
+///
+/// A suite of unlike flights gives `flights` as a list of such blocks, each with a `group` key
+/// naming it (a label that changes nothing simulated); each block is a grid of its own, and the
+/// summary has a row per group and a verdict over the whole suite:
+///
+///     flights:
+///       - {group: cruise, scenario: cruise, duration: 8, seed: [1, 2]}
+///       - {group: bank-start, scenario: mission, start: 48, duration: 6}
 
 #include <cstdint>
 #include <filesystem>
@@ -113,9 +125,11 @@ struct StudyCollection {
 
 /// Writes `results.csv` (a row per flight and variant: `flight` (its id), the flight's
 /// parameters, `variant`, the report's keys but the timings, `mre_raw` and `coverage_raw` of
-/// the unfiltered estimate, and last the timings `realtime_fraction, mean_process_ms`) and
-/// `summary.md` (MRE mean, standard deviation and worst over the seeds, per variant and value
-/// of the swept keys) into `out`, from the results found there.
+/// the unfiltered estimate, `fresh_fraction, held_fraction, within_2sigma`, and last the
+/// timings `realtime_fraction, mean_process_ms`) and `summary.md` (MRE mean, standard deviation
+/// and worst over the seeds, per variant and value of the swept keys; for a suite also the
+/// median and worst flight, the flights the filter made worse, the lowest coverage and the
+/// 2-sigma fraction per variant) into `out`, from the results found there.
 StudyCollection write_study_outputs(const StudySpec& spec, const std::filesystem::path& out);
 
 }  // namespace evalt

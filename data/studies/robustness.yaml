@@ -1,0 +1,49 @@
+# The output's robustness suite: 27 short flights of what a user meets, none of them tuned on
+# (the filter was tuned on other seeds). Different seeds and ground textures, three cameras
+# (320x240 tilted 30, 45 and 60 degrees; a DAVIS346's 346x260; 640x480 with barrel
+# distortion), buildings beside the path, flights that start badly
+# (in a 30 degree bank, at 3 m, mid-descent, with a first window of very few events), and the
+# faults of real logs (gyro bias, telemetry dropouts, an airspeed 3 m/s off as a wind along
+# the nose makes it). Each flight is run by the three output filters; the summary's last
+# table is the suite's verdict: the median and worst flight, the flights a filter made worse
+# than its raw input, the lowest coverage, and how often the error was within 2 sigma.
+# About 17 minutes with -j 2 on a 2-core machine.
+name: robustness
+flights:
+  - {group: cruise, scenario: cruise, duration: 8, resolution: 320x240, seed: [1, 2, 3]}
+  - {group: mission, scenario: mission, duration: 10, resolution: 320x240, seed: [4, 5]}
+  - {group: camera-tilt, scenario: mission, duration: 8, resolution: 320x240, seed: 6, tilt_deg: [30, 60]}
+  - {group: buildings, scenario: mission, duration: 8, resolution: 320x240, seed: 23, buildings: 6}
+  - {group: davis346, scenario: mission, duration: 8, resolution: 346x260, seed: [7, 8]}
+  - group: vga-distorted
+    scenario: mission
+    start: 11
+    duration: 3
+    resolution: 640x480
+    distortion_k1: -0.15
+    seed: [9, 10]
+  - {group: bank-start, scenario: mission, start: 49, duration: 6, resolution: 320x240, seed: [11, 12]}
+  - {group: start-at-3m, scenario: landing, start: 18, duration: 3, resolution: 320x240, seed: [13, 14]}
+  - {group: mid-descent, scenario: mission, start: 11, duration: 8, resolution: 320x240, seed: [15, 16]}
+  - group: sparse-start
+    scenario: mission
+    duration: 6
+    resolution: 320x240
+    sensitivity: very-low
+    lux: 50
+    seed: [17, 18]
+  - {group: gyro-bias, scenario: mission, duration: 8, resolution: 320x240, gyro_bias_deg_s: 0.5, seed: [19, 20]}
+  - group: telemetry-dropout
+    scenario: mission
+    duration: 10
+    resolution: 320x240
+    telemetry_dropout_s: [0.5, 1, 2]
+    seed: 21
+  - {group: airspeed-error, scenario: mission, duration: 8, resolution: 320x240, airspeed_error_m_s: [3, -3], seed: 22}
+variants:
+  robust:
+    altitude_filter: {mode: robust}
+  kalman:
+    altitude_filter: {mode: kalman}
+  low-pass:
+    altitude_filter: {mode: low-pass}

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// The direction of travel from the derotated flow itself: with the rotation removed, every
+/// flow vector points away from the focus of expansion, so the camera's velocity lies in the
+/// plane of each feature's direction and its flow. The velocity the estimator needs is then
+/// the speed along that direction, not along the nose: wind crabs the aircraft and the angle
+/// of attack tilts its path, and neither is in the thesis' model.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "evalt/geometry/derotation.hpp"
+
+namespace evalt {
+
+/// FocusOfExpansion's parameters.
+struct FocusOfExpansionConfig {
+  /// Fewest usable vectors for a direction, >= 3.
+  int min_vectors = 8;
+  /// Reweighting rounds of the robust fit (Tukey's biweight on the plane residuals), 1..50.
+  int iterations = 8;
+};
+
+/// One slice's direction of travel.
+struct TravelDirection {
+  /// Unit vector in the camera frame, the way the camera moves (towards the focus of expansion).
+  Eigen::Vector3d direction_cam = Eigen::Vector3d::UnitZ();
+  /// Its standard deviation, degrees: the larger of the two across the direction, from the
+  /// spread of the residuals and how well the features' planes pin the direction down.
+  double sigma_deg = 180;
+  int vectors_used = 0;  ///< vectors that kept weight in the fit
+  bool valid = false;
+};
+
+/// Estimates the direction of travel from derotated flow: each vector i gives the plane normal
+/// n_i = d_i x f_i (unit), the velocity v satisfies n_i . v = 0, and v is the least eigenvector
+/// of sum w_i n_i n_i^T, reweighted with Tukey's biweight on n_i . v scaled by its median
+/// absolute deviation. The sign makes the flow point away from v (f_i . v < 0). Exact for
+/// noise-free flow of a static scene; a scene that moves (another aircraft) is an outlier.
+class FocusOfExpansion final {
+public:
+  using Config = FocusOfExpansionConfig;
+
+  /// Validates the config; throws `ConfigError` with the bad value.
+  explicit FocusOfExpansion(Config config = {});
+
+  TravelDirection estimate(const DerotatedFlow& flow);
+
+private:
+  Config config_;
+  std::vector<Eigen::Vector3d> normals_;
+  std::vector<double> weights_, residuals_, scratch_;
+};
+
+}  // namespace evalt

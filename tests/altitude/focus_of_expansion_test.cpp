@@ -1,0 +1,91 @@
+#include "evalt/altitude/focus_of_expansion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / std::numbers::pi;
+}
+
+/// Static points seen by a camera moving with `velocity` (camera frame), rotation removed:
+/// the exact spherical flow d' = -(V - (V.d) d) / |P|, with tangent noise of `noise` times
+/// each vector's own size and a fraction `outliers` of vectors pointing anywhere.
+DerotatedFlow flow_towards(const Eigen::Vector3d& velocity, double noise, double outliers, unsigned seed,
+                           int count = 150) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> lateral(-0.6, 0.6), depth(8, 40), u(0, 1);
+  std::normal_distribution<double> gauss(0, 1);
+  DerotatedFlow flow;
+  for (int i = 0; i < count; ++i) {
+    const double z = depth(rng);
+    const Eigen::Vector3d P(lateral(rng) * z, lateral(rng) * z, z);
+    DerotatedVector v;
+    v.direction = P.normalized();
+    const Eigen::Vector3d& d = v.direction;
+    v.flow = -(velocity - velocity.dot(d) * d) / P.norm();
+    const double size = v.flow.norm();
+    Eigen::Vector3d n(gauss(rng), gauss(rng), gauss(rng));
+    if (u(rng) < outliers) n *= 5 / noise;  // anywhere, several times its own size
+    n -= n.dot(d) * d;
+    v.flow += noise * size * n;
+    flow.vectors.push_back(v);
+  }
+  return flow;
+}
+
+TEST(FocusOfExpansion, NoiseFreeFlowGivesTheExactDirectionInsideOrOutsideTheImage) {
+  FocusOfExpansion foe;
+  // Forward and down into the image; crabbed 13 degrees; and along the image plane (the
+  // focus of expansion far outside the image, as a 45-degree camera sees level flight).
+  for (const Eigen::Vector3d& v : {Eigen::Vector3d(0.1, -0.3, 1), Eigen::Vector3d(0.23, -0.7, 0.7),
+                                   Eigen::Vector3d(1, 0.05, 0.02), Eigen::Vector3d(-0.2, 0.9, -0.4)}) {
+    const Eigen::Vector3d V = 15 * v.normalized();
+    const TravelDirection t = foe.estimate(flow_towards(V, 0, 0, 1));
+    ASSERT_TRUE(t.valid);
+    EXPECT_LT(angle_deg(t.direction_cam, V), 1e-6) << v.transpose();
+    EXPECT_LT(t.sigma_deg, 1e-3);
+    EXPECT_EQ(t.vectors_used, 150);
+  }
+}
+
+TEST(FocusOfExpansion, NoisyFlowWithOutliersStaysWithinItsSigma) {
+  // 5 % tangent noise per vector and 20 % outliers, 50 slices: the error stays under 2
+  // degrees and within 3 sigma on at least 95 % of them (measured: 1.50, 49 of 50).
+  FocusOfExpansion foe;
+  const Eigen::Vector3d V = 15 * Eigen::Vector3d(0.7, -0.1, 0.7).normalized();
+  int within = 0;
+  double worst = 0;
+  for (unsigned seed = 1; seed <= 50; ++seed) {
+    const TravelDirection t = foe.estimate(flow_towards(V, 0.05, 0.2, seed));
+    ASSERT_TRUE(t.valid);
+    const double error = angle_deg(t.direction_cam, V);
+    worst = std::max(worst, error);
+    within += error <= 3 * t.sigma_deg ? 1 : 0;
+  }
+  std::printf("worst error %.2f degrees; within 3 sigma on %d of 50\n", worst, within);
+  EXPECT_LT(worst, 2.0);
+  EXPECT_GE(within, 47);
+}
+
+TEST(FocusOfExpansion, TooFewVectorsOrNoFlowIsNoDirection) {
+  FocusOfExpansion foe;
+  EXPECT_FALSE(foe.estimate(flow_towards(Eigen::Vector3d(0, 0, 15), 0, 0, 1, 5)).valid);
+  DerotatedFlow still = flow_towards(Eigen::Vector3d(0, 0, 15), 0, 0, 1);
+  for (DerotatedVector& v : still.vectors) v.flow.setZero();
+  EXPECT_FALSE(foe.estimate(still).valid);
+  EXPECT_THROW(FocusOfExpansion({.min_vectors = 2}), ConfigError);
+  EXPECT_THROW(FocusOfExpansion({.iterations = 0}), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt
