@@ -51,7 +51,16 @@ altitude:                  # thesis 4.5
   angle_of_attack_deg: 0   # the thesis' 0; set your airframe's to remove a ~tan(a) bias
   use_groundspeed: 0       # 1: telemetry ground speed instead of airspeed, when logged
   speed_sigma_mps: 0.5     # the speed's noise, m/s: part of each estimate's sigma
-  min_relative_sigma: 0.03 # no estimate claims a sigma below 3 % of itself
+  min_relative_sigma: 0.015 # no estimate claims a sigma below 1.5 % of itself
+  velocity_source: "auto"  # "auto" (the first of these the slice has), "ground-velocity" (the
+                           # telemetry's vn, ve, vd with yaw), "flow-direction" (the ground speed,
+                           # else the airspeed, along the direction of travel seen in the flow) or
+                           # "nose" (the thesis: the airspeed along the nose); each falls back to
+                           # the nose when its data is missing. The trace says which was used.
+  ground_velocity_sigma_mps: 0.2  # the telemetry's ground velocity noise per axis
+  max_direction_sigma_deg: 1 # a direction from the flow is used only when this certain
+  direction_min_vectors: 8 # fewest flow vectors for a direction
+  direction_max_residual_deg: 3 # the flow's planes must meet the direction this closely (rms)
 
 altitude_filter:
   mode: "robust"           # "robust" (a Kalman filter that outliers and bad starts cannot wreck),
@@ -66,7 +75,8 @@ altitude_filter:
   max_rejections: 5        # robust: this many rejections in a row start it again
   agreement_sigma: 3       # robust: two estimates this close may start it
   max_flight_path_deg: 15  # robust: vertical rate at most airspeed x sin(this)
-  shared_relative_sigma: 0.03  # robust: the error slices share; the output's sigma floor
+  shared_relative_sigma: 0.015  # robust: the error slices share besides the velocity's; with it,
+                               # the output's sigma floor
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

@@ -1,13 +1,16 @@
-# The output's robustness suite: 27 short flights of what a user meets, none of them tuned on
+# The output's robustness suite: 31 short flights of what a user meets, none of them tuned on
 # (the filter was tuned on other seeds). Different seeds and ground textures, three cameras
 # (320x240 tilted 30, 45 and 60 degrees; a DAVIS346's 346x260; 640x480 with barrel
 # distortion), buildings beside the path, flights that start badly
 # (in a 30 degree bank, at 3 m, mid-descent, with a first window of very few events), and the
 # faults of real logs (gyro bias, telemetry dropouts, an airspeed 3 m/s off as a wind along
-# the nose makes it). Each flight is run by the three output filters; the summary's last
+# the nose makes it), a crosswind, a headwind and high angles of attack. Each flight is run
+# by ours (the robust filter, the velocity from the ground velocity when the telemetry has it),
+# with the thesis' velocity (the airspeed along the nose), with the direction of travel from
+# the flow and the ground speed, and with the Kalman and low-pass output filters. The summary's last
 # table is the suite's verdict: the median and worst flight, the flights a filter made worse
 # than its raw input, the lowest coverage, and how often the error was within 2 sigma.
-# About 17 minutes with -j 2 on a 2-core machine.
+# About 30 minutes with -j 2 on a 2-core machine.
 name: robustness
 flights:
   - {group: cruise, scenario: cruise, duration: 8, resolution: 320x240, seed: [1, 2, 3]}
@@ -40,9 +43,15 @@ flights:
     telemetry_dropout_s: [0.5, 1, 2]
     seed: 21
   - {group: airspeed-error, scenario: mission, duration: 8, resolution: 320x240, airspeed_error_m_s: [3, -3], seed: 22}
+  - {group: crosswind, scenario: mission, duration: 8, resolution: 320x240, wind_e: 4, seed: [24, 25]}
+  - {group: high-aoa, scenario: mission, duration: 8, resolution: 320x240, aoa_deg: 6, seed: 26}
+  - {group: headwind-aoa, scenario: cruise, duration: 8, resolution: 320x240, wind_n: -4, aoa_deg: 5, seed: 27}
 variants:
-  robust:
-    altitude_filter: {mode: robust}
+  ours: {}
+  thesis-velocity:
+    altitude: {velocity_source: nose}
+  flow-direction:
+    altitude: {velocity_source: flow-direction}
   kalman:
     altitude_filter: {mode: kalman}
   low-pass:

@@ -63,11 +63,11 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   h_.clear();
   g_.clear();
   p_.clear();
-  if (!(std::abs(state.airspeed) > 0.1)) return out;  // no translation, no depth
-
   const double aoa = config_.angle_of_attack_deg * deg;
-  const Eigen::Vector3d V =
-      R_body_cam_.transpose() * (state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
+  const Eigen::Vector3d V_body =
+      state.velocity_body ? *state.velocity_body : state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
+  if (!(V_body.norm() > 0.1) || !V_body.allFinite()) return out;  // no translation, no depth
+  const Eigen::Vector3d V = R_body_cam_.transpose() * V_body;
   const Eigen::Matrix3d R_world_cam = R_world_body(state.roll, state.pitch) * R_body_cam_;
   const double min_down = std::sin(config_.min_depression_deg * deg);
   const double min_perp = std::sin(config_.min_angle_from_velocity_deg * deg) * V.norm();
@@ -111,9 +111,11 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   for (double& x : scratch_) x = std::abs(x - centre);
   const double spread = 1.4826 * median_of(scratch_);
   const double evidence = 1.2533 * spread / std::sqrt(static_cast<double>(h_.size()));
-  const double speed = config_.speed_sigma_mps / std::abs(state.airspeed);  // |airspeed| > 0 here
+  const double given = std::isfinite(state.velocity_relative_sigma) ? std::max(state.velocity_relative_sigma, 0.0) : 0;
+  const double speed = state.velocity_body ? given : config_.speed_sigma_mps / V_body.norm();  // |V| > 0.1 here
   const double floor = config_.min_relative_sigma;
   out.sigma_m = *h * std::sqrt(evidence * evidence + speed * speed + floor * floor);
+  out.velocity_relative_sigma = speed;
   return out;
 }
 

@@ -57,12 +57,13 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
 
 void AltitudeFilter::reset() noexcept {
   started_ = false;
+  velocity_sigma_ = 0;
   rejections_ = 0;
   candidates_.clear();
 }
 
 FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                        double speed_mps) {
+                                        double speed_mps, double velocity_relative_sigma) {
   // An altitude outside 1 mm .. 1000 km is no estimate, and time never runs back.
   if (raw && !(*raw >= 1e-3 && *raw <= 1e6)) raw.reset();
   if (started_) t_us = std::max(t_us, last_t_);
@@ -70,7 +71,8 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
   // Held too long: no altitude until the filter starts again.
   const auto hold_us = static_cast<std::int64_t>(config_.max_hold_ms * 1e3);
   if (started_ && t_us - last_accepted_t_ > hold_us) started_ = false;
-  if (config_.mode == AltitudeFilterMode::robust) return update_robust(t_us, raw, raw_sigma_m, speed_mps);
+  if (config_.mode == AltitudeFilterMode::robust)
+    return update_robust(t_us, raw, raw_sigma_m, speed_mps, velocity_relative_sigma);
   FilteredAltitude out;
   if (!started_) {
     if (!raw) return out;
@@ -152,7 +154,7 @@ bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double va
       // Start from the two combined (in ln h, weighted by their variances); the vertical rate
       // is unknown within what the airframe can do.
       const double w = c->variance / (variance + c->variance);
-      h_ = std::exp(w * z + (1 - w) * c->z);
+      h_ = std::max(std::exp(w * z + (1 - w) * c->z), min_altitude_m);
       p00_ = h_ * h_ * variance * c->variance / (variance + c->variance);
       rate_ = 0;
       p01_ = 0;
@@ -168,7 +170,9 @@ bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double va
 }
 
 FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                               double speed_mps) {
+                                               double speed_mps, double velocity_relative_sigma) {
+  if (raw && std::isfinite(velocity_relative_sigma) && velocity_relative_sigma >= 0 && velocity_relative_sigma < 1)
+    velocity_sigma_ = velocity_relative_sigma;
   FilteredAltitude out;
   double z = 0, variance = 0;
   if (raw) {
@@ -183,7 +187,10 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   if (started_) {
     predict(t_us, config_.acceleration_noise * config_.acceleration_noise);
     // A prediction through the ground (a long hold in a descent) is not an altitude.
-    h_ = std::max(h_, min_altitude_m);
+    if (h_ < min_altitude_m) {
+      h_ = min_altitude_m;
+      rate_ = std::max(rate_, 0.0);
+    }
     if (raw) {
       // The estimate is ln h with a constant variance: linearised, an altitude h_ e^(z - ln h_)
       // with variance (h_ sigma)^2, the innovation taken in ln h.
@@ -197,8 +204,18 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
         // Huber: full weight within huber_sigma, then a variance growing with the innovation.
         const double weighted =
             normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance;
-        correct(innovation * h_, weighted * h_ * h_);
-        h_ = std::max(h_, min_altitude_m);
+        // Linearised in metres, but applied as a factor: a large downward correction (a
+        // prediction far less certain than the estimate) would otherwise cross zero.
+        // The innovation in metres that moves h_ by that factor moves the rate consistently.
+        const double h_before = h_, r = weighted * h_ * h_;
+        const double k0 = p00_ / (p00_ + r);
+        const double metres = k0 > 1e-12 ? h_before * std::expm1(k0 * innovation) / k0 : innovation * h_before;
+        correct(metres, r);
+        h_ = h_before * std::exp(k0 * innovation);  // the same, without the rounding
+        if (h_ < min_altitude_m) {
+          h_ = min_altitude_m;
+          rate_ = std::max(rate_, 0.0);  // on the floor: not still descending
+        }
         // Rejections decay rather than reset: a wrong track that a few estimates still agree
         // with must not outlast the many that do not.
         rejections_ = std::max(0, rejections_ - 1);
@@ -230,7 +247,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
   out.altitude_m = h_;
-  const double shared = config_.shared_relative_sigma * h_;
+  const double shared = h_ * std::hypot(config_.shared_relative_sigma, velocity_sigma_);
   out.sigma_m = std::sqrt(std::max(p00_, 0.0) + shared * shared);
   out.vertical_rate_mps = rate_;
   return out;

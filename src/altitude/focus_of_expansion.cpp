@@ -15,6 +15,10 @@ FocusOfExpansion::FocusOfExpansion(Config config) : config_(config) {
   if (config_.min_vectors < 3 || config_.min_vectors > 1'000'000) {
     throw ConfigError("FocusOfExpansion: min_vectors must be 3..1000000, got " + std::to_string(config_.min_vectors));
   }
+  if (!(config_.max_residual_deg > 0 && config_.max_residual_deg <= 90)) {
+    throw ConfigError("FocusOfExpansion: max_residual_deg must be in (0, 90], got " +
+                      std::to_string(config_.max_residual_deg));
+  }
   if (config_.iterations < 1 || config_.iterations > 50) {
     throw ConfigError("FocusOfExpansion: iterations must be 1..50, got " + std::to_string(config_.iterations));
   }
@@ -23,12 +27,14 @@ FocusOfExpansion::FocusOfExpansion(Config config) : config_(config) {
 TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   TravelDirection out;
   normals_.clear();
+  flows_.clear();
   for (const DerotatedVector& v : flow.vectors) {
     const Eigen::Vector3d n = v.direction.cross(v.flow);
     const double norm = n.norm();
     // A vector without flow says nothing about where it points.
-    if (!(norm > 1e-12) || !std::isfinite(norm)) continue;
+    if (!(norm > 1e-12) || !std::isfinite(norm) || !v.direction.allFinite()) continue;
     normals_.push_back(n / norm);
+    flows_.push_back(v.flow / v.flow.norm());
   }
   const std::size_t count = normals_.size();
   if (count < static_cast<std::size_t>(config_.min_vectors)) return out;
@@ -57,17 +63,21 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
       weights_[i] = std::abs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
     }
   }
-  // The flow points away from the direction of travel: d' = -(v - (v.d) d) / depth.
+  // The flow points away from the direction of travel: d' = -(v - (v.d) d) / depth. Each
+  // kept vector votes with its weight, whatever its size.
   double along = 0, weight = 0, squares = 0;
   int used = 0;
   for (std::size_t i = 0; i < count; ++i) {
     weight += weights_[i];
     squares += weights_[i] * residuals_[i] * residuals_[i];
     used += weights_[i] > 0 ? 1 : 0;
+    along += weights_[i] * (flows_[i].dot(v) > 0 ? 1.0 : -1.0);
   }
-  for (const DerotatedVector& d : flow.vectors) along += d.flow.dot(v);
   if (along > 0) v = -v;
-  if (used < config_.min_vectors || !(weight > 2)) return out;
+  // Too few vectors, no clear sign, or planes that do not meet in one direction (a moving
+  // scene, flow without translation): no direction, however many vectors there are.
+  if (used < config_.min_vectors || !(weight > 2) || !(std::abs(along) > 0.5 * weight)) return out;
+  if (!(std::sqrt(squares / weight) <= config_.max_residual_deg * std::numbers::pi / 180)) return out;
   // Across the direction the fit's information is the two larger eigenvalues of the weighted
   // scatter; the residuals' spread per unit weight scales it to an angle.
   const double sigma_r = std::sqrt(squares / (weight - 2));

@@ -50,6 +50,7 @@ TraceRow TraceRow::from(const SliceResult& r) {
   row.altitude_raw_sigma_m = r.altitude_raw_sigma_m;
   row.altitude_sigma_m = r.altitude_sigma_m;
   row.state = r.state;
+  row.velocity_source = r.velocity_source;
   return row;
 }
 
@@ -64,7 +65,7 @@ TraceCsvWriter::TraceCsvWriter(const std::filesystem::path& path, bool with_trut
     : state_(std::make_unique<State>(path, with_truth)) {
   state_->buffer = "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms";
   state_->buffer += with_truth ? ",gt_m,skip" : ",skip";
-  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state\n";
+  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n";
 }
 
 TraceCsvWriter::~TraceCsvWriter() = default;
@@ -81,6 +82,8 @@ void TraceCsvWriter::write(const TraceRow& r) {
   b += to_string(r.skip);
   b += ',' + sigma(r.altitude_raw_sigma_m) + ',' + sigma(r.altitude_sigma_m) + ',';
   b += to_string(r.state);
+  b += ',';
+  b += to_string(r.velocity_source);
   b += '\n';
   if (b.size() > (std::size_t{1} << 16)) {
     state_->file.write(b);
@@ -103,8 +106,8 @@ void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
   static constexpr std::string_view required[] = {"t_us", "window_ms", "events", "altitude_m"};
   static constexpr std::string_view optional[] = {
-      "features", "vectors", "altitude_raw_m",       "process_ms",       "slack_ms",
-      "gt_m",     "skip",    "altitude_raw_sigma_m", "altitude_sigma_m", "state"};
+      "features",         "vectors", "altitude_raw_m", "process_ms", "slack_ms", "gt_m", "skip", "altitude_raw_sigma_m",
+      "altitude_sigma_m", "state",   "velocity_source"};
   HeaderedCsvReader csv(path, required, optional);
   std::vector<TraceRow> rows;
   while (csv.next()) {
@@ -132,6 +135,11 @@ std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
           state.empty() ? (r.altitude_m ? AltitudeState::fresh : AltitudeState::none) : parse_altitude_state(state);
     } catch (const ConfigError& e) {
       csv.fail(std::string("column 'state': ") + e.what());
+    }
+    try {
+      r.velocity_source = parse_velocity_source(csv.optional_text(10));
+    } catch (const ConfigError& e) {
+      csv.fail(std::string("column 'velocity_source': ") + e.what());
     }
     rows.push_back(r);
   }

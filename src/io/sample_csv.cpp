@@ -37,7 +37,7 @@ namespace {
 
 constexpr std::string_view imu_columns[] = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
 constexpr std::string_view telemetry_columns[] = {"t", "airspeed", "roll", "pitch"};
-constexpr std::string_view telemetry_optional_columns[] = {"yaw", "groundspeed"};
+constexpr std::string_view telemetry_optional_columns[] = {"yaw", "groundspeed", "vn", "ve", "vd"};
 constexpr std::string_view truth_columns[] = {"t", "altitude"};
 constexpr std::string_view truth_optional_columns[] = {"phase"};
 
@@ -63,6 +63,9 @@ void parse_row(HeaderedCsvReader& csv, TelemetrySample& s) {
   s.pitch = csv.number(3);
   s.yaw = csv.optional_number(0);
   s.groundspeed = csv.optional_number(1);
+  s.vn = csv.optional_number(2);
+  s.ve = csv.optional_number(3);
+  s.vd = csv.optional_number(4);
 }
 void parse_row(HeaderedCsvReader& csv, GroundTruthSample& s) {
   s.altitude = csv.number(1);
@@ -113,11 +116,15 @@ void write_imu_csv(const std::filesystem::path& path, std::span<const ImuSample>
 void write_telemetry_csv(const std::filesystem::path& path, std::span<const TelemetrySample> samples) {
   const bool yaw = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.yaw.has_value(); });
   const bool gs = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.groundspeed.has_value(); });
+  const bool v = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.vn || s.ve || s.vd; });
   std::string text = "t,airspeed,roll,pitch";
-  if (yaw || gs) text += ",yaw,groundspeed";
+  if (yaw || gs || v) text += ",yaw,groundspeed";
+  if (v) text += ",vn,ve,vd";
   text += '\n';
   for (const auto& s : samples) {
-    if (yaw || gs) {
+    if (v) {
+      append_row(text, s.t, {s.airspeed, s.roll, s.pitch, s.yaw, s.groundspeed, s.vn, s.ve, s.vd});
+    } else if (yaw || gs) {
       append_row(text, s.t, {s.airspeed, s.roll, s.pitch, s.yaw, s.groundspeed});
     } else {
       append_row(text, s.t, {s.airspeed, s.roll, s.pitch});

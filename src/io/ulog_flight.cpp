@@ -155,7 +155,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   UlogReader reader(path);
   std::map<std::uint16_t, Role> roles;
   std::vector<Attitude> attitude;
-  Series airspeed, groundspeed, home;
+  Series airspeed, groundspeed, home, vn, ve, vd;
   std::vector<std::pair<std::int64_t, double>> rtk_alt_m, lidar_m;
   std::vector<std::int64_t> utc_offsets;
   UlogFlight out;
@@ -194,7 +194,7 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       return Role{Role::airspeed, {&need(s, mapping.airspeed_field, source)}};
     }
     if (groundspeed_topic.matches(s)) {
-      if (auto f = optional_fields(s, {"vx", "vy"}, false)) return Role{Role::groundspeed, *f};
+      if (auto f = optional_fields(s, {"vx", "vy"}, false)) return Role{Role::groundspeed, *f, s.format->find("vz")};
       return std::nullopt;
     }
     if (imu_topic.matches(s)) {
@@ -256,8 +256,15 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
         if (std::isfinite(value(0))) airspeed.points.emplace_back(t, value(0));
         break;
       case Role::groundspeed:
-        if (std::isfinite(value(0)) && std::isfinite(value(1)))
+        if (std::isfinite(value(0)) && std::isfinite(value(1))) {
           groundspeed.points.emplace_back(t, std::hypot(value(0), value(1)));
+          const double down = r.optional != nullptr ? ulog_number(m.payload, *r.optional) : std::nan("");
+          if (std::isfinite(down)) {
+            vn.points.emplace_back(t, value(0));
+            ve.points.emplace_back(t, value(1));
+            vd.points.emplace_back(t, down);
+          }
+        }
         break;
       case Role::imu:
         if (!std::isfinite(value(0)) || !std::isfinite(value(1)) || !std::isfinite(value(2))) break;
@@ -298,7 +305,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   for (const Attitude& a : attitude) {
     const auto v = airspeed.at(a.t, mapping.max_gap_us);
     if (!v) continue;
-    out.logs.telemetry.push_back({a.t, *v, a.roll, a.pitch, a.yaw, groundspeed.at(a.t, mapping.max_gap_us)});
+    out.logs.telemetry.push_back({a.t, *v, a.roll, a.pitch, a.yaw, groundspeed.at(a.t, mapping.max_gap_us),
+                                  vn.at(a.t, mapping.max_gap_us), ve.at(a.t, mapping.max_gap_us),
+                                  vd.at(a.t, mapping.max_gap_us)});
   }
 
   UlogTruthSource truth = mapping.truth;

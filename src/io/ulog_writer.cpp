@@ -41,7 +41,7 @@ constexpr Topic gps{
     "_padding0;",
     3};
 constexpr Topic home{"home_position:uint64_t timestamp;float alt;", 4};
-constexpr Topic local{"vehicle_local_position:uint64_t timestamp;float vx;float vy;", 5};
+constexpr Topic local{"vehicle_local_position:uint64_t timestamp;float vx;float vy;float vz;", 5};
 
 }  // namespace
 
@@ -74,10 +74,13 @@ void write_px4_log(const std::filesystem::path& path, const FlightLogs& logs, co
     b.clear();
     put(b, static_cast<float>(s.airspeed));
     add(airspeed, s.t, b);
-    if (s.groundspeed) {
+    if (s.vn && s.ve && s.vd) {
       b.clear();
-      put(b, static_cast<float>(*s.groundspeed));
-      put(b, 0.0f);
+      for (const double v : {*s.vn, *s.ve, *s.vd}) put(b, static_cast<float>(v));
+      add(local, s.t, b);
+    } else if (s.groundspeed) {  // the speed without its direction: vz unknown
+      b.clear();
+      for (const double v : {*s.groundspeed, 0.0, std::nan("")}) put(b, static_cast<float>(v));
       add(local, s.t, b);
     }
   }

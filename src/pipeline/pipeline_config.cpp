@@ -116,6 +116,11 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);
   yaml.read("altitude.speed_sigma_mps", c.altitude.speed_sigma_mps);
   yaml.read("altitude.min_relative_sigma", c.altitude.min_relative_sigma);
+  read_choice(yaml, "altitude.velocity_source", c.velocity.source, parse_velocity_source_choice);
+  yaml.read("altitude.ground_velocity_sigma_mps", c.velocity.ground_velocity_sigma_mps);
+  yaml.read("altitude.max_direction_sigma_deg", c.velocity.max_direction_sigma_deg);
+  yaml.read("altitude.direction_min_vectors", c.velocity.direction.min_vectors);
+  yaml.read("altitude.direction_max_residual_deg", c.velocity.direction.max_residual_deg);
 
   // A missing key keeps the default, whatever the default is.
   read_choice(yaml, "altitude_filter.mode", c.filter.mode, parse_altitude_filter_mode);
@@ -151,6 +156,15 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
     const SparseFlow check_flow(c.flow);
     const AltitudeEstimator check_estimator(c.altitude);
     const AltitudeFilter check_filter(c.filter);
+    const FocusOfExpansion check_direction(c.velocity.direction);
+    if (!(c.velocity.ground_velocity_sigma_mps >= 0 && c.velocity.ground_velocity_sigma_mps <= 100)) {
+      throw ConfigError("altitude.ground_velocity_sigma_mps must be 0..100, got " +
+                        std::to_string(c.velocity.ground_velocity_sigma_mps));
+    }
+    if (!(c.velocity.max_direction_sigma_deg >= 0 && c.velocity.max_direction_sigma_deg <= 90)) {
+      throw ConfigError("altitude.max_direction_sigma_deg must be 0..90, got " +
+                        std::to_string(c.velocity.max_direction_sigma_deg));
+    }
     const SensorSync check_sensors(c.sensors, {});
   } catch (const ConfigError& e) {
     yaml.fail(e.what());
@@ -175,6 +189,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["derotation"] = std::string(to_string(c.derotation));
   j["aggregation"] = std::string(to_string(c.altitude.aggregation));
   j["filter"] = std::string(to_string(c.filter.mode));
+  j["velocity_source"] = std::string(to_string(c.velocity.source));
   j["lk_window"] = c.flow.tracker.window.width;
   j["lk_levels"] = c.flow.tracker.levels;
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;

@@ -1,7 +1,10 @@
 #include "evalt/pipeline/sensor_sync.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numbers>
+#include <optional>
 #include <string>
 
 #include "evalt/core/error.hpp"
@@ -92,7 +95,19 @@ SensorReading<TelemetrySample> SensorSync::flight_state(std::int64_t t) const {
   v.airspeed = a.airspeed + f * (b.airspeed - a.airspeed);
   v.roll = a.roll + f * (b.roll - a.roll);
   v.pitch = a.pitch + f * (b.pitch - a.pitch);
-  if (a.groundspeed && b.groundspeed) v.groundspeed = *a.groundspeed + f * (*b.groundspeed - *a.groundspeed);
+  const auto blend = [f](const std::optional<double>& x, const std::optional<double>& y) -> std::optional<double> {
+    if (!x || !y) return std::nullopt;
+    return *x + f * (*y - *x);
+  };
+  v.groundspeed = blend(a.groundspeed, b.groundspeed);
+  v.vn = blend(a.vn, b.vn);
+  v.ve = blend(a.ve, b.ve);
+  v.vd = blend(a.vd, b.vd);
+  if (a.yaw && b.yaw) {
+    // The short way round: from 179 to -179 degrees is 2 degrees, not 358.
+    const double turn = std::remainder(*b.yaw - *a.yaw, 2 * std::numbers::pi);
+    v.yaw = std::remainder(*a.yaw + f * turn, 2 * std::numbers::pi);
+  }
   return out;
 }
 

@@ -1,6 +1,11 @@
 #include "evalt/pipeline/slice_estimator.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 #include "evalt/core/stopwatch.hpp"
+#include "evalt/geometry/frames.hpp"
 
 namespace evalt {
 
@@ -10,7 +15,48 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       flow_(config_.flow),
       derotator_(make_derotator(config_.derotation, camera)),
       estimator_(config_.altitude),
-      filter_(config_.filter) {}
+      filter_(config_.filter),
+      direction_(config_.velocity.direction) {}
+
+VelocitySource SliceEstimator::choose_velocity(const TelemetrySample& state, FlightState& flight) {
+  const VelocitySourceChoice choice = config_.velocity.source;
+  const bool any = choice == VelocitySourceChoice::automatic;
+  if ((any || choice == VelocitySourceChoice::ground_velocity) && state.has_ground_velocity()) {
+    const Eigen::Vector3d v_ned(*state.vn, *state.ve, *state.vd);
+    const double norm = v_ned.norm();
+    if (norm > 0.1 && v_ned.allFinite()) {
+      flight.velocity_body = R_world_body(state.roll, state.pitch, *state.yaw).transpose() * v_ned;
+      // A GPS velocity's noise per axis, and the attitude's (0.2 degrees) as a direction error.
+      const double s = config_.velocity.ground_velocity_sigma_mps / norm, attitude = 0.2 * std::numbers::pi / 180;
+      flight.velocity_relative_sigma = std::sqrt(s * s + attitude * attitude);
+      return VelocitySource::ground_velocity;
+    }
+  }
+  if (any || choice == VelocitySourceChoice::flow_direction) {
+    const TravelDirection t = direction_.estimate(derotated_);
+    if (t.valid && t.sigma_deg <= config_.velocity.max_direction_sigma_deg) {
+      const Eigen::Vector3d dir_body = R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180) * t.direction_cam;
+      double magnitude = state.airspeed, speed_sigma = config_.altitude.speed_sigma_mps;
+      VelocitySource source = VelocitySource::flow_airspeed;
+      if (state.groundspeed) {
+        // The ground speed is horizontal: the path's climb or descent adds to it.
+        const double horizontal = (R_world_body(state.roll, state.pitch) * dir_body).head<2>().norm();
+        if (horizontal > 0.2) {
+          magnitude = *state.groundspeed / horizontal;
+          speed_sigma = config_.velocity.ground_velocity_sigma_mps;
+          source = VelocitySource::flow_groundspeed;
+        }
+      }
+      flight.velocity_body = magnitude * dir_body;
+      const double s = speed_sigma / std::max(magnitude, 0.1);
+      const double d = t.sigma_deg * std::numbers::pi / 180;
+      flight.velocity_relative_sigma = std::sqrt(s * s + d * d);
+      return source;
+    }
+  }
+  return config_.use_groundspeed && state.groundspeed ? VelocitySource::nose_groundspeed
+                                                      : VelocitySource::nose_airspeed;
+}
 
 SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner) {
   SliceOutcome out;
@@ -29,7 +75,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   derotated_.clear();
 
   std::optional<double> raw;
-  double speed_mps = 0;
+  double speed_mps = 0, velocity_sigma = 0;
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -48,17 +94,20 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     } else {
       const TelemetrySample& state = input.flight_state.value;
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
-      const AltitudeEstimate e = estimator_.estimate(derotated_, {speed, state.roll, state.pitch});
+      FlightState flight{speed, state.roll, state.pitch};
+      r.velocity_source = choose_velocity(state, flight);
+      const AltitudeEstimate e = estimator_.estimate(derotated_, flight);
       r.estimate_ms = watch.ms();
       raw = e.altitude_m;
-      speed_mps = speed;
+      speed_mps = flight.velocity_body ? flight.velocity_body->norm() : speed;
+      velocity_sigma = e.velocity_relative_sigma;
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
     }
   }
   processed_any_ = true;
   r.altitude_raw_m = raw;
-  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps);
+  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, velocity_sigma);
   r.altitude_m = f.altitude_m;
   r.altitude_sigma_m = f.sigma_m;
   r.state = f.state;

@@ -57,6 +57,16 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   // The IMU is the flight controller's, in the body frame: w_cam = R_cam_body w_body.
   cam.R_cam_imu = R_body_cam(config.tilt_deg * deg).transpose();
   cam.validate();
+  // The renderer undistorts by inverting r (1 + k1 r^2 + k2 r^4 + k3 r^6), which must grow
+  // out to the image's corner.
+  const double x = 0.5 * config.resolution.width / cam.fx, y = 0.5 * config.resolution.height / cam.fy;
+  const auto& k = config.distortion;
+  for (double r2 = 0; r2 <= x * x + y * y; r2 += (x * x + y * y) / 64) {
+    if (!(1 + 3 * k[0] * r2 + 5 * k[1] * r2 * r2 + 7 * k[4] * r2 * r2 * r2 > 0)) {
+      throw ConfigError("simulate: this radial distortion folds back inside the image (k1 " + std::to_string(k[0]) +
+                        "): the corner would not render");
+    }
+  }
   return cam;
 }
 
@@ -71,7 +81,7 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
                                                                 .duration_s = config_.duration_s,
                                                                 .start_s = config_.start_s,
                                                                 .wind_ned = config_.wind_ned,
-                                                                .angle_of_attack_deg = 3.0});
+                                                                .angle_of_attack_deg = config_.angle_of_attack_deg});
   camera_ = simulated_camera(config_);
   texture_ = std::make_unique<GroundTexture>(
       GroundTexture::Config{config_.seed, config_.texture, config_.texture_metres_per_pixel});
@@ -206,14 +216,24 @@ void FlightSimulator::make_logs() {
                          w.z() + config_.gyro_noise * n01(rng), f.x() + config_.accel_noise * n01(rng),
                          f.y() + config_.accel_noise * n01(rng), f.z() + config_.accel_noise * n01(rng)});
   }
+  // The GPS velocity's noise has its own generator: the other logs stay as they were.
+  std::mt19937_64 gps_rng(config_.seed ^ 0x6E55ull);
   for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += 1.0 / config_.telemetry_rate_hz) {
     const FlightState s = trajectory.state(ti);
     const double a = config_.attitude_noise_deg * deg;
     Eigen::Vector3d ground = s.velocity;
     ground.z() = 0;
-    logs_.telemetry.push_back({clock_start_us + static_cast<std::int64_t>(std::llround(ti * 1e6)),
-                               std::max(0.0, s.airspeed + config_.airspeed_noise * n01(rng)), s.roll + a * n01(rng),
-                               s.pitch + a * n01(rng), s.yaw + a * n01(rng), ground.norm()});
+    TelemetrySample t{clock_start_us + static_cast<std::int64_t>(std::llround(ti * 1e6)),
+                      std::max(0.0, s.airspeed + config_.airspeed_noise * n01(rng)),
+                      s.roll + a * n01(rng),
+                      s.pitch + a * n01(rng),
+                      s.yaw + a * n01(rng),
+                      ground.norm()};
+    const double v = config_.gps_velocity_noise;
+    t.vn = s.velocity.x() + v * n01(gps_rng);
+    t.ve = s.velocity.y() + v * n01(gps_rng);
+    t.vd = s.velocity.z() + v * n01(gps_rng);
+    logs_.telemetry.push_back(t);
   }
   for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += 1.0 / config_.truth_rate_hz) {
     const FlightState s = trajectory.state(ti);

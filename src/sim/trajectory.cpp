@@ -71,8 +71,23 @@ double SmoothProfile::operator()(double t) const {
   return v;
 }
 
+double scenario_length_s(Scenario s) noexcept {
+  switch (s) {
+    case Scenario::mission:
+      return 100;
+    case Scenario::landing:
+      return 25;
+    case Scenario::cruise:
+      return 20;
+    case Scenario::turn:
+      return 30;
+    case Scenario::rotation:
+      return 10;
+  }
+  return 0;
+}
+
 Trajectory::Trajectory(Config config) : config_(config) {
-  double natural = 0;
   switch (config_.scenario) {
     case Scenario::mission:
       // Thesis 5.1: descend 20 -> 15 m, climb back, turn with up to 30 degrees of bank to line
@@ -82,33 +97,29 @@ Trajectory::Trajectory(Config config) : config_(config) {
       bank_ = SmoothProfile({{0, 0}, {44, 0}, {48, 30 * deg}, {55, 30 * deg}, {59, 0}, {100, 0}});
       phases_ = {{8, "cruise"},  {20, "descent"}, {26, "cruise"}, {38, "climb"},
                  {44, "cruise"}, {59, "turn"},    {72, "cruise"}, {100.0 + 1e9, "landing"}};
-      natural = 100;
       break;
     case Scenario::landing:
       altitude_ = SmoothProfile({{0, 20}, {25, 0.5}, {28, 0.5}});
       airspeed_ = SmoothProfile({{0, 13.5}, {25, 11.5}});
       phases_ = {{1e9, "landing"}};
-      natural = 25;
       break;
     case Scenario::cruise:
       altitude_ = SmoothProfile({{0, 20}});
       airspeed_ = SmoothProfile({{0, 15}});
       phases_ = {{1e9, "cruise"}};
-      natural = 20;
       break;
     case Scenario::turn:
       altitude_ = SmoothProfile({{0, 20}});
       airspeed_ = SmoothProfile({{0, 15}});
       bank_ = SmoothProfile({{0, 0}, {1, 0}, {5, 40 * deg}});
       phases_ = {{1, "cruise"}, {1e9, "turn"}};
-      natural = 30;
       break;
     case Scenario::rotation:
       altitude_ = SmoothProfile({{0, 3}});
       phases_ = {{1e9, "static"}};
-      natural = 10;
       break;
   }
+  const double natural = scenario_length_s(config_.scenario);
   start_ = config_.start_s;
   if (!(start_ >= 0 && start_ < 3600)) throw ConfigError("Trajectory: start must be in [0, 3600) s");
   if (config_.duration_s <= 0 && !(start_ < natural)) {

@@ -157,6 +157,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "distortion_k1") return canonical(c.distortion[0] = number(-1, 1));
   if (key == "wind_n") return canonical(c.wind_ned[0] = number(-50, 50));
   if (key == "wind_e") return canonical(c.wind_ned[1] = number(-50, 50));
+  if (key == "aoa_deg") return canonical(c.angle_of_attack_deg = number(-15, 15));
   if (key == "seed") {
     c.seed = static_cast<std::uint64_t>(integer_at(where, key, v, 0, 9007199254740992.0));
     return std::to_string(c.seed);
@@ -216,6 +217,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "distortion_k1",
                                       "wind_n",
                                       "wind_e",
+                                      "aoa_deg",
                                       "step_px",
                                       "keyframe_px",
                                       "gyro_bias_deg_s",
@@ -260,6 +262,7 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.distortion[0] != 0) add("distortion_k1", canonical(c.distortion[0]));
   if (c.wind_ned[0] != 0) add("wind_n", canonical(c.wind_ned[0]));
   if (c.wind_ned[1] != 0) add("wind_e", canonical(c.wind_ned[1]));
+  if (c.angle_of_attack_deg != 3) add("aoa_deg", canonical(c.angle_of_attack_deg));
   return s;
 }
 
@@ -341,7 +344,9 @@ void add_variants(const Where& where, const std::string& name, const YAML::Node&
     e << chosen;
     v.overrides = chosen.size() == 0 ? std::string("{}") : std::string(e.c_str());
     // The truth floor decides the figures too: part of every result's identity.
-    v.id = content_id("evalt-study-variant-1\nmin_gt_m=" + canonical(spec.min_gt_m) + "\n" + v.overrides);
+    // The pipeline's version too: the same overrides mean another pipeline when a default changes.
+    v.id = content_id("evalt-study-variant-1\npipeline=" + std::to_string(pipeline_version) +
+                      "\nmin_gt_m=" + canonical(spec.min_gt_m) + "\n" + v.overrides);
     try {
       v.config = read_pipeline_config_text(v.overrides, where.file);
     } catch (const InputError& err) {
@@ -427,7 +432,9 @@ std::string suite_summary(const StudySpec& spec, const std::vector<StudyRow>& ro
         worst = r.mre;
         worst_flight.clear();
         for (const auto& [k, v] : r.flight->params) {
-          if ((k == "group" || k == "seed") && !v.empty()) worst_flight.append(worst_flight.empty() ? "" : " ").append(v);
+          const bool swept = std::find(spec.swept_keys.begin(), spec.swept_keys.end(), k) != spec.swept_keys.end();
+          if (v.empty() || !(swept || k == "seed")) continue;
+          worst_flight.append(worst_flight.empty() ? "" : ", ").append(k == "group" ? v : k + " " + v);
         }
       }
     }
@@ -515,6 +522,7 @@ StudySpec read_study_spec(const fs::path& path) {
     for (const auto& b : flights) blocks.push_back(b);
     spec.flight_keys.push_back("group");
     spec.swept_keys.push_back("group");
+    spec.suite = true;
   } else {
     blocks.push_back(flights);
   }
@@ -527,11 +535,16 @@ StudySpec read_study_spec(const fs::path& path) {
       if (suite) {
         if (key == "group") {
           if (grid.back().second.size() != 1) where.fail(value, "key 'group' names one group: a single value");
-          if (!groups.insert(value.Scalar()).second) where.fail(value, "group '" + value.Scalar() + "' given twice");
+          const std::string name = grid.back().second[0].Scalar();
+          if (!groups.insert(name).second) where.fail(value, "group '" + name + "' given twice");
           continue;
         }
         if (std::find(spec.flight_keys.begin(), spec.flight_keys.end(), key) == spec.flight_keys.end())
           spec.flight_keys.push_back(key);
+        // A list inside a group splits its summary row, as in a grid.
+        if (grid.back().second.size() > 1 && key != "seed" &&
+            std::find(spec.swept_keys.begin(), spec.swept_keys.end(), key) == spec.swept_keys.end())
+          spec.swept_keys.push_back(key);
       } else {
         spec.flight_keys.push_back(key);
         if (grid.back().second.size() > 1) spec.swept_keys.push_back(key);
@@ -559,8 +572,14 @@ StudySpec read_study_spec(const fs::path& path) {
         where.fail(block, "key 'keyframe_px' must be step_px (" + canonical(c.max_step_px) + ") .. 64 step_px, not " +
                               canonical(c.keyframe_px));
       }
+      const double length = sim::scenario_length_s(c.scenario);
+      if (c.duration_s <= 0 && !(c.start_s < length)) {
+        where.fail(block, "key 'start' (" + canonical(c.start_s) + " s) is past the scenario's end (" +
+                              canonical(length) + " s)");
+      }
+      if (c.start_s + c.duration_s >= 3600) where.fail(block, "start + duration must be under 3600 s");
       try {
-        const sim::Trajectory check({.scenario = c.scenario, .duration_s = c.duration_s, .start_s = c.start_s});
+        (void)sim::simulated_camera(c);
       } catch (const ConfigError& e) {
         where.fail(block, e.what());
       }
@@ -780,11 +799,11 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
           (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + cell(worst(g.mre)) + " | " + cell(mean(g.mre_raw)) +
           " | " + cell(worst(g.mre_raw)) + " | " + cell(mean(g.coverage)) + " |\n";
   }
-  if (spec.swept_keys.size() == 1 && spec.swept_keys[0] == "group") md += suite_summary(spec, rows);
+  if (spec.suite) md += suite_summary(spec, rows);
   // A figure per swept key but the seed: MRE (filtered, and raw beside it) against its values,
   // a line per variant and value of the other swept keys, mean and sd over the seeds.
   for (const std::string& key : spec.swept_keys) {
-    if (key == "seed") continue;
+    if (key == "seed" || (spec.suite && key != "group")) continue;  // a suite: one figure, by group
     const auto value_of = [&](const StudyFlight& f, const std::string& k) {
       for (const auto& [name, v] : f.params) {
         if (name == k) return v;

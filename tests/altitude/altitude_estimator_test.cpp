@@ -8,7 +8,9 @@
 #include <numeric>
 #include <string>
 
+#include "evalt/altitude/focus_of_expansion.hpp"
 #include "evalt/core/error.hpp"
+#include "evalt/geometry/frames.hpp"
 #include "support/exact_camera.hpp"
 
 namespace evalt {
@@ -28,8 +30,8 @@ std::int64_t interval_for(const test::ExactFlight& f) {
   return std::clamp<std::int64_t>(static_cast<std::int64_t>(10.0 / px_per_s * 1e6), 2'000, 25'000);
 }
 
-Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1,
-                AltitudeEstimatorConfig config = {}) {
+/// The flight's exact flow over `interval_for` it, derotated by its own gyro.
+DerotatedFlow derotated_of(test::ExactFlight& f, double noise_px = 0, unsigned seed = 1) {
   f.t_to = f.t_from + interval_for(f);
   const auto exact = test::make_exact_flow(f, noise_px, seed);
   const CameraModel cam = test::camera_of(f);
@@ -38,11 +40,50 @@ Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px =
   std::iota(all.begin(), all.end(), 0u);
   DerotatedFlow derotated;
   SphericalDerotator(cam).derotate(exact.flow, all, *rotation, derotated);
+  return derotated;
+}
+
+Result estimate(test::ExactFlight f, AltitudeAggregation mode, double noise_px = 0, unsigned seed = 1,
+                AltitudeEstimatorConfig config = {}) {
+  const DerotatedFlow derotated = derotated_of(f, noise_px, seed);
+  const CameraModel cam = test::camera_of(f);
   config.aggregation = mode;
   config.tilt_deg = cam.tilt_deg;
   AltitudeEstimator estimator(config);
   const auto e = estimator.estimate(derotated, {f.airspeed, f.roll, f.pitch});
   return {e.altitude_m, e.features_used, e.sigma_m};
+}
+
+TEST(AltitudeEstimator, AKnownVelocityWithAngleOfAttackAndCrabGivesTheExactAltitude) {
+  // 15 m/s through the air at 4 degrees of angle of attack, crabbed 13 degrees by a crosswind:
+  // the camera's velocity is not along the nose. Given it, every feature is exact; the
+  // thesis' model (airspeed along the nose) is several percent off; the direction of travel
+  // from the flow itself with the true speed is exact again.
+  test::ExactFlight f;
+  f.altitude_m = 25;
+  f.roll = 0.1;
+  f.pitch = 0.05;
+  const double a = 4 * deg, crab = 13 * deg;
+  const Eigen::Vector3d v_body = 15 * Eigen::Vector3d(std::cos(a) * std::cos(crab), std::sin(crab), std::sin(a));
+  f.velocity_body = v_body;
+  const DerotatedFlow derotated = derotated_of(f);
+  const CameraModel cam = test::camera_of(f);
+  AltitudeEstimator estimator({.tilt_deg = cam.tilt_deg});
+  const AltitudeEstimate known = estimator.estimate(derotated, {15, f.roll, f.pitch, v_body, 0.01});
+  ASSERT_TRUE(known.altitude_m);
+  EXPECT_NEAR(*known.altitude_m, 25, 25 * 1e-4);
+  EXPECT_NEAR(known.velocity_relative_sigma, 0.01, 1e-12);
+  const AltitudeEstimate nose = estimator.estimate(derotated, {15, f.roll, f.pitch});
+  ASSERT_TRUE(nose.altitude_m);
+  EXPECT_GT(std::abs(*nose.altitude_m / 25 - 1), 0.03);
+  const TravelDirection travel = FocusOfExpansion().estimate(derotated);
+  ASSERT_TRUE(travel.valid);
+  const Eigen::Vector3d v_cam = R_body_cam(cam.tilt_deg * deg).transpose() * v_body;
+  EXPECT_LT(std::acos(std::min(1.0, travel.direction_cam.dot(v_cam.normalized()))) / deg, 0.05);
+  const Eigen::Vector3d from_flow = R_body_cam(cam.tilt_deg * deg) * (15 * travel.direction_cam);
+  const AltitudeEstimate seen = estimator.estimate(derotated, {15, f.roll, f.pitch, from_flow, 0.01});
+  ASSERT_TRUE(seen.altitude_m);
+  EXPECT_NEAR(*seen.altitude_m, 25, 25 * 2e-3);
 }
 
 TEST(AltitudeEstimator, ItsSigmaIsTheSpeedsAndTheFloorOnExactFlow) {
@@ -51,8 +92,8 @@ TEST(AltitudeEstimator, ItsSigmaIsTheSpeedsAndTheFloorOnExactFlow) {
   f.airspeed = 15;
   const Result r = estimate(f, AltitudeAggregation::median);
   ASSERT_TRUE(r.altitude);
-  // No spread in the evidence: the speed's 0.5 m/s of 15 and the 3 % floor.
-  EXPECT_NEAR(r.sigma_m, *r.altitude * std::hypot(0.5 / 15, 0.03), 0.002 * *r.altitude);
+  // No spread in the evidence: the speed's 0.5 m/s of 15 and the 1.5 % floor.
+  EXPECT_NEAR(r.sigma_m, *r.altitude * std::hypot(0.5 / 15, 0.015), 0.002 * *r.altitude);
 }
 
 TEST(AltitudeEstimator, ItsSigmaFromTheEvidenceCoversTheErrorAsOftenAsItClaims) {

@@ -150,6 +150,27 @@ TEST(RobustAltitudeFilter, FollowsASteadyDescentToTheGroundWithoutLag) {
   EXPECT_EQ(ramp_lag(AltitudeFilterMode::robust, 0.75) < 0.01, true);
 }
 
+TEST(RobustAltitudeFilter, ALargeDownwardCorrectionNeverCrossesTheGround) {
+  // Started at 1 m with an unknown rate, four slices without an estimate, then a confident
+  // 0.3 m: linearised in metres the correction went below zero and stuck at the 1 cm floor.
+  // (The rate the step leaves still overshoots, to 0.07 m, until the rejections restart it.)
+  AltitudeFilter f({.mode = AltitudeFilterMode::robust});
+  std::int64_t t = 0;
+  f.update(t, 1.0, 0.05, 11.5);
+  f.update(t += 50'000, 1.0, 0.05, 11.5);
+  for (int i = 0; i < 4; ++i) f.update(t += 50'000, std::nullopt, 0, 11.5);
+  for (int i = 0; i < 10; ++i) {
+    const FilteredAltitude out = f.update(t += 50'000, 0.3, 0.015, 11.5);
+    if (out.altitude_m) {
+      EXPECT_GT(*out.altitude_m, 0.05) << i;
+      EXPECT_LT(*out.altitude_m, 1.0) << i;
+    }
+  }
+  const FilteredAltitude last = f.update(t += 50'000, 0.3, 0.015, 11.5);
+  ASSERT_TRUE(last.altitude_m);
+  EXPECT_NEAR(*last.altitude_m, 0.3, 0.03);
+}
+
 TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
   AltitudeFilter tight({.mode = AltitudeFilterMode::robust}), loose({.mode = AltitudeFilterMode::robust});
   std::vector<FilteredAltitude> a, b;
@@ -158,12 +179,18 @@ TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
     b.push_back(loose.update(t, 10.0, 1.0, 15));
   }
   ASSERT_TRUE(a[1].sigma_m && b[1].sigma_m);
-  // At the start, from two estimates: sqrt(sigma^2 / 2 + (3 %)^2) of 10 m.
-  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + 0.03 * 0.03), 1e-9);
-  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + 0.03 * 0.03), 1e-9);
-  // Later: never below the shared 3 %, however many estimates agree.
-  EXPECT_GE(*a.back().sigma_m, 0.3);
-  EXPECT_LT(*a.back().sigma_m, 0.31);
+  // At the start, from two estimates: sqrt(sigma^2 / 2 + (1.5 %)^2) of 10 m.
+  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + 0.015 * 0.015), 1e-9);
+  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + 0.015 * 0.015), 1e-9);
+  // Later: never below the shared 1.5 %, however many estimates agree, nor below the
+  // velocity's error, which consecutive slices share too.
+  EXPECT_GE(*a.back().sigma_m, 0.15);
+  EXPECT_LT(*a.back().sigma_m, 0.16);
+  AltitudeFilter windy({.mode = AltitudeFilterMode::robust});
+  FilteredAltitude w;
+  for (std::int64_t t = 0; t < 2'000'000; t += 20'000) w = windy.update(t, 10.0, 0.1, 15, 0.04);
+  EXPECT_GE(*w.sigma_m, 10 * std::hypot(0.015, 0.04));
+  EXPECT_LT(*w.sigma_m, 10 * std::hypot(0.015, 0.04) + 0.01);
   EXPECT_GT(*b.back().sigma_m, *a.back().sigma_m);
   EXPECT_LT(*b.back().sigma_m, *b[1].sigma_m);
   // An estimate claiming no better than 50 % is none.

@@ -77,13 +77,34 @@ TEST(FocusOfExpansion, NoisyFlowWithOutliersStaysWithinItsSigma) {
   EXPECT_GE(within, 47);
 }
 
+TEST(FocusOfExpansion, OneHugeOrBrokenVectorCannotFlipTheDirection) {
+  FocusOfExpansion foe;
+  const Eigen::Vector3d V = 15 * Eigen::Vector3d(0.1, -0.3, 1).normalized();
+  DerotatedFlow flow = flow_towards(V, 0, 0, 1);
+  flow.vectors[0].flow *= -1e6;  // along v, a million times the others
+  flow.vectors[1].flow = Eigen::Vector3d::Constant(std::nan(""));
+  const TravelDirection t = foe.estimate(flow);
+  ASSERT_TRUE(t.valid);
+  EXPECT_LT(angle_deg(t.direction_cam, V), 1e-6);
+}
+
 TEST(FocusOfExpansion, TooFewVectorsOrNoFlowIsNoDirection) {
   FocusOfExpansion foe;
   EXPECT_FALSE(foe.estimate(flow_towards(Eigen::Vector3d(0, 0, 15), 0, 0, 1, 5)).valid);
   DerotatedFlow still = flow_towards(Eigen::Vector3d(0, 0, 15), 0, 0, 1);
   for (DerotatedVector& v : still.vectors) v.flow.setZero();
   EXPECT_FALSE(foe.estimate(still).valid);
+  // Flow without translation (pure noise) meets no direction, however many vectors.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0, 1);
+  DerotatedFlow noise = flow_towards(Eigen::Vector3d(0, 0, 15), 0, 0, 1, 2000);
+  for (DerotatedVector& v : noise.vectors) {
+    v.flow = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    v.flow -= v.flow.dot(v.direction) * v.direction;
+  }
+  EXPECT_FALSE(foe.estimate(noise).valid);
   EXPECT_THROW(FocusOfExpansion({.min_vectors = 2}), ConfigError);
+  EXPECT_THROW(FocusOfExpansion({.max_residual_deg = 0}), ConfigError);
   EXPECT_THROW(FocusOfExpansion({.iterations = 0}), ConfigError);
 }
 

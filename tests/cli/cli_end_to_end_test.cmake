@@ -149,6 +149,7 @@ expect_bad(simulate_step "--step-px must be in" simulate --out ${B}/sim --step-p
 expect_bad(simulate_keyframe "--keyframe-px must be in" simulate --out ${B}/sim --step-px 0.5 --keyframe-px 0.25)
 expect_bad(simulate_start "s. is past the scenario.s end" simulate --out ${B}/sim --scenario mission --start 100)
 expect_bad(simulate_wind "--wind-n must be in" simulate --out ${B}/sim --wind-n 80)
+expect_bad(simulate_lens "this radial distortion folds back inside the image" simulate --out ${B}/sim --width 160 --height 120 --distortion-k1 -0.6)
 expect_bad(run_threads "--threads must be in \\[0, 64\\], got 1000" run --flight ${F} --threads 1000)
 expect_bad(bench_threads "--threads must be in" bench --flight ${DATA}/flight-tiny --threads 0 --rates 1 --windows 20)
 # An output that cannot be written is found before the run, not after it has written the trace.

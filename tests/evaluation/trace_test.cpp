@@ -24,7 +24,8 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
               SkipReason::none,
               0.61728394,
               0.25,
-              AltitudeState::fresh};
+              AltitudeState::fresh,
+              VelocitySource::ground_velocity};
   trace[1] = {21000,
               19,
               0,
@@ -56,10 +57,10 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
   write_trace_csv(dir / "t.csv", trace, true);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
             "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip,"
-            "altitude_raw_sigma_m,altitude_sigma_m,state\n"
-            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,,0.6173,0.25,fresh\n"
-            "21000,19,0,0,0,,12.5,0.5,18.5,,no events,,0.5,held\n"
-            "40000,18,42,7,0,,,1,17,11,no vectors,,,none\n");
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n"
+            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,,0.6173,0.25,fresh,ground-velocity\n"
+            "21000,19,0,0,0,,12.5,0.5,18.5,,no events,,0.5,held,\n"
+            "40000,18,42,7,0,,,1,17,11,no vectors,,,none,\n");
   const auto back = read_trace_csv(dir / "t.csv");
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back[0].t_us, 1000);
@@ -74,6 +75,8 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
   EXPECT_EQ(back[0].state, AltitudeState::fresh);
   EXPECT_EQ(back[1].state, AltitudeState::held);
   EXPECT_EQ(back[2].state, AltitudeState::none);
+  EXPECT_EQ(back[0].velocity_source, VelocitySource::ground_velocity);
+  EXPECT_EQ(back[1].velocity_source, VelocitySource::none);
 }
 
 TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
@@ -81,8 +84,8 @@ TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
   write_trace_csv(dir / "t.csv", std::vector<TraceRow>{TraceRow{}}, false);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
             "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip,"
-            "altitude_raw_sigma_m,altitude_sigma_m,state\n"
-            "0,0,0,0,0,,,0,0,,,,none\n");
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n"
+            "0,0,0,0,0,,,0,0,,,,none,\n");
 }
 
 TEST(Trace, TheSkipNamesAreOneTable) {
@@ -112,6 +115,8 @@ TEST(Trace, BadFilesNameTheLine) {
   expect_error("t_us,window_ms,events,altitude_m\n2000,20,5,1\n1000,20,5,1\n", "bad.csv:3: timestamp 1000 goes back");
   expect_error("t_us,window_ms,events,altitude_m,state\n1000,20,5,12.5,fresh\n2000,20,5,12.5,stale\n",
                "bad.csv:3: column 'state': unknown altitude state 'stale'");
+  expect_error("t_us,window_ms,events,altitude_m,velocity_source\n1000,20,5,12.5,gps\n",
+               "bad.csv:2: column 'velocity_source': unknown velocity source 'gps'");
   // A UTF-8 byte-order mark before the header is fine.
   EXPECT_EQ(read_trace_csv(dir.write("bom.csv", "\xEF\xBB\xBFt_us,window_ms,events,altitude_m\n1,2,3,4\n")).size(), 1u);
 }

@@ -77,6 +77,21 @@ TEST(SampleCsv, RoundTripsExactly) {
   EXPECT_FALSE(tel_out[0].groundspeed.has_value());
   EXPECT_FALSE(tel_out[1].yaw.has_value());
   EXPECT_EQ(tel_out[1].groundspeed, 14.5);
+  EXPECT_FALSE(tel_out[1].vn.has_value());
+
+  TelemetrySample moving{7, 15, 0.1, 0.05, -3.0, 15.5};
+  moving.vn = 14.25;
+  moving.ve = -4.5;
+  moving.vd = 0.125;
+  write_telemetry_csv(dir / "vel.csv", std::vector<TelemetrySample>{moving});
+  EXPECT_EQ(test::read_text(dir / "vel.csv"),
+            "t,airspeed,roll,pitch,yaw,groundspeed,vn,ve,vd\n7,15,0.1,0.05,-3,15.5,14.25,-4.5,0.125\n");
+  const auto vel_out = read_telemetry_csv(dir / "vel.csv");
+  ASSERT_EQ(vel_out.size(), 1u);
+  EXPECT_EQ(vel_out[0].vn, 14.25);
+  EXPECT_EQ(vel_out[0].ve, -4.5);
+  EXPECT_EQ(vel_out[0].vd, 0.125);
+  EXPECT_TRUE(vel_out[0].has_ground_velocity());
 
   const std::vector<GroundTruthSample> gt_in = {{0, 20.125, "cruise"}, {100000, 0.5, "landing"}};
   write_ground_truth_csv(dir / "rtk.csv", gt_in);

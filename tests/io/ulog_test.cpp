@@ -176,6 +176,10 @@ TEST(Ulog, MapsTheLogToTelemetryImuAndTruth) {
   EXPECT_NEAR(std::abs(*first.yaw), M_PI - 2 * 0.0134, 0.01);
   EXPECT_LT(std::abs(first.roll), 0.1);
   EXPECT_TRUE(first.groundspeed.has_value());
+  // The ground velocity from vehicle_local_position's vx, vy, vz, whose horizontal part is the
+  // ground speed.
+  ASSERT_TRUE(first.has_ground_velocity());
+  EXPECT_NEAR(std::hypot(*first.vn, *first.ve), *first.groundspeed, 1e-9);
   for (const auto& s : flight.logs.telemetry) ASSERT_LE(s.airspeed, 21.3633);
 
   UlogMapping gyro_only;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -63,6 +64,7 @@ TEST(SensorSync, FlightStateIsInterpolatedButNeverAcrossALongGap) {
   EXPECT_DOUBLE_EQ(mid.value.roll, 0.15);
   EXPECT_DOUBLE_EQ(mid.value.pitch, -0.1);
   EXPECT_DOUBLE_EQ(*mid.value.groundspeed, 12.5);
+  EXPECT_FALSE(mid.value.yaw.has_value());
   // 25'000 lay in a gap of exactly the longest bridged; 150'000 lies in one a microsecond longer.
   EXPECT_TRUE(sync.flight_state(100'000).ready());
   EXPECT_EQ(sync.flight_state(150'000).status, SensorStatus::gap);
@@ -70,6 +72,27 @@ TEST(SensorSync, FlightStateIsInterpolatedButNeverAcrossALongGap) {
   EXPECT_EQ(sync.flight_state(-1).status, SensorStatus::gap);
   EXPECT_EQ(sync.flight_state(200'002).status, SensorStatus::wait);
   EXPECT_EQ(sync.flight_state(200'001).value.airspeed, 30);
+}
+
+TEST(SensorSync, YawAndTheGroundVelocityAreInterpolatedTheShortWayRound) {
+  SensorSync sync({}, {});
+  TelemetrySample a{0, 15, 0, 0, 179 * std::numbers::pi / 180, 15},
+      b{20'000, 15, 0, 0, -179 * std::numbers::pi / 180, 15};
+  a.vn = -15;
+  a.ve = 0.5;
+  a.vd = 1;
+  b.vn = -15;
+  b.ve = -0.5;
+  b.vd = 2;
+  sync.push_telemetry(std::vector<TelemetrySample>{a, b});
+  const auto mid = sync.flight_state(10'000);
+  ASSERT_TRUE(mid.ready());
+  ASSERT_TRUE(mid.value.has_ground_velocity());
+  EXPECT_NEAR(std::abs(*mid.value.yaw), std::numbers::pi, 1e-12);  // through 180, not through 0
+  EXPECT_NEAR(*mid.value.ve, 0, 1e-12);
+  EXPECT_NEAR(*mid.value.vd, 1.5, 1e-12);
+  const auto quarter = sync.flight_state(5'000);
+  EXPECT_NEAR(*quarter.value.yaw, 179.5 * std::numbers::pi / 180, 1e-12);
 }
 
 TEST(SensorSync, TimeMustNotGoBackAcrossPushes) {

@@ -118,7 +118,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"start", "5"},
                                                       {"distortion_k1", "-0.1"},
                                                       {"wind_n", "3"},
-                                                      {"wind_e", "-2"}};
+                                                      {"wind_e", "-2"},
+                                                      {"aoa_deg", "5"}};
   const std::string message = error_of("flights: {no_such_key: 1}\n");
   const auto from = message.find("(known: ") + 8;
   std::string known = message.substr(from, message.find(')', from) - from);
@@ -195,6 +196,11 @@ TEST(StudySpec, ASuiteIsAListOfGridsEachNamedByItsGroup) {
                                  "  - {group: banked, scenario: mission, start: 50, duration: 3, lux: 50}\n");
   EXPECT_EQ(spec.flight_keys, (std::vector<std::string>{"group", "scenario", "duration", "seed", "start", "lux"}));
   EXPECT_EQ(spec.swept_keys, (std::vector<std::string>{"group"}));
+  EXPECT_TRUE(spec.suite);
+  // A list inside a group splits its rows of the summary.
+  EXPECT_EQ(spec_of(dir, "flights:\n  - {group: a, lux: [50, 100], seed: [1, 2]}\n").swept_keys,
+            (std::vector<std::string>{"group", "lux"}));
+  EXPECT_EQ(spec_of(dir, "flights:\n  - {group: [a], seed: 1}\n  - {group: [b], seed: 2}\n").flights.size(), 2u);
   ASSERT_EQ(spec.flights.size(), 3u);
   using Params = std::vector<std::pair<std::string, std::string>>;
   EXPECT_EQ(

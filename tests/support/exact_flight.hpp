@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -22,8 +23,10 @@ namespace evalt::test {
 
 struct ExactFlight {
   // Scene
-  double altitude_m = 20;                 // camera height above the ground at the mid-time
-  double airspeed = 15;                   // m/s along body x at the mid-time
+  double altitude_m = 20;  // camera height above the ground at the mid-time
+  double airspeed = 15;    // m/s along body x at the mid-time
+  // The camera's velocity in the body frame when not along the nose (a crab, an angle of attack).
+  std::optional<Eigen::Vector3d> velocity_body;
   double roll = 0, pitch = 0, yaw = 0.3;  // body attitude at the mid-time, rad
   double tilt_rad = 45 * std::numbers::pi / 180;
   Eigen::Vector3d w_cam = Eigen::Vector3d::Zero();  // camera angular rate, camera frame, rad/s
@@ -63,7 +66,8 @@ inline std::pair<Eigen::Matrix3d, Eigen::Vector3d> pose(const ExactFlight& f, st
       C_mid *
       Eigen::AngleAxisd(f.w_cam.norm() * tau, f.w_cam.norm() > 0 ? f.w_cam.normalized() : Eigen::Vector3d::UnitX())
           .toRotationMatrix();
-  const Eigen::Vector3d v_world = body_to_world(f.roll, f.pitch, f.yaw) * Eigen::Vector3d(f.airspeed, 0, 0);
+  const Eigen::Vector3d v_world =
+      body_to_world(f.roll, f.pitch, f.yaw) * f.velocity_body.value_or(Eigen::Vector3d(f.airspeed, 0, 0));
   const Eigen::Vector3d position = Eigen::Vector3d(0, 0, -f.altitude_m) + v_world * tau;
   return {C, position};
 }

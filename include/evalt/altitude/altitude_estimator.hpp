@@ -53,7 +53,7 @@ struct AltitudeEstimatorConfig {
   double speed_sigma_mps = 0.5;
   /// The smallest relative standard deviation an estimate claims, 0..1: errors that every
   /// feature shares (the derotation's, the attitude's) do not shrink with their number.
-  double min_relative_sigma = 0.03;
+  double min_relative_sigma = 0.015;
 };
 
 /// The flight state at the middle of the slice pair's interval.
@@ -61,6 +61,13 @@ struct FlightState {
   double airspeed = 0;  ///< m/s, along body x (a ground speed may be passed instead)
   double roll = 0;      ///< rad, right wing down positive
   double pitch = 0;     ///< rad, nose up positive
+  /// The camera's velocity over the ground in the body frame (FRD), m/s, when known (the
+  /// ground velocity rotated by the attitude, or a speed along the flow's direction of
+  /// travel): it replaces the airspeed along the nose and the angle of attack.
+  std::optional<Eigen::Vector3d> velocity_body = std::nullopt;
+  /// The relative standard deviation of that velocity (its speed and its direction, in
+  /// radians, in quadrature); with `velocity_body` it replaces the speed's sigma.
+  double velocity_relative_sigma = 0;
 };
 
 /// One slice's altitude evidence.
@@ -70,16 +77,18 @@ struct AltitudeEstimate {
   /// (1.4826 MAD of ln h_i, times 1.2533 / sqrt(n), a median's standard error), the speed's
   /// and the floor `min_relative_sigma`, in quadrature, as a fraction of the altitude.
   double sigma_m = 0;
+  /// The velocity's part of it, relative: an error every feature and consecutive slices share.
+  double velocity_relative_sigma = 0;
   int features_used = 0;    ///< features that passed the geometric checks
   double mean_flow_px = 0;  ///< mean derotated displacement, pixels (adaptive slicer input)
   bool valid() const noexcept { return altitude_m.has_value(); }
 };
 
 /// Per feature i: depth D_i = |V_perp,i| / |p_i| (V_perp,i = V - (V.d_i) d_i, V the camera-frame
-/// velocity from the airspeed), and altitude h_i = D_i cos(phi_i), phi_i the angle between d_i
-/// (rotated to the world by tilt, roll, pitch) and the downward vertical; then aggregation.
-/// Unobservable cases (too few features, zero airspeed, no flow) return an estimate without
-/// altitude, never an exception.
+/// velocity: `velocity_body` when given, else the airspeed along the nose and the angle of attack), and altitude h_i =
+/// D_i cos(phi_i), phi_i the angle between d_i (rotated to the world by tilt, roll, pitch) and the downward vertical;
+/// then aggregation. Unobservable cases (too few features, zero airspeed, no flow) return an estimate without altitude,
+/// never an exception.
 class AltitudeEstimator final {
 public:
   using Config = AltitudeEstimatorConfig;

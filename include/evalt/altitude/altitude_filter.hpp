@@ -58,10 +58,10 @@ struct AltitudeFilterConfig {
   /// rate is at most the airspeed times its sine. A fixed-wing approaches at 3-6 degrees and
   /// climbs at about 10; 15 leaves room for gusts.
   double max_flight_path_deg = 15;
-  /// robust: the part of every estimate's relative error that consecutive slices share (the
-  /// speed's error, a derotation or attitude bias, the ground's slope), 0..1. Averaging slices
-  /// does not shrink it, so the output's sigma never falls below it.
-  double shared_relative_sigma = 0.03;
+  /// robust: the part of every estimate's relative error that consecutive slices share besides
+  /// its velocity's (a derotation or attitude bias, the ground's slope), 0..1. Averaging slices
+  /// does not shrink it, so the output's sigma never falls below it and the velocity's.
+  double shared_relative_sigma = 0.015;
 };
 
 /// One filtered output.
@@ -88,8 +88,11 @@ public:
   /// raw altitude, if any (outside 1 mm .. 1000 km: none), with its standard deviation
   /// `raw_sigma_m` (robust; <= 0 or not finite: relative_noise of it; over half of it: no
   /// evidence, as none) and the speed the estimate used, `speed_mps` (robust: bounds the
-  /// vertical rate; <= 0: unbounded).
-  FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0);
+  /// vertical rate; <= 0: unbounded), and the relative sigma of that velocity,
+  /// `velocity_relative_sigma` (robust: shared by consecutive slices, so part of the output's
+  /// sigma floor; the latest estimate's counts).
+  FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0,
+                          double velocity_relative_sigma = 0);
   void reset() noexcept;
 
 private:
@@ -97,10 +100,12 @@ private:
     std::int64_t t_us;
     double z, variance;  // ln h and its variance
   };
-  FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps);
+  FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
+                                 double velocity_relative_sigma);
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double max_climb_mps(double speed_mps) const;
-  // The constant-velocity Kalman filter on (h_, rate_) that kalman and robust (in ln h) share.
+  // The constant-velocity Kalman filter on (h_, rate_) that kalman and robust share (robust
+  // linearises its log-altitude measurement around h_).
   void predict(std::int64_t t_us, double acceleration_variance);
   void correct(double innovation, double variance);
 
@@ -109,8 +114,9 @@ private:
   std::int64_t last_t_ = 0, last_accepted_t_ = 0;
   static constexpr double min_altitude_m = 0.01;
   double h_ = 0, rate_ = 0;             // state: h, dh/dt
-  double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman, robust covariance
+  double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman, robust covariance (of h_, rate_)
   int rejections_ = 0;
+  double velocity_sigma_ = 0;  // robust: the latest estimate's velocity, relative
   std::vector<Candidate> candidates_;
 };
 

@@ -20,14 +20,19 @@ struct FocusOfExpansionConfig {
   int min_vectors = 8;
   /// Reweighting rounds of the robust fit (Tukey's biweight on the plane residuals), 1..50.
   int iterations = 8;
+  /// The kept planes must meet the direction within this root-mean-square angle, degrees
+  /// (0..90): the standard error alone shrinks with the number of vectors even when no
+  /// single direction fits them.
+  double max_residual_deg = 3;
 };
 
 /// One slice's direction of travel.
 struct TravelDirection {
   /// Unit vector in the camera frame, the way the camera moves (towards the focus of expansion).
   Eigen::Vector3d direction_cam = Eigen::Vector3d::UnitZ();
-  /// Its standard deviation, degrees: the larger of the two across the direction, from the
-  /// spread of the residuals and how well the features' planes pin the direction down.
+  /// Its standard error, degrees: the larger of the two across the direction, from the spread
+  /// of the residuals and how well the features' planes pin the direction down. Errors the
+  /// vectors share (a derotation bias) are not in it.
   double sigma_deg = 180;
   int vectors_used = 0;  ///< vectors that kept weight in the fit
   bool valid = false;
@@ -49,7 +54,7 @@ public:
 
 private:
   Config config_;
-  std::vector<Eigen::Vector3d> normals_;
+  std::vector<Eigen::Vector3d> normals_, flows_;
   std::vector<double> weights_, residuals_, scratch_;
 };
 

@@ -28,6 +28,11 @@ struct TelemetrySample {
   double pitch = 0;                                  ///< rad, nose up positive
   std::optional<double> yaw = std::nullopt;          ///< rad, clockwise from north seen from above
   std::optional<double> groundspeed = std::nullopt;  ///< m/s
+  /// Ground velocity, m/s, north-east-down (PX4's vehicle_local_position vx, vy, vz): with
+  /// `yaw` it gives the camera's velocity without the thesis' assumption that the aircraft
+  /// flies along its nose through still air.
+  std::optional<double> vn = std::nullopt, ve = std::nullopt, vd = std::nullopt;
+  bool has_ground_velocity() const noexcept { return yaw && vn && ve && vd; }
 };
 
 /// One ground-truth (RTK GPS) sample.

@@ -3,7 +3,8 @@
 /// The altitude trace: one row per slice, as `evalt run --out` writes it and `evalt eval`
 /// reads it back. Columns, in this order (the file contract's first nine, then ours):
 /// `t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms`,
-/// `gt_m` (when there is ground truth), `skip` (why a slice has no estimate). Altitudes keep
+/// `gt_m` (when there is ground truth), `skip` (why a slice has no estimate),
+/// `altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source`. Altitudes keep
 /// nine significant digits, so that `eval` on a trace reproduces `run`'s figures.
 
 #include <cstdint>
@@ -30,6 +31,7 @@ struct TraceRow {
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;
   /// Of the output; a trace without the column reads as fresh where it has an altitude.
   AltitudeState state = AltitudeState::none;
+  VelocitySource velocity_source = VelocitySource::none;  ///< where the estimate's velocity came from
 
   static TraceRow from(const SliceResult& r);
 };

@@ -42,4 +42,15 @@ inline Eigen::Matrix3d R_world_body(double roll_rad, double pitch_rad) {
   return Ry * Rx;
 }
 
+/// Body to world with the heading too: R_z(yaw) R_y(pitch) R_x(roll), yaw clockwise from north
+/// seen from above (the aerospace ZYX sequence).
+inline Eigen::Matrix3d R_world_body(double roll_rad, double pitch_rad, double yaw_rad) {
+  const double sy = std::sin(yaw_rad), cy = std::cos(yaw_rad);
+  Eigen::Matrix3d Rz;
+  Rz << cy, -sy, 0,  //
+      sy, cy, 0,     //
+      0, 0, 1;
+  return Rz * R_world_body(roll_rad, pitch_rad);
+}
+
 }  // namespace evalt

@@ -14,6 +14,8 @@
 #include "evalt/accumulation/edge_accumulator.hpp"
 #include "evalt/altitude/altitude_estimator.hpp"
 #include "evalt/altitude/altitude_filter.hpp"
+#include "evalt/altitude/focus_of_expansion.hpp"
+#include "evalt/core/velocity_source.hpp"
 #include "evalt/flow/sparse_flow.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/geometry/derotation.hpp"
@@ -43,6 +45,21 @@ struct PipelineThreads {
 
 /// The whole method's parameters; the defaults are the thesis' values except where a
 /// measurement said otherwise (each such field says why).
+/// Changes whenever a default of the pipeline changes what it makes of the same input: results
+/// cached by config overrides (a study's cells) are stale across versions. 2: the robust
+/// output filter and the velocity from the ground and the flow.
+inline constexpr int pipeline_version = 2;
+
+/// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
+struct VelocityConfig {
+  VelocitySourceChoice source = VelocitySourceChoice::automatic;
+  /// The telemetry's ground velocity noise per axis, m/s (a GPS receiver's: 0.05-0.2).
+  double ground_velocity_sigma_mps = 0.2;
+  /// A direction of travel from the flow is used only when its sigma is at most this, degrees.
+  double max_direction_sigma_deg = 1;
+  FocusOfExpansionConfig direction = {};
+};
+
 struct PipelineConfig {
   /// Slicing. `slicer.window_us` is the fixed window when adaptive slicing is off.
   SlicerConfig slicer = {};
@@ -63,8 +80,9 @@ struct PipelineConfig {
   /// filter), and a plain Kalman filter trusts a bad first slice or a run of sparse ones.
   AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::robust};
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< rad/s, IMU frame
-  /// Use telemetry ground speed instead of airspeed when the log has it.
+  /// Use telemetry ground speed instead of airspeed when the log has it (along the nose).
   bool use_groundspeed = false;
+  VelocityConfig velocity = {};
   /// Waiting for and looking up the IMU and telemetry.
   SensorSyncConfig sensors = {};
   PipelineThreads threads = {};

@@ -59,12 +59,16 @@ public:
   const PipelineConfig& config() const noexcept { return config_; }
 
 private:
+  /// The velocity for this slice's estimate, from the configured source, and what it used.
+  VelocitySource choose_velocity(const TelemetrySample& state, FlightState& flight);
+
   PipelineConfig config_;
   PIAdaptiveSlicer adaptive_;
   SparseFlow flow_;
   std::unique_ptr<Derotator> derotator_;
   AltitudeEstimator estimator_;
   AltitudeFilter filter_;
+  FocusOfExpansion direction_;
   bool processed_any_ = false;
   FlowField flow_field_;
   std::vector<std::uint32_t> kept_;

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "evalt/core/altitude_state.hpp"
+#include "evalt/core/velocity_source.hpp"
 
 namespace evalt {
 
@@ -43,8 +44,9 @@ struct SliceResult {
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
   AltitudeState state = AltitudeState::none;
   bool held() const noexcept { return state == AltitudeState::held; }
-  double mean_flow_px = 0;                    ///< mean derotated displacement
-  SkipReason skip_reason = SkipReason::none;  ///< why there is no raw altitude, or it was rejected
+  double mean_flow_px = 0;                                ///< mean derotated displacement
+  SkipReason skip_reason = SkipReason::none;              ///< why there is no raw altitude, or it was rejected
+  VelocitySource velocity_source = VelocitySource::none;  ///< the velocity the estimate used
   /// Time spent on this slice: accumulation plus everything after it. With accumulation
   /// beside flow the two parts run on different threads, overlapping other slices.
   double process_ms = 0;

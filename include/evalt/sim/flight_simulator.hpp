@@ -43,6 +43,9 @@ struct FlightSimulatorConfig {
   double texture_metres_per_pixel = 0.05;
   int buildings = 0;  ///< box buildings beside the flight path
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
+  /// The airframe's angle of attack, degrees: its nose points this far above its path through
+  /// the air (a real one cruises at 2-5).
+  double angle_of_attack_deg = 3.0;
   double max_step_px = 0.5;  ///< image motion allowed between two images the event camera sees
   /// Image motion allowed between two rendered images: 0 (the default) or max_step_px .. 64
   /// max_step_px; renders are a whole number of image steps apart, at most this. The images
@@ -59,12 +62,13 @@ struct FlightSimulatorConfig {
   double imu_rate_hz = 800, gyro_noise = 0.003, accel_noise = 0.05;  ///< rad/s, m/s^2 per sample
   double gyro_bias_sigma = 0.002;  ///< a constant bias per axis drawn with this spread, rad/s
   double telemetry_rate_hz = 50, airspeed_noise = 0.3, attitude_noise_deg = 0.2;
+  double gps_velocity_noise = 0.1;  ///< m/s per axis of the telemetry's vn, ve, vd
   double truth_rate_hz = 10, truth_noise = 0.02;
 };
 
 /// Changes whenever the events made for a given config change: results cached by a config
 /// (a study's cells) are stale across versions.
-inline constexpr int simulator_version = 2;
+inline constexpr int simulator_version = 3;  // 3: the telemetry has the ground velocity
 
 /// What a run produced so far.
 struct SimulationSummary {

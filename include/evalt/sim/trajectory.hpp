@@ -20,6 +20,9 @@ enum class Scenario {
   rotation,  ///< camera fixed at 3 m, yawing +-60 degrees, peak 150 deg/s (the thesis' servo test)
 };
 
+/// The scenario's own length, s.
+double scenario_length_s(Scenario s) noexcept;
+
 /// Parses a scenario name; throws `ConfigError` otherwise.
 Scenario parse_scenario(std::string_view name);
 std::string_view to_string(Scenario s) noexcept;

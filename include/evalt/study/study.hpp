@@ -28,6 +28,7 @@
 ///       distortion_k1: 0         # the lens' radial distortion (barrel: negative)
 ///       wind_n: 0                # steady wind, m/s towards north and east: the ground
 ///       wind_e: 0                #   velocity differs from the airspeed along the nose
+///       aoa_deg: 3               # the airframe's angle of attack
 ///       step_px: 0.5             # image motion between the images the event camera sees
 ///       keyframe_px: 0.5         # between rendered images, step_px .. 64 step_px; the others
 ///                                #   interpolated (0.25 and 1: twice as fast)
@@ -97,6 +98,7 @@ struct StudySpec {
   double min_gt_m = 1.0;
   std::vector<std::string> flight_keys;  ///< the keys the spec gives, in its order
   std::vector<std::string> swept_keys;   ///< of those, the ones given as lists of two or more
+  bool suite = false;                    ///< `flights` was a list of groups (`group` is swept first)
   std::vector<StudyFlight> flights;      ///< the grid, the first key varying slowest
   std::vector<StudyVariant> variants;
 };
