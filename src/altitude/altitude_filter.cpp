@@ -69,8 +69,7 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
   if (started_) t_us = std::max(t_us, last_t_);
   if (!(speed_mps > 0 && speed_mps < 1e4)) speed_mps = 0;
   // Held too long: no altitude until the filter starts again.
-  const auto hold_us = static_cast<std::int64_t>(config_.max_hold_ms * 1e3);
-  if (started_ && t_us - last_accepted_t_ > hold_us) started_ = false;
+  if (started_ && t_us - last_accepted_t_ > hold_us()) started_ = false;
   if (config_.mode == AltitudeFilterMode::robust)
     return update_robust(t_us, raw, raw_sigma_m, speed_mps, velocity_relative_sigma);
   FilteredAltitude out;
@@ -138,6 +137,14 @@ void AltitudeFilter::correct(double innovation, double variance) {
   p11_ -= k1 * p01;
 }
 
+std::int64_t AltitudeFilter::hold_us() const noexcept { return static_cast<std::int64_t>(config_.max_hold_ms * 1e3); }
+
+void AltitudeFilter::stay_above_ground() noexcept {
+  if (h_ >= min_altitude_m) return;
+  h_ = min_altitude_m;
+  rate_ = std::max(rate_, 0.0);  // on the floor: not still descending
+}
+
 double AltitudeFilter::max_climb_mps(double speed_mps) const {
   return speed_mps * std::sin(config_.max_flight_path_deg * std::numbers::pi / 180);
 }
@@ -186,11 +193,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   bool accepted = false;
   if (started_) {
     predict(t_us, config_.acceleration_noise * config_.acceleration_noise);
-    // A prediction through the ground (a long hold in a descent) is not an altitude.
-    if (h_ < min_altitude_m) {
-      h_ = min_altitude_m;
-      rate_ = std::max(rate_, 0.0);
-    }
+    stay_above_ground();  // a prediction through the ground (a long hold in a descent)
     if (raw) {
       // The estimate is ln h with a constant variance: linearised, an altitude h_ e^(z - ln h_)
       // with variance (h_ sigma)^2, the innovation taken in ln h.
@@ -204,18 +207,14 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
         // Huber: full weight within huber_sigma, then a variance growing with the innovation.
         const double weighted =
             normalised > config_.huber_sigma ? variance * normalised / config_.huber_sigma : variance;
-        // Linearised in metres, but applied as a factor: a large downward correction (a
-        // prediction far less certain than the estimate) would otherwise cross zero.
-        // The innovation in metres that moves h_ by that factor moves the rate consistently.
-        const double h_before = h_, r = weighted * h_ * h_;
+        // Linearised in metres, but applied as a factor (h_ e^(k0 innovation)): a large
+        // downward correction (a prediction far less certain than the estimate) would
+        // otherwise cross zero. The innovation in metres that moves h_ by that factor moves
+        // the rate consistently.
+        const double r = weighted * h_ * h_;
         const double k0 = p00_ / (p00_ + r);
-        const double metres = k0 > 1e-12 ? h_before * std::expm1(k0 * innovation) / k0 : innovation * h_before;
-        correct(metres, r);
-        h_ = h_before * std::exp(k0 * innovation);  // the same, without the rounding
-        if (h_ < min_altitude_m) {
-          h_ = min_altitude_m;
-          rate_ = std::max(rate_, 0.0);  // on the floor: not still descending
-        }
+        correct(k0 > 1e-12 ? h_ * std::expm1(k0 * innovation) / k0 : innovation * h_, r);
+        stay_above_ground();
         // Rejections decay rather than reset: a wrong track that a few estimates still agree
         // with must not outlast the many that do not.
         rejections_ = std::max(0, rejections_ - 1);
@@ -233,8 +232,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   if (raw && !accepted) {
     // Only estimates from within the hold count toward a start: a rejected run, or the
     // estimates before the first start.
-    const auto hold_us = static_cast<std::int64_t>(config_.max_hold_ms * 1e3);
-    std::erase_if(candidates_, [&](const Candidate& c) { return t_us - c.t_us > hold_us; });
+    std::erase_if(candidates_, [&](const Candidate& c) { return t_us - c.t_us > hold_us(); });
     if (!started_) {
       accepted = start_from_agreement(t_us, z, variance, speed_mps);
       if (accepted) out.rejected = false;  // the estimate that ended a rejected run starts it again

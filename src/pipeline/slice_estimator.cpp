@@ -16,7 +16,8 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       derotator_(make_derotator(config_.derotation, camera)),
       estimator_(config_.altitude),
       filter_(config_.filter),
-      direction_(config_.velocity.direction) {}
+      direction_(config_.velocity.direction),
+      R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)) {}
 
 VelocitySource SliceEstimator::choose_velocity(const TelemetrySample& state, FlightState& flight) {
   const VelocitySourceChoice choice = config_.velocity.source;
@@ -35,7 +36,7 @@ VelocitySource SliceEstimator::choose_velocity(const TelemetrySample& state, Fli
   if (any || choice == VelocitySourceChoice::flow_direction) {
     const TravelDirection t = direction_.estimate(derotated_);
     if (t.valid && t.sigma_deg <= config_.velocity.max_direction_sigma_deg) {
-      const Eigen::Vector3d dir_body = R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180) * t.direction_cam;
+      const Eigen::Vector3d dir_body = R_body_cam_ * t.direction_cam;
       double magnitude = state.airspeed, speed_sigma = config_.altitude.speed_sigma_mps;
       VelocitySource source = VelocitySource::flow_airspeed;
       if (state.groundspeed) {

@@ -391,6 +391,9 @@ std::string percent(double x) {
   return out;
 }
 
+/// A percentage for the summary, "-" where there is none.
+std::string percent_or_dash(double x) { return std::isnan(x) ? std::string("-") : percent(x); }
+
 /// One flight run by one variant, as the summary sees it.
 struct StudyRow {
   std::size_t variant;
@@ -408,7 +411,6 @@ std::string suite_summary(const StudySpec& spec, const std::vector<StudyRow>& ro
       "at most twice the printed sigma.\n\n| variant | flights | estimated | MRE median | MRE worst | worst "
       "flight | raw MRE median | raw MRE worst | worse than raw | coverage lowest | within 2 sigma |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const auto cell = [](double x) { return std::isnan(x) ? std::string("-") : percent(x); };
   const auto median = [](std::vector<double> v) {
     if (v.empty()) return std::nan("");
     std::sort(v.begin(), v.end());
@@ -444,11 +446,12 @@ std::string suite_summary(const StudySpec& spec, const std::vector<StudyRow>& ro
       for (const double w : within) within_mean += w / static_cast<double>(within.size());
     }
     md += "| " + spec.variants[vi].name + " | " + std::to_string(flights) + " | " + std::to_string(mre.size()) + " | " +
-          cell(median(mre)) + " | " + cell(mre.empty() ? std::nan("") : worst) + " | " + worst_flight + " | " +
-          cell(median(raw)) + " | " + cell(raw.empty() ? std::nan("") : *std::max_element(raw.begin(), raw.end())) +
-          " | " + std::to_string(worse) + " | " +
-          cell(coverage.empty() ? std::nan("") : *std::min_element(coverage.begin(), coverage.end())) + " | " +
-          cell(within_mean) + " |\n";
+          percent_or_dash(median(mre)) + " | " + percent_or_dash(mre.empty() ? std::nan("") : worst) + " | " +
+          worst_flight + " | " + percent_or_dash(median(raw)) + " | " +
+          percent_or_dash(raw.empty() ? std::nan("") : *std::max_element(raw.begin(), raw.end())) + " | " +
+          std::to_string(worse) + " | " +
+          percent_or_dash(coverage.empty() ? std::nan("") : *std::min_element(coverage.begin(), coverage.end())) +
+          " | " + percent_or_dash(within_mean) + " |\n";
   }
   return md;
 }
@@ -791,13 +794,13 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
   const auto worst = [](const std::vector<double>& v) {
     return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
   };
-  const auto cell = [](double x) { return std::isnan(x) ? std::string("-") : percent(x); };
   for (const auto& key : order) {
     const Group& g = groups[key];
     md += "| " + spec.variants[key.first].name + key.second + " | " + std::to_string(g.flights) + " | " +
-          std::to_string(g.mre.size()) + " | " + cell(mean(g.mre)) + " | " +
-          (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + cell(worst(g.mre)) + " | " + cell(mean(g.mre_raw)) +
-          " | " + cell(worst(g.mre_raw)) + " | " + cell(mean(g.coverage)) + " |\n";
+          std::to_string(g.mre.size()) + " | " + percent_or_dash(mean(g.mre)) + " | " +
+          (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + percent_or_dash(worst(g.mre)) + " | " +
+          percent_or_dash(mean(g.mre_raw)) + " | " + percent_or_dash(worst(g.mre_raw)) + " | " +
+          percent_or_dash(mean(g.coverage)) + " |\n";
   }
   if (spec.suite) md += suite_summary(spec, rows);
   // A figure per swept key but the seed: MRE (filtered, and raw beside it) against its values,

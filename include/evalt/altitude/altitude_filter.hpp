@@ -104,6 +104,8 @@ private:
                                  double velocity_relative_sigma);
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double max_climb_mps(double speed_mps) const;
+  std::int64_t hold_us() const noexcept;
+  void stay_above_ground() noexcept;  // robust: h_ at least min_altitude_m, and then not descending
   // The constant-velocity Kalman filter on (h_, rate_) that kalman and robust share (robust
   // linearises its log-altitude measurement around h_).
   void predict(std::int64_t t_us, double acceleration_variance);

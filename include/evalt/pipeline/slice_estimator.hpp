@@ -69,6 +69,7 @@ private:
   AltitudeEstimator estimator_;
   AltitudeFilter filter_;
   FocusOfExpansion direction_;
+  Eigen::Matrix3d R_body_cam_;  // the camera's mounting
   bool processed_any_ = false;
   FlowField flow_field_;
   std::vector<std::uint32_t> kept_;
