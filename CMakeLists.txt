@@ -72,6 +72,8 @@ add_library(evalt
   src/io/ulog_writer.cpp
   src/io/aedat4/compression.cpp
   src/io/aedat4/stream_xml.cpp
+  src/io/aedat4/packet_decoding.cpp
+  src/io/aedat4/aedat4_stream.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp

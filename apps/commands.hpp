@@ -23,6 +23,7 @@ Command add_eval_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_study_command(CLI::App& app);
 Command add_live_command(CLI::App& app);
+Command add_frames_command(CLI::App& app);
 
 /// True when stderr is a terminal (progress lines are for people, not for logs).
 bool stderr_is_terminal();

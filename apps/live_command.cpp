@@ -1,10 +1,12 @@
-// `evalt live`: the pipeline against an autopilot over MAVLink, events replayed at their pace.
+// `evalt live`: the pipeline against an autopilot over MAVLink, the events from a camera's
+// network stream or replayed from a file at their pace.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <opencv2/core/utility.hpp>
@@ -14,6 +16,7 @@
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/live_run.hpp"
+#include "evalt/io/aedat4_stream.hpp"
 #include "evalt/io/camera_yaml.hpp"
 #include "evalt/io/event_file.hpp"
 #include "evalt/io/flight_folder.hpp"
@@ -57,10 +60,11 @@ Command add_live_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cli = app.add_subcommand(
       "live",
-      "Run live against an autopilot over MAVLink: events replayed at their pace, telemetry and IMU in, "
-      "the altitude out");
+      "Run live against an autopilot over MAVLink: events from a camera's DV network stream or replayed at "
+      "their pace, telemetry and IMU in, the altitude out");
   cli->add_option("--flight", o->flight, "flight folder: its events, camera and config (its CSVs are not used)");
-  cli->add_option("--events", o->events, "event file (AEDAT4, CSV or TXT)");
+  cli->add_option("--events", o->events,
+                  "event file (AEDAT4, CSV or TXT), or a camera's DV network stream: tcp:HOST:PORT or unix:PATH");
   cli->add_option("--camera", o->camera, "camera YAML or Kalibr camchain YAML");
   cli->add_option("--config", o->config, "pipeline config YAML");
   cli->add_option("--mavlink", o->mavlink, "the autopilot: udp:HOST:PORT (send there) or udpin:PORT (listen)")
@@ -96,7 +100,16 @@ Command add_live_command(CLI::App& app) {
               set_threads(config, o->threads);
               cv::setNumThreads(opencv_threads_for(o->threads));
             }
-            EventFileReader events(files.events);
+            const bool from_network = Aedat4NetworkSource::is_address(files.events.string());
+            if (from_network && o->speed != 1)
+              throw ConfigError("--speed is for a replayed file: a network stream plays at its own pace");
+            std::optional<Aedat4NetworkSource> stream;
+            std::optional<EventFileReader> file;
+            if (from_network) {
+              stream.emplace(files.events.string());  // connects once the autopilot answers
+            } else {
+              file.emplace(files.events);
+            }
             mavlink::UdpLink link(o->mavlink);
             // Stopping is how a live run ends: finish, write the outputs, print the summary.
             stop_on_signal(SIGINT, previous_int);
@@ -108,7 +121,8 @@ Command add_live_command(CLI::App& app) {
                                    .announce_replay_clock = o->announce_replay_clock,
                                    .sync_timeout_s = o->sync_timeout_s,
                                    .stop = &stop_requested};
-            const LiveRunSummary s = run_live(camera, events, link, config, options);
+            const LiveRunSummary s = stream ? run_live(camera, *stream, link, config, options)
+                                            : run_live(camera, *file, link, config, options);
             std::printf("live       %lld events, %lld slices, %lld estimates sent to %s (%.1f per s) over %.2f s%s\n",
                         static_cast<long long>(s.events), static_cast<long long>(s.slices),
                         static_cast<long long>(s.estimates), link.address().c_str(), s.estimates_per_s, s.wall_s,

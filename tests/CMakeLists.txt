@@ -18,7 +18,7 @@ evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/func
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
                io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/yaml_reader_test.cpp
                io/flight_folder_test.cpp io/ulog_test.cpp io/clock_alignment_test.cpp
-               io/ulog_flight_test.cpp)
+               io/ulog_flight_test.cpp io/aedat4_stream_test.cpp)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
@@ -82,11 +82,17 @@ add_subdirectory(fuzz)
 add_executable(mavlink_interop_check mavlink/interop_check.cpp)
 target_link_libraries(mavlink_interop_check PRIVATE evalt::evalt nlohmann_json::nlohmann_json)
 evalt_set_warnings(mavlink_interop_check)
+# A camera on the network for `evalt live`: an event file served as DV's network output.
+add_executable(dv_stream_server io/dv_stream_server.cpp)
+target_link_libraries(dv_stream_server PRIVATE evalt::evalt)
+target_include_directories(dv_stream_server PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(dv_stream_server evalt)
+evalt_set_warnings(dv_stream_server)
 if(EVALT_BUILD_APPS)
   find_program(EVALT_NODE NAMES node nodejs)
   add_test(NAME mavlink_node_interop
     COMMAND ${CMAKE_COMMAND} -DEVALT=$<TARGET_FILE:evalt_cli> -DCHECK=$<TARGET_FILE:mavlink_interop_check>
-            "-DRUNNER=${EVALT_RUNNER}" -DNODE=${EVALT_NODE} -DNODE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/mavlink/node
+            -DDV_SERVER=$<TARGET_FILE:dv_stream_server> "-DRUNNER=${EVALT_RUNNER}" -DNODE=${EVALT_NODE} -DNODE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/mavlink/node
             -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mavlink_node_interop
             -P ${CMAKE_CURRENT_SOURCE_DIR}/mavlink/node_interop_test.cmake)
   set_tests_properties(mavlink_node_interop PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")

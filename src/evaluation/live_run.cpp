@@ -41,11 +41,13 @@ struct Pending {
   std::int64_t last_pushed = INT64_MIN;
 };
 
-}  // namespace
-
-LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mv::UdpLink& link, const PipelineConfig& config,
-                        const LiveRunOptions& options) {
+/// `live_source` is `events` when the events arrive in real time (then they are handed on as
+/// they come), else null (then they are replayed at `options.speed`).
+LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEventSource* live_source, mv::UdpLink& link,
+                   const PipelineConfig& config, const LiveRunOptions& options) {
   if (!(options.speed > 0 && options.speed <= 100)) throw ConfigError("live: the speed must be in (0, 100]");
+  if (live_source != nullptr && options.speed != 1)
+    throw ConfigError("live: a stream that arrives in real time plays at its own pace (speed 1)");
   if (!(options.sync_timeout_s > 0 && options.sync_timeout_s <= 3600))
     throw ConfigError("live: the sync timeout must be in (0, 3600] s");
   const double speed = options.speed;
@@ -212,7 +214,31 @@ LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mv::UdpL
   EventBuffer batch;
   const std::int64_t started_ns = now_ns();
   std::int64_t last_t = 0;
-  while (!stopped() && events.read(batch)) {
+  // Events that arrive in real time go on as they come. Their clock is put on ours by the
+  // packet that arrived soonest after its last event: no event can arrive before it happened.
+  while (live_source != nullptr && !stopped()) {
+    periodic();
+    take(link.receive(datagram, 0us));
+    if (!live_source->read_for(batch, 1ms)) break;
+    if (batch.empty()) continue;
+    const std::int64_t now = now_ns();
+    if (!replaying) {
+      t0_us = batch.front().t;
+      replaying = true;
+      wall_start_ns = next_time_ns = now;
+    }
+    const double ahead_ns = (static_cast<double>(batch.back().t) - static_cast<double>(t0_us)) * 1e3;
+    if (!(ahead_ns < 1e17)) {  // three years: a broken timestamp, which would overflow our clock
+      throw InputError(live_source->name(),
+                       "event time " + std::to_string(batch.back().t) + " us is years from the stream's start");
+    }
+    wall_start_ns = std::min(wall_start_ns, now - static_cast<std::int64_t>(ahead_ns));
+    flush_sensors();
+    pipeline.push_events(batch);
+    s.events += static_cast<std::int64_t>(batch.size());
+    last_t = batch.back().t;
+  }
+  while (live_source == nullptr && !stopped() && events.read(batch)) {
     if (batch.empty()) continue;
     if (!replaying) {
       t0_us = batch.front().t;
@@ -251,6 +277,18 @@ LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mv::UdpL
   if (trace) trace->close();
   if (tlog) tlog->commit();
   return s;
+}
+
+}  // namespace
+
+LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mv::UdpLink& link, const PipelineConfig& config,
+                        const LiveRunOptions& options) {
+  return run(camera, events, nullptr, link, config, options);
+}
+
+LiveRunSummary run_live(const CameraModel& camera, RealTimeEventSource& events, mv::UdpLink& link,
+                        const PipelineConfig& config, const LiveRunOptions& options) {
+  return run(camera, events, &events, link, config, options);
 }
 
 }  // namespace evalt

@@ -149,9 +149,30 @@ expect_bad(simulate_step "--step-px must be in" simulate --out ${B}/sim --step-p
 expect_bad(simulate_keyframe "--keyframe-px must be in" simulate --out ${B}/sim --step-px 0.5 --keyframe-px 0.25)
 expect_bad(simulate_start "s. is past the scenario.s end" simulate --out ${B}/sim --scenario mission --start 100)
 expect_bad(simulate_wind "--wind-n must be in" simulate --out ${B}/sim --wind-n 80)
+expect_bad(simulate_gust "--gust must be in" simulate --out ${B}/sim --gust 25)
+expect_bad(live_network_speed "--speed is for a replayed file" live --events tcp:127.0.0.1:7777 --camera ${F}/camera.yaml
+           --mavlink udp:127.0.0.1:14550 --speed 2)
+expect_bad(live_network_address "give tcp:HOST:PORT with a port 1..65535" live --events tcp:127.0.0.1
+           --camera ${F}/camera.yaml --mavlink udp:127.0.0.1:14550 --sync-timeout-s 0.2)
 expect_bad(simulate_lens "this radial distortion folds back inside the image" simulate --out ${B}/sim --width 160 --height 120 --distortion-k1 -0.6)
 expect_bad(run_threads "--threads must be in \\[0, 64\\], got 1000" run --flight ${F} --threads 1000)
 expect_bad(bench_threads "--threads must be in" bench --flight ${DATA}/flight-tiny --threads 0 --rates 1 --windows 20)
+# A DAVIS recording's APS frames as PNG, and their index; a file without frames is one error.
+run_ok(frames frames ${DATA}/davis346-aestream/davis.aedat4 --out ${WORK}/frames)
+file(STRINGS ${WORK}/frames/frames.csv frame_rows)
+list(LENGTH frame_rows n)
+list(GET frame_rows 1 first)
+if(NOT n EQUAL 4 OR NOT first STREQUAL "0,1633953690978904,1633953690976518,1633953690981291,0,0,346,260,frame_00000.png")
+  message(SEND_ERROR "frames.csv: ${n} lines, first frame '${first}'")
+endif()
+file(SIZE ${WORK}/frames/frame_00002.png png_size)
+if(png_size LESS 20000)
+  message(SEND_ERROR "frame_00002.png is only ${png_size} bytes")
+endif()
+expect_bad(frames_none "no frame stream .FRME. in the file" frames ${F}/events.aedat4 --out ${B}/frames)
+if(EXISTS ${B}/frames)
+  message(SEND_ERROR "frames without a frame stream made ${B}/frames")
+endif()
 # An output that cannot be written is found before the run, not after it has written the trace.
 expect_bad(report_unwritable "no_such_dir/report.json: cannot create output file" run --flight ${F} --out ${B}/trace.csv
            --report ${B}/no_such_dir/report.json)

@@ -217,3 +217,15 @@ chain = b"".join(msg("F", b"f%d:f%d a;f%d b;" % (i, i + 1, i + 1)) for i in rang
 write(r, "exponential_nesting.ulg", small_ulog(chain + msg("F", b"f30:uint8_t x;") +
                                                msg("F", b"top:uint64_t timestamp;f0 deep;") + msg("A", b"\x00\x00\x00top")))
 write(r, "data_before_subscription.ulg", small_ulog(vec + msg("D", struct.pack("<HQ", 3, 1))))
+
+# --- DV network streams: a file's IOHeader without the version line, then event packets (after
+# the target's first byte, which says where to cut the stream in two pieces)
+d = folder("corpus", "aedat4_stream")
+write(d, "davis_lz4.stream", b"\x80" + open_header[14:] + cat(events[:1]))
+for c in ("none", "zstd"):
+    ours = read(os.path.join(HERE, "corpus", "aedat4", f"ours_{c}.aedat4"))
+    start = 18 + struct.unpack_from("<I", ours, 14)[0]
+    write(d, f"ours_{c}.stream", b"\x40" + ours[14:start] + b"".join(ours[o : o + 8 + s] for o, st, s in packets(ours, start) if st == 0))
+r = folder("regressions", "aedat4_stream")
+write(r, "file_with_version_line.stream", b"\x10" + davis[:4096])  # a file sent as it is
+write(r, "negative_body_size.stream", b"\xff" + open_header[14:] + struct.pack("<ii", 0, -8))

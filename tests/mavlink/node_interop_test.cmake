@@ -1,7 +1,7 @@
 # MAVLink frames across two implementations: node-mavlink's frames decode in evalt to the
 # fields it encoded, and every frame of `evalt run --tlog` on the bundled flight decodes in
 # node-mavlink with a good checksum to the fields evalt has, carrying the trace's altitudes.
-# Run with -DEVALT= -DCHECK= -DNODE= -DNODE_DIR= -DDATA= -DWORK= [-DRUNNER=].
+# Run with -DEVALT= -DCHECK= -DDV_SERVER= -DNODE= -DNODE_DIR= -DDATA= -DWORK= [-DRUNNER=].
 if(NOT NODE)
   message("SKIPPED: no node or nodejs on this machine (bash cmake/bootstrap.sh test installs it)")
   return()
@@ -44,13 +44,34 @@ run_step("node-mavlink decodes it" ${runner} ${CHECK} tlog ${WORK}/run.tlog ${WO
 # evalt live against an autopilot played by node-mavlink over UDP on this machine (on a free
 # port; it runs evalt and ends with it): the flight's IMU and telemetry at their rates, TIMESYNC
 # answered; the estimates must reach it and match an offline run of the same flight.
-execute_process(COMMAND ${NODE} ${NODE_DIR}/autopilot.js --imu ${DATA}/flight-tiny/imu.csv
-                        --telemetry ${DATA}/flight-tiny/telemetry.csv --out ${WORK}/received.jsonl --deadline-s 120
-                        -- ${runner} ${EVALT} live --flight ${DATA}/flight-tiny --mavlink "udp:127.0.0.1:{port}"
-                        --announce-replay-clock --out ${WORK}/live.csv
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 180)
-message("evalt live: ${out}${err}")
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the live run failed (${rc})")
-endif()
-run_step("live against offline" ${runner} ${CHECK} live ${WORK}/live.csv ${WORK}/trace.csv ${WORK}/received.jsonl)
+# live_against_node(NAME OFFLINE TRACE [SERVER COMMAND...] [OPTIONS LIVE OPTIONS...]): COMMAND
+# (given `--` and the autopilot's command line to run) serves the events; TRACE is the offline
+# run to match.
+function(live_against_node name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "OFFLINE" "SERVER;OPTIONS")
+  set(before)
+  if(arg_SERVER)
+    set(before ${arg_SERVER} --)
+  endif()
+  execute_process(COMMAND ${before} ${NODE} ${NODE_DIR}/autopilot.js --imu ${DATA}/flight-tiny/imu.csv
+                          --telemetry ${DATA}/flight-tiny/telemetry.csv --out ${WORK}/received_${name}.jsonl
+                          --deadline-s 120 -- ${runner} ${EVALT} live --flight ${DATA}/flight-tiny ${arg_OPTIONS}
+                          --mavlink "udp:127.0.0.1:{port}" --announce-replay-clock --out ${WORK}/live_${name}.csv
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 180)
+  message("evalt live (${name}): ${out}${err}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the live run (${name}) failed (${rc})")
+  endif()
+  run_step("live (${name}) against offline" ${runner} ${CHECK} live ${WORK}/live_${name}.csv ${arg_OFFLINE}
+           ${WORK}/received_${name}.jsonl)
+endfunction()
+live_against_node(replayed OFFLINE ${WORK}/trace.csv)
+# The same with the events from a camera on the network: the flight's events served as DV's
+# network output does (packets of 1 ms, each when due), read by `evalt live` as they come.
+# Fixed windows here: the adaptive window follows the flow, which the telemetry a slice held
+# moves a little, so that on a loaded machine the slices could part from the offline run's.
+file(WRITE ${WORK}/fixed.yaml "adaptive_slicing:\n  enabled: 0\nslicer:\n  window_ms: 20\n")
+run_step("evalt run, fixed windows" ${runner} ${EVALT} run --flight ${DATA}/flight-tiny --config ${WORK}/fixed.yaml
+         --out ${WORK}/trace_fixed.csv)
+live_against_node(network OFFLINE ${WORK}/trace_fixed.csv SERVER ${runner} ${DV_SERVER} ${DATA}/flight-tiny/events.aedat4
+                  OPTIONS --events {events} --config ${WORK}/fixed.yaml)

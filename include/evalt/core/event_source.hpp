@@ -4,7 +4,9 @@
 /// Consumers (the pipeline's drivers, `evalt run`, `evalt bench`) pull batches without caring
 /// which.
 
+#include <chrono>
 #include <cstddef>
+#include <string>
 
 #include "evalt/core/event.hpp"
 
@@ -17,6 +19,17 @@ public:
   /// Replaces `batch` with the next events (possibly none: a simulator step without events);
   /// false, with `batch` empty, when the stream has ended. Throws `InputError` on bad input.
   virtual bool read(EventBuffer& batch) = 0;
+};
+
+/// A stream whose events arrive as they happen (a camera on the network): read with a
+/// timeout, so that the reader can serve its other links while it waits.
+class RealTimeEventSource : public EventSource {
+public:
+  /// Waits at most `timeout` for events: true with what came (possibly none in time), false,
+  /// with `batch` empty, when the stream has ended. Throws `InputError` on bad input.
+  virtual bool read_for(EventBuffer& batch, std::chrono::microseconds timeout) = 0;
+  /// Names the stream in errors (its address).
+  virtual std::string name() const = 0;
 };
 
 /// Hands out the events of a buffer the caller keeps alive, `batch_size` at a time.

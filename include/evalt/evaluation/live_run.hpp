@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// The pipeline live, as on the aircraft: events replayed at wall-clock pace, the autopilot
+/// The pipeline live, as on the aircraft: events from a camera on the network, or replayed at
+/// wall-clock pace, the autopilot
 /// over a MAVLink link (its clock by TIMESYNC, its telemetry and IMU in, the estimate out),
 /// and what it costs: the latency from a slice's end to its estimate on the wire.
 
@@ -63,6 +64,13 @@ struct LiveRunSummary {
 /// on the events' clock through TIMESYNC's offset. Throws what the sources and the pipeline
 /// throw.
 LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mavlink::UdpLink& link,
+                        const PipelineConfig& config, const LiveRunOptions& options);
+
+/// As above for events that arrive in real time (a camera on the network, `Aedat4NetworkSource`):
+/// read only once the autopilot has answered (a network source connects on its first read), and
+/// handed on as they come, their clock put on ours by the packet that arrived soonest after its
+/// last event. `options.speed` must be 1.
+LiveRunSummary run_live(const CameraModel& camera, RealTimeEventSource& events, mavlink::UdpLink& link,
                         const PipelineConfig& config, const LiveRunOptions& options);
 
 }  // namespace evalt

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
 #include "evalt/core/atomic_file.hpp"
@@ -60,6 +61,14 @@ struct Aedat4Packet {
 struct Aedat4Trigger {
   std::int64_t t = 0;  ///< microseconds
   std::int8_t type = 0;
+};
+
+/// An APS frame (a DAVIS camera's intensity image).
+struct Aedat4Frame {
+  std::int64_t t = 0;  ///< microseconds
+  std::int64_t exposure_begin_t = 0, exposure_end_t = 0;
+  cv::Point offset{0, 0};  ///< of a region of interest in the sensor
+  cv::Mat image;           ///< CV_8U or CV_16U, 1, 3 (BGR) or 4 (BGRA) channels
 };
 
 /// Aedat4Reader's parameters.
@@ -120,6 +129,9 @@ public:
   std::vector<ImuSample> read_imu();
   /// Every trigger of the first TRIG stream.
   std::vector<Aedat4Trigger> read_triggers();
+  /// The first FRME stream's frames one at a time, in file order: false at the end. A frame
+  /// whose pixels do not fill its size, or that does not fit the stream's resolution, is damage.
+  bool read_frame(Aedat4Frame& frame);
 
   /// Packets skipped as damaged so far (with `salvage`).
   std::int64_t damaged_packets() const noexcept;

@@ -18,6 +18,7 @@
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "io/binary_file.hpp"
+#include "packet_decoding.hpp"
 #include "stream_xml.hpp"
 
 namespace evalt {
@@ -31,18 +32,7 @@ constexpr std::size_t max_packet_bytes = 1u << 30;   // compressed or not
 constexpr double g = 9.81;                           // DV's unit of acceleration
 constexpr double deg = std::numbers::pi / 180.0;
 
-/// Verifies a size-prefixed flatbuffer with `identifier` of root type T; null when invalid.
-template <class T>
-const T* verified_root(std::string_view bytes, const char* identifier) {
-  if (bytes.size() < 12) return nullptr;
-  std::uint32_t prefix = 0;
-  std::memcpy(&prefix, bytes.data(), 4);
-  if (prefix > bytes.size() - 4) return nullptr;
-  const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
-  flatbuffers::Verifier verifier(data, prefix + 4);
-  if (!verifier.VerifySizePrefixedBuffer<T>(identifier)) return nullptr;
-  return flatbuffers::GetSizePrefixedRoot<T>(data);
-}
+using aedat4::verified_root;
 
 }  // namespace
 
@@ -72,9 +62,10 @@ struct Aedat4Reader::State {
   std::vector<Aedat4Stream> streams;
   std::vector<Aedat4Packet> packets;
   bool has_table = false;
-  std::string table_problem;                                 // why the declared data table was not used (salvage only)
-  int event_index = -1, imu_index = -1, trigger_index = -1;  // into streams
-  std::size_t cursor = 0;                                    // next packet to look at for events
+  std::string table_problem;  // why the declared data table was not used (salvage only)
+  int event_index = -1, imu_index = -1, trigger_index = -1, frame_index = -1;  // into streams
+  std::size_t frame_cursor = 0;                                                // next packet for frames
+  std::size_t cursor = 0;                                                      // next packet to look at for events
   std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
   std::set<std::int64_t> damaged;  // offsets of the damaged packets: each counted once, however often read
@@ -134,6 +125,7 @@ struct Aedat4Reader::State {
       const auto& s = streams[i];
       if (s.type == "IMUS" && imu_index < 0) imu_index = static_cast<int>(i);
       if (s.type == "TRIG" && trigger_index < 0) trigger_index = static_cast<int>(i);
+      if (s.type == "FRME" && frame_index < 0) frame_index = static_cast<int>(i);
       if (s.type != "EVTS" || event_index >= 0) continue;
       if (config.event_stream.empty() || config.event_stream == s.name || config.event_stream == std::to_string(s.id)) {
         event_index = static_cast<int>(i);
@@ -343,39 +335,18 @@ struct Aedat4Reader::State {
     batch.clear();
     if (event_index < 0) return false;
     const Aedat4Stream& s = streams[static_cast<std::size_t>(event_index)];
-    const int w = s.resolution.width, h = s.resolution.height;
     while (cursor < packets.size()) {
       const Aedat4Packet& p = packets[cursor++];
       if (p.stream_id != s.id) continue;
       const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS");
       if (elements == nullptr) continue;
-      batch.reserve(elements->size());
-      std::int64_t latest = latest_t;  // taken over only with the packet
-      for (const fb::Event* e : *elements) {
-        const int x = e->x(), y = e->y();
-        if (x < 0 || y < 0 || (w > 0 && (x >= w || y >= h))) {
-          damage(p.body_offset - 8, "event (" + std::to_string(x) + ", " + std::to_string(y) + ") outside the " +
-                                        std::to_string(w) + "x" + std::to_string(h) + " sensor");
-          batch.clear();
-          break;
-        }
-        std::int64_t t = e->t();
-        if (t < skip_before_t) continue;
-        if (t < latest) {
-          if (time_behind(latest, t) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
-            damage(p.body_offset - 8, "event timestamp " + std::to_string(t) + " us goes back " +
-                                          std::to_string(time_behind(latest, t)) + " us");
-            batch.clear();
-            break;
-          }
-          t = latest;
-        }
-        latest = t;
-        batch.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
-                         static_cast<std::uint8_t>(e->on() ? 1 : 0)});
+      aedat4::EventCursor cursor{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
+      if (const std::string problem = aedat4::append_events(*elements, cursor, batch); !problem.empty()) {
+        damage(p.body_offset - 8, problem);
+        continue;
       }
       if (!batch.empty()) {
-        latest_t = latest;
+        latest_t = cursor.latest_t;
         events_read += static_cast<std::int64_t>(batch.size());
         ++event_packets_read;
         return true;
@@ -424,6 +395,65 @@ struct Aedat4Reader::State {
     return out;
   }
 
+  bool read_frame(Aedat4Frame& out) {
+    if (frame_index < 0) return false;
+    const Aedat4Stream& s = streams[static_cast<std::size_t>(frame_index)];
+    while (frame_cursor < packets.size()) {
+      const Aedat4Packet& p = packets[frame_cursor++];
+      if (p.stream_id != s.id) continue;
+      const fb::Frame* f = decode<fb::Frame>(p, "FRME");
+      if (f == nullptr) continue;
+      const std::int64_t at = p.body_offset - 8;
+      int depth = CV_8U, channels = 1;
+      switch (f->format()) {
+        case 0:
+          break;
+        case 2:
+          depth = CV_16U;
+          break;
+        case 16:
+          channels = 3;
+          break;
+        case 18:
+          depth = CV_16U, channels = 3;
+          break;
+        case 24:
+          channels = 4;
+          break;
+        case 26:
+          depth = CV_16U, channels = 4;
+          break;
+        default:
+          damage(at, "damaged frame: unknown pixel format " + std::to_string(f->format()));
+          continue;
+      }
+      const int w = f->width(), h = f->height(), x0 = f->offset_x(), y0 = f->offset_y();
+      const cv::Size limit = s.resolution;
+      if (w <= 0 || h <= 0 || x0 < 0 || y0 < 0 ||
+          (limit.width > 0 && (x0 + w > limit.width || y0 + h > limit.height))) {
+        damage(at, "damaged frame: " + std::to_string(w) + "x" + std::to_string(h) + " at (" + std::to_string(x0) +
+                       ", " + std::to_string(y0) + ") does not fit the " + std::to_string(limit.width) + "x" +
+                       std::to_string(limit.height) + " sensor");
+        continue;
+      }
+      const std::size_t bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
+                                static_cast<std::size_t>(channels) * (depth == CV_16U ? 2u : 1u);
+      if (f->pixels() == nullptr || f->pixels()->size() != bytes) {
+        damage(at, "damaged frame: " + std::to_string(f->pixels() ? f->pixels()->size() : 0) + " pixel bytes for " +
+                       std::to_string(bytes));
+        continue;
+      }
+      out.t = f->t();
+      out.exposure_begin_t = f->exposure_begin_t();
+      out.exposure_end_t = f->exposure_end_t();
+      out.offset = {x0, y0};
+      out.image.create(h, w, CV_MAKETYPE(depth, channels));  // reused when the size repeats
+      std::memcpy(out.image.data, f->pixels()->data(), bytes);
+      return true;
+    }
+    return false;
+  }
+
   std::string salvage_summary() const {
     const auto damaged_count = static_cast<std::int64_t>(damaged.size());
     if (table_problem.empty() && damaged_count == 0) return {};
@@ -462,6 +492,7 @@ bool Aedat4Reader::read_events(EventBuffer& batch) { return state_->read_events(
 void Aedat4Reader::seek_events(std::int64_t t_us) { state_->seek_events(t_us); }
 std::vector<ImuSample> Aedat4Reader::read_imu() { return state_->read_imu(); }
 std::vector<Aedat4Trigger> Aedat4Reader::read_triggers() { return state_->read_triggers(); }
+bool Aedat4Reader::read_frame(Aedat4Frame& frame) { return state_->read_frame(frame); }
 std::int64_t Aedat4Reader::damaged_packets() const noexcept {
   return static_cast<std::int64_t>(state_->damaged.size());
 }
