@@ -37,7 +37,8 @@ Command add_frames_command(CLI::App& app) {
   cli->add_option("FILE", o->in, "AEDAT4 file with a frame stream")->required();
   cli->add_option("--out", o->out, "folder for frame_NNNNN.png and frames.csv (index, time, exposure)")->required();
   cli->add_flag("--8bit", o->eight_bit,
-                "scale 16-bit frames to 8 bits by their own range of values (DAVIS: a 10-bit ADC)");
+                "scale 16-bit frames to 8 bits: from 0..1023 (a DAVIS's 10-bit ADC) when no value is above it, else "
+                "from 0..65535");
   return {cli, [o] {
             namespace fs = std::filesystem;
             const fs::path dir = o->out;
@@ -63,7 +64,7 @@ Command add_frames_command(CLI::App& app) {
               if (o->eight_bit && frame.image.depth() == CV_16U) {
                 double lo = 0, hi = 0;
                 cv::minMaxLoc(frame.image.reshape(1), &lo, &hi);
-                // The values' own range: a 10-bit ADC fills a quarter of 16 bits' range at most.
+                // A 10-bit ADC's values stored as they are fill 0..1023 only.
                 const double top = hi > 1023 ? 65535 : 1023;
                 frame.image.convertTo(scaled, CV_8U, 255.0 / top);
                 image = &scaled;

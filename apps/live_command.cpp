@@ -106,7 +106,8 @@ Command add_live_command(CLI::App& app) {
             std::optional<Aedat4NetworkSource> stream;
             std::optional<EventFileReader> file;
             if (from_network) {
-              stream.emplace(files.events.string());  // connects once the autopilot answers
+              // Connects once the autopilot answers; the stream must be the camera file's sensor.
+              stream.emplace(files.events.string(), Aedat4NetworkSourceConfig{.resolution = camera.resolution});
             } else {
               file.emplace(files.events);
             }

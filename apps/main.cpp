@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   const std::vector<evalt::app::Command> commands = {
       evalt::app::add_info_command(app),  evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
       evalt::app::add_run_command(app),   evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
-      evalt::app::add_study_command(app), evalt::app::add_live_command(app), evalt::app::add_frames_command(app),
+      evalt::app::add_study_command(app), evalt::app::add_live_command(app),    evalt::app::add_frames_command(app),
   };
 
   try {

@@ -79,6 +79,7 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
   const auto event_now = [&] { return replaying ? to_event_us(now_ns()) : 0; };
 
   std::vector<double> latencies_ms, beyond_ms;
+  std::int64_t last_synced_us = INT64_MIN;
   PipelineConfig live_config = config;
   if (live_config.sensors.telemetry_hold_us == 0)
     live_config.sensors.telemetry_hold_us =
@@ -89,12 +90,13 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
     if (trace) trace->write(TraceRow::from(r));
     std::optional<mv::AltitudeEstimate> estimate = autopilot_estimate(r);
     if (!estimate) return;
+    // Under the lock: a live stream's clock mapping may still move (the main thread's).
+    const std::lock_guard lock(link_mutex);
     const std::int64_t end_us = estimate->ready_us;
     // Late slices go out when they are done; the autopilot maps ODOMETRY's time through
-    // TIMESYNC, which carries our clock.
+    // TIMESYNC, which carries our clock (never back: an autopilot drops what goes back).
     estimate->ready_us = std::max(end_us, event_now());
-    estimate->synced_t_us = to_local_ns(r.t_us) / 1000;
-    const std::lock_guard lock(link_mutex);
+    estimate->synced_t_us = last_synced_us = std::max(to_local_ns(r.t_us) / 1000, last_synced_us);
     output.publish(*estimate, send);
     latencies_ms.push_back(static_cast<double>(now_ns() - to_local_ns(end_us)) * 1e-6);
     beyond_ms.push_back(latencies_ms.back() - r.process_ms);
@@ -148,6 +150,12 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
     const mv::AutopilotInput::Samples got = input.on_frame(f);
     if (got.imu) imu.samples.push_back(*got.imu);
     if (got.telemetry) telemetry.samples.push_back(*got.telemetry);
+    // Before the first events nothing is flushed: keep only the newest (seconds of either).
+    const auto cap = [](auto& v) {
+      if (v.size() > 16'384) v.erase(v.begin(), v.begin() + 8'192);
+    };
+    cap(imu.samples);
+    cap(telemetry.samples);
   };
 
   std::int64_t next_sync_ns = now_ns(), next_time_ns = 0;
@@ -215,24 +223,29 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
   const std::int64_t started_ns = now_ns();
   std::int64_t last_t = 0;
   // Events that arrive in real time go on as they come. Their clock is put on ours by the
-  // packet that arrived soonest after its last event: no event can arrive before it happened.
+  // first packet: its last event happened when it arrived, less the network's delay (which the
+  // latencies then leave out).
   while (live_source != nullptr && !stopped()) {
     periodic();
     take(link.receive(datagram, 0us));
     if (!live_source->read_for(batch, 1ms)) break;
     if (batch.empty()) continue;
     const std::int64_t now = now_ns();
-    if (!replaying) {
-      t0_us = batch.front().t;
-      replaying = true;
-      wall_start_ns = next_time_ns = now;
-    }
-    const double ahead_ns = (static_cast<double>(batch.back().t) - static_cast<double>(t0_us)) * 1e3;
+    const double ahead_ns =
+        (static_cast<double>(batch.back().t) - static_cast<double>(replaying ? t0_us : batch.front().t)) * 1e3;
     if (!(ahead_ns < 1e17)) {  // three years: a broken timestamp, which would overflow our clock
       throw InputError(live_source->name(),
                        "event time " + std::to_string(batch.back().t) + " us is years from the stream's start");
     }
-    wall_start_ns = std::min(wall_start_ns, now - static_cast<std::int64_t>(ahead_ns));
+    // The first packet fixes the mapping: a later change would move the times already given
+    // to the pipeline and the autopilot.
+    if (!replaying) {
+      const std::lock_guard lock(link_mutex);
+      t0_us = batch.front().t;
+      replaying = true;
+      next_time_ns = now;
+      wall_start_ns = now - static_cast<std::int64_t>(ahead_ns);
+    }
     flush_sensors();
     pipeline.push_events(batch);
     s.events += static_cast<std::int64_t>(batch.size());

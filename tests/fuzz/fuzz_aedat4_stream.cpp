@@ -20,7 +20,7 @@ struct Decoded {
 Decoded decode(std::span<const char> bytes, std::size_t cut) {
   Decoded out;
   try {
-    evalt::Aedat4StreamDecoder decoder("fuzz");
+    evalt::Aedat4StreamDecoder decoder("fuzz", {.max_packet_bytes = 1u << 20});  // inputs are smaller
     evalt::EventBuffer batch;
     for (const std::span<const char> piece : {bytes.first(cut), bytes.subspan(cut)}) {
       decoder.push(piece);

@@ -228,4 +228,4 @@ for c in ("none", "zstd"):
     write(d, f"ours_{c}.stream", b"\x40" + ours[14:start] + b"".join(ours[o : o + 8 + s] for o, st, s in packets(ours, start) if st == 0))
 r = folder("regressions", "aedat4_stream")
 write(r, "file_with_version_line.stream", b"\x10" + davis[:4096])  # a file sent as it is
-write(r, "negative_body_size.stream", b"\xff" + open_header[14:] + struct.pack("<ii", 0, -8))
+write(r, "negative_body_size.stream", b"\x80" + open_header[14:] + struct.pack("<ii", 0, -8))

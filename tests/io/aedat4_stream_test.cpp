@@ -183,7 +183,7 @@ TEST(Aedat4StreamDecoder, DamageNamesTheStreamAndByte) {
 /// A one-connection server on a loopback socket that sends `bytes` in pieces, then closes.
 class Server {
 public:
-  Server(std::string bytes, bool unix_socket, std::size_t max_piece = 30'000)
+  Server(std::string bytes, bool unix_socket, std::size_t max_piece = 30'000, bool hold_open = false)
       : bytes_(std::move(bytes)), max_piece_(max_piece) {
     // A UNIX socket's path is short (108 bytes): the temp folder's name fits.
     if (unix_socket) {
@@ -191,6 +191,7 @@ public:
       listen_ = ::socket(AF_UNIX, SOCK_STREAM, 0);
       sockaddr_un a{};
       a.sun_family = AF_UNIX;
+      EXPECT_LT(path_.string().size(), sizeof a.sun_path) << "set TMPDIR to a shorter folder";
       std::strncpy(a.sun_path, path_.c_str(), sizeof a.sun_path - 1);
       EXPECT_EQ(::bind(listen_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
       address_ = "unix:" + path_.string();
@@ -205,7 +206,7 @@ public:
       address_ = "tcp:127.0.0.1:" + std::to_string(ntohs(a.sin_port));
     }
     EXPECT_EQ(::listen(listen_, 1), 0);
-    thread_ = std::thread([this] {
+    thread_ = std::thread([this, hold_open] {
       const int c = ::accept(listen_, nullptr, nullptr);
       if (c < 0) return;
       std::mt19937 rng(3);
@@ -215,6 +216,7 @@ public:
         at += n;
         std::this_thread::sleep_for(std::chrono::microseconds(200));
       }
+      while (hold_open && !stop_) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       ::close(c);
     });
   }
@@ -285,6 +287,57 @@ TEST(Aedat4NetworkSource, AddressesAndRefusedConnections) {
     FAIL() << "connected to nothing";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("nobody.sock: cannot connect"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Aedat4NetworkSource, ReadsNeverBlockLongerThanAsked) {
+  // Nothing listens: each read returns within its timeout while it keeps trying, and the
+  // connect timeout ends it with one error.
+  const test::TempDir dir;
+  Aedat4NetworkSource source("unix:" + (dir / "late.sock").string(), {.connect_timeout_s = 0.5});
+  EventBuffer batch;
+  const auto start = std::chrono::steady_clock::now();
+  int reads = 0;
+  try {
+    for (;; ++reads) {
+      const auto before = std::chrono::steady_clock::now();
+      EXPECT_TRUE(source.read_for(batch, std::chrono::milliseconds(10)));
+      EXPECT_LT(std::chrono::steady_clock::now() - before, std::chrono::milliseconds(60));
+      EXPECT_TRUE(batch.empty());
+    }
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
+  }
+  EXPECT_GT(reads, 10);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+}
+
+TEST(Aedat4NetworkSource, AWrongSensorOrASilentServerIsAnError) {
+  const Recording& r = recording();
+  {
+    Server server(r.stream, false);
+    Aedat4NetworkSource source(server.address(), {.resolution = {640, 480}});
+    try {
+      source.connect();
+      FAIL() << "a 346x260 stream taken for a 640x480 camera";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("the stream's sensor is 346x260, the camera's 640x480"), std::string::npos)
+          << e.what();
+    }
+  }
+  // The header, then nothing, the connection still open.
+  const std::string header = r.stream.substr(0, r.stream.size() - 1).substr(0, [&] {
+    std::uint32_t n = 0;
+    std::memcpy(&n, r.stream.data(), 4);
+    return 4 + n;
+  }());
+  Server server(header, false, header.size(), true);
+  Aedat4NetworkSource source(server.address(), {.stall_timeout_s = 0.3});
+  try {
+    receive_all(source);
+    FAIL() << "a silent server went unnoticed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the camera or its server stopped"), std::string::npos) << e.what();
   }
 }
 

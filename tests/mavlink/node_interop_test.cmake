@@ -65,13 +65,13 @@ function(live_against_node name)
   run_step("live (${name}) against offline" ${runner} ${CHECK} live ${WORK}/live_${name}.csv ${arg_OFFLINE}
            ${WORK}/received_${name}.jsonl)
 endfunction()
-live_against_node(replayed OFFLINE ${WORK}/trace.csv)
-# The same with the events from a camera on the network: the flight's events served as DV's
-# network output does (packets of 1 ms, each when due), read by `evalt live` as they come.
-# Fixed windows here: the adaptive window follows the flow, which the telemetry a slice held
-# moves a little, so that on a loaded machine the slices could part from the offline run's.
+# Fixed windows: the adaptive window follows the flow, which the telemetry a slice held moves
+# a little, so that on a loaded machine the slices could part from the offline run's.
 file(WRITE ${WORK}/fixed.yaml "adaptive_slicing:\n  enabled: 0\nslicer:\n  window_ms: 20\n")
 run_step("evalt run, fixed windows" ${runner} ${EVALT} run --flight ${DATA}/flight-tiny --config ${WORK}/fixed.yaml
          --out ${WORK}/trace_fixed.csv)
+live_against_node(replayed OFFLINE ${WORK}/trace_fixed.csv OPTIONS --config ${WORK}/fixed.yaml)
+# The same with the events from a camera on the network: the flight's events served as DV's
+# network output does (packets of 1 ms, each when due), read by `evalt live` as they come.
 live_against_node(network OFFLINE ${WORK}/trace_fixed.csv SERVER ${runner} ${DV_SERVER} ${DATA}/flight-tiny/events.aedat4
                   OPTIONS --events {events} --config ${WORK}/fixed.yaml)

@@ -68,8 +68,8 @@ LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mavlink:
 
 /// As above for events that arrive in real time (a camera on the network, `Aedat4NetworkSource`):
 /// read only once the autopilot has answered (a network source connects on its first read), and
-/// handed on as they come, their clock put on ours by the packet that arrived soonest after its
-/// last event. `options.speed` must be 1.
+/// handed on as they come, their clock put on ours by the first packet (its last event taken to
+/// have happened when it arrived: the latencies leave its delay out). `options.speed` must be 1.
 LiveRunSummary run_live(const CameraModel& camera, RealTimeEventSource& events, mavlink::UdpLink& link,
                         const PipelineConfig& config, const LiveRunOptions& options);
 

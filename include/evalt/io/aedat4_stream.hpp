@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/types.hpp>
+
 #include "evalt/core/event.hpp"
 #include "evalt/core/event_source.hpp"
 #include "evalt/io/aedat4.hpp"
@@ -30,12 +32,13 @@ class Decompressor;
 struct Aedat4StreamDecoderConfig {
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
-  /// A body larger than this is damage (DV's packets are at most a few MiB).
-  std::size_t max_packet_bytes = 256u << 20;
+  /// A body, or what it decompresses to, larger than this is damage (DV's packets are at most
+  /// a few MiB).
+  std::size_t max_packet_bytes = 32u << 20;
 };
 
 /// Turns the bytes of a DV network stream, in pieces of any size, into batches of events (one
-/// batch per packet), in constant memory: a buffer of at most one packet.
+/// batch per packet), in constant memory: buffers of about two packets at most.
 ///
 /// Damage is an `InputError` naming the stream and the byte offset (from the start of the
 /// stream): a header that is not an IOHeader or declares no event stream, a packet of another
@@ -78,12 +81,20 @@ private:
 /// Aedat4NetworkSource's parameters.
 struct Aedat4NetworkSourceConfig {
   Aedat4StreamDecoderConfig decoder = {};
-  double connect_timeout_s = 10;  ///< for the connection and the header
+  /// For the connection and the header: a refused connection (a camera node still starting)
+  /// is tried again every 100 ms until then.
+  double connect_timeout_s = 10;
+  /// No byte for this long once streaming is an error: the camera or its server stopped.
+  double stall_timeout_s = 5;
+  /// The sensor the stream must declare (the camera file's); 0 x 0: any.
+  cv::Size resolution{0, 0};
 };
 
 /// A DV network stream's events as an `EventSource` that a live run reads without blocking.
-/// `address` is `tcp:HOST:PORT` or `unix:PATH`. It connects (retrying a refused connection
-/// until `connect_timeout_s`) and reads the header on `connect()` or the first read.
+/// `address` is `tcp:HOST:PORT` (a name, an IPv4 or an IPv6 address without brackets; every
+/// address a name resolves to is tried) or `unix:PATH`. It connects without blocking, a step
+/// per read (`read_for` waits at most its timeout, connecting or not), or at once by
+/// `connect()`; errors name the address.
 class Aedat4NetworkSource final : public RealTimeEventSource {
 public:
   using Config = Aedat4NetworkSourceConfig;
@@ -93,7 +104,8 @@ public:
   Aedat4NetworkSource(const Aedat4NetworkSource&) = delete;
   Aedat4NetworkSource& operator=(const Aedat4NetworkSource&) = delete;
 
-  /// Connects and reads the IOHeader; throws `InputError` naming the address.
+  /// Connects and reads the IOHeader, waiting up to `connect_timeout_s`; throws `InputError`
+  /// naming the address.
   void connect();
   /// The stream the server declared (connects first when needed).
   const Aedat4Stream& stream();
@@ -107,15 +119,26 @@ public:
   static bool is_address(const std::string& text) noexcept;
 
 private:
-  /// Waits at most `timeout_ms` (-1: for ever) for bytes and decodes them; false at the end
-  /// of the stream.
+  struct Endpoint;
+  /// At most `timeout_ms` of work towards the connection and the header; true once the header
+  /// has been read.
+  bool advance(int timeout_ms);
+  /// Opens the next endpoint's socket and starts connecting; false (and closed) when refused.
+  bool start_connecting();
+  void close_socket() noexcept;
+  [[noreturn]] void fail(const std::string& message);
+  /// Waits at most `timeout_ms` for bytes and takes them; false at the end of the stream.
   bool receive(int timeout_ms);
 
   std::string address_;
   Config config_;
   Aedat4StreamDecoder decoder_;
+  std::vector<Endpoint> endpoints_;
+  std::size_t next_endpoint_ = 0;
   int fd_ = -1;
-  bool ended_ = false;
+  bool started_ = false, connecting_ = false, ended_ = false;
+  int last_error_ = 0;
+  std::chrono::steady_clock::time_point deadline_, retry_at_, last_bytes_;
   std::vector<char> chunk_;
 };
 

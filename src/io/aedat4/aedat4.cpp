@@ -340,13 +340,13 @@ struct Aedat4Reader::State {
       if (p.stream_id != s.id) continue;
       const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS");
       if (elements == nullptr) continue;
-      aedat4::EventCursor cursor{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
-      if (const std::string problem = aedat4::append_events(*elements, cursor, batch); !problem.empty()) {
+      aedat4::EventCursor stream_at{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
+      if (const std::string problem = aedat4::append_events(*elements, stream_at, batch); !problem.empty()) {
         damage(p.body_offset - 8, problem);
         continue;
       }
       if (!batch.empty()) {
-        latest_t = cursor.latest_t;
+        latest_t = stream_at.latest_t;
         events_read += static_cast<std::int64_t>(batch.size());
         ++event_packets_read;
         return true;

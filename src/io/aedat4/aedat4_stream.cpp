@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 
@@ -103,16 +104,21 @@ struct Aedat4StreamDecoder::State {
         fail(packet_at, "a packet of stream " + std::to_string(id) + ", but the header declares only stream " +
                             std::to_string(stream.id));
       }
-      body.assign(at() + 8, at() + 8 + size);
-      consume(8 + static_cast<std::size_t>(size));
+      const std::string_view raw(at() + 8, static_cast<std::size_t>(size));
       const fb::EventPacket* packet = nullptr;
       try {
-        const std::string_view bytes =
-            decompressor.run(compression, {body.data(), body.size()}, config.max_packet_bytes);
+        std::string_view bytes;
+        if (compression == Aedat4Compression::none) {
+          body.assign(raw.begin(), raw.end());  // in the stream it may be misaligned
+          bytes = {body.data(), body.size()};
+        } else {
+          bytes = decompressor.run(compression, raw, config.max_packet_bytes);
+        }
         packet = aedat4::verified_root<fb::EventPacket>(bytes, "EVTS");
       } catch (const aedat4::CodecError& e) {
         fail(packet_at, std::string("damaged packet: ") + e.what());
       }
+      consume(8 + static_cast<std::size_t>(size));  // `packet` lies in `body` or the decompressor's buffer
       if (packet == nullptr) fail(packet_at, "damaged packet: not a valid 'EVTS' flatbuffer");
       const auto* elements = packet->elements();
       if (elements == nullptr || elements->size() == 0) continue;
@@ -165,6 +171,8 @@ Aedat4NetworkSource::Aedat4NetworkSource(std::string address, Config config)
   if (!is_address(address_)) throw ConfigError("event stream '" + address_ + "': give tcp:HOST:PORT or unix:PATH");
   if (!(config_.connect_timeout_s > 0 && config_.connect_timeout_s <= 3600))
     throw ConfigError("event stream: the connect timeout must be in (0, 3600] s");
+  if (!(config_.stall_timeout_s > 0 && config_.stall_timeout_s <= 3600))
+    throw ConfigError("event stream: the stall timeout must be in (0, 3600] s");
   if (address_.rfind("tcp:", 0) == 0) {
     const std::string rest = address_.substr(4);
     const auto colon = rest.rfind(':');
@@ -181,24 +189,53 @@ Aedat4NetworkSource::Aedat4NetworkSource(std::string address, Config config)
   }
 }
 
-Aedat4NetworkSource::~Aedat4NetworkSource() {
+struct Aedat4NetworkSource::Endpoint {
+  sockaddr_storage address{};
+  socklen_t length = 0;
+};
+
+Aedat4NetworkSource::~Aedat4NetworkSource() { close_socket(); }
+
+void Aedat4NetworkSource::close_socket() noexcept {
   if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  connecting_ = false;
 }
 
-void Aedat4NetworkSource::connect() {
-  if (fd_ >= 0) return;
+void Aedat4NetworkSource::fail(const std::string& message) {
+  close_socket();
+  throw InputError(address_, message);
+}
+
+bool Aedat4NetworkSource::start_connecting() {
+  const Endpoint& e = endpoints_[next_endpoint_];
+  next_endpoint_ = (next_endpoint_ + 1) % endpoints_.size();
+  fd_ = ::socket(e.address.ss_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) fail(std::string("cannot open a socket: ") + std::strerror(errno));
+  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&e.address), e.length) == 0) return true;
+  last_error_ = errno;
+  if (last_error_ == EINPROGRESS) {
+    connecting_ = true;
+    return true;
+  }
+  close_socket();
+  return false;
+}
+
+bool Aedat4NetworkSource::advance(int timeout_ms) {
   using clock = std::chrono::steady_clock;
-  const auto give_up = clock::now() + std::chrono::duration_cast<clock::duration>(
-                                          std::chrono::duration<double>(config_.connect_timeout_s));
-  int error = 0;
-  for (;;) {
+  if (decoder_.has_header()) return true;
+  if (!started_) {
+    started_ = true;
+    deadline_ = clock::now() +
+                std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(config_.connect_timeout_s));
     if (address_.rfind("unix:", 0) == 0) {
-      sockaddr_un where{};
+      Endpoint e;
+      auto& where = reinterpret_cast<sockaddr_un&>(e.address);
       where.sun_family = AF_UNIX;
       std::memcpy(where.sun_path, address_.c_str() + 5, address_.size() - 5);
-      fd_ = ::socket(AF_UNIX, SOCK_STREAM, 0);
-      if (fd_ >= 0 && ::connect(fd_, reinterpret_cast<const sockaddr*>(&where), sizeof where) == 0) break;
-      error = errno;
+      e.length = sizeof(sockaddr_un);
+      endpoints_.push_back(e);
     } else {
       const std::string rest = address_.substr(4);
       const auto colon = rest.rfind(':');
@@ -206,30 +243,70 @@ void Aedat4NetworkSource::connect() {
       hints.ai_family = AF_UNSPEC;
       hints.ai_socktype = SOCK_STREAM;
       addrinfo* found = nullptr;
-      if (::getaddrinfo(rest.substr(0, colon).c_str(), rest.substr(colon + 1).c_str(), &hints, &found) != 0 ||
-          found == nullptr) {
-        throw InputError(address_, "unknown host '" + rest.substr(0, colon) + "'");
+      const std::string host = rest.substr(0, colon);
+      if (const int rc = ::getaddrinfo(host.c_str(), rest.substr(colon + 1).c_str(), &hints, &found); rc != 0)
+        fail("cannot resolve '" + host + "': " + ::gai_strerror(rc));
+      for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
+        if (a->ai_addrlen > sizeof(sockaddr_storage)) continue;
+        Endpoint e;
+        std::memcpy(&e.address, a->ai_addr, a->ai_addrlen);
+        e.length = a->ai_addrlen;
+        endpoints_.push_back(e);
       }
-      fd_ = ::socket(found->ai_family, SOCK_STREAM, 0);
-      const bool connected = fd_ >= 0 && ::connect(fd_, found->ai_addr, found->ai_addrlen) == 0;
-      error = errno;
       ::freeaddrinfo(found);
-      if (connected) break;
+      if (endpoints_.empty()) fail("cannot resolve '" + host + "': no address");
     }
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-    // A camera node that is still starting refuses; anything else will not get better.
-    if (clock::now() >= give_up || (error != ECONNREFUSED && error != ENOENT))
-      throw InputError(address_, std::string("cannot connect: ") + std::strerror(error));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const auto now = clock::now();
+  if (now >= deadline_) {
+    if (fd_ >= 0 && !connecting_) fail("connected, but no stream header came");
+    fail("cannot connect: " + std::string(std::strerror(last_error_ != 0 ? last_error_ : ETIMEDOUT)));
+  }
+  const int left_ms = static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(deadline_ - now).count());
+  timeout_ms = std::clamp(timeout_ms, 0, left_ms);
+  if (fd_ < 0) {
+    if (now < retry_at_) {
+      std::this_thread::sleep_for(std::min<clock::duration>(retry_at_ - now, std::chrono::milliseconds(timeout_ms)));
+      return false;
+    }
+    if (!start_connecting()) {
+      // Nobody listens there (yet): a camera node still starting. Anything else is final.
+      const int e = last_error_;
+      if (e != ECONNREFUSED && e != ENOENT && e != ENETUNREACH && e != EHOSTUNREACH && e != ECONNRESET)
+        fail(std::string("cannot connect: ") + std::strerror(e));
+      if (next_endpoint_ == 0) retry_at_ = now + std::chrono::milliseconds(100);
+      return false;
+    }
+  }
+  if (connecting_) {
+    pollfd p{fd_, POLLOUT, 0};
+    if (::poll(&p, 1, timeout_ms) <= 0) return false;
+    int error = 0;
+    socklen_t length = sizeof error;
+    ::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &error, &length);
+    connecting_ = false;
+    if (error != 0) {
+      last_error_ = error;
+      close_socket();
+      if (next_endpoint_ == 0) retry_at_ = clock::now() + std::chrono::milliseconds(100);
+      return false;
+    }
+    timeout_ms = 0;  // spent on connecting
   }
   chunk_.resize(1u << 20);
-  while (!decoder_.has_header()) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(give_up - clock::now()).count();
-    if (left <= 0) throw InputError(address_, "connected, but no stream header came");
-    if (!receive(static_cast<int>(left))) throw InputError(address_, "the server closed the stream before its header");
-    decoder_.read_header();
+  if (!receive(timeout_ms)) fail("the server closed the stream before its header");
+  if (!decoder_.read_header()) return false;
+  const cv::Size declared = decoder_.stream().resolution, wanted = config_.resolution;
+  if (wanted.area() > 0 && declared != wanted) {
+    fail("the stream's sensor is " + std::to_string(declared.width) + "x" + std::to_string(declared.height) +
+         ", the camera's " + std::to_string(wanted.width) + "x" + std::to_string(wanted.height));
   }
+  last_bytes_ = clock::now();
+  return true;
+}
+
+void Aedat4NetworkSource::connect() {
+  while (!advance(100)) {}
 }
 
 const Aedat4Stream& Aedat4NetworkSource::stream() {
@@ -240,41 +317,51 @@ const Aedat4Stream& Aedat4NetworkSource::stream() {
 bool Aedat4NetworkSource::receive(int timeout_ms) {
   pollfd p{fd_, POLLIN, 0};
   const int ready = ::poll(&p, 1, timeout_ms);
-  if (ready < 0 && errno != EINTR) throw InputError(address_, std::string("cannot read: ") + std::strerror(errno));
+  if (ready < 0 && errno != EINTR) fail(std::string("cannot read: ") + std::strerror(errno));
   if (ready <= 0) return true;
   const ssize_t n = ::recv(fd_, chunk_.data(), chunk_.size(), 0);
   if (n < 0) {
-    if (errno == EINTR || errno == EAGAIN) return true;
-    throw InputError(address_, std::string("cannot read: ") + std::strerror(errno));
+    if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) return true;
+    fail(std::string("cannot read: ") + std::strerror(errno));
   }
   if (n == 0) {
     if (decoder_.pending_bytes() > 0) {
-      throw InputError(
-          address_, InputError::Unit::byte, decoder_.offset(),
-          "the stream ended inside a packet (" + std::to_string(decoder_.pending_bytes()) + " bytes of it came)");
+      const std::size_t pending = decoder_.pending_bytes();
+      close_socket();
+      throw InputError(address_, InputError::Unit::byte, decoder_.offset(),
+                       "the stream ended inside a packet (" + std::to_string(pending) + " bytes of it came)");
     }
     return false;
   }
+  last_bytes_ = std::chrono::steady_clock::now();
   decoder_.push(std::span(chunk_).first(static_cast<std::size_t>(n)));
   return true;
 }
 
 bool Aedat4NetworkSource::read_for(EventBuffer& batch, std::chrono::microseconds timeout) {
-  connect();
+  batch.clear();
+  const int ms = static_cast<int>(std::clamp<std::int64_t>((timeout.count() + 999) / 1000, 0, 1'000'000));
+  if (!decoder_.has_header() && !advance(ms)) return true;
   if (decoder_.next(batch)) return true;
   if (ended_) return false;
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count();
-  if (!receive(static_cast<int>(std::clamp<std::int64_t>(ms, 0, 1'000'000)))) {
+  if (!receive(ms)) {
     ended_ = true;
+    close_socket();
     return false;
   }
-  decoder_.next(batch);
+  if (decoder_.next(batch)) return true;
+  const double quiet_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_bytes_).count();
+  if (quiet_s > config_.stall_timeout_s) {
+    char text[64];
+    std::snprintf(text, sizeof text, "no data for %.1f s: the camera or its server stopped", quiet_s);
+    fail(text);
+  }
   return true;
 }
 
 bool Aedat4NetworkSource::read(EventBuffer& batch) {
   for (;;) {
-    if (!read_for(batch, std::chrono::seconds(1))) return false;
+    if (!read_for(batch, std::chrono::milliseconds(100))) return false;
     if (!batch.empty()) return true;
   }
 }

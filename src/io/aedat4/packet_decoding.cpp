@@ -15,6 +15,10 @@ std::string append_events(const EventVector& elements, EventCursor& cursor, Even
              std::to_string(h) + " sensor";
     }
     std::int64_t t = e->t();
+    if (t > max_event_time_us || t < -max_event_time_us) {
+      batch.resize(before);
+      return "event timestamp " + std::to_string(t) + " us is beyond +-2^62 us";
+    }
     if (t < cursor.skip_before_t) continue;
     if (t < latest) {
       if (time_behind(latest, t) > static_cast<std::uint64_t>(cursor.reorder_tolerance_us)) {

@@ -38,6 +38,10 @@ struct EventCursor {
   std::int64_t latest_t = INT64_MIN;       ///< the newest time handed out
 };
 
+/// Timestamps beyond this (146,000 years) are damage: offsets and differences of them in
+/// microseconds or nanoseconds would overflow.
+inline constexpr std::int64_t max_event_time_us = std::int64_t{1} << 62;
+
 /// Appends a packet's events to `batch`, timestamps that go back within the tolerance clamped.
 /// Returns what is wrong with the packet (then `batch` and `cursor` are as before), or "".
 std::string append_events(const EventVector& elements, EventCursor& cursor, EventBuffer& batch);
