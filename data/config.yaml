@@ -57,7 +57,7 @@ altitude:                  # thesis 4.5
                            # else the airspeed, along the direction of travel seen in the flow) or
                            # "nose" (the thesis: the airspeed along the nose); each falls back to
                            # the nose when its data is missing. The trace says which was used.
-  ground_velocity_sigma_mps: 0.2  # the telemetry's ground velocity noise per axis
+  ground_velocity_sigma_mps: 0.1  # the telemetry's ground velocity error per axis (slices share it)
   direction_shared_sigma_deg: 0.3 # the direction's error all vectors share (gyro noise)
   max_direction_sigma_deg: 1 # a direction from the flow is used only when this certain
   direction_min_vectors: 8 # fewest flow vectors for a direction
@@ -76,8 +76,8 @@ altitude_filter:
   max_rejections: 5        # robust: this many rejections in a row start it again
   agreement_sigma: 3       # robust: two estimates this close may start it
   max_flight_path_deg: 15  # robust: vertical rate at most airspeed x sin(this)
-  shared_relative_sigma: 0.015  # robust: the error slices share besides the velocity's; with it,
-                               # the output's sigma floor
+  shared_relative_sigma: 0.01   # robust: the error slices share besides the velocity's; with it,
+                               # the output's sigma floor (calibrated on simulated dev flights)
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

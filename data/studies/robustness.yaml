@@ -1,5 +1,7 @@
-# The output's robustness suite: 31 short flights of what a user meets, none of them tuned on
-# (the filter was tuned on other seeds). Different seeds and ground textures, three cameras
+# The output's robustness suite: 33 short flights of what a user meets, none of them tuned on
+# (the filter was tuned on other seeds, its output sigma on other flights). Different seeds and
+# ground textures, a real photograph among them (a DAVIS346's APS frame of a lab, 17 x 13 m on
+# the ground, mirrored), three cameras
 # (320x240 tilted 30, 45 and 60 degrees; a DAVIS346's 346x260; 640x480 with barrel
 # distortion), buildings beside the path, flights that start badly
 # (in a 30 degree bank, at 3 m, mid-descent, with a first window of very few events), and the
@@ -46,6 +48,13 @@ flights:
   - {group: crosswind, scenario: mission, duration: 8, resolution: 320x240, wind_e: 4, seed: [24, 25]}
   - {group: high-aoa, scenario: mission, duration: 8, resolution: 320x240, aoa_deg: 6, seed: 26}
   - {group: headwind-aoa, scenario: cruise, duration: 8, resolution: 320x240, wind_n: -4, aoa_deg: 5, seed: 27}
+  - group: real-photo
+    scenario: mission
+    duration: 8
+    resolution: 320x240
+    texture: ../davis346-aestream/aps_frame.png
+    texture_scale: 0.05
+    seed: [28, 29]
 variants:
   ours: {}
   thesis-velocity:

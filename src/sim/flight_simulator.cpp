@@ -220,21 +220,31 @@ void FlightSimulator::make_logs() {
   }
   // The GPS velocity's noise has its own generator: the other logs stay as they were.
   std::mt19937_64 gps_rng(config_.seed ^ 0x6E55ull);
-  for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += 1.0 / config_.telemetry_rate_hz) {
+  const double telemetry_dt = 1.0 / config_.telemetry_rate_hz;
+  const double keep =
+      config_.gps_velocity_correlation_s > 0 ? std::exp(-telemetry_dt / config_.gps_velocity_correlation_s) : 0;
+  const double v = config_.gps_velocity_noise;
+  // Drawn one axis after another (the order of a constructor's arguments is the compiler's).
+  const auto draw = [&](double sigma) {
+    Eigen::Vector3d e;
+    for (int k = 0; k < 3; ++k) e[k] = sigma * n01(gps_rng);
+    return e;
+  };
+  Eigen::Vector3d gps_error = draw(v);  // stationary from the start
+  for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += telemetry_dt) {
     const FlightState s = trajectory.state(ti);
     const double a = config_.attitude_noise_deg * deg;
-    Eigen::Vector3d ground = s.velocity;
-    ground.z() = 0;
+    const Eigen::Vector3d gps = s.velocity + gps_error;
     TelemetrySample t{clock_start_us + static_cast<std::int64_t>(std::llround(ti * 1e6)),
                       std::max(0.0, s.airspeed + config_.airspeed_noise * n01(rng)),
                       s.roll + a * n01(rng),
                       s.pitch + a * n01(rng),
                       s.yaw + a * n01(rng),
-                      ground.norm()};
-    const double v = config_.gps_velocity_noise;
-    t.vn = s.velocity.x() + v * n01(gps_rng);
-    t.ve = s.velocity.y() + v * n01(gps_rng);
-    t.vd = s.velocity.z() + v * n01(gps_rng);
+                      gps.head<2>().norm()};
+    t.vn = gps.x();
+    t.ve = gps.y();
+    t.vd = gps.z();
+    gps_error = keep * gps_error + draw(v * std::sqrt(1 - keep * keep));
     logs_.telemetry.push_back(t);
   }
   for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += 1.0 / config_.truth_rate_hz) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -188,7 +189,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
       where.fail(v, "key 'texture': no image file " + given.string());
     }
     c.texture = p;
-    return p.string();
+    return v.Scalar();  // as the spec names it; the flight's id takes the image's content
   }
   if (key == "texture_scale") return canonical(c.texture_metres_per_pixel = number(1e-4, 1e3));
   if (key == "buildings") return std::to_string(c.buildings = static_cast<int>(integer_at(where, key, v, 0, 1000)));
@@ -212,6 +213,12 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   where.fail(v, "unknown flight key '" + key + "' (known: " + list + ")");
 }
 
+/// A file's bytes (empty when it cannot be read: the simulator names it then).
+std::string read_file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 /// The canonical settings of a flight whatever the spec leaves out: every key with its
 /// value, so that a key added with its default value changes no flight's id.
 std::string flight_identity(const StudyFlight& f) {
@@ -226,7 +233,8 @@ std::string flight_identity(const StudyFlight& f) {
   add("efps", std::to_string(c.efps));
   add("sensitivity", std::string(sim::to_string(c.sensitivity)));
   add("lux", canonical(c.lux));
-  add("texture", c.texture ? c.texture->string() : "");
+  // The image's bytes, not its path: the same flight wherever the spec and its images lie.
+  add("texture", c.texture ? content_id(read_file_bytes(*c.texture)) : "");
   add("texture_scale", canonical(c.texture_metres_per_pixel));
   add("buildings", std::to_string(c.buildings));
   add("tilt_deg", canonical(c.tilt_deg));

@@ -179,18 +179,20 @@ TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
     b.push_back(loose.update(t, 10.0, 1.0, 15));
   }
   ASSERT_TRUE(a[1].sigma_m && b[1].sigma_m);
-  // At the start, from two estimates: sqrt(sigma^2 / 2 + (1.5 %)^2) of 10 m.
-  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + 0.015 * 0.015), 1e-9);
-  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + 0.015 * 0.015), 1e-9);
-  // Later: never below the shared 1.5 %, however many estimates agree, nor below the
+  const double shared = AltitudeFilterConfig{}.shared_relative_sigma;
+  ASSERT_GT(shared, 0.005);
+  // At the start, from two estimates: sqrt(sigma^2 / 2 + shared^2) of 10 m.
+  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + shared * shared), 1e-9);
+  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + shared * shared), 1e-9);
+  // Later: never below the shared part, however many estimates agree, nor below the
   // velocity's error, which consecutive slices share too.
-  EXPECT_GE(*a.back().sigma_m, 0.15);
-  EXPECT_LT(*a.back().sigma_m, 0.16);
+  EXPECT_GE(*a.back().sigma_m, 10 * shared);
+  EXPECT_LT(*a.back().sigma_m, 10 * shared + 0.01);
   AltitudeFilter windy({.mode = AltitudeFilterMode::robust});
   FilteredAltitude w;
   for (std::int64_t t = 0; t < 2'000'000; t += 20'000) w = windy.update(t, 10.0, 0.1, 15, 0.04);
-  EXPECT_GE(*w.sigma_m, 10 * std::hypot(0.015, 0.04));
-  EXPECT_LT(*w.sigma_m, 10 * std::hypot(0.015, 0.04) + 0.01);
+  EXPECT_GE(*w.sigma_m, 10 * std::hypot(shared, 0.04));
+  EXPECT_LT(*w.sigma_m, 10 * std::hypot(shared, 0.04) + 0.01);
   EXPECT_GT(*b.back().sigma_m, *a.back().sigma_m);
   EXPECT_LT(*b.back().sigma_m, *b[1].sigma_m);
   // An estimate claiming no better than 50 % is none.

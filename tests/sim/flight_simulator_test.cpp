@@ -192,6 +192,36 @@ TEST(FlightSimulator, GyroSamplesAreTheBodyRatesPlusNoise) {
   EXPECT_LT(worst, 6 * 0.003 * std::sqrt(3.0));  // six sigma of the white noise
 }
 
+TEST(FlightSimulator, TheGroundVelocityErrsAsAGpsDoesAndWandersOverSeconds) {
+  FlightSimulatorConfig c = small(Scenario::cruise, 400);
+  const FlightSimulator simulator(c);
+  const Trajectory t({Scenario::cruise, 400});
+  std::vector<Eigen::Vector3d> error;
+  for (const TelemetrySample& s : simulator.logs().telemetry) {
+    const FlightState truth = t.state(static_cast<double>(s.t - 1'000'000) * 1e-6);
+    error.emplace_back(*s.vn - truth.velocity.x(), *s.ve - truth.velocity.y(), *s.vd - truth.velocity.z());
+    // The ground speed is the velocity's, error and all.
+    ASSERT_NEAR(*s.groundspeed, std::hypot(*s.vn, *s.ve), 1e-9);
+  }
+  ASSERT_EQ(error.size(), 20'001u);  // 50 Hz
+  // Per axis: 0.1 m/s, and correlated as exp(-lag / 2 s): 0.61 after 1 s, 0.08 after 5 s.
+  for (int k = 0; k < 3; ++k) {
+    const auto correlation = [&](std::size_t lag) {
+      double xy = 0, xx = 0;
+      for (std::size_t i = 0; i + lag < error.size(); ++i) xy += error[i][k] * error[i + lag][k];
+      for (const auto& e : error) xx += e[k] * e[k];
+      return xy / xx;
+    };
+    double ss = 0;
+    for (const auto& e : error) ss += e[k] * e[k];
+    // 400 s hold about 100 independent stretches of 4 s: a 10 % spread.
+    EXPECT_NEAR(std::sqrt(ss / static_cast<double>(error.size())), 0.1, 0.03) << k;
+    EXPECT_NEAR(correlation(1), std::exp(-0.02 / 2), 0.02) << k;
+    EXPECT_NEAR(correlation(50), std::exp(-0.5), 0.15) << k;
+    EXPECT_NEAR(correlation(250), std::exp(-2.5), 0.15) << k;
+  }
+}
+
 TEST(FlightSimulator, DeterministicForASeedWhateverTheThreads) {
   const EventBuffer a = events_of(small(Scenario::cruise, 0.2));
   const int threads = cv::getNumThreads();

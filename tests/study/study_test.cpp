@@ -81,7 +81,7 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
   EXPECT_EQ(a.flights[0].id, c.flights[0].id);
   EXPECT_NE(a.flights[1].id, c.flights[1].id);
   EXPECT_NE(a.flights[0].id, a.flights[1].id);
-  // The truth floor changes every result; a texture is named by its canonical path.
+  // The truth floor changes every result; a texture is known by its content, wherever it lies.
   const StudySpec floor = spec_of(dir, "min_gt_m: 2\nflights: {seed: [1, 2], resolution: 80x60}\n");
   EXPECT_NE(floor.variants[0].id, a.variants[0].id);
   EXPECT_EQ(floor.flights[0].id, a.flights[0].id);
@@ -91,6 +91,11 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
   const StudySpec direct = spec_of(dir, textured);
   const StudySpec roundabout = read_study_spec(dir.write("sub/../spec2.yaml", textured));
   EXPECT_EQ(direct.flights[0].id, roundabout.flights[0].id);
+  test::TempDir elsewhere;
+  std::filesystem::copy_file(dir / "ground.png", elsewhere / "ground.png");
+  EXPECT_EQ(spec_of(elsewhere, textured).flights[0].id, direct.flights[0].id);
+  cv::imwrite((elsewhere / "ground.png").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(64)));
+  EXPECT_NE(spec_of(elsewhere, textured).flights[0].id, direct.flights[0].id);
 }
 
 TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {

@@ -60,8 +60,11 @@ struct AltitudeFilterConfig {
   double max_flight_path_deg = 15;
   /// robust: the part of every estimate's relative error that consecutive slices share besides
   /// its velocity's (a derotation or attitude bias, the ground's slope), 0..1. Averaging slices
-  /// does not shrink it, so the output's sigma never falls below it and the velocity's.
-  double shared_relative_sigma = 0.015;
+  /// does not shrink it, so the output's sigma never falls below it and the velocity's. 1 %: the
+  /// least that keeps every simulated dev flight without a sensor fault (ten, none of the
+  /// robustness suite's) within 2 sigma at least 95 % of the time; a real camera's calibration
+  /// error and a sloping ground add to it.
+  double shared_relative_sigma = 0.01;
 };
 
 /// One filtered output.

@@ -48,14 +48,16 @@ struct PipelineThreads {
 /// Changes whenever a default of the pipeline changes what it makes of the same input: results
 /// cached by config overrides (a study's cells) are stale across versions. 2: the robust
 /// output filter and the velocity from the ground and the flow; 3: the flow direction's shared
-/// sigma.
-inline constexpr int pipeline_version = 3;
+/// sigma; 4: the output's sigma calibrated (ground velocity 0.1 m/s, shared 1 %).
+inline constexpr int pipeline_version = 4;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
   VelocitySourceChoice source = VelocitySourceChoice::automatic;
-  /// The telemetry's ground velocity noise per axis, m/s (a GPS receiver's: 0.05-0.2).
-  double ground_velocity_sigma_mps = 0.2;
+  /// The telemetry's ground velocity error per axis, m/s (a GPS receiver's: 0.05-0.2; 0.1, as
+  /// the simulator's, which wanders over seconds as a receiver's or an EKF's does). Slices share
+  /// it, so it is part of the output's sigma floor too.
+  double ground_velocity_sigma_mps = 0.1;
   /// The error all of a slice's vectors share in the direction of travel, degrees per axis, in
   /// quadrature with the fit's standard error: chiefly the gyro's noise over the slice left in
   /// the derotated flow. 0.3: on six simulated flights (320x240 to 640x480, cruise, bank,

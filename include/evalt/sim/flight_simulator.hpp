@@ -65,13 +65,19 @@ struct FlightSimulatorConfig {
   double imu_rate_hz = 800, gyro_noise = 0.003, accel_noise = 0.05;  ///< rad/s, m/s^2 per sample
   double gyro_bias_sigma = 0.002;  ///< a constant bias per axis drawn with this spread, rad/s
   double telemetry_rate_hz = 50, airspeed_noise = 0.3, attitude_noise_deg = 0.2;
-  double gps_velocity_noise = 0.1;  ///< m/s per axis of the telemetry's vn, ve, vd
+  /// The telemetry's ground velocity (vn, ve, vd, and the ground speed from them) errs by this
+  /// much per axis, m/s, wandering with `gps_velocity_correlation_s` (a first-order Gauss-Markov
+  /// process): a receiver's or an EKF's velocity drifts over seconds, and white noise would
+  /// average out over slices that a real log's error does not.
+  double gps_velocity_noise = 0.1;
+  double gps_velocity_correlation_s = 2;
   double truth_rate_hz = 10, truth_noise = 0.02;
 };
 
 /// Changes whenever the events made for a given config change: results cached by a config
 /// (a study's cells) are stale across versions.
-inline constexpr int simulator_version = 3;  // 3: the telemetry has the ground velocity
+// 3: the telemetry has the ground velocity; 4: its error wanders (and the ground speed's with it).
+inline constexpr int simulator_version = 4;
 
 /// What a run produced so far.
 struct SimulationSummary {
