@@ -188,8 +188,27 @@ void write_altitude_plot(const std::filesystem::path& path, std::span<const Trac
 
 void write_series_plot(const std::filesystem::path& path, const std::string& title, const std::string& x_label,
                        const std::vector<std::string>& x, const std::string& y_label,
-                       const std::vector<PlotSeries>& series) {
-  const int W = 1100, H = 700, left = 110, right = 30;
+                       const std::vector<PlotSeries>& series, bool ordered) {
+  const int W = 1100, left = 110, right = 30, panel_top = 60, panel_height = 470;
+  const double n = static_cast<double>(std::max<std::size_t>(x.size(), 1));
+  // Category labels wider than their share of the axis (a suite's group names) stand upright,
+  // reading upwards, and push the rest down.
+  const double spacing = (W - left - right) / n;
+  int widest_label = 0, baseline = 0;
+  for (const std::string& s : x)
+    widest_label = std::max(widest_label, cv::getTextSize(s, font, 0.45, 1, &baseline).width);
+  const bool upright = widest_label > spacing - 8;
+  const int label_extra = upright ? widest_label - 12 : 0;
+  // The legend in columns wide enough for its longest name, as many rows as that needs (4 at least).
+  int widest_name = 0;
+  for (const PlotSeries& s : series)
+    widest_name = std::max(widest_name, cv::getTextSize(s.name, font, 0.45, 1, &baseline).width);
+  const int column_width = std::max(340, widest_name + 70);
+  const int columns = std::max(1, (W - left - 10) / column_width);
+  const int count = static_cast<int>(series.size());
+  const int legend_rows = std::max(4, (count + columns - 1) / columns);
+  const int legend_top = panel_top + panel_height + 85 + label_extra;
+  const int H = legend_top + 22 * (legend_rows - 1) + 19;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   double top = 0;
   for (const PlotSeries& s : series) {
@@ -199,8 +218,7 @@ void write_series_plot(const std::filesystem::path& path, const std::string& tit
     }
   }
   top = top > 0 ? top * 1.15 : 1.0;
-  const double n = static_cast<double>(std::max<std::size_t>(x.size(), 1));
-  const Panel panel{{left, 60, W - left - right, H - 230}, -0.5, n - 0.5, 0, top};
+  const Panel panel{{left, panel_top, W - left - right, panel_height}, -0.5, n - 0.5, 0, top};
   // The categories are the x axis: no numeric ticks, a label under each.
   cv::rectangle(img, panel.area, black, 1);
   const double ys = nice_step(top, 5);
@@ -211,11 +229,20 @@ void write_series_plot(const std::filesystem::path& path, const std::string& tit
   }
   for (std::size_t i = 0; i < x.size(); ++i) {
     const cv::Point p = panel.at(static_cast<double>(i), 0);
-    int baseline = 0;
     const cv::Size extent = cv::getTextSize(x[i], font, 0.45, 1, &baseline);
-    cv::putText(img, x[i], {p.x - extent.width / 2, p.y + 20}, font, 0.45, black, 1, cv::LINE_AA);
+    if (!upright) {
+      cv::putText(img, x[i], {p.x - extent.width / 2, p.y + 20}, font, 0.45, black, 1, cv::LINE_AA);
+      continue;
+    }
+    cv::Mat text(extent.height + baseline + 4, extent.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(text, x[i], {2, extent.height + 2}, font, 0.45, black, 1, cv::LINE_AA);
+    cv::rotate(text, text, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const cv::Rect at(p.x - text.cols / 2, p.y + 6, text.cols, text.rows);
+    cv::Mat under = img(at & cv::Rect(0, 0, W, H));
+    cv::min(under, text(cv::Rect(0, 0, under.cols, under.rows)), under);  // dark text over the white
   }
-  cv::putText(img, x_label, {W / 2 - 40, panel.area.y + panel.area.height + 45}, font, 0.55, black, 1, cv::LINE_AA);
+  cv::putText(img, x_label, {W / 2 - 40, panel.area.y + panel.area.height + 45 + label_extra}, font, 0.55, black, 1,
+              cv::LINE_AA);
   cv::putText(img, title, {left, 28}, font, 0.7, black, 1, cv::LINE_AA);
   cv::putText(img, y_label, {left, 52}, font, 0.5, black, 1, cv::LINE_AA);
   const cv::Scalar palette[] = {{30, 30, 220},  {200, 120, 20}, {40, 160, 40}, {160, 40, 160},
@@ -245,9 +272,14 @@ void write_series_plot(const std::filesystem::path& path, const std::string& tit
         cv::line(img, {hi.x - 4, hi.y}, {hi.x + 4, hi.y}, c, 1, cv::LINE_AA);
       }
     }
-    panel.polyline(img, pts, c, thickness);
-    const int ly = H - 85 + 22 * static_cast<int>(k % 4), lx = left + 10 + 340 * static_cast<int>(k / 4);
-    cv::line(img, {lx, ly - 5}, {lx + 40, ly - 5}, c, thickness, cv::LINE_AA);
+    if (ordered) panel.polyline(img, pts, c, thickness);
+    const int row = static_cast<int>(k) % legend_rows, column = static_cast<int>(k) / legend_rows;
+    const int ly = legend_top + 22 * row, lx = left + 10 + column_width * column;
+    if (ordered) {
+      cv::line(img, {lx, ly - 5}, {lx + 40, ly - 5}, c, thickness, cv::LINE_AA);
+    } else {
+      cv::circle(img, {lx + 20, ly - 5}, s.dashed ? 3 : 4, c, cv::FILLED, cv::LINE_AA);
+    }
     cv::putText(img, s.name, {lx + 50, ly}, font, 0.45, black, 1, cv::LINE_AA);
   }
   write_png(path, img);

@@ -812,9 +812,11 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
     std::vector<std::pair<std::size_t, std::string>> lines;  // variant, the other swept values
     std::map<std::pair<std::size_t, std::string>, std::vector<std::vector<double>>> mre, raw;
     for (const Row& r : rows) {
+      // A suite's groups sweep keys of their own: a line per variant, over each group's flights.
       std::string others;
       for (const auto& k : spec.swept_keys) {
-        if (k != key && k != "seed") others.append(others.empty() ? "" : ", ").append(k + " " + value_of(*r.flight, k));
+        if (k != key && k != "seed" && !spec.suite)
+          others.append(others.empty() ? "" : ", ").append(k + " " + value_of(*r.flight, k));
       }
       const auto line = std::make_pair(r.variant, others);
       if (!mre.count(line)) {
@@ -838,10 +840,20 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
         unfiltered.spread.push_back(sd(raw[line][i]));
       }
       series.push_back(std::move(filtered));
-      series.push_back(std::move(unfiltered));
+      // Variants that differ only after the raw estimate (the output filter) share their raw line.
+      const auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+        return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                          [](double p, double q) { return p == q || (std::isnan(p) && std::isnan(q)); });
+      };
+      const bool drawn = std::any_of(series.begin(), series.end(), [&](const PlotSeries& s) {
+        return s.dashed && same(s.value, unfiltered.value) && same(s.spread, unfiltered.spread);
+      });
+      if (!drawn) series.push_back(std::move(unfiltered));
     }
-    write_series_plot(out / ("mre_" + key + ".png"), "study " + spec.name + ": MRE against " + key, key, xs,
-                      "MRE [%], mean +- sd over the seeds", series);
+    write_series_plot(
+        out / ("mre_" + key + ".png"), "study " + spec.name + ": MRE against " + key, key, xs,
+        spec.suite ? "MRE [%], mean +- sd over the group's flights" : "MRE [%], mean +- sd over the seeds", series,
+        !spec.suite);
   }
   {
     AtomicOutputFile f(out / "summary.md");

@@ -49,9 +49,12 @@ struct PlotSeries {
 
 /// Draws each series over the categories `x` (evenly spaced, labelled), with error bars of
 /// +- its spread, and a legend: a study's figure, in the manner of the thesis' (MRE against
-/// the event rate). Throws `InputError` when the file cannot be written.
+/// the event rate). `ordered` false: the categories have no order (a suite's groups), so the
+/// points are not joined. Labels too wide for their category stand upright and a long legend
+/// takes more rows: the image is 1100 wide and 700 high or, then, higher. Throws `InputError`
+/// when the file cannot be written.
 void write_series_plot(const std::filesystem::path& path, const std::string& title, const std::string& x_label,
                        const std::vector<std::string>& x, const std::string& y_label,
-                       const std::vector<PlotSeries>& series);
+                       const std::vector<PlotSeries>& series, bool ordered = true);
 
 }  // namespace evalt

@@ -162,6 +162,12 @@ std::int64_t Aedat4StreamDecoder::offset() const noexcept { return state_->offse
 
 // ------------------------------------------------------------------------------------------
 
+// Complete before the constructor: clang instantiates the vector's members there.
+struct Aedat4NetworkSource::Endpoint {
+  sockaddr_storage address{};
+  socklen_t length = 0;
+};
+
 bool Aedat4NetworkSource::is_address(const std::string& text) noexcept {
   return text.rfind("tcp:", 0) == 0 || text.rfind("unix:", 0) == 0;
 }
@@ -188,11 +194,6 @@ Aedat4NetworkSource::Aedat4NetworkSource(std::string address, Config config)
                       std::to_string(sizeof(sockaddr_un::sun_path) - 1) + " bytes");
   }
 }
-
-struct Aedat4NetworkSource::Endpoint {
-  sockaddr_storage address{};
-  socklen_t length = 0;
-};
 
 Aedat4NetworkSource::~Aedat4NetworkSource() { close_socket(); }
 
