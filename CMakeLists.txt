@@ -55,6 +55,7 @@ add_library(evalt
   src/core/error.cpp
   src/core/atomic_file.cpp
   src/core/samples.cpp
+  src/core/host_port.cpp
   src/io/text_input.cpp
   src/io/headered_csv.cpp
   src/io/csv_event_reader.cpp

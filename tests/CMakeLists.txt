@@ -14,7 +14,7 @@ endfunction()
 
 evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp
                core/enum_names_test.cpp core/event_source_test.cpp core/samples_test.cpp
-               core/error_test.cpp)
+               core/error_test.cpp core/host_port_test.cpp)
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
                io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/yaml_reader_test.cpp
                io/flight_folder_test.cpp io/ulog_test.cpp io/clock_alignment_test.cpp

@@ -2,7 +2,9 @@
 
 #include <cerrno>
 #include <cstring>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include <arpa/inet.h>
 #include <netdb.h>
@@ -12,19 +14,15 @@
 #include <unistd.h>
 
 #include "evalt/core/error.hpp"
+#include "evalt/core/host_port.hpp"
 
 namespace evalt::mavlink {
 namespace {
 
-int parse_port(const std::string& text, const std::string& address) {
-  std::size_t used = 0;
-  int port = -1;
-  try {
-    port = std::stoi(text, &used);
-  } catch (const std::exception&) {}
-  if (used != text.size() || port < 1 || port > 65535)
-    throw ConfigError("mavlink address '" + address + "': the port must be 1..65535");
-  return port;
+int port_of(std::string_view text, const std::string& address) {
+  const std::optional<int> port = parse_port(text);
+  if (!port) throw ConfigError("mavlink address '" + address + "': the port must be 1..65535");
+  return *port;
 }
 
 }  // namespace
@@ -35,14 +33,14 @@ UdpLink::UdpLink(const std::string& address) : address_(address) {
   int port = 0;
   if (address.rfind("udpin:", 0) == 0) {
     listening_ = true;
-    port = parse_port(address.substr(6), address);
+    port = port_of(std::string_view(address).substr(6), address);
   } else if (address.rfind("udp:", 0) == 0) {
-    const std::string rest = address.substr(4);
+    const std::string_view rest = std::string_view(address).substr(4);
     const auto colon = rest.rfind(':');
-    if (colon == std::string::npos || colon == 0)
+    if (colon == std::string_view::npos || colon == 0)
       throw ConfigError("mavlink address '" + address + "': give udp:HOST:PORT or udpin:PORT");
-    host = rest.substr(0, colon);
-    port = parse_port(rest.substr(colon + 1), address);
+    host = std::string(rest.substr(0, colon));
+    port = port_of(rest.substr(colon + 1), address);
   } else {
     throw ConfigError("mavlink address '" + address + "': give udp:HOST:PORT or udpin:PORT");
   }

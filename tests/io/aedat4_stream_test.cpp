@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "aedat4_schema_generated.h"
+#include "dv_network_header.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/io/aedat4.hpp"
 #include "test_util.hpp"
@@ -29,33 +30,12 @@ namespace {
 
 const std::filesystem::path davis = std::filesystem::path(EVALT_DATA_DIR) / "davis346-aestream" / "davis.aedat4";
 
-// The description a DV network server gives its one stream: the `dv` root, `outInfo`, the
-// stream by its id, its info node with the sensor's size.
 std::string stream_xml(const std::string& type, int width, int height) {
-  return "<dv version=\"2.0\">\n    <node name=\"outInfo\" path=\"/outInfo/\">\n"
-         "        <node name=\"0\" path=\"/outInfo/0/\">\n"
-         "            <attr key=\"compression\" type=\"string\">LZ4</attr>\n"
-         "            <attr key=\"originalModuleName\" type=\"string\">dv-processing</attr>\n"
-         "            <attr key=\"originalOutputName\" type=\"string\">events</attr>\n"
-         "            <attr key=\"typeIdentifier\" type=\"string\">" +
-         type +
-         "</attr>\n"
-         "            <node name=\"info\" path=\"/outInfo/0/info/\">\n"
-         "                <attr key=\"sizeX\" type=\"int\">" +
-         std::to_string(width) + "</attr>\n                <attr key=\"sizeY\" type=\"int\">" + std::to_string(height) +
-         "</attr>\n"
-         "                <attr key=\"source\" type=\"string\">DAVIS346_00000104</attr>\n"
-         "            </node>\n        </node>\n    </node>\n</dv>\n";
+  return test::dv_stream_xml(type, width, height, "LZ4", "DAVIS346_00000104");
 }
 
-/// The IOHeader as a network server sends it: size-prefixed, no data table.
 std::string network_header(Aedat4Compression compression, const std::string& xml) {
-  flatbuffers::FlatBufferBuilder b;
-  b.ForceDefaults(true);
-  const auto info = b.CreateString(xml);
-  b.FinishSizePrefixed(aedat4::fb::CreateIoHeader(b, static_cast<aedat4::fb::Compression>(compression), -1, info),
-                       "IOHE");
-  return {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()};
+  return test::dv_network_header(static_cast<aedat4::fb::Compression>(compression), xml);
 }
 
 struct Recording {

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "aedat4_schema_generated.h"
+#include "dv_network_header.hpp"
 #include "evalt/core/event_source.hpp"
 #include "evalt/io/event_file.hpp"
 
@@ -27,20 +28,8 @@ namespace {
 namespace fb = evalt::aedat4::fb;
 
 std::string header(int width, int height) {
-  const std::string xml =
-      "<dv version=\"2.0\">\n    <node name=\"outInfo\" path=\"/outInfo/\">\n        <node name=\"0\" "
-      "path=\"/outInfo/0/\">\n            <attr key=\"compression\" type=\"string\">NONE</attr>\n            <attr "
-      "key=\"originalOutputName\" type=\"string\">events</attr>\n            <attr key=\"typeIdentifier\" "
-      "type=\"string\">EVTS</attr>\n            <node name=\"info\" path=\"/outInfo/0/info/\">\n                <attr "
-      "key=\"sizeX\" type=\"int\">" +
-      std::to_string(width) + "</attr>\n                <attr key=\"sizeY\" type=\"int\">" + std::to_string(height) +
-      "</attr>\n                <attr key=\"source\" type=\"string\">dv_stream_server</attr>\n            "
-      "</node>\n        </node>\n    </node>\n</dv>\n";
-  flatbuffers::FlatBufferBuilder b;
-  b.ForceDefaults(true);
-  const auto info = b.CreateString(xml);
-  b.FinishSizePrefixed(fb::CreateIoHeader(b, fb::Compression::None, -1, info), "IOHE");
-  return {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()};
+  return evalt::test::dv_network_header(fb::Compression::None,
+                                        evalt::test::dv_stream_xml("EVTS", width, height, "NONE", "dv_stream_server"));
 }
 
 std::string packet(evalt::EventView events) {

@@ -15,6 +15,7 @@
 
 #include "compression.hpp"
 #include "evalt/core/error.hpp"
+#include "evalt/core/host_port.hpp"
 #include "packet_decoding.hpp"
 #include "stream_xml.hpp"
 
@@ -180,14 +181,7 @@ Aedat4NetworkSource::Aedat4NetworkSource(std::string address, Config config)
   if (!(config_.stall_timeout_s > 0 && config_.stall_timeout_s <= 3600))
     throw ConfigError("event stream: the stall timeout must be in (0, 3600] s");
   if (address_.rfind("tcp:", 0) == 0) {
-    const std::string rest = address_.substr(4);
-    const auto colon = rest.rfind(':');
-    const std::string port = colon == std::string::npos ? "" : rest.substr(colon + 1);
-    int value = 0;
-    const bool digits = !port.empty() && port.size() <= 5 &&
-                        std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
-    if (digits) value = std::stoi(port);
-    if (colon == std::string::npos || colon == 0 || !digits || value < 1 || value > 65535)
+    if (!split_host_port(std::string_view(address_).substr(4)))
       throw ConfigError("event stream '" + address_ + "': give tcp:HOST:PORT with a port 1..65535");
   } else if (address_.size() <= 5 || address_.size() - 5 >= sizeof(sockaddr_un::sun_path)) {
     throw ConfigError("event stream '" + address_ + "': a UNIX socket path of 1.." +
@@ -238,15 +232,13 @@ bool Aedat4NetworkSource::advance(int timeout_ms) {
       e.length = sizeof(sockaddr_un);
       endpoints_.push_back(e);
     } else {
-      const std::string rest = address_.substr(4);
-      const auto colon = rest.rfind(':');
+      const HostPort to = *split_host_port(std::string_view(address_).substr(4));  // checked when made
       addrinfo hints{};
       hints.ai_family = AF_UNSPEC;
       hints.ai_socktype = SOCK_STREAM;
       addrinfo* found = nullptr;
-      const std::string host = rest.substr(0, colon);
-      if (const int rc = ::getaddrinfo(host.c_str(), rest.substr(colon + 1).c_str(), &hints, &found); rc != 0)
-        fail("cannot resolve '" + host + "': " + ::gai_strerror(rc));
+      if (const int rc = ::getaddrinfo(to.host.c_str(), std::to_string(to.port).c_str(), &hints, &found); rc != 0)
+        fail("cannot resolve '" + to.host + "': " + ::gai_strerror(rc));
       for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
         if (a->ai_addrlen > sizeof(sockaddr_storage)) continue;
         Endpoint e;
@@ -255,7 +247,7 @@ bool Aedat4NetworkSource::advance(int timeout_ms) {
         endpoints_.push_back(e);
       }
       ::freeaddrinfo(found);
-      if (endpoints_.empty()) fail("cannot resolve '" + host + "': no address");
+      if (endpoints_.empty()) fail("cannot resolve '" + to.host + "': no address");
     }
   }
   const auto now = clock::now();
