@@ -110,7 +110,8 @@ struct Pipeline::State {
     next.accumulate_ms = accumulate_ms;
     const std::int64_t mid = slice.mid_time();
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);
-    next.input.flight_state = sensors.flight_state(mid);
+    // The attitude and the velocity over the flow's interval: at its middle.
+    next.input.flight_state = sensors.flight_state(previous_mid ? *previous_mid + (mid - *previous_mid) / 2 : mid);
     sensors.forget_before(previous_mid.value_or(mid));
     previous_mid = mid;
     image_started = false;

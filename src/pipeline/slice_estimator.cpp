@@ -103,6 +103,12 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       const AltitudeEstimate e = estimator_.estimate(derotated_, flight);
       r.estimate_ms = watch.ms();
       raw = e.altitude_m;
+      // The flow spans the previous slice's mid-time to this one's, so its depth is that of the
+      // interval's middle, half a window before t_us: the descent carries it there (on a
+      // landing at 3 m, 0.3 % in 10 ms).
+      const double ahead_s = 0.5 * flow_field_.interval_s();
+      if (raw) raw = *raw - e.down_speed_mps * ahead_s;
+      if (raw && !(*raw > 0)) raw.reset();
       speed_mps = flight.velocity_body ? flight.velocity_body->norm() : speed;
       velocity_sigma = e.velocity_relative_sigma;
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;

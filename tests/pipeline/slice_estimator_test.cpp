@@ -110,5 +110,37 @@ TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
   }
 }
 
+TEST(SliceEstimator, TheAltitudeIsThatOfTheSlicesMidTimeOnADescent) {
+  // Straight down at 20 m/s while flying 15 m/s forward: the ground seen from h(t) = 10.4 m -
+  // 20 m/s t, each slice's image taken at its mid-time (10, 30 and 50 ms). The flow between two
+  // images is that of the middle of their interval, where the altitude is 0.2 m higher than at
+  // the later slice's mid-time, which the estimate must give.
+  const double down = 20;
+  const auto altitude = [&](double t_s) { return 10.4 - down * t_s; };
+  const auto image = [&](int k) {
+    const double t = (k + 0.5) * slice_s, h = altitude(t);
+    return test::render(scene(), {640, 480},
+                        test::make_warp({0, f_px * airspeed * t / h}, 0, 10.0 / h, {319.5, 239.5}));
+  };
+  const auto descending = [&](int k) {
+    SliceInput in = input(k, 1000);
+    in.flight_state.value.yaw = 0;
+    in.flight_state.value.vn = airspeed;
+    in.flight_state.value.ve = 0;
+    in.flight_state.value.vd = down;
+    return in;
+  };
+  SliceEstimator estimator(fixed_windows(), nadir_camera());
+  EXPECT_EQ(estimator.process(image(0), descending(0)).result.skip_reason, SkipReason::first_slice);
+  for (int k = 1; k <= 2; ++k) {
+    const SliceOutcome o = estimator.process(image(k), descending(k));
+    ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << to_string(o.result.skip_reason);
+    EXPECT_EQ(o.result.velocity_source, VelocitySource::ground_velocity);
+    const double at_mid = altitude((k + 0.5) * slice_s);  // 9.8 m, then 9.4 m
+    EXPECT_NEAR(*o.result.altitude_raw_m, at_mid, 0.004 * at_mid)
+        << "slice " << k << ", at the interval's middle " << altitude(k * slice_s);
+  }
+}
+
 }  // namespace
 }  // namespace evalt

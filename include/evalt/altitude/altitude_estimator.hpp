@@ -79,6 +79,9 @@ struct AltitudeEstimate {
   double sigma_m = 0;
   /// The velocity's part of it, relative: an error every feature and consecutive slices share.
   double velocity_relative_sigma = 0;
+  /// The camera's speed towards the ground (world down, m/s) in the velocity used: the
+  /// altitude changes by minus it.
+  double down_speed_mps = 0;
   int features_used = 0;    ///< features that passed the geometric checks
   double mean_flow_px = 0;  ///< mean derotated displacement, pixels (adaptive slicer input)
   bool valid() const noexcept { return altitude_m.has_value(); }

@@ -48,8 +48,9 @@ struct PipelineThreads {
 /// Changes whenever a default of the pipeline changes what it makes of the same input: results
 /// cached by config overrides (a study's cells) are stale across versions. 2: the robust
 /// output filter and the velocity from the ground and the flow; 3: the flow direction's shared
-/// sigma; 4: the output's sigma calibrated (ground velocity 0.1 m/s, shared 1 %).
-inline constexpr int pipeline_version = 4;
+/// sigma; 4: the output's sigma calibrated (ground velocity 0.1 m/s, shared 1 %); 5: the
+/// altitude of the slice's mid-time (the flow's depth carried forward by the descent).
+inline constexpr int pipeline_version = 5;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {

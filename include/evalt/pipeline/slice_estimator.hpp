@@ -25,9 +25,11 @@ namespace evalt {
 
 /// What the estimator needs of one slice besides its edge image.
 struct SliceInput {
-  SliceEnd slice;                               ///< interval and event count
-  SensorReading<CameraRotation> rotation;       ///< from the previous slice's mid-time to this one's
-  SensorReading<TelemetrySample> flight_state;  ///< at this slice's mid-time
+  SliceEnd slice;                          ///< interval and event count
+  SensorReading<CameraRotation> rotation;  ///< from the previous slice's mid-time to this one's
+  /// At the middle of the flow's interval (the previous slice's mid-time to this one's), or
+  /// at this slice's mid-time for the first.
+  SensorReading<TelemetrySample> flight_state;
 };
 
 /// The estimator's verdict on one slice.
