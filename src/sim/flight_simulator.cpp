@@ -26,7 +26,9 @@ std::vector<Building> make_buildings(int n, const Trajectory& trajectory, std::u
     const FlightState s = trajectory.state(u(rng) * trajectory.duration());
     const Eigen::Vector3d fwd = s.velocity.norm() > 1 ? s.velocity.normalized() : Eigen::Vector3d::UnitX();
     const Eigen::Vector3d side(-fwd.y(), fwd.x(), 0);
-    const Eigen::Vector3d c = s.position + side * ((u(rng) < 0.5 ? -1 : 1) * (30 + 50 * u(rng)));
+    // One draw per statement: the order of draws inside one expression is the compiler's.
+    const double sign = u(rng) < 0.5 ? -1 : 1, distance = 30 + 50 * u(rng);
+    const Eigen::Vector3d c = s.position + side * (sign * distance);
     const double w = 8 + 15 * u(rng), l = 8 + 20 * u(rng);
     out.push_back({c.x() - l / 2, c.x() + l / 2, c.y() - w / 2, c.y() + w / 2, 6 + 14 * u(rng),
                    static_cast<float>(0.5 + 0.8 * u(rng))});
@@ -201,8 +203,9 @@ void FlightSimulator::make_logs() {
   const Trajectory& trajectory = *trajectory_;
   std::mt19937_64 rng(config_.seed ^ 0x5E45ull);
   std::normal_distribution<double> n01(0, 1);
-  const Eigen::Vector3d bias(config_.gyro_bias_sigma * n01(rng), config_.gyro_bias_sigma * n01(rng),
-                             config_.gyro_bias_sigma * n01(rng));
+  // Drawn z, y, x, one per statement (the order of a constructor's arguments is the compiler's).
+  Eigen::Vector3d bias;
+  for (int k = 2; k >= 0; --k) bias[k] = config_.gyro_bias_sigma * n01(rng);
   const double imu_dt = 1.0 / config_.imu_rate_hz;
   for (double ti = 0; ti <= trajectory.duration() + 1e-9; ti += imu_dt) {
     const FlightState s = trajectory.state(ti);

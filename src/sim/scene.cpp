@@ -194,7 +194,9 @@ GroundTexture::GroundTexture(Config config) {
   }
   cv::Mat fine = periodic_noise(rng, n, octaves);
   for (int k = 0; k < 2500; ++k) {
-    const cv::Point c(static_cast<int>(u(rng) * n), static_cast<int>(u(rng) * n));
+    // One draw per statement, y before x: the order of a constructor's arguments is the compiler's.
+    const int cy = static_cast<int>(u(rng) * n), cx = static_cast<int>(u(rng) * n);
+    const cv::Point c(cx, cy);
     const float level = static_cast<float>((u(rng) - 0.5) * 8);
     const int r = 1 + static_cast<int>(u(rng) * 6);
     if (c.x > r && c.y > r && c.x < n - r && c.y < n - r) {
@@ -215,7 +217,8 @@ GroundTexture::GroundTexture(Config config) {
   cv::Mat coarse(n, n, CV_32F, cv::Scalar(0.5));
   for (int k = 0; k < 60; ++k) {
     std::vector<cv::Point> quad;
-    const cv::Point c(static_cast<int>(u(rng) * n), static_cast<int>(u(rng) * n));
+    const int cy = static_cast<int>(u(rng) * n), cx = static_cast<int>(u(rng) * n);
+    const cv::Point c(cx, cy);
     const double a0 = u(rng) * 6.28, size = 40 + u(rng) * 160;
     for (int j = 0; j < 4; ++j) {
       const double a = a0 + j * 1.5708 + (u(rng) - 0.5) * 0.5;
@@ -229,7 +232,8 @@ GroundTexture::GroundTexture(Config config) {
     });
   }
   for (int k = 0; k < 6; ++k) {
-    const cv::Point a(static_cast<int>(u(rng) * n), static_cast<int>(u(rng) * n));
+    const int ay = static_cast<int>(u(rng) * n), ax = static_cast<int>(u(rng) * n);
+    const cv::Point a(ax, ay);
     const double angle = u(rng) * 3.1416;
     const cv::Point d(static_cast<int>(std::cos(angle) * 3 * n), static_cast<int>(std::sin(angle) * 3 * n));
     draw_wrapped(n, [&](cv::Point o) {
