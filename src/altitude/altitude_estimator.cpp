@@ -68,9 +68,9 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
       state.velocity_body ? *state.velocity_body : state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
   if (!(V_body.norm() > 0.1) || !V_body.allFinite()) return out;  // no translation, no depth
   const Eigen::Vector3d V = R_body_cam_.transpose() * V_body;
-  const Eigen::Matrix3d R_world_level = R_world_body(state.roll, state.pitch);
-  const Eigen::Matrix3d R_world_cam = R_world_level * R_body_cam_;
-  out.down_speed_mps = (R_world_level * V_body).z();
+  const Eigen::Matrix3d R_level_body = R_world_body(state.roll, state.pitch);
+  const Eigen::Matrix3d R_world_cam = R_level_body * R_body_cam_;
+  out.down_speed_mps = (R_level_body * V_body).z();
   const double min_down = std::sin(config_.min_depression_deg * deg);
   const double min_perp = std::sin(config_.min_angle_from_velocity_deg * deg) * V.norm();
 
