@@ -93,6 +93,7 @@ add_library(evalt
   src/sim/scene.cpp
   src/sim/event_camera.cpp
   src/sim/flight_simulator.cpp
+  src/sim/keyframe_warp.cpp
   src/pipeline/worker_thread.cpp
   src/pipeline/threaded_job_runner.cpp
   src/pipeline/slice_result.cpp

@@ -17,7 +17,8 @@ namespace evalt::app {
 Command add_simulate_command(CLI::App& app) {
   struct Options {
     sim::FlightSimulatorConfig sim;
-    std::string out, scenario = "mission", sensitivity = "medium", format = "aedat4", texture;
+    std::string out, scenario = "mission", sensitivity = "medium", format = "aedat4", texture,
+                     interpolation = "hermite";
     int width = 640, height = 480;
     unsigned long long seed = 1;
     bool px4_log = false;
@@ -48,6 +49,10 @@ Command add_simulate_command(CLI::App& app) {
   cli->add_option("--keyframe-px", o->sim.keyframe_px,
                   "image motion between rendered images (--step-px .. 64 --step-px; the others interpolated; "
                   "0.25 and 1 run twice as fast)")
+      ->capture_default_str();
+  cli->add_option("--interpolation", o->interpolation,
+                  "how the images between renders are made: hermite (per pixel, in time) or warp (reprojected "
+                  "over the ground; no buildings)")
       ->capture_default_str();
   cli->add_option("--distortion-k1", o->sim.distortion[0], "the lens' radial distortion k1 (barrel: negative)")
       ->capture_default_str();
@@ -88,6 +93,7 @@ Command add_simulate_command(CLI::App& app) {
             sim::FlightSimulatorConfig c = o->sim;
             c.scenario = sim::parse_scenario(o->scenario);
             c.sensitivity = sim::parse_sensitivity(o->sensitivity);
+            c.interpolation = sim::parse_interpolation(o->interpolation);
             c.resolution = {o->width, o->height};
             c.seed = o->seed;
             if (!o->texture.empty()) c.texture = o->texture;

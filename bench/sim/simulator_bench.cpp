@@ -53,15 +53,9 @@ void BM_SceneRender(benchmark::State& state) {
 }
 
 /// A flight from its start, in simulated seconds per wall second.
-void BM_FlightSimulator(benchmark::State& state) {
+void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
   SingleThread one;
-  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  config.efps = static_cast<int>(state.range(2));
-  if (state.range(3) > 0) {  // interpolated images: every 0.25 px seen, one rendered per this many quarters
-    config.max_step_px = 0.25;
-    config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
-  }
-  double simulated_s = 0;
+  double simulated_s = 0, warp_rendered = 0;
   std::int64_t events = 0, steps = 0, renders = 0;
   for (auto _ : state) {
     FlightSimulator sim(config);
@@ -71,12 +65,33 @@ void BM_FlightSimulator(benchmark::State& state) {
     events += sim.summary().events;
     steps += sim.summary().steps;
     renders += sim.summary().renders;
+    warp_rendered = sim.summary().warp_rendered_fraction;
   }
   if (events == 0) throw std::logic_error("simulated no events");
   state.counters["sim_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
   state.counters["events_per_sim_s"] = static_cast<double>(events) / simulated_s;
   state.counters["images_per_sim_s"] = static_cast<double>(steps) / simulated_s;
   state.counters["renders_per_sim_s"] = static_cast<double>(renders) / simulated_s;
+  if (config.interpolation == Interpolation::warp) state.counters["warp_rendered"] = warp_rendered;
+}
+
+void BM_FlightSimulator(benchmark::State& state) {
+  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  config.efps = static_cast<int>(state.range(2));
+  if (state.range(3) > 0) {  // interpolated images: every 0.25 px seen, one rendered per this many quarters
+    config.max_step_px = 0.25;
+    config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
+  }
+  run_flight(state, config);
+}
+
+/// The images between renders reprojected: every 0.5 px seen, one rendered per this many.
+void BM_FlightSimulatorWarp(benchmark::State& state) {
+  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  config.efps = static_cast<int>(state.range(2));
+  config.interpolation = Interpolation::warp;
+  config.keyframe_px = config.max_step_px * static_cast<double>(state.range(3));
+  run_flight(state, config);
 }
 
 }  // namespace
@@ -90,5 +105,12 @@ BENCHMARK(BM_FlightSimulator)
     ->Args({346, 260, 1000, 4})
     ->Args({640, 480, 1000, 0})
     ->Args({640, 480, 1000, 4})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_FlightSimulatorWarp)
+    ->Args({320, 240, 1000, 8})
+    ->Args({346, 260, 1000, 8})
+    ->Args({640, 480, 1000, 8})
+    ->Args({640, 480, 1000, 16})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);

@@ -6,8 +6,10 @@
 
 #include <Eigen/Geometry>
 
+#include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/geometry/frames.hpp"
+#include "evalt/sim/keyframe_warp.hpp"
 #include "evalt/sim/scene.hpp"
 
 namespace evalt::sim {
@@ -46,7 +48,18 @@ EventCameraConfig event_camera_config(const FlightSimulatorConfig& config) {
   return ec;
 }
 
+constexpr EnumName<Interpolation> interpolation_names[] = {
+    {Interpolation::hermite, "hermite"},
+    {Interpolation::warp, "warp"},
+};
+
 }  // namespace
+
+Interpolation parse_interpolation(std::string_view name) {
+  return parse_enum(interpolation_names, name, "interpolation");
+}
+
+std::string_view to_string(Interpolation i) noexcept { return enum_name(interpolation_names, i); }
 
 CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   CameraModel cam;
@@ -79,6 +92,9 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
       config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
+  if (config_.interpolation == Interpolation::warp && config_.buildings > 0) {
+    throw ConfigError("simulate: the warp interpolation reprojects over flat ground: not with buildings");
+  }
   trajectory_ = std::make_unique<Trajectory>(Trajectory::Config{.scenario = config_.scenario,
                                                                 .duration_s = config_.duration_s,
                                                                 .start_s = config_.start_s,
@@ -91,6 +107,7 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
       GroundTexture::Config{config_.seed, config_.texture, config_.texture_metres_per_pixel});
   renderer_ = std::make_unique<SceneRenderer>(camera_, *texture_,
                                               make_buildings(config_.buildings, *trajectory_, config_.seed));
+  if (config_.interpolation == Interpolation::warp) warp_ = std::make_unique<KeyframeWarp>(camera_, *renderer_);
   sensor_ = std::make_unique<EventCamera>(config_.resolution, event_camera_config(config_));
   make_logs();
 
@@ -105,16 +122,25 @@ void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
   position_ = s.position;
   // The camera is rigid on the body: its angular velocity in the world is the body's.
   const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
-  if (config_.keyframe_px > config_.max_step_px) {
+  if (config_.keyframe_px > config_.max_step_px && !warp_) {
     renderer_->render(R_world_cam_, position_, motion, key.log_image, key.log_rate);
   } else {
-    renderer_->render(R_world_cam_, position_, key.log_image);  // every image rendered: no rate needed
+    renderer_->render(R_world_cam_, position_, key.log_image);  // no rate needed
   }
   key.t_us = t_us;
+  key.R_world_cam = R_world_cam_;
+  key.position = position_;
   ++summary_.renders;
 }
 
 void FlightSimulator::interpolate(double s) {
+  if (warp_) {
+    const FlightState state = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
+    const Eigen::Matrix3d R = state.R_world_body * R_body_cam(config_.tilt_deg * deg);
+    warp_->warp({key_a_.log_image, key_a_.R_world_cam, key_a_.position},
+                {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, s, R, state.position, log_image_);
+    return;
+  }
   // Cubic Hermite basis on [0, 1]; the derivatives scale by the interval, in seconds.
   const double dt = static_cast<double>(key_b_.t_us - key_a_.t_us) * 1e-6;
   const auto h00 = static_cast<float>((1 + 2 * s) * (1 - s) * (1 - s)), h01 = 1 - h00;
@@ -196,6 +222,9 @@ SimulationSummary FlightSimulator::summary() const {
   SimulationSummary s = summary_;
   s.simulated_s = static_cast<double>(t_us_) * 1e-6;
   s.wall_s = wall_.ms() * 1e-3;
+  if (warp_ && warp_->pixels() > 0) {
+    s.warp_rendered_fraction = static_cast<double>(warp_->rendered_pixels()) / static_cast<double>(warp_->pixels());
+  }
   return s;
 }
 

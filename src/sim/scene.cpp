@@ -18,8 +18,6 @@
 namespace evalt::sim {
 namespace {
 
-constexpr double max_distance = 3000;
-
 /// Seamless multi-scale noise on an n x n tile (n a power of two): white noise filtered in the
 /// frequency domain, where convolution is periodic, by a sum of Gaussians of the given spatial
 /// sigmas (texels) and amplitudes. Normalised to zero mean and unit deviation.
@@ -280,7 +278,7 @@ SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& tex
 SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const {
   Hit hit;
   const double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
-  if (t_ground < max_distance) {
+  if (t_ground < max_distance_m) {
     const double x = p.x() + t_ground * d.x(), y = p.y() + t_ground * d.y();
     // The footprint of a pixel: its angular size at that distance, stretched by the slant.
     const double footprint = t_ground * pixel_angle_ / std::sqrt(std::max(d.z(), 0.02));
@@ -290,7 +288,7 @@ SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::V
   }
   for (const Building& b : buildings_) {
     // Slab test against the box [north] x [east] x [-height, 0].
-    double t0 = 0, t1 = std::min(hit.distance, max_distance);
+    double t0 = 0, t1 = std::min(hit.distance, max_distance_m);
     const double lo[3] = {b.north_min, b.east_min, -b.height}, hi[3] = {b.north_max, b.east_max, 0};
     int axis = -1;
     bool miss = false;
@@ -323,6 +321,14 @@ SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::V
 
 /// ln x for the positive normal floats that shading gives, from fast_log2.
 inline float fast_log(float x) { return static_cast<float>(std::numbers::ln2 * fast_log2(x)); }
+
+float SceneRenderer::render_pixel(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, int x,
+                                  int y) const {
+  // The same arithmetic as render_rows', to the bit.
+  const Eigen::Matrix3f R = R_world_cam.cast<float>();
+  const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * camera_.resolution.width + x)]).cast<double>();
+  return fast_log(shade(position, d, false).intensity + 1e-3f);
+}
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                            cv::Mat& log_image) const {

@@ -149,6 +149,10 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
       c.sensitivity = sim::parse_sensitivity(v.Scalar());
       return std::string(sim::to_string(c.sensitivity));
     }
+    if (key == "interpolation") {
+      c.interpolation = sim::parse_interpolation(v.Scalar());
+      return std::string(sim::to_string(c.interpolation));
+    }
   } catch (const ConfigError& e) {
     where.fail(v, "key '" + key + "': " + e.what());
   }
@@ -202,12 +206,33 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
   if (key == "imu_dropout_s") return canonical(f.imu_dropout_s = number(0, 3600));
   if (key == "airspeed_error_m_s") return canonical(f.airspeed_error_m_s = number(-100, 100));
-  static const char* const known[] = {
-      "group",         "scenario",          "duration",      "start",           "seed",           "resolution",
-      "efps",          "sensitivity",       "lux",           "texture",         "texture_scale",  "buildings",
-      "tilt_deg",      "fov_deg",           "distortion_k1", "wind_n",          "wind_e",         "aoa_deg",
-      "gust",          "step_px",           "keyframe_px",   "gyro_bias_deg_s", "time_offset_ms", "telemetry_dropout_s",
-      "imu_dropout_s", "airspeed_error_m_s"};
+  static const char* const known[] = {"group",
+                                      "scenario",
+                                      "duration",
+                                      "start",
+                                      "seed",
+                                      "resolution",
+                                      "efps",
+                                      "sensitivity",
+                                      "lux",
+                                      "texture",
+                                      "texture_scale",
+                                      "buildings",
+                                      "tilt_deg",
+                                      "fov_deg",
+                                      "distortion_k1",
+                                      "wind_n",
+                                      "wind_e",
+                                      "aoa_deg",
+                                      "gust",
+                                      "step_px",
+                                      "keyframe_px",
+                                      "gyro_bias_deg_s",
+                                      "time_offset_ms",
+                                      "telemetry_dropout_s",
+                                      "imu_dropout_s",
+                                      "airspeed_error_m_s",
+                                      "interpolation"};
   std::string list;
   for (const char* k : known) list.append(list.empty() ? "" : ", ").append(k);
   where.fail(v, "unknown flight key '" + key + "' (known: " + list + ")");
@@ -254,6 +279,8 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.wind_ned[1] != 0) add("wind_e", canonical(c.wind_ned[1]));
   if (c.angle_of_attack_deg != 3) add("aoa_deg", canonical(c.angle_of_attack_deg));
   if (c.gust_mps != 0) add("gust", canonical(c.gust_mps));
+  if (c.interpolation != sim::Interpolation::hermite)
+    add("interpolation", std::string(sim::to_string(c.interpolation)));
   return s;
 }
 
@@ -572,6 +599,9 @@ StudySpec read_study_spec(const fs::path& path) {
                               canonical(length) + " s)");
       }
       if (c.start_s + c.duration_s >= 3600) where.fail(block, "start + duration must be under 3600 s");
+      if (c.interpolation == sim::Interpolation::warp && c.buildings > 0) {
+        where.fail(block, "key 'interpolation': warp reprojects over flat ground, not with buildings");
+      }
       try {
         (void)sim::simulated_camera(c);
       } catch (const ConfigError& e) {

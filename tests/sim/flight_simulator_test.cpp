@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evalt/geometry/frames.hpp"
+#include "evalt/sim/keyframe_warp.hpp"
 #include "evalt/sim/scene.hpp"
 #include "evalt/sim/trajectory.hpp"
 #include "test_util.hpp"
@@ -289,6 +290,100 @@ TEST(FlightSimulator, InterpolatedImagesKeepTheEventCountOfAConvergedSimulation)
   const auto linear = static_cast<double>(flight(1.0, 1.0).size());  // the same renders
   EXPECT_LT(std::abs(cubic - converged), std::abs(linear - converged));
   EXPECT_NEAR(cubic, converged, 0.06 * converged);
+}
+
+/// Mean |a - b| and mean a - b over the image.
+std::pair<double, double> mean_errors(const cv::Mat& a, const cv::Mat& b) {
+  const cv::Mat d = a - b;
+  return {cv::mean(cv::abs(d))[0], cv::mean(d)[0]};
+}
+
+TEST(KeyframeWarp, TheImageBetweenTwoRendersIsTheRenderOfThePoseBetween) {
+  const Scene160 scene;
+  const SceneRenderer& renderer = scene.renderer;
+  KeyframeWarp warp(scene.camera, renderer);
+  // Level flight, the descent and the turn, renders 4-8 px of image motion apart.
+  for (const auto& [scenario, t0] :
+       {std::pair{Scenario::cruise, 3.0}, {Scenario::mission, 40.0}, {Scenario::turn, 3.0}}) {
+    const Trajectory trajectory({scenario});
+    const double dt = 0.06;
+    const Pose a = pose_at(trajectory, t0), b = pose_at(trajectory, t0 + dt);
+    cv::Mat La, Lb;
+    renderer.render(a.R_world_cam, a.position, La);
+    renderer.render(b.R_world_cam, b.position, Lb);
+    for (const double s : {0.25, 0.5, 0.75}) {
+      const Pose m = pose_at(trajectory, t0 + s * dt);
+      cv::Mat exact, warped;
+      renderer.render(m.R_world_cam, m.position, exact);
+      warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, s, m.R_world_cam, m.position, warped);
+      const auto [error, bias] = mean_errors(warped, exact);
+      const auto [moved, unused] = mean_errors(s < 0.5 ? La : Lb, exact);  // the nearer render, as it is
+      // What is left is the blur of reading between pixels (Catmull-Rom): a third of the
+      // difference a render 1.5-3 px away makes, and less halfway, where the two blurs average.
+      EXPECT_LT(error, (s == 0.5 ? 0.25 : 0.4) * moved) << to_string(scenario) << " " << s;
+      // No blur or shift that brightens or darkens: the bias is a small part of the error.
+      EXPECT_LT(std::abs(bias), 0.1 * error) << to_string(scenario) << " " << s;
+    }
+  }
+}
+
+TEST(KeyframeWarp, AtARendersOwnPoseItGivesThatRender) {
+  const Scene160 scene;
+  KeyframeWarp warp(scene.camera, scene.renderer);
+  const Trajectory trajectory({Scenario::mission});
+  const Pose a = pose_at(trajectory, 5), b = pose_at(trajectory, 5.05);
+  cv::Mat La, Lb, warped;
+  scene.renderer.render(a.R_world_cam, a.position, La);
+  scene.renderer.render(b.R_world_cam, b.position, Lb);
+  warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, 0, a.R_world_cam, a.position, warped);
+  EXPECT_LT(cv::norm(warped, La, cv::NORM_INF), 1e-3);
+  warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, 1, b.R_world_cam, b.position, warped);
+  EXPECT_LT(cv::norm(warped, Lb, cv::NORM_INF), 1e-3);
+  EXPECT_EQ(warp.rendered_pixels(), 0);
+  EXPECT_EQ(warp.pixels(), 2 * 160 * 120);
+}
+
+TEST(KeyframeWarp, RendersTheSkyAndWhatNeitherRenderSaw) {
+  FlightSimulatorConfig config = small(Scenario::cruise, 0);
+  config.tilt_deg = 0;  // looking ahead: the upper half is sky
+  const CameraModel camera = simulated_camera(config);
+  const GroundTexture texture(GroundTexture::Config{});
+  const SceneRenderer renderer(camera, texture);
+  KeyframeWarp warp(camera, renderer);
+  const Trajectory trajectory({Scenario::cruise});
+  const Pose m = pose_at(trajectory, 1, 0);
+  cv::Mat L, warped;
+  renderer.render(m.R_world_cam, m.position, L);
+  // Two renders from far away (300 m to the side), which see none of this view's ground.
+  const Eigen::Vector3d away = m.position + Eigen::Vector3d(0, 300, 0);
+  warp.warp({L, m.R_world_cam, away}, {L, m.R_world_cam, away}, 0.5, m.R_world_cam, m.position, warped);
+  EXPECT_EQ(cv::norm(warped, L, cv::NORM_INF), 0) << "every pixel rendered as render() does";
+  EXPECT_EQ(warp.rendered_pixels(), warp.pixels());
+}
+
+TEST(FlightSimulator, WarpedImagesRenderAFraction) {
+  FlightSimulatorConfig every = small(Scenario::mission, 0.4);
+  every.resolution = {160, 120};
+  FlightSimulatorConfig warped = every;
+  warped.interpolation = Interpolation::warp;
+  warped.keyframe_px = 8 * warped.max_step_px;
+  FlightSimulator a(every), b(warped);
+  const auto exact = static_cast<double>(read_all(a).size()), reprojected = static_cast<double>(read_all(b).size());
+  EXPECT_NEAR(static_cast<double>(b.summary().renders), a.summary().steps / 8.0 + 1, 2.0);
+  EXPECT_LT(b.summary().warp_rendered_fraction, 0.01);
+  // The reads between pixels blur a little: fewer events, by about a sixth at 320x240.
+  EXPECT_GT(reprojected, 0.75 * exact);
+  EXPECT_LT(reprojected, 1.02 * exact);
+  // Deterministic whatever the threads.
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const EventBuffer one = events_of(warped);
+  cv::setNumThreads(threads);
+  EXPECT_EQ(one, events_of(warped));
+  warped.buildings = 2;
+  EXPECT_THROW(FlightSimulator{warped}, ConfigError);
+  EXPECT_EQ(parse_interpolation("warp"), Interpolation::warp);
+  EXPECT_EQ(to_string(Interpolation::hermite), "hermite");
 }
 
 TEST(FlightSimulator, EventsFollowTheReadoutGrid) {

@@ -22,6 +22,18 @@
 
 namespace evalt::sim {
 
+/// How the images between two renders are made.
+enum class Interpolation {
+  /// Per pixel, in time: cubic Hermite on the two renders' log intensities and their time
+  /// derivatives. Any scene; right over a pixel or so of image motion between renders.
+  hermite,
+  /// By reprojecting both renders over the ground plane to the pose in between (`KeyframeWarp`):
+  /// right in its geometry however far apart the renders are, for a flat world (no buildings).
+  warp,
+};
+Interpolation parse_interpolation(std::string_view name);
+std::string_view to_string(Interpolation i) noexcept;
+
 /// FlightSimulator's parameters.
 struct FlightSimulatorConfig {
   Scenario scenario = Scenario::mission;
@@ -59,6 +71,9 @@ struct FlightSimulatorConfig {
   /// and misses 3.5 %, but 24 % differ (29 % against 24 % at 160x120): the interpolation's small errors move the
   /// crossings of slowly changing pixels.
   double keyframe_px = 0;
+  /// How the images between renders are made. `warp` with keyframe_px 4 and max_step_px 0.5 runs
+  /// several times as fast as rendering every image (see the README's "What a study costs").
+  Interpolation interpolation = Interpolation::hermite;
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees
   // Other sensors
@@ -84,8 +99,11 @@ struct SimulationSummary {
   std::int64_t events = 0;
   std::int64_t steps = 0;    ///< images the event camera saw
   std::int64_t renders = 0;  ///< of them rendered; the others interpolated
-  double simulated_s = 0;    ///< flight time covered by the events handed out
-  double wall_s = 0;         ///< since construction
+  /// With `Interpolation::warp`: of the interpolated images' pixels, the fraction rendered
+  /// (sky, image edges the renders did not see).
+  double warp_rendered_fraction = 0;
+  double simulated_s = 0;  ///< flight time covered by the events handed out
+  double wall_s = 0;       ///< since construction
 };
 
 /// The camera model the simulator uses for `config`.
@@ -93,13 +111,15 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config);
 
 class GroundTexture;
 class SceneRenderer;
+class KeyframeWarp;
 
 /// Renders the scene along the trajectory and turns the images into events.
 ///
 /// The event camera sees images at most `max_step_px` of image motion apart. The renderer draws
 /// one every `keyframe_px`, with the time derivative of each pixel; the images between are
 /// cubic Hermite interpolations of the two around them, which follow a texture detail passing a
-/// pixel between two renders where a linear blend would cut it off. Each `read` hands out the
+/// pixel between two renders where a linear blend would cut it off; with `Interpolation::warp`
+/// they are both renders reprojected to the pose in between (`KeyframeWarp`). Each `read` hands out the
 /// events of one image step, in time order. The IMU, telemetry and
 /// ground-truth logs are sampled from the same trajectory at construction, with their own
 /// random streams, so they do not depend on how far the events have been read.
@@ -135,17 +155,20 @@ private:
   struct Keyframe {
     std::int64_t t_us = 0;  // from the flight's start
     cv::Mat log_image, log_rate;
+    Eigen::Matrix3d R_world_cam;
+    Eigen::Vector3d position;
   };
   void make_logs();
   double step_us() const;  // the next step's length, from the image motion
   void render(std::int64_t t_us, Keyframe& key);
-  void interpolate(double s);  // log_image_ at fraction s of the way from key_a_ to key_b_
+  void interpolate(double s);  // log_image_ at fraction s of the way from key_a_ to key_b_, at t_us_
 
   Config config_;
   CameraModel camera_;
   std::unique_ptr<Trajectory> trajectory_;
   std::unique_ptr<GroundTexture> texture_;
   std::unique_ptr<SceneRenderer> renderer_;
+  std::unique_ptr<KeyframeWarp> warp_;  // with Interpolation::warp
   std::unique_ptr<EventCamera> sensor_;
   FlightLogs logs_;
   Stopwatch wall_;  // since construction

@@ -83,6 +83,9 @@ struct CameraMotion {
 /// Renders log intensity images of the scene for a camera pose.
 class SceneRenderer {
 public:
+  /// Ground farther than this is not drawn: the sky's intensity instead.
+  static constexpr double max_distance_m = 3000;
+
   SceneRenderer(const CameraModel& camera, const GroundTexture& texture, std::vector<Building> buildings = {});
 
   /// Writes log(intensity) of every pixel (CV_32F, camera resolution) seen from `position`
@@ -95,6 +98,9 @@ public:
   /// modelled).
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
               cv::Mat& log_image, cv::Mat& log_rate) const;
+
+  /// log(intensity) of the one pixel (x, y), as `render` writes it.
+  float render_pixel(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, int x, int y) const;
 
   /// Distance to what the pixel at normalised grid point (u, v in 0..1) sees; +inf for sky.
   double depth_at(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, double u, double v) const;
