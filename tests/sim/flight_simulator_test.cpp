@@ -302,7 +302,7 @@ TEST(KeyframeWarp, TheImageBetweenTwoRendersIsTheRenderOfThePoseBetween) {
   const Scene160 scene;
   const SceneRenderer& renderer = scene.renderer;
   KeyframeWarp warp(scene.camera, renderer);
-  // Level flight, the descent and the turn, renders 4-8 px of image motion apart.
+  // Level flight, the descent and the turn, renders 60 ms (a few pixels of image motion) apart.
   for (const auto& [scenario, t0] :
        {std::pair{Scenario::cruise, 3.0}, {Scenario::mission, 40.0}, {Scenario::turn, 3.0}}) {
     const Trajectory trajectory({scenario});
@@ -318,8 +318,8 @@ TEST(KeyframeWarp, TheImageBetweenTwoRendersIsTheRenderOfThePoseBetween) {
       warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, s, m.R_world_cam, m.position, warped);
       const auto [error, bias] = mean_errors(warped, exact);
       const auto [moved, unused] = mean_errors(s < 0.5 ? La : Lb, exact);  // the nearer render, as it is
-      // What is left is the blur of reading between pixels (Catmull-Rom): a third of the
-      // difference a render 1.5-3 px away makes, and less halfway, where the two blurs average.
+      // What is left is the blur of reading between pixels (Catmull-Rom): a third of how much
+      // the nearer render differs, and less halfway, where the two renders' blurs average.
       EXPECT_LT(error, (s == 0.5 ? 0.25 : 0.4) * moved) << to_string(scenario) << " " << s;
       // No blur or shift that brightens or darkens: the bias is a small part of the error.
       EXPECT_LT(std::abs(bias), 0.1 * error) << to_string(scenario) << " " << s;
