@@ -8,6 +8,7 @@
 
 #include "evalt/sim/event_camera.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "evalt/sim/keyframe_warp.hpp"
 #include "evalt/sim/scene.hpp"
 #include "evalt/sim/trajectory.hpp"
 
@@ -50,6 +51,35 @@ void BM_SceneRender(benchmark::State& state) {
   if (cv::countNonZero(image != image) != 0) throw std::logic_error("rendered NaN");
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
   state.counters["pixels"] = static_cast<double>(state.range(0) * state.range(1));
+}
+
+/// One image between two renders 60 ms apart (4-8 px of image motion at these sizes), reprojected.
+void BM_KeyframeWarp(benchmark::State& state) {
+  SingleThread one;
+  const FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const CameraModel camera = simulated_camera(config);
+  const GroundTexture texture(GroundTexture::Config{});
+  const SceneRenderer renderer(camera, texture);
+  KeyframeWarp warp(camera, renderer);
+  const Trajectory trajectory(Trajectory::Config{});
+  const auto pose = [&](double t) {
+    const FlightState s = trajectory.state(t);
+    return std::pair<Eigen::Matrix3d, Eigen::Vector3d>{s.R_world_body * camera.R_cam_imu.transpose(), s.position};
+  };
+  const auto [Ra, pa] = pose(5.0);
+  const auto [Rb, pb] = pose(5.06);
+  cv::Mat La, Lb, image;
+  renderer.render(Ra, pa, La);
+  renderer.render(Rb, pb, Lb);
+  double s = 0.1;
+  for (auto _ : state) {
+    const auto [R, p] = pose(5.0 + 0.06 * s);
+    warp.warp({La, Ra, pa}, {Lb, Rb, pb}, s, R, p, image);
+    s = s > 0.8 ? 0.1 : s + 0.1;
+    benchmark::DoNotOptimize(image.data);
+  }
+  if (warp.rendered_pixels() * 100 > warp.pixels()) throw std::logic_error("rendered, not reprojected");
+  state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
 }
 
 /// A flight from its start, in simulated seconds per wall second.
@@ -97,6 +127,7 @@ void BM_FlightSimulatorWarp(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SceneRender)->Args({320, 240})->Args({346, 260})->Args({640, 480})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KeyframeWarp)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
 // The last argument 0: the default (every image rendered); 4: max_step_px 0.25, keyframe_px 1.
 BENCHMARK(BM_FlightSimulator)
     ->Args({320, 240, 1000, 0})

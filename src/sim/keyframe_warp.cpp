@@ -23,12 +23,14 @@ std::vector<int> grid_lines(int size, int step) {
   return lines;
 }
 
-/// A CV_32F image read bilinearly at positions inside it.
-struct BilinearImage {
+/// A render read between its pixels: Catmull-Rom (bicubic, 4x4 pixels), bilinear in the
+/// outermost ring. Bilinear reads blur more: on the mission at 320x240 they made 23 % fewer
+/// events than rendering every image, these 15 %.
+struct RenderImage {
   const float* data;
   std::size_t stride;  // floats per row
   int last_x, last_y;  // the last column and row
-  explicit BilinearImage(const cv::Mat& m)
+  explicit RenderImage(const cv::Mat& m)
       : data(m.ptr<float>()), stride(m.step1()), last_x(m.cols - 1), last_y(m.rows - 1) {}
   // Inside, give or take the rounding of positions computed in float (a render's own pose
   // reprojects its edge pixels a hair outside).
@@ -37,28 +39,31 @@ struct BilinearImage {
     return u >= -margin && v >= -margin && u <= static_cast<float>(last_x) + margin &&
            v <= static_cast<float>(last_y) + margin;
   }
+  /// Where all 4x4 pixels of the bicubic read lie inside.
+  bool interior(float u, float v) const {  // NaN: false
+    return u >= 1 && v >= 1 && u < static_cast<float>(last_x - 1) && v < static_cast<float>(last_y - 1);
+  }
+  static void catmull_rom(float t, float* w) {
+    const float t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5f * (-t3 + 2 * t2 - t);
+    w[1] = 0.5f * (3 * t3 - 5 * t2 + 2);
+    w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
+    w[3] = 0.5f * (t3 - t2);
+  }
+  float read_interior(float u, float v) const {  // interior(u, v)
+    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+    float wx[4], wy[4];
+    catmull_rom(u - static_cast<float>(x0), wx);
+    catmull_rom(v - static_cast<float>(y0), wy);
+    const float* r = data + static_cast<std::size_t>(y0 - 1) * stride + static_cast<std::size_t>(x0 - 1);
+    float sum = 0;
+    for (int k = 0; k < 4; ++k, r += stride) sum += wy[k] * (wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2] + wx[3] * r[3]);
+    return sum;
+  }
   float read(float u, float v) const {  // contains(u, v)
     u = std::clamp(u, 0.0f, static_cast<float>(last_x));
     v = std::clamp(v, 0.0f, static_cast<float>(last_y));
-    if (u >= 1 && v >= 1 && u < static_cast<float>(last_x - 1) && v < static_cast<float>(last_y - 1)) {
-      const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
-      const float a = u - static_cast<float>(x0), b = v - static_cast<float>(y0);
-      const auto weights = [](float t, float* w) {  // Catmull-Rom
-        const float t2 = t * t, t3 = t2 * t;
-        w[0] = 0.5f * (-t3 + 2 * t2 - t);
-        w[1] = 0.5f * (3 * t3 - 5 * t2 + 2);
-        w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
-        w[3] = 0.5f * (t3 - t2);
-      };
-      float wx[4], wy[4];
-      weights(a, wx);
-      weights(b, wy);
-      const float* r = data + static_cast<std::size_t>(y0 - 1) * stride + static_cast<std::size_t>(x0 - 1);
-      float sum = 0;
-      for (int k = 0; k < 4; ++k, r += stride)
-        sum += wy[k] * (wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2] + wx[3] * r[3]);
-      return sum;
-    }
+    if (interior(u, v)) return read_interior(u, v);
     const int x0 = std::min(static_cast<int>(u), last_x - 1), y0 = std::min(static_cast<int>(v), last_y - 1);
     const float a = u - static_cast<float>(x0), b = v - static_cast<float>(y0);
     const float* r0 = data + static_cast<std::size_t>(y0) * stride + static_cast<std::size_t>(x0);
@@ -115,7 +120,7 @@ void KeyframeWarp::warp(const RenderedView& a, const RenderedView& b, double s, 
   const auto wa = static_cast<float>(1 - s), wb = static_cast<float>(s);
   const auto cols = node_x_.size();
   const auto blocks_y = static_cast<int>(node_y_.size() - 1);
-  const BilinearImage image_a(a.log_image), image_b(b.log_image);
+  const RenderImage image_a(a.log_image), image_b(b.log_image);
   std::atomic<std::int64_t> rendered{0};
   cv::parallel_for_(cv::Range(0, blocks_y), [&](const cv::Range& range) {
     std::int64_t rendered_here = 0;
@@ -139,12 +144,17 @@ void KeyframeWarp::warp(const RenderedView& a, const RenderedView& b, double s, 
         }
         // A bilinear blend of the corners stays inside the quadrilateral they span, so the
         // block reads inside a render wherever its corners do.
-        const auto corners_inside = [&](const BilinearImage& image, const std::vector<cv::Point2f>& m) {
+        const auto corners_inside = [&](const RenderImage& image, const std::vector<cv::Point2f>& m) {
           return image.contains(m[n00].x, m[n00].y) && image.contains(m[n10].x, m[n10].y) &&
                  image.contains(m[n01].x, m[n01].y) && image.contains(m[n11].x, m[n11].y);
         };
         const bool inside_a = interpolable && corners_inside(image_a, map_a_);
         const bool inside_b = interpolable && corners_inside(image_b, map_b_);
+        const auto corners_interior = [&](const RenderImage& image, const std::vector<cv::Point2f>& m) {
+          return image.interior(m[n00].x, m[n00].y) && image.interior(m[n10].x, m[n10].y) &&
+                 image.interior(m[n01].x, m[n01].y) && image.interior(m[n11].x, m[n11].y);
+        };
+        const bool interior = interpolable && corners_interior(image_a, map_a_) && corners_interior(image_b, map_b_);
         for (int y = y_begin; y < y_end; ++y) {
           float* out = log_image.ptr<float>(y);
           if (!interpolable) {
@@ -158,8 +168,16 @@ void KeyframeWarp::warp(const RenderedView& a, const RenderedView& b, double s, 
           const cv::Point2f lb = map_b_[n00] + fy * (map_b_[n01] - map_b_[n00]);
           const cv::Point2f da = (map_a_[n10] + fy * (map_a_[n11] - map_a_[n10]) - la) / x_span;
           const cv::Point2f db = (map_b_[n10] + fy * (map_b_[n11] - map_b_[n10]) - lb) / x_span;
+          if (interior) {
+            // The usual case: a blend of two bicubic reads, no test per pixel.
+            for (int x = x_begin; x < x_end; ++x) {
+              const auto k = static_cast<float>(x - x_begin);
+              out[x] = wa * image_a.read_interior(la.x + k * da.x, la.y + k * da.y) +
+                       wb * image_b.read_interior(lb.x + k * db.x, lb.y + k * db.y);
+            }
+            continue;
+          }
           if (inside_a && inside_b) {
-            // The usual case: a blend of two reads, no test per pixel.
             for (int x = x_begin; x < x_end; ++x) {
               const auto k = static_cast<float>(x - x_begin);
               out[x] = wa * image_a.read(la.x + k * da.x, la.y + k * da.y) +
