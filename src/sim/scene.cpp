@@ -15,6 +15,14 @@
 
 #include "evalt/core/error.hpp"
 
+// The texture reads are small and run three or four times per pixel and image: inlined into
+// the pixel loop. The same arithmetic, so the same images.
+#if defined(__GNUC__)
+#define EVALT_HOT_INLINE [[gnu::always_inline]] inline
+#else
+#define EVALT_HOT_INLINE inline
+#endif
+
 namespace evalt::sim {
 namespace {
 
@@ -105,7 +113,7 @@ inline long long floor_to_int(double v) {
   return i - (static_cast<double>(i) > v ? 1 : 0);
 }
 
-float GroundTexture::Level::bilinear(double x_m, double y_m, float* gradient) const {
+EVALT_HOT_INLINE float GroundTexture::Level::bilinear(double x_m, double y_m, float* gradient) const {
   // World (x = north, y = east) to texels: columns along east, rows along north; texel centres
   // at integer coordinates.
   const double u = y_m * texels_per_m - 0.5, v = x_m * texels_per_m - 0.5;
@@ -132,7 +140,7 @@ float GroundTexture::Level::bilinear(double x_m, double y_m, float* gradient) co
   return top + b * (bottom - top);
 }
 
-float GroundTexture::Mip::sample(double x, double y, double lod, float* gradient) const {
+EVALT_HOT_INLINE float GroundTexture::Mip::sample(double x, double y, double lod, float* gradient) const {
   const double top = static_cast<double>(levels.size() - 1);
   const bool clamped = !(lod > 0 && lod < top);
   lod = std::clamp(lod, 0.0, top);
@@ -243,7 +251,7 @@ GroundTexture::GroundTexture(Config config) {
   coarse_.build(mip_chain(coarse), 0.5, false);
 }
 
-float GroundTexture::sample(double x, double y, double footprint_m, float* gradient) const {
+EVALT_HOT_INLINE float GroundTexture::sample(double x, double y, double footprint_m, float* gradient) const {
   // The level of detail: how many texels of the finest level one footprint covers, in octaves.
   const double log2_footprint = fast_log2(std::max(footprint_m, 1e-9));
   const float f = fine_.sample(x, y, log2_footprint - fine_.log2_texel_m, gradient);
@@ -275,7 +283,8 @@ SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& tex
   pixel_angle_ = 1.0 / std::sqrt(camera_.fx * camera_.fy);
 }
 
-SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const {
+EVALT_HOT_INLINE SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                                                         bool gradient) const {
   Hit hit;
   const double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
   if (t_ground < max_distance_m) {
