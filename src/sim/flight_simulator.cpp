@@ -1,5 +1,6 @@
 #include "evalt/sim/flight_simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -118,18 +119,18 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
 
 void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
   const FlightState s = trajectory_->state(static_cast<double>(t_us) * 1e-6);
-  R_world_cam_ = s.R_world_body * R_body_cam(config_.tilt_deg * deg);
-  position_ = s.position;
+  const Eigen::Matrix3d R_world_cam = s.R_world_body * R_body_cam(config_.tilt_deg * deg);
+  const Eigen::Vector3d& position = s.position;
   // The camera is rigid on the body: its angular velocity in the world is the body's.
   const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
   if (config_.keyframe_px > config_.max_step_px && !warp_) {
-    renderer_->render(R_world_cam_, position_, motion, key.log_image, key.log_rate);
+    renderer_->render(R_world_cam, position, motion, key.log_image, key.log_rate);
   } else {
-    renderer_->render(R_world_cam_, position_, key.log_image);  // no rate needed
+    renderer_->render(R_world_cam, position, key.log_image);  // no rate needed
   }
   key.t_us = t_us;
-  key.R_world_cam = R_world_cam_;
-  key.position = position_;
+  key.R_world_cam = R_world_cam;
+  key.position = position;
   ++summary_.renders;
 }
 
@@ -137,8 +138,10 @@ void FlightSimulator::interpolate(double s) {
   if (warp_) {
     const FlightState state = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
     const Eigen::Matrix3d R = state.R_world_body * R_body_cam(config_.tilt_deg * deg);
+    // The image times may lie a little outside the renders' (after a change of step length).
     warp_->warp({key_a_.log_image, key_a_.R_world_cam, key_a_.position},
-                {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, s, R, state.position, log_image_);
+                {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, std::clamp(s, 0.0, 1.0), R, state.position,
+                log_image_);
     return;
   }
   // Cubic Hermite basis on [0, 1]; the derivatives scale by the interval, in seconds.
@@ -164,6 +167,9 @@ double FlightSimulator::step_us() const {
   // Step so that no sampled pixel moves more than max_step_px: probe the image motion of a
   // grid of scene points over 1 ms, then scale.
   const double probe = 1e-3;
+  const FlightState s0 = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
+  const Eigen::Matrix3d R0 = s0.R_world_body * R_body_cam(config_.tilt_deg * deg);
+  const Eigen::Vector3d& p0 = s0.position;
   const FlightState s1 = trajectory_->state(static_cast<double>(t_us_) * 1e-6 + probe);
   const Eigen::Matrix3d R1 = s1.R_world_body * R_body_cam(config_.tilt_deg * deg);
   const Eigen::Vector3d& p1 = s1.position;
@@ -172,10 +178,10 @@ double FlightSimulator::step_us() const {
     for (int gx = 0; gx <= 8; ++gx) {
       const double u = gx / 8.0, v = gy / 6.0;
       const cv::Point2d pixel(u * (camera_.resolution.width - 1), v * (camera_.resolution.height - 1));
-      const double depth = renderer_->depth_at(R_world_cam_, position_, u, v);
+      const double depth = renderer_->depth_at(R0, p0, u, v);
       const Eigen::Vector3d d_cam = camera_.direction(pixel);
       // Far points (sky) move by rotation alone: put them at 1 km.
-      const Eigen::Vector3d X = position_ + R_world_cam_ * d_cam * (std::isfinite(depth) ? depth : 1000.0);
+      const Eigen::Vector3d X = p0 + R0 * d_cam * (std::isfinite(depth) ? depth : 1000.0);
       const Eigen::Vector3d q = R1.transpose() * (X - p1);
       if (q.z() <= 1e-3) continue;
       const cv::Point2d moved = camera_.project(q);
@@ -195,16 +201,21 @@ bool FlightSimulator::read(EventBuffer& batch) {
     std::swap(key_a_, key_b_);
     substeps_ = std::max(1, static_cast<int>(std::floor(config_.keyframe_px / config_.max_step_px + 1e-9)));
     const auto dt = std::clamp(static_cast<std::int64_t>(step_us()), config_.min_step_us, config_.max_step_us);
-    const std::int64_t t_b = std::min(end_us_, key_a_.t_us + substeps_ * dt);
-    substeps_ = static_cast<int>(std::clamp<std::int64_t>(t_b - key_a_.t_us, 1, substeps_));
-    render(t_b, key_b_);
+    const std::int64_t t_b = std::min(end_us_, t_us_ + substeps_ * dt);
+    substeps_ = static_cast<int>(std::clamp<std::int64_t>(t_b - t_us_, 1, substeps_));
+    images_begin_us_ = t_us_;
+    images_end_us_ = t_b;
+    // Reprojected images are a little blurred and a render is not: a step that showed the
+    // render made about 1.5 times the events of those between. So the renders lie half an
+    // image step after the images, and the event camera sees only reprojections.
+    render(warp_ ? std::min(end_us_, t_b + (t_b - t_us_) / (2 * substeps_)) : t_b, key_b_);
     substep_ = 0;
   }
   ++substep_;
-  const std::int64_t span = key_b_.t_us - key_a_.t_us;
-  t_us_ = key_a_.t_us + span * substep_ / substeps_;
-  if (substep_ < substeps_) {
-    interpolate(static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span));
+  t_us_ = images_begin_us_ + (images_end_us_ - images_begin_us_) * substep_ / substeps_;
+  if (warp_ || substep_ < substeps_) {
+    const std::int64_t span = key_b_.t_us - key_a_.t_us;
+    interpolate(span > 0 ? static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span) : 1.0);
     sensor_->step(log_image_, t_us_ + clock_start_us, batch);
   } else {
     sensor_->step(key_b_.log_image, t_us_ + clock_start_us, batch);

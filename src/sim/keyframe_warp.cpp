@@ -51,7 +51,8 @@ struct RenderImage {
     w[3] = 0.5f * (t3 - t2);
   }
   float read_interior(float u, float v) const {  // interior(u, v)
-    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+    // Clamped: a position the block's corners put inside can round an ulp outside.
+    const int x0 = std::clamp(static_cast<int>(u), 1, last_x - 2), y0 = std::clamp(static_cast<int>(v), 1, last_y - 2);
     float wx[4], wy[4];
     catmull_rom(u - static_cast<float>(x0), wx);
     catmull_rom(v - static_cast<float>(y0), wy);
@@ -101,7 +102,8 @@ cv::Point2f KeyframeWarp::source(const Eigen::Vector3d& d, const Eigen::Vector3d
   const double t = -p.z() / d.z();
   if (!(t < SceneRenderer::max_distance_m)) return {nan, nan};
   const Eigen::Vector3d q = view.R_world_cam.transpose() * (p + t * d - view.position);
-  if (!(q.z() > 1e-6)) return {nan, nan};
+  // Behind that render's camera, or beyond the ground it drew (its sky).
+  if (!(q.z() > 1e-6) || !(q.norm() < SceneRenderer::max_distance_m)) return {nan, nan};
   const cv::Point2d px = camera_.project(q);
   return {static_cast<float>(px.x), static_cast<float>(px.y)};
 }

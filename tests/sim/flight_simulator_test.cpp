@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
 #include <unordered_map>
 
 #include <opencv2/core/utility.hpp>
@@ -306,25 +307,51 @@ TEST(KeyframeWarp, TheImageBetweenTwoRendersIsTheRenderOfThePoseBetween) {
   for (const auto& [scenario, t0] :
        {std::pair{Scenario::cruise, 3.0}, {Scenario::mission, 40.0}, {Scenario::turn, 3.0}}) {
     const Trajectory trajectory({scenario});
-    const double dt = 0.06;
-    const Pose a = pose_at(trajectory, t0), b = pose_at(trajectory, t0 + dt);
-    cv::Mat La, Lb;
-    renderer.render(a.R_world_cam, a.position, La);
-    renderer.render(b.R_world_cam, b.position, Lb);
-    for (const double s : {0.25, 0.5, 0.75}) {
-      const Pose m = pose_at(trajectory, t0 + s * dt);
-      cv::Mat exact, warped;
-      renderer.render(m.R_world_cam, m.position, exact);
-      warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, s, m.R_world_cam, m.position, warped);
-      const auto [error, bias] = mean_errors(warped, exact);
-      const auto [moved, unused] = mean_errors(s < 0.5 ? La : Lb, exact);  // the nearer render, as it is
-      // What is left is the blur of reading between pixels (Catmull-Rom): a third of how much
-      // the nearer render differs, and less halfway, where the two renders' blurs average.
-      EXPECT_LT(error, (s == 0.5 ? 0.25 : 0.4) * moved) << to_string(scenario) << " " << s;
-      // No blur or shift that brightens or darkens: the bias is a small part of the error.
-      EXPECT_LT(std::abs(bias), 0.1 * error) << to_string(scenario) << " " << s;
+    // 60 ms, and 250 ms (10-20 px, far beyond what a simulation asks), where the reprojection
+    // bends more over a block but is still interpolated nearly everywhere.
+    for (const double dt : {0.06, 0.25}) {
+      const Pose a = pose_at(trajectory, t0), b = pose_at(trajectory, t0 + dt);
+      cv::Mat La, Lb;
+      renderer.render(a.R_world_cam, a.position, La);
+      renderer.render(b.R_world_cam, b.position, Lb);
+      for (const double s : {0.25, 0.5, 0.75}) {
+        const Pose m = pose_at(trajectory, t0 + s * dt);
+        cv::Mat exact, warped;
+        renderer.render(m.R_world_cam, m.position, exact);
+        const std::int64_t rendered_before = warp.rendered_pixels();
+        warp.warp({La, a.R_world_cam, a.position}, {Lb, b.R_world_cam, b.position}, s, m.R_world_cam, m.position,
+                  warped);
+        const double rendered =
+            static_cast<double>(warp.rendered_pixels() - rendered_before) / static_cast<double>(exact.total());
+        // Rendered: the far ground and sky of the turn's bank (1.3 %), hardly anything else.
+        EXPECT_LT(rendered, 0.02) << to_string(scenario) << " " << dt << " " << s;
+        const auto [error, bias] = mean_errors(warped, exact);
+        const auto [moved, unused] = mean_errors(s < 0.5 ? La : Lb, exact);  // the nearer render, as it is
+        // What is left is the blur of reading between pixels (Catmull-Rom): a third of how much
+        // the nearer render differs, and less halfway, where the two renders' blurs average.
+        EXPECT_LT(error, (s == 0.5 ? 0.25 : 0.4) * moved) << to_string(scenario) << " " << s;
+        // No blur or shift that brightens or darkens: the bias is a small part of the error.
+        EXPECT_LT(std::abs(bias), 0.1 * error) << to_string(scenario) << " " << s;
+      }
     }
   }
+}
+
+TEST(FlightSimulator, WarpedImagesMakeAsManyEventsAtEveryStepBetweenRenders) {
+  // A render is sharper than a reprojection: were it shown, its step would stand out.
+  FlightSimulatorConfig c = small(Scenario::mission, 1.5);
+  c.start_s = 10;
+  c.resolution = {160, 120};
+  c.interpolation = Interpolation::warp;
+  c.keyframe_px = 8 * c.max_step_px;
+  FlightSimulator simulator(c);
+  EventBuffer batch;
+  std::array<double, 8> events{};
+  for (int step = 0; simulator.read(batch); ++step) events[static_cast<std::size_t>(step % 8)] += batch.size();
+  const double mean = std::accumulate(events.begin(), events.end(), 0.0) / 8;
+  // What remains: the nearer render's read is sharpest next to it (0.85-1.24 of the mean,
+  // the most on the last step before a render); a step that showed the render made 1.57.
+  for (std::size_t k = 0; k < 8; ++k) EXPECT_NEAR(events[k], mean, 0.3 * mean) << "step " << k << " of 8";
 }
 
 TEST(KeyframeWarp, AtARendersOwnPoseItGivesThatRender) {

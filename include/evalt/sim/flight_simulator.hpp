@@ -173,12 +173,11 @@ private:
   FlightLogs logs_;
   Stopwatch wall_;  // since construction
   std::int64_t end_us_ = 0;
-  std::int64_t t_us_ = 0;           // simulated so far, from the flight's start
-  Keyframe key_a_, key_b_;          // the renders around t_us_
-  int substeps_ = 1, substep_ = 1;  // images from key_a_ to key_b_, and how many were seen
+  std::int64_t t_us_ = 0;                                 // simulated so far, from the flight's start
+  Keyframe key_a_, key_b_;                                // the renders around t_us_
+  int substeps_ = 1, substep_ = 1;                        // images from key_a_ to key_b_, and how many were seen
+  std::int64_t images_begin_us_ = 0, images_end_us_ = 0;  // the times of those images: (begin, end]
   cv::Mat log_image_;
-  Eigen::Matrix3d R_world_cam_;
-  Eigen::Vector3d position_;
   SimulationSummary summary_;
 };
 

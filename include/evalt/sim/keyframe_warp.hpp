@@ -27,10 +27,13 @@ struct RenderedView {
 
 /// Makes the log-intensity image seen from a pose between two renders.
 ///
-/// A pixel's ray from the pose in between meets the ground (z = 0) at X; X is read bilinearly
+/// A pixel's ray from the pose in between meets the ground (z = 0) at X; X is read (bicubic)
 /// in both renders and the two are blended by how far the pose is from each (the nearer weighs
-/// more), so that the bilinear reads' blur, which depends on where between pixels X falls,
-/// changes smoothly from one render to the next. Where only one render saw X (image motion
+/// more), so that the reads' blur, which depends on where between pixels X falls,
+/// changes smoothly from one render to the next. A render itself is sharper than any
+/// reprojection, so a simulation should never show one between reprojections: with renders 8
+/// steps apart, the steps that did made about 1.5 times the events of those between
+/// (`FlightSimulator` renders half a step after its images' times). Where only one render saw X (image motion
 /// brought it in at an edge) that one is taken. Where neither did, where the ray sees the sky,
 /// and in a block where the reprojection bends too much to interpolate, the pixel is rendered.
 ///
@@ -41,8 +44,8 @@ struct RenderedView {
 class KeyframeWarp {
 public:
   struct Config {
-    int grid_px = 16;                 ///< the reprojection is exact every this many pixels, >= 1
-    double max_grid_error_px = 0.02;  ///< a block interpolated worse than this at its centre is rendered
+    int grid_px = 16;                ///< the reprojection is exact every this many pixels, >= 1
+    double max_grid_error_px = 0.1;  ///< a block interpolated worse than this at its centre is rendered
   };
 
   /// `renderer` draws the pixels the renders do not cover; it must outlive this.
