@@ -39,9 +39,10 @@ struct RenderImage {
     return u >= -margin && v >= -margin && u <= static_cast<float>(last_x) + margin &&
            v <= static_cast<float>(last_y) + margin;
   }
-  /// Where all 4x4 pixels of the bicubic read lie inside.
-  bool interior(float u, float v) const {  // NaN: false
-    return u >= 1 && v >= 1 && u < static_cast<float>(last_x - 1) && v < static_cast<float>(last_y - 1);
+  /// Where all 4x4 pixels of the bicubic read lie inside, by `margin` or more.
+  bool interior(float u, float v, float margin = 0) const {  // NaN: false
+    return u >= 1 + margin && v >= 1 + margin && u < static_cast<float>(last_x - 1) - margin &&
+           v < static_cast<float>(last_y - 1) - margin;
   }
   static void catmull_rom(float t, float* w) {
     const float t2 = t * t, t3 = t2 * t;
@@ -51,8 +52,7 @@ struct RenderImage {
     w[3] = 0.5f * (t3 - t2);
   }
   float read_interior(float u, float v) const {  // interior(u, v)
-    // Clamped: a position the block's corners put inside can round an ulp outside.
-    const int x0 = std::clamp(static_cast<int>(u), 1, last_x - 2), y0 = std::clamp(static_cast<int>(v), 1, last_y - 2);
+    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
     float wx[4], wy[4];
     catmull_rom(u - static_cast<float>(x0), wx);
     catmull_rom(v - static_cast<float>(y0), wy);
@@ -152,9 +152,11 @@ void KeyframeWarp::warp(const RenderedView& a, const RenderedView& b, double s, 
         };
         const bool inside_a = interpolable && corners_inside(image_a, map_a_);
         const bool inside_b = interpolable && corners_inside(image_b, map_b_);
+        // With a margin: a position between corners exactly on the edge can round an ulp outside.
         const auto corners_interior = [&](const RenderImage& image, const std::vector<cv::Point2f>& m) {
-          return image.interior(m[n00].x, m[n00].y) && image.interior(m[n10].x, m[n10].y) &&
-                 image.interior(m[n01].x, m[n01].y) && image.interior(m[n11].x, m[n11].y);
+          constexpr float e = RenderImage::margin;
+          return image.interior(m[n00].x, m[n00].y, e) && image.interior(m[n10].x, m[n10].y, e) &&
+                 image.interior(m[n01].x, m[n01].y, e) && image.interior(m[n11].x, m[n11].y, e);
         };
         const bool interior = interpolable && corners_interior(image_a, map_a_) && corners_interior(image_b, map_b_);
         for (int y = y_begin; y < y_end; ++y) {

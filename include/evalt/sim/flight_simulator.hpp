@@ -72,7 +72,7 @@ struct FlightSimulatorConfig {
   /// crossings of slowly changing pixels.
   double keyframe_px = 0;
   /// How the images between renders are made. `warp` with keyframe_px 4 and max_step_px 0.5 runs
-  /// several times as fast as rendering every image (see the README's "What a study costs").
+  /// 1.6-1.9 times as fast as rendering every image (see the README's "What a study costs").
   Interpolation interpolation = Interpolation::hermite;
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees

@@ -34,7 +34,7 @@
 ///       keyframe_px: 0.5         # between rendered images, step_px .. 64 step_px; the others
 ///                                #   interpolated (0.25 and 1: twice as fast)
 ///       interpolation: hermite   # or warp: reprojected over the ground (no buildings;
-///                                #   keyframe_px 4: about twice as fast as every image rendered)
+///                                #   keyframe_px 4: 1.6-1.9 times as fast as every image rendered)
 ///       gyro_bias_deg_s: 0       # faults put into the logs the run reads (never the truth):
 ///       time_offset_ms: 0        #   a constant gyro bias on every axis, a clock offset of
 ///       telemetry_dropout_s: 0   #   the IMU and telemetry, a gap of that length in the
