@@ -54,17 +54,25 @@ struct Where {
   }
 };
 
+/// Deeper than any spec needs; an alias inside its own anchor (`&c [*c]`) nests forever.
+constexpr int max_spec_depth = 64;
+
 /// Counts the nodes under `n` as a walk meets them, aliases again at each use, up to `budget`:
-/// a few lines of YAML aliases can stand for billions of values.
-std::size_t walked_nodes(const YAML::Node& n, std::size_t budget) {
+/// a few lines of YAML aliases can stand for billions of values. Fails where the nodes nest
+/// deeper than max_spec_depth.
+std::size_t walked_nodes(const Where& where, const YAML::Node& n, std::size_t budget, int depth = 0) {
+  if (depth > max_spec_depth) {
+    where.fail(n, "nested deeper than " + std::to_string(max_spec_depth) + " levels (an alias inside its own anchor?)");
+  }
   std::size_t count = 1;
   if (n.IsMap() || n.IsSequence()) {
     for (const auto& child : n) {
       if (count > budget) break;
       if (n.IsMap()) {
-        count += walked_nodes(child.first, budget - count) + walked_nodes(child.second, budget - count);
+        count += walked_nodes(where, child.first, budget - count, depth + 1) +
+                 walked_nodes(where, child.second, budget - count, depth + 1);
       } else {
-        count += walked_nodes(child, budget - count);
+        count += walked_nodes(where, child, budget - count, depth + 1);
       }
     }
   }
@@ -510,7 +518,7 @@ StudySpec read_study_spec(const fs::path& path) {
     throw InputError(file, e.mark.line + 1, e.mark.column + 1, "not a valid YAML study spec: " + e.msg);
   }
   if (!root.IsMap()) where.fail(root, "a study spec must be a block of keys: name, min_gt_m, flights, variants");
-  if (walked_nodes(root, 100'000) > 100'000) {
+  if (walked_nodes(where, root, 100'000) > 100'000) {
     where.fail(root, "a study spec of over 100,000 values (YAML aliases used over and over?)");
   }
   YAML::Node flights, variants;

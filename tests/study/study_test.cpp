@@ -188,6 +188,8 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   }
   bomb += "flights: {seed: 1}\nvariants:\n  v: {gyro_bias: [*e, *e]}\n";
   EXPECT_NE(error_of(bomb).find("over 100,000 values"), std::string::npos);
+  // A node that contains itself: no walk over it may recurse without end.
+  EXPECT_NE(error_of("flights: &c [1, *c]\n").find("spec.yaml:1:14: nested deeper than 64 levels"), std::string::npos);
   EXPECT_NE(error_of("flights: {step_px: 1, keyframe_px: 0.5}\n").find("key 'keyframe_px' must be step_px (1) .. 64"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {interpolation: cubic}\n").find("key 'interpolation'"), std::string::npos);
