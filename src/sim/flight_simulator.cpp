@@ -117,9 +117,13 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
   sensor_->reset(key_b_.log_image, clock_start_us);
 }
 
+Eigen::Matrix3d FlightSimulator::camera_attitude(const FlightState& s) const {
+  return s.R_world_body * R_body_cam(config_.tilt_deg * deg);
+}
+
 void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
   const FlightState s = trajectory_->state(static_cast<double>(t_us) * 1e-6);
-  const Eigen::Matrix3d R_world_cam = s.R_world_body * R_body_cam(config_.tilt_deg * deg);
+  const Eigen::Matrix3d R_world_cam = camera_attitude(s);
   const Eigen::Vector3d& position = s.position;
   // The camera is rigid on the body: its angular velocity in the world is the body's.
   const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
@@ -137,7 +141,7 @@ void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
 void FlightSimulator::interpolate(double s) {
   if (warp_) {
     const FlightState state = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
-    const Eigen::Matrix3d R = state.R_world_body * R_body_cam(config_.tilt_deg * deg);
+    const Eigen::Matrix3d R = camera_attitude(state);
     // The image times may lie a little outside the renders' (after a change of step length).
     warp_->warp({key_a_.log_image, key_a_.R_world_cam, key_a_.position},
                 {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, std::clamp(s, 0.0, 1.0), R, state.position,
@@ -168,10 +172,10 @@ double FlightSimulator::step_us() const {
   // grid of scene points over 1 ms, then scale.
   const double probe = 1e-3;
   const FlightState s0 = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
-  const Eigen::Matrix3d R0 = s0.R_world_body * R_body_cam(config_.tilt_deg * deg);
+  const Eigen::Matrix3d R0 = camera_attitude(s0);
   const Eigen::Vector3d& p0 = s0.position;
   const FlightState s1 = trajectory_->state(static_cast<double>(t_us_) * 1e-6 + probe);
-  const Eigen::Matrix3d R1 = s1.R_world_body * R_body_cam(config_.tilt_deg * deg);
+  const Eigen::Matrix3d R1 = camera_attitude(s1);
   const Eigen::Vector3d& p1 = s1.position;
   double max_px = 0;
   for (int gy = 0; gy <= 6; ++gy) {

@@ -146,19 +146,16 @@ void KeyframeWarp::warp(const RenderedView& a, const RenderedView& b, double s, 
         }
         // A bilinear blend of the corners stays inside the quadrilateral they span, so the
         // block reads inside a render wherever its corners do.
-        const auto corners_inside = [&](const RenderImage& image, const std::vector<cv::Point2f>& m) {
-          return image.contains(m[n00].x, m[n00].y) && image.contains(m[n10].x, m[n10].y) &&
-                 image.contains(m[n01].x, m[n01].y) && image.contains(m[n11].x, m[n11].y);
+        const auto all_corners = [&](const std::vector<cv::Point2f>& m, auto&& inside) {
+          return interpolable && inside(m[n00]) && inside(m[n10]) && inside(m[n01]) && inside(m[n11]);
         };
-        const bool inside_a = interpolable && corners_inside(image_a, map_a_);
-        const bool inside_b = interpolable && corners_inside(image_b, map_b_);
+        const auto in_a = [&](cv::Point2f p) { return image_a.contains(p.x, p.y); };
+        const auto in_b = [&](cv::Point2f p) { return image_b.contains(p.x, p.y); };
         // With a margin: a position between corners exactly on the edge can round an ulp outside.
-        const auto corners_interior = [&](const RenderImage& image, const std::vector<cv::Point2f>& m) {
-          constexpr float e = RenderImage::margin;
-          return image.interior(m[n00].x, m[n00].y, e) && image.interior(m[n10].x, m[n10].y, e) &&
-                 image.interior(m[n01].x, m[n01].y, e) && image.interior(m[n11].x, m[n11].y, e);
-        };
-        const bool interior = interpolable && corners_interior(image_a, map_a_) && corners_interior(image_b, map_b_);
+        const auto interior_a = [&](cv::Point2f p) { return image_a.interior(p.x, p.y, RenderImage::margin); };
+        const auto interior_b = [&](cv::Point2f p) { return image_b.interior(p.x, p.y, RenderImage::margin); };
+        const bool inside_a = all_corners(map_a_, in_a), inside_b = all_corners(map_b_, in_b);
+        const bool interior = all_corners(map_a_, interior_a) && all_corners(map_b_, interior_b);
         for (int y = y_begin; y < y_end; ++y) {
           float* out = log_image.ptr<float>(y);
           if (!interpolable) {

@@ -158,6 +158,7 @@ private:
     Eigen::Matrix3d R_world_cam;
     Eigen::Vector3d position;
   };
+  Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
   void make_logs();
   double step_us() const;  // the next step's length, from the image motion
   void render(std::int64_t t_us, Keyframe& key);
