@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include <Eigen/LU>
@@ -67,6 +68,11 @@ Eigen::Vector3d CameraModel::ray(cv::Point2d pixel) const {
       theta = std::clamp(theta - step, 0.0, 1.5707963);
       if (std::abs(step) < 1e-12) break;
     }
+    if (!(std::abs(equidistant(distortion, theta) - rd) < 1e-9)) {
+      // Beyond 90 degrees, or past a fold of theta_d(theta): no ray with z = 1.
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      return {nan, nan, 1.0};
+    }
     const double s = std::tan(theta) / rd;
     return {xd * s, yd * s, 1.0};
   }
@@ -76,7 +82,7 @@ Eigen::Vector3d CameraModel::ray(cv::Point2d pixel) const {
   for (int i = 0; i < 50; ++i) {
     const cv::Point2d d = distort(distortion, x, y);
     const double ex = d.x - xd, ey = d.y - yd;
-    if (ex * ex + ey * ey < 1e-20) break;
+    if (ex * ex + ey * ey < 1e-20) return {x, y, 1.0};
     const double r2 = x * x + y * y;
     const double radial = 1 + distortion[0] * r2 + distortion[1] * r2 * r2 + distortion[4] * r2 * r2 * r2;
     const double tx = 2 * distortion[2] * x * y + distortion[3] * (r2 + 2 * x * x);
@@ -84,7 +90,42 @@ Eigen::Vector3d CameraModel::ray(cv::Point2d pixel) const {
     x = (xd - tx) / radial;
     y = (yd - ty) / radial;
   }
-  return {x, y, 1.0};
+  // The fixed point stops contracting near a fold of strong barrel distortion (k1 below about
+  // -0.18 on a 72 degree lens), and runs away past one. Newton's method converges wherever a
+  // ray exists: from the distorted point, inside the fold, each step halved until it reduces
+  // the error.
+  const auto& k = distortion;
+  const auto residual = [&](double u, double v) {
+    const cv::Point2d d = distort(k, u, v);
+    return cv::Point2d(d.x - xd, d.y - yd);
+  };
+  x = xd, y = yd;
+  cv::Point2d e = residual(x, y);
+  for (int i = 0; i < 100; ++i) {
+    const double err = e.x * e.x + e.y * e.y;
+    if (err < 1e-20) return {x, y, 1.0};
+    const double r2 = x * x + y * y;
+    const double radial = 1 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
+    const double radial_dr2 = k[0] + 2 * k[1] * r2 + 3 * k[4] * r2 * r2;
+    const double j00 = radial + 2 * x * x * radial_dr2 + 2 * k[2] * y + 6 * k[3] * x;
+    const double j01 = 2 * x * y * radial_dr2 + 2 * k[2] * x + 2 * k[3] * y;
+    const double j10 = 2 * x * y * radial_dr2 + 2 * k[2] * x + 2 * k[3] * y;
+    const double j11 = radial + 2 * y * y * radial_dr2 + 6 * k[2] * y + 2 * k[3] * x;
+    const double det = j00 * j11 - j01 * j10;
+    if (!(det > 0)) break;  // at or past the fold: no ray found from here
+    double sx = (j11 * e.x - j01 * e.y) / det, sy = (j00 * e.y - j10 * e.x) / det;
+    bool reduced = false;
+    for (int h = 0; h < 30 && !reduced; ++h, sx *= 0.5, sy *= 0.5) {
+      const cv::Point2d trial = residual(x - sx, y - sy);
+      if (trial.x * trial.x + trial.y * trial.y < err) {
+        x -= sx, y -= sy, e = trial;
+        reduced = true;
+      }
+    }
+    if (!reduced) break;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {nan, nan, 1.0};
 }
 
 cv::Point2d CameraModel::project(const Eigen::Vector3d& d) const {
@@ -108,6 +149,31 @@ void CameraModel::validate() const {
   }
   if (distortion_model == DistortionModel::equidistant && distortion[4] != 0) {
     fail("the equidistant model has four coefficients k1..k4: the fifth must be 0");
+  }
+  if (has_distortion()) {
+    // Every pixel must have a ray. The distorted radius is largest on the image's border, so
+    // where the border's pixels come back through project(ray(p)) the inside does too; a
+    // distortion that folds back first (strong barrel) leaves the corners without one.
+    const int w = resolution.width, h = resolution.height;
+    const long long perimeter = 2LL * (w + h);
+    const long long stride = std::max(1LL, perimeter / 4096);
+    for (long long i = 0; i < perimeter; i += stride) {
+      cv::Point2d p;
+      if (i < w)
+        p = {static_cast<double>(i), 0.0};
+      else if (i < 2LL * w)
+        p = {static_cast<double>(i - w), h - 1.0};
+      else if (i < 2LL * w + h)
+        p = {0.0, static_cast<double>(i - 2LL * w)};
+      else
+        p = {w - 1.0, static_cast<double>(i - 2LL * w - h)};
+      const cv::Point2d back = project(ray(p));
+      if (!(std::hypot(back.x - p.x, back.y - p.y) < 1e-3)) {
+        fail("the distortion folds back inside the image: no ray reaches pixel (" + text(p.x) + ", " + text(p.y) +
+             "); distortion " + text(distortion[0]) + " " + text(distortion[1]) + " " + text(distortion[2]) + " " +
+             text(distortion[3]) + " " + text(distortion[4]));
+      }
+    }
   }
   if (!(tilt_deg >= -90 && tilt_deg <= 90)) fail("tilt_deg must be -90..90, got " + text(tilt_deg));
   const double orthogonality = (R_cam_imu.transpose() * R_cam_imu - Eigen::Matrix3d::Identity()).norm();

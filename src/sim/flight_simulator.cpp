@@ -72,17 +72,7 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   cam.tilt_deg = config.tilt_deg;
   // The IMU is the flight controller's, in the body frame: w_cam = R_cam_body w_body.
   cam.R_cam_imu = R_body_cam(config.tilt_deg * deg).transpose();
-  cam.validate();
-  // The renderer undistorts by inverting r (1 + k1 r^2 + k2 r^4 + k3 r^6), which must grow
-  // out to the image's corner.
-  const double x = 0.5 * config.resolution.width / cam.fx, y = 0.5 * config.resolution.height / cam.fy;
-  const auto& k = config.distortion;
-  for (double r2 = 0; r2 <= x * x + y * y; r2 += (x * x + y * y) / 64) {
-    if (!(1 + 3 * k[0] * r2 + 5 * k[1] * r2 * r2 + 7 * k[4] * r2 * r2 * r2 > 0)) {
-      throw ConfigError("simulate: this radial distortion folds back inside the image (k1 " + std::to_string(k[0]) +
-                        "): the corner would not render");
-    }
-  }
+  cam.validate();  // which refuses a distortion that leaves pixels without a ray
   return cam;
 }
 

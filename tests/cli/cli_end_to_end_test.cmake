@@ -156,7 +156,7 @@ expect_bad(live_network_speed "--speed is for a replayed file" live --events tcp
            --mavlink udp:127.0.0.1:14550 --speed 2)
 expect_bad(live_network_address "give tcp:HOST:PORT with a port 1..65535" live --events tcp:127.0.0.1
            --camera ${F}/camera.yaml --mavlink udp:127.0.0.1:14550 --sync-timeout-s 0.2)
-expect_bad(simulate_lens "this radial distortion folds back inside the image" simulate --out ${B}/sim --width 160 --height 120 --distortion-k1 -0.6)
+expect_bad(simulate_lens "the distortion folds back inside the image: no ray reaches pixel" simulate --out ${B}/sim --width 160 --height 120 --distortion-k1 -0.6)
 expect_bad(run_threads "--threads must be in \\[0, 64\\], got 1000" run --flight ${F} --threads 1000)
 expect_bad(bench_threads "--threads must be in" bench --flight ${DATA}/flight-tiny --threads 0 --rates 1 --windows 20)
 # A DAVIS recording's APS frames as PNG, and their index; a file without frames is one error.

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+#include <string>
+
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
@@ -75,6 +79,72 @@ TEST(CameraModel, EquidistantMatchesOpenCVsFisheyeModelBothWays) {
   }
   c.distortion[4] = 0.1;  // the model has four coefficients
   EXPECT_THROW(c.validate(), ConfigError);
+}
+
+/// A 160x120 camera with a 71.6 degree horizontal field of view (the simulator's): its corner
+/// lies 0.895 from the axis in normalised units.
+CameraModel wide(std::array<double, 5> distortion) {
+  CameraModel c;
+  c.resolution = {160, 120};
+  c.fx = c.fy = 80 / std::tan(35.8 * std::numbers::pi / 180);
+  c.cx = 79.5;
+  c.cy = 59.5;
+  c.distortion = distortion;
+  return c;
+}
+
+double worst_round_trip_px(const CameraModel& c) {
+  double worst = 0;
+  for (int y = 0; y < c.resolution.height; ++y) {
+    for (int x = 0; x < c.resolution.width; ++x) {
+      const cv::Point2d back = c.project(c.ray({x + 0.0, y + 0.0}));
+      const double e = std::hypot(back.x - x, back.y - y);
+      if (!(e <= worst)) worst = e;  // NaN too
+    }
+  }
+  return worst;
+}
+
+TEST(CameraModel, RayConvergesWhereTheFixedPointDoesNot) {
+  // Strong barrel distortion near its fold (r_d = r - 0.18 r^3 peaks at 0.907, the corner is at
+  // 0.895) and strong pincushion: the fixed point contracts by 0.7 or worse per step there, too
+  // slowly for its 50 steps.
+  for (const double k1 : {-0.18, 1.5}) {
+    const CameraModel c = wide({k1, 0, 0, 0, 0});
+    EXPECT_NO_THROW(c.validate()) << k1;
+    EXPECT_LT(worst_round_trip_px(c), 1e-7) << k1;
+  }
+  // With tangential terms and the higher radial ones.
+  const CameraModel c = wide({1.2, 0.4, 0.004, -0.003, 0.2});
+  EXPECT_LT(worst_round_trip_px(c), 1e-7);
+}
+
+TEST(CameraModel, ValidateRefusesADistortionThatLeavesPixelsWithoutARay) {
+  // r - 0.25 r^3 peaks at r_d = 0.770: no ray reaches the pixels beyond, the corners among them.
+  const CameraModel folded = wide({-0.25, 0, 0, 0, 0});
+  EXPECT_TRUE(std::isnan(folded.ray({0, 0}).x()));
+  EXPECT_FALSE(std::isnan(folded.ray({79.5, 59.5}).x()));
+  try {
+    folded.validate();
+    ADD_FAILURE() << "validate accepted a folded distortion";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("the distortion folds back inside the image: no ray reaches pixel (0, 0)"),
+              std::string::npos)
+        << e.what();
+  }
+  // k2 > 0 keeps the same k1 monotone: accepted, and exact.
+  const CameraModel unfolded = wide({-0.25, 0.1, 0, 0, 0});
+  EXPECT_NO_THROW(unfolded.validate());
+  EXPECT_LT(worst_round_trip_px(unfolded), 1e-7);
+  // Equidistant: a pixel beyond 90 degrees from the axis has no ray with z = 1.
+  CameraModel fisheye = wide({0, 0, 0, 0, 0});
+  fisheye.distortion_model = DistortionModel::equidistant;
+  fisheye.fx = fisheye.fy = 40;  // the corner at 2.5 rad
+  fisheye.distortion = {1e-9, 0, 0, 0, 0};
+  EXPECT_TRUE(std::isnan(fisheye.ray({0, 0}).x()));
+  EXPECT_THROW(fisheye.validate(), ConfigError);
+  fisheye.fx = fisheye.fy = 80;  // the corner at 1.25 rad
+  EXPECT_NO_THROW(fisheye.validate());
 }
 
 }  // namespace

@@ -40,14 +40,16 @@ struct CameraModel {
 
   /// Normalised ray a (z = 1) of a distorted pixel. Undistorts iteratively (to 1e-10 in
   /// normalised units); exact for zero distortion. Equidistant: rays within 90 degrees of the
-  /// axis only.
+  /// axis only. NaN where no ray reaches the pixel: past the fold of a strong barrel
+  /// distortion, or beyond 90 degrees (`validate` refuses a camera with such a pixel).
   Eigen::Vector3d ray(cv::Point2d pixel) const;
   /// Unit direction of a pixel, camera frame.
   Eigen::Vector3d direction(cv::Point2d pixel) const { return ray(pixel).normalized(); }
   /// Pixel (distorted) of a camera-frame direction with positive z.
   cv::Point2d project(const Eigen::Vector3d& direction_cam) const;
 
-  /// Checks every value; throws `ConfigError` naming the bad one.
+  /// Checks every value, and that every pixel has a ray (the image border round-trips through
+  /// `project(ray(p))` to 1e-3 px); throws `ConfigError` naming the bad one.
   void validate() const;
 };
 
