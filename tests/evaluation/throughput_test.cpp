@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
+
 #include <nlohmann/json.hpp>
 
 #include "evalt/core/error.hpp"
@@ -23,9 +26,15 @@ TEST(Throughput, MeasuresEverySliceAtTheRequestedRate) {
   EXPECT_GE(c.max_ms, c.mean_ms);
   EXPECT_NEAR(c.slack_ms, 20 - c.mean_ms, 1e-9);
   EXPECT_GT(c.accumulate_ms, 0);
-  // Densifying 30x makes accumulation costlier and leaves the per-slice stages alike.
-  const ThroughputCase dense = measure_throughput(f, {}, 60.0, 20'000, 1, 10);
-  EXPECT_GT(dense.accumulate_ms, 5 * c.accumulate_ms);
+  // Densifying 30x makes accumulation costlier. Each side's fastest of three runs: a busy
+  // machine that preempts one run (ctest -j) slows it, never speeds it.
+  const auto fastest_accumulation = [&](double meps) {
+    double fastest = std::numeric_limits<double>::infinity();
+    for (int run = 0; run < 3; ++run)
+      fastest = std::min(fastest, measure_throughput(f, {}, meps, 20'000, 1, 10).accumulate_ms);
+    return fastest;
+  };
+  EXPECT_GT(fastest_accumulation(60.0), 5 * fastest_accumulation(2.0));
 }
 
 TEST(Throughput, RejectsDegenerateInput) {
