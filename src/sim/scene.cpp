@@ -253,7 +253,10 @@ GroundTexture::GroundTexture(Config config) {
 
 EVALT_HOT_INLINE float GroundTexture::sample(double x, double y, double footprint_m, float* gradient) const {
   // The level of detail: how many texels of the finest level one footprint covers, in octaves.
-  const double log2_footprint = fast_log2(std::max(footprint_m, 1e-9));
+  return sample_octave(x, y, fast_log2(std::max(footprint_m, 1e-9)), gradient);
+}
+
+EVALT_HOT_INLINE float GroundTexture::sample_octave(double x, double y, double log2_footprint, float* gradient) const {
   const float f = fine_.sample(x, y, log2_footprint - fine_.log2_texel_m, gradient);
   if (!has_coarse_) return f;
   float gc[3];
@@ -262,6 +265,20 @@ EVALT_HOT_INLINE float GroundTexture::sample(double x, double y, double footprin
     for (int k = 0; k < 3; ++k) gradient[k] = gc[k] * (0.35f + 1.3f * f) + c * 1.3f * gradient[k];
   }
   return c * (0.35f + 1.3f * f);
+}
+
+void GroundTexture::sample_run(int n, const double* x, const double* y, const double* log2_footprint,
+                               const bool* ground, float sky, float* intensity) const {
+  // sample_octave's arithmetic, one layer after the other.
+  for (int k = 0; k < n; ++k) {
+    intensity[k] = ground[k] ? fine_.sample(x[k], y[k], log2_footprint[k] - fine_.log2_texel_m, nullptr) : sky;
+  }
+  if (!has_coarse_) return;
+  for (int k = 0; k < n; ++k) {
+    if (!ground[k]) continue;
+    const float c = coarse_.sample(x[k], y[k], log2_footprint[k] - coarse_.log2_texel_m, nullptr);
+    intensity[k] = c * (0.35f + 1.3f * intensity[k]);
+  }
 }
 
 float GroundTexture::sample(double x, double y, double footprint_m) const { return sample(x, y, footprint_m, nullptr); }
@@ -341,7 +358,43 @@ float SceneRenderer::render_pixel(const Eigen::Matrix3d& R_world_cam, const Eige
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                            cv::Mat& log_image) const {
-  render_rows(R_world_cam, position, nullptr, log_image, nullptr);
+  if (!buildings_.empty()) {
+    render_rows(R_world_cam, position, nullptr, log_image, nullptr);
+    return;
+  }
+  // Over flat ground, shade's arithmetic in three passes over runs of a row: the ray's ground
+  // point and footprint, the texture, the log. Per pixel, that work is one long chain of
+  // divisions, a square root and dependent reads, which the core could overlap for hardly
+  // two pixels at a time; in passes, each loop's pixels are independent. The same operations
+  // in the same order: the same image, to the bit.
+  const cv::Size size = camera_.resolution;
+  log_image.create(size, CV_32F);
+  const Eigen::Matrix3f R = R_world_cam.cast<float>();
+  const Eigen::Vector3d p = position;
+  const float sky = Hit{}.intensity;
+  cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
+    constexpr int run = 64;
+    double ground_x[run], ground_y[run], log2_footprint[run];
+    bool ground[run];
+    float intensity[run];
+    for (int y = rows.start; y < rows.end; ++y) {
+      float* out = log_image.ptr<float>(y);
+      const Eigen::Vector3f* ray = &rays_[static_cast<std::size_t>(y) * static_cast<std::size_t>(size.width)];
+      for (int x0 = 0; x0 < size.width; x0 += run) {
+        const int n = std::min(run, size.width - x0);
+        for (int k = 0; k < n; ++k) {
+          const Eigen::Vector3d d = (R * ray[x0 + k]).cast<double>();
+          const double t = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
+          ground[k] = t < max_distance_m;
+          ground_x[k] = p.x() + t * d.x();
+          ground_y[k] = p.y() + t * d.y();
+          log2_footprint[k] = fast_log2(std::max(t * pixel_angle_ / std::sqrt(std::max(d.z(), 0.02)), 1e-9));
+        }
+        texture_.sample_run(n, ground_x, ground_y, log2_footprint, ground, sky, intensity);
+        for (int k = 0; k < n; ++k) out[x0 + k] = fast_log(intensity[k] + 1e-3f);
+      }
+    }
+  });
 }
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,

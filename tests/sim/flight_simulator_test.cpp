@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <numeric>
 #include <unordered_map>
 
@@ -84,6 +85,38 @@ struct Scene160 {
   GroundTexture texture{GroundTexture::Config{}};
   SceneRenderer renderer{camera, texture};
 };
+
+TEST(SceneRenderer, ItsRenderingPathsGiveTheSameImageToTheBit) {
+  // render() over flat ground runs in passes over runs of a row; render_pixel, and render()
+  // with the log rate, shade one pixel at a time. Poses: the mission's, low and level, and
+  // looking ahead (sky in the upper half); 170 px wide, so a row ends in a partial run.
+  FlightSimulatorConfig config;
+  config.resolution = {170, 96};
+  const CameraModel camera = simulated_camera(config);
+  const GroundTexture texture(GroundTexture::Config{});
+  const SceneRenderer renderer(camera, texture);
+  const Trajectory mission({Scenario::mission}), landing({Scenario::landing});
+  const Pose poses[] = {pose_at(mission, 2), pose_at(mission, 30), pose_at(landing, landing.duration() - 0.5),
+                        pose_at(mission, 10, 0)};
+  for (const Pose& m : poses) {
+    cv::Mat plain, with_rate, rate;
+    renderer.render(m.R_world_cam, m.position, plain);
+    renderer.render(m.R_world_cam, m.position, m.motion, with_rate, rate);
+    int differ = 0;
+    for (int y = 0; y < plain.rows; ++y) {
+      for (int x = 0; x < plain.cols; ++x) {
+        const float one = renderer.render_pixel(m.R_world_cam, m.position, x, y);
+        differ += std::memcmp(&one, &plain.at<float>(y, x), sizeof one) != 0;
+        differ += std::memcmp(&one, &with_rate.at<float>(y, x), sizeof one) != 0;
+      }
+    }
+    EXPECT_EQ(differ, 0) << "at " << m.position.transpose();
+  }
+  // Looking ahead, some of it is sky.
+  cv::Mat ahead;
+  renderer.render(poses[3].R_world_cam, poses[3].position, ahead);
+  EXPECT_GT(cv::countNonZero(ahead == ahead.at<float>(0, 0)), 1000);
+}
 
 TEST(SceneRenderer, TheLogRateIsTheTimeDerivativeOfTheRenderedImage) {
   const Scene160 scene;

@@ -44,6 +44,11 @@ public:
 private:
   friend class SceneRenderer;
   float sample(double x, double y, double footprint_m, float* gradient) const;
+  /// As `sample`, given log2 of the footprint.
+  float sample_octave(double x, double y, double log2_footprint, float* gradient) const;
+  /// sample_octave(x[k], y[k], log2_footprint[k], nullptr) where ground[k], else `sky`, for k < n.
+  void sample_run(int n, const double* x, const double* y, const double* log2_footprint, const bool* ground, float sky,
+                  float* intensity) const;
 
   /// One mip level, as sampling reads it.
   struct Level {
