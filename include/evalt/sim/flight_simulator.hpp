@@ -65,14 +65,15 @@ struct FlightSimulatorConfig {
   /// Image motion allowed between two rendered images: 0 (the default) or max_step_px .. 64
   /// max_step_px; renders are a whole number of image steps apart, at most this. The images
   /// between are interpolated per pixel (cubic Hermite on the rendered log intensities and their
-  /// time derivatives) at a tenth of a render's cost. 0 or max_step_px renders every image. Against a converged
-  /// simulation (every 0.125 px rendered), at 320x240 on the mission's start: rendering every 0.5 px misses 4.1 % of
-  /// the events and 21 % differ in count per pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs 1.6 times as fast
-  /// and misses 3.5 %, but 24 % differ (29 % against 24 % at 160x120): the interpolation's small errors move the
-  /// crossings of slowly changing pixels.
+  /// time derivatives) at a tenth of a render's cost. 0 or max_step_px renders every image.
+  /// Against a converged simulation (every 0.125 px rendered), at 320x240 on the mission's
+  /// start: rendering every 0.5 px misses 4.1 % of the events, and 21 % differ in count per
+  /// pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs about as fast (the render with time
+  /// derivatives costs more than a plain one) and misses 3.5 %, but 24 % differ (at 160x120, 29
+  /// against 24): the interpolation's small errors move the crossings of slowly changing pixels.
   double keyframe_px = 0;
   /// How the images between renders are made. `warp` with keyframe_px 4 and max_step_px 0.5 runs
-  /// 1.6-1.9 times as fast as rendering every image (see the README's "What a study costs").
+  /// 1.4-1.5 times as fast as rendering every image (see the README's "What a study costs").
   Interpolation interpolation = Interpolation::hermite;
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees
