@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <numeric>
 #include <unordered_map>
@@ -385,6 +386,47 @@ TEST(FlightSimulator, WarpedImagesMakeAsManyEventsAtEveryStepBetweenRenders) {
   // What remains: the nearer render's read is sharpest next to it (0.85-1.24 of the mean,
   // the most on the last step before a render); a step that showed the render made 1.57.
   for (std::size_t k = 0; k < 8; ++k) EXPECT_NEAR(events[k], mean, 0.3 * mean) << "step " << k << " of 8";
+}
+
+/// The median of t_b - t_a over events of `a` and `b` at the same pixel and polarity within
+/// `window_us` of each other (each of `a`'s with its nearest in `b`), us; and how many matched.
+std::pair<double, std::size_t> median_lag_us(const EventBuffer& a, const EventBuffer& b, std::int64_t window_us) {
+  std::unordered_map<std::uint64_t, std::vector<std::int64_t>> times;
+  const auto key = [](const Event& e) { return (std::uint64_t{e.y} << 17) | (std::uint64_t{e.x} << 1) | e.polarity; };
+  for (const Event& e : b) times[key(e)].push_back(e.t);  // in time order, as b is
+  std::vector<double> lags;
+  for (const Event& e : a) {
+    const auto found = times.find(key(e));
+    if (found == times.end()) continue;
+    const std::vector<std::int64_t>& t = found->second;
+    const auto after = std::lower_bound(t.begin(), t.end(), e.t);
+    std::int64_t best = window_us + 1;
+    if (after != t.end()) best = *after - e.t;
+    if (after != t.begin() && e.t - *(after - 1) < std::abs(best)) best = *(after - 1) - e.t;
+    if (std::abs(best) <= window_us) lags.push_back(static_cast<double>(best));
+  }
+  if (lags.empty()) return {0.0, 0};
+  std::nth_element(lags.begin(), lags.begin() + static_cast<std::ptrdiff_t>(lags.size() / 2), lags.end());
+  return {lags[lags.size() / 2], lags.size()};
+}
+
+TEST(FlightSimulator, WarpedEventsAreNeitherEarlyNorLate) {
+  // The warp reprojects to the pose of each image's own time: its events come when rendering
+  // every image makes them. Continuous timestamps; image steps of about 4.7 ms here.
+  FlightSimulatorConfig rendered = small(Scenario::mission, 1.0);
+  rendered.start_s = 10;
+  rendered.resolution = {160, 120};
+  rendered.efps = 0;
+  FlightSimulatorConfig warped = rendered;
+  warped.interpolation = Interpolation::warp;
+  warped.keyframe_px = 8 * warped.max_step_px;
+  FlightSimulator probe(rendered);
+  const EventBuffer a = read_all(probe), b = events_of(warped);
+  const double step_us = 1e6 / static_cast<double>(probe.summary().steps);
+  const auto [lag_us, matched] = median_lag_us(a, b, static_cast<std::int64_t>(4 * step_us));
+  EXPECT_GT(matched, a.size() / 2);
+  // +0.06 step. The pose of half an image step later (a quarter pixel of motion) gives -0.41.
+  EXPECT_LT(std::abs(lag_us), 0.15 * step_us) << "median lag " << lag_us << " us, a step " << step_us << " us";
 }
 
 TEST(KeyframeWarp, AtARendersOwnPoseItGivesThatRender) {
