@@ -47,12 +47,15 @@ Command add_simulate_command(CLI::App& app) {
   cli->add_option("--step-px", o->sim.max_step_px, "image motion between the images the event camera sees, px")
       ->capture_default_str();
   cli->add_option("--keyframe-px", o->sim.keyframe_px,
-                  "image motion between rendered images (--step-px .. 64 --step-px; the others interpolated; "
-                  "0.25 and 1 run twice as fast)")
+                  "image motion between rendered images (--step-px .. 64 --step-px; the others interpolated)")
       ->capture_default_str();
   cli->add_option("--interpolation", o->interpolation,
                   "how the images between renders are made: hermite (per pixel, in time) or warp (reprojected "
                   "over the ground; no buildings)")
+      ->capture_default_str();
+  cli->add_option("--band-stride", o->sim.band_stride,
+                  "render a band of 16 rows whose own image moves slowly only every so many images, at most this many "
+                  "(1..64; 1: every row of every image; not with --keyframe-px or --interpolation warp)")
       ->capture_default_str();
   cli->add_option("--distortion-k1", o->sim.distortion[0], "the lens' radial distortion k1 (barrel: negative)")
       ->capture_default_str();
@@ -90,6 +93,7 @@ Command add_simulate_command(CLI::App& app) {
             check_range("--step-px", o->sim.max_step_px, 0.01, 4.0);
             if (cli->count("--keyframe-px") == 0) o->sim.keyframe_px = o->sim.max_step_px;
             check_range("--keyframe-px", o->sim.keyframe_px, o->sim.max_step_px, 64 * o->sim.max_step_px);
+            check_range("--band-stride", o->sim.band_stride, 1, 64);
             sim::FlightSimulatorConfig c = o->sim;
             c.scenario = sim::parse_scenario(o->scenario);
             c.sensitivity = sim::parse_sensitivity(o->sensitivity);

@@ -85,7 +85,7 @@ void BM_KeyframeWarp(benchmark::State& state) {
 /// A flight from its start, in simulated seconds per wall second.
 void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
   SingleThread one;
-  double simulated_s = 0, warp_rendered = 0;
+  double simulated_s = 0, warp_rendered = 0, band_rendered = 0;
   std::int64_t events = 0, steps = 0, renders = 0;
   for (auto _ : state) {
     FlightSimulator sim(config);
@@ -96,6 +96,7 @@ void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
     steps += sim.summary().steps;
     renders += sim.summary().renders;
     warp_rendered = sim.summary().warp_rendered_fraction;
+    band_rendered = sim.summary().band_rendered_fraction;
   }
   if (events == 0) throw std::logic_error("simulated no events");
   state.counters["sim_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
@@ -103,6 +104,7 @@ void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
   state.counters["images_per_sim_s"] = static_cast<double>(steps) / simulated_s;
   state.counters["renders_per_sim_s"] = static_cast<double>(renders) / simulated_s;
   if (config.interpolation == Interpolation::warp) state.counters["warp_rendered"] = warp_rendered;
+  if (config.band_stride > 1) state.counters["band_rendered"] = band_rendered;
 }
 
 void BM_FlightSimulator(benchmark::State& state) {
@@ -112,6 +114,14 @@ void BM_FlightSimulator(benchmark::State& state) {
     config.max_step_px = 0.25;
     config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
   }
+  run_flight(state, config);
+}
+
+/// Rendered by bands of rows, each at most once per this many images.
+void BM_FlightSimulatorBands(benchmark::State& state) {
+  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  config.efps = static_cast<int>(state.range(2));
+  config.band_stride = static_cast<int>(state.range(3));
   run_flight(state, config);
 }
 
@@ -136,6 +146,13 @@ BENCHMARK(BM_FlightSimulator)
     ->Args({346, 260, 1000, 4})
     ->Args({640, 480, 1000, 0})
     ->Args({640, 480, 1000, 4})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_FlightSimulatorBands)
+    ->Args({320, 240, 1000, 8})
+    ->Args({320, 240, 1000, 16})
+    ->Args({346, 260, 1000, 16})
+    ->Args({640, 480, 1000, 16})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 BENCHMARK(BM_FlightSimulatorWarp)

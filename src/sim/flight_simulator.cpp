@@ -83,6 +83,11 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
       config_.max_step_us < config_.min_step_us) {
     throw ConfigError("simulate: bad step limits");
   }
+  if (config_.band_stride < 1 || config_.band_stride > 64) throw ConfigError("simulate: the band stride must be 1..64");
+  if (config_.band_stride > 1 &&
+      (config_.keyframe_px != config_.max_step_px || config_.interpolation != Interpolation::hermite)) {
+    throw ConfigError("simulate: a band stride renders every band's own images: not with keyframes or the warp");
+  }
   if (config_.interpolation == Interpolation::warp && config_.buildings > 0) {
     throw ConfigError("simulate: the warp interpolation reprojects over flat ground: not with buildings");
   }
@@ -157,14 +162,14 @@ void FlightSimulator::interpolate(double s) {
 
 FlightSimulator::~FlightSimulator() = default;
 
-double FlightSimulator::step_us() const {
+double FlightSimulator::step_us(std::int64_t t_us) const {
   // Step so that no sampled pixel moves more than max_step_px: probe the image motion of a
   // grid of scene points over 1 ms, then scale.
   const double probe = 1e-3;
-  const FlightState s0 = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
+  const FlightState s0 = trajectory_->state(static_cast<double>(t_us) * 1e-6);
   const Eigen::Matrix3d R0 = camera_attitude(s0);
   const Eigen::Vector3d& p0 = s0.position;
-  const FlightState s1 = trajectory_->state(static_cast<double>(t_us_) * 1e-6 + probe);
+  const FlightState s1 = trajectory_->state(static_cast<double>(t_us) * 1e-6 + probe);
   const Eigen::Matrix3d R1 = camera_attitude(s1);
   const Eigen::Vector3d& p1 = s1.position;
   double max_px = 0;
@@ -186,15 +191,119 @@ double FlightSimulator::step_us() const {
   return px_per_s > 0 ? config_.max_step_px / px_per_s * 1e6 : static_cast<double>(config_.max_step_us);
 }
 
+double FlightSimulator::band_motion_px(int y0, int y1, std::size_t a, std::size_t b) const {
+  // step_us' probe, over the band's top and bottom rows and from one image time to the other.
+  const auto& [Ra, pa] = epoch_poses_[a];
+  const auto& [Rb, pb] = epoch_poses_[b];
+  const cv::Size size = camera_.resolution;
+  double max_px = 0;
+  for (const int y : {y0, y1 - 1}) {
+    for (int gx = 0; gx <= 8; ++gx) {
+      const double u = gx / 8.0, v = size.height > 1 ? y / static_cast<double>(size.height - 1) : 0.0;
+      const cv::Point2d pixel(u * (size.width - 1), y);
+      const double depth = renderer_->depth_at(Ra, pa, u, v);
+      const Eigen::Vector3d X = pa + Ra * camera_.direction(pixel) * (std::isfinite(depth) ? depth : 1000.0);
+      const Eigen::Vector3d q = Rb.transpose() * (X - pb);
+      if (q.z() <= 1e-3) return std::numeric_limits<double>::infinity();
+      const cv::Point2d moved = camera_.project(q);
+      max_px = std::max(max_px, std::hypot(moved.x - pixel.x, moved.y - pixel.y));
+    }
+  }
+  return max_px;
+}
+
+void FlightSimulator::start_band_epoch() {
+  // The next band_stride image times, as the step rule gives them one after the other.
+  epoch_us_.assign(1, t_us_);
+  while (static_cast<int>(epoch_us_.size()) <= config_.band_stride && epoch_us_.back() < end_us_) {
+    const auto dt =
+        std::clamp(static_cast<std::int64_t>(step_us(epoch_us_.back())), config_.min_step_us, config_.max_step_us);
+    epoch_us_.push_back(std::min(end_us_, epoch_us_.back() + dt));
+  }
+  epoch_poses_.clear();
+  for (const std::int64_t t : epoch_us_) {
+    const FlightState state = trajectory_->state(static_cast<double>(t) * 1e-6);
+    epoch_poses_.emplace_back(camera_attitude(state), state.position);
+  }
+  // Each band's renders: from each, the farthest image of the epoch its own motion reaches
+  // within max_step_px (at least the next); the epoch's last image is rendered for every band.
+  const int images = static_cast<int>(epoch_us_.size()) - 1;
+  const int height = camera_.resolution.height;
+  band_renders_.resize(static_cast<std::size_t>((height + band_rows - 1) / band_rows));
+  band_segment_.assign(band_renders_.size(), 0);
+  for (std::size_t band = 0; band < band_renders_.size(); ++band) {
+    const int y0 = static_cast<int>(band) * band_rows, y1 = std::min(height, y0 + band_rows);
+    std::vector<int>& renders = band_renders_[band];
+    renders.assign(1, 0);
+    while (renders.back() < images) {
+      const int from = renders.back();
+      int to = from + 1;
+      while (to < images && band_motion_px(y0, y1, static_cast<std::size_t>(from), static_cast<std::size_t>(to + 1)) <=
+                                config_.max_step_px) {
+        ++to;
+      }
+      renders.push_back(to);
+    }
+  }
+  substeps_ = images;
+  substep_ = 0;
+  if (key_a_.log_image.empty()) key_a_.log_image.create(key_b_.log_image.size(), CV_32F);
+  log_image_.create(key_b_.log_image.size(), CV_32F);
+}
+
+void FlightSimulator::step_bands(EventBuffer& batch) {
+  if (substep_ == substeps_) start_band_epoch();
+  const int j = ++substep_;
+  t_us_ = epoch_us_[static_cast<std::size_t>(j)];
+  const int height = camera_.resolution.height;
+  for (std::size_t band = 0; band < band_renders_.size(); ++band) {
+    const std::vector<int>& renders = band_renders_[band];
+    std::size_t& segment = band_segment_[band];  // renders[segment] < j <= renders[segment + 1]
+    const int left = renders[segment], right = renders[segment + 1];
+    const cv::Range rows(static_cast<int>(band) * band_rows,
+                         std::min(height, (static_cast<int>(band) + 1) * band_rows));
+    if (j - 1 == left) {
+      // A new stretch between this band's renders: the last becomes its start, and its end is
+      // rendered now, ahead.
+      if (right - left > 1) key_b_.log_image.rowRange(rows).copyTo(key_a_.log_image.rowRange(rows));
+      const auto& [R, p] = epoch_poses_[static_cast<std::size_t>(right)];
+      renderer_->render_rows(R, p, key_b_.log_image, rows);
+      rendered_rows_ += rows.size();
+    }
+    if (j == right) {
+      key_b_.log_image.rowRange(rows).copyTo(log_image_.rowRange(rows));
+      ++segment;
+      continue;
+    }
+    // Linear in time between the two renders: the event camera's own model of a step, so the
+    // band's events are those of one step from render to render.
+    const std::int64_t t0 = epoch_us_[static_cast<std::size_t>(left)], t1 = epoch_us_[static_cast<std::size_t>(right)];
+    const auto w = static_cast<float>(static_cast<double>(t_us_ - t0) / static_cast<double>(t1 - t0));
+    for (int y = rows.start; y < rows.end; ++y) {
+      const float* a = key_a_.log_image.ptr<float>(y);
+      const float* b = key_b_.log_image.ptr<float>(y);
+      float* out = log_image_.ptr<float>(y);
+      for (int x = 0; x < log_image_.cols; ++x) out[x] = a[x] + w * (b[x] - a[x]);
+    }
+  }
+  sensor_->step(log_image_, t_us_ + clock_start_us, batch);
+}
+
 bool FlightSimulator::read(EventBuffer& batch) {
   batch.clear();
   if (t_us_ >= end_us_) return false;
+  if (config_.band_stride > 1) {
+    step_bands(batch);
+    summary_.events += static_cast<std::int64_t>(batch.size());
+    ++summary_.steps;
+    return true;
+  }
   if (substep_ == substeps_) {
     // The next render: as many image steps on as keyframe_px allows, each at most max_step_px
     // of image motion (as measured now) and max_step_us long.
     std::swap(key_a_, key_b_);
     substeps_ = std::max(1, static_cast<int>(std::floor(config_.keyframe_px / config_.max_step_px + 1e-9)));
-    const auto dt = std::clamp(static_cast<std::int64_t>(step_us()), config_.min_step_us, config_.max_step_us);
+    const auto dt = std::clamp(static_cast<std::int64_t>(step_us(t_us_)), config_.min_step_us, config_.max_step_us);
     const std::int64_t t_b = std::min(end_us_, t_us_ + substeps_ * dt);
     substeps_ = static_cast<int>(std::clamp<std::int64_t>(t_b - t_us_, 1, substeps_));
     images_begin_us_ = t_us_;
@@ -225,6 +334,11 @@ double FlightSimulator::progress() const noexcept {
 
 SimulationSummary FlightSimulator::summary() const {
   SimulationSummary s = summary_;
+  if (config_.band_stride > 1 && s.steps > 0) {
+    const std::int64_t height = camera_.resolution.height;
+    s.renders += rendered_rows_ / height;
+    s.band_rendered_fraction = static_cast<double>(rendered_rows_) / static_cast<double>(s.steps * height);
+  }
   s.simulated_s = static_cast<double>(t_us_) * 1e-6;
   s.wall_s = wall_.ms() * 1e-3;
   if (warp_ && warp_->pixels() > 0) {

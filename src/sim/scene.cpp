@@ -358,8 +358,16 @@ float SceneRenderer::render_pixel(const Eigen::Matrix3d& R_world_cam, const Eige
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                            cv::Mat& log_image) const {
+  log_image.create(camera_.resolution, CV_32F);
+  render_rows(R_world_cam, position, log_image, cv::Range(0, camera_.resolution.height));
+}
+
+void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image,
+                                cv::Range rows) const {
+  const cv::Size size = camera_.resolution;
+  CV_Assert(log_image.type() == CV_32F && log_image.size() == size && rows.start >= 0 && rows.end <= size.height);
   if (!buildings_.empty()) {
-    render_rows(R_world_cam, position, nullptr, log_image, nullptr);
+    render_rows(R_world_cam, position, nullptr, log_image, nullptr, rows);
     return;
   }
   // Over flat ground, shade's arithmetic in three passes over runs of a row: the ray's ground
@@ -367,12 +375,10 @@ void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vect
   // divisions, a square root and dependent reads, which the core could overlap for hardly
   // two pixels at a time; in passes, each loop's pixels are independent. The same operations
   // in the same order: the same image, to the bit.
-  const cv::Size size = camera_.resolution;
-  log_image.create(size, CV_32F);
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
   const Eigen::Vector3d p = position;
   const float sky = Hit{}.intensity;
-  cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
+  cv::parallel_for_(rows, [&](const cv::Range& rows) {
     constexpr int run = 64;
     double ground_x[run], ground_y[run], log2_footprint[run];
     bool ground[run];
@@ -399,16 +405,17 @@ void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vect
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                            const CameraMotion& motion, cv::Mat& log_image, cv::Mat& log_rate) const {
-  render_rows(R_world_cam, position, &motion, log_image, &log_rate);
+  log_image.create(camera_.resolution, CV_32F);
+  log_rate.create(camera_.resolution, CV_32F);
+  render_rows(R_world_cam, position, &motion, log_image, &log_rate, cv::Range(0, camera_.resolution.height));
 }
 
 void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
-                                const CameraMotion* motion, cv::Mat& log_image, cv::Mat* log_rate) const {
+                                const CameraMotion* motion, cv::Mat& log_image, cv::Mat* log_rate,
+                                cv::Range rows) const {
   const cv::Size size = camera_.resolution;
-  log_image.create(size, CV_32F);
-  if (log_rate) log_rate->create(size, CV_32F);
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
-  cv::parallel_for_(cv::Range(0, size.height), [&](const cv::Range& rows) {
+  cv::parallel_for_(rows, [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image.ptr<float>(y);
       float* rate = log_rate ? log_rate->ptr<float>(y) : nullptr;

@@ -209,6 +209,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "fov_deg") return canonical(c.horizontal_fov_deg = number(1, 179));
   if (key == "step_px") return canonical(c.max_step_px = number(0.01, 4));
   if (key == "keyframe_px") return canonical(c.keyframe_px = number(0.01, 64));
+  if (key == "band_stride") return std::to_string(c.band_stride = static_cast<int>(integer_at(where, key, v, 1, 64)));
   if (key == "gyro_bias_deg_s") return canonical(f.gyro_bias_deg_s = number(-100, 100));
   if (key == "time_offset_ms") return canonical(f.time_offset_ms = number(-1e6, 1e6));
   if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
@@ -240,7 +241,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "telemetry_dropout_s",
                                       "imu_dropout_s",
                                       "airspeed_error_m_s",
-                                      "interpolation"};
+                                      "interpolation",
+                                      "band_stride"};
   std::string list;
   for (const char* k : known) list.append(list.empty() ? "" : ", ").append(k);
   where.fail(v, "unknown flight key '" + key + "' (known: " + list + ")");
@@ -289,6 +291,7 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.gust_mps != 0) add("gust", canonical(c.gust_mps));
   if (c.interpolation != sim::Interpolation::hermite)
     add("interpolation", std::string(sim::to_string(c.interpolation)));
+  if (c.band_stride != 1) add("band_stride", std::to_string(c.band_stride));
   return s;
 }
 
@@ -609,6 +612,9 @@ StudySpec read_study_spec(const fs::path& path) {
       if (c.start_s + c.duration_s >= 3600) where.fail(block, "start + duration must be under 3600 s");
       if (c.interpolation == sim::Interpolation::warp && c.buildings > 0) {
         where.fail(block, "key 'interpolation': warp reprojects over flat ground, not with buildings");
+      }
+      if (c.band_stride > 1 && (c.keyframe_px != c.max_step_px || c.interpolation != sim::Interpolation::hermite)) {
+        where.fail(block, "key 'band_stride': bands render their own images, not with keyframe_px or the warp");
       }
       try {
         (void)sim::simulated_camera(c);

@@ -149,6 +149,8 @@ expect_bad(simulate_step "--step-px must be in" simulate --out ${B}/sim --step-p
 expect_bad(simulate_keyframe "--keyframe-px must be in" simulate --out ${B}/sim --step-px 0.5 --keyframe-px 0.25)
 expect_bad(simulate_interpolation "interpolation" simulate --out ${B}/sim --interpolation cubic)
 expect_bad(simulate_warp_buildings "not with buildings" simulate --out ${B}/sim --interpolation warp --buildings 2)
+expect_bad(simulate_band_stride "--band-stride" simulate --out ${B}/sim --band-stride 0)
+expect_bad(simulate_band_keyframes "not with keyframes" simulate --out ${B}/sim --band-stride 8 --keyframe-px 2)
 expect_bad(simulate_start "s. is past the scenario.s end" simulate --out ${B}/sim --scenario mission --start 100)
 expect_bad(simulate_wind "--wind-n must be in" simulate --out ${B}/sim --wind-n 80)
 expect_bad(simulate_gust "--gust must be in" simulate --out ${B}/sim --gust 25)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <iterator>
 #include <numeric>
 #include <unordered_map>
 
@@ -388,9 +389,13 @@ TEST(FlightSimulator, WarpedImagesMakeAsManyEventsAtEveryStepBetweenRenders) {
   for (std::size_t k = 0; k < 8; ++k) EXPECT_NEAR(events[k], mean, 0.3 * mean) << "step " << k << " of 8";
 }
 
-/// The median of t_b - t_a over events of `a` and `b` at the same pixel and polarity within
-/// `window_us` of each other (each of `a`'s with its nearest in `b`), us; and how many matched.
-std::pair<double, std::size_t> median_lag_us(const EventBuffer& a, const EventBuffer& b, std::int64_t window_us) {
+/// t_b - t_a over events of `a` and `b` at the same pixel and polarity within `window_us` of
+/// each other (each of `a`'s with its nearest in `b`), us.
+struct Lag {
+  double median_us = 0, mean_us = 0;
+  std::size_t matched = 0;
+};
+Lag lag_between(const EventBuffer& a, const EventBuffer& b, std::int64_t window_us) {
   std::unordered_map<std::uint64_t, std::vector<std::int64_t>> times;
   const auto key = [](const Event& e) { return (std::uint64_t{e.y} << 17) | (std::uint64_t{e.x} << 1) | e.polarity; };
   for (const Event& e : b) times[key(e)].push_back(e.t);  // in time order, as b is
@@ -405,28 +410,96 @@ std::pair<double, std::size_t> median_lag_us(const EventBuffer& a, const EventBu
     if (after != t.begin() && e.t - *(after - 1) < std::abs(best)) best = *(after - 1) - e.t;
     if (std::abs(best) <= window_us) lags.push_back(static_cast<double>(best));
   }
-  if (lags.empty()) return {0.0, 0};
+  if (lags.empty()) return {};
+  const double mean = std::accumulate(lags.begin(), lags.end(), 0.0) / static_cast<double>(lags.size());
   std::nth_element(lags.begin(), lags.begin() + static_cast<std::ptrdiff_t>(lags.size() / 2), lags.end());
-  return {lags[lags.size() / 2], lags.size()};
+  return {lags[lags.size() / 2], mean, lags.size()};
+}
+
+/// 1 s of the mission from 10 s in, at 160x120 (image steps of about 4.7 ms), continuous timestamps.
+FlightSimulatorConfig mission_at_160() {
+  FlightSimulatorConfig c = small(Scenario::mission, 1.0);
+  c.start_s = 10;
+  c.resolution = {160, 120};
+  c.efps = 0;
+  return c;
 }
 
 TEST(FlightSimulator, WarpedEventsAreNeitherEarlyNorLate) {
   // The warp reprojects to the pose of each image's own time: its events come when rendering
-  // every image makes them. Continuous timestamps; image steps of about 4.7 ms here.
-  FlightSimulatorConfig rendered = small(Scenario::mission, 1.0);
-  rendered.start_s = 10;
-  rendered.resolution = {160, 120};
-  rendered.efps = 0;
+  // every image makes them.
+  const FlightSimulatorConfig rendered = mission_at_160();
   FlightSimulatorConfig warped = rendered;
   warped.interpolation = Interpolation::warp;
   warped.keyframe_px = 8 * warped.max_step_px;
   FlightSimulator probe(rendered);
   const EventBuffer a = read_all(probe), b = events_of(warped);
   const double step_us = 1e6 / static_cast<double>(probe.summary().steps);
-  const auto [lag_us, matched] = median_lag_us(a, b, static_cast<std::int64_t>(4 * step_us));
+  const auto [lag_us, mean_us, matched] = lag_between(a, b, static_cast<std::int64_t>(4 * step_us));
   EXPECT_GT(matched, a.size() / 2);
   // +0.06 step. The pose of half an image step later (a quarter pixel of motion) gives -0.41.
   EXPECT_LT(std::abs(lag_us), 0.15 * step_us) << "median lag " << lag_us << " us, a step " << step_us << " us";
+}
+
+TEST(FlightSimulator, BandsRenderTheSlowRowsLessOftenAndKeepTheEvents) {
+  // 45 degrees down, the far ground in the upper rows moves a few times slower than the near
+  // ground below; turns move every row alike.
+  const FlightSimulatorConfig every = mission_at_160();
+  FlightSimulatorConfig bands = every;
+  bands.band_stride = 16;
+  FlightSimulator a(every), b(bands);
+  const EventBuffer ea = read_all(a), eb = read_all(b);
+  // The same image times; under three quarters of the rows rendered.
+  EXPECT_EQ(a.summary().steps, b.summary().steps);
+  EXPECT_GT(b.summary().band_rendered_fraction, 0.2);
+  EXPECT_LT(b.summary().band_rendered_fraction, 0.75);
+  EXPECT_EQ(a.summary().band_rendered_fraction, 0);
+  // The events: as many, at the same pixels, at the same times.
+  EXPECT_NEAR(static_cast<double>(eb.size()), static_cast<double>(ea.size()), 0.03 * static_cast<double>(ea.size()));
+  cv::Mat count_a = cv::Mat::zeros(every.resolution, CV_32F), count_b = count_a.clone();
+  for (const Event& e : ea) count_a.at<float>(e.y, e.x) += 1;
+  for (const Event& e : eb) count_b.at<float>(e.y, e.x) += 1;
+  cv::Mat mean_a, sd_a, mean_b, sd_b;
+  cv::meanStdDev(count_a, mean_a, sd_a);
+  cv::meanStdDev(count_b, mean_b, sd_b);
+  const double covariance = cv::mean((count_a - mean_a.at<double>(0)).mul(count_b - mean_b.at<double>(0)))[0];
+  EXPECT_GT(covariance / (sd_a.at<double>(0) * sd_b.at<double>(0)), 0.95) << "per-pixel event counts";
+  const double step_us = 1e6 / static_cast<double>(a.summary().steps);
+  const auto [lag_us, mean_us, matched] = lag_between(ea, eb, static_cast<std::int64_t>(4 * step_us));
+  EXPECT_GT(matched, ea.size() * 3 / 4);
+  EXPECT_LT(std::abs(lag_us), 0.1 * step_us) << "median lag " << lag_us << " us, a step " << step_us << " us";
+  // Where the rows are rendered least, the top third, on the mean: +0.04 steps; blended the
+  // wrong way (from the later render back to the earlier), -0.28.
+  const auto top = [](const EventBuffer& events) {
+    EventBuffer kept;
+    std::copy_if(events.begin(), events.end(), std::back_inserter(kept), [](const Event& e) { return e.y < 40; });
+    return kept;
+  };
+  const Lag in_top = lag_between(top(ea), top(eb), static_cast<std::int64_t>(4 * step_us));
+  EXPECT_GT(in_top.matched, 1000u);
+  EXPECT_LT(std::abs(in_top.mean_us), 0.1 * step_us) << "mean lag " << in_top.mean_us << " us in the top rows";
+}
+
+TEST(FlightSimulator, BandsAreDeterministicAndOnlyForRenderedImages) {
+  FlightSimulatorConfig c = small(Scenario::turn, 0.3);
+  c.band_stride = 8;
+  const EventBuffer a = events_of(c);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const EventBuffer b = events_of(c);
+  cv::setNumThreads(threads);
+  EXPECT_EQ(a, b);
+  EXPECT_FALSE(a.empty());
+  FlightSimulatorConfig keyframes = c;
+  keyframes.keyframe_px = 2 * c.max_step_px;
+  EXPECT_THROW(FlightSimulator{keyframes}, ConfigError);
+  FlightSimulatorConfig warp = c;
+  warp.interpolation = Interpolation::warp;
+  EXPECT_THROW(FlightSimulator{warp}, ConfigError);
+  c.band_stride = 0;
+  EXPECT_THROW(FlightSimulator{c}, ConfigError);
+  c.band_stride = 65;
+  EXPECT_THROW(FlightSimulator{c}, ConfigError);
 }
 
 TEST(KeyframeWarp, AtARendersOwnPoseItGivesThatRender) {

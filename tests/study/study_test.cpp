@@ -80,6 +80,10 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
             spec_of(dir, "flights: {seed: 1, interpolation: hermite}\n").flights[0].id);
   EXPECT_NE(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
             spec_of(dir, "flights: {seed: 1, interpolation: warp}\n").flights[0].id);
+  EXPECT_EQ(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
+            spec_of(dir, "flights: {seed: 1, band_stride: 1}\n").flights[0].id);
+  EXPECT_NE(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
+            spec_of(dir, "flights: {seed: 1, band_stride: 8}\n").flights[0].id);
   EXPECT_EQ(a.flights[0].id, b.flights[0].id);
   EXPECT_EQ(a.flights[1].id, b.flights[1].id);
   EXPECT_EQ(a.flights[0].id, c.flights[0].id);
@@ -130,7 +134,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"wind_e", "-2"},
                                                       {"aoa_deg", "5"},
                                                       {"gust", "1.5"},
-                                                      {"interpolation", "warp"}};
+                                                      {"interpolation", "warp"},
+                                                      {"band_stride", "8"}};
   const std::string message = error_of("flights: {no_such_key: 1}\n");
   const auto from = message.find("(known: ") + 8;
   std::string known = message.substr(from, message.find(')', from) - from);
@@ -194,6 +199,8 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
             std::string::npos);
   EXPECT_NE(error_of("flights: {interpolation: cubic}\n").find("key 'interpolation'"), std::string::npos);
   EXPECT_NE(error_of("flights: {interpolation: warp, buildings: 2}\n").find("not with buildings"), std::string::npos);
+  EXPECT_NE(error_of("flights: {band_stride: 8, keyframe_px: 2}\n").find("key 'band_stride'"), std::string::npos);
+  EXPECT_NE(error_of("flights: {band_stride: 0}\n").find("key 'band_stride'"), std::string::npos);
   EXPECT_NE(error_of("flights: {seed: 1, texture: spec.yaml}\n").find("key 'texture': no image file"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], efps: [100, 200, 300, 400, 500, 600, 700, 800, "

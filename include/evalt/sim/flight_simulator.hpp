@@ -9,6 +9,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
@@ -75,6 +77,13 @@ struct FlightSimulatorConfig {
   /// How the images between renders are made. `warp` with keyframe_px 4 and max_step_px 0.5 runs
   /// 1.4-1.5 times as fast as rendering every image (see the README's "What a study costs").
   Interpolation interpolation = Interpolation::hermite;
+  /// Rendering by bands of 16 rows: a band whose own image moves slowly (the far ground near the
+  /// top of a tilted camera moves a few times slower than the near ground below) is rendered
+  /// only as often as its motion from one of its renders to the next stays within max_step_px,
+  /// at most band_stride images apart; its images between are linear blends in time of the two,
+  /// which the event camera's linear model sees as one step. 1..64; above 1 only with
+  /// keyframe_px = max_step_px and the Hermite interpolation. 1 renders every row of every image.
+  int band_stride = 1;
   std::int64_t min_step_us = 20;
   std::int64_t max_step_us = 5'000;  ///< of the images the event camera sees
   // Other sensors
@@ -103,6 +112,8 @@ struct SimulationSummary {
   /// With `Interpolation::warp`: of the interpolated images' pixels, the fraction rendered
   /// (sky, image edges the renders did not see).
   double warp_rendered_fraction = 0;
+  /// With `band_stride` above 1: of the images' rows, the fraction rendered.
+  double band_rendered_fraction = 0;
   double simulated_s = 0;  ///< flight time covered by the events handed out
   double wall_s = 0;       ///< since construction
 };
@@ -161,7 +172,13 @@ private:
   };
   Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
   void make_logs();
-  double step_us() const;  // the next step's length, from the image motion
+  double step_us(std::int64_t t_us) const;  // the length of a step from t_us, from the image motion
+  // band_stride > 1: the next epoch's image times and each band's renders; one image of it.
+  static constexpr int band_rows = 16;
+  void start_band_epoch();
+  void step_bands(EventBuffer& batch);
+  // Rows [y0, y1)'s largest image motion from epoch image a to b, px.
+  double band_motion_px(int y0, int y1, std::size_t a, std::size_t b) const;
   void render(std::int64_t t_us, Keyframe& key);
   void interpolate(double s);  // log_image_ at fraction s of the way from key_a_ to key_b_, at t_us_
 
@@ -180,6 +197,11 @@ private:
   int substeps_ = 1, substep_ = 1;                        // images from key_a_ to key_b_, and how many were seen
   std::int64_t images_begin_us_ = 0, images_end_us_ = 0;  // the times of those images: (begin, end]
   cv::Mat log_image_;
+  std::vector<std::int64_t> epoch_us_;  // band_stride > 1: this epoch's image times, [0] its start
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> epoch_poses_;  // R_world_cam, position at each
+  std::vector<std::vector<int>> band_renders_;  // per band: the epoch's images it renders, from 0
+  std::vector<std::size_t> band_segment_;       // per band: the stretch between renders the image is in
+  std::int64_t rendered_rows_ = 0;              // by bands, since the first image
   SimulationSummary summary_;
 };
 

@@ -104,6 +104,11 @@ public:
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
               cv::Mat& log_image, cv::Mat& log_rate) const;
 
+  /// As `render`, rows `rows` only, into `log_image` (CV_32F, camera resolution) whose other rows
+  /// stay as they are.
+  void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image,
+                   cv::Range rows) const;
+
   /// log(intensity) of the one pixel (x, y), as `render` writes it.
   float render_pixel(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, int x, int y) const;
 
@@ -122,7 +127,7 @@ private:
   /// What world ray `d` from `p` sees.
   Hit shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const;
   void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion* motion,
-                   cv::Mat& log_image, cv::Mat* log_rate) const;
+                   cv::Mat& log_image, cv::Mat* log_rate, cv::Range rows) const;
 
   CameraModel camera_;
   const GroundTexture& texture_;
