@@ -153,25 +153,53 @@ void CameraModel::validate() const {
   if (has_distortion()) {
     // Every pixel must have a ray. The distorted radius is largest on the image's border, so
     // where the border's pixels come back through project(ray(p)) the inside does too; a
-    // distortion that folds back first (strong barrel) leaves the corners without one.
+    // distortion that folds back first (strong barrel) leaves the corners without one. The
+    // four corners always, and the rest of the border at most 4096 pixels.
     const int w = resolution.width, h = resolution.height;
+    const auto coefficients = [&] {
+      return text(distortion[0]) + " " + text(distortion[1]) + " " + text(distortion[2]) + " " + text(distortion[3]) +
+             " " + text(distortion[4]);
+    };
+    double max_radius = 0;  // of the border's rays, in the undistorted normalised plane (or angle)
+    const auto check = [&](cv::Point2d p) {
+      const Eigen::Vector3d a = ray(p);
+      const cv::Point2d back = project(a);
+      if (!(std::hypot(back.x - p.x, back.y - p.y) < 1e-3)) {
+        fail("the distortion folds back inside the image: no ray reaches pixel (" + text(p.x) + ", " + text(p.y) +
+             "); distortion " + coefficients());
+      }
+      const double r = std::hypot(a.x(), a.y());
+      max_radius = std::max(max_radius, distortion_model == DistortionModel::equidistant ? std::atan(r) : r);
+    };
+    for (const cv::Point2d corner :
+         {cv::Point2d(0, 0), cv::Point2d(w - 1.0, 0), cv::Point2d(0, h - 1.0), cv::Point2d(w - 1.0, h - 1.0)}) {
+      check(corner);
+    }
     const long long perimeter = 2LL * (w + h);
     const long long stride = std::max(1LL, perimeter / 4096);
     for (long long i = 0; i < perimeter; i += stride) {
-      cv::Point2d p;
-      if (i < w)
-        p = {static_cast<double>(i), 0.0};
-      else if (i < 2LL * w)
-        p = {static_cast<double>(i - w), h - 1.0};
-      else if (i < 2LL * w + h)
-        p = {0.0, static_cast<double>(i - 2LL * w)};
-      else
-        p = {w - 1.0, static_cast<double>(i - 2LL * w - h)};
-      const cv::Point2d back = project(ray(p));
-      if (!(std::hypot(back.x - p.x, back.y - p.y) < 1e-3)) {
-        fail("the distortion folds back inside the image: no ray reaches pixel (" + text(p.x) + ", " + text(p.y) +
-             "); distortion " + text(distortion[0]) + " " + text(distortion[1]) + " " + text(distortion[2]) + " " +
-             text(distortion[3]) + " " + text(distortion[4]));
+      if (i < w) {
+        check({static_cast<double>(i), 0.0});
+      } else if (i < 2LL * w) {
+        check({static_cast<double>(i - w), h - 1.0});
+      } else if (i < 2LL * w + h) {
+        check({0.0, static_cast<double>(i - 2LL * w)});
+      } else {
+        check({w - 1.0, static_cast<double>(i - 2LL * w - h)});
+      }
+    }
+    // A fold with a second rising branch beyond it gives the border rays, on that branch, and
+    // maps pixels inside twice: the radial map must rise all the way out to the border's rays.
+    const auto& k = distortion;
+    for (int i = 1; i <= 256; ++i) {
+      const double r = max_radius * i / 256, r2 = r * r;
+      const double slope = distortion_model == DistortionModel::equidistant
+                               ? 1 + r2 * (3 * k[0] + r2 * (5 * k[1] + r2 * (7 * k[2] + r2 * 9 * k[3])))
+                               : 1 + r2 * (3 * k[0] + r2 * (5 * k[1] + r2 * 7 * k[4]));
+      if (!(slope > 0)) {
+        fail("the distortion folds back inside the image: its radial map turns at " + text(r) +
+             (distortion_model == DistortionModel::equidistant ? " rad" : " (normalised)") +
+             ", inside the border's rays; distortion " + coefficients());
       }
     }
   }

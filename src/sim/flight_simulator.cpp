@@ -110,6 +110,7 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
   end_us_ = static_cast<std::int64_t>(std::llround(trajectory_->duration() * 1e6));
   render(0, key_b_);
   sensor_->reset(key_b_.log_image, clock_start_us);
+  seen_ = &key_b_.log_image;
 }
 
 Eigen::Matrix3d FlightSimulator::camera_attitude(const FlightState& s) const {
@@ -287,6 +288,7 @@ void FlightSimulator::step_bands(EventBuffer& batch) {
     }
   }
   sensor_->step(log_image_, t_us_ + clock_start_us, batch);
+  seen_ = &log_image_;
 }
 
 bool FlightSimulator::read(EventBuffer& batch) {
@@ -320,8 +322,10 @@ bool FlightSimulator::read(EventBuffer& batch) {
     const std::int64_t span = key_b_.t_us - key_a_.t_us;
     interpolate(span > 0 ? static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span) : 1.0);
     sensor_->step(log_image_, t_us_ + clock_start_us, batch);
+    seen_ = &log_image_;
   } else {
     sensor_->step(key_b_.log_image, t_us_ + clock_start_us, batch);
+    seen_ = &key_b_.log_image;
   }
   summary_.events += static_cast<std::int64_t>(batch.size());
   ++summary_.steps;

@@ -132,6 +132,23 @@ TEST(CameraModel, ValidateRefusesADistortionThatLeavesPixelsWithoutARay) {
               std::string::npos)
         << e.what();
   }
+  // A fold and a second rising branch beyond it: the border's rays lie on that branch, and some
+  // pixels inside have two.
+  CameraModel twice = wide({-0.95, 0.40, 0, 0, 0});
+  twice.fx = twice.fy = 60;
+  try {
+    twice.validate();
+    ADD_FAILURE() << "validate accepted a distortion that folds and rises again";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("its radial map turns at"), std::string::npos) << e.what();
+  }
+  // A large image, whose border is sampled: its far corner is checked all the same.
+  CameraModel large;
+  large.resolution = {4000, 3000};
+  large.fx = large.fy = 6492.75;
+  large.distortion = {-0.25, 0, 0, 0, 0};
+  EXPECT_TRUE(std::isnan(large.ray({3999, 2999}).x()));
+  EXPECT_THROW(large.validate(), ConfigError);
   // k2 > 0 keeps the same k1 monotone: accepted, and exact.
   const CameraModel unfolded = wide({-0.25, 0.1, 0, 0, 0});
   EXPECT_NO_THROW(unfolded.validate());

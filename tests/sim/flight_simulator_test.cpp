@@ -480,6 +480,33 @@ TEST(FlightSimulator, BandsRenderTheSlowRowsLessOftenAndKeepTheEvents) {
   EXPECT_LT(std::abs(in_top.mean_us), 0.1 * step_us) << "mean lag " << in_top.mean_us << " us in the top rows";
 }
 
+TEST(FlightSimulator, BandsShowTheRenderAtTheImageTimesOfAnEpochsEnd) {
+  // Every band is rendered at its epoch's last image: there the event camera sees the render of
+  // that time, whole; and the images come at the times rendering every row gives them.
+  const FlightSimulatorConfig every = mission_at_160();
+  FlightSimulatorConfig bands = every;
+  bands.band_stride = 8;
+  FlightSimulator a(every), b(bands);
+  GroundTexture::Config texture_config;
+  texture_config.seed = bands.seed;
+  const GroundTexture texture(texture_config);
+  const SceneRenderer renderer(b.camera(), texture);
+  EventBuffer batch;
+  int compared = 0;
+  for (int image = 1; b.read(batch); ++image) {
+    ASSERT_TRUE(a.read(batch));
+    ASSERT_EQ(a.summary().simulated_s, b.summary().simulated_s) << "image " << image;
+    if (image % 8 != 0) continue;
+    const Pose m = pose_at(b.trajectory(), b.summary().simulated_s);
+    cv::Mat expected;
+    renderer.render(m.R_world_cam, m.position, expected);
+    EXPECT_LT(cv::norm(b.last_image(), expected, cv::NORM_INF), 1e-6) << "image " << image;
+    ++compared;
+  }
+  EXPECT_FALSE(a.read(batch));
+  EXPECT_GT(compared, 20);
+}
+
 TEST(FlightSimulator, BandsAreDeterministicAndOnlyForRenderedImages) {
   FlightSimulatorConfig c = small(Scenario::turn, 0.3);
   c.band_stride = 8;

@@ -48,8 +48,9 @@ struct CameraModel {
   /// Pixel (distorted) of a camera-frame direction with positive z.
   cv::Point2d project(const Eigen::Vector3d& direction_cam) const;
 
-  /// Checks every value, and that every pixel has a ray (the image border round-trips through
-  /// `project(ray(p))` to 1e-3 px); throws `ConfigError` naming the bad one.
+  /// Checks every value, and that every pixel has one ray: the image border round-trips through
+  /// `project(ray(p))` to 1e-3 px (the corners and at most 4096 pixels), and the radial map rises
+  /// all the way out to the border's rays; throws `ConfigError` naming the bad one.
   void validate() const;
 };
 

@@ -158,6 +158,9 @@ public:
   /// The flight's true motion, on the flight's time (0 at its first event's step, 1 s on the
   /// events' clock).
   const Trajectory& trajectory() const noexcept { return *trajectory_; }
+  /// The log-intensity image (CV_32F) the event camera saw at the last `read`, or at the start;
+  /// valid until the next `read`.
+  const cv::Mat& last_image() const noexcept { return *seen_; }
   /// Fraction of the flight whose events have been handed out, 0..1.
   double progress() const noexcept;
   SimulationSummary summary() const;
@@ -197,6 +200,7 @@ private:
   int substeps_ = 1, substep_ = 1;                        // images from key_a_ to key_b_, and how many were seen
   std::int64_t images_begin_us_ = 0, images_end_us_ = 0;  // the times of those images: (begin, end]
   cv::Mat log_image_;
+  const cv::Mat* seen_ = nullptr;       // what the event camera saw last
   std::vector<std::int64_t> epoch_us_;  // band_stride > 1: this epoch's image times, [0] its start
   std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> epoch_poses_;  // R_world_cam, position at each
   std::vector<std::vector<int>> band_renders_;  // per band: the epoch's images it renders, from 0
