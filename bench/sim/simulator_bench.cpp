@@ -29,6 +29,13 @@ FlightSimulatorConfig flight(int width, int height) {
   return c;
 }
 
+/// The flight of a benchmark's arguments: width, height, EFPS, then the case's own.
+FlightSimulatorConfig flight_of(const benchmark::State& state) {
+  FlightSimulatorConfig c = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  c.efps = static_cast<int>(state.range(2));
+  return c;
+}
+
 /// A pose 20 m up on the mission's approach, looking 45 degrees down.
 void BM_SceneRender(benchmark::State& state) {
   SingleThread one;
@@ -108,8 +115,7 @@ void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
 }
 
 void BM_FlightSimulator(benchmark::State& state) {
-  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  config.efps = static_cast<int>(state.range(2));
+  FlightSimulatorConfig config = flight_of(state);
   if (state.range(3) > 0) {  // interpolated images: every 0.25 px seen, one rendered per this many quarters
     config.max_step_px = 0.25;
     config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
@@ -119,16 +125,14 @@ void BM_FlightSimulator(benchmark::State& state) {
 
 /// Rendered by bands of rows, each at most once per this many images.
 void BM_FlightSimulatorBands(benchmark::State& state) {
-  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  config.efps = static_cast<int>(state.range(2));
+  FlightSimulatorConfig config = flight_of(state);
   config.band_stride = static_cast<int>(state.range(3));
   run_flight(state, config);
 }
 
 /// The images between renders reprojected: every 0.5 px seen, one rendered per this many.
 void BM_FlightSimulatorWarp(benchmark::State& state) {
-  FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  config.efps = static_cast<int>(state.range(2));
+  FlightSimulatorConfig config = flight_of(state);
   config.interpolation = Interpolation::warp;
   config.keyframe_px = config.max_step_px * static_cast<double>(state.range(3));
   run_flight(state, config);

@@ -163,29 +163,36 @@ void FlightSimulator::interpolate(double s) {
 
 FlightSimulator::~FlightSimulator() = default;
 
+double FlightSimulator::probe_motion_px(const Pose& a, const Pose& b, double u, double v) const {
+  const auto& [Ra, pa] = a;
+  const auto& [Rb, pb] = b;
+  const cv::Point2d pixel(u * (camera_.resolution.width - 1), v * (camera_.resolution.height - 1));
+  const double depth = renderer_->depth_at(Ra, pa, u, v);
+  // Far points (sky) move by rotation alone: put them at 1 km.
+  const Eigen::Vector3d X = pa + Ra * camera_.direction(pixel) * (std::isfinite(depth) ? depth : 1000.0);
+  const Eigen::Vector3d q = Rb.transpose() * (X - pb);
+  if (q.z() <= 1e-3) return std::numeric_limits<double>::infinity();
+  const cv::Point2d moved = camera_.project(q);
+  return std::hypot(moved.x - pixel.x, moved.y - pixel.y);
+}
+
+FlightSimulator::Pose FlightSimulator::pose_at(std::int64_t t_us) const {
+  const FlightState s = trajectory_->state(static_cast<double>(t_us) * 1e-6);
+  return {camera_attitude(s), s.position};
+}
+
 double FlightSimulator::step_us(std::int64_t t_us) const {
   // Step so that no sampled pixel moves more than max_step_px: probe the image motion of a
   // grid of scene points over 1 ms, then scale.
   const double probe = 1e-3;
-  const FlightState s0 = trajectory_->state(static_cast<double>(t_us) * 1e-6);
-  const Eigen::Matrix3d R0 = camera_attitude(s0);
-  const Eigen::Vector3d& p0 = s0.position;
+  const Pose p0 = pose_at(t_us);
   const FlightState s1 = trajectory_->state(static_cast<double>(t_us) * 1e-6 + probe);
-  const Eigen::Matrix3d R1 = camera_attitude(s1);
-  const Eigen::Vector3d& p1 = s1.position;
+  const Pose p1{camera_attitude(s1), s1.position};
   double max_px = 0;
   for (int gy = 0; gy <= 6; ++gy) {
     for (int gx = 0; gx <= 8; ++gx) {
-      const double u = gx / 8.0, v = gy / 6.0;
-      const cv::Point2d pixel(u * (camera_.resolution.width - 1), v * (camera_.resolution.height - 1));
-      const double depth = renderer_->depth_at(R0, p0, u, v);
-      const Eigen::Vector3d d_cam = camera_.direction(pixel);
-      // Far points (sky) move by rotation alone: put them at 1 km.
-      const Eigen::Vector3d X = p0 + R0 * d_cam * (std::isfinite(depth) ? depth : 1000.0);
-      const Eigen::Vector3d q = R1.transpose() * (X - p1);
-      if (q.z() <= 1e-3) continue;
-      const cv::Point2d moved = camera_.project(q);
-      max_px = std::max(max_px, std::hypot(moved.x - pixel.x, moved.y - pixel.y));
+      const double moved_px = probe_motion_px(p0, p1, gx / 8.0, gy / 6.0);
+      if (std::isfinite(moved_px)) max_px = std::max(max_px, moved_px);  // not behind the camera
     }
   }
   const double px_per_s = max_px / probe;
@@ -193,22 +200,14 @@ double FlightSimulator::step_us(std::int64_t t_us) const {
 }
 
 double FlightSimulator::band_motion_px(int y0, int y1, std::size_t a, std::size_t b) const {
-  // step_us' probe, over the band's top and bottom rows and from one image time to the other.
-  const auto& [Ra, pa] = epoch_poses_[a];
-  const auto& [Rb, pb] = epoch_poses_[b];
-  const cv::Size size = camera_.resolution;
+  // step_us' probe, over the band's top and bottom rows and from one image time to the other;
+  // a probe behind the camera makes the motion unbounded.
+  const int height = camera_.resolution.height;
   double max_px = 0;
   for (const int y : {y0, y1 - 1}) {
-    for (int gx = 0; gx <= 8; ++gx) {
-      const double u = gx / 8.0, v = size.height > 1 ? y / static_cast<double>(size.height - 1) : 0.0;
-      const cv::Point2d pixel(u * (size.width - 1), y);
-      const double depth = renderer_->depth_at(Ra, pa, u, v);
-      const Eigen::Vector3d X = pa + Ra * camera_.direction(pixel) * (std::isfinite(depth) ? depth : 1000.0);
-      const Eigen::Vector3d q = Rb.transpose() * (X - pb);
-      if (q.z() <= 1e-3) return std::numeric_limits<double>::infinity();
-      const cv::Point2d moved = camera_.project(q);
-      max_px = std::max(max_px, std::hypot(moved.x - pixel.x, moved.y - pixel.y));
-    }
+    const double v = height > 1 ? y / static_cast<double>(height - 1) : 0.0;
+    for (int gx = 0; gx <= 8; ++gx)
+      max_px = std::max(max_px, probe_motion_px(epoch_poses_[a], epoch_poses_[b], gx / 8.0, v));
   }
   return max_px;
 }
@@ -222,10 +221,7 @@ void FlightSimulator::start_band_epoch() {
     epoch_us_.push_back(std::min(end_us_, epoch_us_.back() + dt));
   }
   epoch_poses_.clear();
-  for (const std::int64_t t : epoch_us_) {
-    const FlightState state = trajectory_->state(static_cast<double>(t) * 1e-6);
-    epoch_poses_.emplace_back(camera_attitude(state), state.position);
-  }
+  for (const std::int64_t t : epoch_us_) epoch_poses_.push_back(pose_at(t));
   // Each band's renders: from each, the farthest image of the epoch its own motion reaches
   // within max_step_px (at least the next); the epoch's last image is rendered for every band.
   const int images = static_cast<int>(epoch_us_.size()) - 1;
@@ -250,6 +246,11 @@ void FlightSimulator::start_band_epoch() {
   substep_ = 0;
   if (key_a_.log_image.empty()) key_a_.log_image.create(key_b_.log_image.size(), CV_32F);
   log_image_.create(key_b_.log_image.size(), CV_32F);
+}
+
+void FlightSimulator::show(const cv::Mat& log_image, EventBuffer& batch) {
+  sensor_->step(log_image, t_us_ + clock_start_us, batch);
+  seen_ = &log_image;
 }
 
 void FlightSimulator::step_bands(EventBuffer& batch) {
@@ -287,8 +288,7 @@ void FlightSimulator::step_bands(EventBuffer& batch) {
       for (int x = 0; x < log_image_.cols; ++x) out[x] = a[x] + w * (b[x] - a[x]);
     }
   }
-  sensor_->step(log_image_, t_us_ + clock_start_us, batch);
-  seen_ = &log_image_;
+  show(log_image_, batch);
 }
 
 bool FlightSimulator::read(EventBuffer& batch) {
@@ -296,10 +296,15 @@ bool FlightSimulator::read(EventBuffer& batch) {
   if (t_us_ >= end_us_) return false;
   if (config_.band_stride > 1) {
     step_bands(batch);
-    summary_.events += static_cast<std::int64_t>(batch.size());
-    ++summary_.steps;
-    return true;
+  } else {
+    step_keyframes(batch);
   }
+  summary_.events += static_cast<std::int64_t>(batch.size());
+  ++summary_.steps;
+  return true;
+}
+
+void FlightSimulator::step_keyframes(EventBuffer& batch) {
   if (substep_ == substeps_) {
     // The next render: as many image steps on as keyframe_px allows, each at most max_step_px
     // of image motion (as measured now) and max_step_us long.
@@ -321,15 +326,10 @@ bool FlightSimulator::read(EventBuffer& batch) {
   if (warp_ || substep_ < substeps_) {
     const std::int64_t span = key_b_.t_us - key_a_.t_us;
     interpolate(span > 0 ? static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span) : 1.0);
-    sensor_->step(log_image_, t_us_ + clock_start_us, batch);
-    seen_ = &log_image_;
+    show(log_image_, batch);
   } else {
-    sensor_->step(key_b_.log_image, t_us_ + clock_start_us, batch);
-    seen_ = &key_b_.log_image;
+    show(key_b_.log_image, batch);
   }
-  summary_.events += static_cast<std::int64_t>(batch.size());
-  ++summary_.steps;
-  return true;
 }
 
 double FlightSimulator::progress() const noexcept {

@@ -175,7 +175,14 @@ private:
   };
   Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
   void make_logs();
-  double step_us(std::int64_t t_us) const;  // the length of a step from t_us, from the image motion
+  using Pose = std::pair<Eigen::Matrix3d, Eigen::Vector3d>;  // R_world_cam, position
+  Pose pose_at(std::int64_t t_us) const;
+  // How far the scene point seen at normalised (u, v) from `a` moves in the image at `b`, px;
+  // +inf behind the camera.
+  double probe_motion_px(const Pose& a, const Pose& b, double u, double v) const;
+  double step_us(std::int64_t t_us) const;                  // the length of a step from t_us, from the image motion
+  void show(const cv::Mat& log_image, EventBuffer& batch);  // the event camera's next image
+  void step_keyframes(EventBuffer& batch);                  // one image: rendered, or interpolated between renders
   // band_stride > 1: the next epoch's image times and each band's renders; one image of it.
   static constexpr int band_rows = 16;
   void start_band_epoch();
@@ -200,9 +207,9 @@ private:
   int substeps_ = 1, substep_ = 1;                        // images from key_a_ to key_b_, and how many were seen
   std::int64_t images_begin_us_ = 0, images_end_us_ = 0;  // the times of those images: (begin, end]
   cv::Mat log_image_;
-  const cv::Mat* seen_ = nullptr;       // what the event camera saw last
-  std::vector<std::int64_t> epoch_us_;  // band_stride > 1: this epoch's image times, [0] its start
-  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> epoch_poses_;  // R_world_cam, position at each
+  const cv::Mat* seen_ = nullptr;               // what the event camera saw last
+  std::vector<std::int64_t> epoch_us_;          // band_stride > 1: this epoch's image times, [0] its start
+  std::vector<Pose> epoch_poses_;               // at each of those times
   std::vector<std::vector<int>> band_renders_;  // per band: the epoch's images it renders, from 0
   std::vector<std::size_t> band_segment_;       // per band: the stretch between renders the image is in
   std::int64_t rendered_rows_ = 0;              // by bands, since the first image
