@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -104,6 +105,278 @@ inline double fast_log2(double x) {
   return exponent + s * k * (1 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7))));
 }
 
+// The renderer's vector kernel over flat ground: four pixels at a time in float, with OpenCV's
+// universal intrinsics (SSE2 and NEON, or plain C++ where a CPU has neither). The per-pixel
+// double arithmetic above stays for buildings, the time derivatives and single samples.
+using cv::v_float32x4;
+using cv::v_int32x4;
+
+/// A level's tables for each of four lanes.
+struct LevelLanes {
+  v_float32x4 scale, origin_u, origin_v, inv_period_u, inv_period_v;
+  v_int32x4 period_u, period_v, fold_u, fold_v, offset, stride;
+};
+
+/// One mip seen from one position: its level tables and, per level, the position's own texel
+/// coordinates reduced to the tile's period, so that a ground point's coordinates stay small
+/// and float resolves a thousandth of a texel wherever the flight goes.
+struct MipPose {
+  const float* atlas = nullptr;
+  const float *scale = nullptr, *inv_period_u = nullptr, *inv_period_v = nullptr;
+  const int *period_u = nullptr, *period_v = nullptr, *fold_u = nullptr, *fold_v = nullptr, *offset = nullptr,
+            *stride = nullptr;
+  float top = 0;  // the coarsest level
+  int top_level = 0;
+  float log2_texel_m = 0;
+  bool power_of_two = false;  // every level
+  alignas(16) float origin_u[32] = {}, origin_v[32] = {};
+  LevelLanes level[32];  // the same, per level, in every lane
+};
+
+/// `Mip` is GroundTexture's (private: deduced, not named).
+template <class Mip>
+MipPose mip_pose(const Mip& mip, double north, double east) {
+  static_assert(Mip::max_levels == 32, "MipPose holds 32 levels");
+  MipPose m;
+  const auto& t = mip.tables;
+  m.atlas = mip.atlas.data();
+  m.scale = t.scale.data();
+  m.inv_period_u = t.inv_period_u.data();
+  m.inv_period_v = t.inv_period_v.data();
+  m.period_u = t.period_u.data();
+  m.period_v = t.period_v.data();
+  m.fold_u = t.fold_u.data();
+  m.fold_v = t.fold_v.data();
+  m.offset = t.offset.data();
+  m.stride = t.stride.data();
+  m.top_level = static_cast<int>(mip.levels.size()) - 1;
+  m.top = static_cast<float>(m.top_level);
+  m.log2_texel_m = static_cast<float>(mip.log2_texel_m);
+  m.power_of_two = std::all_of(mip.levels.begin(), mip.levels.end(), [](const auto& l) { return l.power_of_two; });
+  const auto reduce = [](double texel, double period) {
+    const double r = texel - period * std::floor(texel / period);
+    return std::isfinite(r) ? static_cast<float>(r) : 0.0f;
+  };
+  for (std::size_t l = 0; l < mip.levels.size(); ++l) {
+    // Texel centres at integer coordinates: columns along east, rows along north.
+    m.origin_u[l] = reduce(east * mip.levels[l].texels_per_m - 0.5, t.period_u[l]);
+    m.origin_v[l] = reduce(north * mip.levels[l].texels_per_m - 0.5, t.period_v[l]);
+    LevelLanes& lanes = m.level[l];
+    lanes.scale = cv::v_setall_f32(t.scale[l]);
+    lanes.origin_u = cv::v_setall_f32(m.origin_u[l]);
+    lanes.origin_v = cv::v_setall_f32(m.origin_v[l]);
+    lanes.inv_period_u = cv::v_setall_f32(t.inv_period_u[l]);
+    lanes.inv_period_v = cv::v_setall_f32(t.inv_period_v[l]);
+    lanes.period_u = cv::v_setall_s32(t.period_u[l]);
+    lanes.period_v = cv::v_setall_s32(t.period_v[l]);
+    lanes.fold_u = cv::v_setall_s32(t.fold_u[l]);
+    lanes.fold_v = cv::v_setall_s32(t.fold_v[l]);
+    lanes.offset = cv::v_setall_s32(t.offset[l]);
+    lanes.stride = cv::v_setall_s32(t.stride[l]);
+  }
+  return m;
+}
+
+/// i modulo `period`, in [0, period), for |i| < 2^24.
+inline v_int32x4 reduce_lanes(const v_int32x4& i, const v_int32x4& period, const v_float32x4& inv_period) {
+  v_int32x4 m = i - cv::v_floor(cv::v_cvt_f32(i) * inv_period) * period;
+  m += period & (m < cv::v_setzero_s32());
+  m -= period & (m >= period);
+  return m;
+}
+
+/// A mirrored tile runs 0 1 .. n-1 n-1 .. 1 0 over its period of 2n: folded at n.
+inline v_int32x4 fold_lanes(const v_int32x4& m, const v_int32x4& period, const v_int32x4& fold) {
+  return cv::v_select(m < fold, m, period - cv::v_setall_s32(1) - m);
+}
+
+/// Neighbouring pixels mostly share a level: its tables broadcast, else gathered per lane.
+/// The same values either way.
+inline LevelLanes level_lanes(const MipPose& m, const v_int32x4& l) {
+  const int first = l.get0();
+  if (cv::v_check_all(l == cv::v_setall_s32(first))) return m.level[first];
+  LevelLanes t;
+  t.scale = cv::v_lut(m.scale, l);
+  t.origin_u = cv::v_lut(m.origin_u, l);
+  t.origin_v = cv::v_lut(m.origin_v, l);
+  t.inv_period_u = cv::v_lut(m.inv_period_u, l);
+  t.inv_period_v = cv::v_lut(m.inv_period_v, l);
+  t.period_u = cv::v_lut(m.period_u, l);
+  t.period_v = cv::v_lut(m.period_v, l);
+  t.fold_u = cv::v_lut(m.fold_u, l);
+  t.fold_v = cv::v_lut(m.fold_v, l);
+  t.offset = cv::v_lut(m.offset, l);
+  t.stride = cv::v_lut(m.stride, l);
+  return t;
+}
+
+/// Where Level::bilinear reads for four ground points (metres from the camera), each at its
+/// own level `l`: the atlas indices of the texels (t00, t10, t01, t11, `corner_stride` apart)
+/// and the weights along u and v. `power_of_two`: a periodic tile of 2^n texels, wrapped with
+/// masks.
+template <bool power_of_two>
+inline void bilinear_taps(const MipPose& m, const v_int32x4& l, const v_float32x4& north, const v_float32x4& east,
+                          int* index, int corner_stride, float* a_out, float* b_out) {
+  const LevelLanes t = level_lanes(m, l);
+  const v_float32x4 u = cv::v_fma(east, t.scale, t.origin_u), v = cv::v_fma(north, t.scale, t.origin_v);
+  const v_int32x4 iu = cv::v_floor(u), iv = cv::v_floor(v);
+  cv::v_store(a_out, u - cv::v_cvt_f32(iu));
+  cv::v_store(b_out, v - cv::v_cvt_f32(iv));
+  const v_int32x4 one = cv::v_setall_s32(1);
+  v_int32x4 x0, x1, y0, y1;
+  if constexpr (power_of_two) {
+    x0 = iu & (t.period_u - one), y0 = iv & (t.period_v - one);
+  } else {
+    const v_int32x4 zero = cv::v_setzero_s32();
+    const v_int32x4 u0 = reduce_lanes(iu, t.period_u, t.inv_period_u),
+                    v0 = reduce_lanes(iv, t.period_v, t.inv_period_v);
+    v_int32x4 u1 = u0 + one, v1 = v0 + one;
+    u1 = cv::v_select(u1 == t.period_u, zero, u1);
+    v1 = cv::v_select(v1 == t.period_v, zero, v1);
+    x0 = fold_lanes(u0, t.period_u, t.fold_u), x1 = fold_lanes(u1, t.period_u, t.fold_u);
+    y0 = fold_lanes(v0, t.period_v, t.fold_v), y1 = fold_lanes(v1, t.period_v, t.fold_v);
+  }
+  if constexpr (power_of_two) {  // the texel's quad (Level::quads) holds all four
+    cv::v_store(index, t.offset + y0 * t.stride + (x0 << 2));
+    return;
+  }
+  const v_int32x4 r0 = t.offset + y0 * t.stride, r1 = t.offset + y1 * t.stride;
+  cv::v_store(index, r0 + x0);
+  cv::v_store(index + corner_stride, r0 + x1);
+  cv::v_store(index + 2 * corner_stride, r1 + x0);
+  cv::v_store(index + 3 * corner_stride, r1 + x1);
+}
+
+/// fast_log2 for four positive normal floats (within 4e-6 of log2 for |log2 x| < 32).
+inline v_float32x4 fast_log2_lanes(const v_float32x4& x) {
+  const v_int32x4 bits = cv::v_reinterpret_as_s32(x);
+  v_int32x4 exponent = (bits >> 23) - cv::v_setall_s32(127);
+  v_float32x4 m = cv::v_reinterpret_as_f32((bits & cv::v_setall_s32(0x007fffff)) | cv::v_setall_s32(0x3f800000));
+  const v_float32x4 one = cv::v_setall_f32(1.0f);
+  const v_float32x4 high = m > cv::v_setall_f32(std::numbers::sqrt2_v<float>);
+  m = cv::v_select(high, m * cv::v_setall_f32(0.5f), m);
+  exponent -= cv::v_reinterpret_as_s32(high);  // a true mask is -1
+  const v_float32x4 s = (m - one) / (m + one), s2 = s * s;
+  const v_float32x4 series =
+      one + s2 * (cv::v_setall_f32(1.0f / 3) + s2 * (cv::v_setall_f32(1.0f / 5) + s2 * cv::v_setall_f32(1.0f / 7)));
+  return cv::v_cvt_f32(exponent) + s * cv::v_setall_f32(static_cast<float>(2 / std::numbers::ln2)) * series;
+}
+
+/// One pose over flat ground, as the kernel reads it.
+struct GroundPose {
+  float R[9];         // world from camera, row-major
+  float height_down;  // the camera's z (NED): minus its height above the ground
+  float pixel_angle;
+  float sky;
+  float max_distance;
+  MipPose fine, coarse;
+  bool has_coarse;
+};
+
+/// The kernel's scratch for one run of up to 64 pixels of a row: per layer and level (two
+/// levels, for the trilinear blend), the texels to read and their weights.
+struct GroundRun {
+  static constexpr int pixels = 64;
+  alignas(16) int index[4][4][pixels];  // [2 layer + level][corner][pixel]; corner 0 of a quad
+  alignas(16) float a[4][pixels], b[4][pixels];
+  alignas(16) float blend[2][pixels];  // per layer: the weight of its second level
+  alignas(16) float ground[pixels];    // a mask
+  bool second[2][pixels / 4];          // per layer and group of four: a lane blends
+};
+
+/// log(intensity + 1e-3) of n <= 64 pixels whose camera-frame rays are `rays` (x, y, z packed
+/// per pixel), in two passes, as each pixel's work is one long chain of dependent steps ending
+/// in reads from anywhere in the texture: where each pixel reads, then the reads and blends
+/// (independent of one another, so that the core overlaps many). Each lane's value depends on
+/// that lane alone: one pixel alone is the same to the bit.
+void ground_run(const GroundPose& g, const float* rays, int n, float* out, GroundRun& s) {
+  const int groups = (n + 3) / 4, layers = g.has_coarse ? 2 : 1;
+  const MipPose* mips[2] = {&g.fine, &g.coarse};
+  const v_float32x4 zero = cv::v_setzero_f32();
+  for (int q = 0; q < groups; ++q) {
+    const int k = 4 * q;
+    v_float32x4 rx, ry, rz;
+    if (k + 4 <= n) {
+      cv::v_load_deinterleave(rays + 3 * k, rx, ry, rz);
+    } else {  // the last pixel repeated
+      alignas(16) float tail[12];
+      for (int j = 0; j < 4; ++j) std::copy_n(rays + 3 * std::min(k + j, n - 1), 3, tail + 3 * j);
+      cv::v_load_deinterleave(tail, rx, ry, rz);
+    }
+    const auto world = [&](int i) {
+      return cv::v_fma(cv::v_setall_f32(g.R[i]), rx,
+                       cv::v_fma(cv::v_setall_f32(g.R[i + 1]), ry, cv::v_setall_f32(g.R[i + 2]) * rz));
+    };
+    const v_float32x4 dx = world(0), dy = world(3), dz = world(6);
+    const v_float32x4 t = cv::v_setall_f32(-g.height_down) / dz;
+    // Ground ahead of the camera and nearer than the horizon cut; whatever else (the sky, a ray
+    // not finite) reads texel 0 of each layer and shows the sky.
+    const v_float32x4 ground =
+        (dz > cv::v_setall_f32(1e-9f)) & (t >= zero) & (t < cv::v_setall_f32(g.max_distance)) & (dx == dx) & (dy == dy);
+    cv::v_store(s.ground + k, ground);
+    const v_float32x4 distance = cv::v_select(ground, t, zero);
+    const v_float32x4 north = distance * dx, east = distance * dy;
+    // The footprint of a pixel: its angular size at that distance, stretched by the slant.
+    const v_float32x4 slant = cv::v_select(ground, cv::v_max(dz, cv::v_setall_f32(0.02f)), cv::v_setall_f32(1.0f));
+    const v_float32x4 footprint = distance * cv::v_setall_f32(g.pixel_angle) / cv::v_sqrt(slant);
+    const v_float32x4 octaves = fast_log2_lanes(cv::v_max(footprint, cv::v_setall_f32(1e-9f)));
+    for (int layer = 0; layer < layers; ++layer) {
+      const MipPose& m = *mips[layer];
+      // Trilinear: the two levels around the level of detail (octaves above level 0).
+      const v_float32x4 lod =
+          cv::v_min(cv::v_max(octaves - cv::v_setall_f32(m.log2_texel_m), zero), cv::v_setall_f32(m.top));
+      const v_int32x4 l0 = cv::v_trunc(lod);
+      const v_float32x4 f = lod - cv::v_cvt_f32(l0);
+      cv::v_store(s.blend[layer] + k, f);
+      const auto taps = m.power_of_two ? bilinear_taps<true> : bilinear_taps<false>;
+      taps(m, l0, north, east, &s.index[2 * layer][0][k], GroundRun::pixels, s.a[2 * layer] + k, s.b[2 * layer] + k);
+      s.second[layer][q] = cv::v_check_any(f > zero);
+      if (s.second[layer][q]) {
+        const v_int32x4 l1 = cv::v_min(l0 + cv::v_setall_s32(1), cv::v_setall_s32(m.top_level));
+        taps(m, l1, north, east, &s.index[2 * layer + 1][0][k], GroundRun::pixels, s.a[2 * layer + 1] + k,
+             s.b[2 * layer + 1] + k);
+      }
+    }
+  }
+  for (int q = 0; q < groups; ++q) {
+    const int k = 4 * q;
+    const auto bilinear = [&](int slot) {
+      const MipPose& m = *mips[slot / 2];
+      const int* index = s.index[slot][0] + k;
+      v_float32x4 t00, t10, t01, t11;
+      if (m.power_of_two) {
+        cv::v_transpose4x4(cv::v_load(m.atlas + index[0]), cv::v_load(m.atlas + index[1]),
+                           cv::v_load(m.atlas + index[2]), cv::v_load(m.atlas + index[3]), t00, t10, t01, t11);
+      } else {
+        t00 = cv::v_lut(m.atlas, index), t10 = cv::v_lut(m.atlas, index + GroundRun::pixels);
+        t01 = cv::v_lut(m.atlas, index + 2 * GroundRun::pixels),
+        t11 = cv::v_lut(m.atlas, index + 3 * GroundRun::pixels);
+      }
+      const v_float32x4 a = cv::v_load(s.a[slot] + k), b = cv::v_load(s.b[slot] + k);
+      const v_float32x4 top = t00 + a * (t10 - t00), bottom = t01 + a * (t11 - t01);
+      return top + b * (bottom - top);
+    };
+    const auto trilinear = [&](int layer) {
+      const v_float32x4 v0 = bilinear(2 * layer);
+      if (!s.second[layer][q]) return v0;
+      const v_float32x4 f = cv::v_load(s.blend[layer] + k);
+      return cv::v_select(f > zero, v0 + f * (bilinear(2 * layer + 1) - v0), v0);
+    };
+    v_float32x4 intensity = trilinear(0);
+    if (g.has_coarse) intensity = trilinear(1) * (cv::v_setall_f32(0.35f) + cv::v_setall_f32(1.3f) * intensity);
+    intensity = cv::v_select(cv::v_load(s.ground + k), intensity, cv::v_setall_f32(g.sky));
+    const v_float32x4 log_intensity =
+        fast_log2_lanes(intensity + cv::v_setall_f32(1e-3f)) * cv::v_setall_f32(std::numbers::ln2_v<float>);
+    if (k + 4 <= n) {
+      cv::v_store(out + k, log_intensity);
+    } else {
+      alignas(16) float last[4];
+      cv::v_store(last, log_intensity);
+      std::copy_n(last, n - k, out + k);
+    }
+  }
+}
+
 }  // namespace
 
 /// Texel centres at integer coordinates.
@@ -113,7 +386,8 @@ inline long long floor_to_int(double v) {
   return i - (static_cast<double>(i) > v ? 1 : 0);
 }
 
-EVALT_HOT_INLINE float GroundTexture::Level::bilinear(double x_m, double y_m, float* gradient) const {
+EVALT_HOT_INLINE float GroundTexture::Level::bilinear(const float* atlas, double x_m, double y_m,
+                                                      float* gradient) const {
   // World (x = north, y = east) to texels: columns along east, rows along north; texel centres
   // at integer coordinates.
   const double u = y_m * texels_per_m - 0.5, v = x_m * texels_per_m - 0.5;
@@ -127,9 +401,9 @@ EVALT_HOT_INLINE float GroundTexture::Level::bilinear(double x_m, double y_m, fl
     x0 = wrap(iu, cols, mirror), x1 = wrap(iu + 1, cols, mirror);
     y0 = wrap(iv, rows, mirror), y1 = wrap(iv + 1, rows, mirror);
   }
-  const float* r0 = texels + static_cast<std::size_t>(y0) * stride;
-  const float* r1 = texels + static_cast<std::size_t>(y1) * stride;
-  const float t00 = r0[x0], t10 = r0[x1], t01 = r1[x0], t11 = r1[x1];
+  const float* quad = atlas + texel(x0, y0);
+  const float t00 = quad[0], t10 = power_of_two ? quad[1] : atlas[texel(x1, y0)];
+  const float t01 = power_of_two ? quad[2] : atlas[texel(x0, y1)], t11 = power_of_two ? quad[3] : atlas[texel(x1, y1)];
   const float top = t00 + a * (t10 - t00), bottom = t01 + a * (t11 - t01);
   if (gradient) {
     // The bilinear surface's own slopes, per metre: d/dx along rows (v), d/dy along columns (u).
@@ -145,30 +419,64 @@ EVALT_HOT_INLINE float GroundTexture::Mip::sample(double x, double y, double lod
   const bool clamped = !(lod > 0 && lod < top);
   lod = std::clamp(lod, 0.0, top);
   const auto l0 = static_cast<std::size_t>(lod);
-  const float v0 = levels[l0].bilinear(x, y, gradient);
+  const float v0 = levels[l0].bilinear(atlas.data(), x, y, gradient);
   const auto f = static_cast<float>(lod - static_cast<double>(l0));
-  if (!gradient) return f <= 0 ? v0 : v0 + f * (levels[l0 + 1].bilinear(x, y, nullptr) - v0);
+  if (!gradient) return f <= 0 ? v0 : v0 + f * (levels[l0 + 1].bilinear(atlas.data(), x, y, nullptr) - v0);
   // With the gradient, also the change per octave of footprint (0 where the level is clamped).
   if (clamped) {
     gradient[2] = 0;
     return v0;
   }
   float g1[3];
-  const float v1 = levels[l0 + 1].bilinear(x, y, g1);
+  const float v1 = levels[l0 + 1].bilinear(atlas.data(), x, y, g1);
   gradient[0] += f * (g1[0] - gradient[0]);
   gradient[1] += f * (g1[1] - gradient[1]);
   gradient[2] = v1 - v0;
   return v0 + f * (v1 - v0);
 }
 
-void GroundTexture::Mip::build(std::vector<cv::Mat> chain, double texel_m, bool mirror) {
-  images = std::move(chain);
+void GroundTexture::Mip::build(std::vector<cv::Mat> chain, double texel_m, bool mirror_tile) {
+  if (chain.size() > static_cast<std::size_t>(max_levels)) chain.resize(static_cast<std::size_t>(max_levels));
+  const auto power_of_two = [&](const cv::Mat& m) {
+    return !mirror_tile && (m.cols & (m.cols - 1)) == 0 && (m.rows & (m.rows - 1)) == 0;
+  };
+  std::size_t total = 0;
+  for (const cv::Mat& m : chain) total += m.total() * (power_of_two(m) ? 4 : 1);
+  // The vector kernel indexes texels with 32-bit integers.
+  if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw ConfigError("texture: the image is too large (over 2^31 texels with its mip levels)");
+  mirror = mirror_tile;
+  atlas.assign(total, 0.0f);
   levels.clear();
-  for (std::size_t l = 0; l < images.size(); ++l) {
-    const cv::Mat& m = images[l];
-    const bool pow2 = !mirror && (m.cols & (m.cols - 1)) == 0 && (m.rows & (m.rows - 1)) == 0;
-    levels.push_back(
-        {m.ptr<float>(0), m.cols, m.rows, m.step1(), 1.0 / (texel_m * static_cast<double>(1u << l)), pow2, mirror});
+  tables = {};
+  std::size_t offset = 0;
+  for (std::size_t l = 0; l < chain.size(); ++l) {
+    const cv::Mat& m = chain[l];
+    CV_Assert(m.type() == CV_32F);
+    const bool pow2 = power_of_two(m);
+    const double texels_per_m = 1.0 / (texel_m * static_cast<double>(1u << l));
+    const Level level{offset, m.cols, m.rows, texels_per_m, pow2, mirror};
+    for (int y = 0; y < m.rows; ++y) {
+      for (int x = 0; x < m.cols; ++x) {
+        float* texel = &atlas[level.texel(x, y)];
+        texel[0] = m.at<float>(y, x);
+        if (!pow2) continue;
+        const int x1 = (x + 1) & (m.cols - 1), y1 = (y + 1) & (m.rows - 1);
+        texel[1] = m.at<float>(y, x1), texel[2] = m.at<float>(y1, x), texel[3] = m.at<float>(y1, x1);
+      }
+    }
+    levels.push_back(level);
+    const int period_u = mirror ? 2 * m.cols : m.cols, period_v = mirror ? 2 * m.rows : m.rows;
+    tables.scale[l] = static_cast<float>(texels_per_m);
+    tables.period_u[l] = period_u;
+    tables.period_v[l] = period_v;
+    tables.inv_period_u[l] = 1.0f / static_cast<float>(period_u);
+    tables.inv_period_v[l] = 1.0f / static_cast<float>(period_v);
+    tables.fold_u[l] = mirror ? m.cols : period_u;
+    tables.fold_v[l] = mirror ? m.rows : period_v;
+    tables.offset[l] = static_cast<int>(offset);
+    tables.stride[l] = pow2 ? 4 * m.cols : m.cols;
+    offset += m.total() * (pow2 ? 4 : 1);
   }
   log2_texel_m = std::log2(texel_m);
 }
@@ -267,20 +575,6 @@ EVALT_HOT_INLINE float GroundTexture::sample_octave(double x, double y, double l
   return c * (0.35f + 1.3f * f);
 }
 
-void GroundTexture::sample_run(int n, const double* x, const double* y, const double* log2_footprint,
-                               const bool* ground, float sky, float* intensity) const {
-  // sample_octave's arithmetic, one layer after the other.
-  for (int k = 0; k < n; ++k) {
-    intensity[k] = ground[k] ? fine_.sample(x[k], y[k], log2_footprint[k] - fine_.log2_texel_m, nullptr) : sky;
-  }
-  if (!has_coarse_) return;
-  for (int k = 0; k < n; ++k) {
-    if (!ground[k]) continue;
-    const float c = coarse_.sample(x[k], y[k], log2_footprint[k] - coarse_.log2_texel_m, nullptr);
-    intensity[k] = c * (0.35f + 1.3f * intensity[k]);
-  }
-}
-
 float GroundTexture::sample(double x, double y, double footprint_m) const { return sample(x, y, footprint_m, nullptr); }
 
 float GroundTexture::sample(double x, double y, double footprint_m, Eigen::Vector3f& gradient) const {
@@ -350,7 +644,7 @@ inline float fast_log(float x) { return static_cast<float>(std::numbers::ln2 * f
 
 float SceneRenderer::render_pixel(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, int x,
                                   int y) const {
-  // The same arithmetic as render_rows', to the bit.
+  if (buildings_.empty()) return render_ground(R_world_cam, position, nullptr, cv::Range(), cv::Point(x, y));
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
   const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * camera_.resolution.width + x)]).cast<double>();
   return fast_log(shade(position, d, false).intensity + 1e-3f);
@@ -366,41 +660,39 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
                                 cv::Range rows) const {
   const cv::Size size = camera_.resolution;
   CV_Assert(log_image.type() == CV_32F && log_image.size() == size && rows.start >= 0 && rows.end <= size.height);
-  if (!buildings_.empty()) {
-    render_rows(R_world_cam, position, nullptr, log_image, nullptr, rows);
-    return;
+  render_rows(R_world_cam, position, nullptr, log_image, nullptr, rows);
+}
+
+float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
+                                   cv::Mat* log_image, cv::Range rows, cv::Point pixel) const {
+  GroundPose g;
+  for (int i = 0; i < 9; ++i) g.R[i] = static_cast<float>(R_world_cam(i / 3, i % 3));
+  g.height_down = static_cast<float>(position.z());
+  g.pixel_angle = static_cast<float>(pixel_angle_);
+  g.sky = Hit{}.intensity;
+  g.max_distance = static_cast<float>(max_distance_m);
+  g.fine = mip_pose(texture_.fine_, position.x(), position.y());
+  g.has_coarse = texture_.has_coarse_;
+  if (g.has_coarse) g.coarse = mip_pose(texture_.coarse_, position.x(), position.y());
+  const int width = camera_.resolution.width;
+  if (!log_image) {
+    GroundRun scratch;
+    float value = 0;
+    ground_run(g, rays_[static_cast<std::size_t>(pixel.y * width + pixel.x)].data(), 1, &value, scratch);
+    return value;
   }
-  // Over flat ground, shade's arithmetic in three passes over runs of a row: the ray's ground
-  // point and footprint, the texture, the log. Per pixel, that work is one long chain of
-  // divisions, a square root and dependent reads, which the core could overlap for hardly
-  // two pixels at a time; in passes, each loop's pixels are independent. The same operations
-  // in the same order: the same image, to the bit.
-  const Eigen::Matrix3f R = R_world_cam.cast<float>();
-  const Eigen::Vector3d p = position;
-  const float sky = Hit{}.intensity;
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "rays are read as packed floats");
   cv::parallel_for_(rows, [&](const cv::Range& rows) {
-    constexpr int run = 64;
-    double ground_x[run], ground_y[run], log2_footprint[run];
-    bool ground[run];
-    float intensity[run];
+    GroundRun scratch;
     for (int y = rows.start; y < rows.end; ++y) {
-      float* out = log_image.ptr<float>(y);
-      const Eigen::Vector3f* ray = &rays_[static_cast<std::size_t>(y) * static_cast<std::size_t>(size.width)];
-      for (int x0 = 0; x0 < size.width; x0 += run) {
-        const int n = std::min(run, size.width - x0);
-        for (int k = 0; k < n; ++k) {
-          const Eigen::Vector3d d = (R * ray[x0 + k]).cast<double>();
-          const double t = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
-          ground[k] = t < max_distance_m;
-          ground_x[k] = p.x() + t * d.x();
-          ground_y[k] = p.y() + t * d.y();
-          log2_footprint[k] = fast_log2(std::max(t * pixel_angle_ / std::sqrt(std::max(d.z(), 0.02)), 1e-9));
-        }
-        texture_.sample_run(n, ground_x, ground_y, log2_footprint, ground, sky, intensity);
-        for (int k = 0; k < n; ++k) out[x0 + k] = fast_log(intensity[k] + 1e-3f);
+      float* out = log_image->ptr<float>(y);
+      const float* ray = rays_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width)].data();
+      for (int x = 0; x < width; x += GroundRun::pixels) {
+        ground_run(g, ray + 3 * x, std::min(GroundRun::pixels, width - x), out + x, scratch);
       }
     }
   });
+  return 0;
 }
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
@@ -415,6 +707,10 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
                                 cv::Range rows) const {
   const cv::Size size = camera_.resolution;
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
+  // Over flat ground the image is the kernel's, whether or not its rate is asked for.
+  const bool flat = buildings_.empty();
+  if (flat) render_ground(R_world_cam, position, &log_image, rows, cv::Point());
+  if (flat && !log_rate) return;
   cv::parallel_for_(rows, [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image.ptr<float>(y);
@@ -423,7 +719,7 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
         const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * size.width + x)]).cast<double>();
         const Hit hit = shade(position, d, rate != nullptr);
         const float intensity = hit.intensity + 1e-3f;
-        out[x] = fast_log(intensity);
+        if (!flat) out[x] = fast_log(intensity);
         if (!rate) continue;
         if (hit.what == Hit::sky) {
           rate[x] = 0;  // uniform

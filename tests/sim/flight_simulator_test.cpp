@@ -88,32 +88,55 @@ struct Scene160 {
   SceneRenderer renderer{camera, texture};
 };
 
-TEST(SceneRenderer, ItsRenderingPathsGiveTheSameImageToTheBit) {
-  // render() over flat ground runs in passes over runs of a row; render_pixel, and render()
-  // with the log rate, shade one pixel at a time. Poses: the mission's, low and level, and
-  // looking ahead (sky in the upper half); 170 px wide, so a row ends in a partial run.
+TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
+  // render() over flat ground runs a vector kernel in float, four pixels at a time, and so
+  // does render_pixel for its one pixel, and render() with the log rate for the image. With a
+  // building anywhere, every pixel is shaded one at a time in double: a building far out of
+  // sight gives that reference. Poses: the mission's, low and level, looking ahead (sky in the
+  // upper half), and 40 km out, where the kernel's coordinates still resolve the texels; 170 px
+  // wide, so a row ends in a partial group.
+  // Over the procedural ground (power-of-two tiles), and over an image of odd size, mirrored.
+  test::TempDir dir;
+  cv::Mat noise(61, 97, CV_8U);
+  cv::randu(noise, 0, 256);
+  cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.2);
+  cv::imwrite((dir / "noise.png").string(), noise);
   FlightSimulatorConfig config;
   config.resolution = {170, 96};
   const CameraModel camera = simulated_camera(config);
-  const GroundTexture texture(GroundTexture::Config{});
-  const SceneRenderer renderer(camera, texture);
+  const GroundTexture procedural(GroundTexture::Config{}), image({1, dir / "noise.png", 0.05});
   const Trajectory mission({Scenario::mission}), landing({Scenario::landing});
+  Pose far = pose_at(mission, 30);
+  far.position += Eigen::Vector3d(40e3, -25e3, 0);
   const Pose poses[] = {pose_at(mission, 2), pose_at(mission, 30), pose_at(landing, landing.duration() - 0.5),
-                        pose_at(mission, 10, 0)};
-  for (const Pose& m : poses) {
-    cv::Mat plain, with_rate, rate;
-    renderer.render(m.R_world_cam, m.position, plain);
-    renderer.render(m.R_world_cam, m.position, m.motion, with_rate, rate);
-    int differ = 0;
-    for (int y = 0; y < plain.rows; ++y) {
-      for (int x = 0; x < plain.cols; ++x) {
-        const float one = renderer.render_pixel(m.R_world_cam, m.position, x, y);
-        differ += std::memcmp(&one, &plain.at<float>(y, x), sizeof one) != 0;
-        differ += std::memcmp(&one, &with_rate.at<float>(y, x), sizeof one) != 0;
+                        pose_at(mission, 10, 0), far};
+  for (const GroundTexture* texture : {&procedural, &image}) {
+    const SceneRenderer renderer(camera, *texture);
+    const SceneRenderer reference(camera, *texture, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
+    for (const Pose& m : poses) {
+      cv::Mat plain, with_rate, rate, shaded;
+      renderer.render(m.R_world_cam, m.position, plain);
+      renderer.render(m.R_world_cam, m.position, m.motion, with_rate, rate);
+      reference.render(m.R_world_cam, m.position, shaded);
+      EXPECT_EQ(std::memcmp(plain.data, with_rate.data, plain.total() * sizeof(float)), 0);
+      int differ = 0;
+      double worst = 0, sum = 0;
+      for (int y = 0; y < plain.rows; ++y) {
+        for (int x = 0; x < plain.cols; ++x) {
+          const float one = renderer.render_pixel(m.R_world_cam, m.position, x, y);
+          differ += std::memcmp(&one, &plain.at<float>(y, x), sizeof one) != 0;
+          const double error = std::abs(plain.at<float>(y, x) - shaded.at<float>(y, x));
+          worst = std::max(worst, error);
+          sum += error;
+        }
       }
+      EXPECT_EQ(differ, 0) << "at " << m.position.transpose();
+      // In log intensity, against contrast thresholds of 0.06 and more.
+      EXPECT_LT(worst, 2e-4) << "at " << m.position.transpose();
+      EXPECT_LT(sum / static_cast<double>(plain.total()), 1e-5) << "at " << m.position.transpose();
     }
-    EXPECT_EQ(differ, 0) << "at " << m.position.transpose();
   }
+  const SceneRenderer renderer(camera, procedural);
   // Looking ahead, some of it is sky.
   cv::Mat ahead;
   renderer.render(poses[3].R_world_cam, poses[3].position, ahead);

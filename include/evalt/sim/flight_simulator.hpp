@@ -101,8 +101,9 @@ struct FlightSimulatorConfig {
 
 /// Changes whenever the events made for a given config change: results cached by a config
 /// (a study's cells) are stale across versions.
-// 3: the telemetry has the ground velocity; 4: its error wanders (and the ground speed's with it).
-inline constexpr int simulator_version = 4;
+// 3: the telemetry has the ground velocity; 4: its error wanders (and the ground speed's with it);
+// 5: flat ground rendered in float (within 2e-4 of the double shading in log intensity).
+inline constexpr int simulator_version = 5;
 
 /// What a run produced so far.
 struct SimulationSummary {

@@ -3,6 +3,7 @@
 /// The world the simulated camera looks at: a textured ground plane and optional box
 /// buildings, rendered as per-pixel log intensity.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -46,24 +47,37 @@ private:
   float sample(double x, double y, double footprint_m, float* gradient) const;
   /// As `sample`, given log2 of the footprint.
   float sample_octave(double x, double y, double log2_footprint, float* gradient) const;
-  /// sample_octave(x[k], y[k], log2_footprint[k], nullptr) where ground[k], else `sky`, for k < n.
-  void sample_run(int n, const double* x, const double* y, const double* log2_footprint, const bool* ground, float sky,
-                  float* intensity) const;
 
   /// One mip level, as sampling reads it.
   struct Level {
-    const float* texels = nullptr;
+    std::size_t offset = 0;  // of its first texel in the atlas
     int cols = 0, rows = 0;
-    std::size_t stride = 0;  // floats per row
     double texels_per_m = 1;
     bool power_of_two = false;  // periodic, wrapped with masks (the procedural tiles)
     bool mirror = false;
-    float bilinear(double x_m, double y_m, float* gradient) const;
+    /// Where texel (x, y) is in the atlas. A power-of-two tile stores with each texel the
+    /// quad a bilinear read takes from there (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1),
+    /// wrapped: one read of four floats; else the texels in rows of `cols`.
+    std::size_t texel(int x, int y) const {
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
+      return offset + (power_of_two ? 4 * i : i);
+    }
+    float bilinear(const float* atlas, double x_m, double y_m, float* gradient) const;
   };
   struct Mip {
-    std::vector<cv::Mat> images;  // CV_32F, level 0 finest
-    std::vector<Level> levels;    // views of `images`
+    std::vector<float> atlas;   // every level's texels (Level::texel), level 0 (finest) first
+    std::vector<Level> levels;  // views of `atlas`
     double log2_texel_m = 0;
+    bool mirror = false;
+    /// Per level, what the renderer's vector kernel gathers by each pixel's own level: texels
+    /// per metre; the period in texels along u (columns) and v (rows), its inverse, and where
+    /// a mirrored tile folds (the period for a periodic one); the level's first texel in
+    /// `atlas` and the floats per row.
+    static constexpr int max_levels = 32;
+    struct Tables {
+      std::array<float, max_levels> scale{}, inv_period_u{}, inv_period_v{};
+      std::array<int, max_levels> period_u{}, period_v{}, fold_u{}, fold_v{}, offset{}, stride{};
+    } tables;
     void build(std::vector<cv::Mat> chain, double texel_m, bool mirror);
     /// Trilinear: bilinear in the two levels around `lod` (octaves above level 0), blended.
     float sample(double x, double y, double lod, float* gradient) const;
@@ -128,6 +142,9 @@ private:
   Hit shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d, bool gradient) const;
   void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion* motion,
                    cv::Mat& log_image, cv::Mat* log_rate, cv::Range rows) const;
+  /// Over flat ground: `log_image`'s rows `rows`, or with `pixel`, that one pixel's value only.
+  float render_ground(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat* log_image,
+                      cv::Range rows, cv::Point pixel) const;
 
   CameraModel camera_;
   const GroundTexture& texture_;
