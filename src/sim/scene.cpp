@@ -585,10 +585,11 @@ SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& tex
     : camera_(camera), texture_(texture), buildings_(std::move(buildings)) {
   camera_.validate();
   const cv::Size size = camera_.resolution;
-  rays_.resize(static_cast<std::size_t>(size.area()));
+  rays_.resize(3 * static_cast<std::size_t>(size.area()));
   for (int y = 0; y < size.height; ++y) {
     for (int x = 0; x < size.width; ++x) {
-      rays_[static_cast<std::size_t>(y * size.width + x)] = camera_.direction({x + 0.0, y + 0.0}).cast<float>();
+      const Eigen::Vector3f r = camera_.direction({x + 0.0, y + 0.0}).cast<float>();
+      std::copy_n(r.data(), 3, &rays_[3 * static_cast<std::size_t>(y * size.width + x)]);
     }
   }
   pixel_angle_ = 1.0 / std::sqrt(camera_.fx * camera_.fy);
@@ -646,7 +647,7 @@ float SceneRenderer::render_pixel(const Eigen::Matrix3d& R_world_cam, const Eige
                                   int y) const {
   if (buildings_.empty()) return render_ground(R_world_cam, position, nullptr, cv::Range(), cv::Point(x, y));
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
-  const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * camera_.resolution.width + x)]).cast<double>();
+  const Eigen::Vector3d d = (R * ray(x, y)).cast<double>();
   return fast_log(shade(position, d, false).intensity + 1e-3f);
 }
 
@@ -678,17 +679,16 @@ float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eig
   if (!log_image) {
     GroundRun scratch;
     float value = 0;
-    ground_run(g, rays_[static_cast<std::size_t>(pixel.y * width + pixel.x)].data(), 1, &value, scratch);
+    ground_run(g, ray(pixel.x, pixel.y).data(), 1, &value, scratch);
     return value;
   }
-  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "rays are read as packed floats");
   cv::parallel_for_(rows, [&](const cv::Range& rows) {
     GroundRun scratch;
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image->ptr<float>(y);
-      const float* ray = rays_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width)].data();
+      const float* row_rays = ray(0, y).data();
       for (int x = 0; x < width; x += GroundRun::pixels) {
-        ground_run(g, ray + 3 * x, std::min(GroundRun::pixels, width - x), out + x, scratch);
+        ground_run(g, row_rays + 3 * x, std::min(GroundRun::pixels, width - x), out + x, scratch);
       }
     }
   });
@@ -716,7 +716,7 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
       float* out = log_image.ptr<float>(y);
       float* rate = log_rate ? log_rate->ptr<float>(y) : nullptr;
       for (int x = 0; x < size.width; ++x) {
-        const Eigen::Vector3d d = (R * rays_[static_cast<std::size_t>(y * size.width + x)]).cast<double>();
+        const Eigen::Vector3d d = (R * ray(x, y)).cast<double>();
         const Hit hit = shade(position, d, rate != nullptr);
         const float intensity = hit.intensity + 1e-3f;
         if (!flat) out[x] = fast_log(intensity);
@@ -748,7 +748,7 @@ double SceneRenderer::depth_at(const Eigen::Matrix3d& R_world_cam, const Eigen::
   const cv::Size size = camera_.resolution;
   const int x = std::clamp(static_cast<int>(u * (size.width - 1)), 0, size.width - 1);
   const int y = std::clamp(static_cast<int>(v * (size.height - 1)), 0, size.height - 1);
-  const Eigen::Vector3d d = R_world_cam * rays_[static_cast<std::size_t>(y * size.width + x)].cast<double>();
+  const Eigen::Vector3d d = R_world_cam * ray(x, y).cast<double>();
   return shade(position, d, false).distance;
 }
 

@@ -149,8 +149,11 @@ private:
   CameraModel camera_;
   const GroundTexture& texture_;
   std::vector<Building> buildings_;
-  std::vector<Eigen::Vector3f> rays_;  // unit rays per pixel, camera frame (distortion applied)
-  double pixel_angle_;                 // radians per pixel at the centre
+  std::vector<float> rays_;  // unit rays per pixel (x, y, z), camera frame (distortion applied)
+  Eigen::Map<const Eigen::Vector3f> ray(int x, int y) const {
+    return Eigen::Map<const Eigen::Vector3f>(&rays_[3 * static_cast<std::size_t>(y * camera_.resolution.width + x)]);
+  }
+  double pixel_angle_;  // radians per pixel at the centre
 };
 
 }  // namespace evalt::sim
