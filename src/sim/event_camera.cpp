@@ -1,17 +1,27 @@
 #include "evalt/sim/event_camera.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 
+#if defined(__GNUC__)
+#define EVALT_PREFETCH(address) __builtin_prefetch(address)
+#else
+#define EVALT_PREFETCH(address) ((void)0)
+#endif
+
 namespace evalt::sim {
+
+using cv::v_float32x4;
 
 constexpr EnumName<Sensitivity> sensitivity_names[] = {
     {Sensitivity::very_low, "very-low"},   {Sensitivity::low, "low"},
@@ -50,9 +60,8 @@ EventCamera::EventCamera(cv::Size resolution, Config config) : size_(resolution)
     threshold_on_[i] = static_cast<float>(config_.contrast_on * std::max(0.2, mismatch(rng)));
     threshold_off_[i] = static_cast<float>(config_.contrast_off * std::max(0.2, mismatch(rng)));
   }
-  refractory_until_.assign(n, std::numeric_limits<std::int64_t>::min());
-  last_slot_on_.assign(n, std::numeric_limits<std::int64_t>::min());
-  last_slot_off_.assign(n, std::numeric_limits<std::int64_t>::min());
+  constexpr auto never = std::numeric_limits<std::int64_t>::min();
+  firing_.assign(n, Firing{never, never, never});
 }
 
 void EventCamera::reset(const cv::Mat& log_image, std::int64_t t_us) {
@@ -68,16 +77,17 @@ void EventCamera::reset(const cv::Mat& log_image, std::int64_t t_us) {
 }
 
 bool EventCamera::emit(std::size_t i, std::int64_t t, bool on, Event& e) {
-  if (t < refractory_until_[i]) return false;
+  Firing& firing = firing_[i];
+  if (t < firing.refractory_until) return false;
   if (readout_us_ > 0) {
     // The synchronous readout reports the event at the end of its readout period.
     const auto slot = static_cast<std::int64_t>(std::ceil(static_cast<double>(t) / readout_us_));
-    std::int64_t& last = on ? last_slot_on_[i] : last_slot_off_[i];
+    std::int64_t& last = on ? firing.last_slot_on : firing.last_slot_off;
     if (slot == last) return false;  // one event per pixel and polarity per readout
     last = slot;
     t = std::llround(static_cast<double>(slot) * readout_us_);
   }
-  refractory_until_[i] = t + config_.refractory_us;
+  firing.refractory_until = t + config_.refractory_us;
   e.t = t;
   e.x = static_cast<std::uint16_t>(i % static_cast<std::size_t>(size_.width));
   e.y = static_cast<std::uint16_t>(i / static_cast<std::size_t>(size_.width));
@@ -116,11 +126,26 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
         // Most pixels cross nothing in a step: one cheap pass updates every level and finds the
         // few that do.
         crossing.clear();
-        for (int x = 0; x < size_.width; ++x) {
+        const auto crossed = [&](int x) {
+          crossing.push_back(x);
+          // Its firing state is read after the row's pass: on its way by then.
+          EVALT_PREFETCH(&firing_[base + static_cast<std::size_t>(x)]);
+        };
+        int x = 0;
+        const v_float32x4 follow4 = cv::v_setall_f32(follow);
+        for (; x + 4 <= size_.width; x += 4) {
+          const v_float32x4 l0 = cv::v_load(level + x), l1 = l0 + follow4 * (cv::v_load(row + x) - l0);
+          cv::v_store(previous + x, l0);
+          cv::v_store(level + x, l1);
+          const v_float32x4 r = cv::v_load(ref + x);
+          int mask = cv::v_signmask((l1 - r >= cv::v_load(on + x)) | (r - l1 >= cv::v_load(off + x)));
+          for (; mask != 0; mask &= mask - 1) crossed(x + std::countr_zero(static_cast<unsigned>(mask)));
+        }
+        for (; x < size_.width; ++x) {
           const float l0 = level[x], l1 = l0 + follow * (row[x] - l0);
           previous[x] = l0;
           level[x] = l1;
-          if (l1 - ref[x] >= on[x] || ref[x] - l1 >= off[x]) crossing.push_back(x);
+          if (l1 - ref[x] >= on[x] || ref[x] - l1 >= off[x]) crossed(x);
         }
         for (const int x : crossing) {
           const std::size_t i = base + static_cast<std::size_t>(x);

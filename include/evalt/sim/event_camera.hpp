@@ -75,7 +75,12 @@ private:
   std::vector<float> reference_, level_;  // per pixel: reference, (filtered) current level
   std::vector<float> previous_;           // the level before the step
   std::vector<float> threshold_on_, threshold_off_;
-  std::vector<std::int64_t> refractory_until_, last_slot_on_, last_slot_off_;
+  /// When a pixel may fire again, and the readout slot of its last event per polarity: read
+  /// only where a pixel crosses, so kept together in one cache line's reach.
+  struct Firing {
+    std::int64_t refractory_until, last_slot_on, last_slot_off;
+  };
+  std::vector<Firing> firing_;
   std::vector<EventBuffer> chunks_;
   std::vector<std::vector<int>> crossings_;  // per chunk: the columns of a row that crossed
   std::int64_t t_us_ = 0;
