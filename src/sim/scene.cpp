@@ -279,9 +279,10 @@ struct GroundRun {
   static constexpr int pixels = 64;
   alignas(16) int index[4][4][pixels];  // [2 layer + level][corner][pixel]; corner 0 of a quad
   alignas(16) float a[4][pixels], b[4][pixels];
-  alignas(16) float blend[2][pixels];  // per layer: the weight of its second level
-  alignas(16) float ground[pixels];    // a mask
-  bool second[2][pixels / 4];          // per layer and group of four: a lane blends
+  alignas(16) float blend[2][pixels];                              // per layer: the weight of its second level
+  alignas(16) float ground[pixels];                                // a mask
+  alignas(16) float north[pixels], east[pixels], octaves[pixels];  // the ground point; log2 of the footprint
+  bool second[2][pixels / 4];                                      // per layer and group of four: a lane blends
 };
 
 /// log(intensity + 1e-3) of n <= 64 pixels whose camera-frame rays are `rays` (x, y, z packed
@@ -315,20 +316,26 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
         (dz > cv::v_setall_f32(1e-9f)) & (t >= zero) & (t < cv::v_setall_f32(g.max_distance)) & (dx == dx) & (dy == dy);
     cv::v_store(s.ground + k, ground);
     const v_float32x4 distance = cv::v_select(ground, t, zero);
-    const v_float32x4 north = distance * dx, east = distance * dy;
+    cv::v_store(s.north + k, distance * dx);
+    cv::v_store(s.east + k, distance * dy);
     // The footprint of a pixel: its angular size at that distance, stretched by the slant.
     const v_float32x4 slant = cv::v_select(ground, cv::v_max(dz, cv::v_setall_f32(0.02f)), cv::v_setall_f32(1.0f));
     const v_float32x4 footprint = distance * cv::v_setall_f32(g.pixel_angle) / cv::v_sqrt(slant);
-    const v_float32x4 octaves = fast_log2_lanes(cv::v_max(footprint, cv::v_setall_f32(1e-9f)));
-    for (int layer = 0; layer < layers; ++layer) {
-      const MipPose& m = *mips[layer];
+    cv::v_store(s.octaves + k, fast_log2_lanes(cv::v_max(footprint, cv::v_setall_f32(1e-9f))));
+  }
+  // Each pass's groups independent of one another, and short, so that the core overlaps them.
+  for (int layer = 0; layer < layers; ++layer) {
+    const MipPose& m = *mips[layer];
+    const auto taps = m.power_of_two ? bilinear_taps<true> : bilinear_taps<false>;
+    for (int q = 0; q < groups; ++q) {
+      const int k = 4 * q;
+      const v_float32x4 north = cv::v_load(s.north + k), east = cv::v_load(s.east + k);
       // Trilinear: the two levels around the level of detail (octaves above level 0).
-      const v_float32x4 lod =
-          cv::v_min(cv::v_max(octaves - cv::v_setall_f32(m.log2_texel_m), zero), cv::v_setall_f32(m.top));
+      const v_float32x4 lod = cv::v_min(cv::v_max(cv::v_load(s.octaves + k) - cv::v_setall_f32(m.log2_texel_m), zero),
+                                        cv::v_setall_f32(m.top));
       const v_int32x4 l0 = cv::v_trunc(lod);
       const v_float32x4 f = lod - cv::v_cvt_f32(l0);
       cv::v_store(s.blend[layer] + k, f);
-      const auto taps = m.power_of_two ? bilinear_taps<true> : bilinear_taps<false>;
       taps(m, l0, north, east, &s.index[2 * layer][0][k], GroundRun::pixels, s.a[2 * layer] + k, s.b[2 * layer] + k);
       s.second[layer][q] = cv::v_check_any(f > zero);
       if (s.second[layer][q]) {
@@ -348,8 +355,9 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
         cv::v_transpose4x4(cv::v_load(m.atlas + index[0]), cv::v_load(m.atlas + index[1]),
                            cv::v_load(m.atlas + index[2]), cv::v_load(m.atlas + index[3]), t00, t10, t01, t11);
       } else {
-        t00 = cv::v_lut(m.atlas, index), t10 = cv::v_lut(m.atlas, index + GroundRun::pixels);
-        t01 = cv::v_lut(m.atlas, index + 2 * GroundRun::pixels),
+        t00 = cv::v_lut(m.atlas, index);
+        t10 = cv::v_lut(m.atlas, index + GroundRun::pixels);
+        t01 = cv::v_lut(m.atlas, index + 2 * GroundRun::pixels);
         t11 = cv::v_lut(m.atlas, index + 3 * GroundRun::pixels);
       }
       const v_float32x4 a = cv::v_load(s.a[slot] + k), b = cv::v_load(s.b[slot] + k);
