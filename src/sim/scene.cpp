@@ -66,11 +66,14 @@ void draw_wrapped(int n, Draw&& draw) {
   }
 }
 
+/// Halved down to one texel, the mean: a footprint beyond the coarsest level then sees the
+/// average, and the kernel's coordinates at that level stay small whatever the texel size.
 std::vector<cv::Mat> mip_chain(const cv::Mat& base) {
   std::vector<cv::Mat> levels{base};
-  while (levels.back().cols > 4 && levels.back().rows > 4) {
+  while (levels.back().cols > 1 || levels.back().rows > 1) {
+    const cv::Mat& last = levels.back();
     cv::Mat next;
-    cv::resize(levels.back(), next, cv::Size(levels.back().cols / 2, levels.back().rows / 2), 0, 0, cv::INTER_AREA);
+    cv::resize(last, next, cv::Size(std::max(1, last.cols / 2), std::max(1, last.rows / 2)), 0, 0, cv::INTER_AREA);
     levels.push_back(next);
   }
   return levels;
@@ -152,10 +155,10 @@ MipPose mip_pose(const Mip& mip, double north, double east) {
   m.top_level = static_cast<int>(mip.levels.size()) - 1;
   m.top = static_cast<float>(m.top_level);
   m.log2_texel_m = static_cast<float>(mip.log2_texel_m);
-  m.power_of_two = std::all_of(mip.levels.begin(), mip.levels.end(), [](const auto& l) { return l.power_of_two; });
+  m.power_of_two = mip.levels.front().power_of_two;  // every level's (Mip::build)
   const auto reduce = [](double texel, double period) {
     const double r = texel - period * std::floor(texel / period);
-    return std::isfinite(r) ? static_cast<float>(r) : 0.0f;
+    return std::isfinite(r) ? static_cast<float>(r) : 0.0f;  // r is within the period
   };
   for (std::size_t l = 0; l < mip.levels.size(); ++l) {
     // Texel centres at integer coordinates: columns along east, rows along north.
@@ -218,7 +221,11 @@ template <bool power_of_two>
 inline void bilinear_taps(const MipPose& m, const v_int32x4& l, const v_float32x4& north, const v_float32x4& east,
                           int* index, int corner_stride, float* a_out, float* b_out) {
   const LevelLanes t = level_lanes(m, l);
-  const v_float32x4 u = cv::v_fma(east, t.scale, t.origin_u), v = cv::v_fma(north, t.scale, t.origin_v);
+  // Within reduce_lanes' reach whatever the pose (ground points are within 3 km and levels
+  // coarse enough to keep coordinates small; only a pose not a rotation goes beyond).
+  const v_float32x4 reach = cv::v_setall_f32(16777216.0f), no_reach = cv::v_setall_f32(-16777216.0f);
+  const v_float32x4 u = cv::v_min(cv::v_max(cv::v_fma(east, t.scale, t.origin_u), no_reach), reach);
+  const v_float32x4 v = cv::v_min(cv::v_max(cv::v_fma(north, t.scale, t.origin_v), no_reach), reach);
   const v_int32x4 iu = cv::v_floor(u), iv = cv::v_floor(v);
   cv::v_store(a_out, u - cv::v_cvt_f32(iu));
   cv::v_store(b_out, v - cv::v_cvt_f32(iv));
@@ -316,8 +323,9 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
         (dz > cv::v_setall_f32(1e-9f)) & (t >= zero) & (t < cv::v_setall_f32(g.max_distance)) & (dx == dx) & (dy == dy);
     cv::v_store(s.ground + k, ground);
     const v_float32x4 distance = cv::v_select(ground, t, zero);
-    cv::v_store(s.north + k, distance * dx);
-    cv::v_store(s.east + k, distance * dy);
+    // Not ground: 0 (a ray not finite would give NaN, and a NaN no index).
+    cv::v_store(s.north + k, cv::v_select(ground, distance * dx, zero));
+    cv::v_store(s.east + k, cv::v_select(ground, distance * dy, zero));
     // The footprint of a pixel: its angular size at that distance, stretched by the slant.
     const v_float32x4 slant = cv::v_select(ground, cv::v_max(dz, cv::v_setall_f32(0.02f)), cv::v_setall_f32(1.0f));
     const v_float32x4 footprint = distance * cv::v_setall_f32(g.pixel_angle) / cv::v_sqrt(slant);
@@ -352,8 +360,10 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
       const int* index = s.index[slot][0] + k;
       v_float32x4 t00, t10, t01, t11;
       if (m.power_of_two) {
-        cv::v_transpose4x4(cv::v_load(m.atlas + index[0]), cv::v_load(m.atlas + index[1]),
-                           cv::v_load(m.atlas + index[2]), cv::v_load(m.atlas + index[3]), t00, t10, t01, t11);
+        // Named: OpenCV's plain C++ fallback takes the first by non-const reference.
+        v_float32x4 q0 = cv::v_load(m.atlas + index[0]), q1 = cv::v_load(m.atlas + index[1]);
+        v_float32x4 q2 = cv::v_load(m.atlas + index[2]), q3 = cv::v_load(m.atlas + index[3]);
+        cv::v_transpose4x4(q0, q1, q2, q3, t00, t10, t01, t11);
       } else {
         t00 = cv::v_lut(m.atlas, index);
         t10 = cv::v_lut(m.atlas, index + GroundRun::pixels);
@@ -462,6 +472,7 @@ void GroundTexture::Mip::build(std::vector<cv::Mat> chain, double texel_m, bool 
     const cv::Mat& m = chain[l];
     CV_Assert(m.type() == CV_32F);
     const bool pow2 = power_of_two(m);
+    CV_Assert(pow2 == power_of_two(chain.front()));  // the kernel takes one way for the whole mip
     const double texels_per_m = 1.0 / (texel_m * static_cast<double>(1u << l));
     const Level level{offset, m.cols, m.rows, texels_per_m, pow2, mirror};
     for (int y = 0; y < m.rows; ++y) {
@@ -607,7 +618,7 @@ EVALT_HOT_INLINE SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& 
                                                          bool gradient) const {
   Hit hit;
   const double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
-  if (t_ground < max_distance_m) {
+  if (t_ground >= 0 && t_ground < max_distance_m) {  // ahead (a camera below the ground sees sky)
     const double x = p.x() + t_ground * d.x(), y = p.y() + t_ground * d.y();
     // The footprint of a pixel: its angular size at that distance, stretched by the slant.
     const double footprint = t_ground * pixel_angle_ / std::sqrt(std::max(d.z(), 0.02));
@@ -675,8 +686,13 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
 float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
                                    cv::Mat* log_image, cv::Range rows, cv::Point pixel) const {
   GroundPose g;
-  for (int i = 0; i < 9; ++i) g.R[i] = static_cast<float>(R_world_cam(i / 3, i % 3));
-  g.height_down = static_cast<float>(position.z());
+  // In float's range (a double beyond it has no float: undefined), NaN passing through.
+  const auto narrow = [](double v) {
+    constexpr double most = std::numeric_limits<float>::max();
+    return static_cast<float>(v > most ? most : v < -most ? -most : v);
+  };
+  for (int i = 0; i < 9; ++i) g.R[i] = narrow(R_world_cam(i / 3, i % 3));
+  g.height_down = narrow(position.z());
   g.pixel_angle = static_cast<float>(pixel_angle_);
   g.sky = Hit{}.intensity;
   g.max_distance = static_cast<float>(max_distance_m);

@@ -101,16 +101,19 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   cv::randu(noise, 0, 256);
   cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.2);
   cv::imwrite((dir / "noise.png").string(), noise);
+  cv::imwrite((dir / "tiny.png").string(), noise(cv::Rect(3, 7, 5, 5)));
   FlightSimulatorConfig config;
   config.resolution = {170, 96};
   const CameraModel camera = simulated_camera(config);
-  const GroundTexture procedural(GroundTexture::Config{}), image({1, dir / "noise.png", 0.05});
+  // A 5 px image of 0.1 mm texels: the ground 3 km out lies 3e7 texels away.
+  const GroundTexture procedural(GroundTexture::Config{}), image({1, dir / "noise.png", 0.05}),
+      tiny({1, dir / "tiny.png", 1e-4});
   const Trajectory mission({Scenario::mission}), landing({Scenario::landing});
   Pose far = pose_at(mission, 30);
   far.position += Eigen::Vector3d(40e3, -25e3, 0);
   const Pose poses[] = {pose_at(mission, 2), pose_at(mission, 30), pose_at(landing, landing.duration() - 0.5),
                         pose_at(mission, 10, 0), far};
-  for (const GroundTexture* texture : {&procedural, &image}) {
+  for (const GroundTexture* texture : {&procedural, &image, &tiny}) {
     const SceneRenderer renderer(camera, *texture);
     const SceneRenderer reference(camera, *texture, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
     for (const Pose& m : poses) {
@@ -140,7 +143,23 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   // Looking ahead, some of it is sky.
   cv::Mat ahead;
   renderer.render(poses[3].R_world_cam, poses[3].position, ahead);
-  EXPECT_GT(cv::countNonZero(ahead == ahead.at<float>(0, 0)), 1000);
+  const float sky = ahead.at<float>(0, 0);
+  EXPECT_GT(cv::countNonZero(ahead == sky), 1000);
+  // A camera below the ground, and a pose not finite, see sky in both ways (and read nothing
+  // beyond the texture: the sanitizer build checks).
+  Pose below = poses[1], broken = poses[1];
+  below.position.z() = 10;
+  broken.R_world_cam(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  broken.R_world_cam(1, 2) = std::numeric_limits<double>::infinity();
+  for (const Pose& m : {below, broken}) {
+    cv::Mat seen;
+    renderer.render(m.R_world_cam, m.position, seen);
+    EXPECT_EQ(cv::countNonZero(seen == sky), static_cast<int>(seen.total()));
+  }
+  const SceneRenderer reference(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
+  cv::Mat shaded;
+  reference.render(below.R_world_cam, below.position, shaded);
+  EXPECT_EQ(cv::countNonZero(shaded == sky), static_cast<int>(shaded.total()));
 }
 
 TEST(SceneRenderer, TheLogRateIsTheTimeDerivativeOfTheRenderedImage) {
