@@ -70,12 +70,13 @@ struct FlightSimulatorConfig {
   /// time derivatives) at a tenth of a render's cost. 0 or max_step_px renders every image.
   /// Against a converged simulation (every 0.125 px rendered), at 320x240 on the mission's
   /// start: rendering every 0.5 px misses 4.1 % of the events, and 21 % differ in count per
-  /// pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 runs about as fast (the render with time
-  /// derivatives costs more than a plain one) and misses 3.5 %, but 24 % differ (at 160x120, 29
+  /// pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 takes about twice as long (the render
+  /// with time derivatives is the double path) and misses 3.5 %, but 24 % differ (at 160x120, 29
   /// against 24): the interpolation's small errors move the crossings of slowly changing pixels.
   double keyframe_px = 0;
-  /// How the images between renders are made. `warp` with keyframe_px 4 and max_step_px 0.5 runs
-  /// 1.4-1.5 times as fast as rendering every image (see the README's "What a study costs").
+  /// How the images between renders are made. `warp` with keyframe_px 8 and max_step_px 0.5 is
+  /// now slower than rendering every image (0.6-0.8 times as fast: the render's vector kernel costs
+  /// less than the reprojection; see the README's "What a study costs").
   Interpolation interpolation = Interpolation::hermite;
   /// Rendering by bands of 16 rows: a band whose own image moves slowly (the far ground near the
   /// top of a tilted camera moves a few times slower than the near ground below) is rendered

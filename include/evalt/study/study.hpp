@@ -32,11 +32,11 @@
 ///       aoa_deg: 3               # the airframe's angle of attack
 ///       step_px: 0.5             # image motion between the images the event camera sees
 ///       keyframe_px: 0.5         # between rendered images, step_px .. 64 step_px; the others
-///                                #   interpolated (0.25 and 1: about as fast as the default)
+///                                #   interpolated (0.25 and 1: twice as long as the default)
 ///       interpolation: hermite   # or warp: reprojected over the ground (no buildings;
-///                                #   keyframe_px 4: 1.4-1.5 times as fast as every image rendered)
+///                                #   keyframe_px 8: 0.6-0.8 times as fast as every image rendered)
 ///       band_stride: 1           # up to this many images between renders of a band of 16
-///                                #   rows whose own motion allows (16: 1.4-1.5 times as fast)
+///                                #   rows whose own motion allows (16: 1.2-1.5 times as fast)
 ///       gyro_bias_deg_s: 0       # faults put into the logs the run reads (never the truth):
 ///       time_offset_ms: 0        #   a constant gyro bias on every axis, a clock offset of
 ///       telemetry_dropout_s: 0   #   the IMU and telemetry, a gap of that length in the
