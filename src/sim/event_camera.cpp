@@ -172,6 +172,7 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
 
   const std::size_t first = out.size();
   for (const EventBuffer& c : chunks_) out.insert(out.end(), c.begin(), c.end());
+  const std::size_t crossings = out.size() - first;
 
   // Background activity: a Poisson number of events at random pixels and times. One RNG per
   // step, seeded by the step's index: the same for any thread count.
@@ -189,14 +190,43 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
       if (emit(i, t0 + when(rng), on, e)) out.push_back(e);
     }
   }
-  std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), [](const Event& a, const Event& b) {
+  order(out, first, first + crossings);
+  t_us_ = t_us;
+  ++step_index_;
+}
+
+void EventCamera::order(EventBuffer& out, std::size_t first, std::size_t noise) {
+  // By time, then row, column and polarity. The crossings come row by row and each pixel's in
+  // time, and a pixel crosses one way in a step, so two of them never share time, row and
+  // column: ordered stably by time alone, they are in full order. A counting sort does that over
+  // the step's few microseconds; the few noise events are sorted, and the two merged.
+  const auto before = [](const Event& a, const Event& b) {
     if (a.t != b.t) return a.t < b.t;
     if (a.y != b.y) return a.y < b.y;
     if (a.x != b.x) return a.x < b.x;
     return a.polarity < b.polarity;
-  });
-  t_us_ = t_us;
-  ++step_index_;
+  };
+  const auto begin = out.begin() + static_cast<std::ptrdiff_t>(first);
+  const auto middle = out.begin() + static_cast<std::ptrdiff_t>(noise);
+  const std::size_t n = noise - first;
+  std::int64_t earliest = std::numeric_limits<std::int64_t>::max(), latest = std::numeric_limits<std::int64_t>::min();
+  for (auto e = begin; e != middle; ++e) earliest = std::min(earliest, e->t), latest = std::max(latest, e->t);
+  ordered_.resize(out.size() - first);
+  if (n > 0 && latest - earliest < static_cast<std::int64_t>(4 * n + 65536)) {
+    const auto slots = static_cast<std::size_t>(latest - earliest) + 1;
+    at_time_.assign(slots + 1, 0);
+    for (auto e = begin; e != middle; ++e) ++at_time_[static_cast<std::size_t>(e->t - earliest) + 1];
+    for (std::size_t k = 1; k <= slots; ++k) at_time_[k] += at_time_[k - 1];
+    for (auto e = begin; e != middle; ++e) ordered_[at_time_[static_cast<std::size_t>(e->t - earliest)]++] = *e;
+  } else {
+    std::copy(begin, middle, ordered_.begin());
+    std::stable_sort(ordered_.begin(), ordered_.begin() + static_cast<std::ptrdiff_t>(n),
+                     [](const Event& a, const Event& b) { return a.t < b.t; });
+  }
+  const auto noise_begin = ordered_.begin() + static_cast<std::ptrdiff_t>(n);
+  std::copy(middle, out.end(), noise_begin);
+  std::sort(noise_begin, ordered_.end(), before);
+  std::merge(ordered_.begin(), noise_begin, noise_begin, ordered_.end(), begin, before);
 }
 
 }  // namespace evalt::sim

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <tuple>
 
 #include <opencv2/core.hpp>
 
@@ -60,6 +62,37 @@ TEST(EventCamera, NoiseAppearsAtItsRate) {
   EventBuffer out;
   for (int k = 1; k <= 100; ++k) cam.step(level(0, {64, 48}), k * 10'000, out);  // 1 s
   EXPECT_NEAR(static_cast<double>(out.size()), 64 * 48 * 10, 64 * 48 * 10 * 0.05);
+}
+
+TEST(EventCamera, EachStepsEventsComeInTimeRowColumnAndPolarityOrder) {
+  // Many crossings and much noise, with and without a readout grid: every step's events in
+  // order, and the step's crossings merged with its noise events (noise at pixels that also
+  // cross).
+  for (const int efps : {0, 1000, 15000}) {
+    EventCameraConfig c = ideal();
+    c.efps = efps;
+    c.noise_rate_hz = 200;
+    c.refractory_us = efps == 0 ? 0 : 50;
+    EventCamera cam({61, 37}, c);
+    cv::Mat img(37, 61, CV_32F);
+    cv::randu(img, -2.0, 0.0);
+    cam.reset(img, 0);
+    std::size_t total = 0, after_start = 0;
+    for (int k = 1; k <= 40; ++k) {
+      cv::randu(img, -2.0, 0.0);
+      EventBuffer out;
+      cam.step(img, k * 2'300, out);
+      total += out.size();
+      const auto before = [](const Event& a, const Event& b) {
+        return std::tie(a.t, a.y, a.x, a.polarity) < std::tie(b.t, b.y, b.x, b.polarity);
+      };
+      EXPECT_TRUE(std::is_sorted(out.begin(), out.end(), before)) << "efps " << efps << ", step " << k;
+      after_start += static_cast<std::size_t>(
+          std::count_if(out.begin(), out.end(), [&](const Event& e) { return e.t > (k - 1) * 2'300; }));
+    }
+    EXPECT_GT(total, 40u * 61 * 37 / 2) << "efps " << efps;
+    EXPECT_EQ(after_start, total) << "every event after its step's start";
+  }
 }
 
 TEST(EventCamera, ReadoutQuantisesToTheGridWithOneEventPerPixelAndPolarity) {

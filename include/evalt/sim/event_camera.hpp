@@ -81,7 +81,13 @@ private:
     std::int64_t refractory_until, last_slot_on, last_slot_off;
   };
   std::vector<Firing> firing_;
+  /// Orders out[first..] (the crossings up to `noise`, then the noise events) by time, row,
+  /// column and polarity.
+  void order(EventBuffer& out, std::size_t first, std::size_t noise);
+
   std::vector<EventBuffer> chunks_;
+  EventBuffer ordered_;                      // a step's events, ordered
+  std::vector<std::size_t> at_time_;         // the counting sort's offsets per microsecond
   std::vector<std::vector<int>> crossings_;  // per chunk: the columns of a row that crossed
   std::int64_t t_us_ = 0;
   std::uint64_t step_index_ = 0;
