@@ -229,25 +229,19 @@ inline void bilinear_taps(const MipPose& m, const v_int32x4& l, const v_float32x
   const v_int32x4 iu = cv::v_floor(u), iv = cv::v_floor(v);
   cv::v_store(a_out, u - cv::v_cvt_f32(iu));
   cv::v_store(b_out, v - cv::v_cvt_f32(iv));
-  const v_int32x4 one = cv::v_setall_s32(1);
-  v_int32x4 x0, x1, y0, y1;
-  if constexpr (power_of_two) {
-    x0 = iu & (t.period_u - one), y0 = iv & (t.period_v - one);
-  } else {
-    const v_int32x4 zero = cv::v_setzero_s32();
-    const v_int32x4 u0 = reduce_lanes(iu, t.period_u, t.inv_period_u),
-                    v0 = reduce_lanes(iv, t.period_v, t.inv_period_v);
-    v_int32x4 u1 = u0 + one, v1 = v0 + one;
-    u1 = cv::v_select(u1 == t.period_u, zero, u1);
-    v1 = cv::v_select(v1 == t.period_v, zero, v1);
-    x0 = fold_lanes(u0, t.period_u, t.fold_u), x1 = fold_lanes(u1, t.period_u, t.fold_u);
-    y0 = fold_lanes(v0, t.period_v, t.fold_v), y1 = fold_lanes(v1, t.period_v, t.fold_v);
-  }
-  if constexpr (power_of_two) {  // the texel's quad (Level::quads) holds all four
+  if constexpr (power_of_two) {  // the texel's quad holds all four (Level::texel)
+    const v_int32x4 x0 = iu & (t.period_u - cv::v_setall_s32(1)), y0 = iv & (t.period_v - cv::v_setall_s32(1));
     cv::v_store(index, t.offset + y0 * t.stride + (x0 << 2));
     return;
   }
-  const v_int32x4 r0 = t.offset + y0 * t.stride, r1 = t.offset + y1 * t.stride;
+  const v_int32x4 one = cv::v_setall_s32(1), zero = cv::v_setzero_s32();
+  const v_int32x4 u0 = reduce_lanes(iu, t.period_u, t.inv_period_u), v0 = reduce_lanes(iv, t.period_v, t.inv_period_v);
+  v_int32x4 u1 = u0 + one, v1 = v0 + one;
+  u1 = cv::v_select(u1 == t.period_u, zero, u1);
+  v1 = cv::v_select(v1 == t.period_v, zero, v1);
+  const v_int32x4 x0 = fold_lanes(u0, t.period_u, t.fold_u), x1 = fold_lanes(u1, t.period_u, t.fold_u);
+  const v_int32x4 r0 = t.offset + fold_lanes(v0, t.period_v, t.fold_v) * t.stride;
+  const v_int32x4 r1 = t.offset + fold_lanes(v1, t.period_v, t.fold_v) * t.stride;
   cv::v_store(index, r0 + x0);
   cv::v_store(index + corner_stride, r0 + x1);
   cv::v_store(index + 2 * corner_stride, r1 + x0);
@@ -293,9 +287,10 @@ struct GroundRun {
 };
 
 /// log(intensity + 1e-3) of n <= 64 pixels whose camera-frame rays are `rays` (x, y, z packed
-/// per pixel), in two passes, as each pixel's work is one long chain of dependent steps ending
-/// in reads from anywhere in the texture: where each pixel reads, then the reads and blends
-/// (independent of one another, so that the core overlaps many). Each lane's value depends on
+/// per pixel), in three passes, as each pixel's work is one long chain of dependent steps ending
+/// in reads from anywhere in the texture: the ground points and footprints, where each layer
+/// reads, then the reads and blends (each pass's groups independent of one another, so that
+/// the core overlaps many). Each lane's value depends on
 /// that lane alone: one pixel alone is the same to the bit.
 void ground_run(const GroundPose& g, const float* rays, int n, float* out, GroundRun& s) {
   const int groups = (n + 3) / 4, layers = g.has_coarse ? 2 : 1;
@@ -331,7 +326,6 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
     const v_float32x4 footprint = distance * cv::v_setall_f32(g.pixel_angle) / cv::v_sqrt(slant);
     cv::v_store(s.octaves + k, fast_log2_lanes(cv::v_max(footprint, cv::v_setall_f32(1e-9f))));
   }
-  // Each pass's groups independent of one another, and short, so that the core overlaps them.
   for (int layer = 0; layer < layers; ++layer) {
     const MipPose& m = *mips[layer];
     const auto taps = m.power_of_two ? bilinear_taps<true> : bilinear_taps<false>;
@@ -411,17 +405,15 @@ EVALT_HOT_INLINE float GroundTexture::Level::bilinear(const float* atlas, double
   const double u = y_m * texels_per_m - 0.5, v = x_m * texels_per_m - 0.5;
   const long long iu = floor_to_int(u), iv = floor_to_int(v);
   const auto a = static_cast<float>(u - static_cast<double>(iu)), b = static_cast<float>(v - static_cast<double>(iv));
-  int x0, x1, y0, y1;
-  if (power_of_two) {
-    x0 = static_cast<int>(iu & (cols - 1)), x1 = static_cast<int>((iu + 1) & (cols - 1));
-    y0 = static_cast<int>(iv & (rows - 1)), y1 = static_cast<int>((iv + 1) & (rows - 1));
+  float t00, t10, t01, t11;
+  if (power_of_two) {  // the texel's quad holds all four (Level::texel)
+    const float* quad = atlas + texel(static_cast<int>(iu & (cols - 1)), static_cast<int>(iv & (rows - 1)));
+    t00 = quad[0], t10 = quad[1], t01 = quad[2], t11 = quad[3];
   } else {
-    x0 = wrap(iu, cols, mirror), x1 = wrap(iu + 1, cols, mirror);
-    y0 = wrap(iv, rows, mirror), y1 = wrap(iv + 1, rows, mirror);
+    const int x0 = wrap(iu, cols, mirror), x1 = wrap(iu + 1, cols, mirror);
+    const int y0 = wrap(iv, rows, mirror), y1 = wrap(iv + 1, rows, mirror);
+    t00 = atlas[texel(x0, y0)], t10 = atlas[texel(x1, y0)], t01 = atlas[texel(x0, y1)], t11 = atlas[texel(x1, y1)];
   }
-  const float* quad = atlas + texel(x0, y0);
-  const float t00 = quad[0], t10 = power_of_two ? quad[1] : atlas[texel(x1, y0)];
-  const float t01 = power_of_two ? quad[2] : atlas[texel(x0, y1)], t11 = power_of_two ? quad[3] : atlas[texel(x1, y1)];
   const float top = t00 + a * (t10 - t00), bottom = t01 + a * (t11 - t01);
   if (gradient) {
     // The bilinear surface's own slopes, per metre: d/dx along rows (v), d/dy along columns (u).
