@@ -24,6 +24,8 @@ namespace evalt {
 namespace {
 
 constexpr std::uintmax_t max_file_bytes = 1u << 20;  // a config or camera file is a few KiB
+constexpr std::size_t max_suggested_key = 64;        // longer unknown keys get no "did you mean"
+constexpr std::size_t max_shown_key = 200;           // an error line quotes at most this much of a key
 constexpr std::size_t max_depth = 64;
 
 /// A YAML node as the readers need it: yaml-cpp parses, and this tree keeps every node's
@@ -191,7 +193,7 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     row[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j) {
       const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      row[j] = std::min(std::min(row[j], row[j - 1]) + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1));
       diagonal = above;
     }
   }
@@ -240,19 +242,27 @@ struct YamlReader::State {
         continue;
       }
       std::string nearest;
-      std::size_t best = std::string::npos;
-      for (const std::string& known : asked) {
-        // A key cut short or run on ("tilt" for "tilt_deg") is the likeliest slip.
-        const bool extends = known.starts_with(key) || key.starts_with(known);
-        const std::size_t d = extends ? 0 : edit_distance(key, known);
-        if (d < best) {
-          best = d;
-          nearest = known;
+      // No slip makes a key this long out of one we know, and its distance to every known key
+      // would cost a damaged file seconds.
+      if (key.size() <= max_suggested_key) {
+        std::size_t best = std::string::npos;
+        for (const std::string& known : asked) {
+          // A key cut short or run on ("tilt" for "tilt_deg") is the likeliest slip.
+          const bool extends = known.starts_with(key) || key.starts_with(known);
+          const std::size_t length_gap =
+              key.size() > known.size() ? key.size() - known.size() : known.size() - key.size();
+          if (!extends && length_gap >= best) continue;  // the gap is a lower bound of the distance
+          const std::size_t d = extends ? 0 : edit_distance(key, known);
+          if (d < best) {
+            best = d;
+            nearest = known;
+          }
         }
       }
+      const std::string shown = key.size() <= max_shown_key ? key : key.substr(0, max_shown_key) + "...";
       const auto [line, column] = map.key_positions[i];
       throw InputError(name, line, column,
-                       "unknown key '" + key + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"));
+                       "unknown key '" + shown + "'" + (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"));
     }
   }
 };

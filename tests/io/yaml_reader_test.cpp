@@ -48,6 +48,11 @@ TEST(YamlReader, ErrorsNameTheLineAndColumn) {
   EXPECT_EQ(config_error("%YAML:1.0\nslicer:\n  window_msx: 5\n"),
             "f.yaml:3:3: unknown key 'slicer.window_msx' (did you mean 'slicer.window_ms'?)");
   EXPECT_EQ(config_error("slicer: 5\n"), "f.yaml:1:9: key 'slicer' must be a block of keys");
+  // A key no slip makes: no suggestion, and the line quotes only its start.
+  EXPECT_EQ(config_error("slicer:\n  " + std::string(1'000, 'w') + ": 5\n"),
+            "f.yaml:2:3: unknown key 'slicer." + std::string(193, 'w') + "...'");
+  EXPECT_EQ(config_error("slicer:\n  " + std::string(57, 'w') + ": 5\n"),
+            "f.yaml:2:3: unknown key 'slicer." + std::string(57, 'w') + "' (did you mean 'slicer.window_ms'?)");
   // A range error found after reading names the file.
   EXPECT_NE(config_error("slicer:\n  window_ms: -5\n").find("f.yaml: "), std::string::npos);
 }
