@@ -237,7 +237,9 @@ struct UlogReader::State {
         offset + static_cast<std::int64_t>(n) <= buffer_start + static_cast<std::int64_t>(buffer_used)) {
       return buffer.data() + (offset - buffer_start);
     }
-    const std::size_t want = std::max<std::size_t>(n, 256 * 1024);
+    // No more than the file holds: a small log costs no 256 KiB buffer zeroed.
+    const auto rest = static_cast<std::size_t>(size - offset);
+    const std::size_t want = std::max<std::size_t>(n, std::min<std::size_t>(rest, 256 * 1024));
     if (buffer.size() < want) buffer.resize(want);
     if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0)
       fail(offset, std::string("read error: ") + std::strerror(errno));
