@@ -272,9 +272,10 @@ TEST(Aedat4NetworkSource, AddressesAndRefusedConnections) {
 
 TEST(Aedat4NetworkSource, ReadsNeverBlockLongerThanAsked) {
   // Nothing listens: each read returns within its timeout while it keeps trying, and the
-  // connect timeout ends it with one error.
+  // connect timeout ends it with one error. A read that waited for the connection would take
+  // the whole second; the bound leaves a loaded machine 40 times the 10 ms asked.
   const test::TempDir dir;
-  Aedat4NetworkSource source("unix:" + (dir / "late.sock").string(), {.connect_timeout_s = 0.5});
+  Aedat4NetworkSource source("unix:" + (dir / "late.sock").string(), {.connect_timeout_s = 1.0});
   EventBuffer batch;
   const auto start = std::chrono::steady_clock::now();
   int reads = 0;
@@ -282,14 +283,14 @@ TEST(Aedat4NetworkSource, ReadsNeverBlockLongerThanAsked) {
     for (;; ++reads) {
       const auto before = std::chrono::steady_clock::now();
       EXPECT_TRUE(source.read_for(batch, std::chrono::milliseconds(10)));
-      EXPECT_LT(std::chrono::steady_clock::now() - before, std::chrono::milliseconds(60));
+      EXPECT_LT(std::chrono::steady_clock::now() - before, std::chrono::milliseconds(400));
       EXPECT_TRUE(batch.empty());
     }
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
   }
   EXPECT_GT(reads, 10);
-  EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+  EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(1000));
 }
 
 TEST(Aedat4NetworkSource, AWrongSensorOrASilentServerIsAnError) {
