@@ -12,7 +12,7 @@
 # the flow and the ground speed, and with the Kalman and low-pass output filters. The summary's last
 # table is the suite's verdict: the median and worst flight, the flights a filter made worse
 # than its raw input, the lowest coverage, and how often the error was within 2 sigma.
-# About 15 minutes with -j 2 on an idle 2-core machine.
+# About 6 minutes with -j 2 on an idle 2-core machine.
 name: robustness
 flights:
   - {group: cruise, scenario: cruise, duration: 8, resolution: 320x240, seed: [1, 2, 3]}
