@@ -219,8 +219,9 @@ inline LevelLanes level_lanes(const MipPose& m, const v_int32x4& l) {
 /// masks.
 template <bool power_of_two>
 inline void bilinear_taps(const MipPose& m, const v_int32x4& l, const v_float32x4& north, const v_float32x4& east,
-                          int* index, int corner_stride, float* a_out, float* b_out) {
+                          int* index, int corner_stride, float* a_out, float* b_out, float* scale_out) {
   const LevelLanes t = level_lanes(m, l);
+  if (scale_out) cv::v_store(scale_out, t.scale);
   // Within reduce_lanes' reach whatever the pose (ground points are within 3 km and levels
   // coarse enough to keep coordinates small; only a pose not a rotation goes beyond).
   const v_float32x4 reach = cv::v_setall_f32(16777216.0f), no_reach = cv::v_setall_f32(-16777216.0f);
@@ -267,6 +268,8 @@ inline v_float32x4 fast_log2_lanes(const v_float32x4& x) {
 struct GroundPose {
   float R[9];         // world from camera, row-major
   float height_down;  // the camera's z (NED): minus its height above the ground
+  float velocity[3];  // NED, m/s, and the angular velocity in the world, rad/s: for the rate
+  float angular_velocity[3];
   float pixel_angle;
   float sky;
   float max_distance;
@@ -284,6 +287,11 @@ struct GroundRun {
   alignas(16) float ground[pixels];                                // a mask
   alignas(16) float north[pixels], east[pixels], octaves[pixels];  // the ground point; log2 of the footprint
   bool second[2][pixels / 4];                                      // per layer and group of four: a lane blends
+  // With the rate only: how fast the ground point and its footprint move; per layer and level,
+  // texels per metre; per layer, a mask of the lanes whose level of detail is not clamped.
+  alignas(16) float north_dot[pixels], east_dot[pixels], octaves_dot[pixels];
+  alignas(16) float scale[4][pixels];
+  alignas(16) float unclamped[2][pixels];
 };
 
 /// log(intensity + 1e-3) of n <= 64 pixels whose camera-frame rays are `rays` (x, y, z packed
@@ -291,8 +299,10 @@ struct GroundRun {
 /// in reads from anywhere in the texture: the ground points and footprints, where each layer
 /// reads, then the reads and blends (each pass's groups independent of one another, so that
 /// the core overlaps many). Each lane's value depends on
-/// that lane alone: one pixel alone is the same to the bit.
-void ground_run(const GroundPose& g, const float* rays, int n, float* out, GroundRun& s) {
+/// that lane alone: one pixel alone is the same to the bit. `with_rate`: also the time derivative
+/// of each log intensity into `rate` (as render_rows' double shading has it), the image the same.
+template <bool with_rate>
+void ground_run(const GroundPose& g, const float* rays, int n, float* out, float* rate, GroundRun& s) {
   const int groups = (n + 3) / 4, layers = g.has_coarse ? 2 : 1;
   const MipPose* mips[2] = {&g.fine, &g.coarse};
   const v_float32x4 zero = cv::v_setzero_f32();
@@ -325,6 +335,23 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
     const v_float32x4 slant = cv::v_select(ground, cv::v_max(dz, cv::v_setall_f32(0.02f)), cv::v_setall_f32(1.0f));
     const v_float32x4 footprint = distance * cv::v_setall_f32(g.pixel_angle) / cv::v_sqrt(slant);
     cv::v_store(s.octaves + k, fast_log2_lanes(cv::v_max(footprint, cv::v_setall_f32(1e-9f))));
+    if constexpr (with_rate) {
+      // The ground point X = p + t d moves as the camera does: with d' = w x d and
+      // t = -p_z / d_z, t' = (-v_z - t d'_z) / d_z and X' = v + t' d + t d'; the footprint
+      // t angle / sqrt(d_z) drifts too, and with it the level of detail.
+      const auto w = [&](int i) { return cv::v_setall_f32(g.angular_velocity[i]); };
+      const auto v = [&](int i) { return cv::v_setall_f32(g.velocity[i]); };
+      const v_float32x4 ddx = w(1) * dz - w(2) * dy, ddy = w(2) * dx - w(0) * dz, ddz = w(0) * dy - w(1) * dx;
+      const v_float32x4 dz_ground = cv::v_select(ground, dz, cv::v_setall_f32(1.0f));
+      const v_float32x4 t_dot = (zero - v(2) - distance * ddz) / dz_ground;
+      cv::v_store(s.north_dot + k, cv::v_select(ground, v(0) + t_dot * dx + distance * ddx, zero));
+      cv::v_store(s.east_dot + k, cv::v_select(ground, v(1) + t_dot * dy + distance * ddy, zero));
+      const v_float32x4 steep = dz > cv::v_setall_f32(0.02f);
+      const v_float32x4 tilt_dot = cv::v_select(steep, cv::v_setall_f32(0.5f) * ddz / dz_ground, zero);
+      const v_float32x4 octaves_dot = (t_dot / cv::v_select(ground, distance, cv::v_setall_f32(1.0f)) - tilt_dot) *
+                                      cv::v_setall_f32(static_cast<float>(1 / std::numbers::ln2));
+      cv::v_store(s.octaves_dot + k, cv::v_select(ground, octaves_dot, zero));
+    }
   }
   for (int layer = 0; layer < layers; ++layer) {
     const MipPose& m = *mips[layer];
@@ -333,22 +360,34 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
       const int k = 4 * q;
       const v_float32x4 north = cv::v_load(s.north + k), east = cv::v_load(s.east + k);
       // Trilinear: the two levels around the level of detail (octaves above level 0).
-      const v_float32x4 lod = cv::v_min(cv::v_max(cv::v_load(s.octaves + k) - cv::v_setall_f32(m.log2_texel_m), zero),
-                                        cv::v_setall_f32(m.top));
+      const v_float32x4 top = cv::v_setall_f32(m.top);
+      const v_float32x4 unclamped_lod = cv::v_load(s.octaves + k) - cv::v_setall_f32(m.log2_texel_m);
+      const v_float32x4 lod = cv::v_min(cv::v_max(unclamped_lod, zero), top);
       const v_int32x4 l0 = cv::v_trunc(lod);
       const v_float32x4 f = lod - cv::v_cvt_f32(l0);
       cv::v_store(s.blend[layer] + k, f);
-      taps(m, l0, north, east, &s.index[2 * layer][0][k], GroundRun::pixels, s.a[2 * layer] + k, s.b[2 * layer] + k);
+      taps(m, l0, north, east, &s.index[2 * layer][0][k], GroundRun::pixels, s.a[2 * layer] + k, s.b[2 * layer] + k,
+           with_rate ? s.scale[2 * layer] + k : nullptr);
       s.second[layer][q] = cv::v_check_any(f > zero);
+      if constexpr (with_rate) {
+        // Within the mip the value changes per octave by the difference of the two levels.
+        const v_float32x4 inside = (unclamped_lod > zero) & (unclamped_lod < top);
+        cv::v_store(s.unclamped[layer] + k, inside);
+        s.second[layer][q] = s.second[layer][q] || cv::v_check_any(inside);
+      }
       if (s.second[layer][q]) {
         const v_int32x4 l1 = cv::v_min(l0 + cv::v_setall_s32(1), cv::v_setall_s32(m.top_level));
         taps(m, l1, north, east, &s.index[2 * layer + 1][0][k], GroundRun::pixels, s.a[2 * layer + 1] + k,
-             s.b[2 * layer + 1] + k);
+             s.b[2 * layer + 1] + k, with_rate ? s.scale[2 * layer + 1] + k : nullptr);
       }
     }
   }
   for (int q = 0; q < groups; ++q) {
     const int k = 4 * q;
+    // A level's value, and with the rate its slopes along north and east, per metre.
+    struct Sample {
+      v_float32x4 value, north, east;
+    };
     const auto bilinear = [&](int slot) {
       const MipPose& m = *mips[slot / 2];
       const int* index = s.index[slot][0] + k;
@@ -366,25 +405,61 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, Groun
       }
       const v_float32x4 a = cv::v_load(s.a[slot] + k), b = cv::v_load(s.b[slot] + k);
       const v_float32x4 top = t00 + a * (t10 - t00), bottom = t01 + a * (t11 - t01);
-      return top + b * (bottom - top);
+      Sample sample{top + b * (bottom - top), zero, zero};
+      if constexpr (with_rate) {  // as Level::bilinear's gradient
+        const v_float32x4 scale = cv::v_load(s.scale[slot] + k);
+        sample.north = (bottom - top) * scale;
+        sample.east = ((t10 - t00) + b * ((t11 - t01) - (t10 - t00))) * scale;
+      }
+      return sample;
     };
-    const auto trilinear = [&](int layer) {
-      const v_float32x4 v0 = bilinear(2 * layer);
-      if (!s.second[layer][q]) return v0;
-      const v_float32x4 f = cv::v_load(s.blend[layer] + k);
-      return cv::v_select(f > zero, v0 + f * (bilinear(2 * layer + 1) - v0), v0);
+    // As Mip::sample, with the change per octave of footprint in `octave` (with the rate).
+    const auto trilinear = [&](int layer, v_float32x4& octave) {
+      const Sample s0 = bilinear(2 * layer);
+      octave = zero;
+      if (!s.second[layer][q]) return s0;
+      const v_float32x4 f = cv::v_load(s.blend[layer] + k), blends = f > zero;
+      const Sample s1 = bilinear(2 * layer + 1);
+      Sample out{cv::v_select(blends, s0.value + f * (s1.value - s0.value), s0.value), zero, zero};
+      if constexpr (with_rate) {
+        out.north = cv::v_select(blends, s0.north + f * (s1.north - s0.north), s0.north);
+        out.east = cv::v_select(blends, s0.east + f * (s1.east - s0.east), s0.east);
+        octave = cv::v_select(cv::v_load(s.unclamped[layer] + k), s1.value - s0.value, zero);
+      }
+      return out;
     };
-    v_float32x4 intensity = trilinear(0);
-    if (g.has_coarse) intensity = trilinear(1) * (cv::v_setall_f32(0.35f) + cv::v_setall_f32(1.3f) * intensity);
-    intensity = cv::v_select(cv::v_load(s.ground + k), intensity, cv::v_setall_f32(g.sky));
-    const v_float32x4 log_intensity =
-        fast_log2_lanes(intensity + cv::v_setall_f32(1e-3f)) * cv::v_setall_f32(std::numbers::ln2_v<float>);
-    if (k + 4 <= n) {
-      cv::v_store(out + k, log_intensity);
-    } else {
-      alignas(16) float last[4];
-      cv::v_store(last, log_intensity);
-      std::copy_n(last, n - k, out + k);
+    v_float32x4 octave = zero, coarse_octave = zero;
+    Sample texture = trilinear(0, octave);
+    if (g.has_coarse) {
+      // The product c (0.35 + 1.3 f) of the coarse and fine layers.
+      const Sample c = trilinear(1, coarse_octave);
+      const v_float32x4 fine_factor = cv::v_setall_f32(0.35f) + cv::v_setall_f32(1.3f) * texture.value;
+      if constexpr (with_rate) {
+        const v_float32x4 c13 = c.value * cv::v_setall_f32(1.3f);
+        texture.north = c.north * fine_factor + c13 * texture.north;
+        texture.east = c.east * fine_factor + c13 * texture.east;
+        octave = coarse_octave * fine_factor + c13 * octave;
+      }
+      texture.value = c.value * fine_factor;
+    }
+    const v_float32x4 ground = cv::v_load(s.ground + k);
+    const v_float32x4 intensity =
+        cv::v_select(ground, texture.value, cv::v_setall_f32(g.sky)) + cv::v_setall_f32(1e-3f);
+    const v_float32x4 log_intensity = fast_log2_lanes(intensity) * cv::v_setall_f32(std::numbers::ln2_v<float>);
+    const auto store = [&](float* to, const v_float32x4& value) {
+      if (k + 4 <= n) {
+        cv::v_store(to + k, value);
+      } else {
+        alignas(16) float last[4];
+        cv::v_store(last, value);
+        std::copy_n(last, n - k, to + k);
+      }
+    };
+    store(out, log_intensity);
+    if constexpr (with_rate) {  // d ln(I + eps) / dt; the sky's is zero
+      const v_float32x4 change = texture.north * cv::v_load(s.north_dot + k) +
+                                 texture.east * cv::v_load(s.east_dot + k) + octave * cv::v_load(s.octaves_dot + k);
+      store(rate, cv::v_select(ground, change / intensity, zero));
     }
   }
 }
@@ -676,7 +751,8 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
 }
 
 float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
-                                   cv::Mat* log_image, cv::Range rows, cv::Point pixel) const {
+                                   cv::Mat* log_image, cv::Range rows, cv::Point pixel, const CameraMotion* motion,
+                                   cv::Mat* log_rate) const {
   GroundPose g;
   // In float's range (a double beyond it has no float: undefined), NaN passing through.
   const auto narrow = [](double v) {
@@ -685,6 +761,10 @@ float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eig
   };
   for (int i = 0; i < 9; ++i) g.R[i] = narrow(R_world_cam(i / 3, i % 3));
   g.height_down = narrow(position.z());
+  for (int i = 0; i < 3; ++i) {
+    g.velocity[i] = motion ? narrow(motion->velocity[i]) : 0.0f;
+    g.angular_velocity[i] = motion ? narrow(motion->angular_velocity[i]) : 0.0f;
+  }
   g.pixel_angle = static_cast<float>(pixel_angle_);
   g.sky = Hit{}.intensity;
   g.max_distance = static_cast<float>(max_distance_m);
@@ -695,16 +775,22 @@ float SceneRenderer::render_ground(const Eigen::Matrix3d& R_world_cam, const Eig
   if (!log_image) {
     GroundRun scratch;
     float value = 0;
-    ground_run(g, ray(pixel.x, pixel.y).data(), 1, &value, scratch);
+    ground_run<false>(g, ray(pixel.x, pixel.y).data(), 1, &value, nullptr, scratch);
     return value;
   }
   cv::parallel_for_(rows, [&](const cv::Range& rows) {
     GroundRun scratch;
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image->ptr<float>(y);
+      float* rate = log_rate ? log_rate->ptr<float>(y) : nullptr;
       const float* row_rays = ray(0, y).data();
       for (int x = 0; x < width; x += GroundRun::pixels) {
-        ground_run(g, row_rays + 3 * x, std::min(GroundRun::pixels, width - x), out + x, scratch);
+        const int n = std::min(GroundRun::pixels, width - x);
+        if (rate) {
+          ground_run<true>(g, row_rays + 3 * x, n, out + x, rate + x, scratch);
+        } else {
+          ground_run<false>(g, row_rays + 3 * x, n, out + x, nullptr, scratch);
+        }
       }
     }
   });
@@ -723,10 +809,11 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
                                 cv::Range rows) const {
   const cv::Size size = camera_.resolution;
   const Eigen::Matrix3f R = R_world_cam.cast<float>();
-  // Over flat ground the image is the kernel's, whether or not its rate is asked for.
-  const bool flat = buildings_.empty();
-  if (flat) render_ground(R_world_cam, position, &log_image, rows, cv::Point());
-  if (flat && !log_rate) return;
+  // Over flat ground the image and its rate are the kernel's.
+  if (buildings_.empty()) {
+    render_ground(R_world_cam, position, &log_image, rows, cv::Point(), motion, log_rate);
+    return;
+  }
   cv::parallel_for_(rows, [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       float* out = log_image.ptr<float>(y);
@@ -735,7 +822,7 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
         const Eigen::Vector3d d = (R * ray(x, y)).cast<double>();
         const Hit hit = shade(position, d, rate != nullptr);
         const float intensity = hit.intensity + 1e-3f;
-        if (!flat) out[x] = fast_log(intensity);
+        out[x] = fast_log(intensity);
         if (!rate) continue;
         if (hit.what == Hit::sky) {
           rate[x] = 0;  // uniform

@@ -137,6 +137,24 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
       // In log intensity, against contrast thresholds of 0.06 and more.
       EXPECT_LT(worst, 2e-4) << "at " << m.position.transpose();
       EXPECT_LT(sum / static_cast<double>(plain.total()), 1e-5) << "at " << m.position.transpose();
+      // The rate, against the double shading's: the same but where float and double put a
+      // ground point on either side of a texel's edge (a bilinear slope jumps there).
+      cv::Mat shaded_with_rate, shaded_rate;
+      reference.render(m.R_world_cam, m.position, m.motion, shaded_with_rate, shaded_rate);
+      int off = 0;
+      double scale = 0;
+      for (int y = 0; y < rate.rows; ++y) {
+        for (int x = 0; x < rate.cols; ++x) {
+          const double r = rate.at<float>(y, x), expected = shaded_rate.at<float>(y, x);
+          ASSERT_TRUE(std::isfinite(r)) << x << "," << y;
+          off += std::abs(r - expected) > 1e-3 * (1 + std::abs(expected));
+          scale += std::abs(expected);
+        }
+      }
+      EXPECT_LE(off, static_cast<int>(rate.total() / 200)) << "at " << m.position.transpose();
+      if (texture != &tiny) {  // the tiny image is seen at its one-texel level, where nothing changes
+        EXPECT_GT(scale, 0.0);
+      }
     }
   }
   const SceneRenderer renderer(camera, procedural);

@@ -68,14 +68,15 @@ struct FlightSimulatorConfig {
   /// max_step_px; renders are a whole number of image steps apart, at most this. The images
   /// between are interpolated per pixel (cubic Hermite on the rendered log intensities and their
   /// time derivatives) at a tenth of a render's cost. 0 or max_step_px renders every image.
-  /// Against a converged simulation (every 0.125 px rendered), at 320x240 on the mission's
-  /// start: rendering every 0.5 px misses 4.1 % of the events, and 21 % differ in count per
-  /// pixel and 5 ms; max_step_px 0.25 with keyframe_px 1 takes about twice as long (the render
-  /// with time derivatives is the double path) and misses 3.5 %, but 24 % differ (at 160x120, 29
-  /// against 24): the interpolation's small errors move the crossings of slowly changing pixels.
+  /// Against a converged simulation (every 0.125 px rendered), at 320x240 on the mission's first
+  /// 2 s (seed 3): rendering every 0.5 px misses 4.5 % of the events, and 17.8 % of the counts
+  /// per pixel, polarity and 5 ms differ; max_step_px 0.25 with keyframe_px 1 runs about 1.3
+  /// times as fast and misses 3.9 %, but 20.4 % differ (at 160x120: 5.7 % and 28.9 % against
+  /// 6.5 % and 24.1 %): the interpolation's small errors move the crossings of slowly changing
+  /// pixels.
   double keyframe_px = 0;
   /// How the images between renders are made. `warp` with keyframe_px 8 and max_step_px 0.5 is
-  /// now slower than rendering every image (0.6-0.8 times as fast: the render's vector kernel costs
+  /// slower than rendering every image (0.6-0.7 times as fast: the render's vector kernel costs
   /// less than the reprojection; see the README's "What a study costs").
   Interpolation interpolation = Interpolation::hermite;
   /// Rendering by bands of 16 rows: a band whose own image moves slowly (the far ground near the
@@ -103,8 +104,9 @@ struct FlightSimulatorConfig {
 /// Changes whenever the events made for a given config change: results cached by a config
 /// (a study's cells) are stale across versions.
 // 3: the telemetry has the ground velocity; 4: its error wanders (and the ground speed's with it);
-// 5: flat ground rendered in float (within 2e-4 of the double shading in log intensity).
-inline constexpr int simulator_version = 5;
+// 5: flat ground rendered in float (within 2e-4 of the double shading in log intensity);
+// 6: with keyframe_px, the rendered images' time derivatives in float too.
+inline constexpr int simulator_version = 6;
 
 /// What a run produced so far.
 struct SimulationSummary {

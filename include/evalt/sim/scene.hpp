@@ -114,7 +114,8 @@ public:
   /// As `render`, and the time derivative of each pixel's log intensity while the camera moves
   /// with `motion` (CV_32F, 1/s): zero for the sky, exact for the rendered ground (its level of
   /// detail's drift included) but at the kinks between texels, NaN where a building is seen (not
-  /// modelled).
+  /// modelled). Over flat ground both come from the float kernel (the rate within 1e-3 of the
+  /// double shading's, relative, but where the two put a point on either side of a texel's edge).
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
               cv::Mat& log_image, cv::Mat& log_rate) const;
 
@@ -144,7 +145,8 @@ private:
                    cv::Mat& log_image, cv::Mat* log_rate, cv::Range rows) const;
   /// Over flat ground: `log_image`'s rows `rows`, or with `pixel`, that one pixel's value only.
   float render_ground(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat* log_image,
-                      cv::Range rows, cv::Point pixel) const;
+                      cv::Range rows, cv::Point pixel, const CameraMotion* motion = nullptr,
+                      cv::Mat* log_rate = nullptr) const;
 
   CameraModel camera_;
   const GroundTexture& texture_;
