@@ -36,7 +36,8 @@ FlightSimulatorConfig flight_of(const benchmark::State& state) {
   return c;
 }
 
-/// A pose 20 m up on the mission's approach, looking 45 degrees down.
+/// A pose 20 m up on the mission's approach, looking 45 degrees down; the last argument 1: with
+/// each pixel's time derivative, as the Hermite keyframes render.
 void BM_SceneRender(benchmark::State& state) {
   SingleThread one;
   const FlightSimulatorConfig config = flight(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -47,11 +48,18 @@ void BM_SceneRender(benchmark::State& state) {
   const Trajectory trajectory(Trajectory::Config{});
   const FlightState s = trajectory.state(0.5 * trajectory.duration());
   const Eigen::Matrix3d R = s.R_world_body * camera.R_cam_imu.transpose();
-  cv::Mat image;
+  const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
+  const bool with_rate = state.range(2) != 0;
+  cv::Mat image, rate;
   double t = 0;
   for (auto _ : state) {
     // Move a little each time so no cache of the last image could help.
-    renderer.render(R, s.position + Eigen::Vector3d(t, 0, 0), image);
+    const Eigen::Vector3d position = s.position + Eigen::Vector3d(t, 0, 0);
+    if (with_rate) {
+      renderer.render(R, position, motion, image, rate);
+    } else {
+      renderer.render(R, position, image);
+    }
     t += 0.01;
     benchmark::DoNotOptimize(image.data);
   }
@@ -140,7 +148,13 @@ void BM_FlightSimulatorWarp(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_SceneRender)->Args({320, 240})->Args({346, 260})->Args({640, 480})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SceneRender)
+    ->Args({320, 240, 0})
+    ->Args({320, 240, 1})
+    ->Args({346, 260, 0})
+    ->Args({640, 480, 0})
+    ->Args({640, 480, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KeyframeWarp)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
 // The last argument 0: the default (every image rendered); 4: max_step_px 0.25, keyframe_px 1.
 BENCHMARK(BM_FlightSimulator)
