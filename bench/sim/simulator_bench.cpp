@@ -63,7 +63,7 @@ void BM_SceneRender(benchmark::State& state) {
     t += 0.01;
     benchmark::DoNotOptimize(image.data);
   }
-  if (cv::countNonZero(image != image) != 0) throw std::logic_error("rendered NaN");
+  if (!cv::checkRange(image)) throw std::logic_error("rendered NaN or infinity");  // OpenCV's != finds no NaN
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
   state.counters["pixels"] = static_cast<double>(state.range(0) * state.range(1));
 }

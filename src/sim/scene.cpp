@@ -109,8 +109,9 @@ inline double fast_log2(double x) {
 }
 
 // The renderer's vector kernel over flat ground: four pixels at a time in float, with OpenCV's
-// universal intrinsics (SSE2 and NEON, or plain C++ where a CPU has neither). The per-pixel
-// double arithmetic above stays for buildings, the time derivatives and single samples.
+// universal intrinsics (SSE2 and NEON, or plain C++ where a CPU has neither), with each pixel's
+// time derivative where asked. The per-pixel double arithmetic above stays for buildings (their
+// rates included) and depth_at.
 using cv::v_float32x4;
 using cv::v_int32x4;
 
@@ -350,7 +351,8 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, float
       const v_float32x4 tilt_dot = cv::v_select(steep, cv::v_setall_f32(0.5f) * ddz / dz_ground, zero);
       const v_float32x4 octaves_dot = (t_dot / cv::v_select(ground, distance, cv::v_setall_f32(1.0f)) - tilt_dot) *
                                       cv::v_setall_f32(static_cast<float>(1 / std::numbers::ln2));
-      cv::v_store(s.octaves_dot + k, cv::v_select(ground, octaves_dot, zero));
+      // A camera at the ground's level sees it at distance 0, where the level of detail is clamped.
+      cv::v_store(s.octaves_dot + k, cv::v_select(ground & (distance > zero), octaves_dot, zero));
     }
   }
   for (int layer = 0; layer < layers; ++layer) {
@@ -684,6 +686,7 @@ SceneRenderer::SceneRenderer(const CameraModel& camera, const GroundTexture& tex
 EVALT_HOT_INLINE SceneRenderer::Hit SceneRenderer::shade(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
                                                          bool gradient) const {
   Hit hit;
+  if (!p.allFinite() || !d.allFinite()) return hit;  // the sky, as the kernel has it
   const double t_ground = d.z() > 1e-9 ? -p.z() / d.z() : std::numeric_limits<double>::infinity();
   if (t_ground >= 0 && t_ground < max_distance_m) {  // ahead (a camera below the ground sees sky)
     const double x = p.x() + t_ground * d.x(), y = p.y() + t_ground * d.y();
@@ -836,7 +839,8 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
           const double x_dot = motion->velocity.x() + t_dot * d.x() + t * d_dot.x();
           const double y_dot = motion->velocity.y() + t_dot * d.y() + t * d_dot.y();
           // The footprint t angle / sqrt(d_z) drifts too, and with it the level of detail.
-          const double octaves_dot = (t_dot / t - (d.z() > 0.02 ? 0.5 * d_dot.z() / d.z() : 0.0)) / std::numbers::ln2;
+          const double octaves_dot =
+              t > 0 ? (t_dot / t - (d.z() > 0.02 ? 0.5 * d_dot.z() / d.z() : 0.0)) / std::numbers::ln2 : 0.0;
           // d ln(I + eps) / dt
           rate[x] = static_cast<float>(
               (hit.gradient[0] * x_dot + hit.gradient[1] * y_dot + hit.gradient[2] * octaves_dot) / intensity);

@@ -111,8 +111,13 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   const Trajectory mission({Scenario::mission}), landing({Scenario::landing});
   Pose far = pose_at(mission, 30);
   far.position += Eigen::Vector3d(40e3, -25e3, 0);
-  const Pose poses[] = {pose_at(mission, 2), pose_at(mission, 30), pose_at(landing, landing.duration() - 0.5),
-                        pose_at(mission, 10, 0), far};
+  // Low in the descent, the fine layer's finest level begins within the view.
+  const Pose poses[] = {pose_at(mission, 2),
+                        pose_at(mission, 30),
+                        pose_at(landing, landing.duration() - 0.5),
+                        pose_at(landing, landing.duration() - 5),
+                        pose_at(mission, 10, 0),
+                        far};
   for (const GroundTexture* texture : {&procedural, &image, &tiny}) {
     const SceneRenderer renderer(camera, *texture);
     const SceneRenderer reference(camera, *texture, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
@@ -137,21 +142,25 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
       // In log intensity, against contrast thresholds of 0.06 and more.
       EXPECT_LT(worst, 2e-4) << "at " << m.position.transpose();
       EXPECT_LT(sum / static_cast<double>(plain.total()), 1e-5) << "at " << m.position.transpose();
-      // The rate, against the double shading's: the same but where float and double put a
-      // ground point on either side of a texel's edge (a bilinear slope jumps there).
+      // The rate, against the double shading's: the same to float's resolution of the texel
+      // coordinates (about 1e-4 of a texel, amplified where the slopes' terms nearly cancel),
+      // and rarely far off where float and double put a point on either side of a texel's edge,
+      // where a bilinear slope jumps.
       cv::Mat shaded_with_rate, shaded_rate;
       reference.render(m.R_world_cam, m.position, m.motion, shaded_with_rate, shaded_rate);
-      int off = 0;
+      int off = 0, far_off = 0;
       double scale = 0;
       for (int y = 0; y < rate.rows; ++y) {
         for (int x = 0; x < rate.cols; ++x) {
           const double r = rate.at<float>(y, x), expected = shaded_rate.at<float>(y, x);
           ASSERT_TRUE(std::isfinite(r)) << x << "," << y;
           off += std::abs(r - expected) > 1e-3 * (1 + std::abs(expected));
+          far_off += std::abs(r - expected) > 1e-2 * (1 + std::abs(expected));
           scale += std::abs(expected);
         }
       }
       EXPECT_LE(off, static_cast<int>(rate.total() / 200)) << "at " << m.position.transpose();
+      EXPECT_LE(far_off, 4) << "at " << m.position.transpose();
       if (texture != &tiny) {  // the tiny image is seen at its one-texel level, where nothing changes
         EXPECT_GT(scale, 0.0);
       }
@@ -160,7 +169,7 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   const SceneRenderer renderer(camera, procedural);
   // Looking ahead, some of it is sky.
   cv::Mat ahead;
-  renderer.render(poses[3].R_world_cam, poses[3].position, ahead);
+  renderer.render(poses[4].R_world_cam, poses[4].position, ahead);
   const float sky = ahead.at<float>(0, 0);
   EXPECT_GT(cv::countNonZero(ahead == sky), 1000);
   // A camera below the ground, and a pose not finite, see sky in both ways (and read nothing
@@ -170,9 +179,21 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   broken.R_world_cam(0, 0) = std::numeric_limits<double>::quiet_NaN();
   broken.R_world_cam(1, 2) = std::numeric_limits<double>::infinity();
   for (const Pose& m : {below, broken}) {
-    cv::Mat seen;
+    cv::Mat seen, seen_with_rate, rate;
     renderer.render(m.R_world_cam, m.position, seen);
     EXPECT_EQ(cv::countNonZero(seen == sky), static_cast<int>(seen.total()));
+    renderer.render(m.R_world_cam, m.position, m.motion, seen_with_rate, rate);
+    EXPECT_EQ(cv::countNonZero(rate), 0);
+  }
+  // A camera at the ground's level: a rate for every pixel (distance 0, no drift of the level
+  // of detail), in both ways.
+  Pose level = poses[1];
+  level.position.z() = 0;
+  const SceneRenderer shading(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
+  for (const SceneRenderer* r : {&renderer, &shading}) {
+    cv::Mat seen, rate;
+    r->render(level.R_world_cam, level.position, level.motion, seen, rate);
+    EXPECT_TRUE(cv::checkRange(rate));  // neither NaN nor infinite
   }
   const SceneRenderer reference(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
   cv::Mat shaded;
@@ -197,7 +218,7 @@ TEST(SceneRenderer, TheLogRateIsTheTimeDerivativeOfTheRenderedImage) {
     renderer.render(now.R_world_cam, now.position, L_again);
     EXPECT_EQ(cv::norm(L, L_again, cv::NORM_INF), 0) << "the image must not depend on asking for its rate";
     // Against the central difference over 0.2 ms: the same up to the texture's kinks between
-    // texels and the drift of the level of detail, which the rate leaves out.
+    // texels.
     // Where the ground is beyond 500 m (toward the horizon in the turn's bank) the image is not
     // smooth: the footprint's slant clamps, and the ground ends at 3 km.
     const cv::Mat central = (L_after - L_before) / 2e-4;

@@ -114,8 +114,10 @@ public:
   /// As `render`, and the time derivative of each pixel's log intensity while the camera moves
   /// with `motion` (CV_32F, 1/s): zero for the sky, exact for the rendered ground (its level of
   /// detail's drift included) but at the kinks between texels, NaN where a building is seen (not
-  /// modelled). Over flat ground both come from the float kernel (the rate within 1e-3 of the
-  /// double shading's, relative, but where the two put a point on either side of a texel's edge).
+  /// modelled). Over flat ground both come from the float kernel: the rate within
+  /// 1e-3 (1 + |rate|) of the double shading's on 99.5 % of the pixels and more (float resolves a
+  /// texel's coordinates to about 1e-4), and far off only at the odd pixel whose point float and
+  /// double put on either side of a texel's edge.
   void render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
               cv::Mat& log_image, cv::Mat& log_rate) const;
 
