@@ -31,6 +31,13 @@ evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/altitude_filter_test.cpp
                altitude/focus_of_expansion_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp)
+# The same tests through OpenCV's plain C++ universal intrinsics, as a CPU with neither SSE2 nor
+# NEON runs the renderer's and the event camera's vector code: those two sources compiled that
+# way into the test itself, whose definitions the linker takes before the library's.
+evalt_add_test(sim_scalar_simd_test sim/event_camera_test.cpp sim/flight_simulator_test.cpp
+               ${PROJECT_SOURCE_DIR}/src/sim/scene.cpp ${PROJECT_SOURCE_DIR}/src/sim/event_camera.cpp)
+target_compile_definitions(sim_scalar_simd_test PRIVATE CV_FORCE_SIMD128_CPP)
+target_include_directories(sim_scalar_simd_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp pipeline/threaded_job_runner_test.cpp
                pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp pipeline/travel_direction_test.cpp)
 evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
