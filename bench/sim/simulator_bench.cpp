@@ -131,6 +131,16 @@ void BM_FlightSimulator(benchmark::State& state) {
   run_flight(state, config);
 }
 
+/// Coarser than the default, trading the events' fidelity for speed: the event camera sees an
+/// image every (arg 3) quarters of a pixel of image motion, one rendered every (arg 4) quarters
+/// and the others interpolated (Hermite).
+void BM_FlightSimulatorCoarse(benchmark::State& state) {
+  FlightSimulatorConfig config = flight_of(state);
+  config.max_step_px = 0.25 * static_cast<double>(state.range(3));
+  config.keyframe_px = 0.25 * static_cast<double>(state.range(4));
+  run_flight(state, config);
+}
+
 /// Rendered by bands of rows, each at most once per this many images.
 void BM_FlightSimulatorBands(benchmark::State& state) {
   FlightSimulatorConfig config = flight_of(state);
@@ -164,6 +174,15 @@ BENCHMARK(BM_FlightSimulator)
     ->Args({346, 260, 1000, 4})
     ->Args({640, 480, 1000, 0})
     ->Args({640, 480, 1000, 4})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_FlightSimulatorCoarse)
+    ->Args({320, 240, 1000, 4, 4})
+    ->Args({320, 240, 1000, 4, 8})
+    ->Args({320, 240, 1000, 4, 16})
+    ->Args({640, 480, 1000, 4, 4})
+    ->Args({640, 480, 1000, 4, 8})
+    ->Args({640, 480, 1000, 4, 16})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 BENCHMARK(BM_FlightSimulatorBands)
