@@ -122,19 +122,9 @@ void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
   if (config.band_stride > 1) state.counters["band_rendered"] = band_rendered;
 }
 
+/// The event camera sees an image every (argument 3) quarters of a pixel of image motion, and one
+/// is rendered every (argument 4) quarters, the others interpolated (Hermite): 2, 2 is the default.
 void BM_FlightSimulator(benchmark::State& state) {
-  FlightSimulatorConfig config = flight_of(state);
-  if (state.range(3) > 0) {  // interpolated images: every 0.25 px seen, one rendered per this many quarters
-    config.max_step_px = 0.25;
-    config.keyframe_px = 0.25 * static_cast<double>(state.range(3));
-  }
-  run_flight(state, config);
-}
-
-/// Coarser than the default, trading the events' fidelity for speed: the event camera sees an
-/// image every (arg 3) quarters of a pixel of image motion, one rendered every (arg 4) quarters
-/// and the others interpolated (Hermite).
-void BM_FlightSimulatorCoarse(benchmark::State& state) {
   FlightSimulatorConfig config = flight_of(state);
   config.max_step_px = 0.25 * static_cast<double>(state.range(3));
   config.keyframe_px = 0.25 * static_cast<double>(state.range(4));
@@ -166,20 +156,18 @@ BENCHMARK(BM_SceneRender)
     ->Args({640, 480, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KeyframeWarp)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
-// The last argument 0: the default (every image rendered); 4: max_step_px 0.25, keyframe_px 1.
+// The default; the Hermite keyframes (0.25 px seen, 1 px rendered); coarser steps that trade the
+// events' fidelity for speed (an image per pixel, a render per one, two and four).
 BENCHMARK(BM_FlightSimulator)
-    ->Args({320, 240, 1000, 0})
-    ->Args({320, 240, 1000, 4})
-    ->Args({346, 260, 1000, 0})
-    ->Args({346, 260, 1000, 4})
-    ->Args({640, 480, 1000, 0})
-    ->Args({640, 480, 1000, 4})
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1);
-BENCHMARK(BM_FlightSimulatorCoarse)
+    ->Args({320, 240, 1000, 2, 2})
+    ->Args({320, 240, 1000, 1, 4})
     ->Args({320, 240, 1000, 4, 4})
     ->Args({320, 240, 1000, 4, 8})
     ->Args({320, 240, 1000, 4, 16})
+    ->Args({346, 260, 1000, 2, 2})
+    ->Args({346, 260, 1000, 1, 4})
+    ->Args({640, 480, 1000, 2, 2})
+    ->Args({640, 480, 1000, 1, 4})
     ->Args({640, 480, 1000, 4, 4})
     ->Args({640, 480, 1000, 4, 8})
     ->Args({640, 480, 1000, 4, 16})

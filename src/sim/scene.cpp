@@ -351,8 +351,9 @@ void ground_run(const GroundPose& g, const float* rays, int n, float* out, float
       const v_float32x4 tilt_dot = cv::v_select(steep, cv::v_setall_f32(0.5f) * ddz / dz_ground, zero);
       const v_float32x4 octaves_dot = (t_dot / cv::v_select(ground, distance, cv::v_setall_f32(1.0f)) - tilt_dot) *
                                       cv::v_setall_f32(static_cast<float>(1 / std::numbers::ln2));
-      // A camera at the ground's level sees it at distance 0, where the level of detail is clamped.
-      cv::v_store(s.octaves_dot + k, cv::v_select(ground & (distance > zero), octaves_dot, zero));
+      // A camera at the ground's level sees it at distance 0, where the level of detail is clamped
+      // (off the ground the distance is 0 too).
+      cv::v_store(s.octaves_dot + k, cv::v_select(distance > zero, octaves_dot, zero));
     }
   }
   for (int layer = 0; layer < layers; ++layer) {

@@ -189,13 +189,12 @@ TEST(SceneRenderer, ItsFloatKernelMatchesTheDoubleShadingAndOnePixelAlone) {
   // of detail), in both ways.
   Pose level = poses[1];
   level.position.z() = 0;
-  const SceneRenderer shading(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
-  for (const SceneRenderer* r : {&renderer, &shading}) {
+  const SceneRenderer reference(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
+  for (const SceneRenderer* r : {&renderer, &reference}) {
     cv::Mat seen, rate;
     r->render(level.R_world_cam, level.position, level.motion, seen, rate);
     EXPECT_TRUE(cv::checkRange(rate));  // neither NaN nor infinite
   }
-  const SceneRenderer reference(camera, procedural, {Building{1e6, 1e6 + 1, 1e6, 1e6 + 1, 1, 1.0f}});
   cv::Mat shaded;
   reference.render(below.R_world_cam, below.position, shaded);
   EXPECT_EQ(cv::countNonZero(shaded == sky), static_cast<int>(shaded.total()));
