@@ -29,7 +29,7 @@ features:                  # FAST + gradient scoring (thesis 4.3.3)
   min_distance_px: 0       # 0: no spacing (thesis)
 
 tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
-  window: 21               # pixels, square (thesis: 50; 21 by measurement, see README)
+  window: 21               # pixels, square (thesis: 50; 21 by measurement, see docs/method.md)
   levels: 4                # pyramid levels including the base (thesis: 5)
   max_iterations: 40
   epsilon: 0.01

@@ -1,5 +1,5 @@
 # The thesis' settings against ours, one change at a time: each variant below puts back one
-# of the thesis' choices that evalt changed by measurement (see the README's accuracy notes),
+# of the thesis' choices that evalt changed by measurement (see docs/method.md),
 # and `thesis` puts back all of them. Three seeds of the mission's first 20 s at 160x120.
 name: ablation
 flights:

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The frames and their transforms, fixed once for the whole project (README, "Frames, signs
+/// The frames and their transforms, fixed once for the whole project (docs/method.md, "Frames, signs
 /// and time"; the thesis writes the same relations with other sign conventions, so the tests
 /// pin these: pure rotation gives zero translational flow, pure translation over a plane gives
 /// back the plane's distance):
