@@ -115,7 +115,10 @@ add_library(evalt
   src/evaluation/flight_run.cpp
   src/evaluation/throughput.cpp
   src/evaluation/live_run.cpp
-  src/study/study.cpp
+  src/study/study_spec.cpp
+  src/study/study_grid.cpp
+  src/study/study_runner.cpp
+  src/study/study_outputs.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)
