@@ -119,6 +119,7 @@ add_library(evalt
   src/study/study_grid.cpp
   src/study/study_runner.cpp
   src/study/study_outputs.cpp
+  src/study/study_jobs.cpp
 )
 add_library(evalt::evalt ALIAS evalt)
 target_compile_features(evalt PUBLIC cxx_std_20)

@@ -1,0 +1,168 @@
+#include "evalt/study/study_jobs.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <system_error>
+
+#include <opencv2/core/utility.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+#include <unistd.h>
+
+#include "evalt/core/atomic_file.hpp"
+#include "evalt/core/error.hpp"
+
+extern char** environ;
+
+namespace evalt {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// `text` quoted for a POSIX shell.
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+/// This program's own path, for the jobs it starts or writes out.
+std::string self_path() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw ConfigError("evalt study: cannot find its own executable (/proc/self/exe): " + ec.message());
+  return self.string();
+}
+
+/// Set in the environment of the jobs a study starts itself: they end when it ends.
+constexpr const char* parent_variable = "EVALT_STUDY_PARENT";
+
+pid_t spawn(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  std::string mark = std::string(parent_variable) + "=" + std::to_string(::getpid());
+  std::vector<char*> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, parent_variable, std::strlen(parent_variable)) != 0) env.push_back(*e);
+  }
+  env.push_back(mark.data());
+  env.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), env.data());
+  if (rc != 0) throw ConfigError("evalt study: cannot start a job: " + std::string(std::strerror(rc)));
+  return pid;
+}
+
+}  // namespace
+
+void check_study_folder(const fs::path& out) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out.string(), "exists and is not a folder");
+}
+
+void create_study_folder(const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out / "cells", ec);
+  if (ec) throw InputError(out.string(), "cannot create the folder: " + ec.message());
+}
+
+const StudyFlight* find_study_flight(const StudySpec& spec, std::string_view id) {
+  const auto found =
+      std::find_if(spec.flights.begin(), spec.flights.end(), [&](const StudyFlight& f) { return f.id == id; });
+  return found == spec.flights.end() ? nullptr : &*found;
+}
+
+std::vector<const StudyFlight*> study_flights_to_run(const StudySpec& spec, const fs::path& out) {
+  std::vector<const StudyFlight*> todo;
+  for (const StudyFlight& f : spec.flights) {
+    if (!study_flight_done(spec, out, f)) todo.push_back(&f);
+  }
+  return todo;
+}
+
+std::vector<std::string> study_job_command(const StudySpec& spec, const fs::path& out, const StudyFlight& flight,
+                                           const fs::path& program) {
+  return {program.empty() ? self_path() : program.string(),
+          "study",
+          fs::absolute(spec.path).string(),
+          "--out",
+          fs::absolute(out).string(),
+          "--cell",
+          flight.id};
+}
+
+void write_study_jobs(const fs::path& jobs_file, const StudySpec& spec, const fs::path& out,
+                      const std::vector<const StudyFlight*>& flights, const fs::path& program) {
+  // Found once, and before anything is written: a study that cannot name itself writes no jobs.
+  const fs::path self = program.empty() ? fs::path(self_path()) : program;
+  std::string text;
+  for (const StudyFlight* f : flights) {
+    std::string line;
+    for (const auto& word : study_job_command(spec, out, *f, self)) {
+      line.append(line.empty() ? "" : " ").append(shell_quoted(word));
+    }
+    text += line + "\n";
+  }
+  AtomicOutputFile file(jobs_file);
+  file.write(text);
+  file.commit();
+}
+
+std::size_t run_study_jobs(const StudySpec& spec, const fs::path& out, const std::vector<const StudyFlight*>& flights,
+                           const StudyJobOptions& options) {
+  if (flights.empty()) return 0;
+  const fs::path self = options.program.empty() ? fs::path(self_path()) : options.program;
+  std::map<pid_t, const StudyFlight*> running;
+  std::size_t next = 0, ended = 0, failed = 0;
+  const auto show = [&] {
+    if (options.progress) options.progress(ended, running.size());
+  };
+  show();
+  while (next < flights.size() || !running.empty()) {
+    while (next < flights.size() && running.size() < static_cast<std::size_t>(options.jobs)) {
+      const StudyFlight* f = flights[next++];
+      running.emplace(spawn(study_job_command(spec, out, *f, self)), f);
+    }
+    show();
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw ConfigError("evalt study: waiting for a job: " + std::string(std::strerror(errno)));
+    }
+    if (running.erase(pid) == 0) continue;
+    ++ended;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+  }
+  return failed;
+}
+
+bool run_study_job(const StudySpec& spec, const fs::path& out, const StudyFlight& flight) {
+#ifdef __linux__
+  // A job this study started ends with it: a killed study leaves no flight running to race the
+  // next call on the same folder.
+  if (const char* parent = std::getenv(parent_variable)) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (std::to_string(::getppid()) != parent) return false;  // already gone
+  }
+#endif
+  cv::setNumThreads(1);  // the jobs are the parallelism
+  run_study_flight(spec, out, flight);
+  return true;
+}
+
+}  // namespace evalt
