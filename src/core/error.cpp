@@ -1,5 +1,6 @@
 #include "evalt/core/error.hpp"
 
+#include <cstdio>
 #include <utility>
 
 namespace evalt {
@@ -49,5 +50,11 @@ InputError::InputError(std::string source, Unit unit, std::int64_t position, std
       unit_(unit),
       position_(position),
       message_(std::move(message)) {}
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
 
 }  // namespace evalt

@@ -2,11 +2,54 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "evalt/core/error.hpp"
 
 namespace evalt {
+
+namespace {
+
+/// "name value unit is beyond +-bound" when |value| > bound, appended to `out` (the first only).
+void check(std::string& out, const char* name, double value, double bound, const char* unit) {
+  if (!out.empty() || std::abs(value) <= bound) return;
+  out = std::string(name) + " " + number_text(value) + " " + unit + " is beyond +-" + number_text(bound);
+}
+
+}  // namespace
+
+std::string implausible(const ImuSample& s) {
+  std::string why;
+  for (const auto& [name, v] : {std::pair{"gx", s.gx}, {"gy", s.gy}, {"gz", s.gz}}) {
+    check(why, name, v, SampleLimits::max_gyro_rad_s, "rad/s");
+  }
+  for (const auto& [name, v] : {std::pair{"ax", s.ax}, {"ay", s.ay}, {"az", s.az}}) {
+    check(why, name, v, SampleLimits::max_accel_m_s2, "m/s^2");
+  }
+  return why;
+}
+
+std::string implausible(const TelemetrySample& s) {
+  std::string why;
+  check(why, "roll", s.roll, SampleLimits::max_roll_rad, "rad");
+  check(why, "pitch", s.pitch, SampleLimits::max_pitch_rad, "rad");
+  if (s.yaw) check(why, "yaw", *s.yaw, SampleLimits::max_yaw_rad, "rad");
+  check(why, "airspeed", s.airspeed, SampleLimits::max_speed_m_s, "m/s");
+  const std::optional<double> speeds[] = {s.groundspeed, s.vn, s.ve, s.vd};
+  const char* names[] = {"groundspeed", "vn", "ve", "vd"};
+  for (int i = 0; i < 4; ++i) {
+    if (speeds[i]) check(why, names[i], *speeds[i], SampleLimits::max_speed_m_s, "m/s");
+  }
+  return why;
+}
+
+std::string implausible(const GroundTruthSample& s) {
+  if (s.altitude >= SampleLimits::min_altitude_m && s.altitude <= SampleLimits::max_altitude_m) return {};
+  return "altitude " + number_text(s.altitude) + " m is outside " + number_text(SampleLimits::min_altitude_m) +
+         ".." + number_text(SampleLimits::max_altitude_m) + " m above the ground";
+}
 
 std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us) {
   std::int64_t out = 0;

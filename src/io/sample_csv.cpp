@@ -81,8 +81,17 @@ SampleCsvReader<Sample>::SampleCsvReader(const std::filesystem::path& path, Cloc
 template <class Sample>
 const Sample* SampleCsvReader<Sample>::next() {
   if (!csv_.next()) return nullptr;
-  sample_.t = clock_(csv_.time_us(0));
+  const std::int64_t t = csv_.time_us(0);
+  constexpr std::int64_t max_gap = SampleLimits::max_gap_us;
+  if (last_t_ && *last_t_ < std::numeric_limits<std::int64_t>::max() - max_gap && t > *last_t_ + max_gap) {
+    const double gap_s = (static_cast<double>(t) - static_cast<double>(*last_t_)) * 1e-6;
+    csv_.fail("timestamp " + std::to_string(t) + " us is " + number_text(gap_s) +
+              " s after the previous row's: a damaged timestamp (samples of one flight are at most a day apart)");
+  }
+  last_t_ = t;
+  sample_.t = clock_(t);
   parse_row(csv_, sample_);
+  if (const std::string why = implausible(sample_); !why.empty()) csv_.fail(why);
   return &sample_;
 }
 

@@ -275,6 +275,20 @@ TEST(Aedat4Writer, RoundTripsEveryFieldWithEachCompression) {
   }
 }
 
+TEST(Aedat4Reader, AnImuSampleNoSensorReportsIsBadInputAtItsPacket) {
+  test::TempDir dir;
+  auto imu = make_imu(20);
+  imu[7].gx = 1e4;  // rad/s: 570,000 deg/s, a hundred times any MEMS gyro's range
+  Aedat4Writer writer(dir / "imu.aedat4", {.resolution = {640, 480}});
+  writer.write_events(EventView(make_events(100, 4)));
+  writer.write_imu(imu);
+  writer.close();
+  Aedat4Reader reader(dir / "imu.aedat4");
+  const std::string message = test::error_of([&] { reader.read_imu(); });
+  EXPECT_NE(message.find(": byte "), std::string::npos) << message;
+  EXPECT_NE(message.find("IMU sample: gx 10000 rad/s is beyond +-70"), std::string::npos) << message;
+}
+
 TEST(Aedat4Reader, SeeksByTime) {
   test::TempDir dir;
   const EventBuffer events = make_events(30'000, 2);

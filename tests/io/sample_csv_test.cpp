@@ -125,6 +125,31 @@ TEST(SampleCsv, BadInputNamesFileLineAndProblem) {
   EXPECT_EQ(error_of(truth, "t,alt\n0,1\n"), "in.csv:1: header lacks column 'altitude' (expected 't,altitude')");
 }
 
+TEST(SampleCsv, ValuesNoSensorReportsAreBadInputAtTheirLine) {
+  const std::string imu_header = "t,gx,gy,gz,ax,ay,az\n", telemetry_header = "t,airspeed,roll,pitch,yaw,groundspeed\n";
+  EXPECT_EQ(error_of(telemetry, telemetry_header + "0,20,0,0,0,20\n10,20,1e30,0,0,20\n"),
+            "in.csv:3: roll 1e+30 rad is beyond +-3.14159");
+  EXPECT_EQ(error_of(telemetry, telemetry_header + "0,20,0,1.6,0,20\n"), "in.csv:2: pitch 1.6 rad is beyond +-1.5708");
+  EXPECT_EQ(error_of(telemetry, telemetry_header + "0,20,0,0,45,20\n"), "in.csv:2: yaw 45 rad is beyond +-6.28319");
+  EXPECT_EQ(error_of(telemetry, telemetry_header + "0,2e4,0,0,0,20\n"),
+            "in.csv:2: airspeed 20000 m/s is beyond +-400");
+  EXPECT_EQ(error_of(telemetry, "t,airspeed,roll,pitch,yaw,groundspeed,vn,ve,vd\n0,20,0,0,0,20,0,0,-900\n"),
+            "in.csv:2: vd -900 m/s is beyond +-400");
+  EXPECT_EQ(error_of(imu, imu_header + "0,0,1e5,0,0,0,9.8\n"), "in.csv:2: gy 100000 rad/s is beyond +-70");
+  EXPECT_EQ(error_of(imu, imu_header + "0,0,0,0,0,0,-1e9\n"), "in.csv:2: az -1e+09 m/s^2 is beyond +-2000");
+  EXPECT_EQ(error_of(truth, "t,altitude\n0,20\n10,2e5\n"),
+            "in.csv:3: altitude 200000 m is outside -1000..100000 m above the ground");
+  // A clock jump of years between two rows is a damaged timestamp, not a gap in one flight.
+  EXPECT_EQ(error_of(imu, imu_header + "1000,0,0,0,0,0,9.8\n94608000001000,0,0,0,0,0,9.8\n"),
+            "in.csv:3: timestamp 94608000001000 us is 9.4608e+07 s after the previous row's: a damaged timestamp "
+            "(samples of one flight are at most a day apart)");
+  // The bounds leave every real flight alone: a loop's inverted roll, a steep dive, a spin's rates.
+  test::TempDir dir;
+  EXPECT_EQ(read_telemetry_csv(dir.write("t.csv", telemetry_header + "0,30,3.1,-1.5,6.2,35\n")).size(), 1u);
+  EXPECT_EQ(read_imu_csv(dir.write("i.csv", imu_header + "0,30,-30,20,150,-150,90\n86400000000,0,0,0,0,0,9.8\n")).size(),
+            2u);
+}
+
 TEST(SampleCsv, MissingFileIsAnInputError) { EXPECT_THROW(read_imu_csv("/nonexistent/imu.csv"), InputError); }
 
 }  // namespace

@@ -54,4 +54,8 @@ private:
   std::string message_;
 };
 
+/// A number as messages show it: six significant digits (`%g`), so that 1e300 reads `1e+300`
+/// and not as the 301 digits `std::to_string` writes; NaN and infinities by name.
+std::string number_text(double value);
+
 }  // namespace evalt

@@ -50,6 +50,30 @@ struct FlightLogs {
   std::vector<GroundTruthSample> truth;  ///< empty when the flight has no ground truth
 };
 
+/// What the sensors can physically report. A value beyond these is damage or a unit slip
+/// (degrees logged as radians, millimetres as metres), never a flight: a file reader refuses
+/// it, and a live link drops and counts it. Each bound is wide of any real airframe's, so that
+/// no real log trips it.
+struct SampleLimits {
+  static constexpr double max_roll_rad = 3.14159265358979323846;        ///< |roll| <= pi
+  static constexpr double max_pitch_rad = 3.14159265358979323846 / 2;   ///< |pitch| <= pi/2
+  static constexpr double max_yaw_rad = 2 * 3.14159265358979323846;     ///< |yaw| <= 2 pi (0..2 pi or +-pi)
+  static constexpr double max_gyro_rad_s = 70;         ///< 4,000 deg/s: the widest MEMS gyro range is 2,000-4,000
+  static constexpr double max_accel_m_s2 = 2000;       ///< about 200 g: MEMS accelerometers end at 16-32 g
+  static constexpr double max_speed_m_s = 400;         ///< airspeed, ground speed, each velocity axis
+  static constexpr double min_altitude_m = -1000;      ///< truth above the ground: below the Dead Sea's depth
+  static constexpr double max_altitude_m = 100'000;    ///< truth above the ground: the Karman line
+  /// Two consecutive samples of one sensor log further apart than a day are a damaged
+  /// timestamp (a clock jump of years), not a gap in one flight.
+  static constexpr std::int64_t max_gap_us = 86'400'000'000;
+};
+
+/// Empty when every value of `s` lies within `SampleLimits`, else what does not, naming the
+/// value and its bound ("roll 1e+30 rad is beyond +-3.14159").
+std::string implausible(const ImuSample& s);
+std::string implausible(const TelemetrySample& s);
+std::string implausible(const GroundTruthSample& s);
+
 /// `t + offset_us`; throws `ConfigError` naming both when the sum leaves the int64 range.
 std::int64_t shifted_time(std::int64_t t, std::int64_t offset_us);
 

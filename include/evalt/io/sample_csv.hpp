@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,8 +29,9 @@ class SampleCsvReader final : public SampleSource<Sample> {
 public:
   /// Opens `path` and reads its header. Throws `InputError`.
   explicit SampleCsvReader(const std::filesystem::path& path, ClockMap clock = {});
-  /// The next row; nullptr at the end. Throws `InputError` at a bad row, `ConfigError` when
-  /// the clock map takes a timestamp out of the int64 range.
+  /// The next row; nullptr at the end. Throws `InputError` at a bad row (a value beyond
+  /// `SampleLimits`, or a timestamp a day or more past the previous row's, included),
+  /// `ConfigError` when the clock map takes a timestamp out of the int64 range.
   const Sample* next() override;
   const std::string& name() const noexcept { return csv_.name(); }
 
@@ -37,6 +39,7 @@ private:
   HeaderedCsvReader csv_;
   ClockMap clock_;
   Sample sample_{};
+  std::optional<std::int64_t> last_t_;  ///< the previous row's time as the file gives it
 };
 extern template class SampleCsvReader<ImuSample>;
 extern template class SampleCsvReader<TelemetrySample>;

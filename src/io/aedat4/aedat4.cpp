@@ -376,6 +376,7 @@ struct Aedat4Reader::State {
       for (const fb::Imu* s : *elements) {
         out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
                        s->accel_y() * g, s->accel_z() * g});
+        if (const std::string why = implausible(out.back()); !why.empty()) fail(p.body_offset, "IMU sample: " + why);
       }
     }
     std::stable_sort(out.begin(), out.end(), [](const ImuSample& a, const ImuSample& b) { return a.t < b.t; });
