@@ -45,6 +45,9 @@ std::string text(double v) {
 }  // namespace
 
 bool CameraModel::has_distortion() const noexcept {
+  // The fisheye model projects by the ray's angle even with no coefficient (r_d = theta):
+  // taking it for a pinhole then would be wrong on every pixel off the axis.
+  if (distortion_model == DistortionModel::equidistant) return true;
   for (const double k : distortion) {
     if (k != 0) return true;
   }

@@ -36,7 +36,17 @@ CameraModel read_kalibr_camchain(const YamlReader& yaml, std::optional<double> t
   }
   cam.resolution = {static_cast<int>((*resolution)[0]), static_cast<int>((*resolution)[1])};
   std::string distortion = "none";
+  if (!yaml.has("cam0.distortion_model") && yaml.has("cam0.distortion_coeffs")) {
+    yaml.fail("missing key 'cam0.distortion_model': cam0.distortion_coeffs mean nothing without their model "
+              "(radtan, equidistant or none)");
+  }
   yaml.read_text("cam0.distortion_model", distortion);
+  if (distortion == "none" && yaml.has("cam0.distortion_coeffs")) {
+    const auto k = yaml.read_numbers("cam0.distortion_coeffs", 4, "k1 k2 r1 r2");
+    if (std::any_of(k->begin(), k->end(), [](double v) { return v != 0; })) {
+      yaml.fail("cam0.distortion_coeffs", "must be zero with distortion_model 'none' (they would be ignored)");
+    }
+  }
   if (distortion == "radtan" || distortion == "equidistant") {
     const auto k =
         yaml.read_numbers("cam0.distortion_coeffs", 4, distortion == "radtan" ? "k1 k2 r1 r2" : "k1 k2 k3 k4");
@@ -69,6 +79,34 @@ CameraModel read_kalibr_camchain(const YamlReader& yaml, std::optional<double> t
         "degrees; add it to cam0 or give it (--tilt-deg)");
   }
   return cam;
+}
+
+/// The file's key behind each value `CameraModel::validate` names (its messages read
+/// "camera: fx must be ..."; those about the distortion's shape start "the").
+struct CameraKey {
+  std::string_view field, plain, kalibr;
+};
+constexpr CameraKey camera_keys[] = {
+    {"width", "width", "cam0.resolution"},   {"fx", "fx", "cam0.intrinsics"},
+    {"fy", "fy", "cam0.intrinsics"},         {"cx", "cx", "cam0.intrinsics"},
+    {"cy", "cy", "cam0.intrinsics"},         {"distortion", "dist", "cam0.distortion_coeffs"},
+    {"the", "dist", "cam0.distortion_coeffs"}, {"tilt_deg", "tilt_deg", "cam0.tilt_deg"},
+    {"R_cam_imu", "R_cam_imu", "cam0.T_cam_imu"},
+};
+
+/// A range error of the camera at the line and column of the key it names, when the file
+/// has that key; else for the file.
+[[noreturn]] void fail_at_named_key(const YamlReader& yaml, const std::string& message, bool kalibr) {
+  constexpr std::string_view prefix = "camera: ";
+  if (message.starts_with(prefix)) {
+    const std::string_view rest = std::string_view(message).substr(prefix.size());
+    const std::string_view field = rest.substr(0, rest.find(' '));
+    for (const CameraKey& k : camera_keys) {
+      const std::string key(kalibr ? k.kalibr : k.plain);
+      if (k.field == field && yaml.has(key)) yaml.fail_at(key, message);
+    }
+  }
+  yaml.fail(message);
 }
 
 }  // namespace
@@ -109,7 +147,7 @@ CameraModel read_camera_yaml(const std::filesystem::path& path, std::optional<do
   try {
     cam.validate();
   } catch (const ConfigError& e) {
-    yaml.fail(e.what());
+    fail_at_named_key(yaml, e.what(), yaml.has("cam0"));
   }
   return cam;
 }

@@ -230,6 +230,21 @@ struct YamlReader::State {
     return *n;
   }
 
+  /// What an unknown key may be a slip of: every key asked for, and every block at the
+  /// unknown key's depth that holds one ("slicerr" is nearest to the block "slicer", not to a
+  /// key of another block).
+  std::set<std::string, std::less<>> candidates(std::string_view unknown) const {
+    const auto depth = std::count(unknown.begin(), unknown.end(), '.');
+    std::set<std::string, std::less<>> out;
+    for (const std::string& key : asked) {
+      out.insert(key);
+      std::size_t dot = key.find('.');
+      for (long i = 0; i < depth && dot != std::string::npos; ++i) dot = key.find('.', dot + 1);
+      if (dot != std::string::npos) out.insert(key.substr(0, dot));
+    }
+    return out;
+  }
+
   void check_keys(const Node& map, const std::string& prefix) const {
     for (std::size_t i = 0; i < map.keys.size(); ++i) {
       const std::string key = prefix + map.keys[i];
@@ -246,7 +261,7 @@ struct YamlReader::State {
       // would cost a damaged file seconds.
       if (key.size() <= max_suggested_key) {
         std::size_t best = std::string::npos;
-        for (const std::string& known : asked) {
+        for (const std::string& known : candidates(key)) {
           // A key cut short or run on ("tilt" for "tilt_deg") is the likeliest slip.
           const bool extends = known.starts_with(key) || key.starts_with(known);
           const std::size_t length_gap =
@@ -408,6 +423,12 @@ void YamlReader::reject_unknown_keys() const {
 
 void YamlReader::fail(std::string_view key, const std::string& what) const {
   const std::string message = "key '" + std::string(key) + "' " + what;
+  const Node* n = state_->find(key);
+  if (n == nullptr) throw InputError(state_->name, message);
+  state_->fail_at(*n, message);
+}
+
+void YamlReader::fail_at(std::string_view key, const std::string& message) const {
   const Node* n = state_->find(key);
   if (n == nullptr) throw InputError(state_->name, message);
   state_->fail_at(*n, message);

@@ -91,6 +91,47 @@ TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
   }
 }
 
+TEST(CameraYaml, ARangeErrorNamesTheKeysLineAndColumn) {
+  test::TempDir dir;
+  const std::string text =
+      "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 1e300\nfy: 585\ncx: 318\ncy: 243\n"
+      "dist: [0, 0, 0, 0, 0]\ntilt_deg: 45\n";
+  try {
+    read_camera_yaml(dir.write("camera.yaml", text));
+    FAIL() << "accepted fx 1e300";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.position(), 4);
+    EXPECT_EQ(e.column(), 5);
+    EXPECT_EQ(e.message(), "camera: fx must be in (0, 1e5) pixels, got 1e+300");
+  }
+}
+
+TEST(CameraYaml, TheModelDecidesTheProjectionEvenWithZeroCoefficients) {
+  test::TempDir dir;
+  const std::string pinhole =
+      "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 300\nfy: 300\ncx: 320\ncy: 240\n"
+      "dist: [0, 0, 0, 0, 0]\ntilt_deg: 45\n";
+  const std::string fisheye =
+      "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 300\nfy: 300\ncx: 320\ncy: 240\n"
+      "distortion_model: equidistant\ndist: [0, 0, 0, 0]\ntilt_deg: 45\n";
+  const CameraModel p = read_camera_yaml(dir.write("pinhole.yaml", pinhole));
+  const CameraModel f = read_camera_yaml(dir.write("fisheye.yaml", fisheye));
+  // A pixel 0.5 focal lengths off the axis: the pinhole's ray has that slope, the equidistant
+  // one (r_d = theta) that angle.
+  const cv::Point2d pixel(320 + 150, 240);
+  EXPECT_NEAR(p.ray(pixel).x(), 0.5, 1e-12);
+  EXPECT_NEAR(f.ray(pixel).x(), std::tan(0.5), 1e-9);
+  EXPECT_NEAR(f.project(f.ray(pixel)).x, pixel.x, 1e-6);
+  EXPECT_TRUE(f.has_distortion());
+  EXPECT_FALSE(p.has_distortion());
+  // fx 20 puts the corner at sqrt(320^2 + 240^2) / 20 = 20 rad from the axis: no ray reaches it.
+  std::string wide = fisheye;
+  const std::string focal = "fx: 300\nfy: 300";
+  wide.replace(wide.find(focal), focal.size(), "fx: 20\nfy: 20");
+  const std::string message = test::error_of([&] { read_camera_yaml(dir.write("wide.yaml", wide)); });
+  EXPECT_NE(message.find("no ray reaches pixel"), std::string::npos) << message;
+}
+
 TEST(CameraYaml, GarbageAndMissingFilesAreInputErrors) {
   test::TempDir dir;
   EXPECT_THROW(read_camera_yaml(dir / "absent.yaml"), InputError);
@@ -153,6 +194,24 @@ TEST(CameraYaml, AKalibrCamchainReadsAsItsOpenCVFile) {
   std::string skew = camchain_of(tiny);
   skew.replace(skew.find("[0.0, 0.0, 0.0, 1.0]"), 20, "[0.0, 0.0, 0.5, 1.0]");
   EXPECT_THROW(read_camera_yaml(dir.write("skew.yaml", skew)), InputError);
+}
+
+TEST(CameraYaml, AKalibrFilesCoefficientsNeedTheirModel) {
+  test::TempDir dir;
+  const CameraModel tiny = read_camera_yaml(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "camera.yaml");
+  std::string without = camchain_of(tiny);
+  without.replace(without.find("  distortion_model: radtan\n"), 27, "");
+  without.replace(without.find("[0.0, 0.0, 0.0, 0.0]"), 20, "[-0.1, 0.01, 0.0, 0.0]");
+  EXPECT_NE(test::error_of([&] { read_camera_yaml(dir.write("a.yaml", without)); })
+                .find("missing key 'cam0.distortion_model'"),
+            std::string::npos);
+  std::string none = camchain_of(tiny);
+  none.replace(none.find("distortion_model: radtan"), 24, "distortion_model: none");
+  EXPECT_EQ(read_camera_yaml(dir.write("b.yaml", none)).distortion, tiny.distortion);  // zeros: nothing lost
+  none.replace(none.find("[0.0, 0.0, 0.0, 0.0]"), 20, "[-0.1, 0.01, 0.0, 0.0]");
+  EXPECT_NE(test::error_of([&] { read_camera_yaml(dir.write("c.yaml", none)); })
+                .find("key 'cam0.distortion_coeffs' must be zero with distortion_model 'none'"),
+            std::string::npos);
 }
 
 TEST(CameraYaml, TheEquidistantModelAndTheImuTimeShiftRoundTrip) {

@@ -53,8 +53,8 @@ TEST(YamlReader, ErrorsNameTheLineAndColumn) {
             "f.yaml:2:3: unknown key 'slicer." + std::string(193, 'w') + "...'");
   EXPECT_EQ(config_error("slicer:\n  " + std::string(57, 'w') + ": 5\n"),
             "f.yaml:2:3: unknown key 'slicer." + std::string(57, 'w') + "' (did you mean 'slicer.window_ms'?)");
-  // A range error found after reading names the file.
-  EXPECT_NE(config_error("slicer:\n  window_ms: -5\n").find("f.yaml: "), std::string::npos);
+  // A range error a stage finds after reading names the key it is about, at its value.
+  EXPECT_EQ(config_error("slicer:\n  window_ms: -5\n").rfind("f.yaml:2:14: key 'slicer.window_ms' must be", 0), 0u);
 }
 
 TEST(YamlReader, RefusesWhatOurFilesNeverNeed) {

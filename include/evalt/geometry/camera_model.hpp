@@ -36,10 +36,12 @@ struct CameraModel {
   /// t_imu = t_cam + shift); `read_flight` takes it off the IMU's timestamps.
   std::int64_t imu_time_shift_us = 0;
 
+  /// False only for a pinhole: the radial-tangential model with every coefficient zero. The
+  /// equidistant model is a fisheye projection even with zero coefficients.
   bool has_distortion() const noexcept;
 
   /// Normalised ray a (z = 1) of a distorted pixel. Undistorts iteratively (to 1e-10 in
-  /// normalised units); exact for zero distortion. Equidistant: rays within 90 degrees of the
+  /// normalised units); exact for a pinhole. Equidistant: rays within 90 degrees of the
   /// axis only. NaN where no ray reaches the pixel: past the fold of a strong barrel
   /// distortion, or beyond 90 degrees (`validate` refuses a camera with such a pixel).
   Eigen::Vector3d ray(cv::Point2d pixel) const;

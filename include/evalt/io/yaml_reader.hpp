@@ -68,6 +68,9 @@ public:
 
   /// Throws `InputError` at the value of `key` (its line and column): "key '<key>' <what>".
   [[noreturn]] void fail(std::string_view key, const std::string& what) const;
+  /// Throws `InputError` at the value of `key` (its line and column) with `message` as it is;
+  /// for the file when the key is absent.
+  [[noreturn]] void fail_at(std::string_view key, const std::string& message) const;
   /// Throws `InputError` for the file with `message` as it is.
   [[noreturn]] void fail(const std::string& message) const;
   const std::string& name() const noexcept;
