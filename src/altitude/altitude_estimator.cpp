@@ -41,8 +41,8 @@ std::string_view to_string(AltitudeAggregation a) noexcept { return enum_name(ag
 AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_cam_(R_body_cam(config.tilt_deg * deg)) {
   const auto range = [](double v, double lo, double hi, const char* what) {
     if (!(v >= lo && v <= hi)) {
-      throw ConfigError(std::string("AltitudeEstimator: ") + what + " must be " + std::to_string(lo) + ".." +
-                        std::to_string(hi) + ", got " + std::to_string(v));
+      throw ConfigError(std::string("AltitudeEstimator: ") + what + " must be " + number_text(lo) + ".." +
+                        number_text(hi) + ", got " + number_text(v));
     }
   };
   range(config_.tilt_deg, -90, 90, "tilt_deg");

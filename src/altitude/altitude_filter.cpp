@@ -24,7 +24,7 @@ std::string_view to_string(AltitudeFilterMode mode) noexcept { return enum_name(
 
 AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   const auto fail = [](const std::string& what, double v) {
-    throw ConfigError("AltitudeFilter: " + what + ", got " + std::to_string(v));
+    throw ConfigError("AltitudeFilter: " + what + ", got " + number_text(v));
   };
   if (!(config_.gain_per_s > 0 && config_.gain_per_s < 1e3))
     fail("gain_per_s must be in (0, 1000)", config_.gain_per_s);

@@ -17,7 +17,7 @@ FocusOfExpansion::FocusOfExpansion(Config config) : config_(config) {
   }
   if (!(config_.max_residual_deg > 0 && config_.max_residual_deg <= 90)) {
     throw ConfigError("FocusOfExpansion: max_residual_deg must be in (0, 90], got " +
-                      std::to_string(config_.max_residual_deg));
+                      number_text(config_.max_residual_deg));
   }
   if (config_.iterations < 1 || config_.iterations > 50) {
     throw ConfigError("FocusOfExpansion: iterations must be 1..50, got " + std::to_string(config_.iterations));

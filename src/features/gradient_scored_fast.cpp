@@ -42,7 +42,7 @@ GradientScoredFast::GradientScoredFast(Config config) : config_(config) {
   }
   if (!(config_.min_distance_px >= 0.0f) || config_.min_distance_px > 1000.0f) {
     throw ConfigError("GradientScoredFast: min_distance_px must be 0..1000, got " +
-                      std::to_string(config_.min_distance_px));
+                      number_text(config_.min_distance_px));
   }
   fast_ = cv::FastFeatureDetector::create(config_.threshold, config_.nonmax_suppression,
                                           cv::FastFeatureDetector::TYPE_9_16);

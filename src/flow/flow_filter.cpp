@@ -21,10 +21,10 @@ float quantile(const std::vector<float>& sorted, double q) noexcept {
 
 FlowFilter::FlowFilter(Config config) : config_(config) {
   if (!(config_.max_magnitude_px > 0)) {
-    throw ConfigError("FlowFilter: max_magnitude_px must be > 0, got " + std::to_string(config_.max_magnitude_px));
+    throw ConfigError("FlowFilter: max_magnitude_px must be > 0, got " + number_text(config_.max_magnitude_px));
   }
   if (!(config_.iqr_factor >= 0)) {
-    throw ConfigError("FlowFilter: iqr_factor must be >= 0, got " + std::to_string(config_.iqr_factor));
+    throw ConfigError("FlowFilter: iqr_factor must be >= 0, got " + number_text(config_.iqr_factor));
   }
   if (config_.min_vectors_for_iqr < 4) {
     throw ConfigError("FlowFilter: min_vectors_for_iqr must be >= 4, got " +

@@ -24,13 +24,13 @@ PyrLK::PyrLK(Config config) : config_(config) {
   if (config_.max_iterations < 1) {
     throw ConfigError("PyrLK: max_iterations must be >= 1, got " + std::to_string(config_.max_iterations));
   }
-  if (!(config_.epsilon > 0)) throw ConfigError("PyrLK: epsilon must be > 0, got " + std::to_string(config_.epsilon));
+  if (!(config_.epsilon > 0)) throw ConfigError("PyrLK: epsilon must be > 0, got " + number_text(config_.epsilon));
   if (config_.end_support_radius_px < -1 || config_.end_support_radius_px > 50) {
     throw ConfigError("PyrLK: end_support_radius_px must be -1..50, got " +
                       std::to_string(config_.end_support_radius_px));
   }
   if (!(config_.min_eigen_threshold >= 0)) {
-    throw ConfigError("PyrLK: min_eigen_threshold must be >= 0, got " + std::to_string(config_.min_eigen_threshold));
+    throw ConfigError("PyrLK: min_eigen_threshold must be >= 0, got " + number_text(config_.min_eigen_threshold));
   }
 }
 

@@ -44,6 +44,45 @@ void read_choice(const YamlReader& yaml, std::string_view key, Enum& value, Pars
   }
 }
 
+/// The file's block of each stage, by the name its errors start with ("PyrLK: levels must
+/// be 1..8" is `tracker.levels`); the focus of expansion's keys carry a prefix in `altitude`.
+constexpr std::pair<std::string_view, std::string_view> stage_blocks[] = {
+    {"Slicer", "slicer."},
+    {"PIAdaptiveSlicer", "adaptive_slicing."},
+    {"EdgeAccumulator", "accumulator."},
+    {"GradientScoredFast", "features."},
+    {"PyrLK", "tracker."},
+    {"FlowFilter", "flow_filter."},
+    {"AltitudeEstimator", "altitude."},
+    {"FocusOfExpansion", "altitude.direction_"},
+    {"AltitudeFilter", "altitude_filter."},
+    {"SensorSync", "sensors."},
+    {"altitude", "altitude."},
+};
+
+/// A stage's range error, at the line and column of the key it names when the file has that
+/// key (the stage speaks of microseconds where the file gives milliseconds); else for the file.
+[[noreturn]] void fail_at_named_key(const YamlReader& yaml, const std::string& message) {
+  const std::size_t colon = message.find(": ");
+  if (colon != std::string::npos) {
+    const std::string_view stage(message.data(), colon);
+    const std::string_view rest = std::string_view(message).substr(colon + 2);
+    const std::string field(rest.substr(0, rest.find(' ')));
+    for (const auto& [name, block] : stage_blocks) {
+      if (name != stage) continue;
+      std::string key = std::string(block) + field;
+      if (key.ends_with("_us")) key.replace(key.size() - 3, 3, "_ms");
+      for (const std::string& candidate : {key, key + "_ms"}) {
+        if (yaml.has(candidate)) yaml.fail(candidate, std::string(rest.substr(field.size() + 1)));
+      }
+    }
+  }
+  yaml.fail(message);
+}
+
+/// The largest gyro bias a config may give, rad/s per axis (57 deg/s).
+constexpr double max_gyro_bias_rad_s = 1.0;
+
 }  // namespace
 
 PipelineConfig prepared_for(PipelineConfig c, const CameraModel& camera) {
@@ -148,9 +187,18 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
 
   if (const auto bias = yaml.read_numbers("gyro_bias", 3, "rad/s")) {
     for (int i = 0; i < 3; ++i) c.gyro_bias[i] = (*bias)[static_cast<std::size_t>(i)];
+    // A bias is the gyro's error at rest: a MEMS gyro's is a few deg/s at most, and one of a
+    // whole radian per second would leave no rate to measure (degrees given as radians).
+    for (const double b : *bias) {
+      if (!(std::abs(b) <= max_gyro_bias_rad_s)) {
+        yaml.fail("gyro_bias", "must hold three rates of at most " + number_text(max_gyro_bias_rad_s) +
+                                   " rad/s each, got " + number_text(b));
+      }
+    }
   }
   yaml.reject_unknown_keys();
-  // Let every stage check its own ranges now, with the file's name on the message.
+  // Let every stage check its own ranges now, with the file's name on the message, and the
+  // line and column of the key the message names.
   try {
     const Slicer check_slicer(c.slicer);
     const PIAdaptiveSlicer check_adaptive(c.adaptive);
@@ -160,20 +208,20 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
     const AltitudeFilter check_filter(c.filter);
     const FocusOfExpansion check_direction(c.velocity.direction);
     if (!(c.velocity.ground_velocity_sigma_mps >= 0 && c.velocity.ground_velocity_sigma_mps <= 100)) {
-      throw ConfigError("altitude.ground_velocity_sigma_mps must be 0..100, got " +
-                        std::to_string(c.velocity.ground_velocity_sigma_mps));
+      throw ConfigError("altitude: ground_velocity_sigma_mps must be 0..100, got " +
+                        number_text(c.velocity.ground_velocity_sigma_mps));
     }
     if (!(c.velocity.direction_shared_sigma_deg >= 0 && c.velocity.direction_shared_sigma_deg <= 90)) {
-      throw ConfigError("altitude.direction_shared_sigma_deg must be 0..90, got " +
-                        std::to_string(c.velocity.direction_shared_sigma_deg));
+      throw ConfigError("altitude: direction_shared_sigma_deg must be 0..90, got " +
+                        number_text(c.velocity.direction_shared_sigma_deg));
     }
     if (!(c.velocity.max_direction_sigma_deg >= 0 && c.velocity.max_direction_sigma_deg <= 90)) {
-      throw ConfigError("altitude.max_direction_sigma_deg must be 0..90, got " +
-                        std::to_string(c.velocity.max_direction_sigma_deg));
+      throw ConfigError("altitude: max_direction_sigma_deg must be 0..90, got " +
+                        number_text(c.velocity.max_direction_sigma_deg));
     }
     const SensorSync check_sensors(c.sensors, {});
   } catch (const ConfigError& e) {
-    yaml.fail(e.what());
+    fail_at_named_key(yaml, e.what());
   }
   return c;
 }

@@ -10,12 +10,12 @@ namespace evalt {
 
 PIAdaptiveSlicer::PIAdaptiveSlicer(Config config) : config_(config), window_us_(config.initial_window_us) {
   const auto fail = [](const std::string& what) { throw ConfigError("PIAdaptiveSlicer: " + what); };
-  if (!(config_.setpoint_px > 0)) fail("setpoint_px must be > 0, got " + std::to_string(config_.setpoint_px));
+  if (!(config_.setpoint_px > 0)) fail("setpoint_px must be > 0, got " + number_text(config_.setpoint_px));
   if (!(config_.kp >= 0) || !(config_.ki >= 0)) fail("kp and ki must be >= 0");
-  if (!(config_.threshold >= 0)) fail("threshold must be >= 0, got " + std::to_string(config_.threshold));
+  if (!(config_.threshold >= 0)) fail("threshold must be >= 0, got " + number_text(config_.threshold));
   if (config_.step_us < 1) fail("step_us must be >= 1, got " + std::to_string(config_.step_us));
   if (config_.min_window_us < 1 || config_.max_window_us < config_.min_window_us) {
-    fail("need 1 <= min_window_us <= max_window_us, got " + std::to_string(config_.min_window_us) + ".." +
+    fail("min_window_us must be >= 1 and at most max_window_us, got " + std::to_string(config_.min_window_us) + ".." +
          std::to_string(config_.max_window_us));
   }
   if (config_.initial_window_us < config_.min_window_us || config_.initial_window_us > config_.max_window_us) {

@@ -85,14 +85,14 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"tracker:\n  window: big\n", "key 'tracker.window' must be an integer"},
       {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
-      {"adaptive_slicing:\n  min_window_ms: 30\n", "PIAdaptiveSlicer"},
-      {"tracker:\n  levels: 0\n", "levels must be 1..8"},
+      {"adaptive_slicing:\n  min_window_ms: 30\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
+      {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
       {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
       {"accumulator:\n  encoding: \"signed\"\n",
        "key 'accumulator.encoding' unknown edge encoding 'signed' (count, polarity)"},
-      {"sensors:\n  max_telemetry_gap_ms: 0\n", "max_telemetry_gap_us must be > 0"},
+      {"sensors:\n  max_telemetry_gap_ms: 0\n", "key 'sensors.max_telemetry_gap_ms' must be > 0"},
       {"sensors:\n  forget_above_samples: -1\n", "sensors.forget_above_samples"},
       {"slicer:\n  window_msx: 5\n", "unknown key 'slicer.window_msx' (did you mean 'slicer.window_ms'?)"},
       {"trackr:\n  window: 31\n", "unknown key 'trackr'"},
@@ -111,6 +111,42 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       EXPECT_NE(std::string(e.what()).find("config.yaml"), std::string::npos);
     }
   }
+}
+
+TEST(PipelineConfig, RangeErrorsNameTheKeysLineAndColumnAndAReadableNumber) {
+  test::TempDir dir;
+  const auto error = [&](const std::string& text) -> InputError {
+    try {
+      read_pipeline_config(dir.write("config.yaml", "%YAML:1.0\n" + text));
+    } catch (const InputError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "accepted: " << text;
+    return InputError("", "");
+  };
+  // A stage's range error, at the key it names (the stage's microseconds are the file's ms).
+  const InputError levels = error("tracker:\n  levels: 9\n");
+  EXPECT_EQ(levels.position(), 3);
+  EXPECT_EQ(levels.column(), 11);
+  EXPECT_EQ(levels.message(), "key 'tracker.levels' must be 1..8, got 9");
+  const InputError lag = error("sensors:\n  max_lag_ms: -5\n");
+  EXPECT_EQ(lag.position(), 3);
+  EXPECT_EQ(lag.message(), "key 'sensors.max_lag_ms' must be >= 0");
+  const InputError residual = error("altitude:\n  direction_max_residual_deg: 0\n");
+  EXPECT_EQ(residual.position(), 3) << residual.what();
+  // A huge value reads as one, not as 301 digits.
+  const InputError gain = error("altitude_filter:\n  gain_per_s: 1e300\n");
+  EXPECT_EQ(gain.position(), 3);
+  EXPECT_NE(gain.message().find("got 1e+300"), std::string::npos) << gain.what();
+  EXPECT_LT(gain.message().size(), 100u);
+  // A misspelt block is nearest to the block, not to some other key.
+  EXPECT_NE(std::string(error("slicerr:\n  window_ms: 20\n").what()).find("(did you mean 'slicer'?)"),
+            std::string::npos);
+  // A gyro bias is a few deg/s at most: 1e308 rad/s is a slip, not a calibration.
+  const InputError bias = error("gyro_bias: [1e308, 0, 0]\n");
+  EXPECT_EQ(bias.position(), 2);
+  EXPECT_NE(bias.message().find("at most 1 rad/s each, got 1e+308"), std::string::npos) << bias.what();
+  EXPECT_NO_THROW(read_pipeline_config(dir.write("config.yaml", "gyro_bias: [0.01, -0.02, 0.005]\n")));
 }
 
 TEST(PipelineConfig, ThePreviousSpellingOfDetectionBesideTrackingStillReads) {
