@@ -3,11 +3,14 @@
 #include <atomic>
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <system_error>
 #include <utility>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -52,9 +55,14 @@ extern "C" void on_interrupt(int signal) {
 }
 
 /// Where a link leads, following every hop; relative hops resolve against their link's folder.
-std::filesystem::path follow_links(std::filesystem::path p) {
+/// A loop (or a chain longer than the kernel follows) is an error naming `path`: replacing the
+/// link would destroy what the user set up, and writing through it is impossible.
+std::filesystem::path follow_links(const std::filesystem::path& path) {
+  constexpr int max_hops = 40;  // Linux's own limit (ELOOP)
+  std::filesystem::path p = path;
   std::error_code ec;
-  for (int hop = 0; hop < 40 && std::filesystem::is_symlink(p, ec); ++hop) {
+  for (int hop = 0; std::filesystem::is_symlink(p, ec); ++hop) {
+    if (hop == max_hops) throw InputError(path.string(), "cannot write: a loop of symbolic links");
     std::filesystem::path next = std::filesystem::read_symlink(p, ec);
     if (ec) break;
     p = next.is_absolute() ? next : p.parent_path() / next;
@@ -62,30 +70,96 @@ std::filesystem::path follow_links(std::filesystem::path p) {
   return p;
 }
 
-/// How an output path is written: whether it is an existing stream (device, FIFO, socket),
-/// written in place. A folder in the way is an error naming `path`.
-bool is_stream_output(const std::filesystem::path& path, const std::filesystem::path& target) {
+/// A temporary file beside `target` under a name no one can predict or plant beforehand:
+/// created exclusively and never through a link (O_EXCL, O_NOFOLLOW), with the permissions a
+/// file created in place would get. Returns the descriptor, or -1 with errno.
+int create_temporary(const std::filesystem::path& target, std::filesystem::path& temp) {
+  thread_local std::mt19937_64 random_names{std::random_device{}()};
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    char suffix[24];
+    std::snprintf(suffix, sizeof suffix, "%016llx", static_cast<unsigned long long>(random_names()));
+    temp = target;
+    temp += std::string(".partial-") + suffix;
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  return -1;
+}
+
+/// Opens a FIFO for writing once a reader has opened it, waiting at most `wait_ms`: a plain
+/// open would block without a word until one comes.
+int open_fifo_for_writing(const std::filesystem::path& path, const std::filesystem::path& fifo) {
+  constexpr int wait_ms = 10'000, poll_ms = 50;
+  for (int waited = 0;; waited += poll_ms) {
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // writes then wait for the reader
+      return fd;
+    }
+    if (errno != ENXIO) return -1;  // ENXIO: no reader yet
+    if (waited >= wait_ms) {
+      throw InputError(path.string(), "cannot write: no reader opened this FIFO within " +
+                                          std::to_string(wait_ms / 1000) + " s (start the reader first)");
+    }
+    ::usleep(poll_ms * 1000);
+  }
+}
+
+/// What an output path is: a new or regular file (replaced), an existing FIFO, or another
+/// stream (a device, a socket), both written in place. A folder in the way is an error naming
+/// `path`.
+enum class OutputKind { file, fifo, stream };
+OutputKind kind_of_output(const std::filesystem::path& path, const std::filesystem::path& target) {
   struct stat st {};
-  if (::stat(target.c_str(), &st) != 0) return false;  // a new file
+  if (::stat(target.c_str(), &st) != 0) return OutputKind::file;  // a new file
   if (S_ISDIR(st.st_mode)) throw InputError(path.string(), "cannot write: it is a folder");
-  return !S_ISREG(st.st_mode);
+  if (S_ISFIFO(st.st_mode)) return OutputKind::fifo;
+  return S_ISREG(st.st_mode) ? OutputKind::file : OutputKind::stream;
+}
+
+/// The same file, whatever the spelling and the links on the way: by device and inode when
+/// both exist, else by the lexically normal absolute paths their links lead to.
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(a, b, ec)) return true;
+  const auto normal = [](const std::filesystem::path& p) {
+    std::error_code ignored;
+    return std::filesystem::absolute(follow_links(p), ignored).lexically_normal();
+  };
+  return normal(a) == normal(b);
 }
 
 }  // namespace
 
 AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)) {
   target_ = follow_links(path_);
-  in_place_ = is_stream_output(path_, target_);  // a device, FIFO or socket is written, not replaced
-  if (in_place_) {
-    file_ = std::fopen(target_.c_str(), "wb");
+  const OutputKind kind = kind_of_output(path_, target_);
+  in_place_ = kind != OutputKind::file;  // a device, FIFO or socket is written, not replaced
+  int fd = -1;
+  if (kind == OutputKind::fifo) {
+    fd = open_fifo_for_writing(path_, target_);
+  } else if (in_place_) {
+    fd = ::open(target_.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
   } else {
-    temp_path_ = target_;
-    temp_path_ += ".partial-" + std::to_string(::getpid());
-    file_ = std::fopen(temp_path_.c_str(), "wb");
-    if (file_ != nullptr) cleanup_slot_ = register_partial(temp_path_);
+    // In the target's own folder, so that the rename stays on its file system.
+    std::filesystem::path temp;
+    fd = create_temporary(target_, temp);
+    if (fd >= 0) {
+      temp_path_ = std::move(temp);
+      cleanup_slot_ = register_partial(temp_path_);
+    }
   }
+  if (fd >= 0) file_ = ::fdopen(fd, "wb");
   if (file_ == nullptr) {
-    throw InputError(path_.string(), std::string("cannot create output file: ") + std::strerror(errno));
+    const int error = errno;
+    if (fd >= 0) ::close(fd);
+    if (!temp_path_.empty()) ::unlink(temp_path_.c_str());
+    unregister_partial(cleanup_slot_);
+    // The temporary file is what failed: say where, or a file that exists (in /proc, say)
+    // reads as "No such file or directory".
+    const std::string folder = target_.parent_path().empty() ? "." : target_.parent_path().string();
+    const std::string where = in_place_ ? "" : "a new file in " + folder + ": ";
+    throw InputError(path_.string(), "cannot create output file: " + where + std::strerror(error));
   }
 }
 
@@ -145,8 +219,25 @@ void AtomicOutputFile::commit() {
 void check_output_path(const std::filesystem::path& path) {
   // A device or FIFO is checked by opening it when the run writes it: opening a FIFO now would
   // block until a reader comes, and writing nothing to a device could already do something.
-  if (is_stream_output(path, follow_links(path))) return;
+  if (kind_of_output(path, follow_links(path)) != OutputKind::file) return;
   const AtomicOutputFile probe(path);  // created and, uncommitted, removed again
+}
+
+void check_outputs(std::span<const std::filesystem::path> outputs, std::span<const std::filesystem::path> inputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].empty()) continue;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!outputs[j].empty() && same_file(outputs[i], outputs[j])) {
+        throw InputError(outputs[i].string(), "given as two outputs: each output needs a path of its own");
+      }
+    }
+    for (const std::filesystem::path& input : inputs) {
+      if (!input.empty() && same_file(outputs[i], input)) {
+        throw InputError(outputs[i].string(), "is an input of this run: writing it would replace what is read");
+      }
+    }
+    check_output_path(outputs[i]);
+  }
 }
 
 void remove_partial_outputs_on_interrupt() {

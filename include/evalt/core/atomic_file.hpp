@@ -7,16 +7,20 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string_view>
 
 namespace evalt {
 
 /// Writes an output so that a reader of its path never sees it partial:
 /// - a new path or an existing regular file: to a temporary file beside it,
-///   `<path>.partial-<pid>`, renamed over the target on `commit()`;
-/// - a symbolic link: the same for the file the link points to (the link itself stays);
+///   `<path>.partial-<16 random hex digits>`, created exclusively (a file or link planted at
+///   the name beforehand is never opened), renamed over the target on `commit()`;
+/// - a symbolic link: the same for the file the link points to (the link itself stays); a
+///   loop of links is an error;
 /// - an existing device, FIFO or socket (`/dev/stdout`, a pipe a reader waits on): in place,
-///   streaming, never renamed over, never removed.
+///   streaming, never renamed over, never removed. A FIFO is opened once a reader has opened
+///   it, and is an error after 10 s without one.
 /// Destroyed without `commit()` (an exception, a bad input found half-way), it removes the
 /// temporary file.
 class AtomicOutputFile {
@@ -54,6 +58,11 @@ private:
 /// exists and takes a new file; the path is not a folder), so that a long run fails before its
 /// work rather than after it. Throws `InputError` naming the path; leaves nothing behind.
 void check_output_path(const std::filesystem::path& path);
+
+/// `check_output_path` for each of `outputs` (empty paths are skipped), after checking that no
+/// two of them are one file and that none is one of `inputs` (whatever the spelling or the
+/// links on the way): throws `InputError` naming the output.
+void check_outputs(std::span<const std::filesystem::path> outputs, std::span<const std::filesystem::path> inputs = {});
 
 /// For a program (not a library: flight code has its own handlers): on SIGINT or SIGTERM,
 /// removes the temporary files of every `AtomicOutputFile` still open, then exits with 128 +
