@@ -112,6 +112,10 @@ for i, name in enumerate(("imu.csv", "telemetry.csv", "rtk.csv")):
 r = folder("regressions", "sensor_csv")
 write(r, "telemetry_time_at_int64_max.csv", b"\x01t,airspeed,roll,pitch\n9223372036854775807,1,0,0\n1,1,0,0\n")
 write(r, "imu_nan.csv", b"\x00t,gx,gy,gz,ax,ay,az\n1,nan,0,0,0,0,0\n")
+# Values no sensor reports, and a clock jump of years: bad input, never a flight.
+write(d, "telemetry_absurd_roll.csv", b"\x01t,airspeed,roll,pitch,yaw,groundspeed\n0,20,0,0,0,20\n10,20,1e30,0,0,20\n")
+write(d, "imu_years_apart.csv", b"\x00t,gx,gy,gz,ax,ay,az\n1000,0,0,0,0,0,9.8\n94608000001000,0,0,0,0,0,9.8\n")
+write(d, "rtk_beyond_the_atmosphere.csv", b"\x02t,altitude\n0,20\n10,2e5\n")
 
 # --- camera and config YAML
 d = folder("corpus", "camera_yaml")
@@ -136,6 +140,10 @@ write(d, "kalibr_camchain.yaml", """cam0:
 r = folder("regressions", "camera_yaml")
 write(r, "unclosed_list.yaml", "%YAML:1.0\nwidth: 160\nfx: [\n")
 write(r, "fractional_width.yaml", read("flight-tiny", "camera.yaml").replace(b"width: 160", b"width: 15.5"))
+# The model decides the projection: a fisheye with zero coefficients whose corners lie beyond 90 degrees.
+write(d, "equidistant_zero_wide.yaml", "%YAML:1.0\nwidth: 640\nheight: 480\nfx: 20\nfy: 20\ncx: 320\ncy: 240\n"
+      "distortion_model: equidistant\ndist: [0, 0, 0, 0]\ntilt_deg: 45\n")
+write(d, "huge_focal_length.yaml", read("flight-tiny", "camera.yaml").replace(b"fx: ", b"fx: 1e300 #", 1))
 
 d = folder("corpus", "config_yaml")
 write(d, "config.yaml", read("config.yaml"))
@@ -144,6 +152,7 @@ r = folder("regressions", "config_yaml")
 write(r, "misspelt_key.yaml", "%YAML:1.0\nslicer:\n  window_msx: 5\n")
 write(r, "fractional_count.yaml", "%YAML:1.0\nfeatures:\n  max_corners: 15.5\n")
 write(r, "tab_indent.yaml", "%YAML:1.0\nslicer:\n\twindow_ms: 5\n")
+write(d, "absurd_values.yaml", "%YAML:1.0\ngyro_bias: [1e308, 0, 0]\naltitude_filter:\n  gain_per_s: 1e300\nslicerr:\n  window_ms: 20\n")
 
 d = folder("corpus", "study_spec")
 for name in ("smoke.yaml", "efps.yaml", "sensitivity.yaml", "ablation.yaml"):
