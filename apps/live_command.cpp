@@ -1,24 +1,17 @@
 // `evalt live`: the pipeline against an autopilot over MAVLink, the events from a camera's
 // network stream or replayed from a file at their pace.
-#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 
-#include <opencv2/core/utility.hpp>
 #include <signal.h>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
-#include "evalt/core/error.hpp"
 #include "evalt/evaluation/live_run.hpp"
-#include "evalt/io/aedat4_stream.hpp"
-#include "evalt/io/camera_yaml.hpp"
-#include "evalt/io/event_file.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "mavlink_options.hpp"
 
@@ -50,7 +43,8 @@ void stop_on_signal(int signal, struct sigaction& previous) {
 
 Command add_live_command(CLI::App& app) {
   struct Options {
-    std::filesystem::path flight, events, camera, config, out, tlog;
+    std::filesystem::path flight, out, tlog;
+    FlightFiles files;  // their events, camera and config win over the folder's
     std::string mavlink;
     bool announce_replay_clock = false;
     double speed = 1, sync_timeout_s = 10;
@@ -63,10 +57,10 @@ Command add_live_command(CLI::App& app) {
       "Run live against an autopilot over MAVLink: events from a camera's DV network stream or replayed at "
       "their pace, telemetry and IMU in, the altitude out");
   cli->add_option("--flight", o->flight, "flight folder: its events, camera and config (its CSVs are not used)");
-  cli->add_option("--events", o->events,
+  cli->add_option("--events", o->files.events,
                   "event file (AEDAT4, CSV or TXT), or a camera's DV network stream: tcp:HOST:PORT or unix:PATH");
-  cli->add_option("--camera", o->camera, "camera YAML or Kalibr camchain YAML");
-  cli->add_option("--config", o->config, "pipeline config YAML");
+  cli->add_option("--camera", o->files.camera, "camera YAML or Kalibr camchain YAML");
+  cli->add_option("--config", o->files.config, "pipeline config YAML");
   cli->add_option("--mavlink", o->mavlink, "the autopilot: udp:HOST:PORT (send there) or udpin:PORT (listen)")
       ->required();
   cli->add_option("--speed", o->speed, "replay at this many times the events' pace")->capture_default_str();
@@ -84,69 +78,25 @@ Command add_live_command(CLI::App& app) {
             check_range("--sync-timeout-s", o->sync_timeout_s, 0.1, 3600);
             check_range("--threads", o->threads, 0, 64);
             const mavlink::AltitudeOutputConfig output = mavlink_output_config(o->output);
-            FlightFiles files;
-            if (!o->flight.empty()) files = find_flight_files(o->flight);
-            if (!o->events.empty()) files.events = o->events;
-            if (!o->camera.empty()) files.camera = o->camera;
-            if (!o->config.empty()) files.config = o->config;
-            if (files.events.empty() || files.camera.empty())
-              throw ConfigError("live needs the events and the camera: --flight DIR, or --events and --camera");
+            const FlightFiles files = live_flight_files(o->flight, o->files);
             for (const auto* out : {&o->out, &o->tlog}) {
               if (!out->empty()) check_output_path(*out);
             }
-            const CameraModel camera = read_camera_yaml(files.camera);
-            PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
-            if (o->threads >= 1) {
-              set_threads(config, o->threads);
-              cv::setNumThreads(opencv_threads_for(o->threads));
-            }
-            const bool from_network = Aedat4NetworkSource::is_address(files.events.string());
-            if (from_network && o->speed != 1)
-              throw ConfigError("--speed is for a replayed file: a network stream plays at its own pace");
-            std::optional<Aedat4NetworkSource> stream;
-            std::optional<EventFileReader> file;
-            if (from_network) {
-              // Connects once the autopilot answers; the stream must be the camera file's sensor.
-              stream.emplace(files.events.string(), Aedat4NetworkSourceConfig{.resolution = camera.resolution});
-            } else {
-              file.emplace(files.events);
-            }
+            LiveInputs inputs = open_live_inputs(files, o->threads, o->speed);
             mavlink::UdpLink link(o->mavlink);
             // Stopping is how a live run ends: finish, write the outputs, print the summary.
             stop_on_signal(SIGINT, previous_int);
             stop_on_signal(SIGTERM, previous_term);
-            LiveRunOptions options{.speed = o->speed,
-                                   .output = output,
-                                   .trace_csv = o->out,
-                                   .tlog = o->tlog,
-                                   .announce_replay_clock = o->announce_replay_clock,
-                                   .sync_timeout_s = o->sync_timeout_s,
-                                   .stop = &stop_requested};
-            const LiveRunSummary s = stream ? run_live(camera, *stream, link, config, options)
-                                            : run_live(camera, *file, link, config, options);
-            std::printf("live       %lld events, %lld slices, %lld estimates sent to %s (%.1f per s) over %.2f s%s\n",
-                        static_cast<long long>(s.events), static_cast<long long>(s.slices),
-                        static_cast<long long>(s.estimates), link.address().c_str(), s.estimates_per_s, s.wall_s,
-                        s.stopped ? ", stopped by a signal" : "");
-            std::printf(
-                "latency    p50 %.2f ms, p99 %.2f ms, max %.2f ms from a slice's end to its estimate on the "
-                "wire; less the slice's processing p50 %.2f ms, p99 %.2f ms\n",
-                s.latency_p50_ms, s.latency_p99_ms, s.latency_max_ms, s.beyond_processing_p50_ms,
-                s.beyond_processing_p99_ms);
-            std::printf(
-                "autopilot  %lld frames in (%lld bad checksums), %lld IMU and %lld telemetry samples (%lld "
-                "dropped), clock offset %.3f ms (round trip %.0f us); %lld frames out (%lld failed)\n",
-                static_cast<long long>(s.frames_received), static_cast<long long>(s.bad_checksums),
-                static_cast<long long>(s.imu_samples), static_cast<long long>(s.telemetry_samples),
-                static_cast<long long>(s.samples_dropped), static_cast<double>(s.clock_offset_ns) * 1e-6,
-                static_cast<double>(s.clock_round_trip_ns) * 1e-3, static_cast<long long>(s.frames_sent),
-                static_cast<long long>(s.send_failures));
-            // One or two at the ends of a flight are normal (the logs end with the events).
-            if (s.slices_without_sensors > std::max<std::int64_t>(2, s.slices / 50)) {
-              warn(link.address(), std::to_string(s.slices_without_sensors) + " of " + std::to_string(s.slices) +
-                                       " slices had no IMU or telemetry from the autopilot (does it stream "
-                                       "HIGHRES_IMU, ATTITUDE and VFR_HUD?)");
-            }
+            const LiveRunSummary s = run_live(inputs, link,
+                                              {.speed = o->speed,
+                                               .output = output,
+                                               .trace_csv = o->out,
+                                               .tlog = o->tlog,
+                                               .announce_replay_clock = o->announce_replay_clock,
+                                               .sync_timeout_s = o->sync_timeout_s,
+                                               .stop = &stop_requested});
+            std::fputs(live_summary_text(s, link.address()).c_str(), stdout);
+            if (const std::string w = live_sensor_warning(s); !w.empty()) warn(link.address(), w);
           }};
 }
 

@@ -1,5 +1,7 @@
 #include "mavlink_options.hpp"
 
+#include <string>
+
 #include "commands.hpp"
 #include "evalt/core/error.hpp"
 
@@ -21,6 +23,16 @@ mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& 
           .odometry = m != "distance-sensor",
           .system_id = static_cast<std::uint8_t>(o.system_id),
           .component_id = static_cast<std::uint8_t>(o.component_id)};
+}
+
+mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& o, const CLI::App& cli,
+                                                    bool have_tlog) {
+  if (!have_tlog) {
+    for (const char* flag : {"--mavlink-messages", "--mavlink-sysid", "--mavlink-compid"}) {
+      if (cli.count(flag) > 0) throw ConfigError(std::string(flag) + " needs --tlog");
+    }
+  }
+  return mavlink_output_config(o);
 }
 
 std::string mavlink_messages_sent(const mavlink::AltitudeOutputConfig& c) {

@@ -21,6 +21,12 @@ void add_mavlink_output_options(CLI::App& cli, MavlinkOutputOptions& options);
 /// The output's config, checked; throws `ConfigError`.
 mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& options);
 
+/// The same for `run`, which sends only into a `.tlog`: also throws `ConfigError` "<option>
+/// needs --tlog" when an output option was given on `cli` but `have_tlog` is false (it would
+/// be ignored).
+mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& options, const CLI::App& cli,
+                                                    bool have_tlog);
+
 /// "DISTANCE_SENSOR", "ODOMETRY" or "DISTANCE_SENSOR and ODOMETRY".
 std::string mavlink_messages_sent(const mavlink::AltitudeOutputConfig& config);
 

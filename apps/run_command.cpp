@@ -1,12 +1,9 @@
 // `evalt run`: the pipeline over a recorded flight, its error against ground truth.
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
-
-#include <opencv2/core/utility.hpp>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -21,17 +18,14 @@ namespace evalt::app {
 
 Command add_run_command(CLI::App& app) {
   struct Options {
-    std::string flight;
+    std::string flight, time_offset;
     FlightFiles files;  // given one by one: these win over the folder's
-    std::filesystem::path out, report, plot, video;
+    std::filesystem::path out, report, plot, video, tlog;
     int threads = 0;  // 0: as the config says
     std::int64_t time_offset_us = 0;
-    double min_gt_m = 1.0;
+    double min_gt_m = 1.0, tilt_deg = 0;
     bool salvage = false;
-    double tilt_deg = 0;
-    std::string time_offset;
     UlogOptions ulog;
-    std::filesystem::path tlog;
     MavlinkOutputOptions mavlink;
   };
   auto o = std::make_shared<Options>();
@@ -72,90 +66,42 @@ Command add_run_command(CLI::App& app) {
   return {
       cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);
-        std::optional<double> tilt;
-        if (cli->count("--tilt-deg") > 0) {
-          check_range("--tilt-deg", o->tilt_deg, -90, 90);
-          tilt = o->tilt_deg;
-        }
-        if (!o->time_offset.empty() && o->time_offset != "auto") {
+        const bool tilted = cli->count("--tilt-deg") > 0;
+        if (tilted) check_range("--tilt-deg", o->tilt_deg, -90, 90);
+        if (!o->time_offset.empty() && o->time_offset != "auto")
           throw ConfigError("--time-offset takes 'auto' (give a number with --time-offset-us)");
-        }
-        if (!o->time_offset.empty() && cli->count("--time-offset-us") > 0) {
+        if (!o->time_offset.empty() && cli->count("--time-offset-us") > 0)
           throw ConfigError("give --time-offset auto or --time-offset-us, not both");
-        }
         check_range("--min-gt", o->min_gt_m, 0, 1e5);
-        if (o->tlog.empty()) {
-          for (const char* flag : {"--mavlink-messages", "--mavlink-sysid", "--mavlink-compid"}) {
-            if (cli->count(flag) > 0) throw ConfigError(std::string(flag) + " needs --tlog");
-          }
-        }
-        const mavlink::AltitudeOutputConfig mavlink_output = mavlink_output_config(o->mavlink);
+        const mavlink::AltitudeOutputConfig mavlink_output = mavlink_output_config(o->mavlink, *cli, !o->tlog.empty());
         for (const auto* out : {&o->out, &o->report, &o->plot, &o->tlog}) {
           if (!out->empty()) check_output_path(*out);  // before the run, not after it
         }
         const FlightFiles files = resolve_flight_files(o->flight, o->files);
         const bool tty = stderr_is_terminal();
-        // Told once the run has succeeded: an error after it must stay the only line.
-        std::string salvaged;
-        EventFileOptions events{.salvage = o->salvage,
-                                .on_salvaged = [&](const std::string& summary) { salvaged = summary; }};
-        FlightReadOptions read;
-        read.time_offset_us = o->time_offset_us;
-        read.auto_time_offset = o->time_offset == "auto";
-        read.events = std::move(events);
-        read.tilt_deg = tilt;
-        read.ulog = ulog_mapping(o->ulog, *cli, !files.ulog.empty());
-        RecordedFlight flight = read_flight(files, std::move(read));
-        std::string clock;
-        if (flight.clock) {
-          const ClockAlignment& a = *flight.clock;
-          char buf[320];
-          std::snprintf(buf, sizeof buf,
-                        "clock      offset %lld us (GPS time, then the gyros: correlation %.3f, %.2fx the next peak)\n",
-                        static_cast<long long>(a.offset_us), a.peak, a.quality);
-          clock = buf;
-          if (a.drift_windows > 0) {
-            std::snprintf(buf, sizeof buf,
-                          "clock      drift %+.2f ppm (the %s clock runs faster) from %d windows of the gyros (within "
-                          "%.0f us of the line), the offset at log time %lld us\n",
-                          a.drift_ppm, a.drift_ppm > 0 ? "camera's" : "autopilot's", a.drift_windows, a.residual_us,
-                          static_cast<long long>(a.anchor_us));
-          } else {
-            std::snprintf(buf, sizeof buf, "clock      drift not estimated: %s\n", a.drift_note.c_str());
-          }
-          clock += buf;
-        }
-        PipelineConfig config = files.config.empty() ? PipelineConfig{} : read_pipeline_config(files.config);
-        if (o->threads >= 1) {
-          set_threads(config, o->threads);
-          cv::setNumThreads(opencv_threads_for(o->threads));
-        }
-        const SampleSpan& telemetry = flight.telemetry_span;
-        const double span = static_cast<double>(telemetry.last_t - telemetry.first_t);
-        FlightRunOptions options{.video_dir = o->video,
-                                 .progress = {},
-                                 .trace_csv = o->out,
-                                 .keep_trace = false,
-                                 .min_gt_m = o->min_gt_m,
-                                 .tlog = o->tlog,
-                                 .mavlink_output = mavlink_output};
-        if (tty && span > 0) {
-          options.progress = [&](std::int64_t events, std::int64_t last_t) {
-            const double done = std::clamp(static_cast<double>(last_t - telemetry.first_t) / span, 0.0, 1.0);
-            std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
-                         static_cast<long long>(events));
-          };
-        }
-        const FlightRun run = run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
+        std::string salvaged;  // told once the run has succeeded: an error after it must stay the only line
+        RecordedFlight flight = read_flight(
+            files, {.time_offset_us = o->time_offset_us,
+                    .auto_time_offset = o->time_offset == "auto",
+                    .events = {.salvage = o->salvage, .on_salvaged = [&](const std::string& s) { salvaged = s; }},
+                    .tilt_deg = tilted ? std::optional(o->tilt_deg) : std::nullopt,
+                    .ulog = ulog_mapping(o->ulog, *cli, !files.ulog.empty())});
+        const PipelineConfig config = read_run_config(files.config, o->threads);
+        const auto progress = [](double done, std::int64_t events) {
+          std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
+                       static_cast<long long>(events));
+        };
+        const FlightRunOptions options{.video_dir = o->video,
+                                       .trace_csv = o->out,
+                                       .keep_trace = false,
+                                       .min_gt_m = o->min_gt_m,
+                                       .tlog = o->tlog,
+                                       .mavlink_output = mavlink_output};
+        const FlightRun run =
+            run_recorded_flight(flight, config, options, tty ? FlightProgress(progress) : FlightProgress{});
         if (tty) std::fprintf(stderr, "\n");
-        RunOutputs outputs{o->report, o->plot, "evalt run: " + files.events.string(), {}};
-        if (flight.clock) {
-          const ClockAlignment& a = *flight.clock;
-          outputs.clock =
-              ReportClock{a.offset_us, a.peak, a.quality, a.anchor_us, a.drift_ppm, a.drift_windows, a.drift_note};
-        }
-        write_run_outputs(run, outputs);
-        std::fputs(clock.c_str(), stdout);
+        write_run_outputs(run, {o->report, o->plot, "evalt run: " + files.events.string(), report_clock(flight.clock)});
+        if (flight.clock) std::fputs(clock_alignment_text(*flight.clock).c_str(), stdout);
         std::fputs(summary_text(run.metrics).c_str(), stdout);
         if (!o->tlog.empty()) {
           std::printf("mavlink    %lld frames to %s: %lld estimates as %s, heartbeats at 1 Hz\n",

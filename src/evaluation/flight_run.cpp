@@ -1,11 +1,13 @@
 #include "evalt/evaluation/flight_run.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <system_error>
 #include <utility>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
@@ -191,6 +193,36 @@ void write_run_outputs(const FlightRun& run, const RunOutputs& outputs) {
     f.commit();
   }
   if (!outputs.plot.empty()) write_altitude_plot(outputs.plot, run.plot_rows, {}, outputs.plot_title);
+}
+
+std::optional<ReportClock> report_clock(const std::optional<ClockAlignment>& alignment) {
+  if (!alignment) return std::nullopt;
+  const ClockAlignment& a = *alignment;
+  return ReportClock{a.offset_us, a.peak, a.quality, a.anchor_us, a.drift_ppm, a.drift_windows, a.drift_note};
+}
+
+PipelineConfig read_run_config(const std::filesystem::path& file, int threads) {
+  PipelineConfig config = file.empty() ? PipelineConfig{} : read_pipeline_config(file);
+  if (threads >= 1) {
+    set_threads(config, threads);
+    cv::setNumThreads(opencv_threads_for(threads));
+  }
+  return config;
+}
+
+FlightRun run_recorded_flight(RecordedFlight& flight, const PipelineConfig& config, FlightRunOptions options,
+                              const FlightProgress& progress) {
+  const SampleSpan& telemetry = flight.telemetry_span;
+  const double span = static_cast<double>(telemetry.last_t - telemetry.first_t);
+  if (progress) {
+    options.progress = {};
+    if (span > 0) {
+      options.progress = [&](std::int64_t events, std::int64_t last_t) {
+        progress(std::clamp(static_cast<double>(last_t - telemetry.first_t) / span, 0.0, 1.0), events);
+      };
+    }
+  }
+  return run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
 }
 
 }  // namespace evalt

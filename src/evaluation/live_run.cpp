@@ -13,6 +13,9 @@
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/trace.hpp"
+#include "evalt/io/aedat4_stream.hpp"
+#include "evalt/io/camera_yaml.hpp"
+#include "evalt/io/event_file.hpp"
 #include "evalt/mavlink/autopilot_link.hpp"
 #include "evalt/mavlink/tlog.hpp"
 #include "evalt/pipeline/pipeline.hpp"
@@ -302,6 +305,68 @@ LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mv::UdpL
 LiveRunSummary run_live(const CameraModel& camera, RealTimeEventSource& events, mv::UdpLink& link,
                         const PipelineConfig& config, const LiveRunOptions& options) {
   return run(camera, events, &events, link, config, options);
+}
+
+FlightFiles live_flight_files(const std::filesystem::path& folder, const FlightFiles& given) {
+  FlightFiles files;
+  if (!folder.empty()) files = find_flight_files(folder);
+  if (!given.events.empty()) files.events = given.events;
+  if (!given.camera.empty()) files.camera = given.camera;
+  if (!given.config.empty()) files.config = given.config;
+  if (files.events.empty() || files.camera.empty())
+    throw ConfigError("live needs the events and the camera: --flight DIR, or --events and --camera");
+  return files;
+}
+
+LiveInputs open_live_inputs(const FlightFiles& files, int threads, double speed) {
+  LiveInputs in{.camera = read_camera_yaml(files.camera), .config = read_run_config(files.config, threads)};
+  const bool from_network = Aedat4NetworkSource::is_address(files.events.string());
+  if (from_network && speed != 1)
+    throw ConfigError("--speed is for a replayed file: a network stream plays at its own pace");
+  if (from_network) {
+    in.stream = std::make_unique<Aedat4NetworkSource>(files.events.string(),
+                                                      Aedat4NetworkSourceConfig{.resolution = in.camera.resolution});
+  } else {
+    in.file = std::make_unique<EventFileReader>(files.events);
+  }
+  return in;
+}
+
+LiveRunSummary run_live(LiveInputs& in, mv::UdpLink& link, const LiveRunOptions& options) {
+  return in.stream ? run_live(in.camera, *in.stream, link, in.config, options)
+                   : run_live(in.camera, *in.file, link, in.config, options);
+}
+
+std::string live_summary_text(const LiveRunSummary& s, const std::string& autopilot) {
+  char buf[512];  // numbers only: the address, of any length, is appended
+  std::snprintf(buf, sizeof buf, "live       %lld events, %lld slices, %lld estimates sent to ",
+                static_cast<long long>(s.events), static_cast<long long>(s.slices),
+                static_cast<long long>(s.estimates));
+  std::string text = buf + autopilot;
+  std::snprintf(buf, sizeof buf, " (%.1f per s) over %.2f s%s\n", s.estimates_per_s, s.wall_s,
+                s.stopped ? ", stopped by a signal" : "");
+  text += buf;
+  std::snprintf(buf, sizeof buf,
+                "latency    p50 %.2f ms, p99 %.2f ms, max %.2f ms from a slice's end to its estimate on the "
+                "wire; less the slice's processing p50 %.2f ms, p99 %.2f ms\n",
+                s.latency_p50_ms, s.latency_p99_ms, s.latency_max_ms, s.beyond_processing_p50_ms,
+                s.beyond_processing_p99_ms);
+  text += buf;
+  std::snprintf(buf, sizeof buf,
+                "autopilot  %lld frames in (%lld bad checksums), %lld IMU and %lld telemetry samples (%lld "
+                "dropped), clock offset %.3f ms (round trip %.0f us); %lld frames out (%lld failed)\n",
+                static_cast<long long>(s.frames_received), static_cast<long long>(s.bad_checksums),
+                static_cast<long long>(s.imu_samples), static_cast<long long>(s.telemetry_samples),
+                static_cast<long long>(s.samples_dropped), static_cast<double>(s.clock_offset_ns) * 1e-6,
+                static_cast<double>(s.clock_round_trip_ns) * 1e-3, static_cast<long long>(s.frames_sent),
+                static_cast<long long>(s.send_failures));
+  return text + buf;
+}
+
+std::string live_sensor_warning(const LiveRunSummary& s) {
+  if (s.slices_without_sensors <= std::max<std::int64_t>(2, s.slices / 50)) return {};
+  return std::to_string(s.slices_without_sensors) + " of " + std::to_string(s.slices) +
+         " slices had no IMU or telemetry from the autopilot (does it stream HIGHRES_IMU, ATTITUDE and VFR_HUD?)";
 }
 
 }  // namespace evalt

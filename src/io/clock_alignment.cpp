@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -250,6 +251,24 @@ ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span
   }
   fit_drift(std::move(windows), config, out);
   return out;
+}
+
+std::string clock_alignment_text(const ClockAlignment& a) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "clock      offset %lld us (GPS time, then the gyros: correlation %.3f, %.2fx the next peak)\n",
+                static_cast<long long>(a.offset_us), a.peak, a.quality);
+  std::string text = buf;
+  if (a.drift_windows > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "clock      drift %+.2f ppm (the %s clock runs faster) from %d windows of the gyros (within "
+                  "%.0f us of the line), the offset at log time %lld us\n",
+                  a.drift_ppm, a.drift_ppm > 0 ? "camera's" : "autopilot's", a.drift_windows, a.residual_us,
+                  static_cast<long long>(a.anchor_us));
+  } else {
+    std::snprintf(buf, sizeof buf, "clock      drift not estimated: %s\n", a.drift_note.c_str());
+  }
+  return text + buf;
 }
 
 }  // namespace evalt

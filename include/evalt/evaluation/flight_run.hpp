@@ -19,6 +19,8 @@
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/trace.hpp"
 #include "evalt/geometry/camera_model.hpp"
+#include "evalt/io/clock_alignment.hpp"
+#include "evalt/io/flight_folder.hpp"
 #include "evalt/mavlink/altitude_output.hpp"
 #include "evalt/pipeline/pipeline_config.hpp"
 #include "evalt/pipeline/slice_result.hpp"
@@ -30,7 +32,7 @@ struct FlightRunOptions {
   /// A folder for one PNG per slice (`write_flow_frame`), created when missing; empty: none.
   std::filesystem::path video_dir;
   /// Called after each batch with the events pushed so far and the newest event's time.
-  std::function<void(std::int64_t events, std::int64_t last_t_us)> progress;
+  std::function<void(std::int64_t events, std::int64_t last_t_us)> progress = {};
   /// The trace CSV, written row by row as the run goes (with `gt_m` when there is truth); it
   /// appears under this name only when the run completes. Empty: none.
   std::filesystem::path trace_csv;
@@ -91,5 +93,25 @@ struct RunOutputs {
 /// Writes the report and the plot. Each file appears complete or not at all; throws
 /// `InputError` when one cannot be written.
 void write_run_outputs(const FlightRun& run, const RunOutputs& outputs);
+
+/// The report's `clock` of the alignment a run's logs were put on the events' clock by; none
+/// when there is none (the offset was given, not found).
+std::optional<ReportClock> report_clock(const std::optional<ClockAlignment>& alignment);
+
+/// A run's pipeline config: `file`'s (empty: the thesis' defaults), with the schedule for
+/// `threads` cores when that is at least 1 (`set_threads`), and then OpenCV's threads set to
+/// their share of them (`opencv_threads_for`; for the whole process, as OpenCV's own count is).
+/// 0 keeps the file's schedule and OpenCV's count. Throws what `read_pipeline_config` throws.
+PipelineConfig read_run_config(const std::filesystem::path& file, int threads);
+
+/// The share of a flight a run has done, 0..1, and the events pushed so far.
+using FlightProgress = std::function<void(double done, std::int64_t events)>;
+
+/// `run_flight` over a flight opened with `read_flight` (its streams are read once).
+/// `progress`, when set, replaces `options.progress`: after each batch it gets the newest
+/// event's time as a share of the telemetry's span (the flight is where the telemetry is); it
+/// is not called when the telemetry spans no time.
+FlightRun run_recorded_flight(RecordedFlight& flight, const PipelineConfig& config, FlightRunOptions options,
+                              const FlightProgress& progress = {});
 
 }  // namespace evalt

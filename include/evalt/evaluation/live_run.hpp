@@ -8,11 +8,13 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "evalt/core/event_source.hpp"
 #include "evalt/geometry/camera_model.hpp"
+#include "evalt/io/flight_folder.hpp"
 #include "evalt/mavlink/altitude_output.hpp"
 #include "evalt/mavlink/udp_link.hpp"
 #include "evalt/pipeline/pipeline_config.hpp"
@@ -72,5 +74,42 @@ LiveRunSummary run_live(const CameraModel& camera, EventSource& events, mavlink:
 /// have happened when it arrived: the latencies leave its delay out). `options.speed` must be 1.
 LiveRunSummary run_live(const CameraModel& camera, RealTimeEventSource& events, mavlink::UdpLink& link,
                         const PipelineConfig& config, const LiveRunOptions& options);
+
+/// `evalt live`'s files: the flight folder's (empty: none), each of `given`'s events, camera
+/// and config in place of the folder's. Only those three are used live: the autopilot sends
+/// the sensors. Throws `InputError` for a bad folder and `ConfigError` when the events or the
+/// camera is missing from both.
+FlightFiles live_flight_files(const std::filesystem::path& folder, const FlightFiles& given);
+
+/// What a live run reads before it starts.
+struct LiveInputs {
+  CameraModel camera;
+  PipelineConfig config;
+  /// The events, one of the two: a camera's network stream, which plays at its own pace, or a
+  /// file replayed at `LiveRunOptions::speed`.
+  std::unique_ptr<RealTimeEventSource> stream = nullptr;
+  std::unique_ptr<EventSource> file = nullptr;
+};
+
+/// Reads `files`' camera and config (`read_run_config` with `threads`) and opens the events:
+/// a DV network stream when `files.events` is an address (`tcp:HOST:PORT` or `unix:PATH`;
+/// it connects on its first read, and must be the camera file's sensor), else the file.
+/// Throws `ConfigError` when `speed` is not 1 for a network stream, else what the readers
+/// throw (`InputError`, `ConfigError`).
+LiveInputs open_live_inputs(const FlightFiles& files, int threads, double speed);
+
+/// `run_live` on the inputs' events, a stream or a file.
+LiveRunSummary run_live(LiveInputs& inputs, mavlink::UdpLink& link, const LiveRunOptions& options);
+
+/// What `evalt live` prints of a run against the autopilot at `autopilot` (its address): three
+/// lines, each ending in a newline: the counts and the estimates' rate; the latencies (ms);
+/// the autopilot's side (frames, samples, its clock's offset and round trip).
+std::string live_summary_text(const LiveRunSummary& summary, const std::string& autopilot);
+
+/// The warning a run deserves when the autopilot left too many slices without IMU or
+/// telemetry (it may not stream HIGHRES_IMU, ATTITUDE and VFR_HUD); empty when it does not.
+/// One or two slices at the ends of a flight, or one in 50, are normal: the logs end with the
+/// events.
+std::string live_sensor_warning(const LiveRunSummary& summary);
 
 }  // namespace evalt

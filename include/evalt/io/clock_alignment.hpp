@@ -68,4 +68,11 @@ struct ClockAlignment {
 ClockAlignment align_gyro_clocks(std::span<const ImuSample> reference, std::span<const ImuSample> other,
                                  std::int64_t guess_us, const ClockAlignmentConfig& config = {});
 
+/// What `evalt run` tells a person of an alignment found from GPS time, then the gyros: two
+/// lines, each ending in a newline, the offset (us) with the gyros' correlation and its margin
+/// over the next peak, then the drift (ppm, and whose clock runs faster), the windows it was
+/// fitted through and their largest residual (us), or why it was not estimated. The report's
+/// `clock` (`ReportClock`) holds the same figures for programs.
+std::string clock_alignment_text(const ClockAlignment& alignment);
+
 }  // namespace evalt
