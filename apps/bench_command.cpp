@@ -30,6 +30,9 @@ Command add_bench_command(CLI::App& app) {
   cli->add_option("--slices", o->plan.slices, "slices timed per case")->capture_default_str();
   cli->add_option("--max-rate", o->plan.max_rate_meps, "upper end of the search for the real-time limit, MEPS")
       ->capture_default_str();
+  cli->footer(
+      "Examples:\n  evalt bench\n  evalt bench --flight flight/ --threads 1,4 --json bench.json\n"
+      "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200\n");
   return {cli, [o] {
             for (const double r : o->plan.rates_meps) check_range("--rates", r, 1e-3, 1e5);
             for (const double w : o->plan.windows_ms) check_range("--windows", w, 1, 1e4);

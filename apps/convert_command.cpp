@@ -79,6 +79,10 @@ Command add_convert_command(CLI::App& app) {
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input");
   cli->add_option("--height", o->height, "sensor height for AEDAT4 output from text input");
   add_ulog_options(*cli, o->ulog);
+  cli->footer(
+      "Examples:\n  evalt convert dv.aedat4 events.csv\n"
+      "  evalt convert events.txt events.aedat4 --width 346 --height 260 --compression zstd\n"
+      "  evalt convert log.ulg flight/ --truth rtk\n");
   return {cli, [o, cli] {
             if (is_ulog_path(o->in)) {
               convert_ulog(*o, *cli);

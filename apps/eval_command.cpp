@@ -28,6 +28,9 @@ Command add_eval_command(CLI::App& app) {
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
   cli->add_option("--time-offset-us", o->time_offset_us, "added to the RTK timestamps")->capture_default_str();
+  cli->footer(
+      "Examples:\n  evalt eval --trace trace.csv --rtk flight/rtk.csv\n"
+      "  evalt eval --trace trace.csv --rtk rtk.csv --report report.json --min-gt 5\n");
   return {cli, [o] {
             check_range("--min-gt", o->min_gt_m, 0, 1e5);
             if (!o->report.empty()) check_output_path(o->report);

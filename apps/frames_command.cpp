@@ -39,6 +39,8 @@ Command add_frames_command(CLI::App& app) {
   cli->add_flag("--8bit", o->eight_bit,
                 "scale 16-bit frames to 8 bits: from 0..1023 (a DAVIS's 10-bit ADC) when no value is above it, else "
                 "from 0..65535");
+  cli->footer(
+      "Examples:\n  evalt frames davis.aedat4 --out frames/\n  evalt frames davis.aedat4 --out texture/ --8bit\n");
   return {cli, [o] {
             namespace fs = std::filesystem;
             const fs::path dir = o->out;

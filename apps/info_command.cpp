@@ -24,6 +24,7 @@ Command add_info_command(CLI::App& app) {
                 "AEDAT4: decode and check every event packet instead of trusting the data table");
   cli->add_flag("--salvage", o->describe.salvage,
                 "AEDAT4: describe what is whole of a truncated or damaged file, and say what is not");
+  cli->footer("Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json\n  evalt info log.ulg\n");
   return {cli, [o] {
             if (is_ulog_path(o->file)) {
               if (o->describe.decode || o->describe.salvage) {

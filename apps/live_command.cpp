@@ -73,6 +73,10 @@ Command add_live_command(CLI::App& app) {
   cli->add_option("--tlog", o->tlog, "MAVLink telemetry log (.tlog) of everything sent");
   add_mavlink_output_options(*cli, o->output);
   cli->add_option("--threads", o->threads, "as for run")->capture_default_str();
+  cli->footer(
+      "Examples:\n  evalt live --events tcp:127.0.0.1:7777 --camera camchain.yaml --mavlink udpin:14540\n"
+      "  evalt live --events dv.aedat4 --camera camchain.yaml --mavlink udpin:14540 --tlog sent.tlog\n"
+      "  evalt live --flight flight/ --mavlink udp:127.0.0.1:14550 --announce-replay-clock --out trace.csv\n");
   return {cli, [o] {
             check_range("--speed", o->speed, 1e-3, 100);
             check_range("--sync-timeout-s", o->sync_timeout_s, 0.1, 3600);

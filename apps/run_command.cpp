@@ -63,6 +63,10 @@ Command add_run_command(CLI::App& app) {
                   "MAVLink telemetry log (.tlog) to write: the messages the run would have sent the autopilot");
   add_mavlink_output_options(*cli, o->mavlink);
   add_ulog_options(*cli, o->ulog);
+  cli->footer(
+      "Examples:\n  evalt run --flight flight/ --out trace.csv --plot altitude.png\n"
+      "  evalt run --events dv.aedat4 --ulog log.ulg --camera camchain.yaml --time-offset auto\n"
+      "  evalt run --flight flight/ --report report.json --tlog estimates.tlog --mavlink-messages both\n");
   return {
       cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);

@@ -36,6 +36,10 @@ Command add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_option("--gps-time-error-us", o->px4.gps_time_error_us, "the log's GPS time minus the camera's clock, us")
       ->capture_default_str();
+  cli->footer(
+      "Examples:\n  evalt simulate --out flight/\n"
+      "  evalt simulate --out landing/ --scenario landing --lux 50 --sensitivity high --seed 7\n"
+      "  evalt simulate --out px4-flight/ --scenario turn --px4-log --px4-drift-ppm 20 --wind-n 5 --gust 1.5\n");
   return {cli, [o, cli] {
             const sim::FlightSimulatorConfig c = simulator_config(o->flight, *cli);
             const std::string& scenario = o->flight.scenario;
