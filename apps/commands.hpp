@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,16 @@ Command add_bench_command(CLI::App& app);
 Command add_study_command(CLI::App& app);
 Command add_live_command(CLI::App& app);
 Command add_frames_command(CLI::App& app);
+
+/// `text` as one readable line: the contract promises one line per error, so bytes that are
+/// not printable text (control characters, binary data from a file, broken UTF-8) become \xNN,
+/// and a line longer than 1000 bytes is cut (" [...]").
+std::string one_line(std::string_view text);
+
+/// Every command's options, a line each: "COMMAND --long-name" ("-x" for an option with only a
+/// short name, "<NAME>" for a positional argument), in the order they are declared, without the
+/// help flag. For the docs' test that every option is documented.
+std::string option_list(const CLI::App& app);
 
 /// True when stderr is a terminal (progress lines are for people, not for logs).
 bool stderr_is_terminal();

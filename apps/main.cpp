@@ -1,15 +1,12 @@
 // evalt: altitude above ground from an event camera's optical flow. Exit codes (the file
 // contract): 0 success, 2 bad input or usage (one line on stderr), 1 internal error.
 
-#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
-#include <unistd.h>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -21,65 +18,22 @@ namespace {
 constexpr int exit_bad_input = 2;
 constexpr int exit_internal = 1;
 
-/// Length of the valid UTF-8 sequence at `text[i]` that encodes a printable character (1 for
-/// printable ASCII), or 0.
-std::size_t printable_at(std::string_view text, std::size_t i) {
-  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-  const unsigned char c = byte(i);
-  if (c >= 0x20 && c < 0x7f) return 1;
-  const std::size_t n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
-  if (n == 0 || i + n > text.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k) {
-    if ((byte(i + k) & 0xc0) != 0x80) return 0;
-  }
-  return n;
-}
-
-/// The contract promises one readable line per error: bytes from file contents that are not
-/// printable text (control characters, binary data, broken UTF-8) are written as \xNN.
-std::string one_line(std::string_view text) {
-  constexpr std::size_t longest = 1000;  // a binary "line" echoed whole could be megabytes
-  std::string out;
-  for (std::size_t i = 0; i < text.size();) {
-    if (out.size() >= longest) {
-      out += " [...]";
-      break;
-    }
-    if (const std::size_t n = printable_at(text, i); n > 0) {
-      out.append(text.substr(i, n));
-      i += n;
-      continue;
-    }
-    char code[8];
-    std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned char>(text[i]));
-    out += code;
-    ++i;
-  }
-  return out;
-}
-
 }  // namespace
-
-bool evalt::app::stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
-
-void evalt::app::warn(const std::string& file, const std::string& message) {
-  std::cerr << "evalt: warning: " << one_line(file + ": " + message) << '\n';
-}
-
-void evalt::app::check_range(const char* option, double value, double lo, double hi) {
-  if (value >= lo && value <= hi) return;
-  char text[160];
-  std::snprintf(text, sizeof text, "%s must be in [%g, %g], got %g", option, lo, hi, value);
-  throw evalt::ConfigError(text);
-}
 
 int main(int argc, char** argv) {
   // Errors reach the user as one line of ours; OpenCV's own warnings would add lines to stderr.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   evalt::remove_partial_outputs_on_interrupt();
   CLI::App app{"evalt: altitude above ground from an event camera's optical flow"};
-  app.set_version_flag("--version", std::string("evalt ") + EVALT_VERSION);
   app.require_subcommand(0, 1);
+  // For the docs' tests, hidden from --help: that each example parses, that each option is documented.
+  bool parse_only = false, list_options = false;
+  app.add_flag("--parse-only", parse_only, "parse the command line, then exit 0 without running the command")
+      ->group("");
+  app.add_flag("--list-options", list_options, "print each command's options, one per line")->group("");
+  // Added again after those: CLI11 2.1 ends every group but the last with a blank line, hidden ones too.
+  app.set_help_flag("-h,--help", "Print this help message and exit");
+  app.set_version_flag("--version", std::string("evalt ") + EVALT_VERSION);
   const std::vector<evalt::app::Command> commands = {
       evalt::app::add_info_command(app),  evalt::app::add_convert_command(app), evalt::app::add_simulate_command(app),
       evalt::app::add_run_command(app),   evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
@@ -95,13 +49,18 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "evalt: " << one_line(e.what()) << " (see evalt --help)\n";
+    std::cerr << "evalt: " << evalt::app::one_line(e.what()) << " (see evalt --help)\n";
     return exit_bad_input;
   }
 
+  if (list_options) {
+    std::cout << evalt::app::option_list(app);
+    return 0;
+  }
   try {
     for (const auto& command : commands) {
       if (*command.cli) {
+        if (parse_only) return 0;  // parsed: its errors were exit 2 as ever, and no command still is
         command.run();
         return 0;
       }
@@ -109,10 +68,10 @@ int main(int argc, char** argv) {
     std::cerr << app.help();  // no command: usage, as for any other usage error
     return exit_bad_input;
   } catch (const evalt::Error& e) {
-    std::cerr << "evalt: " << one_line(e.what()) << '\n';
+    std::cerr << "evalt: " << evalt::app::one_line(e.what()) << '\n';
     return exit_bad_input;
   } catch (const std::exception& e) {
-    std::cerr << "evalt: internal error: " << one_line(e.what()) << '\n';
+    std::cerr << "evalt: internal error: " << evalt::app::one_line(e.what()) << '\n';
     return exit_internal;
   }
 }
