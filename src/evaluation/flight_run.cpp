@@ -1,6 +1,7 @@
 #include "evalt/evaluation/flight_run.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <system_error>
@@ -72,6 +73,10 @@ private:
   std::optional<Sample> held_;
   std::int64_t last_t_ = 0;
   bool any_ = false, ended_ = false;
+
+public:
+  /// The time of the last sample pushed; none before the first.
+  std::optional<std::int64_t> last_t() const { return any_ ? std::optional(last_t_) : std::nullopt; }
 };
 
 /// `t + d`, saturated.
@@ -110,6 +115,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   MetricsAccumulator metrics(options.min_gt_m);
   PlotRows plot;
   std::int64_t slices = 0;
+  std::int64_t trailing_without_altitude = 0;  // the slices since the last one with an altitude
   std::optional<mavlink::TlogWriter> tlog;
   std::optional<mavlink::AltitudeOutput> autopilot;
   if (!options.tlog.empty()) {
@@ -131,6 +137,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
       ++run.mavlink_estimates;
     }
     ++slices;
+    trailing_without_altitude = r.altitude_m ? 0 : trailing_without_altitude + 1;
     if (video && pipeline_ptr != nullptr) {
       write_flow_frame(options.video_dir / flow_frame_name(static_cast<std::size_t>(slices)),
                        pipeline_ptr->edge_image(), pipeline_ptr->flow(), pipeline_ptr->kept(), r);
@@ -159,6 +166,14 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   }
   if (count > 0) feed_sensors(plus(newest, longest_window_us + sensor_lookahead_us));
   pipeline.finish();
+  // A log cut short runs with honest coverage, but the user must hear why the end has none.
+  if (const auto end = telemetry.last_t(); count > 0 && end && *end < plus(newest, -config.sensors.max_telemetry_gap_us)) {
+    char line[256];
+    std::snprintf(line, sizeof line, "the telemetry ends at %lld us, %.1f s before the last event: the last %lld slices have no altitude",
+                  static_cast<long long>(*end), static_cast<double>(newest - *end) * 1e-6,
+                  static_cast<long long>(trailing_without_altitude));
+    run.telemetry_warnings.emplace_back(line);
+  }
   run.config = pipeline.config();
   run.metrics = metrics.result();
   run.plot_rows = plot.rows();
@@ -222,7 +237,10 @@ FlightRun run_recorded_flight(RecordedFlight& flight, const PipelineConfig& conf
       };
     }
   }
-  return run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
+  FlightRun run = run_flight(flight.camera, *flight.events, flight.sensors(), config, options);
+  const std::filesystem::path& log = flight.files.telemetry.empty() ? flight.files.ulog : flight.files.telemetry;
+  for (const std::string& warning : run.telemetry_warnings) flight.warnings.emplace_back(log.string(), warning);
+  return run;
 }
 
 }  // namespace evalt

@@ -211,6 +211,43 @@ TEST(FlightRun, AKalibrCamchainGivesTheTraceOfItsOpenCVCameraFile) {
   test::expect_same_estimates(a.trace, b.trace);
 }
 
+TEST(FlightRun, ATelemetryLogCutShortIsToldWithTheSlicesItLeftWithoutAltitude) {
+  test::TempDir dir;
+  const std::filesystem::path tiny = std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny";
+  RecordedFlight whole = read_flight_folder(tiny);
+  EXPECT_TRUE(run_recorded_flight(whole, {}, {}).telemetry_warnings.empty());
+  // The telemetry's first 0.8 s of the 2 s flight, as a log cut off in flight.
+  const std::string text = test::read_text(tiny / "telemetry.csv");
+  std::string cut;
+  std::int64_t first_t = -1, last_t = 0;
+  for (std::size_t at = 0, end; at < text.size(); at = end + 1) {
+    end = text.find('\n', at);
+    const std::string line = text.substr(at, end - at);
+    if (at > 0) {
+      const std::int64_t t = std::stoll(line.substr(0, line.find(',')));
+      if (first_t < 0) first_t = t;
+      if (t > first_t + 800'000) break;
+      last_t = t;
+    }
+    cut += line + "\n";
+  }
+  FlightFiles files = find_flight_files(tiny);
+  files.telemetry = dir.write("telemetry.csv", cut);
+  RecordedFlight flight = read_flight(files);
+  const FlightRun run = run_recorded_flight(flight, {}, {});
+  ASSERT_EQ(run.telemetry_warnings.size(), 1u);
+  std::int64_t trailing = 0;
+  for (auto row = run.trace.rbegin(); row != run.trace.rend() && !row->altitude_m; ++row) ++trailing;
+  EXPECT_GT(trailing, 20);
+  const std::string expected = "the telemetry ends at " + std::to_string(last_t) + " us, ";
+  EXPECT_EQ(run.telemetry_warnings[0].rfind(expected, 0), 0u) << run.telemetry_warnings[0];
+  EXPECT_NE(run.telemetry_warnings[0].find("the last " + std::to_string(trailing) + " slices have no altitude"),
+            std::string::npos)
+      << run.telemetry_warnings[0];
+  ASSERT_FALSE(flight.warnings.empty());
+  EXPECT_EQ(flight.warnings.back().first, files.telemetry.string());
+}
+
 TEST(FlightRun, TheVideoHasAFramePerSlice) {
   test::TempDir dir;
   RecordedFlight flight = read_flight_folder(std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny");

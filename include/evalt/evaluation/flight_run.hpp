@@ -55,6 +55,10 @@ struct FlightRun {
   PipelineConfig config;               ///< as run (prepared for the camera)
   std::int64_t mavlink_frames = 0;     ///< written to the `.tlog`
   std::int64_t mavlink_estimates = 0;  ///< of the slices, those sent as estimates
+  /// What the user must be told about the telemetry once the run has succeeded, one line
+  /// each: a log that ends long before the events (cut short), with the slices it left
+  /// without an altitude. The coverage counts them honestly; this says why.
+  std::vector<std::string> telemetry_warnings;
 };
 
 /// What the autopilot gets of a slice (`mavlink::AltitudeOutput`): its filtered altitude when
