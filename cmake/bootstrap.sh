@@ -19,6 +19,8 @@ packages=(
   libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
 )
 if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
+# The docs test (tests/docs/check_docs.py) runs on Python 3.
+if [ "$mode" = test ]; then packages+=(python3); fi
 # Installed for this machine's architecture (or architecture-independent): a foreign-architecture
 # copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces
 # the native one.

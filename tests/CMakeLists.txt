@@ -108,3 +108,21 @@ endif()
 # The layering of the areas and the include rules (tests/architecture/layering_test.cmake).
 add_test(NAME architecture_layering COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
                                             -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layering_test.cmake)
+
+# The docs against the repository and the CLI (tests/docs/check_docs.py): links resolve, the
+# README's and the help's command lines parse, every option is in docs/cli.md, the README is
+# short. The second test damages a copy and passes only if the checker catches it.
+if(EVALT_BUILD_APPS)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_FOUND)
+    add_test(NAME docs_check COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py
+                                     --root ${PROJECT_SOURCE_DIR} --evalt $<TARGET_FILE:evalt_cli>)
+    add_test(NAME docs_check_catches_breakage
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py
+                     --root ${PROJECT_SOURCE_DIR} --evalt $<TARGET_FILE:evalt_cli> --breakage)
+    set_tests_properties(docs_check docs_check_catches_breakage PROPERTIES LABELS "docs" TIMEOUT 120)
+  else()
+    add_test(NAME docs_check COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: no python3 to check the docs")
+    set_tests_properties(docs_check PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endif()
+endif()
