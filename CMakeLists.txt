@@ -90,7 +90,9 @@ add_library(evalt
   src/altitude/focus_of_expansion.cpp
   src/altitude/altitude_filter.cpp
   src/sim/trajectory.cpp
-  src/sim/scene.cpp
+  src/sim/ground_texture.cpp
+  src/sim/render_kernel.cpp
+  src/sim/scene_renderer.cpp
   src/sim/event_camera.cpp
   src/sim/flight_simulator.cpp
   src/sim/keyframe_warp.cpp
