@@ -45,7 +45,7 @@ evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estima
 evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
                evaluation/flight_run_test.cpp evaluation/throughput_test.cpp evaluation/plot_test.cpp)
 evalt_add_test(study_test study/study_test.cpp)
-evalt_add_test(mavlink_test mavlink/mavlink_test.cpp)
+evalt_add_test(mavlink_test mavlink/mavlink_test.cpp mavlink/autopilot_side_test.cpp)
 # The report and bench tests parse the JSON with an independent reader.
 target_link_libraries(evaluation_test PRIVATE nlohmann_json::nlohmann_json)
 # The analytic geometry tests project with OpenCV's own calib3d, independently of evalt.
