@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <set>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 
 #include "evalt/core/error.hpp"
@@ -217,6 +219,14 @@ struct UlogReader::State {
   std::set<std::string, std::less<>> info_names;
   std::map<std::uint16_t, const UlogField*> timestamp_field;
   std::vector<UlogValue> info, multi_info, parameters;
+  /// Looks a `std::string` key up by a view, without a copy.
+  struct NameHash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view n) const noexcept { return std::hash<std::string_view>{}(n); }
+  };
+  /// Name to its place in `parameters`: a log may give 16,384 keys, each looked up as it comes.
+  std::unordered_map<std::string, std::size_t, NameHash, std::equal_to<>> parameter_index;
+  std::int64_t parameters_left_out = 0;
   UlogValue current_value;
   std::string truncation;
   std::int64_t unknown = 0;
@@ -482,6 +492,22 @@ struct UlogReader::State {
     return formats.emplace(format.name, std::move(format)).first->second;
   }
 
+  /// A parameter of the definitions section: a key given twice takes its last value (as PX4
+  /// would: a later write replaces the earlier) in the place of its first; keys beyond
+  /// `max_ulog_parameters` are counted, not kept.
+  void keep_parameter(const UlogValue& v) {
+    if (const auto it = parameter_index.find(v.name); it != parameter_index.end()) {
+      parameters[it->second] = v;
+      return;
+    }
+    if (parameters.size() >= max_ulog_parameters) {
+      ++parameters_left_out;
+      return;
+    }
+    parameter_index.emplace(v.name, parameters.size());
+    parameters.push_back(v);
+  }
+
   const UlogValue& value(const Raw& r, std::size_t skip, const char* what) {
     if (r.payload.size() < skip + 1) fail(r.offset, std::string(what) + " message too short");
     const std::size_t key_len = r.payload[skip];
@@ -531,7 +557,7 @@ struct UlogReader::State {
       case 'P': {
         m.kind = UlogMessage::Kind::parameter;
         const UlogValue& v = value(r, 0, "parameter");
-        if (!in_data) parameters.push_back(v);
+        if (!in_data) keep_parameter(v);
         m.value = &current_value;
         return;
       }
@@ -683,11 +709,10 @@ const UlogValue* UlogReader::find_info(std::string_view n) const noexcept {
   return nullptr;
 }
 const UlogValue* UlogReader::find_parameter(std::string_view n) const noexcept {
-  for (const UlogValue& v : state_->parameters) {
-    if (v.name == n) return &v;
-  }
-  return nullptr;
+  const auto it = state_->parameter_index.find(n);
+  return it == state_->parameter_index.end() ? nullptr : &state_->parameters[it->second];
 }
+std::int64_t UlogReader::parameters_left_out() const noexcept { return state_->parameters_left_out; }
 bool UlogReader::next(UlogMessage& message) { return state_->next(message); }
 const std::string& UlogReader::truncation() const noexcept { return state_->truncation; }
 std::int64_t UlogReader::unknown_messages() const noexcept { return state_->unknown; }

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -357,6 +359,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
   std::map<std::pair<std::string, int>, UlogTopicInfo> topics;
   std::map<std::uint16_t, std::array<const UlogField*, 3>> gps;  // fix_type, time_utc_usec, alt
   std::vector<std::int64_t> utc_offsets;
+  std::size_t logged_bytes = 0;
   bool any = false;
   UlogMessage m;
   while (reader.next(m)) {
@@ -393,8 +396,16 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
         break;
       }
       case UlogMessage::Kind::logged_string: {
+        // The first ones, within bounds; after the first left out, the rest are too.
         std::string l = "[";
-        l.append(std::to_string(m.timestamp_us)).append(" us] ").append(m.text);
+        l.append(std::to_string(m.timestamp_us)).append(" us] ");
+        if (info.logged_strings_left_out > 0 || info.logged_strings.size() >= max_logged_strings ||
+            logged_bytes + l.size() + m.text.size() > max_logged_string_bytes) {
+          ++info.logged_strings_left_out;
+          break;
+        }
+        l.append(m.text);
+        logged_bytes += l.size();
         info.logged_strings.push_back(std::move(l));
       } break;
       case UlogMessage::Kind::parameter:
@@ -412,6 +423,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
   info.info = reader.info();
   for (const UlogValue& v : reader.multi_info()) info.multi_info_keys.push_back(v.name);
   info.parameters = reader.parameters();
+  info.parameters_left_out = reader.parameters_left_out();
   info.unknown_messages = reader.unknown_messages();
   info.out_of_order = reader.out_of_order_messages();
   info.truncation = reader.truncation();
@@ -439,6 +451,37 @@ nlohmann::ordered_json json_value(const UlogValue& v) {
   return j.is_number() ? j : nlohmann::ordered_json(*v.number);
 }
 
+/// `values` as a JSON object by name, in their order, built in linear time: ordered_json's
+/// `operator[]` searches the keys so far (180,000 parameters took 31 s). A name given twice
+/// keeps its first value, as the text's lookup does (the reader gives each name once).
+nlohmann::ordered_json json_object(const std::vector<UlogValue>& values) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  auto& members = out.get_ref<nlohmann::ordered_json::object_t&>();
+  members.reserve(values.size());
+  std::unordered_set<std::string_view> seen(values.size());
+  for (const UlogValue& v : values) {
+    if (seen.insert(v.name).second) members.emplace_back(v.name, json_value(v));
+  }
+  return out;
+}
+
+/// How many times each name comes, in the order of their first coming (linear, as above).
+nlohmann::ordered_json json_counts(const std::vector<std::string>& names) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  auto& members = out.get_ref<nlohmann::ordered_json::object_t&>();
+  std::unordered_map<std::string_view, std::size_t> place;
+  for (const std::string& n : names) {
+    const auto [it, first] = place.try_emplace(n, members.size());
+    if (first) {
+      members.emplace_back(n, 1);
+    } else {
+      auto& count = (members.begin() + static_cast<std::ptrdiff_t>(it->second))->second;
+      count = count.get<std::int64_t>() + 1;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
@@ -455,6 +498,12 @@ std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
   for (const char* k : key_parameters) {
     if (const UlogValue* v = find(info.parameters, k)) line(k, v->text);
   }
+  std::string parameters = std::to_string(info.parameters.size());
+  if (info.parameters_left_out > 0) {
+    parameters += " (" + std::to_string(info.parameters_left_out) + " more left out: only the first " +
+                  std::to_string(info.parameters.size()) + " keys are kept)";
+  }
+  line("parameters", parameters);
   line("airspeed", info.airspeed_samples > 0 ? std::to_string(info.airspeed_samples) + " airspeed_validated samples"
                                              : "none (no airspeed_validated)");
   std::string gps = std::to_string(info.gps_samples) + " samples";
@@ -464,7 +513,12 @@ std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
   }
   line("gps", gps);
   if (info.utc_offset_us) line("utc offset", std::to_string(*info.utc_offset_us) + " us (UTC minus the log's clock)");
-  line("logged strings", std::to_string(info.logged_strings.size()));
+  std::string strings = std::to_string(info.logged_strings.size());
+  if (info.logged_strings_left_out > 0) {
+    strings += " (" + std::to_string(info.logged_strings_left_out) + " more left out: only the first " +
+               std::to_string(max_logged_strings) + ", or 1 MiB of them, are kept)";
+  }
+  line("logged strings", strings);
   if (info.dropouts > 0)
     line("dropouts", std::to_string(info.dropouts) + " (" + std::to_string(info.dropout_ms) + " ms)");
   if (info.unknown_messages > 0) line("unknown messages skipped", std::to_string(info.unknown_messages));
@@ -491,15 +545,10 @@ std::string ulog_info_json(const std::string& file, const UlogInfo& info) {
   j["first_us"] = info.first_us;
   j["last_us"] = info.last_us;
   j["duration_s"] = static_cast<double>(info.last_us - info.first_us) * 1e-6;
-  json values = json::object();
-  for (const UlogValue& v : info.info) values[v.name] = json_value(v);
-  j["info"] = values;
-  json multi = json::object();
-  for (const std::string& k : info.multi_info_keys) multi[k] = multi.contains(k) ? multi[k].get<int>() + 1 : 1;
-  j["multi_info"] = multi;
-  json params = json::object();
-  for (const UlogValue& v : info.parameters) params[v.name] = json_value(v);
-  j["parameters"] = params;
+  j["info"] = json_object(info.info);
+  j["multi_info"] = json_counts(info.multi_info_keys);
+  j["parameters"] = json_object(info.parameters);
+  j["parameters_left_out"] = info.parameters_left_out;
   j["parameter_changes"] = info.parameter_changes;
   j["airspeed"] = info.airspeed_samples > 0;
   j["airspeed_samples"] = info.airspeed_samples;
@@ -508,6 +557,7 @@ std::string ulog_info_json(const std::string& file, const UlogInfo& info) {
   j["rtk"] = info.rtk_samples > 0;
   j["utc_offset_us"] = info.utc_offset_us ? json(*info.utc_offset_us) : json();
   j["logged_strings"] = info.logged_strings;
+  j["logged_strings_left_out"] = info.logged_strings_left_out;
   j["dropouts"] = info.dropouts;
   j["dropout_ms"] = info.dropout_ms;
   j["unknown_messages"] = info.unknown_messages;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -593,6 +595,109 @@ TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
     b.format("f30:uint8_t x;").format("top:uint64_t timestamp;f0 deep;").subscribe(0, 0, "top");
     EXPECT_NE(read_error(b).find("larger than a message"), std::string::npos);
   }
+}
+
+TEST(Ulog, AParameterGivenTwiceTakesItsLastValueInTextAndJson) {
+  test::UlogBuilder b;
+  b.format("t:uint64_t timestamp;float v;");
+  b.parameter("float FW_AIRSPD_TRIM", 12.0f);
+  b.parameter("int32_t SYS_AUTOSTART", std::int32_t{2100});
+  b.parameter("float FW_AIRSPD_TRIM", 15.0f);  // the value the log starts with, as PX4 would use it
+  b.subscribe(0, 0, "t");
+  b.data(0, u64(2000) + bytes_of(1.0f));
+  b.parameter("float FW_AIRSPD_TRIM", 18.0f);  // changed in flight: not the start's value
+  test::TempDir dir;
+  b.write(dir / "p.ulg");
+  UlogReader reader(dir / "p.ulg");
+  ASSERT_EQ(reader.parameters().size(), 2u);
+  EXPECT_EQ(reader.parameters()[0].name, "FW_AIRSPD_TRIM");  // where the key first came
+  EXPECT_EQ(reader.parameters()[0].number, 15.0);
+  EXPECT_EQ(reader.find_parameter("FW_AIRSPD_TRIM")->number, 15.0);
+  const UlogInfo info = describe_ulog(dir / "p.ulg");
+  const std::string text = ulog_info_text("p.ulg", info);
+  EXPECT_NE(text.find("FW_AIRSPD_TRIM: 15\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("FW_AIRSPD_TRIM: 12"), std::string::npos) << text;
+  const auto json = nlohmann::json::parse(ulog_info_json("p.ulg", info));
+  EXPECT_EQ(json.at("parameters").size(), 2u);
+  EXPECT_EQ(json.at("parameters").at("FW_AIRSPD_TRIM"), 15.0);
+  EXPECT_EQ(json.at("parameter_changes"), 1);
+}
+
+TEST(Ulog, ParametersBeyondTheCapAreCountedNotKept) {
+  test::UlogBuilder b;
+  b.format("t:uint64_t timestamp;float v;");
+  for (int i = 0; i < 20'000; ++i) {
+    char key[32];
+    std::snprintf(key, sizeof key, "int32_t P%05d", i);
+    b.parameter(key, std::int32_t{i});
+  }
+  b.parameter("int32_t P00007", std::int32_t{-7});  // a kept key given again still takes its value
+  b.subscribe(0, 0, "t");
+  b.data(0, u64(2000) + bytes_of(1.0f));
+  test::TempDir dir;
+  b.write(dir / "p.ulg");
+  const UlogInfo info = describe_ulog(dir / "p.ulg");
+  const auto json = nlohmann::json::parse(ulog_info_json("p.ulg", info));
+  EXPECT_EQ(json.at("parameters").size(), 16'384u);
+  EXPECT_EQ(json.at("parameters").at("P00007"), -7);
+  EXPECT_EQ(json.at("parameters").count("P16384"), 0u);
+  EXPECT_EQ(json.at("parameters_left_out"), 20'000 - 16'384);
+  EXPECT_EQ(info.parameters_left_out, 20'000 - 16'384);
+  UlogReader reader(dir / "p.ulg");
+  EXPECT_EQ(reader.parameters_left_out(), 20'000 - 16'384);
+  ASSERT_NE(reader.find_parameter("P16383"), nullptr);
+  EXPECT_EQ(reader.find_parameter("P16384"), nullptr);
+  EXPECT_NE(
+      ulog_info_text("p.ulg", info).find("parameters: 16384 (3616 more left out: only the first 16384 keys are kept)"),
+      std::string::npos);
+}
+
+TEST(Ulog, InfoJsonTakesLinearTimeInTheValues) {
+  // 200,000 values: ordered_json's insert by key searches the keys so far, which took 31 s
+  // for 180,000 parameters; a linear build takes well under a second.
+  UlogInfo info;
+  for (int i = 0; i < 200'000; ++i) {
+    info.parameters.push_back({"P" + std::to_string(i), "int32_t", std::to_string(i), static_cast<double>(i)});
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::string text = ulog_info_json("p.ulg", info);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  const auto json = nlohmann::json::parse(text);
+  EXPECT_EQ(json.at("parameters").size(), 200'000u);
+  EXPECT_EQ(json.at("parameters").at("P199999"), 199'999);
+}
+
+TEST(Ulog, LoggedStringsBeyondTheCapAreCountedNotKept) {
+  test::TempDir dir;
+  {
+    test::UlogBuilder b;
+    b.format("t:uint64_t timestamp;float v;").subscribe(0, 0, "t");
+    for (int i = 0; i < 5'000; ++i) b.logged(6, 2'000 + static_cast<std::uint64_t>(i), "message " + std::to_string(i));
+    b.write(dir / "many.ulg");
+  }
+  UlogInfo info = describe_ulog(dir / "many.ulg");
+  EXPECT_EQ(info.logged_strings.size(), 4'096u);
+  EXPECT_EQ(info.logged_strings.back(), "[6095 us] message 4095");
+  auto json = nlohmann::json::parse(ulog_info_json("many.ulg", info));
+  EXPECT_EQ(json.at("logged_strings").size(), 4'096u);
+  EXPECT_EQ(json.at("logged_strings_left_out"), 5'000 - 4'096);
+  EXPECT_NE(ulog_info_text("many.ulg", info)
+                .find("logged strings: 4096 (904 more left out: only the first 4096, or 1 MiB of them, are kept)"),
+            std::string::npos);
+  {
+    // Long strings: at most 1 MiB of text kept.
+    test::UlogBuilder b;
+    b.format("t:uint64_t timestamp;float v;").subscribe(0, 0, "t");
+    for (int i = 0; i < 40; ++i) b.logged(6, 2'000, std::string(60'000, 'x'));
+    b.write(dir / "long.ulg");
+  }
+  info = describe_ulog(dir / "long.ulg");
+  std::size_t kept_bytes = 0;
+  for (const std::string& s : info.logged_strings) kept_bytes += s.size();
+  EXPECT_LE(kept_bytes, std::size_t{1} << 20);
+  EXPECT_EQ(info.logged_strings.size(), 17u);
+  json = nlohmann::json::parse(ulog_info_json("long.ulg", info));
+  EXPECT_EQ(json.at("logged_strings_left_out"), 40 - 17);
 }
 
 }  // namespace

@@ -107,6 +107,10 @@ struct UlogMessage {
   std::uint16_t dropout_ms = 0;
 };
 
+/// How many parameter keys `UlogReader` keeps: PX4 logs a thousand or two, and beyond this a
+/// hostile log only costs memory and time (the rest are counted).
+inline constexpr std::size_t max_ulog_parameters = 16384;
+
 /// The numeric field `field` of a data message's `payload`, as a double (bool: 0 or 1; char:
 /// its code). `index` picks an element of a `char[n]` field.
 double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field, std::uint32_t index = 0);
@@ -123,7 +127,8 @@ double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field
 /// counted, as the format requires of readers, and so are data messages whose time runs back
 /// within their subscription (narrower timestamps than 64 bits are unwrapped first).
 /// Information values keep the first of each key (at most 4,096 keys); multi-information up
-/// to 16 MiB.
+/// to 16 MiB; parameters the last value of each key in the place of its first (at most 16,384
+/// keys, the rest counted).
 class UlogReader final {
 public:
   /// Opens `path` and reads the header and the definitions section. Throws `InputError`.
@@ -144,8 +149,13 @@ public:
   /// Multi-information values ('M') read so far, in file order; a value continued over several
   /// messages is joined into one.
   const std::vector<UlogValue>& multi_info() const noexcept;
-  /// The parameters as the definitions section sets them (changes in flight come as messages).
+  /// The parameters as the definitions section sets them (changes in flight come as messages),
+  /// in the order their keys first come, each with its last value there: a key given twice
+  /// starts the log with its second value, as PX4 would take it (pyulog reads it so too).
   const std::vector<UlogValue>& parameters() const noexcept;
+  /// Parameter messages of the definitions section not kept: their keys came after the first
+  /// 16,384 (no real log has so many; a hostile one would cost memory and time).
+  std::int64_t parameters_left_out() const noexcept;
   /// The information value ('I') named `name` (definitions or data seen so far); nullptr when none.
   const UlogValue* find_info(std::string_view name) const noexcept;
   /// The initial parameter named `name`; nullptr when none.

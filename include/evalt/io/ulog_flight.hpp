@@ -3,6 +3,7 @@
 /// A PX4 ULog as a flight's sensor logs: telemetry, IMU and ground truth on the autopilot's
 /// clock (microseconds since boot), and `evalt info`'s description of the log.
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -92,9 +93,13 @@ struct UlogInfo {
   std::vector<UlogTopicInfo> topics;         ///< by name, then instance
   std::vector<UlogValue> info;               ///< information messages (not multi)
   std::vector<std::string> multi_info_keys;  ///< of the multi-information values, in order
-  std::vector<UlogValue> parameters;         ///< as the log starts
+  std::vector<UlogValue> parameters;         ///< as the log starts (`UlogReader::parameters`)
+  std::int64_t parameters_left_out = 0;      ///< `UlogReader::parameters_left_out`
   std::int64_t parameter_changes = 0;
-  std::vector<std::string> logged_strings;  ///< "[t us] text"
+  /// "[t us] text", the first `max_logged_strings` or `max_logged_string_bytes` of them: a log
+  /// of nothing but strings must not fill the memory (a 195 MB one took 504 MB).
+  std::vector<std::string> logged_strings;
+  std::int64_t logged_strings_left_out = 0;  ///< those after the first kept ones
   std::int64_t dropouts = 0, dropout_ms = 0;
   std::int64_t unknown_messages = 0;
   bool appended_data = false;
@@ -107,6 +112,11 @@ struct UlogInfo {
   std::string truncation;
   std::int64_t out_of_order = 0;  ///< data messages skipped: their time ran back
 };
+
+/// How many logged strings `describe_ulog` keeps, and how many bytes of them (each is at most
+/// 64 KiB; a real log has a few hundred short ones).
+inline constexpr std::size_t max_logged_strings = 4096;
+inline constexpr std::size_t max_logged_string_bytes = std::size_t{1} << 20;
 
 /// Reads the whole log once. Throws `InputError`.
 UlogInfo describe_ulog(const std::filesystem::path& path);
