@@ -201,9 +201,21 @@ struct UlogReader::State {
   std::size_t segment = 0;
   bool appended = false;
 
-  std::map<std::string, std::vector<FieldDecl>, std::less<>> declared;  // views into `format_text`
+  /// A format as its message declares it: fields are views into `format_text`.
+  struct Declared {
+    std::vector<FieldDecl> fields;
+    std::int64_t offset = 0;  // of its 'F' message
+  };
+  std::map<std::string, Declared, std::less<>> declared;
+  std::vector<std::string_view> declaration_order;  // views into `format_text`
   std::vector<std::unique_ptr<std::string>> format_text;
-  std::map<std::string, std::uint32_t, std::less<>> sizes;
+  /// A checked format's size in bytes, and how many levels of formats it spans (1: only
+  /// primitive fields); size 0 while it is being checked.
+  struct Sized {
+    std::uint32_t size = 0;
+    int height = 0;
+  };
+  std::map<std::string, Sized, std::less<>> sizes;
   std::map<std::string, UlogFormat, std::less<>> formats;
   std::map<std::uint16_t, UlogSubscription> subscriptions;
   /// Per subscription: the last raw timestamp and, for narrow types, the wraps counted.
@@ -364,11 +376,17 @@ struct UlogReader::State {
       const std::int64_t before = at;
       const std::size_t segment_before = segment;
       const auto raw = next_raw();
-      if (!raw) return;
+      if (!raw) {
+        // No data section: PX4 writes a format before those it nests, so a log cut between
+        // them lacks formats without being damaged (it holds no data they would describe).
+        check_formats(true);
+        return;
+      }
       if (is_data_section(raw->type)) {
         at = before;  // the data section starts here
         segment = segment_before;
         in_data = true;
+        check_formats(false);
         return;
       }
       UlogMessage unused;
@@ -401,30 +419,61 @@ struct UlogReader::State {
     if (declared.size() >= max_formats || format_text_bytes > max_format_text) {
       fail(r.offset, "more formats than any log holds (" + std::to_string(max_formats) + ", or 4 MiB of them)");
     }
-    declared.emplace(std::string(format_name), std::move(fields));
+    declared.emplace(std::string(format_name), Declared{std::move(fields), r.offset});
+    declaration_order.push_back(format_name);
     format_text.push_back(std::move(text));
+    // The format puts every format in the definitions; one in the data section is checked as
+    // it comes, with the formats given before it.
+    if (in_data) format_size(format_name, 0, false);
   }
 
-  /// The byte size of a declared format (padding included), each computed once; fails on a
-  /// circle, an unknown type or a size no message can hold.
-  std::uint32_t format_size(std::string_view format_name, std::int64_t offset, int depth) {
+  /// Checks every format declared so far, used or not, in file order: damage in a format no
+  /// subscription names is still damage. `allow_undefined`: see `format_size`.
+  void check_formats(bool allow_undefined) {
+    for (const std::string_view f : declaration_order) format_size(f, 0, allow_undefined);
+  }
+
+  /// The size and nesting height of the declared format `format_name`, each computed once;
+  /// fails, naming the offset of the format at fault, on a circle, a type not defined,
+  /// nesting deeper than `max_nesting` or a size no message can hold. `depth`: how many levels
+  /// below the format being checked it sits (the recursion stays within `max_nesting`).
+  /// `allow_undefined`: a type not defined counts one byte, for a log that ended inside its
+  /// definitions (no subscription can come to use the sizes).
+  Sized format_size(std::string_view format_name, int depth, bool allow_undefined) {
+    const Declared& d = declared.find(format_name)->second;
+    const auto too_deep = [&] {
+      fail(d.offset, "format '" + std::string(format_name) + "' nests too deep (over " + std::to_string(max_nesting) +
+                         " levels)");
+    };
     if (const auto it = sizes.find(format_name); it != sizes.end()) {
-      if (it->second == 0) fail(offset, "format '" + std::string(format_name) + "' nests itself");
+      if (it->second.size == 0) fail(d.offset, "format '" + std::string(format_name) + "' nests itself");
+      if (depth + it->second.height - 1 > max_nesting) too_deep();
       return it->second;
     }
-    if (depth > max_nesting) fail(offset, "format '" + std::string(format_name) + "' nests too deep");
-    const auto it = declared.find(format_name);
-    if (it == declared.end()) fail(offset, "format '" + std::string(format_name) + "' is not defined");
-    sizes.emplace(std::string(format_name), 0);  // 0: being computed
+    if (depth > max_nesting) too_deep();
+    sizes.emplace(std::string(format_name), Sized{});  // size 0: being checked
     std::uint64_t total = 0;
-    for (const FieldDecl& f : it->second) {
-      const Primitive* p = primitive(f.type);
-      const std::uint64_t one = p != nullptr ? p->size : format_size(f.type, offset, depth + 1);
+    int height = 1;
+    for (const FieldDecl& f : d.fields) {
+      std::uint64_t one = 1;
+      if (const Primitive* p = primitive(f.type)) {
+        one = p->size;
+      } else if (declared.count(f.type) != 0) {
+        const Sized child = format_size(f.type, depth + 1, allow_undefined);
+        one = child.size;
+        height = std::max(height, child.height + 1);
+      } else if (!allow_undefined) {
+        fail(d.offset,
+             "format '" + std::string(format_name) + "': format '" + std::string(f.type) + "' is not defined");
+      }
       total += one * std::max<std::uint32_t>(f.array, 1);
-      if (total > max_format_bytes) fail(offset, "format '" + std::string(format_name) + "' is larger than a message");
+      if (total > max_format_bytes) {
+        fail(d.offset, "format '" + std::string(format_name) + "' is larger than a message");
+      }
     }
-    sizes.find(format_name)->second = static_cast<std::uint32_t>(total);
-    return static_cast<std::uint32_t>(total);
+    const Sized sized{static_cast<std::uint32_t>(total), height};
+    sizes.find(format_name)->second = sized;
+    return sized;
   }
 
   /// Appends a field, within the log's budget: hostile formats must not expand without end.
@@ -472,13 +521,15 @@ struct UlogReader::State {
     }
   }
 
-  /// Compiles `format_name` and every format it nests.
-  const UlogFormat& compile(std::string_view format_name, std::int64_t offset, int depth = 0) {
+  /// Compiles `format_name` and every format it nests (checked already: the recursion is no
+  /// deeper than `max_nesting`).
+  const UlogFormat& compile(std::string_view format_name, std::int64_t offset) {
     if (const auto it = formats.find(format_name); it != formats.end()) return it->second;
-    const std::uint32_t size = format_size(format_name, offset, depth);
-    const auto& decls = declared.find(format_name)->second;
+    if (declared.count(format_name) == 0) fail(offset, "format '" + std::string(format_name) + "' is not defined");
+    const std::uint32_t size = format_size(format_name, 0, false).size;
+    const auto& decls = declared.find(format_name)->second.fields;
     for (const FieldDecl& f : decls) {
-      if (primitive(f.type) == nullptr) compile(f.type, offset, depth + 1);
+      if (primitive(f.type) == nullptr) compile(f.type, offset);
     }
     UlogFormat format;
     format.name = std::string(format_name);

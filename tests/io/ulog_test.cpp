@@ -700,5 +700,64 @@ TEST(Ulog, LoggedStringsBeyondTheCapAreCountedNotKept) {
   EXPECT_EQ(json.at("logged_strings_left_out"), 40 - 17);
 }
 
+TEST(Ulog, AFormatNoSubscriptionUsesIsCheckedToo) {
+  const auto with_data = [](test::UlogBuilder& b) {
+    b.subscribe(0, 0, "t");
+    b.data(0, u64(2000) + bytes_of(1.0f));
+  };
+  // Formats beside the subscribed 't', and the error the first of them must give at its offset.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"A:A a;"}, "format 'A' nests itself"},
+      {{"x:uint8_t k;y inner;", "y:x outer;"}, "format 'x' nests itself"},  // a circle: named at its first format
+      {{"unused:uint64_t timestamp;no_such_type x;"}, "format 'unused': format 'no_such_type' is not defined"},
+  };
+  for (const auto& [formats, message] : cases) {
+    test::UlogBuilder b;
+    b.format("t:uint64_t timestamp;float v;");
+    const std::size_t at = b.size();
+    for (const std::string& f : formats) b.format(f);
+    with_data(b);
+    const std::string error = read_error(b);
+    EXPECT_NE(error.find("byte " + std::to_string(at) + ": " + message), std::string::npos) << error;
+  }
+  {
+    // Nesting deeper than 32 levels, unused, is refused as a subscribed one is.
+    test::UlogBuilder b;
+    b.format("t:uint64_t timestamp;float v;");
+    for (int i = 0; i < 40; ++i) {
+      std::string text(1, 'n'), inner(1, 'n');
+      text.append(std::to_string(i)).append(":");
+      inner.append(std::to_string(i + 1));
+      b.format(i == 39 ? text + "uint8_t x;" : text + inner + " x;");
+    }
+    with_data(b);
+    EXPECT_NE(read_error(b).find("nests too deep"), std::string::npos) << read_error(b);
+  }
+  {
+    // A format in the data section (the format puts them in the definitions) is checked as it
+    // comes.
+    test::UlogBuilder b;
+    b.format("t:uint64_t timestamp;float v;");
+    with_data(b);
+    const std::size_t at = b.size();
+    b.format("late:late x;");
+    EXPECT_NE(read_error(b).find("byte " + std::to_string(at) + ": format 'late' nests itself"), std::string::npos)
+        << read_error(b);
+  }
+}
+
+TEST(Ulog, ALogEndingInItsDefinitionsMayLackTheFormatsItsFormatsNest) {
+  // PX4 writes a format before the formats it nests: a log cut between them is no damage (it
+  // has no data to read), but a format that nests itself is.
+  test::UlogBuilder b;
+  b.format("t:uint64_t timestamp;vec3 v;");
+  test::TempDir dir;
+  b.write(dir / "cut.ulg");
+  EXPECT_NO_THROW(UlogReader(dir / "cut.ulg"));
+  b.format("A:A a;");
+  b.write(dir / "self.ulg");
+  EXPECT_NE(test::error_of([&] { UlogReader r(dir / "self.ulg"); }).find("format 'A' nests itself"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace evalt

@@ -120,15 +120,18 @@ double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field
 ///
 /// A log cut off mid-message (power lost in flight) reads to its last whole message:
 /// `truncation()` then says where it ends. Damage is an `InputError` naming the byte offset:
-/// a bad magic, incompatible flags this reader does not know, a format that does not parse
-/// or nests in a circle, a subscription of an undefined format, data for a message id never
-/// subscribed, data shorter or longer than its format, a bad sync marker; and formats that
-/// expand beyond what any log holds (262,144 fields). Unknown message types are skipped and
-/// counted, as the format requires of readers, and so are data messages whose time runs back
-/// within their subscription (narrower timestamps than 64 bits are unwrapped first).
-/// Information values keep the first of each key (at most 4,096 keys); multi-information up
-/// to 16 MiB; parameters the last value of each key in the place of its first (at most 16,384
-/// keys, the rest counted).
+/// a bad magic, incompatible flags this reader does not know, a format that does not parse,
+/// nests in a circle or deeper than 32 levels, names a type not defined or is larger than a
+/// message (every format, used or not, is checked once the data section starts; a log that
+/// ends inside its definitions may lack formats its formats nest, as a cut leaves them), a
+/// subscription of an undefined format, data for a message id never subscribed, data shorter
+/// or longer than its format, a bad sync marker; and formats that expand beyond what any log
+/// holds (262,144 fields). Unknown message types are skipped and counted, as the format
+/// requires of readers, and so are data messages whose time runs back within their
+/// subscription (narrower timestamps than 64 bits are unwrapped first). Information values
+/// keep the first of each key (at most 4,096 keys); multi-information up to 16 MiB;
+/// parameters the last value of each key in the place of its first (at most 16,384 keys, the
+/// rest counted).
 class UlogReader final {
 public:
   /// Opens `path` and reads the header and the definitions section. Throws `InputError`.
