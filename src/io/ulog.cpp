@@ -225,7 +225,10 @@ struct UlogReader::State {
     bool any = false;
   };
   std::map<std::uint16_t, Clock> clocks;
-  std::int64_t out_of_order = 0;
+  std::int64_t out_of_order = 0, time_jumps = 0;
+  /// The latest time of the data read, over every topic; to begin with the header's start
+  /// time, unless the header says 0 (then the first data message sets it).
+  std::optional<std::int64_t> log_time;
   bool skip_message = false;
   std::size_t field_budget = max_fields, name_budget = max_name_bytes, format_text_bytes = 0, multi_info_bytes = 0;
   std::set<std::string, std::less<>> info_names;
@@ -282,6 +285,7 @@ struct UlogReader::State {
     if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
       fail(8, "start timestamp out of range");
     start_time = static_cast<std::int64_t>(t);
+    if (start_time > 0) log_time = start_time;
     at = header_bytes;
     segment_ends = {size};
     read_flag_bits();
@@ -682,8 +686,16 @@ struct UlogReader::State {
           skip_message = true;
           return;
         }
+        if (log_time && m.timestamp_us - *log_time > max_ulog_time_jump_us) {
+          // A day beyond everything before it: no logger is silent that long, a damaged
+          // timestamp is. Taken, it would push every later message of its topic out of order.
+          ++time_jumps;
+          skip_message = true;
+          return;
+        }
         clock.any = true;
         clock.last = m.timestamp_us;
+        log_time = std::max(log_time.value_or(m.timestamp_us), m.timestamp_us);
         return;
       }
       case 'L':
@@ -768,5 +780,6 @@ bool UlogReader::next(UlogMessage& message) { return state_->next(message); }
 const std::string& UlogReader::truncation() const noexcept { return state_->truncation; }
 std::int64_t UlogReader::unknown_messages() const noexcept { return state_->unknown; }
 std::int64_t UlogReader::out_of_order_messages() const noexcept { return state_->out_of_order; }
+std::int64_t UlogReader::time_jump_messages() const noexcept { return state_->time_jumps; }
 
 }  // namespace evalt

@@ -73,6 +73,11 @@ std::optional<std::int64_t> utc_offset_of(const UlogMessage& m, const UlogField*
   return static_cast<std::int64_t>(u) - m.timestamp_us;
 }
 
+/// An altitude above sea level that a GPS or a home position could give; else damage.
+bool plausible_altitude(double m) {
+  return std::isfinite(m) && m >= min_plausible_altitude_m && m <= max_plausible_altitude_m;
+}
+
 std::optional<std::int64_t> median(std::vector<std::int64_t> v) {
   if (v.empty()) return std::nullopt;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -127,6 +132,14 @@ std::vector<std::string> ulog_warnings(const UlogFlight& flight) {
   if (flight.out_of_order > 0) {
     out.push_back(std::to_string(flight.out_of_order) +
                   " data messages skipped: their time ran back within their topic");
+  }
+  if (flight.time_jumps > 0) {
+    out.push_back(std::to_string(flight.time_jumps) +
+                  " data messages skipped: their time jumped over a day beyond the log's (damaged timestamps)");
+  }
+  if (flight.bad_altitudes > 0) {
+    out.push_back(std::to_string(flight.bad_altitudes) +
+                  " GPS or home altitudes left out: not finite, or outside -1 km .. 100 km of sea level");
   }
   if (flight.unknown_messages > 0) {
     out.push_back(std::to_string(flight.unknown_messages) +
@@ -280,12 +293,22 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
       case Role::gps:
         ++out.gps_samples;
         if (const auto u = utc_offset_of(m, r.utc)) utc_offsets.push_back(*u);
-        if (r.fields.size() == 2 && value(1) >= mapping.min_rtk_fix && std::isfinite(value(0))) {
-          rtk_alt_m.emplace_back(t, value(0) * r.altitude_to_m);
+        if (r.fields.size() == 2 && value(1) >= mapping.min_rtk_fix) {
+          const double alt_m = value(0) * r.altitude_to_m;
+          ++out.rtk_samples;
+          if (plausible_altitude(alt_m)) {
+            rtk_alt_m.emplace_back(t, alt_m);
+          } else {
+            ++out.bad_altitudes;
+          }
         }
         break;
       case Role::home:
-        if (std::isfinite(value(0))) home.points.emplace_back(t, value(0));
+        if (plausible_altitude(value(0))) {
+          home.points.emplace_back(t, value(0));
+        } else {
+          ++out.bad_altitudes;
+        }
         break;
       case Role::lidar:
         if (r.optional != nullptr && ulog_number(m.payload, *r.optional) != downward_facing) break;
@@ -295,9 +318,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   }
   out.truncation = reader.truncation();
   out.out_of_order = reader.out_of_order_messages();
+  out.time_jumps = reader.time_jump_messages();
   out.unknown_messages = reader.unknown_messages();
   out.utc_offset_us = median(std::move(utc_offsets));
-  out.rtk_samples = static_cast<std::int64_t>(rtk_alt_m.size());
   if (!imu_seen) throw InputError(source, "no topic " + imu_topic.text() + " for the IMU");
   if (!airspeed_seen) {
     throw InputError(source, "no topic " + airspeed_topic.text() + " for the airspeed");
@@ -313,6 +336,10 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   }
 
   UlogTruthSource truth = mapping.truth;
+  if (truth == UlogTruthSource::rtk && rtk_alt_m.empty() && out.rtk_samples > 0) {
+    throw InputError(source, "RTK truth asked for, but none of the " + std::to_string(out.rtk_samples) + " '" +
+                                 gps_topic.name + "' samples with an RTK fix has a plausible altitude");
+  }
   if (truth == UlogTruthSource::rtk && rtk_alt_m.empty()) {
     throw InputError(source, "RTK truth asked for, but none of the " + std::to_string(out.gps_samples) + " '" +
                                  gps_topic.name +
@@ -332,7 +359,8 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     if (!out.ground_alt_m && !home.points.empty()) out.ground_alt_m = home.points.front().second;
     if (!out.ground_alt_m) {
       throw ConfigError(source + ": RTK ground truth needs the ground's altitude: the log has no '" + home_topic.name +
-                        "'; give it (--ground-alt-m)");
+                        "'" + (out.bad_altitudes > 0 ? " with a plausible altitude" : "") +
+                        "; give it (--ground-alt-m)");
     }
     for (const auto& [t, alt] : rtk_alt_m) out.logs.truth.push_back({t, alt - *out.ground_alt_m, {}});
   } else if (truth == UlogTruthSource::lidar) {
@@ -426,6 +454,7 @@ UlogInfo describe_ulog(const std::filesystem::path& path) {
   info.parameters_left_out = reader.parameters_left_out();
   info.unknown_messages = reader.unknown_messages();
   info.out_of_order = reader.out_of_order_messages();
+  info.time_jumps = reader.time_jump_messages();
   info.truncation = reader.truncation();
   info.utc_offset_us = median(std::move(utc_offsets));
   return info;
@@ -523,6 +552,7 @@ std::string ulog_info_text(const std::string& file, const UlogInfo& info) {
     line("dropouts", std::to_string(info.dropouts) + " (" + std::to_string(info.dropout_ms) + " ms)");
   if (info.unknown_messages > 0) line("unknown messages skipped", std::to_string(info.unknown_messages));
   if (info.out_of_order > 0) line("data skipped, time ran back", std::to_string(info.out_of_order));
+  if (info.time_jumps > 0) line("data skipped, time jumped a day ahead", std::to_string(info.time_jumps));
   if (!info.truncation.empty()) line("cut off", info.truncation);
   for (const std::string& l : info.logged_strings) line("logged", escaped(l));
   s += "  topics:\n";
@@ -562,6 +592,7 @@ std::string ulog_info_json(const std::string& file, const UlogInfo& info) {
   j["dropout_ms"] = info.dropout_ms;
   j["unknown_messages"] = info.unknown_messages;
   j["out_of_order"] = info.out_of_order;
+  j["time_jumps"] = info.time_jumps;
   j["appended_data"] = info.appended_data;
   j["truncated"] = info.truncation.empty() ? json() : json(info.truncation);
   json topics = json::array();

@@ -423,7 +423,7 @@ TEST(Ulog, FormatsThatExpandWithoutEndAreRefusedQuickly) {
 
 /// A small flight log as recent PX4 writes it (GPS altitude as `altitude_msl_m`), with a
 /// NaN and a zero quaternion among the attitudes.
-test::UlogBuilder recent_px4_log(int fix_type) {
+test::UlogBuilder recent_px4_log(int fix_type, float home_alt_m = 100.0f) {
   test::UlogBuilder b;
   b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
   b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
@@ -432,7 +432,7 @@ test::UlogBuilder recent_px4_log(int fix_type) {
   b.format("home_position:uint64_t timestamp;float alt;");
   b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
   b.subscribe(3, 0, "vehicle_gps_position").subscribe(4, 0, "home_position");
-  b.data(4, u64(500) + bytes_of(100.0f));
+  b.data(4, u64(500) + bytes_of(home_alt_m));
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::uint64_t k = 0; k < 10; ++k) {
     const std::uint64_t t = 1'000 + 100'000 * k;
@@ -757,6 +757,63 @@ TEST(Ulog, ALogEndingInItsDefinitionsMayLackTheFormatsItsFormatsNest) {
   b.format("A:A a;");
   b.write(dir / "self.ulg");
   EXPECT_NE(test::error_of([&] { UlogReader r(dir / "self.ulg"); }).find("format 'A' nests itself"), std::string::npos);
+}
+
+TEST(Ulog, TimeJumpingYearsAheadIsSkippedAndCounted) {
+  constexpr std::uint64_t year_us = 365ull * 24 * 3600 * 1'000'000;
+  test::UlogBuilder b;
+  b.format("t:uint64_t timestamp;float v;");
+  b.subscribe(0, 0, "t").subscribe(1, 0, "t");
+  b.data(0, u64(2'000) + bytes_of(1.0f)).data(0, u64(3'000) + bytes_of(2.0f));
+  b.data(0, u64(3'000 + 3 * year_us) + bytes_of(3.0f));  // a damaged timestamp
+  b.data(0, u64(4'000) + bytes_of(4.0f));
+  b.data(1, u64(2 * year_us) + bytes_of(5.0f));  // its topic's first, years after the log's start
+  b.data(1, u64(5'000) + bytes_of(6.0f));
+  b.data(1, u64(5'000 + 20ull * 3600 * 1'000'000) + bytes_of(7.0f));  // 20 hours on: a long log
+  test::TempDir dir;
+  b.write(dir / "j.ulg");
+  UlogReader reader(dir / "j.ulg");
+  UlogMessage m;
+  std::vector<std::int64_t> t0, t1;
+  while (reader.next(m)) {
+    if (m.kind == UlogMessage::Kind::data) (m.subscription->msg_id == 0 ? t0 : t1).push_back(m.timestamp_us);
+  }
+  EXPECT_EQ(t0, (std::vector<std::int64_t>{2'000, 3'000, 4'000}));
+  EXPECT_EQ(t1, (std::vector<std::int64_t>{5'000, 5'000 + 20ll * 3600 * 1'000'000}));
+  EXPECT_EQ(reader.out_of_order_messages(), 0);
+  EXPECT_EQ(reader.time_jump_messages(), 2);
+  const UlogInfo info = describe_ulog(dir / "j.ulg");
+  EXPECT_EQ(info.last_us, 5'000 + 20ll * 3600 * 1'000'000);
+  EXPECT_EQ(info.time_jumps, 2);
+  EXPECT_NE(ulog_info_text("j.ulg", info).find("data skipped, time jumped a day ahead: 2"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(ulog_info_json("j.ulg", info)).at("time_jumps"), 2);
+}
+
+TEST(Ulog, GpsAltitudesBeyondTheAtmosphereAreNoTruth) {
+  test::TempDir dir;
+  test::UlogBuilder b = recent_px4_log(6);
+  // Two more GPS samples, damaged: 200 km above sea level and 2 km below it.
+  b.data(3, u64(950'000) + bytes_of(2e5) + bytes_of(std::uint8_t{6}));
+  b.data(3, u64(960'000) + bytes_of(-2e3) + bytes_of(std::uint8_t{6}));
+  b.write(dir / "rtk.ulg");
+  const UlogFlight flight = read_ulog_flight(dir / "rtk.ulg");
+  EXPECT_EQ(flight.gps_samples, 12);
+  ASSERT_EQ(flight.logs.truth.size(), 10u);
+  for (const auto& s : flight.logs.truth) EXPECT_LT(std::abs(s.altitude), 100.0);
+  EXPECT_EQ(flight.bad_altitudes, 2);
+  EXPECT_EQ(flight.rtk_samples, 12);  // with an RTK fix, whatever their altitude
+  const auto warnings = ulog_warnings(flight);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "2 GPS or home altitudes left out: not finite, or outside -1 km .. 100 km of sea level");
+  // A home position beyond the atmosphere gives no ground altitude.
+  recent_px4_log(6, 1e6f).write(dir / "home.ulg");
+  try {
+    read_ulog_flight(dir / "home.ulg");
+    ADD_FAILURE() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no 'home_position' with a plausible altitude"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

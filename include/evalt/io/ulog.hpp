@@ -110,6 +110,9 @@ struct UlogMessage {
 /// How many parameter keys `UlogReader` keeps: PX4 logs a thousand or two, and beyond this a
 /// hostile log only costs memory and time (the rest are counted).
 inline constexpr std::size_t max_ulog_parameters = 16384;
+/// How far a data message's time may run ahead of the latest of the log so far: no logger is
+/// silent for a day, while a damaged timestamp is years out (us).
+inline constexpr std::int64_t max_ulog_time_jump_us = std::int64_t{24} * 3600 * 1'000'000;
 
 /// The numeric field `field` of a data message's `payload`, as a double (bool: 0 or 1; char:
 /// its code). `index` picks an element of a `char[n]` field.
@@ -128,10 +131,12 @@ double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field
 /// or longer than its format, a bad sync marker; and formats that expand beyond what any log
 /// holds (262,144 fields). Unknown message types are skipped and counted, as the format
 /// requires of readers, and so are data messages whose time runs back within their
-/// subscription (narrower timestamps than 64 bits are unwrapped first). Information values
-/// keep the first of each key (at most 4,096 keys); multi-information up to 16 MiB;
-/// parameters the last value of each key in the place of its first (at most 16,384 keys, the
-/// rest counted).
+/// subscription (narrower timestamps than 64 bits are unwrapped first) and those whose time
+/// jumps over a day (86,400 s) beyond the latest time of the log so far (the header's start
+/// time to begin with): no logger is silent for a day, a damaged timestamp is years out.
+/// Information values keep the first of each key (at most 4,096 keys); multi-information up
+/// to 16 MiB; parameters the last value of each key in the place of its first (at most 16,384
+/// keys, the rest counted).
 class UlogReader final {
 public:
   /// Opens `path` and reads the header and the definitions section. Throws `InputError`.
@@ -176,6 +181,9 @@ public:
   std::int64_t unknown_messages() const noexcept;
   /// Data messages skipped so far because their time ran back within their subscription.
   std::int64_t out_of_order_messages() const noexcept;
+  /// Data messages skipped so far because their time jumped more than a day beyond the log's
+  /// latest time (a damaged timestamp).
+  std::int64_t time_jump_messages() const noexcept;
 
   struct State;
 

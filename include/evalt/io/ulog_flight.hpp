@@ -26,6 +26,12 @@ enum class UlogTruthSource {
 
 std::string_view to_string(UlogTruthSource s) noexcept;
 
+/// GPS and home altitudes (above mean sea level) outside these bounds are damage, not truth:
+/// the lowest land is the Dead Sea's shore at -430 m, and 100 km is the edge of space (the
+/// Kármán line). Such samples are left out and counted, as samples that are not finite are. m.
+inline constexpr double min_plausible_altitude_m = -1'000;
+inline constexpr double max_plausible_altitude_m = 100'000;
+
 /// Which topics and fields give evalt's samples (PX4's names since v1.12), each overridable.
 struct UlogMapping {
   /// The multi-instance id read for every topic, unless a topic below is given as `name:N`
@@ -56,21 +62,26 @@ struct UlogMapping {
 struct UlogFlight {
   FlightLogs logs;  ///< the autopilot's clock
   UlogTruthSource truth_source = UlogTruthSource::none;
-  std::int64_t gps_samples = 0, rtk_samples = 0;  ///< GPS samples, and those with an RTK fix
-  std::optional<double> ground_alt_m;             ///< as used for RTK truth
-  std::string truncation;                         ///< the reader's, when the log was cut off
-  std::int64_t out_of_order = 0;                  ///< data messages skipped: their time ran back
-  std::int64_t unknown_messages = 0;              ///< of a type the format does not define, skipped
+  /// GPS samples, and those with an RTK fix (whose altitude may still be left out: `bad_altitudes`)
+  std::int64_t gps_samples = 0, rtk_samples = 0;
+  std::optional<double> ground_alt_m;  ///< as used for RTK truth
+  std::string truncation;              ///< the reader's, when the log was cut off
+  std::int64_t out_of_order = 0;       ///< data messages skipped: their time ran back
+  std::int64_t time_jumps = 0;         ///< data messages skipped: their time jumped a day ahead
+  std::int64_t unknown_messages = 0;   ///< of a type the format does not define, skipped
+  /// GPS samples with an RTK fix, and home positions, whose altitude is not finite or outside
+  /// `min_plausible_altitude_m`..`max_plausible_altitude_m`: left out.
+  std::int64_t bad_altitudes = 0;
   /// UTC minus the log's clock from `time_utc_usec` of the GPS topic (the median over its
   /// samples); unset without GPS time.
   std::optional<std::int64_t> utc_offset_us;
 };
 
-/// Reads `path` through `mapping`. Samples that are not finite, and quaternions that are not
-/// rotations, are skipped. Truth topics are read only for the truth asked for (`automatic`:
-/// whichever the log has). Throws `InputError` (a damaged log, a topic or field the mapping
-/// needs that the log lacks, RTK or lidar truth asked for and absent) or `ConfigError` (RTK
-/// truth without a ground altitude).
+/// Reads `path` through `mapping`. Samples that are not finite, altitudes beyond the plausible
+/// ones, and quaternions that are not rotations, are skipped. Truth topics are read only for
+/// the truth asked for (`automatic`: whichever the log has). Throws `InputError` (a damaged
+/// log, a topic or field the mapping needs that the log lacks, RTK or lidar truth asked for
+/// and absent) or `ConfigError` (RTK truth without a ground altitude).
 UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping = {});
 /// What a user must be told of a log that was read (cut off, messages skipped), one line
 /// each, without the file's name.
@@ -111,6 +122,7 @@ struct UlogInfo {
   std::optional<std::int64_t> utc_offset_us;
   std::string truncation;
   std::int64_t out_of_order = 0;  ///< data messages skipped: their time ran back
+  std::int64_t time_jumps = 0;    ///< data messages skipped: their time jumped a day ahead
 };
 
 /// How many logged strings `describe_ulog` keeps, and how many bytes of them (each is at most
