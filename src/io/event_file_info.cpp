@@ -1,7 +1,11 @@
 #include "evalt/io/event_file_info.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <fstream>
+#include <string_view>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 
@@ -13,6 +17,42 @@
 namespace evalt {
 
 namespace {
+
+/// Says what `path` is when no event reader should read it: a device, which may read without
+/// end (/dev/zero) and is refused before any read; by its first bytes a PX4 log or an AEDAT
+/// file under another name (the kind is chosen by the name); or binary bytes, which no CSV or
+/// TXT file holds. Text, pipes and files that do not open are left to the readers.
+void check_kind(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const auto type = std::filesystem::status(path, ec).type();
+  if (type == std::filesystem::file_type::character || type == std::filesystem::file_type::block) {
+    throw InputError(name,
+                     std::string(type == std::filesystem::file_type::character ? "a character" : "a block") +
+                         " device, not an event file (AEDAT4, CSV or TXT) or a PX4 log (.ulg): give a regular file");
+  }
+  if (type != std::filesystem::file_type::regular) return;
+  std::array<char, 4096> head{};
+  std::ifstream in(path, std::ios::binary);
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  const std::string_view first(head.data(), static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  if (first.starts_with(std::string_view("ULog\x01\x12\x35", 7))) {
+    throw InputError(name, InputError::Unit::byte, 0,
+                     "a PX4 ULog (by its magic), not an event file: name it .ulg to read it as one");
+  }
+  if (first.starts_with("#!AER-DAT4")) {
+    throw InputError(name, InputError::Unit::byte, 0,
+                     "an AEDAT4 file (by its magic), not a CSV or TXT one: name it .aedat4 to read it as one");
+  }
+  if (first.starts_with("#!AER-DAT")) {
+    throw InputError(name, InputError::Unit::byte, 0,
+                     "an AEDAT 2 or 3 file (by its magic): evalt reads AEDAT4 (convert it with DV)");
+  }
+  if (const auto nul = first.find('\0'); nul != std::string_view::npos) {
+    throw InputError(name, InputError::Unit::byte, static_cast<std::int64_t>(nul),
+                     "not a ULog, AEDAT4, CSV or TXT event file (a NUL byte: binary, and no magic evalt knows)");
+  }
+}
 
 EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOptions options) {
   Aedat4Reader reader(path, {.salvage = options.salvage});
@@ -74,6 +114,7 @@ EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOp
 
 EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileInfoOptions options) {
   if (is_aedat4_path(path)) return describe_aedat4(path, options);
+  check_kind(path);
   CsvEventReader reader(path);
   EventFileInfo info;
   info.format = reader.layout() == CsvEventReader::Layout::csv_microseconds ? "csv" : "txt";

@@ -276,10 +276,31 @@ struct UlogReader::State {
   }
 
   void open(const std::filesystem::path& path) {
+    // A device seeks to 0 and may read without end (/dev/zero): say what it is instead.
+    std::error_code ec;
+    const auto kind = std::filesystem::status(path, ec).type();
+    if (kind == std::filesystem::file_type::character || kind == std::filesystem::file_type::block) {
+      throw InputError(name, std::string(kind == std::filesystem::file_type::character ? "a character" : "a block") +
+                                 " device, not a ULog file: give a regular file");
+    }
     file = io_detail::open_seekable(path, name, size);
-    const std::uint8_t* h = bytes(0, header_bytes);
-    if (h == nullptr) fail(0, "too short for a ULog file (16-byte header)");
-    if (!std::equal(magic.begin(), magic.end(), h)) fail(0, "not a ULog file (bad magic)");
+    if (size == 0) fail(0, "an empty file, not a ULog file");
+    // The magic first: a short file of another kind is no short ULog.
+    const std::size_t head = static_cast<std::size_t>(std::min<std::int64_t>(size, header_bytes));
+    const std::uint8_t* h = bytes(0, head);
+    const std::size_t compared = std::min(head, magic.size());
+    if (!std::equal(magic.begin(), magic.begin() + static_cast<std::ptrdiff_t>(compared), h)) {
+      std::string found;
+      for (std::size_t i = 0; i < compared; ++i) {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%s%02x", i == 0 ? "" : " ", static_cast<unsigned>(h[i]));
+        found += hex;
+      }
+      fail(0, "not a ULog file (bad magic: it starts " + found + ", a ULog 55 4c 6f 67 01 12 35)");
+    }
+    if (head < header_bytes) {
+      fail(0, "too short for a ULog file (" + std::to_string(size) + " bytes; its header is 16)");
+    }
     version = h[7];
     const auto t = load<std::uint64_t>(h + 8);
     if (t > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))

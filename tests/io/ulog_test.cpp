@@ -597,6 +597,21 @@ TEST(Ulog, DamageIsAnErrorAtItsByteOffset) {
   }
 }
 
+TEST(Ulog, WhatIsNoULogIsSaidSo) {
+  test::TempDir dir;
+  // A character device named .ulg: /dev/zero would seek to 0 and read zeros forever.
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.ulg");
+  std::string error = test::error_of([&] { UlogReader r(dir / "zero.ulg"); });
+  EXPECT_NE(error.find("zero.ulg: a character device, not a ULog file"), std::string::npos) << error;
+  // A short file that does not start as a ULog is no short ULog.
+  error = test::error_of([&] { UlogReader r(dir.write("t.ulg", "t,x,y,p\n")); });
+  EXPECT_NE(error.find("byte 0: not a ULog file (bad magic"), std::string::npos) << error;
+  error = test::error_of([&] { UlogReader r(dir.write("e.ulg", "")); });
+  EXPECT_NE(error.find("empty"), std::string::npos) << error;
+  error = test::error_of([&] { UlogReader r(dir.write("h.ulg", std::string("ULog\x01\x12\x35\x01", 8))); });
+  EXPECT_NE(error.find("too short for a ULog file"), std::string::npos) << error;
+}
+
 TEST(Ulog, AParameterGivenTwiceTakesItsLastValueInTextAndJson) {
   test::UlogBuilder b;
   b.format("t:uint64_t timestamp;float v;");

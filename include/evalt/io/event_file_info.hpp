@@ -61,7 +61,9 @@ struct EventFileInfoOptions {
 /// Describes a file. Text files are read once (streaming, constant memory). AEDAT4 files are
 /// described from their data table without decoding any packet, unless decoding is asked for
 /// or there is no table, in which case every event packet is decoded (and validated).
-/// Throws `InputError` on bad input.
+/// Throws `InputError` on bad input; before reading a file not named .aedat4 as text, on a
+/// device (/dev/zero would read without end), a PX4 ULog or an AEDAT file by its first bytes,
+/// or a NUL byte among the first 4 KiB (binary), each named as what it is.
 EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileInfoOptions options = {});
 
 /// The description as `evalt info` prints it for people, one item per line.

@@ -129,14 +129,14 @@ double ulog_number(std::span<const std::uint8_t> payload, const UlogField& field
 /// ends inside its definitions may lack formats its formats nest, as a cut leaves them), a
 /// subscription of an undefined format, data for a message id never subscribed, data shorter
 /// or longer than its format, a bad sync marker; and formats that expand beyond what any log
-/// holds (262,144 fields). Unknown message types are skipped and counted, as the format
-/// requires of readers, and so are data messages whose time runs back within their
-/// subscription (narrower timestamps than 64 bits are unwrapped first) and those whose time
-/// jumps over a day (86,400 s) beyond the latest time of the log so far (the header's start
-/// time to begin with): no logger is silent for a day, a damaged timestamp is years out.
-/// Information values keep the first of each key (at most 4,096 keys); multi-information up
-/// to 16 MiB; parameters the last value of each key in the place of its first (at most 16,384
-/// keys, the rest counted).
+/// holds (262,144 fields). A device (/dev/zero) is refused before it is read. Unknown message
+/// types are skipped and counted, as the format requires of readers, and so are data messages
+/// whose time runs back within their subscription (narrower timestamps than 64 bits are
+/// unwrapped first) and those whose time jumps over a day (86,400 s) beyond the latest time of
+/// the log so far (the header's start time to begin with): no logger is silent for a day, a
+/// damaged timestamp is years out. Information values keep the first of each key (at most
+/// 4,096 keys); multi-information up to 16 MiB; parameters the last value of each key in the
+/// place of its first (at most 16,384 keys, the rest counted).
 class UlogReader final {
 public:
   /// Opens `path` and reads the header and the definitions section. Throws `InputError`.
