@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Writes the fuzz targets' seed corpora (corpus/<target>/) from the bundled data, and the
 hand-made regression inputs (regressions/<target>/: inputs that once crashed or misled a reader;
-those that fuzzing found are copied there by hand and kept).
+those that fuzzing found are copied there by hand and kept). A corpus may also keep what a
+campaign's minimising merge found beyond these seeds, in files named by their SHA-1 as
+libFuzzer names them: those are kept too.
 Usage: make_seeds.py EVALT_BINARY   (run from anywhere; rewrites both folders)"""
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -15,10 +18,13 @@ evalt = sys.argv[1]
 
 
 def folder(kind, target):
-    """corpus/<target> is rewritten; regressions/<target> keeps what fuzzing found."""
+    """corpus/<target>'s seeds are rewritten; regressions/<target> and a corpus's merged
+    finds (40 hex digits) keep what fuzzing found."""
     d = os.path.join(HERE, kind, target)
-    if kind == "corpus":
-        shutil.rmtree(d, ignore_errors=True)
+    if kind == "corpus" and os.path.isdir(d):
+        for name in os.listdir(d):
+            if not re.fullmatch(r"[0-9a-f]{40}", name):
+                os.remove(os.path.join(d, name))
     os.makedirs(d, exist_ok=True)
     return d
 
@@ -219,6 +225,50 @@ write(d, "nested_multi_instance.ulg", small_ulog(body))
 cut_body = body[:-5]  # the log stopped mid-message, then data was appended after it
 write(d, "appended_after_cut.ulg", small_ulog(cut_body, appended_at=16 + 43 + len(cut_body)) +
       msg("D", struct.pack("<HQ", 0, 99) + struct.pack("<6f", *range(6)) + b"abcd"))
+# The hostile probe's cases, small: formats no subscription uses that nest themselves or name
+# an undefined type, a parameter given twice and many of them, logged strings, time jumping
+# years ahead, GPS and home altitudes beyond the atmosphere, and zeros that are no ULog.
+t_fmt = msg("F", b"t:uint64_t timestamp;float v;")
+t_data = msg("A", b"\x00\x00\x00t") + msg("D", struct.pack("<HQf", 0, 2000, 1.0))
+write(d, "self_nesting_unused.ulg", small_ulog(t_fmt + msg("F", b"A:A a;") + t_data))
+write(d, "undefined_type_unused.ulg", small_ulog(t_fmt + msg("F", b"u:uint64_t timestamp;no_such_type x;") + t_data))
+
+
+def param(key, value):
+    return msg("P", bytes([len(key)]) + key + value)
+
+
+dup = param(b"float FW_AIRSPD_TRIM", struct.pack("<f", 12)) + param(b"int32_t SYS_AUTOSTART", struct.pack("<i", 2100))
+dup += param(b"float FW_AIRSPD_TRIM", struct.pack("<f", 15))
+write(d, "duplicate_parameters.ulg", small_ulog(t_fmt + dup + t_data + param(b"float FW_AIRSPD_TRIM", struct.pack("<f", 18))))
+many = b"".join(param(b"int32_t P%05d" % i, struct.pack("<i", i)) for i in range(200))
+strings_many = b"".join(msg("L", b"\x06" + struct.pack("<Q", 3000 + i) + b"message %d" % i) for i in range(60))
+write(d, "many_parameters_and_strings.ulg", small_ulog(t_fmt + many + t_data + strings_many))
+year = 365 * 24 * 3600 * 10**6
+jumps = msg("A", b"\x00\x00\x00t") + msg("A", b"\x00\x01\x00t")
+for msg_id, t in ((0, 2000), (0, 3000), (0, 3000 + 3 * year), (0, 4000), (1, 2 * year), (1, 5000)):
+    jumps += msg("D", struct.pack("<HQf", msg_id, t, 1.0))
+write(d, "time_jumps.ulg", small_ulog(t_fmt + jumps))
+flight = b"".join(msg("F", f) for f in (
+    b"vehicle_attitude:uint64_t timestamp;float[4] q;",
+    b"airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;",
+    b"sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;",
+    b"vehicle_angular_velocity:uint64_t timestamp;float[3] xyz;",
+    b"vehicle_gps_position:uint64_t timestamp;double altitude_msl_m;uint8_t fix_type;uint8_t[7] _padding0;",
+    b"home_position:uint64_t timestamp;float alt;"))
+for i, topic in enumerate((b"vehicle_attitude", b"airspeed_validated", b"sensor_combined", b"vehicle_angular_velocity",
+                           b"vehicle_gps_position", b"home_position")):
+    flight += msg("A", b"\x00" + struct.pack("<H", i) + topic)
+flight += msg("D", struct.pack("<HQf", 5, 500, 1e6))  # home 1000 km up
+flight += msg("D", struct.pack("<HQf", 5, 600, 100.0))
+for k in range(6):
+    t = 1000 + 100000 * k
+    flight += msg("D", struct.pack("<HQ4f", 0, t, 1, 0, 0, 0)) + msg("D", struct.pack("<HQf", 1, t, 20 + k))
+    flight += msg("D", struct.pack("<HQ6f", 2, t, 0, 0, 0, 0, 0, 0)) + msg("D", struct.pack("<HQ3f", 3, t, 0, 0, 0))
+    alt = (150.0 + k, 2e5, -2e3, float("nan"), 1e300, 151.0)[k]
+    flight += msg("D", struct.pack("<HQdB", 4, t, alt, 6))
+write(d, "absurd_altitudes.ulg", small_ulog(flight))
+write(d, "zeros_not_ulog.ulg", bytes(64))
 r = folder("regressions", "ulog")
 write(r, "circular_nesting.ulg", small_ulog(msg("F", b"a:uint64_t timestamp;b x;") + msg("F", b"b:a y;") +
                                             msg("A", b"\x00\x00\x00a")))
