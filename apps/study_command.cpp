@@ -53,11 +53,12 @@ Command add_study_command(CLI::App& app) {
             const std::size_t done_before = spec.flights.size() - todo.size();
             if (!o->emit_jobs.empty()) {
               write_study_jobs(o->emit_jobs, spec, o->out, todo);
+              const std::string collect = shell_command_line({"evalt", "study", o->spec, "--out", o->out, "--collect"});
               std::printf(
                   "study %s: %zu jobs (one flight and its %zu variants each) in %s; %zu flights already done; "
-                  "then: evalt study %s --out %s --collect\n",
+                  "then: %s\n",
                   spec.name.c_str(), todo.size(), spec.variants.size(), o->emit_jobs.c_str(), done_before,
-                  o->spec.c_str(), o->out.c_str());
+                  collect.c_str());
               return;
             }
             std::size_t failed = 0;

@@ -1,6 +1,7 @@
 #include "evalt/study/study_jobs.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -38,6 +39,21 @@ std::string shell_quoted(const std::string& text) {
   }
   return out + "'";
 }
+
+}  // namespace
+
+std::string shell_command_line(const std::vector<std::string>& words) {
+  std::string line;
+  for (const std::string& word : words) {
+    const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || (c != 0 && std::strchr("_-./:=@%+,", c) != nullptr);
+    });
+    line.append(line.empty() ? "" : " ").append(plain ? word : shell_quoted(word));
+  }
+  return line;
+}
+
+namespace {
 
 /// This program's own path, for the jobs it starts or writes out.
 std::string self_path() {

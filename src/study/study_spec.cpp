@@ -8,13 +8,16 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <iterator>
 #include <set>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <utility>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "evalt/core/error.hpp"
@@ -70,6 +73,11 @@ std::vector<YAML::Node> values_of(const Where& where, const std::string& key, co
 
 double number_at(const Where& where, const std::string& key, const YAML::Node& v, double lo, double hi) {
   const std::string& text = v.Scalar();
+  // As the pipeline's config reader: only a plain scalar is a number ('0.3', "1", !!float 2 and
+  // a block scalar are texts), so that a value reads the same in a spec and in a config.
+  if (v.Tag() != "?") {
+    where.fail(v, "key '" + key + "' must be a number, not the quoted or tagged text '" + text + "' (write it bare)");
+  }
   std::size_t used = 0;
   double x = std::nan("");
   try {
@@ -94,6 +102,37 @@ std::int64_t integer_at(const Where& where, const std::string& key, const YAML::
     where.fail(v, "key '" + key + "' must be a whole number, not '" + v.Scalar() + "'");
   }
   return static_cast<std::int64_t>(x);
+}
+
+/// Counts a spec's YAML documents without building them, remembering where the second begins.
+class DocumentCounter final : public YAML::EventHandler {
+public:
+  int documents = 0;
+  YAML::Mark second;
+  void OnDocumentStart(const YAML::Mark& m) override {
+    if (++documents == 2) second = m;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+/// Refuses a name that would break the lines and tables of summary.md and results.csv: a
+/// control character (a line break) or a '|' (a table's column).
+void check_name(const Where& where, const YAML::Node& at, const std::string& what, const std::string& name) {
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f || c == '|') {
+      char shown[8];
+      std::snprintf(shown, sizeof shown, c == '|' ? "'|'" : "0x%02x", u);
+      where.fail(at, what + " must not hold a control character or '|' (a row of summary.md's tables), found " + shown);
+    }
+  }
 }
 
 }  // namespace
@@ -233,7 +272,18 @@ StudySpec read_study_spec(const fs::path& path) {
   try {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(file, "cannot open");
-    root = YAML::Load(in);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    // yaml-cpp's Load reads the first document and drops the rest without a word: a spec
+    // pasted after another would run as the first alone.
+    std::istringstream events(text);
+    YAML::Parser parser(events);
+    DocumentCounter counter;
+    while (counter.documents < 2 && parser.HandleNextDocument(counter)) {}
+    if (counter.documents > 1) {
+      throw InputError(file, counter.second.line + 1, counter.second.column + 1,
+                       "a second YAML document ('---') begins here: a study spec is one document");
+    }
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     if (e.mark.is_null()) throw InputError(file, "not a valid YAML study spec: " + e.msg);
     throw InputError(file, e.mark.line + 1, e.mark.column + 1, "not a valid YAML study spec: " + e.msg);
@@ -247,6 +297,7 @@ StudySpec read_study_spec(const fs::path& path) {
   for (const auto& [key, value] : entries(where, root, "a study spec")) {
     if (key == "name") {
       if (!value.IsScalar()) where.fail(value, "key 'name' must be a text");
+      check_name(where, value, "key 'name'", value.Scalar());
       spec.name = value.Scalar();
     } else if (key == "min_gt_m") {
       spec.min_gt_m = number_at(where, key, value, 0, 1e5);
@@ -286,6 +337,7 @@ StudySpec read_study_spec(const fs::path& path) {
         if (key == "group") {
           if (grid.back().second.size() != 1) where.fail(value, "key 'group' names one group: a single value");
           const std::string name = grid.back().second[0].Scalar();
+          check_name(where, grid.back().second[0], "key 'group'", name);
           if (!groups.insert(name).second) where.fail(value, "group '" + name + "' given twice");
           continue;
         }
@@ -326,7 +378,10 @@ StudySpec read_study_spec(const fs::path& path) {
   } else {
     const auto list = entries(where, variants, "variants");
     if (list.empty()) where.fail(variants, "key 'variants' is empty: give at least one (default: {})");
-    for (const auto& [name, node] : list) add_variants(where, name, node, spec);
+    for (const auto& [name, node] : list) {
+      check_name(where, node, "a variant's name", name);
+      add_variants(where, name, node, spec);
+    }
   }
   std::set<std::string> ids;
   for (const StudyVariant& v : spec.variants) {

@@ -49,6 +49,13 @@ xargs -d '\n' -P 2 -I{} sh -c {} < "$work/jobs.txt" || fail "the jobs failed"
 "$evalt" study "$spec" --out "$work/jobs" --collect > /dev/null || fail "--collect: exit $?"
 [ "$(accuracy "$work/jobs/results.csv")" = "$(accuracy "$work/direct/results.csv")" ] || fail "collected results differ"
 
+# The printed --collect hint is quoted for a shell: a path with a space and a quote reads back whole.
+mkdir -p "$work/a b" && cp "$spec" "$work/a b/it's.yaml"
+out=$("$evalt" study "$work/a b/it's.yaml" --out "$work/a b/out" --emit-jobs "$work/a b/jobs.txt") || fail "--emit-jobs (quoted): exit $?"
+hint=${out##*then: }
+eval "set -- $hint"
+[ "$#:$3:$5:$6" = "6:$work/a b/it's.yaml:$work/a b/out:--collect" ] || fail "the hint does not read back: $hint"
+
 # A bad spec: one line naming the file, line and key, exit 2, before anything runs.
 printf 'flights:\n  seed: [1, 2]\n  efps: 50\n' > "$work/bad.yaml"
 err=$("$evalt" study "$work/bad.yaml" --out "$work/bad" 2>&1 > /dev/null)

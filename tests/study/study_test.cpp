@@ -210,6 +210,32 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
             std::string::npos);
 }
 
+TEST(StudySpec, ASecondDocumentAQuotedNumberOrANameThatBreaksATableIsRefused) {
+  // yaml-cpp's Load took the first document and dropped the rest.
+  EXPECT_NE(error_of("flights: {seed: 1}\n---\nflights: {seed: 2}\n").find("spec.yaml:2:1: a second YAML document"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1}\n---\n").find("spec.yaml:2:1: a second YAML document"), std::string::npos);
+  {
+    test::TempDir dir;
+    EXPECT_NO_THROW(spec_of(dir, "---\nflights: {seed: 1}\n...\n"));
+  }
+  // As the pipeline's config reader: a quoted number is a text.
+  EXPECT_NE(error_of("flights: {duration: '0.3'}\n")
+                .find("spec.yaml:1:21: key 'duration' must be a number, not the quoted or tagged text '0.3'"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: \"1\"}\n").find("key 'seed' must be a number"), std::string::npos);
+  EXPECT_NE(error_of("min_gt_m: !!float 2\nflights: {seed: 1}\n").find("key 'min_gt_m' must be a number"),
+            std::string::npos);
+  // A line break or a '|' in a name broke summary.md's tables.
+  EXPECT_NE(error_of("flights:\n  - {group: \"a\\nb\", seed: 1}\n")
+                .find("spec.yaml:2:13: key 'group' must not hold a control character or '|'"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights:\n  - {group: a|b, seed: 1}\n").find("found '|'"), std::string::npos);
+  EXPECT_NE(error_of("flights: {seed: 1}\nvariants:\n  \"a\\tb\": {}\n").find("a variant's name must not hold"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: \"x\\ry\"\nflights: {seed: 1}\n").find("key 'name' must not hold"), std::string::npos);
+}
+
 TEST(StudySpec, ASuiteIsAListOfGridsEachNamedByItsGroup) {
   test::TempDir dir;
   const StudySpec spec = spec_of(dir,

@@ -36,6 +36,11 @@ std::vector<const StudyFlight*> study_flights_to_run(const StudySpec& spec, cons
 std::vector<std::string> study_job_command(const StudySpec& spec, const std::filesystem::path& out,
                                            const StudyFlight& flight, const std::filesystem::path& program = {});
 
+/// `words` as one command line for a POSIX shell: a word of anything but letters, digits and
+/// `_-./:=@%+,` is single-quoted, as the jobs file's words are, so that a printed hint pasted
+/// into a shell runs what it says whatever the paths hold.
+std::string shell_command_line(const std::vector<std::string>& words);
+
 /// Writes `jobs_file` (whole or not at all): one line per flight of `flights`, its job's
 /// command line quoted for a POSIX shell. `program` as for `study_job_command`.
 void write_study_jobs(const std::filesystem::path& jobs_file, const StudySpec& spec, const std::filesystem::path& out,
