@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -34,6 +36,13 @@ std::string content_id(std::string_view text) {
   }
   char out[17];
   std::snprintf(out, sizeof out, "%016" PRIx64, h);
+  return out;
+}
+
+/// `x` as a person reads it, in messages: 0.3 rather than canonical's 0.29999999999999999.
+std::string shown(double x) {
+  char out[40];
+  std::snprintf(out, sizeof out, "%.15g", x);
   return out;
 }
 
@@ -172,6 +181,28 @@ void add_flights(const Where& where, const fs::path& spec_dir, const YAML::Node&
                             canonical(length) + " s)");
     }
     if (c.start_s + c.duration_s >= 3600) where.fail(block, "start + duration must be under 3600 s");
+    // A fault that removes a whole log fails the flight after its simulation, and every retry
+    // the same way: refused here, where the spec can still be mended.
+    const double flight_s = c.duration_s > 0 ? c.duration_s : length - c.start_s;
+    const auto value_of = [&](const char* key) {  // the flight's value of `key`, for the message's place
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        if (grid[i].first == key) return grid[i].second[pick[i]];
+      }
+      return block;
+    };
+    for (const auto& [key, seconds] : {std::pair{"telemetry_dropout_s", flight.faults.telemetry_dropout_s},
+                                       std::pair{"imu_dropout_s", flight.faults.imu_dropout_s}}) {
+      if (seconds >= flight_s) {
+        where.fail(value_of(key), std::string("key '") + key + "' (" + shown(seconds) +
+                                      " s) must be shorter than the flight (" + shown(flight_s) + " s): it leaves no " +
+                                      (key[0] == 't' ? "telemetry" : "IMU samples"));
+      }
+    }
+    if (std::abs(flight.faults.time_offset_ms) * 1e-3 >= flight_s) {
+      where.fail(value_of("time_offset_ms"), "key 'time_offset_ms' (" + shown(flight.faults.time_offset_ms) +
+                                                 " ms) must be shorter than the flight (" + shown(flight_s) +
+                                                 " s): the logs would not overlap the events");
+    }
     if (c.interpolation == sim::Interpolation::warp && c.buildings > 0) {
       where.fail(block, "key 'interpolation': warp reprojects over flat ground, not with buildings");
     }

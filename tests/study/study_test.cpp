@@ -236,6 +236,23 @@ TEST(StudySpec, ASecondDocumentAQuotedNumberOrANameThatBreaksATableIsRefused) {
   EXPECT_NE(error_of("name: \"x\\ry\"\nflights: {seed: 1}\n").find("key 'name' must not hold"), std::string::npos);
 }
 
+TEST(StudySpec, AFaultThatLeavesALogEmptyIsRefusedAgainstTheFlightsLength) {
+  // It failed the flight after its simulation, with "run again to retry them", which could not help.
+  EXPECT_NE(error_of("flights: {duration: 0.3, telemetry_dropout_s: 100}\n")
+                .find("spec.yaml:1:47: key 'telemetry_dropout_s' (100 s) must be shorter than the flight (0.3 s)"),
+            std::string::npos);
+  // The scenario's own length from the start: the landing is 25 s long.
+  EXPECT_NE(error_of("flights: {scenario: landing, start: 20, imu_dropout_s: [1, 5]}\n")
+                .find("key 'imu_dropout_s' (5 s) must be shorter than the flight (5 s)"),
+            std::string::npos);
+  EXPECT_NE(error_of("flights: {duration: 2, time_offset_ms: -2500}\n").find("key 'time_offset_ms' (-2500 ms)"),
+            std::string::npos);
+  test::TempDir dir;
+  EXPECT_EQ(spec_of(dir, "flights: {duration: 2, telemetry_dropout_s: 1.9, imu_dropout_s: 1, time_offset_ms: 500}\n")
+                .flights.size(),
+            1u);
+}
+
 TEST(StudySpec, ASuiteIsAListOfGridsEachNamedByItsGroup) {
   test::TempDir dir;
   const StudySpec spec = spec_of(dir,
