@@ -163,6 +163,13 @@ write(d, "absurd_values.yaml", "%YAML:1.0\ngyro_bias: [1e308, 0, 0]\naltitude_fi
 d = folder("corpus", "study_spec")
 for name in ("smoke.yaml", "efps.yaml", "sensitivity.yaml", "ablation.yaml"):
     write(d, name, read("studies", name))
+# The hostile probe's cases: each must be refused at its line, before anything runs.
+write(d, "second_document.yaml", "flights: {seed: 1, duration: 0.3}\n---\nflights: {seed: 2}\n")
+write(d, "quoted_number.yaml", "min_gt_m: '0.3'\nflights:\n  duration: \"0.3\"\n  seed: [1, '2']\n  lux: !!float 5\n")
+write(d, "control_in_group.yaml", "name: \"a\\x01b\"\nflights:\n  - {group: \"cruise\\nfast\", scenario: cruise}\n"
+      "  - {group: a|b, scenario: turn}\nvariants:\n  \"v\\tw\": {}\n")
+write(d, "long_dropout.yaml", "flights:\n  duration: 0.3\n  telemetry_dropout_s: [0.1, 100]\n  imu_dropout_s: 0.3\n"
+      "  time_offset_ms: -400\n")
 r = folder("regressions", "study_spec")
 write(r, "two_key_sweep.yaml", "flights: {seed: 1}\nvariants:\n  sw: {slicer: {window_ms: [10, 25]}, tracker: {levels: [2, 3]}}\n")
 write(r, "no_flights.yaml", "name: x\n")
