@@ -18,6 +18,17 @@ namespace evalt {
 
 namespace {
 
+/// The first `n` bytes of `bytes` as `\xNN` each: what a message quotes of a binary file.
+std::string hex_bytes(std::string_view bytes, std::size_t n) {
+  std::string out;
+  for (const char c : bytes.substr(0, n)) {
+    char code[8];
+    std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    out += code;
+  }
+  return out;
+}
+
 /// Says what `path` is when no event reader should read it: a device, which may read without
 /// end (/dev/zero) and is refused before any read; by its first bytes a PX4 log or an AEDAT
 /// file under another name (the kind is chosen by the name); or binary bytes, which no CSV or
@@ -38,19 +49,23 @@ void check_kind(const std::filesystem::path& path) {
   const std::string_view first(head.data(), static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
   if (first.starts_with(std::string_view("ULog\x01\x12\x35", 7))) {
     throw InputError(name, InputError::Unit::byte, 0,
-                     "a PX4 ULog (by its magic), not an event file: name it .ulg to read it as one");
+                     "a PX4 ULog (it starts " + hex_bytes(first, 7) +
+                         ", ULog's magic), not an event file: name it .ulg to read it as one");
   }
   if (first.starts_with("#!AER-DAT4")) {
     throw InputError(name, InputError::Unit::byte, 0,
-                     "an AEDAT4 file (by its magic), not a CSV or TXT one: name it .aedat4 to read it as one");
+                     "an AEDAT4 file (it starts #!AER-DAT4, its magic), not a CSV or TXT one: name it .aedat4 to "
+                     "read it as one");
   }
   if (first.starts_with("#!AER-DAT")) {
     throw InputError(name, InputError::Unit::byte, 0,
-                     "an AEDAT 2 or 3 file (by its magic): evalt reads AEDAT4 (convert it with DV)");
+                     "an AEDAT 2 or 3 file (it starts #!AER-DAT, their magic): evalt reads AEDAT4 (convert it "
+                     "with DV)");
   }
   if (const auto nul = first.find('\0'); nul != std::string_view::npos) {
     throw InputError(name, InputError::Unit::byte, static_cast<std::int64_t>(nul),
-                     "not a ULog, AEDAT4, CSV or TXT event file (a NUL byte: binary, and no magic evalt knows)");
+                     "not a ULog, AEDAT4, CSV or TXT event file (it starts " + hex_bytes(first, 8) +
+                         ": binary, with a NUL byte, and no magic evalt knows)");
   }
 }
 

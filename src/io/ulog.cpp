@@ -292,11 +292,11 @@ struct UlogReader::State {
     if (!std::equal(magic.begin(), magic.begin() + static_cast<std::ptrdiff_t>(compared), h)) {
       std::string found;
       for (std::size_t i = 0; i < compared; ++i) {
-        char hex[4];
-        std::snprintf(hex, sizeof hex, "%s%02x", i == 0 ? "" : " ", static_cast<unsigned>(h[i]));
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned>(h[i]));
         found += hex;
       }
-      fail(0, "not a ULog file (bad magic: it starts " + found + ", a ULog 55 4c 6f 67 01 12 35)");
+      fail(0, "not a ULog file (bad magic: it starts " + found + ", a ULog \\x55\\x4c\\x6f\\x67\\x01\\x12\\x35)");
     }
     if (head < header_bytes) {
       fail(0, "too short for a ULog file (" + std::to_string(size) + " bytes; its header is 16)");

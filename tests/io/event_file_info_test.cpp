@@ -65,10 +65,12 @@ TEST(EventFileInfo, AFileOfAnotherKindIsNamedByItsFirstBytes) {
   test::TempDir dir;
   // A PX4 log or an AEDAT4 file by its magic, whatever its name: the error says what it is.
   const auto ulog = dir.write("flight.bin", std::string("ULog\x01\x12\x35\x01", 8) + std::string(8, '\0'));
-  EXPECT_NE(test::error_of([&] { describe_event_file(ulog); }).find("byte 0: a PX4 ULog (by its magic)"),
+  EXPECT_NE(test::error_of([&] {
+              describe_event_file(ulog);
+            }).find("byte 0: a PX4 ULog (it starts \\x55\\x4c\\x6f\\x67\\x01\\x12\\x35, ULog's magic)"),
             std::string::npos);
   const auto aedat = dir.write("events.dat", "#!AER-DAT4.0\r\n");
-  EXPECT_NE(test::error_of([&] { describe_event_file(aedat); }).find("byte 0: an AEDAT4 file (by its magic)"),
+  EXPECT_NE(test::error_of([&] { describe_event_file(aedat); }).find("byte 0: an AEDAT4 file (it starts #!AER-DAT4"),
             std::string::npos);
   // Zeros are neither: binary, which no CSV or TXT file is, and said so before any line is read.
   const auto zeros = dir.write("zeros", std::string(4096, '\0'));
