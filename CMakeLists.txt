@@ -106,6 +106,7 @@ add_library(evalt
   src/mavlink/frame.cpp
   src/mavlink/messages.cpp
   src/mavlink/tlog.cpp
+  src/mavlink/tlog_info.cpp
   src/mavlink/altitude_output.cpp
   src/mavlink/autopilot_link.cpp
   src/mavlink/udp_link.cpp

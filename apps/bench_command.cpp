@@ -1,9 +1,11 @@
 // `evalt bench`: throughput, the highest event rate at which every slice is processed in
 // real time (see evalt/evaluation/throughput.hpp).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -39,7 +41,8 @@ Command add_bench_command(CLI::App& app) {
             for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
             check_range("--slices", o->plan.slices, 1, 1e5);
             check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
-            if (!o->json.empty()) check_output_path(o->json);
+            const std::vector<std::filesystem::path> json{o->json};
+            check_outputs(json, o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight));
             ReplayFlight replay;
             if (!o->flight.empty()) {
               RecordedFlight flight = read_flight_folder(o->flight);

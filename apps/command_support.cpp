@@ -3,6 +3,8 @@
 #include <iostream>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include <unistd.h>
 
@@ -25,7 +27,47 @@ std::size_t printable_at(std::string_view text, std::size_t i) {
   return n;
 }
 
+/// The decimal integer `text` as CLI11 should read it ("" and its canonical digits), or why it is
+/// none: CLI11 2.1's strtoull wraps "-1" to 2^64 - 1, strtoll saturates past 2^63, "010" is octal.
+std::pair<std::string, std::string> decimal_integer(std::string_view text, bool is_signed) {
+  const std::string range = is_signed ? "-9223372036854775808 .. 9223372036854775807" : "0 .. 18446744073709551615";
+  const auto bad = [&](const char* what) {
+    return std::pair(std::string(what) + " '" + evalt::app::one_line(text) + "': give a decimal whole number in " + range,
+                     std::string());
+  };
+  std::string_view digits = text;
+  const bool negative = !digits.empty() && digits.front() == '-';
+  if (!digits.empty() && (digits.front() == '-' || digits.front() == '+')) digits.remove_prefix(1);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string_view::npos) return bad("not a number");
+  while (digits.size() > 1 && digits.front() == '0') digits.remove_prefix(1);
+  if (digits == "0") return {"", "0"};
+  if (negative && !is_signed) return bad("out of range");
+  // Compared as digit strings of equal length: no arithmetic that could itself overflow.
+  const std::string_view top = is_signed ? (negative ? "9223372036854775808" : "9223372036854775807")
+                                         : "18446744073709551615";
+  if (digits.size() > top.size() || (digits.size() == top.size() && digits > top)) return bad("out of range");
+  return {"", (negative ? "-" : "") + std::string(digits)};
+}
+
 }  // namespace
+
+void evalt::app::check_integer_options(CLI::App& app) {
+  std::vector<CLI::App*> commands = app.get_subcommands([](const CLI::App*) { return true; });
+  commands.push_back(&app);
+  for (CLI::App* command : commands) {
+    for (CLI::Option* option : command->get_options()) {
+      const std::string type = option->get_type_name();
+      if (type != "INT" && type != "UINT") continue;
+      // A transform: the canonical digits replace the text, so "010" is ten, not octal eight.
+      const auto check = [is_signed = type == "INT"](std::string& text) {
+        auto [why, canonical] = decimal_integer(text, is_signed);
+        if (why.empty()) text = canonical;
+        return why;
+      };
+      option->transform(CLI::Validator(check, ""));
+    }
+  }
+}
 
 std::string evalt::app::one_line(std::string_view text) {
   constexpr std::size_t longest = 1000;  // a binary "line" echoed whole could be megabytes

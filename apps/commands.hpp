@@ -36,6 +36,13 @@ std::string one_line(std::string_view text);
 /// help flag. For the docs' test that every option is documented.
 std::string option_list(const CLI::App& app);
 
+/// Makes every integer option of `app` and its commands take a decimal whole number within
+/// its type's 64-bit range, and nothing else: out of range ("-1" for an unsigned one, a number
+/// past 2^63) is a parse error naming the option, where CLI11 wraps or saturates it. A type
+/// narrower than 64 bits is still checked by CLI11 ("could not convert"). Call it once every
+/// command is added.
+void check_integer_options(CLI::App& app);
+
 /// True when stderr is a terminal (progress lines are for people, not for logs).
 bool stderr_is_terminal();
 

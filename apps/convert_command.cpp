@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -31,7 +32,8 @@ void convert_ulog(const ConvertOptions& o, const CLI::App& cli) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(o.out, "exists and is not a folder");
   if (fs::is_directory(dir, ec)) {
-    for (const char* name : {"imu.csv", "telemetry.csv", "rtk.csv"}) check_output_path(dir / name);
+    const std::vector<fs::path> outputs{dir / "imu.csv", dir / "telemetry.csv", dir / "rtk.csv"};
+    check_outputs(outputs, std::vector<fs::path>{o.in});
   } else {
     check_output_path(dir);  // a new folder where one can be made
   }
@@ -99,6 +101,7 @@ Command add_convert_command(CLI::App& app) {
             std::string salvaged;  // told once the conversion has succeeded
             EventFileConversion conversion = o->conversion;
             conversion.on_salvaged = [&salvaged](const std::string& summary) { salvaged = summary; };
+            check_outputs(std::vector<std::filesystem::path>{o->out}, std::vector<std::filesystem::path>{o->in});
             convert_event_file(o->in, o->out, conversion);
             if (!salvaged.empty()) warn(o->in, salvaged);
           }};

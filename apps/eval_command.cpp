@@ -1,8 +1,10 @@
 // `evalt eval`: the metrics of an existing trace against ground truth. Depends on the
 // evaluation and io areas only, no stage.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -33,7 +35,7 @@ Command add_eval_command(CLI::App& app) {
       "  evalt eval --trace trace.csv --rtk rtk.csv --report report.json --min-gt 5\n");
   return {cli, [o] {
             check_range("--min-gt", o->min_gt_m, 0, 1e5);
-            if (!o->report.empty()) check_output_path(o->report);
+            check_outputs(std::vector<std::filesystem::path>{o->report}, std::vector<std::filesystem::path>{o->trace, o->rtk});
             const auto trace = read_trace_csv(o->trace);
             auto truth = read_ground_truth_csv(o->rtk);
             if (truth.empty()) throw InputError(o->rtk, "no ground-truth samples");

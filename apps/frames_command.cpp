@@ -53,7 +53,7 @@ Command add_frames_command(CLI::App& app) {
             if (!has_frames) throw InputError(o->in, "no frame stream (FRME) in the file");
             fs::create_directories(dir, ec);
             if (ec) throw InputError(o->out, "cannot create the folder: " + ec.message());
-            check_output_path(dir / "frames.csv");
+            check_outputs(std::vector{dir / "frames.csv"}, std::vector<fs::path>{o->in});
             AtomicOutputFile index(dir / "frames.csv");
             index.write("index,t_us,exposure_begin_us,exposure_end_us,offset_x,offset_y,width,height,file\n");
             Aedat4Frame frame;

@@ -7,6 +7,7 @@
 #include "evalt/core/error.hpp"
 #include "evalt/io/event_file_info.hpp"
 #include "evalt/io/ulog_flight.hpp"
+#include "evalt/mavlink/tlog.hpp"
 
 namespace evalt::app {
 
@@ -17,14 +18,16 @@ Command add_info_command(CLI::App& app) {
     EventFileInfoOptions describe;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events) or a PX4 log (.ulg)");
-  cli->add_option("FILE", o->file, "event file or PX4 ULog")->required();
+  CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events), a PX4 log (.ulg) or a MAVLink telemetry log (.tlog)");
+  cli->add_option("FILE", o->file, "event file, PX4 ULog or MAVLink .tlog")->required();
   cli->add_flag("--json", o->json, "machine-readable output");
   cli->add_flag("--decode", o->describe.decode,
                 "AEDAT4: decode and check every event packet instead of trusting the data table");
   cli->add_flag("--salvage", o->describe.salvage,
                 "AEDAT4: describe what is whole of a truncated or damaged file, and say what is not");
-  cli->footer("Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json\n  evalt info log.ulg\n");
+  cli->footer(
+      "Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json\n  evalt info log.ulg\n"
+      "  evalt info estimates.tlog --json\n");
   return {cli, [o] {
             if (is_ulog_path(o->file)) {
               if (o->describe.decode || o->describe.salvage) {
@@ -35,6 +38,14 @@ Command add_info_command(CLI::App& app) {
               std::fputs((o->json ? ulog_info_json(o->file, info) : ulog_info_text(o->file, info)).c_str(), stdout);
               if (!info.truncation.empty())
                 warn(o->file, "log cut off: read to its last whole message; " + info.truncation);
+              return;
+            }
+            // Before the event files: a .tlog has no magic, and would be read as CSV.
+            if (mavlink::looks_like_tlog(o->file)) {
+              if (o->describe.decode || o->describe.salvage) throw ConfigError("--decode and --salvage are for AEDAT4 files");
+              const mavlink::TlogInfo tlog = mavlink::describe_tlog(o->file);
+              std::fputs((o->json ? tlog_info_json(o->file, tlog) : tlog_info_text(o->file, tlog)).c_str(), stdout);
+              if (tlog.damaged_at >= 0) warn(o->file, "damaged at byte " + std::to_string(tlog.damaged_at) + ": " + tlog.damage);
               return;
             }
             const EventFileInfo info = describe_event_file(o->file, o->describe);

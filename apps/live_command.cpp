@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <signal.h>
 
@@ -83,11 +84,9 @@ Command add_live_command(CLI::App& app) {
             check_range("--threads", o->threads, 0, 64);
             const mavlink::AltitudeOutputConfig output = mavlink_output_config(o->output);
             const FlightFiles files = live_flight_files(o->flight, o->files);
-            for (const auto* out : {&o->out, &o->tlog}) {
-              if (!out->empty()) check_output_path(*out);
-            }
+            check_outputs(std::vector{o->out, o->tlog}, flight_inputs(files, o->flight));
             LiveInputs inputs = open_live_inputs(files, o->threads, o->speed);
-            mavlink::UdpLink link(o->mavlink);
+            mavlink::UdpLink link(o->mavlink, output.system_id);
             // Stopping is how a live run ends: finish, write the outputs, print the summary.
             stop_on_signal(SIGINT, previous_int);
             stop_on_signal(SIGTERM, previous_term);
@@ -100,7 +99,7 @@ Command add_live_command(CLI::App& app) {
                                                .sync_timeout_s = o->sync_timeout_s,
                                                .stop = &stop_requested});
             std::fputs(live_summary_text(s, link.address()).c_str(), stdout);
-            if (const std::string w = live_sensor_warning(s); !w.empty()) warn(link.address(), w);
+            for (const std::string& w : live_warnings(s)) warn(link.address(), w);
           }};
 }
 

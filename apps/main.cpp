@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
       evalt::app::add_run_command(app),   evalt::app::add_eval_command(app),    evalt::app::add_bench_command(app),
       evalt::app::add_study_command(app), evalt::app::add_live_command(app),    evalt::app::add_frames_command(app),
   };
+  evalt::app::check_integer_options(app);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 #include "mavlink_options.hpp"
 
+#include <cstdio>
 #include <string>
 
 #include "commands.hpp"
@@ -35,9 +36,12 @@ mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& 
   return mavlink_output_config(o);
 }
 
-std::string mavlink_messages_sent(const mavlink::AltitudeOutputConfig& c) {
-  if (c.distance_sensor && c.odometry) return "DISTANCE_SENSOR and ODOMETRY";
-  return c.odometry ? "ODOMETRY" : "DISTANCE_SENSOR";
+void print_mavlink_run(const FlightRun& run, const std::filesystem::path& tlog) {
+  std::printf("mavlink    %lld frames to %s: %s, of %lld estimates\n", static_cast<long long>(run.mavlink_frames),
+              tlog.string().c_str(), mavlink::sent_messages_text(run.mavlink_sent).c_str(),
+              static_cast<long long>(run.mavlink_estimates));
+  if (const std::string w = mavlink::tilt_warning(run.mavlink_tilted, run.mavlink_estimates); !w.empty())
+    warn(tlog.string(), w);
 }
 
 }  // namespace evalt::app

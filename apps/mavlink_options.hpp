@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evalt/evaluation/flight_run.hpp"
 #include "evalt/mavlink/altitude_output.hpp"
 
 namespace evalt::app {
@@ -27,7 +28,8 @@ mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& 
 mavlink::AltitudeOutputConfig mavlink_output_config(const MavlinkOutputOptions& options, const CLI::App& cli,
                                                     bool have_tlog);
 
-/// "DISTANCE_SENSOR", "ODOMETRY" or "DISTANCE_SENSOR and ODOMETRY".
-std::string mavlink_messages_sent(const mavlink::AltitudeOutputConfig& config);
+/// Prints what `run` wrote into the `.tlog` at `tlog`, by message, and warns when estimates
+/// sent no DISTANCE_SENSOR (tilt beyond 60 degrees).
+void print_mavlink_run(const FlightRun& run, const std::filesystem::path& tlog);
 
 }  // namespace evalt::app

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -78,10 +79,9 @@ Command add_run_command(CLI::App& app) {
           throw ConfigError("give --time-offset auto or --time-offset-us, not both");
         check_range("--min-gt", o->min_gt_m, 0, 1e5);
         const mavlink::AltitudeOutputConfig mavlink_output = mavlink_output_config(o->mavlink, *cli, !o->tlog.empty());
-        for (const auto* out : {&o->out, &o->report, &o->plot, &o->tlog}) {
-          if (!out->empty()) check_output_path(*out);  // before the run, not after it
-        }
         const FlightFiles files = resolve_flight_files(o->flight, o->files);
+        // Before the run, not after it; none may be another or one the run reads.
+        check_outputs(std::vector{o->out, o->report, o->plot, o->tlog}, flight_inputs(files, o->flight));
         const bool tty = stderr_is_terminal();
         std::string salvaged;  // told once the run has succeeded: an error after it must stay the only line
         RecordedFlight flight = read_flight(
@@ -107,11 +107,7 @@ Command add_run_command(CLI::App& app) {
         write_run_outputs(run, {o->report, o->plot, "evalt run: " + files.events.string(), report_clock(flight.clock)});
         if (flight.clock) std::fputs(clock_alignment_text(*flight.clock).c_str(), stdout);
         std::fputs(summary_text(run.metrics).c_str(), stdout);
-        if (!o->tlog.empty()) {
-          std::printf("mavlink    %lld frames to %s: %lld estimates as %s, heartbeats at 1 Hz\n",
-                      static_cast<long long>(run.mavlink_frames), o->tlog.string().c_str(),
-                      static_cast<long long>(run.mavlink_estimates), mavlink_messages_sent(mavlink_output).c_str());
-        }
+        if (!o->tlog.empty()) print_mavlink_run(run, o->tlog);
         for (const auto& [file, message] : flight.warnings) warn(file, message);
         if (!salvaged.empty()) warn(files.events.string(), salvaged);
       }};

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
@@ -57,10 +58,16 @@ Command add_simulate_command(CLI::App& app) {
               check_range("--px4-boot-us", static_cast<double>(o->px4.boot_us), 0, 1e15);
               check_range("--px4-drift-ppm", o->px4.drift_ppm, -1000, 1000);
               check_range("--gps-time-error-us", static_cast<double>(o->px4.gps_time_error_us), -1e9, 1e9);
-              std::error_code ec;
-              if (std::filesystem::is_directory(o->out, ec))
-                check_output_path(std::filesystem::path(o->out) / "flight.ulg");
               folder.imu_in_events = true;
+            }
+            namespace fs = std::filesystem;
+            std::error_code ec;
+            if (fs::is_directory(o->out, ec)) {  // else it is made, and nothing in it can be the texture
+              const fs::path dir = o->out;
+              std::vector<fs::path> outputs{dir / "events.aedat4", dir / "events.csv", dir / "imu.csv",
+                                            dir / "telemetry.csv", dir / "rtk.csv", dir / "camera.yaml"};
+              if (o->px4_log) outputs.push_back(dir / "flight.ulg");
+              check_outputs(outputs, std::vector<fs::path>{o->flight.texture});
             }
             write_flight_folder(o->out, simulator.camera(), simulator, simulator.logs(), folder);
             if (o->px4_log) write_px4_log(std::filesystem::path(o->out) / "flight.ulg", simulator.logs(), o->px4);

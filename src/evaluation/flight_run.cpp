@@ -122,7 +122,10 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
     autopilot.emplace(options.mavlink_output);
     tlog.emplace(options.tlog);
   }
-  const auto to_tlog = [&](std::int64_t t_us, std::span<const std::uint8_t> frame) { tlog->write(t_us, frame); };
+  const auto to_tlog = [&](std::int64_t t_us, std::span<const std::uint8_t> frame) {
+    tlog->write(t_us, frame);
+    run.mavlink_sent.add(frame);
+  };
 
   const Pipeline* pipeline_ptr = nullptr;
   Pipeline pipeline(config, camera, [&](const SliceResult& r) {
@@ -134,7 +137,6 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
     if (trace_csv) trace_csv->write(row);
     if (const auto estimate = autopilot ? autopilot_estimate(r) : std::nullopt) {
       autopilot->publish(*estimate, to_tlog);
-      ++run.mavlink_estimates;
     }
     ++slices;
     trailing_without_altitude = r.altitude_m ? 0 : trailing_without_altitude + 1;
@@ -181,6 +183,8 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   if (tlog) {
     tlog->commit();
     run.mavlink_frames = tlog->frames();
+    run.mavlink_estimates = autopilot->estimates();
+    run.mavlink_tilted = autopilot->tilted();
   }
   return run;
 }

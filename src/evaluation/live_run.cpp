@@ -76,7 +76,10 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
     return t0_us + static_cast<std::int64_t>(std::llround(static_cast<double>(local_ns - wall_start_ns) * speed / 1e3));
   };
   const auto send = [&](std::int64_t t_us, std::span<const std::uint8_t> frame) {
-    if (link.send(frame)) ++s.frames_sent;
+    if (link.send(frame)) {
+      ++s.frames_sent;
+      s.sent.add(frame);
+    }
     if (tlog) tlog->write(t_us, frame);
   };
   const auto event_now = [&] { return replaying ? to_event_us(now_ns()) : 0; };
@@ -103,7 +106,6 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
     output.publish(*estimate, send);
     latencies_ms.push_back(static_cast<double>(now_ns() - to_local_ns(end_us)) * 1e-6);
     beyond_ms.push_back(latencies_ms.back() - r.process_ms);
-    ++s.estimates;
   });
 
   Pending<ImuSample> imu;
@@ -282,6 +284,12 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
   s.wall_s = static_cast<double>(now_ns() - started_ns) * 1e-9;
   s.send_failures = static_cast<std::int64_t>(link.send_failures());
   s.bad_checksums = static_cast<std::int64_t>(parser.stats().bad_checksums);
+  s.estimates = output.estimates();
+  s.tilted = output.tilted();
+  s.implausible_samples = input.implausible();
+  s.first_implausible = input.first_implausible();
+  s.ignored_datagrams = static_cast<std::int64_t>(link.ignored_datagrams());
+  s.ignored_frames = static_cast<std::int64_t>(link.ignored_frames());
   s.latency_p50_ms = percentile(latencies_ms, 0.5);
   s.latency_p99_ms = percentile(latencies_ms, 0.99);
   s.beyond_processing_p50_ms = percentile(beyond_ms, 0.5);
@@ -339,10 +347,9 @@ LiveRunSummary run_live(LiveInputs& in, mv::UdpLink& link, const LiveRunOptions&
 
 std::string live_summary_text(const LiveRunSummary& s, const std::string& autopilot) {
   char buf[512];  // numbers only: the address, of any length, is appended
-  std::snprintf(buf, sizeof buf, "live       %lld events, %lld slices, %lld estimates sent to ",
-                static_cast<long long>(s.events), static_cast<long long>(s.slices),
-                static_cast<long long>(s.estimates));
-  std::string text = buf + autopilot;
+  std::snprintf(buf, sizeof buf, "live       %lld events, %lld slices, %lld estimates: ", static_cast<long long>(s.events),
+                static_cast<long long>(s.slices), static_cast<long long>(s.estimates));
+  std::string text = buf + mavlink::sent_messages_text(s.sent) + " sent to " + autopilot;
   std::snprintf(buf, sizeof buf, " (%.1f per s) over %.2f s%s\n", s.estimates_per_s, s.wall_s,
                 s.stopped ? ", stopped by a signal" : "");
   text += buf;
@@ -360,13 +367,36 @@ std::string live_summary_text(const LiveRunSummary& s, const std::string& autopi
                 static_cast<long long>(s.samples_dropped), static_cast<double>(s.clock_offset_ns) * 1e-6,
                 static_cast<double>(s.clock_round_trip_ns) * 1e-3, static_cast<long long>(s.frames_sent),
                 static_cast<long long>(s.send_failures));
-  return text + buf;
+  text += buf;
+  if (s.implausible_samples > 0 || s.ignored_datagrams > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "ignored    %lld samples beyond the physical limits; %lld datagrams from other addresses "
+                  "(%lld good MAVLink frames)\n",
+                  static_cast<long long>(s.implausible_samples), static_cast<long long>(s.ignored_datagrams),
+                  static_cast<long long>(s.ignored_frames));
+    text += buf;
+  }
+  return text;
 }
 
-std::string live_sensor_warning(const LiveRunSummary& s) {
-  if (s.slices_without_sensors <= std::max<std::int64_t>(2, s.slices / 50)) return {};
-  return std::to_string(s.slices_without_sensors) + " of " + std::to_string(s.slices) +
-         " slices had no IMU or telemetry from the autopilot (does it stream HIGHRES_IMU, ATTITUDE and VFR_HUD?)";
+std::vector<std::string> live_warnings(const LiveRunSummary& s) {
+  std::vector<std::string> out;
+  if (s.slices_without_sensors > std::max<std::int64_t>(2, s.slices / 50)) {
+    out.push_back(std::to_string(s.slices_without_sensors) + " of " + std::to_string(s.slices) +
+                  " slices had no IMU or telemetry from the autopilot (does it stream HIGHRES_IMU, ATTITUDE and "
+                  "VFR_HUD?)");
+  }
+  if (s.implausible_samples > 0) {
+    out.push_back(std::to_string(s.implausible_samples) +
+                  " IMU or telemetry samples from the autopilot were dropped as beyond the physical limits (the "
+                  "first: " + s.first_implausible + ")");
+  }
+  if (const std::string w = mavlink::tilt_warning(s.tilted, s.estimates); !w.empty()) out.push_back(w);
+  if (s.ignored_frames > 0) {
+    out.push_back(std::to_string(s.ignored_frames) +
+                  " good MAVLink frames came from addresses other than the autopilot's and were ignored");
+  }
+  return out;
 }
 
 }  // namespace evalt

@@ -149,6 +149,18 @@ FlightFiles resolve_flight_files(const fs::path& folder, const FlightFiles& give
   return files;
 }
 
+std::vector<fs::path> flight_inputs(const FlightFiles& files, const fs::path& folder) {
+  std::vector<fs::path> inputs;
+  const auto add = [&](const FlightFiles& f) {
+    for (const fs::path* p : {&f.events, &f.imu, &f.telemetry, &f.truth, &f.camera, &f.config, &f.ulog}) {
+      if (!p->empty()) inputs.push_back(*p);
+    }
+  };
+  add(files);
+  if (!folder.empty()) add(find_flight_files(folder));
+  return inputs;
+}
+
 RecordedFlight read_flight(const FlightFiles& files, std::int64_t time_offset_us, EventFileOptions events,
                            std::optional<double> tilt_deg) {
   FlightReadOptions options;

@@ -16,6 +16,38 @@ std::uint16_t centimetres(double metres) {
 
 }  // namespace
 
+void SentMessages::add(std::span<const std::uint8_t> frame) noexcept {
+  std::optional<std::uint32_t> id;
+  if (frame.size() >= header_bytes_v2 && frame[0] == stx_v2) {
+    id = static_cast<std::uint32_t>(frame[7] | (frame[8] << 8) | (frame[9] << 16));
+  } else if (frame.size() >= header_bytes_v1 && frame[0] == stx_v1) {
+    id = frame[5];
+  }
+  if (id == DistanceSensor::id) {
+    ++distance_sensor;
+  } else if (id == Odometry::id) {
+    ++odometry;
+  } else if (id == Heartbeat::id) {
+    ++heartbeat;
+  } else {
+    ++other;
+  }
+}
+
+std::string sent_messages_text(const SentMessages& s) {
+  std::string text = std::to_string(s.distance_sensor) + " DISTANCE_SENSOR, " + std::to_string(s.odometry) +
+                     " ODOMETRY, " + std::to_string(s.heartbeat) + " HEARTBEAT";
+  if (s.other > 0) text += ", " + std::to_string(s.other) + " other";
+  return text;
+}
+
+std::string tilt_warning(std::int64_t tilted, std::int64_t estimates) {
+  if (tilted <= 0) return {};
+  return std::to_string(tilted) + " of " + std::to_string(estimates) +
+         " estimates sent no DISTANCE_SENSOR: the tilt was beyond 60 degrees, where the body's down axis barely "
+         "meets the ground";
+}
+
 Heartbeat companion_heartbeat() noexcept {
   return {.custom_mode = 0,
           .type = values::mav_type_onboard_controller,
@@ -62,6 +94,7 @@ void AltitudeOutput::heartbeat_until(std::int64_t t_us, Send send) {
 
 void AltitudeOutput::publish(const AltitudeEstimate& e, Send send) {
   heartbeat_until(e.ready_us, send);
+  ++estimates_;
   if (config_.distance_sensor) send_range(e, send);
   if (config_.odometry) send_height(e, send);
 }
@@ -70,7 +103,10 @@ void AltitudeOutput::send_range(const AltitudeEstimate& e, Send send) {
   double cos_tilt = 1;
   if (e.roll_rad && e.pitch_rad) cos_tilt = std::cos(*e.roll_rad) * std::cos(*e.pitch_rad);
   // Past 60 degrees of tilt the body's down axis barely meets the ground: no range to send.
-  if (!(cos_tilt >= 0.5)) return;
+  if (!(cos_tilt >= 0.5)) {
+    ++tilted_;
+    return;
+  }
   const double range_m = e.altitude_m / cos_tilt, sigma_cm = 100 * e.sigma_m / cos_tilt;
   DistanceSensor d;
   const std::int64_t since_boot_ms = std::max<std::int64_t>(e.t_us - *boot_us_, 0) / 1000;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace evalt::mavlink {
 
@@ -45,6 +47,14 @@ std::optional<Timesync> ClockSync::on_timesync(const Timesync& m, const FrameHea
   return std::nullopt;
 }
 
+template <class Sample>
+bool AutopilotInput::refused(const Sample& sample) {
+  std::string why = evalt::implausible(sample);
+  if (why.empty()) return false;
+  if (implausible_++ == 0) first_implausible_ = std::move(why);
+  return true;
+}
+
 AutopilotInput::Samples AutopilotInput::on_frame(const Frame& f) {
   Samples out;
   if (f.header.system_id != system_id_ || f.header.component_id != component_id_) return out;
@@ -56,13 +66,14 @@ AutopilotInput::Samples AutopilotInput::on_frame(const Frame& f) {
     for (const float v : {imu->xgyro, imu->ygyro, imu->zgyro, imu->xacc, imu->yacc, imu->zacc}) {
       if (!std::isfinite(v)) return out;  // a sensor that failed: no sample rather than a wrong one
     }
-    out.imu = ImuSample{.t = static_cast<std::int64_t>(std::min<std::uint64_t>(imu->time_usec, INT64_MAX)),
-                        .gx = imu->xgyro,
-                        .gy = imu->ygyro,
-                        .gz = imu->zgyro,
-                        .ax = imu->xacc,
-                        .ay = imu->yacc,
-                        .az = imu->zacc};
+    const ImuSample sample{.t = static_cast<std::int64_t>(std::min<std::uint64_t>(imu->time_usec, INT64_MAX)),
+                           .gx = imu->xgyro,
+                           .gy = imu->ygyro,
+                           .gz = imu->zgyro,
+                           .ax = imu->xacc,
+                           .ay = imu->yacc,
+                           .az = imu->zacc};
+    if (!refused(sample)) out.imu = sample;
   } else if (const auto a = decode<Attitude>(f)) {
     if (!hud_ || !std::isfinite(hud_->airspeed)) {
       ++without_airspeed_;
@@ -84,7 +95,7 @@ AutopilotInput::Samples AutopilotInput::on_frame(const Frame& f) {
       t.ve = position_->vy;
       t.vd = position_->vz;
     }
-    out.telemetry = t;
+    if (!refused(t)) out.telemetry = t;
   }
   return out;
 }

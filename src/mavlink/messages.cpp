@@ -230,4 +230,21 @@ FrameWriter::FrameWriter(std::uint8_t system_id, std::uint8_t component_id, int 
   if (version != 1 && version != 2) throw std::invalid_argument("mavlink: the version must be 1 or 2");
 }
 
+std::string_view message_name(std::uint32_t message_id) noexcept {
+  switch (message_id) {
+    case Heartbeat::id: return "HEARTBEAT";
+    case SystemTime::id: return "SYSTEM_TIME";
+    case Attitude::id: return "ATTITUDE";
+    case LocalPositionNed::id: return "LOCAL_POSITION_NED";
+    case AttitudeQuaternion::id: return "ATTITUDE_QUATERNION";
+    case VfrHud::id: return "VFR_HUD";
+    case VisionPositionEstimate::id: return "VISION_POSITION_ESTIMATE";
+    case HighresImu::id: return "HIGHRES_IMU";
+    case Timesync::id: return "TIMESYNC";
+    case DistanceSensor::id: return "DISTANCE_SENSOR";
+    case Odometry::id: return "ODOMETRY";
+    default: return {};
+  }
+}
+
 }  // namespace evalt::mavlink

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <arpa/inet.h>
 #include <netdb.h>
@@ -15,6 +16,8 @@
 
 #include "evalt/core/error.hpp"
 #include "evalt/core/host_port.hpp"
+#include "evalt/mavlink/frame.hpp"
+#include "evalt/mavlink/messages.hpp"
 
 namespace evalt::mavlink {
 namespace {
@@ -25,9 +28,30 @@ int port_of(std::string_view text, const std::string& address) {
   return *port;
 }
 
+/// The good frames in `datagram`, and whether one is the autopilot's (`system`, component 1).
+std::pair<std::uint64_t, bool> frames_in(std::span<const std::uint8_t> datagram, std::uint8_t system) {
+  FrameParser parser(crc_extra_of);
+  std::uint64_t frames = 0;
+  bool autopilot = false;
+  const auto on_frame = [&](const Frame& f) {
+    ++frames;
+    autopilot = autopilot || (f.header.system_id == system && f.header.component_id == values::comp_id_autopilot);
+  };
+  parser.push(datagram, on_frame);
+  parser.finish(on_frame);
+  return {frames, autopilot};
+}
+
+bool same_address(const sockaddr_storage& a, const unsigned char* b) {
+  const auto& x = reinterpret_cast<const sockaddr_in&>(a);
+  const auto& y = *reinterpret_cast<const sockaddr_in*>(b);
+  return x.sin_family == y.sin_family && x.sin_port == y.sin_port && x.sin_addr.s_addr == y.sin_addr.s_addr;
+}
+
 }  // namespace
 
-UdpLink::UdpLink(const std::string& address) : address_(address) {
+UdpLink::UdpLink(const std::string& address, std::uint8_t autopilot_system)
+    : address_(address), autopilot_system_(autopilot_system) {
   static_assert(sizeof(peer_) >= sizeof(sockaddr_storage));
   std::string host;
   int port = 0;
@@ -105,11 +129,24 @@ std::size_t UdpLink::receive(std::span<std::uint8_t> buffer, std::chrono::micros
   if (n <= 0) return 0;
   if (listening_) {
     const std::lock_guard lock(peer_mutex_);
+    if (have_peer_ && same_address(from, peer_)) return static_cast<std::size_t>(n);
+    // Parsed only for a stranger: the peer's datagrams go to the caller's own parser.
+    const auto [frames, autopilot] = frames_in(buffer.first(static_cast<std::size_t>(n)), autopilot_system_);
+    if (have_peer_ || !autopilot || from.ss_family != AF_INET) {
+      ++ignored_datagrams_;
+      ignored_frames_ += frames;
+      return 0;
+    }
     std::memcpy(peer_, &from, from_length);
     peer_length_ = from_length;
     have_peer_ = true;
   }
   return static_cast<std::size_t>(n);
+}
+
+bool UdpLink::has_peer() const noexcept {
+  const std::lock_guard lock(peer_mutex_);
+  return have_peer_;
 }
 
 }  // namespace evalt::mavlink

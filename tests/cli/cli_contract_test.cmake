@@ -150,6 +150,12 @@ expect_run(run_tlog_bad_path 2 "" "no_such_dir/x.tlog" run --flight ${DATA}/flig
 if(EXISTS ${WORK}/x.tlog)
   message(SEND_ERROR "a refused run left ${WORK}/x.tlog behind")
 endif()
+# A .tlog is described as MAVLink (it was read as CSV events): frames by message, the time span.
+expect_run(run_tlog 0 "mavlink    [0-9]+ frames to [^\n]*sent.tlog: [1-9][0-9]* DISTANCE_SENSOR, 0 ODOMETRY, [1-9][0-9]* HEARTBEAT"
+           "" run --flight ${DATA}/flight-tiny --tlog ${WORK}/sent.tlog)
+expect_run(info_tlog 0 "format: +tlog.*records: +[0-9]+ \\(0 bad checksums.*message: +HEARTBEAT \\(0\\): [0-9]+\n.*DISTANCE_SENSOR \\(132\\)"
+           "" info ${WORK}/sent.tlog)
+expect_run(info_tlog_json 0 "\"format\": \"tlog\".*\"name\": \"DISTANCE_SENSOR\"" "" info --json ${WORK}/sent.tlog)
 expect_run(live_no_autopilot 2 "" "udp:127.0.0.1:24599: no autopilot answered TIMESYNC within 0.3 s"
            live --flight ${DATA}/flight-tiny --mavlink udp:127.0.0.1:24599 --sync-timeout-s 0.3 --out ${WORK}/live.csv)
 expect_run(live_bad_address 2 "" "mavlink address 'tcp:1.2.3.4:5': give udp:HOST:PORT or udpin:PORT"

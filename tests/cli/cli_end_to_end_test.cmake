@@ -161,6 +161,33 @@ expect_bad(live_network_address "give tcp:HOST:PORT with a port 1..65535" live -
 expect_bad(simulate_lens "the distortion folds back inside the image: no ray reaches pixel" simulate --out ${B}/sim --width 160 --height 120 --distortion-k1 -0.6)
 expect_bad(run_threads "--threads must be in \\[0, 64\\], got 1000" run --flight ${F} --threads 1000)
 expect_bad(bench_threads "--threads must be in" bench --flight ${DATA}/flight-tiny --threads 0 --rates 1 --windows 20)
+# An integer option takes a whole number in its type's range, or the parse fails naming it
+# (CLI11 alone wrapped -1 to 2^64 - 1, and saturated a number past 2^63).
+expect_bad(seed_negative "--seed: out of range '-1'" simulate --out ${B}/sim_seed --duration 0.1 --width 80
+           --height 60 --seed -1)
+expect_bad(seed_huge "--seed: out of range '99999999999999999999'" simulate --out ${B}/sim_seed --duration 0.1
+           --width 80 --height 60 --seed 99999999999999999999)
+if(EXISTS ${B}/sim_seed)
+  message(SEND_ERROR "a simulate with a seed out of range wrote ${B}/sim_seed")
+endif()
+expect_bad(offset_past_int64 "--time-offset-us: out of range '9223372036854775808'" eval --trace ${WORK}/trace.csv
+           --rtk ${F}/rtk.csv --time-offset-us 9223372036854775808)
+expect_bad(run_offset_past_int64 "--time-offset-us: out of range '-9223372036854775809'" run --flight ${F}
+           --time-offset-us -9223372036854775809)
+# One file as two outputs, or an output that is one of the run's inputs: refused before the run.
+expect_bad(run_tlog_is_out "same.out: given as two outputs" run --flight ${F} --tlog ${B}/same.out --out ${B}/same.out)
+if(EXISTS ${B}/same.out)
+  message(SEND_ERROR "run --tlog X --out X wrote X")
+endif()
+file(SHA256 ${F}/telemetry.csv telemetry_before)
+expect_bad(run_tlog_onto_telemetry "telemetry.csv: is an input of this run" run --flight ${F}
+           --tlog ${F}/./telemetry.csv)
+file(SHA256 ${F}/telemetry.csv telemetry_after)
+if(NOT telemetry_before STREQUAL telemetry_after)
+  message(SEND_ERROR "run --tlog onto the flight's telemetry.csv changed it")
+endif()
+expect_bad(eval_report_onto_trace "trace.csv: is an input of this run" eval --trace ${WORK}/trace.csv
+           --rtk ${F}/rtk.csv --report ${WORK}/trace.csv)
 # A DAVIS recording's APS frames as PNG, and their index; a file without frames is one error.
 run_ok(frames frames ${DATA}/davis346-aestream/davis.aedat4 --out ${WORK}/frames)
 file(STRINGS ${WORK}/frames/frames.csv frame_rows)

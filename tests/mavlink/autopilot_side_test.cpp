@@ -4,10 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "evalt/core/error.hpp"
 #include "evalt/mavlink/altitude_output.hpp"
@@ -15,6 +24,7 @@
 #include "evalt/mavlink/frame.hpp"
 #include "evalt/mavlink/messages.hpp"
 #include "evalt/mavlink/tlog.hpp"
+#include "evalt/mavlink/udp_link.hpp"
 #include "test_util.hpp"
 
 namespace evalt::mavlink {
@@ -277,6 +287,192 @@ TEST(Tlog, ADamagedOrCutFileNamesTheRecordsOffset) {
   nested.insert(nested.end(), inner.begin(), inner.end());
   nested.insert(nested.end(), {3, 4, 0x12, 0x34});
   expect_error_at(nested, 0, "bad checksum");
+}
+
+TEST(AltitudeOutput, CountsTheEstimatesThatSentNoRangeAndTheFramesByMessage) {
+  AltitudeOutput out({.distance_sensor = true, .odometry = false});
+  SentMessages sent;
+  const auto count = [&](std::int64_t, std::span<const std::uint8_t> frame) { sent.add(frame); };
+  for (int k = 0; k < 5; ++k) {
+    // Three of them at 69 degrees of roll: the 60-degree rule sends nothing for those.
+    out.publish({.t_us = k * 20'000,
+                 .ready_us = k * 20'000 + 10'000,
+                 .altitude_m = 20,
+                 .sigma_m = 0.3,
+                 .roll_rad = k < 3 ? 1.2 : 0.1,
+                 .pitch_rad = 0,
+                 .synced_t_us = {}},
+                count);
+  }
+  EXPECT_EQ(out.estimates(), 5);
+  EXPECT_EQ(out.tilted(), 3);
+  EXPECT_EQ(sent.distance_sensor, 2);
+  EXPECT_EQ(sent.heartbeat, 1);
+  EXPECT_EQ(sent.odometry, 0);
+  EXPECT_EQ(sent.frames(), 3);
+  EXPECT_EQ(sent_messages_text(sent), "2 DISTANCE_SENSOR, 0 ODOMETRY, 1 HEARTBEAT");
+  EXPECT_NE(tilt_warning(3, 5).find("3 of 5 estimates sent no DISTANCE_SENSOR: the tilt was beyond 60 degrees"),
+            std::string::npos);
+  EXPECT_EQ(tilt_warning(0, 5), "");
+  FrameWriter w(1, 1);
+  sent.add(w.encode(Timesync{}));
+  sent.add(Bytes{1, 2, 3});
+  EXPECT_EQ(sent.other, 2);
+}
+
+TEST(AutopilotInput, DropsAndCountsSamplesBeyondThePhysicalLimits) {
+  AutopilotInput input(1);
+  const auto frame_of = [](const auto& message) {
+    FrameWriter w(1, 1);
+    FrameParser parser(crc_extra_of);
+    Frame out;
+    parser.push(w.encode(message), [&](const Frame& f) { out = f; });
+    return out;
+  };
+  input.on_frame(frame_of(VfrHud{.airspeed = 15, .groundspeed = 17}));
+  EXPECT_FALSE(input.on_frame(frame_of(Attitude{.time_boot_ms = 10, .roll = 1e30f})).telemetry);
+  EXPECT_FALSE(input.on_frame(frame_of(Attitude{.time_boot_ms = 20, .pitch = -2.0f})).telemetry);
+  EXPECT_FALSE(input.on_frame(frame_of(HighresImu{.time_usec = 30, .xacc = 1e6f})).imu);
+  EXPECT_FALSE(input.on_frame(frame_of(HighresImu{.time_usec = 40, .ygyro = 500})).imu);
+  EXPECT_EQ(input.implausible(), 4);
+  EXPECT_NE(input.first_implausible().find("roll"), std::string::npos) << input.first_implausible();
+  // An airspeed past the limits, taken from VFR_HUD, spoils the samples it goes into.
+  input.on_frame(frame_of(VfrHud{.airspeed = 1e9f}));
+  EXPECT_FALSE(input.on_frame(frame_of(Attitude{.time_boot_ms = 50, .roll = 0.1f})).telemetry);
+  EXPECT_EQ(input.implausible(), 5);
+  input.on_frame(frame_of(VfrHud{.airspeed = 15}));
+  EXPECT_TRUE(input.on_frame(frame_of(Attitude{.time_boot_ms = 60, .roll = 3.0f, .pitch = 1.5f})).telemetry);
+  EXPECT_TRUE(input.on_frame(frame_of(HighresImu{.time_usec = 70, .zacc = -9.8f, .zgyro = 60})).imu);
+  EXPECT_EQ(input.implausible(), 5);
+}
+
+/// A UDP socket on 127.0.0.1 at an ephemeral port, to play the autopilot or a stranger.
+class Sender {
+public:
+  Sender() : fd_(::socket(AF_INET, SOCK_DGRAM, 0)) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  }
+  ~Sender() { ::close(fd_); }
+  void send_to(int port, std::span<const std::uint8_t> bytes) const {
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to.sin_port = htons(static_cast<std::uint16_t>(port));
+    ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  }
+  /// What arrived within 200 ms; empty when nothing.
+  Bytes received() const {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, 200) <= 0) return {};
+    Bytes b(2048);
+    const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
+    b.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    return b;
+  }
+
+private:
+  int fd_;
+};
+
+/// A free UDP port on this machine (bound and released: another process could take it, but
+/// the test's link binds it at once).
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  socklen_t length = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(UdpLink, ListeningAdoptsOnlyTheAutopilotAndNeverSwitchesPeers) {
+  const int port = free_port();
+  UdpLink link("udpin:" + std::to_string(port), 7);
+  Sender stranger, gcs, autopilot, second;
+  std::array<std::uint8_t, 2048> buffer{};
+  const auto receive = [&] { return link.receive(buffer, std::chrono::milliseconds(200)); };
+  const Bytes hello{'h', 'e', 'l', 'l', 'o'};
+  stranger.send_to(port, hello);
+  EXPECT_EQ(receive(), 0u);
+  FrameWriter ground(255, 190), autopilot_of_1(1, 1), autopilot_of_7(7, 1), camera_of_7(7, 100);
+  gcs.send_to(port, ground.encode(Heartbeat{}));  // a ground station: another system
+  EXPECT_EQ(receive(), 0u);
+  gcs.send_to(port, autopilot_of_1.encode(Heartbeat{}));  // the autopilot of another vehicle
+  EXPECT_EQ(receive(), 0u);
+  gcs.send_to(port, camera_of_7.encode(Heartbeat{}));  // the vehicle, but not its autopilot
+  EXPECT_EQ(receive(), 0u);
+  Bytes damaged = bytes_of(autopilot_of_7.encode(Heartbeat{}));
+  damaged.back() ^= 0xFF;
+  gcs.send_to(port, damaged);
+  EXPECT_EQ(receive(), 0u);
+  EXPECT_FALSE(link.has_peer());
+  EXPECT_FALSE(link.send(hello));  // no peer yet: nothing goes out
+  const Bytes heartbeat = bytes_of(autopilot_of_7.encode(Heartbeat{}));
+  autopilot.send_to(port, heartbeat);
+  EXPECT_EQ(receive(), heartbeat.size());
+  EXPECT_TRUE(link.has_peer());
+  // Once adopted, the peer stays: a valid autopilot frame from elsewhere is ignored and counted.
+  second.send_to(port, autopilot_of_7.encode(Heartbeat{}));
+  EXPECT_EQ(receive(), 0u);
+  stranger.send_to(port, hello);
+  EXPECT_EQ(receive(), 0u);
+  autopilot.send_to(port, hello);  // the peer's own bytes go to the caller's parser, frames or not
+  EXPECT_EQ(receive(), hello.size());
+  EXPECT_EQ(link.ignored_datagrams(), 7u);
+  EXPECT_EQ(link.ignored_frames(), 4u);
+  const Bytes estimate = bytes_of(FrameWriter(7, 197).encode(DistanceSensor{.current_distance = 2200}));
+  EXPECT_TRUE(link.send(estimate));
+  EXPECT_EQ(autopilot.received(), estimate);
+  EXPECT_TRUE(second.received().empty());
+  EXPECT_TRUE(stranger.received().empty());
+}
+
+TEST(Tlog, DescribedByMessageWithItsTimeSpanAndBadChecksums) {
+  test::TempDir dir;
+  const auto path = dir / "run.tlog";
+  FrameWriter w(1, 197);
+  {
+    TlogWriter tlog(path);
+    tlog.write(1'000'000, w.encode(Heartbeat{}));
+    for (int k = 0; k < 3; ++k) tlog.write(1'100'000 + k * 20'000, w.encode(DistanceSensor{.current_distance = 7}));
+    tlog.write(2'000'000, w.encode(Heartbeat{}));
+    tlog.commit();
+  }
+  EXPECT_TRUE(looks_like_tlog(path));
+  // A bad checksum in the middle is counted and skipped by its length; a cut record ends it.
+  Bytes extra(8, 0);
+  extra[7] = 0x10;
+  Bytes bad = bytes_of(w.encode(Attitude{.roll = 1}));
+  bad[12] ^= 1;
+  extra.insert(extra.end(), bad.begin(), bad.end());
+  extra.insert(extra.end(), {0, 0, 0});
+  std::ofstream(path, std::ios::binary | std::ios::app)
+      .write(reinterpret_cast<const char*>(extra.data()), static_cast<std::streamsize>(extra.size()));
+  const TlogInfo info = describe_tlog(path);
+  EXPECT_EQ(info.records, 6);
+  EXPECT_EQ(info.bad_checksums, 1);
+  EXPECT_EQ(info.messages.at(Heartbeat::id), 2);
+  EXPECT_EQ(info.messages.at(DistanceSensor::id), 3);
+  EXPECT_EQ(info.first_us, 16);
+  EXPECT_EQ(info.last_us, 2'000'000);
+  EXPECT_EQ(info.backwards, 1);
+  EXPECT_EQ(info.damaged_at, static_cast<std::int64_t>(std::filesystem::file_size(path) - 3));
+  const std::string text = tlog_info_text("run.tlog", info);
+  EXPECT_NE(text.find("message:     DISTANCE_SENSOR (132): 3"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 bad checksums"), std::string::npos) << text;
+  EXPECT_NE(tlog_info_json("run.tlog", info).find("\"name\": \"HEARTBEAT\""), std::string::npos);
+  // Named otherwise, a .tlog is still known by its first record; a CSV is not one.
+  const auto renamed = dir / "estimates.bin";
+  std::filesystem::copy_file(path, renamed);
+  EXPECT_TRUE(looks_like_tlog(renamed));
+  const auto csv = dir / "events.csv";
+  std::ofstream(csv) << "t,x,y,p\n1000000,3,4,1\n";
+  EXPECT_FALSE(looks_like_tlog(csv));
 }
 
 }  // namespace

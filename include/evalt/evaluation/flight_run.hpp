@@ -54,7 +54,10 @@ struct FlightRun {
   Metrics metrics;                     ///< against the truth
   PipelineConfig config;               ///< as run (prepared for the camera)
   std::int64_t mavlink_frames = 0;     ///< written to the `.tlog`
-  std::int64_t mavlink_estimates = 0;  ///< of the slices, those sent as estimates
+  std::int64_t mavlink_estimates = 0;  ///< of the slices, those given to the output as estimates
+  mavlink::SentMessages mavlink_sent;  ///< the `.tlog`'s frames by message
+  /// Of the estimates, those that sent no DISTANCE_SENSOR: the tilt was beyond 60 degrees.
+  std::int64_t mavlink_tilted = 0;
   /// What the user must be told about the telemetry once the run has succeeded, one line
   /// each: a log that ends long before the events (cut short), with the slices it left
   /// without an altitude. The coverage counts them honestly; this says why.

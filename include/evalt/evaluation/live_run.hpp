@@ -41,12 +41,23 @@ struct LiveRunOptions {
 
 /// What a live run did.
 struct LiveRunSummary {
-  std::int64_t events = 0, slices = 0, estimates = 0;
+  std::int64_t events = 0, slices = 0;
+  std::int64_t estimates = 0;  ///< given to the output; `sent` says what of them went out
+  /// Of the estimates, those that sent no DISTANCE_SENSOR: the tilt was beyond 60 degrees.
+  std::int64_t tilted = 0;
+  mavlink::SentMessages sent;  ///< the frames the socket took, by message
   std::int64_t slices_without_sensors = 0;  ///< no IMU or no telemetry for them (a silent autopilot)
   std::int64_t frames_sent = 0, send_failures = 0;
   std::int64_t frames_received = 0, bad_checksums = 0;
   std::int64_t imu_samples = 0, telemetry_samples = 0;
   std::int64_t samples_dropped = 0;  ///< out of order on our clock, or with an impossible time
+  /// Samples dropped for a value beyond `SampleLimits` (`mavlink::AutopilotInput`), and why the
+  /// first was.
+  std::int64_t implausible_samples = 0;
+  std::string first_implausible;
+  /// `udpin:` only: datagrams from addresses other than the autopilot's, ignored, and the good
+  /// MAVLink frames among them (`mavlink::UdpLink`).
+  std::int64_t ignored_datagrams = 0, ignored_frames = 0;
   /// From a slice's end (when its last event was due, at the replay's pace) to its estimate
   /// handed to the socket, ms.
   double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;
@@ -106,10 +117,10 @@ LiveRunSummary run_live(LiveInputs& inputs, mavlink::UdpLink& link, const LiveRu
 /// the autopilot's side (frames, samples, its clock's offset and round trip).
 std::string live_summary_text(const LiveRunSummary& summary, const std::string& autopilot);
 
-/// The warning a run deserves when the autopilot left too many slices without IMU or
-/// telemetry (it may not stream HIGHRES_IMU, ATTITUDE and VFR_HUD); empty when it does not.
-/// One or two slices at the ends of a flight, or one in 50, are normal: the logs end with the
-/// events.
-std::string live_sensor_warning(const LiveRunSummary& summary);
+/// The warnings a run deserves, one line each: the autopilot left too many slices without
+/// IMU or telemetry (it may not stream HIGHRES_IMU, ATTITUDE and VFR_HUD; one or two slices at
+/// the ends of a flight, or one in 50, are normal), samples were dropped as beyond the physical
+/// limits, estimates sent no DISTANCE_SENSOR (tilt), or valid frames came from another address.
+std::vector<std::string> live_warnings(const LiveRunSummary& summary);
 
 }  // namespace evalt

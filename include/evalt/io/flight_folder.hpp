@@ -48,6 +48,11 @@ FlightFiles find_flight_files(const std::filesystem::path& dir);
 /// the events, telemetry or camera file is missing from both.
 FlightFiles resolve_flight_files(const std::filesystem::path& folder, const FlightFiles& given);
 
+/// Every file of `files` (those not empty), then every file of the flight folder `folder` when
+/// one is given (also those a PX4 log replaced): what a run reads or could be mistaken to, so
+/// that no output replaces one (`check_outputs`). Throws like `find_flight_files`.
+std::vector<std::filesystem::path> flight_inputs(const FlightFiles& files, const std::filesystem::path& folder = {});
+
 /// The extent of a sensor log, found when the flight is opened.
 struct SampleSpan {
   std::int64_t samples = 0;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 
 #include "evalt/core/function_ref.hpp"
 #include "evalt/mavlink/messages.hpp"
@@ -41,6 +42,21 @@ struct AltitudeOutputConfig {
   std::int64_t heartbeat_period_us = 1'000'000;  ///< 1 ms .. 60 s
   int version = 2;                               ///< MAVLink 1 cannot carry ODOMETRY (its id is over 255)
 };
+
+/// The frames that went out, by message (each counted from its id as encoded).
+struct SentMessages {
+  std::int64_t distance_sensor = 0, odometry = 0, heartbeat = 0, other = 0;
+  /// Counts one whole frame as `FrameWriter` encodes it; bytes that are no frame count as other.
+  void add(std::span<const std::uint8_t> frame) noexcept;
+  std::int64_t frames() const noexcept { return distance_sensor + odometry + heartbeat + other; }
+};
+
+/// "3 DISTANCE_SENSOR, 3 ODOMETRY, 2 HEARTBEAT" (and "1 other" when there were others).
+std::string sent_messages_text(const SentMessages& sent);
+
+/// The warning for `tilted` of `estimates` estimates that sent no DISTANCE_SENSOR because the
+/// tilt was beyond 60 degrees; empty when none.
+std::string tilt_warning(std::int64_t tilted, std::int64_t estimates);
 
 /// ODOMETRY's variance of x and y, m^2: the axes it does not measure.
 inline constexpr float unknown_position_variance = 1e6f;
@@ -80,6 +96,10 @@ public:
   }
 
   const Config& config() const noexcept { return config_; }
+  /// Estimates published, and those of them that sent no DISTANCE_SENSOR because the tilt was
+  /// beyond 60 degrees (with DISTANCE_SENSOR alone, nothing went out for them).
+  std::int64_t estimates() const noexcept { return estimates_; }
+  std::int64_t tilted() const noexcept { return tilted_; }
 
 private:
   void send_range(const AltitudeEstimate& e, Send send);
@@ -88,6 +108,7 @@ private:
   Config config_;
   FrameWriter writer_;
   std::optional<std::int64_t> boot_us_, next_heartbeat_us_;
+  std::int64_t estimates_ = 0, tilted_ = 0;
 };
 
 }  // namespace evalt::mavlink

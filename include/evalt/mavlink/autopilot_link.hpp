@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "evalt/core/samples.hpp"
 #include "evalt/mavlink/frame.hpp"
@@ -53,7 +54,8 @@ private:
 /// speed and, when one came within 0.5 s, LOCAL_POSITION_NED's ground velocity; each
 /// HIGHRES_IMU makes an IMU sample (the autopilot's body frame, forward-right-down: the camera
 /// file's `R_cam_imu` rotates it). Only frames of the autopilot itself count (system
-/// `system_id`, component `component_id`).
+/// `system_id`, component `component_id`). A sample with a value beyond `SampleLimits` (a roll
+/// of 1e30 rad, a gyro at 1e6 rad/s) is damage, not a flight: it is dropped and counted.
 class AutopilotInput {
 public:
   AutopilotInput(std::uint8_t system_id, std::uint8_t component_id = values::comp_id_autopilot)
@@ -66,9 +68,18 @@ public:
   Samples on_frame(const Frame& frame);
   /// Telemetry samples held back because no VFR_HUD had come yet.
   std::int64_t without_airspeed() const noexcept { return without_airspeed_; }
+  /// Samples dropped for a value beyond `SampleLimits`, and why the first was (`implausible`).
+  std::int64_t implausible() const noexcept { return implausible_; }
+  const std::string& first_implausible() const noexcept { return first_implausible_; }
 
 private:
+  /// True (and counted) when `sample` is beyond the limits.
+  template <class Sample>
+  bool refused(const Sample& sample);
+
   std::uint8_t system_id_, component_id_;
+  std::int64_t implausible_ = 0;
+  std::string first_implausible_;
   std::optional<VfrHud> hud_;
   std::optional<LocalPositionNed> position_;
   std::int64_t without_airspeed_ = 0;

@@ -12,6 +12,7 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <string_view>
 
 #include "evalt/mavlink/frame.hpp"
 #include "evalt/mavlink/payload.hpp"
@@ -183,6 +184,8 @@ struct Odometry {
 
 /// The CRC_EXTRA of the messages above; none for any other id.
 std::optional<std::uint8_t> crc_extra_of(std::uint32_t message_id) noexcept;
+/// The definitions' name of a message evalt knows ("HEARTBEAT"); empty for any other.
+std::string_view message_name(std::uint32_t message_id) noexcept;
 
 /// `message` from `frame`, or none when the frame holds another message.
 template <class Message>
