@@ -1,5 +1,6 @@
 // `evalt study SPEC --out DIR`: simulated flights times pipeline variants, each flight a job of
 // its own (`--cell ID`), N at a time or written out for GNU parallel or a Slurm array.
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -14,7 +15,7 @@ namespace evalt::app {
 
 Command add_study_command(CLI::App& app) {
   struct Options {
-    std::string spec, out, emit_jobs, cell;
+    std::string spec, out, emit_jobs, cell, spec_hash;
     int jobs = 1;
     bool collect = false;
   };
@@ -28,6 +29,8 @@ Command add_study_command(CLI::App& app) {
                   "write one shell command per flight still to run into this file, and run none");
   cli->add_flag("--collect", o->collect, "write results.csv and summary.md from the results found, and run none");
   cli->add_option("--cell", o->cell, "run one flight (an id of the grid) and its variants, in this process");
+  // Hidden: what a study writes into its jobs' command lines, the hash of the spec it read.
+  cli->add_option("--spec-hash", o->spec_hash, "run only where the spec still has this content hash")->group("");
   cli->footer(
       "Examples:\n  evalt study data/studies/smoke.yaml --out study/ -j 2\n"
       "  evalt study data/studies/sensitivity.yaml --out sensitivity/ --emit-jobs jobs.txt\n"
@@ -37,7 +40,7 @@ Command add_study_command(CLI::App& app) {
             if (!o->emit_jobs.empty() + o->collect + !o->cell.empty() > 1) {
               throw ConfigError("give at most one of --emit-jobs, --collect and --cell");
             }
-            const StudySpec spec = read_study_spec(o->spec);
+            const StudySpec spec = read_study_spec(o->spec, o->spec_hash);
             check_study_folder(o->out);
             const StudyFlight* cell = find_study_flight(spec, o->cell);
             if (!o->cell.empty() && cell == nullptr) {
@@ -86,6 +89,16 @@ Command add_study_command(CLI::App& app) {
               throw InputError(o->spec, std::to_string(failed) +
                                             " flights failed (their errors above); run again to "
                                             "retry them");
+            }
+            // A result missing with no job failed (a job of another spec, one killed, a --collect
+            // before the jobs ran) is no finished study either.
+            if (got.missing > 0) {
+              std::string which;
+              for (const std::string& m : got.missing_results) which.append(which.empty() ? "" : ", ").append(m);
+              if (got.missing > static_cast<std::int64_t>(got.missing_results.size())) which += ", ...";
+              throw InputError(o->out, std::to_string(got.missing) + " of " +
+                                           std::to_string(spec.flights.size() * spec.variants.size()) +
+                                           " results missing (" + which + "); run the study again to run them");
             }
           }};
 }

@@ -27,18 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// FNV-1a, 64 bits, as 16 hex digits: a stable name for a cell's settings.
-std::string content_id(std::string_view text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  char out[17];
-  std::snprintf(out, sizeof out, "%016" PRIx64, h);
-  return out;
-}
-
 /// `x` as a person reads it, in messages: 0.3 rather than canonical's 0.29999999999999999.
 std::string shown(double x) {
   char out[40];
@@ -151,6 +139,17 @@ void set_leaf(YAML::Node node, const std::vector<std::string>& path, std::size_t
 }
 
 }  // namespace
+
+std::string content_id(std::string_view text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016" PRIx64, h);
+  return out;
+}
 
 std::string canonical(double x) {
   char out[40];

@@ -118,7 +118,9 @@ std::vector<std::string> study_job_command(const StudySpec& spec, const fs::path
           "--out",
           fs::absolute(out).string(),
           "--cell",
-          flight.id};
+          flight.id,
+          "--spec-hash",
+          spec.hash};
 }
 
 void write_study_jobs(const fs::path& jobs_file, const StudySpec& spec, const fs::path& out,

@@ -147,6 +147,7 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
       std::ifstream in(path, std::ios::binary);
       if (!in) {
         ++got.missing;
+        if (got.missing_results.size() < 10) got.missing_results.push_back(flight.id + "/" + variant.name);
         continue;
       }
       Json j;

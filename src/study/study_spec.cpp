@@ -261,7 +261,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
 
 }  // namespace study_detail
 
-StudySpec read_study_spec(const fs::path& path) {
+StudySpec read_study_spec(const fs::path& path, const std::string& expected_hash) {
   StudySpec spec;
   spec.path = path;
   const std::string file = path.string();
@@ -273,6 +273,13 @@ StudySpec read_study_spec(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(file, "cannot open");
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    // Before the YAML: a spec edited into another valid one must not run under its study's
+    // hashes, and one edited into an invalid one is still a changed spec.
+    spec.hash = study_detail::content_id(text);
+    if (!expected_hash.empty() && spec.hash != expected_hash) {
+      throw InputError(file, "changed since its study read it (content hash " + spec.hash + ", the study's " +
+                                 expected_hash + "): this job runs nothing; run the study again");
+    }
     // yaml-cpp's Load reads the first document and drops the rest without a word: a spec
     // pasted after another would run as the first alone.
     std::istringstream events(text);

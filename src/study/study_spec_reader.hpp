@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct Where {
 /// The entries of a map node in the file's order, refusing a repeated key.
 std::vector<std::pair<std::string, YAML::Node>> entries(const Where& where, const YAML::Node& map,
                                                         const std::string& what);
+
+/// FNV-1a, 64 bits, as 16 hex digits: a stable name for a text (a cell's settings, a spec).
+std::string content_id(std::string_view text);
 
 /// `x` as the text that reads back to it (%.17g): one value, one text, in messages and ids.
 std::string canonical(double x);

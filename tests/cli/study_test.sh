@@ -49,6 +49,23 @@ xargs -d '\n' -P 2 -I{} sh -c {} < "$work/jobs.txt" || fail "the jobs failed"
 "$evalt" study "$spec" --out "$work/jobs" --collect > /dev/null || fail "--collect: exit $?"
 [ "$(accuracy "$work/jobs/results.csv")" = "$(accuracy "$work/direct/results.csv")" ] || fail "collected results differ"
 
+# A spec edited (validly) after its jobs were written: each job refuses in one line, exit 2, and
+# --collect names the results missing, exit 2 (the jobs ran the new spec, and it said "missing"
+# with exit 0).
+cp "$spec" "$work/edited.yaml"
+"$evalt" study "$work/edited.yaml" --out "$work/edited" --emit-jobs "$work/edited.txt" > /dev/null || fail "--emit-jobs (edited): exit $?"
+sed -i 's/^min_gt_m: 1$/min_gt_m: 2/' "$work/edited.yaml"
+err=$(sh -c "$(head -n 1 "$work/edited.txt")" 2>&1 > /dev/null)
+rc=$?
+[ "$rc" = 2 ] || fail "a job of an edited spec: exit $rc"
+[ "$(printf '%s\n' "$err" | wc -l)" = 1 ] || fail "a job of an edited spec: more than one line: $err"
+case "$err" in *"edited.yaml: changed since its study read it"*) ;; *) fail "a job of an edited spec: $err" ;; esac
+find "$work/edited/cells" -name '*.json' | grep -q . && fail "a job of an edited spec wrote a result"
+err=$("$evalt" study "$work/edited.yaml" --out "$work/edited" --collect 2>&1 > /dev/null)
+rc=$?
+[ "$rc" = 2 ] || fail "--collect with results missing: exit $rc"
+case "$err" in *"4 of 4 results missing ("*"/default, "*) ;; *) fail "--collect with results missing: $err" ;; esac
+
 # The printed --collect hint is quoted for a shell: a path with a space and a quote reads back whole.
 mkdir -p "$work/a b" && cp "$spec" "$work/a b/it's.yaml"
 out=$("$evalt" study "$work/a b/it's.yaml" --out "$work/a b/out" --emit-jobs "$work/a b/jobs.txt") || fail "--emit-jobs (quoted): exit $?"

@@ -9,10 +9,12 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "evalt/core/error.hpp"
+#include "evalt/study/study_jobs.hpp"
 #include "test_util.hpp"
 
 namespace evalt {
@@ -356,6 +358,30 @@ TEST(Study, ASuitesSummaryGivesTheMedianTheWorstFlightAndWhereTheFilterHurt) {
       << md;
   EXPECT_NE(md.find("| low-pass | 3 | 3 | 5.00 | 10.00 | banked | 5.00 | 6.00 | 2 | 96.00 | - |"), std::string::npos)
       << md;
+}
+
+TEST(StudyJobs, AJobRunsOnlyTheSpecItsStudyReadAndAMissingResultIsNamed) {
+  test::TempDir dir;
+  const auto path = dir.write("spec.yaml", "flights: {seed: 1}\nvariants: {a: {}}\n");
+  const StudySpec spec = read_study_spec(path);
+  ASSERT_EQ(spec.hash.size(), 16u);
+  const std::vector<std::string> job = study_job_command(spec, dir / "out", spec.flights[0], "/bin/evalt");
+  const std::vector<std::string> tail(job.end() - 2, job.end());
+  EXPECT_EQ(tail, (std::vector<std::string>{"--spec-hash", spec.hash}));
+  EXPECT_EQ(read_study_spec(path, spec.hash).flights[0].id, spec.flights[0].id);
+  // Edited validly after the study began: the same flight, another variant. Its job ran the
+  // new variant while the study collected under the old one's hash.
+  dir.write("spec.yaml", "flights: {seed: 1}\nvariants: {a: {slicer: {window_ms: 30}}}\n");
+  const StudySpec edited = read_study_spec(path);
+  const std::string error = test::error_of([&] { read_study_spec(path, spec.hash); });
+  EXPECT_NE(error.find("spec.yaml: changed since its study read it (content hash " + edited.hash + ", the study's " +
+                       spec.hash + ")"),
+            std::string::npos)
+      << error;
+  std::filesystem::create_directories(dir / "out");
+  const StudyCollection got = write_study_outputs(spec, dir / "out");
+  EXPECT_EQ(got.missing, 1);
+  EXPECT_EQ(got.missing_results, std::vector<std::string>{spec.flights[0].id + "/a"});
 }
 
 TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {

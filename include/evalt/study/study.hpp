@@ -99,6 +99,9 @@ struct StudyVariant {
 
 struct StudySpec {
   std::filesystem::path path;
+  /// The hash of the spec file's bytes as read: a study's jobs read the spec again and run only
+  /// where it is still the one their study read.
+  std::string hash;
   std::string name;
   double min_gt_m = 1.0;
   std::vector<std::string> flight_keys;  ///< the keys the spec gives, in its order
@@ -109,8 +112,10 @@ struct StudySpec {
 };
 
 /// Reads and checks a spec: every key known, every value in range, before anything runs.
-/// Throws `InputError` naming the file, the line and column, the key and the reason.
-StudySpec read_study_spec(const std::filesystem::path& path);
+/// Throws `InputError` naming the file, the line and column, the key and the reason, and,
+/// where `expected_hash` is given, naming both hashes when the file's bytes hash otherwise (a
+/// spec edited after its study began: a job must run what its study read).
+StudySpec read_study_spec(const std::filesystem::path& path, const std::string& expected_hash = {});
 
 /// Where the result of `flight` run by `variant` is kept under a study's output folder.
 std::filesystem::path study_result_path(const std::filesystem::path& out, const StudyFlight& flight,
@@ -128,6 +133,8 @@ void run_study_flight(const StudySpec& spec, const std::filesystem::path& out, c
 struct StudyCollection {
   std::int64_t rows = 0;     ///< flight x variant results written
   std::int64_t missing = 0;  ///< results not found
+  /// The first of them (at most 10) as `FLIGHT/VARIANT`, the flight's id and the variant's name.
+  std::vector<std::string> missing_results;
 };
 
 /// Writes `results.csv` (a row per flight and variant: `flight` (its id), the flight's

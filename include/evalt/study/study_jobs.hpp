@@ -30,8 +30,9 @@ const StudyFlight* find_study_flight(const StudySpec& spec, std::string_view id)
 /// The flights of `spec` with a variant's result missing under `out`, in the grid's order.
 std::vector<const StudyFlight*> study_flights_to_run(const StudySpec& spec, const std::filesystem::path& out);
 
-/// The command line of the job that runs `flight` alone: `program study SPEC --out OUT --cell ID`,
-/// its paths absolute so that it runs from any folder. `program` empty: this process's own
+/// The command line of the job that runs `flight` alone: `program study SPEC --out OUT --cell ID
+/// --spec-hash HASH`, its paths absolute so that it runs from any folder; the job refuses to run
+/// where the spec's bytes no longer hash to `spec.hash`. `program` empty: this process's own
 /// executable (throws `ConfigError` where /proc/self/exe cannot be read).
 std::vector<std::string> study_job_command(const StudySpec& spec, const std::filesystem::path& out,
                                            const StudyFlight& flight, const std::filesystem::path& program = {});
