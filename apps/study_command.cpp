@@ -47,11 +47,15 @@ Command add_study_command(CLI::App& app) {
               throw ConfigError("--cell " + o->cell + ": no such flight in the spec");
             }
             create_study_folder(o->out);
-
             if (cell != nullptr) {
-              run_study_job(spec, o->out, *cell);
+              claim_study_folder(o->out, spec);
+              run_study_job(spec, o->out, *cell);  // its flight locked, the study being its parent's
               return;
             }
+            // Locked before the folder is claimed: two studies started at once cannot both find
+            // it unclaimed.
+            const StudyLock lock = lock_study_folder(o->out);
+            claim_study_folder(o->out, spec);
             const std::vector<const StudyFlight*> todo = study_flights_to_run(spec, o->out);
             const std::size_t done_before = spec.flights.size() - todo.size();
             if (!o->emit_jobs.empty()) {

@@ -6,11 +6,14 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <system_error>
 
 #include <opencv2/core/utility.hpp>
+#include <fcntl.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #ifdef __linux__
 #include <sys/prctl.h>
@@ -94,6 +97,44 @@ void create_study_folder(const fs::path& out) {
   std::error_code ec;
   fs::create_directories(out / "cells", ec);
   if (ec) throw InputError(out.string(), "cannot create the folder: " + ec.message());
+}
+
+void claim_study_folder(const fs::path& out, const StudySpec& spec) {
+  std::error_code ec;
+  const fs::path self = fs::weakly_canonical(fs::absolute(spec.path, ec), ec);
+  const fs::path record = out / "study-spec.txt";
+  std::ifstream in(record, std::ios::binary);
+  if (in) {
+    std::string line;
+    std::getline(in, line);
+    const std::string prefix = "spec: ";
+    const std::string recorded = line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : line;
+    if (recorded == self.string()) return;
+    throw InputError(out.string(), "holds the study of " + recorded + " (study-spec.txt), not of " + self.string() +
+                                       ": give another --out, or remove the folder");
+  }
+  AtomicOutputFile file(record);
+  file.write("spec: " + self.string() + "\n");
+  file.commit();
+}
+
+StudyLock::StudyLock(const fs::path& file, const std::string& held, bool wait) {
+  // Close-on-exec: the jobs a study starts take no part in its lock, and outlive none of it.
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(file.string(), "cannot open the lock file: " + std::string(std::strerror(errno)));
+  int rc = 0;
+  while ((rc = ::flock(fd_, wait ? LOCK_EX : LOCK_EX | LOCK_NB)) != 0 && errno == EINTR) {}
+  if (rc != 0) {
+    const int error = errno;
+    ::close(fd_);
+    throw InputError(file.string(), error == EWOULDBLOCK ? held : "cannot lock: " + std::string(std::strerror(error)));
+  }
+}
+
+StudyLock::~StudyLock() { ::close(fd_); }
+
+StudyLock lock_study_folder(const fs::path& out) {
+  return StudyLock(out / "lock", "another evalt study is running into this folder: wait for it, or give another --out");
 }
 
 const StudyFlight* find_study_flight(const StudySpec& spec, std::string_view id) {

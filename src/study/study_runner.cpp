@@ -18,6 +18,7 @@
 #include "evalt/evaluation/report.hpp"
 #include "evalt/io/flight_folder.hpp"
 #include "evalt/io/sample_csv.hpp"
+#include "evalt/study/study_jobs.hpp"
 
 namespace evalt {
 namespace {
@@ -60,9 +61,14 @@ void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFli
   const fs::path cell = out / "cells" / flight.id;
   const fs::path scratch = cell / "flight";
   std::error_code ec;
-  fs::remove_all(scratch, ec);  // a killed run's half-written flight
   fs::create_directories(cell, ec);
   if (ec) throw InputError(cell.string(), "cannot create the folder: " + ec.message());
+  // One process per flight at a time: a second (the same job run twice at once, or the job of a
+  // killed study not yet gone when the study is called again) would remove the first's scratch
+  // flight under it. It waits, and finds the flight done or half-done.
+  const StudyLock lock(cell / "lock", "flight " + flight.id + " is being run by another process", true);
+  if (study_flight_done(spec, out, flight)) return;  // by the one that held the lock
+  fs::remove_all(scratch, ec);                         // a killed run's half-written flight
   // A failed flight leaves no simulated flight behind.
   struct Scratch {
     const fs::path& path;

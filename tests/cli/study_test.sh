@@ -66,6 +66,17 @@ rc=$?
 [ "$rc" = 2 ] || fail "--collect with results missing: exit $rc"
 case "$err" in *"4 of 4 results missing ("*"/default, "*) ;; *) fail "--collect with results missing: $err" ;; esac
 
+# Another spec's study into a folder is refused (it mixed the two), as is a second run into it
+# at the same time (flock); both exit 2 in one line before anything runs.
+err=$("$evalt" study "$work/edited.yaml" --out "$work/direct" 2>&1 > /dev/null)
+rc=$?
+[ "$rc" = 2 ] || fail "another spec's study into a folder: exit $rc"
+case "$err" in *"direct: holds the study of "*"smoke.yaml (study-spec.txt), not of "*"edited.yaml"*) ;; *) fail "another spec's study: $err" ;; esac
+err=$(flock "$work/direct/lock" "$evalt" study "$spec" --out "$work/direct" 2>&1 > /dev/null)
+rc=$?
+[ "$rc" = 2 ] || fail "a second run at once: exit $rc"
+case "$err" in *"lock: another evalt study is running into this folder"*) ;; *) fail "a second run at once: $err" ;; esac
+
 # The printed --collect hint is quoted for a shell: a path with a space and a quote reads back whole.
 mkdir -p "$work/a b" && cp "$spec" "$work/a b/it's.yaml"
 out=$("$evalt" study "$work/a b/it's.yaml" --out "$work/a b/out" --emit-jobs "$work/a b/jobs.txt") || fail "--emit-jobs (quoted): exit $?"

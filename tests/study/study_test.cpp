@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -382,6 +385,44 @@ TEST(StudyJobs, AJobRunsOnlyTheSpecItsStudyReadAndAMissingResultIsNamed) {
   const StudyCollection got = write_study_outputs(spec, dir / "out");
   EXPECT_EQ(got.missing, 1);
   EXPECT_EQ(got.missing_results, std::vector<std::string>{spec.flights[0].id + "/a"});
+}
+
+TEST(StudyJobs, AFolderHoldsOneSpecsStudyAndOneRunAtATime) {
+  test::TempDir dir;
+  const StudySpec a = read_study_spec(dir.write("a.yaml", "flights: {seed: 1}\n"));
+  const StudySpec b = read_study_spec(dir.write("b.yaml", "flights: {seed: 1}\n"));
+  const auto out = dir / "out";
+  create_study_folder(out);
+  claim_study_folder(out, a);
+  EXPECT_NO_THROW(claim_study_folder(out, a));
+  // Another spec's study into it mixed the two in results.csv and summary.md.
+  const std::string error = test::error_of([&] { claim_study_folder(out, b); });
+  EXPECT_NE(error.find("holds the study of " + std::filesystem::weakly_canonical(dir / "a.yaml").string() +
+                       " (study-spec.txt), not of " + std::filesystem::weakly_canonical(dir / "b.yaml").string()),
+            std::string::npos)
+      << error;
+  {
+    const StudyLock held = lock_study_folder(out);
+    EXPECT_NE(test::error_of([&] { lock_study_folder(out); }).find("another evalt study is running into this folder"),
+              std::string::npos);
+    // A flight's job run twice at once: the second would remove the first's scratch flight. It
+    // waits for the first (here: the lock given up), and finds the flight done.
+    std::filesystem::create_directories(out / "cells" / a.flights[0].id);
+    auto flight = std::make_unique<StudyLock>(out / "cells" / a.flights[0].id / "lock", "held");
+    EXPECT_NE(test::error_of([&] { StudyLock(out / "cells" / a.flights[0].id / "lock", "held by another"); })
+                  .find("lock: held by another"),
+              std::string::npos);
+    std::thread first([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      std::ofstream(study_result_path(out, a.flights[0], a.variants[0])) << "{}\n";
+      flight.reset();
+    });
+    const auto begin = std::chrono::steady_clock::now();
+    run_study_flight(a, out, a.flights[0], [](const StudyVariant&) { ADD_FAILURE() << "ran a flight done"; });
+    EXPECT_GE(std::chrono::steady_clock::now() - begin, std::chrono::milliseconds(150));
+    first.join();
+  }
+  EXPECT_NO_THROW(lock_study_folder(out));  // released with its holder
 }
 
 TEST(Study, RunsEachFlightOnceForEveryVariantAndResumes) {

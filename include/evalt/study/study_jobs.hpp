@@ -24,6 +24,32 @@ void check_study_folder(const std::filesystem::path& out);
 /// `InputError` where it cannot.
 void create_study_folder(const std::filesystem::path& out);
 
+/// Records `spec` as the study of `out` (`out/study-spec.txt`, its spec's absolute path) where
+/// none is yet, and throws `InputError` naming both specs where another spec's study is there:
+/// two studies into one folder would mix their results.csv and summary.md. The same spec edited
+/// is the same study (it resumes).
+void claim_study_folder(const std::filesystem::path& out, const StudySpec& spec);
+
+/// An advisory lock (flock(2)) on a file, held while this object lives, and not by the processes
+/// it starts.
+class StudyLock {
+public:
+  /// Takes the lock, waiting for another holder to let go where `wait`; without, throws
+  /// `InputError` naming `file` and `held` where another holds it. Throws too where the file
+  /// cannot be opened.
+  StudyLock(const std::filesystem::path& file, const std::string& held, bool wait = false);
+  ~StudyLock();
+  StudyLock(const StudyLock&) = delete;
+  StudyLock& operator=(const StudyLock&) = delete;
+
+private:
+  int fd_ = -1;
+};
+
+/// Locks `out` (`out/lock`) against a second study run into it at the same time; throws
+/// `InputError` where one is running.
+StudyLock lock_study_folder(const std::filesystem::path& out);
+
 /// The flight of `spec`'s grid whose id is `id`; nullptr where there is none.
 const StudyFlight* find_study_flight(const StudySpec& spec, std::string_view id);
 
