@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <cstdio>
+#include <new>
 #include <random>
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 
@@ -19,6 +24,7 @@ namespace {
 constexpr double deg = std::numbers::pi / 180.0;
 // Timestamps start at 1 s, as a camera clock would not start at zero.
 constexpr std::int64_t clock_start_us = 1'000'000;
+constexpr double gib = 1024.0 * 1024.0 * 1024.0;
 
 std::vector<Building> make_buildings(int n, const Trajectory& trajectory, std::uint64_t seed) {
   std::vector<Building> out;
@@ -54,7 +60,54 @@ constexpr EnumName<Interpolation> interpolation_names[] = {
     {Interpolation::warp, "warp"},
 };
 
+/// The resolution and the estimate, for the messages.
+std::string memory_figure(const FlightSimulatorConfig& config) {
+  char out[96];
+  std::snprintf(out, sizeof out, "%dx%d needs about %.1f GiB", config.resolution.width, config.resolution.height,
+                static_cast<double>(simulator_memory_bytes(config)) / gib);
+  return out;
+}
+
+[[noreturn]] void out_of_memory(const FlightSimulatorConfig& config) {
+  const std::uint64_t usable = usable_memory_bytes();
+  char has[64] = "";
+  if (usable > 0) std::snprintf(has, sizeof has, ", this machine has %.1f GiB", static_cast<double>(usable) / gib);
+  throw ConfigError("simulate: out of memory: " + memory_figure(config) + has);
+}
+
 }  // namespace
+
+std::uint64_t simulator_memory_bytes(const FlightSimulatorConfig& config) {
+  // Per pixel: the event camera's reference, level, previous level and two thresholds (floats)
+  // and its firing times (3 x int64); the renderer's ray (3 floats); the two renders, their
+  // time derivatives with keyframes, and the image between (floats); a step's events, one per
+  // pixel, in the buffer handed out and in the camera's ordered copy.
+  const bool rates = config.keyframe_px > config.max_step_px && config.interpolation == Interpolation::hermite;
+  const std::uint64_t per_pixel = 5 * sizeof(float) + 3 * sizeof(std::int64_t) + 3 * sizeof(float) +
+                                  (rates ? 4 : 2) * sizeof(float) + sizeof(float) + 2 * sizeof(Event);
+  const auto w = static_cast<std::uint64_t>(std::max(config.resolution.width, 0));
+  const auto h = static_cast<std::uint64_t>(std::max(config.resolution.height, 0));
+  return w * h * per_pixel;
+}
+
+std::uint64_t usable_memory_bytes() {
+  std::uint64_t usable = 0;
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages > 0 && page > 0) usable = static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+      (usable == 0 || limit.rlim_cur < usable)) {
+    usable = static_cast<std::uint64_t>(limit.rlim_cur);
+  }
+  return usable;
+}
+
+void check_simulator_memory(const FlightSimulatorConfig& config, std::uint64_t available) {
+  if (available == 0 || simulator_memory_bytes(config) <= available) return;
+  char has[64];
+  std::snprintf(has, sizeof has, ", this machine has %.1f GiB", static_cast<double>(available) / gib);
+  throw ConfigError("simulate: " + memory_figure(config) + has);
+}
 
 Interpolation parse_interpolation(std::string_view name) {
   return parse_enum(interpolation_names, name, "interpolation");
@@ -91,6 +144,15 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
   if (config_.interpolation == Interpolation::warp && config_.buildings > 0) {
     throw ConfigError("simulate: the warp interpolation reprojects over flat ground: not with buildings");
   }
+  check_simulator_memory(config_, usable_memory_bytes());
+  try {
+    build();
+  } catch (const std::bad_alloc&) {
+    out_of_memory(config_);
+  }
+}
+
+void FlightSimulator::build() {
   trajectory_ = std::make_unique<Trajectory>(Trajectory::Config{.scenario = config_.scenario,
                                                                 .duration_s = config_.duration_s,
                                                                 .start_s = config_.start_s,
@@ -294,10 +356,14 @@ void FlightSimulator::step_bands(EventBuffer& batch) {
 bool FlightSimulator::read(EventBuffer& batch) {
   batch.clear();
   if (t_us_ >= end_us_) return false;
-  if (config_.band_stride > 1) {
-    step_bands(batch);
-  } else {
-    step_keyframes(batch);
+  try {
+    if (config_.band_stride > 1) {
+      step_bands(batch);
+    } else {
+      step_keyframes(batch);
+    }
+  } catch (const std::bad_alloc&) {
+    out_of_memory(config_);  // under a limit the estimate did not see: the figure, not "bad_alloc"
   }
   summary_.events += static_cast<std::int64_t>(batch.size());
   ++summary_.steps;

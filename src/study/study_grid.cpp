@@ -213,6 +213,14 @@ void add_flights(const Where& where, const fs::path& spec_dir, const YAML::Node&
     } catch (const ConfigError& e) {
       where.fail(block, e.what());
     }
+    // As the simulator will at the flight's start, but before any flight of the study runs.
+    try {
+      sim::check_simulator_memory(c, sim::usable_memory_bytes());
+    } catch (const ConfigError& e) {
+      std::string why = e.what();
+      if (why.rfind("simulate: ", 0) == 0) why.erase(0, 10);
+      where.fail(value_of("resolution"), "key 'resolution': " + why);
+    }
     flight.id = content_id(flight_identity(flight));
     spec.flights.push_back(std::move(flight));
     std::size_t i = grid.size();

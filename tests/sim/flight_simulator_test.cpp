@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "evalt/core/error.hpp"
 #include "evalt/geometry/frames.hpp"
 #include "evalt/sim/keyframe_warp.hpp"
 #include "evalt/sim/scene.hpp"
@@ -294,6 +295,36 @@ TEST(FlightSimulator, MakesAFlightWhoseTruthIsTheCameraHeight) {
   EXPECT_FALSE(simulator.read(after));  // the stream has ended
   for (std::size_t i = 1; i < events.size(); ++i) ASSERT_LE(events[i - 1].t, events[i].t);
   for (const auto& e : events) ASSERT_EQ(e.t % 1000, 0);  // 1000 EFPS grid
+}
+
+TEST(FlightSimulator, AConfigNeedingMoreMemoryThanTheMachineHasIsRefusedBeforeAnyIsTaken) {
+  // 32767x32767 is in the documented range; it grew past 5 GB and ended as std::bad_alloc.
+  FlightSimulatorConfig c;
+  c.resolution = {32767, 32767};
+  // 100 bytes a pixel without keyframes: the event camera's 44, the rays' 12, two renders and
+  // the image between, and a step's events, 32.
+  EXPECT_EQ(simulator_memory_bytes(c), 32767ull * 32767 * 100);
+  try {
+    check_simulator_memory(c, 8ull << 30);
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "simulate: 32767x32767 needs about 100.0 GiB, this machine has 8.0 GiB");
+  }
+  c.keyframe_px = 2;  // and the renders' time derivatives
+  EXPECT_EQ(simulator_memory_bytes(c), 32767ull * 32767 * 108);
+  FlightSimulatorConfig small;
+  small.resolution = {640, 480};
+  EXPECT_NO_THROW(check_simulator_memory(small, 8ull << 30));
+  EXPECT_NO_THROW(check_simulator_memory(c, 0));  // not known: not refused
+  // The constructor checks against this machine, before it allocates.
+  const std::uint64_t usable = usable_memory_bytes();
+  if (usable == 0 || usable >= simulator_memory_bytes(c)) GTEST_SKIP() << "this machine has the memory";
+  try {
+    FlightSimulator simulator(c);
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("32767x32767 needs about 108.0 GiB, this machine has"), std::string::npos);
+  }
 }
 
 TEST(FlightSimulator, GyroSamplesAreTheBodyRatesPlusNoise) {

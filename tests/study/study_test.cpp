@@ -258,6 +258,16 @@ TEST(StudySpec, AFaultThatLeavesALogEmptyIsRefusedAgainstTheFlightsLength) {
             1u);
 }
 
+TEST(StudySpec, AResolutionNeedingMoreMemoryThanTheMachineHasIsRefused) {
+  sim::FlightSimulatorConfig c;
+  c.resolution = {32767, 32767};
+  const std::uint64_t usable = sim::usable_memory_bytes();
+  if (usable == 0 || usable >= sim::simulator_memory_bytes(c)) GTEST_SKIP() << "this machine has the memory";
+  EXPECT_NE(error_of("flights: {seed: 1, resolution: 32767x32767}\n")
+                .find("spec.yaml:1:32: key 'resolution': 32767x32767 needs about 100.0 GiB, this machine has"),
+            std::string::npos);
+}
+
 TEST(StudySpec, ASuiteIsAListOfGridsEachNamedByItsGroup) {
   test::TempDir dir;
   const StudySpec spec = spec_of(dir,

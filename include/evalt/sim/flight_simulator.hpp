@@ -122,6 +122,21 @@ struct SimulationSummary {
   double wall_s = 0;       ///< since construction
 };
 
+/// About how many bytes a FlightSimulator of `config` holds: its per-pixel buffers (the renderer's
+/// rays, the renders and their time derivatives, the image between, the event camera's levels,
+/// thresholds and firing times, and a step's events at one per pixel, twice), which grow with
+/// the resolution where the rest does not.
+std::uint64_t simulator_memory_bytes(const FlightSimulatorConfig& config);
+
+/// The memory this process may use, bytes: the machine's physical memory (sysconf), or less
+/// where an address-space limit (RLIMIT_AS) says so; 0 where neither can be read.
+std::uint64_t usable_memory_bytes();
+
+/// Throws `ConfigError` ("simulate: WxH needs about N GiB, this machine has M GiB") where
+/// `simulator_memory_bytes(config)` exceeds `available` bytes (0: not known, nothing checked):
+/// refused before anything is allocated, rather than ended by std::bad_alloc half-way.
+void check_simulator_memory(const FlightSimulatorConfig& config, std::uint64_t available);
+
 /// The camera model the simulator uses for `config`.
 CameraModel simulated_camera(const FlightSimulatorConfig& config);
 
@@ -145,8 +160,10 @@ class FlightSimulator final : public EventSource {
 public:
   using Config = FlightSimulatorConfig;
 
-  /// Validates the config and builds the scene; throws `ConfigError`, or `InputError` for an
-  /// unreadable texture image.
+  /// Validates the config (its memory against `usable_memory_bytes()` too) and builds the scene;
+  /// throws `ConfigError`, or `InputError` for an unreadable texture image. Memory that runs out
+  /// all the same (a limit sysconf does not see) is a `ConfigError` with the figure, here and in
+  /// `read`, not a std::bad_alloc.
   explicit FlightSimulator(Config config);
   ~FlightSimulator() override;
   FlightSimulator(const FlightSimulator&) = delete;
@@ -177,6 +194,7 @@ private:
     Eigen::Matrix3d R_world_cam;
     Eigen::Vector3d position;
   };
+  void build();                                                 // the scene, the sensor and the logs
   Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
   void make_logs();
   using Pose = std::pair<Eigen::Matrix3d, Eigen::Vector3d>;  // R_world_cam, position
