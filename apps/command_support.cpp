@@ -107,7 +107,7 @@ std::string evalt::app::option_list(const CLI::App& app) {
   std::string out;
   for (const CLI::App* command : app.get_subcommands([](const CLI::App*) { return true; })) {
     for (const CLI::Option* option : command->get_options()) {
-      if (option == command->get_help_ptr()) continue;
+      if (option == command->get_help_ptr() || option->get_group().empty()) continue;  // hidden: not a user's
       const auto& long_names = option->get_lnames();
       const auto& short_names = option->get_snames();
       const std::string name = !long_names.empty()    ? "--" + long_names.front()
