@@ -68,6 +68,7 @@ add_library(evalt
   src/io/flight_folder.cpp
   src/io/aedat4/aedat4.cpp
   src/io/ulog.cpp
+  src/io/ulog_fields.cpp
   src/io/ulog_flight.cpp
   src/io/clock_alignment.cpp
   src/io/ulog_writer.cpp

@@ -18,7 +18,7 @@ evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/func
 evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
                io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/yaml_reader_test.cpp
                io/flight_folder_test.cpp io/ulog_test.cpp io/clock_alignment_test.cpp
-               io/ulog_flight_test.cpp io/aedat4_stream_test.cpp)
+               io/ulog_flight_test.cpp io/aedat4_stream_test.cpp io/ulog_info_test.cpp)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
