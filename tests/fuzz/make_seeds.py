@@ -163,7 +163,7 @@ write(d, "absurd_values.yaml", "%YAML:1.0\ngyro_bias: [1e308, 0, 0]\naltitude_fi
 d = folder("corpus", "study_spec")
 for name in ("smoke.yaml", "efps.yaml", "sensitivity.yaml", "ablation.yaml"):
     write(d, name, read("studies", name))
-# The hostile probe's cases: each must be refused at its line, before anything runs.
+# Hostile specs: each must be refused at its line, before anything runs.
 write(d, "second_document.yaml", "flights: {seed: 1, duration: 0.3}\n---\nflights: {seed: 2}\n")
 write(d, "quoted_number.yaml", "min_gt_m: '0.3'\nflights:\n  duration: \"0.3\"\n  seed: [1, '2']\n  lux: !!float 5\n")
 write(d, "control_in_group.yaml", "name: \"a\\x01b\"\nflights:\n  - {group: \"cruise\\nfast\", scenario: cruise}\n"
@@ -232,7 +232,7 @@ write(d, "nested_multi_instance.ulg", small_ulog(body))
 cut_body = body[:-5]  # the log stopped mid-message, then data was appended after it
 write(d, "appended_after_cut.ulg", small_ulog(cut_body, appended_at=16 + 43 + len(cut_body)) +
       msg("D", struct.pack("<HQ", 0, 99) + struct.pack("<6f", *range(6)) + b"abcd"))
-# The hostile probe's cases, small: formats no subscription uses that nest themselves or name
+# Hostile logs, small: formats no subscription uses that nest themselves or name
 # an undefined type, a parameter given twice and many of them, logged strings, time jumping
 # years ahead, GPS and home altitudes beyond the atmosphere, and zeros that are no ULog.
 t_fmt = msg("F", b"t:uint64_t timestamp;float v;")
