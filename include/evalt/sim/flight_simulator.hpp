@@ -77,7 +77,7 @@ struct FlightSimulatorConfig {
   double keyframe_px = 0;
   /// How the images between renders are made. `warp` with keyframe_px 8 and max_step_px 0.5 is
   /// slower than rendering every image (0.6-0.9 times as fast: the render's vector kernel costs
-  /// less than the reprojection; see the README's "What a study costs").
+  /// less than the reprojection; see docs/performance.md, "The warp").
   Interpolation interpolation = Interpolation::hermite;
   /// Rendering by bands of 16 rows: a band whose own image moves slowly (the far ground near the
   /// top of a tilted camera moves a few times slower than the near ground below) is rendered
