@@ -39,7 +39,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_program(FLATC flatc REQUIRED)
 
 # C++ for our AEDAT4 flatbuffer schema, generated at build time.
-set(EVALT_FBS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/aedat4/aedat4_schema.fbs)
+set(EVALT_FBS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/events/aedat4/aedat4_schema.fbs)
 set(EVALT_FBS_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_custom_command(
   OUTPUT ${EVALT_FBS_DIR}/aedat4_schema_generated.h
@@ -56,26 +56,26 @@ add_library(evalt
   src/core/atomic_file.cpp
   src/core/samples.cpp
   src/core/host_port.cpp
-  src/io/text_input.cpp
-  src/io/headered_csv.cpp
-  src/io/csv_event_reader.cpp
-  src/io/csv_event_writer.cpp
-  src/io/sample_csv.cpp
-  src/io/yaml_reader.cpp
-  src/io/camera_yaml.cpp
-  src/io/event_file_info.cpp
-  src/io/event_file.cpp
-  src/io/flight_folder.cpp
-  src/io/aedat4/aedat4.cpp
-  src/io/ulog.cpp
-  src/io/ulog_fields.cpp
-  src/io/ulog_flight.cpp
-  src/io/clock_alignment.cpp
-  src/io/ulog_writer.cpp
-  src/io/aedat4/compression.cpp
-  src/io/aedat4/stream_xml.cpp
-  src/io/aedat4/packet_decoding.cpp
-  src/io/aedat4/aedat4_stream.cpp
+  src/io/text/text_input.cpp
+  src/io/text/headered_csv.cpp
+  src/io/events/csv_event_reader.cpp
+  src/io/events/csv_event_writer.cpp
+  src/io/flights/sample_csv.cpp
+  src/io/text/yaml_reader.cpp
+  src/io/calibration/camera_yaml.cpp
+  src/io/events/event_file_info.cpp
+  src/io/events/event_file.cpp
+  src/io/flights/flight_folder.cpp
+  src/io/events/aedat4/aedat4.cpp
+  src/io/logs/ulog.cpp
+  src/io/logs/ulog_fields.cpp
+  src/io/logs/ulog_flight.cpp
+  src/io/logs/clock_alignment.cpp
+  src/io/logs/ulog_writer.cpp
+  src/io/events/aedat4/compression.cpp
+  src/io/events/aedat4/stream_xml.cpp
+  src/io/events/aedat4/packet_decoding.cpp
+  src/io/events/aedat4/aedat4_stream.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp

@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/evaluation/throughput.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 
 namespace evalt::app {

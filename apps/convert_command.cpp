@@ -9,9 +9,9 @@
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/io/event_file.hpp"
-#include "evalt/io/sample_csv.hpp"
-#include "evalt/io/ulog_flight.hpp"
+#include "evalt/io/events/event_file.hpp"
+#include "evalt/io/flights/sample_csv.hpp"
+#include "evalt/io/logs/ulog_flight.hpp"
 #include "ulog_options.hpp"
 
 namespace evalt::app {

@@ -12,7 +12,7 @@
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/report.hpp"
 #include "evalt/evaluation/trace.hpp"
-#include "evalt/io/sample_csv.hpp"
+#include "evalt/io/flights/sample_csv.hpp"
 
 namespace evalt::app {
 

@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/io/aedat4.hpp"
+#include "evalt/io/events/aedat4.hpp"
 
 namespace evalt::app {
 namespace {

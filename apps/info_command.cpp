@@ -5,8 +5,8 @@
 
 #include "commands.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/io/event_file_info.hpp"
-#include "evalt/io/ulog_flight.hpp"
+#include "evalt/io/events/event_file_info.hpp"
+#include "evalt/io/logs/ulog_flight.hpp"
 #include "evalt/mavlink/tlog.hpp"
 
 namespace evalt::app {

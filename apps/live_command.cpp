@@ -13,7 +13,7 @@
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/evaluation/live_run.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 #include "mavlink_options.hpp"
 
 namespace evalt::app {

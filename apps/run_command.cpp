@@ -11,7 +11,7 @@
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/report.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 #include "mavlink_options.hpp"
 #include "ulog_options.hpp"
 

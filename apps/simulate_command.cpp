@@ -9,8 +9,8 @@
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/io/flight_folder.hpp"
-#include "evalt/io/ulog_writer.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
+#include "evalt/io/logs/ulog_writer.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 #include "simulate_options.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "evalt/io/ulog_flight.hpp"
+#include "evalt/io/logs/ulog_flight.hpp"
 
 namespace evalt::app {
 

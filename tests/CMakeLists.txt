@@ -15,10 +15,10 @@ endfunction()
 evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/function_ref_test.cpp
                core/enum_names_test.cpp core/event_source_test.cpp core/samples_test.cpp
                core/error_test.cpp core/host_port_test.cpp)
-evalt_add_test(io_test io/csv_event_reader_test.cpp io/csv_event_writer_test.cpp io/sample_csv_test.cpp
-               io/event_file_info_test.cpp io/aedat4_test.cpp io/camera_yaml_test.cpp io/yaml_reader_test.cpp
-               io/flight_folder_test.cpp io/ulog_test.cpp io/clock_alignment_test.cpp
-               io/ulog_flight_test.cpp io/aedat4_stream_test.cpp io/ulog_info_test.cpp)
+evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_writer_test.cpp io/flights/sample_csv_test.cpp
+               io/events/event_file_info_test.cpp io/events/aedat4_test.cpp io/calibration/camera_yaml_test.cpp io/text/yaml_reader_test.cpp
+               io/flights/flight_folder_test.cpp io/logs/ulog_test.cpp io/logs/clock_alignment_test.cpp
+               io/logs/ulog_flight_test.cpp io/events/aedat4_stream_test.cpp io/logs/ulog_info_test.cpp)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
@@ -93,7 +93,7 @@ add_executable(mavlink_interop_check mavlink/interop_check.cpp)
 target_link_libraries(mavlink_interop_check PRIVATE evalt::evalt nlohmann_json::nlohmann_json)
 evalt_set_warnings(mavlink_interop_check)
 # A camera on the network for `evalt live`: an event file served as DV's network output.
-add_executable(dv_stream_server io/dv_stream_server.cpp)
+add_executable(dv_stream_server io/events/dv_stream_server.cpp)
 target_link_libraries(dv_stream_server PRIVATE evalt::evalt)
 target_include_directories(dv_stream_server PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(dv_stream_server evalt)

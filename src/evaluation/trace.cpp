@@ -7,7 +7,7 @@
 
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
-#include "evalt/io/headered_csv.hpp"
+#include "evalt/io/text/headered_csv.hpp"
 
 namespace evalt {
 namespace {

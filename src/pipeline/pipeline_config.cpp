@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/yaml_reader.hpp"
+#include "evalt/io/text/yaml_reader.hpp"
 
 namespace evalt {
 namespace {

@@ -16,8 +16,8 @@
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/report.hpp"
-#include "evalt/io/flight_folder.hpp"
-#include "evalt/io/sample_csv.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
+#include "evalt/io/flights/sample_csv.hpp"
 #include "evalt/study/study_jobs.hpp"
 
 namespace evalt {

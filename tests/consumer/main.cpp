@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <string_view>
 
-#include <evalt/io/aedat4.hpp>
-#include <evalt/io/camera_yaml.hpp>
-#include <evalt/io/sample_csv.hpp>
+#include <evalt/io/events/aedat4.hpp>
+#include <evalt/io/calibration/camera_yaml.hpp>
+#include <evalt/io/flights/sample_csv.hpp>
 #include <evalt/pipeline/pipeline.hpp>
 #include <evalt/version.hpp>
 

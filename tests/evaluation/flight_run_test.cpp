@@ -13,8 +13,8 @@
 
 #include "evalt/evaluation/flow_video.hpp"
 #include "evalt/evaluation/metrics.hpp"
-#include "evalt/io/camera_yaml.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/calibration/camera_yaml.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/pipeline/pipeline.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 #include "support/same_estimates.hpp"

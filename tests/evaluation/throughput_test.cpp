@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 
 namespace evalt {
 namespace {

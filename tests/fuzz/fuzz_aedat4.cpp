@@ -5,9 +5,9 @@
 #include <cstdlib>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/aedat4.hpp"
-#include "evalt/io/event_file.hpp"
-#include "evalt/io/event_file_info.hpp"
+#include "evalt/io/events/aedat4.hpp"
+#include "evalt/io/events/event_file.hpp"
+#include "evalt/io/events/event_file_info.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/aedat4_stream.hpp"
+#include "evalt/io/events/aedat4_stream.hpp"
 
 namespace {
 

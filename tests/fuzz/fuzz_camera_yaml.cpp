@@ -3,7 +3,7 @@
 #include <cstdint>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/camera_yaml.hpp"
+#include "evalt/io/calibration/camera_yaml.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

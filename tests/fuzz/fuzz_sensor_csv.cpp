@@ -5,7 +5,7 @@
 #include <cstdlib>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/sample_csv.hpp"
+#include "evalt/io/flights/sample_csv.hpp"
 #include "fuzz_input.hpp"
 
 using evalt::fuzz::check_ordered;

@@ -5,8 +5,8 @@
 #include <cstdlib>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/csv_event_reader.hpp"
-#include "evalt/io/event_file_info.hpp"
+#include "evalt/io/events/csv_event_reader.hpp"
+#include "evalt/io/events/event_file_info.hpp"
 #include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -11,8 +11,8 @@
 #include <string_view>
 
 #include "evalt/core/error.hpp"
-#include "evalt/io/ulog.hpp"
-#include "evalt/io/ulog_flight.hpp"
+#include "evalt/io/logs/ulog.hpp"
+#include "evalt/io/logs/ulog_flight.hpp"
 #include "fuzz_input.hpp"
 
 using evalt::fuzz::check_ordered;

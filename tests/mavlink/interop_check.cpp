@@ -21,7 +21,7 @@
 
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/trace.hpp"
-#include "evalt/io/sample_csv.hpp"
+#include "evalt/io/flights/sample_csv.hpp"
 #include "evalt/mavlink/messages.hpp"
 #include "evalt/mavlink/tlog.hpp"
 

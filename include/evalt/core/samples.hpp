@@ -42,6 +42,20 @@ struct GroundTruthSample {
   std::string phase = {};  ///< flight phase (cruise, descent, climb, turn, landing) or empty
 };
 
+/// One pose of a body in a world frame, as a dataset's ground truth or a bag's pose topic gives
+/// it: the body's position and its orientation (the rotation from body to world axes).
+struct PoseSample {
+  std::int64_t t = 0;                  ///< microseconds
+  double px = 0, py = 0, pz = 0;       ///< position in the world frame, metres
+  double qx = 0, qy = 0, qz = 0, qw = 1;  ///< unit quaternion, body to world (Hamilton, as ROS)
+};
+
+/// One distance measurement of a range finder (a downward lidar), as a ROS `sensor_msgs/Range`.
+struct RangeSample {
+  std::int64_t t = 0;  ///< microseconds
+  double range = 0;    ///< metres
+};
+
 /// The sensor logs of one flight, beside its events: what a flight folder's CSV files hold
 /// and what the simulator samples. Each is ordered by time.
 struct FlightLogs {

@@ -14,7 +14,7 @@
 
 #include "evalt/core/event_source.hpp"
 #include "evalt/geometry/camera_model.hpp"
-#include "evalt/io/flight_folder.hpp"
+#include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/mavlink/altitude_output.hpp"
 #include "evalt/mavlink/udp_link.hpp"
 #include "evalt/pipeline/pipeline_config.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The pinhole camera with radial-tangential distortion, and the conversions between pixels
-/// and unit directions (the camera YAML that describes one is read in `evalt/io/camera_yaml.hpp`).
+/// and unit directions (the camera YAML that describes one is read in `evalt/io/calibration/camera_yaml.hpp`).
 
 #include <array>
 #include <cstdint>

@@ -2,7 +2,7 @@
 /// @file
 /// A synthetic event-camera flight with its sensor logs and ground truth, made in memory: the
 /// events as a stream pulled step by step, the logs whole. `evalt simulate` writes one as a
-/// flight folder (`evalt/io/flight_folder.hpp`); tests and `evalt bench` use it directly.
+/// flight folder (`evalt/io/flights/flight_folder.hpp`); tests and `evalt bench` use it directly.
 
 #include <cstdint>
 #include <filesystem>

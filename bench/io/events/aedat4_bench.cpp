@@ -1,0 +1,67 @@
+// AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, one core.
+#include "evalt/io/events/aedat4.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <utility>
+
+#include "bench_events.hpp"
+
+namespace {
+
+constexpr std::size_t n_events = 4'000'000;
+
+const std::filesystem::path& file_for(evalt::Aedat4Compression c, bool checksums) {
+  static std::map<std::pair<evalt::Aedat4Compression, bool>, std::filesystem::path> files;
+  auto& p = files[{c, checksums}];
+  if (p.empty()) {
+    p = std::filesystem::temp_directory_path() /
+        ("evalt_bench_" + std::string(evalt::to_string(c)) + (checksums ? "" : "_plain") + ".aedat4");
+    // Realistic packets: DV writes one per few milliseconds; at 20 MEPS that is ~20k events.
+    evalt::Aedat4Writer writer(p, {.compression = c, .events_per_packet = 20'000, .frame_checksums = checksums});
+    writer.write_events(evalt::bench::make_events(n_events, evalt::bench::Layout::clustered));
+    writer.close();
+  }
+  return p;
+}
+
+// Our files carry frame checksums, which the reader verifies; DV's do not ("plain").
+void BM_Aedat4Decode(benchmark::State& state, evalt::Aedat4Compression c, bool checksums) {
+  const auto& path = file_for(c, checksums);
+  evalt::EventBuffer batch;
+  std::int64_t seen = 0;
+  for (auto _ : state) {
+    evalt::Aedat4Reader reader(path);
+    seen = 0;
+    while (reader.read_events(batch)) seen += static_cast<std::int64_t>(batch.size());
+    benchmark::DoNotOptimize(batch.data());
+  }
+  if (seen != static_cast<std::int64_t>(n_events)) throw std::logic_error("reader lost events");
+  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n_events));
+}
+
+void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
+  const auto events = evalt::bench::make_events(1'000'000, evalt::bench::Layout::clustered);
+  const auto path = std::filesystem::temp_directory_path() / "evalt_bench_encode.aedat4";
+  for (auto _ : state) {
+    evalt::Aedat4Writer writer(path, {.compression = c});
+    writer.write_events(events);
+    writer.close();
+  }
+  std::filesystem::remove(path);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Aedat4Decode, none, evalt::Aedat4Compression::none, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, lz4, evalt::Aedat4Compression::lz4, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, lz4_plain, evalt::Aedat4Compression::lz4, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, zstd, evalt::Aedat4Compression::zstd, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Decode, zstd_plain, evalt::Aedat4Compression::zstd, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Encode, lz4, evalt::Aedat4Compression::lz4)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Aedat4Encode, zstd, evalt::Aedat4Compression::zstd)->Unit(benchmark::kMillisecond);

@@ -1,0 +1,620 @@
+#include "evalt/io/events/aedat4.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <flatbuffers/flatbuffers.h>
+
+#include "aedat4_schema_generated.h"
+#include "compression.hpp"
+#include "evalt/core/enum_names.hpp"
+#include "evalt/core/error.hpp"
+#include "io/binary_file.hpp"
+#include "packet_decoding.hpp"
+#include "stream_xml.hpp"
+
+namespace evalt {
+namespace fb = aedat4::fb;
+namespace {
+
+constexpr std::string_view version_line = "#!AER-DAT4.0\r\n";
+constexpr std::int64_t header_offset = 14;           // the IOHeader's size prefix
+constexpr std::size_t max_header_bytes = 64u << 20;  // a header is a few KiB
+constexpr std::size_t max_packet_bytes = 1u << 30;   // compressed or not
+constexpr double g = 9.81;                           // DV's unit of acceleration
+constexpr double deg = std::numbers::pi / 180.0;
+
+using aedat4::verified_root;
+
+}  // namespace
+
+constexpr EnumName<Aedat4Compression> compression_names[] = {
+    {Aedat4Compression::none, "none"},           {Aedat4Compression::lz4, "lz4"},
+    {Aedat4Compression::lz4_high, "lz4-high"},   {Aedat4Compression::zstd, "zstd"},
+    {Aedat4Compression::zstd_high, "zstd-high"},
+};
+
+Aedat4Compression parse_aedat4_compression(std::string_view name) {
+  return parse_enum(compression_names, name, "AEDAT4 compression");
+}
+
+std::string_view to_string(Aedat4Compression c) noexcept { return enum_name(compression_names, c); }
+
+// ------------------------------------------------------------------------------------------
+// Reader
+
+struct Aedat4Reader::State {
+  std::string name;
+  Config config;
+  std::FILE* file = nullptr;
+  std::int64_t file_size = 0;
+  Aedat4Compression compression = Aedat4Compression::none;
+  std::int64_t data_table_position = -1;
+  std::int64_t first_packet = 0;
+  std::vector<Aedat4Stream> streams;
+  std::vector<Aedat4Packet> packets;
+  bool has_table = false;
+  std::string table_problem;  // why the declared data table was not used (salvage only)
+  int event_index = -1, imu_index = -1, trigger_index = -1, frame_index = -1;  // into streams
+  std::size_t frame_cursor = 0;                                                // next packet for frames
+  std::size_t cursor = 0;                                                      // next packet to look at for events
+  std::int64_t skip_before_t = std::numeric_limits<std::int64_t>::min();
+  std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
+  std::set<std::int64_t> damaged;  // offsets of the damaged packets: each counted once, however often read
+  std::int64_t events_read = 0, event_packets_read = 0;
+  std::vector<char> body;
+  aedat4::Decompressor decompressor;
+
+  ~State() {
+    if (file != nullptr) std::fclose(file);
+  }
+
+  [[noreturn]] void fail(std::int64_t offset, const std::string& message) const {
+    throw InputError(name, InputError::Unit::byte, offset, message);
+  }
+
+  /// Damage at `offset`: an error, or when salvaging a packet skipped and counted.
+  void damage(std::int64_t offset, const std::string& message) {
+    if (!config.salvage) fail(offset, message);
+    damaged.insert(offset);
+  }
+
+  void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) {
+    out.resize(n);
+    if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
+      fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
+    }
+    if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, n, file) != n) {
+      fail(offset, std::string("read error: ") + std::strerror(errno));
+    }
+  }
+
+  void open(const std::filesystem::path& path) {
+    file = io_detail::open_seekable(path, name, file_size);
+    std::vector<char> buf;
+    if (file_size < static_cast<std::int64_t>(version_line.size()) + 4) fail(0, "too short for an AEDAT 4.0 file");
+    read_exact(0, version_line.size() + 4, buf);
+    if (std::string_view(buf.data(), version_line.size()) != version_line) {
+      fail(0, "not an AEDAT 4.0 file (expected the line '#!AER-DAT4.0')");
+    }
+    std::uint32_t header_size = 0;
+    std::memcpy(&header_size, buf.data() + version_line.size(), 4);
+    if (header_size > max_header_bytes || header_size + 18 > file_size) {
+      fail(header_offset, "header size " + std::to_string(header_size) + " runs past the end of the file");
+    }
+    read_exact(header_offset, header_size + 4, buf);
+    const auto* header = verified_root<fb::IoHeader>({buf.data(), buf.size()}, "IOHE");
+    if (header == nullptr) fail(header_offset, "damaged IOHeader (flatbuffer 'IOHE' fails verification)");
+    const auto c = static_cast<std::int32_t>(header->compression());
+    if (c < 0 || c > 4) fail(header_offset, "unknown compression type " + std::to_string(c));
+    compression = static_cast<Aedat4Compression>(c);
+    data_table_position = header->data_table_position();
+    first_packet = header_offset + 4 + header_size;
+    const auto parsed = aedat4::parse_stream_xml(header->info_node() ? header->info_node()->string_view() : "");
+    if (!parsed) fail(header_offset, "the header's stream description is not readable XML");
+    streams = *parsed;
+    for (std::size_t i = 0; i < streams.size(); ++i) {
+      const auto& s = streams[i];
+      if (s.type == "IMUS" && imu_index < 0) imu_index = static_cast<int>(i);
+      if (s.type == "TRIG" && trigger_index < 0) trigger_index = static_cast<int>(i);
+      if (s.type == "FRME" && frame_index < 0) frame_index = static_cast<int>(i);
+      if (s.type != "EVTS" || event_index >= 0) continue;
+      if (config.event_stream.empty() || config.event_stream == s.name || config.event_stream == std::to_string(s.id)) {
+        event_index = static_cast<int>(i);
+      }
+    }
+    if (!config.event_stream.empty() && event_index < 0) {
+      throw InputError(name, "no event stream named '" + config.event_stream + "'");
+    }
+    index_packets();
+  }
+
+  const Aedat4Stream* stream_by_id(std::int32_t id) const {
+    for (const auto& s : streams) {
+      if (s.id == id) return &s;
+    }
+    return nullptr;
+  }
+
+  /// The packet index: from the data table when the header declares one, else by a linear scan
+  /// (position -1: a recording that was never closed has none). A declared
+  /// table that is missing or damaged is a truncated or damaged file, and only salvaging reads
+  /// on, by scanning what is whole.
+  void index_packets() {
+    constexpr std::int64_t no_table = -1;
+    if (data_table_position == no_table) {
+      scan_packets(file_size);
+      return;
+    }
+    std::int64_t at = data_table_position, scan_end = std::min(data_table_position, file_size);
+    std::string problem;
+    if (data_table_position < first_packet) {
+      at = header_offset;
+      problem = "damaged header: it puts the data table at byte " + std::to_string(data_table_position) +
+                ", before the first packet";
+      scan_end = file_size;
+    } else if (data_table_position >= file_size) {
+      at = file_size;
+      problem = "truncated file: it ends here, but its header declares the data table at byte " +
+                std::to_string(data_table_position);
+    } else {
+      problem = read_data_table();
+      if (problem.empty()) return;
+      problem = "damaged data table: " + problem;
+    }
+    if (!config.salvage) fail(at, problem + " (--salvage reads the packets that are whole)");
+    table_problem = "byte " + std::to_string(at) + ": " + problem;
+    scan_packets(scan_end);
+  }
+
+  /// Reads the data table and checks every entry against the file; returns what is wrong with
+  /// it, empty when it can be trusted.
+  std::string read_data_table() {
+    std::string_view bytes;
+    try {
+      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), body);
+      bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+    } catch (const aedat4::CodecError& e) {
+      return std::string("it does not decompress (") + e.what() + ")";
+    }
+    const auto* table = verified_root<fb::FileDataTable>(bytes, "FTAB");
+    if (table == nullptr || table->entries() == nullptr) return "not a valid 'FTAB' flatbuffer";
+    std::vector<Aedat4Packet> index;
+    index.reserve(table->entries()->size());
+    std::int64_t previous_end = first_packet;
+    std::int64_t previous_event_t = std::numeric_limits<std::int64_t>::min();
+    const std::int32_t event_id = event_index < 0 ? -1 : streams[static_cast<std::size_t>(event_index)].id;
+    std::vector<char> header;
+    for (const fb::FileDataDefinition* d : *table->entries()) {
+      const std::string entry = "entry " + std::to_string(index.size()) + ": ";
+      if (d == nullptr || d->packet() == nullptr) return entry + "empty";
+      const Aedat4Packet p{d->byte_offset(), d->packet()->stream_id(), d->packet()->size(), d->elements(), d->t_start(),
+                           d->t_end()};
+      // Packets tile the file between the header and the table, in order.
+      if (p.body_offset != previous_end + 8) {
+        return entry + "packet body at byte " + std::to_string(p.body_offset) +
+               ", where the previous one ends at byte " + std::to_string(previous_end);
+      }
+      if (p.size < 0 || p.size > data_table_position - p.body_offset) {
+        return entry + "a packet of " + std::to_string(p.size) + " bytes at byte " + std::to_string(previous_end) +
+               " runs into the data table";
+      }
+      if (stream_by_id(p.stream_id) == nullptr) {
+        return entry + "stream id " + std::to_string(p.stream_id) + " is not declared in the header";
+      }
+      // An element takes a byte at least, and a packet decompresses to at most max_packet_bytes.
+      if (p.elements < 0 || p.elements > static_cast<std::int64_t>(max_packet_bytes)) {
+        return entry + "impossible element count " + std::to_string(p.elements);
+      }
+      if (p.elements > 0 && p.t_end < p.t_start) return entry + "the packet ends before it starts";
+      if (p.stream_id == event_id && p.elements > 0) {
+        if (time_behind(previous_event_t, p.t_start) > static_cast<std::uint64_t>(config.reorder_tolerance_us)) {
+          return entry + "event packet starts at " + std::to_string(p.t_start) + " us, before the previous one ended";
+        }
+        previous_event_t = p.t_end;
+      }
+      // The packet's own header must say the same.
+      read_exact(p.body_offset - 8, 8, header);
+      std::int32_t stream = 0, size = 0;
+      std::memcpy(&stream, header.data(), 4);
+      std::memcpy(&size, header.data() + 4, 4);
+      if (stream != p.stream_id || size != p.size) {
+        return entry + "says stream " + std::to_string(p.stream_id) + ", " + std::to_string(p.size) +
+               " bytes, but the packet header at byte " + std::to_string(previous_end) + " says stream " +
+               std::to_string(stream) + ", " + std::to_string(size) + " bytes";
+      }
+      previous_end = p.body_offset + p.size;
+      index.push_back(p);
+    }
+    if (previous_end != data_table_position) {
+      return "its packets end at byte " + std::to_string(previous_end) + ", not where the table starts";
+    }
+    packets = std::move(index);
+    has_table = true;
+    return {};
+  }
+
+  /// The index by walking packet headers from the first packet up to `end`.
+  void scan_packets(std::int64_t end) {
+    packets.clear();
+    std::int64_t offset = first_packet;
+    std::vector<char> header;
+    while (offset < end) {
+      if (end - offset < 8) {
+        damage(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");
+        break;
+      }
+      read_exact(offset, 8, header);
+      std::int32_t stream = 0, size = 0;
+      std::memcpy(&stream, header.data(), 4);
+      std::memcpy(&size, header.data() + 4, 4);
+      if (size < 0 || size > end - offset - 8) {
+        damage(offset, "packet of " + std::to_string(size) + " bytes runs past the end of the data (byte " +
+                           std::to_string(end) +
+                           "): truncated or corrupt file (--salvage reads the packets before it)");
+        break;  // nothing after a broken size can be trusted
+      }
+      if (stream_by_id(stream) == nullptr) {
+        damage(offset, "packet of unknown stream id " + std::to_string(stream) + " (the header does not declare it)");
+      } else {
+        packets.push_back({offset + 8, stream, size, -1, 0, 0});
+      }
+      offset += 8 + size;
+    }
+  }
+
+  /// Decodes packet `p` as a flatbuffer of root T with `identifier`; null when damaged and
+  /// salvaging (counted), throws otherwise.
+  template <class T>
+  const T* decode(const Aedat4Packet& p, const char* identifier) {
+    read_exact(p.body_offset, static_cast<std::size_t>(p.size), body);
+    const std::int64_t at = p.body_offset - 8;
+    const T* root = nullptr;
+    try {
+      const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+      root = verified_root<T>(bytes, identifier);
+      if (root == nullptr) damage(at, std::string("damaged packet: not a valid '") + identifier + "' flatbuffer");
+    } catch (const aedat4::CodecError& e) {
+      damage(at, std::string("damaged packet: ") + e.what());
+    }
+    return root;
+  }
+
+  /// A decoded packet must hold what its data-table entry says (count, first and last time);
+  /// false (counted) when it does not and salvaging, throws otherwise. Scanned packets have
+  /// nothing to agree with.
+  template <class Elements>
+  bool agrees_with_table(const Aedat4Packet& p, const Elements& elements) {
+    const auto count = static_cast<std::int64_t>(elements.size());
+    return count == 0 ? agrees_with_table(p, 0, 0, 0)
+                      : agrees_with_table(p, count, elements.Get(0)->t(), elements.Get(elements.size() - 1)->t());
+  }
+
+  bool agrees_with_table(const Aedat4Packet& p, std::int64_t count, std::int64_t t_first, std::int64_t t_last) {
+    if (p.elements < 0) return true;
+    if (count == p.elements && (count == 0 || (t_first == p.t_start && t_last == p.t_end))) return true;
+    std::string holds = std::to_string(count) + " elements";
+    if (count > 0) holds += ", t " + std::to_string(t_first) + ".." + std::to_string(t_last);
+    damage(p.body_offset - 8, "damaged packet or data table: the packet holds " + holds + ", the table says " +
+                                  std::to_string(p.elements) + ", t " + std::to_string(p.t_start) + ".." +
+                                  std::to_string(p.t_end));
+    return false;
+  }
+
+  /// The elements of packet `p` decoded as `Packet`, checked against its table entry; null when
+  /// it holds none, or is damaged and salvaging (counted); throws when damaged otherwise.
+  template <class Packet>
+  auto checked_elements(const Aedat4Packet& p, const char* identifier) -> decltype(std::declval<Packet>().elements()) {
+    const Packet* packet = decode<Packet>(p, identifier);
+    if (packet == nullptr) return nullptr;
+    const auto* elements = packet->elements();
+    if (elements == nullptr) {  // no vector: no elements, which the table must say too
+      agrees_with_table(p, 0, 0, 0);
+      return nullptr;
+    }
+    if constexpr (std::is_same_v<Packet, fb::EventPacket>) {
+      // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
+      // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
+      if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
+        damage(p.body_offset - 8, "damaged packet: misaligned event vector");
+        return nullptr;
+      }
+    }
+    return agrees_with_table(p, *elements) ? elements : nullptr;
+  }
+
+  bool read_events(EventBuffer& batch) {
+    batch.clear();
+    if (event_index < 0) return false;
+    const Aedat4Stream& s = streams[static_cast<std::size_t>(event_index)];
+    while (cursor < packets.size()) {
+      const Aedat4Packet& p = packets[cursor++];
+      if (p.stream_id != s.id) continue;
+      const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS");
+      if (elements == nullptr) continue;
+      aedat4::EventCursor stream_at{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
+      if (const std::string problem = aedat4::append_events(*elements, stream_at, batch); !problem.empty()) {
+        damage(p.body_offset - 8, problem);
+        continue;
+      }
+      if (!batch.empty()) {
+        latest_t = stream_at.latest_t;
+        events_read += static_cast<std::int64_t>(batch.size());
+        ++event_packets_read;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void seek_events(std::int64_t t) {
+    cursor = 0;
+    events_read = event_packets_read = 0;
+    latest_t = std::numeric_limits<std::int64_t>::min();
+    skip_before_t = t;
+    if (!has_table || event_index < 0) return;
+    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
+    while (cursor < packets.size() && (packets[cursor].stream_id != id || packets[cursor].t_end < t)) ++cursor;
+  }
+
+  std::vector<ImuSample> read_imu() {
+    std::vector<ImuSample> out;
+    if (imu_index < 0) return out;
+    const std::int32_t id = streams[static_cast<std::size_t>(imu_index)].id;
+    for (const Aedat4Packet& p : packets) {
+      if (p.stream_id != id) continue;
+      const auto* elements = checked_elements<fb::ImuPacket>(p, "IMUS");
+      if (elements == nullptr) continue;
+      for (const fb::Imu* s : *elements) {
+        out.push_back({s->t(), s->gyro_x() * deg, s->gyro_y() * deg, s->gyro_z() * deg, s->accel_x() * g,
+                       s->accel_y() * g, s->accel_z() * g});
+        if (const std::string why = implausible(out.back()); !why.empty()) fail(p.body_offset, "IMU sample: " + why);
+      }
+    }
+    std::stable_sort(out.begin(), out.end(), [](const ImuSample& a, const ImuSample& b) { return a.t < b.t; });
+    return out;
+  }
+
+  std::vector<Aedat4Trigger> read_triggers() {
+    std::vector<Aedat4Trigger> out;
+    if (trigger_index < 0) return out;
+    const std::int32_t id = streams[static_cast<std::size_t>(trigger_index)].id;
+    for (const Aedat4Packet& p : packets) {
+      if (p.stream_id != id) continue;
+      const auto* elements = checked_elements<fb::TriggerPacket>(p, "TRIG");
+      if (elements == nullptr) continue;
+      for (const fb::Trigger* t : *elements) out.push_back({t->t(), t->type()});
+    }
+    return out;
+  }
+
+  bool read_frame(Aedat4Frame& out) {
+    if (frame_index < 0) return false;
+    const Aedat4Stream& s = streams[static_cast<std::size_t>(frame_index)];
+    while (frame_cursor < packets.size()) {
+      const Aedat4Packet& p = packets[frame_cursor++];
+      if (p.stream_id != s.id) continue;
+      const fb::Frame* f = decode<fb::Frame>(p, "FRME");
+      if (f == nullptr) continue;
+      const std::int64_t at = p.body_offset - 8;
+      int depth = CV_8U, channels = 1;
+      switch (f->format()) {
+        case 0:
+          break;
+        case 2:
+          depth = CV_16U;
+          break;
+        case 16:
+          channels = 3;
+          break;
+        case 18:
+          depth = CV_16U, channels = 3;
+          break;
+        case 24:
+          channels = 4;
+          break;
+        case 26:
+          depth = CV_16U, channels = 4;
+          break;
+        default:
+          damage(at, "damaged frame: unknown pixel format " + std::to_string(f->format()));
+          continue;
+      }
+      const int w = f->width(), h = f->height(), x0 = f->offset_x(), y0 = f->offset_y();
+      const cv::Size limit = s.resolution;
+      if (w <= 0 || h <= 0 || x0 < 0 || y0 < 0 ||
+          (limit.width > 0 && (x0 + w > limit.width || y0 + h > limit.height))) {
+        damage(at, "damaged frame: " + std::to_string(w) + "x" + std::to_string(h) + " at (" + std::to_string(x0) +
+                       ", " + std::to_string(y0) + ") does not fit the " + std::to_string(limit.width) + "x" +
+                       std::to_string(limit.height) + " sensor");
+        continue;
+      }
+      const std::size_t bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
+                                static_cast<std::size_t>(channels) * (depth == CV_16U ? 2u : 1u);
+      if (f->pixels() == nullptr || f->pixels()->size() != bytes) {
+        damage(at, "damaged frame: " + std::to_string(f->pixels() ? f->pixels()->size() : 0) + " pixel bytes for " +
+                       std::to_string(bytes));
+        continue;
+      }
+      out.t = f->t();
+      out.exposure_begin_t = f->exposure_begin_t();
+      out.exposure_end_t = f->exposure_end_t();
+      out.offset = {x0, y0};
+      out.image.create(h, w, CV_MAKETYPE(depth, channels));  // reused when the size repeats
+      std::memcpy(out.image.data, f->pixels()->data(), bytes);
+      return true;
+    }
+    return false;
+  }
+
+  std::string salvage_summary() const {
+    const auto damaged_count = static_cast<std::int64_t>(damaged.size());
+    if (table_problem.empty() && damaged_count == 0) return {};
+    std::string s = "salvaged " + std::to_string(events_read) + " events from " + std::to_string(event_packets_read) +
+                    " whole event packets";
+    if (!table_problem.empty()) s += "; " + table_problem + ", so the packets were found by a linear scan";
+    if (damaged_count > 0) {
+      s += "; " + std::to_string(damaged_count) + (damaged_count == 1 ? " damaged packet" : " damaged packets") +
+           " skipped";
+    }
+    return s;
+  }
+};
+
+Aedat4Reader::Aedat4Reader(const std::filesystem::path& path, Config config) : state_(std::make_unique<State>()) {
+  if (config.reorder_tolerance_us < 0) throw ConfigError("Aedat4Reader: reorder_tolerance_us must be >= 0");
+  state_->name = path.string();
+  state_->config = std::move(config);
+  state_->open(path);
+}
+Aedat4Reader::~Aedat4Reader() = default;
+Aedat4Reader::Aedat4Reader(Aedat4Reader&&) noexcept = default;
+Aedat4Reader& Aedat4Reader::operator=(Aedat4Reader&&) noexcept = default;
+
+const std::vector<Aedat4Stream>& Aedat4Reader::streams() const noexcept { return state_->streams; }
+Aedat4Compression Aedat4Reader::compression() const noexcept { return state_->compression; }
+const std::vector<Aedat4Packet>& Aedat4Reader::packets() const noexcept { return state_->packets; }
+bool Aedat4Reader::has_data_table() const noexcept { return state_->has_table; }
+const Aedat4Stream* Aedat4Reader::event_stream() const noexcept {
+  return state_->event_index < 0 ? nullptr : &state_->streams[static_cast<std::size_t>(state_->event_index)];
+}
+const Aedat4Stream* Aedat4Reader::imu_stream() const noexcept {
+  return state_->imu_index < 0 ? nullptr : &state_->streams[static_cast<std::size_t>(state_->imu_index)];
+}
+bool Aedat4Reader::read_events(EventBuffer& batch) { return state_->read_events(batch); }
+void Aedat4Reader::seek_events(std::int64_t t_us) { state_->seek_events(t_us); }
+std::vector<ImuSample> Aedat4Reader::read_imu() { return state_->read_imu(); }
+std::vector<Aedat4Trigger> Aedat4Reader::read_triggers() { return state_->read_triggers(); }
+bool Aedat4Reader::read_frame(Aedat4Frame& frame) { return state_->read_frame(frame); }
+std::int64_t Aedat4Reader::damaged_packets() const noexcept {
+  return static_cast<std::int64_t>(state_->damaged.size());
+}
+std::string Aedat4Reader::salvage_summary() const { return state_->salvage_summary(); }
+
+// ------------------------------------------------------------------------------------------
+// Writer
+
+namespace {
+
+std::string header_bytes(Aedat4Compression compression, std::int64_t table_position, const std::string& xml) {
+  flatbuffers::FlatBufferBuilder b(xml.size() + 256);
+  b.ForceDefaults(true);  // every field present: the patched header keeps its size
+  const auto info = b.CreateString(xml);
+  const auto root = fb::CreateIoHeader(b, static_cast<fb::Compression>(compression), table_position, info);
+  b.FinishSizePrefixed(root, "IOHE");
+  return {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()};
+}
+
+}  // namespace
+
+Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config)
+    : config_(std::move(config)),
+      file_(path),
+      compressor_(std::make_unique<aedat4::Compressor>(config_.frame_checksums)) {
+  // The header's data-table position is patched in at the end.
+  if (!file_.seekable()) throw InputError(path.string(), "AEDAT4 output must be a regular file, not a stream");
+  if (config_.events_per_packet < 1) throw ConfigError("Aedat4Writer: events_per_packet must be >= 1");
+  if (config_.resolution.width < 1 || config_.resolution.height < 1 || config_.resolution.width > 32767 ||
+      config_.resolution.height > 32767) {
+    throw ConfigError("Aedat4Writer: resolution must be 1..32767 on each side");
+  }
+  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
+  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
+  const std::string xml = aedat4::make_stream_xml(streams, config_.compression);
+  const std::string header = header_bytes(config_.compression, 0, xml);
+  file_.write(version_line);
+  file_.write(header);
+  header_size_ = static_cast<std::int64_t>(header.size());
+  position_ = static_cast<std::int64_t>(version_line.size()) + header_size_;
+  pending_.reserve(config_.events_per_packet);
+}
+
+Aedat4Writer::~Aedat4Writer() = default;
+
+void Aedat4Writer::write_events(EventView events) {
+  for (const Event& e : events) {
+    pending_.push_back(e);
+    if (pending_.size() >= config_.events_per_packet) flush_events();
+  }
+}
+
+void Aedat4Writer::flush_events() {
+  if (pending_.empty()) return;
+  flatbuffers::FlatBufferBuilder b(pending_.size() * 16 + 64);
+  fb::Event* out = nullptr;
+  const auto vec = b.CreateUninitializedVectorOfStructs(pending_.size(), &out);
+  for (const Event& e : pending_) {
+    *out++ = fb::Event(e.t, static_cast<std::int16_t>(e.x), static_cast<std::int16_t>(e.y), e.polarity != 0);
+  }
+  b.FinishSizePrefixed(fb::CreateEventPacket(b, vec), "EVTS");
+  write_packet(0, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+               static_cast<std::int64_t>(pending_.size()), pending_.front().t, pending_.back().t);
+  pending_.clear();
+}
+
+void Aedat4Writer::write_imu(std::span<const ImuSample> samples) {
+  if (!config_.with_imu_stream) throw ConfigError("Aedat4Writer: write_imu without an IMU stream");
+  if (samples.empty()) return;
+  flatbuffers::FlatBufferBuilder b(samples.size() * 64 + 64);
+  std::vector<flatbuffers::Offset<fb::Imu>> items;
+  items.reserve(samples.size());
+  for (const ImuSample& s : samples) {
+    items.push_back(fb::CreateImu(b, s.t, 0.0f, static_cast<float>(s.ax / g), static_cast<float>(s.ay / g),
+                                  static_cast<float>(s.az / g), static_cast<float>(s.gx / deg),
+                                  static_cast<float>(s.gy / deg), static_cast<float>(s.gz / deg)));
+  }
+  b.FinishSizePrefixed(fb::CreateImuPacket(b, b.CreateVector(items)), "IMUS");
+  write_packet(1, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+               static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t);
+}
+
+void Aedat4Writer::write_packet(std::int32_t stream, std::string_view flatbuffer, std::int64_t elements,
+                                std::int64_t t0, std::int64_t t1) {
+  try {
+    compressor_->run(config_.compression, flatbuffer, compressed_);
+  } catch (const aedat4::CodecError& e) {
+    throw Error(std::string("AEDAT4 compression failed: ") + e.what());
+  }
+  const auto size = static_cast<std::int32_t>(compressed_.size());
+  char header[8];
+  std::memcpy(header, &stream, 4);
+  std::memcpy(header + 4, &size, 4);
+  file_.write({header, 8});
+  file_.write({compressed_.data(), compressed_.size()});
+  table_.push_back({position_ + 8, stream, size, elements, t0, t1});
+  position_ += 8 + size;
+}
+
+void Aedat4Writer::close() {
+  flush_events();
+  flatbuffers::FlatBufferBuilder b(table_.size() * 64 + 64);
+  std::vector<flatbuffers::Offset<fb::FileDataDefinition>> entries;
+  entries.reserve(table_.size());
+  for (const Aedat4Packet& p : table_) {
+    const fb::PacketHeader header(p.stream_id, p.size);
+    entries.push_back(fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
+  }
+  b.FinishSizePrefixed(fb::CreateFileDataTable(b, b.CreateVector(entries)), "FTAB");
+  compressor_->run(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
+                   compressed_);
+  const std::int64_t table_position = position_;
+  file_.write({compressed_.data(), compressed_.size()});
+  // Patch the header now that the table's position is known: same fields, same size.
+  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
+  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
+  const std::string header =
+      header_bytes(config_.compression, table_position, aedat4::make_stream_xml(streams, config_.compression));
+  if (static_cast<std::int64_t>(header.size()) != header_size_) throw Error("Aedat4Writer: header size changed");
+  file_.write_at(static_cast<std::int64_t>(version_line.size()), header);
+  file_.commit();
+}
+
+}  // namespace evalt

@@ -1,0 +1,59 @@
+#pragma once
+// Packet body (de)compression for AEDAT4: one LZ4 or ZSTD frame per body, or raw bytes.
+
+#include <cstddef>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include "evalt/io/events/aedat4.hpp"
+
+struct LZ4F_dctx_s;
+struct ZSTD_DCtx_s;
+struct ZSTD_CCtx_s;
+
+namespace evalt::aedat4 {
+
+/// Thrown for a body that does not decompress; the caller adds the file and offset.
+struct CodecError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Reusable decompression contexts and output buffer.
+class Decompressor {
+public:
+  Decompressor();
+  ~Decompressor();
+  Decompressor(const Decompressor&) = delete;
+  Decompressor& operator=(const Decompressor&) = delete;
+
+  /// Decompresses one body; the result is valid until the next call. Refuses output beyond
+  /// `max_bytes`. The output buffer only ever grows, and is never cleared or zero-filled again.
+  std::string_view run(Aedat4Compression c, std::string_view body, std::size_t max_bytes);
+
+private:
+  void grow(std::size_t at_least, std::size_t max_bytes);
+  std::vector<char> buffer_;
+  LZ4F_dctx_s* lz4_ = nullptr;
+  ZSTD_DCtx_s* zstd_ = nullptr;
+};
+
+/// A reusable compression context. With `checksums`, frames carry a checksum of their content
+/// (LZ4's content checksum, ZSTD's checksum flag): the format has none of its own, and a
+/// decoder verifies it whenever it is present.
+class Compressor {
+public:
+  explicit Compressor(bool checksums);
+  ~Compressor();
+  Compressor(const Compressor&) = delete;
+  Compressor& operator=(const Compressor&) = delete;
+
+  /// Compresses `in` as one frame into `out` (capacity kept).
+  void run(Aedat4Compression c, std::string_view in, std::vector<char>& out);
+
+private:
+  ZSTD_CCtx_s* zstd_ = nullptr;
+  bool checksums_;
+};
+
+}  // namespace evalt::aedat4
