@@ -17,6 +17,7 @@ packages=(
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
+  libsqlite3-dev
 )
 if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
 # The docs test (tests/docs/check_docs.py) runs on Python 3.
