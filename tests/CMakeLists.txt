@@ -22,6 +22,17 @@ evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_w
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
+# The ROS 2 bag containers: MCAP (hand-built files, and @mcap/core's from tests/io/bags/node when
+# node and `npm ci` there are at hand) and rosbag2 SQLite (bags written by Python's sqlite3).
+find_program(EVALT_BAGS_NODE NAMES node nodejs)
+find_package(Python3 COMPONENTS Interpreter)
+evalt_add_test(io_ros2_bags_test io/bags/mcap_test.cpp io/bags/mcap_node_test.cpp io/bags/ros2_sqlite_test.cpp)
+target_link_libraries(io_ros2_bags_test PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
+target_compile_definitions(io_ros2_bags_test PRIVATE
+  EVALT_NODE="$<$<BOOL:${EVALT_BAGS_NODE}>:${EVALT_BAGS_NODE}>"
+  EVALT_MCAP_NODE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/node"
+  EVALT_PYTHON="$<$<BOOL:${Python3_EXECUTABLE}>:${Python3_EXECUTABLE}>"
+  EVALT_DB3_WRITER="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/write_db3_bag.py")
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)

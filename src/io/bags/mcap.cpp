@@ -46,6 +46,7 @@ McapFile::McapFile(const std::filesystem::path& path, Config config)
     (void)header.string();  // library
     data_start_ = 17 + static_cast<std::int64_t>(length);
     read_footer_and_summary();
+    order_topics_by_channel();
   } catch (...) {
     std::fclose(file_);
     throw;
@@ -120,6 +121,19 @@ void McapFile::read_footer_and_summary() {
     parse_summary({record_.data(), static_cast<std::size_t>(summary_end - summary_start)}, summary_start);
   }
   if (!indexed_) scan();
+}
+
+void McapFile::order_topics_by_channel() {
+  // A file without a summary declares its channels as they are first used; by id, the topics
+  // come out alike whether the summary or a scan found them.
+  std::vector<BagTopic> ordered;
+  ordered.reserve(topics_.size());
+  for (std::int32_t& topic : topic_by_channel_) {
+    if (topic < 0) continue;
+    ordered.push_back(std::move(topics_[static_cast<std::size_t>(topic)]));
+    topic = static_cast<std::int32_t>(ordered.size() - 1);
+  }
+  topics_ = std::move(ordered);
 }
 
 void McapFile::parse_summary(std::span<const std::uint8_t> summary, std::int64_t base) {

@@ -219,7 +219,15 @@ void Ros2SqliteBag::open_file(std::size_t index, bool count) {
     const std::int64_t id = sqlite3_column_int64(per_topic.s, 0);
     const auto it = std::lower_bound(topic_by_id_.begin(), topic_by_id_.end(), std::make_pair(id, std::size_t{0}));
     if (it == topic_by_id_.end() || it->first != id) {
-      throw InputError(db_name_, "messages name topic_id " + std::to_string(id) + ", which the table 'topics' lacks");
+      Statement first;
+      std::int64_t row = -1;
+      if (sqlite3_prepare_v2(db_, "SELECT MIN(id) FROM messages WHERE topic_id = ?", -1, &first.s, nullptr) ==
+              SQLITE_OK &&
+          sqlite3_bind_int64(first.s, 1, id) == SQLITE_OK && sqlite3_step(first.s) == SQLITE_ROW) {
+        row = sqlite3_column_int64(first.s, 0);
+      }
+      throw InputError(db_name_, "messages row id " + std::to_string(row) + ": topic_id " + std::to_string(id) +
+                                     " is not in the table 'topics'");
     }
     BagTopic& topic = topics_[it->second];
     topic.messages = std::max<std::int64_t>(topic.messages, 0) + sqlite3_column_int64(per_topic.s, 1);

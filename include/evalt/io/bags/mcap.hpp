@@ -90,6 +90,7 @@ private:
   void read_footer_and_summary();
   void parse_summary(std::span<const std::uint8_t> summary, std::int64_t base);
   void scan();
+  void order_topics_by_channel();
   void add_schema(mcap_detail::FieldReader& fields);
   void add_channel(mcap_detail::FieldReader& fields);
   void count_message(mcap_detail::FieldReader& fields, std::int64_t offset);
