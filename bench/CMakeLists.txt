@@ -17,3 +17,6 @@ target_link_libraries(derotation_bench PRIVATE opencv_calib3d)
 evalt_add_bench(aedat4_bench io/events/aedat4_bench.cpp)
 evalt_add_bench(simulator_bench sim/simulator_bench.cpp)
 evalt_add_bench(mavlink_bench mavlink/mavlink_bench.cpp)
+# Builds its file with the tests' MCAP writer, which compresses chunks itself.
+evalt_add_bench(mcap_bench io/bags/mcap_bench.cpp)
+target_link_libraries(mcap_bench PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)

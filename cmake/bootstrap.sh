@@ -79,6 +79,20 @@ if [ "$mode" = test ]; then
       echo "== warning: npm ci failed: the MAVLink interop test will be skipped"
     fi
   fi
+  # The pinned @mcap/core (tests/io/bags/node/package-lock.json) writes MCAP files for the MCAP
+  # reader's interop test, which otherwise reports itself skipped.
+  bags_dir=tests/io/bags/node
+  if command -v npm >/dev/null; then
+    if cmp -s "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"; then
+      echo "== @mcap/core already installed"
+    elif echo "== installing the pinned @mcap/core" &&
+      (cd "$bags_dir" && timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
+        --fetch-timeout=30000); then
+      cp "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"
+    else
+      echo "== warning: npm ci failed: the MCAP interop test will be skipped"
+    fi
+  fi
   echo "== running the test suite"
   ctest --preset release
 else

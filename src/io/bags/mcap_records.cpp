@@ -9,17 +9,23 @@
 namespace evalt::mcap_detail {
 namespace {
 
-// zlib is not among evalt's dependencies, and the table is 1 KiB: built once, at compile time.
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> table{};
+// zlib is not among evalt's dependencies, and the tables are 8 KiB, built at compile time.
+// Slicing by 8 (table k advances a byte's CRC by k more zero bytes) takes 8 bytes a step: a
+// byte at a time, the check would cost more than reading an uncompressed chunk.
+using CrcTables = std::array<std::array<std::uint32_t, 256>, 8>;
+constexpr CrcTables make_crc_tables() {
+  CrcTables t{};
   for (std::uint32_t n = 0; n < 256; ++n) {
     std::uint32_t c = n;
     for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[n] = c;
+    t[0][n] = c;
   }
-  return table;
+  for (std::size_t k = 1; k < 8; ++k) {
+    for (std::size_t n = 0; n < 256; ++n) t[k][n] = (t[k - 1][n] >> 8) ^ t[0][t[k - 1][n] & 0xFFu];
+  }
+  return t;
 }
-constexpr std::array<std::uint32_t, 256> crc_table = make_crc_table();
+constexpr CrcTables crc_tables = make_crc_tables();
 
 struct Lz4Context {
   LZ4F_dctx* dctx = nullptr;
@@ -72,8 +78,15 @@ std::string inflate_zstd(std::span<const std::uint8_t> in, std::span<std::uint8_
 }  // namespace
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) noexcept {
+  const auto& t = crc_tables;
   crc = ~crc;
-  for (const std::uint8_t b : bytes) crc = crc_table[(crc ^ b) & 0xFFu] ^ (crc >> 8);
+  std::size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    const std::uint32_t lo = crc ^ load_u32(bytes.data() + i), hi = load_u32(bytes.data() + i + 4);
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
+          t[3][hi & 0xFFu] ^ t[2][(hi >> 8) & 0xFFu] ^ t[1][(hi >> 16) & 0xFFu] ^ t[0][hi >> 24];
+  }
+  for (; i < bytes.size(); ++i) crc = t[0][(crc ^ bytes[i]) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 

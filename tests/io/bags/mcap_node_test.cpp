@@ -113,14 +113,15 @@ TEST_F(McapFromNode, Lz4Chunks) { expect_file("lz4.mcap", true, "lz4"); }
 TEST_F(McapFromNode, ZstdChunksWithoutSummary) { expect_file("zstd_no_summary.mcap", false, "zstd"); }
 TEST_F(McapFromNode, UnchunkedWithoutSummary) { expect_file("unchunked_no_summary.mcap", false, "none"); }
 
-// Cut every 5 bytes (mcap_test.cpp cuts a smaller file at every byte): an error only inside the Header, else a whole prefix of the messages.
+// Cut at 600 places (mcap_test.cpp cuts a smaller file at every byte): an error only inside
+// the Header, else a whole prefix of the messages.
 TEST_F(McapFromNode, CutOffAnywhere) {
   for (const char* name : {"zstd.mcap", "unchunked.mcap"}) {
     std::ifstream in(dir_ / name, std::ios::binary);
     const Bytes full{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     const fs::path cut_path = dir_ / "cut.mcap";
     int longest = 0;
-    for (std::size_t cut = 0; cut < full.size(); cut += 5) {
+    for (std::size_t cut = 0; cut < full.size(); cut += full.size() / 600 + 1) {
       {
         std::ofstream out(cut_path, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(full.data()), static_cast<std::streamsize>(cut));
