@@ -1,6 +1,8 @@
 // Reading a 100 MiB MCAP file of 64 KiB CDR payloads (an event camera's EventArray messages
 // are of that size) from the page cache: chunks of 1 MiB, uncompressed and zstd. Reports the
 // payload bytes/s and messages/s of McapFile::next over the whole file.
+#include "evalt/io/bags/mcap.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -8,7 +10,6 @@
 
 #include <unistd.h>
 
-#include "evalt/io/bags/mcap.hpp"
 #include "io/bags/mcap_test_writer.hpp"
 
 namespace {
@@ -37,7 +38,8 @@ fs::path bench_file(const std::string& compression) {
       state = state * 1664525u + 1013904223u;
       payload[j] = static_cast<std::uint8_t>(j % 8 == 0 ? state >> 24 : i + j / 64);
     }
-    const Bytes m = evalt::test_mcap::message(1, static_cast<std::uint32_t>(i), 1000 + static_cast<std::uint64_t>(i), payload);
+    const Bytes m =
+        evalt::test_mcap::message(1, static_cast<std::uint32_t>(i), 1000 + static_cast<std::uint64_t>(i), payload);
     records.insert(records.end(), m.begin(), m.end());
     if ((i + 1) % messages_per_chunk == 0) {
       f.append_chunk(evalt::test_mcap::chunk(records, compression), {1}, compression);
@@ -72,7 +74,8 @@ struct Cleanup {
   ~Cleanup() {
     for (const char* c : {"none", "zstd"}) {
       std::error_code ec;
-      fs::remove(fs::temp_directory_path() / ("evalt-mcap-bench-" + std::to_string(::getpid()) + "-" + c + ".mcap"), ec);
+      fs::remove(fs::temp_directory_path() / ("evalt-mcap-bench-" + std::to_string(::getpid()) + "-" + c + ".mcap"),
+                 ec);
     }
   }
 } cleanup;

@@ -22,8 +22,7 @@ constexpr std::size_t chunk_fields = 32;
 
 }  // namespace
 
-McapFile::McapFile(const std::filesystem::path& path, Config config)
-    : name_(path.string()), config_(config) {
+McapFile::McapFile(const std::filesystem::path& path, Config config) : name_(path.string()), config_(config) {
   if (config_.max_chunk_bytes <= 0 || config_.max_record_bytes <= 0) {
     throw ConfigError("McapFile: max_chunk_bytes and max_record_bytes must be positive");
   }
@@ -97,12 +96,12 @@ void McapFile::read_footer_and_summary() {
   const std::int64_t offsets_start = footer.i64("summary_offset_start");
   const std::uint32_t summary_crc = footer.u32();
   if (summary_start != 0 && (summary_start < data_start_ || summary_start > footer_at)) {
-    fail(footer_at + record_prefix, "the Footer's summary start " + std::to_string(summary_start) +
-                                        " is outside the file's records");
+    fail(footer_at + record_prefix,
+         "the Footer's summary start " + std::to_string(summary_start) + " is outside the file's records");
   }
   if (offsets_start != 0 && (offsets_start < std::max(summary_start, data_start_) || offsets_start > footer_at)) {
-    fail(footer_at + record_prefix + 8, "the Footer's summary offset start " + std::to_string(offsets_start) +
-                                            " is outside the file's records");
+    fail(footer_at + record_prefix + 8,
+         "the Footer's summary offset start " + std::to_string(offsets_start) + " is outside the file's records");
   }
   data_end_ = summary_start != 0 ? summary_start : (offsets_start != 0 ? offsets_start : footer_at);
   if (summary_start != 0) {
@@ -155,7 +154,7 @@ void McapFile::parse_summary(std::span<const std::uint8_t> summary, std::int64_t
     } else if (opcode == Opcode::statistics) {
       statistics = true;
       const std::int64_t n = fields.i64("message_count");
-      (void)fields.u16();  // schema_count
+      (void)fields.u16();                              // schema_count
       for (int i = 0; i < 4; ++i) (void)fields.u32();  // channel, attachment, metadata, chunk counts
       start_ns_ = fields.i64("message_start_time");
       end_ns_ = fields.i64("message_end_time");

@@ -69,8 +69,7 @@ public:
       : data_(content), base_(base), source_(source) {}
   /// A record inside a chunk: its bytes have no file offset, so errors name the chunk's
   /// record offset `chunk` and say where in the uncompressed chunk (`base`) the field is.
-  FieldReader(std::span<const std::uint8_t> content, std::int64_t base, const std::string& source,
-              std::int64_t chunk)
+  FieldReader(std::span<const std::uint8_t> content, std::int64_t base, const std::string& source, std::int64_t chunk)
       : data_(content), base_(base), source_(source), chunk_(chunk) {}
 
   std::uint8_t u8() { return *take(1); }
@@ -113,7 +112,7 @@ private:
   std::span<const std::uint8_t> sized(std::uint64_t length) {
     if (length > remaining()) {
       fail(offset(), "a field of " + std::to_string(length) + " bytes runs past its record (" +
-                          std::to_string(remaining()) + " bytes left)");
+                         std::to_string(remaining()) + " bytes left)");
     }
     return take_span(static_cast<std::size_t>(length));
   }

@@ -104,7 +104,8 @@ void Ros2SqliteBag::read_metadata(const std::filesystem::path& folder) {
       if (!p.IsScalar()) fail_yaml(source, p, "expected a file name");
       std::filesystem::path file = folder / p.as<std::string>();
       // Early rosbag2 wrote the paths with the bag's folder in front.
-      if (!std::filesystem::exists(file, ec) && std::filesystem::exists(folder.parent_path() / p.as<std::string>(), ec)) {
+      if (!std::filesystem::exists(file, ec) &&
+          std::filesystem::exists(folder.parent_path() / p.as<std::string>(), ec)) {
         file = folder.parent_path() / p.as<std::string>();
       }
       if (!std::filesystem::is_regular_file(file, ec)) fail_yaml(source, p, "no such file: " + file.string());
@@ -132,8 +133,8 @@ void Ros2SqliteBag::read_metadata(const std::filesystem::path& folder) {
 std::size_t Ros2SqliteBag::add_topic(const std::string& name, const std::string& type, const std::string& serialization,
                                      const std::string& source) {
   if (serialization != "cdr") {
-    throw InputError(source, "topic '" + name + "' has serialization format '" + serialization +
-                                 "'; only ROS 2's 'cdr' is read");
+    throw InputError(
+        source, "topic '" + name + "' has serialization format '" + serialization + "'; only ROS 2's 'cdr' is read");
   }
   for (std::size_t i = 0; i < topics_.size(); ++i) {
     if (topics_[i].name == name) return i;
@@ -183,7 +184,8 @@ void Ros2SqliteBag::open_file(std::size_t index, bool count) {
         }
         fields[c] = reinterpret_cast<const char*>(text);
       }
-      const std::size_t t = add_topic(fields[0], fields[1], fields[2], db_name_ + ": topics row id " + std::to_string(id));
+      const std::size_t t =
+          add_topic(fields[0], fields[1], fields[2], db_name_ + ": topics row id " + std::to_string(id));
       topic_by_id_.emplace_back(id, t);
     }
     if (rc != SQLITE_DONE) fail_sqlite("reading the table 'topics'");
@@ -210,8 +212,8 @@ void Ros2SqliteBag::open_file(std::size_t index, bool count) {
   }
   if (counts_from_metadata_) return;
   Statement per_topic;
-  if (sqlite3_prepare_v2(db_, "SELECT topic_id, COUNT(*) FROM messages GROUP BY topic_id", -1, &per_topic.s,
-                         nullptr) != SQLITE_OK) {
+  if (sqlite3_prepare_v2(db_, "SELECT topic_id, COUNT(*) FROM messages GROUP BY topic_id", -1, &per_topic.s, nullptr) !=
+      SQLITE_OK) {
     fail_sqlite("counting the messages");
   }
   int rc = 0;

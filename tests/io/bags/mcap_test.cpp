@@ -37,33 +37,33 @@ std::vector<Read> read_all(McapFile& file) {
 // The smallest useful file, byte by byte from the specification: no chunk, no summary.
 TEST(McapFile, ReadsAHandBuiltFileByScanning) {
   const Bytes bytes = {
-      0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n',  // magic
-      0x01, 12, 0, 0, 0, 0, 0, 0, 0,              // Header, 12 bytes:
-      4, 0, 0, 0, 'r', 'o', 's', '2',             //   profile "ros2"
-      0, 0, 0, 0,                                 //   library ""
-      0x03, 27, 0, 0, 0, 0, 0, 0, 0,              // Schema, 27 bytes:
-      1, 0,                                       //   id 1
-      5, 0, 0, 0, 'a', '/', 'm', '/', 'B',        //   name "a/m/B"
-      7, 0, 0, 0, 'r', 'o', 's', '2', 'm', 's', 'g',  // encoding "ros2msg"
-      1, 0, 0, 0, 'x',                            //   data (u32 length) "x"
-      0x04, 21, 0, 0, 0, 0, 0, 0, 0,              // Channel, 21 bytes:
-      7, 0,                                       //   id 7
-      1, 0,                                       //   schema_id 1
-      2, 0, 0, 0, '/', 'b',                       //   topic "/b"
-      3, 0, 0, 0, 'c', 'd', 'r',                  //   message_encoding "cdr"
-      0, 0, 0, 0,                                 //   metadata: empty map
-      0x05, 27, 0, 0, 0, 0, 0, 0, 0,              // Message, 27 bytes:
-      7, 0,                                       //   channel_id 7
-      9, 0, 0, 0,                                 //   sequence 9
-      0x2A, 0, 0, 0, 0, 0, 0, 0,                  //   log_time 42 ns
-      0x2B, 0, 0, 0, 0, 0, 0, 0,                  //   publish_time 43 ns
-      0x00, 0x01, 0x00, 0x00, 0xEE,               //   data: CDR little-endian header, one byte
-      0x0F, 4, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,   // DataEnd, data_section_crc 0
-      0x02, 20, 0, 0, 0, 0, 0, 0, 0,              // Footer, 20 bytes:
-      0, 0, 0, 0, 0, 0, 0, 0,                     //   summary_start 0: no summary
-      0, 0, 0, 0, 0, 0, 0, 0,                     //   summary_offset_start 0
-      0, 0, 0, 0,                                 //   summary_crc 0
-      0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n',  // magic
+      0x89, 'M',  'C',  'A',  'P',  '0', '\r', '\n',                       // magic
+      0x01, 12,   0,    0,    0,    0,   0,    0,    0,                    // Header, 12 bytes:
+      4,    0,    0,    0,    'r',  'o', 's',  '2',                        //   profile "ros2"
+      0,    0,    0,    0,                                                 //   library ""
+      0x03, 27,   0,    0,    0,    0,   0,    0,    0,                    // Schema, 27 bytes:
+      1,    0,                                                             //   id 1
+      5,    0,    0,    0,    'a',  '/', 'm',  '/',  'B',                  //   name "a/m/B"
+      7,    0,    0,    0,    'r',  'o', 's',  '2',  'm', 's', 'g',        // encoding "ros2msg"
+      1,    0,    0,    0,    'x',                                         //   data (u32 length) "x"
+      0x04, 21,   0,    0,    0,    0,   0,    0,    0,                    // Channel, 21 bytes:
+      7,    0,                                                             //   id 7
+      1,    0,                                                             //   schema_id 1
+      2,    0,    0,    0,    '/',  'b',                                   //   topic "/b"
+      3,    0,    0,    0,    'c',  'd', 'r',                              //   message_encoding "cdr"
+      0,    0,    0,    0,                                                 //   metadata: empty map
+      0x05, 27,   0,    0,    0,    0,   0,    0,    0,                    // Message, 27 bytes:
+      7,    0,                                                             //   channel_id 7
+      9,    0,    0,    0,                                                 //   sequence 9
+      0x2A, 0,    0,    0,    0,    0,   0,    0,                          //   log_time 42 ns
+      0x2B, 0,    0,    0,    0,    0,   0,    0,                          //   publish_time 43 ns
+      0x00, 0x01, 0x00, 0x00, 0xEE,                                        //   data: CDR little-endian header, one byte
+      0x0F, 4,    0,    0,    0,    0,   0,    0,    0,   0,   0,   0, 0,  // DataEnd, data_section_crc 0
+      0x02, 20,   0,    0,    0,    0,   0,    0,    0,                    // Footer, 20 bytes:
+      0,    0,    0,    0,    0,    0,   0,    0,                          //   summary_start 0: no summary
+      0,    0,    0,    0,    0,    0,   0,    0,                          //   summary_offset_start 0
+      0,    0,    0,    0,                                                 //   summary_crc 0
+      0x89, 'M',  'C',  'A',  'P',  '0', '\r', '\n',                       // magic
   };
   McapFile file(test_mcap::write_file(temp_dir() / "hand.mcap", bytes));
   EXPECT_EQ(file.profile(), "ros2");

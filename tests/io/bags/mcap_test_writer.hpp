@@ -110,8 +110,8 @@ struct FileBuilder {
     Bytes c;
     put(c, 0, 8);
     put(c, 0, 8);
-    put(c, bytes.size(), 8);         // chunk_start_offset
-    put(c, chunk_record.size(), 8);  // chunk_length
+    put(c, bytes.size(), 8);          // chunk_start_offset
+    put(c, chunk_record.size(), 8);   // chunk_length
     put(c, channels.size() * 10, 4);  // message_index_offsets: channel u16 -> offset u64
     for (const std::uint16_t ch : channels) {
       put(c, ch, 2);
