@@ -17,6 +17,7 @@ packages=(
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
+  libsqlite3-dev
 )
 if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
 # The docs test (tests/docs/check_docs.py) runs on Python 3.
@@ -76,6 +77,20 @@ if [ "$mode" = test ]; then
       cp "$node_dir/package-lock.json" "$node_dir/node_modules/.evalt-lock.json"
     else
       echo "== warning: npm ci failed: the MAVLink interop test will be skipped"
+    fi
+  fi
+  # The pinned @mcap/core (tests/io/bags/node/package-lock.json) writes MCAP files for the MCAP
+  # reader's interop test, which otherwise reports itself skipped.
+  bags_dir=tests/io/bags/node
+  if command -v npm >/dev/null; then
+    if cmp -s "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"; then
+      echo "== @mcap/core already installed"
+    elif echo "== installing the pinned @mcap/core" &&
+      (cd "$bags_dir" && timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
+        --fetch-timeout=30000); then
+      cp "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"
+    else
+      echo "== warning: npm ci failed: the MCAP interop test will be skipped"
     fi
   fi
   echo "== running the test suite"
