@@ -76,6 +76,10 @@ add_library(evalt
   src/io/events/aedat4/stream_xml.cpp
   src/io/events/aedat4/packet_decoding.cpp
   src/io/events/aedat4/aedat4_stream.cpp
+  src/io/events/jaer/jaer_aedat.cpp
+  src/io/events/jaer/jaer_header.cpp
+  src/io/events/jaer/aedat2_decoding.cpp
+  src/io/events/jaer/aedat31_decoding.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp
