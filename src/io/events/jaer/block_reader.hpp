@@ -14,6 +14,7 @@ namespace evalt::jaer {
 class BlockReader {
 public:
   static constexpr std::size_t capacity = (1u << 20) + (64u << 10);  // a header line of 1 MiB fits
+  static constexpr std::size_t block = 256u << 10;                    // grown to `capacity` only for long lines
 
   BlockReader() = default;
   BlockReader(const BlockReader&) = delete;
@@ -25,7 +26,8 @@ public:
     close();
     file_ = file;
     size_ = size;
-    buffer_.resize(capacity);
+    // A small file gets a small buffer: opening many (tests, fuzzing) stays cheap.
+    buffer_.resize(static_cast<std::size_t>(std::clamp<std::int64_t>(size, 4096, block)));
     begin_ = end_ = 0;
     base_ = 0;
     std::fseek(file_, 0, SEEK_SET);
@@ -52,6 +54,7 @@ public:
       end_ -= begin_;
       begin_ = 0;
     }
+    if (n > buffer_.size()) buffer_.resize(std::min(capacity, std::max(n, 2 * buffer_.size())));
     while (end_ < n && end_ < buffer_.size()) {
       const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
       if (got == 0) {
