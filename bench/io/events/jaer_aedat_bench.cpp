@@ -25,8 +25,8 @@ const std::filesystem::path& file_for(evalt::JaerAedatVersion v) {
     if (v == evalt::JaerAedatVersion::v2_0) {
       std::vector<evalt::test::Aedat2Imu> imu;
       for (std::int64_t t = 0; t < events.back().t; t += 1000) imu.push_back({t, {100, -200, 4096, 340, 5, -5, 1}});
-      evalt::test::write_file(p, evalt::test::aedat2_file("eu.seebetter.ini.chips.davis.Davis346B", {346, 260},
-                                                          events, imu, 50));
+      evalt::test::write_file(
+          p, evalt::test::aedat2_file("eu.seebetter.ini.chips.davis.Davis346B", {346, 260}, events, imu, 50));
     } else {
       std::vector<evalt::ImuSample> imu;
       for (std::int64_t t = 0; t < events.back().t; t += 1000) imu.push_back({t, 0.01, -0.02, 0.0, 0.1, 0.2, 9.81});

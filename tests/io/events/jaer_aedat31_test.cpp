@@ -198,8 +198,9 @@ TEST(JaerAedat31, TakesGeometryFromTheDeviceTheHeaderOrTheConfig) {
   EXPECT_GE(error_at(p, {.chip = JaerChip::davis240}, nullptr, unknown), 0);  // x 300 beyond 240
   // A configuration dump in the header declares the size.
   std::string declared = test::aedat31_header("FOO");
-  declared.insert(declared.find("#!END"),
-                  "# <attr key=\"dvsSizeX\" type=\"short\">320</attr>\r\n# <attr key=\"dvsSizeY\" type=\"short\">240</attr>\r\n");
+  declared.insert(
+      declared.find("#!END"),
+      "# <attr key=\"dvsSizeX\" type=\"short\">320</attr>\r\n# <attr key=\"dvsSizeY\" type=\"short\">240</attr>\r\n");
   EXPECT_EQ(error_at(p, {}, nullptr, declared), -1);
   // No source line: any source's events, in the configured size.
   const std::string sourceless = test::aedat31_header("");

@@ -18,9 +18,10 @@ using test::put_be32;
 const std::string davis240 = "eu.seebetter.ini.chips.davis.DAVIS240C";
 const std::string davis346 = "eu.seebetter.ini.chips.davis.Davis346B";
 
-std::string bytes_of(std::initializer_list<std::uint32_t> words) {
+// Records of (address, timestamp), each big-endian.
+std::string bytes_of(std::initializer_list<std::pair<std::uint32_t, std::uint32_t>> records) {
   std::string out;
-  for (const std::uint32_t w : words) put_be32(out, w);
+  for (const auto& [address, t] : records) put_be32(out, address), put_be32(out, t);
   return out;
 }
 
@@ -35,23 +36,23 @@ TEST(JaerAedat2, DecodesAHandBuiltDavis240FileExactly) {
   // Each record: big-endian address word, then timestamp word (us).
   const std::string body = bytes_of({
       // DVS ON: raw y 20 << 22 = 0x05000000, raw x 10 << 12 = 0x0000A000, polarity bit 11 = 0x800.
-      0x0500A800u, 100,
+      {0x0500A800u, 100},
       // DVS OFF at raw (0, 0): evalt's (239, 179), the bottom-right corner of the image.
-      0x00000000u, 150,
+      {0x00000000u, 150},
       // APS signal read: bit 31, raw y 5 << 22, raw x 6 << 12, read 01 in bits 11-10, ADC 512.
-      0x81406600u, 155,
+      {0x81406600u, 155},
       // External input: bit 31 clear, bits 11-10 = 01.
-      0x00000400u, 160,
+      {0x00000400u, 160},
       // IMU run at t = 200: bit 31 | type << 28 | count << 12 | 0xC00.
-      0x81000C00u, 200,  // type 0, accel x, count 4096 (0x1000): 1 g
-      0x9F000C00u, 200,  // type 1, accel y, count -4096 (0xF000): -1 g
-      0xA0800C00u, 200,  // type 2, accel z, count 2048 (0x0800): 0.5 g
-      0xB0154C00u, 200,  // type 3, temperature, count 340 (0x0154)
-      0xC0148C00u, 200,  // type 4, gyro x, count 328 (0x0148): 10 deg/s
-      0xDFEB8C00u, 200,  // type 5, gyro y, count -328 (0xFEB8): -10 deg/s
-      0xE0000C00u, 200,  // type 6, gyro z, count 0
+      {0x81000C00u, 200},  // type 0, accel x, count 4096 (0x1000): 1 g
+      {0x9F000C00u, 200},  // type 1, accel y, count -4096 (0xF000): -1 g
+      {0xA0800C00u, 200},  // type 2, accel z, count 2048 (0x0800): 0.5 g
+      {0xB0154C00u, 200},  // type 3, temperature, count 340 (0x0154)
+      {0xC0148C00u, 200},  // type 4, gyro x, count 328 (0x0148): 10 deg/s
+      {0xDFEB8C00u, 200},  // type 5, gyro y, count -328 (0xFEB8): -10 deg/s
+      {0xE0000C00u, 200},  // type 6, gyro z, count 0
       // DVS ON at raw (239, 179): y 179 << 22 = 0x2CC00000, x 239 << 12 = 0x000EF000, bit 11.
-      0x2CCEF800u, 300,
+      {0x2CCEF800u, 300},
   });
   const auto path = dir.write("davis240.aedat", test::aedat2_header(davis240) + body);
   JaerAedatReader reader(path);
@@ -82,17 +83,16 @@ TEST(JaerAedat2, DecodesAHandBuiltDavis346FileAcrossTheTimestampWrap) {
   test::TempDir dir;
   const std::string body = bytes_of({
       // raw (345, 259): y 259 << 22 = 0x40C00000, x 345 << 12 = 0x00159000; OFF. evalt (0, 0).
-      0x40D59000u, 0x7FFFFFF0u,
+      {0x40D59000u, 0x7FFFFFF0u},
       // raw (0, 259) ON: 0x40C00800, 32 us later, past 2^31: the counter reads negative.
-      0x40C00800u, 0x80000010u,
+      {0x40C00800u, 0x80000010u},
       // raw (100, 0) OFF at the same time: x 100 << 12 = 0x00064000. evalt (245, 259).
-      0x00064000u, 0x80000010u,
+      {0x00064000u, 0x80000010u},
   });
   const auto path = dir.write("davis346.aedat", test::aedat2_header(davis346) + body);
   JaerAedatReader reader(path);
   EXPECT_EQ(reader.resolution(), cv::Size(346, 260));
-  const EventBuffer expected = {
-      {2147483632, 0, 0, 0}, {2147483664, 345, 0, 1}, {2147483664, 245, 259, 0}};
+  const EventBuffer expected = {{2147483632, 0, 0, 0}, {2147483664, 345, 0, 1}, {2147483664, 245, 259, 0}};
   EXPECT_EQ(read_all(reader), expected);
   const JaerAedatInfo info = JaerAedatReader::describe(path);
   EXPECT_EQ(info.first_t, 2147483632);
@@ -102,7 +102,8 @@ TEST(JaerAedat2, DecodesAHandBuiltDavis346FileAcrossTheTimestampWrap) {
 
 TEST(JaerAedat2, RoundTripsBothLayoutsWithImu) {
   test::TempDir dir;
-  for (const auto& [chip, sensor] : {std::pair{davis240, cv::Size(240, 180)}, std::pair{davis346, cv::Size(346, 260)}}) {
+  for (const auto& [chip, sensor] :
+       {std::pair{davis240, cv::Size(240, 180)}, std::pair{davis346, cv::Size(346, 260)}}) {
     std::mt19937 rng(7);
     EventBuffer events;
     std::int64_t t = 2'147'000'000;  // crosses the 32-bit wrap
@@ -152,10 +153,12 @@ TEST(JaerAedat2, SkipsAndCountsBrokenImuRuns) {
   test::TempDir dir;
   using test::davis_imu_address;
   const std::string body = bytes_of({
-      davis_imu_address(0, 1), 10, davis_imu_address(1, 2), 10,  // two words, then a DVS event
-      0x0500A800u, 11,
-      davis_imu_address(3, 5), 12,  // a run starting at type 3
-      davis_imu_address(0, 1), 13, davis_imu_address(2, 1), 13,  // type 1 missing
+      {davis_imu_address(0, 1), 10},  // two words, then a DVS event
+      {davis_imu_address(1, 2), 10},
+      {0x0500A800u, 11},
+      {davis_imu_address(3, 5), 12},  // a run starting at type 3
+      {davis_imu_address(0, 1), 13},  // type 1 missing
+      {davis_imu_address(2, 1), 13},
   });
   const auto path = dir.write("b.aedat", test::aedat2_header(davis240) + body);
   JaerAedatReader reader(path);
@@ -167,9 +170,13 @@ TEST(JaerAedat2, SkipsAndCountsBrokenImuRuns) {
 
 TEST(JaerAedat2, ClampsJitterAndRefusesOrStitchesAStepBack) {
   test::TempDir dir;
-  const std::string body = bytes_of({0x0500A800u, 5000, 0x0500A800u, 4500, 0x0500A800u, 5100,
-                                     0x0500A800u, 10,  // a reset: back by 5090 us, at byte h + 24
-                                     0x0500A800u, 30});
+  const std::string body = bytes_of({
+      {0x0500A800u, 5000},
+      {0x0500A800u, 4500},  // 500 us back: clamped
+      {0x0500A800u, 5100},
+      {0x0500A800u, 10},  // a reset: back by 5090 us, at byte h + 24
+      {0x0500A800u, 30},
+  });
   const std::string header = test::aedat2_header(davis240);
   const auto path = dir.write("j.aedat", header + body);
   try {
@@ -194,7 +201,7 @@ TEST(JaerAedat2, RefusesAnEventOutsideTheSensor) {
   test::TempDir dir;
   const std::string header = test::aedat2_header(davis240);
   // raw x 240 << 12 = 0x000F0000: one column beyond a DAVIS240.
-  const auto path = dir.write("o.aedat", header + bytes_of({0x0500A800u, 1, 0x000F0000u, 2}));
+  const auto path = dir.write("o.aedat", header + bytes_of({{0x0500A800u, 1}, {0x000F0000u, 2}}));
   JaerAedatReader reader(path);
   EventBuffer batch;
   try {
@@ -211,7 +218,7 @@ TEST(JaerAedat2, RefusesAnEventOutsideTheSensor) {
 
 TEST(JaerAedat2, RefusesAnUnknownOrMissingChipUnlessOverridden) {
   test::TempDir dir;
-  const std::string body = bytes_of({0x0500A800u, 1});
+  const std::string body = bytes_of({{0x0500A800u, 1}});
   const std::string dvs128 = test::aedat2_header("ch.unizh.ini.jaer.chip.retina.DVS128");
   const auto unknown = dir.write("u.aedat", dvs128 + body);
   try {

@@ -37,7 +37,8 @@ inline void put_le_float(std::string& out, float f) {
 }
 
 inline void write_file(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -45,7 +46,8 @@ inline void write_file(const std::filesystem::path& path, const std::string& byt
 
 /// A DVS word for evalt's pixel (x, y): jAER's word counts both axes from the other side.
 inline std::uint32_t davis_dvs_address(int x, int y, int polarity, cv::Size sensor) {
-  const auto rx = static_cast<std::uint32_t>(sensor.width - 1 - x), ry = static_cast<std::uint32_t>(sensor.height - 1 - y);
+  const auto rx = static_cast<std::uint32_t>(sensor.width - 1 - x),
+             ry = static_cast<std::uint32_t>(sensor.height - 1 - y);
   return (ry << 22) | (rx << 12) | (static_cast<std::uint32_t>(polarity & 1) << 11);
 }
 /// An IMU word: bit 31, bits 11-10 set, the type in bits 28-30, the count in bits 12-27.
@@ -113,8 +115,8 @@ inline std::string aedat31_header(const std::string& device, int source = 1) {
 
 /// The 28-byte packet header: type, source, event size, timestamp offset, overflow, capacity,
 /// number, valid.
-inline void put_packet_header(std::string& out, int type, int source, int size, int overflow, int capacity,
-                              int number, int valid) {
+inline void put_packet_header(std::string& out, int type, int source, int size, int overflow, int capacity, int number,
+                              int valid) {
   put_le16(out, static_cast<std::uint16_t>(type));
   put_le16(out, static_cast<std::uint16_t>(source));
   put_le32(out, static_cast<std::uint32_t>(size));

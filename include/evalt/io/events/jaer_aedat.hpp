@@ -87,24 +87,24 @@ struct JaerAedatReaderConfig {
 
 /// What a pass over the file met besides the events it handed out.
 struct JaerAedatCounts {
-  std::int64_t events = 0;          ///< polarity events handed out
-  std::int64_t on_events = 0;       ///< of which ON
-  std::int64_t reordered = 0;       ///< events whose time was clamped within the tolerance
-  std::int64_t invalid = 0;         ///< 3.1: polarity and IMU events whose valid bit is 0
-  std::int64_t aps_samples = 0;     ///< 2.0: APS (frame) ADC samples skipped
-  std::int64_t frames = 0;          ///< 3.1: frame events skipped
-  std::int64_t imu_samples = 0;     ///< whole IMU samples met
-  std::int64_t imu_incomplete = 0;  ///< 2.0: IMU words not in a whole run of types 0-6, skipped
-  std::int64_t special = 0;         ///< 2.0 external inputs; 3.1 special events (wraps, resets, triggers)
+  std::int64_t events = 0;            ///< polarity events handed out
+  std::int64_t on_events = 0;         ///< of which ON
+  std::int64_t reordered = 0;         ///< events whose time was clamped within the tolerance
+  std::int64_t invalid = 0;           ///< 3.1: polarity and IMU events whose valid bit is 0
+  std::int64_t aps_samples = 0;       ///< 2.0: APS (frame) ADC samples skipped
+  std::int64_t frames = 0;            ///< 3.1: frame events skipped
+  std::int64_t imu_samples = 0;       ///< whole IMU samples met
+  std::int64_t imu_incomplete = 0;    ///< 2.0: IMU words not in a whole run of types 0-6, skipped
+  std::int64_t special = 0;           ///< 2.0 external inputs; 3.1 special events (wraps, resets, triggers)
   std::int64_t timestamp_resets = 0;  ///< 3.1 reset events, 2.0 stitched resets
-  std::int64_t other = 0;           ///< 3.1: events of other types or sources, skipped
-  std::int64_t packets = 0;         ///< 3.1: packets read
+  std::int64_t other = 0;             ///< 3.1: events of other types or sources, skipped
+  std::int64_t packets = 0;           ///< 3.1: packets read
 };
 
 /// What `JaerAedatReader::describe` finds in a whole pass.
 struct JaerAedatInfo {
   JaerAedatVersion version = JaerAedatVersion::v2_0;
-  std::string device;          ///< the AEChip class (2.0) or the source's device (3.1)
+  std::string device;  ///< the AEChip class (2.0) or the source's device (3.1)
   cv::Size resolution{0, 0};
   JaerAedatCounts counts;
   std::int64_t first_t = 0, last_t = 0;          ///< of the events, microseconds; meaningful when events > 0

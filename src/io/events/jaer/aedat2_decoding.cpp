@@ -6,9 +6,9 @@
 namespace evalt::jaer {
 namespace {
 
-constexpr std::uint32_t aps_flag = 0x8000'0000u;     // bit 31: APS sample or IMU word, not DVS
-constexpr std::uint32_t type_bits = 0x0000'0C00u;    // bits 11-10: the kind of a word
-constexpr std::uint32_t external_input = 0x0000'0400u;  // bits 11-10 = 01 on a DVS word
+constexpr std::uint32_t aps_flag = 0x8000'0000u;          // bit 31: APS sample or IMU word, not DVS
+constexpr std::uint32_t type_bits = 0x0000'0C00u;         // bits 11-10: the kind of a word
+constexpr std::uint32_t external_input = 0x0000'0400u;    // bits 11-10 = 01 on a DVS word
 constexpr std::uint32_t imu_word = aps_flag | type_bits;  // bit 31 and bits 11-10 = 11
 
 }  // namespace
@@ -28,7 +28,8 @@ void Pass::decode_v2(EventBuffer& batch) {
   auto late_time = [&](std::int64_t t, std::int64_t at) {
     if (t > max_time_us || t < -max_time_us) fail(at, "timestamp " + std::to_string(t) + " us is beyond +-2^62 us");
     const std::int64_t newest = std::max(latest_event, latest_imu);
-    if (config.stitch_timestamp_resets && newest > t && time_behind(newest, t) > static_cast<std::uint64_t>(tolerance)) {
+    if (config.stitch_timestamp_resets && newest > t &&
+        time_behind(newest, t) > static_cast<std::uint64_t>(tolerance)) {
       clock += newest - t;  // the camera's clock was reset: continue from the newest time
       ++counts.timestamp_resets;
       return newest;
@@ -40,8 +41,7 @@ void Pass::decode_v2(EventBuffer& batch) {
     const std::size_t have = in.fill(8);
     if (have < 8) {
       if (in.read_failed()) fail(in.offset(), "read error");
-      if (have > 0)
-        truncated(in.offset(), "the last record is cut after " + std::to_string(have) + " of its 8 bytes");
+      if (have > 0) truncated(in.offset(), "the last record is cut after " + std::to_string(have) + " of its 8 bytes");
       ended = true;
       break;
     }
@@ -114,8 +114,8 @@ void Pass::decode_v2(EventBuffer& batch) {
       imu_next_type = 0;
       // Types: 0-2 accel x, y, z; 3 temperature; 4-6 gyro x, y, z.
       add_imu({imu_t, imu_raw[4] * gyro_rad_s_per_count, imu_raw[5] * gyro_rad_s_per_count,
-               imu_raw[6] * gyro_rad_s_per_count, imu_raw[0] * accel_m_s2_per_count,
-               imu_raw[1] * accel_m_s2_per_count, imu_raw[2] * accel_m_s2_per_count},
+               imu_raw[6] * gyro_rad_s_per_count, imu_raw[0] * accel_m_s2_per_count, imu_raw[1] * accel_m_s2_per_count,
+               imu_raw[2] * accel_m_s2_per_count},
               imu_at);
     }
     in.consume(i * 8);

@@ -44,8 +44,7 @@ void Pass::decode_v3(EventBuffer& batch) {
       const std::size_t have = in.fill(packet_header_bytes);
       if (have < packet_header_bytes) {
         if (in.read_failed()) fail(at, "read error");
-        if (have > 0)
-          truncated(at, "a packet header is cut after " + std::to_string(have) + " of its 28 bytes");
+        if (have > 0) truncated(at, "a packet header is cut after " + std::to_string(have) + " of its 28 bytes");
         ended = true;
         break;
       }
@@ -140,10 +139,10 @@ void Pass::decode_v3(EventBuffer& batch) {
         on += polarity;
       } else if (packet_type == imu6_type) {
         // accel x, y, z (g), gyro x, y, z (deg/s), temperature (deg C).
-        add_imu({t, load_le_float(p + 20) * deg, load_le_float(p + 24) * deg, load_le_float(p + 28) * deg,
-                 load_le_float(p + 8) * standard_g, load_le_float(p + 12) * standard_g,
-                 load_le_float(p + 16) * standard_g},
-                at());
+        add_imu(
+            {t, load_le_float(p + 20) * deg, load_le_float(p + 24) * deg, load_le_float(p + 28) * deg,
+             load_le_float(p + 8) * standard_g, load_le_float(p + 12) * standard_g, load_le_float(p + 16) * standard_g},
+            at());
       } else {
         ++counts.special;
         if (((data >> 1) & 0x7Fu) == timestamp_reset) {

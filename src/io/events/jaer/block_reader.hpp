@@ -14,7 +14,7 @@ namespace evalt::jaer {
 class BlockReader {
 public:
   static constexpr std::size_t capacity = (1u << 20) + (64u << 10);  // a header line of 1 MiB fits
-  static constexpr std::size_t block = 256u << 10;                    // grown to `capacity` only for long lines
+  static constexpr std::size_t block = 256u << 10;                   // grown to `capacity` only for long lines
 
   BlockReader() = default;
   BlockReader(const BlockReader&) = delete;

@@ -15,25 +15,34 @@ namespace {
 // for 500 deg/s where it has 63.5 counts per deg/s instead of the datasheet's 65.5).
 double gyro_counts_per_deg_s(int full_scale) {
   switch (full_scale) {
-    case 250: return 131.0;
-    case 500: return 65.5;
-    case 1000: return 32.8;
-    case 2000: return 16.4;
-    default: break;
+    case 250:
+      return 131.0;
+    case 500:
+      return 65.5;
+    case 1000:
+      return 32.8;
+    case 2000:
+      return 16.4;
+    default:
+      break;
   }
   throw ConfigError("JaerAedatReader: gyro_full_scale_deg_s " + std::to_string(full_scale) +
                     " is not one of 250, 500, 1000, 2000");
 }
 double accel_counts_per_g(int full_scale) {
   switch (full_scale) {
-    case 2: return 16384.0;
-    case 4: return 8192.0;
-    case 8: return 4096.0;
-    case 16: return 2048.0;
-    default: break;
+    case 2:
+      return 16384.0;
+    case 4:
+      return 8192.0;
+    case 8:
+      return 4096.0;
+    case 16:
+      return 2048.0;
+    default:
+      break;
   }
-  throw ConfigError("JaerAedatReader: accel_full_scale_g " + std::to_string(full_scale) +
-                    " is not one of 2, 4, 8, 16");
+  throw ConfigError("JaerAedatReader: accel_full_scale_g " + std::to_string(full_scale) + " is not one of 2, 4, 8, 16");
 }
 
 constexpr double standard_g = 9.81;  // as the AEDAT4 reader: a 3.1 file and its DV conversion read alike
@@ -149,8 +158,7 @@ struct JaerAedatReader::State {
   std::filesystem::path path;
 };
 
-JaerAedatReader::JaerAedatReader(const std::filesystem::path& path, Config config)
-    : state_(std::make_unique<State>()) {
+JaerAedatReader::JaerAedatReader(const std::filesystem::path& path, Config config) : state_(std::make_unique<State>()) {
   state_->path = path;
   state_->pass.config = config;
   state_->pass.open(path);

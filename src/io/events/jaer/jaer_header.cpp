@@ -50,7 +50,8 @@ int xml_number_after(std::string_view line, std::string_view key) {
   auto gt = line.find('>', at);
   if (gt == std::string_view::npos) return -1;
   int value = 0, digits = 0;
-  for (std::size_t i = gt + 1; i < line.size() && std::isdigit(static_cast<unsigned char>(line[i])) && digits < 6; ++i) {
+  for (std::size_t i = gt + 1; i < line.size() && std::isdigit(static_cast<unsigned char>(line[i])) && digits < 6;
+       ++i) {
     value = value * 10 + (line[i] - '0');
     ++digits;
   }
@@ -69,9 +70,12 @@ JaerChip chip_of_class(const std::string& chip_class) {
 
 cv::Size size_of_chip(JaerChip chip) {
   switch (chip) {
-    case JaerChip::davis240: return {240, 180};
-    case JaerChip::davis346: return {346, 260};
-    case JaerChip::from_file: break;
+    case JaerChip::davis240:
+      return {240, 180};
+    case JaerChip::davis346:
+      return {346, 260};
+    case JaerChip::from_file:
+      break;
   }
   return {0, 0};
 }
@@ -120,8 +124,7 @@ JaerHeader read_header(BlockReader& in, const std::string& name) {
       if (in.fill(before + 1) == before) {
         if (in.read_failed()) fail(in.offset() + static_cast<std::int64_t>(before), "read error");
         fail(line_at, "truncated file: the header line '" +
-                          shown(std::string_view(reinterpret_cast<const char*>(in.data()), before)) +
-                          "' is not ended");
+                          shown(std::string_view(reinterpret_cast<const char*>(in.data()), before)) + "' is not ended");
       }
     }
     if (end > max_line_bytes) fail(line_at, "a header line longer than 1 MiB: not an AEDAT header");
@@ -155,8 +158,7 @@ JaerHeader read_header(BlockReader& in, const std::string& name) {
       ended = true;
     } else if (text.rfind("#Format:", 0) == 0) {
       const std::string format(trimmed(text.substr(8)));
-      if (format != "RAW")
-        fail(line_at, "AEDAT 3.1 format '" + shown(format) + "' is not read here (only RAW is)");
+      if (format != "RAW") fail(line_at, "AEDAT 3.1 format '" + shown(format) + "' is not read here (only RAW is)");
     } else if (text.rfind("#Source ", 0) == 0) {
       const auto colon = text.find(':');
       int id = -1;

@@ -20,11 +20,11 @@ struct JaerSource {
 
 struct JaerHeader {
   JaerAedatVersion version = JaerAedatVersion::v2_0;
-  std::string chip_class;               // 2.0: the `# AEChip:` class, empty when none
-  std::int64_t chip_line_offset = -1;   // of that line
-  std::vector<JaerSource> sources;      // 3.1: the `#Source N:` lines, in order
-  cv::Size declared_size{0, 0};         // 3.1: dvsSizeX, dvsSizeY of a configuration dump
-  std::int64_t end_offset = 0;          // the first byte after the header
+  std::string chip_class;              // 2.0: the `# AEChip:` class, empty when none
+  std::int64_t chip_line_offset = -1;  // of that line
+  std::vector<JaerSource> sources;     // 3.1: the `#Source N:` lines, in order
+  cv::Size declared_size{0, 0};        // 3.1: dvsSizeX, dvsSizeY of a configuration dump
+  std::int64_t end_offset = 0;         // the first byte after the header
 };
 
 /// Reads the header from the reader's position (the file's start), leaving it after the

@@ -46,13 +46,13 @@ struct Pass {
   std::int64_t imu_t = 0, imu_at = 0;
 
   // 3.1: the packet being decoded.
-  std::int64_t packet_left = 0;       // events of it still to decode
-  std::int64_t packet_skip = 0;       // bytes after them (capacity beyond number)
-  std::int32_t packet_size = 0;       // bytes per event
+  std::int64_t packet_left = 0;  // events of it still to decode
+  std::int64_t packet_skip = 0;  // bytes after them (capacity beyond number)
+  std::int32_t packet_size = 0;  // bytes per event
   std::int16_t packet_type = -1;
-  std::int64_t packet_overflow = 0;   // TS overflow << 31
-  std::int64_t reset_offset = 0;      // times after a timestamp reset continue from here
-  std::int64_t cut_at = -1;           // with salvage: the packet the file's end cuts, read last
+  std::int64_t packet_overflow = 0;  // TS overflow << 31
+  std::int64_t reset_offset = 0;     // times after a timestamp reset continue from here
+  std::int64_t cut_at = -1;          // with salvage: the packet the file's end cuts, read last
   std::string cut_what;
 
   [[noreturn]] void fail(std::int64_t at, const std::string& message) const {
