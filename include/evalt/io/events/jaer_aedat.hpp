@@ -89,7 +89,7 @@ struct JaerAedatReaderConfig {
 struct JaerAedatCounts {
   std::int64_t events = 0;            ///< polarity events handed out
   std::int64_t on_events = 0;         ///< of which ON
-  std::int64_t reordered = 0;         ///< events whose time was clamped within the tolerance
+  std::int64_t reordered = 0;         ///< events and IMU samples clamped within the tolerance
   std::int64_t invalid = 0;           ///< 3.1: polarity and IMU events whose valid bit is 0
   std::int64_t aps_samples = 0;       ///< 2.0: APS (frame) ADC samples skipped
   std::int64_t frames = 0;            ///< 3.1: frame events skipped

@@ -54,16 +54,18 @@ void Pass::decode_v3(EventBuffer& batch) {
       const std::int32_t event_bytes = load_le32s(p + 4), ts_offset = load_le32s(p + 8);
       const std::int32_t overflow = load_le32s(p + 12), capacity = load_le32s(p + 16);
       const std::int32_t number = load_le32s(p + 20), valid = load_le32s(p + 24);
-      const std::string packet = "packet of type " + std::to_string(type) + ": ";
+      // Built only for a message: a packet header allocates nothing.
+      const auto packet = [type] { return "packet of type " + std::to_string(type) + ": "; };
       if (event_bytes < 1 || event_bytes > max_event_bytes)
-        fail(at, "damaged packet header: " + packet + "event size " + std::to_string(event_bytes));
+        fail(at, "damaged packet header: " + packet() + "event size " + std::to_string(event_bytes));
       if (capacity < 0 || number < 0 || number > capacity || valid < 0 || valid > number) {
-        fail(at, "damaged packet header: " + packet + "capacity " + std::to_string(capacity) + ", number " +
+        fail(at, "damaged packet header: " + packet() + "capacity " + std::to_string(capacity) + ", number " +
                      std::to_string(number) + ", valid " + std::to_string(valid));
       }
-      if (overflow < 0) fail(at, "damaged packet header: " + packet + "timestamp overflow " + std::to_string(overflow));
+      if (overflow < 0)
+        fail(at, "damaged packet header: " + packet() + "timestamp overflow " + std::to_string(overflow));
       if (ts_offset < 0 || ts_offset > event_bytes - 4)
-        fail(at, "damaged packet header: " + packet + "timestamp offset " + std::to_string(ts_offset));
+        fail(at, "damaged packet header: " + packet() + "timestamp offset " + std::to_string(ts_offset));
       in.consume(packet_header_bytes);
       ++counts.packets;
       const bool ours = source_id < 0 || source == source_id;
@@ -71,15 +73,16 @@ void Pass::decode_v3(EventBuffer& batch) {
       if (decoded) {
         const std::int32_t expected = type == imu6_type ? 36 : 8;
         if (event_bytes != expected || ts_offset != 4) {
-          fail(at, "damaged packet header: " + packet + std::to_string(event_bytes) + "-byte events with the time at " +
-                       std::to_string(ts_offset) + " (" + std::to_string(expected) + " and 4 expected)");
+          fail(at, "damaged packet header: " + packet() + std::to_string(event_bytes) +
+                       "-byte events with the time at " + std::to_string(ts_offset) + " (" + std::to_string(expected) +
+                       " and 4 expected)");
         }
       }
       const std::int64_t body = std::int64_t{capacity} * event_bytes;
       const std::int64_t left = in.left_in_file();
       std::int64_t events_here = number;
       if (body > left) {
-        const std::string what = "the " + packet + std::to_string(capacity) + " events of " +
+        const std::string what = "the " + packet() + std::to_string(capacity) + " events of " +
                                  std::to_string(event_bytes) + " bytes run " + std::to_string(body - left) +
                                  " bytes past the end of the file";
         if (!config.salvage || !decoded) {
