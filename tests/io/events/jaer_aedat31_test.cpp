@@ -219,6 +219,23 @@ TEST(JaerAedat31, RefusesBadHeaders) {
   }
 }
 
+TEST(JaerAedat31, SalvageReadsTheWholeEventsOfACutPacketAndSaysWhere) {
+  test::TempDir dir;
+  const std::string header = test::aedat31_header("DAVIS346");
+  // Cut inside the third event of the first packet (28-byte header, then 8 bytes per event).
+  const std::string cut = (header + hand_built_packets()).substr(0, header.size() + 28 + 8 * 2 + 3);
+  const auto path = dir.write("c.aedat", cut);
+  std::string what;
+  EXPECT_EQ(error_at(cut.substr(header.size()), {}, &what), static_cast<std::int64_t>(header.size()));
+  EXPECT_NE(what.find("truncated file"), std::string::npos) << what;
+  JaerAedatReader reader(path, {.salvage = true});
+  EXPECT_EQ(read_all(reader), (EventBuffer{hand_built_events[0]}));  // the second is invalid
+  EXPECT_EQ(reader.counts().invalid, 1);
+  EXPECT_EQ(reader.salvage_summary().rfind("byte " + std::to_string(header.size()) + ": truncated file: ", 0), 0u)
+      << reader.salvage_summary();
+  EXPECT_EQ(JaerAedatReader::describe(path, {.salvage = true}).salvaged, reader.salvage_summary());
+}
+
 // Cut at every byte: a cut inside the header or a packet is an InputError (salvaging: the
 // events before it); a cut between packets reads the events before it.
 TEST(JaerAedat31, SurvivesTruncationAtEveryByte) {
