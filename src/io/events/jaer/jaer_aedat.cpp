@@ -71,7 +71,7 @@ void Pass::open(const std::filesystem::path& path) {
       // The address layout is the chip class's: only the DAVIS layout is known here.
       if (header.chip_class.empty())
         fail(header.end_offset, "the header names no chip (a '# AEChip:' line); give the chip (DAVIS240 or DAVIS346)");
-      fail(header.chip_line_offset, "the AEChip class '" + header.chip_class +
+      fail(header.chip_line_offset, "the AEChip class '" + shown(header.chip_class) +
                                         "' is not a DAVIS240 or DAVIS346, whose addresses are read here; give the "
                                         "chip if it is one");
     }
@@ -88,7 +88,7 @@ void Pass::open(const std::filesystem::path& path) {
     if (size.width == 0 || size.height == 0) {
       if (config.resolution.width == 0) {
         fail(at, header.sources.empty() ? std::string("the header has no '#Source' line naming the camera") + hint
-                                        : "the source '" + device + "' is not a camera of known size" + hint);
+                                        : "the source '" + shown(device) + "' is not a camera of known size" + hint);
       }
     }
   }

@@ -26,7 +26,8 @@ std::string_view trimmed(std::string_view s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
   return s;
 }
-// Header text echoed in a message: printable ASCII, the rest as \xNN, at most 200 characters.
+}  // namespace
+
 std::string shown(std::string_view s) {
   std::string out;
   for (const char c : s.substr(0, 200)) {
@@ -40,8 +41,11 @@ std::string shown(std::string_view s) {
       out += hex[u & 15];
     }
   }
+  if (s.size() > 200) out += "...";
   return out;
 }
+
+namespace {
 
 // The number after the '>' that follows `key` in `line` (an XML attribute value); -1 if none.
 int xml_number_after(std::string_view line, std::string_view key) {

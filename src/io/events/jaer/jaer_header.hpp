@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
@@ -37,5 +38,7 @@ JaerChip chip_of_class(const std::string& chip_class);
 /// The sensor size of a libcaer source description (`DAVIS346B`), or {0, 0} when unknown.
 cv::Size size_of_device(const std::string& device);
 cv::Size size_of_chip(JaerChip chip);
+/// Header text echoed in a message: printable ASCII, the rest as \xNN, at most 200 characters.
+std::string shown(std::string_view s);
 
 }  // namespace evalt::jaer
