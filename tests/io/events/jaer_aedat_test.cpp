@@ -79,7 +79,7 @@ TEST(JaerAedat2, DecodesAHandBuiltDavis240FileExactly) {
   EXPECT_EQ(imu[0].gz, 0.0);
 }
 
-TEST(JaerAedat2, DecodesAHandBuiltDavis346FileAcrossTheTimestampWrap) {
+TEST(JaerAedat2, DecodesAHandBuiltDavis346FileWithImuAcrossTheTimestampWrap) {
   test::TempDir dir;
   const std::string body = bytes_of({
       // raw (345, 259): y 259 << 22 = 0x40C00000, x 345 << 12 = 0x00159000; OFF. evalt (0, 0).
@@ -88,13 +88,32 @@ TEST(JaerAedat2, DecodesAHandBuiltDavis346FileAcrossTheTimestampWrap) {
       {0x40C00800u, 0x80000010u},
       // raw (100, 0) OFF at the same time: x 100 << 12 = 0x00064000. evalt (245, 259).
       {0x00064000u, 0x80000010u},
+      // An IMU run at the same time: bit 31 | type << 28 | count << 12 | 0xC00.
+      {0x80000C00u, 0x80000010u},  // type 0, accel x, count 0
+      {0x90000C00u, 0x80000010u},  // type 1, accel y, count 0
+      {0xA1000C00u, 0x80000010u},  // type 2, accel z, count 4096 (0x1000): 1 g
+      {0xB0000C00u, 0x80000010u},  // type 3, temperature, count 0
+      {0xC0000C00u, 0x80000010u},  // type 4, gyro x, count 0
+      {0xD0020C00u, 0x80000010u},  // type 5, gyro y, count 32 (0x0020)
+      {0xE8000C00u, 0x80000010u},  // type 6, gyro z, count -32768 (0x8000): the most negative
   });
   const auto path = dir.write("davis346.aedat", test::aedat2_header(davis346) + body);
   JaerAedatReader reader(path);
   EXPECT_EQ(reader.resolution(), cv::Size(346, 260));
   const EventBuffer expected = {{2147483632, 0, 0, 0}, {2147483664, 345, 0, 1}, {2147483664, 245, 259, 0}};
   EXPECT_EQ(read_all(reader), expected);
+  const auto imu = reader.imu();
+  ASSERT_EQ(imu.size(), 1u);
+  EXPECT_EQ(imu[0].t, 2147483664);
+  EXPECT_EQ(imu[0].ax, 0.0);
+  EXPECT_DOUBLE_EQ(imu[0].az, 9.81);
+  EXPECT_EQ(imu[0].gx, 0.0);
+  EXPECT_DOUBLE_EQ(imu[0].gy, gyro(32));
+  EXPECT_DOUBLE_EQ(imu[0].gz, gyro(-32768));
+  EXPECT_NEAR(imu[0].gz, -32768 / 32.8 * std::numbers::pi / 180, 1e-9);
   const JaerAedatInfo info = JaerAedatReader::describe(path);
+  EXPECT_EQ(info.imu_first_t, 2147483664);
+  EXPECT_EQ(info.counts.imu_samples, 1);
   EXPECT_EQ(info.first_t, 2147483632);
   EXPECT_EQ(info.last_t, 2147483664);
   EXPECT_EQ(info.counts.events, 3);
