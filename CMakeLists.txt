@@ -80,6 +80,10 @@ add_library(evalt
   src/io/bags/mcap.cpp
   src/io/bags/mcap_records.cpp
   src/io/bags/ros2_sqlite.cpp
+  src/io/events/jaer/jaer_aedat.cpp
+  src/io/events/jaer/jaer_header.cpp
+  src/io/events/jaer/aedat2_decoding.cpp
+  src/io/events/jaer/aedat31_decoding.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp

@@ -15,6 +15,7 @@ evalt_add_bench(flow_bench flow/flow_bench.cpp)
 evalt_add_bench(derotation_bench geometry/derotation_bench.cpp)
 target_link_libraries(derotation_bench PRIVATE opencv_calib3d)
 evalt_add_bench(aedat4_bench io/events/aedat4_bench.cpp)
+evalt_add_bench(jaer_aedat_bench io/events/jaer_aedat_bench.cpp)
 evalt_add_bench(simulator_bench sim/simulator_bench.cpp)
 evalt_add_bench(mavlink_bench mavlink/mavlink_bench.cpp)
 # Builds its file with the tests' MCAP writer, which compresses chunks itself.
