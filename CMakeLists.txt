@@ -76,6 +76,11 @@ add_library(evalt
   src/io/events/aedat4/stream_xml.cpp
   src/io/events/aedat4/packet_decoding.cpp
   src/io/events/aedat4/aedat4_stream.cpp
+  src/io/events/prophesee/evt3_decoder.cpp
+  src/io/events/prophesee/evt2_decoder.cpp
+  src/io/events/prophesee/percent_header.cpp
+  src/io/events/prophesee/prophesee_raw.cpp
+  src/io/events/prophesee/prophesee_dat.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp

@@ -22,6 +22,8 @@ evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_w
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
+evalt_add_test(io_prophesee_test io/events/evt3_decoder_test.cpp io/events/prophesee_raw_test.cpp
+               io/events/prophesee_dat_test.cpp)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
