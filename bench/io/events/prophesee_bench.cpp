@@ -79,7 +79,9 @@ void BM_Evt3DecoderMemory(benchmark::State& state) {
 
 }  // namespace
 
-void BM_RawFile(benchmark::State& state, const std::string& kind) { BM_ReadFile<evalt::PropheseeRawReader>(state, kind); }
+void BM_RawFile(benchmark::State& state, const std::string& kind) {
+  BM_ReadFile<evalt::PropheseeRawReader>(state, kind);
+}
 void BM_DatFile(benchmark::State& state) { BM_ReadFile<evalt::PropheseeDatReader>(state, "dat"); }
 
 BENCHMARK_CAPTURE(BM_RawFile, evt2, std::string("evt2"))->Unit(benchmark::kMillisecond);

@@ -40,10 +40,8 @@ TEST(PropheseeDat, DecodesRecordsExactly) {
   EXPECT_EQ(reader.resolution(), cv::Size(640, 480));
   EXPECT_EQ(reader.event_type_name(), "EventCD");
   EXPECT_EQ(reader.data_offset(), static_cast<std::int64_t>(header.size()) + 2);
-  EXPECT_EQ(read_all(reader), (EventBuffer{{100, 5, 7, 1},
-                                           {200, 639, 479, 0},
-                                           {4294967280, 0, 0, 0},
-                                           {4294967312, 1, 0, 1}}));
+  EXPECT_EQ(read_all(reader),
+            (EventBuffer{{100, 5, 7, 1}, {200, 639, 479, 0}, {4294967280, 0, 0, 0}, {4294967312, 1, 0, 1}}));
   EXPECT_EQ(reader.counts().time_wraps, 1);
   EXPECT_EQ(reader.summary().counts.events, 4);
   EXPECT_EQ(reader.summary().encoding, "DAT (EventCD)");

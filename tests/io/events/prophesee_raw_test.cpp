@@ -40,8 +40,7 @@ const std::string evt2_frame = words32({
     0x80000000,  // EVT_TIME_HIGH 0: the wrap, time base 2^34 = 17179869184 us
     0x00C00000,  // CD_OFF, time low 3, x = 0, y = 0
 });
-const EventBuffer evt2_events = {
-    {69, 320, 240, 1}, {127, 639, 479, 0}, {17179869120, 1, 2, 1}, {17179869187, 0, 0, 0}};
+const EventBuffer evt2_events = {{69, 320, 240, 1}, {127, 639, 479, 0}, {17179869120, 1, 2, 1}, {17179869187, 0, 0, 0}};
 
 TEST(PropheseeRaw, DecodesEvt2Exactly) {
   test::TempDir dir;
@@ -129,8 +128,7 @@ TEST(PropheseeRaw, RefusesBadHeadersByName) {
   expect_open_error(two_sizes, static_cast<std::int64_t>(two_sizes.find("% geometry")),
                     "two sensor sizes, 640x480 and 320x240");
   expect_open_error("% evt 2.0\n% format EVT3;height=480;width=640\n% end\n", 10, "two encodings");
-  expect_open_error("% evt 3.0\n% format EVT3;height=480;width=640;endianness=big\n% end\n", 10,
-                    "endianness 'big'");
+  expect_open_error("% evt 3.0\n% format EVT3;height=480;width=640;endianness=big\n% end\n", 10, "endianness 'big'");
   expect_open_error("% evt 3.0\n% geometry 640x480\n% end", 29, "ends inside a header line");
   expect_open_error("\x01\x02", 0, "no RAW header");
 }
@@ -156,12 +154,18 @@ TEST_P(RoundTrip, KeepsEveryEvent) {
   ASSERT_GT(events.back().t, 2 * (1 << 24));
   std::string file;
   switch (GetParam()) {
-    case 0: file = tp::raw_header("2.0", "EVT2", 640, 480) + tp::encode_evt2(events, 97); break;
-    case 1: file = tp::raw_header("2.1", "EVT21", 640, 480) + tp::encode_evt21(events, false, 97); break;
+    case 0:
+      file = tp::raw_header("2.0", "EVT2", 640, 480) + tp::encode_evt2(events, 97);
+      break;
+    case 1:
+      file = tp::raw_header("2.1", "EVT21", 640, 480) + tp::encode_evt21(events, false, 97);
+      break;
     case 2:
       file = tp::raw_header("2.1", "EVT21", 640, 480, true, ";endianness=legacy") + tp::encode_evt21(events, true, 97);
       break;
-    default: file = tp::raw_header("3.0", "EVT3", 640, 480) + tp::encode_evt3(events, 97); break;
+    default:
+      file = tp::raw_header("3.0", "EVT3", 640, 480) + tp::encode_evt3(events, 97);
+      break;
   }
   test::TempDir dir;
   const auto p = dir.write("r.raw", file);
@@ -240,9 +244,7 @@ TEST(PropheseeRaw, TruncationAtEveryByte) {
 }
 
 TEST(PropheseeRaw, DetectsTheFormatFromTheFirstBytes) {
-  const auto bytes = [](const std::string& s) {
-    return std::vector<std::uint8_t>(s.begin(), s.end());
-  };
+  const auto bytes = [](const std::string& s) { return std::vector<std::uint8_t>(s.begin(), s.end()); };
   EXPECT_TRUE(is_prophesee_raw(bytes(tp::raw_header("3.0", "", 640, 480))));
   EXPECT_TRUE(is_prophesee_raw(bytes("% format EVT21;height=1;width=1\n")));
   EXPECT_TRUE(is_prophesee_raw(bytes("% evt 2.0\n% geometry 640x4")));  // cut after the evt line

@@ -64,8 +64,8 @@ inline std::string raw_header(const std::string& evt, const std::string& format,
   std::string h = "% camera_integrator_name Prophesee\n% date 2023-03-29 16:37:46\n";
   if (!evt.empty()) h += "% evt " + evt + "\n";
   if (!format.empty())
-    h += "% format " + format + format_options + ";height=" + std::to_string(height) + ";width=" +
-         std::to_string(width) + "\n";
+    h += "% format " + format + format_options + ";height=" + std::to_string(height) +
+         ";width=" + std::to_string(width) + "\n";
   if (geometry) h += "% geometry " + std::to_string(width) + "x" + std::to_string(height) + "\n";
   return h + "% serial_number 00ca0009\n% end\n";
 }
@@ -146,7 +146,7 @@ inline std::string encode_evt2(EventView events, int extras_every = 0) {
     }
     if (extras_every > 0 && ++n % extras_every == 0) {
       put32(out, 0xA0000000u | static_cast<std::uint32_t>((e.t & 63) << 22) | 0x100);  // EXT_TRIGGER
-      put32(out, 0xE0000000u);                                                        // OTHERS
+      put32(out, 0xE0000000u);                                                         // OTHERS
     }
     put32(out, (std::uint32_t{e.polarity} << 28) | static_cast<std::uint32_t>((e.t & 63) << 22) |
                    (std::uint32_t{e.x} << 11) | e.y);  // CD_OFF / CD_ON
@@ -188,8 +188,8 @@ inline std::string encode_evt21(EventView events, bool legacy_halves = false, in
 }
 
 inline std::string dat_header(int width, int height) {
-  return "% Data file containing CD events\n% Date 2020-09-14 14:18:29\n% Version 2\n% Width " +
-         std::to_string(width) + "\n% Height " + std::to_string(height) + "\n";
+  return "% Data file containing CD events\n% Date 2020-09-14 14:18:29\n% Version 2\n% Width " + std::to_string(width) +
+         "\n% Height " + std::to_string(height) + "\n";
 }
 
 /// A DAT file: header, type EventCD (12) of size 8, records (time modulo 2^32).

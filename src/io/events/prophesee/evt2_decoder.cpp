@@ -54,8 +54,8 @@ inline void Evt2Decoder::decode_word(std::uint32_t w, std::int64_t offset, Event
       const std::uint32_t x = (w >> 11) & 0x7FFu, y = w & 0x7FFu;
       checks_.check_pixels(x, y, offset);
       const std::int64_t t = checks_.stamp(time_base_ | ((w >> 22) & 0x3Fu), offset);
-      out.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y),
-                     static_cast<std::uint8_t>(w >> 28)});
+      out.push_back(
+          {t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint8_t>(w >> 28)});
       break;
     }
     case time_high:
@@ -73,8 +73,9 @@ inline void Evt2Decoder::decode_word(std::uint32_t w, std::int64_t offset, Event
 void Evt2Decoder::decode(std::span<const std::uint8_t> bytes, EventBuffer& appended_to) {
   const std::size_t before = appended_to.size();
   try {
-    for_each_word<word_bytes>(bytes, pending_, pending_bytes_, offset_,
-                              [&](const std::uint8_t* p, std::int64_t at) { decode_word(load_le32(p), at, appended_to); });
+    for_each_word<word_bytes>(bytes, pending_, pending_bytes_, offset_, [&](const std::uint8_t* p, std::int64_t at) {
+      decode_word(load_le32(p), at, appended_to);
+    });
   } catch (...) {
     checks_.finish(counts_, appended_to, before);
     throw;
@@ -121,8 +122,8 @@ inline void Evt21Decoder::decode_word(std::uint64_t w, std::int64_t offset, Even
       break;
     }
     case time_high:
-      time_base_ = next_time_base(have_time_, time_high_, static_cast<std::uint32_t>(w >> 32) & 0x0FFFFFFFu,
-                                  time_base_, counts_.time_wraps);
+      time_base_ = next_time_base(have_time_, time_high_, static_cast<std::uint32_t>(w >> 32) & 0x0FFFFFFFu, time_base_,
+                                  counts_.time_wraps);
       break;
     case ext_trigger:
       ++counts_.triggers;

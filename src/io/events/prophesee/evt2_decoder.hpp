@@ -41,8 +41,7 @@ void for_each_word(std::span<const std::uint8_t> bytes, std::array<std::uint8_t,
 }
 
 inline std::uint32_t load_le32(const std::uint8_t* p) noexcept {
-  return std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) | (std::uint32_t{p[2]} << 16) |
-         (std::uint32_t{p[3]} << 24);
+  return std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) | (std::uint32_t{p[2]} << 16) | (std::uint32_t{p[3]} << 24);
 }
 
 /// EVT 2.0: 32-bit words. CD_OFF/CD_ON carry x (11 bits), y (11 bits) and the 6 low bits of

@@ -19,10 +19,14 @@ constexpr std::int64_t time_period_us = std::int64_t{1} << 32;
 
 std::string_view type_name(int type) noexcept {
   switch (type) {
-    case 0: return "Event2d";
-    case 12: return "EventCD";
-    case 14: return "EventExtTrigger";
-    default: return {};
+    case 0:
+      return "Event2d";
+    case 12:
+      return "EventCD";
+    case 14:
+      return "EventExtTrigger";
+    default:
+      return {};
   }
 }
 
@@ -161,8 +165,7 @@ bool PropheseeDatReader::read(EventBuffer& batch) {
       s.block_pos = 0;
       s.block_len = n;
     }
-    const std::size_t chunk =
-        std::min(s.block_len - s.block_pos, (s.config.batch_size - batch.size()) * record_bytes);
+    const std::size_t chunk = std::min(s.block_len - s.block_pos, (s.config.batch_size - batch.size()) * record_bytes);
     const std::int64_t offset = s.next_read - static_cast<std::int64_t>(s.block_len - s.block_pos);
     s.decode({s.block.data() + s.block_pos, chunk}, offset, batch);
     s.block_pos += chunk;

@@ -14,9 +14,12 @@ namespace evalt {
 
 std::string_view to_string(PropheseeEncoding e) noexcept {
   switch (e) {
-    case PropheseeEncoding::evt2: return "EVT 2.0";
-    case PropheseeEncoding::evt21: return "EVT 2.1";
-    case PropheseeEncoding::evt3: return "EVT 3.0";
+    case PropheseeEncoding::evt2:
+      return "EVT 2.0";
+    case PropheseeEncoding::evt21:
+      return "EVT 2.1";
+    case PropheseeEncoding::evt3:
+      return "EVT 3.0";
   }
   return "?";
 }
@@ -72,17 +75,25 @@ RawLayout raw_layout(const PercentHeader& header, const std::string& name) {
   };
   for (const PercentHeader::Field& f : header.fields) {
     if (f.key == "evt") {
-      if (f.value == "2.0") set_encoding(PropheseeEncoding::evt2, f);
-      else if (f.value == "2.1") set_encoding(PropheseeEncoding::evt21, f);
-      else if (f.value == "3.0") set_encoding(PropheseeEncoding::evt3, f);
-      else fail(f.offset, "encoding 'evt " + f.value + "' is not read (EVT 2.0, 2.1 and 3.0 are)");
+      if (f.value == "2.0")
+        set_encoding(PropheseeEncoding::evt2, f);
+      else if (f.value == "2.1")
+        set_encoding(PropheseeEncoding::evt21, f);
+      else if (f.value == "3.0")
+        set_encoding(PropheseeEncoding::evt3, f);
+      else
+        fail(f.offset, "encoding 'evt " + f.value + "' is not read (EVT 2.0, 2.1 and 3.0 are)");
     } else if (f.key == "format") {
       const std::vector<std::string_view> parts = split(f.value, ';');
       const std::string format(parts[0]);
-      if (format == "EVT2") set_encoding(PropheseeEncoding::evt2, f);
-      else if (format == "EVT21") set_encoding(PropheseeEncoding::evt21, f);
-      else if (format == "EVT3") set_encoding(PropheseeEncoding::evt3, f);
-      else fail(f.offset, "encoding '" + format + "' is not read (EVT2, EVT21 and EVT3 are)");
+      if (format == "EVT2")
+        set_encoding(PropheseeEncoding::evt2, f);
+      else if (format == "EVT21")
+        set_encoding(PropheseeEncoding::evt21, f);
+      else if (format == "EVT3")
+        set_encoding(PropheseeEncoding::evt3, f);
+      else
+        fail(f.offset, "encoding '" + format + "' is not read (EVT2, EVT21 and EVT3 are)");
       int width = 0, height = 0;
       for (std::size_t i = 1; i < parts.size(); ++i) {
         const std::size_t eq = parts[i].find('=');
@@ -93,8 +104,10 @@ RawLayout raw_layout(const PercentHeader& header, const std::string& name) {
           if (v < 0) fail(f.offset, "bad " + std::string(key) + " '" + std::string(value) + "' in the format line");
           (key == "width" ? width : height) = v;
         } else if (key == "endianness") {
-          if (value == "legacy") layout.legacy_halves = true;
-          else if (value != "little") fail(f.offset, "endianness '" + std::string(value) + "' is not read");
+          if (value == "legacy")
+            layout.legacy_halves = true;
+          else if (value != "little")
+            fail(f.offset, "endianness '" + std::string(value) + "' is not read");
         }
       }
       if ((width > 0) != (height > 0)) fail(f.offset, "the format line gives only one of width and height");
@@ -112,10 +125,12 @@ using AnyDecoder = std::variant<prophesee::Evt2Decoder, prophesee::Evt21Decoder,
 AnyDecoder make_decoder(const RawLayout& layout, const std::string& name, const EvtDecoderConfig& config,
                         std::int64_t offset) {
   switch (*layout.encoding) {
-    case PropheseeEncoding::evt2: return AnyDecoder(std::in_place_index<0>, name, config, offset);
+    case PropheseeEncoding::evt2:
+      return AnyDecoder(std::in_place_index<0>, name, config, offset);
     case PropheseeEncoding::evt21:
       return AnyDecoder(std::in_place_index<1>, name, config, layout.legacy_halves, offset);
-    case PropheseeEncoding::evt3: break;
+    case PropheseeEncoding::evt3:
+      break;
   }
   return AnyDecoder(std::in_place_index<2>, name, config, offset);
 }
