@@ -34,6 +34,8 @@ target_compile_definitions(io_ros2_bags_test PRIVATE
   EVALT_PYTHON="$<$<BOOL:${Python3_EXECUTABLE}>:${Python3_EXECUTABLE}>"
   EVALT_DB3_WRITER="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/write_db3_bag.py")
 evalt_add_test(io_jaer_aedat_test io/events/jaer_aedat_test.cpp io/events/jaer_aedat31_test.cpp)
+evalt_add_test(io_prophesee_test io/events/evt3_decoder_test.cpp io/events/prophesee_raw_test.cpp
+               io/events/prophesee_dat_test.cpp)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
