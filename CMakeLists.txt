@@ -36,6 +36,8 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# ROS 1 bags compress chunks with bzip2 (Debian's libbz2-dev).
+find_package(BZip2 REQUIRED)
 find_program(FLATC flatc REQUIRED)
 
 # C++ for our AEDAT4 flatbuffer schema, generated at build time.
@@ -76,6 +78,12 @@ add_library(evalt
   src/io/events/aedat4/stream_xml.cpp
   src/io/events/aedat4/packet_decoding.cpp
   src/io/events/aedat4/aedat4_stream.cpp
+  src/io/bags/ros1_bag.cpp
+  src/io/bags/ros1_records.cpp
+  src/io/bags/chunk_decompression.cpp
+  src/io/bags/ros_messages.cpp
+  src/io/bags/ros_event_messages.cpp
+  src/io/bags/bag_reader.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp
@@ -134,7 +142,7 @@ target_include_directories(evalt PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/public>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(evalt PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${EVALT_FBS_DIR})
-target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(evalt PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2 yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_link_libraries(evalt PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_video Eigen3::Eigen Threads::Threads)
 evalt_set_warnings(evalt)
 

@@ -16,11 +16,14 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
+  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev libbz2-dev nlohmann-json3-dev libyaml-cpp-dev
 )
 if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
 # The docs test (tests/docs/check_docs.py) runs on Python 3.
 if [ "$mode" = test ]; then packages+=(python3); fi
+# The ROS 1 bag acceptance test writes its bags with ROS's own Python writer (python3-rosbag,
+# which brings python3-roslz4 for lz4 chunks) and its sensor_msgs and geometry_msgs classes.
+if [ "$mode" = test ]; then packages+=(python3-rosbag python3-sensor-msgs python3-geometry-msgs); fi
 # Installed for this machine's architecture (or architecture-independent): a foreign-architecture
 # copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces
 # the native one.

@@ -22,6 +22,9 @@ evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_w
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
+# ROS 1 bags and the ROS message decoders; the test writer compresses chunks itself.
+evalt_add_test(io_bags_test io/bags/ros1_bag_test.cpp io/bags/ros_messages_test.cpp io/bags/bag_reader_test.cpp)
+target_link_libraries(io_bags_test PRIVATE PkgConfig::LZ4 BZip2::BZip2)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
