@@ -132,3 +132,18 @@ if(EVALT_BUILD_APPS)
     set_tests_properties(docs_check PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
   endif()
 endif()
+
+# ROS 1 bags as ROS's own writer makes them (Debian's python3-rosbag, which the bootstrap's test
+# mode installs), in each chunk compression, indexed and cut before the index: every event, IMU
+# sample and pose must read back exactly. Skipped, visibly, without python3-rosbag. Debian's
+# ROS packages are for its own python3, which a python3 earlier on the PATH may not be.
+add_executable(rosbag_acceptance_check io/bags/rosbag_acceptance_check.cpp)
+target_link_libraries(rosbag_acceptance_check PRIVATE evalt::evalt)
+evalt_set_warnings(rosbag_acceptance_check)
+find_program(EVALT_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(EVALT_SYSTEM_PYTHON3 python3)
+add_test(NAME ros1_bag_rosbag_acceptance
+  COMMAND ${CMAKE_COMMAND} -DPYTHON=${EVALT_SYSTEM_PYTHON3} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/io/bags/write_rosbag.py
+          -DCHECK=$<TARGET_FILE:rosbag_acceptance_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/rosbag_acceptance
+          "-DRUNNER=${EVALT_RUNNER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/io/bags/rosbag_acceptance.cmake)
+set_tests_properties(ros1_bag_rosbag_acceptance PROPERTIES TIMEOUT 120 SKIP_REGULAR_EXPRESSION "SKIPPED:")
