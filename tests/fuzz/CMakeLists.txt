@@ -2,7 +2,8 @@
 # once crashed or misled a reader) through each target, in the default suite. With
 # EVALT_FUZZ (clang, the `fuzz` preset) the same targets are also libFuzzer programs, and the
 # `fuzz` label runs each for 30 s on its corpus.
-set(EVALT_FUZZ_TARGETS aedat4 aedat4_stream csv_events txt_events sensor_csv camera_yaml config_yaml ulog study_spec mavlink)
+set(EVALT_FUZZ_TARGETS aedat4 aedat4_stream csv_events txt_events sensor_csv camera_yaml config_yaml ulog study_spec mavlink
+    ros1_bag)
 set(FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(evalt_fuzz_sources target out)
@@ -43,7 +44,7 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet, a
     # ULog seed PX4's definitions section.
     set(max_len 16384)
-    if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog)
+    if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog OR target STREQUAL ros1_bag)
       set(max_len 131072)
     endif()
     add_test(NAME fuzz_${target}
