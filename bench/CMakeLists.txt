@@ -17,3 +17,6 @@ target_link_libraries(derotation_bench PRIVATE opencv_calib3d)
 evalt_add_bench(aedat4_bench io/events/aedat4_bench.cpp)
 evalt_add_bench(simulator_bench sim/simulator_bench.cpp)
 evalt_add_bench(mavlink_bench mavlink/mavlink_bench.cpp)
+evalt_add_bench(rosbag_bench io/bags/rosbag_bench.cpp)
+# Its bags are written by the tests' writer, which compresses chunks itself.
+target_link_libraries(rosbag_bench PRIVATE PkgConfig::LZ4 BZip2::BZip2)
