@@ -223,6 +223,28 @@ BagSummary BagReader::summarize() {
   return s;
 }
 
+std::string bag_summary_text(const BagSummary& s) {
+  std::string out = "format: " + s.format + "\ncompression: " + s.compression +
+                    "\nindex: " + (s.indexed ? "read from the file" : "rebuilt by a scan (the index is missing)") + "\n";
+  out += "topics:\n";
+  for (const BagTopic& t : s.topics)
+    out += "  " + t.name + " (" + t.type + "): " + (t.messages < 0 ? std::string("?") : std::to_string(t.messages)) +
+           " messages\n";
+  auto stream = [&](const char* what, const std::string& topic, std::int64_t n) {
+    out += std::string(what) + ": " + (topic.empty() ? std::string("none") : topic + ", " + std::to_string(n)) + "\n";
+  };
+  stream("events", s.events_topic, s.events);
+  if (s.events > 0) {
+    out += "resolution: " + std::to_string(s.resolution.width) + "x" + std::to_string(s.resolution.height) + "\n";
+    out += "events span: " + std::to_string(s.first_t) + " .. " + std::to_string(s.last_t) + " us\n";
+  }
+  stream("imu", s.imu_topic, s.imu_samples);
+  stream("poses", s.pose_topic, s.poses);
+  stream("ranges", s.range_topic, s.ranges);
+  out += "sample times: " + s.time_source + "\n";
+  return out;
+}
+
 std::string BagReader::time_source() const {
   if (fell_back_ == 0) return "header stamp";
   if (stamped_ == 0) return "record time";

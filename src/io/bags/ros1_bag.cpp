@@ -335,6 +335,11 @@ struct Ros1Bag::State {
         } else if (op == static_cast<std::uint8_t>(ros1::Op::connection)) {
           read_data(r);
           add_connection(fields, data_buffer, pos);
+        } else if (op == static_cast<std::uint8_t>(ros1::Op::message_data)) {
+          // Recorders write a chunk's header with sizes 0 and fill them in when the chunk is
+          // done: loose messages are a chunk that was never finished.
+          fail(pos, "a message data record outside any chunk: the chunk before it was never finished (a recording cut off)" +
+                        std::string(config.salvage ? "" : "; salvage reads the whole chunks before it"));
         } else if (op != static_cast<std::uint8_t>(ros1::Op::index_data) &&
                    op != static_cast<std::uint8_t>(ros1::Op::chunk_info)) {
           fail(pos, "a " + op_name(op) + " record among the chunks");

@@ -69,7 +69,7 @@ struct RecordSpan {
 };
 
 /// The record at `bytes[pos]`. Returns false when `bytes` ends before the record does (`cut`
-/// then says how), true otherwise; `max_header` bounds the header length.
+/// then says how), true otherwise.
 bool split_record(std::span<const std::uint8_t> bytes, std::size_t pos, RecordSpan& record, std::string& cut);
 
 }  // namespace evalt::ros1

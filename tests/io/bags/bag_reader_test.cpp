@@ -101,6 +101,12 @@ TEST(BagReader, FindsEachStreamByTypeAndReadsItInTimeOrder) {
   EXPECT_EQ(s.imu_samples, 3);
   EXPECT_EQ(s.ranges, 1);
   EXPECT_TRUE(s.indexed);
+  const std::string text = bag_summary_text(s);
+  EXPECT_NE(text.find("  /dvs/events (dvs_msgs/EventArray): 3 messages\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("events: /dvs/events, 6\nresolution: 8x6\nevents span: 100000001 .. 100000009 us\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("poses: none\n"), std::string::npos) << text;
 }
 
 TEST(BagReader, MergesMessagesOutOfOrderByOneAndRefusesMore) {

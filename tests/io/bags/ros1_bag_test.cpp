@@ -274,6 +274,28 @@ TEST(Ros1Bag, RefusesDamageByName) {
   expect_error(lz4, "lz4.bag", "lz4 chunk");
 }
 
+TEST(Ros1Bag, NamesAChunkThatWasNeverFinished) {
+  // A recorder killed inside a chunk leaves its header's sizes 0 and the messages loose after it.
+  test::Ros1BagWriter w = three_chunks("none");
+  w.write_index = false;
+  w.chunks.resize(1);
+  Bytes b = w.bytes();
+  const std::size_t size_at = find(b, "size=") + 5;
+  const std::size_t data_length_at = size_at + 4;
+  for (std::size_t i = 0; i < 4; ++i) b[size_at + i] = 0, b[data_length_at + i] = 0;
+  const fs::path path = temp_path("unfinished.bag");
+  test::write_file(path, b);
+  try {
+    Ros1Bag bag(path);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("never finished"), std::string::npos) << e.what();
+  }
+  Ros1Bag salvaged(path, {.salvage = true});
+  EXPECT_TRUE(read_all(salvaged, {0, 1}).empty());
+  EXPECT_NE(salvaged.salvage_summary().find("never finished"), std::string::npos);
+}
+
 TEST(Ros1Bag, SalvageRebuildsADamagedIndexByAScan) {
   Bytes b = three_chunks("none").bytes();
   // The last chunk info's chunk_pos points outside the chunks.

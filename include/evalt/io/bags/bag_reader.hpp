@@ -51,6 +51,9 @@ struct BagSummary {
   std::string time_source;
 };
 
+/// The summary as `evalt info` prints it: one `name: value` line each.
+std::string bag_summary_text(const BagSummary& summary);
+
 /// The events of a recording as an `EventSource`, in time order, and its other sensor streams.
 ///
 /// Each event keeps its own time (`ts`); IMU, poses and ranges take their header stamp, or the
