@@ -16,12 +16,15 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev nlohmann-json3-dev libyaml-cpp-dev
+  libflatbuffers-dev flatbuffers-compiler liblz4-dev libzstd-dev libbz2-dev nlohmann-json3-dev libyaml-cpp-dev
   libsqlite3-dev
 )
 if [ "$mode" = fuzz ]; then packages+=(clang libfuzzer-14-dev); fi
 # The docs test (tests/docs/check_docs.py) runs on Python 3.
 if [ "$mode" = test ]; then packages+=(python3); fi
+# The ROS 1 bag acceptance test writes its bags with ROS's own Python writer (python3-rosbag,
+# which brings python3-roslz4 for lz4 chunks) and its sensor_msgs and geometry_msgs classes.
+if [ "$mode" = test ]; then packages+=(python3-rosbag python3-sensor-msgs python3-geometry-msgs); fi
 # Installed for this machine's architecture (or architecture-independent): a foreign-architecture
 # copy (libopencv-dev:arm64 for a cross build) does not count, and on Debian 12 it even replaces
 # the native one.
@@ -44,11 +47,11 @@ fi
 # Optional: without it that test reports itself skipped, so nothing here may stop the set-up. A
 # node already on the machine (NodeSource's, say) is used as it is: Debian's npm would conflict.
 if [ "$mode" = test ] && ! command -v npm >/dev/null; then
-  echo "== installing nodejs and npm (for the MAVLink interop test)"
+  echo "== installing nodejs and npm (for the MAVLink and MCAP interop tests)"
   sudo=""
   if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
   { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm; } ||
-    echo "== warning: nodejs/npm not installed: the MAVLink interop test will be skipped"
+    echo "== warning: nodejs/npm not installed: the MAVLink and MCAP interop tests will be skipped"
 fi
 
 if [ "$mode" = fuzz ]; then
@@ -64,34 +67,24 @@ cmake --preset release
 cmake --build --preset release
 
 if [ "$mode" = test ]; then
-  # The pinned node-mavlink (tests/mavlink/node/package-lock.json); an install that matches the
-  # lock is kept, so that an offline rerun does not lose it. Without the registry the interop
-  # test reports itself skipped; the rest still runs.
-  node_dir=tests/mavlink/node
-  if command -v npm >/dev/null; then
-    if cmp -s "$node_dir/package-lock.json" "$node_dir/node_modules/.evalt-lock.json"; then
-      echo "== node-mavlink already installed"
-    elif echo "== installing the pinned node-mavlink" &&
-      (cd "$node_dir" && timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
+  # The pinned npm packages of the interop tests: node-mavlink (tests/mavlink/node) decodes our
+  # MAVLink, @mcap/core (tests/io/bags/node) writes MCAP files for the MCAP reader. An install
+  # that matches its lock is kept, so that an offline rerun does not lose it. Without the
+  # registry each test reports itself skipped; the rest still runs.
+  install_pinned() {  # folder, what it holds
+    if cmp -s "$1/package-lock.json" "$1/node_modules/.evalt-lock.json"; then
+      echo "== $2 already installed"
+    elif echo "== installing the pinned $2" &&
+      (cd "$1" && timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
         --fetch-timeout=30000); then
-      cp "$node_dir/package-lock.json" "$node_dir/node_modules/.evalt-lock.json"
+      cp "$1/package-lock.json" "$1/node_modules/.evalt-lock.json"
     else
-      echo "== warning: npm ci failed: the MAVLink interop test will be skipped"
+      echo "== warning: npm ci failed in $1: its interop test will be skipped"
     fi
-  fi
-  # The pinned @mcap/core (tests/io/bags/node/package-lock.json) writes MCAP files for the MCAP
-  # reader's interop test, which otherwise reports itself skipped.
-  bags_dir=tests/io/bags/node
+  }
   if command -v npm >/dev/null; then
-    if cmp -s "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"; then
-      echo "== @mcap/core already installed"
-    elif echo "== installing the pinned @mcap/core" &&
-      (cd "$bags_dir" && timeout 300 npm ci --no-audit --no-fund --loglevel=error --fetch-retries=1 \
-        --fetch-timeout=30000); then
-      cp "$bags_dir/package-lock.json" "$bags_dir/node_modules/.evalt-lock.json"
-    else
-      echo "== warning: npm ci failed: the MCAP interop test will be skipped"
-    fi
+    install_pinned tests/mavlink/node node-mavlink
+    install_pinned tests/io/bags/node @mcap/core
   fi
   echo "== running the test suite"
   ctest --preset release

@@ -3,7 +3,7 @@
 # EVALT_FUZZ (clang, the `fuzz` preset) the same targets are also libFuzzer programs, and the
 # `fuzz` label runs each for 30 s on its corpus.
 set(EVALT_FUZZ_TARGETS aedat4 aedat4_stream csv_events txt_events sensor_csv camera_yaml config_yaml ulog study_spec mavlink
-    mcap ros2_sqlite jaer_aedat prophesee_raw prophesee_dat)
+    mcap ros2_sqlite jaer_aedat prophesee_raw prophesee_dat ros1_bag)
 set(FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(evalt_fuzz_sources target out)
@@ -46,6 +46,7 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     set(max_len 16384)
     if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog OR target STREQUAL mcap
        OR target STREQUAL ros2_sqlite)
+    if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog OR target STREQUAL ros1_bag)
       set(max_len 131072)
     endif()
     add_test(NAME fuzz_${target}
