@@ -44,9 +44,8 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet, a
     # ULog seed PX4's definitions section.
     set(max_len 16384)
-    if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog OR target STREQUAL mcap
-       OR target STREQUAL ros2_sqlite)
-    if(target STREQUAL aedat4 OR target STREQUAL aedat4_stream OR target STREQUAL ulog OR target STREQUAL ros1_bag)
+    # ULog seed PX4's definitions section, a bag seed its connections and first chunk.
+    if(target MATCHES "^(aedat4|aedat4_stream|ulog|mcap|ros2_sqlite|ros1_bag)$")
       set(max_len 131072)
     endif()
     add_test(NAME fuzz_${target}
