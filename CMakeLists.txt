@@ -68,7 +68,10 @@ add_library(evalt
   src/io/calibration/camera_yaml.cpp
   src/io/events/event_file_info.cpp
   src/io/events/event_file.cpp
+  src/io/events/event_file_format.cpp
+  src/io/events/event_file_info_formats.cpp
   src/io/flights/flight_folder.cpp
+  src/io/flights/recording_folder.cpp
   src/io/events/aedat4/aedat4.cpp
   src/io/logs/ulog.cpp
   src/io/logs/ulog_fields.cpp
@@ -97,6 +100,7 @@ add_library(evalt
   src/io/bags/ros_messages.cpp
   src/io/bags/ros_event_messages.cpp
   src/io/bags/bag_reader.cpp
+  src/io/bags/evt3_packets.cpp
   ${EVALT_FBS_DIR}/aedat4_schema_generated.h
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp

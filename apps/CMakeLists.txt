@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 
-add_executable(evalt_cli main.cpp command_support.cpp info_command.cpp convert_command.cpp simulate_command.cpp
+add_executable(evalt_cli main.cpp command_support.cpp info_command.cpp convert_command.cpp convert_folders.cpp simulate_command.cpp
                          simulate_options.cpp run_command.cpp eval_command.cpp bench_command.cpp ulog_options.cpp
                          study_command.cpp live_command.cpp frames_command.cpp mavlink_options.cpp)
 set_target_properties(evalt_cli PROPERTIES OUTPUT_NAME evalt)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "topic_options.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/io/events/event_file_info.hpp"
 #include "evalt/io/logs/ulog_flight.hpp"
@@ -16,23 +17,31 @@ Command add_info_command(CLI::App& app) {
     std::string file;
     bool json = false;
     EventFileInfoOptions describe;
+    TopicOptions topics;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cli = app.add_subcommand("info", "Describe an event file (AEDAT4, CSV or TXT events), a PX4 log (.ulg) or a MAVLink telemetry log (.tlog)");
-  cli->add_option("FILE", o->file, "event file, PX4 ULog or MAVLink .tlog")->required();
+  CLI::App* cli = app.add_subcommand(
+      "info", "Describe an event recording (AEDAT 2-4, Prophesee RAW or DAT, ROS 1 or 2 bag, CSV or TXT), a PX4 "
+              "log (.ulg) or a MAVLink telemetry log (.tlog)");
+  cli->add_option("FILE", o->file, "event recording (a ROS 2 bag may be its folder), PX4 ULog or MAVLink .tlog")
+      ->required();
   cli->add_flag("--json", o->json, "machine-readable output");
   cli->add_flag("--decode", o->describe.decode,
                 "AEDAT4: decode and check every event packet instead of trusting the data table");
   cli->add_flag("--salvage", o->describe.salvage,
-                "AEDAT4: describe what is whole of a truncated or damaged file, and say what is not");
+                "binary recordings: describe what is whole of a truncated or damaged file, and say what is not");
+  add_topic_options(*cli, o->topics, true);
   cli->footer(
       "Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json\n  evalt info log.ulg\n"
-      "  evalt info estimates.tlog --json\n");
+      "  evalt info flight.bag --events-topic /dvs/events\n  evalt info estimates.tlog --json\n");
   return {cli, [o] {
+            const bool topics = !o->topics.events.empty() || !o->topics.imu.empty() || !o->topics.pose.empty();
+            if (topics && (is_ulog_path(o->file) || mavlink::looks_like_tlog(o->file)))
+              throw ConfigError("--events-topic, --imu-topic and --pose-topic are for ROS bags");
             if (is_ulog_path(o->file)) {
               if (o->describe.decode || o->describe.salvage) {
                 throw ConfigError(
-                    "--decode and --salvage are for AEDAT4 files (a cut-off ULog is read to its last whole message)");
+                    "--decode and --salvage are for event recordings (a cut-off ULog is read to its last whole message)");
               }
               const UlogInfo info = describe_ulog(o->file);
               std::fputs((o->json ? ulog_info_json(o->file, info) : ulog_info_text(o->file, info)).c_str(), stdout);
@@ -42,13 +51,17 @@ Command add_info_command(CLI::App& app) {
             }
             // Before the event files: a .tlog has no magic, and would be read as CSV.
             if (mavlink::looks_like_tlog(o->file)) {
-              if (o->describe.decode || o->describe.salvage) throw ConfigError("--decode and --salvage are for AEDAT4 files");
+              if (o->describe.decode || o->describe.salvage) throw ConfigError("--decode and --salvage are for event recordings");
               const mavlink::TlogInfo tlog = mavlink::describe_tlog(o->file);
               std::fputs((o->json ? tlog_info_json(o->file, tlog) : tlog_info_text(o->file, tlog)).c_str(), stdout);
               if (tlog.damaged_at >= 0) warn(o->file, "damaged at byte " + std::to_string(tlog.damaged_at) + ": " + tlog.damage);
               return;
             }
-            const EventFileInfo info = describe_event_file(o->file, o->describe);
+            EventFileInfoOptions describe = o->describe;
+            describe.events_topic = o->topics.events;
+            describe.imu_topic = o->topics.imu;
+            describe.pose_topic = o->topics.pose;
+            const EventFileInfo info = describe_event_file(o->file, describe);
             const std::string text =
                 o->json ? event_file_info_json(o->file, info) : event_file_info_text(o->file, info);
             std::fputs(text.c_str(), stdout);

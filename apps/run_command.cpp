@@ -13,6 +13,7 @@
 #include "evalt/evaluation/report.hpp"
 #include "evalt/io/flights/flight_folder.hpp"
 #include "mavlink_options.hpp"
+#include "topic_options.hpp"
 #include "ulog_options.hpp"
 
 namespace evalt::app {
@@ -28,13 +29,14 @@ Command add_run_command(CLI::App& app) {
     bool salvage = false;
     UlogOptions ulog;
     MavlinkOutputOptions mavlink;
+    TopicOptions topics;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cli =
       app.add_subcommand("run", "Estimate altitude over a recorded flight and compare it with ground truth");
   cli->add_option("--flight", o->flight,
                   "flight folder (events.aedat4|csv|txt, imu.csv, telemetry.csv, rtk.csv, camera.yaml)");
-  cli->add_option("--events", o->files.events, "event file (AEDAT4, CSV or TXT)");
+  cli->add_option("--events", o->files.events, "event recording (AEDAT 2-4, Prophesee RAW or DAT, ROS bag, CSV or TXT)");
   cli->add_option("--imu", o->files.imu, "IMU CSV (default: the AEDAT4 file's imu stream)");
   cli->add_option("--telemetry", o->files.telemetry, "telemetry CSV");
   cli->add_option("--rtk", o->files.truth, "ground truth CSV");
@@ -57,7 +59,8 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--time-offset", o->time_offset,
                   "auto: with --ulog, find the offset from GPS time and the camera's gyro against the autopilot's");
   cli->add_flag("--salvage", o->salvage,
-                "AEDAT4 events: run on what is whole of a truncated or damaged file (a warning says how much)");
+                "binary recordings: run on what is whole of a truncated or damaged file (a warning says how much)");
+  add_topic_options(*cli, o->topics, false);
   cli->add_option("--min-gt", o->min_gt_m, "errors only where the truth is at least this, metres")
       ->capture_default_str();
   cli->add_option("--tlog", o->tlog,
@@ -67,7 +70,8 @@ Command add_run_command(CLI::App& app) {
   cli->footer(
       "Examples:\n  evalt run --flight flight/ --out trace.csv --plot altitude.png\n"
       "  evalt run --events dv.aedat4 --ulog log.ulg --camera camchain.yaml --time-offset auto\n"
-      "  evalt run --flight flight/ --report report.json --tlog estimates.tlog --mavlink-messages both\n");
+      "  evalt run --flight flight/ --report report.json --tlog estimates.tlog --mavlink-messages both\n"
+      "  evalt run --events flight.bag --imu-topic /dvs/imu --telemetry telemetry.csv --camera camera.yaml\n");
   return {
       cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);
@@ -84,10 +88,13 @@ Command add_run_command(CLI::App& app) {
         check_outputs(std::vector{o->out, o->report, o->plot, o->tlog}, flight_inputs(files, o->flight));
         const bool tty = stderr_is_terminal();
         std::string salvaged;  // told once the run has succeeded: an error after it must stay the only line
+        const bool bag_imu = files.ulog.empty() && cli->count("--imu-topic") > 0;  // else the PX4 log's
+        const std::string bag_imu_topic = bag_imu ? o->ulog.mapping.imu_topic : "";
         RecordedFlight flight = read_flight(
             files, {.time_offset_us = o->time_offset_us,
                     .auto_time_offset = o->time_offset == "auto",
-                    .events = {.salvage = o->salvage, .on_salvaged = [&](const std::string& s) { salvaged = s; }},
+                    .events = {.salvage = o->salvage, .on_salvaged = [&](const std::string& s) { salvaged = s; },
+                               .events_topic = o->topics.events, .imu_topic = bag_imu_topic, .pose_topic = o->topics.pose},
                     .tilt_deg = tilted ? std::optional(o->tilt_deg) : std::nullopt,
                     .ulog = ulog_mapping(o->ulog, *cli, !files.ulog.empty())});
         const PipelineConfig config = read_run_config(files.config, o->threads);
@@ -95,12 +102,8 @@ Command add_run_command(CLI::App& app) {
           std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
                        static_cast<long long>(events));
         };
-        const FlightRunOptions options{.video_dir = o->video,
-                                       .trace_csv = o->out,
-                                       .keep_trace = false,
-                                       .min_gt_m = o->min_gt_m,
-                                       .tlog = o->tlog,
-                                       .mavlink_output = mavlink_output};
+        const FlightRunOptions options{.video_dir = o->video, .trace_csv = o->out, .keep_trace = false,
+                                       .min_gt_m = o->min_gt_m, .tlog = o->tlog, .mavlink_output = mavlink_output};
         const FlightRun run =
             run_recorded_flight(flight, config, options, tty ? FlightProgress(progress) : FlightProgress{});
         if (tty) std::fprintf(stderr, "\n");

@@ -11,7 +11,8 @@ namespace evalt::app {
 void add_ulog_options(CLI::App& cli, UlogOptions& o) {
   UlogMapping& m = o.mapping;
   cli.add_option("--instance", m.instance, "ULog: the multi-instance id of every topic read")->capture_default_str();
-  cli.add_option("--imu-topic", m.imu_topic, "ULog: sensor_combined or vehicle_angular_velocity")
+  cli.add_option("--imu-topic", m.imu_topic,
+                 "ULog: sensor_combined or vehicle_angular_velocity; without a PX4 log, a ROS bag's IMU topic")
       ->capture_default_str();
   cli.add_option("--attitude-topic", m.attitude_topic, "ULog: quaternion q[4], body FRD to NED")->capture_default_str();
   cli.add_option("--airspeed-topic", m.airspeed_topic, "ULog: the airspeed's topic")->capture_default_str();
@@ -33,7 +34,8 @@ void add_ulog_options(CLI::App& cli, UlogOptions& o) {
 
 UlogMapping ulog_mapping(const UlogOptions& o, const CLI::App& cli, bool have_log) {
   if (!have_log) {
-    for (const char* name : {"--instance", "--imu-topic", "--attitude-topic", "--airspeed-topic", "--airspeed-field",
+    // Without a log, --imu-topic names a ROS bag's topic: the bag's reader checks it.
+    for (const char* name : {"--instance", "--attitude-topic", "--airspeed-topic", "--airspeed-field",
                              "--groundspeed-topic", "--gps-topic", "--home-topic", "--lidar-topic", "--truth",
                              "--min-rtk-fix", "--ground-alt-m", "--max-gap-s"}) {
       if (cli.count(name) > 0) throw ConfigError(std::string(name) + " is for a PX4 log, and none is given");

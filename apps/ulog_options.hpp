@@ -23,7 +23,8 @@ struct UlogOptions {
 void add_ulog_options(CLI::App& cli, UlogOptions& options);
 
 /// The mapping, checked (ranges, names); throws `ConfigError`, also when a mapping option was
-/// given but `have_log` is false (it would be ignored).
+/// given but `have_log` is false (it would be ignored). `--imu-topic` is left out of that
+/// check: without a log it names a ROS bag's IMU topic.
 UlogMapping ulog_mapping(const UlogOptions& options, const CLI::App& cli, bool have_log = true);
 
 }  // namespace evalt::app

@@ -42,9 +42,8 @@ foreach(target ${EVALT_FUZZ_TARGETS})
     set(work ${CMAKE_CURRENT_BINARY_DIR}/${target})
     file(MAKE_DIRECTORY ${work}/corpus ${work}/artifacts)
     # Text and YAML findings fit in 16 KiB; an AEDAT4 seed holds a whole DV event packet, a
-    # ULog seed PX4's definitions section.
-    set(max_len 16384)
     # ULog seed PX4's definitions section, a bag seed its connections and first chunk.
+    set(max_len 16384)
     if(target MATCHES "^(aedat4|aedat4_stream|ulog|mcap|ros2_sqlite|ros1_bag)$")
       set(max_len 131072)
     endif()

@@ -3,15 +3,21 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <system_error>
 #include <utility>
 
 #include "evalt/core/error.hpp"
+#include "evalt/io/bags/evt3_packets.hpp"
+#include "evalt/io/bags/mcap.hpp"
 #include "evalt/io/bags/ros1_bag.hpp"
+#include "evalt/io/bags/ros2_sqlite.hpp"
 
 namespace evalt {
 
 std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& path, bool salvage) {
-  const std::string name = path.string();
+  std::error_code ec;
+  // A rosbag2 bag is a folder: its metadata.yaml and .db3 files.
+  if (std::filesystem::is_directory(path, ec)) return std::make_unique<Ros2SqliteBag>(path);
   std::uint8_t head[16] = {};
   std::size_t got = 0;
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
@@ -20,11 +26,9 @@ std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& pa
   }
   const std::span<const std::uint8_t> bytes(head, got);
   if (Ros1Bag::recognises(bytes)) return std::make_unique<Ros1Bag>(path, Ros1BagConfig{.salvage = salvage});
-  // The other containers come here: MCAP ("\x89MCAP0\r\n") and ROS 2 SQLite ("SQLite format 3").
-  if (got >= 8 && std::memcmp(head, "\x89MCAP0\r\n", 8) == 0)
-    throw InputError(name, "an MCAP file: this build does not read MCAP yet");
-  if (got >= 16 && std::memcmp(head, "SQLite format 3", 16) == 0)
-    throw InputError(name, "an SQLite file (a ROS 2 db3 bag?): this build does not read them yet");
+  // MCAP scans a file cut off before its summary in any case: salvage changes nothing there.
+  if (got >= 8 && std::memcmp(head, "\x89MCAP0\r\n", 8) == 0) return std::make_unique<McapFile>(path);
+  if (got >= 16 && std::memcmp(head, "SQLite format 3", 16) == 0) return std::make_unique<Ros2SqliteBag>(path);
   // Opening it as a ROS 1 bag gives the error that says what is wrong (missing, a folder, ...).
   return std::make_unique<Ros1Bag>(path, Ros1BagConfig{.salvage = salvage});
 }
@@ -34,6 +38,7 @@ BagReader::BagReader(const std::filesystem::path& path, Config config)
 
 BagReader::BagReader(std::unique_ptr<BagContainer> container, std::string source, Config config)
     : container_(std::move(container)), source_(std::move(source)), config_(std::move(config)) {
+  if (!config_.packet_decoders.evt3) config_.packet_decoders.evt3 = make_evt3_packet_decoder(source_ + " (its EVT3 stream)");
   choose_topics();
   if (events_) {
     // The first event message declares the sensor.
@@ -103,6 +108,7 @@ void BagReader::rewind() {
   }
   pending_.clear();
   emitted_up_to_ = INT64_MIN;
+  if (config_.packet_decoders.evt3) config_.packet_decoders.evt3->reset();
 }
 
 void BagReader::decode_next(EventBuffer& out, const BagMessage& message) {

@@ -6,9 +6,13 @@
 #include <utility>
 
 #include "evalt/core/error.hpp"
+#include "evalt/io/bags/bag_reader.hpp"
 #include "evalt/io/events/aedat4.hpp"
 #include "evalt/io/events/csv_event_reader.hpp"
 #include "evalt/io/events/csv_event_writer.hpp"
+#include "evalt/io/events/jaer_aedat.hpp"
+#include "evalt/io/events/prophesee_dat.hpp"
+#include "evalt/io/events/prophesee_raw.hpp"
 
 namespace evalt {
 
@@ -20,32 +24,104 @@ std::string lowercase_extension(const std::filesystem::path& path) {
   return ext;
 }
 
+/// The AEDAT4 reader pulls events by a call of its own, beside its other streams.
+class Aedat4Events final : public EventSource {
+public:
+  Aedat4Events(const std::filesystem::path& path, bool salvage) : reader(path, Aedat4ReaderConfig{.salvage = salvage}) {}
+  bool read(EventBuffer& batch) override { return reader.read_events(batch); }
+  Aedat4Reader reader;
+};
+
 }  // namespace
 
 bool is_aedat4_path(const std::filesystem::path& path) { return lowercase_extension(path) == ".aedat4"; }
 
 struct EventFileReader::State {
-  std::optional<CsvEventReader> csv;
-  std::optional<Aedat4Reader> aedat;
+  EventFileFormat format = EventFileFormat::text;
+  std::unique_ptr<EventSource> events;
+  // Beside `events`, by what it is, for the streams only some formats have.
+  Aedat4Reader* aedat = nullptr;
+  JaerAedatReader* jaer = nullptr;
+  PropheseeRawReader* raw = nullptr;
+  PropheseeDatReader* dat = nullptr;
+  BagReader* bag = nullptr;
   cv::Size resolution{0, 0};
+  bool resolution_declared = false;
   std::function<void(const std::string&)> on_salvaged;
+
+  std::string salvage_summary() const {
+    if (aedat) return aedat->salvage_summary();
+    if (jaer) return jaer->salvage_summary();
+    if (raw) return raw->salvage_summary();
+    if (dat) return dat->salvage_summary();
+    return {};
+  }
 };
 
 EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOptions options)
     : state_(std::make_unique<State>()) {
-  if (is_aedat4_path(path)) {
-    state_->aedat.emplace(path, Aedat4ReaderConfig{.salvage = options.salvage});
-    const auto* s = state_->aedat->event_stream();
-    // Damage to the header's XML can leave no stream: that is no file of events, not an empty one.
-    if (s == nullptr) throw InputError(path.string(), "the header declares no event stream (type 'EVTS')");
-    state_->resolution = s->resolution;
-    state_->on_salvaged = std::move(options.on_salvaged);
-  } else {
-    CsvEventReaderConfig c;
-    if (options.resolution) c.resolution = *options.resolution;
-    state_->csv.emplace(path, c);
-    state_->resolution = options.resolution.value_or(cv::Size(0, 0));
+  State& s = *state_;
+  s.format = detect_event_file_format(path);
+  check_topics_are_for_a_bag(s.format, options.events_topic, options.imu_topic, options.pose_topic);
+  s.on_salvaged = std::move(options.on_salvaged);
+  switch (s.format) {
+    case EventFileFormat::text: {
+      CsvEventReaderConfig c;
+      if (options.resolution) c.resolution = *options.resolution;
+      s.events = std::make_unique<CsvEventReader>(path, c);
+      s.resolution = options.resolution.value_or(cv::Size(0, 0));
+      return;
+    }
+    case EventFileFormat::aedat4: {
+      auto events = std::make_unique<Aedat4Events>(path, options.salvage);
+      const auto* stream = events->reader.event_stream();
+      // Damage to the header's XML can leave no stream: that is no file of events, not an empty one.
+      if (stream == nullptr) throw InputError(path.string(), "the header declares no event stream (type 'EVTS')");
+      s.resolution = stream->resolution;
+      s.aedat = &events->reader;
+      s.events = std::move(events);
+      break;
+    }
+    case EventFileFormat::jaer_aedat: {
+      auto reader = std::make_unique<JaerAedatReader>(path, JaerAedatReaderConfig{.salvage = options.salvage});
+      s.resolution = reader->resolution();
+      s.jaer = reader.get();
+      s.events = std::move(reader);
+      break;
+    }
+    case EventFileFormat::prophesee_raw: {
+      auto reader = std::make_unique<PropheseeRawReader>(path, PropheseeRawReaderConfig{.salvage = options.salvage});
+      s.resolution = reader->resolution();
+      s.raw = reader.get();
+      s.events = std::move(reader);
+      break;
+    }
+    case EventFileFormat::prophesee_dat: {
+      auto reader = std::make_unique<PropheseeDatReader>(path, PropheseeDatReaderConfig{.salvage = options.salvage});
+      s.resolution = reader->resolution();
+      s.dat = reader.get();
+      s.events = std::move(reader);
+      break;
+    }
+    case EventFileFormat::ros1_bag:
+    case EventFileFormat::mcap:
+    case EventFileFormat::ros2_sqlite: {
+      auto reader = std::make_unique<BagReader>(path, BagReaderConfig{.events_topic = options.events_topic,
+                                                                      .imu_topic = options.imu_topic,
+                                                                      .pose_topic = options.pose_topic,
+                                                                      .salvage = options.salvage});
+      if (!reader->events_topic()) {
+        throw InputError(path.string(), "the recording has no topic of events (dvs_msgs/EventArray, "
+                                        "prophesee_event_msgs/EventArray or event_camera_msgs/EventPacket)");
+      }
+      s.bag = reader.get();
+      s.events = std::move(reader);
+      // A bag declares its size in every event message: the first tells it.
+      s.resolution = s.bag->resolution();
+      break;
+    }
   }
+  s.resolution_declared = s.resolution.width > 0;
 }
 
 EventFileReader::~EventFileReader() = default;
@@ -53,19 +129,31 @@ EventFileReader::EventFileReader(EventFileReader&&) noexcept = default;
 EventFileReader& EventFileReader::operator=(EventFileReader&&) noexcept = default;
 
 bool EventFileReader::read(EventBuffer& batch) {
-  if (!state_->aedat) return state_->csv->read(batch);
-  if (state_->aedat->read_events(batch)) return true;
-  if (state_->on_salvaged) {
-    const std::string summary = state_->aedat->salvage_summary();
-    if (!summary.empty()) std::exchange(state_->on_salvaged, nullptr)(summary);
+  State& s = *state_;
+  if (s.events->read(batch)) {
+    if (s.bag && s.resolution.width == 0) {
+      s.resolution = s.bag->resolution();
+      s.resolution_declared = s.resolution.width > 0;
+    }
+    return true;
+  }
+  if (s.on_salvaged) {
+    const std::string summary = s.salvage_summary();
+    if (!summary.empty()) std::exchange(s.on_salvaged, nullptr)(summary);
   }
   return false;
 }
 cv::Size EventFileReader::resolution() const noexcept { return state_->resolution; }
-bool EventFileReader::is_aedat4() const noexcept { return state_->aedat.has_value(); }
+bool EventFileReader::resolution_declared() const noexcept { return state_->resolution_declared; }
+EventFileFormat EventFileReader::format() const noexcept { return state_->format; }
 std::vector<ImuSample> EventFileReader::imu() {
-  return state_->aedat ? state_->aedat->read_imu() : std::vector<ImuSample>{};
+  const State& s = *state_;
+  if (s.aedat) return s.aedat->read_imu();
+  if (s.jaer) return s.jaer->imu();
+  if (s.bag) return s.bag->imu();
+  return {};
 }
+std::vector<PoseSample> EventFileReader::poses() { return state_->bag ? state_->bag->poses() : std::vector<PoseSample>{}; }
 
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion) {
@@ -74,7 +162,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     const Aedat4Compression compression = parse_aedat4_compression(conversion.compression);
     cv::Size size = conversion.resolution.value_or(cv::Size(0, 0));
     if (size.width == 0) {
-      EventFileReader probe(in, {.salvage = conversion.salvage});
+      EventFileReader probe(in, {.salvage = conversion.salvage, .events_topic = conversion.events_topic});
       size = probe.resolution();
       if (size.width == 0) {
         int max_x = 0, max_y = 0;
@@ -87,7 +175,9 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
         size = {max_x + 1, max_y + 1};
       }
     }
-    EventFileReader reader(in, {conversion.resolution, conversion.salvage, conversion.on_salvaged});
+    EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
+                               .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
+                               .imu_topic = conversion.imu_topic});
     const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
     Aedat4Writer writer(out, {.compression = compression, .resolution = size});
     while (reader.read(batch)) writer.write_events(batch);
@@ -99,7 +189,9 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
   if (ext != ".csv" && ext != ".txt") {
     throw ConfigError("cannot tell the output format of '" + out.string() + "': name it .aedat4, .csv or .txt");
   }
-  EventFileReader reader(in, {conversion.resolution, conversion.salvage, conversion.on_salvaged});
+  EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
+                               .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
+                               .imu_topic = conversion.imu_topic});
   CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);
   writer.close();

@@ -1,11 +1,8 @@
 #include "evalt/io/events/event_file_info.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cstdio>
-#include <fstream>
 #include <string_view>
-#include <system_error>
 
 #include <nlohmann/json.hpp>
 
@@ -13,61 +10,12 @@
 #include "evalt/io/events/aedat4.hpp"
 #include "evalt/io/events/csv_event_reader.hpp"
 #include "evalt/io/events/event_file.hpp"
+#include "evalt/io/events/event_file_format.hpp"
+#include "io/events/event_file_info_formats.hpp"
 
 namespace evalt {
 
 namespace {
-
-/// The first `n` bytes of `bytes` as `\xNN` each: what a message quotes of a binary file.
-std::string hex_bytes(std::string_view bytes, std::size_t n) {
-  std::string out;
-  for (const char c : bytes.substr(0, n)) {
-    char code[8];
-    std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-    out += code;
-  }
-  return out;
-}
-
-/// Says what `path` is when no event reader should read it: a device, which may read without
-/// end (/dev/zero) and is refused before any read; by its first bytes a PX4 log or an AEDAT
-/// file under another name (the kind is chosen by the name); or binary bytes, which no CSV or
-/// TXT file holds. Text, pipes and files that do not open are left to the readers.
-void check_kind(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  const auto type = std::filesystem::status(path, ec).type();
-  if (type == std::filesystem::file_type::character || type == std::filesystem::file_type::block) {
-    throw InputError(name,
-                     std::string(type == std::filesystem::file_type::character ? "a character" : "a block") +
-                         " device, not an event file (AEDAT4, CSV or TXT) or a PX4 log (.ulg): give a regular file");
-  }
-  if (type != std::filesystem::file_type::regular) return;
-  std::array<char, 4096> head{};
-  std::ifstream in(path, std::ios::binary);
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  const std::string_view first(head.data(), static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
-  if (first.starts_with(std::string_view("ULog\x01\x12\x35", 7))) {
-    throw InputError(name, InputError::Unit::byte, 0,
-                     "a PX4 ULog (it starts " + hex_bytes(first, 7) +
-                         ", ULog's magic), not an event file: name it .ulg to read it as one");
-  }
-  if (first.starts_with("#!AER-DAT4")) {
-    throw InputError(name, InputError::Unit::byte, 0,
-                     "an AEDAT4 file (it starts #!AER-DAT4, its magic), not a CSV or TXT one: name it .aedat4 to "
-                     "read it as one");
-  }
-  if (first.starts_with("#!AER-DAT")) {
-    throw InputError(name, InputError::Unit::byte, 0,
-                     "an AEDAT 2 or 3 file (it starts #!AER-DAT, their magic): evalt reads AEDAT4 (convert it "
-                     "with DV)");
-  }
-  if (const auto nul = first.find('\0'); nul != std::string_view::npos) {
-    throw InputError(name, InputError::Unit::byte, static_cast<std::int64_t>(nul),
-                     "not a ULog, AEDAT4, CSV or TXT event file (it starts " + hex_bytes(first, 8) +
-                         ": binary, with a NUL byte, and no magic evalt knows)");
-  }
-}
 
 EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOptions options) {
   Aedat4Reader reader(path, {.salvage = options.salvage});
@@ -128,8 +76,18 @@ EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOp
 }  // namespace
 
 EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileInfoOptions options) {
-  if (is_aedat4_path(path)) return describe_aedat4(path, options);
-  check_kind(path);
+  const EventFileFormat format = detect_event_file_format(path);
+  check_topics_are_for_a_bag(format, options.events_topic, options.imu_topic, options.pose_topic);
+  switch (format) {
+    case EventFileFormat::aedat4: return describe_aedat4(path, options);
+    case EventFileFormat::jaer_aedat: return io_detail::describe_jaer_aedat(path, options);
+    case EventFileFormat::prophesee_raw: return io_detail::describe_prophesee(path, false, options);
+    case EventFileFormat::prophesee_dat: return io_detail::describe_prophesee(path, true, options);
+    case EventFileFormat::ros1_bag:
+    case EventFileFormat::mcap:
+    case EventFileFormat::ros2_sqlite: return io_detail::describe_bag(path, options);
+    case EventFileFormat::text: break;
+  }
   CsvEventReader reader(path);
   EventFileInfo info;
   info.format = reader.layout() == CsvEventReader::Layout::csv_microseconds ? "csv" : "txt";
@@ -160,7 +118,17 @@ std::string event_file_info_text(const std::string& file, const EventFileInfo& i
   const auto ll = [](std::int64_t v) { return static_cast<long long>(v); };
   add("file:        %s\n", file.c_str());
   add("format:      %s, compression %s\n", info.format.c_str(), info.compression.c_str());
-  if (info.format == "aedat4") {
+  if (!info.device.empty()) add("device:      %.200s\n", info.device.c_str());
+  if (!info.topics.empty()) {
+    add("index:       %s\n", info.data_table ? "read from the bag" : "none: the bag was scanned");
+    for (const auto& t : info.topics) {
+      add("topic:       %.200s (%.200s)", t.name.c_str(), t.type.c_str());
+      if (t.messages >= 0) add(", %lld messages", ll(t.messages));
+      if (!t.role.empty()) add(", read as %s", t.role.c_str());
+      out += '\n';
+    }
+    if (!info.time_source.empty()) add("times:       %.200s\n", info.time_source.c_str());
+  } else if (info.format == "aedat4") {
     add("packets:     %lld (%s)\n", ll(info.packets),
         info.data_table ? "from the file data table" : "no data table: scanned");
     for (const auto& s : info.streams) {
@@ -184,7 +152,10 @@ std::string event_file_info_text(const std::string& file, const EventFileInfo& i
     add("time:        %lld .. %lld us (%.6f s)\n", ll(info.first_t), ll(info.last_t), info.duration_s());
     add("mean rate:   %.3f MEPS\n", info.mean_meps());
   }
-  if (info.format == "aedat4") add("imu samples: %lld\n", ll(info.imu_samples));
+  if (info.format == "aedat4" || info.imu_samples > 0) add("imu samples: %lld\n", ll(info.imu_samples));
+  if (info.pose_samples > 0) add("poses:       %lld\n", ll(info.pose_samples));
+  if (info.range_samples > 0) add("ranges:      %lld\n", ll(info.range_samples));
+  for (const auto& k : info.skipped) add("skipped:     %lld %s\n", ll(k.count), k.what.c_str());
   if (!info.salvaged.empty()) out += "salvaged:    " + info.salvaged + "\n";
   return out;
 }
@@ -194,6 +165,7 @@ std::string event_file_info_json(const std::string& file, const EventFileInfo& i
   j["file"] = file;
   j["format"] = info.format;
   j["compression"] = info.compression;
+  j["device"] = info.device;
   j["data_table"] = info.data_table;
   j["packets"] = info.packets;
   j["width"] = info.resolution.width;
@@ -206,6 +178,9 @@ std::string event_file_info_json(const std::string& file, const EventFileInfo& i
   j["duration_s"] = info.duration_s();
   j["mean_meps"] = info.mean_meps();
   j["imu_samples"] = info.imu_samples;
+  j["pose_samples"] = info.pose_samples;
+  j["range_samples"] = info.range_samples;
+  j["time_source"] = info.time_source;
   j["salvaged"] = info.salvaged.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(info.salvaged);
   j["streams"] = nlohmann::ordered_json::array();
   for (const auto& s : info.streams) {
@@ -217,6 +192,12 @@ std::string event_file_info_json(const std::string& file, const EventFileInfo& i
                             {"packets", s.packets},
                             {"elements", s.elements}});
   }
+  j["topics"] = nlohmann::ordered_json::array();
+  for (const auto& t : info.topics) {
+    j["topics"].push_back({{"name", t.name}, {"type", t.type}, {"messages", t.messages}, {"role", t.role}});
+  }
+  j["skipped"] = nlohmann::ordered_json::array();
+  for (const auto& k : info.skipped) j["skipped"].push_back({{"what", k.what}, {"count", k.count}});
   // Names from damaged files may hold any bytes: replace what is not UTF-8 rather than fail.
   return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }

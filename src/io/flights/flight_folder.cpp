@@ -182,7 +182,7 @@ RecordedFlight read_flight(const FlightFiles& files, FlightReadOptions options) 
   flight.camera = read_camera_yaml(files.camera, options.tilt_deg);
   options.events.resolution = flight.camera.resolution;
   EventFileReader reader(files.events, std::move(options.events));
-  if (reader.is_aedat4() && reader.resolution().width > 0 && reader.resolution() != flight.camera.resolution) {
+  if (reader.resolution_declared() && reader.resolution() != flight.camera.resolution) {
     throw InputError(files.events.string(), "sensor is " + size_text(reader.resolution()) +
                                                 " but the camera YAML says " + size_text(flight.camera.resolution));
   }

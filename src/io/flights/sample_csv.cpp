@@ -159,4 +159,12 @@ void write_ground_truth_csv(const std::filesystem::path& path, std::span<const G
   file.commit();
 }
 
+void write_pose_csv(const std::filesystem::path& path, std::span<const PoseSample> samples) {
+  std::string text = "t,px,py,pz,qx,qy,qz,qw\n";
+  for (const auto& s : samples) append_row(text, s.t, {s.px, s.py, s.pz, s.qx, s.qy, s.qz, s.qw});
+  AtomicOutputFile file(path);
+  file.write(text);
+  file.commit();
+}
+
 }  // namespace evalt

@@ -1,3 +1,4 @@
+#include "evalt/io/events/event_file_format.hpp"
 #include "evalt/io/events/event_file_info.hpp"
 
 #include <gtest/gtest.h>
@@ -69,13 +70,48 @@ TEST(EventFileInfo, AFileOfAnotherKindIsNamedByItsFirstBytes) {
               describe_event_file(ulog);
             }).find("byte 0: a PX4 ULog (it starts \\x55\\x4c\\x6f\\x67\\x01\\x12\\x35, ULog's magic)"),
             std::string::npos);
+  // An AEDAT4 file under another name is read as one: here, cut inside its magic line.
   const auto aedat = dir.write("events.dat", "#!AER-DAT4.0\r\n");
-  EXPECT_NE(test::error_of([&] { describe_event_file(aedat); }).find("byte 0: an AEDAT4 file (it starts #!AER-DAT4"),
+  EXPECT_NE(test::error_of([&] { describe_event_file(aedat); }).find("events.dat: byte 0: too short for an AEDAT 4.0"),
             std::string::npos);
-  // Zeros are neither: binary, which no CSV or TXT file is, and said so before any line is read.
+  // Versions no reader here reads are refused by name.
+  const auto aedat1 = dir.write("old.aedat", "#!AER-DAT1.0\r\n");
+  EXPECT_NE(test::error_of([&] { describe_event_file(aedat1); }).find("an AEDAT file of version '1.0'"),
+            std::string::npos);
+  const auto bag12 = dir.write("old.bag", "#ROSBAG V1.2\n");
+  EXPECT_NE(test::error_of([&] { describe_event_file(bag12); }).find("a ROS bag of version '1.2'"), std::string::npos);
+  // Zeros are none of them: binary, which no CSV or TXT file is, and said so before any line is read.
   const auto zeros = dir.write("zeros", std::string(4096, '\0'));
   const std::string error = test::error_of([&] { describe_event_file(zeros); });
-  EXPECT_NE(error.find("not a ULog, AEDAT4, CSV or TXT event file"), std::string::npos) << error;
+  EXPECT_NE(error.find("not an event file evalt reads (it starts \\x00"), std::string::npos) << error;
+  // A folder is a ROS 2 bag's only with its metadata.yaml.
+  EXPECT_NE(test::error_of([&] { describe_event_file(dir.path()); }).find("is a folder, but no ROS 2 bag"),
+            std::string::npos);
+}
+
+TEST(EventFileInfo, EachFormatIsToldByItsFirstBytesWhateverItsName) {
+  test::TempDir dir;
+  const std::pair<std::string, EventFileFormat> cases[] = {
+      {"#!AER-DAT2.0\r\n", EventFileFormat::jaer_aedat},
+      {"#!AER-DAT3.1\r\n", EventFileFormat::jaer_aedat},
+      {"#!AER-DAT4.0\r\n", EventFileFormat::aedat4},
+      {"#ROSBAG V2.0\n", EventFileFormat::ros1_bag},
+      {std::string("\x89MCAP0\r\n", 8), EventFileFormat::mcap},
+      {std::string("SQLite format 3\0", 16), EventFileFormat::ros2_sqlite},
+      {"% evt 3.0\n% geometry 640x480\n% end\n", EventFileFormat::prophesee_raw},
+      {"% Data file containing Event2D events\n", EventFileFormat::prophesee_dat},
+      {"t,x,y,p\n1,2,3,1\n", EventFileFormat::text},
+  };
+  int i = 0;
+  for (const auto& [head, format] : cases) {
+    const auto path = dir.write("recording" + std::to_string(i++) + ".bin", head);
+    EXPECT_EQ(detect_event_file_format(path), format) << head;
+  }
+  // The AEDAT4 name wins over the bytes: its reader says what is wrong with them.
+  EXPECT_EQ(detect_event_file_format(dir.write("damaged.aedat4", "junk")), EventFileFormat::aedat4);
+  std::filesystem::create_directory(dir.path() / "bag");
+  dir.write("bag/metadata.yaml", "rosbag2_bagfile_information: {}\n");
+  EXPECT_EQ(detect_event_file_format(dir.path() / "bag"), EventFileFormat::ros2_sqlite);
 }
 
 }  // namespace

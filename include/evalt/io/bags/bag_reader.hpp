@@ -20,8 +20,9 @@
 
 namespace evalt {
 
-/// Opens a recording by what its first bytes say it is: a ROS 1 bag (`#ROSBAG V2.0`). Throws
-/// `InputError` for anything else (naming MCAP and ROS 2 SQLite files, not read yet).
+/// Opens a recording by what its first bytes say it is: a ROS 1 bag (`#ROSBAG V2.0`), an MCAP
+/// file, a ROS 2 SQLite `.db3` file, or (a folder) a rosbag2 bag folder. Anything else is
+/// opened as a ROS 1 bag, whose `InputError` says what is wrong with it.
 std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& path, bool salvage = false);
 
 /// BagReader's parameters.
@@ -34,7 +35,8 @@ struct BagReaderConfig {
   std::string range_topic = {};   ///< sensor_msgs/Range
   /// Read what is whole of a damaged or cut recording (see `Ros1BagConfig::salvage`).
   bool salvage = false;
-  /// The codecs of encoded EventPackets this module does not hold (EVT3).
+  /// The codecs of encoded EventPackets this module does not hold. Empty: EVT3 through
+  /// `make_evt3_packet_decoder`.
   PacketDecoders packet_decoders = {};
 };
 

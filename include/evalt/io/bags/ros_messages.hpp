@@ -130,6 +130,8 @@ class PacketEventDecoder {
 public:
   virtual ~PacketEventDecoder() = default;
   virtual void decode(const EventPacketFields& packet, EventBuffer& out) = 0;
+  /// Back to the state before the first packet (a reader starting its events over).
+  virtual void reset() {}
 };
 
 /// The codecs of the encodings an EventPacket names that this module does not hold.

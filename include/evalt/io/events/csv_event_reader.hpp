@@ -10,6 +10,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "evalt/core/event.hpp"
+#include "evalt/core/event_source.hpp"
 
 namespace evalt {
 
@@ -39,7 +40,7 @@ struct CsvEventReaderConfig {
 /// non-negative and inside `Config::resolution` when one is declared, and time must not run
 /// backwards by more than `Config::reorder_tolerance_us`. Errors throw `InputError` naming
 /// the file, the line and what was expected.
-class CsvEventReader final {
+class CsvEventReader final : public EventSource {
 public:
   enum class Layout { csv_microseconds, txt_seconds };
 
@@ -50,13 +51,13 @@ public:
   explicit CsvEventReader(const std::filesystem::path& path, Config config = Config());
   /// Same, over text in memory; `name` stands for the file in error messages.
   static CsvEventReader from_text(std::string name, std::string contents, Config config = Config());
-  ~CsvEventReader();
+  ~CsvEventReader() override;
   CsvEventReader(CsvEventReader&&) noexcept;
   CsvEventReader& operator=(CsvEventReader&&) noexcept;
 
   /// Replaces `batch`'s contents (its capacity is kept) with the next events, at most
   /// `batch_size` of them. Returns false, with `batch` empty, once the input is exhausted.
-  bool read(EventBuffer& batch);
+  bool read(EventBuffer& batch) override;
 
   Layout layout() const noexcept;
   /// Events handed out so far.

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// One reader for every event file the contract names: AEDAT4 (by its `.aedat4` extension) or
-/// text (CSV with header, or TXT in seconds, told apart by content).
+/// One reader for every event recording evalt reads, its format told by its first bytes (see
+/// `event_file_format.hpp`): AEDAT4; jAER AEDAT 2.0 and 3.1; Prophesee RAW (EVT 2.0, 2.1, 3.0)
+/// and DAT; ROS 1 bags, ROS 2 MCAP and SQLite bags; text (CSV with header, or TXT in seconds).
 
 #include <filesystem>
 #include <functional>
@@ -15,19 +16,24 @@
 #include "evalt/core/event.hpp"
 #include "evalt/core/event_source.hpp"
 #include "evalt/core/samples.hpp"
+#include "evalt/io/events/event_file_format.hpp"
 
 namespace evalt {
 
 /// How `EventFileReader` reads a file.
 struct EventFileOptions {
-  /// Enforced on text files when given (AEDAT4 files declare theirs).
+  /// Enforced on text files when given (the binary formats declare theirs).
   std::optional<cv::Size> resolution = std::nullopt;
-  /// AEDAT4: read what is whole of a truncated or damaged file instead of failing (see
-  /// `Aedat4ReaderConfig::salvage`).
+  /// The binary formats: read what is whole of a truncated or damaged file instead of failing
+  /// (see `Aedat4ReaderConfig::salvage`).
   bool salvage = false;
   /// With `salvage`: told once, when the events end, how much was salvaged; not called when the
   /// file was whole.
   std::function<void(const std::string& summary)> on_salvaged = {};
+  /// ROS bags: the topics to read, by name. Empty: the one topic of a type evalt decodes for
+  /// that role, when there is exactly one (none: no such stream; several: a `ConfigError`
+  /// naming them).
+  std::string events_topic = {}, imu_topic = {}, pose_topic = {};
 };
 
 class EventFileReader final : public EventSource {
@@ -40,11 +46,19 @@ public:
 
   /// Replaces `batch` with the next events; false at the end.
   bool read(EventBuffer& batch) override;
-  /// The sensor size the file declares (AEDAT4) or that was given; {0, 0} when unknown.
+  /// The sensor size the file declares (a ROS bag: its event messages), or that was given;
+  /// {0, 0} when unknown.
   cv::Size resolution() const noexcept;
-  bool is_aedat4() const noexcept;
-  /// The IMU samples the file carries (AEDAT4 `imu` stream), converted to SI; empty otherwise.
+  /// True when the size comes from the file, not from `EventFileOptions::resolution`.
+  bool resolution_declared() const noexcept;
+  EventFileFormat format() const noexcept;
+  bool is_aedat4() const noexcept { return format() == EventFileFormat::aedat4; }
+  /// The IMU samples the file carries (AEDAT4 `imu` stream, jAER IMU6 samples, a bag's IMU
+  /// topic), converted to SI, in time order; empty when it has none. A separate pass over the
+  /// file: the events read on where they were.
   std::vector<ImuSample> imu();
+  /// The poses a ROS bag's pose topic carries; empty for the other formats.
+  std::vector<PoseSample> poses();
 
 private:
   struct State;
@@ -62,11 +76,12 @@ struct EventFileConversion {
   std::optional<cv::Size> resolution;
   bool salvage = false;                                              ///< as `EventFileOptions::salvage`
   std::function<void(const std::string& summary)> on_salvaged = {};  ///< as `EventFileOptions::on_salvaged`
+  std::string events_topic = {}, imu_topic = {}, pose_topic = {};    ///< as `EventFileOptions`'
 };
 
-/// Converts events between AEDAT4, CSV and TXT, by the output's extension (`.aedat4`, `.csv`,
-/// `.txt`; any other is a `ConfigError`), streaming in constant memory. AEDAT4 to AEDAT4
-/// carries the IMU stream over. Throws `InputError` (bad input, an unwritable output) or
+/// Converts the events of any recording `EventFileReader` reads to AEDAT4, CSV or TXT, by the
+/// output's extension (`.aedat4`, `.csv`, `.txt`; any other is a `ConfigError`), streaming in
+/// constant memory. To AEDAT4, the input's IMU samples go into its IMU stream. Throws `InputError` (bad input, an unwritable output) or
 /// `ConfigError` (a bad choice); the output appears only when complete.
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion = {});

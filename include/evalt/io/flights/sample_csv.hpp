@@ -57,5 +57,7 @@ void write_imu_csv(const std::filesystem::path& path, std::span<const ImuSample>
 void write_telemetry_csv(const std::filesystem::path& path, std::span<const TelemetrySample> samples);
 /// Writes `phase` only when some sample has one.
 void write_ground_truth_csv(const std::filesystem::path& path, std::span<const GroundTruthSample> samples);
+/// `t,px,py,pz,qx,qy,qz,qw`: poses in their world frame (metres; the body-to-world quaternion).
+void write_pose_csv(const std::filesystem::path& path, std::span<const PoseSample> samples);
 
 }  // namespace evalt

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "../../binary_file.hpp"
+#include "io/binary_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evt2_decoder.hpp"
 #include "percent_header.hpp"

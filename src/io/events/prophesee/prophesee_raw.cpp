@@ -5,7 +5,7 @@
 #include <optional>
 #include <variant>
 
-#include "../../binary_file.hpp"
+#include "io/binary_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evt2_decoder.hpp"
 #include "percent_header.hpp"
