@@ -1,8 +1,6 @@
 // ROS 1 bag decode speed: events per second through BagReader, 10 M dvs_msgs/EventArray events
 // (640x480 at 20 MEPS, messages of 1 ms: 20,000 events), in 768 KiB chunks as `rosbag record`
 // writes them, uncompressed and lz4, from the page cache, one core.
-#include "evalt/io/bags/bag_reader.hpp"
-
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <string>
 
 #include "bench_events.hpp"
+#include "evalt/io/bags/bag_reader.hpp"
 #include "io/bags/bag_test_writer.hpp"
 
 namespace {
@@ -38,8 +37,9 @@ const std::filesystem::path& bag_for(const std::string& compression) {
     m.u32(480).u32(640).u32(static_cast<std::uint32_t>(n));
     for (std::size_t i = first; i < first + n; ++i) {
       const std::int64_t t = epoch_us + events[i].t;
-      m.u16(events[i].x).u16(events[i].y).time(static_cast<std::uint32_t>(t / 1'000'000),
-                                               static_cast<std::uint32_t>(t % 1'000'000 * 1000));
+      m.u16(events[i].x)
+          .u16(events[i].y)
+          .time(static_cast<std::uint32_t>(t / 1'000'000), static_cast<std::uint32_t>(t % 1'000'000 * 1000));
       m.u8(events[i].polarity);
     }
     if (in_chunk + m.bytes.size() > chunk_bytes) w.chunks.emplace_back(), in_chunk = 0;

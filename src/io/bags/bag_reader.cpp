@@ -69,7 +69,8 @@ void BagReader::choose_topics() {
       }
       std::string all;
       for (const BagTopic& t : topics) all += (all.empty() ? "" : ", ") + t.name;
-      throw ConfigError("no topic " + wanted + " in " + source_ + " (its topics: " + (all.empty() ? "none" : all) + ")");
+      throw ConfigError("no topic " + wanted + " in " + source_ + " (its topics: " + (all.empty() ? "none" : all) +
+                        ")");
     }
     std::vector<std::size_t> candidates;
     for (std::size_t i = 0; i < topics.size(); ++i)
@@ -77,7 +78,8 @@ void BagReader::choose_topics() {
     if (candidates.empty()) return std::nullopt;
     if (candidates.size() > 1) {
       std::string list;
-      for (const std::size_t i : candidates) list += (list.empty() ? "" : ", ") + topics[i].name + " (" + topics[i].type + ")";
+      for (const std::size_t i : candidates)
+        list += (list.empty() ? "" : ", ") + topics[i].name + " (" + topics[i].type + ")";
       throw ConfigError(std::string(source_) + " has " + std::to_string(candidates.size()) + " " + what +
                         " topics: " + list + "; choose one with " + option);
     }
@@ -109,7 +111,8 @@ void BagReader::decode_next(EventBuffer& out, const BagMessage& message) {
   out.clear();
   MessageCursor cursor(message.payload, container_->serialization(), source_, message.offset);
   const EventMessageInfo info = decode_event_message(events_type_, cursor, out, config_.packet_decoders);
-  if (!out.empty() && (static_cast<int>(info.width) != resolution_.width || static_cast<int>(info.height) != resolution_.height))
+  if (!out.empty() &&
+      (static_cast<int>(info.width) != resolution_.width || static_cast<int>(info.height) != resolution_.height))
     throw InputError(source_, InputError::Unit::byte, message.offset,
                      "event message declares a " + std::to_string(info.width) + "x" + std::to_string(info.height) +
                          " sensor, the first one " + std::to_string(resolution_.width) + "x" +
@@ -225,7 +228,8 @@ BagSummary BagReader::summarize() {
 
 std::string bag_summary_text(const BagSummary& s) {
   std::string out = "format: " + s.format + "\ncompression: " + s.compression +
-                    "\nindex: " + (s.indexed ? "read from the file" : "rebuilt by a scan (the index is missing)") + "\n";
+                    "\nindex: " + (s.indexed ? "read from the file" : "rebuilt by a scan (the index is missing)") +
+                    "\n";
   out += "topics:\n";
   for (const BagTopic& t : s.topics)
     out += "  " + t.name + " (" + t.type + "): " + (t.messages < 0 ? std::string("?") : std::to_string(t.messages)) +

@@ -1,10 +1,10 @@
 #include "io/bags/chunk_decompression.hpp"
 
-#include <bzlib.h>
-#include <lz4frame.h>
-
 #include <climits>
 #include <new>
+
+#include <bzlib.h>
+#include <lz4frame.h>
 
 namespace evalt::ros1 {
 
@@ -28,10 +28,12 @@ std::string ChunkDecompressor::decompress(const std::string& compression, std::s
                                               const_cast<char*>(reinterpret_cast<const char*>(compressed.data())),
                                               static_cast<unsigned int>(compressed.size()), 0, 0);
     out.resize(size);
-    if (rc == BZ_OUTBUFF_FULL) return "bz2 chunk decompresses to more than its declared " + std::to_string(size) + " bytes";
+    if (rc == BZ_OUTBUFF_FULL)
+      return "bz2 chunk decompresses to more than its declared " + std::to_string(size) + " bytes";
     if (rc != BZ_OK) return "bz2 chunk does not decompress (libbz2 error " + std::to_string(rc) + ")";
     if (produced != size)
-      return "bz2 chunk decompresses to " + std::to_string(produced) + " bytes, not its declared " + std::to_string(size);
+      return "bz2 chunk decompresses to " + std::to_string(produced) + " bytes, not its declared " +
+             std::to_string(size);
     return {};
   }
   if (compression == "lz4") {
@@ -51,7 +53,8 @@ std::string ChunkDecompressor::decompress(const std::string& compression, std::s
         return "lz4 chunk decompresses to more than its declared " + std::to_string(size) + " bytes";
     }
     if (out_pos != size)
-      return "lz4 chunk decompresses to " + std::to_string(out_pos) + " bytes, not its declared " + std::to_string(size);
+      return "lz4 chunk decompresses to " + std::to_string(out_pos) + " bytes, not its declared " +
+             std::to_string(size);
     if (in_pos != compressed.size())
       return "lz4 chunk has " + std::to_string(compressed.size() - in_pos) + " bytes after its frame";
     return {};

@@ -21,8 +21,8 @@ public:
 
   /// Decompresses `compressed` (`compression` "bz2" or "lz4") into `out`, which must come out
   /// exactly `size` bytes. Returns empty on success, else why not.
-  std::string decompress(const std::string& compression, std::span<const std::uint8_t> compressed,
-                         std::size_t size, std::vector<std::uint8_t>& out);
+  std::string decompress(const std::string& compression, std::span<const std::uint8_t> compressed, std::size_t size,
+                         std::vector<std::uint8_t>& out);
 
 private:
   void* lz4_ = nullptr;

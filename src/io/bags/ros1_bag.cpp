@@ -22,12 +22,18 @@ constexpr std::uint32_t max_record_header = 1u << 20;
 
 std::string op_name(std::uint8_t op) {
   switch (static_cast<ros1::Op>(op)) {
-    case ros1::Op::message_data: return "message data";
-    case ros1::Op::bag_header: return "bag header";
-    case ros1::Op::index_data: return "index data";
-    case ros1::Op::chunk: return "chunk";
-    case ros1::Op::chunk_info: return "chunk info";
-    case ros1::Op::connection: return "connection";
+    case ros1::Op::message_data:
+      return "message data";
+    case ros1::Op::bag_header:
+      return "bag header";
+    case ros1::Op::index_data:
+      return "index data";
+    case ros1::Op::chunk:
+      return "chunk";
+    case ros1::Op::chunk_info:
+      return "chunk info";
+    case ros1::Op::connection:
+      return "connection";
   }
   return "unknown op " + std::to_string(op);
 }
@@ -36,7 +42,7 @@ std::string op_name(std::uint8_t op) {
 
 struct Ros1Bag::State {
   struct Chunk {
-    std::int64_t pos = 0;                  // of the chunk record
+    std::int64_t pos = 0;                          // of the chunk record
     std::size_t counts_begin = 0, counts_end = 0;  // into `counts`
   };
   struct FileRecord {
@@ -199,7 +205,8 @@ struct Ros1Bag::State {
     read_at(0, head, static_cast<std::size_t>(got));
     if (got < 13 || std::memcmp(head, magic.data(), magic.size()) != 0) {
       if (got >= 9 && std::memcmp(head, "#ROSBAG V", 9) == 0)
-        fail(0, "ROS bag version '" + std::string(reinterpret_cast<const char*>(head) + 9, static_cast<std::size_t>(got) - 9) +
+        fail(0, "ROS bag version '" +
+                    std::string(reinterpret_cast<const char*>(head) + 9, static_cast<std::size_t>(got) - 9) +
                     "' is not 2.0, the only one read");
       fail(0, "not a ROS 1 bag: it does not start with '#ROSBAG V2.0'");
     }
@@ -262,11 +269,13 @@ struct Ros1Bag::State {
         if (chunk_pos < static_cast<std::uint64_t>(first) || chunk_pos >= static_cast<std::uint64_t>(index_pos))
           fail(pos, "chunk info points at byte " + std::to_string(chunk_pos) + ", outside the chunks");
         if (std::uint64_t{n} * 8 != r.data_size)
-          fail(pos, "chunk info of " + std::to_string(n) + " connections holds " + std::to_string(r.data_size) + " bytes");
+          fail(pos,
+               "chunk info of " + std::to_string(n) + " connections holds " + std::to_string(r.data_size) + " bytes");
         read_data(r);
         Chunk c{static_cast<std::int64_t>(chunk_pos), counts.size(), counts.size() + n};
         for (std::uint32_t i = 0; i < n; ++i)
-          counts.emplace_back(ros1::load_u32(data_buffer.data() + 8 * i), ros1::load_u32(data_buffer.data() + 8 * i + 4));
+          counts.emplace_back(ros1::load_u32(data_buffer.data() + 8 * i),
+                              ros1::load_u32(data_buffer.data() + 8 * i + 4));
         if (!chunks.empty() && c.pos <= chunks.back().pos) fail(pos, "chunk infos are not in file order");
         chunks.push_back(c);
       } else {
@@ -292,7 +301,8 @@ struct Ros1Bag::State {
     for (const auto& [connection, n] : counts) {
       const auto it = topic_of_connection.find(connection);
       if (it == topic_of_connection.end())
-        fail(index_pos, "a chunk info counts messages of connection " + std::to_string(connection) + ", which no record declares");
+        fail(index_pos,
+             "a chunk info counts messages of connection " + std::to_string(connection) + ", which no record declares");
       topics[it->second].messages += n;
     }
   }
@@ -320,7 +330,8 @@ struct Ros1Bag::State {
             } else if (inner == static_cast<std::uint8_t>(ros1::Op::message_data)) {
               const std::uint32_t connection = fields.u32("conn");
               if (!topic_of_connection.contains(connection))
-                fail(offset, "message of connection " + std::to_string(connection) + ", which no record declares before it");
+                fail(offset,
+                     "message of connection " + std::to_string(connection) + ", which no record declares before it");
               ++in_chunk_counts[connection];
             } else {
               fail(offset, "a " + op_name(inner) + " record inside a chunk");
@@ -338,8 +349,9 @@ struct Ros1Bag::State {
         } else if (op == static_cast<std::uint8_t>(ros1::Op::message_data)) {
           // Recorders write a chunk's header with sizes 0 and fill them in when the chunk is
           // done: loose messages are a chunk that was never finished.
-          fail(pos, "a message data record outside any chunk: the chunk before it was never finished (a recording cut off)" +
-                        std::string(config.salvage ? "" : "; salvage reads the whole chunks before it"));
+          fail(pos,
+               "a message data record outside any chunk: the chunk before it was never finished (a recording cut off)" +
+                   std::string(config.salvage ? "" : "; salvage reads the whole chunks before it"));
         } else if (op != static_cast<std::uint8_t>(ros1::Op::index_data) &&
                    op != static_cast<std::uint8_t>(ros1::Op::chunk_info)) {
           fail(pos, "a " + op_name(op) + " record among the chunks");
@@ -431,7 +443,8 @@ void Ros1Bag::select(std::span<const std::size_t> topics) {
   s.selected.assign(s.topics.size(), false);
   for (const std::size_t t : topics) {
     if (t >= s.topics.size())
-      throw ConfigError("topic index " + std::to_string(t) + " is not one of the bag's " + std::to_string(s.topics.size()));
+      throw ConfigError("topic index " + std::to_string(t) + " is not one of the bag's " +
+                        std::to_string(s.topics.size()));
     s.selected[t] = true;
   }
   s.next_chunk = 0;

@@ -13,8 +13,9 @@ void RecordFields::parse(std::span<const std::uint8_t> bytes, const std::string&
   std::size_t pos = 0;
   while (pos < bytes.size()) {
     if (bytes.size() - pos < 4)
-      throw InputError(source, InputError::Unit::byte, offset,
-                       "record header ends inside a field length (" + std::to_string(bytes.size() - pos) + " bytes left)");
+      throw InputError(
+          source, InputError::Unit::byte, offset,
+          "record header ends inside a field length (" + std::to_string(bytes.size() - pos) + " bytes left)");
     const std::uint32_t length = load_u32(bytes.data() + pos);
     pos += 4;
     if (length > bytes.size() - pos)
@@ -27,8 +28,8 @@ void RecordFields::parse(std::span<const std::uint8_t> bytes, const std::string&
     if (eq == field.end())
       throw InputError(source, InputError::Unit::byte, offset, "record header field without '=': not a bag record");
     const auto name_size = static_cast<std::size_t>(eq - field.begin());
-    fields_.push_back({std::string_view(reinterpret_cast<const char*>(field.data()), name_size),
-                       field.subspan(name_size + 1)});
+    fields_.push_back(
+        {std::string_view(reinterpret_cast<const char*>(field.data()), name_size), field.subspan(name_size + 1)});
   }
 }
 

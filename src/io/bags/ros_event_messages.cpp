@@ -108,7 +108,8 @@ void event_array(MessageCursor& c, EventMessageInfo& info, EventBuffer& out) {
 void mono_events(MessageCursor& c, const EventPacketFields& packet, std::size_t events_at, EventBuffer& out) {
   if (packet.is_bigendian) c.fail_at(events_at, "big-endian mono EventPacket is not read");
   if (packet.events.size() % 8 != 0)
-    c.fail_at(events_at, "mono EventPacket of " + std::to_string(packet.events.size()) + " bytes is not whole 8-byte events");
+    c.fail_at(events_at,
+              "mono EventPacket of " + std::to_string(packet.events.size()) + " bytes is not whole 8-byte events");
   const std::size_t n = packet.events.size() / 8;
   if (n > 0 && (packet.width == 0 || packet.height == 0)) c.fail_at(events_at, "EventPacket declares no sensor size");
   if (packet.time_base > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) - 0xFFFFFFFFull)
@@ -183,9 +184,14 @@ EventMessageInfo decode_event_message(RosMessageType type, MessageCursor& c, Eve
   info.width = c.u32();
   switch (type) {
     case RosMessageType::dvs_event_array:
-    case RosMessageType::prophesee_event_array: event_array(c, info, out); break;
-    case RosMessageType::event_packet: event_packet(c, info, out, decoders); break;
-    default: c.fail(std::string(ros1_name(type)) + " is not an event message");
+    case RosMessageType::prophesee_event_array:
+      event_array(c, info, out);
+      break;
+    case RosMessageType::event_packet:
+      event_packet(c, info, out, decoders);
+      break;
+    default:
+      c.fail(std::string(ros1_name(type)) + " is not an event message");
   }
   return info;
 }

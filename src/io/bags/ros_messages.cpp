@@ -67,8 +67,9 @@ RosTypeMatch match_message_type(const BagTopic& topic) {
     if (topic.type == k.ros2) return {k.type, {}};
     if (topic.type != k.ros1) continue;
     if (!topic.md5sum.empty() && topic.md5sum != k.md5 && topic.md5sum != "*")
-      return {RosMessageType::unknown, std::string(k.ros1) + " of md5sum " + topic.md5sum + " is not the definition read (md5sum " +
-                                           std::string(k.md5) + "): its definition was changed"};
+      return {RosMessageType::unknown, std::string(k.ros1) + " of md5sum " + topic.md5sum +
+                                           " is not the definition read (md5sum " + std::string(k.md5) +
+                                           "): its definition was changed"};
     return {k.type, {}};
   }
   return {};
@@ -79,7 +80,8 @@ MessageCursor::MessageCursor(std::span<const std::uint8_t> payload, BagSerializa
     : payload_(payload), source_(&source), offset_(offset) {
   if (serialization == BagSerialization::cdr) {
     cdr_ = true;
-    if (payload.size() < 4) fail("CDR payload of " + std::to_string(payload.size()) + " bytes has no encapsulation header");
+    if (payload.size() < 4)
+      fail("CDR payload of " + std::to_string(payload.size()) + " bytes has no encapsulation header");
     if (payload[0] != 0 || payload[1] > 1)
       fail("CDR encapsulation " + std::to_string(payload[0]) + "," + std::to_string(payload[1]) +
            " is not CDR_BE (0,0) or CDR_LE (0,1): XCDR2 and parameter lists are not read");
@@ -124,7 +126,8 @@ void MessageCursor::skip_f64(std::size_t n) {
   if (n == 0) return;
   align(8);
   if (remaining() / 8 < n)
-    fail("message ends inside " + std::to_string(n) + " float64 values (" + std::to_string(remaining()) + " bytes left)");
+    fail("message ends inside " + std::to_string(n) + " float64 values (" + std::to_string(remaining()) +
+         " bytes left)");
   pos_ += 8 * n;
 }
 
@@ -143,8 +146,9 @@ std::string_view MessageCursor::string() {
 std::uint32_t MessageCursor::count(std::size_t min_element_bytes) {
   const std::uint32_t n = u32();
   if (min_element_bytes > 0 && n > remaining() / min_element_bytes)
-    fail_at(pos_ - 4, "sequence of " + std::to_string(n) + " elements of at least " + std::to_string(min_element_bytes) +
-                          " bytes runs past the message (" + std::to_string(remaining()) + " bytes left)");
+    fail_at(pos_ - 4, "sequence of " + std::to_string(n) + " elements of at least " +
+                          std::to_string(min_element_bytes) + " bytes runs past the message (" +
+                          std::to_string(remaining()) + " bytes left)");
   return n;
 }
 
@@ -196,7 +200,9 @@ PoseSample decode_pose(RosMessageType type, MessageCursor& c, MessageTime& time)
   PoseSample s;
   s.t = stamp_or_record_time(c.header(), time);
   switch (type) {
-    case RosMessageType::pose_stamped: read_pose(c, s); break;
+    case RosMessageType::pose_stamped:
+      read_pose(c, s);
+      break;
     case RosMessageType::transform_stamped:
       (void)c.string();  // child_frame_id
       read_pose(c, s);   // translation and rotation: the same seven float64
@@ -206,7 +212,8 @@ PoseSample decode_pose(RosMessageType type, MessageCursor& c, MessageTime& time)
       read_pose(c, s);
       c.skip_f64(36 + 6 + 36);  // pose covariance, twist, twist covariance
       break;
-    default: c.fail(std::string(ros1_name(type)) + " is not a pose message");
+    default:
+      c.fail(std::string(ros1_name(type)) + " is not a pose message");
   }
   return s;
 }
@@ -214,9 +221,9 @@ PoseSample decode_pose(RosMessageType type, MessageCursor& c, MessageTime& time)
 RangeSample decode_range(MessageCursor& c, MessageTime& time) {
   RangeSample s;
   s.t = stamp_or_record_time(c.header(), time);
-  (void)c.u8();                     // radiation_type
-  (void)c.f32(), (void)c.f32();     // field_of_view, min_range
-  (void)c.f32();                    // max_range
+  (void)c.u8();                  // radiation_type
+  (void)c.f32(), (void)c.f32();  // field_of_view, min_range
+  (void)c.f32();                 // max_range
   s.range = static_cast<double>(c.f32());
   return s;
 }

@@ -27,7 +27,8 @@ fs::path temp_path(const std::string& name) {
 Bytes events_at(std::initializer_list<std::uint32_t> us, std::uint32_t width = 8, std::uint32_t height = 6) {
   PayloadWriter w = PayloadWriter::ros1();
   w.header(100, 0, "cam").u32(height).u32(width).u32(static_cast<std::uint32_t>(us.size()));
-  for (const std::uint32_t t : us) w.u16(static_cast<std::uint16_t>(t % 7)).u16(static_cast<std::uint16_t>(t % 5)).time(100, t * 1000).u8(t & 1);
+  for (const std::uint32_t t : us)
+    w.u16(static_cast<std::uint16_t>(t % 7)).u16(static_cast<std::uint16_t>(t % 5)).time(100, t * 1000).u8(t & 1);
   return w.bytes;
 }
 

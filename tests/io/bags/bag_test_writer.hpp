@@ -2,18 +2,18 @@
 // Test-only writers: ROS 1 bags (format 2.0) record by record, and message payloads in ROS 1's
 // packed layout or CDR, so that the tests can build exactly the bytes they mean, damage included.
 
-#include <bzlib.h>
-#include <lz4frame.h>
-
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <bzlib.h>
+#include <lz4frame.h>
 
 namespace evalt::test {
 
@@ -155,7 +155,9 @@ struct Ros1BagWriter {
         info.start = std::min(info.start, m.time_ns), info.end = std::max(info.end, m.time_ns);
       }
       Fields h;
-      h.op(0x05).add("compression", text_bytes(compression)).add("size", u32_bytes(static_cast<std::uint32_t>(inner.size())));
+      h.op(0x05)
+          .add("compression", text_bytes(compression))
+          .add("size", u32_bytes(static_cast<std::uint32_t>(inner.size())));
       put_record(out, h, compress(inner));
       for (const auto& [conn, entries] : index) {
         Fields ih;

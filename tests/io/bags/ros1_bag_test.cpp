@@ -74,7 +74,9 @@ TEST(Ros1Bag, ReadsAHandBuiltBagWordByWord) {
   // The chunk record at 4109: compression=none, size = the contents' length.
   const std::size_t chunk_at = b.size();
   test::Fields chunk_header;
-  chunk_header.op(0x05).add("compression", test::text_bytes("none")).add("size", test::u32_bytes(static_cast<std::uint32_t>(inner.size())));
+  chunk_header.op(0x05)
+      .add("compression", test::text_bytes("none"))
+      .add("size", test::u32_bytes(static_cast<std::uint32_t>(inner.size())));
   test::put_record(b, chunk_header, inner);
   const std::size_t chunk_data_at = chunk_at + 4 + chunk_header.bytes.size() + 4;
   // The index: the connection again, then one chunk info: ver=1, chunk_pos, times, count=1 and
@@ -300,7 +302,8 @@ TEST(Ros1Bag, SalvageRebuildsADamagedIndexByAScan) {
   Bytes b = three_chunks("none").bytes();
   // The last chunk info's chunk_pos points outside the chunks.
   const std::size_t last_info = b.size() - 100;
-  const std::size_t at = find(Bytes(b.begin() + static_cast<std::ptrdiff_t>(last_info), b.end()), "chunk_pos=") + last_info + 10;
+  const std::size_t at =
+      find(Bytes(b.begin() + static_cast<std::ptrdiff_t>(last_info), b.end()), "chunk_pos=") + last_info + 10;
   b[at + 6] = 0x7F;
   const fs::path path = temp_path("bad_index.bag");
   test::write_file(path, b);

@@ -69,11 +69,10 @@ Bytes event_array(PayloadWriter w, std::uint32_t width = 346, std::uint32_t heig
 }
 
 TEST(RosMessages, DecodesEventArraysInEverySerialization) {
-  const EventBuffer expected = {{1'700'000'000'000'001, 1, 2, 1},
-                                {1'700'000'000'000'002, 3, 4, 0},
-                                {1'700'000'001'999'999, 345, 259, 1}};
-  for (const auto& [w, cdr] : {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true},
-                               {PayloadWriter::cdr_be(), true}}) {
+  const EventBuffer expected = {
+      {1'700'000'000'000'001, 1, 2, 1}, {1'700'000'000'000'002, 3, 4, 0}, {1'700'000'001'999'999, 345, 259, 1}};
+  for (const auto& [w, cdr] :
+       {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true}, {PayloadWriter::cdr_be(), true}}) {
     const Bytes b = event_array(w);
     // ROS 1 packs: 4 seq + 8 stamp + 4+3 frame + 4 + 4 + 4 count + 3 * 13.
     if (!cdr) {
@@ -139,8 +138,8 @@ TEST(RosMessages, DecodesEachPoseMessage) {
   EXPECT_EQ(pose(PayloadWriter::cdr_le(), RosMessageType::transform_stamped).size(), 4u + 32u + 56u);
   for (const RosMessageType type :
        {RosMessageType::pose_stamped, RosMessageType::transform_stamped, RosMessageType::odometry}) {
-    for (const auto& [w, cdr] : {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true},
-                                 {PayloadWriter::cdr_be(), true}}) {
+    for (const auto& [w, cdr] :
+         {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true}, {PayloadWriter::cdr_be(), true}}) {
       const Bytes b = pose(w, type);
       auto c = cursor(b, cdr);
       MessageTime time;
@@ -256,7 +255,8 @@ TEST(RosMessages, RecognisesTypesByNameAndRefusesAChangedDefinition) {
   EXPECT_TRUE(match_message_type(topic("sensor_msgs/Image", "x")).refusal.empty());
 }
 
-void expect_error(const Bytes& b, bool cdr, const std::function<void(MessageCursor&)>& decode, const std::string& words) {
+void expect_error(const Bytes& b, bool cdr, const std::function<void(MessageCursor&)>& decode,
+                  const std::string& words) {
   try {
     auto c = cursor(b, cdr);
     decode(c);
@@ -280,16 +280,20 @@ TEST(RosMessages, EveryCutPayloadIsAnError) {
       {RosMessageType::event_packet, [](PayloadWriter w) { return packet(w, "mono", Bytes(8, 0)); }},
   };
   for (const auto& [type, make] : kinds) {
-    for (const auto& [w, cdr] : {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true},
-                                 {PayloadWriter::cdr_be(), true}}) {
+    for (const auto& [w, cdr] :
+         {std::pair{PayloadWriter::ros1(), false}, {PayloadWriter::cdr_le(), true}, {PayloadWriter::cdr_be(), true}}) {
       const Bytes whole = make(w);
       for (std::size_t n = 0; n < whole.size(); ++n) {
         const Bytes cut(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n));
         auto decode = [&, type = type](MessageCursor& c) {
-          if (is_event_type(type)) decode_event_message(type, c, out);
-          else if (type == RosMessageType::imu) decode_imu(c, time);
-          else if (type == RosMessageType::range) decode_range(c, time);
-          else decode_pose(type, c, time);
+          if (is_event_type(type))
+            decode_event_message(type, c, out);
+          else if (type == RosMessageType::imu)
+            decode_imu(c, time);
+          else if (type == RosMessageType::range)
+            decode_range(c, time);
+          else
+            decode_pose(type, c, time);
         };
         expect_error(cut, cdr, decode, "");
       }

@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
         check(reader.container().compression() == compression, at + "compression " + reader.container().compression());
         check(reader.resolution() == cv::Size(346, 260), at + "resolution");
         const evalt::EventBuffer got = evalt::read_all(reader);
-        check(got.size() == events.size(), at + std::to_string(got.size()) + " events, " +
-                                               std::to_string(events.size()) + " written");
+        check(got.size() == events.size(),
+              at + std::to_string(got.size()) + " events, " + std::to_string(events.size()) + " written");
         for (std::size_t i = 0; i < got.size() && i < events.size(); ++i) {
           const evalt::Event want{std::stoll(events[i][0]), static_cast<std::uint16_t>(std::stoi(events[i][1])),
                                   static_cast<std::uint16_t>(std::stoi(events[i][2])),

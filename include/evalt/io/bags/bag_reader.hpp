@@ -28,10 +28,11 @@ std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& pa
 struct BagReaderConfig {
   /// Each stream's topic by name ("/dvs/events"); empty: the one topic of a type that stream
   /// reads, when there is exactly one (two or more: a `ConfigError` listing them).
-  std::string events_topic = {};  ///< dvs_msgs/EventArray, prophesee_event_msgs/EventArray, event_camera_msgs/EventPacket
-  std::string imu_topic = {};     ///< sensor_msgs/Imu
-  std::string pose_topic = {};    ///< geometry_msgs/PoseStamped, TransformStamped, nav_msgs/Odometry
-  std::string range_topic = {};   ///< sensor_msgs/Range
+  std::string events_topic =
+      {};                       ///< dvs_msgs/EventArray, prophesee_event_msgs/EventArray, event_camera_msgs/EventPacket
+  std::string imu_topic = {};   ///< sensor_msgs/Imu
+  std::string pose_topic = {};  ///< geometry_msgs/PoseStamped, TransformStamped, nav_msgs/Odometry
+  std::string range_topic = {};  ///< sensor_msgs/Range
   /// Read what is whole of a damaged or cut recording (see `Ros1BagConfig::salvage`).
   bool salvage = false;
   /// The codecs of encoded EventPackets this module does not hold (EVT3).

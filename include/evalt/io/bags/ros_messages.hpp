@@ -26,14 +26,14 @@ namespace evalt {
 /// The message types evalt decodes.
 enum class RosMessageType {
   unknown,
-  dvs_event_array,         ///< dvs_msgs/EventArray: Header, uint32 height, width, Event[]
-  prophesee_event_array,   ///< prophesee_event_msgs/EventArray: the same layout (and md5sum)
-  event_packet,            ///< event_camera_msgs/EventPacket: encoded events in a uint8[]
-  imu,                     ///< sensor_msgs/Imu
-  pose_stamped,            ///< geometry_msgs/PoseStamped
-  transform_stamped,       ///< geometry_msgs/TransformStamped
-  odometry,                ///< nav_msgs/Odometry
-  range,                   ///< sensor_msgs/Range
+  dvs_event_array,        ///< dvs_msgs/EventArray: Header, uint32 height, width, Event[]
+  prophesee_event_array,  ///< prophesee_event_msgs/EventArray: the same layout (and md5sum)
+  event_packet,           ///< event_camera_msgs/EventPacket: encoded events in a uint8[]
+  imu,                    ///< sensor_msgs/Imu
+  pose_stamped,           ///< geometry_msgs/PoseStamped
+  transform_stamped,      ///< geometry_msgs/TransformStamped
+  odometry,               ///< nav_msgs/Odometry
+  range,                  ///< sensor_msgs/Range
 };
 
 /// The ROS 1 name ("dvs_msgs/EventArray"); "unknown" for `unknown`.
