@@ -29,7 +29,10 @@ std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& pa
   // MCAP scans a file cut off before its summary in any case: salvage changes nothing there.
   if (got >= 8 && std::memcmp(head, "\x89MCAP0\r\n", 8) == 0) return std::make_unique<McapFile>(path);
   if (got >= 16 && std::memcmp(head, "SQLite format 3", 16) == 0) return std::make_unique<Ros2SqliteBag>(path);
-  // Opening it as a ROS 1 bag gives the error that says what is wrong (missing, a folder, ...).
+  // Opening it as what its name says gives the error that says what is wrong (missing, damaged).
+  const std::string ext = path.extension().string();
+  if (ext == ".mcap" || ext == ".MCAP") return std::make_unique<McapFile>(path);
+  if (ext == ".db3" || ext == ".DB3") return std::make_unique<Ros2SqliteBag>(path);
   return std::make_unique<Ros1Bag>(path, Ros1BagConfig{.salvage = salvage});
 }
 

@@ -93,8 +93,10 @@ MessageCursor::MessageCursor(std::span<const std::uint8_t> payload, BagSerializa
 void MessageCursor::fail(const std::string& message) const { fail_at(pos_, message); }
 
 void MessageCursor::fail_at(std::size_t payload_position, const std::string& message) const {
-  throw InputError(*source_, InputError::Unit::byte, offset_,
-                   "message payload byte " + std::to_string(payload_position) + ": " + message);
+  const std::string what = "message payload byte " + std::to_string(payload_position) + ": " + message;
+  // A message of a SQLite bag has no byte offset in the file, only its payload's.
+  if (offset_ < 0) throw InputError(*source_, "a " + what);
+  throw InputError(*source_, InputError::Unit::byte, offset_, what);
 }
 
 void MessageCursor::align(std::size_t n) {

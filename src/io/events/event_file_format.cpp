@@ -101,6 +101,12 @@ EventFileFormat detect_event_file_format(const fs::path& path) {
     return first_line(head).find("Data file containing") != std::string_view::npos ? EventFileFormat::prophesee_dat
                                                                                  : EventFileFormat::prophesee_raw;
   }
+  // A recording under its format's own name whose first bytes are not that format's: its reader
+  // says what is wrong with them, as it does for a damaged AEDAT4 file.
+  const std::string ext = lowercase_extension(path);
+  if (ext == ".bag") return EventFileFormat::ros1_bag;
+  if (ext == ".mcap") return EventFileFormat::mcap;
+  if (ext == ".db3") return EventFileFormat::ros2_sqlite;
   if (const auto nul = head.find('\0'); nul != std::string_view::npos) {
     throw InputError(name, InputError::Unit::byte, static_cast<std::int64_t>(nul),
                      "not an event file evalt reads (it starts " + hex_bytes(head, 8) +
