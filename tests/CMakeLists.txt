@@ -161,3 +161,11 @@ add_test(NAME ros1_bag_rosbag_acceptance
           -DCHECK=$<TARGET_FILE:rosbag_acceptance_check> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/rosbag_acceptance
           "-DRUNNER=${EVALT_RUNNER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/io/bags/rosbag_acceptance.cmake)
 set_tests_properties(ros1_bag_rosbag_acceptance PROPERTIES TIMEOUT 120 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+# The same flight from its folder and from a bag of its events and IMU: the same estimates.
+if(EVALT_BUILD_APPS)
+  add_test(NAME ros1_bag_flight_run
+    COMMAND ${CMAKE_COMMAND} -DEVALT=$<TARGET_FILE:evalt_cli> -DPYTHON=${EVALT_SYSTEM_PYTHON3}
+            -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/io/bags/flight_to_rosbag.py -DWORK=${CMAKE_CURRENT_BINARY_DIR}/rosbag_flight
+            "-DRUNNER=${EVALT_RUNNER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/io/bags/rosbag_flight_run.cmake)
+  set_tests_properties(ros1_bag_flight_run PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endif()
