@@ -22,6 +22,8 @@ evalt_add_bench(mavlink_bench mavlink/mavlink_bench.cpp)
 # Builds its file with the tests' MCAP writer, which compresses chunks itself.
 evalt_add_bench(mcap_bench io/bags/mcap_bench.cpp)
 target_link_libraries(mcap_bench PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
+evalt_add_bench(ros2_events_bench io/bags/ros2_events_bench.cpp)
+target_link_libraries(ros2_events_bench PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)
 evalt_add_bench(rosbag_bench io/bags/rosbag_bench.cpp)
 # Its bags are written by the tests' writer, which compresses chunks itself.
 target_link_libraries(rosbag_bench PRIVATE PkgConfig::LZ4 BZip2::BZip2)

@@ -58,6 +58,27 @@ void cdr_events(MessageCursor& c, std::uint32_t n, std::uint32_t width, std::uin
   std::int64_t before = std::numeric_limits<std::int64_t>::min();
   for (std::uint32_t i = 0; i < n; ++i) {
     pos += (origin + pos) & 1;
+    // From an event whose x lies 2 past a 4-byte boundary on, every event has one layout (x, y,
+    // 2 bytes of padding, sec, nsec, polarity, 1 of padding): 16 bytes, offsets fixed. The
+    // general loop below takes the first (and a cut array, to name where it ends).
+    if ((origin + pos) % 4 == 2 && pos + 16 * std::size_t{n - i} - 1 <= size) {
+      for (; i < n; ++i, pos += 16) {
+        const std::uint8_t* p = base + pos;
+        const std::uint16_t x = big_endian ? be16(p) : le16(p), y = big_endian ? be16(p + 2) : le16(p + 2);
+        const auto sec = static_cast<std::int32_t>(big_endian ? be32(p + 6) : le32(p + 6));
+        const std::uint32_t nsec = big_endian ? be32(p + 10) : le32(p + 10);
+        const std::int64_t t = std::int64_t{sec} * 1'000'000 + std::int64_t{nsec / 1000};
+        if (x >= width || y >= height) [[unlikely]]
+          event_outside(c, c.position() + pos, i, x, y, width, height);
+        if (t < before) [[unlikely]]
+          event_backwards(c, c.position() + pos, i, t, before);
+        before = t;
+        out[i] = Event{t, x, y, static_cast<std::uint8_t>(p[14] != 0)};
+      }
+      // The last event ends at its polarity: its padding byte may be past the payload's end.
+      c.advance(pos - 1);
+      return;
+    }
     const std::size_t at = pos;
     std::size_t sec_at = pos + 4;
     sec_at += (4 - (origin + sec_at) % 4) % 4;
