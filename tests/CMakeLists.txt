@@ -33,6 +33,22 @@ target_compile_definitions(io_ros2_bags_test PRIVATE
   EVALT_MCAP_NODE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/node"
   EVALT_PYTHON="$<$<BOOL:${Python3_EXECUTABLE}>:${Python3_EXECUTABLE}>"
   EVALT_DB3_WRITER="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/write_db3_bag.py")
+# Acceptance of the recording readers: a simulated flight as ROS 2 CDR in MCAP (@mcap/core,
+# node) and in .db3 bags (Python's sqlite3), each with its own CDR encoder; EVT3 and mono
+# EventPackets; every format through convert_event_file to AEDAT4 and back.
+evalt_add_test(io_recordings_test io/recordings/ros2_flight_test.cpp io/recordings/event_packet_test.cpp
+               io/recordings/recording_roundtrip_test.cpp)
+target_link_libraries(io_recordings_test PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2)
+target_compile_definitions(io_recordings_test PRIVATE
+  EVALT_NODE="$<$<BOOL:${EVALT_BAGS_NODE}>:${EVALT_BAGS_NODE}>"
+  EVALT_MCAP_NODE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/node"
+  EVALT_PYTHON="$<$<BOOL:${Python3_EXECUTABLE}>:${Python3_EXECUTABLE}>"
+  EVALT_DB3_FLIGHT_WRITER="${CMAKE_CURRENT_SOURCE_DIR}/io/bags/write_db3_flight.py")
+# The same recordings as files, for the CLI tests (tests/cli/recordings_cli_test.cmake).
+add_executable(recording_fixture_writer io/recordings/recording_fixture_writer.cpp)
+target_link_libraries(recording_fixture_writer PRIVATE evalt::evalt PkgConfig::LZ4 PkgConfig::ZSTD BZip2::BZip2)
+target_include_directories(recording_fixture_writer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+evalt_set_warnings(recording_fixture_writer)
 evalt_add_test(io_jaer_aedat_test io/events/jaer_aedat_test.cpp io/events/jaer_aedat31_test.cpp)
 evalt_add_test(io_prophesee_test io/events/evt3_decoder_test.cpp io/events/prophesee_raw_test.cpp
                io/events/prophesee_dat_test.cpp)
