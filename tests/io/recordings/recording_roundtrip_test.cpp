@@ -41,7 +41,9 @@ TEST(RecordingRoundTrip, EveryFormatToAedat4AndBackToCsvKeepsEveryEvent) {
       convert_event_file(in, aedat4, conversion);
       EventFileReader back(aedat4);
       // A CSV declares no size: the bounding box of its events.
-      if (direct.resolution_declared()) EXPECT_EQ(back.resolution(), direct.resolution());
+      if (direct.resolution_declared()) {
+        EXPECT_EQ(back.resolution(), direct.resolution());
+      }
       convert_event_file(aedat4, csv);
       // Byte for byte what the encoded events are, as CSV.
       EXPECT_EQ(contents(csv), test::events_csv(f.events)) << compression;
