@@ -30,3 +30,13 @@ if(BASH AND NOT CMAKE_CROSSCOMPILING)
                                   ${CMAKE_CURRENT_BINARY_DIR}/study)
   set_tests_properties(cli_study PROPERTIES TIMEOUT 300)
 endif()
+
+# Every recording format through the binary: info, convert to AEDAT4 and back, a bag into a
+# folder, cut files and topic errors (tests/cli/recordings_cli_test.cmake).
+find_package(Python3 COMPONENTS Interpreter)
+add_test(NAME cli_recordings
+  COMMAND ${CMAKE_COMMAND} -DEVALT=${EVALT_BIN} "-DRUNNER=${EVALT_RUNNER}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/recordings
+          -DFIXTURES=$<TARGET_FILE:recording_fixture_writer> -DPYTHON=${Python3_EXECUTABLE}
+          -DDB3_WRITER=${PROJECT_SOURCE_DIR}/tests/io/bags/write_db3_flight.py
+          -P ${CLI_DIR}/recordings_cli_test.cmake)
+set_tests_properties(cli_recordings PROPERTIES TIMEOUT 120)

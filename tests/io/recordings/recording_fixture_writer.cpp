@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   for (const test::RecordingFixture& f : test::recording_fixtures()) {
     test::write_file(dir / f.name, f.bytes);
     test::write_file(dir / (f.name + ".expected.csv"), test::events_csv(f.events));
-    // Two thirds, and one byte off a record or word boundary.
-    test::write_file(dir / ("cut_" + f.name), f.bytes.substr(0, f.bytes.size() * 2 / 3 + 1));
+    // 299 bytes off the end: inside a record or word of every format (2, 4 and 8 bytes).
+    test::write_file(dir / ("cut_" + f.name), f.bytes.substr(0, f.bytes.size() - 299));
   }
   test::Ros1BagWriter w;
   const char* md5 = "5e8beee5a6c107e504c2e78903c224b8";
