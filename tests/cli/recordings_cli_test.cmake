@@ -103,16 +103,16 @@ if(PYTHON)
   endif()
 endif()
 
-# Cut files: exit 2, one line naming the file and a byte, no output. An MCAP file cut off
-# before its footer reads to its last whole record (docs/recordings.md), so it is not here.
-foreach(name davis240.aedat davis346.aedat davis346_31.aedat evt2.raw evt21.raw evt3.raw cd.dat dvs.bag)
+# Cut files: exit 2, one line naming the file and a byte, no output; with --salvage, what is
+# whole, and a warning.
+foreach(name davis240.aedat davis346.aedat davis346_31.aedat evt2.raw evt21.raw evt3.raw cd.dat dvs.bag dvs.mcap)
   expect_error(cut_${name} "cut_${name}: byte [0-9]+: " ${WORK}/cut_${name}.aedat4
                convert ${IN}/cut_${name} ${WORK}/cut_${name}.aedat4)
   expect_error(info_cut_${name} "cut_${name}: byte [0-9]+: " "" info ${IN}/cut_${name})
 endforeach()
-evalt_run(rc out err convert ${IN}/cut_dvs.mcap ${WORK}/cut_dvs.mcap.csv)
-if(NOT rc EQUAL 0)
-  message(SEND_ERROR "cut_dvs.mcap: rc=${rc}, want 0 (read to the last whole record)\n${err}")
+evalt_run(rc out err convert --salvage ${IN}/cut_dvs.mcap ${WORK}/cut_dvs.mcap.csv)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "warning: .*cut_dvs\\.mcap: .*truncated file")
+  message(SEND_ERROR "cut_dvs.mcap --salvage: rc=${rc}, want 0 and a warning\n${err}")
 endif()
 if(PYTHON)
   # A .db3 cut off: SQLite names no byte, so the file is named.

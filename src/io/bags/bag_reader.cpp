@@ -26,12 +26,12 @@ std::unique_ptr<BagContainer> open_bag_container(const std::filesystem::path& pa
   }
   const std::span<const std::uint8_t> bytes(head, got);
   if (Ros1Bag::recognises(bytes)) return std::make_unique<Ros1Bag>(path, Ros1BagConfig{.salvage = salvage});
-  // MCAP scans a file cut off before its summary in any case: salvage changes nothing there.
-  if (got >= 8 && std::memcmp(head, "\x89MCAP0\r\n", 8) == 0) return std::make_unique<McapFile>(path);
+  if (got >= 8 && std::memcmp(head, "\x89MCAP0\r\n", 8) == 0)
+    return std::make_unique<McapFile>(path, McapFileConfig{.salvage = salvage});
   if (got >= 16 && std::memcmp(head, "SQLite format 3", 16) == 0) return std::make_unique<Ros2SqliteBag>(path);
   // Opening it as what its name says gives the error that says what is wrong (missing, damaged).
   const std::string ext = path.extension().string();
-  if (ext == ".mcap" || ext == ".MCAP") return std::make_unique<McapFile>(path);
+  if (ext == ".mcap" || ext == ".MCAP") return std::make_unique<McapFile>(path, McapFileConfig{.salvage = salvage});
   if (ext == ".db3" || ext == ".DB3") return std::make_unique<Ros2SqliteBag>(path);
   return std::make_unique<Ros1Bag>(path, Ros1BagConfig{.salvage = salvage});
 }

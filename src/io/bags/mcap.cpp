@@ -262,11 +262,17 @@ void McapFile::count_message(FieldReader& fields, std::int64_t offset) {
 void McapFile::scan() {
   std::int64_t at = data_start_;
   std::uint8_t prefix[record_prefix];
+  bool data_ended = false;  // a DataEnd record: what follows is the summary, cut or not
   while (data_end_ - at >= record_prefix) {
     if (!read_at(at, prefix, sizeof prefix)) fail(at, "cannot read the record");
     const std::uint64_t length = load_u64(prefix + 1);
     if (length > static_cast<std::uint64_t>(data_end_ - at - record_prefix)) {
-      if (cut_) break;  // the recording stops inside this record
+      if (cut_) {
+        const std::string cut = "truncated file: a record of " + std::to_string(length) + " bytes is cut by its end";
+        if (!config_.salvage) fail(at, cut + " (salvage reads the whole records before it)");
+        salvaged_ = name_ + ": byte " + std::to_string(at) + ": " + cut;
+        break;  // the recording stops inside this record
+      }
       fail(at, "a record of " + std::to_string(length) + " bytes runs past the data section");
     }
     const std::int64_t content = at + record_prefix;
@@ -274,6 +280,7 @@ void McapFile::scan() {
     const std::uint8_t opcode = prefix[0];
     if (opcode == Opcode::data_end) {
       at = next;
+      data_ended = true;
       break;
     }
     if (opcode == Opcode::schema || opcode == Opcode::channel || opcode == Opcode::message) {
@@ -310,6 +317,12 @@ void McapFile::scan() {
       chunk_offset_ = -1;
     }
     at = next;
+  }
+  // Fewer bytes than a record's opcode and length are left: the end cut the next one.
+  if (cut_ && !data_ended && salvaged_.empty() && at < data_end_) {
+    const std::string cut = "truncated file: " + std::to_string(data_end_ - at) + " bytes of a record's opcode and length";
+    if (!config_.salvage) fail(at, cut + " (salvage reads the whole records before it)");
+    salvaged_ = name_ + ": byte " + std::to_string(at) + ": " + cut;
   }
   if (cut_) data_end_ = at;
   std::sort(compressions_.begin(), compressions_.end());

@@ -54,6 +54,7 @@ struct EventFileReader::State {
     if (jaer) return jaer->salvage_summary();
     if (raw) return raw->salvage_summary();
     if (dat) return dat->salvage_summary();
+    if (bag) return bag->container().salvage_summary();
     return {};
   }
 };

@@ -103,6 +103,7 @@ EventFileInfo describe_bag(const std::filesystem::path& path, const EventFileInf
   info.compression = bag.compression;
   info.data_table = bag.indexed;
   info.time_source = bag.time_source;
+  info.salvaged = reader.container().salvage_summary();
   info.resolution = bag.resolution;
   info.resolution_declared = bag.resolution.width > 0;
   info.event_count = bag.events;

@@ -113,8 +113,8 @@ TEST_F(McapFromNode, Lz4Chunks) { expect_file("lz4.mcap", true, "lz4"); }
 TEST_F(McapFromNode, ZstdChunksWithoutSummary) { expect_file("zstd_no_summary.mcap", false, "zstd"); }
 TEST_F(McapFromNode, UnchunkedWithoutSummary) { expect_file("unchunked_no_summary.mcap", false, "none"); }
 
-// Cut at 600 places (mcap_test.cpp cuts a smaller file at every byte): an error only inside
-// the Header, else a whole prefix of the messages.
+// Cut at 600 places (mcap_test.cpp cuts a smaller file at every byte), read with salvage: an
+// error only inside the Header, else a whole prefix of the messages.
 TEST_F(McapFromNode, CutOffAnywhere) {
   for (const char* name : {"zstd.mcap", "unchunked.mcap"}) {
     std::ifstream in(dir_ / name, std::ios::binary);
@@ -127,7 +127,7 @@ TEST_F(McapFromNode, CutOffAnywhere) {
         out.write(reinterpret_cast<const char*>(full.data()), static_cast<std::streamsize>(cut));
       }
       try {
-        McapFile file(cut_path);
+        McapFile file(cut_path, {.salvage = true});
         BagMessage m;
         int i = 0;
         while (file.next(m)) {

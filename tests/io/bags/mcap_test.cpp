@@ -152,15 +152,29 @@ TEST(McapFile, SkipsTheChunksTheIndexSaysHoldNoSelectedTopic) {
   EXPECT_THROW(file.next(m), InputError);
 }
 
-TEST(McapFile, EveryTruncationIsAnErrorOrAWholePrefix) {
+// Strict, a cut inside a record is an error naming it; with salvage, the whole records before it.
+TEST(McapFile, EveryTruncationIsAnErrorOrWithSalvageAWholePrefix) {
   const Bytes full = indexed_file();
   McapFile whole(test_mcap::write_file(temp_dir() / "whole.mcap", full));
   const std::vector<Read> expected = read_all(whole);
   std::size_t longest = 0;
   for (std::size_t cut = 0; cut < full.size(); ++cut) {
     const fs::path path = test_mcap::write_file(temp_dir() / "cut.mcap", Bytes(full.begin(), full.begin() + cut));
+    std::string strict_error;
     try {
-      McapFile file(path);
+      McapFile strict(path);
+      read_all(strict);
+    } catch (const InputError& e) {
+      strict_error = e.what();
+    }
+    try {
+      McapFile file(path, {.salvage = true});
+      if (strict_error.empty()) {
+        EXPECT_EQ(file.salvage_summary(), "") << cut;
+      } else {
+        EXPECT_NE(strict_error.find("truncated file"), std::string::npos) << cut << ": " << strict_error;
+        EXPECT_NE(file.salvage_summary().find("truncated file"), std::string::npos) << cut;
+      }
       EXPECT_FALSE(file.indexed()) << cut;
       const std::vector<Read> got = read_all(file);
       ASSERT_LE(got.size(), expected.size()) << cut;
@@ -175,6 +189,7 @@ TEST(McapFile, EveryTruncationIsAnErrorOrAWholePrefix) {
       EXPECT_EQ(counted, static_cast<std::int64_t>(got.size())) << cut;
     } catch (const InputError& e) {
       EXPECT_LT(cut, 39u) << "only a file cut inside its magic and Header (8 + 9 + 22 bytes) is refused: " << e.what();
+      EXPECT_FALSE(strict_error.empty()) << cut;
     }
   }
   EXPECT_EQ(longest, expected.size());

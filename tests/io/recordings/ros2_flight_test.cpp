@@ -27,9 +27,9 @@ using test::expected_imu;
 using test::expected_poses;
 
 // The flight in the expected CSV files `stem`.events.csv, .imu.csv, .poses.csv.
-void expect_flight(const fs::path& recording, EventFileFormat format, const fs::path& stem) {
+void expect_flight(const fs::path& recording, EventFileFormat format, const fs::path& stem, bool salvage = false) {
   const std::string what = recording.filename().string();
-  EventFileReader reader(recording);
+  EventFileReader reader(recording, {.salvage = salvage});
   EXPECT_EQ(reader.format(), format) << what;
   EXPECT_EQ(reader.resolution(), cv::Size(240, 180)) << what;
   const EventBuffer events = read_all(reader);
@@ -97,11 +97,14 @@ TEST_F(McapFlight, ReadsEveryEventImuSampleAndPoseExactly) {
   }
 }
 
-TEST_F(McapFlight, CutOffWithoutSummaryReadsTheWholeChunksAsMcapsOwnReaderDoes) {
-  expect_flight(dir_ / "flight_cut.mcap", EventFileFormat::mcap, dir_ / "flight_cut");
-  const EventFileInfo info = describe_event_file(dir_ / "flight_cut.mcap");
+// Cut inside a record: an error naming the byte, or with salvage the whole records before it.
+TEST_F(McapFlight, CutOffWithoutSummaryReadsWithSalvageTheWholeChunksAsMcapsOwnReaderDoes) {
+  EXPECT_THROW(EventFileReader{dir_ / "flight_cut.mcap"}, InputError);
+  expect_flight(dir_ / "flight_cut.mcap", EventFileFormat::mcap, dir_ / "flight_cut", true);
+  const EventFileInfo info = describe_event_file(dir_ / "flight_cut.mcap", {.salvage = true});
   EXPECT_EQ(info.format, "mcap");
   EXPECT_FALSE(info.data_table);
+  EXPECT_NE(info.salvaged.find("truncated file"), std::string::npos) << info.salvaged;
   EXPECT_EQ(info.event_count, static_cast<std::int64_t>(expected_events(dir_ / "flight_cut.events.csv").size()));
 }
 

@@ -57,6 +57,9 @@ public:
   /// The next message of the selected topics; false at the end. Throws `InputError` naming the
   /// file and the byte offset of what is malformed.
   virtual bool next(BagMessage& message) = 0;
+  /// Read with salvage: what was not whole and was left out ("byte 5012: ..."); empty when
+  /// the file was whole.
+  virtual std::string salvage_summary() const { return {}; }
 };
 
 }  // namespace evalt

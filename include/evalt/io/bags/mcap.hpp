@@ -35,6 +35,10 @@ struct McapFileConfig {
   std::int64_t max_chunk_bytes = std::int64_t{256} << 20;
   /// The largest record outside a chunk (a Message, the summary section) accepted whole.
   std::int64_t max_record_bytes = std::int64_t{256} << 20;
+  /// Read the whole records of a file cut inside a record (a recorder that was killed) instead
+  /// of failing; `salvage_summary()` says where it was cut. A file that ends between records,
+  /// without its summary, reads either way.
+  bool salvage = false;
 };
 
 /// Reads an MCAP file's ROS 2 (CDR) messages in file order, one chunk in memory at a time.
@@ -42,8 +46,9 @@ struct McapFileConfig {
 /// With a summary section (the Footer names its start) the topics, their message counts
 /// (Statistics) and the chunks' channels (ChunkIndex, so that chunks holding no selected
 /// channel are skipped unread) come from it. Without one (a recording cut off before its end,
-/// or written without a summary) the constructor scans every whole record and chunk; a record
-/// or chunk cut by the end of the file ends the recording there, and `indexed()` is false.
+/// or written without a summary) the constructor scans every record and chunk, and `indexed()`
+/// is false. A record or chunk cut by the end of the file is an `InputError`, or with
+/// `Config::salvage` the end of the recording.
 ///
 /// An `InputError` names the byte offset for: a bad magic or first record, a Footer whose
 /// summary lies outside the file, a summary CRC or a chunk's uncompressed CRC that does not
@@ -68,6 +73,7 @@ public:
   bool indexed() const noexcept override { return indexed_; }
   void select(std::span<const std::size_t> topics) override;
   bool next(BagMessage& message) override;
+  std::string salvage_summary() const override { return salvaged_; }
 
   /// The Header's profile: "ros2" for rosbag2's files.
   const std::string& profile() const noexcept { return profile_; }
@@ -110,6 +116,7 @@ private:
   std::int64_t size_ = 0;
   std::int64_t file_at_ = -1;  // where the stream stands, to spare a seek per record
   bool cut_ = false;           // no Footer and trailing magic: the recording was cut off
+  std::string salvaged_;       // with salvage: where a cut record ended the recording
   std::string profile_;
   std::vector<BagTopic> topics_;
   std::vector<std::int32_t> topic_by_channel_;  // channel id -> topic index, -1 when undeclared

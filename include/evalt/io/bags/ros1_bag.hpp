@@ -70,7 +70,7 @@ public:
   std::size_t chunk_count() const noexcept;
   /// With `salvage`: what was not read ("byte 5012: chunk runs past the end of the file ...");
   /// empty when the bag was whole.
-  std::string salvage_summary() const;
+  std::string salvage_summary() const override;
 
   /// True when `head` starts with the ROS 1 bag magic `#ROSBAG V2.0\n`.
   static bool recognises(std::span<const std::uint8_t> head) noexcept;
