@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)reader.salvage_summary();
     } catch (const evalt::InputError&) {}
   }
-  for (const evalt::EventFileInfoOptions options :
+  for (const evalt::EventFileInfoOptions& options :
        {evalt::EventFileInfoOptions{}, {.decode = true}, {.salvage = true}}) {
     try {
       const evalt::EventFileInfo info = evalt::describe_event_file(path, options);
