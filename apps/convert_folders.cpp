@@ -41,6 +41,9 @@ void convert_recording(const ConvertOptions& o, const EventFileConversion& conve
   std::printf("%s: %lld events, %lld IMU samples, %lld poses (add camera.yaml and telemetry.csv to run it)\n",
               o.out.c_str(), static_cast<long long>(s.events), static_cast<long long>(s.imu_samples),
               static_cast<long long>(s.poses));
+  for (const std::string& name : s.removed) {
+    std::printf("%s: removed the %s that was there (this recording has none)\n", o.out.c_str(), name.c_str());
+  }
 }
 
 void convert_ulog(const ConvertOptions& o, const CLI::App& cli) {

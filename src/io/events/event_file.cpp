@@ -65,6 +65,8 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
   s.format = detect_event_file_format(path);
   check_topics_are_for_a_bag(s.format, options.events_topic, options.imu_topic, options.pose_topic);
   s.on_salvaged = std::move(options.on_salvaged);
+  // The readers that can be told the sensor check their events against it.
+  const cv::Size given = options.resolution.value_or(cv::Size(0, 0));
   switch (s.format) {
     case EventFileFormat::text: {
       CsvEventReaderConfig c;
@@ -84,21 +86,24 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
       break;
     }
     case EventFileFormat::jaer_aedat: {
-      auto reader = std::make_unique<JaerAedatReader>(path, JaerAedatReaderConfig{.salvage = options.salvage});
+      auto reader = std::make_unique<JaerAedatReader>(
+          path, JaerAedatReaderConfig{.resolution = given, .salvage = options.salvage});
       s.resolution = reader->resolution();
       s.jaer = reader.get();
       s.events = std::move(reader);
       break;
     }
     case EventFileFormat::prophesee_raw: {
-      auto reader = std::make_unique<PropheseeRawReader>(path, PropheseeRawReaderConfig{.salvage = options.salvage});
+      auto reader = std::make_unique<PropheseeRawReader>(
+          path, PropheseeRawReaderConfig{.resolution = given, .salvage = options.salvage});
       s.resolution = reader->resolution();
       s.raw = reader.get();
       s.events = std::move(reader);
       break;
     }
     case EventFileFormat::prophesee_dat: {
-      auto reader = std::make_unique<PropheseeDatReader>(path, PropheseeDatReaderConfig{.salvage = options.salvage});
+      auto reader = std::make_unique<PropheseeDatReader>(
+          path, PropheseeDatReaderConfig{.resolution = given, .salvage = options.salvage});
       s.resolution = reader->resolution();
       s.dat = reader.get();
       s.events = std::move(reader);
@@ -122,7 +127,15 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
       break;
     }
   }
-  s.resolution_declared = s.resolution.width > 0;
+  // AEDAT4 and bags declare their size in the file: another one given would be ignored, and
+  // what is written with it would hold events outside its sensor.
+  if (options.resolution && s.resolution.width > 0 && s.resolution != *options.resolution) {
+    throw ConfigError(path.string() + " declares a " + std::to_string(s.resolution.width) + "x" +
+                      std::to_string(s.resolution.height) + " sensor; a size of " +
+                      std::to_string(options.resolution->width) + "x" + std::to_string(options.resolution->height) +
+                      " is not used for it (--width and --height are for text input)");
+  }
+  s.resolution_declared = s.resolution.width > 0 && !options.resolution;
 }
 
 EventFileReader::~EventFileReader() = default;
@@ -156,6 +169,14 @@ std::vector<ImuSample> EventFileReader::imu() {
 }
 std::vector<PoseSample> EventFileReader::poses() { return state_->bag ? state_->bag->poses() : std::vector<PoseSample>{}; }
 
+void check_fits_aedat4(const std::filesystem::path& in, cv::Size size) {
+  constexpr int most = 32767;  // AEDAT4's coordinates are int16
+  if (size.width > most || size.height > most) {
+    throw InputError(in.string(), "its " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                                      " sensor is larger than AEDAT4 holds (" + std::to_string(most) + " a side)");
+  }
+}
+
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion) {
   EventBuffer batch;
@@ -180,6 +201,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
                                .imu_topic = conversion.imu_topic});
     const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
+    check_fits_aedat4(in, size);
     Aedat4Writer writer(out, {.compression = compression, .resolution = size});
     while (reader.read(batch)) writer.write_events(batch);
     writer.write_imu(imu);

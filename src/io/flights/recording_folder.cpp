@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 RecordingFolderSummary write_recording_folder(const fs::path& in, const fs::path& dir,
                                               const EventFileConversion& conversion) {
   const Aedat4Compression compression = parse_aedat4_compression(conversion.compression);
-  EventFileReader reader(in, {.resolution = std::nullopt,
+  EventFileReader reader(in, {.resolution = conversion.resolution,
                               .salvage = conversion.salvage,
                               .on_salvaged = conversion.on_salvaged,
                               .events_topic = conversion.events_topic,
@@ -30,19 +30,35 @@ RecordingFolderSummary write_recording_folder(const fs::path& in, const fs::path
   if (size.width <= 0) {
     throw InputError(in.string(), "the recording declares no sensor size: convert it to a file with --width and --height");
   }
+  check_fits_aedat4(in, size);
   std::error_code ec;
+  const bool made = !fs::exists(dir, ec);
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir.string(), "cannot create the output folder: " + ec.message());
   RecordingFolderSummary summary;
-  Aedat4Writer writer(dir / "events.aedat4", {.compression = compression, .resolution = size});
-  for (bool more = any; more; more = reader.read(batch)) {
-    writer.write_events(batch);
-    summary.events += static_cast<std::int64_t>(batch.size());
+  try {
+    Aedat4Writer writer(dir / "events.aedat4", {.compression = compression, .resolution = size});
+    for (bool more = any; more; more = reader.read(batch)) {
+      writer.write_events(batch);
+      summary.events += static_cast<std::int64_t>(batch.size());
+    }
+    writer.write_imu(imu);
+    writer.close();
+  } catch (...) {
+    if (made) fs::remove(dir, ec);  // the folder this call made, still empty: no trace of a failed conversion
+    throw;
   }
-  writer.write_imu(imu);
-  if (!imu.empty()) write_imu_csv(dir / "imu.csv", imu);
-  if (!poses.empty()) write_pose_csv(dir / "poses.csv", poses);
-  writer.close();
+  // Another recording's IMU or poses must not stay beside these events.
+  const auto side_file = [&](const char* name, bool have, auto write) {
+    const fs::path path = dir / name;
+    if (have) {
+      write(path);
+    } else if (fs::is_regular_file(path, ec) && fs::remove(path, ec)) {
+      summary.removed.push_back(name);
+    }
+  };
+  side_file("imu.csv", !imu.empty(), [&](const fs::path& p) { write_imu_csv(p, imu); });
+  side_file("poses.csv", !poses.empty(), [&](const fs::path& p) { write_pose_csv(p, poses); });
   summary.imu_samples = static_cast<std::int64_t>(imu.size());
   summary.poses = static_cast<std::int64_t>(poses.size());
   return summary;

@@ -6,9 +6,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "evalt/core/error.hpp"
 #include "evalt/io/events/csv_event_reader.hpp"
 #include "evalt/io/events/event_file.hpp"
 #include "evalt/io/events/event_file_info.hpp"
+#include "evalt/io/flights/recording_folder.hpp"
 #include "io/recordings/recording_expectations.hpp"
 #include "io/recordings/recording_fixtures.hpp"
 
@@ -60,6 +62,78 @@ TEST(RecordingRoundTrip, EveryFormatToAedat4AndBackToCsvKeepsEveryEvent) {
   convert_event_file(a, b, high);
   convert_event_file(b, c);
   EXPECT_EQ(contents(c), contents(csv));
+  fs::remove_all(dir);
+}
+
+// A size given for a recording that declares its own is never silently ignored: the readers that
+// take one check every event against it, and the others refuse it. No output is left.
+TEST(RecordingRoundTrip, AGivenSensorSizeIsCheckedOrRefusedNeverIgnored) {
+  const fs::path dir = test::scratch_dir("evalt-recording-size");
+  for (const test::RecordingFixture& f : test::recording_fixtures()) {
+    if (f.format == "csv") continue;
+    SCOPED_TRACE(f.name);
+    const fs::path in = dir / f.name, out = dir / (f.name + ".aedat4");
+    test::write_file(in, f.bytes);
+    EventFileConversion small;
+    small.resolution = cv::Size(10, 10);
+    const bool told = f.format != "ros1-bag" && f.format != "mcap";
+    if (told) {
+      EXPECT_THROW(convert_event_file(in, out, small), InputError);  // an event outside 10x10
+    } else {
+      EXPECT_THROW(convert_event_file(in, out, small), ConfigError);
+    }
+    EXPECT_THROW(write_recording_folder(in, dir / (f.name + ".folder"), small), Error);
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir / (f.name + ".folder")));
+  }
+  // A RAW file without geometry is read with the size given.
+  const EventBuffer events = test::prophesee::random_events(50, 64, 48, 1000, 5, 7);
+  const fs::path raw = dir / "no_geometry.raw";
+  test::write_file(raw, "% evt 3.0\n% end\n" + test::prophesee::encode_evt3(events, 0));
+  EventFileConversion given;
+  given.resolution = cv::Size(64, 48);
+  convert_event_file(raw, dir / "no_geometry.aedat4", given);
+  EventFileReader back(dir / "no_geometry.aedat4");
+  EXPECT_EQ(back.resolution(), cv::Size(64, 48));
+  test::expect_same_events(read_all(back), events, "no geometry");
+  fs::remove_all(dir);
+}
+
+TEST(RecordingRoundTrip, ASensorLargerThanAedat4HoldsNamesTheRecordingAndLeavesNoFolder) {
+  const fs::path dir = test::scratch_dir("evalt-recording-large");
+  const EventBuffer events = test::prophesee::random_events(50, 64, 48, 1000, 5, 7);
+  const fs::path raw = dir / "large.raw";
+  test::write_file(raw, test::prophesee::raw_header("3.0", "", 40000, 48) + test::prophesee::encode_evt3(events, 0));
+  try {
+    write_recording_folder(raw, dir / "folder");
+    ADD_FAILURE() << "a 40000-pixel-wide sensor was written to AEDAT4";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("large.raw"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "folder"));
+  EXPECT_THROW(convert_event_file(raw, dir / "large.aedat4"), InputError);
+  EXPECT_FALSE(fs::exists(dir / "large.aedat4"));
+  fs::remove_all(dir);
+}
+
+// Converting into a folder that holds another recording's IMU and poses removes them when this
+// recording has none: they would be read beside events they do not belong to.
+TEST(RecordingRoundTrip, AFolderKeepsNoIMUOrPosesOfAnEarlierRecording) {
+  const fs::path dir = test::scratch_dir("evalt-recording-stale");
+  const fs::path folder = dir / "flight";
+  fs::create_directories(folder);
+  test::write_file(folder / "imu.csv", "t,gx,gy,gz,ax,ay,az\n1,0,0,0,0,0,9.81\n");
+  test::write_file(folder / "poses.csv", "t,px,py,pz,qx,qy,qz,qw\n1,0,0,0,0,0,0,1\n");
+  for (const test::RecordingFixture& f : test::recording_fixtures()) {
+    if (f.name != "evt3.raw") continue;
+    test::write_file(dir / f.name, f.bytes);
+    const RecordingFolderSummary s = write_recording_folder(dir / f.name, folder);
+    EXPECT_EQ(s.events, static_cast<std::int64_t>(f.events.size()));
+    EXPECT_EQ(s.removed, (std::vector<std::string>{"imu.csv", "poses.csv"}));
+  }
+  EXPECT_TRUE(fs::exists(folder / "events.aedat4"));
+  EXPECT_FALSE(fs::exists(folder / "imu.csv"));
+  EXPECT_FALSE(fs::exists(folder / "poses.csv"));
   fs::remove_all(dir);
 }
 

@@ -22,7 +22,9 @@ namespace evalt {
 
 /// How `EventFileReader` reads a file.
 struct EventFileOptions {
-  /// Enforced on text files when given (the binary formats declare theirs).
+  /// Enforced when given on text files and on the formats whose readers take one (jAER AEDAT,
+  /// Prophesee RAW and DAT). AEDAT4 files and bags declare theirs: another one given is a
+  /// `ConfigError`, as it would be ignored.
   std::optional<cv::Size> resolution = std::nullopt;
   /// The binary formats: read what is whole of a truncated or damaged file instead of failing
   /// (see `Aedat4ReaderConfig::salvage`).
@@ -67,6 +69,9 @@ private:
 
 /// True when `path` names an AEDAT4 file (by extension).
 bool is_aedat4_path(const std::filesystem::path& path);
+
+/// Throws `InputError` naming `in` when `size` is larger than an AEDAT4 file can declare.
+void check_fits_aedat4(const std::filesystem::path& in, cv::Size size);
 
 /// `convert_event_file`'s choices.
 struct EventFileConversion {
