@@ -202,6 +202,12 @@ TEST(JaerAedat31, TakesGeometryFromTheDeviceTheHeaderOrTheConfig) {
       declared.find("#!END"),
       "# <attr key=\"dvsSizeX\" type=\"short\">320</attr>\r\n# <attr key=\"dvsSizeY\" type=\"short\">240</attr>\r\n");
   EXPECT_EQ(error_at(p, {}, nullptr, declared), -1);
+  // A declared size beyond what an event's 15-bit x holds is refused at its line.
+  std::string huge = test::aedat31_header("FOO");
+  const std::string line = "# <attr key=\"dvsSizeX\" type=\"short\">99999</attr>\r\n";
+  huge.insert(huge.find("#!END"), line + "# <attr key=\"dvsSizeY\" type=\"short\">240</attr>\r\n");
+  EXPECT_EQ(error_at(p, {}, &what, huge), static_cast<std::int64_t>(huge.find(line)));
+  EXPECT_NE(what.find("dvsSizeX 99999"), std::string::npos) << what;
   // No source line: any source's events, in the configured size.
   const std::string sourceless = test::aedat31_header("");
   EXPECT_GE(error_at(p, {}, nullptr, sourceless), 0);

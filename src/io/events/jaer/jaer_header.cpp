@@ -179,8 +179,11 @@ JaerHeader read_header(BlockReader& in, const std::string& name) {
       if (id < 0 || id > 32767) fail(line_at, "a source line '" + shown(text) + "' without a source number");
       header.sources.push_back({id, std::string(trimmed(text.substr(colon + 1))), line_at});
     } else if (const int w = xml_number_after(text, "\"dvsSizeX\""); w > 0) {
+      // A polarity event's x and y are 15 bits: a larger sensor is no libcaer camera.
+      if (w > 32768) fail(line_at, "dvsSizeX " + std::to_string(w) + " is over the 32768 an AEDAT 3.1 event holds");
       header.declared_size.width = w;
     } else if (const int h = xml_number_after(text, "\"dvsSizeY\""); h > 0) {
+      if (h > 32768) fail(line_at, "dvsSizeY " + std::to_string(h) + " is over the 32768 an AEDAT 3.1 event holds");
       header.declared_size.height = h;
     }
   }
