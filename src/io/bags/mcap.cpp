@@ -29,9 +29,12 @@ McapFile::McapFile(const std::filesystem::path& path, Config config) : name_(pat
   file_ = io_detail::open_seekable(path, name_, size_);
   try {
     std::uint8_t head[8 + record_prefix];
-    if (size_ < static_cast<std::int64_t>(sizeof head) || !read_at(0, head, sizeof head) ||
-        std::memcmp(head, magic, sizeof magic) != 0) {
+    const std::size_t got = static_cast<std::size_t>(std::min<std::int64_t>(size_, sizeof head));
+    if (!read_at(0, head, got) || got < sizeof magic || std::memcmp(head, magic, sizeof magic) != 0) {
       fail(0, "not an MCAP file: it does not start with the magic \\x89MCAP0\\r\\n");
+    }
+    if (got < sizeof head) {
+      fail(static_cast<std::int64_t>(got), "truncated file: it ends inside the Header record's opcode and length");
     }
     const std::uint64_t length = load_u64(head + 9);
     if (head[8] != Opcode::header) fail(header_at, "the first record is not a Header");

@@ -219,6 +219,9 @@ Bytes one_message_file(const Bytes& chunk_or_message, const std::string& encodin
 TEST(McapFile, RefusesBadFields) {
   const Bytes message = test_mcap::message(1, 0, 5, {0, 1, 0, 0});
   expect_error({'n', 'o', 't', ' ', 'm', 'c', 'a', 'p', 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, "magic");
+  // Only the magic, or a magic and part of the Header's prefix: cut, not another kind of file.
+  expect_error({0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'}, "truncated file: it ends inside the Header");
+  expect_error({0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n', 0x01, 0}, "truncated file: it ends inside the Header");
   expect_error(one_message_file(message, "json"), "topic '/t') has message encoding 'json'");
   expect_error(one_message_file(test_mcap::message(3, 0, 5, {})), "channel 3, which no Channel record declares");
   expect_error(one_message_file(test_mcap::chunk(message, "bz2")), "compressed with 'bz2'");
