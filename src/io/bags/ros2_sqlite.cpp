@@ -102,7 +102,12 @@ void Ros2SqliteBag::read_metadata(const std::filesystem::path& folder) {
     }
     for (const YAML::Node& p : paths) {
       if (!p.IsScalar()) fail_yaml(source, p, "expected a file name");
-      std::filesystem::path file = folder / p.as<std::string>();
+      // The bag's files lie in its folder: a path out of it would read another bag, or any file.
+      const std::filesystem::path relative(p.as<std::string>());
+      if (relative.is_absolute() || relative.lexically_normal().string().starts_with("..")) {
+        fail_yaml(source, p, "'" + relative.string() + "' is not a file in the bag's folder");
+      }
+      std::filesystem::path file = folder / relative;
       // Early rosbag2 wrote the paths with the bag's folder in front.
       if (!std::filesystem::exists(file, ec) &&
           std::filesystem::exists(folder.parent_path() / p.as<std::string>(), ec)) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -138,6 +139,16 @@ TEST_F(Ros2Sqlite, RefusesWhatItCannotRead) {
   expect_error(dir_ / "mcap_bag", "storage 'mcap'");
   expect_error(dir_ / "missing.db3", "no such file");
   expect_error(dir_, "without metadata.yaml");
+  // metadata.yaml may name files of the bag's folder only.
+  for (const std::string& name : {(dir_ / "single.db3").string(), std::string("../single.db3"),
+                                 std::string("x/../../single.db3")}) {
+    const fs::path bag = dir_ / "escaping";
+    fs::create_directories(bag);
+    std::ofstream(bag / "metadata.yaml") << "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+                                            "  relative_file_paths:\n    - " << name << "\n";
+    expect_error(bag, "is not a file in the bag's folder");
+    expect_error(bag, "metadata.yaml:4:");
+  }
 }
 
 }  // namespace
