@@ -31,7 +31,7 @@ Command add_convert_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_flag("--salvage", o->conversion.salvage,
                 "binary input: convert what is whole of a truncated or damaged file (a warning says how much)");
-  cli->add_option("--width", o->width, "sensor width: of text input, or checked against jAER AEDAT and Prophesee input (others declare theirs)");
+  cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input (a binary recording declares its own: another is refused)");
   cli->add_option("--height", o->height, "sensor height, as --width");
   add_ulog_options(*cli, o->ulog);
   add_topic_options(*cli, o->topics, false);

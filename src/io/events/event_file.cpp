@@ -65,8 +65,6 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
   s.format = detect_event_file_format(path);
   check_topics_are_for_a_bag(s.format, options.events_topic, options.imu_topic, options.pose_topic);
   s.on_salvaged = std::move(options.on_salvaged);
-  // The readers that can be told the sensor check their events against it.
-  const cv::Size given = options.resolution.value_or(cv::Size(0, 0));
   switch (s.format) {
     case EventFileFormat::text: {
       CsvEventReaderConfig c;
@@ -86,24 +84,21 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
       break;
     }
     case EventFileFormat::jaer_aedat: {
-      auto reader = std::make_unique<JaerAedatReader>(
-          path, JaerAedatReaderConfig{.resolution = given, .salvage = options.salvage});
+      auto reader = std::make_unique<JaerAedatReader>(path, JaerAedatReaderConfig{.salvage = options.salvage});
       s.resolution = reader->resolution();
       s.jaer = reader.get();
       s.events = std::move(reader);
       break;
     }
     case EventFileFormat::prophesee_raw: {
-      auto reader = std::make_unique<PropheseeRawReader>(
-          path, PropheseeRawReaderConfig{.resolution = given, .salvage = options.salvage});
+      auto reader = std::make_unique<PropheseeRawReader>(path, PropheseeRawReaderConfig{.salvage = options.salvage});
       s.resolution = reader->resolution();
       s.raw = reader.get();
       s.events = std::move(reader);
       break;
     }
     case EventFileFormat::prophesee_dat: {
-      auto reader = std::make_unique<PropheseeDatReader>(
-          path, PropheseeDatReaderConfig{.resolution = given, .salvage = options.salvage});
+      auto reader = std::make_unique<PropheseeDatReader>(path, PropheseeDatReaderConfig{.salvage = options.salvage});
       s.resolution = reader->resolution();
       s.dat = reader.get();
       s.events = std::move(reader);
@@ -127,15 +122,7 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
       break;
     }
   }
-  // AEDAT4 and bags declare their size in the file: another one given would be ignored, and
-  // what is written with it would hold events outside its sensor.
-  if (options.resolution && s.resolution.width > 0 && s.resolution != *options.resolution) {
-    throw ConfigError(path.string() + " declares a " + std::to_string(s.resolution.width) + "x" +
-                      std::to_string(s.resolution.height) + " sensor; a size of " +
-                      std::to_string(options.resolution->width) + "x" + std::to_string(options.resolution->height) +
-                      " is not used for it (--width and --height are for text input)");
-  }
-  s.resolution_declared = s.resolution.width > 0 && !options.resolution;
+  s.resolution_declared = s.resolution.width > 0;
 }
 
 EventFileReader::~EventFileReader() = default;
@@ -169,6 +156,17 @@ std::vector<ImuSample> EventFileReader::imu() {
 }
 std::vector<PoseSample> EventFileReader::poses() { return state_->bag ? state_->bag->poses() : std::vector<PoseSample>{}; }
 
+void check_given_resolution(const std::filesystem::path& in, const EventFileReader& reader,
+                            const std::optional<cv::Size>& given) {
+  // A binary recording declares its size: another one given would be ignored, and what is
+  // written with it would hold events outside its sensor.
+  if (!given || reader.format() == EventFileFormat::text || !reader.resolution_declared()) return;
+  if (reader.resolution() == *given) return;
+  throw ConfigError(in.string() + " declares a " + std::to_string(reader.resolution().width) + "x" +
+                    std::to_string(reader.resolution().height) + " sensor; a size of " + std::to_string(given->width) +
+                    "x" + std::to_string(given->height) + " is not used for it (--width and --height are for text input)");
+}
+
 void check_fits_aedat4(const std::filesystem::path& in, cv::Size size) {
   constexpr int most = 32767;  // AEDAT4's coordinates are int16
   if (size.width > most || size.height > most) {
@@ -200,6 +198,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
                                .imu_topic = conversion.imu_topic});
+    check_given_resolution(in, reader, conversion.resolution);
     const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
     check_fits_aedat4(in, size);
     Aedat4Writer writer(out, {.compression = compression, .resolution = size});
@@ -215,6 +214,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
   EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
                                .imu_topic = conversion.imu_topic});
+  check_given_resolution(in, reader, conversion.resolution);
   CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);
   writer.close();

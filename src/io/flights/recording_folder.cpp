@@ -20,6 +20,7 @@ RecordingFolderSummary write_recording_folder(const fs::path& in, const fs::path
                               .events_topic = conversion.events_topic,
                               .imu_topic = conversion.imu_topic,
                               .pose_topic = conversion.pose_topic});
+  check_given_resolution(in, reader, conversion.resolution);
   // The side streams first, each a pass of its own: a bad one fails before any file is written.
   const std::vector<ImuSample> imu = reader.imu();
   const std::vector<PoseSample> poses = reader.poses();

@@ -65,9 +65,10 @@ TEST(RecordingRoundTrip, EveryFormatToAedat4AndBackToCsvKeepsEveryEvent) {
   fs::remove_all(dir);
 }
 
-// A size given for a recording that declares its own is never silently ignored: the readers that
-// take one check every event against it, and the others refuse it. No output is left.
-TEST(RecordingRoundTrip, AGivenSensorSizeIsCheckedOrRefusedNeverIgnored) {
+// A size given for a recording that declares another is refused, never silently ignored (the
+// AEDAT4 written would hold events outside its sensor); the same size is harmless. No output is
+// left.
+TEST(RecordingRoundTrip, AGivenSensorSizeIsRefusedWhereTheRecordingDeclaresAnother) {
   const fs::path dir = test::scratch_dir("evalt-recording-size");
   for (const test::RecordingFixture& f : test::recording_fixtures()) {
     if (f.format == "csv") continue;
@@ -76,26 +77,18 @@ TEST(RecordingRoundTrip, AGivenSensorSizeIsCheckedOrRefusedNeverIgnored) {
     test::write_file(in, f.bytes);
     EventFileConversion small;
     small.resolution = cv::Size(10, 10);
-    const bool told = f.format != "ros1-bag" && f.format != "mcap";
-    if (told) {
-      EXPECT_THROW(convert_event_file(in, out, small), InputError);  // an event outside 10x10
-    } else {
-      EXPECT_THROW(convert_event_file(in, out, small), ConfigError);
-    }
-    EXPECT_THROW(write_recording_folder(in, dir / (f.name + ".folder"), small), Error);
+    EXPECT_THROW(convert_event_file(in, out, small), ConfigError);
+    EXPECT_THROW(convert_event_file(in, dir / (f.name + ".csv"), small), ConfigError);
+    EXPECT_THROW(write_recording_folder(in, dir / (f.name + ".folder"), small), ConfigError);
     EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir / (f.name + ".csv")));
     EXPECT_FALSE(fs::exists(dir / (f.name + ".folder")));
+    EventFileConversion same;
+    same.resolution = EventFileReader(in).resolution();
+    convert_event_file(in, out, same);
+    EventFileReader back(out);
+    test::expect_same_events(read_all(back), f.events, f.name + " with its own size");
   }
-  // A RAW file without geometry is read with the size given.
-  const EventBuffer events = test::prophesee::random_events(50, 64, 48, 1000, 5, 7);
-  const fs::path raw = dir / "no_geometry.raw";
-  test::write_file(raw, "% evt 3.0\n% end\n" + test::prophesee::encode_evt3(events, 0));
-  EventFileConversion given;
-  given.resolution = cv::Size(64, 48);
-  convert_event_file(raw, dir / "no_geometry.aedat4", given);
-  EventFileReader back(dir / "no_geometry.aedat4");
-  EXPECT_EQ(back.resolution(), cv::Size(64, 48));
-  test::expect_same_events(read_all(back), events, "no geometry");
   fs::remove_all(dir);
 }
 

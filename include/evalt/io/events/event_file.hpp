@@ -22,9 +22,7 @@ namespace evalt {
 
 /// How `EventFileReader` reads a file.
 struct EventFileOptions {
-  /// Enforced when given on text files and on the formats whose readers take one (jAER AEDAT,
-  /// Prophesee RAW and DAT). AEDAT4 files and bags declare theirs: another one given is a
-  /// `ConfigError`, as it would be ignored.
+  /// Enforced on text files when given (the binary formats declare theirs).
   std::optional<cv::Size> resolution = std::nullopt;
   /// The binary formats: read what is whole of a truncated or damaged file instead of failing
   /// (see `Aedat4ReaderConfig::salvage`).
@@ -70,6 +68,10 @@ private:
 /// True when `path` names an AEDAT4 file (by extension).
 bool is_aedat4_path(const std::filesystem::path& path);
 
+/// Throws `ConfigError` when `given` is set and `reader`, a binary recording, declares another
+/// size: the size would be ignored for it.
+void check_given_resolution(const std::filesystem::path& in, const EventFileReader& reader,
+                            const std::optional<cv::Size>& given);
 /// Throws `InputError` naming `in` when `size` is larger than an AEDAT4 file can declare.
 void check_fits_aedat4(const std::filesystem::path& in, cv::Size size);
 
