@@ -156,6 +156,25 @@ std::vector<ImuSample> EventFileReader::imu() {
 }
 std::vector<PoseSample> EventFileReader::poses() { return state_->bag ? state_->bag->poses() : std::vector<PoseSample>{}; }
 
+void check_given_resolution(const std::filesystem::path& in, const EventFileReader& reader,
+                            const std::optional<cv::Size>& given) {
+  // A binary recording declares its size: another one given would be ignored, and what is
+  // written with it would hold events outside its sensor.
+  if (!given || reader.format() == EventFileFormat::text || !reader.resolution_declared()) return;
+  if (reader.resolution() == *given) return;
+  throw ConfigError(in.string() + " declares a " + std::to_string(reader.resolution().width) + "x" +
+                    std::to_string(reader.resolution().height) + " sensor; a size of " + std::to_string(given->width) +
+                    "x" + std::to_string(given->height) + " is not used for it (--width and --height are for text input)");
+}
+
+void check_fits_aedat4(const std::filesystem::path& in, cv::Size size) {
+  constexpr int most = 32767;  // AEDAT4's coordinates are int16
+  if (size.width > most || size.height > most) {
+    throw InputError(in.string(), "its " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                                      " sensor is larger than AEDAT4 holds (" + std::to_string(most) + " a side)");
+  }
+}
+
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion) {
   EventBuffer batch;
@@ -179,7 +198,9 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
                                .imu_topic = conversion.imu_topic});
+    check_given_resolution(in, reader, conversion.resolution);
     const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
+    check_fits_aedat4(in, size);
     Aedat4Writer writer(out, {.compression = compression, .resolution = size});
     while (reader.read(batch)) writer.write_events(batch);
     writer.write_imu(imu);
@@ -193,6 +214,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
   EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
                                .imu_topic = conversion.imu_topic});
+  check_given_resolution(in, reader, conversion.resolution);
   CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);
   writer.close();

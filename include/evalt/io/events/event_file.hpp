@@ -68,6 +68,13 @@ private:
 /// True when `path` names an AEDAT4 file (by extension).
 bool is_aedat4_path(const std::filesystem::path& path);
 
+/// Throws `ConfigError` when `given` is set and `reader`, a binary recording, declares another
+/// size: the size would be ignored for it.
+void check_given_resolution(const std::filesystem::path& in, const EventFileReader& reader,
+                            const std::optional<cv::Size>& given);
+/// Throws `InputError` naming `in` when `size` is larger than an AEDAT4 file can declare.
+void check_fits_aedat4(const std::filesystem::path& in, cv::Size size);
+
 /// `convert_event_file`'s choices.
 struct EventFileConversion {
   std::string compression = "lz4";  ///< AEDAT4 output: none, lz4, lz4-high, zstd, zstd-high
