@@ -1,6 +1,7 @@
 #include "evalt/io/bags/bag_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <system_error>
@@ -44,14 +45,17 @@ BagReader::BagReader(std::unique_ptr<BagContainer> container, std::string source
   if (!config_.packet_decoders.evt3) config_.packet_decoders.evt3 = make_evt3_packet_decoder(source_ + " (its EVT3 stream)");
   choose_topics();
   if (events_) {
-    // The first event message declares the sensor.
+    // The first event message that declares a size declares the sensor's (a driver may publish
+    // empty messages, 0x0, before the camera is up).
     const std::size_t topic = *events_;
     container_->select({&topic, 1});
     BagMessage message;
-    if (container_->next(message)) {
-      MessageCursor cursor(message.payload, container_->serialization(), source_, message.offset);
-      EventBuffer scratch;
+    EventBuffer scratch;
+    while (resolution_.width == 0 && container_->next(message)) {
+      MessageCursor cursor(message.payload, container_->serialization(), source_of(message), message.offset);
+      scratch.clear();
       const EventMessageInfo info = decode_event_message(events_type_, cursor, scratch, config_.packet_decoders);
+      if (info.width == 0 || info.height == 0) continue;
       resolution_ = cv::Size(static_cast<int>(std::min<std::uint32_t>(info.width, 65536)),
                              static_cast<int>(std::min<std::uint32_t>(info.height, 65536)));
     }
@@ -60,6 +64,12 @@ BagReader::BagReader(std::unique_ptr<BagContainer> container, std::string source
 }
 
 BagReader::~BagReader() = default;
+
+const std::string& BagReader::source_of(const BagMessage& message) {
+  if (message.offset >= 0 || message.location.empty()) return source_;
+  located_.assign(source_).append(" (").append(message.location).append(")");
+  return located_;
+}
 
 void BagReader::choose_topics() {
   const auto& topics = container_->topics();
@@ -118,7 +128,7 @@ void BagReader::rewind() {
 
 void BagReader::decode_next(EventBuffer& out, const BagMessage& message) {
   out.clear();
-  MessageCursor cursor(message.payload, container_->serialization(), source_, message.offset);
+  MessageCursor cursor(message.payload, container_->serialization(), source_of(message), message.offset);
   const EventMessageInfo info = decode_event_message(events_type_, cursor, out, config_.packet_decoders);
   if (!out.empty() &&
       (static_cast<int>(info.width) != resolution_.width || static_cast<int>(info.height) != resolution_.height))
@@ -176,7 +186,7 @@ std::vector<Sample> BagReader::read_samples(std::optional<std::size_t> topic, De
   container_->select({&t, 1});
   BagMessage message;
   while (container_->next(message)) {
-    MessageCursor cursor(message.payload, container_->serialization(), source_, message.offset);
+    MessageCursor cursor(message.payload, container_->serialization(), source_of(message), message.offset);
     MessageTime time{.record_time_us = message.record_time_ns / 1000};
     Sample s = decode(cursor, time);
     ++(time.fell_back ? fell_back_ : stamped_);
@@ -196,19 +206,30 @@ std::vector<Sample> BagReader::read_samples(std::optional<std::size_t> topic, De
 std::vector<ImuSample> BagReader::imu() {
   return read_samples<ImuSample>(imu_, [this](MessageCursor& c, MessageTime& time) {
     ImuSample s = decode_imu(c, time);
-    if (const std::string why = implausible(s); !why.empty())
-      throw InputError(source_, InputError::Unit::byte, c.offset(), "IMU sample: " + why);
+    if (const std::string why = implausible(s); !why.empty()) c.fail("IMU sample: " + why);
     return s;
   });
 }
 
 std::vector<PoseSample> BagReader::poses() {
-  return read_samples<PoseSample>(
-      pose_, [this](MessageCursor& c, MessageTime& time) { return decode_pose(pose_type_, c, time); });
+  return read_samples<PoseSample>(pose_, [this](MessageCursor& c, MessageTime& time) {
+    const PoseSample s = decode_pose(pose_type_, c, time);
+    // A pose must be a place and a rotation: NaN, or a quaternion far from unit length (the
+    // zeros of an unset message), is no pose.
+    const double q = std::sqrt(s.qx * s.qx + s.qy * s.qy + s.qz * s.qz + s.qw * s.qw);
+    if (!std::isfinite(s.px) || !std::isfinite(s.py) || !std::isfinite(s.pz)) c.fail("pose: a position that is not finite");
+    if (!(q > 0.9 && q < 1.1)) c.fail("pose: its quaternion has length " + number_text(q) + ", not 1");
+    return s;
+  });
 }
 
 std::vector<RangeSample> BagReader::ranges() {
-  return read_samples<RangeSample>(range_, [](MessageCursor& c, MessageTime& time) { return decode_range(c, time); });
+  return read_samples<RangeSample>(range_, [](MessageCursor& c, MessageTime& time) {
+    const RangeSample s = decode_range(c, time);
+    // REP 117 gives out of range as +-Inf; NaN is no reading.
+    if (std::isnan(s.range)) c.fail("range: NaN");
+    return s;
+  });
 }
 
 BagSummary BagReader::summarize() {

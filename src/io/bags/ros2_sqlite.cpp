@@ -298,6 +298,8 @@ bool Ros2SqliteBag::next(BagMessage& message) {
     message.record_time_ns = sqlite3_column_int64(statement_, 2);
     message.payload = {static_cast<const std::uint8_t*>(data), data == nullptr ? 0u : static_cast<std::size_t>(size)};
     message.offset = -1;
+    location_.assign(db_name_).append(" row ").append(std::to_string(id));
+    message.location = location_;
     return true;
   }
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "evalt/core/error.hpp"
@@ -162,11 +163,48 @@ TEST(BagReader, ChoosesAmongCandidatesOnlyByName) {
   EXPECT_EQ(one.topics()[*one.events_topic()].name, "/dvs/events");
 }
 
-TEST(BagReader, NamesTheContainersItDoesNotReadYet) {
+TEST(BagReader, RefusesWhatItCannotOpen) {
   const fs::path mcap = temp_path("x.mcap");
-  test::write_file(mcap, test::text_bytes("\x89MCAP0\r\n and more"));
+  test::write_file(mcap, test::text_bytes("\x89MCAP0\r\n and more"));  // an MCAP cut in its Header
   EXPECT_THROW(open_bag_container(mcap), InputError);
   EXPECT_THROW(open_bag_container(temp_path("missing.bag")), InputError);
+}
+
+Bytes pose_at(std::uint32_t sec, double px, double qw) {
+  PayloadWriter w = PayloadWriter::ros1();
+  w.header(sec, 0, "world").f64(px).f64(2).f64(3).f64(0).f64(0).f64(0).f64(qw);
+  return w.bytes;
+}
+
+TEST(BagReader, APoseMustBeAPlaceAndARotation) {
+  test::Ros1BagWriter w;
+  w.connections = {{0, "/pose", "geometry_msgs/PoseStamped", "d3812c3cbc69362b77dc0b19b345f8f5", ""}};
+  w.chunks = {{{0, 1, pose_at(100, 1, 1)}, {0, 2, pose_at(101, -4, -1)}}};
+  const std::vector<PoseSample> poses = open(w, "poses.bag").poses();
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_EQ(poses[1].t, 101'000'000);
+  EXPECT_EQ(poses[1].px, -4);
+  EXPECT_EQ(poses[1].qw, -1);
+  // The zeros of an unset message, and NaN, are errors naming the message.
+  w.chunks = {{{0, 1, pose_at(100, 1, 1)}, {0, 2, pose_at(101, 1, 0)}}};
+  try {
+    open(w, "unset.bag").poses();
+    ADD_FAILURE() << "a zero quaternion was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("quaternion has length 0, not 1"), std::string::npos) << e.what();
+  }
+  w.chunks = {{{0, 1, pose_at(100, std::numeric_limits<double>::quiet_NaN(), 1)}}};
+  EXPECT_THROW(open(w, "nan.bag").poses(), InputError);
+}
+
+TEST(BagReader, TheSensorIsTheFirstEventMessageThatDeclaresOne) {
+  test::Ros1BagWriter w = flight();
+  PayloadWriter empty = PayloadWriter::ros1();
+  empty.header(99, 0, "cam").u32(0).u32(0).u32(0);  // a driver's message before the camera is up
+  w.chunks.insert(w.chunks.begin(), {{0, 0, empty.bytes}});
+  BagReader reader = open(w, "empty_first.bag");
+  EXPECT_EQ(reader.resolution(), cv::Size(8, 6));
+  EXPECT_EQ(read_all(reader).size(), 6u);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "evalt/core/error.hpp"
+#include "evalt/io/bags/bag_reader.hpp"
 
 namespace evalt {
 namespace {
@@ -110,6 +111,21 @@ TEST_F(Ros2Sqlite, ReadsASplitBagFolder) {
   const std::size_t some[] = {0, 2};
   bag.select(some);
   expect_messages(bag, {0, 2});
+}
+
+// A message of a SQLite bag has no byte offset: its errors name its file and row instead. The
+// test bag's payloads are bytes of a formula, no EventArray.
+TEST_F(Ros2Sqlite, AMessagesErrorNamesItsFileAndRow) {
+  try {
+    BagReader reader(dir_ / "bag");
+    read_all(reader);
+    ADD_FAILURE() << "the formula's bytes read as events";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find((dir_ / "bag" / "bag_").string()), std::string::npos) << what;
+    EXPECT_NE(what.find(".db3 row "), std::string::npos) << what;
+    EXPECT_EQ(what.find("byte -1"), std::string::npos) << what;
+  }
 }
 
 TEST_F(Ros2Sqlite, ReadsOneDb3WithoutTheTimestampIndex) {

@@ -35,6 +35,9 @@ struct BagMessage {
   /// Valid until the next `next()` or `select()`.
   std::span<const std::uint8_t> payload;
   std::int64_t offset = -1;  ///< byte offset in the file of the record (or its chunk), for errors
+  /// Where the message is when it has no byte offset (a SQLite bag's file and row: "bag_0.db3
+  /// row 17"), for errors; valid as `payload` is.
+  std::string_view location;
 };
 
 /// The messages of a recording, topic by topic, read in the order the file stores them (which

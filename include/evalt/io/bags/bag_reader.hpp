@@ -102,12 +102,15 @@ public:
 
 private:
   void choose_topics();
+  /// The source to name in a message's errors: the file, and where in it when the message has
+  /// no byte offset.
+  const std::string& source_of(const BagMessage& message);
   void decode_next(EventBuffer& out, const BagMessage& message);
   template <class Sample, class Decode>
   std::vector<Sample> read_samples(std::optional<std::size_t> topic, Decode decode);
 
   std::unique_ptr<BagContainer> container_;
-  std::string source_;
+  std::string source_, located_;
   Config config_;
   std::optional<std::size_t> events_, imu_, pose_, range_;
   RosMessageType events_type_ = RosMessageType::unknown, pose_type_ = RosMessageType::unknown;

@@ -85,6 +85,7 @@ private:
   sqlite3* db_ = nullptr;
   sqlite3_stmt* statement_ = nullptr;
   std::string db_name_;
+  std::string location_;  // the current message's file and row, for BagMessage::location
   std::size_t file_ = 0;
   std::vector<std::pair<std::int64_t, std::size_t>> topic_by_id_;  // sorted by id
   std::vector<bool> selected_;
