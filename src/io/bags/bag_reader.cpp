@@ -204,7 +204,7 @@ std::vector<Sample> BagReader::read_samples(std::optional<std::size_t> topic, De
 }
 
 std::vector<ImuSample> BagReader::imu() {
-  return read_samples<ImuSample>(imu_, [this](MessageCursor& c, MessageTime& time) {
+  return read_samples<ImuSample>(imu_, [](MessageCursor& c, MessageTime& time) {
     ImuSample s = decode_imu(c, time);
     if (const std::string why = implausible(s); !why.empty()) c.fail("IMU sample: " + why);
     return s;

@@ -80,4 +80,14 @@ int parse_pixels(std::string_view text) noexcept {
   return v;
 }
 
+void check_reader_config(const char* reader, std::size_t batch_size, std::int64_t reorder_tolerance_us,
+                         cv::Size resolution) {
+  const std::string name(reader);
+  if (batch_size < 1) throw ConfigError(name + ": batch_size must be >= 1");
+  if (reorder_tolerance_us < 0) throw ConfigError(name + ": reorder_tolerance_us must be >= 0");
+  const cv::Size r = resolution;
+  if (r != cv::Size(0, 0) && (r.width < 1 || r.height < 1 || r.width > 65535 || r.height > 65535))
+    throw ConfigError(name + ": resolution must be 1 .. 65535 pixels each way, or 0x0 for the header's");
+}
+
 }  // namespace evalt::prophesee

@@ -44,4 +44,8 @@ int parse_pixels(std::string_view text) noexcept;
 /// error.
 void read_at(std::FILE* file, std::int64_t offset, std::uint8_t* buffer, std::size_t size, const std::string& name);
 
+/// The checks both readers make of their configs; throws `ConfigError` naming `reader`.
+void check_reader_config(const char* reader, std::size_t batch_size, std::int64_t reorder_tolerance_us,
+                         cv::Size resolution);
+
 }  // namespace evalt::prophesee

@@ -83,11 +83,8 @@ void PropheseeDatReader::State::decode(std::span<const std::uint8_t> bytes, std:
 PropheseeDatReader::PropheseeDatReader(const std::filesystem::path& path, Config config)
     : state_(std::make_unique<State>()) {
   State& s = *state_;
-  if (config.batch_size < 1) throw ConfigError("PropheseeDatReader: batch_size must be >= 1");
-  if (config.reorder_tolerance_us < 0) throw ConfigError("PropheseeDatReader: reorder_tolerance_us must be >= 0");
+  prophesee::check_reader_config("PropheseeDatReader", config.batch_size, config.reorder_tolerance_us, config.resolution);
   const cv::Size r = config.resolution;
-  if (r != cv::Size(0, 0) && (r.width < 1 || r.height < 1 || r.width > 65535 || r.height > 65535))
-    throw ConfigError("PropheseeDatReader: resolution must be 1 .. 65535 pixels each way, or 0x0 for the header's");
   s.name = path.string();
   s.config = config;
   s.file.reset(io_detail::open_seekable(path, s.name, s.file_size));

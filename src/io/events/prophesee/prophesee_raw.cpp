@@ -156,11 +156,8 @@ struct PropheseeRawReader::State {
 PropheseeRawReader::PropheseeRawReader(const std::filesystem::path& path, Config config)
     : state_(std::make_unique<State>()) {
   State& s = *state_;
-  if (config.batch_size < 1) throw ConfigError("PropheseeRawReader: batch_size must be >= 1");
-  if (config.reorder_tolerance_us < 0) throw ConfigError("PropheseeRawReader: reorder_tolerance_us must be >= 0");
+  prophesee::check_reader_config("PropheseeRawReader", config.batch_size, config.reorder_tolerance_us, config.resolution);
   const cv::Size r = config.resolution;
-  if (r != cv::Size(0, 0) && (r.width < 1 || r.height < 1 || r.width > 65535 || r.height > 65535))
-    throw ConfigError("PropheseeRawReader: resolution must be 1 .. 65535 pixels each way, or 0x0 for the header's");
   s.name = path.string();
   s.config = config;
   s.file.reset(io_detail::open_seekable(path, s.name, s.file_size));
