@@ -155,6 +155,7 @@ add_library(evalt
   src/sim/flight_simulator.cpp
   src/sim/keyframe_warp.cpp
   src/pipeline/worker_thread.cpp
+  src/pipeline/shared_accumulation.cpp
   src/pipeline/threaded_job_runner.cpp
   src/pipeline/slice_result.cpp
   src/pipeline/sensor_sync.cpp
@@ -175,6 +176,7 @@ add_library(evalt
   src/evaluation/flow_video.cpp
   src/evaluation/flight_run.cpp
   src/evaluation/throughput.cpp
+  src/evaluation/memory_bandwidth.cpp
   src/evaluation/live_run.cpp
   src/study/study_spec.cpp
   src/study/study_grid.cpp

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
+#include "evalt/evaluation/memory_bandwidth.hpp"
 #include "evalt/evaluation/throughput.hpp"
 #include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/sim/flight_simulator.hpp"
@@ -35,52 +36,57 @@ Command add_bench_command(CLI::App& app) {
   cli->footer(
       "Examples:\n  evalt bench\n  evalt bench --flight flight/ --threads 1,4 --json bench.json\n"
       "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200\n");
-  return {cli, [o] {
-            for (const double r : o->plan.rates_meps) check_range("--rates", r, 1e-3, 1e5);
-            for (const double w : o->plan.windows_ms) check_range("--windows", w, 1, 1e4);
-            for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
-            check_range("--slices", o->plan.slices, 1, 1e5);
-            check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
-            const std::vector<std::filesystem::path> json{o->json};
-            check_outputs(json, o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight));
-            ReplayFlight replay;
-            if (!o->flight.empty()) {
-              RecordedFlight flight = read_flight_folder(o->flight);
-              replay = make_replay(flight.camera, *flight.events, flight.read_logs());
-            } else {
-              std::fprintf(stderr, "bench: simulating 0.6 s of cruise at 640x480 to replay...\n");
-              sim::FlightSimulatorConfig cruise;
-              cruise.scenario = sim::Scenario::cruise;
-              cruise.duration_s = 0.6;
-              sim::FlightSimulator simulator(cruise);
-              replay = make_replay(simulator.camera(), simulator, simulator.logs());
-            }
-            ThroughputPlan plan = o->plan;
-            if (plan.threads.empty()) {
-              plan.threads.push_back(1);
-              const int all = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-              if (all > 1) plan.threads.push_back(all);
-            }
-            std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s\n", "window_ms", "threads", "MEPS", "mean_ms",
-                        "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track");
-            const ThroughputResults results = run_throughput_plan(
-                replay, plan,
-                [](const ThroughputCase& c) {
-                  std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f\n",
-                              static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms,
-                              c.slack_ms, 100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms,
-                              c.track_ms);
-                },
-                [](const RealtimeLimit& l) {
-                  std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms,
-                              l.threads, l.threads > 1 ? "s" : "", l.max_realtime_meps);
-                });
-            if (!o->json.empty()) {
-              AtomicOutputFile f(o->json);
-              f.write(throughput_json(results));
-              f.commit();
-            }
-          }};
+  return {
+      cli, [o] {
+        for (const double r : o->plan.rates_meps) check_range("--rates", r, 1e-3, 1e5);
+        for (const double w : o->plan.windows_ms) check_range("--windows", w, 1, 1e4);
+        for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
+        check_range("--slices", o->plan.slices, 1, 1e5);
+        check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
+        const std::vector<std::filesystem::path> json{o->json};
+        check_outputs(json, o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight));
+        ReplayFlight replay;
+        if (!o->flight.empty()) {
+          RecordedFlight flight = read_flight_folder(o->flight);
+          replay = make_replay(flight.camera, *flight.events, flight.read_logs());
+        } else {
+          std::fprintf(stderr, "bench: simulating 0.6 s of cruise at 640x480 to replay...\n");
+          sim::FlightSimulatorConfig cruise;
+          cruise.scenario = sim::Scenario::cruise;
+          cruise.duration_s = 0.6;
+          sim::FlightSimulator simulator(cruise);
+          replay = make_replay(simulator.camera(), simulator, simulator.logs());
+        }
+        ThroughputPlan plan = o->plan;
+        if (plan.threads.empty()) {
+          plan.threads.push_back(1);
+          const int all = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+          if (all > 1) plan.threads.push_back(all);
+        }
+        for (const int n : plan.threads) {
+          const MemoryReadRate m = measure_memory_read(n);
+          std::printf("memory read, %d thread%s: %.1f GB/s, %.0f M events/s of %zu bytes\n", n, n > 1 ? "s" : "",
+                      m.bytes_per_s * 1e-9, m.meps(), sizeof(Event));
+        }
+        std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s\n", "window_ms", "threads", "MEPS", "mean_ms",
+                    "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track");
+        const ThroughputResults results = run_throughput_plan(
+            replay, plan,
+            [](const ThroughputCase& c) {
+              std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f\n",
+                          static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms, c.slack_ms,
+                          100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms, c.track_ms);
+            },
+            [](const RealtimeLimit& l) {
+              std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms,
+                          l.threads, l.threads > 1 ? "s" : "", l.max_realtime_meps);
+            });
+        if (!o->json.empty()) {
+          AtomicOutputFile f(o->json);
+          f.write(throughput_json(results));
+          f.commit();
+        }
+      }};
 }
 
 }  // namespace evalt::app

@@ -91,6 +91,6 @@ threads:                   # evalt run --threads N sets these; results do not de
                            # same results for fixed windows, the adaptive window reacts a slice later
   detect_beside_track: 0   # 1: FAST on slice i while LK tracks i-1 -> i (--threads 3+; the thesis'
                            # two threads; `tracker.pipelined` is read as the same key)
-  split_accumulation_from: 100000  # an idle worker accumulates half of each batch this large (0: never)
+  split_accumulation_from: 100000  # batches this large are shared with the worker while it is free (0: never)
 
 gyro_bias: [0, 0, 0]       # rad/s, IMU frame

@@ -15,6 +15,7 @@
 #include "evalt/pipeline/slice_estimator.hpp"
 #include "evalt/pipeline/threaded_job_runner.hpp"
 #include "evalt/slicing/slicer.hpp"
+#include "pipeline/shared_accumulation.hpp"
 #include "pipeline/worker_thread.hpp"
 
 namespace evalt {
@@ -40,6 +41,8 @@ struct Pipeline::State {
   bool image_started = false;
   cv::Mat helper_image;  // the worker's share of it, when it helps
   bool helper_started = false;
+  detail::SharedAccumulation shared;
+  std::function<void()> help_job = [this] { shared.help(); };
   double accumulate_ms = 0;
 
   // Back half: the worker's while it runs; the caller's between `wait` and `start`.
@@ -60,7 +63,12 @@ struct Pipeline::State {
         sensors(config.sensors, {camera.R_cam_imu, config.gyro_bias}),
         estimator(config, camera) {
     if (config.threads.detect_beside_track) detect_beside = std::make_unique<ThreadedJobRunner>();
-    if (config.threads.accumulate_beside_flow) worker = std::make_unique<detail::WorkerThread>([this] { process(); });
+    if (config.threads.accumulate_beside_flow) {
+      worker = std::make_unique<detail::WorkerThread>([this] {
+        process();
+        shared.help();  // the batch the caller's thread is accumulating meanwhile, if any
+      });
+    }
   }
 
   // ---- front half ----
@@ -71,26 +79,20 @@ struct Pipeline::State {
       accumulator.reset(accumulating);
       image_started = true;
     }
-    // An idle worker takes half of a large part into its own image, merged at the slice's end:
-    // count images add up (saturation included), so the result does not depend on the split.
+    // Large batches are shared with the worker while it is free of the flow (count images add
+    // up, so the image does not depend on the split); the worker joins one that is under way
+    // as soon as it has finished the previous slice.
     const std::size_t split_from = config.threads.split_accumulation_from;
-    if (worker && config.accumulator.encoding == EdgeEncoding::count && split_from > 0 && part.size() >= split_from &&
-        worker->idle()) {
+    if (worker && config.accumulator.encoding == EdgeEncoding::count && split_from > 0 && part.size() >= split_from) {
       if (!helper_started) {
         accumulator.reset(helper_image);
         helper_started = true;
       }
-      const std::size_t half = part.size() / 2;
-      const EventView second = part.subspan(half);
-      const auto help = [&] { accumulator.add(second, helper_image); };
-      worker->start(help);
-      try {
-        accumulator.add(part.first(half), accumulating);
-      } catch (...) {
-        worker->settle();  // `help` refers to this frame; this thread's error is the one to report
-        throw;
+      if (worker->idle()) {
+        worker->wait();  // returns at once: collects nothing, but keeps start's contract
+        worker->start(help_job);
       }
-      worker->wait();
+      shared.accumulate(accumulator, part, accumulating, helper_image);
     } else {
       accumulator.add(part, accumulating);
     }

@@ -37,9 +37,11 @@ struct PipelineThreads {
   /// Detect corners on slice i in another thread while slice i - 1's corners are tracked into
   /// it (the thesis' FAST beside LK, about 25 % faster on a Pi 5). Identical results.
   bool detect_beside_track = false;
-  /// With `accumulate_beside_flow`: once the worker is done with the previous slice, it takes
-  /// half of every pushed batch of at least this many events into its own image, merged at the
-  /// slice's end (count encoding only; same image whatever the split). 0: never.
+  /// With `accumulate_beside_flow`: pushed batches of at least this many events (count
+  /// encoding only) are shared with the worker whenever it is free of the previous slice's flow:
+  /// both threads take chunks of 32 Ki events in turn, each into its own image, merged at the
+  /// slice's end; the worker joins a batch under way as soon as its flow is done. Same image
+  /// whatever the split. 0: never.
   std::size_t split_accumulation_from = 100'000;
 };
 
