@@ -103,6 +103,8 @@ add_library(evalt
   src/io/datasets/uzh_fpv_writer.cpp
   src/io/flights/recording_folder.cpp
   src/io/events/aedat4/aedat4.cpp
+  src/io/events/aedat4/aedat4_writer.cpp
+  src/io/ordered_work_queue.cpp
   src/io/logs/ulog.cpp
   src/io/logs/ulog_fields.cpp
   src/io/logs/ulog_flight.cpp

@@ -27,7 +27,8 @@ std::string lowercase_extension(const std::filesystem::path& path) {
 /// The AEDAT4 reader pulls events by a call of its own, beside its other streams.
 class Aedat4Events final : public EventSource {
 public:
-  Aedat4Events(const std::filesystem::path& path, bool salvage) : reader(path, Aedat4ReaderConfig{.salvage = salvage}) {}
+  Aedat4Events(const std::filesystem::path& path, bool salvage, int io_threads)
+      : reader(path, Aedat4ReaderConfig{.salvage = salvage, .io_threads = io_threads}) {}
   bool read(EventBuffer& batch) override { return reader.read_events(batch); }
   Aedat4Reader reader;
 };
@@ -69,12 +70,13 @@ EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOpt
     case EventFileFormat::text: {
       CsvEventReaderConfig c;
       if (options.resolution) c.resolution = *options.resolution;
+      c.io_threads = options.io_threads;
       s.events = std::make_unique<CsvEventReader>(path, c);
       s.resolution = options.resolution.value_or(cv::Size(0, 0));
       return;
     }
     case EventFileFormat::aedat4: {
-      auto events = std::make_unique<Aedat4Events>(path, options.salvage);
+      auto events = std::make_unique<Aedat4Events>(path, options.salvage, options.io_threads);
       const auto* stream = events->reader.event_stream();
       // Damage to the header's XML can leave no stream: that is no file of events, not an empty one.
       if (stream == nullptr) throw InputError(path.string(), "the header declares no event stream (type 'EVTS')");
@@ -182,7 +184,8 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     const Aedat4Compression compression = parse_aedat4_compression(conversion.compression);
     cv::Size size = conversion.resolution.value_or(cv::Size(0, 0));
     if (size.width == 0) {
-      EventFileReader probe(in, {.salvage = conversion.salvage, .events_topic = conversion.events_topic});
+      EventFileReader probe(
+          in, {.salvage = conversion.salvage, .events_topic = conversion.events_topic, .io_threads = conversion.io_threads});
       size = probe.resolution();
       if (size.width == 0) {
         int max_x = 0, max_y = 0;
@@ -197,7 +200,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
     }
     EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
-                               .imu_topic = conversion.imu_topic});
+                               .imu_topic = conversion.imu_topic, .io_threads = conversion.io_threads});
     check_given_resolution(in, reader, conversion.resolution);
     const std::vector<ImuSample> imu = reader.imu();  // first, so that the salvage summary counts its damage
     check_fits_aedat4(in, size);
@@ -213,7 +216,7 @@ void convert_event_file(const std::filesystem::path& in, const std::filesystem::
   }
   EventFileReader reader(in, {.resolution = conversion.resolution, .salvage = conversion.salvage,
                                .on_salvaged = conversion.on_salvaged, .events_topic = conversion.events_topic,
-                               .imu_topic = conversion.imu_topic});
+                               .imu_topic = conversion.imu_topic, .io_threads = conversion.io_threads});
   check_given_resolution(in, reader, conversion.resolution);
   CsvEventWriter writer(out, ext == ".txt" ? EventTextLayout::txt_seconds : EventTextLayout::csv_microseconds);
   while (reader.read(batch)) writer.write(batch);

@@ -18,7 +18,7 @@ namespace evalt {
 namespace {
 
 EventFileInfo describe_aedat4(const std::filesystem::path& path, EventFileInfoOptions options) {
-  Aedat4Reader reader(path, {.salvage = options.salvage});
+  Aedat4Reader reader(path, {.salvage = options.salvage, .io_threads = options.io_threads});
   const bool decode = options.decode || options.salvage;
   EventFileInfo info;
   info.format = "aedat4";
@@ -88,7 +88,7 @@ EventFileInfo describe_event_file(const std::filesystem::path& path, EventFileIn
     case EventFileFormat::ros2_sqlite: return io_detail::describe_bag(path, options);
     case EventFileFormat::text: break;
   }
-  CsvEventReader reader(path);
+  CsvEventReader reader(path, {.io_threads = options.io_threads});
   EventFileInfo info;
   info.format = reader.layout() == CsvEventReader::Layout::csv_microseconds ? "csv" : "txt";
   info.compression = "none";

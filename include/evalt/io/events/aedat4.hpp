@@ -81,9 +81,14 @@ struct Aedat4ReaderConfig {
   bool salvage = false;
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
+  /// Threads that decode event packets ahead of `read_events` (decompression, flatbuffer
+  /// verification, the checks), 1..64, started at the first read. 1 decodes on the calling
+  /// thread. More deliver the same events and raise the same damage, when the reading reaches
+  /// it, with 2 decoded packets per thread held in memory.
+  int io_threads = 1;
 };
 
-/// Reads an AEDAT4 file in constant memory (one packet at a time).
+/// Reads an AEDAT4 file in constant memory (one packet at a time, or two per decoding thread).
 ///
 /// Damage is an `InputError` with the byte offset where it is (or, with `salvage`, a packet
 /// skipped and counted):

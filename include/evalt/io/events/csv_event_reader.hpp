@@ -25,6 +25,11 @@ struct CsvEventReaderConfig {
   std::int64_t reorder_tolerance_us = 1000;
   /// Events per batch handed out by `read`, >= 1.
   std::size_t batch_size = 1 << 16;
+  /// Threads that parse a file ahead of `read`, 1..64, started at the first read, each on
+  /// pieces of 512 KiB of whole lines (2 pieces per thread held in memory). 1 parses on the
+  /// calling thread, and so does text in memory. More hand out the same batches and raise the
+  /// same errors, at the same lines.
+  int io_threads = 1;
 };
 
 /// Reads events from text in constant memory, in batches.

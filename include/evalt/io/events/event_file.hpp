@@ -34,6 +34,11 @@ struct EventFileOptions {
   /// that role, when there is exactly one (none: no such stream; several: a `ConfigError`
   /// naming them).
   std::string events_topic = {}, imu_topic = {}, pose_topic = {};
+  /// AEDAT4 and text files: threads that decode ahead of `read`, 1..64 (see
+  /// `Aedat4ReaderConfig::io_threads`, `CsvEventReaderConfig::io_threads`); the same events
+  /// and errors whatever the number. 1 decodes on the calling thread. The other formats
+  /// ignore it.
+  int io_threads = 1;
 };
 
 class EventFileReader final : public EventSource {
@@ -84,12 +89,13 @@ struct EventFileConversion {
   bool salvage = false;                                              ///< as `EventFileOptions::salvage`
   std::function<void(const std::string& summary)> on_salvaged = {};  ///< as `EventFileOptions::on_salvaged`
   std::string events_topic = {}, imu_topic = {}, pose_topic = {};    ///< as `EventFileOptions`'
+  int io_threads = 1;                                                ///< as `EventFileOptions::io_threads`
 };
 
 /// Converts the events of any recording `EventFileReader` reads to AEDAT4, CSV or TXT, by the
 /// output's extension (`.aedat4`, `.csv`, `.txt`; any other is a `ConfigError`), streaming in
-/// constant memory. To AEDAT4, the input's IMU samples go into its IMU stream. Throws `InputError` (bad input, an unwritable output) or
-/// `ConfigError` (a bad choice); the output appears only when complete.
+/// constant memory. To AEDAT4, the input's IMU samples go into its IMU stream. Throws `InputError` (bad input, an
+/// unwritable output) or `ConfigError` (a bad choice); the output appears only when complete.
 void convert_event_file(const std::filesystem::path& in, const std::filesystem::path& out,
                         const EventFileConversion& conversion = {});
 

@@ -82,6 +82,8 @@ struct EventFileInfoOptions {
   bool salvage = false;
   /// ROS bags: the topics to read, as `EventFileOptions`' (empty: found by type).
   std::string events_topic = {}, imu_topic = {}, pose_topic = {};
+  /// AEDAT4 and text: threads that decode ahead, as `EventFileOptions::io_threads`.
+  int io_threads = 1;
 };
 
 /// Describes a recording of any format `EventFileReader` reads, told by its first bytes (see

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <set>
 #include <string>
@@ -13,11 +14,13 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include "aedat4_file.hpp"
 #include "aedat4_schema_generated.h"
 #include "compression.hpp"
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "io/binary_file.hpp"
+#include "io/ordered_work_queue.hpp"
 #include "packet_decoding.hpp"
 #include "stream_xml.hpp"
 
@@ -25,14 +28,28 @@ namespace evalt {
 namespace fb = aedat4::fb;
 namespace {
 
-constexpr std::string_view version_line = "#!AER-DAT4.0\r\n";
 constexpr std::int64_t header_offset = 14;           // the IOHeader's size prefix
 constexpr std::size_t max_header_bytes = 64u << 20;  // a header is a few KiB
 constexpr std::size_t max_packet_bytes = 1u << 30;   // compressed or not
-constexpr double g = 9.81;                           // DV's unit of acceleration
-constexpr double deg = std::numbers::pi / 180.0;
 
+using aedat4::deg;
+using aedat4::g;
 using aedat4::verified_root;
+using aedat4::version_line;
+
+/// What decoding a packet needs of its own, reused for every packet one thread decodes.
+struct PacketDecoder {
+  std::vector<char> body;
+  aedat4::Decompressor decompressor;
+};
+
+/// An event packet decoded ahead of the reader on a worker thread.
+struct DecodedPacket {
+  std::size_t packet = 0;  // into State::packets
+  EventBuffer events;      // as in the file, up to `problem`'s event
+  std::string problem;     // the damage found, raised when the reader reaches the packet
+  bool in_order = true;
+};
 
 }  // namespace
 
@@ -70,10 +87,16 @@ struct Aedat4Reader::State {
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
   std::set<std::int64_t> damaged;  // offsets of the damaged packets: each counted once, however often read
   std::int64_t events_read = 0, event_packets_read = 0;
-  std::vector<char> body;
-  aedat4::Decompressor decompressor;
+  PacketDecoder decoder;  // the calling thread's
+  mutable std::mutex file_mutex;
+  // With io_threads > 1: event packets decoded ahead, up to 2 per thread, from `dispatched` on.
+  std::vector<PacketDecoder> workers;
+  std::vector<DecodedPacket> decoded;
+  std::size_t dispatched = 0;
+  std::unique_ptr<io_detail::OrderedWorkQueue> ahead;
 
   ~State() {
+    ahead.reset();  // its threads read the file
     if (file != nullptr) std::fclose(file);
   }
 
@@ -87,11 +110,12 @@ struct Aedat4Reader::State {
     damaged.insert(offset);
   }
 
-  void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) {
+  void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) const {
     out.resize(n);
     if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
       fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
     }
+    const std::lock_guard lock(file_mutex);
     if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, n, file) != n) {
       fail(offset, std::string("read error: ") + std::strerror(errno));
     }
@@ -180,8 +204,8 @@ struct Aedat4Reader::State {
   std::string read_data_table() {
     std::string_view bytes;
     try {
-      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), body);
-      bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
+      read_exact(data_table_position, static_cast<std::size_t>(file_size - data_table_position), decoder.body);
+      bytes = decoder.decompressor.run(compression, {decoder.body.data(), decoder.body.size()}, max_packet_bytes);
     } catch (const aedat4::CodecError& e) {
       return std::string("it does not decompress (") + e.what() + ")";
     }
@@ -271,88 +295,151 @@ struct Aedat4Reader::State {
     }
   }
 
-  /// Decodes packet `p` as a flatbuffer of root T with `identifier`; null when damaged and
-  /// salvaging (counted), throws otherwise.
+  /// Decodes packet `p` as a flatbuffer of root T with `identifier`; null, with `problem` said,
+  /// when damaged. Touches nothing of the reader's but `decoder`: any thread may decode.
   template <class T>
-  const T* decode(const Aedat4Packet& p, const char* identifier) {
-    read_exact(p.body_offset, static_cast<std::size_t>(p.size), body);
-    const std::int64_t at = p.body_offset - 8;
-    const T* root = nullptr;
+  const T* decode(const Aedat4Packet& p, const char* identifier, PacketDecoder& decoder, std::string& problem) const {
+    read_exact(p.body_offset, static_cast<std::size_t>(p.size), decoder.body);
     try {
-      const std::string_view bytes = decompressor.run(compression, {body.data(), body.size()}, max_packet_bytes);
-      root = verified_root<T>(bytes, identifier);
-      if (root == nullptr) damage(at, std::string("damaged packet: not a valid '") + identifier + "' flatbuffer");
+      const std::string_view bytes =
+          decoder.decompressor.run(compression, {decoder.body.data(), decoder.body.size()}, max_packet_bytes);
+      const T* root = verified_root<T>(bytes, identifier);
+      if (root == nullptr) problem = std::string("damaged packet: not a valid '") + identifier + "' flatbuffer";
+      return root;
     } catch (const aedat4::CodecError& e) {
-      damage(at, std::string("damaged packet: ") + e.what());
+      problem = std::string("damaged packet: ") + e.what();
     }
-    return root;
+    return nullptr;
   }
 
-  /// A decoded packet must hold what its data-table entry says (count, first and last time);
-  /// false (counted) when it does not and salvaging, throws otherwise. Scanned packets have
-  /// nothing to agree with.
+  /// A decoded packet must hold what its data-table entry says (count, first and last time):
+  /// what is wrong, or "". Scanned packets have nothing to agree with.
   template <class Elements>
-  bool agrees_with_table(const Aedat4Packet& p, const Elements& elements) {
+  static std::string disagreement_with_table(const Aedat4Packet& p, const Elements& elements) {
     const auto count = static_cast<std::int64_t>(elements.size());
-    return count == 0 ? agrees_with_table(p, 0, 0, 0)
-                      : agrees_with_table(p, count, elements.Get(0)->t(), elements.Get(elements.size() - 1)->t());
+    return count == 0 ? disagreement_with_table(p, 0, 0, 0)
+                      : disagreement_with_table(p, count, elements.Get(0)->t(), elements.Get(elements.size() - 1)->t());
   }
 
-  bool agrees_with_table(const Aedat4Packet& p, std::int64_t count, std::int64_t t_first, std::int64_t t_last) {
-    if (p.elements < 0) return true;
-    if (count == p.elements && (count == 0 || (t_first == p.t_start && t_last == p.t_end))) return true;
+  static std::string disagreement_with_table(const Aedat4Packet& p, std::int64_t count, std::int64_t t_first,
+                                             std::int64_t t_last) {
+    if (p.elements < 0) return {};
+    if (count == p.elements && (count == 0 || (t_first == p.t_start && t_last == p.t_end))) return {};
     std::string holds = std::to_string(count) + " elements";
     if (count > 0) holds += ", t " + std::to_string(t_first) + ".." + std::to_string(t_last);
-    damage(p.body_offset - 8, "damaged packet or data table: the packet holds " + holds + ", the table says " +
-                                  std::to_string(p.elements) + ", t " + std::to_string(p.t_start) + ".." +
-                                  std::to_string(p.t_end));
-    return false;
+    return "damaged packet or data table: the packet holds " + holds + ", the table says " +
+           std::to_string(p.elements) + ", t " + std::to_string(p.t_start) + ".." + std::to_string(p.t_end);
   }
 
   /// The elements of packet `p` decoded as `Packet`, checked against its table entry; null when
-  /// it holds none, or is damaged and salvaging (counted); throws when damaged otherwise.
+  /// it holds none, or is damaged (`problem` says how).
   template <class Packet>
-  auto checked_elements(const Aedat4Packet& p, const char* identifier) -> decltype(std::declval<Packet>().elements()) {
-    const Packet* packet = decode<Packet>(p, identifier);
+  auto checked_elements(const Aedat4Packet& p, const char* identifier, PacketDecoder& decoder,
+                        std::string& problem) const -> decltype(std::declval<Packet>().elements()) {
+    const Packet* packet = decode<Packet>(p, identifier, decoder, problem);
     if (packet == nullptr) return nullptr;
     const auto* elements = packet->elements();
     if (elements == nullptr) {  // no vector: no elements, which the table must say too
-      agrees_with_table(p, 0, 0, 0);
+      problem = disagreement_with_table(p, 0, 0, 0);
       return nullptr;
     }
     if constexpr (std::is_same_v<Packet, fb::EventPacket>) {
       // The verifier aligns a vector's length, not its 8-byte structs; a writer aligns both
       // (our buffers are aligned, so the address tells), and reading a misaligned one is UB.
       if (reinterpret_cast<std::uintptr_t>(elements->data()) % alignof(fb::Event) != 0) {
-        damage(p.body_offset - 8, "damaged packet: misaligned event vector");
+        problem = "damaged packet: misaligned event vector";
         return nullptr;
       }
     }
-    return agrees_with_table(p, *elements) ? elements : nullptr;
+    problem = disagreement_with_table(p, *elements);
+    return problem.empty() ? elements : nullptr;
+  }
+
+  /// `checked_elements` on the calling thread, damage raised (or counted) at once.
+  template <class Packet>
+  auto checked_elements(const Aedat4Packet& p, const char* identifier) -> decltype(std::declval<Packet>().elements()) {
+    std::string problem;
+    const auto* elements = checked_elements<Packet>(p, identifier, decoder, problem);
+    if (!problem.empty()) damage(p.body_offset - 8, problem);
+    return elements;
+  }
+
+  /// Appends the events of event packet `p` to `events` as they are in the file; returns the
+  /// damage found, or "". Any thread may decode (see `decode`).
+  std::string decode_events(const Aedat4Packet& p, PacketDecoder& decoder, EventBuffer& events, bool& in_order) const {
+    std::string problem;
+    const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS", decoder, problem);
+    if (elements == nullptr) return problem;
+    const cv::Size resolution = streams[static_cast<std::size_t>(event_index)].resolution;
+    return aedat4::convert_events(*elements, resolution, events, in_order);
+  }
+
+  /// Takes decoded packet `p` into the stream, in file order: drops what lies before a seek,
+  /// clamps what goes back within the tolerance and raises (or counts) its damage. True when
+  /// `events` then holds some.
+  bool take_events(const Aedat4Packet& p, std::string problem, bool in_order, EventBuffer& events) {
+    const Aedat4Stream& s = streams[static_cast<std::size_t>(event_index)];
+    aedat4::EventCursor stream_at{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
+    // An event that goes back too far comes before the one the decoding stopped at.
+    if (std::string order = aedat4::order_events(stream_at, events, 0, in_order); !order.empty()) problem = order;
+    if (!problem.empty()) {
+      events.clear();
+      damage(p.body_offset - 8, problem);
+      return false;
+    }
+    if (events.empty()) return false;
+    latest_t = stream_at.latest_t;
+    events_read += static_cast<std::int64_t>(events.size());
+    ++event_packets_read;
+    return true;
   }
 
   bool read_events(EventBuffer& batch) {
     batch.clear();
     if (event_index < 0) return false;
-    const Aedat4Stream& s = streams[static_cast<std::size_t>(event_index)];
+    if (config.io_threads > 1) return read_events_ahead(batch);
+    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
     while (cursor < packets.size()) {
       const Aedat4Packet& p = packets[cursor++];
-      if (p.stream_id != s.id) continue;
-      const auto* elements = checked_elements<fb::EventPacket>(p, "EVTS");
-      if (elements == nullptr) continue;
-      aedat4::EventCursor stream_at{s.resolution, config.reorder_tolerance_us, skip_before_t, latest_t};
-      if (const std::string problem = aedat4::append_events(*elements, stream_at, batch); !problem.empty()) {
-        damage(p.body_offset - 8, problem);
-        continue;
-      }
-      if (!batch.empty()) {
-        latest_t = stream_at.latest_t;
-        events_read += static_cast<std::int64_t>(batch.size());
-        ++event_packets_read;
-        return true;
-      }
+      if (p.stream_id != id) continue;
+      bool in_order = true;
+      std::string problem = decode_events(p, decoder, batch, in_order);
+      if (take_events(p, std::move(problem), in_order, batch)) return true;
     }
     return false;
+  }
+
+  /// `read_events` with packets decoded on `config.io_threads` threads, taken in file order.
+  bool read_events_ahead(EventBuffer& batch) {
+    if (!ahead) {
+      const auto threads = static_cast<std::size_t>(config.io_threads);
+      workers = std::vector<PacketDecoder>(threads);
+      decoded.resize(2 * threads);
+      dispatched = cursor;
+      ahead = std::make_unique<io_detail::OrderedWorkQueue>(
+          threads, decoded.size(), [this](std::size_t slot, std::size_t worker) {
+            DecodedPacket& d = decoded[slot];
+            d.events.clear();
+            d.in_order = true;
+            d.problem = decode_events(packets[d.packet], workers[worker], d.events, d.in_order);
+          });
+    }
+    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
+    for (;;) {
+      for (; !ahead->full() && dispatched < packets.size(); ++dispatched) {
+        if (packets[dispatched].stream_id != id) continue;
+        decoded[ahead->next_slot()].packet = dispatched;
+        ahead->submit();
+      }
+      if (ahead->in_flight() == 0) {
+        cursor = packets.size();
+        return false;
+      }
+      DecodedPacket& d = decoded[ahead->take()];
+      cursor = d.packet + 1;
+      std::swap(batch, d.events);  // the slot keeps the caller's old buffer for its next packet
+      if (take_events(packets[d.packet], std::move(d.problem), d.in_order, batch)) return true;
+    }
   }
 
   void seek_events(std::int64_t t) {
@@ -360,9 +447,12 @@ struct Aedat4Reader::State {
     events_read = event_packets_read = 0;
     latest_t = std::numeric_limits<std::int64_t>::min();
     skip_before_t = t;
+    if (ahead) ahead->clear();
+    dispatched = 0;
     if (!has_table || event_index < 0) return;
     const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
     while (cursor < packets.size() && (packets[cursor].stream_id != id || packets[cursor].t_end < t)) ++cursor;
+    dispatched = cursor;
   }
 
   std::vector<ImuSample> read_imu() {
@@ -402,8 +492,12 @@ struct Aedat4Reader::State {
     while (frame_cursor < packets.size()) {
       const Aedat4Packet& p = packets[frame_cursor++];
       if (p.stream_id != s.id) continue;
-      const fb::Frame* f = decode<fb::Frame>(p, "FRME");
-      if (f == nullptr) continue;
+      std::string problem;
+      const fb::Frame* f = decode<fb::Frame>(p, "FRME", decoder, problem);
+      if (f == nullptr) {
+        damage(p.body_offset - 8, problem);
+        continue;
+      }
       const std::int64_t at = p.body_offset - 8;
       int depth = CV_8U, channels = 1;
       switch (f->format()) {
@@ -471,6 +565,7 @@ struct Aedat4Reader::State {
 
 Aedat4Reader::Aedat4Reader(const std::filesystem::path& path, Config config) : state_(std::make_unique<State>()) {
   if (config.reorder_tolerance_us < 0) throw ConfigError("Aedat4Reader: reorder_tolerance_us must be >= 0");
+  io_detail::check_io_threads("Aedat4Reader", config.io_threads);
   state_->name = path.string();
   state_->config = std::move(config);
   state_->open(path);
@@ -498,123 +593,5 @@ std::int64_t Aedat4Reader::damaged_packets() const noexcept {
   return static_cast<std::int64_t>(state_->damaged.size());
 }
 std::string Aedat4Reader::salvage_summary() const { return state_->salvage_summary(); }
-
-// ------------------------------------------------------------------------------------------
-// Writer
-
-namespace {
-
-std::string header_bytes(Aedat4Compression compression, std::int64_t table_position, const std::string& xml) {
-  flatbuffers::FlatBufferBuilder b(xml.size() + 256);
-  b.ForceDefaults(true);  // every field present: the patched header keeps its size
-  const auto info = b.CreateString(xml);
-  const auto root = fb::CreateIoHeader(b, static_cast<fb::Compression>(compression), table_position, info);
-  b.FinishSizePrefixed(root, "IOHE");
-  return {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()};
-}
-
-}  // namespace
-
-Aedat4Writer::Aedat4Writer(const std::filesystem::path& path, Config config)
-    : config_(std::move(config)),
-      file_(path),
-      compressor_(std::make_unique<aedat4::Compressor>(config_.frame_checksums)) {
-  // The header's data-table position is patched in at the end.
-  if (!file_.seekable()) throw InputError(path.string(), "AEDAT4 output must be a regular file, not a stream");
-  if (config_.events_per_packet < 1) throw ConfigError("Aedat4Writer: events_per_packet must be >= 1");
-  if (config_.resolution.width < 1 || config_.resolution.height < 1 || config_.resolution.width > 32767 ||
-      config_.resolution.height > 32767) {
-    throw ConfigError("Aedat4Writer: resolution must be 1..32767 on each side");
-  }
-  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
-  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
-  const std::string xml = aedat4::make_stream_xml(streams, config_.compression);
-  const std::string header = header_bytes(config_.compression, 0, xml);
-  file_.write(version_line);
-  file_.write(header);
-  header_size_ = static_cast<std::int64_t>(header.size());
-  position_ = static_cast<std::int64_t>(version_line.size()) + header_size_;
-  pending_.reserve(config_.events_per_packet);
-}
-
-Aedat4Writer::~Aedat4Writer() = default;
-
-void Aedat4Writer::write_events(EventView events) {
-  for (const Event& e : events) {
-    pending_.push_back(e);
-    if (pending_.size() >= config_.events_per_packet) flush_events();
-  }
-}
-
-void Aedat4Writer::flush_events() {
-  if (pending_.empty()) return;
-  flatbuffers::FlatBufferBuilder b(pending_.size() * 16 + 64);
-  fb::Event* out = nullptr;
-  const auto vec = b.CreateUninitializedVectorOfStructs(pending_.size(), &out);
-  for (const Event& e : pending_) {
-    *out++ = fb::Event(e.t, static_cast<std::int16_t>(e.x), static_cast<std::int16_t>(e.y), e.polarity != 0);
-  }
-  b.FinishSizePrefixed(fb::CreateEventPacket(b, vec), "EVTS");
-  write_packet(0, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
-               static_cast<std::int64_t>(pending_.size()), pending_.front().t, pending_.back().t);
-  pending_.clear();
-}
-
-void Aedat4Writer::write_imu(std::span<const ImuSample> samples) {
-  if (!config_.with_imu_stream) throw ConfigError("Aedat4Writer: write_imu without an IMU stream");
-  if (samples.empty()) return;
-  flatbuffers::FlatBufferBuilder b(samples.size() * 64 + 64);
-  std::vector<flatbuffers::Offset<fb::Imu>> items;
-  items.reserve(samples.size());
-  for (const ImuSample& s : samples) {
-    items.push_back(fb::CreateImu(b, s.t, 0.0f, static_cast<float>(s.ax / g), static_cast<float>(s.ay / g),
-                                  static_cast<float>(s.az / g), static_cast<float>(s.gx / deg),
-                                  static_cast<float>(s.gy / deg), static_cast<float>(s.gz / deg)));
-  }
-  b.FinishSizePrefixed(fb::CreateImuPacket(b, b.CreateVector(items)), "IMUS");
-  write_packet(1, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
-               static_cast<std::int64_t>(samples.size()), samples.front().t, samples.back().t);
-}
-
-void Aedat4Writer::write_packet(std::int32_t stream, std::string_view flatbuffer, std::int64_t elements,
-                                std::int64_t t0, std::int64_t t1) {
-  try {
-    compressor_->run(config_.compression, flatbuffer, compressed_);
-  } catch (const aedat4::CodecError& e) {
-    throw Error(std::string("AEDAT4 compression failed: ") + e.what());
-  }
-  const auto size = static_cast<std::int32_t>(compressed_.size());
-  char header[8];
-  std::memcpy(header, &stream, 4);
-  std::memcpy(header + 4, &size, 4);
-  file_.write({header, 8});
-  file_.write({compressed_.data(), compressed_.size()});
-  table_.push_back({position_ + 8, stream, size, elements, t0, t1});
-  position_ += 8 + size;
-}
-
-void Aedat4Writer::close() {
-  flush_events();
-  flatbuffers::FlatBufferBuilder b(table_.size() * 64 + 64);
-  std::vector<flatbuffers::Offset<fb::FileDataDefinition>> entries;
-  entries.reserve(table_.size());
-  for (const Aedat4Packet& p : table_) {
-    const fb::PacketHeader header(p.stream_id, p.size);
-    entries.push_back(fb::CreateFileDataDefinition(b, p.body_offset, &header, p.elements, p.t_start, p.t_end));
-  }
-  b.FinishSizePrefixed(fb::CreateFileDataTable(b, b.CreateVector(entries)), "FTAB");
-  compressor_->run(config_.compression, {reinterpret_cast<const char*>(b.GetBufferPointer()), b.GetSize()},
-                   compressed_);
-  const std::int64_t table_position = position_;
-  file_.write({compressed_.data(), compressed_.size()});
-  // Patch the header now that the table's position is known: same fields, same size.
-  std::vector<Aedat4Stream> streams{{0, "events", "EVTS", config_.resolution, config_.source}};
-  if (config_.with_imu_stream) streams.push_back({1, "imu", "IMUS", {0, 0}, config_.source});
-  const std::string header =
-      header_bytes(config_.compression, table_position, aedat4::make_stream_xml(streams, config_.compression));
-  if (static_cast<std::int64_t>(header.size()) != header_size_) throw Error("Aedat4Writer: header size changed");
-  file_.write_at(static_cast<std::int64_t>(version_line.size()), header);
-  file_.commit();
-}
 
 }  // namespace evalt

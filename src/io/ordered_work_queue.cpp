@@ -1,0 +1,79 @@
+#include "io/ordered_work_queue.hpp"
+
+#include <algorithm>
+#include <utility>
+
+namespace evalt::io_detail {
+
+OrderedWorkQueue::OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work)
+    : work_(std::move(work)), slots_(std::max({depth, threads, std::size_t{1}})) {
+  threads_.reserve(threads);
+  try {
+    for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this, i] { loop(i); });
+  } catch (...) {
+    stop();  // no thread outlives a queue that failed to start
+    throw;
+  }
+}
+
+OrderedWorkQueue::~OrderedWorkQueue() { stop(); }
+
+void OrderedWorkQueue::stop() noexcept {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+void OrderedWorkQueue::submit() {
+  {
+    std::lock_guard lock(mutex_);
+    ++submitted_;
+  }
+  wake_.notify_one();
+}
+
+std::size_t OrderedWorkQueue::take() {
+  const std::size_t slot = taken_ % depth();
+  std::unique_lock lock(mutex_);
+  finished_.wait(lock, [&] { return slots_[slot].done; });
+  slots_[slot].done = false;
+  ++taken_;
+  if (slots_[slot].error) std::rethrow_exception(std::exchange(slots_[slot].error, nullptr));
+  return slot;
+}
+
+void OrderedWorkQueue::clear() {
+  std::unique_lock lock(mutex_);
+  started_ = submitted_;  // the jobs not started are never started
+  finished_.wait(lock, [&] { return running_ == 0; });
+  for (Slot& s : slots_) s = Slot{};
+  submitted_ = taken_ = started_ = 0;
+}
+
+void OrderedWorkQueue::loop(std::size_t worker) {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || started_ < submitted_; });
+    if (stop_) return;
+    const std::size_t slot = started_++ % depth();
+    ++running_;
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      work_(slot, worker);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    slots_[slot] = Slot{true, error};
+    --running_;
+    finished_.notify_all();
+  }
+}
+
+}  // namespace evalt::io_detail
