@@ -19,6 +19,9 @@ evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_w
                io/events/event_file_info_test.cpp io/events/aedat4_test.cpp io/calibration/camera_yaml_test.cpp io/text/yaml_reader_test.cpp
                io/flights/flight_folder_test.cpp io/logs/ulog_test.cpp io/logs/clock_alignment_test.cpp
                io/logs/ulog_flight_test.cpp io/events/aedat4_stream_test.cpp io/logs/ulog_info_test.cpp)
+# The readers' decoding threads: the same events and errors at 1, 2 and 3 io threads.
+evalt_add_test(io_parallel_test io/ordered_work_queue_test.cpp io/events/parallel_decoding_test.cpp)
+target_include_directories(io_parallel_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The AEDAT4 tests build damaged headers with the generated schema.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(io_test evalt)
