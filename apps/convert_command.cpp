@@ -32,17 +32,20 @@ Command add_convert_command(CLI::App& app) {
       ->capture_default_str();
   cli->add_flag("--salvage", o->conversion.salvage,
                 "binary input: convert what is whole of a truncated or damaged file (a warning says how much)");
+  cli->add_option("--io-threads", o->conversion.io_threads, "threads decoding AEDAT4 or CSV/TXT input ahead of the writing")
+      ->capture_default_str();
   cli->add_option("--width", o->width, "sensor width for AEDAT4 output from text input (a binary recording declares its own: another is refused)");
   cli->add_option("--height", o->height, "sensor height, as --width");
   add_ulog_options(*cli, o->ulog);
   add_topic_options(*cli, o->topics, false);
   add_dataset_options(*cli, o->datasets, false);
   cli->footer(
-      "Examples:\n  evalt convert dv.aedat4 events.csv\n"
+      "Examples:\n  evalt convert dv.aedat4 events.csv --io-threads 2\n"
       "  evalt convert events.txt events.aedat4 --width 346 --height 260 --compression zstd\n"
       "  evalt convert log.ulg flight/ --truth rtk\n  evalt convert flight.bag flight/ --events-topic /dvs/events\n"
       "  evalt convert indoor_45_2_davis_with_gt/ flight/\n");
   return {cli, [o, cli] {
+            check_range("--io-threads", o->conversion.io_threads, 1, 64);
             if (is_dataset_folder(o->in)) {
               convert_dataset(*o, *cli);
               return;

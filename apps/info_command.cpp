@@ -32,13 +32,17 @@ Command add_info_command(CLI::App& app) {
                 "AEDAT4: decode and check every event packet instead of trusting the data table");
   cli->add_flag("--salvage", o->describe.salvage,
                 "binary recordings: describe what is whole of a truncated or damaged file, and say what is not");
+  cli->add_option("--io-threads", o->describe.io_threads,
+                  "with --decode or --salvage, and for CSV/TXT: threads decoding AEDAT4 or text ahead of the count")
+      ->capture_default_str();
   add_topic_options(*cli, o->topics, true);
   cli->add_option("--layout", o->layout, "dataset folder: uzh-fpv, ecd or mvsec-h5 (default: from its files)");
   cli->footer(
-      "Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json\n  evalt info log.ulg\n"
+      "Examples:\n  evalt info dv.aedat4\n  evalt info dv.aedat4 --decode --json --io-threads 2\n  evalt info log.ulg\n"
       "  evalt info flight.bag --events-topic /dvs/events\n  evalt info estimates.tlog --json\n"
       "  evalt info indoor_45_2_davis_with_gt/\n");
   return {cli, [o] {
+            check_range("--io-threads", o->describe.io_threads, 1, 64);
             const bool topics = !o->topics.events.empty() || !o->topics.imu.empty() || !o->topics.pose.empty();
             if (topics && (is_ulog_path(o->file) || mavlink::looks_like_tlog(o->file)))
               throw ConfigError("--events-topic, --imu-topic and --pose-topic are for ROS bags");

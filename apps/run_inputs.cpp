@@ -26,6 +26,9 @@ void add_run_input_options(CLI::App& cli, RunInputOptions& o) {
                  "auto: with --ulog, find the offset from GPS time and the camera's gyro against the autopilot's");
   cli.add_flag("--salvage", o.salvage,
                "binary recordings: run on what is whole of a truncated or damaged file (a warning says how much)");
+  cli.add_option("--io-threads", o.io_threads,
+                 "threads decoding AEDAT4 or CSV/TXT events ahead of the pipeline (1: none, the reading thread decodes)")
+      ->capture_default_str();
   add_topic_options(cli, o.topics, false);
   add_dataset_options(cli, o.datasets, true);
 }
@@ -54,9 +57,12 @@ std::vector<std::filesystem::path> run_input_files(const RunInputOptions& o) {
 
 RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, std::string& salvaged) {
   RunInputs in;
+  check_range("--io-threads", o.io_threads, 1, 64);
   if (!o.dataset.empty()) {
     check_dataset_alone(o, cli);
-    DatasetFlight d = read_dataset(o.dataset, dataset_options(o.datasets, cli, o.files.camera));
+    DatasetOptions options = dataset_options(o.datasets, cli, o.files.camera);
+    options.events.io_threads = o.io_threads;
+    DatasetFlight d = read_dataset(o.dataset, options);
     in.provenance = d.provenance;
     in.flight = std::move(d.flight);
     in.files = in.flight.files;
@@ -78,7 +84,7 @@ RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, std::st
                  .auto_time_offset = o.time_offset == "auto",
                  .events = {.salvage = o.salvage, .on_salvaged = [&](const std::string& s) { salvaged = s; },
                             .events_topic = o.topics.events, .imu_topic = bag_imu ? o.ulog.mapping.imu_topic : "",
-                            .pose_topic = o.topics.pose},
+                            .pose_topic = o.topics.pose, .io_threads = o.io_threads},
                  .tilt_deg = tilted ? std::optional(o.tilt_deg) : std::nullopt,
                  .ulog = ulog_mapping(o.ulog, cli, !in.files.ulog.empty())});
   return in;

@@ -24,6 +24,7 @@ struct RunInputOptions {
   std::int64_t time_offset_us = 0;
   double tilt_deg = 0;
   bool salvage = false;
+  int io_threads = 1;  // decoding AEDAT4 or text events ahead of the pipeline
   UlogOptions ulog;
   TopicOptions topics;
   DatasetCliOptions datasets;

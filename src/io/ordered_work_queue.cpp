@@ -6,7 +6,7 @@
 namespace evalt::io_detail {
 
 OrderedWorkQueue::OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work)
-    : work_(std::move(work)), slots_(std::max({depth, threads, std::size_t{1}})) {
+    : work_(std::move(work)), slots_(std::max(depth, threads + 1)) {
   threads_.reserve(threads);
   try {
     for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this, i] { loop(i); });
@@ -40,7 +40,14 @@ void OrderedWorkQueue::submit() {
 std::size_t OrderedWorkQueue::take() {
   const std::size_t slot = taken_ % depth();
   std::unique_lock lock(mutex_);
-  finished_.wait(lock, [&] { return slots_[slot].done; });
+  while (!slots_[slot].done) {
+    // Rather than wait for a thread to wake, the caller runs the next job none has started.
+    if (started_ < submitted_) {
+      run_next(lock, threads_.size());
+    } else {
+      finished_.wait(lock);
+    }
+  }
   slots_[slot].done = false;
   ++taken_;
   if (slots_[slot].error) std::rethrow_exception(std::exchange(slots_[slot].error, nullptr));
@@ -60,20 +67,24 @@ void OrderedWorkQueue::loop(std::size_t worker) {
   for (;;) {
     wake_.wait(lock, [&] { return stop_ || started_ < submitted_; });
     if (stop_) return;
-    const std::size_t slot = started_++ % depth();
-    ++running_;
-    lock.unlock();
-    std::exception_ptr error;
-    try {
-      work_(slot, worker);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    lock.lock();
-    slots_[slot] = Slot{true, error};
-    --running_;
-    finished_.notify_all();
+    run_next(lock, worker);
   }
+}
+
+void OrderedWorkQueue::run_next(std::unique_lock<std::mutex>& lock, std::size_t worker) {
+  const std::size_t slot = started_++ % depth();
+  ++running_;
+  lock.unlock();
+  std::exception_ptr error;
+  try {
+    work_(slot, worker);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  lock.lock();
+  slots_[slot] = Slot{true, error};
+  --running_;
+  finished_.notify_all();
 }
 
 }  // namespace evalt::io_detail

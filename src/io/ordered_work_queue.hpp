@@ -26,20 +26,22 @@ inline void check_io_threads(const std::string& who, int io_threads) {
   }
 }
 
-/// Runs jobs on `threads` threads and hands them back in submission order, at most `depth` of
-/// them between `submit` and `take`: a reader decodes ahead of its consumer in memory bounded by
-/// `depth` slots, whatever the file's size.
+/// Runs jobs on threads of its own and on the caller's, and hands them back in submission order,
+/// at most `depth` of them between `submit` and `take`: a reader decodes ahead of its consumer
+/// in memory bounded by `depth` slots, whatever the file's size. While `take` waits, the caller
+/// runs the jobs that no thread has started: it never sleeps while there is work, and a
+/// machine busy with other programs costs it no thread wake-up per job.
 ///
 /// The caller keeps each slot's input and output (an array of `depth` of them); a job is the
 /// slot it works on. Slots are used in turn, so a slot handed back by `take` stays the caller's
 /// until `submit` returns it again, `depth` submissions later.
 class OrderedWorkQueue {
 public:
-  /// The job for `slot` (0 .. depth - 1) on worker `worker` (0 .. threads - 1): a worker's
-  /// state (buffers, codec contexts) is reused by every job it runs.
+  /// The job for `slot` (0 .. depth - 1) on worker `worker` (0 .. threads; `threads` is the
+  /// caller's thread): a worker's state (buffers, codec contexts) is reused by every job it runs.
   using Work = std::function<void(std::size_t slot, std::size_t worker)>;
 
-  /// Starts `threads` (>= 1) threads; `depth` >= `threads` jobs may be in flight.
+  /// Starts `threads` threads; `depth` (at least `threads` + 1) jobs may be in flight.
   OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work);
   /// Jobs not started never run; running ones finish; then the threads are joined.
   ~OrderedWorkQueue();
@@ -69,6 +71,7 @@ private:
   };
   void loop(std::size_t worker);
   void stop() noexcept;
+  void run_next(std::unique_lock<std::mutex>& lock, std::size_t worker);  // the next job not started
 
   Work work_;
   std::vector<Slot> slots_;

@@ -16,7 +16,7 @@ namespace {
 
 // Jobs square their slot's input after a random pause, so that they finish out of order.
 struct Squares {
-  explicit Squares(std::size_t threads) : in(2 * threads), out(2 * threads) {}
+  explicit Squares(std::size_t threads) : in(2 * threads + 2), out(2 * threads + 2) {}
   std::vector<int> in, out;
   std::vector<unsigned> pause_us = std::vector<unsigned>(in.size());
   void run(std::size_t slot) {
@@ -27,7 +27,7 @@ struct Squares {
 };
 
 TEST(OrderedWorkQueue, HandsBackEveryJobInSubmissionOrder) {
-  for (std::size_t threads : {1u, 2u, 3u}) {
+  for (std::size_t threads : {0u, 1u, 2u, 3u}) {  // 0: the caller runs every job
     Squares jobs(threads);
     OrderedWorkQueue queue(threads, jobs.in.size(), [&](std::size_t slot, std::size_t) { jobs.run(slot); });
     std::mt19937 rng(7);

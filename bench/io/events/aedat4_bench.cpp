@@ -1,4 +1,5 @@
-// AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, one core.
+// AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, on one core and
+// with io_threads (on our files, the bundled flight, and the files EVALT_BENCH_AEDAT4 lists).
 #include "evalt/io/events/aedat4.hpp"
 
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 #include <utility>
 
 #include "bench_events.hpp"
+#include "io_threads_bench.hpp"
 
 namespace {
 
@@ -55,6 +57,39 @@ void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
   std::filesystem::remove(path);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
 }
+
+void BM_Aedat4Threads(benchmark::State& state, std::filesystem::path path) {
+  evalt::bench::run_io_threads(state, [&](int io_threads, evalt::bench::EventDigest* digest) {
+    evalt::Aedat4Reader reader(path, {.io_threads = io_threads});
+    evalt::EventBuffer batch;
+    while (reader.read_events(batch)) {
+      if (digest != nullptr) digest->add(batch);
+    }
+    benchmark::DoNotOptimize(batch.data());
+  });
+}
+
+const bool threaded_benchmarks_registered = [] {
+  std::vector<std::pair<std::string, std::filesystem::path>> files;
+  files.emplace_back("lz4", std::filesystem::path());  // made on first use, as BM_Aedat4Decode's
+  files.emplace_back("zstd", std::filesystem::path());
+  files.emplace_back("flight-tiny", std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "events.aedat4");
+  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_AEDAT4")) files.emplace_back(p.string(), p);
+  for (const auto& [name, path] : files) {
+    benchmark::RegisterBenchmark(("BM_Aedat4Threads/" + name).c_str(),
+                                 [name, path](benchmark::State& state) {
+                                   if (!path.empty()) return BM_Aedat4Threads(state, path);
+                                   const auto c =
+                                       name == "lz4" ? evalt::Aedat4Compression::lz4 : evalt::Aedat4Compression::zstd;
+                                   BM_Aedat4Threads(state, file_for(c, true));
+                                 })
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  return true;
+}();
 
 }  // namespace
 

@@ -1,4 +1,5 @@
-// Parsing speed of the text event readers, events per second on one core.
+// Parsing speed of the text event readers, events per second on one core, and from files with
+// io_threads (ours, and those EVALT_BENCH_TEXT lists).
 #include "evalt/io/events/csv_event_reader.hpp"
 
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 
 #include "bench_events.hpp"
 #include "evalt/io/events/csv_event_writer.hpp"
+#include "io_threads_bench.hpp"
 
 namespace {
 
@@ -68,28 +70,46 @@ void BM_ParseTxt(benchmark::State& state) {
   run(state, text, n);
 }
 
-/// From a file through the chunked reader (page cache warm).
-void BM_ReadCsvFile(benchmark::State& state) {
-  const std::size_t n = 1'000'000;
-  const auto path = std::filesystem::temp_directory_path() / "evalt_bench_events.csv";
-  {
-    auto events = evalt::bench::make_events(n, evalt::bench::Layout::clustered);
+/// From a file through the chunked reader (page cache warm), at `state.range(0)` io threads.
+void BM_ReadTextFile(benchmark::State& state, std::filesystem::path path) {
+  evalt::bench::run_io_threads(state, [&](int io_threads, evalt::bench::EventDigest* digest) {
+    evalt::CsvEventReader reader(path, {.io_threads = io_threads});
+    evalt::EventBuffer batch;
+    while (reader.read(batch)) {
+      if (digest != nullptr) digest->add(batch);
+    }
+    benchmark::DoNotOptimize(batch.data());
+  });
+}
+
+/// A file of a million events in the layout `ext` says, made once.
+std::filesystem::path text_file(const std::string& ext) {
+  const auto path = std::filesystem::temp_directory_path() / ("evalt_bench_events" + ext);
+  if (!std::filesystem::exists(path)) {
+    auto events = evalt::bench::make_events(1'000'000, evalt::bench::Layout::clustered);
     for (auto& e : events) e.t += 1633953690975950;
-    evalt::CsvEventWriter writer(path);
+    evalt::CsvEventWriter writer(
+        path, ext == ".txt" ? evalt::EventTextLayout::txt_seconds : evalt::EventTextLayout::csv_microseconds);
     writer.write(events);
     writer.close();
   }
-  evalt::EventBuffer batch;
-  std::int64_t seen = 0;
-  for (auto _ : state) {
-    evalt::CsvEventReader reader(path);
-    seen = 0;
-    while (reader.read(batch)) seen += static_cast<std::int64_t>(batch.size());
-  }
-  std::filesystem::remove(path);
-  if (seen != static_cast<std::int64_t>(n)) throw std::logic_error("reader lost events");
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
+  return path;
 }
+
+const bool file_benchmarks_registered = [] {
+  std::vector<std::pair<std::string, std::filesystem::path>> files{{"csv", {}}, {"txt", {}}};
+  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_TEXT")) files.emplace_back(p.string(), p);
+  for (const auto& [name, path] : files) {
+    benchmark::RegisterBenchmark(
+        ("BM_ReadTextFile/" + name).c_str(),
+        [name, path](benchmark::State& state) { BM_ReadTextFile(state, path.empty() ? text_file("." + name) : path); })
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  return true;
+}();
 
 /// Writing, for the simulator and `convert`.
 void BM_WriteCsvFile(benchmark::State& state) {
@@ -109,5 +129,4 @@ void BM_WriteCsvFile(benchmark::State& state) {
 
 BENCHMARK(BM_ParseCsv)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParseTxt)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ReadCsvFile)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WriteCsvFile)->Unit(benchmark::kMillisecond);

@@ -280,10 +280,10 @@ struct CsvEventReader::State {
       }
       carry.erase(0, skipped == line_number ? at : carry.size());
     }
-    const auto threads = static_cast<std::size_t>(config.io_threads);
+    const auto threads = static_cast<std::size_t>(config.io_threads);  // the calling one among them
     pieces.resize(2 * threads);
-    ahead =
-        std::make_unique<io_detail::OrderedWorkQueue>(threads, pieces.size(), [this](std::size_t slot, std::size_t) {
+    ahead = std::make_unique<io_detail::OrderedWorkQueue>(
+        threads - 1, pieces.size(), [this](std::size_t slot, std::size_t) {
           layout == Layout::csv_microseconds ? parse_piece<true>(pieces[slot]) : parse_piece<false>(pieces[slot]);
         });
   }

@@ -19,7 +19,8 @@ RecordingFolderSummary write_recording_folder(const fs::path& in, const fs::path
                               .on_salvaged = conversion.on_salvaged,
                               .events_topic = conversion.events_topic,
                               .imu_topic = conversion.imu_topic,
-                              .pose_topic = conversion.pose_topic});
+                              .pose_topic = conversion.pose_topic,
+                              .io_threads = conversion.io_threads});
   check_given_resolution(in, reader, conversion.resolution);
   // The side streams first, each a pass of its own: a bad one fails before any file is written.
   const std::vector<ImuSample> imu = reader.imu();

@@ -81,10 +81,11 @@ struct Aedat4ReaderConfig {
   bool salvage = false;
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
-  /// Threads that decode event packets ahead of `read_events` (decompression, flatbuffer
-  /// verification, the checks), 1..64, started at the first read. 1 decodes on the calling
-  /// thread. More deliver the same events and raise the same damage, when the reading reaches
-  /// it, with 2 decoded packets per thread held in memory.
+  /// Threads that decode event packets (decompression, flatbuffer verification, the checks),
+  /// the calling one included, 1..64. 1 decodes on the calling thread as it reads. N starts
+  /// N - 1 threads at the first read that decode ahead, with the calling thread helping while
+  /// it waits, and holds 2 decoded packets per thread. The events are the same, and so is the
+  /// damage, raised when the reading reaches it.
   int io_threads = 1;
 };
 

@@ -25,10 +25,11 @@ struct CsvEventReaderConfig {
   std::int64_t reorder_tolerance_us = 1000;
   /// Events per batch handed out by `read`, >= 1.
   std::size_t batch_size = 1 << 16;
-  /// Threads that parse a file ahead of `read`, 1..64, started at the first read, each on
-  /// pieces of 512 KiB of whole lines (2 pieces per thread held in memory). 1 parses on the
-  /// calling thread, and so does text in memory. More hand out the same batches and raise the
-  /// same errors, at the same lines.
+  /// Threads that parse a file, the calling one included, 1..64. 1 parses on the calling
+  /// thread as it reads, and so does text in memory. N starts N - 1 threads at the first read
+  /// that parse pieces of 512 KiB of whole lines ahead, with the calling thread helping while
+  /// it waits (2 pieces per thread held). The batches are the same, and so are the errors, at
+  /// the same lines.
   int io_threads = 1;
 };
 

@@ -34,7 +34,7 @@ struct EventFileOptions {
   /// that role, when there is exactly one (none: no such stream; several: a `ConfigError`
   /// naming them).
   std::string events_topic = {}, imu_topic = {}, pose_topic = {};
-  /// AEDAT4 and text files: threads that decode ahead of `read`, 1..64 (see
+  /// AEDAT4 and text files: threads that decode, the calling one included, 1..64 (see
   /// `Aedat4ReaderConfig::io_threads`, `CsvEventReaderConfig::io_threads`); the same events
   /// and errors whatever the number. 1 decodes on the calling thread. The other formats
   /// ignore it.

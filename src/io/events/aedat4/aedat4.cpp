@@ -412,12 +412,12 @@ struct Aedat4Reader::State {
   /// `read_events` with packets decoded on `config.io_threads` threads, taken in file order.
   bool read_events_ahead(EventBuffer& batch) {
     if (!ahead) {
-      const auto threads = static_cast<std::size_t>(config.io_threads);
+      const auto threads = static_cast<std::size_t>(config.io_threads);  // the calling one among them
       workers = std::vector<PacketDecoder>(threads);
       decoded.resize(2 * threads);
       dispatched = cursor;
       ahead = std::make_unique<io_detail::OrderedWorkQueue>(
-          threads, decoded.size(), [this](std::size_t slot, std::size_t worker) {
+          threads - 1, decoded.size(), [this](std::size_t slot, std::size_t worker) {
             DecodedPacket& d = decoded[slot];
             d.events.clear();
             d.in_order = true;
