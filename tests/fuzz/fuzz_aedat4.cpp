@@ -1,5 +1,6 @@
 // Fuzz target: AEDAT4 files, strict and salvaging, through every reading call. Anything but
-// data or an `InputError` (a crash, a sanitizer report, another exception) is a finding.
+// data or an `InputError` (a crash, a sanitizer report, another exception) is a finding, and
+// so is another event or error when 2 io threads decode.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -30,6 +31,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!salvage && reader.damaged_packets() != 0) std::abort();
       (void)reader.salvage_summary();
     } catch (const evalt::InputError&) {}
+    std::string summary[2];
+    const auto read = [&](int io_threads) {
+      try {
+        evalt::Aedat4Reader reader(path, {.salvage = salvage, .io_threads = io_threads});
+        evalt::fuzz::Reading r =
+            evalt::fuzz::read_through([&](evalt::EventBuffer& b) { return reader.read_events(b); });
+        summary[io_threads - 1] = reader.salvage_summary();
+        return r;
+      } catch (const evalt::InputError& e) {
+        return evalt::fuzz::Reading{{}, e.what()};
+      }
+    };
+    if (!(read(1) == read(2)) || summary[0] != summary[1]) std::abort();
   }
   for (const evalt::EventFileInfoOptions& options :
        {evalt::EventFileInfoOptions{}, {.decode = true}, {.salvage = true}}) {

@@ -13,7 +13,30 @@
 
 #include <unistd.h>
 
+#include "evalt/core/error.hpp"
+#include "evalt/core/event.hpp"
+
 namespace evalt::fuzz {
+
+/// What a reader's `read(batch)` hands out until its end or an `InputError`: every event, then
+/// the error's message. Decoding on io threads must change neither.
+struct Reading {
+  EventBuffer events;
+  std::string error;
+  bool operator==(const Reading&) const = default;
+};
+
+template <class Read>
+Reading read_through(Read&& read) {
+  Reading r;
+  EventBuffer batch;
+  try {
+    while (read(batch)) r.events.insert(r.events.end(), batch.begin(), batch.end());
+  } catch (const InputError& e) {
+    r.error = e.what();
+  }
+  return r;
+}
 
 /// A folder of this process's own, removed at exit.
 struct InputFolder {

@@ -1,5 +1,6 @@
 // Fuzz target: CSV and TXT event files (one reader, told apart by content; the CSV and TXT
-// targets differ in their seed corpora). With and without a declared sensor size.
+// targets differ in their seed corpora). With and without a declared sensor size, and with 2 io
+// threads, which must hand out the same events and the same error.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -24,6 +25,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
       }
     } catch (const evalt::InputError&) {}
+    const auto read = [&](int io_threads) {
+      try {
+        evalt::CsvEventReader reader(path, {.resolution = sensor, .batch_size = 7, .io_threads = io_threads});
+        return evalt::fuzz::read_through([&](evalt::EventBuffer& b) { return reader.read(b); });
+      } catch (const evalt::InputError& e) {
+        return evalt::fuzz::Reading{{}, e.what()};
+      }
+    };
+    if (!(read(1) == read(2))) std::abort();
   }
   try {
     const evalt::EventFileInfo info = evalt::describe_event_file(path);
