@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include <unistd.h>
 
@@ -18,10 +19,10 @@
 
 namespace evalt::fuzz {
 
-/// What a reader's `read(batch)` hands out until its end or an `InputError`: every event, then
+/// What a reader's `read(batch)` hands out until its end or an `InputError`: every batch, then
 /// the error's message. Decoding on io threads must change neither.
 struct Reading {
-  EventBuffer events;
+  std::vector<EventBuffer> batches;
   std::string error;
   bool operator==(const Reading&) const = default;
 };
@@ -31,7 +32,7 @@ Reading read_through(Read&& read) {
   Reading r;
   EventBuffer batch;
   try {
-    while (read(batch)) r.events.insert(r.events.end(), batch.begin(), batch.end());
+    while (read(batch)) r.batches.push_back(batch);
   } catch (const InputError& e) {
     r.error = e.what();
   }

@@ -12,6 +12,7 @@
 #include "evalt/io/events/csv_event_reader.hpp"
 #include "evalt/io/events/csv_event_writer.hpp"
 #include "evalt/io/events/event_file.hpp"
+#include "fuzz/fuzz_input.hpp"
 #include "test_util.hpp"
 
 namespace evalt {
@@ -19,25 +20,9 @@ namespace {
 
 const std::filesystem::path data_dir(EVALT_DATA_DIR);
 
-/// What a reader hands out until it ends or throws: every batch, and the error's message.
-struct Reading {
-  std::vector<EventBuffer> batches;
-  std::string error;
-  bool operator==(const Reading&) const = default;
-};
-
-template <class Read>
-Reading read_through(Read&& read) {
-  Reading r;
-  EventBuffer batch;
-  try {
-    while (read(batch)) r.batches.push_back(batch);
-    EXPECT_TRUE(batch.empty());
-  } catch (const InputError& e) {
-    r.error = e.what();
-  }
-  return r;
-}
+// What a reader hands out until it ends or throws, as the fuzz targets compare it.
+using fuzz::read_through;
+using fuzz::Reading;
 
 Reading read_aedat4(const std::filesystem::path& p, int io_threads, bool salvage = false) {
   Aedat4Reader reader(p, {.salvage = salvage, .io_threads = io_threads});
