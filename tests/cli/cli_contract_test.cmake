@@ -135,6 +135,18 @@ if(EXISTS ${WORK}/cut.csv)
 endif()
 expect_run(convert_salvage 0 "" "^evalt: warning: [^\n]*cut.aedat4: salvaged 117667 events[^\n]*\n$"
            convert --salvage ${WORK}/cut.aedat4 ${WORK}/cut.csv)
+# --io-threads: the same output, warnings and errors whatever the count.
+expect_run(info_salvage_io_threads 0 "events: +117667 .*salvaged: +salvaged 117667 events from 13 whole event packets" ""
+           info --salvage --io-threads 3 ${WORK}/cut.aedat4)
+expect_run(info_bad_line_io_threads 2 "" "bad.csv:3: bad x" info --io-threads 2 ${WORK}/bad.csv)
+expect_run(convert_salvage_io_threads 0 "" "^evalt: warning: [^\n]*cut.aedat4: salvaged 117667 events[^\n]*\n$"
+           convert --salvage --io-threads 3 ${WORK}/cut.aedat4 ${WORK}/cut3.csv)
+file(READ ${WORK}/cut.csv one_thread)
+file(READ ${WORK}/cut3.csv three_threads)
+if(NOT one_thread STREQUAL three_threads)
+  message(SEND_ERROR "convert --io-threads 3 wrote other events than one thread")
+endif()
+expect_run(io_threads_range 2 "" "--io-threads must be in \\[1, 64\\], got 0" convert --io-threads 0 ${WORK}/good.csv ${WORK}/x.aedat4)
 file(MAKE_DIRECTORY ${WORK}/cut_flight)
 foreach(f camera.yaml imu.csv rtk.csv telemetry.csv)
   file(COPY ${DATA}/flight-tiny/${f} DESTINATION ${WORK}/cut_flight)
@@ -165,6 +177,8 @@ if(EXISTS ${WORK}/live.csv)
 endif()
 expect_run(run_salvage 0 "MRE" "warning: [^\n]*events.aedat4: salvaged [0-9]+ events from [0-9]+ whole event packets; [^\n]* 1 damaged packet skipped\n$"
            run --salvage --flight ${WORK}/cut_flight)
+expect_run(run_salvage_io_threads 0 "MRE" "warning: [^\n]*events.aedat4: salvaged [0-9]+ events from [0-9]+ whole event packets; [^\n]* 1 damaged packet skipped\n$"
+           run --salvage --io-threads 2 --flight ${WORK}/cut_flight)
 
 # A CSV whose last line is bad: convert stops with exit 2 and leaves no output behind.
 file(WRITE ${WORK}/late_bad.csv "t,x,y,p\n1,1,1,1\n2,2,2,0\n3,x,3,1\n")

@@ -13,6 +13,7 @@
 #include "evalt/io/events/jaer_aedat.hpp"
 #include "evalt/io/events/prophesee_dat.hpp"
 #include "evalt/io/events/prophesee_raw.hpp"
+#include "io/ordered_work_queue.hpp"
 
 namespace evalt {
 
@@ -63,6 +64,7 @@ struct EventFileReader::State {
 EventFileReader::EventFileReader(const std::filesystem::path& path, EventFileOptions options)
     : state_(std::make_unique<State>()) {
   State& s = *state_;
+  io_detail::check_io_threads("EventFileReader", options.io_threads);  // whatever the format
   s.format = detect_event_file_format(path);
   check_topics_are_for_a_bag(s.format, options.events_topic, options.imu_topic, options.pose_topic);
   s.on_salvaged = std::move(options.on_salvaged);
