@@ -58,35 +58,15 @@ void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
 }
 
-void BM_Aedat4Threads(benchmark::State& state, std::filesystem::path path) {
-  evalt::bench::run_io_threads(state, [&](int io_threads, evalt::bench::EventDigest* digest) {
-    evalt::Aedat4Reader reader(path, {.io_threads = io_threads});
-    evalt::EventBuffer batch;
-    while (reader.read_events(batch)) {
-      if (digest != nullptr) digest->add(batch);
-    }
-    benchmark::DoNotOptimize(batch.data());
-  });
-}
-
 const bool threaded_benchmarks_registered = [] {
-  std::vector<std::pair<std::string, std::filesystem::path>> files;
-  files.emplace_back("lz4", std::filesystem::path());  // made on first use, as BM_Aedat4Decode's
-  files.emplace_back("zstd", std::filesystem::path());
-  files.emplace_back("flight-tiny", std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "events.aedat4");
-  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_AEDAT4")) files.emplace_back(p.string(), p);
-  for (const auto& [name, path] : files) {
-    benchmark::RegisterBenchmark(("BM_Aedat4Threads/" + name).c_str(),
-                                 [name, path](benchmark::State& state) {
-                                   if (!path.empty()) return BM_Aedat4Threads(state, path);
-                                   const auto c =
-                                       name == "lz4" ? evalt::Aedat4Compression::lz4 : evalt::Aedat4Compression::zstd;
-                                   BM_Aedat4Threads(state, file_for(c, true));
-                                 })
-        ->Arg(1)
-        ->Arg(2)
-        ->UseRealTime()
-        ->Unit(benchmark::kMillisecond);
+  using evalt::Aedat4Compression;
+  evalt::bench::register_io_threads("BM_Aedat4Threads/lz4", [] { return file_for(Aedat4Compression::lz4, true); });
+  evalt::bench::register_io_threads("BM_Aedat4Threads/zstd", [] { return file_for(Aedat4Compression::zstd, true); });
+  evalt::bench::register_io_threads("BM_Aedat4Threads/flight-tiny", [] {
+    return std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "events.aedat4";
+  });
+  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_AEDAT4")) {
+    evalt::bench::register_io_threads("BM_Aedat4Threads/" + p.string(), [p] { return p; });
   }
   return true;
 }();

@@ -70,18 +70,6 @@ void BM_ParseTxt(benchmark::State& state) {
   run(state, text, n);
 }
 
-/// From a file through the chunked reader (page cache warm), at `state.range(0)` io threads.
-void BM_ReadTextFile(benchmark::State& state, std::filesystem::path path) {
-  evalt::bench::run_io_threads(state, [&](int io_threads, evalt::bench::EventDigest* digest) {
-    evalt::CsvEventReader reader(path, {.io_threads = io_threads});
-    evalt::EventBuffer batch;
-    while (reader.read(batch)) {
-      if (digest != nullptr) digest->add(batch);
-    }
-    benchmark::DoNotOptimize(batch.data());
-  });
-}
-
 /// A file of a million events in the layout `ext` says, made once.
 std::filesystem::path text_file(const std::string& ext) {
   const auto path = std::filesystem::temp_directory_path() / ("evalt_bench_events" + ext);
@@ -96,17 +84,12 @@ std::filesystem::path text_file(const std::string& ext) {
   return path;
 }
 
+/// From a file through the chunked reader (page cache warm), at 1 and 2 io threads.
 const bool file_benchmarks_registered = [] {
-  std::vector<std::pair<std::string, std::filesystem::path>> files{{"csv", {}}, {"txt", {}}};
-  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_TEXT")) files.emplace_back(p.string(), p);
-  for (const auto& [name, path] : files) {
-    benchmark::RegisterBenchmark(
-        ("BM_ReadTextFile/" + name).c_str(),
-        [name, path](benchmark::State& state) { BM_ReadTextFile(state, path.empty() ? text_file("." + name) : path); })
-        ->Arg(1)
-        ->Arg(2)
-        ->UseRealTime()
-        ->Unit(benchmark::kMillisecond);
+  evalt::bench::register_io_threads("BM_ReadTextFile/csv", [] { return text_file(".csv"); });
+  evalt::bench::register_io_threads("BM_ReadTextFile/txt", [] { return text_file(".txt"); });
+  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_TEXT")) {
+    evalt::bench::register_io_threads("BM_ReadTextFile/" + p.string(), [p] { return p; });
   }
   return true;
 }();

@@ -12,9 +12,11 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "evalt/core/event.hpp"
+#include "evalt/io/events/event_file.hpp"
 
 namespace evalt::bench {
 
@@ -32,11 +34,17 @@ struct EventDigest {
   bool operator==(const EventDigest&) const = default;
 };
 
-/// Reads every event of a file at `io_threads`, adding them to `digest` unless it is null.
-using ThreadedRead = std::function<void(int io_threads, EventDigest* digest)>;
-
-/// Times `read` at `state.range(0)` io threads, once it has read what one thread reads.
-inline void run_io_threads(benchmark::State& state, const ThreadedRead& read) {
+/// Times reading every event of `path` at `state.range(0)` io threads, once it has read what
+/// one thread reads.
+inline void run_io_threads(benchmark::State& state, const std::filesystem::path& path) {
+  const auto read = [&](int io_threads, EventDigest* digest) {
+    EventFileReader reader(path, {.io_threads = io_threads});
+    EventBuffer batch;
+    while (reader.read(batch)) {
+      if (digest != nullptr) digest->add(batch);
+    }
+    benchmark::DoNotOptimize(batch.data());
+  };
   const int threads = static_cast<int>(state.range(0));
   EventDigest one, many;
   read(1, &one);
@@ -45,6 +53,18 @@ inline void run_io_threads(benchmark::State& state, const ThreadedRead& read) {
   for (auto _ : state) read(threads, nullptr);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * one.count);
   state.counters["events"] = static_cast<double>(one.count);
+}
+
+/// Registers `run_io_threads` as `name` at 1 and 2 io threads, on the file `file` gives when
+/// the benchmark runs (one made on first use), timed by the wall clock: the CPU time of the
+/// calling thread alone would flatter the threads.
+inline void register_io_threads(const std::string& name, std::function<std::filesystem::path()> file) {
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [file = std::move(file)](benchmark::State& state) { run_io_threads(state, file()); })
+      ->Arg(1)
+      ->Arg(2)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
 /// The files listed, separated by ':', in environment variable `name` (none when unset).
