@@ -21,10 +21,11 @@ namespace {
 
 using Resolution = std::optional<std::pair<int, int>>;
 
-EventFileOptions file_options(const Resolution& resolution, bool salvage) {
+EventFileOptions file_options(const Resolution& resolution, bool salvage, int io_threads) {
   EventFileOptions o;
   if (resolution) o.resolution = cv::Size(resolution->first, resolution->second);
   o.salvage = salvage;
+  o.io_threads = io_threads;
   return o;
 }
 
@@ -32,11 +33,12 @@ EventFileOptions file_options(const Resolution& resolution, bool salvage) {
 /// views of the reader's buffers (no copy).
 class EventReader {
 public:
-  EventReader(const std::filesystem::path& path, std::size_t max_events, const Resolution& resolution, bool salvage)
+  EventReader(const std::filesystem::path& path, std::size_t max_events, const Resolution& resolution, bool salvage,
+              int io_threads)
       : max_events_(max_events) {
     if (max_events == 0) throw py::value_error("open_events: max_events must be at least 1");
     py::gil_scoped_release release;
-    reader_ = std::make_unique<EventFileReader>(path, file_options(resolution, salvage));
+    reader_ = std::make_unique<EventFileReader>(path, file_options(resolution, salvage, io_threads));
   }
 
   py::array next() {
@@ -133,20 +135,22 @@ void write_events(const std::filesystem::path& path, const py::handle& events, c
 void bind_events(py::module_& m) {
   m.def(
       "read_events",
-      [](const std::filesystem::path& path, const Resolution& resolution, bool salvage) {
+      [](const std::filesystem::path& path, const Resolution& resolution, bool salvage, int io_threads) {
         EventBuffer all;
         {
           py::gil_scoped_release release;
-          EventFileReader reader(path, file_options(resolution, salvage));
+          EventFileReader reader(path, file_options(resolution, salvage, io_threads));
           all = read_all(reader);
         }
         return events_array(std::move(all));
       },
       py::arg("path"), py::kw_only(), py::arg("resolution") = py::none(), py::arg("salvage") = false,
+      py::arg("io_threads") = 1,
       R"(Every event of a recording evalt reads (AEDAT 2-4, Prophesee RAW or DAT, ROS 1 and 2 bags, CSV, TXT)
 as one array of EVENT_DTYPE (t int64 us, x, y uint16, p uint8), without a copy of the reader's buffer.
 `resolution` (width, height) is enforced on text files; `salvage` reads what is whole of a damaged
-binary file. Raises InputError (an OSError) naming the file and the line or byte.)");
+binary file; `io_threads` (1..64) decode AEDAT4 and text at once, with the same events and errors.
+Raises InputError (an OSError) naming the file and the line or byte.)");
 
   py::class_<EventReader>(m, "EventReader", "The batches of an event file; made by open_events.")
       .def("__iter__", [](py::object self) { return self; })
@@ -177,11 +181,10 @@ binary file. Raises InputError (an OSError) naming the file and the line or byte
 
   m.def(
       "open_events",
-      [](const std::filesystem::path& path, std::size_t max_events, const Resolution& resolution, bool salvage) {
-        return std::make_unique<EventReader>(path, max_events, resolution, salvage);
-      },
+      [](const std::filesystem::path& path, std::size_t max_events, const Resolution& resolution, bool salvage,
+         int io_threads) { return std::make_unique<EventReader>(path, max_events, resolution, salvage, io_threads); },
       py::arg("path"), py::arg("max_events") = 65536, py::kw_only(), py::arg("resolution") = py::none(),
-      py::arg("salvage") = false,
+      py::arg("salvage") = false, py::arg("io_threads") = 1,
       R"(Opens an event file for iteration in batches of at most `max_events` events, in time order,
 in constant memory: `with evalt.open_events(path) as f: for batch in f: ...`. Each batch is a
 read-only EVENT_DTYPE view of the reader's buffer (no copy); copy it to keep it changeable.)");

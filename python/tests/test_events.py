@@ -103,6 +103,7 @@ def test_file_errors_are_os_errors_with_where(tmp_path, tiny):
     assert str(damaged.value).startswith(str(cut))
     salvaged = evalt.read_events(cut, salvage=True)
     assert len(salvaged) < 143307
+    assert np.array_equal(evalt.read_events(cut, salvage=True, io_threads=3), salvaged)
 
 
 def test_csv_line_errors_name_the_line(tmp_path):
