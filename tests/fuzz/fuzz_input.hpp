@@ -10,10 +10,34 @@
 #include <fstream>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include <unistd.h>
 
+#include "evalt/core/error.hpp"
+#include "evalt/core/event.hpp"
+
 namespace evalt::fuzz {
+
+/// What a reader's `read(batch)` hands out until its end or an `InputError`: every batch, then
+/// the error's message. Decoding on io threads must change neither.
+struct Reading {
+  std::vector<EventBuffer> batches;
+  std::string error;
+  bool operator==(const Reading&) const = default;
+};
+
+template <class Read>
+Reading read_through(Read&& read) {
+  Reading r;
+  EventBuffer batch;
+  try {
+    while (read(batch)) r.batches.push_back(batch);
+  } catch (const InputError& e) {
+    r.error = e.what();
+  }
+  return r;
+}
 
 /// A folder of this process's own, removed at exit.
 struct InputFolder {

@@ -1,4 +1,5 @@
-// AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, one core.
+// AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, on one core and
+// with io_threads (on our files, the bundled flight, and the files EVALT_BENCH_AEDAT4 lists).
 #include "evalt/io/events/aedat4.hpp"
 
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 #include <utility>
 
 #include "bench_events.hpp"
+#include "io_threads_bench.hpp"
 
 namespace {
 
@@ -55,6 +57,19 @@ void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
   std::filesystem::remove(path);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
 }
+
+const bool threaded_benchmarks_registered = [] {
+  using evalt::Aedat4Compression;
+  evalt::bench::register_io_threads("BM_Aedat4Threads/lz4", [] { return file_for(Aedat4Compression::lz4, true); });
+  evalt::bench::register_io_threads("BM_Aedat4Threads/zstd", [] { return file_for(Aedat4Compression::zstd, true); });
+  evalt::bench::register_io_threads("BM_Aedat4Threads/flight-tiny", [] {
+    return std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "events.aedat4";
+  });
+  for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_AEDAT4")) {
+    evalt::bench::register_io_threads("BM_Aedat4Threads/" + p.string(), [p] { return p; });
+  }
+  return true;
+}();
 
 }  // namespace
 

@@ -81,9 +81,15 @@ struct Aedat4ReaderConfig {
   bool salvage = false;
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
+  /// Threads that decode event packets (decompression, flatbuffer verification, the checks),
+  /// the calling one included, 1..64. 1 decodes on the calling thread as it reads. N starts
+  /// N - 1 threads at the first read that decode ahead, with the calling thread helping while
+  /// it waits, and holds 2 decoded packets per thread. The events are the same, and so is the
+  /// damage, raised when the reading reaches it.
+  int io_threads = 1;
 };
 
-/// Reads an AEDAT4 file in constant memory (one packet at a time).
+/// Reads an AEDAT4 file in constant memory (one packet at a time, or two per decoding thread).
 ///
 /// Damage is an `InputError` with the byte offset where it is (or, with `salvage`, a packet
 /// skipped and counted):
