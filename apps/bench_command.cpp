@@ -12,12 +12,13 @@
 #include "evalt/evaluation/throughput.hpp"
 #include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "shedding_option.hpp"
 
 namespace evalt::app {
 
 Command add_bench_command(CLI::App& app) {
   struct Options {
-    std::string json, flight;
+    std::string json, flight, max_events;
     ThroughputPlan plan;
   };
   auto o = std::make_shared<Options>();
@@ -32,9 +33,11 @@ Command add_bench_command(CLI::App& app) {
   cli->add_option("--slices", o->plan.slices, "slices timed per case")->capture_default_str();
   cli->add_option("--max-rate", o->plan.max_rate_meps, "upper end of the search for the real-time limit, MEPS")
       ->capture_default_str();
+  add_shedding_option(*cli, o->max_events);
   cli->footer(
       "Examples:\n  evalt bench\n  evalt bench --flight flight/ --threads 1,4 --json bench.json\n"
-      "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200\n");
+      "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200\n"
+      "  evalt bench --windows 10 --threads 1 --rates 500,1000,2000 --max-events-per-slice 1000000\n");
   return {cli, [o] {
             for (const double r : o->plan.rates_meps) check_range("--rates", r, 1e-3, 1e5);
             for (const double w : o->plan.windows_ms) check_range("--windows", w, 1, 1e4);
@@ -56,6 +59,7 @@ Command add_bench_command(CLI::App& app) {
               replay = make_replay(simulator.camera(), simulator, simulator.logs());
             }
             ThroughputPlan plan = o->plan;
+            apply_shedding_option(plan.pipeline, o->max_events);
             if (plan.threads.empty()) {
               plan.threads.push_back(1);
               const int all = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -15,6 +15,7 @@
 #include "evalt/evaluation/live_run.hpp"
 #include "evalt/io/flights/flight_folder.hpp"
 #include "mavlink_options.hpp"
+#include "shedding_option.hpp"
 
 namespace evalt::app {
 namespace {
@@ -46,7 +47,7 @@ Command add_live_command(CLI::App& app) {
   struct Options {
     std::filesystem::path flight, out, tlog;
     FlightFiles files;  // their events, camera and config win over the folder's
-    std::string mavlink;
+    std::string mavlink, max_events;
     bool announce_replay_clock = false;
     double speed = 1, sync_timeout_s = 10;
     MavlinkOutputOptions output;
@@ -74,10 +75,12 @@ Command add_live_command(CLI::App& app) {
   cli->add_option("--tlog", o->tlog, "MAVLink telemetry log (.tlog) of everything sent");
   add_mavlink_output_options(*cli, o->output);
   cli->add_option("--threads", o->threads, "as for run")->capture_default_str();
+  add_shedding_option(*cli, o->max_events);
   cli->footer(
       "Examples:\n  evalt live --events tcp:127.0.0.1:7777 --camera camchain.yaml --mavlink udpin:14540\n"
       "  evalt live --events dv.aedat4 --camera camchain.yaml --mavlink udpin:14540 --tlog sent.tlog\n"
-      "  evalt live --flight flight/ --mavlink udp:127.0.0.1:14550 --announce-replay-clock --out trace.csv\n");
+      "  evalt live --flight flight/ --mavlink udp:127.0.0.1:14550 --announce-replay-clock --out trace.csv\n"
+      "  evalt live --flight flight/ --mavlink udpin:14540 --max-events-per-slice auto\n");
   return {cli, [o] {
             check_range("--speed", o->speed, 1e-3, 100);
             check_range("--sync-timeout-s", o->sync_timeout_s, 0.1, 3600);
@@ -86,6 +89,7 @@ Command add_live_command(CLI::App& app) {
             const FlightFiles files = live_flight_files(o->flight, o->files);
             check_outputs(std::vector{o->out, o->tlog}, flight_inputs(files, o->flight));
             LiveInputs inputs = open_live_inputs(files, o->threads, o->speed);
+            apply_shedding_option(inputs.config, o->max_events);
             mavlink::UdpLink link(o->mavlink, output.system_id);
             // Stopping is how a live run ends: finish, write the outputs, print the summary.
             stop_on_signal(SIGINT, previous_int);

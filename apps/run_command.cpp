@@ -13,6 +13,7 @@
 #include "evalt/evaluation/report.hpp"
 #include "mavlink_options.hpp"
 #include "run_inputs.hpp"
+#include "shedding_option.hpp"
 
 namespace evalt::app {
 
@@ -20,6 +21,7 @@ Command add_run_command(CLI::App& app) {
   struct Options {
     RunInputOptions input;
     std::filesystem::path out, report, plot, video, tlog;
+    std::string max_events;
     int threads = 0;  // 0: as the config says
     double min_gt_m = 1.0;
     MavlinkOutputOptions mavlink;
@@ -41,13 +43,15 @@ Command add_run_command(CLI::App& app) {
   cli->add_option("--tlog", o->tlog,
                   "MAVLink telemetry log (.tlog) to write: the messages the run would have sent the autopilot");
   add_mavlink_output_options(*cli, o->mavlink);
+  add_shedding_option(*cli, o->max_events);
   add_ulog_options(*cli, o->input.ulog);
   cli->footer(
       "Examples:\n  evalt run --flight flight/ --out trace.csv --plot altitude.png\n"
       "  evalt run --events dv.aedat4 --ulog log.ulg --camera camchain.yaml --time-offset auto\n"
       "  evalt run --flight flight/ --report report.json --tlog estimates.tlog --mavlink-messages both\n"
       "  evalt run --events flight.bag --imu-topic /dvs/imu --telemetry telemetry.csv --camera camera.yaml\n"
-      "  evalt run --dataset indoor_45_2_davis_with_gt/ --out trace.csv --report report.json\n");
+      "  evalt run --dataset indoor_45_2_davis_with_gt/ --out trace.csv --report report.json\n"
+      "  evalt run --flight flight/ --max-events-per-slice 500000 --out trace.csv\n");
   return {
       cli, [o, cli] {
         check_range("--threads", o->threads, 0, 64);
@@ -58,7 +62,8 @@ Command add_run_command(CLI::App& app) {
         const bool tty = stderr_is_terminal();
         std::string salvaged;  // told once the run has succeeded: an error after it must stay the only line
         RunInputs in = open_run_inputs(o->input, *cli, salvaged);
-        const PipelineConfig config = read_run_config(in.files.config, o->threads);
+        PipelineConfig config = read_run_config(in.files.config, o->threads);
+        apply_shedding_option(config, o->max_events);
         const auto progress = [](double done, std::int64_t events) {
           std::fprintf(stderr, "\rrun: %5.1f %% of the flight, %lld events", 100 * done,
                        static_cast<long long>(events));

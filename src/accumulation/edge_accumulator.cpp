@@ -58,17 +58,20 @@ void EdgeAccumulator::reset(cv::Mat& image) const {
   fill(image, config_.encoding == Encoding::count ? 0 : config_.neutral);
 }
 
-void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
+void EdgeAccumulator::check_started(const cv::Mat& image) const {
   const cv::Size size = config_.resolution;
   if (image.size() != size || image.type() != CV_8UC1) {
     throw ConfigError("EdgeAccumulator: add needs a " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                       " 8-bit image started by reset");
   }
+}
+
+void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w) const {
+  const cv::Size size = config_.resolution;
   const auto width = static_cast<unsigned>(size.width);
   const auto height = static_cast<unsigned>(size.height);
   const std::size_t stride = image.step[0];
   std::uint8_t* const base = image.data;
-  const int w = config_.contribution;
 
   if (config_.encoding == Encoding::count) {
     for (const Event& e : events) {
@@ -89,6 +92,22 @@ void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
     const int v = *p + (e.polarity != 0 ? w : -w);
     *p = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
   }
+}
+
+void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
+  check_started(image);
+  add_weighted(events, image, config_.contribution);
+}
+
+void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image) const {
+  check_started(image);
+  const int w = config_.contribution;
+  const bool scale = sampler.config().scale_contribution;
+  sampler.select(part, [&](EventView run, std::uint64_t stride) {
+    const std::uint64_t scaled =
+        (static_cast<std::uint64_t>(w) * stride + EventSampler::stride_unit / 2) / EventSampler::stride_unit;
+    add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w);
+  });
 }
 
 }  // namespace evalt

@@ -109,7 +109,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
     if (ec) throw InputError(options.video_dir.string(), "cannot create the video folder: " + ec.message());
   }
   std::optional<TraceCsvWriter> trace_csv;
-  if (!options.trace_csv.empty()) trace_csv.emplace(options.trace_csv, sensors.truth != nullptr);
+  if (!options.trace_csv.empty()) trace_csv.emplace(options.trace_csv, sensors.truth != nullptr, sheds(config));
   SampleViewSource<GroundTruthSample> no_truth({});
   TruthCursor truth(sensors.truth != nullptr ? *sensors.truth : no_truth);
   MetricsAccumulator metrics(options.min_gt_m);

@@ -62,7 +62,7 @@ LiveRunSummary run(const CameraModel& camera, EventSource& events, RealTimeEvent
   std::optional<mv::TlogWriter> tlog;
   if (!options.tlog.empty()) tlog.emplace(options.tlog);
   std::optional<TraceCsvWriter> trace;
-  if (!options.trace_csv.empty()) trace.emplace(options.trace_csv, false);
+  if (!options.trace_csv.empty()) trace.emplace(options.trace_csv, false, sheds(config));
 
   // The link is shared with the pipeline's callback, which runs on its worker thread when
   // accumulation goes beside flow.

@@ -133,6 +133,8 @@ MetricsAccumulator::MetricsAccumulator(double min_gt_m) { m_.min_gt_m = min_gt_m
 void MetricsAccumulator::add(const TraceRow& r, std::optional<double> truth_m, std::string_view phase) {
   ++m_.slices;
   m_.events_total += r.events;
+  m_.events_used += r.events_used;
+  m_.slices_shed += r.events_used < r.events ? 1 : 0;
   if (r.window_ms > 0) m_.peak_meps = std::max(m_.peak_meps, static_cast<double>(r.events) / (r.window_ms * 1e3));
   realtime_ += r.slack_ms >= 0 ? 1 : 0;
   process_ += r.process_ms;

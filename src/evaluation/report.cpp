@@ -35,6 +35,8 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
   j["min_gt_m"] = number(m.min_gt_m);
   j["realtime_fraction"] = number(m.realtime_fraction);
   j["mean_process_ms"] = number(m.mean_process_ms);
+  j["events_used"] = m.events_used;
+  j["slices_shed"] = m.slices_shed;
   // Beyond the contract's keys: the output's honesty.
   j["fresh_fraction"] = number(m.fresh_fraction);
   j["held_fraction"] = number(m.held_fraction);
@@ -62,6 +64,13 @@ std::string summary_text(const Metrics& m) {
                 static_cast<long long>(m.events_total), m.duration_s, static_cast<long long>(m.slices), m.mean_meps,
                 m.peak_meps);
   s += buf;
+  if (m.slices_shed > 0) {
+    std::snprintf(
+        buf, sizeof buf, "shedding   %lld of %lld slices shed; %.1f %% of the events used\n",
+        static_cast<long long>(m.slices_shed), static_cast<long long>(m.slices),
+        m.events_total > 0 ? 100.0 * static_cast<double>(m.events_used) / static_cast<double>(m.events_total) : 100.0);
+    s += buf;
+  }
   if (m.error.eligible > 0) {
     if (m.error.estimated == 0) {
       std::snprintf(buf, sizeof buf, "accuracy   no estimate in %lld slices with truth\n",

@@ -124,6 +124,8 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   for (std::size_t i = first; i < results.size() && counted < times.size(); ++i, ++counted) {
     const SliceResult& r = results[i];
     out.accumulate_ms += r.accumulate_ms;
+    out.events += static_cast<double>(r.events);
+    out.events_used += static_cast<double>(r.events_used);
     out.detect_ms += r.detect_ms;
     out.pyramid_ms += r.pyramid_ms;
     out.track_ms += r.track_ms;
@@ -132,6 +134,8 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   }
   const double stages = static_cast<double>(std::max<std::size_t>(counted, 1));
   out.accumulate_ms /= stages;
+  out.events /= stages;
+  out.events_used /= stages;
   out.detect_ms /= stages;
   out.pyramid_ms /= stages;
   out.track_ms /= stages;
@@ -192,7 +196,7 @@ ReplayFlight make_replay(const CameraModel& camera, EventSource& events, const F
 ThroughputResults run_throughput_plan(const ReplayFlight& flight, const ThroughputPlan& plan,
                                       const std::function<void(const ThroughputCase&)>& on_case,
                                       const std::function<void(const RealtimeLimit&)>& on_limit) {
-  const PipelineConfig base;
+  const PipelineConfig& base = plan.pipeline;
   ThroughputResults out;
   for (const double w : plan.windows_ms) {
     const auto window_us = static_cast<std::int64_t>(w * 1000);
@@ -224,7 +228,9 @@ std::string throughput_json(const ThroughputResults& results) {
                      {"pyramid_ms", c.pyramid_ms},
                      {"track_ms", c.track_ms},
                      {"derotate_ms", c.derotate_ms},
-                     {"estimate_ms", c.estimate_ms}});
+                     {"estimate_ms", c.estimate_ms},
+                     {"events", c.events},
+                     {"events_used", c.events_used}});
   }
   for (const RealtimeLimit& l : results.limits) {
     limits.push_back({{"window_ms", l.window_ms}, {"threads", l.threads}, {"max_realtime_meps", l.max_realtime_meps}});

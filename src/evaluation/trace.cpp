@@ -40,6 +40,7 @@ TraceRow TraceRow::from(const SliceResult& r) {
   row.t_us = r.t_us;
   row.window_ms = static_cast<double>(r.window_us) * 1e-3;
   row.events = static_cast<std::int64_t>(r.events);
+  row.events_used = static_cast<std::int64_t>(r.events_used);
   row.features = static_cast<std::int64_t>(r.features);
   row.vectors = static_cast<std::int64_t>(r.vectors);
   row.altitude_raw_m = r.altitude_raw_m;
@@ -56,16 +57,18 @@ TraceRow TraceRow::from(const SliceResult& r) {
 
 struct TraceCsvWriter::State {
   AtomicOutputFile file;
-  bool with_truth;
+  bool with_truth, with_events_used;
   std::string buffer;
-  State(const std::filesystem::path& p, bool truth) : file(p), with_truth(truth) {}
+  State(const std::filesystem::path& p, bool truth, bool used) : file(p), with_truth(truth), with_events_used(used) {}
 };
 
-TraceCsvWriter::TraceCsvWriter(const std::filesystem::path& path, bool with_truth)
-    : state_(std::make_unique<State>(path, with_truth)) {
+TraceCsvWriter::TraceCsvWriter(const std::filesystem::path& path, bool with_truth, bool with_events_used)
+    : state_(std::make_unique<State>(path, with_truth, with_events_used)) {
   state_->buffer = "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms";
   state_->buffer += with_truth ? ",gt_m,skip" : ",skip";
-  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n";
+  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source";
+  // Last, and only when the run sheds: the contract's columns stay as they were.
+  state_->buffer += with_events_used ? ",events_used\n" : "\n";
 }
 
 TraceCsvWriter::~TraceCsvWriter() = default;
@@ -84,6 +87,7 @@ void TraceCsvWriter::write(const TraceRow& r) {
   b += to_string(r.state);
   b += ',';
   b += to_string(r.velocity_source);
+  if (state_->with_events_used) b += ',' + std::to_string(r.events_used);
   b += '\n';
   if (b.size() > (std::size_t{1} << 16)) {
     state_->file.write(b);
@@ -97,17 +101,27 @@ void TraceCsvWriter::close() {
   state_->file.commit();
 }
 
-void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow> trace, bool with_truth) {
-  TraceCsvWriter writer(path, with_truth);
+void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow> trace, bool with_truth,
+                     bool with_events_used) {
+  TraceCsvWriter writer(path, with_truth, with_events_used);
   for (const TraceRow& r : trace) writer.write(r);
   writer.close();
 }
 
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
   static constexpr std::string_view required[] = {"t_us", "window_ms", "events", "altitude_m"};
-  static constexpr std::string_view optional[] = {
-      "features",         "vectors", "altitude_raw_m", "process_ms", "slack_ms", "gt_m", "skip", "altitude_raw_sigma_m",
-      "altitude_sigma_m", "state",   "velocity_source"};
+  static constexpr std::string_view optional[] = {"features",
+                                                  "vectors",
+                                                  "altitude_raw_m",
+                                                  "process_ms",
+                                                  "slack_ms",
+                                                  "gt_m",
+                                                  "skip",
+                                                  "altitude_raw_sigma_m",
+                                                  "altitude_sigma_m",
+                                                  "state",
+                                                  "velocity_source",
+                                                  "events_used"};
   HeaderedCsvReader csv(path, required, optional);
   std::vector<TraceRow> rows;
   while (csv.next()) {
@@ -141,6 +155,7 @@ std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
     } catch (const ConfigError& e) {
       csv.fail(std::string("column 'velocity_source': ") + e.what());
     }
+    r.events_used = static_cast<std::int64_t>(csv.optional_number(11).value_or(static_cast<double>(r.events)));
     rows.push_back(r);
   }
   return rows;

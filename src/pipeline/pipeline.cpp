@@ -10,6 +10,8 @@
 #include <opencv2/core.hpp>
 
 #include "evalt/accumulation/edge_accumulator.hpp"
+#include "evalt/accumulation/event_sampler.hpp"
+#include "evalt/accumulation/shed_controller.hpp"
 #include "evalt/core/stopwatch.hpp"
 #include "evalt/pipeline/sensor_sync.hpp"
 #include "evalt/pipeline/slice_estimator.hpp"
@@ -23,6 +25,7 @@ namespace evalt {
 struct SliceJob {
   SliceInput input;
   double accumulate_ms = 0;
+  std::size_t events_used = 0;
 };
 
 struct Pipeline::State {
@@ -32,6 +35,8 @@ struct Pipeline::State {
   // Front half: only the caller's thread touches these.
   Slicer slicer;
   EdgeAccumulator accumulator;
+  EventSampler sampler;      // load shedding, when the config sheds
+  double events_per_us = 0;  // the last slice's rate: the next one's expected events
   SensorSync sensors;
   EventBuffer pending;  // events waiting for the sensors
   std::int64_t latest_event_t = std::numeric_limits<std::int64_t>::min();
@@ -47,6 +52,8 @@ struct Pipeline::State {
   SliceJob job;
   cv::Mat edges;                               // the job's edge image
   std::optional<std::int64_t> next_window_us;  // the adaptive slicer's decision on the job
+  std::optional<ShedController> shed_control;  // with `auto_shedding`
+  std::optional<std::size_t> next_cap;         // its decision on the job
 
   // Threads, last: stopped before the rest goes.
   std::unique_ptr<ThreadedJobRunner> detect_beside;  // corner detection beside tracking
@@ -57,8 +64,13 @@ struct Pipeline::State {
         callback(std::move(cb)),
         slicer(config.slicer),
         accumulator(config.accumulator),
+        sampler(config.shedding),
         sensors(config.sensors, {camera.R_cam_imu, config.gyro_bias}),
         estimator(config, camera) {
+    if (config.auto_shedding) {
+      shed_control.emplace(config.shed_control);
+      sampler.set_max_events(shed_control->cap());
+    }
     if (config.threads.detect_beside_track) detect_beside = std::make_unique<ThreadedJobRunner>();
     if (config.threads.accumulate_beside_flow) worker = std::make_unique<detail::WorkerThread>([this] { process(); });
   }
@@ -70,6 +82,12 @@ struct Pipeline::State {
     if (!image_started) {
       accumulator.reset(accumulating);
       image_started = true;
+      if (sheds(config)) sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()));
+    }
+    if (sheds(config)) {
+      accumulator.add(part, sampler, accumulating);  // a subset that depends on no split
+      accumulate_ms += watch.ms();
+      return;
     }
     // An idle worker takes half of a large part into its own image, merged at the slice's end:
     // count images add up (saturation included), so the result does not depend on the split.
@@ -108,6 +126,8 @@ struct Pipeline::State {
     SliceJob next;
     next.input.slice = slice;
     next.accumulate_ms = accumulate_ms;
+    next.events_used = !sheds(config) ? slice.events : image_started ? sampler.used() : 0;
+    if (slice.duration() > 0) events_per_us = static_cast<double>(slice.events) / static_cast<double>(slice.duration());
     const std::int64_t mid = slice.mid_time();
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);
     // The attitude and the velocity over the flow's interval: at its middle.
@@ -134,6 +154,7 @@ struct Pipeline::State {
   /// next slice to begin.
   void apply_window_decision() {
     if (next_window_us) slicer.set_window_us(*std::exchange(next_window_us, std::nullopt));
+    if (next_cap) sampler.set_max_events(*std::exchange(next_cap, std::nullopt));
   }
 
   void feed(EventView events) {
@@ -182,6 +203,12 @@ struct Pipeline::State {
     r.accumulate_ms = job.accumulate_ms;
     r.process_ms = r.accumulate_ms + watch.ms();
     r.slack_ms = static_cast<double>(r.window_us) * 1e-3 - r.process_ms;
+    r.events_used = job.events_used;
+    if (shed_control) {
+      next_cap = shed_control->update({static_cast<double>(r.window_us) * 1e-3, r.accumulate_ms,
+                                       r.process_ms - r.accumulate_ms, r.events, r.events_used},
+                                      config.threads.accumulate_beside_flow);
+    }
     if (callback) callback(r);
   }
 };

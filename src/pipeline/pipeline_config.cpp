@@ -50,6 +50,7 @@ constexpr std::pair<std::string_view, std::string_view> stage_blocks[] = {
     {"Slicer", "slicer."},
     {"PIAdaptiveSlicer", "adaptive_slicing."},
     {"EdgeAccumulator", "accumulator."},
+    {"EventSampler", "accumulator."},
     {"GradientScoredFast", "features."},
     {"PyrLK", "tracker."},
     {"FlowFilter", "flow_filter."},
@@ -125,6 +126,14 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("accumulator.contribution", c.accumulator.contribution);
   read_choice(yaml, "accumulator.encoding", c.accumulator.encoding, parse_edge_encoding);
   yaml.read("accumulator.neutral", c.accumulator.neutral);
+  std::string cap;
+  yaml.read_text("accumulator.max_events_per_slice", cap);
+  if (cap == "auto") {
+    c.auto_shedding = true;
+  } else {
+    read_count(yaml, "accumulator.max_events_per_slice", c.shedding.max_events, "events, or auto");
+  }
+  yaml.read_flag("accumulator.shed_scale_contribution", c.shedding.scale_contribution);
 
   yaml.read("features.threshold", c.flow.features.threshold);
   yaml.read_flag("features.nonmax_suppression", c.flow.features.nonmax_suppression);
@@ -203,6 +212,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
     const Slicer check_slicer(c.slicer);
     const PIAdaptiveSlicer check_adaptive(c.adaptive);
     const EdgeAccumulator check_accumulator(c.accumulator);
+    const EventSampler check_sampler(c.shedding);
     const SparseFlow check_flow(c.flow);
     const AltitudeEstimator check_estimator(c.altitude);
     const AltitudeFilter check_filter(c.filter);
@@ -236,6 +246,8 @@ PipelineConfig read_pipeline_config_text(std::string_view yaml, const std::strin
   return pipeline_config_from(YamlReader::from_text(yaml, name, "config"));
 }
 
+bool sheds(const PipelineConfig& config) noexcept { return config.auto_shedding || config.shedding.max_events > 0; }
+
 std::string settings_json(const PipelineConfig& c) {
   nlohmann::ordered_json j;
   j["adaptive_slicing"] = c.adaptive_slicing;
@@ -249,6 +261,12 @@ std::string settings_json(const PipelineConfig& c) {
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;
   j["detect_beside_track"] = c.threads.detect_beside_track;
   j["threads"] = threads_of(c);
+  if (c.auto_shedding) {
+    j["max_events_per_slice"] = "auto";
+  } else {
+    j["max_events_per_slice"] = c.shedding.max_events;
+  }
+  j["shed_scale_contribution"] = c.shedding.scale_contribution;
   return j.dump();
 }
 

@@ -7,6 +7,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "evalt/accumulation/event_sampler.hpp"
 #include "evalt/core/event.hpp"
 
 namespace evalt {
@@ -63,10 +64,17 @@ public:
   /// Adds `events` to an image started by `reset`; throws `ConfigError` if `image` does not
   /// have this accumulator's size and type.
   void add(EventView events, cv::Mat& image) const;
+  /// Adds the events of `part` (the slice's next events) that `sampler` takes, to an image
+  /// started by `reset`. With the sampler's `scale_contribution` each adds w times the stride
+  /// it was taken at, at most 255; else w.
+  void add(EventView part, EventSampler& sampler, cv::Mat& image) const;
 
   const Config& config() const noexcept { return config_; }
 
 private:
+  void check_started(const cv::Mat& image) const;
+  void add_weighted(EventView events, cv::Mat& image, int w) const;
+
   Config config_;
 };
 

@@ -29,6 +29,8 @@ struct ErrorMetrics {
 /// The report's figures (the file contract's report keys).
 struct Metrics {
   std::int64_t events_total = 0;
+  /// Load shedding: the events accumulated, and the slices that left some out.
+  std::int64_t events_used = 0, slices_shed = 0;
   double duration_s = 0;
   std::int64_t slices = 0;
   double mean_meps = 0, peak_meps = 0;

@@ -48,6 +48,7 @@ struct ThroughputCase {
   double mean_ms = 0, p99_ms = 0, max_ms = 0;  ///< wall time per window of input, everything included
   double slack_ms = 0;                         ///< window - mean
   double realtime_fraction = 0;                ///< of slices within their window
+  double events = 0, events_used = 0;          ///< per slice, means: all, and accumulated (load shedding)
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
   bool realtime() const noexcept { return realtime_fraction >= 1.0; }
 };
@@ -83,8 +84,9 @@ struct ThroughputPlan {
   std::vector<double> rates_meps{5, 20, 50, 100, 200, 400};
   std::vector<double> windows_ms{10, 20};
   std::vector<int> threads{1};
-  int slices = 15;             ///< timed per case
-  double max_rate_meps = 800;  ///< upper end of the bisection
+  int slices = 15;               ///< timed per case
+  double max_rate_meps = 800;    ///< upper end of the bisection
+  PipelineConfig pipeline = {};  ///< the config measured (its slicing and threads are the plan's)
 };
 
 /// The limit for one (window, threads).
@@ -99,14 +101,14 @@ struct ThroughputResults {
   std::vector<RealtimeLimit> limits;
 };
 
-/// Runs the plan with the default pipeline config; `on_case` and `on_limit`, when given, see
+/// Runs the plan with `plan.pipeline`; `on_case` and `on_limit`, when given, see
 /// each result as soon as it is measured (for a table on the terminal).
 ThroughputResults run_throughput_plan(const ReplayFlight& flight, const ThroughputPlan& plan,
                                       const std::function<void(const ThroughputCase&)>& on_case = {},
                                       const std::function<void(const RealtimeLimit&)>& on_limit = {});
 
 /// The results as JSON: `cases` (objects with `window_ms, threads, meps, mean_ms, p99_ms,
-/// slack_ms, realtime_fraction` and the stage means) and `max_realtime` (objects with
+/// slack_ms, realtime_fraction`, the stage means, `events` and `events_used`) and `max_realtime` (objects with
 /// `window_ms, threads, max_realtime_meps`).
 std::string throughput_json(const ThroughputResults& results);
 

@@ -4,7 +4,8 @@
 /// reads it back. Columns, in this order (the file contract's first nine, then ours):
 /// `t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms`,
 /// `gt_m` (when there is ground truth), `skip` (why a slice has no estimate),
-/// `altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source`. Altitudes keep
+/// `altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source`, and `events_used` when the
+/// run sheds load (the events accumulated; read as `events` when absent). Altitudes keep
 /// nine significant digits, so that `eval` on a trace reproduces `run`'s figures.
 
 #include <cstdint>
@@ -23,6 +24,7 @@ struct TraceRow {
   std::int64_t t_us = 0;  ///< the slice's mid-time
   double window_ms = 0;
   std::int64_t events = 0;
+  std::int64_t events_used = 0;  ///< of `events`, accumulated (fewer under load shedding)
   std::int64_t features = 0, vectors = 0;
   std::optional<double> altitude_raw_m, altitude_m;
   double process_ms = 0, slack_ms = 0;
@@ -40,8 +42,9 @@ struct TraceRow {
 /// only on `close()`.
 class TraceCsvWriter final {
 public:
-  /// Creates the output; `with_truth` adds the `gt_m` column. Throws `InputError`.
-  TraceCsvWriter(const std::filesystem::path& path, bool with_truth);
+  /// Creates the output; `with_truth` adds the `gt_m` column, `with_events_used` the
+  /// `events_used` column (last). Throws `InputError`.
+  TraceCsvWriter(const std::filesystem::path& path, bool with_truth, bool with_events_used = false);
   ~TraceCsvWriter();
   TraceCsvWriter(TraceCsvWriter&&) noexcept;
   TraceCsvWriter& operator=(TraceCsvWriter&&) noexcept;
@@ -54,9 +57,11 @@ private:
   std::unique_ptr<State> state_;
 };
 
-void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow> trace, bool with_truth);
+void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow> trace, bool with_truth,
+                     bool with_events_used = false);
 /// Reads a trace CSV (columns found by name; `features`, `vectors`, `altitude_raw_m`,
-/// `process_ms`, `slack_ms`, `gt_m` and `skip` may be absent). Throws `InputError`.
+/// `process_ms`, `slack_ms`, `gt_m`, `skip` and `events_used` may be absent). Throws
+/// `InputError`.
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path);
 
 }  // namespace evalt

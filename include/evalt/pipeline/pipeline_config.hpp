@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 
 #include "evalt/accumulation/edge_accumulator.hpp"
+#include "evalt/accumulation/event_sampler.hpp"
+#include "evalt/accumulation/shed_controller.hpp"
 #include "evalt/altitude/altitude_estimator.hpp"
 #include "evalt/altitude/altitude_filter.hpp"
 #include "evalt/altitude/focus_of_expansion.hpp"
@@ -77,6 +79,14 @@ struct PipelineConfig {
   bool adaptive_slicing = true;
   PIAdaptiveSlicerConfig adaptive = {};
   EdgeAccumulatorConfig accumulator = {};  ///< its resolution is taken from the camera
+  /// Load shedding (`accumulator.max_events_per_slice`): a slice accumulates at most
+  /// `shedding.max_events` of its events, spread evenly over it; 0, the default, takes every
+  /// event.
+  EventSamplerConfig shedding = {};
+  /// `accumulator.max_events_per_slice: auto`: the cap follows the measured cost of the last
+  /// slices (`shed_control`), so results depend on the machine's timing.
+  bool auto_shedding = false;
+  ShedControllerConfig shed_control = {};
   /// LK with a 21x21 window and 4 levels, not the thesis' 50x50 and 5: on the simulated mission
   /// (320x240) the MRE fell from 5.1 % to 3.8 % and on the landing from 7.0 % to 5.1 %, at a
   /// third of the cost. With the adaptive slicer holding the flow near 7 px a large window
@@ -119,7 +129,10 @@ PipelineConfig read_pipeline_config(const std::filesystem::path& path);
 /// The same from YAML text (a study's variant), `name` standing for the file in messages.
 PipelineConfig read_pipeline_config_text(std::string_view yaml, const std::string& name);
 
-/// The settings a report records (windows, methods, LK, schedule), as a JSON object.
+/// Whether `config` sheds load: a cap, or the automatic one.
+bool sheds(const PipelineConfig& config) noexcept;
+
+/// The settings a report records (windows, methods, LK, schedule, the cap), as a JSON object.
 std::string settings_json(const PipelineConfig& config);
 
 }  // namespace evalt

@@ -34,11 +34,12 @@ SkipReason parse_skip_reason(std::string_view name);
 
 /// One slice's result.
 struct SliceResult {
-  std::int64_t t_us = 0;       ///< the slice's mid-time
-  std::int64_t window_us = 0;  ///< the slice's length
-  std::size_t events = 0;
-  std::size_t features = 0;  ///< corners tracked into this slice (from the previous one)
-  std::size_t vectors = 0;   ///< flow vectors that passed the filter
+  std::int64_t t_us = 0;        ///< the slice's mid-time
+  std::int64_t window_us = 0;   ///< the slice's length
+  std::size_t events = 0;       ///< the slice's events
+  std::size_t events_used = 0;  ///< of those, accumulated: fewer when load shedding drops some
+  std::size_t features = 0;     ///< corners tracked into this slice (from the previous one)
+  std::size_t vectors = 0;      ///< flow vectors that passed the filter
   std::optional<double> altitude_raw_m;
   std::optional<double> altitude_m;                              ///< filtered; held from the last estimate when `held`
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations

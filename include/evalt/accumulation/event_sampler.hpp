@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// Load shedding: which of a slice's events the edge image takes when the slice holds more
+/// than the processor can afford.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+#include "evalt/core/event.hpp"
+
+namespace evalt {
+
+/// EventSampler's parameters.
+struct EventSamplerConfig {
+  /// The most events one slice accumulates, a hard bound; 0: every event (no shedding).
+  std::size_t max_events = 0;
+  /// Consecutive events taken together, >= 1. Four 16-byte events fill one 64-byte cache
+  /// line, so runs of four at a stride s read about 2/s of the slice's memory where single
+  /// events at the same stride read all of it up to s = 4.
+  std::size_t run = 4;
+  /// The share of `max_events` that the stride aims at, 0.1..1: the rest absorbs a slice that
+  /// holds more events than the previous one's rate promised, before the stride must double.
+  double target_fraction = 0.8;
+  /// Each taken event adds w times the stride (at most 255) instead of w, so that the count
+  /// image approximates the full slice's; see docs/performance.md for the measurement.
+  bool scale_contribution = false;
+};
+
+/// A deterministic, evenly spread subset of each slice's events, taken as the slice arrives
+/// in parts.
+///
+/// A slice is a sequence of events numbered from 0 across all its parts; the subset depends
+/// only on those numbers and on the expected count given to `begin_slice`, never on where the
+/// parts are cut, so the same stream gives the same subset whatever the batching or the
+/// thread schedule. The sampler takes runs of `run` events every `run * stride` events, from
+/// event 0 on: a stride through the whole slice, never its first N.
+///
+/// The stride (a fraction, in 1/256ths) is chosen at the slice's start from the events
+/// expected, so that it takes `target_fraction` of `max_events`. When the slice turns out
+/// denser, the stride doubles each time the used count reaches a mark: the first halfway
+/// between the target and the cap, each next one halfway between the last and the cap. So
+/// the used count never exceeds `max_events`, however the rate jumps within the slice, and a
+/// jump of k times costs about log2(k) doublings.
+class EventSampler final {
+public:
+  using Config = EventSamplerConfig;
+  /// The stride's unit: strides are kept in 1/256ths of an event.
+  static constexpr std::uint64_t stride_unit = 256;
+
+  /// Validates the config; throws `ConfigError` with the bad value.
+  explicit EventSampler(Config config = {});
+
+  /// Starts a slice expected to hold `expected_events` (0 or less: unknown, stride 1).
+  void begin_slice(double expected_events);
+
+  /// Hands `take(EventView run, std::uint64_t stride)` each chosen run of `part`, the slice's
+  /// next events (stride in `stride_unit`s). With `max_events` 0, all of `part` at stride 1.
+  template <class Take>
+  void select(EventView part, Take&& take);
+
+  /// Changes the cap from the next slice on (0: every event).
+  void set_max_events(std::size_t max_events) noexcept { config_.max_events = max_events; }
+
+  /// The slice's events so far: taken, and handed to `select`.
+  std::size_t used() const noexcept { return static_cast<std::size_t>(used_); }
+  std::size_t seen() const noexcept { return static_cast<std::size_t>(seen_); }
+  /// The stride now, in `stride_unit`s.
+  std::uint64_t stride() const noexcept { return stride_; }
+  const Config& config() const noexcept { return config_; }
+
+private:
+  bool next_run() noexcept;
+
+  Config config_;
+  std::uint64_t cap_ = 0;   // this slice's `max_events`
+  std::uint64_t seen_ = 0;  // events of the slice handed to `select`
+  std::uint64_t used_ = 0;  // of those, taken
+  std::uint64_t stride_ = stride_unit;
+  std::uint64_t mark_ = 0;     // the used count that doubles the stride
+  std::uint64_t next_ = 0;     // the next run's first event, in 1/256ths
+  std::uint64_t run_end_ = 0;  // the current run: up to here (event numbers)
+  std::uint64_t taken_ = 0;    // the current run: taken up to here
+};
+
+template <class Take>
+void EventSampler::select(EventView part, Take&& take) {
+  const std::uint64_t begin = seen_, end = seen_ + part.size();
+  seen_ = end;
+  if (cap_ == 0) {
+    used_ += part.size();
+    if (!part.empty()) take(part, stride_unit);
+    return;
+  }
+  for (;;) {
+    if (taken_ >= run_end_ && !next_run()) return;
+    const std::uint64_t from = std::max(taken_, begin);
+    if (from >= end) return;  // the run begins in a later part
+    const std::uint64_t to = std::min(run_end_, end);
+    take(part.subspan(static_cast<std::size_t>(from - begin), static_cast<std::size_t>(to - from)), stride_);
+    used_ += to - from;
+    taken_ = to;
+    if (to == end) return;  // the slice's next events are in the next part
+  }
+}
+
+}  // namespace evalt

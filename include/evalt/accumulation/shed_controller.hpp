@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// The automatic cap of load shedding (`accumulator.max_events_per_slice: auto`): the events
+/// per slice that the measured cost leaves room for.
+
+#include <cstddef>
+
+namespace evalt {
+
+/// ShedController's parameters.
+struct ShedControllerConfig {
+  /// The cap before any slice was timed, events: about 10 ms of accumulation on a Pi 5.
+  std::size_t initial_cap = 2'000'000;
+  /// The cap never falls below this, events: an edge image needs some thousands of events
+  /// for FAST to find corners, and a slice this small costs little.
+  std::size_t min_cap = 20'000;
+  /// Nor rises above this, events (1 << 40 is the sampler's own bound).
+  std::size_t max_cap = std::size_t{1} << 40;
+  /// The share of the window that a slice's processing may take, 0.1..1: the rest is the
+  /// margin for the slices whose cost the last one did not predict.
+  double target_load = 0.8;
+  /// The most the cap moves per slice, as a factor, > 1: a single preempted slice on a busy
+  /// machine halves the cap at most, and the next one undoes it.
+  double max_step = 2;
+};
+
+/// One slice's timing, as `SliceResult` reports it.
+struct SliceCost {
+  double window_ms = 0;      ///< the slice's window
+  double accumulate_ms = 0;  ///< its accumulation: the part that scales with the events used
+  double rest_ms = 0;        ///< the rest of its processing: per slice, not per event
+  std::size_t events = 0;    ///< the slice's events
+  std::size_t events_used = 0;
+};
+
+/// Chooses the next slices' cap from the last slice's cost.
+///
+/// The cost per used event is the slice's accumulation time over its used events (the image's
+/// clearing included, so it errs high on sparse slices). The cap is the number of events that
+/// fits the window's `target_load` beside the per-slice rest, or beside nothing when the rest
+/// runs on another thread (`overlapped`: accumulation beside flow). It moves by `max_step` at
+/// most per slice and stays within twice the slice's events: a quiet stretch must not let it
+/// grow far past what a burst would then need, and then lag the burst by many slices.
+///
+/// The decision depends on the machine's timing, so results with it vary from run to run.
+class ShedController final {
+public:
+  using Config = ShedControllerConfig;
+
+  /// Validates the config; throws `ConfigError` with the bad value.
+  explicit ShedController(Config config = {});
+
+  /// The cap for the next slices after one that cost `cost`.
+  std::size_t update(const SliceCost& cost, bool overlapped);
+
+  /// The cap now.
+  std::size_t cap() const noexcept { return cap_; }
+  const Config& config() const noexcept { return config_; }
+
+private:
+  Config config_;
+  std::size_t cap_;
+};
+
+}  // namespace evalt

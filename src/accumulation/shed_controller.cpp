@@ -1,0 +1,44 @@
+#include "evalt/accumulation/shed_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+
+ShedController::ShedController(Config config) : config_(config), cap_(config.initial_cap) {
+  if (config_.min_cap < 1 || config_.max_cap < config_.min_cap || config_.max_cap > (std::size_t{1} << 40)) {
+    throw ConfigError("ShedController: min_cap and max_cap must satisfy 1 <= min_cap <= max_cap <= 2^40, got " +
+                      std::to_string(config_.min_cap) + " and " + std::to_string(config_.max_cap));
+  }
+  if (config_.initial_cap < config_.min_cap || config_.initial_cap > config_.max_cap) {
+    throw ConfigError("ShedController: initial_cap must be min_cap..max_cap, got " +
+                      std::to_string(config_.initial_cap));
+  }
+  if (!(config_.target_load >= 0.1 && config_.target_load <= 1)) {
+    throw ConfigError("ShedController: target_load must be 0.1..1, got " + std::to_string(config_.target_load));
+  }
+  if (!(config_.max_step > 1 && config_.max_step <= 100)) {
+    throw ConfigError("ShedController: max_step must be above 1 and at most 100, got " +
+                      std::to_string(config_.max_step));
+  }
+}
+
+std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
+  const double cap = static_cast<double>(cap_);
+  double wanted = cap * config_.max_step;  // no cost measured: as fast as allowed
+  if (cost.events_used > 0 && cost.accumulate_ms > 0 && std::isfinite(cost.accumulate_ms)) {
+    const double per_event_ms = cost.accumulate_ms / static_cast<double>(cost.events_used);
+    const double budget_ms = config_.target_load * cost.window_ms - (overlapped ? 0.0 : std::max(0.0, cost.rest_ms));
+    wanted = std::max(0.0, budget_ms) / per_event_ms;
+  }
+  wanted = std::clamp(wanted, cap / config_.max_step, cap * config_.max_step);
+  wanted = std::min(wanted, 2.0 * static_cast<double>(cost.events));
+  wanted = std::clamp(wanted, static_cast<double>(config_.min_cap), static_cast<double>(config_.max_cap));
+  cap_ = static_cast<std::size_t>(wanted);
+  return cap_;
+}
+
+}  // namespace evalt
