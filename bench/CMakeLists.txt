@@ -8,6 +8,7 @@ function(evalt_add_bench name)
 endfunction()
 
 evalt_add_bench(edge_accumulator_bench accumulation/edge_accumulator_bench.cpp)
+evalt_add_bench(load_shedding_bench accumulation/load_shedding_bench.cpp)
 evalt_add_bench(csv_event_reader_bench io/events/csv_event_reader_bench.cpp)
 evalt_add_bench(slicer_bench slicing/slicer_bench.cpp)
 evalt_add_bench(gradient_scored_fast_bench features/gradient_scored_fast_bench.cpp)

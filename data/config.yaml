@@ -21,6 +21,8 @@ accumulator:               # edge image (thesis 4.2.2)
   contribution: 100        # w per event; background 0, saturating at 255
   encoding: "count"        # "count" (polarity ignored) or "polarity" (128 +- w)
   neutral: 128             # polarity encoding only
+  max_events_per_slice: 0  # load shedding: at most this many events per slice; 0 every event; auto
+  shed_scale_contribution: 0  # 1: a sampled event adds w times the stride (measured worse)
 
 features:                  # FAST + gradient scoring (thesis 4.3.3)
   threshold: 90            # below the contribution: single-event edges can be corners

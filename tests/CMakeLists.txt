@@ -60,7 +60,8 @@ evalt_add_test(io_prophesee_test io/events/evt3_decoder_test.cpp io/events/proph
 evalt_add_test(io_bags_test io/bags/ros1_bag_test.cpp io/bags/ros_messages_test.cpp io/bags/bag_reader_test.cpp)
 target_link_libraries(io_bags_test PRIVATE PkgConfig::LZ4 BZip2::BZip2)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
-evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp)
+evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp accumulation/event_sampler_test.cpp
+               accumulation/shed_controller_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
 evalt_add_test(flow_test flow/pyr_lk_test.cpp flow/flow_filter_test.cpp flow/sparse_flow_test.cpp)
 evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test.cpp geometry/gyro_integrator_test.cpp
@@ -79,7 +80,8 @@ evalt_add_test(sim_scalar_simd_test sim/event_camera_test.cpp sim/flight_simulat
 target_compile_definitions(sim_scalar_simd_test PRIVATE CV_FORCE_SIMD128_CPP)
 target_include_directories(sim_scalar_simd_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp pipeline/threaded_job_runner_test.cpp
-               pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp pipeline/travel_direction_test.cpp)
+               pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp pipeline/travel_direction_test.cpp
+               pipeline/load_shedding_test.cpp)
 evalt_add_test(evaluation_test evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp
                evaluation/flight_run_test.cpp evaluation/throughput_test.cpp evaluation/plot_test.cpp
                evaluation/dataset_flight_test.cpp)

@@ -1,5 +1,6 @@
 #include "evalt/accumulation/event_sampler.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -11,6 +12,19 @@ namespace {
 /// Past this the stride stops doubling: a slice would need 2^40 events to reach it.
 constexpr std::uint64_t max_stride = EventSampler::stride_unit << 32;
 constexpr std::uint64_t max_cap = std::uint64_t{1} << 40;
+/// At stride 1, events are taken in runs of this many, after each of which the schedule is
+/// checked: a slice far denser than expected overshoots its schedule by at most one of them.
+constexpr std::uint64_t contiguous_run = 512;
+/// Runs between two changes of the stride, the least that measures the rate by.
+constexpr std::uint64_t min_runs_between_changes = 8;
+
+/// The offset of stratum k within `room + 1` places: the fractional part of k times the
+/// golden ratio (a Weyl sequence, Knuth's multiplicative hashing), so that consecutive strata
+/// spread their offsets evenly and none repeats a period of the stream.
+constexpr std::uint64_t offset(std::uint64_t k, std::uint64_t room) noexcept {
+  const std::uint64_t fraction = (k * 0x9E3779B97F4A7C15ULL) >> 32;  // 32 bits of it
+  return fraction * (std::min<std::uint64_t>(room, 0xFFFFFFFFu) + 1) >> 32;
+}
 
 }  // namespace
 
@@ -26,32 +40,55 @@ EventSampler::EventSampler(Config config) : config_(config) {
   }
 }
 
-void EventSampler::begin_slice(double expected_events) {
+void EventSampler::begin_slice(double expected_events, std::int64_t window_us) {
   cap_ = std::min<std::uint64_t>(config_.max_events, max_cap);
-  seen_ = used_ = next_ = run_end_ = taken_ = 0;
-  const auto target =
-      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(cap_) * config_.target_fraction));
-  mark_ = target + (cap_ - std::min(target, cap_)) / 2;
+  target_ = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(cap_) * config_.target_fraction));
+  window_us_ = window_us;
+  seen_ = used_ = stratum_ = next_ = run_end_ = taken_ = change_event_ = runs_since_ = 0;
   stride_ = stride_unit;
-  if (cap_ > 0 && expected_events > static_cast<double>(target)) {
-    const double stride = std::round(expected_events / static_cast<double>(target) * stride_unit);
+  if (cap_ > 0 && expected_events > static_cast<double>(target_)) {
+    const double stride = std::round(expected_events / static_cast<double>(target_) * stride_unit);
     stride_ = stride >= static_cast<double>(max_stride) ? max_stride : static_cast<std::uint64_t>(stride);
   }
 }
 
 bool EventSampler::next_run() noexcept {
   if (used_ >= cap_) return false;
-  while (used_ >= mark_ && mark_ < cap_) {
-    if (stride_ < max_stride) stride_ *= 2;
-    mark_ += (cap_ - mark_ + 1) / 2;
+  std::uint64_t start = next_ / stride_unit;
+  std::uint64_t length = contiguous_run;
+  if (stride_ == stride_unit) {
+    next_ += contiguous_run * stride_unit;  // every event, in runs that let the schedule be checked
+  } else {
+    length = config_.run;
+    next_ += config_.run * stride_;
+    const std::uint64_t room = next_ / stride_unit - start - std::min(length, next_ / stride_unit - start);
+    start += offset(stratum_, room);
   }
-  const std::uint64_t start = next_ / stride_unit;
-  // At stride 1 the run is everything up to the next mark: one call for the whole slice.
-  const std::uint64_t length = stride_ == stride_unit ? mark_ - used_ : config_.run;
+  ++stratum_;
   taken_ = start;
   run_end_ = start + std::min(length, cap_ - used_);
-  next_ = stride_ == stride_unit ? run_end_ * stride_unit : next_ + config_.run * stride_;
   return true;
+}
+
+void EventSampler::run_done(std::int64_t last_t) noexcept {
+  if (window_us_ <= 0) return;
+  const double window = static_cast<double>(window_us_);
+  const double left = std::clamp(static_cast<double>(first_t_ + window_us_ - last_t), 0.0, window);
+  const double course = static_cast<double>(target_) * (window - left) / window;
+  const double slack = static_cast<double>(cap_ - std::min(target_, cap_));
+  const double used = static_cast<double>(used_);
+  ++runs_since_;
+  // On course within the slack, or too few runs since the last change to measure the rate by.
+  if (std::abs(used - course) <= slack) return;
+  if (stride_ != stride_unit && runs_since_ < min_runs_between_changes) return;
+  const double events = static_cast<double>(taken_ - change_event_);
+  const double rate = events / std::max(1.0, static_cast<double>(last_t - change_t_));  // per us, lately
+  const double budget = std::max(static_cast<double>(target_) - used, (static_cast<double>(cap_) - used) / 2);
+  const double stride = std::round(std::max(1.0, rate * left / std::max(1.0, budget)) * stride_unit);
+  stride_ = stride >= static_cast<double>(max_stride) ? max_stride : static_cast<std::uint64_t>(stride);
+  change_event_ = taken_;
+  change_t_ = last_t;
+  runs_since_ = 0;
 }
 
 }  // namespace evalt

@@ -37,7 +37,7 @@ std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
   wanted = std::clamp(wanted, cap / config_.max_step, cap * config_.max_step);
   wanted = std::min(wanted, 2.0 * static_cast<double>(cost.events));
   wanted = std::clamp(wanted, static_cast<double>(config_.min_cap), static_cast<double>(config_.max_cap));
-  cap_ = static_cast<std::size_t>(wanted);
+  cap_ = static_cast<std::size_t>(std::llround(wanted));
   return cap_;
 }
 

@@ -35,8 +35,6 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
   j["min_gt_m"] = number(m.min_gt_m);
   j["realtime_fraction"] = number(m.realtime_fraction);
   j["mean_process_ms"] = number(m.mean_process_ms);
-  j["events_used"] = m.events_used;
-  j["slices_shed"] = m.slices_shed;
   // Beyond the contract's keys: the output's honesty.
   j["fresh_fraction"] = number(m.fresh_fraction);
   j["held_fraction"] = number(m.held_fraction);
@@ -44,6 +42,8 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
   j["mre_raw"] = estimated(m.raw, m.raw.mre);
   j["coverage_raw"] = number(m.raw.coverage);
   j["filter_gain"] = m.filter_gain ? number(*m.filter_gain) : Json(nullptr);
+  j["events_used"] = m.events_used;
+  j["slices_shed"] = m.slices_shed;
   Json phases = Json::object();
   for (const auto& [name, e] : m.per_phase) {
     phases[name] = {{"mre", estimated(e, e.mre)},

@@ -27,6 +27,38 @@ private:
 
 }  // namespace
 
+void Densifier::append(EventView events, EventBuffer& out) {
+  static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  const int w = resolution.width, h = resolution.height;
+  for (const Event& original : events) {
+    carry += copies;
+    const auto n = static_cast<int>(carry);
+    carry -= n;
+    for (int c = 0; c < n; ++c) {
+      Event e = original;
+      const auto& d = jitter[turn++ % 9];
+      e.x = static_cast<std::uint16_t>(std::clamp(e.x + d[0], 0, w - 1));
+      e.y = static_cast<std::uint16_t>(std::clamp(e.y + d[1], 0, h - 1));
+      out.push_back(e);
+    }
+  }
+}
+
+DensifiedEventSource::DensifiedEventSource(EventSource& source, double copies, cv::Size resolution)
+    : source_(source), densify_{.copies = copies, .resolution = resolution} {
+  if (!(copies > 0 && copies <= 1000)) throw ConfigError("densify: the factor must be in (0, 1000]");
+}
+
+bool DensifiedEventSource::read(EventBuffer& batch) {
+  while (source_.read(original_)) {
+    batch.clear();
+    densify_.append(original_, batch);
+    if (!batch.empty()) return true;
+  }
+  batch.clear();
+  return false;
+}
+
 ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConfig& base, double meps,
                                   std::int64_t window_us, int threads, int slices, const ThroughputConfig& how) {
   if (flight.events.size() < 2) throw ConfigError("bench: the replay flight has no events");
@@ -53,35 +85,21 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   slices = std::max(std::min(slices, fit), std::min(slices, how.min_slices));
   const int windows = slices + warmup + 1;
 
-  // Window by window: the events of [t, t + window), each repeated about `copies` times.
-  // Copies go to the 3x3 neighbourhood of the original pixel in turn: consecutive writes to one
-  // pixel would make accumulation a chain of dependent read-modify-writes that no real stream
-  // has, and timing that would understate the accumulator by half.
-  static constexpr int jitter[9][2] = {{0, 0}, {1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
-  const int w = flight.camera.resolution.width, h = flight.camera.resolution.height;
+  // Window by window: the events of [t, t + window), each repeated about `copies` times (timing
+  // one pixel's chain of dependent writes would understate the accumulator by half).
+  Densifier densify{.copies = copies, .resolution = flight.camera.resolution};
   EventBuffer& replay = flight.scratch;
   replay.clear();
   replay.reserve(static_cast<std::size_t>(window_events * windows * 1.1) + 16);
   std::vector<std::size_t> window_begin;
-  unsigned turn = 0;
   std::size_t next = 0;
-  double carry = 0;
   std::int64_t t = flight.events.front().t;
   for (int k = 0; k < windows && next < flight.events.size(); ++k) {
     window_begin.push_back(replay.size());
     const std::int64_t end = t + window_us;
-    for (; next < flight.events.size() && flight.events[next].t < end; ++next) {
-      carry += copies;
-      const auto n = static_cast<int>(carry);
-      carry -= n;
-      for (int c = 0; c < n; ++c) {
-        Event e = flight.events[next];
-        const auto& d = jitter[turn++ % 9];
-        e.x = static_cast<std::uint16_t>(std::clamp(e.x + d[0], 0, w - 1));
-        e.y = static_cast<std::uint16_t>(std::clamp(e.y + d[1], 0, h - 1));
-        replay.push_back(e);
-      }
-    }
+    const std::size_t from = next;
+    while (next < flight.events.size() && flight.events[next].t < end) ++next;
+    densify.append(EventView(flight.events).subspan(from, next - from), replay);
     t = end;
   }
   window_begin.push_back(replay.size());

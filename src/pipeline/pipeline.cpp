@@ -82,7 +82,7 @@ struct Pipeline::State {
     if (!image_started) {
       accumulator.reset(accumulating);
       image_started = true;
-      if (sheds(config)) sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()));
+      if (sheds(config)) sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
     }
     if (sheds(config)) {
       accumulator.add(part, sampler, accumulating);  // a subset that depends on no split

@@ -78,6 +78,7 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.interpolation != sim::Interpolation::hermite)
     add("interpolation", std::string(sim::to_string(c.interpolation)));
   if (c.band_stride != 1) add("band_stride", std::to_string(c.band_stride));
+  if (f.densify != 1) add("densify", canonical(f.densify));
   return s;
 }
 

@@ -16,6 +16,7 @@
 #include "evalt/evaluation/flight_run.hpp"
 #include "evalt/evaluation/metrics.hpp"
 #include "evalt/evaluation/report.hpp"
+#include "evalt/evaluation/throughput.hpp"
 #include "evalt/io/flights/flight_folder.hpp"
 #include "evalt/io/flights/sample_csv.hpp"
 #include "evalt/study/study_jobs.hpp"
@@ -94,7 +95,8 @@ void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFli
     FlightRunOptions options;
     options.keep_trace = true;
     options.min_gt_m = spec.min_gt_m;
-    const FlightRun run = run_flight(recorded.camera, *recorded.events, recorded.sensors(), variant.config, options);
+    DensifiedEventSource events(*recorded.events, flight.densify, recorded.camera.resolution);
+    const FlightRun run = run_flight(recorded.camera, events, recorded.sensors(), variant.config, options);
     std::vector<TraceRow> raw = run.trace;
     for (TraceRow& r : raw) r.altitude_m = r.altitude_raw_m;
     const ErrorMetrics raw_error = evaluate(raw, truth, spec.min_gt_m).error;

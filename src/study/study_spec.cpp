@@ -177,6 +177,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   }
   if (key == "duration") return canonical(c.duration_s = number(0, 3600));
   if (key == "group") return v.Scalar();  // a label: it changes nothing simulated
+  if (key == "densify") return canonical(flight.densify = number(0.01, 100));
   if (key == "start") return canonical(c.start_s = number(0, 3600));
   if (key == "distortion_k1") return canonical(c.distortion[0] = number(-1, 1));
   if (key == "wind_n") return canonical(c.wind_ned[0] = number(-50, 50));
@@ -253,7 +254,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "imu_dropout_s",
                                       "airspeed_error_m_s",
                                       "interpolation",
-                                      "band_stride"};
+                                      "band_stride",
+                                      "densify"};
   std::string list;
   for (const char* k : known) list.append(list.empty() ? "" : ", ").append(k);
   where.fail(v, "unknown flight key '" + key + "' (known: " + list + ")");

@@ -20,6 +20,22 @@ TraceRow row(std::int64_t t, std::optional<double> alt) {
   return r;
 }
 
+TEST(Report, SaysHowMuchWasShed) {
+  const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 10, ""}};
+  std::vector<TraceRow> rows = {row(100'000, 10), row(120'000, 10), row(140'000, 10), row(160'000, 10)};
+  for (TraceRow& r : rows) r.events_used = r.events;
+  rows[1].events_used = 250;
+  rows[3].events_used = 50;
+  const Metrics m = evaluate(rows, truth, 1.0);
+  EXPECT_EQ(m.events_used, 2300);
+  EXPECT_EQ(m.slices_shed, 2);
+  const auto j = nlohmann::ordered_json::parse(report_json(m));
+  EXPECT_EQ(j["events_used"], 2300);
+  EXPECT_EQ(j["slices_shed"], 2);
+  EXPECT_NE(summary_text(m).find("shedding   2 of 4 slices shed; 57.5 % of the events used"), std::string::npos)
+      << summary_text(m);
+}
+
 TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   const std::vector<GroundTruthSample> truth = {{0, 10, ""}, {1'000'000, 10, ""}};
   const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0));
@@ -28,7 +44,7 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
       "events_total",    "duration_s",     "slices",        "mean_meps",     "peak_meps", "mre",
       "mae_m",           "rmse_m",         "p90_rel_error", "coverage",      "min_gt_m",  "realtime_fraction",
       "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma", "mre_raw",   "coverage_raw",
-      "filter_gain",     "per_phase",      "settings"};
+      "filter_gain",     "events_used",    "slices_shed",   "per_phase",     "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));

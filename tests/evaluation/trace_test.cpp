@@ -88,6 +88,23 @@ TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
             "0,0,0,0,0,,,0,0,,,,none,\n");
 }
 
+TEST(Trace, ASheddingRunAddsEventsUsedLastAndATraceWithoutItUsedEveryEvent) {
+  test::TempDir dir;
+  TraceRow row;
+  row.t_us = 5000;
+  row.window_ms = 10;
+  row.events = 900'000;
+  row.events_used = 250'000;
+  write_trace_csv(dir / "shed.csv", std::vector<TraceRow>{row}, false, true);
+  EXPECT_EQ(test::read_text(dir / "shed.csv"),
+            "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip,"
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,events_used\n"
+            "5000,10,900000,0,0,,,0,0,,,,none,,250000\n");
+  EXPECT_EQ(read_trace_csv(dir / "shed.csv").at(0).events_used, 250'000);
+  write_trace_csv(dir / "every.csv", std::vector<TraceRow>{row}, false);
+  EXPECT_EQ(read_trace_csv(dir / "every.csv").at(0).events_used, 900'000);
+}
+
 TEST(Trace, TheSkipNamesAreOneTable) {
   for (const SkipReason r : {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
                              SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,

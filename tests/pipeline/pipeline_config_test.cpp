@@ -26,6 +26,9 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   // Every field the file can set.
   EXPECT_EQ(c.slicer.window_us, d.slicer.window_us);
   EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
+  EXPECT_EQ(c.shedding.max_events, d.shedding.max_events);
+  EXPECT_EQ(c.shedding.scale_contribution, d.shedding.scale_contribution);
+  EXPECT_EQ(c.auto_shedding, d.auto_shedding);
   EXPECT_EQ(c.adaptive.setpoint_px, d.adaptive.setpoint_px);
   EXPECT_EQ(c.adaptive.kp, d.adaptive.kp);
   EXPECT_EQ(c.adaptive.ki, d.adaptive.ki);
@@ -109,6 +112,8 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"features:\n  max_corners: 15.5\n", "key 'features.max_corners' must be an integer"},
       {"slicer:\n  window_ms: 1e300\n", "key 'slicer.window_ms' must be a finite number of milliseconds"},
       {"gyro_bias: [0, \"x\", 0]\n", "gyro_bias"},
+      {"accumulator:\n  max_events_per_slice: -1\n", "key 'accumulator.max_events_per_slice' must be >= 0"},
+      {"accumulator:\n  max_events_per_slice: many\n", "key 'accumulator.max_events_per_slice' must be an integer"},
   };
   for (const auto& [text, expected] : cases) {
     const auto p = dir.write("config.yaml", "%YAML:1.0\n" + text);
@@ -156,6 +161,21 @@ TEST(PipelineConfig, RangeErrorsNameTheKeysLineAndColumnAndAReadableNumber) {
   EXPECT_EQ(bias.position(), 2);
   EXPECT_NE(bias.message().find("at most 1 rad/s each, got 1e+308"), std::string::npos) << bias.what();
   EXPECT_NO_THROW(read_pipeline_config(dir.write("config.yaml", "gyro_bias: [0.01, -0.02, 0.005]\n")));
+}
+
+TEST(PipelineConfig, TheCapIsACountOrAutoAndTheReportRecordsIt) {
+  test::TempDir dir;
+  const PipelineConfig n =
+      read_pipeline_config(dir.write("n.yaml", "%YAML:1.0\naccumulator:\n  max_events_per_slice: 250000\n"));
+  EXPECT_EQ(n.shedding.max_events, 250'000u);
+  EXPECT_FALSE(n.auto_shedding);
+  EXPECT_TRUE(sheds(n));
+  EXPECT_NE(settings_json(n).find("\"max_events_per_slice\":250000"), std::string::npos) << settings_json(n);
+  const PipelineConfig a =
+      read_pipeline_config(dir.write("a.yaml", "%YAML:1.0\naccumulator:\n  max_events_per_slice: auto\n"));
+  EXPECT_TRUE(a.auto_shedding);
+  EXPECT_NE(settings_json(a).find("\"max_events_per_slice\":\"auto\""), std::string::npos);
+  EXPECT_FALSE(sheds(PipelineConfig{}));
 }
 
 TEST(PipelineConfig, ThePreviousSpellingOfDetectionBesideTrackingStillReads) {

@@ -16,6 +16,7 @@ inline void expect_same_estimates(const std::vector<TraceRow>& a, const std::vec
     EXPECT_EQ(a[i].t_us, b[i].t_us) << i;
     EXPECT_EQ(a[i].window_ms, b[i].window_ms) << i;
     EXPECT_EQ(a[i].events, b[i].events) << i;
+    EXPECT_EQ(a[i].events_used, b[i].events_used) << i;
     EXPECT_EQ(a[i].features, b[i].features) << i;
     EXPECT_EQ(a[i].vectors, b[i].vectors) << i;
     EXPECT_EQ(a[i].altitude_raw_m, b[i].altitude_raw_m) << i;

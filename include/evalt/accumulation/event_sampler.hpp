@@ -31,17 +31,25 @@ struct EventSamplerConfig {
 /// in parts.
 ///
 /// A slice is a sequence of events numbered from 0 across all its parts; the subset depends
-/// only on those numbers and on the expected count given to `begin_slice`, never on where the
-/// parts are cut, so the same stream gives the same subset whatever the batching or the
-/// thread schedule. The sampler takes runs of `run` events every `run * stride` events, from
-/// event 0 on: a stride through the whole slice, never its first N.
+/// only on those numbers, the events' timestamps and what `begin_slice` is told, never on
+/// where the parts are cut, so the same stream gives the same subset whatever the batching or
+/// the thread schedule.
 ///
-/// The stride (a fraction, in 1/256ths) is chosen at the slice's start from the events
-/// expected, so that it takes `target_fraction` of `max_events`. When the slice turns out
-/// denser, the stride doubles each time the used count reaches a mark: the first halfway
-/// between the target and the cap, each next one halfway between the last and the cap. So
-/// the used count never exceeds `max_events`, however the rate jumps within the slice, and a
-/// jump of k times costs about log2(k) doublings.
+/// The slice is cut into strata of `run * stride` events and one run of `run` events is taken
+/// from each, at an offset within the stratum that a hash of the stratum's number chooses: a
+/// stride through the whole slice, never its first N, and one that no periodic pattern in the
+/// stream (a sensor's row-by-row readout) can alias with. The stride (a fraction, in 1/256ths)
+/// is chosen at the slice's start from the events expected, so that the slice takes
+/// `target_fraction` of `max_events`.
+///
+/// On course, the used count grows as the target's share of the window gone by (timed from
+/// the slice's first event). When it strays from that course by more than the cap's spare
+/// share (`max_events` minus the target), the stride is chosen anew: the events expected in
+/// the rest of the window, at the rate measured since the last change, over what the budget
+/// has left (up to the target, or half of what is left below the cap when already past it).
+/// So a rate that jumps 100 times within a slice is met within a few runs and the rest of the
+/// window is still sampled. The used count never exceeds `max_events`: a run is cut short at
+/// the cap.
 class EventSampler final {
 public:
   using Config = EventSamplerConfig;
@@ -51,8 +59,9 @@ public:
   /// Validates the config; throws `ConfigError` with the bad value.
   explicit EventSampler(Config config = {});
 
-  /// Starts a slice expected to hold `expected_events` (0 or less: unknown, stride 1).
-  void begin_slice(double expected_events);
+  /// Starts a slice of `window_us` expected to hold `expected_events` (0 or less: unknown,
+  /// stride 1 until the schedule says otherwise).
+  void begin_slice(double expected_events, std::int64_t window_us);
 
   /// Hands `take(EventView run, std::uint64_t stride)` each chosen run of `part`, the slice's
   /// next events (stride in `stride_unit`s). With `max_events` 0, all of `part` at stride 1.
@@ -71,16 +80,23 @@ public:
 
 private:
   bool next_run() noexcept;
+  void run_done(std::int64_t last_t) noexcept;
 
   Config config_;
-  std::uint64_t cap_ = 0;   // this slice's `max_events`
-  std::uint64_t seen_ = 0;  // events of the slice handed to `select`
-  std::uint64_t used_ = 0;  // of those, taken
+  std::uint64_t cap_ = 0;     // this slice's `max_events`
+  std::uint64_t target_ = 0;  // of it, what the stride aims at
+  std::int64_t window_us_ = 0;
+  std::int64_t first_t_ = 0;  // the slice's first event
+  std::uint64_t seen_ = 0;    // events of the slice handed to `select`
+  std::uint64_t used_ = 0;    // of those, taken
   std::uint64_t stride_ = stride_unit;
-  std::uint64_t mark_ = 0;     // the used count that doubles the stride
-  std::uint64_t next_ = 0;     // the next run's first event, in 1/256ths
-  std::uint64_t run_end_ = 0;  // the current run: up to here (event numbers)
-  std::uint64_t taken_ = 0;    // the current run: taken up to here
+  std::uint64_t stratum_ = 0;       // the next stratum's number
+  std::uint64_t next_ = 0;          // the next stratum's first event, in 1/256ths
+  std::uint64_t run_end_ = 0;       // the current run: up to here (event numbers)
+  std::uint64_t taken_ = 0;         // the current run: taken up to here
+  std::uint64_t change_event_ = 0;  // where the stride last changed: the event number,
+  std::int64_t change_t_ = 0;       // its time,
+  std::uint64_t runs_since_ = 0;    // and the runs since
 };
 
 template <class Take>
@@ -92,6 +108,7 @@ void EventSampler::select(EventView part, Take&& take) {
     if (!part.empty()) take(part, stride_unit);
     return;
   }
+  if (begin == 0 && !part.empty()) first_t_ = change_t_ = part.front().t;
   for (;;) {
     if (taken_ >= run_end_ && !next_run()) return;
     const std::uint64_t from = std::max(taken_, begin);
@@ -100,6 +117,7 @@ void EventSampler::select(EventView part, Take&& take) {
     take(part.subspan(static_cast<std::size_t>(from - begin), static_cast<std::size_t>(to - from)), stride_);
     used_ += to - from;
     taken_ = to;
+    if (to == run_end_) run_done(part[static_cast<std::size_t>(to - 1 - begin)].t);
     if (to == end) return;  // the slice's next events are in the next part
   }
 }

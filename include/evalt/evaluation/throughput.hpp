@@ -18,6 +18,35 @@
 
 namespace evalt {
 
+/// A denser stream of the same scene: each event repeated about `copies` times (or thinned,
+/// below 1) at its own time, the copies in turn on the 3x3 neighbourhood of its pixel (kept
+/// inside `resolution`). Neighbours, not the pixel itself: consecutive writes to one pixel
+/// would make accumulation a chain of dependent read-modify-writes that no real stream has.
+/// The fraction and the turn carry over between calls, so a stream densified in pieces is
+/// the stream densified at once.
+struct Densifier {
+  double copies = 1;  ///< > 0
+  cv::Size resolution;
+  double carry = 0;
+  unsigned turn = 0;
+
+  /// Appends the densified `events` to `out`.
+  void append(EventView events, EventBuffer& out);
+};
+
+/// `source`'s events densified by a `Densifier` as they are read (a study's `densify`).
+class DensifiedEventSource final : public EventSource {
+public:
+  /// Throws `ConfigError` unless `copies` is in (0, 1000].
+  DensifiedEventSource(EventSource& source, double copies, cv::Size resolution);
+  bool read(EventBuffer& batch) override;
+
+private:
+  EventSource& source_;
+  Densifier densify_;
+  EventBuffer original_;
+};
+
 /// How a measurement replays its stream.
 struct ThroughputConfig {
   int warmup_slices = 2;          ///< windows pushed before timing starts, >= 0

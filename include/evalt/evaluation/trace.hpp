@@ -24,7 +24,6 @@ struct TraceRow {
   std::int64_t t_us = 0;  ///< the slice's mid-time
   double window_ms = 0;
   std::int64_t events = 0;
-  std::int64_t events_used = 0;  ///< of `events`, accumulated (fewer under load shedding)
   std::int64_t features = 0, vectors = 0;
   std::optional<double> altitude_raw_m, altitude_m;
   double process_ms = 0, slack_ms = 0;
@@ -34,6 +33,7 @@ struct TraceRow {
   /// Of the output; a trace without the column reads as fresh where it has an altitude.
   AltitudeState state = AltitudeState::none;
   VelocitySource velocity_source = VelocitySource::none;  ///< where the estimate's velocity came from
+  std::int64_t events_used = 0;  ///< of `events`, accumulated (fewer under load shedding)
 
   static TraceRow from(const SliceResult& r);
 };

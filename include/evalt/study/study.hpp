@@ -87,6 +87,9 @@ struct StudyFlight {
   std::vector<std::pair<std::string, std::string>> params;  ///< the spec's keys and this flight's values
   sim::FlightSimulatorConfig simulator;
   StudyFaults faults;
+  /// Each event repeated about this many times where the run reads them, beside its pixel
+  /// (`DensifiedEventSource`): a denser camera on the same flight, simulated once per value.
+  double densify = 1;
 };
 
 /// One pipeline variant of the grid.
