@@ -53,7 +53,7 @@ void cases(benchmark::internal::Benchmark* b) {
   for (const int meps : {100, 500, 1000, 2000}) {
     b->Args({meps, 0, 4});  // every event: the baseline
     for (const int cap : {250'000, 1'000'000}) {
-      for (const int run : {1, 4}) b->Args({meps, cap, run});
+      for (const int run : {1, 4, 16}) b->Args({meps, cap, run});
     }
   }
 }

@@ -44,6 +44,9 @@ void EventSampler::begin_slice(double expected_events, std::int64_t window_us) {
   cap_ = std::min<std::uint64_t>(config_.max_events, max_cap);
   target_ = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(cap_) * config_.target_fraction));
   window_us_ = window_us;
+  window_ = static_cast<double>(window_us);
+  course_per_us_ = window_us > 0 ? static_cast<double>(target_) / window_ : 0.0;
+  slack_ = static_cast<double>(cap_ - std::min(target_, cap_));
   seen_ = used_ = stratum_ = next_ = run_end_ = taken_ = change_event_ = runs_since_ = 0;
   stride_ = stride_unit;
   if (cap_ > 0 && expected_events > static_cast<double>(target_)) {
@@ -71,21 +74,34 @@ bool EventSampler::next_run() noexcept {
 }
 
 void EventSampler::run_done(std::int64_t last_t) noexcept {
-  if (window_us_ <= 0) return;
-  const double window = static_cast<double>(window_us_);
-  const double left = std::clamp(static_cast<double>(first_t_ + window_us_ - last_t), 0.0, window);
-  const double course = static_cast<double>(target_) * (window - left) / window;
-  const double slack = static_cast<double>(cap_ - std::min(target_, cap_));
-  const double used = static_cast<double>(used_);
   ++runs_since_;
-  // On course within the slack, or too few runs since the last change to measure the rate by.
-  if (std::abs(used - course) <= slack) return;
+  if (window_us_ <= 0) return;
+  // On course within the slack (or behind it at stride 1 already), or too few runs since the
+  // last change to measure the rate by: nothing to do. Two multiplications per run.
+  const double elapsed = std::clamp(static_cast<double>(last_t - first_t_), 0.0, window_);
+  const double course = course_per_us_ * elapsed;
+  const double used = static_cast<double>(used_);
+  const bool ahead = used > course + slack_, behind = used < course - slack_;
+  if (!ahead && !(behind && stride_ > stride_unit)) return;
   if (stride_ != stride_unit && runs_since_ < min_runs_between_changes) return;
-  const double events = static_cast<double>(taken_ - change_event_);
-  const double rate = events / std::max(1.0, static_cast<double>(last_t - change_t_));  // per us, lately
-  const double budget = std::max(static_cast<double>(target_) - used, (static_cast<double>(cap_) - used) / 2);
-  const double stride = std::round(std::max(1.0, rate * left / std::max(1.0, budget)) * stride_unit);
-  stride_ = stride >= static_cast<double>(max_stride) ? max_stride : static_cast<std::uint64_t>(stride);
+  const double left = window_ - elapsed;
+  std::uint64_t next = stride_;
+  if (last_t <= change_t_) {
+    // No time has passed: a camera reads its pixels out in frames, and one frame's events share
+    // a timestamp. There is no rate to measure, only a used count running ahead.
+    if (ahead && stride_ < max_stride) next = 2 * stride_;
+  } else {
+    // The events to come at the rate measured since the last change, over what the budget has
+    // left (up to the target, or half of what is left below the cap when already past it).
+    const double rate = static_cast<double>(taken_ - change_event_) / static_cast<double>(last_t - change_t_);
+    const double budget = std::max(static_cast<double>(target_) - used, (static_cast<double>(cap_) - used) / 2);
+    const double wanted = std::round(std::max(1.0, rate * left / std::max(1.0, budget)) * stride_unit);
+    const std::uint64_t q = wanted >= static_cast<double>(max_stride) ? max_stride : static_cast<std::uint64_t>(wanted);
+    // Ahead, the stride only grows; behind, it only shrinks: a burst or a lull measured over a
+    // short span must not turn the stride the wrong way.
+    next = ahead ? std::max(stride_, q) : std::min(stride_, q);
+  }
+  stride_ = next;
   change_event_ = taken_;
   change_t_ = last_t;
   runs_since_ = 0;

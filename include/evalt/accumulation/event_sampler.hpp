@@ -15,9 +15,11 @@ namespace evalt {
 struct EventSamplerConfig {
   /// The most events one slice accumulates, a hard bound; 0: every event (no shedding).
   std::size_t max_events = 0;
-  /// Consecutive events taken together, >= 1. Four 16-byte events fill one 64-byte cache
-  /// line, so runs of four at a stride s read about 2/s of the slice's memory where single
-  /// events at the same stride read all of it up to s = 4.
+  /// Consecutive events taken together, 1..4096: 4 fill one 64-byte cache line. Each run
+  /// costs a few branches and often a cache miss, so longer runs cost less per event: at 2000
+  /// MEPS with 200 000 events used, runs of 4 took a third of the time of single events and
+  /// runs of 16 half that (bench/accumulation/load_shedding_bench.cpp). 4 is what the accuracy
+  /// study measured.
   std::size_t run = 4;
   /// The share of `max_events` that the stride aims at, 0.1..1: the rest absorbs a slice that
   /// holds more events than the previous one's rate promised, before the stride must double.
@@ -80,15 +82,25 @@ public:
 
 private:
   bool next_run() noexcept;
+  /// Asks the memory for the stratum `lookahead` strata ahead, when it lies in `part`: the
+  /// strata's offsets vary, so the hardware's prefetchers do not see a stride to follow, and
+  /// without this each run would wait for its own cache miss.
+  void prefetch(EventView part, std::uint64_t begin) const noexcept {
+    static constexpr std::uint64_t lookahead = 16;
+    if (stride_ == stride_unit) return;
+    const std::uint64_t ahead = (next_ + lookahead * config_.run * stride_) / stride_unit;
+    if (ahead >= begin && ahead - begin < part.size()) __builtin_prefetch(part.data() + (ahead - begin));
+  }
   void run_done(std::int64_t last_t) noexcept;
 
   Config config_;
   std::uint64_t cap_ = 0;     // this slice's `max_events`
   std::uint64_t target_ = 0;  // of it, what the stride aims at
   std::int64_t window_us_ = 0;
-  std::int64_t first_t_ = 0;  // the slice's first event
-  std::uint64_t seen_ = 0;    // events of the slice handed to `select`
-  std::uint64_t used_ = 0;    // of those, taken
+  double window_ = 0, course_per_us_ = 0, slack_ = 0;  // the course: the target's share of the time
+  std::int64_t first_t_ = 0;                           // the slice's first event
+  std::uint64_t seen_ = 0;                             // events of the slice handed to `select`
+  std::uint64_t used_ = 0;                             // of those, taken
   std::uint64_t stride_ = stride_unit;
   std::uint64_t stratum_ = 0;       // the next stratum's number
   std::uint64_t next_ = 0;          // the next stratum's first event, in 1/256ths
@@ -114,6 +126,7 @@ void EventSampler::select(EventView part, Take&& take) {
     const std::uint64_t from = std::max(taken_, begin);
     if (from >= end) return;  // the run begins in a later part
     const std::uint64_t to = std::min(run_end_, end);
+    prefetch(part, begin);
     take(part.subspan(static_cast<std::size_t>(from - begin), static_cast<std::size_t>(to - from)), stride_);
     used_ += to - from;
     taken_ = to;
