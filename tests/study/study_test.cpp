@@ -140,7 +140,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"aoa_deg", "5"},
                                                       {"gust", "1.5"},
                                                       {"interpolation", "warp"},
-                                                      {"band_stride", "8"}};
+                                                      {"band_stride", "8"},
+                                                      {"densify", "4"}};
   const std::string message = error_of("flights: {no_such_key: 1}\n");
   const auto from = message.find("(known: ") + 8;
   std::string known = message.substr(from, message.find(')', from) - from);
