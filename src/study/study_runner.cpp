@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <system_error>
 #include <vector>
 
@@ -95,7 +96,10 @@ void run_study_flight(const StudySpec& spec, const fs::path& out, const StudyFli
     FlightRunOptions options;
     options.keep_trace = true;
     options.min_gt_m = spec.min_gt_m;
-    DensifiedEventSource events(*recorded.events, flight.densify, recorded.camera.resolution);
+    // A densified stream moves copies to the neighbours, so densify 1 must not densify at all.
+    std::optional<DensifiedEventSource> dense;
+    if (flight.densify != 1) dense.emplace(*recorded.events, flight.densify, recorded.camera.resolution);
+    EventSource& events = dense ? static_cast<EventSource&>(*dense) : *recorded.events;
     const FlightRun run = run_flight(recorded.camera, events, recorded.sensors(), variant.config, options);
     std::vector<TraceRow> raw = run.trace;
     for (TraceRow& r : raw) r.altitude_m = r.altitude_raw_m;
