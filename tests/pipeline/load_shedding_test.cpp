@@ -10,18 +10,10 @@
 #include "evalt/pipeline/pipeline.hpp"
 #include "evalt/sim/flight_simulator.hpp"
 #include "support/same_estimates.hpp"
+#include "support/short_flight.hpp"
 
 namespace evalt {
 namespace {
-
-/// A second of simulated cruise at 160x120, about 10 000 events per 10 ms slice.
-sim::FlightSimulatorConfig one_second_of_cruise() {
-  sim::FlightSimulatorConfig c;
-  c.scenario = sim::Scenario::mission;
-  c.duration_s = 1.5;
-  c.resolution = {160, 120};
-  return c;
-}
 
 /// Eight times denser, as a camera more sensitive or a scene more textured would be: most
 /// slices then hold more events than their edge image needs.
@@ -31,15 +23,16 @@ EventBuffer densified(const EventBuffer& events, cv::Size resolution) {
   return out;
 }
 
-struct Cruise {
-  sim::FlightSimulator simulator{one_second_of_cruise()};
+/// 1.5 s of the mission at 160x120, densified: about 13 000 events per 10 ms slice.
+struct Dense {
+  sim::FlightSimulator simulator{test::short_flight(sim::Scenario::mission, 1.5, {160, 120})};
   CameraModel camera = simulator.camera();
   EventBuffer events = densified(read_all(simulator), camera.resolution);
   FlightLogs logs = simulator.logs();
 };
 
-const Cruise& cruise() {
-  static const Cruise c;
+const Dense& dense() {
+  static const Dense c;
   return c;
 }
 
@@ -54,7 +47,7 @@ PipelineConfig shedding(std::size_t cap, int threads) {
 }
 
 std::vector<TraceRow> run(const PipelineConfig& config, std::size_t chunk) {
-  const Cruise& f = cruise();
+  const Dense& f = dense();
   std::vector<TraceRow> rows;
   Pipeline p(config, f.camera, [&](const SliceResult& r) { rows.push_back(TraceRow::from(r)); });
   p.push_imu(f.logs.imu);
@@ -99,8 +92,8 @@ TEST(LoadShedding, TheCapBoundsEverySliceAndTheEstimatesHold) {
     all += r.events;
   }
   EXPECT_LT(used, all * 3 / 4);
-  const Metrics m = evaluate(rows, cruise().logs.truth, 1.0);
-  const Metrics full = evaluate(run(every, 50'000), cruise().logs.truth, 1.0);
+  const Metrics m = evaluate(rows, dense().logs.truth, 1.0);
+  const Metrics full = evaluate(run(every, 50'000), dense().logs.truth, 1.0);
   EXPECT_EQ(m.events_used, used);
   EXPECT_GT(m.slices_shed, m.slices / 2);
   EXPECT_GT(m.error.coverage, 0.8);
