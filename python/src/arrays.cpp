@@ -56,6 +56,7 @@ struct TraceRecord {
   char32_t skip[text_chars];
   double altitude_raw_sigma_m, altitude_sigma_m;
   char32_t state[text_chars], velocity_source[text_chars];
+  std::int64_t events_used;
 };
 
 double or_nan(const std::optional<double>& v) { return v.value_or(std::numeric_limits<double>::quiet_NaN()); }
@@ -207,7 +208,8 @@ py::dtype trace_dtype() {
                                 {"altitude_raw_sigma_m", "<f8", offsetof(TraceRecord, altitude_raw_sigma_m)},
                                 {"altitude_sigma_m", "<f8", offsetof(TraceRecord, altitude_sigma_m)},
                                 {"state", "<U16", offsetof(TraceRecord, state)},
-                                {"velocity_source", "<U16", offsetof(TraceRecord, velocity_source)}},
+                                {"velocity_source", "<U16", offsetof(TraceRecord, velocity_source)},
+                                {"events_used", "<i8", offsetof(TraceRecord, events_used)}},
                                sizeof(TraceRecord)));
   return *d;
 }
@@ -267,6 +269,7 @@ py::array trace_array(std::span<const TraceRow> rows) {
     o.altitude_sigma_m = or_nan(r.altitude_sigma_m);
     put_text(o.state, to_string(r.state));
     put_text(o.velocity_source, to_string(r.velocity_source));
+    o.events_used = r.events_used;
   }
   return owning_array(std::move(records), trace_dtype());
 }

@@ -20,7 +20,7 @@ def as_written(column, value):
     """A trace value as the trace CSV writes it (evalt/evaluation/trace.cpp)."""
     if isinstance(value, str):
         return value
-    if column in ("t_us", "events", "features", "vectors"):
+    if column in ("t_us", "events", "features", "vectors", "events_used"):
         return str(int(value))
     if np.isnan(value):
         return ""
