@@ -18,8 +18,9 @@ struct EventSamplerConfig {
   /// Consecutive events taken together, 1..4096: 4 fill one 64-byte cache line. Each run
   /// costs a few branches and often a cache miss, so longer runs cost less per event: at 2000
   /// MEPS with 200 000 events used, runs of 4 took a third of the time of single events and
-  /// runs of 16 half that (bench/accumulation/load_shedding_bench.cpp). 4 is what the accuracy
-  /// study measured.
+  /// runs of 16 half that (bench/accumulation/load_shedding_bench.cpp). But consecutive events
+  /// are neighbours, and 16 of them cover fewer places: on a densified mission at 160x120,
+  /// half the events in runs of 16 gave 18.4 % MRE against 13.7 % in runs of 4.
   std::size_t run = 4;
   /// The share of `max_events` that the stride aims at, 0.1..1: the rest absorbs a slice that
   /// holds more events than the previous one's rate promised, before the stride must double.
