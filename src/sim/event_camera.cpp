@@ -95,7 +95,71 @@ bool EventCamera::emit(std::size_t i, std::int64_t t, bool on, Event& e) {
   return true;
 }
 
+void EventCamera::cross_rows(const cv::Mat& log_image, cv::Range rows, std::int64_t t0, double dt_us, float follow,
+                             int chunk) {
+  EventBuffer& events = chunks_[static_cast<std::size_t>(chunk)];
+  std::vector<int>& crossing = crossings_[static_cast<std::size_t>(chunk)];
+  events.clear();
+  Event e;
+  for (int y = rows.start; y < rows.end; ++y) {
+    const float* row = log_image.ptr<float>(y);
+    const auto base = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.width);
+    float* level = &level_[base];
+    float* previous = &previous_[base];
+    const float* ref = &reference_[base];
+    const float* on = &threshold_on_[base];
+    const float* off = &threshold_off_[base];
+    // Most pixels cross nothing in a step: one cheap pass updates every level and finds the
+    // few that do.
+    crossing.clear();
+    const auto crossed = [&](int x) {
+      crossing.push_back(x);
+      // Its firing state is read after the row's pass: on its way by then.
+      EVALT_PREFETCH(&firing_[base + static_cast<std::size_t>(x)]);
+    };
+    int x = 0;
+    const v_float32x4 follow4 = cv::v_setall_f32(follow);
+    for (; x + 4 <= size_.width; x += 4) {
+      const v_float32x4 l0 = cv::v_load(level + x), l1 = l0 + follow4 * (cv::v_load(row + x) - l0);
+      cv::v_store(previous + x, l0);
+      cv::v_store(level + x, l1);
+      const v_float32x4 r = cv::v_load(ref + x);
+      int mask = cv::v_signmask((l1 - r >= cv::v_load(on + x)) | (r - l1 >= cv::v_load(off + x)));
+      for (; mask != 0; mask &= mask - 1) crossed(x + std::countr_zero(static_cast<unsigned>(mask)));
+    }
+    for (; x < size_.width; ++x) {
+      const float l0 = level[x], l1 = l0 + follow * (row[x] - l0);
+      previous[x] = l0;
+      level[x] = l1;
+      if (l1 - ref[x] >= on[x] || ref[x] - l1 >= off[x]) crossed(x);
+    }
+    for (const int x : crossing) {
+      const std::size_t i = base + static_cast<std::size_t>(x);
+      const float l0 = previous_[i], l1 = level_[i];
+      const float span = l1 - l0;
+      float& reference = reference_[i];
+      // Crossings upward, then downward (a linear step can only go one way).
+      while (l1 - reference >= threshold_on_[i]) {
+        reference += threshold_on_[i];
+        const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
+        const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
+        if (emit(i, t, true, e)) events.push_back(e);
+      }
+      while (reference - l1 >= threshold_off_[i]) {
+        reference -= threshold_off_[i];
+        const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
+        const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
+        if (emit(i, t, false, e)) events.push_back(e);
+      }
+    }
+  }
+}
+
 void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out) {
+  step(log_image, t_us, out, [](cv::Range) {});
+}
+
+void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out, const RowFill& fill) {
   CV_Assert(log_image.type() == CV_32F && log_image.size() == size_);
   if (t_us <= t_us_) throw ConfigError("EventCamera::step: time must increase");
   const std::int64_t t0 = t_us_;
@@ -105,68 +169,16 @@ void EventCamera::step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer&
   const float follow =
       cutoff > 0 ? static_cast<float>(1.0 - std::exp(-dt_us * 1e-6 * 2 * std::numbers::pi * cutoff)) : 1.0f;
 
-  const int chunk_rows = 16;
   const int chunks = (size_.height + chunk_rows - 1) / chunk_rows;
   chunks_.resize(static_cast<std::size_t>(chunks));
   crossings_.resize(static_cast<std::size_t>(chunks));
+  // One pass over the chunks makes each one's rows and turns them into events while they are in
+  // the cache: a single parallel region per image.
   cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
     for (int c = r.start; c < r.end; ++c) {
-      EventBuffer& events = chunks_[static_cast<std::size_t>(c)];
-      std::vector<int>& crossing = crossings_[static_cast<std::size_t>(c)];
-      events.clear();
-      Event e;
-      for (int y = c * chunk_rows; y < std::min(size_.height, (c + 1) * chunk_rows); ++y) {
-        const float* row = log_image.ptr<float>(y);
-        const auto base = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.width);
-        float* level = &level_[base];
-        float* previous = &previous_[base];
-        const float* ref = &reference_[base];
-        const float* on = &threshold_on_[base];
-        const float* off = &threshold_off_[base];
-        // Most pixels cross nothing in a step: one cheap pass updates every level and finds the
-        // few that do.
-        crossing.clear();
-        const auto crossed = [&](int x) {
-          crossing.push_back(x);
-          // Its firing state is read after the row's pass: on its way by then.
-          EVALT_PREFETCH(&firing_[base + static_cast<std::size_t>(x)]);
-        };
-        int x = 0;
-        const v_float32x4 follow4 = cv::v_setall_f32(follow);
-        for (; x + 4 <= size_.width; x += 4) {
-          const v_float32x4 l0 = cv::v_load(level + x), l1 = l0 + follow4 * (cv::v_load(row + x) - l0);
-          cv::v_store(previous + x, l0);
-          cv::v_store(level + x, l1);
-          const v_float32x4 r = cv::v_load(ref + x);
-          int mask = cv::v_signmask((l1 - r >= cv::v_load(on + x)) | (r - l1 >= cv::v_load(off + x)));
-          for (; mask != 0; mask &= mask - 1) crossed(x + std::countr_zero(static_cast<unsigned>(mask)));
-        }
-        for (; x < size_.width; ++x) {
-          const float l0 = level[x], l1 = l0 + follow * (row[x] - l0);
-          previous[x] = l0;
-          level[x] = l1;
-          if (l1 - ref[x] >= on[x] || ref[x] - l1 >= off[x]) crossed(x);
-        }
-        for (const int x : crossing) {
-          const std::size_t i = base + static_cast<std::size_t>(x);
-          const float l0 = previous_[i], l1 = level_[i];
-          const float span = l1 - l0;
-          float& reference = reference_[i];
-          // Crossings upward, then downward (a linear step can only go one way).
-          while (l1 - reference >= threshold_on_[i]) {
-            reference += threshold_on_[i];
-            const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
-            const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
-            if (emit(i, t, true, e)) events.push_back(e);
-          }
-          while (reference - l1 >= threshold_off_[i]) {
-            reference -= threshold_off_[i];
-            const double frac = span != 0 ? std::clamp((reference - l0) / span, 0.0f, 1.0f) : 1.0;
-            const auto t = t0 + std::max<std::int64_t>(1, std::llround(frac * dt_us));
-            if (emit(i, t, false, e)) events.push_back(e);
-          }
-        }
-      }
+      const cv::Range rows(c * chunk_rows, std::min(size_.height, (c + 1) * chunk_rows));
+      fill(rows);
+      cross_rows(log_image, rows, t0, dt_us, follow, c);
     }
   });
 

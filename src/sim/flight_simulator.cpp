@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <cstdio>
 #include <new>
+#include <numbers>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <sys/resource.h>
 #include <unistd.h>
-
-#include <Eigen/Geometry>
 
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
@@ -179,47 +178,57 @@ Eigen::Matrix3d FlightSimulator::camera_attitude(const FlightState& s) const {
   return s.R_world_body * R_body_cam(config_.tilt_deg * deg);
 }
 
-void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
+void FlightSimulator::place(std::int64_t t_us, Keyframe& key) {
   const FlightState s = trajectory_->state(static_cast<double>(t_us) * 1e-6);
-  const Eigen::Matrix3d R_world_cam = camera_attitude(s);
-  const Eigen::Vector3d& position = s.position;
-  // The camera is rigid on the body: its angular velocity in the world is the body's.
-  const CameraMotion motion{s.velocity, s.R_world_body * s.rate_body};
-  if (config_.keyframe_px > config_.max_step_px && !warp_) {
-    renderer_->render(R_world_cam, position, motion, key.log_image, key.log_rate);
-  } else {
-    renderer_->render(R_world_cam, position, key.log_image);  // no rate needed
-  }
   key.t_us = t_us;
-  key.R_world_cam = R_world_cam;
-  key.position = position;
+  key.R_world_cam = camera_attitude(s);
+  key.position = s.position;
+  // The camera is rigid on the body: its angular velocity in the world is the body's.
+  key.velocity = s.velocity;
+  key.angular_velocity = s.R_world_body * s.rate_body;
+  key.log_image.create(camera_.resolution, CV_32F);
+  if (renders_rates()) key.log_rate.create(camera_.resolution, CV_32F);
   ++summary_.renders;
 }
 
-void FlightSimulator::interpolate(double s) {
-  if (warp_) {
-    const FlightState state = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
-    const Eigen::Matrix3d R = camera_attitude(state);
-    // The image times may lie a little outside the renders' (after a change of step length).
-    warp_->warp({key_a_.log_image, key_a_.R_world_cam, key_a_.position},
-                {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, std::clamp(s, 0.0, 1.0), R, state.position,
-                log_image_);
-    return;
+void FlightSimulator::render_rows(Keyframe& key, cv::Range rows) const {
+  if (renders_rates()) {
+    const CameraMotion motion{key.velocity, key.angular_velocity};
+    renderer_->render_rows(key.R_world_cam, key.position, motion, key.log_image, key.log_rate, rows);
+  } else {
+    renderer_->render_rows(key.R_world_cam, key.position, key.log_image, rows);  // no rate needed
   }
+}
+
+void FlightSimulator::render(std::int64_t t_us, Keyframe& key) {
+  place(t_us, key);
+  render_rows(key, cv::Range(0, camera_.resolution.height));
+}
+
+void FlightSimulator::warp(double s) {
+  const FlightState state = trajectory_->state(static_cast<double>(t_us_) * 1e-6);
+  const Eigen::Matrix3d R = camera_attitude(state);
+  // The image times may lie a little outside the renders' (after a change of step length).
+  warp_->warp({key_a_.log_image, key_a_.R_world_cam, key_a_.position},
+              {key_b_.log_image, key_b_.R_world_cam, key_b_.position}, std::clamp(s, 0.0, 1.0), R, state.position,
+              log_image_);
+}
+
+void FlightSimulator::interpolate_rows(double s, cv::Range rows) {
   // Cubic Hermite basis on [0, 1]; the derivatives scale by the interval, in seconds.
   const double dt = static_cast<double>(key_b_.t_us - key_a_.t_us) * 1e-6;
   const auto h00 = static_cast<float>((1 + 2 * s) * (1 - s) * (1 - s)), h01 = 1 - h00;
   const auto h10 = static_cast<float>(s * (1 - s) * (1 - s) * dt), h11 = static_cast<float>(s * s * (s - 1) * dt);
   const auto linear = static_cast<float>(s);
-  log_image_.create(key_a_.log_image.size(), CV_32F);
-  const auto n = static_cast<std::size_t>(log_image_.total());
-  const auto *l0 = key_a_.log_image.ptr<float>(), *l1 = key_b_.log_image.ptr<float>();
-  const auto *d0 = key_a_.log_rate.ptr<float>(), *d1 = key_b_.log_rate.ptr<float>();
-  float* out = log_image_.ptr<float>();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float cubic = h00 * l0[i] + h01 * l1[i] + h10 * d0[i] + h11 * d1[i];
-    // A derivative not modelled (NaN, a building) leaves that pixel linear.
-    out[i] = cubic == cubic ? cubic : l0[i] + linear * (l1[i] - l0[i]);
+  for (int y = rows.start; y < rows.end; ++y) {
+    const auto *l0 = key_a_.log_image.ptr<float>(y), *l1 = key_b_.log_image.ptr<float>(y);
+    const auto *d0 = key_a_.log_rate.ptr<float>(y), *d1 = key_b_.log_rate.ptr<float>(y);
+    float* out = log_image_.ptr<float>(y);
+    for (int x = 0; x < log_image_.cols; ++x) {
+      const float cubic = h00 * l0[x] + h01 * l1[x] + h10 * d0[x] + h11 * d1[x];
+      // A derivative not modelled (NaN, a building) leaves that pixel linear.
+      out[x] = cubic == cubic ? cubic : l0[x] + linear * (l1[x] - l0[x]);
+    }
   }
 }
 
@@ -310,47 +319,58 @@ void FlightSimulator::start_band_epoch() {
   log_image_.create(key_b_.log_image.size(), CV_32F);
 }
 
-void FlightSimulator::show(const cv::Mat& log_image, EventBuffer& batch) {
-  sensor_->step(log_image, t_us_ + clock_start_us, batch);
+void FlightSimulator::show(const cv::Mat& log_image, EventBuffer& batch, const EventCamera::RowFill& fill) {
+  sensor_->step(log_image, t_us_ + clock_start_us, batch, fill);
   seen_ = &log_image;
+}
+
+void FlightSimulator::make_band_rows(int j, std::size_t band, cv::Range rows) {
+  const std::vector<int>& renders = band_renders_[band];
+  const std::size_t segment = band_segment_[band];  // renders[segment] < j <= renders[segment + 1]
+  const int left = renders[segment], right = renders[segment + 1];
+  if (j - 1 == left) {
+    // A new stretch between this band's renders: the last becomes its start, and its end is
+    // rendered now, ahead.
+    if (right - left > 1) key_b_.log_image.rowRange(rows).copyTo(key_a_.log_image.rowRange(rows));
+    const auto& [R, p] = epoch_poses_[static_cast<std::size_t>(right)];
+    renderer_->render_rows(R, p, key_b_.log_image, rows);
+  }
+  if (j == right) {
+    key_b_.log_image.rowRange(rows).copyTo(log_image_.rowRange(rows));
+    return;
+  }
+  // Linear in time between the two renders: the event camera's own model of a step, so the
+  // band's events are those of one step from render to render.
+  const std::int64_t t0 = epoch_us_[static_cast<std::size_t>(left)], t1 = epoch_us_[static_cast<std::size_t>(right)];
+  const auto w = static_cast<float>(static_cast<double>(t_us_ - t0) / static_cast<double>(t1 - t0));
+  for (int y = rows.start; y < rows.end; ++y) {
+    const float* a = key_a_.log_image.ptr<float>(y);
+    const float* b = key_b_.log_image.ptr<float>(y);
+    float* out = log_image_.ptr<float>(y);
+    for (int x = 0; x < log_image_.cols; ++x) out[x] = a[x] + w * (b[x] - a[x]);
+  }
 }
 
 void FlightSimulator::step_bands(EventBuffer& batch) {
   if (substep_ == substeps_) start_band_epoch();
   const int j = ++substep_;
   t_us_ = epoch_us_[static_cast<std::size_t>(j)];
+  // Each chunk of the event camera's makes its bands' rows; the bands move on to their next
+  // stretch after the image is seen.
+  show(log_image_, batch, [&](cv::Range rows) {
+    for (int y = rows.start; y < rows.end; y = (y / band_rows + 1) * band_rows) {
+      const int band = y / band_rows;
+      make_band_rows(j, static_cast<std::size_t>(band), cv::Range(y, std::min(rows.end, (band + 1) * band_rows)));
+    }
+  });
   const int height = camera_.resolution.height;
   for (std::size_t band = 0; band < band_renders_.size(); ++band) {
     const std::vector<int>& renders = band_renders_[band];
-    std::size_t& segment = band_segment_[band];  // renders[segment] < j <= renders[segment + 1]
-    const int left = renders[segment], right = renders[segment + 1];
-    const cv::Range rows(static_cast<int>(band) * band_rows,
-                         std::min(height, (static_cast<int>(band) + 1) * band_rows));
-    if (j - 1 == left) {
-      // A new stretch between this band's renders: the last becomes its start, and its end is
-      // rendered now, ahead.
-      if (right - left > 1) key_b_.log_image.rowRange(rows).copyTo(key_a_.log_image.rowRange(rows));
-      const auto& [R, p] = epoch_poses_[static_cast<std::size_t>(right)];
-      renderer_->render_rows(R, p, key_b_.log_image, rows);
-      rendered_rows_ += rows.size();
-    }
-    if (j == right) {
-      key_b_.log_image.rowRange(rows).copyTo(log_image_.rowRange(rows));
-      ++segment;
-      continue;
-    }
-    // Linear in time between the two renders: the event camera's own model of a step, so the
-    // band's events are those of one step from render to render.
-    const std::int64_t t0 = epoch_us_[static_cast<std::size_t>(left)], t1 = epoch_us_[static_cast<std::size_t>(right)];
-    const auto w = static_cast<float>(static_cast<double>(t_us_ - t0) / static_cast<double>(t1 - t0));
-    for (int y = rows.start; y < rows.end; ++y) {
-      const float* a = key_a_.log_image.ptr<float>(y);
-      const float* b = key_b_.log_image.ptr<float>(y);
-      float* out = log_image_.ptr<float>(y);
-      for (int x = 0; x < log_image_.cols; ++x) out[x] = a[x] + w * (b[x] - a[x]);
-    }
+    std::size_t& segment = band_segment_[band];
+    const int y0 = static_cast<int>(band) * band_rows;
+    if (j - 1 == renders[segment]) rendered_rows_ += std::min(height, y0 + band_rows) - y0;
+    if (j == renders[segment + 1]) ++segment;
   }
-  show(log_image_, batch);
 }
 
 bool FlightSimulator::read(EventBuffer& batch) {
@@ -371,6 +391,7 @@ bool FlightSimulator::read(EventBuffer& batch) {
 }
 
 void FlightSimulator::step_keyframes(EventBuffer& batch) {
+  bool rendering = false;  // key_b_, in this step's pass
   if (substep_ == substeps_) {
     // The next render: as many image steps on as keyframe_px allows, each at most max_step_px
     // of image motion (as measured now) and max_step_us long.
@@ -384,18 +405,31 @@ void FlightSimulator::step_keyframes(EventBuffer& batch) {
     // Reprojected images are a little blurred and a render is not: a step that showed the
     // render made about 1.5 times the events of those between. So the renders lie half an
     // image step after the images, and the event camera sees only reprojections.
-    render(warp_ ? std::min(end_us_, t_b + (t_b - t_us_) / (2 * substeps_)) : t_b, key_b_);
+    // The warp reads the renders across rows, so it renders whole before; the others render by
+    // the event camera's chunks, as they see them.
+    if (warp_) {
+      render(std::min(end_us_, t_b + (t_b - t_us_) / (2 * substeps_)), key_b_);
+    } else {
+      place(t_b, key_b_);
+      rendering = true;
+    }
     substep_ = 0;
   }
   ++substep_;
   t_us_ = images_begin_us_ + (images_end_us_ - images_begin_us_) * substep_ / substeps_;
-  if (warp_ || substep_ < substeps_) {
-    const std::int64_t span = key_b_.t_us - key_a_.t_us;
-    interpolate(span > 0 ? static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span) : 1.0);
-    show(log_image_, batch);
-  } else {
-    show(key_b_.log_image, batch);
+  const std::int64_t span = key_b_.t_us - key_a_.t_us;
+  const double s = span > 0 ? static_cast<double>(t_us_ - key_a_.t_us) / static_cast<double>(span) : 1.0;
+  if (warp_) {
+    warp(s);
+    show(log_image_, batch, [](cv::Range) {});
+    return;
   }
+  const bool between = substep_ < substeps_;
+  if (between) log_image_.create(camera_.resolution, CV_32F);
+  show(between ? log_image_ : key_b_.log_image, batch, [&](cv::Range rows) {
+    if (rendering) render_rows(key_b_, rows);
+    if (between) interpolate_rows(s, rows);
+  });
 }
 
 std::vector<PoseSample> FlightSimulator::poses_zup(double rate_hz) const {

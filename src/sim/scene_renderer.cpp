@@ -1,7 +1,5 @@
 // The renderer's double-precision shading: buildings, their rates, depth_at, and the choice
 // between it and the vector kernel over flat ground (render_kernel.cpp).
-#include "evalt/sim/scene.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -13,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "evalt/sim/scene.hpp"
 #include "sim/ground_texture_sampling.hpp"
 
 namespace evalt::sim {
@@ -99,6 +98,15 @@ void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen:
   const cv::Size size = camera_.resolution;
   CV_Assert(log_image.type() == CV_32F && log_image.size() == size && rows.start >= 0 && rows.end <= size.height);
   render_rows(R_world_cam, position, nullptr, log_image, nullptr, rows);
+}
+
+void SceneRenderer::render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,
+                                const CameraMotion& motion, cv::Mat& log_image, cv::Mat& log_rate,
+                                cv::Range rows) const {
+  const cv::Size size = camera_.resolution;
+  CV_Assert(log_image.type() == CV_32F && log_image.size() == size && log_rate.type() == CV_32F &&
+            log_rate.size() == size && rows.start >= 0 && rows.end <= size.height);
+  render_rows(R_world_cam, position, &motion, log_image, &log_rate, rows);
 }
 
 void SceneRenderer::render(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position,

@@ -5,6 +5,7 @@
 /// DVXplorer's frame-synchronous readout.
 
 #include <cstdint>
+#include <functional>
 #include <string_view>
 #include <vector>
 
@@ -64,10 +65,23 @@ public:
   /// time order (ties by row, column, polarity: deterministic for any thread count).
   void step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out);
 
+  /// The rows one pass of `step` reads together; a chunk's events are made on one thread.
+  static constexpr int chunk_rows = 16;
+  /// Writes rows `rows` of the image a step is about to read; called once per chunk, from any
+  /// thread, never for one row twice.
+  using RowFill = std::function<void(cv::Range rows)>;
+  /// As `step`, with `log_image` (allocated, CV_32F) made by `fill` chunk by chunk, each chunk just
+  /// before it is read: the image is made and seen in one parallel pass, while its rows are in the
+  /// cache. The events do not depend on the thread count.
+  void step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out, const RowFill& fill);
+
   std::int64_t time_us() const noexcept { return t_us_; }
 
 private:
   bool emit(std::size_t pixel, std::int64_t t, bool on, Event& e);
+  /// The crossings of rows `rows` (the pass's chunk `chunk`) in a step from `t0`, `dt_us` long,
+  /// into chunks_[chunk].
+  void cross_rows(const cv::Mat& log_image, cv::Range rows, std::int64_t t0, double dt_us, float follow, int chunk);
 
   cv::Size size_;
   Config config_;

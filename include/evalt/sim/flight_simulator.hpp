@@ -197,6 +197,7 @@ private:
     cv::Mat log_image, log_rate;
     Eigen::Matrix3d R_world_cam;
     Eigen::Vector3d position;
+    Eigen::Vector3d velocity, angular_velocity;  // the camera's, for the rates
   };
   void build();                                                 // the scene, the sensor and the logs
   Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
@@ -206,17 +207,26 @@ private:
   // How far the scene point seen at normalised (u, v) from `a` moves in the image at `b`, px;
   // +inf behind the camera.
   double probe_motion_px(const Pose& a, const Pose& b, double u, double v) const;
-  double step_us(std::int64_t t_us) const;                  // the length of a step from t_us, from the image motion
-  void show(const cv::Mat& log_image, EventBuffer& batch);  // the event camera's next image
-  void step_keyframes(EventBuffer& batch);                  // one image: rendered, or interpolated between renders
+  double step_us(std::int64_t t_us) const;  // the length of a step from t_us, from the image motion
+  // The event camera's next image, its rows made by `fill` as the camera reaches them.
+  void show(const cv::Mat& log_image, EventBuffer& batch, const EventCamera::RowFill& fill);
+  void step_keyframes(EventBuffer& batch);  // one image: rendered, or interpolated between renders
   // band_stride > 1: the next epoch's image times and each band's renders; one image of it.
   static constexpr int band_rows = 16;
   void start_band_epoch();
   void step_bands(EventBuffer& batch);
   // Rows [y0, y1)'s largest image motion from epoch image a to b, px.
   double band_motion_px(int y0, int y1, std::size_t a, std::size_t b) const;
+  // Rows `rows` of image j of the epoch, all in band `band`: rendered, blended or copied.
+  void make_band_rows(int j, std::size_t band, cv::Range rows);
+  bool renders_rates() const { return config_.keyframe_px > config_.max_step_px && !warp_; }  // for Hermite
+  void place(std::int64_t t_us, Keyframe& key);           // key's time and pose, its images allocated
+  void render_rows(Keyframe& key, cv::Range rows) const;  // of a placed key
   void render(std::int64_t t_us, Keyframe& key);
-  void interpolate(double s);  // log_image_ at fraction s of the way from key_a_ to key_b_, at t_us_
+  // log_image_ at fraction s of the way from key_a_ to key_b_, at t_us_: reprojected, or (rows)
+  // Hermite-interpolated.
+  void warp(double s);
+  void interpolate_rows(double s, cv::Range rows);
 
   Config config_;
   CameraModel camera_;

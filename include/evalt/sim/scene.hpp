@@ -126,6 +126,11 @@ public:
   void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, cv::Mat& log_image,
                    cv::Range rows) const;
 
+  /// As `render` with the rates, rows `rows` only, into `log_image` and `log_rate` (CV_32F,
+  /// camera resolution) whose other rows stay as they are.
+  void render_rows(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, const CameraMotion& motion,
+                   cv::Mat& log_image, cv::Mat& log_rate, cv::Range rows) const;
+
   /// log(intensity) of the one pixel (x, y), as `render` writes it.
   float render_pixel(const Eigen::Matrix3d& R_world_cam, const Eigen::Vector3d& position, int x, int y) const;
 
