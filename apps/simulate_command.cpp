@@ -6,6 +6,8 @@
 #include <system_error>
 #include <vector>
 
+#include <opencv2/core/utility.hpp>
+
 #include "commands.hpp"
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
@@ -42,9 +44,11 @@ Command add_simulate_command(CLI::App& app) {
       "Examples:\n  evalt simulate --out flight/\n"
       "  evalt simulate --out landing/ --scenario landing --lux 50 --sensitivity high --seed 7\n"
       "  evalt simulate --out px4-flight/ --scenario turn --px4-log --px4-drift-ppm 20 --wind-n 5 --gust 1.5\n"
-      "  evalt simulate --out quad_davis_with_gt/ --scenario quad --width 346 --height 260 --format uzh-fpv\n");
+      "  evalt simulate --out quad_davis_with_gt/ --scenario quad --width 346 --height 260 --format uzh-fpv\n"
+      "  evalt simulate --out flight/ --duration 10 --threads 4\n");
   return {cli, [o, cli] {
             const sim::FlightSimulatorConfig c = simulator_config(o->flight, *cli);
+            if (o->flight.threads > 0) cv::setNumThreads(o->flight.threads);  // the simulator's pool
             const std::string& scenario = o->flight.scenario;
             sim::FlightSimulator simulator(c);
             const bool tty = stderr_is_terminal();

@@ -50,6 +50,8 @@ void add_simulate_options(CLI::App& cli, SimulateOptions& o) {
                  "aedat4 or csv: a flight folder with that events file; uzh-fpv: a UZH-FPV sequence (events.txt, "
                  "imu.txt, groundtruth.txt at 200 Hz, a Kalibr camchain, calib.txt)")
       ->capture_default_str();
+  cli.add_option("--threads", o.threads, "threads for the simulation (0: all cores; 1: sequential; the same events)")
+      ->capture_default_str();
 }
 
 sim::FlightSimulatorConfig simulator_config(const SimulateOptions& o, const CLI::App& cli) {
@@ -70,6 +72,7 @@ sim::FlightSimulatorConfig simulator_config(const SimulateOptions& o, const CLI:
   if (cli.count("--keyframe-px") == 0) c.keyframe_px = c.max_step_px;
   check_range("--keyframe-px", c.keyframe_px, c.max_step_px, 64 * c.max_step_px);
   check_range("--band-stride", c.band_stride, 1, 64);
+  check_range("--threads", o.threads, 0, 1024);
   c.scenario = sim::parse_scenario(o.scenario);
   c.sensitivity = sim::parse_sensitivity(o.sensitivity);
   c.interpolation = sim::parse_interpolation(o.interpolation);

@@ -20,14 +20,15 @@ struct SimulateOptions {
   std::string format = "aedat4";
   int width = 640, height = 480;
   unsigned long long seed = 1;
+  int threads = 0;  ///< the simulation's threads; 0: all cores (OpenCV's default)
 };
 
 /// Adds `--scenario --duration --start --seed --width --height --efps --sensitivity --lux
 /// --texture --texture-scale --buildings --step-px --keyframe-px --interpolation --band-stride
-/// --distortion-k1 --wind-n --wind-e --gust --aoa-deg --format` to `cli`.
+/// --distortion-k1 --wind-n --wind-e --gust --aoa-deg --format --threads` to `cli`.
 void add_simulate_options(CLI::App& cli, SimulateOptions& options);
 
-/// The simulator's config, checked (ranges, names, the events' format); throws `ConfigError`.
+/// The simulator's config, checked (ranges, names, the events' format, the threads); throws `ConfigError`.
 /// `--keyframe-px` not given on `cli` is `--step-px`'s: every image rendered.
 sim::FlightSimulatorConfig simulator_config(const SimulateOptions& options, const CLI::App& cli);
 

@@ -68,7 +68,7 @@ evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/camera_orientation_test.cpp altitude/altitude_filter_test.cpp
                altitude/focus_of_expansion_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp
-               sim/scene_test.cpp)
+               sim/scene_test.cpp sim/simulator_threads_test.cpp)
 # The same tests through OpenCV's plain C++ universal intrinsics, as a CPU with neither SSE2 nor
 # NEON runs the renderer's and the event camera's vector code: their sources (the renderer's
 # three, its kernel's intrinsics among them) compiled that way into the test itself, whose

@@ -1,7 +1,9 @@
-// The simulator's cost, on one core: rendering one log-intensity image, turning one image into
+// The simulator's cost, on one core unless a case says: rendering one log-intensity image, turning one image into
 // events, and whole flights in simulated seconds per wall second (the figure a study pays).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <ctime>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -17,9 +19,20 @@ namespace {
 using namespace evalt;
 using namespace evalt::sim;
 
-/// One core, as a study's cell runs: OpenCV's thread pool off.
-struct SingleThread {
-  SingleThread() { cv::setNumThreads(1); }
+/// OpenCV's thread pool at `n` threads while in scope; 1, as a study's cell of one core runs, is
+/// the pool off.
+class Threads {
+public:
+  explicit Threads(int n) : saved_(cv::getNumThreads()) { cv::setNumThreads(n); }
+  ~Threads() { cv::setNumThreads(saved_); }
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+
+private:
+  int saved_;
+};
+struct SingleThread : Threads {
+  SingleThread() : Threads(1) {}
 };
 
 FlightSimulatorConfig flight(int width, int height) {
@@ -97,11 +110,14 @@ void BM_KeyframeWarp(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0) * state.range(1));
 }
 
-/// A flight from its start, in simulated seconds per wall second.
-void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
-  SingleThread one;
+/// A flight from its start on `threads` threads, in simulated seconds per wall second; with
+/// cpu_per_wall, the process' CPU time over the wall time (the cores it kept busy).
+void run_flight(benchmark::State& state, const FlightSimulatorConfig& config, int threads = 1) {
+  const Threads pool(threads);
   double simulated_s = 0, warp_rendered = 0, band_rendered = 0;
   std::int64_t events = 0, steps = 0, renders = 0;
+  const std::clock_t cpu_start = std::clock();
+  const auto wall_start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     FlightSimulator sim(config);
     EventBuffer batch;
@@ -114,6 +130,8 @@ void run_flight(benchmark::State& state, const FlightSimulatorConfig& config) {
     band_rendered = sim.summary().band_rendered_fraction;
   }
   if (events == 0) throw std::logic_error("simulated no events");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  state.counters["cpu_per_wall"] = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / wall_s;
   state.counters["sim_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
   state.counters["events_per_sim_s"] = static_cast<double>(events) / simulated_s;
   state.counters["images_per_sim_s"] = static_cast<double>(steps) / simulated_s;
@@ -129,6 +147,14 @@ void BM_FlightSimulator(benchmark::State& state) {
   config.max_step_px = 0.25 * static_cast<double>(state.range(3));
   config.keyframe_px = 0.25 * static_cast<double>(state.range(4));
   run_flight(state, config);
+}
+
+/// The default flight (argument 3: 0) or bands of 16 (1) on this many threads (argument 4): the
+/// simulator's scaling.
+void BM_FlightSimulatorThreads(benchmark::State& state) {
+  FlightSimulatorConfig config = flight_of(state);
+  if (state.range(3) != 0) config.band_stride = 16;
+  run_flight(state, config, static_cast<int>(state.range(4)));
 }
 
 /// Rendered by bands of rows, each at most once per this many images.
@@ -172,6 +198,16 @@ BENCHMARK(BM_FlightSimulator)
     ->Args({640, 480, 1000, 4, 8})
     ->Args({640, 480, 1000, 4, 16})
     ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_FlightSimulatorThreads)
+    ->Args({320, 240, 1000, 0, 1})
+    ->Args({320, 240, 1000, 0, 2})
+    ->Args({320, 240, 1000, 1, 1})
+    ->Args({320, 240, 1000, 1, 2})
+    ->Args({640, 480, 1000, 0, 1})
+    ->Args({640, 480, 1000, 0, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
     ->Iterations(1);
 BENCHMARK(BM_FlightSimulatorBands)
     ->Args({320, 240, 1000, 8})

@@ -1,7 +1,5 @@
 // The ground texture: the procedural tiles or a photograph, each as a mip chain in one atlas,
 // with the tables the renderer's vector kernel reads; and its public reads.
-#include "evalt/sim/scene.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -18,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evalt/core/error.hpp"
+#include "evalt/sim/scene.hpp"
 #include "sim/ground_texture_sampling.hpp"
 
 namespace evalt::sim {
@@ -36,17 +35,21 @@ cv::Mat periodic_noise(std::mt19937_64& rng, int n, const std::vector<std::pair<
   cv::Mat spectrum;
   cv::dft(noise, spectrum, cv::DFT_COMPLEX_OUTPUT);
   const double two_pi2 = 2 * std::numbers::pi * std::numbers::pi;
-  for (int y = 0; y < n; ++y) {
-    const double fy = (y <= n / 2 ? y : y - n) / static_cast<double>(n);
-    auto* row = spectrum.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < n; ++x) {
-      const double fx = (x <= n / 2 ? x : x - n) / static_cast<double>(n);
-      const double f2 = fx * fx + fy * fy;
-      double h = 0;
-      for (const auto& [sigma, amplitude] : octaves) h += amplitude * sigma * std::exp(-two_pi2 * sigma * sigma * f2);
-      row[x] *= static_cast<float>(h);
+  // Each frequency's gain on its own (a simulator's start waits on these exponentials): by rows
+  // in parallel.
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const double fy = (y <= n / 2 ? y : y - n) / static_cast<double>(n);
+      auto* row = spectrum.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < n; ++x) {
+        const double fx = (x <= n / 2 ? x : x - n) / static_cast<double>(n);
+        const double f2 = fx * fx + fy * fy;
+        double h = 0;
+        for (const auto& [sigma, amplitude] : octaves) h += amplitude * sigma * std::exp(-two_pi2 * sigma * sigma * f2);
+        row[x] *= static_cast<float>(h);
+      }
     }
-  }
+  });
   cv::Mat tile;
   cv::dft(spectrum, tile, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
   cv::Scalar mean, stddev;
@@ -99,15 +102,17 @@ void GroundTexture::Mip::build(std::vector<cv::Mat> chain, double texel_m, bool 
     CV_Assert(pow2 == power_of_two(chain.front()));  // the kernel takes one way for the whole mip
     const double texels_per_m = 1.0 / (texel_m * static_cast<double>(1u << l));
     const Level level{offset, m.cols, m.rows, texels_per_m, pow2, mirror};
-    for (int y = 0; y < m.rows; ++y) {
-      for (int x = 0; x < m.cols; ++x) {
-        float* texel = &atlas[level.texel(x, y)];
-        texel[0] = m.at<float>(y, x);
-        if (!pow2) continue;
-        const int x1 = (x + 1) & (m.cols - 1), y1 = (y + 1) & (m.rows - 1);
-        texel[1] = m.at<float>(y, x1), texel[2] = m.at<float>(y1, x), texel[3] = m.at<float>(y1, x1);
+    cv::parallel_for_(cv::Range(0, m.rows), [&](const cv::Range& rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        for (int x = 0; x < m.cols; ++x) {
+          float* texel = &atlas[level.texel(x, y)];
+          texel[0] = m.at<float>(y, x);
+          if (!pow2) continue;
+          const int x1 = (x + 1) & (m.cols - 1), y1 = (y + 1) & (m.rows - 1);
+          texel[1] = m.at<float>(y, x1), texel[2] = m.at<float>(y1, x), texel[3] = m.at<float>(y1, x1);
+        }
       }
-    }
+    });
     levels.push_back(level);
     const int period_u = mirror ? 2 * m.cols : m.cols, period_v = mirror ? 2 * m.rows : m.rows;
     tables.scale[l] = static_cast<float>(texels_per_m);

@@ -9,9 +9,10 @@
 #include <fstream>
 #include <map>
 #include <system_error>
+#include <thread>
 
-#include <opencv2/core/utility.hpp>
 #include <fcntl.h>
+#include <opencv2/core/utility.hpp>
 #include <spawn.h>
 #include <sys/file.h>
 #include <sys/wait.h>
@@ -68,17 +69,26 @@ std::string self_path() {
 
 /// Set in the environment of the jobs a study starts itself: they end when it ends.
 constexpr const char* parent_variable = "EVALT_STUDY_PARENT";
+/// Set there too: the threads of each job's simulation.
+constexpr const char* threads_variable = "EVALT_STUDY_THREADS";
 
-pid_t spawn(const std::vector<std::string>& argv) {
+bool is_variable(const char* entry, const char* name) {
+  const std::size_t n = std::strlen(name);
+  return std::strncmp(entry, name, n) == 0 && entry[n] == '=';
+}
+
+pid_t spawn(const std::vector<std::string>& argv, int threads) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   std::string mark = std::string(parent_variable) + "=" + std::to_string(::getpid());
+  std::string share = std::string(threads_variable) + "=" + std::to_string(threads);
   std::vector<char*> env;
   for (char** e = environ; *e != nullptr; ++e) {
-    if (std::strncmp(*e, parent_variable, std::strlen(parent_variable)) != 0) env.push_back(*e);
+    if (!is_variable(*e, parent_variable) && !is_variable(*e, threads_variable)) env.push_back(*e);
   }
   env.push_back(mark.data());
+  env.push_back(share.data());
   env.push_back(nullptr);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), env.data());
@@ -187,6 +197,7 @@ std::size_t run_study_jobs(const StudySpec& spec, const fs::path& out, const std
   const fs::path self = options.program.empty() ? fs::path(self_path()) : options.program;
   std::map<pid_t, const StudyFlight*> running;
   std::size_t next = 0, ended = 0, failed = 0;
+  const int threads = study_job_threads(options.jobs, flights.size(), std::thread::hardware_concurrency());
   const auto show = [&] {
     if (options.progress) options.progress(ended, running.size());
   };
@@ -194,7 +205,7 @@ std::size_t run_study_jobs(const StudySpec& spec, const fs::path& out, const std
   while (next < flights.size() || !running.empty()) {
     while (next < flights.size() && running.size() < static_cast<std::size_t>(options.jobs)) {
       const StudyFlight* f = flights[next++];
-      running.emplace(spawn(study_job_command(spec, out, *f, self)), f);
+      running.emplace(spawn(study_job_command(spec, out, *f, self), threads), f);
     }
     show();
     int status = 0;
@@ -219,9 +230,19 @@ bool run_study_job(const StudySpec& spec, const fs::path& out, const StudyFlight
     if (std::to_string(::getppid()) != parent) return false;  // already gone
   }
 #endif
-  cv::setNumThreads(1);  // the jobs are the parallelism
-  run_study_flight(spec, out, flight);
+  // The simulation takes the job's share of the cores; the variants then run on one OpenCV
+  // thread as they always have (their own threads are their configs'). The events are the same
+  // for any share.
+  const char* share = std::getenv(threads_variable);
+  const int threads = share != nullptr ? std::atoi(share) : 1;
+  cv::setNumThreads(std::clamp(threads, 1, 1024));
+  run_study_flight(spec, out, flight, [](const StudyVariant&) { cv::setNumThreads(1); });
   return true;
+}
+
+int study_job_threads(int jobs, std::size_t flights, unsigned cores) {
+  const auto at_once = std::max<std::size_t>(1, std::min(static_cast<std::size_t>(std::max(1, jobs)), flights));
+  return static_cast<int>(std::max<std::size_t>(1, cores / at_once));
 }
 
 }  // namespace evalt

@@ -373,6 +373,15 @@ TEST(Study, ASuitesSummaryGivesTheMedianTheWorstFlightAndWhereTheFilterHurt) {
       << md;
 }
 
+TEST(StudyJobs, EachJobsSimulationGetsItsShareOfTheCores) {
+  EXPECT_EQ(study_job_threads(1, 10, 8), 8);
+  EXPECT_EQ(study_job_threads(2, 10, 8), 4);
+  EXPECT_EQ(study_job_threads(3, 10, 8), 2);
+  EXPECT_EQ(study_job_threads(8, 3, 8), 2);  // three flights: three at once
+  EXPECT_EQ(study_job_threads(16, 10, 8), 1);
+  EXPECT_EQ(study_job_threads(2, 10, 0), 1);  // the cores not known
+}
+
 TEST(StudyJobs, AJobRunsOnlyTheSpecItsStudyReadAndAMissingResultIsNamed) {
   test::TempDir dir;
   const auto path = dir.write("spec.yaml", "flights: {seed: 1}\nvariants: {a: {}}\n");

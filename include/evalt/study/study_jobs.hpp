@@ -90,9 +90,14 @@ struct StudyJobOptions {
 std::size_t run_study_jobs(const StudySpec& spec, const std::filesystem::path& out,
                            const std::vector<const StudyFlight*>& flights, const StudyJobOptions& options);
 
-/// Runs `flight` in this process, as a job of a study does (`--cell`): with OpenCV down to one
-/// thread, the jobs being the parallelism, and where `run_study_jobs` started it, bound to end
-/// with that study. Returns false, running nothing, where that study has ended already.
+/// Runs `flight` in this process, as a job of a study does (`--cell`): its simulation on the
+/// threads `run_study_jobs` gave it (`study_job_threads`; one where it was not started so), its
+/// variants with OpenCV on one thread, and where `run_study_jobs` started it, bound to end with
+/// that study. Returns false, running nothing, where that study has ended already.
 bool run_study_job(const StudySpec& spec, const std::filesystem::path& out, const StudyFlight& flight);
+
+/// The threads of each job's simulation when `run_study_jobs` runs `flights` flights `jobs` at a
+/// time on `cores` cores: the cores shared among the jobs that run at once, at least one each.
+int study_job_threads(int jobs, std::size_t flights, unsigned cores);
 
 }  // namespace evalt
