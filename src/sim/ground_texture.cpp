@@ -22,16 +22,22 @@
 namespace evalt::sim {
 namespace {
 
-/// Seamless multi-scale noise on an n x n tile (n a power of two): white noise filtered in the
-/// frequency domain, where convolution is periodic, by a sum of Gaussians of the given spatial
-/// sigmas (texels) and amplitudes. Normalised to zero mean and unit deviation.
-cv::Mat periodic_noise(std::mt19937_64& rng, int n, const std::vector<std::pair<double, double>>& octaves) {
+/// White noise on an n x n tile, drawn row by row.
+cv::Mat white_noise(std::mt19937_64& rng, int n) {
   cv::Mat noise(n, n, CV_32F);
   std::normal_distribution<float> g(0, 1);
   for (int y = 0; y < n; ++y) {
     float* r = noise.ptr<float>(y);
     for (int x = 0; x < n; ++x) r[x] = g(rng);
   }
+  return noise;
+}
+
+/// Seamless multi-scale noise on the n x n tile `noise` (white, n a power of two): filtered in the
+/// frequency domain, where convolution is periodic, by a sum of Gaussians of the given spatial
+/// sigmas (texels) and amplitudes. Normalised to zero mean and unit deviation.
+cv::Mat periodic_noise(const cv::Mat& noise, const std::vector<std::pair<double, double>>& octaves) {
+  const int n = noise.rows;
   cv::Mat spectrum;
   cv::dft(noise, spectrum, cv::DFT_COMPLEX_OUTPUT);
   const double two_pi2 = 2 * std::numbers::pi * std::numbers::pi;
@@ -143,40 +149,26 @@ GroundTexture::GroundTexture(Config config) {
     has_coarse_ = false;
     return;
   }
+  // Every random draw first, in the one stream's order; then the two layers are made side by
+  // side, from what was drawn.
   std::mt19937_64 rng(config.seed);
   std::uniform_real_distribution<double> u(0, 1);
   const int n = 1024;
-  // Fine layer: 1024 texels of 2 cm (a 20.48 m tile); octaves from 4 cm to 2.5 m, then clumps
-  // and pebbles, which give corners at every altitude.
-  std::vector<std::pair<double, double>> octaves;
-  double amplitude = 1.0;
-  for (double sigma = 64; sigma >= 1; sigma /= 2) {
-    octaves.emplace_back(sigma, amplitude / sigma);
-    amplitude *= 0.75;
-  }
-  cv::Mat fine = periodic_noise(rng, n, octaves);
+  const cv::Mat fine_white = white_noise(rng, n);
+  struct Clump {
+    cv::Point centre;
+    float level;
+    int radius;
+  };
+  std::vector<Clump> clumps;
   for (int k = 0; k < 2500; ++k) {
     // One draw per statement, y before x: the order of a constructor's arguments is the compiler's.
     const int cy = static_cast<int>(u(rng) * n), cx = static_cast<int>(u(rng) * n);
-    const cv::Point c(cx, cy);
     const float level = static_cast<float>((u(rng) - 0.5) * 8);
     const int r = 1 + static_cast<int>(u(rng) * 6);
-    if (c.x > r && c.y > r && c.x < n - r && c.y < n - r) {
-      cv::circle(fine, c, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA);
-    } else {
-      draw_wrapped(n, [&](cv::Point o) { cv::circle(fine, c + o, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA); });
-    }
+    clumps.push_back({cv::Point(cx, cy), level, r});
   }
-  cv::Scalar mean, stddev;
-  cv::meanStdDev(fine, mean, stddev);
-  fine = (fine - mean[0]) / (4 * stddev[0]) + 0.5;  // ~[0, 1], mean 0.5
-  cv::max(fine, 0.0, fine);
-  cv::min(fine, 1.0, fine);
-  fine_.build(mip_chain(fine), 0.02, false);
-
-  // Coarse layer: 1024 texels of 0.5 m (a 512 m tile): fields of different brightness, roads,
-  // soft variation.
-  cv::Mat coarse(n, n, CV_32F, cv::Scalar(0.5));
+  std::vector<std::pair<std::vector<cv::Point>, float>> fields;
   for (int k = 0; k < 60; ++k) {
     std::vector<cv::Point> quad;
     const int cy = static_cast<int>(u(rng) * n), cx = static_cast<int>(u(rng) * n);
@@ -187,24 +179,64 @@ GroundTexture::GroundTexture(Config config) {
       quad.emplace_back(c + cv::Point(static_cast<int>(std::cos(a) * size), static_cast<int>(std::sin(a) * size)));
     }
     const float level = static_cast<float>(0.2 + 0.7 * u(rng));
-    draw_wrapped(n, [&](cv::Point o) {
-      std::vector<cv::Point> q = quad;
-      for (auto& p : q) p += o;
-      cv::fillConvexPoly(coarse, q, cv::Scalar(level), cv::LINE_AA);
-    });
+    fields.emplace_back(std::move(quad), level);
   }
+  std::vector<std::pair<cv::Point, cv::Point>> roads;  // a point on each, and its half-length along it
   for (int k = 0; k < 6; ++k) {
     const int ay = static_cast<int>(u(rng) * n), ax = static_cast<int>(u(rng) * n);
-    const cv::Point a(ax, ay);
     const double angle = u(rng) * 3.1416;
-    const cv::Point d(static_cast<int>(std::cos(angle) * 3 * n), static_cast<int>(std::sin(angle) * 3 * n));
-    draw_wrapped(n, [&](cv::Point o) {
-      cv::line(coarse, a + o - d, a + o + d, cv::Scalar(0.85), 10, cv::LINE_AA);
-    });  // 5 m roads
+    roads.emplace_back(cv::Point(ax, ay),
+                       cv::Point(static_cast<int>(std::cos(angle) * 3 * n), static_cast<int>(std::sin(angle) * 3 * n)));
   }
-  coarse += 0.08 * periodic_noise(rng, n, {{24.0, 1.0}});
-  cv::max(coarse, 0.05, coarse);
-  coarse_.build(mip_chain(coarse), 0.5, false);
+  const cv::Mat coarse_white = white_noise(rng, n);
+
+  // Fine layer: 1024 texels of 2 cm (a 20.48 m tile); octaves from 4 cm to 2.5 m, then clumps
+  // and pebbles, which give corners at every altitude.
+  const auto make_fine = [&] {
+    std::vector<std::pair<double, double>> octaves;
+    double amplitude = 1.0;
+    for (double sigma = 64; sigma >= 1; sigma /= 2) {
+      octaves.emplace_back(sigma, amplitude / sigma);
+      amplitude *= 0.75;
+    }
+    cv::Mat fine = periodic_noise(fine_white, octaves);
+    for (const auto& [c, level, r] : clumps) {
+      if (c.x > r && c.y > r && c.x < n - r && c.y < n - r) {
+        cv::circle(fine, c, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA);
+      } else {
+        draw_wrapped(n, [&](cv::Point o) { cv::circle(fine, c + o, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA); });
+      }
+    }
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(fine, mean, stddev);
+    fine = (fine - mean[0]) / (4 * stddev[0]) + 0.5;  // ~[0, 1], mean 0.5
+    cv::max(fine, 0.0, fine);
+    cv::min(fine, 1.0, fine);
+    fine_.build(mip_chain(fine), 0.02, false);
+  };
+  // Coarse layer: 1024 texels of 0.5 m (a 512 m tile): fields of different brightness, roads,
+  // soft variation.
+  const auto make_coarse = [&] {
+    cv::Mat coarse(n, n, CV_32F, cv::Scalar(0.5));
+    for (const auto& [quad, level] : fields) {
+      draw_wrapped(n, [&](cv::Point o) {
+        std::vector<cv::Point> q = quad;
+        for (auto& p : q) p += o;
+        cv::fillConvexPoly(coarse, q, cv::Scalar(level), cv::LINE_AA);
+      });
+    }
+    for (const auto& [a, d] : roads) {
+      draw_wrapped(n, [&](cv::Point o) {
+        cv::line(coarse, a + o - d, a + o + d, cv::Scalar(0.85), 10, cv::LINE_AA);
+      });  // 5 m roads
+    }
+    coarse += 0.08 * periodic_noise(coarse_white, {{24.0, 1.0}});
+    cv::max(coarse, 0.05, coarse);
+    coarse_.build(mip_chain(coarse), 0.5, false);
+  };
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& layers) {
+    for (int layer = layers.start; layer < layers.end; ++layer) layer == 0 ? make_fine() : make_coarse();
+  });
 }
 
 float GroundTexture::sample(double x, double y, double footprint_m) const { return sample(x, y, footprint_m, nullptr); }
