@@ -41,21 +41,25 @@ cv::Mat periodic_noise(const cv::Mat& noise, const std::vector<std::pair<double,
   cv::Mat spectrum;
   cv::dft(noise, spectrum, cv::DFT_COMPLEX_OUTPUT);
   const double two_pi2 = 2 * std::numbers::pi * std::numbers::pi;
-  // Each frequency's gain on its own (a simulator's start waits on these exponentials): by rows
-  // in parallel.
-  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& rows) {
-    for (int y = rows.start; y < rows.end; ++y) {
-      const double fy = (y <= n / 2 ? y : y - n) / static_cast<double>(n);
-      auto* row = spectrum.ptr<cv::Vec2f>(y);
-      for (int x = 0; x < n; ++x) {
-        const double fx = (x <= n / 2 ? x : x - n) / static_cast<double>(n);
-        const double f2 = fx * fx + fy * fy;
-        double h = 0;
-        for (const auto& [sigma, amplitude] : octaves) h += amplitude * sigma * std::exp(-two_pi2 * sigma * sigma * f2);
-        row[x] *= static_cast<float>(h);
-      }
+  // The gain depends on the frequencies' squares, the same for +f and -f: computed once per
+  // (|fx|, |fy|), a quarter of the exponentials, then spread over the spectrum.
+  const int half = n / 2;
+  std::vector<double> gain(static_cast<std::size_t>((half + 1) * (half + 1)));
+  for (int b = 0; b <= half; ++b) {
+    const double fy = b / static_cast<double>(n);
+    for (int a = 0; a <= half; ++a) {
+      const double fx = a / static_cast<double>(n);
+      const double f2 = fx * fx + fy * fy;
+      double h = 0;
+      for (const auto& [sigma, amplitude] : octaves) h += amplitude * sigma * std::exp(-two_pi2 * sigma * sigma * f2);
+      gain[static_cast<std::size_t>(b * (half + 1) + a)] = h;
     }
-  });
+  }
+  for (int y = 0; y < n; ++y) {
+    const double* gain_row = &gain[static_cast<std::size_t>((y <= half ? y : n - y) * (half + 1))];
+    auto* row = spectrum.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < n; ++x) row[x] *= static_cast<float>(gain_row[x <= half ? x : n - x]);
+  }
   cv::Mat tile;
   cv::dft(spectrum, tile, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
   cv::Scalar mean, stddev;

@@ -65,8 +65,11 @@ public:
   /// time order (ties by row, column, polarity: deterministic for any thread count).
   void step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out);
 
-  /// The rows one pass of `step` reads together; a chunk's events are made on one thread.
-  static constexpr int chunk_rows = 16;
+  /// The rows one pass of `step` reads together; a chunk's events are made on one thread. Small:
+  /// a chunk is made and seen at once (a render's 4 rows take about 40 us at 320 columns), so
+  /// threads that run out of chunks wait on the last ones for little (16 rows lost 0.1 s of a
+  /// 3 s flight that way on 2 threads).
+  static constexpr int chunk_rows = 4;
   /// Writes rows `rows` of the image a step is about to read; called once per chunk, from any
   /// thread, never for one row twice.
   using RowFill = std::function<void(cv::Range rows)>;
