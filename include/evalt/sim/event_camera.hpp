@@ -66,7 +66,7 @@ public:
   void step(const cv::Mat& log_image, std::int64_t t_us, EventBuffer& out);
 
   /// The rows one pass of `step` reads together; a chunk's events are made on one thread. Small:
-  /// a chunk is made and seen at once (a render's 4 rows take about 40 us at 320 columns), so
+  /// a chunk is made and seen at once (4 rendered rows of 320 columns take about 30 us), so
   /// threads that run out of chunks wait on the last ones for little (16 rows lost 0.1 s of a
   /// 3 s flight that way on 2 threads).
   static constexpr int chunk_rows = 4;
