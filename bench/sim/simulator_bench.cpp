@@ -13,26 +13,16 @@
 #include "evalt/sim/keyframe_warp.hpp"
 #include "evalt/sim/scene.hpp"
 #include "evalt/sim/trajectory.hpp"
+#include "support/opencv_threads.hpp"
 
 namespace {
 
 using namespace evalt;
 using namespace evalt::sim;
 
-/// OpenCV's thread pool at `n` threads while in scope; 1, as a study's cell of one core runs, is
-/// the pool off.
-class Threads {
-public:
-  explicit Threads(int n) : saved_(cv::getNumThreads()) { cv::setNumThreads(n); }
-  ~Threads() { cv::setNumThreads(saved_); }
-  Threads(const Threads&) = delete;
-  Threads& operator=(const Threads&) = delete;
-
-private:
-  int saved_;
-};
-struct SingleThread : Threads {
-  SingleThread() : Threads(1) {}
+/// One core, as a study's cell of one thread runs: OpenCV's pool off.
+struct SingleThread : test::OpenCvThreads {
+  SingleThread() : OpenCvThreads(1) {}
 };
 
 FlightSimulatorConfig flight(int width, int height) {
@@ -113,7 +103,7 @@ void BM_KeyframeWarp(benchmark::State& state) {
 /// A flight from its start on `threads` threads, in simulated seconds per wall second; with
 /// cpu_per_wall, the process' CPU time over the wall time (the cores it kept busy).
 void run_flight(benchmark::State& state, const FlightSimulatorConfig& config, int threads = 1) {
-  const Threads pool(threads);
+  const test::OpenCvThreads pool(threads);
   double simulated_s = 0, warp_rendered = 0, band_rendered = 0;
   std::int64_t events = 0, steps = 0, renders = 0;
   const std::clock_t cpu_start = std::clock();

@@ -12,26 +12,15 @@
 #include "evalt/io/events/aedat4.hpp"
 #include "evalt/sim/event_camera.hpp"
 #include "evalt/sim/flight_simulator.hpp"
+#include "support/opencv_threads.hpp"
 #include "test_util.hpp"
 
 namespace evalt::sim {
 namespace {
 
-/// OpenCV's pool at `n` threads while in scope.
-class PoolThreads {
-public:
-  explicit PoolThreads(int n) : saved_(cv::getNumThreads()) { cv::setNumThreads(n); }
-  ~PoolThreads() { cv::setNumThreads(saved_); }
-  PoolThreads(const PoolThreads&) = delete;
-  PoolThreads& operator=(const PoolThreads&) = delete;
-
-private:
-  int saved_;
-};
-
 /// The AEDAT4 file our writer makes of `config`'s flight simulated on `threads` threads.
 std::string aedat4_on_threads(const FlightSimulatorConfig& config, int threads) {
-  const PoolThreads pool(threads);
+  const test::OpenCvThreads pool(threads);
   const test::TempDir dir;
   const std::filesystem::path file = dir / "events.aedat4";
   FlightSimulator simulator(config);
@@ -89,7 +78,7 @@ TEST(EventCamera, RowsMadeChunkByChunkGiveTheEventsOfTheWholeImage) {
   cv::randu(start, -2.0, 0.0);
   whole.reset(start, 0);
   by_rows.reset(start, 0);
-  const PoolThreads pool(3);
+  const test::OpenCvThreads pool(3);
   for (int k = 1; k <= 20; ++k) {
     cv::Mat next(size, CV_32F), made(size, CV_32F, cv::Scalar(99));
     cv::randu(next, -2.0, 0.0);
