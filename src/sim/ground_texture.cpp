@@ -204,11 +204,14 @@ GroundTexture::GroundTexture(Config config) {
       amplitude *= 0.75;
     }
     cv::Mat fine = periodic_noise(fine_white, octaves);
-    for (const auto& [c, level, r] : clumps) {
+    for (const Clump& clump : clumps) {
+      const cv::Point c = clump.centre;
+      const int r = clump.radius;
+      const cv::Scalar level(clump.level);
       if (c.x > r && c.y > r && c.x < n - r && c.y < n - r) {
-        cv::circle(fine, c, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA);
+        cv::circle(fine, c, r, level, cv::FILLED, cv::LINE_AA);
       } else {
-        draw_wrapped(n, [&](cv::Point o) { cv::circle(fine, c + o, r, cv::Scalar(level), cv::FILLED, cv::LINE_AA); });
+        draw_wrapped(n, [&](cv::Point o) { cv::circle(fine, c + o, r, level, cv::FILLED, cv::LINE_AA); });
       }
     }
     cv::Scalar mean, stddev;
@@ -222,14 +225,16 @@ GroundTexture::GroundTexture(Config config) {
   // soft variation.
   const auto make_coarse = [&] {
     cv::Mat coarse(n, n, CV_32F, cv::Scalar(0.5));
-    for (const auto& [quad, level] : fields) {
+    // No structured bindings here: clang 14 does not let a lambda capture them.
+    for (const auto& field : fields) {
       draw_wrapped(n, [&](cv::Point o) {
-        std::vector<cv::Point> q = quad;
+        std::vector<cv::Point> q = field.first;
         for (auto& p : q) p += o;
-        cv::fillConvexPoly(coarse, q, cv::Scalar(level), cv::LINE_AA);
+        cv::fillConvexPoly(coarse, q, cv::Scalar(field.second), cv::LINE_AA);
       });
     }
-    for (const auto& [a, d] : roads) {
+    for (const auto& road : roads) {
+      const cv::Point a = road.first, d = road.second;
       draw_wrapped(n, [&](cv::Point o) {
         cv::line(coarse, a + o - d, a + o + d, cv::Scalar(0.85), 10, cv::LINE_AA);
       });  // 5 m roads
