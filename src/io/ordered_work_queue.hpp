@@ -70,6 +70,7 @@ private:
     std::exception_ptr error;
   };
   void loop(std::size_t worker);
+  static void lower_priority() noexcept;
   void stop() noexcept;
   void run_next(std::unique_lock<std::mutex>& lock, std::size_t worker);  // the next job not started
 
