@@ -1,5 +1,5 @@
 #pragma once
-// Internal to the pipeline's scheduler, the only owner of threads in the library: one
+// Internal to the pipeline's scheduler, the owner of the stages' threads: one
 // persistent thread that runs its task (or a one-off job) on request, so that no thread is
 // started, and nothing allocated, per slice.
 

@@ -114,7 +114,7 @@ struct ThroughputPlan {
   std::vector<double> windows_ms{10, 20};
   std::vector<int> threads{1};
   int slices = 15;               ///< timed per case
-  double max_rate_meps = 800;    ///< upper end of the bisection
+  double max_rate_meps = 4000;   ///< upper end of the bisection (two threads pass 1400 MEPS on a 2-core VM)
   PipelineConfig pipeline = {};  ///< the config measured (its slicing and threads are the plan's)
 };
 

@@ -31,8 +31,9 @@ namespace evalt {
 /// estimate. Displacements become velocities over the interval between the two slices'
 /// mid-times.
 ///
-/// This type is the scheduler: its threads (and its ThreadedJobRunner's) are the only ones in
-/// the library; every stage is synchronous. Events are
+/// This type is the scheduler: besides the readers' decoding threads (`io_threads`), its
+/// threads (and its ThreadedJobRunner's) are the only ones in the library; every stage is
+/// synchronous. Events are
 /// accumulated as they are pushed (a slice is never gathered into one buffer), and with
 /// `config.threads` the per-slice stages run on a worker thread beside the accumulation of
 /// the next slice, and corner detection beside tracking.
