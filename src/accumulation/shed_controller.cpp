@@ -24,6 +24,10 @@ ShedController::ShedController(Config config) : config_(config), cap_(config.ini
     throw ConfigError("ShedController: max_step must be above 1 and at most 100, got " +
                       std::to_string(config_.max_step));
   }
+  if (!(config_.max_fall > 1 && config_.max_fall <= 100)) {
+    throw ConfigError("ShedController: max_fall must be above 1 and at most 100, got " +
+                      std::to_string(config_.max_fall));
+  }
 }
 
 std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
@@ -34,7 +38,7 @@ std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
     const double budget_ms = config_.target_load * cost.window_ms - (overlapped ? 0.0 : std::max(0.0, cost.rest_ms));
     wanted = std::max(0.0, budget_ms) / per_event_ms;
   }
-  wanted = std::clamp(wanted, cap / config_.max_step, cap * config_.max_step);
+  wanted = std::clamp(wanted, cap / config_.max_fall, cap * config_.max_step);
   wanted = std::min(wanted, 2.0 * static_cast<double>(cost.events));
   wanted = std::clamp(wanted, static_cast<double>(config_.min_cap), static_cast<double>(config_.max_cap));
   cap_ = static_cast<std::size_t>(std::llround(wanted));

@@ -9,8 +9,11 @@ namespace evalt {
 
 /// ShedController's parameters.
 struct ShedControllerConfig {
-  /// The cap before any slice was timed, events: about 10 ms of accumulation on a Pi 5.
-  std::size_t initial_cap = 2'000'000;
+  /// The cap before any slice was timed, events. 200 000 kept every 10 ms window at 640x480 in
+  /// real time at 2000 MEPS on one core of a 2-core x86-64 VM, and the MRE within 0.25 points of
+  /// every event's on 24 densified flights; 2 000 000 had `evalt bench` spend its few slices at
+  /// 2000 MEPS coming down from it.
+  std::size_t initial_cap = 200'000;
   /// The cap never falls below this, events: an edge image needs some thousands of events
   /// for FAST to find corners, and a slice this small costs little.
   std::size_t min_cap = 20'000;
@@ -19,9 +22,12 @@ struct ShedControllerConfig {
   /// The share of the window that a slice's processing may take, 0.1..1: the rest is the
   /// margin for the slices whose cost the last one did not predict.
   double target_load = 0.8;
-  /// The most the cap moves per slice, as a factor, > 1: a single preempted slice on a busy
-  /// machine halves the cap at most, and the next one undoes it.
+  /// The most the cap rises per slice, as a factor, > 1: after a slice that a busy machine
+  /// preempted, the cap comes back over a few slices rather than overshooting.
   double max_step = 2;
+  /// The most it falls per slice, as a factor, > 1: an overload is met within a slice or two,
+  /// since a late slice makes the lag that the next ones inherit.
+  double max_fall = 10;
 };
 
 /// One slice's timing, as `SliceResult` reports it.
@@ -38,8 +44,8 @@ struct SliceCost {
 /// The cost per used event is the slice's accumulation time over its used events (the image's
 /// clearing included, so it errs high on sparse slices). The cap is the number of events that
 /// fits the window's `target_load` beside the per-slice rest, or beside nothing when the rest
-/// runs on another thread (`overlapped`: accumulation beside flow). It moves by `max_step` at
-/// most per slice and stays within twice the slice's events: a quiet stretch must not let it
+/// runs on another thread (`overlapped`: accumulation beside flow). It rises by `max_step` and
+/// falls by `max_fall` at most per slice and stays within twice the slice's events: a quiet stretch must not let it
 /// grow far past what a burst would then need, and then lag the burst by many slices.
 ///
 /// The decision depends on the machine's timing, so results with it vary from run to run.
