@@ -9,10 +9,10 @@
 #include <string>
 
 #include "bench_events.hpp"
-#include "io/bags/bag_decode.hpp"
 #include "evalt/io/bags/bag_reader.hpp"
 #include "io/bags/bag_test_writer.hpp"
 #include "io/bags/mcap_test_writer.hpp"
+#include "read_every_event.hpp"
 
 namespace {
 
@@ -26,7 +26,8 @@ const fs::path& mcap_for(const std::string& compression) {
   static std::map<std::string, fs::path> files;
   fs::path& p = files[compression];
   if (!p.empty()) return p;
-  p = fs::temp_directory_path() / ("evalt_bench_events_" + (compression.empty() ? std::string("none") : compression) + ".mcap");
+  p = fs::temp_directory_path() /
+      ("evalt_bench_events_" + (compression.empty() ? std::string("none") : compression) + ".mcap");
   const evalt::EventBuffer events = evalt::bench::make_events(n_events, evalt::bench::Layout::clustered);
   evalt::test_mcap::FileBuilder f;
   f.append(evalt::test_mcap::schema(1, "dvs_msgs/msg/EventArray", ""));
@@ -46,8 +47,8 @@ const fs::path& mcap_for(const std::string& compression) {
       m.i32(static_cast<std::int32_t>(t / 1'000'000)).u32(static_cast<std::uint32_t>(t % 1'000'000 * 1000));
       m.u8(events[i].polarity);
     }
-    const evalt::test_mcap::Bytes r =
-        evalt::test_mcap::message(1, static_cast<std::uint32_t>(messages), static_cast<std::uint64_t>(t0) * 1000, m.bytes);
+    const evalt::test_mcap::Bytes r = evalt::test_mcap::message(1, static_cast<std::uint32_t>(messages),
+                                                                static_cast<std::uint64_t>(t0) * 1000, m.bytes);
     records.insert(records.end(), r.begin(), r.end());
     ++messages;
     if (++in_chunk == messages_per_chunk || first + n == events.size()) {
@@ -63,7 +64,7 @@ const fs::path& mcap_for(const std::string& compression) {
 }
 
 void BM_McapEventsDecode(benchmark::State& state, const std::string& compression) {
-  evalt::bench::decode_bag(state, mcap_for(compression), n_events);
+  evalt::bench::read_every_event<evalt::BagReader>(state, mcap_for(compression), n_events);
 }
 
 }  // namespace

@@ -9,9 +9,9 @@
 #include <string>
 
 #include "bench_events.hpp"
-#include "io/bags/bag_decode.hpp"
 #include "evalt/io/bags/bag_reader.hpp"
 #include "io/bags/bag_test_writer.hpp"
+#include "read_every_event.hpp"
 
 namespace {
 
@@ -52,7 +52,7 @@ const std::filesystem::path& bag_for(const std::string& compression) {
 }
 
 void BM_RosbagDecode(benchmark::State& state, const std::string& compression) {
-  evalt::bench::decode_bag(state, bag_for(compression), n_events);
+  evalt::bench::read_every_event<evalt::BagReader>(state, bag_for(compression), n_events);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "bench_events.hpp"
 #include "io_threads_bench.hpp"
+#include "read_every_event.hpp"
 
 namespace {
 
@@ -33,17 +34,9 @@ const std::filesystem::path& file_for(evalt::Aedat4Compression c, bool checksums
 // Our files carry frame checksums, which the reader verifies; DV's do not ("plain").
 void BM_Aedat4Decode(benchmark::State& state, evalt::Aedat4Compression c, bool checksums) {
   const auto& path = file_for(c, checksums);
-  evalt::EventBuffer batch;
-  std::int64_t seen = 0;
-  for (auto _ : state) {
-    evalt::Aedat4Reader reader(path);
-    seen = 0;
-    while (reader.read_events(batch)) seen += static_cast<std::int64_t>(batch.size());
-    benchmark::DoNotOptimize(batch.data());
-  }
-  if (seen != static_cast<std::int64_t>(n_events)) throw std::logic_error("reader lost events");
-  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n_events));
+  evalt::bench::read_every_event(
+      state, path, n_events, [](const std::filesystem::path& p) { return evalt::Aedat4Reader(p); },
+      [](evalt::Aedat4Reader& reader, evalt::EventBuffer& batch) { return reader.read_events(batch); });
 }
 
 void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {

@@ -10,6 +10,7 @@
 
 #include "bench_events.hpp"
 #include "io/events/jaer_aedat_writer.hpp"
+#include "read_every_event.hpp"
 
 namespace {
 
@@ -38,17 +39,7 @@ const std::filesystem::path& file_for(evalt::JaerAedatVersion v) {
 
 void BM_JaerAedatDecode(benchmark::State& state, evalt::JaerAedatVersion v) {
   const auto& path = file_for(v);
-  evalt::EventBuffer batch;
-  std::int64_t seen = 0;
-  for (auto _ : state) {
-    evalt::JaerAedatReader reader(path);
-    seen = 0;
-    while (reader.read(batch)) seen += static_cast<std::int64_t>(batch.size());
-    benchmark::DoNotOptimize(batch.data());
-  }
-  if (seen != static_cast<std::int64_t>(n_events)) throw std::logic_error("reader lost events");
-  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n_events));
+  evalt::bench::read_every_event<evalt::JaerAedatReader>(state, path, n_events);
 }
 
 }  // namespace

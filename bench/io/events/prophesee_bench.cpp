@@ -13,6 +13,7 @@
 #include "evalt/io/events/prophesee_dat.hpp"
 #include "evalt/io/events/prophesee_raw.hpp"
 #include "io/events/prophesee_test_writer.hpp"
+#include "read_every_event.hpp"
 
 namespace {
 
@@ -45,18 +46,9 @@ const std::filesystem::path& file_for(const std::string& kind) {
 template <class Reader>
 void BM_ReadFile(benchmark::State& state, const std::string& kind) {
   const auto& path = file_for(kind);
-  evalt::EventBuffer batch;
-  std::size_t seen = 0;
-  for (auto _ : state) {
-    Reader reader(path);
-    seen = 0;
-    while (reader.read(batch)) seen += batch.size();
-    benchmark::DoNotOptimize(batch.data());
-  }
-  if (seen != events().size()) throw std::logic_error("reader lost events");
+  evalt::bench::read_every_event<Reader>(state, path, events().size());
   state.counters["bytes_per_event"] =
       static_cast<double>(std::filesystem::file_size(path)) / static_cast<double>(events().size());
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(seen));
 }
 
 // The decoder alone, as the ROS 2 bag reader will use it: 64 KiB payloads into one buffer.
