@@ -46,6 +46,7 @@ Command add_bench_command(CLI::App& app) {
         for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
         check_range("--slices", o->plan.slices, 1, 1e5);
         check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
+        apply_shedding_option(o->plan.pipeline, o->max_events);  // before the replay is simulated
         const std::vector<std::filesystem::path> json{o->json};
         check_outputs(json, o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight));
         ReplayFlight replay;
@@ -61,7 +62,6 @@ Command add_bench_command(CLI::App& app) {
           replay = make_replay(simulator.camera(), simulator, simulator.logs());
         }
         ThroughputPlan plan = o->plan;
-        apply_shedding_option(plan.pipeline, o->max_events);
         if (plan.threads.empty()) {
           plan.threads.push_back(1);
           const int all = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

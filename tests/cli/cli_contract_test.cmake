@@ -147,6 +147,17 @@ if(NOT one_thread STREQUAL three_threads)
   message(SEND_ERROR "convert --io-threads 3 wrote other events than one thread")
 endif()
 expect_run(io_threads_range 2 "" "--io-threads must be in \\[1, 64\\], got 0" convert --io-threads 0 ${WORK}/good.csv ${WORK}/x.aedat4)
+# Load shedding's cap and the simulator's threads: refused before any work, nothing written.
+expect_run(run_shedding_bad 2 "" "--max-events-per-slice must be a count of events .* got 'banana'"
+           run --flight ${DATA}/flight-tiny --max-events-per-slice banana --out ${WORK}/shed.csv)
+expect_run(bench_shedding_bad 2 "" "^evalt: --max-events-per-slice must be a count of events .* got '-5'\n$"
+           bench --max-events-per-slice -5)
+expect_run(simulate_threads_bad 2 "" "--threads must be in \\[0, 1024\\], got -3" simulate --out ${WORK}/sim --threads -3)
+foreach(left shed.csv sim)
+  if(EXISTS ${WORK}/${left})
+    message(SEND_ERROR "a refused command left ${left} behind")
+  endif()
+endforeach()
 file(MAKE_DIRECTORY ${WORK}/cut_flight)
 foreach(f camera.yaml imu.csv rtk.csv telemetry.csv)
   file(COPY ${DATA}/flight-tiny/${f} DESTINATION ${WORK}/cut_flight)
