@@ -19,7 +19,7 @@ namespace evalt::app {
 
 Command add_bench_command(CLI::App& app) {
   struct Options {
-    std::string json, flight, max_events;
+    std::string json, flight, config, max_events;
     ThroughputPlan plan;
   };
   auto o = std::make_shared<Options>();
@@ -28,6 +28,7 @@ Command add_bench_command(CLI::App& app) {
       app.add_subcommand("bench", "Throughput: the highest event rate at which every slice is processed in real time");
   cli->add_option("--json", o->json, "write the results as JSON");
   cli->add_option("--flight", o->flight, "replay this flight folder (default: a simulated cruise)");
+  cli->add_option("--config", o->config, "pipeline config YAML to measure (default: the thesis' values)");
   cli->add_option("--rates", o->plan.rates_meps, "event rates to measure, MEPS")->delimiter(',');
   cli->add_option("--windows", o->plan.windows_ms, "window lengths, ms")->delimiter(',');
   cli->add_option("--threads", o->plan.threads, "thread counts (default: 1 and all)")->delimiter(',');
@@ -37,7 +38,7 @@ Command add_bench_command(CLI::App& app) {
   add_shedding_option(*cli, o->max_events);
   cli->footer(
       "Examples:\n  evalt bench\n  evalt bench --flight flight/ --threads 1,4 --json bench.json\n"
-      "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200\n"
+      "  evalt bench --rates 1,5,10 --windows 10,20 --slices 200 --config config.yaml\n"
       "  evalt bench --windows 10 --threads 1 --rates 500,1000,2000 --max-events-per-slice 1000000\n");
   return {
       cli, [o] {
@@ -46,9 +47,13 @@ Command add_bench_command(CLI::App& app) {
         for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
         check_range("--slices", o->plan.slices, 1, 1e5);
         check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
+        if (!o->config.empty()) o->plan.pipeline = read_pipeline_config(o->config);  // its slicing, threads: the plan's
         apply_shedding_option(o->plan.pipeline, o->max_events);  // before the replay is simulated
         const std::vector<std::filesystem::path> json{o->json};
-        check_outputs(json, o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight));
+        std::vector<std::filesystem::path> inputs =
+            o->flight.empty() ? std::vector<std::filesystem::path>{} : flight_inputs({}, o->flight);
+        if (!o->config.empty()) inputs.emplace_back(o->config);
+        check_outputs(json, inputs);
         ReplayFlight replay;
         if (!o->flight.empty()) {
           RecordedFlight flight = read_flight_folder(o->flight);
@@ -72,14 +77,15 @@ Command add_bench_command(CLI::App& app) {
           std::printf("memory read, %d thread%s: %.1f GB/s, %.0f M events/s of %zu bytes\n", n, n > 1 ? "s" : "",
                       m.bytes_per_s * 1e-9, m.meps(), sizeof(Event));
         }
-        std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s\n", "window_ms", "threads", "MEPS", "mean_ms",
-                    "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track");
+        std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s %7s\n", "window_ms", "threads", "MEPS", "mean_ms",
+                    "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track", "corners");
         const ThroughputResults results = run_throughput_plan(
             replay, plan,
             [](const ThroughputCase& c) {
-              std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f\n",
+              std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f %7.0f\n",
                           static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms, c.slack_ms,
-                          100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms, c.track_ms);
+                          100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms, c.track_ms,
+                          c.corner_budget);
             },
             [](const RealtimeLimit& l) {
               std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms,

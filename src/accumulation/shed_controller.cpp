@@ -8,7 +8,8 @@
 
 namespace evalt {
 
-ShedController::ShedController(Config config) : config_(config), cap_(config.initial_cap) {
+ShedController::ShedController(Config config, int max_corners)
+    : config_(config), cap_(config.initial_cap), max_corners_(max_corners), corners_(max_corners) {
   if (config_.min_cap < 1 || config_.max_cap < config_.min_cap || config_.max_cap > (std::size_t{1} << 40)) {
     throw ConfigError("ShedController: min_cap and max_cap must satisfy 1 <= min_cap <= max_cap <= 2^40, got " +
                       std::to_string(config_.min_cap) + " and " + std::to_string(config_.max_cap));
@@ -28,6 +29,13 @@ ShedController::ShedController(Config config) : config_(config), cap_(config.ini
     throw ConfigError("ShedController: max_fall must be above 1 and at most 100, got " +
                       std::to_string(config_.max_fall));
   }
+  if (config_.min_corners < 1 || max_corners < 1) {
+    throw ConfigError("ShedController: min_corners and max_corners must be >= 1, got " +
+                      std::to_string(config_.min_corners) + " and " + std::to_string(max_corners));
+  }
+  if (!(config_.flow_share >= 0.1 && config_.flow_share <= 1)) {
+    throw ConfigError("ShedController: flow_share must be 0.1..1, got " + std::to_string(config_.flow_share));
+  }
 }
 
 std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
@@ -42,7 +50,24 @@ std::size_t ShedController::update(const SliceCost& cost, bool overlapped) {
   wanted = std::min(wanted, 2.0 * static_cast<double>(cost.events));
   wanted = std::clamp(wanted, static_cast<double>(config_.min_cap), static_cast<double>(config_.max_cap));
   cap_ = static_cast<std::size_t>(std::llround(wanted));
+  update_corners(cost, overlapped);
   return cap_;
+}
+
+void ShedController::update_corners(const SliceCost& cost, bool overlapped) {
+  if (max_corners_ <= config_.min_corners) return;
+  if (cost.corners_tracked == 0 || !(cost.track_ms > 0) || !std::isfinite(cost.track_ms) ||
+      !std::isfinite(cost.rest_ms)) {
+    return;  // no tracking to learn from (the first slice, a blank one): keep the budget
+  }
+  const double corners = static_cast<double>(corners_);
+  const double per_corner_ms = cost.track_ms / static_cast<double>(cost.corners_tracked);
+  const double fixed_ms = std::max(0.0, cost.rest_ms - cost.track_ms);
+  const double budget_ms = config_.target_load * cost.window_ms * (overlapped ? 1.0 : config_.flow_share);
+  double wanted = std::max(0.0, budget_ms - fixed_ms) / per_corner_ms;
+  wanted = std::clamp(wanted, corners / config_.max_fall, corners * config_.max_step);
+  wanted = std::clamp(wanted, static_cast<double>(config_.min_corners), static_cast<double>(max_corners_));
+  corners_ = static_cast<int>(std::lround(wanted));
 }
 
 }  // namespace evalt

@@ -144,6 +144,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
     out.accumulate_ms += r.accumulate_ms;
     out.events += static_cast<double>(r.events);
     out.events_used += static_cast<double>(r.events_used);
+    out.corner_budget += r.corner_budget;
     out.detect_ms += r.detect_ms;
     out.pyramid_ms += r.pyramid_ms;
     out.track_ms += r.track_ms;
@@ -154,6 +155,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   out.accumulate_ms /= stages;
   out.events /= stages;
   out.events_used /= stages;
+  out.corner_budget /= stages;
   out.detect_ms /= stages;
   out.pyramid_ms /= stages;
   out.track_ms /= stages;
@@ -248,7 +250,8 @@ std::string throughput_json(const ThroughputResults& results) {
                      {"derotate_ms", c.derotate_ms},
                      {"estimate_ms", c.estimate_ms},
                      {"events", c.events},
-                     {"events_used", c.events_used}});
+                     {"events_used", c.events_used},
+                     {"corner_budget", c.corner_budget}});
   }
   for (const RealtimeLimit& l : results.limits) {
     limits.push_back({{"window_ms", l.window_ms}, {"threads", l.threads}, {"max_realtime_meps", l.max_realtime_meps}});

@@ -33,7 +33,7 @@ float key_score(std::uint64_t key) noexcept { return std::sqrt(static_cast<float
 
 }  // namespace
 
-GradientScoredFast::GradientScoredFast(Config config) : config_(config) {
+GradientScoredFast::GradientScoredFast(Config config) : config_(config), budget_(config.max_corners) {
   if (config_.threshold < 1 || config_.threshold > 254) {
     throw ConfigError("GradientScoredFast: threshold must be 1..254, got " + std::to_string(config_.threshold));
   }
@@ -49,6 +49,8 @@ GradientScoredFast::GradientScoredFast(Config config) : config_(config) {
 }
 
 GradientScoredFast::~GradientScoredFast() = default;
+
+void GradientScoredFast::set_corner_budget(int n) noexcept { budget_ = std::clamp(n, 1, config_.max_corners); }
 GradientScoredFast::GradientScoredFast(GradientScoredFast&&) noexcept = default;
 GradientScoredFast& GradientScoredFast::operator=(GradientScoredFast&&) noexcept = default;
 
@@ -76,7 +78,7 @@ void GradientScoredFast::detect(const cv::Mat& edge_image, std::vector<cv::Point
     keep_spaced(corners, scores, edge_image.size());
     return;
   }
-  const auto k = std::min<std::size_t>(candidates_.size(), static_cast<std::size_t>(config_.max_corners));
+  const auto k = std::min<std::size_t>(candidates_.size(), static_cast<std::size_t>(budget_));
   const auto first_k = candidates_.begin() + static_cast<std::ptrdiff_t>(k);
   std::nth_element(candidates_.begin(), first_k, candidates_.end(), std::greater<>());
   std::sort(candidates_.begin(), first_k, std::greater<>());
@@ -98,7 +100,7 @@ void GradientScoredFast::keep_spaced(std::vector<cv::Point2f>& corners, std::vec
   grid_.assign(static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows), -1);
   const float r2 = r * r;
   for (const std::uint64_t c : candidates_) {
-    if (corners.size() >= static_cast<std::size_t>(config_.max_corners)) break;
+    if (corners.size() >= static_cast<std::size_t>(budget_)) break;
     const int x = key_x(c), y = key_y(c);
     const int cx = static_cast<int>(static_cast<float>(x) / cell);
     const int cy = static_cast<int>(static_cast<float>(y) / cell);

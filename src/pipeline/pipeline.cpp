@@ -71,7 +71,7 @@ struct Pipeline::State {
         sensors(config.sensors, {camera.R_cam_imu, config.gyro_bias}),
         estimator(config, camera) {
     if (config.auto_shedding) {
-      shed_control.emplace(config.shed_control);
+      shed_control.emplace(config.shed_control, config.flow.features.max_corners);
       sampler.set_max_events(shed_control->cap());
     }
     if (config.threads.detect_beside_track) detect_beside = std::make_unique<ThreadedJobRunner>();
@@ -208,8 +208,9 @@ struct Pipeline::State {
     r.events_used = job.events_used;
     if (shed_control) {
       next_cap = shed_control->update({static_cast<double>(r.window_us) * 1e-3, r.accumulate_ms,
-                                       r.process_ms - r.accumulate_ms, r.events, r.events_used},
+                                       r.process_ms - r.accumulate_ms, r.events, r.events_used, r.track_ms, r.features},
                                       config.threads.accumulate_beside_flow);
+      estimator.set_corner_budget(shed_control->corner_budget());  // the back half's own: no race
     }
     if (callback) callback(r);
   }

@@ -49,12 +49,59 @@ TEST(ShedController, StaysWithinItsFloorAndCeiling) {
   EXPECT_EQ(c.update(idle, false), 50'000u);
 }
 
+// The flow alone: 1 ms fixed plus 0.04 ms per corner, 150 corners = 7 ms of a 10 ms window.
+constexpr SliceCost heavy_flow{.window_ms = 10,
+                               .accumulate_ms = 0.5,
+                               .rest_ms = 7,
+                               .events = 1'000'000,
+                               .events_used = 50'000,
+                               .track_ms = 6,
+                               .corners_tracked = 150};
+
+TEST(ShedController, AFlowOverrunningItsShareCutsTheCornersToWhatFits) {
+  ShedController c({}, 150);
+  EXPECT_EQ(c.corner_budget(), 150);
+  // Sequential: 60 % of the 8 ms target is 4.8 ms for the flow, 3.8 ms of tracking, 95 corners.
+  c.update(heavy_flow, false);
+  EXPECT_EQ(c.corner_budget(), 95);
+  // Beside accumulation the flow has the whole 8 ms: 175 would fit, the ceiling is 150.
+  ShedController beside({}, 150);
+  beside.update(heavy_flow, true);
+  EXPECT_EQ(beside.corner_budget(), 150);
+  // A flow whose fixed part alone overruns: the floor, reached by at most tenfold a slice.
+  SliceCost hopeless = heavy_flow;
+  hopeless.rest_ms = 40;
+  c.update(hopeless, false);
+  EXPECT_EQ(c.corner_budget(), 30);
+  // Room again: back by doubling at most, up to the detector's max_corners.
+  SliceCost quick = heavy_flow;
+  quick.rest_ms = 1.1;
+  quick.track_ms = 0.1;
+  quick.corners_tracked = 30;
+  c.update(quick, false);
+  EXPECT_EQ(c.corner_budget(), 60);
+  c.update(quick, false);
+  EXPECT_EQ(c.corner_budget(), 120);
+  c.update(quick, false);
+  EXPECT_EQ(c.corner_budget(), 150);
+  // No tracking to learn from: the budget stays.
+  c.update(hopeless, false);
+  SliceCost blank = hopeless;
+  blank.corners_tracked = 0;
+  const int before = c.corner_budget();
+  c.update(blank, false);
+  EXPECT_EQ(c.corner_budget(), before);
+}
+
 TEST(ShedController, BadConfigsAreRejected) {
   EXPECT_THROW(ShedController({.min_cap = 0}), ConfigError);
   EXPECT_THROW(ShedController({.initial_cap = 10, .min_cap = 20}), ConfigError);
   EXPECT_THROW(ShedController({.target_load = 0}), ConfigError);
   EXPECT_THROW(ShedController({.max_step = 1}), ConfigError);
   EXPECT_THROW(ShedController({.max_fall = 1}), ConfigError);
+  EXPECT_THROW(ShedController({.min_corners = 0}), ConfigError);
+  EXPECT_THROW(ShedController({.flow_share = 0}), ConfigError);
+  EXPECT_THROW(ShedController({}, 0), ConfigError);
 }
 
 }  // namespace

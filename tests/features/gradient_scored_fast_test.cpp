@@ -63,6 +63,28 @@ TEST(GradientScoredFast, TheKeptAreTheBestOfAllCandidates) {
   }
 }
 
+TEST(GradientScoredFast, ACornerBudgetKeepsTheBestAndComesBackToMaxCorners) {
+  const cv::Mat image = scene_image(0.12, 9);
+  GradientScoredFast fast;
+  std::vector<cv::Point2f> every, cut;
+  fast.detect(image, every);
+  fast.set_corner_budget(40);
+  EXPECT_EQ(fast.corner_budget(), 40);
+  fast.detect(image, cut);
+  ASSERT_EQ(cut.size(), 40u);
+  for (std::size_t i = 0; i < cut.size(); ++i) EXPECT_EQ(cut[i], every[i]) << i;  // the best 40
+  fast.set_corner_budget(0);
+  EXPECT_EQ(fast.corner_budget(), 1);
+  fast.set_corner_budget(1000);  // never above the config's
+  EXPECT_EQ(fast.corner_budget(), 150);
+  fast.detect(image, cut);
+  EXPECT_EQ(cut, every);
+  GradientScoredFast spaced({.max_corners = 150, .min_distance_px = 8});
+  spaced.set_corner_budget(25);
+  spaced.detect(image, cut);
+  EXPECT_EQ(cut.size(), 25u);
+}
+
 TEST(GradientScoredFast, IdenticalAcrossRunsAndInstances) {
   const cv::Mat image = scene_image(0.15, 2);
   GradientScoredFast a, b;

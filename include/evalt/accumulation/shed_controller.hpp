@@ -28,6 +28,13 @@ struct ShedControllerConfig {
   /// The most it falls per slice, as a factor, > 1: an overload is met within a slice or two,
   /// since a late slice makes the lag that the next ones inherit.
   double max_fall = 10;
+  /// The corner budget never falls below this: the direction of travel needs 8 vectors and
+  /// the filter drops some.
+  int min_corners = 30;
+  /// With accumulation on the same thread, the flow's share of the target: when the flow alone
+  /// takes more (a slow core, a large sensor), the corner budget falls, since tracking is the
+  /// part of the flow that grows with the corners. The rest is left to accumulation.
+  double flow_share = 0.6;
 };
 
 /// One slice's timing, as `SliceResult` reports it.
@@ -37,6 +44,8 @@ struct SliceCost {
   double rest_ms = 0;        ///< the rest of its processing: per slice, not per event
   std::size_t events = 0;    ///< the slice's events
   std::size_t events_used = 0;
+  double track_ms = 0;              ///< of `rest_ms`, LK: the part that scales with the corners
+  std::size_t corners_tracked = 0;  ///< the corners LK tracked
 };
 
 /// Chooses the next slices' cap from the last slice's cost.
@@ -48,24 +57,36 @@ struct SliceCost {
 /// falls by `max_fall` at most per slice and stays within twice the slice's events: a quiet stretch must not let it
 /// grow far past what a burst would then need, and then lag the burst by many slices.
 ///
+/// When the flow alone overruns its share of the window, events cannot pay for it: the
+/// corner budget then falls to what fits, from the measured LK cost per corner beside the
+/// flow's fixed part (detection, pyramids, derotation, estimation), with the same limits per
+/// slice, and rises back to the detector's `max_corners` when there is room.
+///
 /// The decision depends on the machine's timing, so results with it vary from run to run.
 class ShedController final {
 public:
   using Config = ShedControllerConfig;
 
-  /// Validates the config; throws `ConfigError` with the bad value.
-  explicit ShedController(Config config = {});
+  /// Validates the config; throws `ConfigError` with the bad value. `max_corners`, the
+  /// detector's own, is the corner budget's start and ceiling; a budget below `min_corners`
+  /// never moves.
+  explicit ShedController(Config config = {}, int max_corners = 150);
 
-  /// The cap for the next slices after one that cost `cost`.
+  /// The cap (and the corner budget) for the next slices after one that cost `cost`.
   std::size_t update(const SliceCost& cost, bool overlapped);
 
   /// The cap now.
   std::size_t cap() const noexcept { return cap_; }
+  /// The most corners the next detections keep.
+  int corner_budget() const noexcept { return corners_; }
   const Config& config() const noexcept { return config_; }
 
 private:
+  void update_corners(const SliceCost& cost, bool overlapped);
+
   Config config_;
   std::size_t cap_;
+  int max_corners_, corners_;
 };
 
 }  // namespace evalt

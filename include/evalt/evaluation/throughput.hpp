@@ -78,6 +78,7 @@ struct ThroughputCase {
   double slack_ms = 0;                         ///< window - mean
   double realtime_fraction = 0;                ///< of slices within their window
   double events = 0, events_used = 0;          ///< per slice, means: all, and accumulated (load shedding)
+  double corner_budget = 0;                    ///< per slice, mean: below max_corners when `auto` cut it
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
   bool realtime() const noexcept { return realtime_fraction >= 1.0; }
 };
@@ -137,7 +138,7 @@ ThroughputResults run_throughput_plan(const ReplayFlight& flight, const Throughp
                                       const std::function<void(const RealtimeLimit&)>& on_limit = {});
 
 /// The results as JSON: `cases` (objects with `window_ms, threads, meps, mean_ms, p99_ms,
-/// slack_ms, realtime_fraction`, the stage means, `events` and `events_used`) and `max_realtime` (objects with
+/// slack_ms, realtime_fraction`, the stage means, `events`, `events_used` and `corner_budget`) and `max_realtime` (objects with
 /// `window_ms, threads, max_realtime_meps`).
 std::string throughput_json(const ThroughputResults& results);
 

@@ -58,12 +58,19 @@ public:
   /// Throws `ConfigError` when the image is not CV_8UC1.
   void detect(const cv::Mat& edge_image, std::vector<cv::Point2f>& corners, std::vector<float>* scores = nullptr);
 
+  /// Keeps at most `n` corners from the next call on, 1..`config().max_corners` (clamped):
+  /// load shedding's lever on the tracking's cost, which grows with the corners.
+  void set_corner_budget(int n) noexcept;
+  /// The corners the next call keeps at most.
+  int corner_budget() const noexcept { return budget_; }
+
   const Config& config() const noexcept { return config_; }
 
 private:
   void keep_spaced(std::vector<cv::Point2f>& corners, std::vector<float>* scores, cv::Size size);
 
   Config config_;
+  int budget_;  // config_.max_corners unless shedding lowered it
   cv::Ptr<cv::FastFeatureDetector> fast_;
   std::vector<cv::KeyPoint> keypoints_;
   std::vector<std::uint64_t> candidates_;  // ranking keys (score, row, column), see the source

@@ -58,6 +58,10 @@ public:
   bool process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow, std::vector<std::uint32_t>& kept,
                JobRunner* runner = nullptr);
 
+  /// Finds at most `n` corners from the next call on (see `GradientScoredFast::set_corner_budget`).
+  void set_corner_budget(int n) noexcept { detector_.set_corner_budget(n); }
+  int corner_budget() const noexcept { return detector_.corner_budget(); }
+
   /// Forgets the previous slice (after a gap in the stream): the next call starts afresh.
   void reset() noexcept { has_previous_ = false; }
 

@@ -53,6 +53,11 @@ public:
   /// Processes `edges` (CV_8UC1, the camera's size) of the slice `input.slice`.
   SliceOutcome process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner = nullptr);
 
+  /// The most corners the next slices find (load shedding lowers it when the flow alone
+  /// overruns the window; see `ShedController`).
+  void set_corner_budget(int n) noexcept { flow_.set_corner_budget(n); }
+  int corner_budget() const noexcept { return flow_.corner_budget(); }
+
   /// The last slice's flow (every tracked feature), the indices that passed the filter, and
   /// their derotated versions.
   const FlowField& flow() const noexcept { return flow_field_; }

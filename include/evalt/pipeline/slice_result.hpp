@@ -40,6 +40,9 @@ struct SliceResult {
   std::size_t events_used = 0;  ///< of those, accumulated: fewer when load shedding drops some
   std::size_t features = 0;     ///< corners tracked into this slice (from the previous one)
   std::size_t vectors = 0;      ///< flow vectors that passed the filter
+  /// The most corners this slice's detection kept: the config's `max_corners`, or fewer where
+  /// load shedding (`auto`) found the flow alone overrunning the window.
+  int corner_budget = 0;
   std::optional<double> altitude_raw_m;
   std::optional<double> altitude_m;                              ///< filtered; held from the last estimate when `held`
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
