@@ -9,7 +9,8 @@ namespace evalt::app {
 
 void add_simulate_options(CLI::App& cli, SimulateOptions& o) {
   sim::FlightSimulatorConfig& c = o.sim;
-  cli.add_option("--scenario", o.scenario, "mission, cruise, turn, landing, rotation or quad (a racing quadrotor)")
+  cli.add_option("--scenario", o.scenario,
+                 "mission, cruise, turn, landing, rotation, quad (a racing quadrotor) or s-turn")
       ->capture_default_str();
   cli.add_option("--duration", c.duration_s, "seconds (default: the scenario's length)");
   cli.add_option("--start", c.start_s,
@@ -46,6 +47,11 @@ void add_simulate_options(CLI::App& cli, SimulateOptions& o) {
                  "horizontal gusts on top of the steady wind, m/s root-mean-square per component (Dryden spectrum)")
       ->capture_default_str();
   cli.add_option("--aoa-deg", c.angle_of_attack_deg, "the airframe's angle of attack, degrees")->capture_default_str();
+  cli.add_option("--sideslip-deg", c.sideslip_deg, "the air's angle from the right of the nose, degrees")
+      ->capture_default_str();
+  cli.add_option("--turn-coordination", c.turn_coordination,
+                 "1: coordinated turns; 0: the body keeps its pitch in the bank (a sideslip); between, a blend")
+      ->capture_default_str();
   cli.add_option("--format", o.format,
                  "aedat4 or csv: a flight folder with that events file; uzh-fpv: a UZH-FPV sequence (events.txt, "
                  "imu.txt, groundtruth.txt at 200 Hz, a Kalibr camchain, calib.txt)")
@@ -63,6 +69,8 @@ sim::FlightSimulatorConfig simulator_config(const SimulateOptions& o, const CLI:
   check_range("--wind-e", c.wind_ned[1], -50, 50);
   check_range("--gust", c.gust_mps, 0, 20);
   check_range("--aoa-deg", c.angle_of_attack_deg, -15, 15);
+  check_range("--sideslip-deg", c.sideslip_deg, -15, 15);
+  check_range("--turn-coordination", c.turn_coordination, 0, 1);
   check_range("--width", o.width, 1, 32767);
   check_range("--height", o.height, 1, 32767);
   check_range("--lux", c.lux, 1e-3, 1e6);

@@ -25,7 +25,8 @@ struct SimulateOptions {
 
 /// Adds `--scenario --duration --start --seed --width --height --efps --sensitivity --lux
 /// --texture --texture-scale --buildings --step-px --keyframe-px --interpolation --band-stride
-/// --distortion-k1 --wind-n --wind-e --gust --aoa-deg --format --threads` to `cli`.
+/// --distortion-k1 --wind-n --wind-e --gust --aoa-deg --sideslip-deg --turn-coordination --format
+/// --threads` to `cli`.
 void add_simulate_options(CLI::App& cli, SimulateOptions& options);
 
 /// The simulator's config, checked (ranges, names, the events' format, the threads); throws `ConfigError`.

@@ -157,6 +157,8 @@ void FlightSimulator::build() {
                                                                 .start_s = config_.start_s,
                                                                 .wind_ned = config_.wind_ned,
                                                                 .angle_of_attack_deg = config_.angle_of_attack_deg,
+                                                                .sideslip_deg = config_.sideslip_deg,
+                                                                .turn_coordination = config_.turn_coordination,
                                                                 .gust_mps = config_.gust_mps,
                                                                 .gust_seed = config_.seed});
   camera_ = simulated_camera(config_);

@@ -23,11 +23,23 @@ Eigen::Matrix3d Rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::Unit
 Eigen::Matrix3d Ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
 Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
+/// The attitude of a turn that keeps the body's pitch, at heading, flight path and bank `q`,
+/// blended `k` of the way to the coordinated one (`air`: the sideslip and angle of attack
+/// after the bank).
+Eigen::Matrix3d blended_attitude(const Eigen::Vector3d& q, double alpha, double beta, const Eigen::Matrix3d& air,
+                                 double k) {
+  const Eigen::Matrix3d level_pitch = Rz(q[0] - beta) * Ry(q[1] + alpha) * Rx(q[2]);
+  if (k == 0) return level_pitch;
+  const Eigen::AngleAxisd to_coordinated(level_pitch.transpose() * (Rz(q[0]) * Ry(q[1]) * Rx(q[2]) * air));
+  return level_pitch * Eigen::AngleAxisd(k * to_coordinated.angle(), to_coordinated.axis()).toRotationMatrix();
+}
+
 }  // namespace
 
 constexpr EnumName<Scenario> scenario_names[] = {
     {Scenario::mission, "mission"}, {Scenario::cruise, "cruise"},     {Scenario::turn, "turn"},
     {Scenario::landing, "landing"}, {Scenario::rotation, "rotation"}, {Scenario::quad, "quad"},
+    {Scenario::s_turn, "s-turn"},
 };
 
 Scenario parse_scenario(std::string_view name) { return parse_enum(scenario_names, name, "scenario"); }
@@ -82,6 +94,7 @@ double scenario_length_s(Scenario s) noexcept {
     case Scenario::cruise:
       return 20;
     case Scenario::turn:
+    case Scenario::s_turn:
       return 30;
     case Scenario::rotation:
       return 10;
@@ -118,6 +131,14 @@ Trajectory::Trajectory(Config config) : config_(config) {
       bank_ = SmoothProfile({{0, 0}, {1, 0}, {5, 40 * deg}});
       phases_ = {{1, "cruise"}, {1e9, "turn"}};
       break;
+    case Scenario::s_turn:
+      // Banks of both signs held for 5 s each: a bias that follows the bank changes sign with it.
+      altitude_ = SmoothProfile({{0, 18}});
+      airspeed_ = SmoothProfile({{0, 16}});
+      bank_ = SmoothProfile(
+          {{0, 0}, {5, 0}, {8, 35 * deg}, {13, 35 * deg}, {16, 0}, {18, 0}, {21, -45 * deg}, {26, -45 * deg}, {29, 0}});
+      phases_ = {{5, "cruise"}, {16, "turn"}, {18, "cruise"}, {29, "turn"}, {1e9, "cruise"}};
+      break;
     case Scenario::rotation:
       altitude_ = SmoothProfile({{0, 3}});
       phases_ = {{1e9, "static"}};
@@ -137,6 +158,9 @@ Trajectory::Trajectory(Config config) : config_(config) {
     throw ConfigError("Trajectory: start + duration must be in (0, 3600) s");
   if (!(std::abs(config_.angle_of_attack_deg) < 20))
     throw ConfigError("Trajectory: |angle_of_attack_deg| must be < 20");
+  if (!(std::abs(config_.sideslip_deg) < 20)) throw ConfigError("Trajectory: |sideslip_deg| must be < 20");
+  if (!(config_.turn_coordination >= 0 && config_.turn_coordination <= 1))
+    throw ConfigError("Trajectory: turn_coordination must be in [0, 1]");
   if (!(config_.gust_mps >= 0 && config_.gust_mps <= 20)) throw ConfigError("Trajectory: gust_mps must be in [0, 20]");
   if (config_.gust_mps > 0) {
     // Log-spaced tones, each with the spectrum's power over its band: 1 / (1 + (omega T)^2),
@@ -224,6 +248,7 @@ FlightState Trajectory::quad_state(double t_flight) const {
   s.altitude = -p.position.z();
   s.phase = quad::phase(t);
   euler_angles(s);
+  air_angles(s);
   return s;
 }
 
@@ -271,12 +296,31 @@ FlightState Trajectory::state(double t_flight) const {
   const double gamma_rate = V > 1 ? (ddh * V - dh * dV) / (V * V * std::cos(gamma)) : 0.0;
 
   // NED flight-path angle is a pitch-up rotation: Ry(+gamma) raises the nose.
-  const Eigen::Matrix3d A = Rz(heading), B = Ry(gamma), C = Rx(mu), D = Ry(alpha);
-  s.R_world_body = A * B * C * D;
-  // omega_body = D^T C^T B^T (psi' z) + D^T C^T (gamma' y) + D^T (mu' x); alpha is constant.
-  s.rate_body = D.transpose() * C.transpose() * B.transpose() * Eigen::Vector3d(0, 0, heading_rate) +
-                D.transpose() * C.transpose() * Eigen::Vector3d(0, gamma_rate, 0) +
-                D.transpose() * Eigen::Vector3d(dmu, 0, 0);
+  const double beta = config_.sideslip_deg * deg, k = config_.turn_coordination;
+  // Without a sideslip the product is left out, so that the default flights stay bit for bit.
+  const Eigen::Matrix3d D = beta == 0 ? Ry(alpha) : Eigen::Matrix3d(Rz(-beta) * Ry(alpha));
+  if (k == 1) {
+    const Eigen::Matrix3d A = Rz(heading), B = Ry(gamma), C = Rx(mu);
+    s.R_world_body = A * B * C * D;
+    // omega_body = D^T C^T B^T (psi' z) + D^T C^T (gamma' y) + D^T (mu' x); D is constant.
+    s.rate_body = D.transpose() * C.transpose() * B.transpose() * Eigen::Vector3d(0, 0, heading_rate) +
+                  D.transpose() * C.transpose() * Eigen::Vector3d(0, gamma_rate, 0) +
+                  D.transpose() * Eigen::Vector3d(dmu, 0, 0);
+  } else if (k == 0) {
+    const Eigen::Matrix3d B = Ry(gamma + alpha), C = Rx(mu);
+    s.R_world_body = blended_attitude({heading, gamma, mu}, alpha, beta, D, 0);
+    s.rate_body = C.transpose() * B.transpose() * Eigen::Vector3d(0, 0, heading_rate) +
+                  C.transpose() * Eigen::Vector3d(0, gamma_rate, 0) + Eigen::Vector3d(dmu, 0, 0);
+  } else {
+    // The slerp's derivative has no short closed form. The rate depends only on the angles and
+    // their rates, so differencing along those rates is exact up to O(h^2).
+    const Eigen::Vector3d q(heading, gamma, mu), q_rate(heading_rate, gamma_rate, dmu);
+    constexpr double h = 1e-4;
+    s.R_world_body = blended_attitude(q, alpha, beta, D, k);
+    const Eigen::AngleAxisd step(blended_attitude(q - h * q_rate, alpha, beta, D, k).transpose() *
+                                 blended_attitude(q + h * q_rate, alpha, beta, D, k));
+    s.rate_body = step.angle() / (2 * h) * step.axis();
+  }
   s.position = Eigen::Vector3d(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), -h);
   s.velocity = Eigen::Vector3d(V * std::cos(gamma) * std::cos(heading), V * std::cos(gamma) * std::sin(heading),
                                -V * std::sin(gamma)) +
@@ -289,6 +333,7 @@ FlightState Trajectory::state(double t_flight) const {
                    V * cg * heading_rate * Eigen::Vector3d(-sh, ch, 0);
   s.acceleration.head<2>() += gust_rate(t);
   euler_angles(s);
+  air_angles(s);
   return s;
 }
 
@@ -297,6 +342,15 @@ void Trajectory::euler_angles(FlightState& s) {
   s.pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   s.roll = std::atan2(R(2, 1), R(2, 2));
   s.yaw = std::atan2(R(1, 0), R(0, 0));
+}
+
+void Trajectory::air_angles(FlightState& s) const {
+  Eigen::Vector3d wind = config_.wind_ned;
+  wind.head<2>() += gust(start_ + s.t);
+  const Eigen::Vector3d v = s.R_world_body.transpose() * (s.velocity - wind);
+  if (v.norm() < 0.1) return;
+  s.angle_of_attack = std::atan2(v.z(), v.x());
+  s.sideslip = std::asin(std::clamp(v.y() / v.norm(), -1.0, 1.0));
 }
 
 Eigen::Matrix3d R_zup_ned() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }

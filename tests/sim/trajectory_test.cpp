@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <set>
 #include <string_view>
@@ -304,8 +305,101 @@ TEST(Trajectory, NamesAndLimits) {
   EXPECT_EQ(parse_scenario("landing"), Scenario::landing);
   EXPECT_EQ(parse_scenario("quad"), Scenario::quad);
   EXPECT_EQ(to_string(Scenario::quad), "quad");
+  EXPECT_EQ(parse_scenario("s-turn"), Scenario::s_turn);
+  EXPECT_EQ(to_string(Scenario::s_turn), "s-turn");
   EXPECT_THROW(parse_scenario("loop"), ConfigError);
   EXPECT_THROW(Trajectory({Scenario::cruise, 1e5}), ConfigError);
+  EXPECT_THROW(Trajectory({.scenario = Scenario::cruise, .sideslip_deg = 20}), ConfigError);
+  EXPECT_THROW(Trajectory({.scenario = Scenario::cruise, .turn_coordination = -0.1}), ConfigError);
+  EXPECT_THROW(Trajectory({.scenario = Scenario::cruise, .turn_coordination = 1.01}), ConfigError);
+}
+
+/// The body rate from two attitudes 2 h apart: log(R(t - h)^T R(t + h)) / 2h.
+Eigen::Vector3d log_rate(const Trajectory& t, double at, double h) {
+  const Eigen::AngleAxisd step(t.state(at - h).R_world_body.transpose() * t.state(at + h).R_world_body);
+  return step.angle() / (2 * h) * step.axis();
+}
+
+TEST(Trajectory, SkiddingTurnRatesMatchTheDifferencedAttitude) {
+  // At the heading table's samples (every 1 ms), where its linear interpolation is exact, the
+  // attitudes differenced over 1 ms meet the gyro's rate to O(h^2).
+  double worst = 0;
+  for (const double k : {0.0, 0.3, 0.5, 1.0}) {
+    const Trajectory t(
+        {.scenario = Scenario::s_turn, .angle_of_attack_deg = 4, .sideslip_deg = 1.5, .turn_coordination = k});
+    for (int ms = 500; ms < 29'500; ms += 731) {
+      const double at = ms * 1e-3;
+      const Eigen::Vector3d gyro = t.state(at).rate_body, numeric = log_rate(t, at, 1e-3);
+      worst = std::max(worst, (gyro - numeric).norm());
+      EXPECT_LT((gyro - numeric).norm(), 1e-6)
+          << "coordination " << k << " at " << at << " s: " << gyro.transpose() << " vs " << numeric.transpose();
+    }
+  }
+  std::printf("worst rate error %.2g rad/s\n", worst);
+}
+
+TEST(Trajectory, STurnHoldsBanksOfBothSignsAfterFiveLevelSeconds) {
+  const Trajectory t({Scenario::s_turn});
+  EXPECT_DOUBLE_EQ(t.duration(), 30);
+  double low = 0, high = 0;
+  for (double at = 0; at <= 30; at += 0.05) {
+    const FlightState s = t.state(at);
+    EXPECT_NEAR(s.altitude, 18, 1e-12);
+    EXPECT_NEAR(s.velocity.norm(), 16, 1e-9);
+    if (at <= 5) {
+      EXPECT_NEAR(s.roll, 0, 1e-12) << at;
+    }
+    low = std::min(low, s.roll);
+    high = std::max(high, s.roll);
+  }
+  EXPECT_NEAR(high, 35 * deg, 0.5 * deg);
+  EXPECT_NEAR(low, -45 * deg, 0.5 * deg);
+  for (const double at : {9.0, 12.0}) EXPECT_NEAR(t.state(at).roll, 35 * deg, 0.5 * deg) << at;
+  for (const double at : {22.0, 25.0}) EXPECT_NEAR(t.state(at).roll, -45 * deg, 0.5 * deg) << at;
+  EXPECT_NEAR(t.state(17).roll, 0, 1e-12);
+  EXPECT_EQ(t.state(2).phase, "cruise");
+  EXPECT_EQ(t.state(10).phase, "turn");
+  EXPECT_EQ(t.state(17).phase, "cruise");
+  EXPECT_EQ(t.state(23).phase, "turn");
+  EXPECT_EQ(t.state(29.5).phase, "cruise");
+}
+
+TEST(Trajectory, CoordinatedTurnsKeepTheAirAnglesAndWindDoesNotChangeThem) {
+  const Trajectory::Config calm{.scenario = Scenario::s_turn, .angle_of_attack_deg = 2.5, .sideslip_deg = -1.5};
+  Trajectory::Config windy = calm;
+  windy.wind_ned = Eigen::Vector3d(-3, 4, 0);
+  windy.gust_mps = 1;
+  for (const Trajectory::Config& c : {calm, windy}) {
+    const Trajectory t(c);
+    for (double at = 0; at <= 30; at += 0.37) {
+      const FlightState s = t.state(at);
+      EXPECT_NEAR(s.angle_of_attack, 2.5 * deg, 1e-12) << at;
+      EXPECT_NEAR(s.sideslip, -1.5 * deg, 1e-12) << at;
+    }
+  }
+  const FlightState level = Trajectory({.scenario = Scenario::cruise, .sideslip_deg = 2}).state(3);
+  EXPECT_GT((level.R_world_body.transpose() * level.velocity).y(), 0.5);  // air from the right
+  EXPECT_NEAR(level.yaw, -2 * deg, 1e-12);                                // the nose left of the path
+}
+
+TEST(Trajectory, UncoordinatedTurnsTurnThePitchIntoSideslip) {
+  // The body keeps its pitch theta = a in a level bank phi: the air in the body is
+  // (cos a, sin phi sin a, cos phi sin a), so beta = asin(sin phi sin a) ~ a sin(phi) and the
+  // angle of attack atan(cos phi tan a) ~ a cos(phi).
+  const double a = 2 * deg;
+  const Trajectory skid({.scenario = Scenario::s_turn, .angle_of_attack_deg = 2, .turn_coordination = 0});
+  const Trajectory half({.scenario = Scenario::s_turn, .angle_of_attack_deg = 2, .turn_coordination = 0.5});
+  for (const double at : {3.0, 6.5, 10.0, 14.5, 17.0, 19.5, 23.0, 27.5}) {
+    const FlightState s = skid.state(at);
+    EXPECT_NEAR(s.pitch, a, 1e-12) << at;
+    EXPECT_NEAR(s.sideslip, std::asin(std::sin(s.roll) * std::sin(a)), 1e-12) << at;
+    EXPECT_NEAR(s.angle_of_attack, std::atan(std::cos(s.roll) * std::tan(a)), 1e-12) << at;
+    EXPECT_NEAR(s.sideslip, a * std::sin(s.roll), 1e-5) << at;
+    const FlightState m = half.state(at);
+    EXPECT_NEAR(m.sideslip, s.sideslip / 2, 1e-3 * std::abs(s.sideslip) + 1e-12) << at;
+  }
+  EXPECT_NEAR(skid.state(10).sideslip / deg, 2 * std::sin(35 * deg), 1e-3);   // +1.15 degrees
+  EXPECT_NEAR(skid.state(23).sideslip / deg, -2 * std::sin(45 * deg), 1e-3);  // -1.41 degrees
 }
 
 }  // namespace

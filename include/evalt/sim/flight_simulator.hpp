@@ -63,6 +63,12 @@ struct FlightSimulatorConfig {
   /// The airframe's angle of attack, degrees: its nose points this far above its path through
   /// the air (a real one cruises at 2-5).
   double angle_of_attack_deg = 3.0;
+  /// The air's angle to the body's x-z plane, degrees, |b| < 20, positive with the air from the
+  /// right (`Trajectory::Config::sideslip_deg`).
+  double sideslip_deg = 0;
+  /// 1: coordinated turns; 0: the body keeps its pitch in the bank, so the angle of attack
+  /// becomes a sideslip there; between, a slerp (`Trajectory::Config::turn_coordination`).
+  double turn_coordination = 1;
   double max_step_px = 0.5;  ///< image motion allowed between two images the event camera sees
   /// Image motion allowed between two rendered images: 0 (the default) or max_step_px .. 64
   /// max_step_px; renders are a whole number of image steps apart, at most this. The images

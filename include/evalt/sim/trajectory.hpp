@@ -24,6 +24,9 @@ enum class Scenario {
   /// slaloms, climbs and a dive, 1.5-9 m over the ground, up to 11.4 m/s, 40 degrees of bank
   /// and up to 270 deg/s; the attitude follows the thrust, the nose the velocity. 28 s.
   quad,
+  /// An s-turn over flat ground at 18 m, 16 m/s: 5 s level, a sustained 35 degree bank to the
+  /// right, 2 s level, a sustained 45 degree bank to the left, level again; 30 s.
+  s_turn,
 };
 
 /// The scenario's own length, s.
@@ -45,7 +48,11 @@ struct FlightState {
   Eigen::Vector3d rate_body = Eigen::Vector3d::Zero();  ///< angular rate, body frame, rad/s
   double roll = 0, pitch = 0, yaw = 0;                  ///< Euler angles ZYX, rad
   double airspeed = 0;                                  ///< m/s, the speed through the air: |velocity - wind|
-  double altitude = 0;                                  ///< m above the ground
+  /// The air-relative velocity v = R_world_body^T (velocity - wind) in the body frame as angles,
+  /// rad: angle of attack atan2(v_z, v_x) (nose above the path: positive) and sideslip
+  /// asin(v_y / |v|) (the air from the right: positive); both 0 below 0.1 m/s through the air.
+  double angle_of_attack = 0, sideslip = 0;
+  double altitude = 0;  ///< m above the ground
   /// cruise, descent, climb, turn, landing, static; the quad's race, slalom, climb, descent
   std::string_view phase;
 };
@@ -75,10 +82,14 @@ private:
   std::vector<Key> keys_;
 };
 
-/// Kinematics of a coordinated fixed-wing flight, built from altitude, airspeed and bank
-/// profiles: heading rate g tan(bank) / V, flight-path angle asin(climb rate / V), a constant
-/// angle of attack, attitude R = Rz(heading) Ry(flight path) Rx(bank) Ry(angle of attack), and
-/// the body rates from the profiles' analytic derivatives (not by differencing attitudes).
+/// Kinematics of a fixed-wing flight, built from altitude, airspeed and bank profiles: heading
+/// rate g tan(bank) / V, flight-path angle asin(climb rate / V), a constant angle of attack a
+/// and sideslip b. A coordinated turn has the attitude R = Rz(heading) Ry(flight path) Rx(bank)
+/// Rz(-b) Ry(a): the air stays at a and b in the body however it banks. An uncoordinated one
+/// keeps its pitch in the bank, R = Rz(heading - b) Ry(flight path + a) Rx(bank), so a bank phi
+/// turns the angle of attack into a sideslip of about a sin(phi). The body rates come from the
+/// profiles' analytic derivatives (not by differencing attitudes), and between the two
+/// attitudes from a central difference (1e-4 s) of the blend along those derivatives.
 /// A steady wind makes the ground velocity differ from the air velocity.
 ///
 /// `Scenario::quad` is a quadrotor's instead: its ground path is in closed form with three
@@ -97,6 +108,14 @@ public:
     Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();  ///< m/s
     /// Fixed-wing only: a quadrotor has no angle of attack.
     double angle_of_attack_deg = 3.0;
+    /// Fixed-wing only: the air's angle to the body's x-z plane, degrees, |b| < 20; positive
+    /// with the air from the right (the velocity through the air to the right of the nose).
+    double sideslip_deg = 0;
+    /// Fixed-wing only, 0..1: 1 flies coordinated turns; 0 keeps the body's pitch (flight path +
+    /// angle of attack) in the bank. Between, the attitude is that far along the shortest rotation
+    /// (a slerp) from the pitch-keeping attitude to the coordinated one: 0.5 is halfway, about
+    /// half of the bank's sideslip.
+    double turn_coordination = 1;
     /// Gusts on top of the steady wind: the root-mean-square of each horizontal component,
     /// m/s, 0..20. Vertical gusts are left out: the altitude profile is the truth by design.
     /// A quadrotor's ground path stays as it is: they change only its airspeed.
@@ -128,6 +147,7 @@ private:
   };
   FlightState quad_state(double t_flight) const;
   static void euler_angles(FlightState& s);  // roll, pitch, yaw of its attitude
+  void air_angles(FlightState& s) const;     // its angle of attack and sideslip
 
   Config config_;
   double duration_ = 0;                             // from the start
