@@ -75,6 +75,8 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.wind_ned[1] != 0) add("wind_e", canonical(c.wind_ned[1]));
   if (c.angle_of_attack_deg != 3) add("aoa_deg", canonical(c.angle_of_attack_deg));
   if (c.gust_mps != 0) add("gust", canonical(c.gust_mps));
+  if (c.sideslip_deg != 0) add("sideslip_deg", canonical(c.sideslip_deg));
+  if (c.turn_coordination != 1) add("turn_coordination", canonical(c.turn_coordination));
   if (c.interpolation != sim::Interpolation::hermite)
     add("interpolation", std::string(sim::to_string(c.interpolation)));
   if (c.band_stride != 1) add("band_stride", std::to_string(c.band_stride));

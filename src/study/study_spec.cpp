@@ -183,6 +183,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "wind_n") return canonical(c.wind_ned[0] = number(-50, 50));
   if (key == "wind_e") return canonical(c.wind_ned[1] = number(-50, 50));
   if (key == "aoa_deg") return canonical(c.angle_of_attack_deg = number(-15, 15));
+  if (key == "sideslip_deg") return canonical(c.sideslip_deg = number(-15, 15));
+  if (key == "turn_coordination") return canonical(c.turn_coordination = number(0, 1));
   if (key == "gust") return canonical(c.gust_mps = number(0, 20));
   if (key == "seed") {
     c.seed = static_cast<std::uint64_t>(integer_at(where, key, v, 0, 9007199254740992.0));
@@ -245,6 +247,8 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "wind_n",
                                       "wind_e",
                                       "aoa_deg",
+                                      "sideslip_deg",
+                                      "turn_coordination",
                                       "gust",
                                       "step_px",
                                       "keyframe_px",

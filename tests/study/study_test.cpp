@@ -138,6 +138,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"wind_n", "3"},
                                                       {"wind_e", "-2"},
                                                       {"aoa_deg", "5"},
+                                                      {"sideslip_deg", "1.5"},
+                                                      {"turn_coordination", "0"},
                                                       {"gust", "1.5"},
                                                       {"interpolation", "warp"},
                                                       {"band_stride", "8"},
@@ -162,6 +164,8 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
     const std::string seed = key == "seed" ? "" : "seed: 1, ";
     EXPECT_NE(spec_of(dir, "flights: {" + seed + key + ": " + value + "}\n").flights[0].id, base) << key;
   }
+  // Keys added later, at their defaults, keep older specs' flights (and their cached results).
+  EXPECT_EQ(spec_of(dir, "flights: {seed: 1, sideslip_deg: 0, turn_coordination: 1}\n").flights[0].id, base);
 }
 
 TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
@@ -429,8 +433,9 @@ TEST(StudyJobs, AFolderHoldsOneSpecsStudyAndOneRunAtATime) {
     // waits for the first (here: the lock given up), and finds the flight done.
     std::filesystem::create_directories(out / "cells" / a.flights[0].id);
     auto flight = std::make_unique<StudyLock>(out / "cells" / a.flights[0].id / "lock", "held");
-    EXPECT_NE(test::error_of([&] { StudyLock(out / "cells" / a.flights[0].id / "lock", "held by another"); })
-                  .find("lock: held by another"),
+    EXPECT_NE(test::error_of([&] {
+                StudyLock(out / "cells" / a.flights[0].id / "lock", "held by another");
+              }).find("lock: held by another"),
               std::string::npos);
     std::thread first([&] {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
