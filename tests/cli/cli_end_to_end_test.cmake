@@ -154,6 +154,8 @@ expect_bad(simulate_band_keyframes "not with keyframes" simulate --out ${B}/sim 
 expect_bad(simulate_start "s. is past the scenario.s end" simulate --out ${B}/sim --scenario mission --start 100)
 expect_bad(simulate_wind "--wind-n must be in" simulate --out ${B}/sim --wind-n 80)
 expect_bad(simulate_gust "--gust must be in" simulate --out ${B}/sim --gust 25)
+expect_bad(simulate_sideslip "--sideslip-deg must be in" simulate --out ${B}/sim --sideslip-deg 16)
+expect_bad(simulate_turn_coordination "--turn-coordination must be in" simulate --out ${B}/sim --turn-coordination 1.5)
 expect_bad(live_network_speed "--speed is for a replayed file" live --events tcp:127.0.0.1:7777 --camera ${F}/camera.yaml
            --mavlink udp:127.0.0.1:14550 --speed 2)
 expect_bad(live_network_address "give tcp:HOST:PORT with a port 1..65535" live --events tcp:127.0.0.1
