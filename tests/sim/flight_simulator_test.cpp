@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <numeric>
@@ -132,6 +133,27 @@ TEST(FlightSimulator, TheQuadsImuReadsItsDifferencedAttitudeAndItsThrust) {
     EXPECT_LT((Eigen::Vector3d(s.ax, s.ay, s.az) - f).norm(), 1e-3) << at;
   }
   EXPECT_GT(peak, 4.0);  // rad/s: the slalom's snap from side to side
+}
+
+TEST(FlightSimulator, ASkiddingTurnsTruthAndGyroHaveItsSideslip) {
+  // The s-turn's 35 degree bank held with the body's pitch kept: the air from the right by
+  // asin(sin 35 sin 2) = 1.15 degrees, the gyro reading the skidding attitude's own rate.
+  FlightSimulatorConfig c = small(Scenario::s_turn, 1.0);
+  c.start_s = 9;
+  c.angle_of_attack_deg = 2;
+  c.turn_coordination = 0;
+  c.gyro_bias_sigma = c.gyro_noise = 0;
+  const FlightSimulator simulator(c);
+  const Trajectory& t = simulator.trajectory();
+  EXPECT_NEAR(t.state(0.5).sideslip, std::asin(std::sin(35 * deg) * std::sin(2 * deg)), 1e-6);
+  EXPECT_NEAR(t.state(0.5).pitch, 2 * deg, 1e-12);
+  for (const ImuSample& s : simulator.logs().imu) {
+    const Eigen::Vector3d w = t.state(static_cast<double>(s.t - 1'000'000) * 1e-6).rate_body;
+    EXPECT_LT((Eigen::Vector3d(s.gx, s.gy, s.gz) - w).norm(), 1e-12);
+  }
+  c.turn_coordination = 1;
+  c.sideslip_deg = -2;
+  EXPECT_NEAR(FlightSimulator(c).trajectory().state(0.5).sideslip, -2 * deg, 1e-12);
 }
 
 TEST(FlightSimulator, PosesInTheZupWorldOnTheEventsClock) {

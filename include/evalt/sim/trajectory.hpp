@@ -110,6 +110,8 @@ public:
     double angle_of_attack_deg = 3.0;
     /// Fixed-wing only: the air's angle to the body's x-z plane, degrees, |b| < 20; positive
     /// with the air from the right (the velocity through the air to the right of the nose).
+    /// Exact in coordinated turns and level flight; a turn that keeps its pitch adds its own
+    /// (`FlightState::sideslip` has the whole).
     double sideslip_deg = 0;
     /// Fixed-wing only, 0..1: 1 flies coordinated turns; 0 keeps the body's pitch (flight path +
     /// angle of attack) in the bank. Between, the attitude is that far along the shortest rotation
