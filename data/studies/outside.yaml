@@ -6,7 +6,10 @@
 # angle of attack and 0-2 of sideslip, landings down to 2 m, flights of 1-2 s, and three cameras
 # (320x240, a DAVIS346's 346x260, 640x480 with barrel distortion). The estimator is told none
 # of the airframe's angles: aoa_deg and sideslip_deg move only the simulated aircraft, and the
-# pipeline keeps its own altitude.angle_of_attack_deg. Seeds 201-217 are this suite's alone.
+# pipeline keeps its own altitude.angle_of_attack_deg. Half the groups fly with telemetry
+# that has no ground velocity (`ground_velocity: 0`: the airspeed and the attitude only, as a
+# fixed-wing log without the GPS's velocity), so that the velocity's direction must come from
+# the flow or the nose. Seeds 201-217 are this suite's alone.
 # The photographs' scales (their ground size is not recorded): road-parking-lawn.jpg and
 # lawn-meadow.jpg 0.06 m per pixel (the two-lane road is about 120 px, 7 m, wide; 138 x 104 m);
 # farmland.jpg 0.17 m (its paved lane about 24 px, 4 m; field strips 50-80 m across; 392 x
@@ -21,6 +24,7 @@ name: outside
 flights:
   # The +35 degree bank held, skidding: the sideslip about +1.1 degrees per 2 of attack.
   - group: skid-right
+    ground_velocity: 0
     scenario: s-turn
     start: 8
     duration: 5
@@ -32,6 +36,7 @@ flights:
     seed: [201, 202]
   # The -45 degree bank held, skidding: the sideslip of the other sign.
   - group: skid-left
+    ground_velocity: 0
     scenario: s-turn
     start: 21
     duration: 5
@@ -74,6 +79,7 @@ flights:
     seed: 207
   # Both banks and the level part between, skidding.
   - group: s-turn
+    ground_velocity: 0
     scenario: s-turn
     start: 9
     duration: 16
@@ -85,6 +91,7 @@ flights:
     seed: 208
   # From 4.8 m down to 2 m.
   - group: landing-2m
+    ground_velocity: 0
     scenario: landing
     start: 16.5
     duration: 3
@@ -104,6 +111,7 @@ flights:
     texture_scale: 0.02
     seed: [211, 212]
   - group: short-skid
+    ground_velocity: 0
     scenario: s-turn
     start: [10, 23]
     duration: 2
@@ -124,6 +132,7 @@ flights:
     texture_scale: 0.06
     seed: 214
   - group: vga-distorted
+    ground_velocity: 0
     scenario: s-turn
     start: [9, 22]
     duration: 2.5
@@ -145,6 +154,7 @@ flights:
     seed: 216
   # The mission's 30 degree turn, skidding.
   - group: mission-skid
+    ground_velocity: 0
     scenario: mission
     start: 43
     duration: 8

@@ -70,6 +70,7 @@ std::string flight_identity(const StudyFlight& f) {
   // Keys added later count only when set, so that the flights of older specs keep their ids
   // (and their cached results).
   if (c.start_s != 0) add("start", canonical(c.start_s));
+  if (!f.faults.ground_velocity) add("ground_velocity", "0");
   if (c.distortion[0] != 0) add("distortion_k1", canonical(c.distortion[0]));
   if (c.wind_ned[0] != 0) add("wind_n", canonical(c.wind_ned[0]));
   if (c.wind_ned[1] != 0) add("wind_e", canonical(c.wind_ned[1]));

@@ -33,7 +33,10 @@ using Json = nlohmann::ordered_json;
 void apply_faults(FlightLogs& logs, const StudyFaults& faults) {
   const double bias = faults.gyro_bias_deg_s * std::numbers::pi / 180;
   for (ImuSample& s : logs.imu) s.gx += bias, s.gy += bias, s.gz += bias;
-  for (TelemetrySample& s : logs.telemetry) s.airspeed += faults.airspeed_error_m_s;
+  for (TelemetrySample& s : logs.telemetry) {
+    s.airspeed += faults.airspeed_error_m_s;
+    if (!faults.ground_velocity) s.groundspeed = s.vn = s.ve = s.vd = std::nullopt;
+  }
   const auto drop = [](auto& samples, double seconds) {
     if (samples.empty() || seconds <= 0) return;
     const std::int64_t mid = samples.front().t + (samples.back().t - samples.front().t) / 2;

@@ -229,6 +229,10 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
   if (key == "telemetry_dropout_s") return canonical(f.telemetry_dropout_s = number(0, 3600));
   if (key == "imu_dropout_s") return canonical(f.imu_dropout_s = number(0, 3600));
   if (key == "airspeed_error_m_s") return canonical(f.airspeed_error_m_s = number(-100, 100));
+  if (key == "ground_velocity") {
+    f.ground_velocity = integer_at(where, key, v, 0, 1) != 0;
+    return std::string(f.ground_velocity ? "1" : "0");
+  }
   static const char* const known[] = {"group",
                                       "scenario",
                                       "duration",
@@ -257,6 +261,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "telemetry_dropout_s",
                                       "imu_dropout_s",
                                       "airspeed_error_m_s",
+                                      "ground_velocity",
                                       "interpolation",
                                       "band_stride",
                                       "densify"};

@@ -133,6 +133,7 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"telemetry_dropout_s", "1"},
                                                       {"imu_dropout_s", "1"},
                                                       {"airspeed_error_m_s", "3"},
+                                                      {"ground_velocity", "0"},
                                                       {"start", "5"},
                                                       {"distortion_k1", "-0.1"},
                                                       {"wind_n", "3"},
@@ -165,7 +166,7 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
     EXPECT_NE(spec_of(dir, "flights: {" + seed + key + ": " + value + "}\n").flights[0].id, base) << key;
   }
   // Keys added later, at their defaults, keep older specs' flights (and their cached results).
-  EXPECT_EQ(spec_of(dir, "flights: {seed: 1, sideslip_deg: 0, turn_coordination: 1}\n").flights[0].id, base);
+  EXPECT_EQ(spec_of(dir, "flights: {seed: 1, sideslip_deg: 0, turn_coordination: 1, ground_velocity: 1}\n").flights[0].id, base);
 }
 
 TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
@@ -341,6 +342,22 @@ TEST(StudyFaults, AreAppliedToTheSensorLogsAndNeverToTheTruth) {
   ASSERT_EQ(logs.truth.size(), 11u);
   EXPECT_EQ(logs.truth[3].t, 3'000'000);
   EXPECT_DOUBLE_EQ(logs.truth[3].altitude, 30);
+}
+
+TEST(StudyFaults, WithoutGroundVelocityTheTelemetryKeepsOnlyAirspeedAndAttitude) {
+  FlightLogs logs;
+  TelemetrySample s{0, 15, 0.1, 0.02, 0.3, 14.5};
+  s.vn = 14.0;
+  s.ve = 3.0;
+  s.vd = -0.5;
+  logs.telemetry = {s};
+  apply_faults(logs, {.ground_velocity = false});
+  ASSERT_EQ(logs.telemetry.size(), 1u);
+  const TelemetrySample& t = logs.telemetry[0];
+  EXPECT_FALSE(t.groundspeed || t.vn || t.ve || t.vd);
+  EXPECT_EQ(t.airspeed, 15);
+  EXPECT_EQ(t.roll, 0.1);
+  EXPECT_EQ(t.yaw, 0.3);
 }
 
 TEST(Study, ASuitesSummaryGivesTheMedianTheWorstFlightAndWhereTheFilterHurt) {

@@ -76,6 +76,10 @@ struct StudyFaults {
   double telemetry_dropout_s = 0;  ///< telemetry missing for this long, centred on the flight's middle
   double imu_dropout_s = 0;        ///< the same for the IMU
   double airspeed_error_m_s = 0;   ///< added to the airspeed
+  /// false: the telemetry keeps only the airspeed and the attitude, no ground velocity or ground
+  /// speed, as a fixed-wing log without the GPS's velocity (the velocity then comes from the
+  /// flow's direction, or the nose).
+  bool ground_velocity = true;
 };
 
 /// Puts `faults` into `logs` (sorted by time; the truth is left alone).
