@@ -6,8 +6,12 @@
 slicer:
   window_ms: 20            # fixed window when adaptive slicing is off (thesis: 10-25 ms)
 
-adaptive_slicing:          # PI control of the window on the mean derotated flow (Algorithm 1)
+adaptive_slicing:          # control of the window on the mean derotated flow
   enabled: 1
+  control: "pi"            # "pi" (Algorithm 1) or "ratio" (window times setpoint / flow, damped)
+  ratio_gain: 0.5          # ratio: the share of the log step taken per slice
+  max_ratio: 1.25          # the most the window changes per slice in ratio control or when sparse
+  min_event_density: 0.02  # fewer events per pixel lengthen the window whatever the flow (ours)
   setpoint_px: 7           # wanted mean flow per slice pair, pixels
   kp: 0.5
   ki: 0.05
@@ -15,6 +19,7 @@ adaptive_slicing:          # PI control of the window on the mean derotated flow
   step_ms: 1
   min_window_ms: 10
   max_window_ms: 25
+  max_sparse_window_ms: 50 # the longest window for sparse slices (ours)
   initial_window_ms: 20
 
 accumulator:               # edge image (thesis 4.2.2)
@@ -61,9 +66,17 @@ altitude:                  # thesis 4.5
                            # the nose when its data is missing. The trace says which was used.
   ground_velocity_sigma_mps: 0.1  # the telemetry's ground velocity error per axis (slices share it)
   direction_shared_sigma_deg: 0.3 # the direction's error all vectors share (gyro noise)
-  max_direction_sigma_deg: 1 # a direction from the flow is used only when this certain
+  max_direction_sigma_deg: 5 # a slice's direction from the flow is learnt from only when this certain
+  direction_min_flow_px: 2 # nor unless the slice's mean flow is this long: LK is biased on a pixel or two
+  direction_max_roll_deg: 20 # nor in a steeper bank: level flight shows the airframe's angles
+  own_direction_sigma_deg: 0 # until the calibration starts, a slice this sure uses its own direction (0: the nose)
+  direction_sigma_scale: 2.5 # the fit's sigma times this: LK's errors on nearby features are not independent
+  angle_of_attack_sigma_deg: 3 # how far the airframe's angle of attack may lie from angle_of_attack_deg
+  sideslip_sigma_deg: 10   # and its sideslip (with a crab in wind) from 0, before the flow calibrates them
+  direction_drift_deg_per_sqrt_s: 0.3 # how fast the calibrated angles may wander (a bank's skid)
+  direction_gate_sigma: 3  # a slice's direction this many sigmas off the calibration is not learnt from
   direction_min_vectors: 8 # fewest flow vectors for a direction
-  direction_max_residual_deg: 3 # the flow's planes must meet the direction this closely (rms)
+  direction_max_residual_deg: 10 # the flow must point away from the focus this closely (rms angle)
 
 altitude_filter:
   mode: "robust"           # "robust" (a Kalman filter that outliers and bad starts cannot wreck),

@@ -92,7 +92,7 @@ def simulate(*, scenario: str = "mission", duration: Optional[float] = None, sta
              texture: Optional[Path] = None, texture_scale: float = 0.05, buildings: int = 0, step_px: float = 0.5,
              keyframe_px: Optional[float] = None, interpolation: str = "hermite", band_stride: int = 1,
              distortion_k1: float = 0, wind_n: float = 0, wind_e: float = 0, gust: float = 0, aoa_deg: float = 3,
-             tilt_deg: float = 45, fov_deg: float = 71.6, imu_rate_hz: float = 800, telemetry_rate_hz: float = 50,
+             sideslip_deg: float = 0, turn_coordination: float = 1, tilt_deg: float = 45, fov_deg: float = 71.6, imu_rate_hz: float = 800, telemetry_rate_hz: float = 50,
              truth_rate_hz: float = 10, out: Optional[Path] = None, format: str = "aedat4") -> Flight: ...
 def run_flight(flight: Flight, config: Config = None, *, threads: int = 0, min_gt_m: float = 1.0,
                out: Optional[Path] = None, report: Optional[Path] = None, plot: Optional[Path] = None,

@@ -178,6 +178,8 @@ sim::FlightSimulatorConfig simulator_config(const py::kwargs& kwargs, std::optio
       {"wind_e", [&](auto v) { c.wind_ned[1] = number(v, "wind_e", -50, 50); }},
       {"gust", [&](auto v) { c.gust_mps = number(v, "gust", 0, 20); }},
       {"aoa_deg", [&](auto v) { c.angle_of_attack_deg = number(v, "aoa_deg", -15, 15); }},
+      {"sideslip_deg", [&](auto v) { c.sideslip_deg = number(v, "sideslip_deg", -15, 15); }},
+      {"turn_coordination", [&](auto v) { c.turn_coordination = number(v, "turn_coordination", 0, 1); }},
       {"tilt_deg", [&](auto v) { c.tilt_deg = number(v, "tilt_deg", -90, 90); }},
       {"fov_deg", [&](auto v) { c.horizontal_fov_deg = number(v, "fov_deg", 1, 170); }},
       {"imu_rate_hz", [&](auto v) { c.imu_rate_hz = number(v, "imu_rate_hz", 1, 1e5); }},
@@ -434,7 +436,8 @@ for a calib.txt. Raises InputError naming the file.)");
         R"(A simulated flight with exact ground truth, with `evalt simulate`'s options as keywords:
 scenario, duration, start, seed, width, height, efps, sensitivity, lux, texture, texture_scale,
 buildings, step_px, keyframe_px, interpolation, band_stride, distortion_k1, wind_n, wind_e, gust,
-aoa_deg (and tilt_deg, fov_deg, imu_rate_hz, telemetry_rate_hz, truth_rate_hz). In memory; with
+aoa_deg, sideslip_deg, turn_coordination (and tilt_deg, fov_deg, imu_rate_hz, telemetry_rate_hz,
+truth_rate_hz). In memory; with
 out=DIR (and format='aedat4' or 'csv') written as a flight folder, as the CLI writes it, and read back.)");
   m.def("run_flight", &run_flight_py, py::arg("flight"), py::arg("config") = py::none(), py::kw_only(),
         py::arg("threads") = 0, py::arg("min_gt_m") = 1.0, py::arg("out") = py::none(), py::arg("report") = py::none(),

@@ -133,6 +133,10 @@ def test_bad_configs_and_flights(tmp_path, tiny):
         evalt.simulate(widht=10)
     with pytest.raises(ValueError, match="width"):
         evalt.simulate(width=0)
+    with pytest.raises(ValueError, match="turn_coordination"):
+        evalt.simulate(turn_coordination=1.5)
+    with pytest.raises(ValueError, match="sideslip_deg"):
+        evalt.simulate(sideslip_deg=30)
     cam = f.camera
     with pytest.raises(ValueError, match="outside the 160x120 sensor"):
         bad = f.events[:100].copy()

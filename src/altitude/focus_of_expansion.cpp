@@ -24,64 +24,125 @@ FocusOfExpansion::FocusOfExpansion(Config config) : config_(config) {
   }
 }
 
+namespace {
+
+/// Tukey's biweight at 4.685 robust sigmas of `residuals`; an exact fit (scale 0) keeps all.
+void tukey_weights(const std::vector<double>& residuals, std::vector<double>& scratch, std::vector<double>& weights) {
+  const std::size_t count = residuals.size();
+  scratch.resize(count);
+  for (std::size_t i = 0; i < count; ++i) scratch[i] = std::abs(residuals[i]);
+  const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>(count / 2);
+  std::nth_element(scratch.begin(), mid, scratch.end());
+  const double c = 4.685 * std::max(1.4826 * *mid, 1e-12);
+  weights.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double u = residuals[i] / c;
+    weights[i] = std::abs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+  }
+}
+
+}  // namespace
+
 TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   TravelDirection out;
   normals_.clear();
+  bearings_.clear();
   flows_.clear();
   for (const DerotatedVector& v : flow.vectors) {
     const Eigen::Vector3d n = v.direction.cross(v.flow);
-    const double norm = n.norm();
+    const double norm = n.norm(), size = v.flow.norm();
     // A vector without flow says nothing about where it points.
-    if (!(norm > 1e-12) || !std::isfinite(norm) || !v.direction.allFinite()) continue;
-    normals_.push_back(n / norm);
-    flows_.push_back(v.flow / v.flow.norm());
+    if (!(norm > 1e-12) || !std::isfinite(norm) || !std::isfinite(size) || !v.direction.allFinite()) continue;
+    normals_.push_back(n);
+    bearings_.push_back(v.direction.normalized());
+    flows_.push_back(v.flow);
   }
   const std::size_t count = normals_.size();
   if (count < static_cast<std::size_t>(config_.min_vectors)) return out;
 
-  weights_.assign(count, 1.0);
+  // A start: the least eigenvector of the unit plane normals' scatter, once reweighted. It is
+  // biased towards the features' own bearings when the focus lies outside the image (noise
+  // tilts every plane, and tilts towards the features cost least), so it only starts the fit.
   residuals_.resize(count);
+  weights_.assign(count, 1.0);
   Eigen::Vector3d v = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();
-  double scale = 0;
-  for (int iteration = 0; iteration < config_.iterations; ++iteration) {
+  for (int round = 0; round < 2; ++round) {
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < count; ++i) M.noalias() += weights_[i] * normals_[i] * normals_[i].transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(M);
-    v = solver.eigenvectors().col(0);  // eigenvalues ascend
-    eigenvalues = solver.eigenvalues();
-    for (std::size_t i = 0; i < count; ++i) residuals_[i] = normals_[i].dot(v);
-    scratch_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) scratch_[i] = std::abs(residuals_[i]);
-    const auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(count / 2);
-    std::nth_element(scratch_.begin(), mid, scratch_.end());
-    scale = 1.4826 * *mid;
-    // Tukey's biweight at 4.685 sigma; an exact fit (scale 0) keeps every vector.
-    const double c = 4.685 * std::max(scale, 1e-9);
     for (std::size_t i = 0; i < count; ++i) {
-      const double u = residuals_[i] / c;
-      weights_[i] = std::abs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+      const Eigen::Vector3d n = normals_[i].normalized();
+      M.noalias() += weights_[i] * n * n.transpose();
     }
+    v = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvectors().col(0);
+    for (std::size_t i = 0; i < count; ++i) residuals_[i] = normals_[i].normalized().dot(v);
+    tukey_weights(residuals_, scratch_, weights_);
   }
+
+  // The fit: each vector's residual is its flow across the plane of its bearing and v,
+  // r = (d x f) . v / |d x v|, in the flow's own units, so that a pixel of LK noise weighs
+  // the same everywhere. Minimising sum w r^2 over unit v (Kanatani's FNS): the gradient is
+  // (M - L) v with M = sum w n n^T / s, L = sum w r^2 / s (I - d d^T), s = |d x v|^2, and the
+  // minimum is where that matrix has v as its eigenvector of eigenvalue 0.
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (int iteration = 0; iteration < config_.iterations; ++iteration) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const double s = std::max(1 - std::pow(bearings_[i].dot(v), 2), 1e-9);
+      residuals_[i] = normals_[i].dot(v) / std::sqrt(s);
+    }
+    tukey_weights(residuals_, scratch_, weights_);
+    M.setZero();
+    Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < count; ++i) {
+      if (weights_[i] == 0) continue;
+      const Eigen::Vector3d& d = bearings_[i];
+      const double s = std::max(1 - std::pow(d.dot(v), 2), 1e-9);
+      M.noalias() += (weights_[i] / s) * normals_[i] * normals_[i].transpose();
+      L.noalias() +=
+          (weights_[i] * residuals_[i] * residuals_[i] / s) * (Eigen::Matrix3d::Identity() - d * d.transpose());
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(M - L);
+    int nearest = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (std::abs(solver.eigenvalues()(k)) < std::abs(solver.eigenvalues()(nearest))) nearest = k;
+    }
+    Eigen::Vector3d next = solver.eigenvectors().col(nearest);
+    if (next.dot(v) < 0) next = -next;
+    const bool settled = (next - v).norm() < 1e-12;
+    v = next;
+    if (settled) break;
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    const double s = std::max(1 - std::pow(bearings_[i].dot(v), 2), 1e-9);
+    residuals_[i] = normals_[i].dot(v) / std::sqrt(s);
+  }
+  tukey_weights(residuals_, scratch_, weights_);
+
   // The flow points away from the direction of travel: d' = -(v - (v.d) d) / depth. Each
   // kept vector votes with its weight, whatever its size.
-  double along = 0, weight = 0, squares = 0;
+  double along = 0, weight = 0, squares = 0, flow_squares = 0;
   int used = 0;
   for (std::size_t i = 0; i < count; ++i) {
     weight += weights_[i];
     squares += weights_[i] * residuals_[i] * residuals_[i];
+    flow_squares += weights_[i] * flows_[i].squaredNorm();
     used += weights_[i] > 0 ? 1 : 0;
     along += weights_[i] * (flows_[i].dot(v) > 0 ? 1.0 : -1.0);
   }
   if (along > 0) v = -v;
   // Too few vectors, no clear sign, or planes that do not meet in one direction (a moving
-  // scene, flow without translation): no direction, however many vectors there are.
+  // scene, flow without translation): no direction, however many vectors there are. The
+  // residual is compared with the flow's own size: the angle by which the flow misses the
+  // focus, root-mean-square.
   if (used < config_.min_vectors || !(weight > 2) || !(std::abs(along) > 0.5 * weight)) return out;
-  if (!(std::sqrt(squares / weight) <= config_.max_residual_deg * std::numbers::pi / 180)) return out;
-  // Across the direction the fit's information is the two larger eigenvalues of the weighted
-  // scatter; the residuals' spread per unit weight scales it to an angle.
+  if (!(std::sqrt(squares / flow_squares) <= std::tan(config_.max_residual_deg * std::numbers::pi / 180))) return out;
+  // Across the direction the fit's information is M restricted to the plane across v; the
+  // residuals' spread per unit weight scales it to an angle.
+  Eigen::Matrix<double, 3, 2> across;
+  across.col(0) = v.unitOrthogonal();
+  across.col(1) = v.cross(across.col(0)).normalized();
+  const Eigen::Matrix2d information = across.transpose() * M * across;
+  const double least = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(information).eigenvalues()(0);
   const double sigma_r = std::sqrt(squares / (weight - 2));
-  const double sigma = sigma_r / std::sqrt(std::max(eigenvalues(1), 1e-300));
+  const double sigma = sigma_r / std::sqrt(std::max(least, 1e-300));
   out.direction_cam = v.normalized();
   out.sigma_deg = std::min(180.0, sigma * 180 / std::numbers::pi);
   out.vectors_used = used;

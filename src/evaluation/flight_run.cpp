@@ -128,8 +128,10 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   };
 
   const Pipeline* pipeline_ptr = nullptr;
+  std::optional<TravelDirectionEstimate> travel_direction;
   Pipeline pipeline(config, camera, [&](const SliceResult& r) {
     TraceRow row = TraceRow::from(r);
+    if (r.travel_direction) travel_direction = r.travel_direction;
     const TruthCursor::Reading gt = truth.at(row.t_us);
     row.gt_m = gt.altitude;
     metrics.add(row, gt.altitude, gt.phase);
@@ -178,6 +180,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   }
   run.config = pipeline.config();
   run.metrics = metrics.result();
+  run.metrics.travel_direction = travel_direction;
   run.plot_rows = plot.rows();
   if (trace_csv) trace_csv->close();
   if (tlog) {

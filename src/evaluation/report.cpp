@@ -44,6 +44,15 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
   j["filter_gain"] = m.filter_gain ? number(*m.filter_gain) : Json(nullptr);
   j["events_used"] = m.events_used;
   j["slices_shed"] = m.slices_shed;
+  if (const auto& d = m.travel_direction) {
+    j["travel_direction"] = {{"angle_of_attack_deg", number(d->angle_of_attack_deg)},
+                             {"angle_of_attack_sigma_deg", number(d->angle_of_attack_sigma_deg)},
+                             {"sideslip_deg", number(d->sideslip_deg)},
+                             {"sideslip_sigma_deg", number(d->sideslip_sigma_deg)},
+                             {"slices", d->slices}};
+  } else {
+    j["travel_direction"] = nullptr;
+  }
   Json phases = Json::object();
   for (const auto& [name, e] : m.per_phase) {
     phases[name] = {{"mre", estimated(e, e.mre)},
@@ -101,6 +110,13 @@ std::string summary_text(const Metrics& m) {
     }
   } else {
     s += "accuracy   no ground truth at or above the floor\n";
+  }
+  if (const auto& d = m.travel_direction) {
+    std::snprintf(
+        buf, sizeof buf,
+        "direction  angle of attack %.2f +- %.2f deg, sideslip %.2f +- %.2f deg, from the flow of %d slices\n",
+        d->angle_of_attack_deg, d->angle_of_attack_sigma_deg, d->sideslip_deg, d->sideslip_sigma_deg, d->slices);
+    s += buf;
   }
   std::snprintf(buf, sizeof buf, "real time  %.1f %% of slices within their window, mean %.2f ms per slice\n",
                 100 * m.realtime_fraction, m.mean_process_ms);

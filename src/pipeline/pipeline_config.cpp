@@ -56,6 +56,7 @@ constexpr std::pair<std::string_view, std::string_view> stage_blocks[] = {
     {"FlowFilter", "flow_filter."},
     {"AltitudeEstimator", "altitude."},
     {"FocusOfExpansion", "altitude.direction_"},
+    {"TravelDirectionCalibration", "altitude."},
     {"AltitudeFilter", "altitude_filter."},
     {"SensorSync", "sensors."},
     {"altitude", "altitude."},
@@ -90,6 +91,7 @@ PipelineConfig prepared_for(PipelineConfig c, const CameraModel& camera) {
   camera.validate();
   c.accumulator.resolution = camera.resolution;
   c.altitude.tilt_deg = camera.tilt_deg;
+  c.velocity.calibration.angle_of_attack_deg = c.altitude.angle_of_attack_deg;
   c.slicer.mode = SliceMode::time_window;
   if (c.adaptive_slicing) c.slicer.window_us = c.adaptive.initial_window_us;
   return c;
@@ -114,6 +116,11 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   read_millis(yaml, "slicer.window_ms", c.slicer.window_us);
 
   yaml.read_flag("adaptive_slicing.enabled", c.adaptive_slicing);
+  read_choice(yaml, "adaptive_slicing.control", c.adaptive.control, parse_window_control);
+  yaml.read("adaptive_slicing.ratio_gain", c.adaptive.ratio_gain);
+  yaml.read("adaptive_slicing.max_ratio", c.adaptive.max_ratio);
+  yaml.read("adaptive_slicing.min_event_density", c.adaptive.min_event_density);
+  read_millis(yaml, "adaptive_slicing.max_sparse_window_ms", c.adaptive.max_sparse_window_us);
   yaml.read("adaptive_slicing.setpoint_px", c.adaptive.setpoint_px);
   yaml.read("adaptive_slicing.kp", c.adaptive.kp);
   yaml.read("adaptive_slicing.ki", c.adaptive.ki);
@@ -168,6 +175,14 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.ground_velocity_sigma_mps", c.velocity.ground_velocity_sigma_mps);
   yaml.read("altitude.direction_shared_sigma_deg", c.velocity.direction_shared_sigma_deg);
   yaml.read("altitude.max_direction_sigma_deg", c.velocity.max_direction_sigma_deg);
+  yaml.read("altitude.direction_sigma_scale", c.velocity.direction_sigma_scale);
+  yaml.read("altitude.direction_min_flow_px", c.velocity.direction_min_flow_px);
+  yaml.read("altitude.direction_max_roll_deg", c.velocity.direction_max_roll_deg);
+  yaml.read("altitude.own_direction_sigma_deg", c.velocity.own_direction_sigma_deg);
+  yaml.read("altitude.angle_of_attack_sigma_deg", c.velocity.calibration.angle_of_attack_sigma_deg);
+  yaml.read("altitude.sideslip_sigma_deg", c.velocity.calibration.sideslip_sigma_deg);
+  yaml.read("altitude.direction_drift_deg_per_sqrt_s", c.velocity.calibration.drift_deg_per_sqrt_s);
+  yaml.read("altitude.direction_gate_sigma", c.velocity.calibration.gate_sigma);
   yaml.read("altitude.direction_min_vectors", c.velocity.direction.min_vectors);
   yaml.read("altitude.direction_max_residual_deg", c.velocity.direction.max_residual_deg);
 
@@ -217,18 +232,24 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
     const AltitudeEstimator check_estimator(c.altitude);
     const AltitudeFilter check_filter(c.filter);
     const FocusOfExpansion check_direction(c.velocity.direction);
-    if (!(c.velocity.ground_velocity_sigma_mps >= 0 && c.velocity.ground_velocity_sigma_mps <= 100)) {
-      throw ConfigError("altitude: ground_velocity_sigma_mps must be 0..100, got " +
-                        number_text(c.velocity.ground_velocity_sigma_mps));
-    }
-    if (!(c.velocity.direction_shared_sigma_deg >= 0 && c.velocity.direction_shared_sigma_deg <= 90)) {
-      throw ConfigError("altitude: direction_shared_sigma_deg must be 0..90, got " +
-                        number_text(c.velocity.direction_shared_sigma_deg));
-    }
-    if (!(c.velocity.max_direction_sigma_deg >= 0 && c.velocity.max_direction_sigma_deg <= 90)) {
-      throw ConfigError("altitude: max_direction_sigma_deg must be 0..90, got " +
-                        number_text(c.velocity.max_direction_sigma_deg));
-    }
+    TravelDirectionCalibrationConfig calibration = c.velocity.calibration;
+    calibration.angle_of_attack_deg = c.altitude.angle_of_attack_deg;
+    const TravelDirectionCalibration check_calibration(calibration);
+    // The velocity's keys have no stage of their own to check them.
+    const auto within = [](const char* key, double value, double lo, double hi) {
+      if (!(value >= lo && value <= hi)) {
+        throw ConfigError(std::string("altitude: ") + key + " must be " + number_text(lo) + ".." + number_text(hi) +
+                          ", got " + number_text(value));
+      }
+    };
+    const VelocityConfig& v = c.velocity;
+    within("own_direction_sigma_deg", v.own_direction_sigma_deg, 0, 90);
+    within("direction_max_roll_deg", v.direction_max_roll_deg, 0, 180);
+    within("direction_min_flow_px", v.direction_min_flow_px, 0, 1000);
+    within("direction_sigma_scale", v.direction_sigma_scale, 1, 100);
+    within("ground_velocity_sigma_mps", v.ground_velocity_sigma_mps, 0, 100);
+    within("direction_shared_sigma_deg", v.direction_shared_sigma_deg, 0, 90);
+    within("max_direction_sigma_deg", v.max_direction_sigma_deg, 0, 90);
     const SensorSync check_sensors(c.sensors, {});
   } catch (const ConfigError& e) {
     fail_at_named_key(yaml, e.what());

@@ -17,9 +17,10 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       estimator_(config_.altitude),
       filter_(config_.filter),
       direction_(config_.velocity.direction),
+      calibration_(config_.velocity.calibration),
       R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)) {}
 
-VelocitySource SliceEstimator::choose_velocity(const TelemetrySample& state, FlightState& flight) {
+VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const TelemetrySample& state, FlightState& flight) {
   const VelocitySourceChoice choice = config_.velocity.source;
   const bool any = choice == VelocitySourceChoice::automatic;
   if ((any || choice == VelocitySourceChoice::ground_velocity) && state.has_ground_velocity()) {
@@ -34,24 +35,37 @@ VelocitySource SliceEstimator::choose_velocity(const TelemetrySample& state, Fli
     }
   }
   if (any || choice == VelocitySourceChoice::flow_direction) {
+    // The slice's own direction is one measurement of the calibration, whose estimate (this
+    // slice's included) is then the direction used: one slice's is a few degrees uncertain,
+    // the nose's is off by the airframe's unknown angles on every slice alike.
     const TravelDirection t = direction_.estimate(derotated_);
-    const double sigma_deg = std::hypot(t.sigma_deg, config_.velocity.direction_shared_sigma_deg);
-    if (t.valid && sigma_deg <= config_.velocity.max_direction_sigma_deg) {
-      const Eigen::Vector3d dir_body = R_body_cam_ * t.direction_cam;
+    const double sigma_deg =
+        std::hypot(config_.velocity.direction_sigma_scale * t.sigma_deg, config_.velocity.direction_shared_sigma_deg);
+    const bool usable = t.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
+                        std::abs(state.roll) <= config_.velocity.direction_max_roll_deg * std::numbers::pi / 180;
+    const bool learnt = usable && sigma_deg <= config_.velocity.max_direction_sigma_deg &&
+                        calibration_.update(t_us, R_body_cam_ * t.direction_cam, sigma_deg);
+    // Before the calibration has started, a slice sure of its own direction uses it.
+    const bool own = !calibration_.learnt() && usable && sigma_deg <= config_.velocity.own_direction_sigma_deg;
+    if (calibration_.learnt() || own) {
+      const Eigen::Vector3d dir_body =
+          own ? Eigen::Vector3d(R_body_cam_ * t.direction_cam) : calibration_.direction_body();
+      const double dir_sigma_deg = own ? sigma_deg : calibration_.sigma_deg();
+      const bool from_this_slice = learnt || own;
       double magnitude = state.airspeed, speed_sigma = config_.altitude.speed_sigma_mps;
-      VelocitySource source = VelocitySource::flow_airspeed;
+      VelocitySource source = from_this_slice ? VelocitySource::flow_airspeed : VelocitySource::calibrated_airspeed;
       if (state.groundspeed) {
         // The ground speed is horizontal: the path's climb or descent adds to it.
         const double horizontal = (R_world_body(state.roll, state.pitch) * dir_body).head<2>().norm();
         if (horizontal > 0.2) {
           magnitude = *state.groundspeed / horizontal;
           speed_sigma = config_.velocity.ground_velocity_sigma_mps;
-          source = VelocitySource::flow_groundspeed;
+          source = from_this_slice ? VelocitySource::flow_groundspeed : VelocitySource::calibrated_groundspeed;
         }
       }
       flight.velocity_body = magnitude * dir_body;
       const double s = speed_sigma / std::max(magnitude, 0.1);
-      const double d = sigma_deg * std::numbers::pi / 180;
+      const double d = dir_sigma_deg * std::numbers::pi / 180;
       flight.velocity_relative_sigma = std::sqrt(s * s + d * d);
       return source;
     }
@@ -100,7 +114,8 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       r.pitch_rad = state.pitch;
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
       FlightState flight{speed, state.roll, state.pitch};
-      r.velocity_source = choose_velocity(state, flight);
+      r.velocity_source = choose_velocity(r.t_us, state, flight);
+      if (calibration_.learnt()) r.travel_direction = calibration_.estimate();
       const AltitudeEstimate e = estimator_.estimate(derotated_, flight);
       r.estimate_ms = watch.ms();
       raw = e.altitude_m;
@@ -124,7 +139,12 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   r.state = f.state;
   if (f.rejected) r.skip_reason = SkipReason::rejected;
 
-  if (config_.adaptive_slicing && !derotated_.vectors.empty()) out.next_window_us = adaptive_.update(r.mean_flow_px);
+  if (config_.adaptive_slicing) {
+    const double density =
+        static_cast<double>(r.events) / std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
+    const bool sparse = density < config_.adaptive.min_event_density;
+    if (!derotated_.vectors.empty() || sparse) out.next_window_us = adaptive_.update(r.mean_flow_px, density);
+  }
   return out;
 }
 

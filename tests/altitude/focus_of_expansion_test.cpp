@@ -77,6 +77,66 @@ TEST(FocusOfExpansion, NoisyFlowWithOutliersStaysWithinItsSigma) {
   EXPECT_GE(within, 47);
 }
 
+/// Level flight seen by a camera 45 degrees down: the focus lies 45 degrees above the optical
+/// axis, far outside the image. LK's noise is the same in pixels for every vector: `noise`
+/// times the median flow, per axis.
+DerotatedFlow level_flight(double alpha_deg, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::normal_distribution<double> gauss(0, 1);
+  const double a = alpha_deg * std::numbers::pi / 180, tilt = std::numbers::pi / 4;
+  // The velocity in the camera frame (x right, y down, z forward): alpha below the nose, which
+  // is 45 degrees above the optical axis.
+  const Eigen::Vector3d V = 16 * Eigen::Vector3d(0, -std::sin(tilt - a), std::cos(tilt - a));
+  DerotatedFlow flow;
+  std::vector<double> sizes;
+  for (int i = 0; i < 150; ++i) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(u(rng) * 1.4, u(rng) * 1.05, 1).normalized();
+    // The ground 18 m below: the range from the ray's depression below the horizon.
+    const double depression = std::asin(std::sin(tilt) * ray.z() + std::cos(tilt) * ray.y());
+    DerotatedVector v;
+    v.direction = ray;
+    v.flow = -(V - V.dot(ray) * ray) * std::sin(depression) / 18;
+    sizes.push_back(v.flow.norm());
+    flow.vectors.push_back(v);
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + 75, sizes.end());
+  for (DerotatedVector& v : flow.vectors) {
+    Eigen::Vector3d n(gauss(rng), gauss(rng), gauss(rng));
+    n -= n.dot(v.direction) * v.direction;
+    v.flow += noise * sizes[75] * n;
+  }
+  return flow;
+}
+
+/// The angle of attack that a camera-frame direction of travel says, degrees.
+double seen_angle_of_attack_deg(const Eigen::Vector3d& d) {
+  const double tilt = std::numbers::pi / 4;
+  return (tilt - std::atan2(-d.y(), d.z())) * 180 / std::numbers::pi;
+}
+
+TEST(FocusOfExpansion, AFocusFarOutsideTheImageIsNotPulledTowardsTheFeatures) {
+  // LK's noise of about 0.6 px against 7 px of flow: the fit of the unit plane normals put the
+  // focus about 2 degrees too close to the image (measured on a simulated s-turn); weighting
+  // each vector's flow across its plane by its own size does not.
+  FocusOfExpansion foe;
+  EXPECT_NEAR(seen_angle_of_attack_deg(foe.estimate(level_flight(2, 0, 1)).direction_cam), 2, 1e-9);
+  double sum = 0;
+  int n = 0, within = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    const TravelDirection t = foe.estimate(level_flight(2, 0.6 / 7, seed));
+    if (!t.valid) continue;
+    const double error = seen_angle_of_attack_deg(t.direction_cam) - 2;
+    sum += error;
+    within += std::abs(error) <= 2 * t.sigma_deg ? 1 : 0;
+    ++n;
+  }
+  ASSERT_GE(n, 190);
+  std::printf("mean error %.3f degrees over %d slices, %d within 2 sigma\n", sum / n, n, within);
+  EXPECT_LT(std::abs(sum / n), 0.15);
+  EXPECT_GE(within, n * 85 / 100);
+}
+
 TEST(FocusOfExpansion, OneHugeOrBrokenVectorCannotFlipTheDirection) {
   FocusOfExpansion foe;
   const Eigen::Vector3d V = 15 * Eigen::Vector3d(0.1, -0.3, 1).normalized();

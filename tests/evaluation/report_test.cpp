@@ -41,10 +41,10 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0));
   const auto j = nlohmann::ordered_json::parse(text);
   const char* keys[] = {
-      "events_total",    "duration_s",     "slices",        "mean_meps",     "peak_meps", "mre",
-      "mae_m",           "rmse_m",         "p90_rel_error", "coverage",      "min_gt_m",  "realtime_fraction",
-      "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma", "mre_raw",   "coverage_raw",
-      "filter_gain",     "events_used",    "slices_shed",   "per_phase",     "settings"};
+      "events_total",    "duration_s",     "slices",        "mean_meps",        "peak_meps", "mre",
+      "mae_m",           "rmse_m",         "p90_rel_error", "coverage",         "min_gt_m",  "realtime_fraction",
+      "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma",    "mre_raw",   "coverage_raw",
+      "filter_gain",     "events_used",    "slices_shed",   "travel_direction", "per_phase", "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));

@@ -97,7 +97,7 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"tracker:\n  window: big\n", "key 'tracker.window' must be an integer"},
       {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
-      {"adaptive_slicing:\n  min_window_ms: 30\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
+      {"adaptive_slicing:\n  min_window_ms: 60\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
       {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},

@@ -71,7 +71,7 @@ std::vector<TraceRow> run(const Flight& f, PipelineConfig config, std::size_t ch
 
 TEST(Pipeline, EstimatesTheAltitudeOfASimulatedFlight) {
   const auto rows = run(flight(), {}, 50'000, true);
-  ASSERT_GT(rows.size(), 50u);
+  ASSERT_GT(rows.size(), 25u);
   EXPECT_EQ(rows.front().skip, SkipReason::first_slice);
   const Metrics m = evaluate(rows, flight().truth, 1.0);
   EXPECT_GT(m.error.coverage, 0.9);

@@ -99,8 +99,9 @@ TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
 }
 
 TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
-  PipelineConfig c;          // adaptive: starts at the controller's 20 ms
-  c.adaptive.threshold = 0;  // decide on every slice
+  PipelineConfig c;                  // adaptive: starts at the controller's 20 ms
+  c.adaptive.threshold = 0;          // decide on every slice
+  c.adaptive.min_event_density = 0;  // the slices' event counts are nominal here
   for (const auto& [shift, window] : std::vector<std::pair<double, std::int64_t>>{{4, 21'000}, {12, 19'000}}) {
     SliceEstimator estimator(c, nadir_camera());
     EXPECT_FALSE(estimator.process(ground_at(0), input(0, 1000)).next_window_us.has_value());  // no flow yet
@@ -108,6 +109,17 @@ TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
     ASSERT_TRUE(o.next_window_us.has_value());
     EXPECT_EQ(*o.next_window_us, window) << shift << " px against the 7 px setpoint";
   }
+}
+
+TEST(SliceEstimator, ASparseSliceLengthensTheWindowWithoutAnyFlow) {
+  // 3000 events on 640x480 pixels, under 0.02 per pixel: longer by 1.25, no flow needed.
+  SliceEstimator estimator(PipelineConfig{}, nadir_camera());
+  const SliceOutcome o = estimator.process(ground_at(0), input(0, 3000));
+  ASSERT_TRUE(o.next_window_us.has_value());
+  EXPECT_EQ(*o.next_window_us, 25'000);
+  // 10000 (0.033 per pixel) and no flow yet: no decision.
+  SliceEstimator dense(PipelineConfig{}, nadir_camera());
+  EXPECT_FALSE(dense.process(ground_at(0), input(0, 10'000)).next_window_us.has_value());
 }
 
 TEST(SliceEstimator, TheAltitudeIsThatOfTheSlicesMidTimeOnADescent) {

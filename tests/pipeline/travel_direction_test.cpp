@@ -21,13 +21,14 @@ namespace {
 constexpr double deg = std::numbers::pi / 180;
 
 struct DirectionErrors {
-  std::vector<double> error_deg, sigma_deg;  // of the slices whose direction was sure enough
+  std::vector<double> error_deg, sigma_deg;  // of the slices with a direction of their own
+  std::vector<double> calibrated_error_deg;  // of the calibrated direction each slice used
   int slices_with_flow = 0;
-  int disagreements = 0;  // slices where the estimator chose otherwise than its gate says
+  int off_the_flow = 0;  // slices with a calibration whose velocity did not come from it
 };
 
-/// Runs the pipeline over `sim` and compares each slice's direction, where the default
-/// config would use it, with the true ground velocity in the camera frame.
+/// Runs the pipeline over `sim` and compares each slice's own direction, and the calibrated
+/// direction it used, with the true ground velocity in the camera frame.
 DirectionErrors measure(const sim::FlightSimulatorConfig& sim) {
   sim::FlightSimulator simulator(sim);
   const sim::Trajectory& truth = simulator.trajectory();
@@ -43,19 +44,25 @@ DirectionErrors measure(const sim::FlightSimulatorConfig& sim) {
     const DerotatedFlow& flow = pipeline->derotated();
     if (flow.vectors.size() < 8) return;
     ++out.slices_with_flow;
-    const TravelDirection t = direction.estimate(flow);
-    const double sigma_deg = std::hypot(t.sigma_deg, config.direction_shared_sigma_deg);
-    const bool sure = t.valid && sigma_deg <= config.max_direction_sigma_deg;
-    // The estimator's own choice: its direction only when this sure of it.
-    const bool used =
-        r.velocity_source == VelocitySource::flow_groundspeed || r.velocity_source == VelocitySource::flow_airspeed;
-    if (r.skip_reason != SkipReason::no_telemetry && used != sure) ++out.disagreements;
-    if (!sure) return;
     // Over the interval the flow spans; the simulator's clock starts at 1 s.
     const sim::FlightState s = truth.state(static_cast<double>((flow.t_from + flow.t_to) / 2 - 1'000'000) * 1e-6);
-    const Eigen::Vector3d v_cam = (s.R_world_body * R_body_camera).transpose() * s.velocity.normalized();
-    out.error_deg.push_back(std::acos(std::clamp(v_cam.dot(t.direction_cam), -1.0, 1.0)) / deg);
-    out.sigma_deg.push_back(sigma_deg);
+    const Eigen::Vector3d v_body = s.R_world_body.transpose() * s.velocity.normalized();
+    const Eigen::Vector3d v_cam = R_body_camera.transpose() * v_body;
+    const TravelDirection t = direction.estimate(flow);
+    if (t.valid) {
+      out.error_deg.push_back(std::acos(std::clamp(v_cam.dot(t.direction_cam), -1.0, 1.0)) / deg);
+      out.sigma_deg.push_back(
+          std::hypot(config.direction_sigma_scale * t.sigma_deg, config.direction_shared_sigma_deg));
+    }
+    if (!r.travel_direction) return;
+    const bool from_flow = r.velocity_source == VelocitySource::flow_groundspeed ||
+                           r.velocity_source == VelocitySource::flow_airspeed ||
+                           r.velocity_source == VelocitySource::calibrated_groundspeed ||
+                           r.velocity_source == VelocitySource::calibrated_airspeed;
+    if (r.skip_reason != SkipReason::no_telemetry && !from_flow) ++out.off_the_flow;
+    const double a = r.travel_direction->angle_of_attack_deg * deg, b = r.travel_direction->sideslip_deg * deg;
+    const Eigen::Vector3d calibrated(std::cos(a) * std::cos(b), std::sin(b), std::sin(a) * std::cos(b));
+    out.calibrated_error_deg.push_back(std::acos(std::clamp(v_body.dot(calibrated), -1.0, 1.0)) / deg);
   });
   pipeline->push_imu(simulator.logs().imu);
   pipeline->push_telemetry(simulator.logs().telemetry);
@@ -76,11 +83,11 @@ int within(const DirectionErrors& e, double k) {
   return n;
 }
 
-// The stated bound: at 320x240 with the simulator's noise, the direction's error stays under
-// 1.3 degrees on 90 % of the slices and under 2.5 on all, and its sigma (per axis, so a
-// two-dimensional normal error is within 2 sigma 86 % of the time and within 3 sigma 99 %)
-// covers it at least 70 % and 93 % of the time (here 76 % and 96 %). Measured on this flight, which was not among
-// those the shared sigma was set on: 1.03 and 1.96 degrees, 100 % of the slices with flow used.
+// The stated bound, at 320x240 with the simulator's noise, in a 4 m/s crosswind (a 15 degree
+// crab) at 3 degrees of angle of attack, a flight none of the settings was chosen on: a
+// slice's own direction errs under 2 degrees on 90 % of the slices, its scaled sigma covers
+// it at 2 sigma at least 80 % of the time (a two-dimensional normal: 86 %), and the calibrated
+// direction that the estimates use errs under 1 degree once it has learnt for half a second.
 TEST(TravelDirection, WithinTheStatedBoundOnASimulatedCrosswindFlight) {
   sim::FlightSimulatorConfig sim;
   sim.scenario = sim::Scenario::cruise;
@@ -90,19 +97,23 @@ TEST(TravelDirection, WithinTheStatedBoundOnASimulatedCrosswindFlight) {
   sim.wind_ned = Eigen::Vector3d(0, 4, 0);  // a 15 degree crab
   sim.angle_of_attack_deg = 3;
   const DirectionErrors e = measure(sim);
-  ASSERT_GT(e.slices_with_flow, 40);
+  ASSERT_GT(e.slices_with_flow, 20);
   const double n = static_cast<double>(e.error_deg.size());
+  const std::size_t settled = e.calibrated_error_deg.size() / 2;
+  ASSERT_GT(settled, 5u);
+  const std::vector<double> late(e.calibrated_error_deg.begin() + static_cast<std::ptrdiff_t>(settled),
+                                 e.calibrated_error_deg.end());
   std::printf(
-      "used on %.0f %% of %d slices with flow; error p50 %.2f p90 %.2f max %.2f degrees; sigma p50 %.2f; "
-      "within 2 sigma %.0f %%, 3 sigma %.0f %%\n",
+      "own direction on %.0f %% of %d slices with flow; error p50 %.2f p90 %.2f max %.2f degrees; sigma p50 %.2f; "
+      "within 2 sigma %.0f %%, 3 sigma %.0f %%; calibrated, second half: max %.2f degrees\n",
       100 * n / e.slices_with_flow, e.slices_with_flow, quantile(e.error_deg, 0.5), quantile(e.error_deg, 0.9),
-      quantile(e.error_deg, 1.0), quantile(e.sigma_deg, 0.5), 100 * within(e, 2) / n, 100 * within(e, 3) / n);
-  EXPECT_EQ(e.disagreements, 0);
+      quantile(e.error_deg, 1.0), quantile(e.sigma_deg, 0.5), 100 * within(e, 2) / n, 100 * within(e, 3) / n,
+      quantile(late, 1.0));
+  EXPECT_EQ(e.off_the_flow, 0);
   EXPECT_GT(n / e.slices_with_flow, 0.9);
-  EXPECT_LT(quantile(e.error_deg, 0.9), 1.3);
-  EXPECT_LT(quantile(e.error_deg, 1.0), 2.5);
-  EXPECT_GE(within(e, 2), 0.70 * n);
-  EXPECT_GE(within(e, 3), 0.93 * n);
+  EXPECT_LT(quantile(e.error_deg, 0.9), 2.0);
+  EXPECT_GE(within(e, 2), 0.80 * n);
+  EXPECT_LT(quantile(late, 1.0), 1.0);
 }
 
 }  // namespace

@@ -20,10 +20,12 @@ struct FocusOfExpansionConfig {
   int min_vectors = 8;
   /// Reweighting rounds of the robust fit (Tukey's biweight on the plane residuals), 1..50.
   int iterations = 8;
-  /// The kept planes must meet the direction within this root-mean-square angle, degrees
-  /// (0..90): the standard error alone shrinks with the number of vectors even when no
-  /// single direction fits them.
-  double max_residual_deg = 3;
+  /// The flow must point away from the focus within this root-mean-square angle, degrees
+  /// (0..90; the flow across the planes over the flow's size): the standard error alone
+  /// shrinks with the number of vectors even when no single direction fits them. 10: LK's
+  /// noise alone makes 4-5 degrees at 7 px of flow over real photographs (3 refused 84 % of
+  /// the slices of a 30 s s-turn, 10 refused 14 %, those over grass with few events).
+  double max_residual_deg = 10;
 };
 
 /// One slice's direction of travel.
@@ -54,7 +56,7 @@ public:
 
 private:
   Config config_;
-  std::vector<Eigen::Vector3d> normals_, flows_;
+  std::vector<Eigen::Vector3d> normals_, bearings_, flows_;
   std::vector<double> weights_, residuals_, scratch_;
 };
 

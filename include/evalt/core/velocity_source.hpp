@@ -33,6 +33,10 @@ enum class VelocitySource {
   ground_velocity,   ///< the telemetry's ground velocity vector
   flow_groundspeed,  ///< the ground speed along the flow's direction of travel
   flow_airspeed,     ///< the airspeed along the flow's direction of travel
+  /// The ground speed, or the airspeed, along the direction of travel that earlier slices' flow
+  /// calibrated, when this slice's own flow gave no usable direction.
+  calibrated_groundspeed,
+  calibrated_airspeed,
   nose_groundspeed,  ///< the ground speed along the nose (`altitude.use_groundspeed`)
   nose_airspeed,     ///< the airspeed along the nose (the thesis)
 };
@@ -42,6 +46,8 @@ inline constexpr EnumName<VelocitySource> velocity_source_names[] = {
     {VelocitySource::ground_velocity, "ground-velocity"},
     {VelocitySource::flow_groundspeed, "flow-groundspeed"},
     {VelocitySource::flow_airspeed, "flow-airspeed"},
+    {VelocitySource::calibrated_groundspeed, "calibrated-groundspeed"},
+    {VelocitySource::calibrated_airspeed, "calibrated-airspeed"},
     {VelocitySource::nose_groundspeed, "nose-groundspeed"},
     {VelocitySource::nose_airspeed, "nose-airspeed"},
 };

@@ -49,6 +49,9 @@ struct Metrics {
   /// Of the truth-eligible slices with an altitude and its sigma: those within two sigmas of
   /// the truth (0.95 if the sigma is right and the errors Gaussian); empty without sigmas.
   std::optional<double> within_2sigma;
+  /// The direction of travel calibrated from the flow at the run's end (its angle of attack and
+  /// sideslip), when the velocity came from the flow's direction.
+  std::optional<TravelDirectionEstimate> travel_direction;
 };
 
 /// Ground truth interpolated linearly at `t`; nothing outside the samples.

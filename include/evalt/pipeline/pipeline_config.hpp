@@ -17,6 +17,7 @@
 #include "evalt/altitude/altitude_estimator.hpp"
 #include "evalt/altitude/altitude_filter.hpp"
 #include "evalt/altitude/focus_of_expansion.hpp"
+#include "evalt/altitude/travel_direction_calibration.hpp"
 #include "evalt/core/velocity_source.hpp"
 #include "evalt/flow/sparse_flow.hpp"
 #include "evalt/geometry/camera_model.hpp"
@@ -53,8 +54,9 @@ struct PipelineThreads {
 /// cached by config overrides (a study's cells) are stale across versions. 2: the robust
 /// output filter and the velocity from the ground and the flow; 3: the flow direction's shared
 /// sigma; 4: the output's sigma calibrated (ground velocity 0.1 m/s, shared 1 %); 5: the
-/// altitude of the slice's mid-time (the flow's depth carried forward by the descent).
-inline constexpr int pipeline_version = 5;
+/// altitude of the slice's mid-time (the flow's depth carried forward by the descent); 6: the
+/// direction of travel fitted on the flow across its planes and calibrated over the slices.
+inline constexpr int pipeline_version = 6;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
@@ -69,10 +71,32 @@ struct VelocityConfig {
   /// landing, gusts) the fit's error alone covered 84 % of the errors at 3 sigma, with this 97 %
   /// (a two-dimensional normal: 99 %).
   double direction_shared_sigma_deg = 0.3;
-  /// A direction of travel from the flow is used only when its sigma (the fit's with the
-  /// shared one) is at most this, degrees.
-  double max_direction_sigma_deg = 1;
+  /// The fit's standard error treats its vectors as independent, and LK's errors on nearby
+  /// features are not: the factor that makes it cover a slice's real scatter. 2.5: on a 30 s
+  /// s-turn over a real photograph (320x240, 2 degrees of angle of attack, skidding), the
+  /// slices' angles of attack scattered 2.5 times as far as the fit's sigma said (their
+  /// sideslips as far as it said).
+  double direction_sigma_scale = 2.5;
+  /// A slice's direction of travel from the flow is learnt from only when its sigma (the fit's,
+  /// scaled, with the shared one) is at most this, degrees.
+  double max_direction_sigma_deg = 5;
+  /// Nor unless the slice's mean derotated flow is at least this, pixels: on a pixel or two
+  /// of flow LK's directions are biased, which no sigma of the fit shows (the bundled 160x120
+  /// flight read 7 % high along its learnt direction, 5 % along the nose).
+  double direction_min_flow_px = 2;
+  /// Nor in a bank steeper than this, degrees: in 45 degree banks over photographs the slices'
+  /// directions erred by 4-7 degrees (the camera's upper half sees far, grazing ground), and
+  /// the calibration is for the airframe's angles, which level flight shows.
+  double direction_max_roll_deg = 20;
+  /// Until the calibration has started (its first slices), a slice whose own direction is at
+  /// least this sure, degrees, uses it; 0: the nose. 1.5 took a cruise into a 4 m/s headwind
+  /// (the flow's direction with the ground speed) from 3.2 % to 1.6 %, but a landing to 2 m
+  /// over a photograph from 25 % to 42 %: off until the start is understood.
+  double own_direction_sigma_deg = 0;
   FocusOfExpansionConfig direction = {};
+  /// The direction learnt over the slices (its angle of attack starts from
+  /// `altitude.angle_of_attack_deg`, set by `prepared_for`).
+  TravelDirectionCalibrationConfig calibration = {};
 };
 
 struct PipelineConfig {

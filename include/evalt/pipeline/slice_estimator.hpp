@@ -67,7 +67,7 @@ public:
 
 private:
   /// The velocity for this slice's estimate, from the configured source, and what it used.
-  VelocitySource choose_velocity(const TelemetrySample& state, FlightState& flight);
+  VelocitySource choose_velocity(std::int64_t t_us, const TelemetrySample& state, FlightState& flight);
 
   PipelineConfig config_;
   PIAdaptiveSlicer adaptive_;
@@ -76,6 +76,7 @@ private:
   AltitudeEstimator estimator_;
   AltitudeFilter filter_;
   FocusOfExpansion direction_;
+  TravelDirectionCalibration calibration_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting
   bool processed_any_ = false;
   FlowField flow_field_;

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "evalt/core/altitude_state.hpp"
+#include "evalt/core/travel_direction_estimate.hpp"
 #include "evalt/core/velocity_source.hpp"
 
 namespace evalt {
@@ -51,6 +52,9 @@ struct SliceResult {
   double mean_flow_px = 0;                                ///< mean derotated displacement
   SkipReason skip_reason = SkipReason::none;              ///< why there is no raw altitude, or it was rejected
   VelocitySource velocity_source = VelocitySource::none;  ///< the velocity the estimate used
+  /// The direction of travel calibrated from the flow so far (its angle of attack and
+  /// sideslip), once a slice's flow was learnt from.
+  std::optional<TravelDirectionEstimate> travel_direction;
   /// The telemetry's attitude at the slice's mid-time, rad, when the slice got that far.
   std::optional<double> roll_rad, pitch_rad;
   /// Time spent on this slice: accumulation plus everything after it. With accumulation

@@ -3,11 +3,43 @@
 /// The window controller of adaptive time slicing (thesis section 4.7, Algorithm 1, Table 4.1).
 
 #include <cstdint>
+#include <string_view>
 
 namespace evalt {
 
-/// PIAdaptiveSlicer's parameters. Defaults are Table 4.1's.
+/// How the window follows the flow.
+enum class WindowControl {
+  /// The thesis' Algorithm 1: one step when the PI output crosses the threshold. With Table
+  /// 4.1's gains it moves about 1 ms a second, far slower than a landing changes the flow.
+  pi,
+  /// The flow grows in proportion to the window, so the next window is this one times the
+  /// setpoint over the flow, `ratio_gain` of the way in log space and by at most `max_ratio`
+  /// per slice: it follows a descent or a climb within a few slices. On the robustness suite
+  /// it was worse than the PI (median 0.91 % against 0.65 %, up to 50 ms): a window that
+  /// changes every slice makes consecutive edge images differ.
+  ratio,
+};
+
+/// "ratio" or "pi"; throws `ConfigError` otherwise.
+WindowControl parse_window_control(std::string_view name);
+std::string_view to_string(WindowControl c) noexcept;
+
+/// PIAdaptiveSlicer's parameters. The PI's and the window's range are Table 4.1's; over sparse
+/// ground the ratio control may go past that range, up to `max_sparse_window_us`.
 struct PIAdaptiveSlicerConfig {
+  WindowControl control = WindowControl::pi;
+  double ratio_gain = 0.5;  ///< ratio: the share of the log step taken, (0, 1]
+  double max_ratio = 1.25;  ///< ratio: the most the window changes per slice, a factor > 1
+  /// A slice with fewer events per pixel than this lengthens the window by `max_ratio`,
+  /// whatever its flow, up to `max_sparse_window_us`: LK on a few hundred events finds flow in
+  /// noise, and trusting it shortens the window into fewer events still (a cruise over a lawn
+  /// read 1 m for 20 m).
+  double min_event_density = 0.02;
+  /// The longest window for sparse slices, us. Over a lawn at 20 m a 25 ms slice holds
+  /// too few events (a 4 s cruise: MRE 15 % at 25 ms, 3.7 % at 40 ms); over dense ground
+  /// windows past 25 ms smear the turns' rotation into the image (a 10 s mission: 1.3 % at
+  /// 50 ms against 1.0 % at 25 ms).
+  std::int64_t max_sparse_window_us = 50'000;
   double setpoint_px = 7.0;                 ///< mu_set: wanted mean derotated flow per slice pair, pixels, > 0
   double kp = 0.5;                          ///< proportional gain, >= 0
   double ki = 0.05;                         ///< integral gain, >= 0
@@ -18,8 +50,10 @@ struct PIAdaptiveSlicerConfig {
   std::int64_t initial_window_us = 20'000;  ///< T_0
 };
 
-/// PI control of the slice window on the mean derotated flow magnitude.
+/// Control of the slice window on the mean derotated flow magnitude: by ratio (ours), or by
+/// the thesis' PI.
 ///
+/// The PI:
 /// Per new flow measurement mu: e = mu_set - mu, I += e, u = Kp e + Ki I. Only when |u| exceeds
 /// the threshold does the window move, by one step (longer when u > 0, i.e. too little flow;
 /// shorter when u < 0), clamped to [tau_min, tau_max]; the integral then restarts from zero,
@@ -36,8 +70,9 @@ public:
   /// Validates the config; throws `ConfigError` with the bad value.
   explicit PIAdaptiveSlicer(Config config = {});
 
-  /// Feeds one mean flow magnitude (pixels) and returns the window for the next slice, us.
-  std::int64_t update(double mean_flow_px);
+  /// Feeds one mean flow magnitude (pixels) and the slice's events per pixel, and returns the
+  /// window for the next slice, us. The PI ignores the density.
+  std::int64_t update(double mean_flow_px, double event_density = 1);
 
   std::int64_t window_us() const noexcept { return window_us_; }
   double integral() const noexcept { return integral_; }
