@@ -60,13 +60,14 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   const std::size_t count = normals_.size();
   if (count < static_cast<std::size_t>(config_.min_vectors)) return out;
 
-  // A start: the least eigenvector of the unit plane normals' scatter, once reweighted. It is
+  // A start: the least eigenvector of the unit plane normals' scatter, reweighted. It is
   // biased towards the features' own bearings when the focus lies outside the image (noise
   // tilts every plane, and tilts towards the features cost least), so it only starts the fit.
+  // Six rounds: from two, one slice of fifty with 20 % outliers ended 4.2 degrees off.
   residuals_.resize(count);
   weights_.assign(count, 1.0);
   Eigen::Vector3d v = Eigen::Vector3d::UnitZ();
-  for (int round = 0; round < 2; ++round) {
+  for (int round = 0; round < 6; ++round) {
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
     for (std::size_t i = 0; i < count; ++i) {
       const Eigen::Vector3d n = normals_[i].normalized();
@@ -106,6 +107,17 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
     }
     Eigen::Vector3d next = solver.eigenvectors().col(nearest);
     if (next.dot(v) < 0) next = -next;
+    // Each step must lower the cost under this round's weights: near two small eigenvalues
+    // the nearest to zero can be the wrong one, and rounding then picks which.
+    const auto cost = [&](const Eigen::Vector3d& u) {
+      double sum = 0;
+      for (std::size_t i = 0; i < count; ++i) {
+        const double s = std::max(1 - std::pow(bearings_[i].dot(u), 2), 1e-9);
+        sum += weights_[i] * std::pow(normals_[i].dot(u), 2) / s;
+      }
+      return sum;
+    };
+    if (!(cost(next) < cost(v))) break;
     const bool settled = (next - v).norm() < 1e-12;
     v = next;
     if (settled) break;
