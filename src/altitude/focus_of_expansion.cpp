@@ -41,7 +41,19 @@ void tukey_weights(const std::vector<double>& residuals, std::vector<double>& sc
   }
 }
 
+/// |d x u|^2 for a unit bearing d, kept off zero: a feature on the direction has no plane.
+double across_squared(const Eigen::Vector3d& d, const Eigen::Vector3d& u) {
+  return std::max(1 - d.dot(u) * d.dot(u), 1e-9);
+}
+
 }  // namespace
+
+void FocusOfExpansion::flow_across(const Eigen::Vector3d& u, std::vector<double>& residuals) const {
+  residuals.resize(normals_.size());
+  for (std::size_t i = 0; i < normals_.size(); ++i) {
+    residuals[i] = normals_[i].dot(u) / std::sqrt(across_squared(bearings_[i], u));
+  }
+}
 
 TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   TravelDirection out;
@@ -67,14 +79,13 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   residuals_.resize(count);
   weights_.assign(count, 1.0);
   Eigen::Vector3d v = Eigen::Vector3d::UnitZ();
+  units_.resize(count);
+  for (std::size_t i = 0; i < count; ++i) units_[i] = normals_[i].normalized();
   for (int round = 0; round < 6; ++round) {
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < count; ++i) {
-      const Eigen::Vector3d n = normals_[i].normalized();
-      M.noalias() += weights_[i] * n * n.transpose();
-    }
+    for (std::size_t i = 0; i < count; ++i) M.noalias() += weights_[i] * units_[i] * units_[i].transpose();
     v = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvectors().col(0);
-    for (std::size_t i = 0; i < count; ++i) residuals_[i] = normals_[i].normalized().dot(v);
+    for (std::size_t i = 0; i < count; ++i) residuals_[i] = units_[i].dot(v);
     tukey_weights(residuals_, scratch_, weights_);
   }
 
@@ -84,18 +95,20 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
   // (M - L) v with M = sum w n n^T / s, L = sum w r^2 / s (I - d d^T), s = |d x v|^2, and the
   // minimum is where that matrix has v as its eigenvector of eigenvalue 0.
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  const auto cost = [&](const std::vector<double>& residuals) {
+    double sum = 0;
+    for (std::size_t i = 0; i < count; ++i) sum += weights_[i] * residuals[i] * residuals[i];
+    return sum;
+  };
   for (int iteration = 0; iteration < config_.iterations; ++iteration) {
-    for (std::size_t i = 0; i < count; ++i) {
-      const double s = std::max(1 - std::pow(bearings_[i].dot(v), 2), 1e-9);
-      residuals_[i] = normals_[i].dot(v) / std::sqrt(s);
-    }
+    flow_across(v, residuals_);
     tukey_weights(residuals_, scratch_, weights_);
     M.setZero();
     Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
     for (std::size_t i = 0; i < count; ++i) {
       if (weights_[i] == 0) continue;
       const Eigen::Vector3d& d = bearings_[i];
-      const double s = std::max(1 - std::pow(d.dot(v), 2), 1e-9);
+      const double s = across_squared(d, v);
       M.noalias() += (weights_[i] / s) * normals_[i] * normals_[i].transpose();
       L.noalias() +=
           (weights_[i] * residuals_[i] * residuals_[i] / s) * (Eigen::Matrix3d::Identity() - d * d.transpose());
@@ -109,23 +122,13 @@ TravelDirection FocusOfExpansion::estimate(const DerotatedFlow& flow) {
     if (next.dot(v) < 0) next = -next;
     // Each step must lower the cost under this round's weights: near two small eigenvalues
     // the nearest to zero can be the wrong one, and rounding then picks which.
-    const auto cost = [&](const Eigen::Vector3d& u) {
-      double sum = 0;
-      for (std::size_t i = 0; i < count; ++i) {
-        const double s = std::max(1 - std::pow(bearings_[i].dot(u), 2), 1e-9);
-        sum += weights_[i] * std::pow(normals_[i].dot(u), 2) / s;
-      }
-      return sum;
-    };
-    if (!(cost(next) < cost(v))) break;
+    flow_across(next, trial_);
+    if (!(cost(trial_) < cost(residuals_))) break;
     const bool settled = (next - v).norm() < 1e-12;
     v = next;
     if (settled) break;
   }
-  for (std::size_t i = 0; i < count; ++i) {
-    const double s = std::max(1 - std::pow(bearings_[i].dot(v), 2), 1e-9);
-    residuals_[i] = normals_[i].dot(v) / std::sqrt(s);
-  }
+  flow_across(v, residuals_);
   tukey_weights(residuals_, scratch_, weights_);
 
   // The flow points away from the direction of travel: d' = -(v - (v.d) d) / depth. Each

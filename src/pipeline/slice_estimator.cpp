@@ -142,8 +142,9 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   if (config_.adaptive_slicing) {
     const double density =
         static_cast<double>(r.events) / std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
-    const bool sparse = density < config_.adaptive.min_event_density;
-    if (!derotated_.vectors.empty() || sparse) out.next_window_us = adaptive_.update(r.mean_flow_px, density);
+    if (!derotated_.vectors.empty() || adaptive_.sparse(density)) {
+      out.next_window_us = adaptive_.update(r.mean_flow_px, density);
+    }
   }
   return out;
 }

@@ -49,7 +49,7 @@ std::int64_t PIAdaptiveSlicer::update(double mean_flow_px, double event_density)
     return static_cast<std::int64_t>(std::llround(static_cast<double>(window_us_) * factor));
   };
   // Too few events: longer, whatever the flow says, up to the sparse ceiling.
-  if (event_density < config_.min_event_density) {
+  if (sparse(event_density)) {
     window_us_ = std::clamp(scaled(config_.max_ratio), config_.min_window_us, config_.max_sparse_window_us);
     integral_ = 0;
     return window_us_;

@@ -41,10 +41,12 @@ struct TravelDirection {
 };
 
 /// Estimates the direction of travel from derotated flow: each vector i gives the plane normal
-/// n_i = d_i x f_i (unit), the velocity v satisfies n_i . v = 0, and v is the least eigenvector
-/// of sum w_i n_i n_i^T, reweighted with Tukey's biweight on n_i . v scaled by its median
-/// absolute deviation. The sign makes the flow point away from v (f_i . v < 0). Exact for
-/// noise-free flow of a static scene; a scene that moves (another aircraft) is an outlier.
+/// n_i = d_i x f_i, and the velocity v satisfies n_i . v = 0. The fit minimises each vector's
+/// flow across the plane of its bearing and v, (n_i . v) / |d_i x v| (Kanatani's FNS), from
+/// the least eigenvector of the unit normals' scatter, both reweighted with Tukey's biweight
+/// scaled by the residuals' median absolute deviation. The sign makes the flow point away from
+/// v (f_i . v < 0). Exact for noise-free flow of a static scene; a scene that moves (another
+/// aircraft) is an outlier.
 class FocusOfExpansion final {
 public:
   using Config = FocusOfExpansionConfig;
@@ -55,9 +57,12 @@ public:
   TravelDirection estimate(const DerotatedFlow& flow);
 
 private:
+  /// Each vector's flow across the plane of its bearing and `u` (the fit's residual).
+  void flow_across(const Eigen::Vector3d& u, std::vector<double>& residuals) const;
+
   Config config_;
-  std::vector<Eigen::Vector3d> normals_, bearings_, flows_;
-  std::vector<double> weights_, residuals_, scratch_;
+  std::vector<Eigen::Vector3d> normals_, units_, bearings_, flows_;  // units_: the unit normals
+  std::vector<double> weights_, residuals_, trial_, scratch_;
 };
 
 }  // namespace evalt

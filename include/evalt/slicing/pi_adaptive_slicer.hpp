@@ -74,6 +74,10 @@ public:
   /// window for the next slice, us. The PI ignores the density.
   std::int64_t update(double mean_flow_px, double event_density = 1);
 
+  /// Whether a slice with `event_density` events per pixel is too sparse to trust its flow:
+  /// `update` then lengthens the window without one.
+  bool sparse(double event_density) const noexcept { return event_density < config_.min_event_density; }
+
   std::int64_t window_us() const noexcept { return window_us_; }
   double integral() const noexcept { return integral_; }
   /// Output of the last update, before the threshold.
