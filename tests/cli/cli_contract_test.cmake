@@ -153,7 +153,12 @@ expect_run(run_shedding_bad 2 "" "--max-events-per-slice must be a count of even
 expect_run(bench_shedding_bad 2 "" "^evalt: --max-events-per-slice must be a count of events .* got '-5'\n$"
            bench --max-events-per-slice -5)
 expect_run(simulate_threads_bad 2 "" "--threads must be in \\[0, 1024\\], got -3" simulate --out ${WORK}/sim --threads -3)
-foreach(left shed.csv sim)
+# A bench config with a bad key: its file, line and key, before anything is simulated.
+file(WRITE ${WORK}/bench_bad.yaml "%YAML:1.0\naltitude:\n  direction_max_roll_deg: 200\n")
+expect_run(bench_config_bad 2 "" "^evalt: .*bench_bad.yaml:3:27: key 'altitude.direction_max_roll_deg' must be 0..180, got 200\n$"
+           bench --config ${WORK}/bench_bad.yaml --json ${WORK}/bench.json)
+expect_run(bench_config_missing 2 "" "no_such.yaml" bench --config ${WORK}/no_such.yaml --json ${WORK}/bench.json)
+foreach(left shed.csv sim bench.json)
   if(EXISTS ${WORK}/${left})
     message(SEND_ERROR "a refused command left ${left} behind")
   endif()
