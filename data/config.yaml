@@ -59,6 +59,9 @@ altitude:                  # thesis 4.5
   use_groundspeed: 0       # 1: telemetry ground speed instead of airspeed, when logged
   speed_sigma_mps: 0.5     # the speed's noise, m/s: part of each estimate's sigma
   min_relative_sigma: 0.015 # no estimate claims a sigma below 1.5 % of itself
+  attitude_sigma_deg: 0.2  # the model-error budget: the attitude's error, roll and pitch each
+  flow_scale_sigma_per_px: 0.003 # and LK's scale error, per pixel of mean flow beyond...
+  flow_scale_exact_px: 10  # ...this (the camera's sigmas are in the camera file)
   velocity_source: "auto"  # "auto" (the first of these the slice has), "ground-velocity" (the
                            # telemetry's vn, ve, vd with yaw), "flow-direction" (the ground speed,
                            # else the airspeed, along the direction of travel seen in the flow) or
@@ -91,8 +94,11 @@ altitude_filter:
   max_rejections: 5        # robust: this many rejections in a row start it again
   agreement_sigma: 3       # robust: two estimates this close may start it
   max_flight_path_deg: 15  # robust: vertical rate at most airspeed x sin(this)
-  shared_relative_sigma: 0.01   # robust: the error slices share besides the velocity's; with it,
-                               # the output's sigma floor (calibrated on simulated dev flights)
+  shared_relative_sigma: 0.01   # robust: the error slices share besides the model-error budget;
+                               # with it, the output's sigma floor (calibrated on simulated dev flights)
+  consistency_window: 100  # robust: the innovations the consistency check looks at, slices
+  consistency_lags: 5      # robust: and how far it looks for their correlation
+  max_sigma_inflation: 10  # robust: the most it widens the sigma (the trace's sigma_inflation)
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

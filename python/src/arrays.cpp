@@ -56,6 +56,7 @@ struct TraceRecord {
   char32_t skip[text_chars];
   double altitude_raw_sigma_m, altitude_sigma_m;
   char32_t state[text_chars], velocity_source[text_chars];
+  double mean_flow_px, sigma_inflation;
   std::int64_t events_used;
 };
 
@@ -209,6 +210,8 @@ py::dtype trace_dtype() {
                                 {"altitude_sigma_m", "<f8", offsetof(TraceRecord, altitude_sigma_m)},
                                 {"state", "<U16", offsetof(TraceRecord, state)},
                                 {"velocity_source", "<U16", offsetof(TraceRecord, velocity_source)},
+                                {"mean_flow_px", "<f8", offsetof(TraceRecord, mean_flow_px)},
+                                {"sigma_inflation", "<f8", offsetof(TraceRecord, sigma_inflation)},
                                 {"events_used", "<i8", offsetof(TraceRecord, events_used)}},
                                sizeof(TraceRecord)));
   return *d;
@@ -269,6 +272,8 @@ py::array trace_array(std::span<const TraceRow> rows) {
     o.altitude_sigma_m = or_nan(r.altitude_sigma_m);
     put_text(o.state, to_string(r.state));
     put_text(o.velocity_source, to_string(r.velocity_source));
+    o.mean_flow_px = r.mean_flow_px;
+    o.sigma_inflation = r.sigma_inflation;
     o.events_used = r.events_used;
   }
   return owning_array(std::move(records), trace_dtype());

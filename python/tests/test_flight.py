@@ -24,7 +24,7 @@ def as_written(column, value):
         return str(int(value))
     if np.isnan(value):
         return ""
-    if column == "window_ms":
+    if column in ("window_ms", "mean_flow_px", "sigma_inflation"):
         return "%.6g" % value
     return ("%.4g" if column.endswith("sigma_m") else "%.9g") % value
 

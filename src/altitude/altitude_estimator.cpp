@@ -6,6 +6,8 @@
 #include <numeric>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "evalt/core/enum_names.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/geometry/frames.hpp"
@@ -52,6 +54,11 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.angle_of_attack_deg, -20, 20, "angle_of_attack_deg");
   range(config_.speed_sigma_mps, 0, 100, "speed_sigma_mps");
   range(config_.min_relative_sigma, 0, 1, "min_relative_sigma");
+  range(config_.attitude_sigma_deg, 0, 30, "attitude_sigma_deg");
+  range(config_.focal_length_sigma, 0, 0.5, "focal_length_sigma");
+  range(config_.tilt_sigma_deg, 0, 30, "tilt_sigma_deg");
+  range(config_.flow_scale_sigma_per_px, 0, 1, "flow_scale_sigma_per_px");
+  range(config_.flow_scale_exact_px, 0, 1000, "flow_scale_exact_px");
   if (config_.min_features < 1) {
     throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
   }
@@ -63,6 +70,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   h_.clear();
   g_.clear();
   p_.clear();
+  d_.clear();
+  flow_.clear();
   const double aoa = config_.angle_of_attack_deg * deg;
   const Eigen::Vector3d V_body =
       state.velocity_body ? *state.velocity_body : state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
@@ -86,6 +95,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
     h_.push_back(perp / p * cos_phi);
     g_.push_back(-cos_phi * V_perp);
     p_.push_back(v.flow);
+    d_.push_back(d);
+    flow_.push_back(p);
   }
   out.features_used = static_cast<int>(h_.size());
   if (out.features_used < config_.min_features) return out;
@@ -118,7 +129,65 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   const double floor = config_.min_relative_sigma;
   out.sigma_m = *h * std::sqrt(evidence * evidence + speed * speed + floor * floor);
   out.velocity_relative_sigma = speed;
+  out.model_error = model_error(V_body, state, out.mean_flow_px);
   return out;
+}
+
+double ModelErrorBudget::total() const noexcept {
+  return std::sqrt(velocity * velocity + flow_scale * flow_scale + camera * camera + attitude * attitude);
+}
+
+double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const Eigen::Matrix3d& R_level_body,
+                                          const Eigen::Matrix3d& R_body_cam) {
+  const Eigen::Vector3d V = R_body_cam.transpose() * V_body;
+  const Eigen::Matrix3d R_world_cam = R_level_body * R_body_cam;
+  scratch_.resize(d_.size());
+  for (std::size_t i = 0; i < d_.size(); ++i) {
+    const Eigen::Vector3d& d = d_[i];
+    // A ray moved above the horizon would meet no ground: held just below it.
+    const double cos_phi = std::max((R_world_cam * d).z(), 1e-3);
+    scratch_[i] = std::max((V - V.dot(d) * d).norm() / flow_[i] * cos_phi, 1e-9);
+  }
+  return median_of(scratch_);
+}
+
+ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, const FlightState& state,
+                                                double mean_flow_px) {
+  const Eigen::Matrix3d R_level = R_world_body(state.roll, state.pitch);
+  const double base = std::log(median_altitude(V_body, R_level, R_body_cam_));
+  // The larger of the two one-sided changes of ln h: a sideslip's is of second order in level
+  // flight and of the same sign both ways, which a central difference would call nothing.
+  const auto change = [&](double sigma, const auto& altitude_moved_by) {
+    if (!(sigma > 0)) return 0.0;
+    return std::max(std::abs(std::log(altitude_moved_by(sigma)) - base),
+                    std::abs(std::log(altitude_moved_by(-sigma)) - base));
+  };
+  const auto turned = [&](const Eigen::Vector3d& axis) {
+    return [&, axis](double angle) {
+      return median_altitude(Eigen::AngleAxisd(angle, axis) * V_body, R_level, R_body_cam_);
+    };
+  };
+  ModelErrorBudget b;
+  const double speed =
+      state.speed_relative_sigma >= 0 ? state.speed_relative_sigma : config_.speed_sigma_mps / V_body.norm();
+  const double aoa = change(state.angle_of_attack_sigma_deg * deg, turned(Eigen::Vector3d::UnitY()));
+  const double sideslip = change(state.sideslip_sigma_deg * deg, turned(Eigen::Vector3d::UnitZ()));
+  b.velocity = std::sqrt(speed * speed + aoa * aoa + sideslip * sideslip);
+  const double attitude = config_.attitude_sigma_deg * deg;
+  const double roll = change(attitude, [&](double e) {
+    return median_altitude(V_body, R_world_body(state.roll + e, state.pitch), R_body_cam_);
+  });
+  const double pitch = change(attitude, [&](double e) {
+    return median_altitude(V_body, R_world_body(state.roll, state.pitch + e), R_body_cam_);
+  });
+  b.attitude = std::hypot(roll, pitch);
+  const double tilt = change(config_.tilt_sigma_deg * deg, [&](double e) {
+    return median_altitude(V_body, R_level, R_body_cam((config_.tilt_deg * deg) + e));
+  });
+  b.camera = std::hypot(config_.focal_length_sigma, tilt);
+  const double beyond = std::max(0.0, mean_flow_px - config_.flow_scale_exact_px);
+  b.flow_scale = config_.flow_scale_sigma_per_px * beyond;
+  return b;
 }
 
 std::optional<double> AltitudeEstimator::ground_plane_ls() const {

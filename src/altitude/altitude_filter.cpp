@@ -53,17 +53,76 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.shared_relative_sigma >= 0 && config_.shared_relative_sigma <= 1)) {
     fail("shared_relative_sigma must be 0..1", config_.shared_relative_sigma);
   }
+  if (config_.consistency_window < 2 || config_.consistency_window > 100000) {
+    fail("consistency_window must be 2..100000", config_.consistency_window);
+  }
+  if (!(config_.max_sigma_inflation >= 1 && config_.max_sigma_inflation <= 1e3)) {
+    fail("max_sigma_inflation must be in [1, 1000]", config_.max_sigma_inflation);
+  }
+  if (config_.consistency_lags < 0 || 2 * config_.consistency_lags >= config_.consistency_window) {
+    fail("consistency_lags must be 0.. half the consistency_window", config_.consistency_lags);
+  }
+  innovations_.reserve(static_cast<std::size_t>(config_.consistency_window));
+  squares_.reserve(static_cast<std::size_t>(config_.consistency_window));
 }
 
 void AltitudeFilter::reset() noexcept {
   started_ = false;
-  velocity_sigma_ = 0;
+  model_sigma_ = 0;
   rejections_ = 0;
   candidates_.clear();
+  innovations_.clear();
+  next_innovation_ = 0;
+}
+
+void AltitudeFilter::record_consistency(double normalised) {
+  normalised = std::clamp(normalised, -1e6, 1e6);  // finite, whatever came in
+  if (innovations_.size() < static_cast<std::size_t>(config_.consistency_window)) {
+    innovations_.push_back(normalised);
+  } else {
+    innovations_[next_innovation_] = normalised;
+    next_innovation_ = (next_innovation_ + 1) % innovations_.size();
+  }
+}
+
+double AltitudeFilter::sigma_inflation() {
+  const std::size_t n = innovations_.size();
+  const std::size_t lags = static_cast<std::size_t>(config_.consistency_lags);
+  // Too few innovations say nothing yet.
+  if (n < std::max<std::size_t>(10, 2 * lags + 1)) return 1;
+  // The scatter's scale from the median of the squares (a chi-square(1)'s median is 0.4549),
+  // not their mean: a robust filter's rejected outliers must not widen the gate that rejects
+  // them, or a wrong track would be let in as its evidence grows.
+  squares_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) squares_[i] = innovations_[i] * innovations_[i];
+  const auto middle = squares_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(squares_.begin(), middle, squares_.end());
+  const double scale2 = *middle / 0.4549;
+  if (!(scale2 > 0)) return 1;
+  // Errors that consecutive slices share (a texture the tracker half-follows for a second) make
+  // the innovations correlated, and averaging them gains less than the filter counts on: the
+  // variance of a mean of correlated values is 1 + 2 sum(rho_k) times the white one's. The
+  // correlations from the innovations cut at the gate of that scale, for the same reason.
+  const double cap = config_.gate_sigma * std::sqrt(scale2);
+  const auto at = [&](std::size_t i) {  // oldest first
+    return std::clamp(innovations_[(next_innovation_ + i) % n], -cap, cap);
+  };
+  double power = 0;
+  for (std::size_t i = 0; i < n; ++i) power += at(i) * at(i);
+  double correlation = 0;
+  for (std::size_t k = 1; k <= lags; ++k) {
+    double sum = 0;
+    for (std::size_t i = 0; i + k < n; ++i) sum += at(i) * at(i + k);
+    correlation += sum / power;
+  }
+  // Estimates that scatter less than they claim offset their correlation: what counts is the
+  // variance of their average against the one the filter assumes.
+  const double variance = scale2 * std::max(1 + 2 * correlation, 1.0);
+  return std::clamp(std::sqrt(variance), 1.0, config_.max_sigma_inflation);
 }
 
 FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                        double speed_mps, double velocity_relative_sigma) {
+                                        double speed_mps, double shared_model_sigma) {
   // An altitude outside 1 mm .. 1000 km is no estimate, and time never runs back.
   if (raw && !(*raw >= 1e-3 && *raw <= 1e6)) raw.reset();
   if (started_) t_us = std::max(t_us, last_t_);
@@ -71,7 +130,7 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
   // Held too long: no altitude until the filter starts again.
   if (started_ && t_us - last_accepted_t_ > hold_us()) started_ = false;
   if (config_.mode == AltitudeFilterMode::robust)
-    return update_robust(t_us, raw, raw_sigma_m, speed_mps, velocity_relative_sigma);
+    return update_robust(t_us, raw, raw_sigma_m, speed_mps, shared_model_sigma);
   FilteredAltitude out;
   if (!started_) {
     if (!raw) return out;
@@ -177,9 +236,9 @@ bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double va
 }
 
 FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                               double speed_mps, double velocity_relative_sigma) {
-  if (raw && std::isfinite(velocity_relative_sigma) && velocity_relative_sigma >= 0 && velocity_relative_sigma < 1)
-    velocity_sigma_ = velocity_relative_sigma;
+                                               double speed_mps, double shared_model_sigma) {
+  if (raw && std::isfinite(shared_model_sigma) && shared_model_sigma >= 0 && shared_model_sigma < 1)
+    model_sigma_ = shared_model_sigma;
   FilteredAltitude out;
   double z = 0, variance = 0;
   if (raw) {
@@ -199,7 +258,13 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
       // with variance (h_ sigma)^2, the innovation taken in ln h.
       const double innovation = z - std::log(h_);
       const double relative_p = p00_ / (h_ * h_);
-      const double normalised = std::abs(innovation) / std::sqrt(relative_p + variance);
+      // Judged by the sigmas the consistency check found, not the ones claimed: gating estimates
+      // that scatter three times wider than claimed at three claimed sigmas rejects the far
+      // side of the scatter and keeps the near one, so the filter stays wherever it is (a
+      // landing over a photograph held 27 % high, its estimates around 12 %).
+      const double claimed_sigma = std::sqrt(relative_p + variance);
+      const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation());
+      record_consistency(innovation / claimed_sigma);
       if (!(normalised <= config_.gate_sigma)) {
         out.rejected = true;
         ++rejections_;
@@ -245,8 +310,10 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
   out.altitude_m = h_;
-  const double shared = h_ * std::hypot(config_.shared_relative_sigma, velocity_sigma_);
-  out.sigma_m = std::sqrt(std::max(p00_, 0.0) + shared * shared);
+  const double shared = h_ * std::hypot(config_.shared_relative_sigma, model_sigma_);
+  out.sigma_inflation = sigma_inflation();
+  const double own = out.sigma_inflation * out.sigma_inflation * std::max(p00_, 0.0);
+  out.sigma_m = std::sqrt(own + shared * shared);
   out.vertical_rate_mps = rate_;
   return out;
 }

@@ -52,6 +52,8 @@ TraceRow TraceRow::from(const SliceResult& r) {
   row.altitude_sigma_m = r.altitude_sigma_m;
   row.state = r.state;
   row.velocity_source = r.velocity_source;
+  row.mean_flow_px = r.mean_flow_px;
+  row.sigma_inflation = r.sigma_inflation;
   return row;
 }
 
@@ -66,7 +68,7 @@ TraceCsvWriter::TraceCsvWriter(const std::filesystem::path& path, bool with_trut
     : state_(std::make_unique<State>(path, with_truth, with_events_used)) {
   state_->buffer = "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms";
   state_->buffer += with_truth ? ",gt_m,skip" : ",skip";
-  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source";
+  state_->buffer += ",altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,mean_flow_px,sigma_inflation";
   // Last, and only when the run sheds: the contract's columns stay as they were.
   state_->buffer += with_events_used ? ",events_used\n" : "\n";
 }
@@ -87,6 +89,7 @@ void TraceCsvWriter::write(const TraceRow& r) {
   b += to_string(r.state);
   b += ',';
   b += to_string(r.velocity_source);
+  b += ',' + number(r.mean_flow_px) + ',' + number(r.sigma_inflation);
   if (state_->with_events_used) b += ',' + std::to_string(r.events_used);
   b += '\n';
   if (b.size() > (std::size_t{1} << 16)) {
@@ -121,7 +124,9 @@ std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
                                                   "altitude_sigma_m",
                                                   "state",
                                                   "velocity_source",
-                                                  "events_used"};
+                                                  "events_used",
+                                                  "mean_flow_px",
+                                                  "sigma_inflation"};
   HeaderedCsvReader csv(path, required, optional);
   std::vector<TraceRow> rows;
   while (csv.next()) {
@@ -156,6 +161,8 @@ std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path) {
       csv.fail(std::string("column 'velocity_source': ") + e.what());
     }
     r.events_used = static_cast<std::int64_t>(csv.optional_number(11).value_or(static_cast<double>(r.events)));
+    r.mean_flow_px = csv.optional_number(12).value_or(0);
+    r.sigma_inflation = csv.optional_number(13).value_or(1);
     rows.push_back(r);
   }
   return rows;

@@ -207,6 +207,10 @@ void CameraModel::validate() const {
     }
   }
   if (!(tilt_deg >= -90 && tilt_deg <= 90)) fail("tilt_deg must be -90..90, got " + text(tilt_deg));
+  if (!(focal_length_sigma >= 0 && focal_length_sigma <= 0.5)) {
+    fail("focal_length_sigma must be 0..0.5, got " + text(focal_length_sigma));
+  }
+  if (!(tilt_sigma_deg >= 0 && tilt_sigma_deg <= 30)) fail("tilt_sigma_deg must be 0..30, got " + text(tilt_sigma_deg));
   const double orthogonality = (R_cam_imu.transpose() * R_cam_imu - Eigen::Matrix3d::Identity()).norm();
   if (!(orthogonality < 1e-3) || !(std::abs(R_cam_imu.determinant() - 1) < 1e-3)) {
     fail("R_cam_imu must be a rotation matrix (orthonormal, determinant +1)");

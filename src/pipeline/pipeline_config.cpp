@@ -91,6 +91,8 @@ PipelineConfig prepared_for(PipelineConfig c, const CameraModel& camera) {
   camera.validate();
   c.accumulator.resolution = camera.resolution;
   c.altitude.tilt_deg = camera.tilt_deg;
+  c.altitude.focal_length_sigma = camera.focal_length_sigma;
+  c.altitude.tilt_sigma_deg = camera.tilt_sigma_deg;
   c.velocity.calibration.angle_of_attack_deg = c.altitude.angle_of_attack_deg;
   c.slicer.mode = SliceMode::time_window;
   if (c.adaptive_slicing) c.slicer.window_us = c.adaptive.initial_window_us;
@@ -171,6 +173,9 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);
   yaml.read("altitude.speed_sigma_mps", c.altitude.speed_sigma_mps);
   yaml.read("altitude.min_relative_sigma", c.altitude.min_relative_sigma);
+  yaml.read("altitude.attitude_sigma_deg", c.altitude.attitude_sigma_deg);
+  yaml.read("altitude.flow_scale_sigma_per_px", c.altitude.flow_scale_sigma_per_px);
+  yaml.read("altitude.flow_scale_exact_px", c.altitude.flow_scale_exact_px);
   read_choice(yaml, "altitude.velocity_source", c.velocity.source, parse_velocity_source_choice);
   yaml.read("altitude.ground_velocity_sigma_mps", c.velocity.ground_velocity_sigma_mps);
   yaml.read("altitude.direction_shared_sigma_deg", c.velocity.direction_shared_sigma_deg);
@@ -198,6 +203,9 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude_filter.agreement_sigma", c.filter.agreement_sigma);
   yaml.read("altitude_filter.max_flight_path_deg", c.filter.max_flight_path_deg);
   yaml.read("altitude_filter.shared_relative_sigma", c.filter.shared_relative_sigma);
+  yaml.read("altitude_filter.consistency_window", c.filter.consistency_window);
+  yaml.read("altitude_filter.consistency_lags", c.filter.consistency_lags);
+  yaml.read("altitude_filter.max_sigma_inflation", c.filter.max_sigma_inflation);
 
   read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
   read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);

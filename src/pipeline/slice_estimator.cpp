@@ -28,9 +28,14 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
     const double norm = v_ned.norm();
     if (norm > 0.1 && v_ned.allFinite()) {
       flight.velocity_body = R_world_body(state.roll, state.pitch, *state.yaw).transpose() * v_ned;
-      // A GPS velocity's noise per axis, and the attitude's (0.2 degrees) as a direction error.
-      const double s = config_.velocity.ground_velocity_sigma_mps / norm, attitude = 0.2 * std::numbers::pi / 180;
+      // A GPS velocity's noise per axis, and the attitude's as a direction error: the
+      // receiver's error across the velocity turns it, the attitude's turns it into the body.
+      const double s = config_.velocity.ground_velocity_sigma_mps / norm;
+      const double attitude = config_.altitude.attitude_sigma_deg * std::numbers::pi / 180;
       flight.velocity_relative_sigma = std::sqrt(s * s + attitude * attitude);
+      flight.speed_relative_sigma = s;
+      flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg =
+          std::sqrt(s * s + attitude * attitude) * 180 / std::numbers::pi;
       return VelocitySource::ground_velocity;
     }
   }
@@ -67,9 +72,20 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
       const double s = speed_sigma / std::max(magnitude, 0.1);
       const double d = dir_sigma_deg * std::numbers::pi / 180;
       flight.velocity_relative_sigma = std::sqrt(s * s + d * d);
+      flight.speed_relative_sigma = s;
+      if (own) {
+        flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg = sigma_deg;
+      } else {
+        const TravelDirectionEstimate learnt_direction = calibration_.estimate();
+        flight.angle_of_attack_sigma_deg = learnt_direction.angle_of_attack_sigma_deg;
+        flight.sideslip_sigma_deg = learnt_direction.sideslip_sigma_deg;
+      }
       return source;
     }
   }
+  // Along the nose the airframe's angles are as unknown as the calibration's prior says.
+  flight.angle_of_attack_sigma_deg = config_.velocity.calibration.angle_of_attack_sigma_deg;
+  flight.sideslip_sigma_deg = config_.velocity.calibration.sideslip_sigma_deg;
   return config_.use_groundspeed && state.groundspeed ? VelocitySource::nose_groundspeed
                                                       : VelocitySource::nose_airspeed;
 }
@@ -92,7 +108,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   derotated_.clear();
 
   std::optional<double> raw;
-  double speed_mps = 0, velocity_sigma = 0;
+  double speed_mps = 0, model_sigma = 0;
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -126,17 +142,24 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       if (raw) raw = *raw - e.down_speed_mps * ahead_s;
       if (raw && !(*raw > 0)) raw.reset();
       speed_mps = flight.velocity_body ? flight.velocity_body->norm() : speed;
-      velocity_sigma = e.velocity_relative_sigma;
+      model_sigma = e.model_error.total();
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
     }
   }
   processed_any_ = true;
   r.altitude_raw_m = raw;
-  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, velocity_sigma);
+  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, model_sigma);
+  // The raw estimate's own sigma as the filter weighs it, widened as the filter's consistency
+  // check says, and the errors it shares with its neighbours.
+  if (raw) {
+    const double own = f.sigma_inflation * *r.altitude_raw_sigma_m, shared = *raw * model_sigma;
+    r.altitude_raw_sigma_m = std::hypot(own, shared);
+  }
   r.altitude_m = f.altitude_m;
   r.altitude_sigma_m = f.sigma_m;
   r.state = f.state;
+  r.sigma_inflation = f.sigma_inflation;
   if (f.rejected) r.skip_reason = SkipReason::rejected;
 
   if (config_.adaptive_slicing) {

@@ -124,6 +124,9 @@ CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   cam.tilt_deg = config.tilt_deg;
   // The IMU is the flight controller's, in the body frame: w_cam = R_cam_body w_body.
   cam.R_cam_imu = R_body_cam(config.tilt_deg * deg).transpose();
+  // The simulated camera is the one the events were made with.
+  cam.focal_length_sigma = 0;
+  cam.tilt_sigma_deg = 0;
   cam.validate();  // which refuses a distortion that leaves pixels without a ray
   return cam;
 }

@@ -89,6 +89,67 @@ TEST(AltitudeEstimator, ItsSigmaIsTheSpeedsAndTheFloorOnExactFlow) {
   EXPECT_NEAR(r.sigma_m, *r.altitude * std::hypot(0.5 / 15, 0.015), 0.002 * *r.altitude);
 }
 
+// Each term of the model-error budget is the estimate's change when its parameter moves by its
+// sigma. Told each parameter wrong by exactly that sigma, the error the exact flow shows must
+// match the term (one of the two moves is the truth; the exact flow's own discretisation
+// differs from the model by a few parts in ten thousand), and not lie far below it.
+TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
+  const auto relative_error = [](const AltitudeEstimate& e, double truth) {
+    return std::abs(std::log(*e.altitude_m / truth));
+  };
+  test::ExactFlight f;
+  f.altitude_m = 20;
+  f.pitch = 0.03;
+  const double a = 3 * deg;
+  f.velocity_body = 15 * Eigen::Vector3d(std::cos(a), 0, std::sin(a));
+  const DerotatedFlow derotated = derotated_of(f);
+  const double tilt = f.tilt_rad / deg;
+  AltitudeEstimator estimator({.tilt_deg = tilt, .focal_length_sigma = 0, .tilt_sigma_deg = 0});
+  // The airspeed along the nose, the true angle of attack 3 degrees, its sigma 3.
+  FlightState nose{15, f.roll, f.pitch};
+  nose.speed_relative_sigma = 0;
+  nose.angle_of_attack_sigma_deg = 3;
+  const AltitudeEstimate e = estimator.estimate(derotated, nose);
+  ASSERT_TRUE(e.altitude_m);
+  const double velocity_error = relative_error(e, 20);
+  EXPECT_GT(velocity_error, 0.03);  // the bias is real: a few percent
+  EXPECT_GE(e.model_error.velocity, 0.99 * velocity_error);
+  EXPECT_LT(e.model_error.velocity, 1.3 * velocity_error);
+  EXPECT_EQ(e.model_error.camera, 0);
+  EXPECT_EQ(e.model_error.flow_scale, 0);  // about 10 px of flow
+
+  // The true velocity, the pitch told 0.2 degrees high: the attitude's term covers it.
+  FlightState known{15, f.roll, f.pitch + 0.2 * deg, f.velocity_body, 0};
+  known.speed_relative_sigma = 0;
+  const AltitudeEstimate pitched =
+      AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0.2, .focal_length_sigma = 0, .tilt_sigma_deg = 0})
+          .estimate(derotated, known);
+  ASSERT_TRUE(pitched.altitude_m);
+  EXPECT_LT(pitched.model_error.velocity, 1e-12);
+  EXPECT_GE(pitched.model_error.attitude, 0.99 * relative_error(pitched, 20));
+  EXPECT_LT(pitched.model_error.attitude, 1.5 * relative_error(pitched, 20) + 1e-3);
+
+  // The tilt told 0.5 degrees high: h = V sin^2(depression) / flow in level flight, so 2 cot 45
+  // degrees = 2 per radian, 1.75 % per half degree.
+  f.pitch = 0;
+  const DerotatedFlow level = derotated_of(f);
+  known.pitch = 0;
+  const AltitudeEstimate tilted =
+      AltitudeEstimator(
+          {.tilt_deg = tilt + 0.5, .attitude_sigma_deg = 0, .focal_length_sigma = 0, .tilt_sigma_deg = 0.5})
+          .estimate(level, known);
+  ASSERT_TRUE(tilted.altitude_m);
+  EXPECT_GE(tilted.model_error.camera, 0.99 * relative_error(tilted, 20));
+  EXPECT_LT(tilted.model_error.camera, 1.3 * relative_error(tilted, 20));
+  EXPECT_NEAR(tilted.model_error.camera, 2 * 0.5 * deg, 0.003);
+  // The focal length's error scales every flow alike.
+  const AltitudeEstimate focal =
+      AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0, .focal_length_sigma = 0.01, .tilt_sigma_deg = 0})
+          .estimate(level, known);
+  EXPECT_NEAR(focal.model_error.camera, 0.01, 1e-12);
+  EXPECT_NEAR(focal.model_error.total(), 0.01, 1e-12);
+}
+
 TEST(AltitudeEstimator, ItsSigmaFromTheEvidenceCoversTheErrorAsOftenAsItClaims) {
   // Pixel noise only, the speed's and the floor's parts off: the median's standard error
   // from the spread of the h_i must cover the error within 2 sigma about 95 % of the time.

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -199,6 +200,79 @@ TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
   AltitudeFilter vague({.mode = AltitudeFilterMode::robust});
   for (std::int64_t t = 0; t < 200'000; t += 20'000)
     EXPECT_EQ(vague.update(t, 10.0, 6.0, 15).state, AltitudeState::none);
+}
+
+/// A level flight at 20 m, 50 estimates a second for 8 s, each claiming `claimed` (relative)
+/// while it errs by `actual` (relative): white, or with consecutive errors correlated by
+/// `correlation` (a first-order process, its standard deviation still `actual`).
+struct Consistency {
+  double inflation = 0;                                                // at the end
+  double within_2_sigma = 0, mean_relative_sigma = 0, mean_error = 0;  // over the last 6 s
+};
+Consistency run_consistency(double claimed, double actual, double correlation, unsigned seed) {
+  AltitudeFilter filter({.mode = AltitudeFilterMode::robust});
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0, 1);
+  Consistency c;
+  double error = actual * gauss(rng);
+  int n = 0, within = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double fresh = gauss(rng);
+    error = correlation * error + std::sqrt(1 - correlation * correlation) * actual * fresh;
+    const double raw = 20 * std::exp(error);
+    const FilteredAltitude out = filter.update(i * 20'000, raw, claimed * raw, 15);
+    c.inflation = out.sigma_inflation;
+    if (i < 100 || !out.altitude_m || !out.sigma_m) continue;
+    ++n;
+    within += std::abs(*out.altitude_m - 20) <= 2 * *out.sigma_m ? 1 : 0;
+    c.mean_relative_sigma += *out.sigma_m / 20;
+    c.mean_error += std::abs(*out.altitude_m / 20 - 1);
+  }
+  c.within_2_sigma = n > 0 ? static_cast<double>(within) / n : 0;
+  c.mean_relative_sigma /= std::max(n, 1);
+  c.mean_error /= std::max(n, 1);
+  return c;
+}
+
+TEST(RobustAltitudeFilter, TheConsistencyCheckLeavesHonestSigmasAlone) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const Consistency c = run_consistency(0.03, 0.03, 0, seed);
+    EXPECT_LT(c.inflation, 1.4) << seed;
+    EXPECT_GE(c.within_2_sigma, 0.9) << seed;
+  }
+}
+
+TEST(RobustAltitudeFilter, TheConsistencyCheckWidensTheSigmaToTheRealScatter) {
+  // Estimates that scatter three times as wide as they claim, as on a photograph whose
+  // features' errors are not independent: the sigma widens about threefold, and covers.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const Consistency honest = run_consistency(0.09, 0.09, 0, seed);
+    const Consistency c = run_consistency(0.03, 0.09, 0, seed);
+    std::printf("seed %u: inflation %.2f, within 2 sigma %.2f, error %.4f (told the truth: %.4f)\n", seed, c.inflation,
+                c.within_2_sigma, c.mean_error, honest.mean_error);
+    EXPECT_GT(c.inflation, 2.3) << seed;
+    EXPECT_LT(c.inflation, 3.7) << seed;
+    EXPECT_GE(c.within_2_sigma, 0.9) << seed;
+    // Judged by the sigmas found, the gate keeps both sides of the scatter, and the filter
+    // still averages: its error is a fraction of a single estimate's (7 % on average).
+    EXPECT_LT(c.mean_error, 0.02) << seed;
+  }
+}
+
+TEST(RobustAltitudeFilter, TheConsistencyCheckWidensTheSigmaForErrorsThatSlicesShare) {
+  // As honest as claimed slice by slice, but consecutive errors correlated over about 10
+  // slices (0.2 s): averaging gains less than the filter counts on, and the innovations show it.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const Consistency white = run_consistency(0.05, 0.05, 0, seed);
+    const Consistency c = run_consistency(0.05, 0.05, 0.9, seed);
+    std::printf("seed %u: inflation %.2f, within 2 sigma %.2f, sigma %.4f (white: %.4f)\n", seed, c.inflation,
+                c.within_2_sigma, c.mean_relative_sigma, white.mean_relative_sigma);
+    // The check sees five lags of a correlation that lasts longer, so it widens the sigma
+    // less than the errors need: 75-100 % within 2 sigma over these seeds, 49-77 % unwidened.
+    EXPECT_GT(c.inflation, 1.5) << seed;
+    EXPECT_GT(c.mean_relative_sigma, 1.5 * white.mean_relative_sigma) << seed;
+    EXPECT_GE(c.within_2_sigma, 0.7) << seed;
+  }
 }
 
 TEST(RobustAltitudeFilter, AWrongTrackThatFewEstimatesConfirmDoesNotLast) {

@@ -54,13 +54,15 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
               std::nullopt,
               std::nullopt,
               AltitudeState::none};
+  trace[0].mean_flow_px = 7.25;
+  trace[0].sigma_inflation = 2.5;
   write_trace_csv(dir / "t.csv", trace, true);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
             "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,gt_m,skip,"
-            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n"
-            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,,0.6173,0.25,fresh,ground-velocity\n"
-            "21000,19,0,0,0,,12.5,0.5,18.5,,no events,,0.5,held,\n"
-            "40000,18,42,7,0,,,1,17,11,no vectors,,,none,\n");
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,mean_flow_px,sigma_inflation\n"
+            "1000,20,5000,150,140,12.3456789,12.5,3.25,16.75,12,,0.6173,0.25,fresh,ground-velocity,7.25,2.5\n"
+            "21000,19,0,0,0,,12.5,0.5,18.5,,no events,,0.5,held,,0,1\n"
+            "40000,18,42,7,0,,,1,17,11,no vectors,,,none,,0,1\n");
   const auto back = read_trace_csv(dir / "t.csv");
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back[0].t_us, 1000);
@@ -77,6 +79,8 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
   EXPECT_EQ(back[2].state, AltitudeState::none);
   EXPECT_EQ(back[0].velocity_source, VelocitySource::ground_velocity);
   EXPECT_EQ(back[1].velocity_source, VelocitySource::none);
+  EXPECT_EQ(back[0].mean_flow_px, 7.25);
+  EXPECT_EQ(back[0].sigma_inflation, 2.5);
 }
 
 TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
@@ -84,8 +88,8 @@ TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
   write_trace_csv(dir / "t.csv", std::vector<TraceRow>{TraceRow{}}, false);
   EXPECT_EQ(test::read_text(dir / "t.csv"),
             "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip,"
-            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source\n"
-            "0,0,0,0,0,,,0,0,,,,none,\n");
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,mean_flow_px,sigma_inflation\n"
+            "0,0,0,0,0,,,0,0,,,,none,,0,1\n");
 }
 
 TEST(Trace, ASheddingRunAddsEventsUsedLastAndATraceWithoutItUsedEveryEvent) {
@@ -98,8 +102,8 @@ TEST(Trace, ASheddingRunAddsEventsUsedLastAndATraceWithoutItUsedEveryEvent) {
   write_trace_csv(dir / "shed.csv", std::vector<TraceRow>{row}, false, true);
   EXPECT_EQ(test::read_text(dir / "shed.csv"),
             "t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms,skip,"
-            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,events_used\n"
-            "5000,10,900000,0,0,,,0,0,,,,none,,250000\n");
+            "altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,mean_flow_px,sigma_inflation,events_used\n"
+            "5000,10,900000,0,0,,,0,0,,,,none,,0,1,250000\n");
   EXPECT_EQ(read_trace_csv(dir / "shed.csv").at(0).events_used, 250'000);
   write_trace_csv(dir / "every.csv", std::vector<TraceRow>{row}, false);
   EXPECT_EQ(read_trace_csv(dir / "every.csv").at(0).events_used, 900'000);

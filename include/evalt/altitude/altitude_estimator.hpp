@@ -54,6 +54,26 @@ struct AltitudeEstimatorConfig {
   /// The smallest relative standard deviation an estimate claims, 0..1: errors that every
   /// feature shares (the derotation's, the attitude's) do not shrink with their number.
   double min_relative_sigma = 0.015;
+
+  // The model-error budget: what every feature of a slice and consecutive slices share, which
+  // the spread of the evidence cannot show. Each is the estimate's change when that parameter
+  // moves by its sigma (the larger of the two directions), found by evaluating the median
+  // again on the same features.
+  /// The attitude's error, degrees, roll and pitch each: it tilts every ray's angle to the
+  /// vertical. 0.2: an autopilot's attitude filter in steady flight (the simulator's noise).
+  double attitude_sigma_deg = 0.2;
+  /// The focal length's relative error (the camera file's `focal_length_sigma`): the flow's
+  /// angles, and so the depth, scale with it.
+  double focal_length_sigma = 0.005;
+  /// The mounting tilt's error, degrees (the camera file's `tilt_sigma_deg`). In level flight
+  /// it cancels to first order (a ray turned towards the velocity is turned from the vertical
+  /// as much); in a climb, a descent or a bank it does not.
+  double tilt_sigma_deg = 0.5;
+  /// LK's scale error at large displacements, relative: this much per pixel of the slice's mean
+  /// flow beyond `flow_scale_exact_px`. On a simulated 3 m landing PyrLK measured 20 px
+  /// displacements 2 % short and 22-26 px ones 3-4.5 % short on the edge images.
+  double flow_scale_sigma_per_px = 0.003;
+  double flow_scale_exact_px = 10;
 };
 
 /// The flight state at the middle of the slice pair's interval.
@@ -68,6 +88,23 @@ struct FlightState {
   /// The relative standard deviation of that velocity (its speed and its direction, in
   /// radians, in quadrature); with `velocity_body` it replaces the speed's sigma.
   double velocity_relative_sigma = 0;
+  /// For the model-error budget, how the velocity used may err as a slice and its neighbours
+  /// share it: its speed's relative sigma (negative: `speed_sigma_mps` over the speed), and its
+  /// direction's, degrees, within the body's x-z plane (as an angle of attack) and across it (as
+  /// a sideslip).
+  double speed_relative_sigma = -1;
+  double angle_of_attack_sigma_deg = 0, sideslip_sigma_deg = 0;
+};
+
+/// The model-error budget of one estimate: relative standard deviations of the errors that
+/// every feature and consecutive slices share, so that neither their number nor the output
+/// filter's averaging shrinks them.
+struct ModelErrorBudget {
+  double velocity = 0;    ///< the speed's and the direction's
+  double flow_scale = 0;  ///< the tracker's scale error at the slice's displacement
+  double camera = 0;      ///< the focal length's and the tilt's
+  double attitude = 0;    ///< roll's and pitch's
+  double total() const noexcept;
 };
 
 /// One slice's altitude evidence.
@@ -79,6 +116,9 @@ struct AltitudeEstimate {
   double sigma_m = 0;
   /// The velocity's part of it, relative: an error every feature and consecutive slices share.
   double velocity_relative_sigma = 0;
+  /// The errors slices share, relative, term by term (not in `sigma_m`, which weighs one slice
+  /// against the next: with an altitude).
+  ModelErrorBudget model_error;
   /// The camera's speed towards the ground (world down, m/s) in the velocity used: the
   /// altitude changes by minus it.
   double down_speed_mps = 0;
@@ -107,12 +147,18 @@ public:
 
 private:
   std::optional<double> ground_plane_ls() const;
+  // The median altitude of the features kept, seen with a moved velocity, attitude or tilt.
+  double median_altitude(const Eigen::Vector3d& V_body, const Eigen::Matrix3d& R_level_body,
+                         const Eigen::Matrix3d& R_body_cam);
+  ModelErrorBudget model_error(const Eigen::Vector3d& V_body, const FlightState& state, double mean_flow_px);
 
   Config config_;
   Eigen::Matrix3d R_body_cam_;
   std::vector<double> h_;           // per-feature altitudes
   std::vector<Eigen::Vector3d> g_;  // ground_plane_ls: model vectors
   std::vector<Eigen::Vector3d> p_;  // ground_plane_ls: measured flows
+  std::vector<Eigen::Vector3d> d_;  // the kept features' directions (camera frame)
+  std::vector<double> flow_;        // and their flows' lengths
   mutable std::vector<double> scratch_, weights_, residuals_;
 };
 

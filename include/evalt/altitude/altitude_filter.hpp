@@ -65,6 +65,19 @@ struct AltitudeFilterConfig {
   /// robustness suite's) within 2 sigma at least 95 % of the time; a real camera's calibration
   /// error and a sloping ground add to it.
   double shared_relative_sigma = 0.01;
+  /// robust: the consistency check's window, slices (1 s at 50 slices a second), >= 2. Over the
+  /// last this many estimates the mean normalised innovation squared (NIS) should be 1; where
+  /// it is more, the estimates scatter more than their sigmas say (LK's errors on nearby
+  /// features are not independent, a texture the tracker half-follows), and the output's sigma
+  /// is widened by its square root. The estimate is not changed: scaling every noise alike
+  /// leaves a Kalman filter's gain as it is, and multiplies its variance by the same factor.
+  int consistency_window = 100;
+  /// robust: the check also looks at how the innovations correlate with the next this many,
+  /// 0 .. consistency_window / 2: errors that consecutive slices share (a texture the tracker
+  /// half-follows for a second) make averaging gain less than the filter counts on.
+  int consistency_lags = 5;
+  /// robust: the widest that check makes the sigma, times, >= 1.
+  double max_sigma_inflation = 10;
 };
 
 /// One filtered output.
@@ -76,6 +89,9 @@ struct FilteredAltitude {
   AltitudeState state = AltitudeState::none;
   bool held() const noexcept { return state == AltitudeState::held; }
   bool rejected = false;  ///< robust: this slice's estimate was rejected as an outlier
+  /// robust: the factor the consistency check widened the filter's own sigma by (1: the
+  /// estimates agree with it as their sigmas say); it also applies to the estimates' sigmas.
+  double sigma_inflation = 1;
 };
 
 /// Filters raw altitudes slice by slice. It never starts from 0 m, and it says of every slice
@@ -91,11 +107,12 @@ public:
   /// raw altitude, if any (outside 1 mm .. 1000 km: none), with its standard deviation
   /// `raw_sigma_m` (robust; <= 0 or not finite: relative_noise of it; over half of it: no
   /// evidence, as none) and the speed the estimate used, `speed_mps` (robust: bounds the
-  /// vertical rate; <= 0: unbounded), and the relative sigma of that velocity,
-  /// `velocity_relative_sigma` (robust: shared by consecutive slices, so part of the output's
-  /// sigma floor; the latest estimate's counts).
+  /// vertical rate; <= 0: unbounded), and the relative sigma of the errors that consecutive
+  /// slices share, `shared_model_sigma` (robust: the velocity's, the camera's, the attitude's,
+  /// the flow's scale; averaging does not shrink them, so they are part of the output's sigma
+  /// floor; the latest estimate's count).
   FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0,
-                          double velocity_relative_sigma = 0);
+                          double shared_model_sigma = 0);
   void reset() noexcept;
 
 private:
@@ -104,7 +121,9 @@ private:
     double z, variance;  // ln h and its variance
   };
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
-                                 double velocity_relative_sigma);
+                                 double shared_model_sigma);
+  void record_consistency(double normalised);  // robust: one innovation over its claimed sigma
+  double sigma_inflation();
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double max_climb_mps(double speed_mps) const;
   std::int64_t hold_us() const noexcept;
@@ -121,8 +140,11 @@ private:
   double h_ = 0, rate_ = 0;             // state: h, dh/dt
   double p00_ = 0, p01_ = 0, p11_ = 0;  // kalman, robust covariance (of h_, rate_)
   int rejections_ = 0;
-  double velocity_sigma_ = 0;  // robust: the latest estimate's velocity, relative
+  double model_sigma_ = 0;  // robust: the latest estimate's shared errors, relative
   std::vector<Candidate> candidates_;
+  std::vector<double> innovations_;  // robust: the last consistency_window normalised, a ring
+  std::size_t next_innovation_ = 0;
+  std::vector<double> squares_;  // scratch for their median
 };
 
 }  // namespace evalt

@@ -4,7 +4,8 @@
 /// reads it back. Columns, in this order (the file contract's first nine, then ours):
 /// `t_us,window_ms,events,features,vectors,altitude_raw_m,altitude_m,process_ms,slack_ms`,
 /// `gt_m` (when there is ground truth), `skip` (why a slice has no estimate),
-/// `altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source`, and `events_used` when the
+/// `altitude_raw_sigma_m,altitude_sigma_m,state,velocity_source,mean_flow_px,sigma_inflation`,
+/// and `events_used` when the
 /// run sheds load (the events accumulated; read as `events` when absent). Altitudes keep
 /// nine significant digits, so that `eval` on a trace reproduces `run`'s figures.
 
@@ -33,7 +34,9 @@ struct TraceRow {
   /// Of the output; a trace without the column reads as fresh where it has an altitude.
   AltitudeState state = AltitudeState::none;
   VelocitySource velocity_source = VelocitySource::none;  ///< where the estimate's velocity came from
-  std::int64_t events_used = 0;  ///< of `events`, accumulated (fewer under load shedding)
+  std::int64_t events_used = 0;                           ///< of `events`, accumulated (fewer under load shedding)
+  double mean_flow_px = 0;                                ///< the mean derotated flow, pixels (0: none)
+  double sigma_inflation = 1;                             ///< how far the consistency check widened the output's sigma
 
   static TraceRow from(const SliceResult& r);
 };
@@ -60,7 +63,8 @@ private:
 void write_trace_csv(const std::filesystem::path& path, std::span<const TraceRow> trace, bool with_truth,
                      bool with_events_used = false);
 /// Reads a trace CSV (columns found by name; `features`, `vectors`, `altitude_raw_m`,
-/// `process_ms`, `slack_ms`, `gt_m`, `skip` and `events_used` may be absent). Throws
+/// `process_ms`, `slack_ms`, `gt_m`, `skip`, `events_used`, `mean_flow_px` and `sigma_inflation`
+/// may be absent). Throws
 /// `InputError`.
 std::vector<TraceRow> read_trace_csv(const std::filesystem::path& path);
 

@@ -30,6 +30,13 @@ struct CameraModel {
   DistortionModel distortion_model = DistortionModel::radtan;
   std::array<double, 5> distortion{};  ///< radtan: k1, k2, p1, p2, k3; equidistant: k1, k2, k3, k4, 0
   double tilt_deg = 45;                ///< downward tilt of the optical axis below the body x axis, degrees
+  /// How well the focal length is known, relative (1 sigma): the depth scales with it. 0.5 %:
+  /// a checkerboard calibration's fx, which its reprojection fit gives to 0.1-0.5 %.
+  double focal_length_sigma = 0.005;
+  /// How well the tilt is known, degrees (1 sigma): at 45 degrees in level flight the depth
+  /// changes by 3.5 % per degree of it. 0.5: a mount measured with a protractor or an
+  /// inclinometer; a camera-IMU calibration (Kalibr) gives it to about 0.1.
+  double tilt_sigma_deg = 0.5;
   /// Rotates IMU-frame vectors into the camera frame: w_cam = R_cam_imu w_imu.
   Eigen::Matrix3d R_cam_imu = Eigen::Matrix3d::Identity();
   /// The IMU's origin in the camera frame, m (Kalibr's T_cam_imu translation): the derotation

@@ -55,8 +55,10 @@ struct PipelineThreads {
 /// output filter and the velocity from the ground and the flow; 3: the flow direction's shared
 /// sigma; 4: the output's sigma calibrated (ground velocity 0.1 m/s, shared 1 %); 5: the
 /// altitude of the slice's mid-time (the flow's depth carried forward by the descent); 6: the
-/// direction of travel fitted on the flow across its planes and calibrated over the slices.
-inline constexpr int pipeline_version = 6;
+/// direction of travel fitted on the flow across its planes and calibrated over the slices; 7:
+/// the sigma's model-error budget and the output filter's consistency check (which also sets
+/// its gate).
+inline constexpr int pipeline_version = 7;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {

@@ -49,7 +49,10 @@ struct SliceResult {
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
   AltitudeState state = AltitudeState::none;
   bool held() const noexcept { return state == AltitudeState::held; }
-  double mean_flow_px = 0;                                ///< mean derotated displacement
+  double mean_flow_px = 0;  ///< mean derotated displacement
+  /// The output filter's consistency check: how far it widened the filter's own sigma (1: the
+  /// estimates scatter as their sigmas say).
+  double sigma_inflation = 1;
   SkipReason skip_reason = SkipReason::none;              ///< why there is no raw altitude, or it was rejected
   VelocitySource velocity_source = VelocitySource::none;  ///< the velocity the estimate used
   /// The direction of travel calibrated from the flow so far (its angle of attack and

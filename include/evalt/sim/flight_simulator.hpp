@@ -111,8 +111,9 @@ struct FlightSimulatorConfig {
 /// (a study's cells) are stale across versions.
 // 3: the telemetry has the ground velocity; 4: its error wanders (and the ground speed's with it);
 // 5: flat ground rendered in float (within 2e-4 of the double shading in log intensity);
-// 6: with keyframe_px, the rendered images' time derivatives in float too.
-inline constexpr int simulator_version = 6;
+// 6: with keyframe_px, the rendered images' time derivatives in float too; 7: the camera file
+// says the calibration is exact (focal_length_sigma and tilt_sigma_deg 0).
+inline constexpr int simulator_version = 7;
 
 /// What a run produced so far.
 struct SimulationSummary {

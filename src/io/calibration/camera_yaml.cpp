@@ -37,8 +37,9 @@ CameraModel read_kalibr_camchain(const YamlReader& yaml, std::optional<double> t
   cam.resolution = {static_cast<int>((*resolution)[0]), static_cast<int>((*resolution)[1])};
   std::string distortion = "none";
   if (!yaml.has("cam0.distortion_model") && yaml.has("cam0.distortion_coeffs")) {
-    yaml.fail("missing key 'cam0.distortion_model': cam0.distortion_coeffs mean nothing without their model "
-              "(radtan, equidistant or none)");
+    yaml.fail(
+        "missing key 'cam0.distortion_model': cam0.distortion_coeffs mean nothing without their model "
+        "(radtan, equidistant or none)");
   }
   yaml.read_text("cam0.distortion_model", distortion);
   if (distortion == "none" && yaml.has("cam0.distortion_coeffs")) {
@@ -79,6 +80,8 @@ CameraModel read_kalibr_camchain(const YamlReader& yaml, std::optional<double> t
         "missing key 'cam0.tilt_deg': Kalibr does not calibrate the camera's downward tilt to the body, in "
         "degrees; add it to cam0 or give it (--tilt-deg)");
   }
+  yaml.read("cam0.focal_length_sigma", cam.focal_length_sigma);
+  yaml.read("cam0.tilt_sigma_deg", cam.tilt_sigma_deg);
   return cam;
 }
 
@@ -88,11 +91,17 @@ struct CameraKey {
   std::string_view field, plain, kalibr;
 };
 constexpr CameraKey camera_keys[] = {
-    {"width", "width", "cam0.resolution"},   {"fx", "fx", "cam0.intrinsics"},
-    {"fy", "fy", "cam0.intrinsics"},         {"cx", "cx", "cam0.intrinsics"},
-    {"cy", "cy", "cam0.intrinsics"},         {"distortion", "dist", "cam0.distortion_coeffs"},
-    {"the", "dist", "cam0.distortion_coeffs"}, {"tilt_deg", "tilt_deg", "cam0.tilt_deg"},
+    {"width", "width", "cam0.resolution"},
+    {"fx", "fx", "cam0.intrinsics"},
+    {"fy", "fy", "cam0.intrinsics"},
+    {"cx", "cx", "cam0.intrinsics"},
+    {"cy", "cy", "cam0.intrinsics"},
+    {"distortion", "dist", "cam0.distortion_coeffs"},
+    {"the", "dist", "cam0.distortion_coeffs"},
+    {"tilt_deg", "tilt_deg", "cam0.tilt_deg"},
     {"R_cam_imu", "R_cam_imu", "cam0.T_cam_imu"},
+    {"focal_length_sigma", "focal_length_sigma", "cam0.focal_length_sigma"},
+    {"tilt_sigma_deg", "tilt_sigma_deg", "cam0.tilt_sigma_deg"},
 };
 
 /// A range error of the camera at the line and column of the key it names, when the file
@@ -141,6 +150,8 @@ CameraModel read_camera_yaml(const std::filesystem::path& path, std::optional<do
       }
     }
     if (const auto t = yaml.read_numbers("t_cam_imu", 3, "x y z, m")) cam.t_cam_imu = Eigen::Vector3d(t->data());
+    yaml.read("focal_length_sigma", cam.focal_length_sigma);
+    yaml.read("tilt_sigma_deg", cam.tilt_sigma_deg);
     int shift = 0;
     yaml.read("imu_time_shift_us", shift);
     cam.imu_time_shift_us = shift;
@@ -168,6 +179,7 @@ void write_camera_yaml(const std::filesystem::path& path, const CameraModel& cam
   for (std::size_t i = 0; i < (equidistant ? 4u : 5u); ++i) fs << camera.distortion[i];
   fs << "]";
   fs << "tilt_deg" << camera.tilt_deg;
+  fs << "focal_length_sigma" << camera.focal_length_sigma << "tilt_sigma_deg" << camera.tilt_sigma_deg;
   cv::Mat R;
   cv::eigen2cv(camera.R_cam_imu, R);
   fs << "R_cam_imu" << R;

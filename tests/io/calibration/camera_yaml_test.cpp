@@ -29,6 +29,8 @@ TEST(CameraYaml, RoundTrips) {
   c.distortion = {-0.28, 0.09, 0.0008, -0.0005, -0.012 / 3};
   c.tilt_deg = 45.0 / 7;
   c.R_cam_imu = Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  c.focal_length_sigma = 0.002 / 3;
+  c.tilt_sigma_deg = 0.1 / 7;
   write_camera_yaml(dir / "camera.yaml", c);
   const CameraModel back = read_camera_yaml(dir / "camera.yaml");
   EXPECT_EQ(back.resolution, c.resolution);
@@ -39,6 +41,8 @@ TEST(CameraYaml, RoundTrips) {
   EXPECT_EQ(back.distortion, c.distortion);
   EXPECT_EQ(back.tilt_deg, c.tilt_deg);
   EXPECT_EQ(back.R_cam_imu, c.R_cam_imu);
+  EXPECT_EQ(back.focal_length_sigma, c.focal_length_sigma);
+  EXPECT_EQ(back.tilt_sigma_deg, c.tilt_sigma_deg);
 }
 
 TEST(CameraYaml, HandWrittenFileWithoutRotationGetsIdentity) {
@@ -52,6 +56,9 @@ TEST(CameraYaml, HandWrittenFileWithoutRotationGetsIdentity) {
   EXPECT_EQ(c.fy, 251.0);  // an integer where a real is expected is fine
   EXPECT_TRUE(c.R_cam_imu.isIdentity());
   EXPECT_FALSE(c.has_distortion());
+  // Without their keys, the calibration's sigmas are a checkerboard's and a measured mount's.
+  EXPECT_EQ(c.focal_length_sigma, 0.005);
+  EXPECT_EQ(c.tilt_sigma_deg, 0.5);
 }
 
 TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
@@ -72,6 +79,8 @@ TEST(CameraYaml, EveryBadValueNamesFileAndKey) {
       {replace("fx: 580", "fx: -580"), "fx must be in (0, 1e5)"},
       {replace("cx: 318", "cx: 900"), "cx must lie in [0, width]"},
       {replace("tilt_deg: 45", "tilt_deg: 120"), "tilt_deg must be -90..90"},
+      {good + "focal_length_sigma: 0.8\n", "focal_length_sigma must be 0..0.5"},
+      {good + "tilt_sigma_deg: -1\n", "tilt_sigma_deg must be 0..30"},
       {replace("dist: [0, 0, 0, 0, 0]", "dist: [0, 0, 0]"), "key 'dist' must be a sequence of 5"},
       {good + "tilt: 30\n", "unknown key 'tilt' (did you mean 'tilt_deg'?)"},
       {good + "R_cam_imu: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [2, 0, 0, 0, 1, 0, 0, 0, 1]\n",
@@ -202,15 +211,17 @@ TEST(CameraYaml, AKalibrFilesCoefficientsNeedTheirModel) {
   std::string without = camchain_of(tiny);
   without.replace(without.find("  distortion_model: radtan\n"), 27, "");
   without.replace(without.find("[0.0, 0.0, 0.0, 0.0]"), 20, "[-0.1, 0.01, 0.0, 0.0]");
-  EXPECT_NE(test::error_of([&] { read_camera_yaml(dir.write("a.yaml", without)); })
-                .find("missing key 'cam0.distortion_model'"),
+  EXPECT_NE(test::error_of([&] {
+              read_camera_yaml(dir.write("a.yaml", without));
+            }).find("missing key 'cam0.distortion_model'"),
             std::string::npos);
   std::string none = camchain_of(tiny);
   none.replace(none.find("distortion_model: radtan"), 24, "distortion_model: none");
   EXPECT_EQ(read_camera_yaml(dir.write("b.yaml", none)).distortion, tiny.distortion);  // zeros: nothing lost
   none.replace(none.find("[0.0, 0.0, 0.0, 0.0]"), 20, "[-0.1, 0.01, 0.0, 0.0]");
-  EXPECT_NE(test::error_of([&] { read_camera_yaml(dir.write("c.yaml", none)); })
-                .find("key 'cam0.distortion_coeffs' must be zero with distortion_model 'none'"),
+  EXPECT_NE(test::error_of([&] {
+              read_camera_yaml(dir.write("c.yaml", none));
+            }).find("key 'cam0.distortion_coeffs' must be zero with distortion_model 'none'"),
             std::string::npos);
 }
 
