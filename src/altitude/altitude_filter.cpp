@@ -59,6 +59,9 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.max_sigma_inflation >= 1 && config_.max_sigma_inflation <= 1e3)) {
     fail("max_sigma_inflation must be in [1, 1000]", config_.max_sigma_inflation);
   }
+  if (!(config_.startup_sigma_inflation >= 1 && config_.startup_sigma_inflation <= config_.max_sigma_inflation)) {
+    fail("startup_sigma_inflation must be in [1, max_sigma_inflation]", config_.startup_sigma_inflation);
+  }
   if (config_.consistency_lags < 0 || 2 * config_.consistency_lags >= config_.consistency_window) {
     fail("consistency_lags must be 0.. half the consistency_window", config_.consistency_lags);
   }
@@ -85,11 +88,14 @@ void AltitudeFilter::record_consistency(double normalised) {
   }
 }
 
-double AltitudeFilter::sigma_inflation() {
+double AltitudeFilter::sigma_inflation(bool assume_at_start) {
   const std::size_t n = innovations_.size();
   const std::size_t lags = static_cast<std::size_t>(config_.consistency_lags);
-  // Too few innovations say nothing yet.
-  if (n < std::max<std::size_t>(10, 2 * lags + 1)) return 1;
+  // Until half a window of innovations has come, what they say is blended with the start's
+  // assumption, from that alone while they are too few to say anything.
+  const double startup = assume_at_start ? config_.startup_sigma_inflation : 1.0;
+  if (n < std::max<std::size_t>(10, 2 * lags + 1)) return startup;
+  const double weight = std::min(1.0, 2.0 * static_cast<double>(n) / config_.consistency_window);
   // The scatter's scale from the median of the squares (a chi-square(1)'s median is 0.4549),
   // not their mean: a robust filter's rejected outliers must not widen the gate that rejects
   // them, or a wrong track would be let in as its evidence grows.
@@ -98,7 +104,7 @@ double AltitudeFilter::sigma_inflation() {
   const auto middle = squares_.begin() + static_cast<std::ptrdiff_t>(n / 2);
   std::nth_element(squares_.begin(), middle, squares_.end());
   const double scale2 = *middle / 0.4549;
-  if (!(scale2 > 0)) return 1;
+  if (!(scale2 > 0)) return std::max(1.0, std::sqrt(1 - weight) * startup);
   // Errors that consecutive slices share (a texture the tracker half-follows for a second) make
   // the innovations correlated, and averaging them gains less than the filter counts on: the
   // variance of a mean of correlated values is 1 + 2 sum(rho_k) times the white one's. The
@@ -117,8 +123,9 @@ double AltitudeFilter::sigma_inflation() {
   }
   // Estimates that scatter less than they claim offset their correlation: what counts is the
   // variance of their average against the one the filter assumes.
-  const double variance = scale2 * std::max(1 + 2 * correlation, 1.0);
-  return std::clamp(std::sqrt(variance), 1.0, config_.max_sigma_inflation);
+  const double variance = std::max(scale2 * std::max(1 + 2 * correlation, 1.0), 1.0);
+  const double blended = weight * variance + (1 - weight) * startup * startup;
+  return std::clamp(std::sqrt(blended), 1.0, config_.max_sigma_inflation);
 }
 
 FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
@@ -263,7 +270,9 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
       // side of the scatter and keeps the near one, so the filter stays wherever it is (a
       // landing over a photograph held 27 % high, its estimates around 12 %).
       const double claimed_sigma = std::sqrt(relative_p + variance);
-      const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation());
+      // What the innovations say, not the start's assumption: that would accept a bad start's
+      // estimates as readily as its sigma covers them (a landing to 2 m, 20.6 -> 23.9 %).
+      const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation(false));
       record_consistency(innovation / claimed_sigma);
       if (!(normalised <= config_.gate_sigma)) {
         out.rejected = true;
@@ -310,8 +319,12 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
   out.altitude_m = h_;
-  const double shared = h_ * std::hypot(config_.shared_relative_sigma, model_sigma_);
-  out.sigma_inflation = sigma_inflation();
+  out.sigma_inflation = sigma_inflation(true);
+  // The floor stands for what the estimator does not model, the tracker's bias on this ground
+  // among it: estimates that scatter wider than they claim share more than the floor's 1 %
+  // too (a cruise over a sparse lawn: within 2 sigma 78 % -> 89 %).
+  const double floor = config_.shared_relative_sigma * out.sigma_inflation;
+  const double shared = h_ * std::hypot(floor, model_sigma_);
   const double own = out.sigma_inflation * out.sigma_inflation * std::max(p00_, 0.0);
   out.sigma_m = std::sqrt(own + shared * shared);
   out.vertical_rate_mps = rate_;

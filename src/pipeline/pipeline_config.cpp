@@ -206,6 +206,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude_filter.consistency_window", c.filter.consistency_window);
   yaml.read("altitude_filter.consistency_lags", c.filter.consistency_lags);
   yaml.read("altitude_filter.max_sigma_inflation", c.filter.max_sigma_inflation);
+  yaml.read("altitude_filter.startup_sigma_inflation", c.filter.startup_sigma_inflation);
 
   read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
   read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);

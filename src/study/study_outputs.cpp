@@ -1,6 +1,4 @@
 // A study's outputs from the results found: results.csv, summary.md and a figure per swept key.
-#include "evalt/study/study.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -16,6 +14,7 @@
 #include "evalt/core/atomic_file.hpp"
 #include "evalt/core/error.hpp"
 #include "evalt/evaluation/plot.hpp"
+#include "evalt/study/study.hpp"
 
 namespace evalt {
 namespace {
@@ -180,23 +179,29 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
   // Per variant and value of the swept keys but the seed: the flights' figures, variant by
   // variant, each in the grid's order.
   struct Group {
-    std::vector<double> mre, mre_raw, coverage;
+    std::vector<double> mre, mre_raw, coverage, within_2sigma;
     std::int64_t flights = 0;
   };
   std::map<std::pair<std::size_t, std::string>, Group> groups;
   std::vector<std::pair<std::size_t, std::string>> order;
   for (const Row& r : rows) {
+    // In the header's order: a flight lists its parameters in its own.
     std::string swept;
-    for (const auto& [k, v] : r.flight->params) {
-      if (k != "seed" && std::find(spec.swept_keys.begin(), spec.swept_keys.end(), k) != spec.swept_keys.end()) {
-        swept.append(" | ").append(v);
+    for (const std::string& k : spec.swept_keys) {
+      if (k == "seed") continue;
+      swept.append(" | ");
+      for (const auto& [name, v] : r.flight->params) {
+        if (name == k) swept.append(v);
       }
     }
     const auto key = std::make_pair(r.variant, swept);
     if (!groups.count(key)) order.push_back(key);
     Group& g = groups[key];
     ++g.flights;
-    for (const auto& [value, list] : {std::pair{r.mre, &g.mre}, {r.mre_raw, &g.mre_raw}, {r.coverage, &g.coverage}}) {
+    for (const auto& [value, list] : {std::pair{r.mre, &g.mre},
+                                      {r.mre_raw, &g.mre_raw},
+                                      {r.coverage, &g.coverage},
+                                      {r.within_2sigma, &g.within_2sigma}}) {
       if (std::isfinite(value)) list->push_back(value);
     }
   }
@@ -209,11 +214,13 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
   for (const auto& k : spec.swept_keys) {
     if (k != "seed") md.append(" ").append(k).append(" |");
   }
-  md += " flights | estimated | MRE mean | MRE sd | MRE worst | raw MRE mean | raw MRE worst | coverage mean |\n|---|";
+  md +=
+      " flights | estimated | MRE mean | MRE sd | MRE worst | raw MRE mean | raw MRE worst | coverage mean |"
+      " within 2 sigma mean |\n|---|";
   for (const auto& k : spec.swept_keys) {
     if (k != "seed") md += "---|";
   }
-  md += "---|---|---|---|---|---|---|---|\n";
+  md += "---|---|---|---|---|---|---|---|---|\n";
   const auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (const double x : v) s += x;
@@ -235,7 +242,7 @@ StudyCollection write_study_outputs(const StudySpec& spec, const fs::path& out) 
           std::to_string(g.mre.size()) + " | " + percent_or_dash(mean(g.mre)) + " | " +
           (g.mre.empty() ? "-" : percent(sd(g.mre))) + " | " + percent_or_dash(worst(g.mre)) + " | " +
           percent_or_dash(mean(g.mre_raw)) + " | " + percent_or_dash(worst(g.mre_raw)) + " | " +
-          percent_or_dash(mean(g.coverage)) + " |\n";
+          percent_or_dash(mean(g.coverage)) + " | " + percent_or_dash(mean(g.within_2sigma)) + " |\n";
   }
   if (spec.suite) md += suite_summary(spec, rows);
   // A figure per swept key but the seed: MRE (filtered, and raw beside it) against its values,

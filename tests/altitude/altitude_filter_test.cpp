@@ -182,9 +182,12 @@ TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
   ASSERT_TRUE(a[1].sigma_m && b[1].sigma_m);
   const double shared = AltitudeFilterConfig{}.shared_relative_sigma;
   ASSERT_GT(shared, 0.005);
-  // At the start, from two estimates: sqrt(sigma^2 / 2 + shared^2) of 10 m.
-  EXPECT_NEAR(*a[1].sigma_m, 10 * std::sqrt(0.01 * 0.01 / 2 + shared * shared), 1e-9);
-  EXPECT_NEAR(*b[1].sigma_m, 10 * std::sqrt(0.1 * 0.1 / 2 + shared * shared), 1e-9);
+  // At the start, from two estimates: sqrt(sigma^2 / 2 + shared^2) of 10 m, times what the
+  // consistency check assumes before it has seen any innovations.
+  const double startup = AltitudeFilterConfig{}.startup_sigma_inflation;
+  EXPECT_EQ(a[1].sigma_inflation, startup);
+  EXPECT_NEAR(*a[1].sigma_m, startup * 10 * std::sqrt(0.01 * 0.01 / 2 + shared * shared), 1e-9);
+  EXPECT_NEAR(*b[1].sigma_m, startup * 10 * std::sqrt(0.1 * 0.1 / 2 + shared * shared), 1e-9);
   // Later: never below the shared part, however many estimates agree, nor below the
   // velocity's error, which consecutive slices share too.
   EXPECT_GE(*a.back().sigma_m, 10 * shared);

@@ -166,7 +166,9 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
     EXPECT_NE(spec_of(dir, "flights: {" + seed + key + ": " + value + "}\n").flights[0].id, base) << key;
   }
   // Keys added later, at their defaults, keep older specs' flights (and their cached results).
-  EXPECT_EQ(spec_of(dir, "flights: {seed: 1, sideslip_deg: 0, turn_coordination: 1, ground_velocity: 1}\n").flights[0].id, base);
+  EXPECT_EQ(
+      spec_of(dir, "flights: {seed: 1, sideslip_deg: 0, turn_coordination: 1, ground_velocity: 1}\n").flights[0].id,
+      base);
 }
 
 TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
@@ -393,6 +395,49 @@ TEST(Study, ASuitesSummaryGivesTheMedianTheWorstFlightAndWhereTheFilterHurt) {
       << md;
   EXPECT_NE(md.find("| low-pass | 3 | 3 | 5.00 | 10.00 | banked | 5.00 | 6.00 | 2 | 96.00 | - |"), std::string::npos)
       << md;
+}
+
+TEST(Study, ASummarysColumnsFollowItsHeaderWhateverOrderAGroupListsItsKeysIn) {
+  test::TempDir dir;
+  const StudySpec spec = spec_of(dir,
+                                 "flights:\n"
+                                 "  - {group: a, start: 8, aoa_deg: [2, 4]}\n"
+                                 "  - {group: b, start: [9, 10], aoa_deg: 3}\n"
+                                 "variants: {robust: {}}\n");
+  const auto out = dir / "out";
+  for (const StudyFlight& f : spec.flights) {
+    const auto path = study_result_path(out, f, spec.variants[0]);
+    std::filesystem::create_directories(path.parent_path());
+    std::ofstream(path)
+        << "{\"report\": {\"mre\": 0.01, \"coverage\": 1, \"within_2sigma\": 0.95}, \"mre_raw\": 0.02}\n";
+  }
+  EXPECT_EQ(write_study_outputs(spec, out).rows, 4);
+  std::ifstream in(out / "summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The header names each swept key once, and every row has its values in the header's order
+  // (a group's flights list them in their own).
+  const std::size_t header = md.find("| variant |");
+  ASSERT_NE(header, std::string::npos) << md;
+  const std::string head = md.substr(header, md.find('\n', header) - header);
+  std::vector<std::string> keys;
+  for (const char* k : {"group", "aoa_deg", "start"}) {
+    ASSERT_NE(head.find(std::string(" ") + k + " |"), std::string::npos) << head;
+    keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end(), [&](const std::string& x, const std::string& y) {
+    return head.find(" " + x + " |") < head.find(" " + y + " |");
+  });
+  const auto row = [&](const std::map<std::string, std::string>& values) {
+    std::string r = "| robust |";
+    for (const std::string& k : keys) r += " " + (values.count(k) ? values.at(k) : std::string()) + " |";
+    return r;
+  };
+  EXPECT_NE(md.find(row({{"group", "a"}, {"aoa_deg", "4"}, {"start", "8"}}) + " 1 | 1 | 1.00 |"), std::string::npos)
+      << row({{"group", "a"}, {"aoa_deg", "4"}, {"start", "8"}}) << "\n"
+      << md;
+  EXPECT_NE(md.find(row({{"group", "b"}, {"aoa_deg", "3"}, {"start", "10"}}) + " 1 | 1 | 1.00 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 100.00 | 95.00 |"), std::string::npos) << md;  // coverage, then within 2 sigma
 }
 
 TEST(StudyJobs, EachJobsSimulationGetsItsShareOfTheCores) {

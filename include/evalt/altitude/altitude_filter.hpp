@@ -59,18 +59,21 @@ struct AltitudeFilterConfig {
   /// climbs at about 10; 15 leaves room for gusts.
   double max_flight_path_deg = 15;
   /// robust: the part of every estimate's relative error that consecutive slices share besides
-  /// its velocity's (a derotation or attitude bias, the ground's slope), 0..1. Averaging slices
-  /// does not shrink it, so the output's sigma never falls below it and the velocity's. 1 %: the
-  /// least that keeps every simulated dev flight without a sensor fault (ten, none of the
-  /// robustness suite's) within 2 sigma at least 95 % of the time; a real camera's calibration
-  /// error and a sloping ground add to it.
+  /// its model-error budget (the derotation's bias, the ground's slope, the tracker's bias on
+  /// this ground), 0..1. Averaging slices does not shrink it, so the output's sigma never falls
+  /// below it and the budget. It is widened as the consistency check widens the filter's own
+  /// sigma: estimates that scatter wider than they claim share more too. 1 %: the least that
+  /// kept every simulated dev flight without a sensor fault (ten, none of the robustness
+  /// suite's) within 2 sigma at least 95 % of the time, before the budget and the check.
   double shared_relative_sigma = 0.01;
-  /// robust: the consistency check's window, slices (1 s at 50 slices a second), >= 2. Over the
-  /// last this many estimates the mean normalised innovation squared (NIS) should be 1; where
-  /// it is more, the estimates scatter more than their sigmas say (LK's errors on nearby
-  /// features are not independent, a texture the tracker half-follows), and the output's sigma
-  /// is widened by its square root. The estimate is not changed: scaling every noise alike
-  /// leaves a Kalman filter's gain as it is, and multiplies its variance by the same factor.
+  /// robust: the consistency check's window, slices (2 s at 50 slices a second), >= 2. The
+  /// innovations (each estimate against the prediction, over the sigma it claims) should have
+  /// unit scale and no correlation. Where their scale (from the median of their squares) or
+  /// their correlation says the estimates' average errs more than the filter assumes (LK's
+  /// errors on nearby features are not independent, a texture the tracker half-follows), the
+  /// output's sigma is widened by the square root of the ratio, and the gate and the Huber
+  /// weight judge in the widened sigmas. Scaling every noise alike leaves a Kalman filter's
+  /// gain as it is and multiplies its variance by the same factor.
   int consistency_window = 100;
   /// robust: the check also looks at how the innovations correlate with the next this many,
   /// 0 .. consistency_window / 2: errors that consecutive slices share (a texture the tracker
@@ -78,6 +81,12 @@ struct AltitudeFilterConfig {
   int consistency_lags = 5;
   /// robust: the widest that check makes the sigma, times, >= 1.
   double max_sigma_inflation = 10;
+  /// robust: what the check assumes before it has seen enough, 1 .. max_sigma_inflation: the
+  /// whole of it over its first 10 innovations, then blended with what they say until half a
+  /// window has come. 2: over the photographs of seven simulated flights the check found 1.2 to
+  /// 4 (each flight's median), over the simulator's own textures 1.0, and a flight's first
+  /// slices are its least certain.
+  double startup_sigma_inflation = 2;
 };
 
 /// One filtered output.
@@ -123,7 +132,9 @@ private:
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
                                  double shared_model_sigma);
   void record_consistency(double normalised);  // robust: one innovation over its claimed sigma
-  double sigma_inflation();
+  // robust: the consistency check's factor; with the start's assumption (the sigma's), or
+  // what the innovations say alone (the gate's)
+  double sigma_inflation(bool assume_at_start);
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double max_climb_mps(double speed_mps) const;
   std::int64_t hold_us() const noexcept;
