@@ -99,7 +99,7 @@ altitude_filter:
   consistency_window: 100  # robust: the innovations the consistency check looks at, slices
   consistency_lags: 5      # robust: and how far it looks for their correlation
   max_sigma_inflation: 10  # robust: the most it widens the sigma (the trace's sigma_inflation)
-  startup_sigma_inflation: 2  # robust: the widening it assumes for the sigma until it has seen enough
+  startup_sigma_inflation: 1.5  # robust: the widening it assumes for the sigma until it has seen enough
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

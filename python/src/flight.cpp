@@ -296,7 +296,8 @@ void bind_camera(py::module_& m) {
                           "(as camera.yaml gives them).")
       .def(py::init([](int width, int height, double fx, double fy, std::optional<double> cx, std::optional<double> cy,
                        std::array<double, 5> distortion, const std::string& model, double tilt_deg,
-                       std::optional<Eigen::Matrix3d> R_cam_imu, std::int64_t imu_time_shift_us) {
+                       std::optional<Eigen::Matrix3d> R_cam_imu, std::int64_t imu_time_shift_us,
+                       double focal_length_sigma, double tilt_sigma_deg) {
              CameraModel c;
              c.resolution = {width, height};
              c.fx = fx, c.fy = fy;
@@ -308,14 +309,18 @@ void bind_camera(py::module_& m) {
              c.tilt_deg = tilt_deg;
              if (R_cam_imu) c.R_cam_imu = *R_cam_imu;
              c.imu_time_shift_us = imu_time_shift_us;
+             c.focal_length_sigma = focal_length_sigma;
+             c.tilt_sigma_deg = tilt_sigma_deg;
              c.validate();
              return c;
            }),
            py::arg("width"), py::arg("height"), py::arg("fx"), py::arg("fy"), py::arg("cx") = py::none(),
            py::arg("cy") = py::none(), py::kw_only(), py::arg("distortion") = std::array<double, 5>{},
            py::arg("distortion_model") = "radtan", py::arg("tilt_deg") = 45.0, py::arg("R_cam_imu") = py::none(),
-           py::arg("imu_time_shift_us") = 0,
-           "A camera; cx, cy default to the image centre. Raises ConfigError for a camera no pixel ray fits.")
+           py::arg("imu_time_shift_us") = 0, py::arg("focal_length_sigma") = CameraModel{}.focal_length_sigma,
+           py::arg("tilt_sigma_deg") = CameraModel{}.tilt_sigma_deg,
+           "A camera; cx, cy default to the image centre; focal_length_sigma (relative) and tilt_sigma_deg say how "
+           "well the calibration knows it. Raises ConfigError for a camera no pixel ray fits.")
       .def_property_readonly("width", [](const CameraModel& c) { return c.resolution.width; })
       .def_property_readonly("height", [](const CameraModel& c) { return c.resolution.height; })
       .def_property_readonly(
@@ -332,6 +337,8 @@ void bind_camera(py::module_& m) {
       .def_readonly("tilt_deg", &CameraModel::tilt_deg, "Downward tilt of the optical axis below the body x axis.")
       .def_readonly("R_cam_imu", &CameraModel::R_cam_imu, "Rotates IMU-frame vectors into the camera frame.")
       .def_readonly("imu_time_shift_us", &CameraModel::imu_time_shift_us)
+      .def_readonly("focal_length_sigma", &CameraModel::focal_length_sigma, "The focal length's sigma, relative.")
+      .def_readonly("tilt_sigma_deg", &CameraModel::tilt_sigma_deg, "The tilt's sigma, degrees.")
       .def("__repr__", [](const CameraModel& c) {
         return "evalt.Camera(" + std::to_string(c.resolution.width) + "x" + std::to_string(c.resolution.height) +
                ", fx=" + number_text(c.fx) + ", fy=" + number_text(c.fy) + ", tilt_deg=" + number_text(c.tilt_deg) +

@@ -100,6 +100,10 @@ def test_a_flight_of_arrays_runs_as_its_files(tiny):
 def test_the_flight_s_contents(tiny):
     f = evalt.read_flight(tiny)
     assert (f.camera.width, f.camera.height) == (160, 120) and f.camera.R_cam_imu.shape == (3, 3)
+    # Its camera file does not say how well it is calibrated: a checkerboard's and a measured mount's.
+    assert (f.camera.focal_length_sigma, f.camera.tilt_sigma_deg) == (0.005, 0.5)
+    exact = evalt.Camera(160, 120, 100, 100, focal_length_sigma=0, tilt_sigma_deg=0)
+    assert (exact.focal_length_sigma, exact.tilt_sigma_deg) == (0, 0)
     assert f.imu.dtype == evalt.IMU_DTYPE and f.telemetry.dtype == evalt.TELEMETRY_DTYPE
     first = np.genfromtxt(tiny / "imu.csv", delimiter=",", names=True, max_rows=1)
     assert f.imu["t"][0] == int(first["t"]) and f.imu["gz"][0] == first["gz"]

@@ -53,8 +53,8 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.shared_relative_sigma >= 0 && config_.shared_relative_sigma <= 1)) {
     fail("shared_relative_sigma must be 0..1", config_.shared_relative_sigma);
   }
-  if (config_.consistency_window < 2 || config_.consistency_window > 100000) {
-    fail("consistency_window must be 2..100000", config_.consistency_window);
+  if (config_.consistency_window < 11 || config_.consistency_window > 100000) {
+    fail("consistency_window must be 11..100000", config_.consistency_window);
   }
   if (!(config_.max_sigma_inflation >= 1 && config_.max_sigma_inflation <= 1e3)) {
     fail("max_sigma_inflation must be in [1, 1000]", config_.max_sigma_inflation);
@@ -62,8 +62,8 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.startup_sigma_inflation >= 1 && config_.startup_sigma_inflation <= config_.max_sigma_inflation)) {
     fail("startup_sigma_inflation must be in [1, max_sigma_inflation]", config_.startup_sigma_inflation);
   }
-  if (config_.consistency_lags < 0 || 2 * config_.consistency_lags >= config_.consistency_window) {
-    fail("consistency_lags must be 0.. half the consistency_window", config_.consistency_lags);
+  if (config_.consistency_lags < 0 || config_.consistency_lags > (config_.consistency_window - 1) / 2) {
+    fail("consistency_lags must be 0..(consistency_window - 1) / 2", config_.consistency_lags);
   }
   innovations_.reserve(static_cast<std::size_t>(config_.consistency_window));
   squares_.reserve(static_cast<std::size_t>(config_.consistency_window));
@@ -78,8 +78,17 @@ void AltitudeFilter::reset() noexcept {
   next_innovation_ = 0;
 }
 
+double AltitudeFilter::clamped_model_sigma(double relative) noexcept {
+  return std::isfinite(relative) ? std::clamp(relative, 0.0, 0.999) : 0.999;
+}
+
+std::size_t AltitudeFilter::min_innovations() const noexcept {
+  return std::max<std::size_t>(10, 2 * static_cast<std::size_t>(config_.consistency_lags) + 1);
+}
+
 void AltitudeFilter::record_consistency(double normalised) {
-  normalised = std::clamp(normalised, -1e6, 1e6);  // finite, whatever came in
+  // Finite whatever came in: one NaN would spoil the median for a whole window.
+  normalised = std::isnan(normalised) ? 1e6 : std::clamp(normalised, -1e6, 1e6);
   if (innovations_.size() < static_cast<std::size_t>(config_.consistency_window)) {
     innovations_.push_back(normalised);
   } else {
@@ -94,7 +103,7 @@ double AltitudeFilter::sigma_inflation(bool assume_at_start) {
   // Until half a window of innovations has come, what they say is blended with the start's
   // assumption, from that alone while they are too few to say anything.
   const double startup = assume_at_start ? config_.startup_sigma_inflation : 1.0;
-  if (n < std::max<std::size_t>(10, 2 * lags + 1)) return startup;
+  if (n < min_innovations()) return startup;
   const double weight = std::min(1.0, 2.0 * static_cast<double>(n) / config_.consistency_window);
   // The scatter's scale from the median of the squares (a chi-square(1)'s median is 0.4549),
   // not their mean: a robust filter's rejected outliers must not widen the gate that rejects
@@ -104,7 +113,8 @@ double AltitudeFilter::sigma_inflation(bool assume_at_start) {
   const auto middle = squares_.begin() + static_cast<std::ptrdiff_t>(n / 2);
   std::nth_element(squares_.begin(), middle, squares_.end());
   const double scale2 = *middle / 0.4549;
-  if (!(scale2 > 0)) return std::max(1.0, std::sqrt(1 - weight) * startup);
+  // No scatter at all (estimates equal to the last digit): as consistent as can be.
+  if (!(scale2 > 0)) return std::sqrt(weight + (1 - weight) * startup * startup);
   // Errors that consecutive slices share (a texture the tracker half-follows for a second) make
   // the innovations correlated, and averaging them gains less than the filter counts on: the
   // variance of a mean of correlated values is 1 + 2 sum(rho_k) times the white one's. The
@@ -244,8 +254,6 @@ bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double va
 
 FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
                                                double speed_mps, double shared_model_sigma) {
-  if (raw && std::isfinite(shared_model_sigma) && shared_model_sigma >= 0 && shared_model_sigma < 1)
-    model_sigma_ = shared_model_sigma;
   FilteredAltitude out;
   double z = 0, variance = 0;
   if (raw) {
@@ -256,6 +264,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
     const double r = std::max(relative, 1e-4);
     variance = r * r;
   }
+  if (raw) model_sigma_ = clamped_model_sigma(shared_model_sigma);
   bool accepted = false;
   if (started_) {
     predict(t_us, config_.acceleration_noise * config_.acceleration_noise);
@@ -265,13 +274,13 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
       // with variance (h_ sigma)^2, the innovation taken in ln h.
       const double innovation = z - std::log(h_);
       const double relative_p = p00_ / (h_ * h_);
-      // Judged by the sigmas the consistency check found, not the ones claimed: gating estimates
-      // that scatter three times wider than claimed at three claimed sigmas rejects the far
-      // side of the scatter and keeps the near one, so the filter stays wherever it is (a
-      // landing over a photograph held 27 % high, its estimates around 12 %).
+      // Judged by the sigmas the consistency check found, not the ones claimed. Take estimates
+      // that scatter three times wider than they claim: a gate at three claimed sigmas rejects
+      // the far side of the scatter and keeps the near one, so the filter stays wherever it is
+      // (a landing over a photograph held 27 % high, its estimates around 12 %).
       const double claimed_sigma = std::sqrt(relative_p + variance);
-      // What the innovations say, not the start's assumption: that would accept a bad start's
-      // estimates as readily as its sigma covers them (a landing to 2 m, 20.6 -> 23.9 %).
+      // What the innovations say, not the start's assumption: with it the gate let a bad
+      // start's estimates in (a landing to 2 m, 20.6 -> 23.9 %).
       const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation(false));
       record_consistency(innovation / claimed_sigma);
       if (!(normalised <= config_.gate_sigma)) {
@@ -316,13 +325,14 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
       candidates_.push_back({t_us, z, variance});
     }
   }
+  // Before a start too: the estimates' own sigmas are widened by it.
+  out.sigma_inflation = sigma_inflation(true);
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
   out.altitude_m = h_;
-  out.sigma_inflation = sigma_inflation(true);
   // The floor stands for what the estimator does not model, the tracker's bias on this ground
-  // among it: estimates that scatter wider than they claim share more than the floor's 1 %
-  // too (a cruise over a sparse lawn: within 2 sigma 78 % -> 89 %).
+  // among it. Estimates that scatter wider than they claim share more than its 1 % too (a
+  // cruise over a sparse lawn: within 2 sigma 78 % -> 89 %).
   const double floor = config_.shared_relative_sigma * out.sigma_inflation;
   const double shared = h_ * std::hypot(floor, model_sigma_);
   const double own = out.sigma_inflation * out.sigma_inflation * std::max(p00_, 0.0);

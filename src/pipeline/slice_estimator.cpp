@@ -108,7 +108,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   derotated_.clear();
 
   std::optional<double> raw;
-  double speed_mps = 0, model_sigma = 0;
+  double speed_mps = 0, model_sigma = 0, velocity_sigma = 0;
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -142,7 +142,8 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       if (raw) raw = *raw - e.down_speed_mps * ahead_s;
       if (raw && !(*raw > 0)) raw.reset();
       speed_mps = flight.velocity_body ? flight.velocity_body->norm() : speed;
-      model_sigma = e.model_error.total();
+      model_sigma = AltitudeFilter::clamped_model_sigma(e.model_error.total());
+      velocity_sigma = e.velocity_relative_sigma;
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
     }
@@ -150,11 +151,13 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   processed_any_ = true;
   r.altitude_raw_m = raw;
   const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, model_sigma);
-  // The raw estimate's own sigma as the filter weighs it, widened as the filter's consistency
-  // check says, and the errors it shares with its neighbours.
+  // What the raw estimate errs by: its features' spread and floor, as far as the filter found
+  // the slices scattering wider, and what its neighbours share (the velocity's error among it,
+  // which the weighing sigma holds too, so it is taken out of that part).
   if (raw) {
-    const double own = f.sigma_inflation * *r.altitude_raw_sigma_m, shared = *raw * model_sigma;
-    r.altitude_raw_sigma_m = std::hypot(own, shared);
+    const double weighing = *r.altitude_raw_sigma_m / *raw, velocity = velocity_sigma;
+    const double own = f.sigma_inflation * std::sqrt(std::max(weighing * weighing - velocity * velocity, 0.0));
+    r.altitude_raw_sigma_m = *raw * std::hypot(own, model_sigma);
   }
   r.altitude_m = f.altitude_m;
   r.altitude_sigma_m = f.sigma_m;

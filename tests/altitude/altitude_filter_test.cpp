@@ -270,11 +270,11 @@ TEST(RobustAltitudeFilter, TheConsistencyCheckWidensTheSigmaForErrorsThatSlicesS
     const Consistency c = run_consistency(0.05, 0.05, 0.9, seed);
     std::printf("seed %u: inflation %.2f, within 2 sigma %.2f, sigma %.4f (white: %.4f)\n", seed, c.inflation,
                 c.within_2_sigma, c.mean_relative_sigma, white.mean_relative_sigma);
-    // The check sees five lags of a correlation that lasts longer, so it widens the sigma
-    // less than the errors need: 75-100 % within 2 sigma over these seeds, 49-77 % unwidened.
+    // The check sees five lags of a correlation that lasts longer; with the floor widened as
+    // well, 93-97 % within 2 sigma over these seeds, 49-77 % unwidened.
     EXPECT_GT(c.inflation, 1.5) << seed;
     EXPECT_GT(c.mean_relative_sigma, 1.5 * white.mean_relative_sigma) << seed;
-    EXPECT_GE(c.within_2_sigma, 0.7) << seed;
+    EXPECT_GE(c.within_2_sigma, 0.85) << seed;
   }
 }
 
@@ -302,8 +302,12 @@ TEST(RobustAltitudeFilter, HostileNumbersNeverMakeANaN) {
   for (const double sigma : {5.0, inf, nan, -1.0, 1e-300, 1e300, 5.0, 5.0}) {
     for (const double speed : {20.0, inf, nan, -5.0, 1e300}) {
       for (const double raw : {100.0, 1e-200, 1e200, inf, nan, 100.0}) {
-        const FilteredAltitude out = f.update(t, raw, sigma, speed);
+        // The shared budget as hostile as the rest, in turn.
+        const double budgets[] = {0.02, inf, nan, -1.0, 5.0};
+        const double budget = budgets[static_cast<std::size_t>(t / 20'000) % 5];
+        const FilteredAltitude out = f.update(t, raw, sigma, speed, budget);
         t += 20'000;
+        ASSERT_TRUE(std::isfinite(out.sigma_inflation) && out.sigma_inflation >= 1);
         if (out.altitude_m) {
           ASSERT_TRUE(std::isfinite(*out.altitude_m));
           ASSERT_TRUE(out.sigma_m && std::isfinite(*out.sigma_m));
@@ -325,6 +329,44 @@ TEST(AltitudeFilter, NamesParseAndConfigIsChecked) {
   EXPECT_THROW(AltitudeFilter({.gain_per_s = 0}), ConfigError);
   EXPECT_EQ(parse_altitude_filter_mode("robust"), AltitudeFilterMode::robust);
   EXPECT_THROW(AltitudeFilter({.mode = AltitudeFilterMode::robust, .gate_sigma = 1, .huber_sigma = 2}), ConfigError);
+  // A window too short for the check to say anything, lags beyond half of it, inflations
+  // below 1 or a start beyond the most.
+  const auto config = [](int window, int lags, double most, double startup) {
+    AltitudeFilterConfig c{.mode = AltitudeFilterMode::robust};
+    c.consistency_window = window;
+    c.consistency_lags = lags;
+    c.max_sigma_inflation = most;
+    c.startup_sigma_inflation = startup;
+    return c;
+  };
+  EXPECT_NO_THROW(AltitudeFilter(config(11, 5, 10, 1.5)));
+  EXPECT_THROW(AltitudeFilter(config(10, 4, 10, 1.5)), ConfigError);
+  EXPECT_THROW(AltitudeFilter(config(100, 50, 10, 1.5)), ConfigError);
+  EXPECT_THROW(AltitudeFilter(config(100, 2'000'000'000, 10, 1.5)), ConfigError);
+  EXPECT_THROW(AltitudeFilter(config(100, -1, 10, 1.5)), ConfigError);
+  EXPECT_THROW(AltitudeFilter(config(100, 5, 0.5, 1)), ConfigError);
+  EXPECT_THROW(AltitudeFilter(config(100, 5, 3, 4)), ConfigError);
+}
+
+TEST(RobustAltitudeFilter, ResetForgetsTheConsistencyChecksInnovations) {
+  AltitudeFilter f({.mode = AltitudeFilterMode::robust});
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0, 1);
+  FilteredAltitude out;
+  for (int i = 0; i < 200; ++i) {
+    const double raw = 20 * std::exp(0.15 * gauss(rng));  // five times the 3 % claimed
+    out = f.update(i * 20'000, raw, 0.03 * raw, 15);
+  }
+  EXPECT_GT(out.sigma_inflation, 3);
+  f.reset();
+  // Back to the start's assumption, then what the new estimates say.
+  const double startup = AltitudeFilterConfig{}.startup_sigma_inflation;
+  EXPECT_EQ(f.update(10'000'000, 20.0, 0.6, 15).sigma_inflation, startup);
+  for (int i = 1; i < 200; ++i) {
+    const double raw = 20 * std::exp(0.03 * gauss(rng));
+    out = f.update(10'000'000 + i * 20'000, raw, 0.03 * raw, 15);
+  }
+  EXPECT_LT(out.sigma_inflation, 1.4);
 }
 
 }  // namespace

@@ -64,6 +64,15 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.filter.gain_per_s, d.filter.gain_per_s);
   EXPECT_EQ(c.filter.acceleration_noise, d.filter.acceleration_noise);
   EXPECT_EQ(c.filter.relative_noise, d.filter.relative_noise);
+  EXPECT_EQ(c.filter.shared_relative_sigma, d.filter.shared_relative_sigma);
+  EXPECT_EQ(c.filter.consistency_window, d.filter.consistency_window);
+  EXPECT_EQ(c.filter.consistency_lags, d.filter.consistency_lags);
+  EXPECT_EQ(c.filter.max_sigma_inflation, d.filter.max_sigma_inflation);
+  EXPECT_EQ(c.filter.startup_sigma_inflation, d.filter.startup_sigma_inflation);
+  EXPECT_EQ(c.altitude.min_relative_sigma, d.altitude.min_relative_sigma);
+  EXPECT_EQ(c.altitude.attitude_sigma_deg, d.altitude.attitude_sigma_deg);
+  EXPECT_EQ(c.altitude.flow_scale_sigma_per_px, d.altitude.flow_scale_sigma_per_px);
+  EXPECT_EQ(c.altitude.flow_scale_exact_px, d.altitude.flow_scale_exact_px);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
   EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
   EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);

@@ -4,6 +4,7 @@
 // velocity in the telemetry) the calibration removes most of it, and the sigma still covers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -78,6 +79,9 @@ TEST(SigmaBudget, AWrongAngleOfAttackIsCoveredWithinThreeSeconds) {
         100 * told_truth.mean_error, 100 * c.mean_sigma, 100.0 * c.within_2_sigma / std::max(c.slices, 1));
     ASSERT_GT(c.slices, 50);
     EXPECT_GE(c.within_2_sigma, 0.9 * c.slices);
+    // Covered, not drowned: no wider than three times the error (or 1.5 %, what a good slice
+    // of this flight claims).
+    EXPECT_LT(c.mean_sigma, 3 * std::max(std::abs(c.mean_error), 0.015));
     if (source == VelocitySourceChoice::nose) {
       EXPECT_GT(std::abs(c.mean_error - told_truth.mean_error), 0.04);  // the bias is there
     }

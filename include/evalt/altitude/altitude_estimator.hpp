@@ -66,8 +66,7 @@ struct AltitudeEstimatorConfig {
   /// angles, and so the depth, scale with it.
   double focal_length_sigma = 0.005;
   /// The mounting tilt's error, degrees (the camera file's `tilt_sigma_deg`). In level flight
-  /// it cancels to first order (a ray turned towards the velocity is turned from the vertical
-  /// as much); in a climb, a descent or a bank it does not.
+  /// h = V sin^2(depression) / flow, so at 45 degrees the depth changes by 3.5 % per degree.
   double tilt_sigma_deg = 0.5;
   /// LK's scale error at large displacements, relative: this much per pixel of the slice's mean
   /// flow beyond `flow_scale_exact_px`. On a simulated 3 m landing PyrLK measured 20 px
@@ -89,9 +88,9 @@ struct FlightState {
   /// radians, in quadrature); with `velocity_body` it replaces the speed's sigma.
   double velocity_relative_sigma = 0;
   /// For the model-error budget, how the velocity used may err as a slice and its neighbours
-  /// share it: its speed's relative sigma (negative: `speed_sigma_mps` over the speed), and its
-  /// direction's, degrees, within the body's x-z plane (as an angle of attack) and across it (as
-  /// a sideslip).
+  /// share it. Its speed's relative sigma (negative: `speed_sigma_mps` over the speed), and its
+  /// direction's in degrees: within the body's x-z plane (as an angle of attack) and across it
+  /// (as a sideslip).
   double speed_relative_sigma = -1;
   double angle_of_attack_sigma_deg = 0, sideslip_sigma_deg = 0;
 };
@@ -114,10 +113,10 @@ struct AltitudeEstimate {
   /// (1.4826 MAD of ln h_i, times 1.2533 / sqrt(n), a median's standard error), the speed's
   /// and the floor `min_relative_sigma`, in quadrature, as a fraction of the altitude.
   double sigma_m = 0;
-  /// The velocity's part of it, relative: an error every feature and consecutive slices share.
+  /// The velocity's part of it, relative (the speed's, or the given velocity's).
   double velocity_relative_sigma = 0;
-  /// The errors slices share, relative, term by term (not in `sigma_m`, which weighs one slice
-  /// against the next: with an altitude).
+  /// The errors slices share, relative, term by term, with an altitude. `sigma_m` weighs one
+  /// slice against the next; of these it holds only `velocity_relative_sigma`.
   ModelErrorBudget model_error;
   /// The camera's speed towards the ground (world down, m/s) in the velocity used: the
   /// altitude changes by minus it.

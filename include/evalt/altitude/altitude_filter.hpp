@@ -66,27 +66,29 @@ struct AltitudeFilterConfig {
   /// kept every simulated dev flight without a sensor fault (ten, none of the robustness
   /// suite's) within 2 sigma at least 95 % of the time, before the budget and the check.
   double shared_relative_sigma = 0.01;
-  /// robust: the consistency check's window, slices (2 s at 50 slices a second), >= 2. The
-  /// innovations (each estimate against the prediction, over the sigma it claims) should have
-  /// unit scale and no correlation. Where their scale (from the median of their squares) or
-  /// their correlation says the estimates' average errs more than the filter assumes (LK's
-  /// errors on nearby features are not independent, a texture the tracker half-follows), the
-  /// output's sigma is widened by the square root of the ratio, and the gate and the Huber
-  /// weight judge in the widened sigmas. Scaling every noise alike leaves a Kalman filter's
-  /// gain as it is and multiplies its variance by the same factor.
+  /// robust: the consistency check's window, slices (2 s at 50 slices a second), 11..100000.
+  /// The innovations (each estimate against the prediction, over the sigma it claims) should
+  /// have unit scale and no correlation. Their scale comes from the median of their squares.
+  /// Where scale or correlation say the estimates' average errs more than the filter assumes
+  /// (LK's errors on nearby features are not independent), the output's sigma is widened by
+  /// the square root of the ratio. Scaling every noise alike would leave a Kalman filter's gain
+  /// as it is, so the weights stay; but the gate and the Huber weight judge in the widened
+  /// sigmas, which changes what is accepted.
   int consistency_window = 100;
   /// robust: the check also looks at how the innovations correlate with the next this many,
-  /// 0 .. consistency_window / 2: errors that consecutive slices share (a texture the tracker
-  /// half-follows for a second) make averaging gain less than the filter counts on.
+  /// 0 .. (consistency_window - 1) / 2: errors that consecutive slices share (a texture the
+  /// tracker half-follows for a second) make averaging gain less than the filter counts on.
   int consistency_lags = 5;
   /// robust: the widest that check makes the sigma, times, >= 1.
   double max_sigma_inflation = 10;
-  /// robust: what the check assumes before it has seen enough, 1 .. max_sigma_inflation: the
-  /// whole of it over its first 10 innovations, then blended with what they say until half a
-  /// window has come. 2: over the photographs of seven simulated flights the check found 1.2 to
-  /// 4 (each flight's median), over the simulator's own textures 1.0, and a flight's first
-  /// slices are its least certain.
-  double startup_sigma_inflation = 2;
+  /// robust: what the check assumes for the sigma before it has seen enough, 1 ..
+  /// max_sigma_inflation. It is the whole of it until twice the lags and one innovations (at
+  /// least 10) have come, then blended with what they say until half a window has. The gate
+  /// blends towards 1 instead. Over the photographs of seven simulated flights the check found
+  /// 1.2 to 4 (each flight's median), over the simulator's own textures 1.0. 1.5: on the
+  /// outside suite 2 put 22 of 28 flights above 99 % within 2 sigma, 1.5 put 17, and no flight
+  /// fell below 86 % with either.
+  double startup_sigma_inflation = 1.5;
 };
 
 /// One filtered output.
@@ -122,6 +124,9 @@ public:
   /// floor; the latest estimate's count).
   FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0,
                           double shared_model_sigma = 0);
+  /// `shared_model_sigma` as the filter takes it: 0..0.999, and 0.999 (nothing known) where
+  /// it is not a number.
+  static double clamped_model_sigma(double relative) noexcept;
   void reset() noexcept;
 
 private:
@@ -131,7 +136,8 @@ private:
   };
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
                                  double shared_model_sigma);
-  void record_consistency(double normalised);  // robust: one innovation over its claimed sigma
+  void record_consistency(double normalised);    // robust: one innovation over its claimed sigma
+  std::size_t min_innovations() const noexcept;  // robust: the fewest that say anything
   // robust: the consistency check's factor; with the start's assumption (the sigma's), or
   // what the innovations say alone (the gate's)
   double sigma_inflation(bool assume_at_start);

@@ -184,6 +184,11 @@ TEST(CameraYaml, AKalibrCamchainReadsAsItsOpenCVFile) {
   EXPECT_EQ(k.R_cam_imu, tiny.R_cam_imu);
   EXPECT_EQ(k.imu_time_shift_us, 1235);  // 0.0012345 s, to the microsecond
   EXPECT_EQ(read_camera_yaml(dir / "camchain.yaml", 30.0).tilt_deg, 30.0);
+  EXPECT_EQ(k.tilt_sigma_deg, 0.5);  // the calibration's sigmas: our keys in cam0, else defaults
+  const CameraModel known = read_camera_yaml(dir.write(
+      "known.yaml", camchain_of(tiny, "  tilt_deg: 45\n  tilt_sigma_deg: 0.1\n  focal_length_sigma: 0.002\n")));
+  EXPECT_EQ(known.tilt_sigma_deg, 0.1);
+  EXPECT_EQ(known.focal_length_sigma, 0.002);
 
   // Without our tilt the mounting is unknown: the message says how to give it.
   const auto no_tilt = dir.write("no_tilt.yaml", camchain_of(tiny, ""));
