@@ -1,4 +1,5 @@
-// Derotation and altitude estimation for 150 features of a 640x480 camera, per slice pair.
+// Derotation and altitude estimation (its model-error budget included) for 150 features of a
+// 640x480 camera, per slice pair.
 #include "evalt/geometry/derotation.hpp"
 
 #include <benchmark/benchmark.h>
@@ -63,8 +64,12 @@ void BM_AltitudeEstimate(benchmark::State& state, evalt::AltitudeAggregation mod
   evalt::SphericalDerotator(input().camera).derotate(input().exact.flow, input().kept, input().rotation, derotated);
   evalt::AltitudeEstimator estimator({.aggregation = mode});
   evalt::AltitudeEstimate e;
+  // Along the nose, with the priors' sigmas: every term of the model-error budget is computed.
+  evalt::FlightState nose{15, 0, 0};
+  nose.angle_of_attack_sigma_deg = 3;
+  nose.sideslip_sigma_deg = 10;
   for (auto _ : state) {
-    e = estimator.estimate(derotated, {15, 0, 0});
+    e = estimator.estimate(derotated, nose);
     benchmark::DoNotOptimize(e);
   }
   if (!e.valid()) throw std::logic_error("degenerate benchmark: no altitude");
