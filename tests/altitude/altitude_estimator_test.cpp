@@ -117,6 +117,13 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   EXPECT_LT(e.model_error.velocity, 1.3 * velocity_error);
   EXPECT_EQ(e.model_error.camera, 0);
   EXPECT_EQ(e.model_error.flow_scale, 0);  // about 10 px of flow
+  // Five times as long an interval: five times the flow, and LK's scale error counts beyond 10 px.
+  test::ExactFlight longer_interval = f;
+  longer_interval.t_to = longer_interval.t_from + 5 * interval_for(f);
+  const AltitudeEstimate large = estimator.estimate(test::derotated_exact_flow(longer_interval), nose);
+  ASSERT_TRUE(large.altitude_m);
+  EXPECT_GT(large.mean_flow_px, 15);
+  EXPECT_NEAR(large.model_error.flow_scale, 0.003 * (large.mean_flow_px - 10), 1e-12);
 
   // The true velocity, the pitch told 0.2 degrees high: the attitude's term covers it.
   FlightState known{15, f.roll, f.pitch + 0.2 * deg, f.velocity_body, 0};
@@ -142,11 +149,21 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   EXPECT_GE(tilted.model_error.camera, 0.99 * relative_error(tilted, 20));
   EXPECT_LT(tilted.model_error.camera, 1.3 * relative_error(tilted, 20));
   EXPECT_NEAR(tilted.model_error.camera, 2 * 0.5 * deg, 0.003);
-  // The focal length's error scales every flow alike.
+  // The true focal length 1 % longer than the calibration's: every flow reads 1 % long in
+  // angle, and the term of a 1 % sigma covers it.
+  test::ExactFlight longer = f;
+  longer.fx *= 1.01;
+  longer.fy *= 1.01;
+  const CameraModel calibrated = test::camera_of(f);
+  longer.t_to = longer.t_from + interval_for(f);
+  const DerotatedFlow seen = test::derotated_exact_flow(longer, 0, 1, &calibrated);
   const AltitudeEstimate focal =
       AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0, .focal_length_sigma = 0.01, .tilt_sigma_deg = 0})
-          .estimate(level, known);
-  EXPECT_NEAR(focal.model_error.camera, 0.01, 1e-12);
+          .estimate(seen, known);
+  ASSERT_TRUE(focal.altitude_m);
+  EXPECT_GT(relative_error(focal, 20), 0.008);
+  EXPECT_GE(focal.model_error.camera, 0.99 * relative_error(focal, 20));
+  EXPECT_LT(focal.model_error.camera, 1.3 * relative_error(focal, 20));
   EXPECT_NEAR(focal.model_error.total(), 0.01, 1e-12);
 }
 

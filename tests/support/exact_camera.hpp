@@ -25,10 +25,12 @@ inline CameraModel camera_of(const ExactFlight& f) {
   return c;
 }
 
-/// The flight's exact flow over its interval, every vector, derotated by its own gyro.
-inline DerotatedFlow derotated_exact_flow(const ExactFlight& f, double noise_px = 0, unsigned seed = 1) {
+/// The flight's exact flow over its interval, every vector, derotated by its own gyro; seen
+/// through `calibrated` where given (a camera whose calibration differs from the true one).
+inline DerotatedFlow derotated_exact_flow(const ExactFlight& f, double noise_px = 0, unsigned seed = 1,
+                                          const CameraModel* calibrated = nullptr) {
   const auto exact = make_exact_flow(f, noise_px, seed);
-  const CameraModel cam = camera_of(f);
+  const CameraModel cam = calibrated ? *calibrated : camera_of(f);
   const auto rotation = GyroIntegrator({.R_cam_imu = cam.R_cam_imu}).rotation(exact.imu, f.t_from, f.t_to);
   std::vector<std::uint32_t> all(exact.flow.vectors.size());
   std::iota(all.begin(), all.end(), 0u);
