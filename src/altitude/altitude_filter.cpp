@@ -76,6 +76,7 @@ void AltitudeFilter::reset() noexcept {
   candidates_.clear();
   innovations_.clear();
   next_innovation_ = 0;
+  consistency_ = {};
 }
 
 double AltitudeFilter::clamped_model_sigma(double relative) noexcept {
@@ -97,13 +98,11 @@ void AltitudeFilter::record_consistency(double normalised) {
   }
 }
 
-double AltitudeFilter::sigma_inflation(bool assume_at_start) {
+AltitudeFilter::Consistency AltitudeFilter::measure_consistency() {
   const std::size_t n = innovations_.size();
   const std::size_t lags = static_cast<std::size_t>(config_.consistency_lags);
-  // Until half a window of innovations has come, what they say is blended with the start's
-  // assumption, from that alone while they are too few to say anything.
-  const double startup = assume_at_start ? config_.startup_sigma_inflation : 1.0;
-  if (n < min_innovations()) return startup;
+  if (n < min_innovations()) return {};  // too few to say anything
+  // Trusted more as they come, wholly from half a window on.
   const double weight = std::min(1.0, 2.0 * static_cast<double>(n) / config_.consistency_window);
   // The scatter's scale from the median of the squares (a chi-square(1)'s median is 0.4549),
   // not their mean: a robust filter's rejected outliers must not widen the gate that rejects
@@ -114,7 +113,7 @@ double AltitudeFilter::sigma_inflation(bool assume_at_start) {
   std::nth_element(squares_.begin(), middle, squares_.end());
   const double scale2 = *middle / 0.4549;
   // No scatter at all (estimates equal to the last digit): as consistent as can be.
-  if (!(scale2 > 0)) return std::sqrt(weight + (1 - weight) * startup * startup);
+  if (!(scale2 > 0)) return {1, weight};
   // Errors that consecutive slices share (a texture the tracker half-follows for a second) make
   // the innovations correlated, and averaging them gains less than the filter counts on: the
   // variance of a mean of correlated values is 1 + 2 sum(rho_k) times the white one's. The
@@ -133,8 +132,13 @@ double AltitudeFilter::sigma_inflation(bool assume_at_start) {
   }
   // Estimates that scatter less than they claim offset their correlation: what counts is the
   // variance of their average against the one the filter assumes.
-  const double variance = std::max(scale2 * std::max(1 + 2 * correlation, 1.0), 1.0);
-  const double blended = weight * variance + (1 - weight) * startup * startup;
+  return {std::max(scale2 * std::max(1 + 2 * correlation, 1.0), 1.0), weight};
+}
+
+double AltitudeFilter::sigma_inflation(double assumed) const noexcept {
+  // What the innovations say, blended with an assumption until they are trusted wholly.
+  const Consistency& c = consistency_;
+  const double blended = c.weight * c.variance + (1 - c.weight) * assumed * assumed;
   return std::clamp(std::sqrt(blended), 1.0, config_.max_sigma_inflation);
 }
 
@@ -281,7 +285,8 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
       const double claimed_sigma = std::sqrt(relative_p + variance);
       // What the innovations say, not the start's assumption: with it the gate let a bad
       // start's estimates in (a landing to 2 m, 20.6 -> 23.9 %).
-      const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation(false));
+      // (consistency_ holds the innovations up to the last estimate: measured once a slice.)
+      const double normalised = std::abs(innovation) / (claimed_sigma * sigma_inflation(1.0));
       record_consistency(innovation / claimed_sigma);
       if (!(normalised <= config_.gate_sigma)) {
         out.rejected = true;
@@ -326,7 +331,8 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
     }
   }
   // Before a start too: the estimates' own sigmas are widened by it.
-  out.sigma_inflation = sigma_inflation(true);
+  consistency_ = measure_consistency();
+  out.sigma_inflation = sigma_inflation(config_.startup_sigma_inflation);
   if (!started_) return out;
   out.state = accepted ? AltitudeState::fresh : AltitudeState::held;
   out.altitude_m = h_;

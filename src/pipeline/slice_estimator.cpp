@@ -35,7 +35,7 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
       flight.velocity_relative_sigma = std::sqrt(s * s + attitude * attitude);
       flight.speed_relative_sigma = s;
       flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg =
-          std::sqrt(s * s + attitude * attitude) * 180 / std::numbers::pi;
+          flight.velocity_relative_sigma * 180 / std::numbers::pi;
       return VelocitySource::ground_velocity;
     }
   }
@@ -55,7 +55,10 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
     if (calibration_.learnt() || own) {
       const Eigen::Vector3d dir_body =
           own ? Eigen::Vector3d(R_body_cam_ * t.direction_cam) : calibration_.direction_body();
-      const double dir_sigma_deg = own ? sigma_deg : calibration_.sigma_deg();
+      const TravelDirectionEstimate learnt_direction = calibration_.estimate();
+      flight.angle_of_attack_sigma_deg = own ? sigma_deg : learnt_direction.angle_of_attack_sigma_deg;
+      flight.sideslip_sigma_deg = own ? sigma_deg : learnt_direction.sideslip_sigma_deg;
+      const double dir_sigma_deg = std::max(flight.angle_of_attack_sigma_deg, flight.sideslip_sigma_deg);
       const bool from_this_slice = learnt || own;
       double magnitude = state.airspeed, speed_sigma = config_.altitude.speed_sigma_mps;
       VelocitySource source = from_this_slice ? VelocitySource::flow_airspeed : VelocitySource::calibrated_airspeed;
@@ -73,13 +76,6 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
       const double d = dir_sigma_deg * std::numbers::pi / 180;
       flight.velocity_relative_sigma = std::sqrt(s * s + d * d);
       flight.speed_relative_sigma = s;
-      if (own) {
-        flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg = sigma_deg;
-      } else {
-        const TravelDirectionEstimate learnt_direction = calibration_.estimate();
-        flight.angle_of_attack_sigma_deg = learnt_direction.angle_of_attack_sigma_deg;
-        flight.sideslip_sigma_deg = learnt_direction.sideslip_sigma_deg;
-      }
       return source;
     }
   }
@@ -155,8 +151,9 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   // the slices scattering wider, and what its neighbours share (the velocity's error among it,
   // which the weighing sigma holds too, so it is taken out of that part).
   if (raw) {
-    const double weighing = *r.altitude_raw_sigma_m / *raw, velocity = velocity_sigma;
-    const double own = f.sigma_inflation * std::sqrt(std::max(weighing * weighing - velocity * velocity, 0.0));
+    const double weighing = *r.altitude_raw_sigma_m / *raw;
+    const double own =
+        f.sigma_inflation * std::sqrt(std::max(weighing * weighing - velocity_sigma * velocity_sigma, 0.0));
     r.altitude_raw_sigma_m = *raw * std::hypot(own, model_sigma);
   }
   r.altitude_m = f.altitude_m;

@@ -138,9 +138,15 @@ private:
                                  double shared_model_sigma);
   void record_consistency(double normalised);    // robust: one innovation over its claimed sigma
   std::size_t min_innovations() const noexcept;  // robust: the fewest that say anything
-  // robust: the consistency check's factor; with the start's assumption (the sigma's), or
-  // what the innovations say alone (the gate's)
-  double sigma_inflation(bool assume_at_start);
+  // robust: what the innovations say, the variance of their average against the assumed one
+  // (1 when they say nothing) and how far it is trusted yet, 0..1
+  struct Consistency {
+    double variance = 1, weight = 0;
+  };
+  Consistency measure_consistency();
+  // robust: the consistency check's factor, blended with `assumed` until it is trusted (the
+  // start's assumption for the sigma, 1 for the gate)
+  double sigma_inflation(double assumed) const noexcept;
   bool start_from_agreement(std::int64_t t_us, double z, double variance, double speed_mps);
   double max_climb_mps(double speed_mps) const;
   std::int64_t hold_us() const noexcept;
@@ -162,6 +168,7 @@ private:
   std::vector<double> innovations_;  // robust: the last consistency_window normalised, a ring
   std::size_t next_innovation_ = 0;
   std::vector<double> squares_;  // scratch for their median
+  Consistency consistency_;      // robust: measured at the end of each update
 };
 
 }  // namespace evalt
