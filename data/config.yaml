@@ -54,6 +54,10 @@ altitude:                  # thesis 4.5
   min_depression_deg: 5    # rays less far below the horizon are not used
   min_angle_from_velocity_deg: 5
   min_features: 3
+  min_feature_flow_px: 1.5 # with a known direction, features of less flow count (q / 1.5)^2 in the median:
+                           # LK reads 1 px displacements on event images ~20 % long (ours; 0: plain median)
+  known_direction_sigma_deg: 1 # known: a velocity whose direction's sigmas are at most this (not the nose)
+  project_flow: 0          # 1: with a known direction, depth from the flow along it, not its length (measured worse)
   max_altitude_m: 500
   angle_of_attack_deg: 0   # the thesis' 0; set your airframe's to remove a ~tan(a) bias
   use_groundspeed: 0       # 1: telemetry ground speed instead of airspeed, when logged

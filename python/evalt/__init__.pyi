@@ -167,6 +167,8 @@ class AltitudeEstimator:
     def __init__(self, *, aggregation: str = "median", tilt_deg: float = 45, min_depression_deg: float = 5,
                  min_angle_from_velocity_deg: float = 5, min_features: int = 3, max_altitude_m: float = 500,
                  angle_of_attack_deg: float = 0, speed_sigma_mps: float = 0.5,
-                 min_relative_sigma: float = 0.015) -> None: ...
+                 min_relative_sigma: float = 0.015, known_direction_sigma_deg: float = 1.0,
+                 project_flow: bool = False,
+                 min_feature_flow_px: float = 1.5) -> None: ...
     def estimate(self, flow: DerotatedFlow, airspeed: float, roll: float, pitch: float,
                  velocity_body: Optional[Sequence[float]] = None) -> dict[str, Any]: ...

@@ -275,16 +275,28 @@ void bind_stages(py::module_& m) {
                                 "Altitude from derotated flow, speed and attitude (thesis 4.5).")
       .def(py::init([](const std::string& aggregation, double tilt_deg, double min_depression_deg,
                        double min_angle_from_velocity_deg, int min_features, double max_altitude_m,
-                       double angle_of_attack_deg, double speed_sigma_mps, double min_relative_sigma) {
-             return AltitudeEstimator({parse_altitude_aggregation(aggregation), tilt_deg, min_depression_deg,
-                                       min_angle_from_velocity_deg, min_features, max_altitude_m, angle_of_attack_deg,
-                                       speed_sigma_mps, min_relative_sigma});
+                       double angle_of_attack_deg, double speed_sigma_mps, double min_relative_sigma,
+                       double known_direction_sigma_deg, bool project_flow, double min_feature_flow_px) {
+             return AltitudeEstimator({.aggregation = parse_altitude_aggregation(aggregation),
+                                       .tilt_deg = tilt_deg,
+                                       .min_depression_deg = min_depression_deg,
+                                       .min_angle_from_velocity_deg = min_angle_from_velocity_deg,
+                                       .min_features = min_features,
+                                       .max_altitude_m = max_altitude_m,
+                                       .angle_of_attack_deg = angle_of_attack_deg,
+                                       .speed_sigma_mps = speed_sigma_mps,
+                                       .min_relative_sigma = min_relative_sigma,
+                                       .known_direction_sigma_deg = known_direction_sigma_deg,
+                                       .project_flow = project_flow,
+                                       .min_feature_flow_px = min_feature_flow_px});
            }),
            py::kw_only(), "aggregation"_a = "median", "tilt_deg"_a = ec.tilt_deg,
            "min_depression_deg"_a = ec.min_depression_deg,
            "min_angle_from_velocity_deg"_a = ec.min_angle_from_velocity_deg, "min_features"_a = ec.min_features,
            "max_altitude_m"_a = ec.max_altitude_m, "angle_of_attack_deg"_a = ec.angle_of_attack_deg,
-           "speed_sigma_mps"_a = ec.speed_sigma_mps, "min_relative_sigma"_a = ec.min_relative_sigma)
+           "speed_sigma_mps"_a = ec.speed_sigma_mps, "min_relative_sigma"_a = ec.min_relative_sigma,
+           "known_direction_sigma_deg"_a = ec.known_direction_sigma_deg, "project_flow"_a = ec.project_flow,
+           "min_feature_flow_px"_a = ec.min_feature_flow_px)
       .def(
           "estimate",
           [](AltitudeEstimator& e, const DerotatedFlow& flow, double airspeed, double roll, double pitch,

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 #include <string>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -24,6 +25,25 @@ double median_of(std::vector<double>& v) {
   const double upper = *mid;
   const double lower = *std::max_element(v.begin(), mid);
   return 0.5 * (lower + upper);
+}
+
+/// The weighted median of `values`: the smallest whose weight, with those of the smaller ones,
+/// reaches half the total. `pairs` is scratch.
+double weighted_median_of(const std::vector<double>& values, const std::vector<double>& weights,
+                          std::vector<std::pair<double, double>>& pairs) {
+  pairs.clear();
+  double total = 0;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    pairs.emplace_back(values[i], weights[i]);
+    total += weights[i];
+  }
+  std::sort(pairs.begin(), pairs.end());
+  double sum = 0;
+  for (const auto& [value, weight] : pairs) {
+    sum += weight;
+    if (sum >= 0.5 * total) return value;
+  }
+  return pairs.back().first;
 }
 
 }  // namespace
@@ -59,6 +79,8 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.tilt_sigma_deg, 0, 30, "tilt_sigma_deg");
   range(config_.flow_scale_sigma_per_px, 0, 1, "flow_scale_sigma_per_px");
   range(config_.flow_scale_exact_px, 0, 1000, "flow_scale_exact_px");
+  range(config_.min_feature_flow_px, 0, 1000, "min_feature_flow_px");
+  range(config_.known_direction_sigma_deg, 0, 180, "known_direction_sigma_deg");
   if (config_.min_features < 1) {
     throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
   }
@@ -71,7 +93,9 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   g_.clear();
   p_.clear();
   d_.clear();
-  flow_.clear();
+  pixels_.clear();
+  direction_known_ = state.velocity_body && std::max(state.angle_of_attack_sigma_deg, state.sideslip_sigma_deg) <=
+                                                config_.known_direction_sigma_deg;
   const double aoa = config_.angle_of_attack_deg * deg;
   const Eigen::Vector3d V_body =
       state.velocity_body ? *state.velocity_body : state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
@@ -90,13 +114,13 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
     const Eigen::Vector3d V_perp = V - V.dot(d) * d;
     const double perp = V_perp.norm();
     if (perp < min_perp) continue;
-    const double p = v.flow.norm();
+    const double p = flow_length(V_perp, perp, v.flow);
     if (!(p > 0) || !std::isfinite(p)) continue;
     h_.push_back(perp / p * cos_phi);
     g_.push_back(-cos_phi * V_perp);
     p_.push_back(v.flow);
     d_.push_back(d);
-    flow_.push_back(p);
+    pixels_.push_back(std::hypot(v.displacement_px.x, v.displacement_px.y));
   }
   out.features_used = static_cast<int>(h_.size());
   if (out.features_used < config_.min_features) return out;
@@ -107,8 +131,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
       h = std::accumulate(h_.begin(), h_.end(), 0.0) / static_cast<double>(h_.size());
       break;
     case AltitudeAggregation::median:
-      scratch_.assign(h_.begin(), h_.end());
-      h = median_of(scratch_);
+      h = median_of_features();
       break;
     case AltitudeAggregation::ground_plane_ls:
       h = ground_plane_ls();
@@ -118,12 +141,28 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   out.altitude_m = h;
   // The spread of the evidence in log altitude, where the errors of depth from flow are
   // multiplicative; the median's standard error from it.
-  scratch_.resize(h_.size());
-  for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = std::log(h_[i]);
-  const double centre = median_of(scratch_);
-  for (double& x : scratch_) x = std::abs(x - centre);
-  const double spread = 1.4826 * median_of(scratch_);
-  const double evidence = 1.2533 * spread / std::sqrt(static_cast<double>(h_.size()));
+  // Weighed, the spread is the weighted median's of the deviations and the count the
+  // effective one, (sum w)^2 / sum w^2.
+  std::vector<double>& deviations = residuals_;
+  deviations.resize(h_.size());
+  double spread = 0, count = static_cast<double>(h_.size());
+  if (weighed()) {  // the median's weights are set
+    const double centre = std::log(weighted_median_of(h_, weights_, weighted_));
+    for (std::size_t i = 0; i < h_.size(); ++i) deviations[i] = std::abs(std::log(h_[i]) - centre);
+    spread = 1.4826 * weighted_median_of(deviations, weights_, weighted_);
+    double sum = 0, squares = 0;
+    for (const double w : weights_) {
+      sum += w;
+      squares += w * w;
+    }
+    count = sum * sum / squares;
+  } else {
+    for (std::size_t i = 0; i < h_.size(); ++i) deviations[i] = std::log(h_[i]);
+    const double centre = median_of(deviations);
+    for (double& x : deviations) x = std::abs(x - centre);
+    spread = 1.4826 * median_of(deviations);
+  }
+  const double evidence = 1.2533 * spread / std::sqrt(count);
   const double given = std::isfinite(state.velocity_relative_sigma) ? std::max(state.velocity_relative_sigma, 0.0) : 0;
   const double speed = state.velocity_body ? given : config_.speed_sigma_mps / V_body.norm();  // |V| > 0.1 here
   const double floor = config_.min_relative_sigma;
@@ -131,6 +170,39 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   out.velocity_relative_sigma = speed;
   out.model_error = model_error(V_body, state, out.mean_flow_px);
   return out;
+}
+
+bool AltitudeEstimator::weighed() const noexcept {
+  return direction_known_ && config_.min_feature_flow_px > 0 && config_.aggregation == AltitudeAggregation::median;
+}
+
+double AltitudeEstimator::median_of_features() {
+  if (!weighed()) {
+    scratch_.assign(h_.begin(), h_.end());
+    return median_of(scratch_);
+  }
+  // The flow each feature shows at the slice's altitude, in pixels: its |g_i| times the pixels
+  // per unit of g that the features show, their median (one scale, so that no feature's own
+  // tracking error sets its weight).
+  scratch_.resize(h_.size());
+  for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = pixels_[i] / std::max(g_[i].norm(), 1e-12);
+  const double px_per_g = median_of(scratch_);
+  const double knee2 = config_.min_feature_flow_px * config_.min_feature_flow_px;
+  weights_.resize(h_.size());
+  double total = 0;
+  for (std::size_t i = 0; i < h_.size(); ++i) {
+    const double q = px_per_g * g_[i].norm();
+    weights_[i] = std::min(1.0, q * q / knee2);
+    total += weights_[i];
+  }
+  if (!(total > 0)) weights_.assign(h_.size(), 1.0);  // no displacement given: all alike
+  return weighted_median_of(h_, weights_, weighted_);
+}
+
+double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp,
+                                      const Eigen::Vector3d& flow) const noexcept {
+  // A static point's bearing moves along -V_perp at |V_perp| / depth.
+  return direction_known_ && config_.project_flow ? -V_perp.dot(flow) / perp : flow.norm();
 }
 
 double ModelErrorBudget::total() const noexcept {
@@ -146,9 +218,12 @@ double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const E
     const Eigen::Vector3d& d = d_[i];
     // A ray moved above the horizon would meet no ground: held just below it.
     const double cos_phi = std::max((R_world_cam * d).z(), 1e-3);
-    scratch_[i] = std::max((V - V.dot(d) * d).norm() / flow_[i] * cos_phi, 1e-9);
+    const Eigen::Vector3d V_perp = V - V.dot(d) * d;
+    const double perp = V_perp.norm();
+    // A flow turned against the moved direction reads as ground far away.
+    scratch_[i] = std::max(perp / std::max(flow_length(V_perp, perp, p_[i]), 1e-12) * cos_phi, 1e-9);
   }
-  return median_of(scratch_);
+  return weighed() ? weighted_median_of(scratch_, weights_, weighted_) : median_of(scratch_);
 }
 
 ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, const FlightState& state,

@@ -161,7 +161,7 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
       AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0, .focal_length_sigma = 0.01, .tilt_sigma_deg = 0})
           .estimate(seen, known);
   ASSERT_TRUE(focal.altitude_m);
-  EXPECT_GT(relative_error(focal, 20), 0.008);
+  EXPECT_GT(relative_error(focal, 20), 0.007);  // most of the 1 %, as the weighed median sees it
   EXPECT_GE(focal.model_error.camera, 0.99 * relative_error(focal, 20));
   EXPECT_LT(focal.model_error.camera, 1.3 * relative_error(focal, 20));
   EXPECT_NEAR(focal.model_error.total(), 0.01, 1e-12);
@@ -264,11 +264,94 @@ TEST(AltitudeEstimator, UnobservableCasesGiveNoAltitude) {
   EXPECT_LT(sideways.features_used, static_cast<int>(d.vectors.size()));
 }
 
+/// A static point of flat ground `altitude` below a level camera (tilt `tilt_deg`), seen at
+/// `depression` below the horizon and `azimuth` right of the nose (degrees), its exact
+/// translational flow for the body velocity `v_body`, and that flow `stretch` times as long
+/// (its pixels as a 222 px focal length shows it over 20 ms).
+DerotatedVector ground_point(double altitude, double tilt_deg, const Eigen::Vector3d& v_body, double depression,
+                             double azimuth, double stretch = 1) {
+  const Eigen::Matrix3d R_world_cam = R_world_body(0, 0) * R_body_cam(tilt_deg * deg);
+  const Eigen::Vector3d ray_world(std::cos(depression * deg) * std::cos(azimuth * deg),
+                                  std::cos(depression * deg) * std::sin(azimuth * deg), std::sin(depression * deg));
+  DerotatedVector v;
+  v.direction = R_world_cam.transpose() * ray_world;
+  const double distance = altitude / ray_world.z();
+  const Eigen::Vector3d V = R_body_cam(tilt_deg * deg).transpose() * v_body;
+  v.flow = -stretch * (V - V.dot(v.direction) * v.direction) / distance;
+  v.displacement_px = cv::Point2f(static_cast<float>(222 * 0.02 * v.flow.norm()), 0);
+  return v;
+}
+
+TEST(AltitudeEstimator, TrackingNoiseAcrossTheFlowDoesNotShortenTheDepth) {
+  // Exact flow at 20 m, each vector then moved across itself by half its length, left and right
+  // in turn: a zero-mean error that lengthens every vector by sqrt(1.25). The flow's component
+  // along the direction the velocity predicts is still exact; its length reads 1/sqrt(1.25) low.
+  const Eigen::Vector3d v_body(15, 0, 1);
+  DerotatedFlow flow;
+  for (int i = 0; i < 40; ++i) {
+    DerotatedVector v = ground_point(20, 45, v_body, 25 + i, -30 + 1.5 * i);
+    const Eigen::Vector3d across = v.direction.cross(v.flow).normalized();
+    v.flow += (i % 2 == 0 ? 0.5 : -0.5) * v.flow.norm() * across;
+    flow.vectors.push_back(v);
+  }
+  const FlightState known{15, 0, 0, v_body, 0};
+  for (const double weigh : {0.0, 2.0}) {
+    AltitudeEstimator projected({.project_flow = true, .min_feature_flow_px = weigh});
+    const AltitudeEstimate along = projected.estimate(flow, known);
+    ASSERT_TRUE(along.altitude_m);
+    EXPECT_NEAR(*along.altitude_m, 20, 1e-9);
+    AltitudeEstimator thesis({.project_flow = false, .min_feature_flow_px = weigh});
+    const AltitudeEstimate length = thesis.estimate(flow, known);
+    ASSERT_TRUE(length.altitude_m);
+    EXPECT_NEAR(*length.altitude_m, 20 / std::sqrt(1.25), 1e-9);
+  }
+  // A vector flowing against the predicted direction says nothing of the depth: dropped.
+  flow.vectors.push_back(ground_point(20, 45, v_body, 40, 10, -1));
+  AltitudeEstimator projected({.project_flow = true});
+  EXPECT_EQ(projected.estimate(flow, known).features_used, 40);
+}
+
+TEST(AltitudeEstimator, TheWeighedMedianTrustsTheFeaturesThatShowMostFlow) {
+  // A bank's view: 60 far, grazing rays (10-20 degrees below the horizon, about 0.2 px of
+  // flow) that the tracker reads 20 % long, and 40 near ones (50-70 degrees, 2-3 px) read
+  // exactly. The plain median is the far rays' 20 / 1.2; weighed, the near rays carry it.
+  const Eigen::Vector3d v_body(15, 0, 0);
+  DerotatedFlow flow;
+  for (int i = 0; i < 60; ++i) flow.vectors.push_back(ground_point(20, 45, v_body, 10 + i / 6.0, 20 + i, 1.2));
+  for (int i = 0; i < 40; ++i) flow.vectors.push_back(ground_point(20, 45, v_body, 50 + i / 2.0, -20 + i));
+  const FlightState known{15, 0, 0, v_body, 0};
+  AltitudeEstimator weighed;
+  const AltitudeEstimate w = weighed.estimate(flow, known);
+  ASSERT_TRUE(w.altitude_m);
+  EXPECT_NEAR(*w.altitude_m, 20, 1e-9);
+  AltitudeEstimator plain({.min_feature_flow_px = 0});
+  const AltitudeEstimate p = plain.estimate(flow, known);
+  ASSERT_TRUE(p.altitude_m);
+  EXPECT_NEAR(*p.altitude_m, 20 / 1.2, 1e-9);
+  // The near rays agree exactly and carry the weighed spread: only the 1.5 % floor is left.
+  EXPECT_NEAR(w.sigma_m, 20 * 0.015, 1e-9);
+  // A direction as uncertain as the nose's priors is not known: the plain median again.
+  FlightState nose = known;
+  nose.angle_of_attack_sigma_deg = 3;
+  nose.sideslip_sigma_deg = 10;
+  const AltitudeEstimate n = weighed.estimate(flow, nose);
+  ASSERT_TRUE(n.altitude_m);
+  EXPECT_NEAR(*n.altitude_m, 20 / 1.2, 1e-9);
+  // Without the pixels' displacements no feature shows flow: all count alike, sigma finite.
+  for (DerotatedVector& v : flow.vectors) v.displacement_px = {};
+  const AltitudeEstimate z = weighed.estimate(flow, known);
+  ASSERT_TRUE(z.altitude_m);
+  EXPECT_NEAR(*z.altitude_m, 20 / 1.2, 1e-9);
+  EXPECT_TRUE(std::isfinite(z.sigma_m));
+}
+
 TEST(AltitudeEstimator, NamesParseAndConfigIsChecked) {
   EXPECT_EQ(parse_altitude_aggregation("ground-plane-ls"), AltitudeAggregation::ground_plane_ls);
   EXPECT_THROW(parse_altitude_aggregation("mode"), ConfigError);
   EXPECT_THROW(AltitudeEstimator({.tilt_deg = 100}), ConfigError);
   EXPECT_THROW(AltitudeEstimator({.min_features = 0}), ConfigError);
+  EXPECT_THROW(AltitudeEstimator({.min_feature_flow_px = -1}), ConfigError);
+  EXPECT_THROW(AltitudeEstimator({.known_direction_sigma_deg = -1}), ConfigError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,6 +55,23 @@ struct AltitudeEstimatorConfig {
   /// The smallest relative standard deviation an estimate claims, 0..1: errors that every
   /// feature shares (the derotation's, the attitude's) do not shrink with their number.
   double min_relative_sigma = 0.015;
+  // How the features' depths are read and weighed once the velocity's direction is known
+  // (ours): a direction a few degrees off moves each feature's depth differently, and then
+  // the plain median of the thesis' depths, whose biases partly cancel, does better.
+  /// The direction counts as known with a `velocity_body` whose sigmas (the state's, angle of
+  /// attack and sideslip) are at most this, degrees: a ground velocity or the flow's own
+  /// direction, not the nose with its priors.
+  double known_direction_sigma_deg = 1;
+  /// The depth from the flow's component along the direction the velocity predicts for that
+  /// ray (-V_perp), not from its length: tracking noise across it lengthens every vector, most
+  /// where the flow is short. A vector flowing against it is dropped. Off: it removes that
+  /// bias but leaves LK's opposite one of about 1 % at 2-5 px, and the suites lost by it.
+  bool project_flow = false;
+  /// Features whose flow at the slice's altitude is under this, pixels, count (q / this)^2
+  /// in the median, q their |g_i| times the slice's median pixels per unit of g: on event
+  /// images LK reads 1 px displacements about 20 % long and 0.5 px ones 80 % (far, grazing rays:
+  /// most of a bank's features over a photograph). >= 0; 0: the plain median.
+  double min_feature_flow_px = 1.5;
 
   // The model-error budget: what every feature of a slice and consecutive slices share, which
   // the spread of the evidence cannot show. Each is the estimate's change when that parameter
@@ -146,6 +164,10 @@ public:
 
 private:
   std::optional<double> ground_plane_ls() const;
+  // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp| > 0.
+  double flow_length(const Eigen::Vector3d& V_perp, double perp, const Eigen::Vector3d& flow) const noexcept;
+  bool weighed() const noexcept;
+  double median_of_features();  // of h_, weighed as configured (sets weights_)
   // The median altitude of the features kept, seen with a moved velocity, attitude or tilt.
   double median_altitude(const Eigen::Vector3d& V_body, const Eigen::Matrix3d& R_level_body,
                          const Eigen::Matrix3d& R_body_cam);
@@ -153,12 +175,16 @@ private:
 
   Config config_;
   Eigen::Matrix3d R_body_cam_;
+  bool direction_known_ = false;    // this slice's (see known_direction_sigma_deg)
   std::vector<double> h_;           // per-feature altitudes
-  std::vector<Eigen::Vector3d> g_;  // ground_plane_ls: model vectors
-  std::vector<Eigen::Vector3d> p_;  // ground_plane_ls: measured flows
-  std::vector<Eigen::Vector3d> d_;  // the kept features' directions (camera frame)
-  std::vector<double> flow_;        // and their flows' lengths
+  std::vector<Eigen::Vector3d> g_;  // model vectors: the flows at unit inverse altitude
+  std::vector<Eigen::Vector3d> p_;  // the kept features' measured flows
+  std::vector<Eigen::Vector3d> d_;  // and their directions (camera frame)
+  std::vector<double> pixels_;      // and their displacements' lengths, pixels
+  // weights_: the weighed median's, per feature, until the next estimate (ground_plane_ls
+  // uses it as scratch)
   mutable std::vector<double> scratch_, weights_, residuals_;
+  std::vector<std::pair<double, double>> weighted_;
 };
 
 }  // namespace evalt

@@ -57,8 +57,8 @@ struct PipelineThreads {
 /// altitude of the slice's mid-time (the flow's depth carried forward by the descent); 6: the
 /// direction of travel fitted on the flow across its planes and calibrated over the slices; 7:
 /// the sigma's model-error budget and the output filter's consistency check (which also sets
-/// its gate).
-inline constexpr int pipeline_version = 7;
+/// its gate); 8: with a known direction, features of short flow weighed down in the median.
+inline constexpr int pipeline_version = 8;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
