@@ -76,6 +76,23 @@ void BM_AltitudeEstimate(benchmark::State& state, evalt::AltitudeAggregation mod
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 150);
 }
 
+/// With a known direction (a ground velocity's sigmas): the weighed median, or with
+/// `min_feature_flow_px` 0 the plain one, for the cost of the weights.
+void BM_AltitudeEstimateKnownDirection(benchmark::State& state, double min_feature_flow_px) {
+  evalt::DerotatedFlow derotated;
+  evalt::SphericalDerotator(input().camera).derotate(input().exact.flow, input().kept, input().rotation, derotated);
+  evalt::AltitudeEstimator estimator({.min_feature_flow_px = min_feature_flow_px});
+  evalt::AltitudeEstimate e;
+  evalt::FlightState known{15, 0, 0, Eigen::Vector3d(15, 0, 0), 0.0067};
+  known.angle_of_attack_sigma_deg = known.sideslip_sigma_deg = 0.4;
+  for (auto _ : state) {
+    e = estimator.estimate(derotated, known);
+    benchmark::DoNotOptimize(e);
+  }
+  if (!e.valid()) throw std::logic_error("degenerate benchmark: no altitude");
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 150);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_Derotate, planar, evalt::DerotationMethod::planar)->Unit(benchmark::kMicrosecond);
@@ -87,3 +104,5 @@ BENCHMARK_CAPTURE(BM_AltitudeEstimate, thesis_mean, evalt::AltitudeAggregation::
 BENCHMARK_CAPTURE(BM_AltitudeEstimate, median, evalt::AltitudeAggregation::median)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_AltitudeEstimate, ground_plane_ls, evalt::AltitudeAggregation::ground_plane_ls)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AltitudeEstimateKnownDirection, weighed, 1.5)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_AltitudeEstimateKnownDirection, plain, 0.0)->Unit(benchmark::kMicrosecond);

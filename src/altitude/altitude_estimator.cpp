@@ -93,6 +93,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   g_.clear();
   p_.clear();
   d_.clear();
+  lengths_.clear();
   pixels_.clear();
   direction_known_ = state.velocity_body && std::max(state.angle_of_attack_sigma_deg, state.sideslip_sigma_deg) <=
                                                 config_.known_direction_sigma_deg;
@@ -120,6 +121,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
     g_.push_back(-cos_phi * V_perp);
     p_.push_back(v.flow);
     d_.push_back(d);
+    lengths_.push_back(p);
     pixels_.push_back(std::hypot(v.displacement_px.x, v.displacement_px.y));
   }
   out.features_used = static_cast<int>(h_.size());
@@ -202,7 +204,7 @@ double AltitudeEstimator::median_of_features() {
 double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp,
                                       const Eigen::Vector3d& flow) const noexcept {
   // A static point's bearing moves along -V_perp at |V_perp| / depth.
-  return direction_known_ && config_.project_flow ? -V_perp.dot(flow) / perp : flow.norm();
+  return projecting() ? -V_perp.dot(flow) / perp : flow.norm();
 }
 
 double ModelErrorBudget::total() const noexcept {
@@ -220,8 +222,10 @@ double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const E
     const double cos_phi = std::max((R_world_cam * d).z(), 1e-3);
     const Eigen::Vector3d V_perp = V - V.dot(d) * d;
     const double perp = V_perp.norm();
-    // A flow turned against the moved direction reads as ground far away.
-    scratch_[i] = std::max(perp / std::max(flow_length(V_perp, perp, p_[i]), 1e-12) * cos_phi, 1e-9);
+    // Projected, the length moves with the velocity; a flow turned against the moved
+    // direction reads as ground far away.
+    const double length = projecting() ? flow_length(V_perp, perp, p_[i]) : lengths_[i];
+    scratch_[i] = std::max(perp / std::max(length, 1e-12) * cos_phi, 1e-9);
   }
   return weighed() ? weighted_median_of(scratch_, weights_, weighted_) : median_of(scratch_);
 }

@@ -166,6 +166,7 @@ private:
   std::optional<double> ground_plane_ls() const;
   // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp| > 0.
   double flow_length(const Eigen::Vector3d& V_perp, double perp, const Eigen::Vector3d& flow) const noexcept;
+  bool projecting() const noexcept { return direction_known_ && config_.project_flow; }
   bool weighed() const noexcept;
   double median_of_features();  // of h_, weighed as configured (sets weights_)
   // The median altitude of the features kept, seen with a moved velocity, attitude or tilt.
@@ -180,6 +181,7 @@ private:
   std::vector<Eigen::Vector3d> g_;  // model vectors: the flows at unit inverse altitude
   std::vector<Eigen::Vector3d> p_;  // the kept features' measured flows
   std::vector<Eigen::Vector3d> d_;  // and their directions (camera frame)
+  std::vector<double> lengths_;     // and their flows' lengths as the depth read them
   std::vector<double> pixels_;      // and their displacements' lengths, pixels
   // weights_: the weighed median's, per feature, until the next estimate (ground_plane_ls
   // uses it as scratch)
