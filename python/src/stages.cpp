@@ -313,7 +313,8 @@ void bind_stages(py::module_& m) {
           "flow"_a, "airspeed"_a, "roll"_a, "pitch"_a, "velocity_body"_a = py::none(),
           "A dict: altitude_m (None when unobservable), sigma_m, features_used, mean_flow_px, down_speed_mps, "
           "model_error (the relative sigmas that slices share: velocity, flow_scale, camera, attitude; the velocity's "
-          "direction counts as exact here) and the per-feature feature_altitudes.");
+          "direction counts as exact here) and the per-feature feature_altitudes. A velocity_body counts as a known "
+          "direction: the median is weighed (min_feature_flow_px).");
 }
 
 }  // namespace evalt::python

@@ -28,7 +28,8 @@ double median_of(std::vector<double>& v) {
 }
 
 /// The weighted median of `values`: the smallest whose weight, with those of the smaller ones,
-/// reaches half the total. `pairs` is scratch.
+/// reaches half the total; where they make exactly half, midway to the next, so that equal
+/// weights give `median_of`'s answer. `pairs` is scratch.
 double weighted_median_of(const std::vector<double>& values, const std::vector<double>& weights,
                           std::vector<std::pair<double, double>>& pairs) {
   pairs.clear();
@@ -38,10 +39,13 @@ double weighted_median_of(const std::vector<double>& values, const std::vector<d
     total += weights[i];
   }
   std::sort(pairs.begin(), pairs.end());
+  const double half = 0.5 * total, tie = 1e-12 * total;
   double sum = 0;
-  for (const auto& [value, weight] : pairs) {
-    sum += weight;
-    if (sum >= 0.5 * total) return value;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    sum += pairs[i].second;
+    if (sum < half - tie) continue;
+    if (sum <= half + tie && i + 1 < pairs.size()) return 0.5 * (pairs[i].first + pairs[i + 1].first);
+    return pairs[i].first;
   }
   return pairs.back().first;
 }
@@ -122,7 +126,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
     p_.push_back(v.flow);
     d_.push_back(d);
     lengths_.push_back(p);
-    pixels_.push_back(std::hypot(v.displacement_px.x, v.displacement_px.y));
+    const double pixels = std::hypot(v.displacement_px.x, v.displacement_px.y);
+    pixels_.push_back(std::isfinite(pixels) ? pixels : 0.0);
   }
   out.features_used = static_cast<int>(h_.size());
   if (out.features_used < config_.min_features) return out;
@@ -149,7 +154,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   deviations.resize(h_.size());
   double spread = 0, count = static_cast<double>(h_.size());
   if (weighed()) {  // the median's weights are set
-    const double centre = std::log(weighted_median_of(h_, weights_, weighted_));
+    const double centre = std::log(*h);
     for (std::size_t i = 0; i < h_.size(); ++i) deviations[i] = std::abs(std::log(h_[i]) - centre);
     spread = 1.4826 * weighted_median_of(deviations, weights_, weighted_);
     double sum = 0, squares = 0;
@@ -157,7 +162,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
       sum += w;
       squares += w * w;
     }
-    count = sum * sum / squares;
+    if (squares > 0) count = sum * sum / squares;
   } else {
     for (std::size_t i = 0; i < h_.size(); ++i) deviations[i] = std::log(h_[i]);
     const double centre = median_of(deviations);
@@ -204,7 +209,8 @@ double AltitudeEstimator::median_of_features() {
 double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp,
                                       const Eigen::Vector3d& flow) const noexcept {
   // A static point's bearing moves along -V_perp at |V_perp| / depth.
-  return projecting() ? -V_perp.dot(flow) / perp : flow.norm();
+  if (!projecting()) return flow.norm();
+  return perp > 0 ? -V_perp.dot(flow) / perp : 0.0;
 }
 
 double ModelErrorBudget::total() const noexcept {

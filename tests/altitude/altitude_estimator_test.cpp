@@ -312,9 +312,9 @@ TEST(AltitudeEstimator, TrackingNoiseAcrossTheFlowDoesNotShortenTheDepth) {
 }
 
 TEST(AltitudeEstimator, TheWeighedMedianTrustsTheFeaturesThatShowMostFlow) {
-  // A bank's view: 60 far, grazing rays (10-20 degrees below the horizon, about 0.2 px of
-  // flow) that the tracker reads 20 % long, and 40 near ones (50-70 degrees, 2-3 px) read
-  // exactly. The plain median is the far rays' 20 / 1.2; weighed, the near rays carry it.
+  // A bank's view: 60 far, grazing rays (10-20 degrees below the horizon, 0.2-1.1 px of flow)
+  // that the tracker reads 20 % long, and 40 near ones (50-70 degrees, 2-3 px) read exactly.
+  // The plain median is the far rays' 20 / 1.2; weighed, the near rays carry it.
   const Eigen::Vector3d v_body(15, 0, 0);
   DerotatedFlow flow;
   for (int i = 0; i < 60; ++i) flow.vectors.push_back(ground_point(20, 45, v_body, 10 + i / 6.0, 20 + i, 1.2));
@@ -343,6 +343,24 @@ TEST(AltitudeEstimator, TheWeighedMedianTrustsTheFeaturesThatShowMostFlow) {
   ASSERT_TRUE(z.altitude_m);
   EXPECT_NEAR(*z.altitude_m, 20 / 1.2, 1e-9);
   EXPECT_TRUE(std::isfinite(z.sigma_m));
+}
+
+TEST(AltitudeEstimator, WeighedWithEveryFlowAboveTheKneeItIsThePlainMedian) {
+  // 40 near rays (2-3 px), their flows scaled by 0.9..1.095 in turn: every weight is 1,
+  // so the weighed median and its sigma (the weighted MAD, the effective count 40) are the
+  // plain ones, an even count's median midway between the middle two included.
+  const Eigen::Vector3d v_body(15, 0, 0);
+  DerotatedFlow flow;
+  for (int i = 0; i < 40; ++i) {
+    flow.vectors.push_back(ground_point(20, 45, v_body, 50 + i / 2.0, -20 + i, 0.9 + 0.005 * ((i * 17) % 40)));
+  }
+  const FlightState known{15, 0, 0, v_body, 0};
+  AltitudeEstimator weighed, plain({.min_feature_flow_px = 0});
+  const AltitudeEstimate w = weighed.estimate(flow, known), p = plain.estimate(flow, known);
+  ASSERT_TRUE(w.altitude_m && p.altitude_m);
+  EXPECT_NEAR(*w.altitude_m, *p.altitude_m, 1e-12);
+  EXPECT_GT(p.sigma_m, 20 * 0.015 * 1.05);  // the spread shows above the floor
+  EXPECT_NEAR(w.sigma_m, p.sigma_m, 1e-12);
 }
 
 TEST(AltitudeEstimator, NamesParseAndConfigIsChecked) {

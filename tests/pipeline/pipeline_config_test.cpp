@@ -57,6 +57,9 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.altitude.min_depression_deg, d.altitude.min_depression_deg);
   EXPECT_EQ(c.altitude.min_angle_from_velocity_deg, d.altitude.min_angle_from_velocity_deg);
   EXPECT_EQ(c.altitude.min_features, d.altitude.min_features);
+  EXPECT_EQ(c.altitude.known_direction_sigma_deg, d.altitude.known_direction_sigma_deg);
+  EXPECT_EQ(c.altitude.project_flow, d.altitude.project_flow);
+  EXPECT_EQ(c.altitude.min_feature_flow_px, d.altitude.min_feature_flow_px);
   EXPECT_EQ(c.altitude.max_altitude_m, d.altitude.max_altitude_m);
   EXPECT_EQ(c.altitude.angle_of_attack_deg, d.altitude.angle_of_attack_deg);
   EXPECT_EQ(c.use_groundspeed, d.use_groundspeed);
@@ -98,6 +101,16 @@ TEST(PipelineConfig, AMissingKeyKeepsTheDefault) {
   EXPECT_EQ(c.altitude.aggregation, d.altitude.aggregation);
   EXPECT_EQ(c.accumulator.encoding, d.accumulator.encoding);
   EXPECT_EQ(c.adaptive_slicing, d.adaptive_slicing);
+}
+
+TEST(PipelineConfig, TheWeighedMediansKeysAreRead) {
+  test::TempDir dir;
+  const PipelineConfig c = read_pipeline_config(dir.write(
+      "config.yaml",
+      "%YAML:1.0\naltitude:\n  min_feature_flow_px: 2.5\n  known_direction_sigma_deg: 0.5\n  project_flow: 1\n"));
+  EXPECT_EQ(c.altitude.min_feature_flow_px, 2.5);
+  EXPECT_EQ(c.altitude.known_direction_sigma_deg, 0.5);
+  EXPECT_TRUE(c.altitude.project_flow);
 }
 
 TEST(PipelineConfig, BadValuesNameFileAndKey) {

@@ -59,8 +59,8 @@ struct AltitudeEstimatorConfig {
   // (ours): a direction a few degrees off moves each feature's depth differently, and then
   // the plain median of the thesis' depths, whose biases partly cancel, does better.
   /// The direction counts as known with a `velocity_body` whose sigmas (the state's, angle of
-  /// attack and sideslip) are at most this, degrees: a ground velocity or the flow's own
-  /// direction, not the nose with its priors.
+  /// attack and sideslip) are at most this, degrees: the flow's own direction, or a ground
+  /// velocity above about 6 m/s (its 0.1 m/s per axis is 1 degree there), not the nose.
   double known_direction_sigma_deg = 1;
   /// The depth from the flow's component along the direction the velocity predicts for that
   /// ray (-V_perp), not from its length: tracking noise across it lengthens every vector, most
@@ -68,9 +68,9 @@ struct AltitudeEstimatorConfig {
   /// bias but leaves LK's opposite one of about 1 % at 2-5 px, and the suites lost by it.
   bool project_flow = false;
   /// Features whose flow at the slice's altitude is under this, pixels, count (q / this)^2
-  /// in the median, q their |g_i| times the slice's median pixels per unit of g: on event
-  /// images LK reads 1 px displacements about 20 % long and 0.5 px ones 80 % (far, grazing rays:
-  /// most of a bank's features over a photograph). >= 0; 0: the plain median.
+  /// in the median, q their |g_i| times the slice's median pixels per unit of g. On event
+  /// images LK reads 1 px displacements about 20 % long and 0.5 px ones 80 %: far, grazing
+  /// rays, most of a bank's features over a photograph. >= 0; 0: the plain median.
   double min_feature_flow_px = 1.5;
 
   // The model-error budget: what every feature of a slice and consecutive slices share, which
@@ -128,8 +128,9 @@ struct ModelErrorBudget {
 struct AltitudeEstimate {
   std::optional<double> altitude_m;  ///< raw (unfiltered) altitude; empty when unobservable
   /// Its standard deviation, m, with an altitude: the spread of the per-feature evidence
-  /// (1.4826 MAD of ln h_i, times 1.2533 / sqrt(n), a median's standard error), the speed's
-  /// and the floor `min_relative_sigma`, in quadrature, as a fraction of the altitude.
+  /// (1.4826 MAD of ln h_i, times 1.2533 / sqrt(n), a median's standard error; weighed, the
+  /// weighted MAD and the effective n, (sum w)^2 / sum w^2), the speed's and the floor
+  /// `min_relative_sigma`, in quadrature, as a fraction of the altitude.
   double sigma_m = 0;
   /// The velocity's part of it, relative (the speed's, or the given velocity's).
   double velocity_relative_sigma = 0;
@@ -166,7 +167,9 @@ private:
   std::optional<double> ground_plane_ls() const;
   // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp| > 0.
   double flow_length(const Eigen::Vector3d& V_perp, double perp, const Eigen::Vector3d& flow) const noexcept;
-  bool projecting() const noexcept { return direction_known_ && config_.project_flow; }
+  bool projecting() const noexcept {  // the least squares fit reads the vectors whole
+    return direction_known_ && config_.project_flow && config_.aggregation != AltitudeAggregation::ground_plane_ls;
+  }
   bool weighed() const noexcept;
   double median_of_features();  // of h_, weighed as configured (sets weights_)
   // The median altitude of the features kept, seen with a moved velocity, attitude or tilt.
