@@ -190,17 +190,29 @@ double AltitudeEstimator::median_of_features() {
   }
   // The flow each feature shows at the slice's altitude, in pixels: its |g_i| times the pixels
   // per unit of g that the features show, their median (one scale, so that no feature's own
-  // tracking error sets its weight).
+  // tracking error sets its weight). A second pass takes that scale's median with the first
+  // pass's weights: in a bank most features are the far rays that LK reads long, and their
+  // plain median would lengthen every q.
   scratch_.resize(h_.size());
-  for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = pixels_[i] / std::max(g_[i].norm(), 1e-12);
-  const double px_per_g = median_of(scratch_);
+  const auto pixels_per_g = [&] {
+    for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = pixels_[i] / std::max(g_[i].norm(), 1e-12);
+  };
+  pixels_per_g();
+  double px_per_g = median_of(scratch_);
   const double knee2 = config_.min_feature_flow_px * config_.min_feature_flow_px;
   weights_.resize(h_.size());
   double total = 0;
-  for (std::size_t i = 0; i < h_.size(); ++i) {
-    const double q = px_per_g * g_[i].norm();
-    weights_[i] = std::min(1.0, q * q / knee2);
-    total += weights_[i];
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1 && total > 0) {
+      pixels_per_g();
+      px_per_g = weighted_median_of(scratch_, weights_, weighted_);
+    }
+    total = 0;
+    for (std::size_t i = 0; i < h_.size(); ++i) {
+      const double q = px_per_g * g_[i].norm();
+      weights_[i] = std::min(1.0, q * q / knee2);
+      total += weights_[i];
+    }
   }
   if (!(total > 0)) weights_.assign(h_.size(), 1.0);  // no displacement given: all alike
   return weighted_median_of(h_, weights_, weighted_);

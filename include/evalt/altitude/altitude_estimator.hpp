@@ -68,9 +68,10 @@ struct AltitudeEstimatorConfig {
   /// bias but leaves LK's opposite one of about 1 % at 2-5 px, and the suites lost by it.
   bool project_flow = false;
   /// Features whose flow at the slice's altitude is under this, pixels, count (q / this)^2
-  /// in the median, q their |g_i| times the slice's median pixels per unit of g. On event
-  /// images LK reads 1 px displacements about 20 % long and 0.5 px ones 80 %: far, grazing
-  /// rays, most of a bank's features over a photograph. >= 0; 0: the plain median.
+  /// in the median, q their |g_i| times the slice's median pixels per unit of g (weighed in
+  /// a second pass). On event images LK reads 1 px displacements about 20 % long and 0.5 px
+  /// ones 80 %: far, grazing rays, most of a bank's features over a photograph. >= 0; 0: the
+  /// plain median.
   double min_feature_flow_px = 1.5;
 
   // The model-error budget: what every feature of a slice and consecutive slices share, which
