@@ -194,25 +194,25 @@ double AltitudeEstimator::median_of_features() {
   // pass's weights: in a bank most features are the far rays that LK reads long, and their
   // plain median would lengthen every q.
   scratch_.resize(h_.size());
-  const auto pixels_per_g = [&] {
+  weights_.resize(h_.size());
+  const auto pixels_per_g = [&] {  // into scratch_, which the medians reorder
     for (std::size_t i = 0; i < h_.size(); ++i) scratch_[i] = pixels_[i] / std::max(g_[i].norm(), 1e-12);
   };
-  pixels_per_g();
-  double px_per_g = median_of(scratch_);
   const double knee2 = config_.min_feature_flow_px * config_.min_feature_flow_px;
-  weights_.resize(h_.size());
   double total = 0;
-  for (int pass = 0; pass < 2; ++pass) {
-    if (pass == 1 && total > 0) {
-      pixels_per_g();
-      px_per_g = weighted_median_of(scratch_, weights_, weighted_);
-    }
+  const auto weigh = [&](double px_per_g) {
     total = 0;
     for (std::size_t i = 0; i < h_.size(); ++i) {
       const double q = px_per_g * g_[i].norm();
       weights_[i] = std::min(1.0, q * q / knee2);
       total += weights_[i];
     }
+  };
+  pixels_per_g();
+  weigh(median_of(scratch_));
+  if (total > 0) {
+    pixels_per_g();
+    weigh(weighted_median_of(scratch_, weights_, weighted_));
   }
   if (!(total > 0)) weights_.assign(h_.size(), 1.0);  // no displacement given: all alike
   return weighted_median_of(h_, weights_, weighted_);

@@ -166,7 +166,7 @@ public:
 
 private:
   std::optional<double> ground_plane_ls() const;
-  // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp| > 0.
+  // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp|.
   double flow_length(const Eigen::Vector3d& V_perp, double perp, const Eigen::Vector3d& flow) const noexcept;
   bool projecting() const noexcept {  // the least squares fit reads the vectors whole
     return direction_known_ && config_.project_flow && config_.aggregation != AltitudeAggregation::ground_plane_ls;
