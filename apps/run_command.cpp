@@ -61,7 +61,7 @@ Command add_run_command(CLI::App& app) {
         check_outputs(std::vector{o->out, o->report, o->plot, o->tlog}, run_input_files(o->input));
         const bool tty = stderr_is_terminal();
         std::string salvaged;  // told once the run has succeeded: an error after it must stay the only line
-        RunInputs in = open_run_inputs(o->input, *cli, salvaged);
+        RunInputs in = open_run_inputs(o->input, *cli, o->threads, salvaged);
         PipelineConfig config = read_run_config(in.files.config, o->threads);
         apply_shedding_option(config, o->max_events);
         const auto progress = [](double done, std::int64_t events) {

@@ -1,7 +1,10 @@
 #include "run_inputs.hpp"
 
+#include <thread>
+
 #include "commands.hpp"
 #include "evalt/core/error.hpp"
+#include "evalt/pipeline/pipeline_config.hpp"
 
 namespace evalt::app {
 
@@ -35,6 +38,13 @@ void add_run_input_options(CLI::App& cli, RunInputOptions& o) {
 
 namespace {
 
+/// The decoding threads beside the pipeline that `config` (or `threads`, when at least 1) runs.
+int shared_io_threads(int io_threads, int threads, const std::filesystem::path& config) {
+  const int pipeline =
+      threads >= 1 ? threads : threads_of(config.empty() ? PipelineConfig{} : read_pipeline_config(config));
+  return io_threads_beside(io_threads, pipeline, std::thread::hardware_concurrency());
+}
+
 /// A dataset's run takes the camera and the config from the options, the rest from the folder.
 void check_dataset_alone(const RunInputOptions& o, const CLI::App& cli) {
   for (const char* name : {"--flight", "--events", "--imu", "--telemetry", "--rtk", "--ulog", "--tilt-deg",
@@ -55,13 +65,13 @@ std::vector<std::filesystem::path> run_input_files(const RunInputOptions& o) {
   return inputs;
 }
 
-RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, std::string& salvaged) {
+RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, int threads, std::string& salvaged) {
   RunInputs in;
   check_range("--io-threads", o.io_threads, 1, 64);
   if (!o.dataset.empty()) {
     check_dataset_alone(o, cli);
     DatasetOptions options = dataset_options(o.datasets, cli, o.files.camera);
-    options.events.io_threads = o.io_threads;
+    options.events.io_threads = shared_io_threads(o.io_threads, threads, o.files.config);
     DatasetFlight d = read_dataset(o.dataset, options);
     in.provenance = d.provenance;
     in.flight = std::move(d.flight);
@@ -84,7 +94,8 @@ RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, std::st
                  .auto_time_offset = o.time_offset == "auto",
                  .events = {.salvage = o.salvage, .on_salvaged = [&](const std::string& s) { salvaged = s; },
                             .events_topic = o.topics.events, .imu_topic = bag_imu ? o.ulog.mapping.imu_topic : "",
-                            .pose_topic = o.topics.pose, .io_threads = o.io_threads},
+                            .pose_topic = o.topics.pose,
+                            .io_threads = shared_io_threads(o.io_threads, threads, in.files.config)},
                  .tilt_deg = tilted ? std::optional(o.tilt_deg) : std::nullopt,
                  .ulog = ulog_mapping(o.ulog, cli, !in.files.ulog.empty())});
   return in;

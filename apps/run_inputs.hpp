@@ -41,8 +41,10 @@ struct RunInputs {
 };
 
 /// The files the options name, before the run (so that no output replaces one), and then
-/// opened. `salvaged` is told what a salvaging read kept. Throws `ConfigError`, `InputError`.
+/// opened. `salvaged` is told what a salvaging read kept. The events decode on at most the
+/// cores that the pipeline's threads leave (`io_threads_beside`): `threads` is `--threads`
+/// (0: the config's). Throws `ConfigError`, `InputError`.
 std::vector<std::filesystem::path> run_input_files(const RunInputOptions& o);
-RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, std::string& salvaged);
+RunInputs open_run_inputs(const RunInputOptions& o, const CLI::App& cli, int threads, std::string& salvaged);
 
 }  // namespace evalt::app

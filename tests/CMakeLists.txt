@@ -18,12 +18,13 @@ evalt_add_test(core_test core/event_test.cpp core/atomic_file_test.cpp core/func
 evalt_add_test(io_test io/events/csv_event_reader_test.cpp io/events/csv_event_writer_test.cpp io/flights/sample_csv_test.cpp
                io/events/event_file_info_test.cpp io/events/aedat4_test.cpp io/calibration/camera_yaml_test.cpp io/text/yaml_reader_test.cpp
                io/flights/flight_folder_test.cpp io/logs/ulog_test.cpp io/logs/clock_alignment_test.cpp
-               io/logs/ulog_flight_test.cpp io/events/aedat4_stream_test.cpp io/logs/ulog_info_test.cpp)
+               io/logs/ulog_flight_test.cpp io/events/aedat4_stream_test.cpp io/logs/ulog_info_test.cpp
+               io/events/aedat4_compression_test.cpp)
 # The readers' decoding threads: the same events and errors at 1, 2 and 3 io threads.
 evalt_add_test(io_parallel_test io/ordered_work_queue_test.cpp io/events/parallel_decoding_test.cpp)
 target_include_directories(io_parallel_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# The AEDAT4 tests build damaged headers with the generated schema.
-target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated)
+# The AEDAT4 tests build damaged headers with the generated schema, and test its codec alone.
+target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/src)
 add_dependencies(io_test evalt)
 # The ROS 2 bag containers: MCAP (hand-built files, and @mcap/core's from tests/io/bags/node when
 # node and `npm ci` there are at hand) and rosbag2 SQLite (bags written by Python's sqlite3).

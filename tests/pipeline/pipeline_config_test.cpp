@@ -222,6 +222,22 @@ TEST(PipelineConfig, ThreadsMapToTheSchedule) {
   EXPECT_EQ(opencv_threads_for(4), 3);
 }
 
+TEST(PipelineConfig, DecodingThreadsTakeOnlyTheCoresThePipelineLeaves) {
+  // On 2 cores a 2-thread pipeline leaves none: the calling thread decodes alone.
+  EXPECT_EQ(io_threads_beside(2, 2, 2), 1);
+  EXPECT_EQ(io_threads_beside(2, 3, 2), 1);
+  // A sequential pipeline leaves one: the caller and one more.
+  EXPECT_EQ(io_threads_beside(2, 1, 2), 2);
+  EXPECT_EQ(io_threads_beside(8, 1, 2), 2);
+  // Never more than asked, never none.
+  EXPECT_EQ(io_threads_beside(3, 2, 8), 3);
+  EXPECT_EQ(io_threads_beside(8, 2, 4), 3);
+  EXPECT_EQ(io_threads_beside(1, 1, 64), 1);
+  EXPECT_EQ(io_threads_beside(0, 1, 4), 1);
+  // The cores unknown: as asked.
+  EXPECT_EQ(io_threads_beside(4, 2, 0), 4);
+}
+
 TEST(PipelineConfig, PreparedForTheCameraTakesItsSizeAndTilt) {
   CameraModel camera;
   camera.resolution = {346, 260};

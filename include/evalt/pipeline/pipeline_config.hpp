@@ -150,6 +150,11 @@ void set_threads(PipelineConfig& config, int threads);
 int threads_of(const PipelineConfig& config) noexcept;
 /// OpenCV's share of `threads` cores: the back half's, one less than all (at least 1).
 int opencv_threads_for(int threads) noexcept;
+/// The threads that decode events (the calling thread counted) for `io_threads` asked beside a
+/// pipeline of `pipeline_threads` on `cores` cores: at most the cores it leaves, plus the calling
+/// thread, which decodes whatever no other thread has started. A third busy thread on 2 cores
+/// takes its time from the flow, the longest chain. `cores` 0 (unknown): `io_threads`.
+int io_threads_beside(int io_threads, int pipeline_threads, unsigned cores) noexcept;
 
 /// Loads a pipeline config YAML (every key optional, see data/config.yaml). Throws
 /// `InputError` naming the file and the key.

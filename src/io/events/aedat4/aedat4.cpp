@@ -39,7 +39,7 @@ using aedat4::version_line;
 
 /// What decoding a packet needs of its own, reused for every packet one thread decodes.
 struct PacketDecoder {
-  std::vector<char> body;
+  io_detail::ByteBuffer body;
   aedat4::Decompressor decompressor;
 };
 
@@ -110,7 +110,8 @@ struct Aedat4Reader::State {
     damaged.insert(offset);
   }
 
-  void read_exact(std::int64_t offset, std::size_t n, std::vector<char>& out) const {
+  void read_exact(std::int64_t offset, std::size_t n, io_detail::ByteBuffer& out) const {
+    out.clear();  // overwritten whole: a reallocation copies nothing
     out.resize(n);
     if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
       fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
@@ -123,7 +124,7 @@ struct Aedat4Reader::State {
 
   void open(const std::filesystem::path& path) {
     file = io_detail::open_seekable(path, name, file_size);
-    std::vector<char> buf;
+    io_detail::ByteBuffer buf;
     if (file_size < static_cast<std::int64_t>(version_line.size()) + 4) fail(0, "too short for an AEDAT 4.0 file");
     read_exact(0, version_line.size() + 4, buf);
     if (std::string_view(buf.data(), version_line.size()) != version_line) {
@@ -216,7 +217,7 @@ struct Aedat4Reader::State {
     std::int64_t previous_end = first_packet;
     std::int64_t previous_event_t = std::numeric_limits<std::int64_t>::min();
     const std::int32_t event_id = event_index < 0 ? -1 : streams[static_cast<std::size_t>(event_index)].id;
-    std::vector<char> header;
+    io_detail::ByteBuffer header;
     for (const fb::FileDataDefinition* d : *table->entries()) {
       const std::string entry = "entry " + std::to_string(index.size()) + ": ";
       if (d == nullptr || d->packet() == nullptr) return entry + "empty";
@@ -270,7 +271,7 @@ struct Aedat4Reader::State {
   void scan_packets(std::int64_t end) {
     packets.clear();
     std::int64_t offset = first_packet;
-    std::vector<char> header;
+    io_detail::ByteBuffer header;
     while (offset < end) {
       if (end - offset < 8) {
         damage(offset, "truncated packet header (" + std::to_string(end - offset) + " bytes left)");

@@ -24,11 +24,13 @@ Decompressor::~Decompressor() {
   ZSTD_freeDCtx(zstd_);
 }
 
-void Decompressor::grow(std::size_t at_least, std::size_t max_bytes) {
-  if (buffer_.size() >= at_least) return;
+void Decompressor::grow(std::size_t at_least, std::size_t keep, std::size_t max_bytes) {
   if (at_least > max_bytes)
     throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
-  buffer_.resize(std::min(max_bytes, std::max(at_least, 2 * buffer_.size())));
+  if (buffer_.size() >= at_least) return;
+  const std::size_t size = std::min(max_bytes, std::max(at_least, 2 * buffer_.size()));
+  buffer_.resize(keep);  // a reallocation copies only what is kept
+  buffer_.resize(size);
 }
 
 std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, std::size_t max_bytes) {
@@ -39,11 +41,11 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
     case Aedat4Compression::lz4:
     case Aedat4Compression::lz4_high: {
       LZ4F_resetDecompressionContext(lz4_);
-      grow(std::max<std::size_t>(4 * body.size(), 64 * 1024), max_bytes);
+      grow(std::min(max_bytes, std::max<std::size_t>(4 * body.size(), 64 * 1024)), 0, max_bytes);
       std::size_t in_pos = 0, produced = 0;
       for (;;) {
-        if (produced == buffer_.size()) grow(produced + 1, max_bytes);
-        std::size_t dst = buffer_.size() - produced, src = body.size() - in_pos;
+        if (produced == usable(max_bytes)) grow(produced + 1, produced, max_bytes);
+        std::size_t dst = usable(max_bytes) - produced, src = body.size() - in_pos;
         const std::size_t hint =
             LZ4F_decompress(lz4_, buffer_.data() + produced, &dst, body.data() + in_pos, &src, nullptr);
         if (LZ4F_isError(hint)) throw CodecError(std::string("LZ4: ") + LZ4F_getErrorName(hint));
@@ -64,13 +66,13 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
       if (known && declared > max_bytes)
         throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
       grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1)
-                 : std::max<std::size_t>(4 * body.size(), 64 * 1024),
-           max_bytes);
+                 : std::min(max_bytes, std::max<std::size_t>(4 * body.size(), 64 * 1024)),
+           0, max_bytes);
       ZSTD_inBuffer in{body.data(), body.size(), 0};
       std::size_t produced = 0;
       for (;;) {
-        if (produced == buffer_.size()) grow(produced + 1, max_bytes);
-        ZSTD_outBuffer o{buffer_.data() + produced, buffer_.size() - produced, 0};
+        if (produced == usable(max_bytes)) grow(produced + 1, produced, max_bytes);
+        ZSTD_outBuffer o{buffer_.data() + produced, usable(max_bytes) - produced, 0};
         const std::size_t r = ZSTD_decompressStream(zstd_, &o, &in);
         if (ZSTD_isError(r)) throw CodecError(std::string("ZSTD: ") + ZSTD_getErrorName(r));
         produced += o.pos;

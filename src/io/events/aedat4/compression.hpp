@@ -1,12 +1,14 @@
 #pragma once
 // Packet body (de)compression for AEDAT4: one LZ4 or ZSTD frame per body, or raw bytes.
 
+#include <algorithm>
 #include <cstddef>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
 
 #include "evalt/io/events/aedat4.hpp"
+#include "io/byte_buffer.hpp"
 
 struct LZ4F_dctx_s;
 struct ZSTD_DCtx_s;
@@ -32,8 +34,12 @@ public:
   std::string_view run(Aedat4Compression c, std::string_view body, std::size_t max_bytes);
 
 private:
-  void grow(std::size_t at_least, std::size_t max_bytes);
-  std::vector<char> buffer_;
+  // At least `at_least` bytes, of which the first `keep` are carried over.
+  void grow(std::size_t at_least, std::size_t keep, std::size_t max_bytes);
+  // The buffer's bytes that a body limited to `max_bytes` may fill (it may be larger from an
+  // earlier body).
+  std::size_t usable(std::size_t max_bytes) const noexcept { return std::min(buffer_.size(), max_bytes); }
+  io_detail::ByteBuffer buffer_;
   LZ4F_dctx_s* lz4_ = nullptr;
   ZSTD_DCtx_s* zstd_ = nullptr;
 };
