@@ -75,7 +75,7 @@ altitude:                  # thesis 4.5
   direction_shared_sigma_deg: 0.3 # the direction's error all vectors share (gyro noise)
   max_direction_sigma_deg: 5 # a slice's direction from the flow is learnt from only when this certain
   direction_min_flow_px: 2 # nor unless the slice's mean flow is this long: LK is biased on a pixel or two
-  direction_max_roll_deg: 20 # nor in a steeper bank: level flight shows the airframe's angles
+  direction_max_roll_deg: 36 # nor in a steeper bank: beyond ~35 degrees grazing ground misleads the flow
   own_direction_sigma_deg: 0 # until the calibration starts, a slice this sure uses its own direction (0: the nose)
   direction_sigma_scale: 2.5 # the fit's sigma times this: LK's errors on nearby features are not independent
   angle_of_attack_sigma_deg: 3 # how far the airframe's angle of attack may lie from angle_of_attack_deg

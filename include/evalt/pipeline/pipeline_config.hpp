@@ -57,8 +57,9 @@ struct PipelineThreads {
 /// altitude of the slice's mid-time (the flow's depth carried forward by the descent); 6: the
 /// direction of travel fitted on the flow across its planes and calibrated over the slices; 7:
 /// the sigma's model-error budget and the output filter's consistency check (which also sets
-/// its gate); 8: with a known direction, features of short flow weighed down in the median.
-inline constexpr int pipeline_version = 8;
+/// its gate); 8: with a known direction, features of short flow weighed down in the median; 9:
+/// the direction of travel learnt in banks up to 36 degrees, not 20.
+inline constexpr int pipeline_version = 9;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
@@ -86,10 +87,12 @@ struct VelocityConfig {
   /// of flow LK's directions are biased, which no sigma of the fit shows (the bundled 160x120
   /// flight read 7 % high along its learnt direction, 5 % along the nose).
   double direction_min_flow_px = 2;
-  /// Nor in a bank steeper than this, degrees: in 45 degree banks over photographs the slices'
-  /// directions erred by 4-7 degrees (the camera's upper half sees far, grazing ground), and
-  /// the calibration is for the airframe's angles, which level flight shows.
-  double direction_max_roll_deg = 20;
+  /// Nor in a bank steeper than this, degrees. Learnt in 35 degree banks over four photographs,
+  /// on the nose, every flight gained (`data/studies/banks.yaml`). In 40 and 45 degree banks the
+  /// learnt angle of attack erred by 2.6-4.1 degrees on five of seven flights: the camera's far
+  /// side sees grazing ground, and few slices find a direction there. 20 learnt only in level
+  /// flight, so a flight that starts in a bank flew on the nose.
+  double direction_max_roll_deg = 36;
   /// Until the calibration has started (its first slices), a slice whose own direction is at
   /// least this sure, degrees, uses it; 0: the nose. 1.5 took a cruise into a 4 m/s headwind
   /// (the flow's direction with the ground speed) from 3.2 % to 1.6 %, but a landing to 2 m
