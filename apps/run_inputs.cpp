@@ -40,6 +40,7 @@ namespace {
 
 /// The decoding threads beside the pipeline that `config` (or `threads`, when at least 1) runs.
 int shared_io_threads(int io_threads, int threads, const std::filesystem::path& config) {
+  if (io_threads <= 1) return 1;  // then the config is read once, after the flight, as before
   const int pipeline =
       threads >= 1 ? threads : threads_of(config.empty() ? PipelineConfig{} : read_pipeline_config(config));
   return io_threads_beside(io_threads, pipeline, std::thread::hardware_concurrency());

@@ -25,6 +25,7 @@ evalt_add_test(io_parallel_test io/ordered_work_queue_test.cpp io/events/paralle
 target_include_directories(io_parallel_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The AEDAT4 tests build damaged headers with the generated schema, and test its codec alone.
 target_include_directories(io_test PRIVATE ${PROJECT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(io_test PRIVATE PkgConfig::ZSTD)
 add_dependencies(io_test evalt)
 # The ROS 2 bag containers: MCAP (hand-built files, and @mcap/core's from tests/io/bags/node when
 # node and `npm ci` there are at hand) and rosbag2 SQLite (bags written by Python's sqlite3).

@@ -9,8 +9,8 @@
 
 namespace evalt::io_detail {
 
-/// An allocator that leaves value-initialised elements as they are (default-initialised): a
-/// vector of bytes then grows without zero-filling. On a small file that zero-fill, and the
+/// An allocator that turns value-initialisation into default-initialisation: a vector of bytes
+/// then grows without zero-filling. On a small file that zero-fill, and the
 /// page faults of every page it touches, cost more than decoding the file (the bundled
 /// DAVIS346 recording: a fifth of its reading time).
 template <class T>

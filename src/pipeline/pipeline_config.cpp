@@ -112,7 +112,7 @@ int threads_of(const PipelineConfig& config) noexcept {
 int opencv_threads_for(int threads) noexcept { return std::max(1, threads - 1); }
 
 int io_threads_beside(int io_threads, int pipeline_threads, unsigned cores) noexcept {
-  if (cores == 0) return io_threads;
+  if (cores == 0) return std::max(1, io_threads);
   const int left = static_cast<int>(std::min(cores, 1024u)) - std::max(1, pipeline_threads);
   return std::clamp(left + 1, 1, std::max(1, io_threads));
 }

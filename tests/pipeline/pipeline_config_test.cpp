@@ -236,6 +236,7 @@ TEST(PipelineConfig, DecodingThreadsTakeOnlyTheCoresThePipelineLeaves) {
   EXPECT_EQ(io_threads_beside(0, 1, 4), 1);
   // The cores unknown: as asked.
   EXPECT_EQ(io_threads_beside(4, 2, 0), 4);
+  EXPECT_EQ(io_threads_beside(0, 2, 0), 1);
 }
 
 TEST(PipelineConfig, PreparedForTheCameraTakesItsSizeAndTilt) {

@@ -89,9 +89,9 @@ struct VelocityConfig {
   double direction_min_flow_px = 2;
   /// Nor in a bank steeper than this, degrees. Learnt in 35 degree banks over four photographs,
   /// on the nose, every flight gained (`data/studies/banks.yaml`). In 40 and 45 degree banks the
-  /// learnt angle of attack erred by 2.6-4.1 degrees on five of seven flights: the camera's far
-  /// side sees grazing ground, and few slices find a direction there. 20 learnt only in level
-  /// flight, so a flight that starts in a bank flew on the nose.
+  /// learnt angle of attack erred by 2.6-4.1 degrees on five of the seven flights there that
+  /// learnt one: the camera's far side sees grazing ground, and few slices find a direction
+  /// there. 20 learnt only in level flight, so a flight that starts in a bank flew on the nose.
   double direction_max_roll_deg = 36;
   /// Until the calibration has started (its first slices), a slice whose own direction is at
   /// least this sure, degrees, uses it; 0: the nose. 1.5 took a cruise into a 4 m/s headwind
@@ -156,7 +156,8 @@ int opencv_threads_for(int threads) noexcept;
 /// The threads that decode events (the calling thread counted) for `io_threads` asked beside a
 /// pipeline of `pipeline_threads` on `cores` cores: at most the cores it leaves, plus the calling
 /// thread, which decodes whatever no other thread has started. A third busy thread on 2 cores
-/// takes its time from the flow, the longest chain. `cores` 0 (unknown): `io_threads`.
+/// takes its time from the flow, the longest chain. `cores` 0 (unknown): `io_threads`. At least
+/// 1. `pipeline_threads` counts what a run asked for (`--threads`), OpenCV's share included.
 int io_threads_beside(int io_threads, int pipeline_threads, unsigned cores) noexcept;
 
 /// Loads a pipeline config YAML (every key optional, see data/config.yaml). Throws

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include <zstd.h>
+
 #include "io/events/aedat4/compression.hpp"
 
 namespace evalt {
@@ -32,6 +34,30 @@ TEST(Aedat4Compression, ABodyThatOutgrowsTheBufferMidFrameComesBackWhole) {
     compressor.run(c, big, packed);
     EXPECT_THROW(decompressor.run(c, {packed.data(), packed.size()}, 1u << 20), aedat4::CodecError);
   }
+}
+
+TEST(Aedat4Compression, AZstdFrameOfUnknownSizeGrowsMidFrameAndTheLimitHoldsToTheByte) {
+  // The writer always records the content size; other writers may not (streaming).
+  const std::string big = runs(3u << 20);
+  ZSTD_CCtx* cctx = ZSTD_createCCtx();
+  ASSERT_NE(cctx, nullptr);
+  ASSERT_FALSE(ZSTD_isError(ZSTD_CCtx_setParameter(cctx, ZSTD_c_contentSizeFlag, 0)));
+  std::vector<char> packed(ZSTD_compressBound(big.size()));
+  const std::size_t n = ZSTD_compress2(cctx, packed.data(), packed.size(), big.data(), big.size());
+  ZSTD_freeCCtx(cctx);
+  ASSERT_FALSE(ZSTD_isError(n));
+  packed.resize(n);
+  ASSERT_EQ(ZSTD_getFrameContentSize(packed.data(), packed.size()), ZSTD_CONTENTSIZE_UNKNOWN);
+  aedat4::Decompressor decompressor;
+  EXPECT_EQ(decompressor.run(Aedat4Compression::zstd, {packed.data(), packed.size()}, big.size()), big);
+  // The buffer now holds 3 MiB; a limit one byte short still refuses the same body.
+  EXPECT_THROW(decompressor.run(Aedat4Compression::zstd, {packed.data(), packed.size()}, big.size() - 1),
+               aedat4::CodecError);
+  aedat4::Compressor compressor(false);
+  std::vector<char> lz4;
+  compressor.run(Aedat4Compression::lz4, big, lz4);
+  EXPECT_EQ(decompressor.run(Aedat4Compression::lz4, {lz4.data(), lz4.size()}, big.size()), big);
+  EXPECT_THROW(decompressor.run(Aedat4Compression::lz4, {lz4.data(), lz4.size()}, big.size() - 1), aedat4::CodecError);
 }
 
 }  // namespace
