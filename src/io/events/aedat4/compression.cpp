@@ -10,6 +10,15 @@
 
 namespace evalt::aedat4 {
 
+namespace {
+
+/// The output a body of `body_bytes` of unknown decompressed size starts with: grown as it fills.
+std::size_t first_guess(std::size_t body_bytes, std::size_t max_bytes) {
+  return std::min(max_bytes, std::max<std::size_t>(4 * body_bytes, 64 * 1024));
+}
+
+}  // namespace
+
 Decompressor::Decompressor() {
   LZ4F_dctx* ctx = nullptr;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
@@ -41,7 +50,7 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
     case Aedat4Compression::lz4:
     case Aedat4Compression::lz4_high: {
       LZ4F_resetDecompressionContext(lz4_);
-      grow(std::min(max_bytes, std::max<std::size_t>(4 * body.size(), 64 * 1024)), 0, max_bytes);
+      grow(first_guess(body.size(), max_bytes), 0, max_bytes);
       std::size_t in_pos = 0, produced = 0;
       for (;;) {
         if (produced == usable(max_bytes)) grow(produced + 1, produced, max_bytes);
@@ -65,8 +74,7 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
       const bool known = declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR;
       if (known && declared > max_bytes)
         throw CodecError("packet decompresses to more than " + std::to_string(max_bytes) + " bytes");
-      grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1)
-                 : std::min(max_bytes, std::max<std::size_t>(4 * body.size(), 64 * 1024)),
+      grow(known ? std::max<std::size_t>(static_cast<std::size_t>(declared), 1) : first_guess(body.size(), max_bytes),
            0, max_bytes);
       ZSTD_inBuffer in{body.data(), body.size(), 0};
       std::size_t produced = 0;
