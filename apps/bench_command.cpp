@@ -35,6 +35,10 @@ Command add_bench_command(CLI::App& app) {
   cli->add_option("--slices", o->plan.slices, "slices timed per case")->capture_default_str();
   cli->add_option("--max-rate", o->plan.max_rate_meps, "upper end of the search for the real-time limit, MEPS")
       ->capture_default_str();
+  cli->add_option("--core-speed", o->plan.core_speed,
+                  "a stand-in for a slower core: its speed as a fraction of this one's (0.05..1; times are divided "
+                  "by it, and auto shedding aims at that share of the window)")
+      ->capture_default_str();
   add_shedding_option(*cli, o->max_events);
   cli->footer(
       "Examples:\n  evalt bench\n  evalt bench --flight flight/ --threads 1,4 --json bench.json\n"
@@ -47,6 +51,7 @@ Command add_bench_command(CLI::App& app) {
         for (const int n : o->plan.threads) check_range("--threads", n, 1, 64);
         check_range("--slices", o->plan.slices, 1, 1e5);
         check_range("--max-rate", o->plan.max_rate_meps, 1, 1e5);
+        check_range("--core-speed", o->plan.core_speed, 0.05, 1);
         if (!o->config.empty()) o->plan.pipeline = read_pipeline_config(o->config);  // its slicing, threads: the plan's
         apply_shedding_option(o->plan.pipeline, o->max_events);  // before the replay is simulated
         const std::vector<std::filesystem::path> json{o->json};
@@ -77,15 +82,16 @@ Command add_bench_command(CLI::App& app) {
           std::printf("memory read, %d thread%s: %.1f GB/s, %.0f M events/s of %zu bytes\n", n, n > 1 ? "s" : "",
                       m.bytes_per_s * 1e-9, m.meps(), sizeof(Event));
         }
-        std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s %7s\n", "window_ms", "threads", "MEPS", "mean_ms",
-                    "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track", "corners");
+        std::printf("%9s %7s %8s %9s %9s %9s %8s | %7s %7s %7s %7s %7s %6s\n", "window_ms", "threads", "MEPS",
+                    "mean_ms", "p99_ms", "slack_ms", "realtime", "accum", "detect", "pyramid", "track", "corners",
+                    "binned");
         const ThroughputResults results = run_throughput_plan(
             replay, plan,
             [](const ThroughputCase& c) {
-              std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f %7.0f\n",
+              std::printf("%9.0f %7d %8.0f %9.2f %9.2f %9.2f %7.0f%% | %7.2f %7.2f %7.2f %7.2f %7.0f %5.0f%%\n",
                           static_cast<double>(c.window_us) * 1e-3, c.threads, c.meps, c.mean_ms, c.p99_ms, c.slack_ms,
                           100 * c.realtime_fraction, c.accumulate_ms, c.detect_ms, c.pyramid_ms, c.track_ms,
-                          c.corner_budget);
+                          c.corner_budget, 100 * c.binned);
             },
             [](const RealtimeLimit& l) {
               std::printf("   -> %g ms, %d thread%s: every slice in real time up to %.0f MEPS\n", l.window_ms,

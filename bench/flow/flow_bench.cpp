@@ -106,8 +106,9 @@ void BM_SparseFlow(benchmark::State& state) {
   set_opencv_threads(state, 1);
   // The thesis' 50x50 LK with 5 levels, or the pipeline's default 21x21 with 4.
   const bool thesis = state.range(2) == 50;
-  evalt::SparseFlow flow(
-      {.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4}});
+  // Binned 2x2 (what `auto` shedding does on a slow core): FAST and the pyramids on 320x240.
+  evalt::SparseFlow flow({.tracker = {.window = thesis ? cv::Size(50, 50) : cv::Size(21, 21), .levels = thesis ? 5 : 4},
+                          .binning = static_cast<int>(state.range(3))});
   // Pipelined: FAST beside LK on the scheduler's runner thread (the thesis' two threads).
   evalt::ThreadedJobRunner beside;
   evalt::JobRunner* runner = state.range(0) != 0 ? &beside : nullptr;
@@ -141,13 +142,14 @@ BENCHMARK(BM_TrackLK)
     ->Args({21, 4, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlowFilter)->Unit(benchmark::kMicrosecond);
-// (pipelined, opencv threads, LK window)
+// (pipelined, opencv threads, LK window, binning)
 BENCHMARK(BM_SparseFlow)
-    ->Args({0, 1, 50})
-    ->Args({1, 1, 50})
-    ->Args({0, 0, 50})
-    ->Args({1, 0, 50})
-    ->Args({0, 1, 21})
-    ->Args({1, 1, 21})
+    ->Args({0, 1, 50, 1})
+    ->Args({1, 1, 50, 1})
+    ->Args({0, 0, 50, 1})
+    ->Args({1, 0, 50, 1})
+    ->Args({0, 1, 21, 1})
+    ->Args({1, 1, 21, 1})
+    ->Args({0, 1, 21, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

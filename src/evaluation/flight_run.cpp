@@ -129,9 +129,11 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
 
   const Pipeline* pipeline_ptr = nullptr;
   std::optional<TravelDirectionEstimate> travel_direction;
+  std::int64_t slices_binned = 0;
   Pipeline pipeline(config, camera, [&](const SliceResult& r) {
     TraceRow row = TraceRow::from(r);
     if (r.travel_direction) travel_direction = r.travel_direction;
+    slices_binned += r.binning == 2 ? 1 : 0;
     const TruthCursor::Reading gt = truth.at(row.t_us);
     row.gt_m = gt.altitude;
     metrics.add(row, gt.altitude, gt.phase);
@@ -171,9 +173,11 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   if (count > 0) feed_sensors(plus(newest, longest_window_us + sensor_lookahead_us));
   pipeline.finish();
   // A log cut short runs with honest coverage, but the user must hear why the end has none.
-  if (const auto end = telemetry.last_t(); count > 0 && end && *end < plus(newest, -config.sensors.max_telemetry_gap_us)) {
+  if (const auto end = telemetry.last_t();
+      count > 0 && end && *end < plus(newest, -config.sensors.max_telemetry_gap_us)) {
     char line[256];
-    std::snprintf(line, sizeof line, "the telemetry ends at %lld us, %.1f s before the last event: the last %lld slices have no altitude",
+    std::snprintf(line, sizeof line,
+                  "the telemetry ends at %lld us, %.1f s before the last event: the last %lld slices have no altitude",
                   static_cast<long long>(*end), static_cast<double>(newest - *end) * 1e-6,
                   static_cast<long long>(trailing_without_altitude));
     run.telemetry_warnings.emplace_back(line);
@@ -181,6 +185,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   run.config = pipeline.config();
   run.metrics = metrics.result();
   run.metrics.travel_direction = travel_direction;
+  run.metrics.slices_binned = slices_binned;
   run.plot_rows = plot.rows();
   if (trace_csv) trace_csv->close();
   if (tlog) {

@@ -44,6 +44,7 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
   j["filter_gain"] = m.filter_gain ? number(*m.filter_gain) : Json(nullptr);
   j["events_used"] = m.events_used;
   j["slices_shed"] = m.slices_shed;
+  j["slices_binned"] = m.slices_binned;
   if (const auto& d = m.travel_direction) {
     j["travel_direction"] = {{"angle_of_attack_deg", number(d->angle_of_attack_deg)},
                              {"angle_of_attack_sigma_deg", number(d->angle_of_attack_sigma_deg)},
@@ -78,6 +79,11 @@ std::string summary_text(const Metrics& m) {
         buf, sizeof buf, "shedding   %lld of %lld slices shed; %.1f %% of the events used\n",
         static_cast<long long>(m.slices_shed), static_cast<long long>(m.slices),
         m.events_total > 0 ? 100.0 * static_cast<double>(m.events_used) / static_cast<double>(m.events_total) : 100.0);
+    s += buf;
+  }
+  if (m.slices_binned > 0) {
+    std::snprintf(buf, sizeof buf, "binning    %lld of %lld slices' flow binned 2x2 (a core too slow for the sensor)\n",
+                  static_cast<long long>(m.slices_binned), static_cast<long long>(m.slices));
     s += buf;
   }
   if (m.error.eligible > 0) {

@@ -63,7 +63,8 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
                                   std::int64_t window_us, int threads, int slices, const ThroughputConfig& how) {
   if (flight.events.size() < 2) throw ConfigError("bench: the replay flight has no events");
   if (!(meps > 0) || window_us < 1000 || threads < 1 || slices < 1) throw ConfigError("bench: bad case");
-  if (how.warmup_slices < 0 || how.packet_us < 1 || how.min_slices < 1 || !(how.max_replay_bytes > 0)) {
+  if (how.warmup_slices < 0 || how.packet_us < 1 || how.min_slices < 1 || !(how.max_replay_bytes > 0) ||
+      !(how.core_speed >= 0.05 && how.core_speed <= 1)) {
     throw ConfigError("bench: bad throughput config");
   }
   const double native = static_cast<double>(flight.events.size()) /
@@ -74,6 +75,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
   config.adaptive_slicing = false;
   config.slicer.window_us = window_us;
   set_threads(config, threads);
+  config.shed_control.target_load *= how.core_speed;
   const OpenCvThreads opencv(opencv_threads_for(threads));
 
   // The whole replay is made before the clock starts: making it while timing would charge the
@@ -130,7 +132,7 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
       pipeline.push_events(events.subspan(i, j - i));
       i = j;
     }
-    const double ms = watch.ms();
+    const double ms = watch.ms() / how.core_speed;
     if (k > static_cast<std::size_t>(warmup)) times.push_back(ms);
   }
   pipeline.finish();
@@ -145,17 +147,19 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
     out.events += static_cast<double>(r.events);
     out.events_used += static_cast<double>(r.events_used);
     out.corner_budget += r.corner_budget;
+    out.binned += r.binning == 2 ? 1 : 0;
     out.detect_ms += r.detect_ms;
     out.pyramid_ms += r.pyramid_ms;
     out.track_ms += r.track_ms;
     out.derotate_ms += r.derotate_ms;
     out.estimate_ms += r.estimate_ms;
   }
-  const double stages = static_cast<double>(std::max<std::size_t>(counted, 1));
+  const double stages = static_cast<double>(std::max<std::size_t>(counted, 1)) * how.core_speed;
   out.accumulate_ms /= stages;
-  out.events /= stages;
-  out.events_used /= stages;
-  out.corner_budget /= stages;
+  out.events *= how.core_speed / stages;
+  out.events_used *= how.core_speed / stages;
+  out.corner_budget *= how.core_speed / stages;
+  out.binned *= how.core_speed / stages;
   out.detect_ms /= stages;
   out.pyramid_ms /= stages;
   out.track_ms /= stages;
@@ -217,15 +221,17 @@ ThroughputResults run_throughput_plan(const ReplayFlight& flight, const Throughp
                                       const std::function<void(const ThroughputCase&)>& on_case,
                                       const std::function<void(const RealtimeLimit&)>& on_limit) {
   const PipelineConfig& base = plan.pipeline;
+  const ThroughputConfig how{.core_speed = plan.core_speed};
   ThroughputResults out;
   for (const double w : plan.windows_ms) {
     const auto window_us = static_cast<std::int64_t>(w * 1000);
     for (const int n : plan.threads) {
       for (const double r : plan.rates_meps) {
-        out.cases.push_back(measure_throughput(flight, base, r, window_us, n, plan.slices));
+        out.cases.push_back(measure_throughput(flight, base, r, window_us, n, plan.slices, how));
         if (on_case) on_case(out.cases.back());
       }
-      out.limits.push_back({w, n, max_realtime_meps(flight, base, window_us, n, 1, plan.max_rate_meps, plan.slices)});
+      out.limits.push_back(
+          {w, n, max_realtime_meps(flight, base, window_us, n, 1, plan.max_rate_meps, plan.slices, how)});
       if (on_limit) on_limit(out.limits.back());
     }
   }
@@ -251,7 +257,8 @@ std::string throughput_json(const ThroughputResults& results) {
                      {"estimate_ms", c.estimate_ms},
                      {"events", c.events},
                      {"events_used", c.events_used},
-                     {"corner_budget", c.corner_budget}});
+                     {"corner_budget", c.corner_budget},
+                     {"binned_fraction", c.binned}});
   }
   for (const RealtimeLimit& l : results.limits) {
     limits.push_back({{"window_ms", l.window_ms}, {"threads", l.threads}, {"max_realtime_meps", l.max_realtime_meps}});

@@ -90,7 +90,8 @@ struct Pipeline::State {
     if (!image_started) {
       accumulator.reset(accumulating);
       image_started = true;
-      if (sheds(config)) sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
+      if (sheds(config))
+        sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
     }
     if (sheds(config)) {
       accumulator.add(part, sampler, accumulating);  // a subset that depends on no split
@@ -211,6 +212,7 @@ struct Pipeline::State {
                                        r.process_ms - r.accumulate_ms, r.events, r.events_used, r.track_ms, r.features},
                                       config.threads.accumulate_beside_flow);
       estimator.set_corner_budget(shed_control->corner_budget());  // the back half's own: no race
+      estimator.set_binning(shed_control->binning());
     }
     if (callback) callback(r);
   }

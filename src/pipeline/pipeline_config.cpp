@@ -53,6 +53,7 @@ constexpr std::pair<std::string_view, std::string_view> stage_blocks[] = {
     {"EventSampler", "accumulator."},
     {"GradientScoredFast", "features."},
     {"PyrLK", "tracker."},
+    {"SparseFlow", "tracker."},
     {"FlowFilter", "flow_filter."},
     {"AltitudeEstimator", "altitude."},
     {"FocusOfExpansion", "altitude.direction_"},
@@ -90,6 +91,7 @@ constexpr double max_gyro_bias_rad_s = 1.0;
 PipelineConfig prepared_for(PipelineConfig c, const CameraModel& camera) {
   camera.validate();
   c.accumulator.resolution = camera.resolution;
+  c.flow.background = c.accumulator.encoding == EdgeEncoding::polarity ? c.accumulator.neutral : 0;
   c.altitude.tilt_deg = camera.tilt_deg;
   c.altitude.focal_length_sigma = camera.focal_length_sigma;
   c.altitude.tilt_sigma_deg = camera.tilt_sigma_deg;
@@ -163,6 +165,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("tracker.epsilon", c.flow.tracker.epsilon);
   yaml.read("tracker.min_eigen_threshold", c.flow.tracker.min_eigen_threshold);
   yaml.read("tracker.end_support_radius_px", c.flow.tracker.end_support_radius_px);
+  yaml.read("tracker.binning", c.flow.binning);
   yaml.read_flag("tracker.pipelined", c.threads.detect_beside_track);  // the earlier spelling
 
   yaml.read("flow_filter.max_magnitude_px", c.flow.filter.max_magnitude_px);

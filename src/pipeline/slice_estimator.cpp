@@ -94,6 +94,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   r.events = input.slice.events;
 
   r.corner_budget = flow_.corner_budget();
+  r.binning = flow_.binning();
   const bool have_flow = flow_.process(edges, r.t_us, flow_field_, kept_, runner);
   const SparseFlowTiming& ft = flow_.last_timing();
   r.detect_ms = ft.detect_ms;

@@ -93,6 +93,57 @@ TEST(ShedController, AFlowOverrunningItsShareCutsTheCornersToWhatFits) {
   EXPECT_EQ(c.corner_budget(), before);
 }
 
+TEST(ShedController, AFixedPartOverrunningHalfTheFlowsBudgetBinsTheImages) {
+  // heavy_flow's fixed part is 1 ms; half the flow's 4.8 ms (sequential) is 2.4 ms.
+  SliceCost large = heavy_flow;
+  large.rest_ms = 9;  // 3 ms fixed: corners cannot pay for it
+  // An overload from the start: binned on the second tracked slice (the first is cold).
+  ShedController slow({}, 150);
+  slow.update(large, false);
+  EXPECT_EQ(slow.binning(), 1);
+  slow.update(large, false);
+  EXPECT_EQ(slow.binning(), 2);
+  // Mid-flight, a slice or two that the machine preempted is no reason: the median of five.
+  ShedController c({}, 150);
+  for (int i = 0; i < 5; ++i) c.update(heavy_flow, false);
+  SliceCost preempted = heavy_flow;
+  preempted.rest_ms = 40;
+  c.update(preempted, false);
+  c.update(preempted, false);
+  EXPECT_EQ(c.binning(), 1);
+  c.update(large, false);  // the third of five over the limit
+  EXPECT_EQ(c.binning(), 2);
+  // Binned, 0.75 ms fixed would be 3 ms unbinned, past the 2.4 ms: it stays binned.
+  SliceCost binned = heavy_flow;
+  binned.rest_ms = 6.75;
+  for (int i = 0; i < 20; ++i) c.update(binned, false);
+  EXPECT_EQ(c.binning(), 2);
+  // 0.5 ms: 2 ms unbinned fits. It unbins ten slices after the switch (the cold one left
+  // out), not before.
+  ShedController d({}, 150);
+  d.update(large, false);
+  d.update(large, false);
+  ASSERT_EQ(d.binning(), 2);
+  binned.rest_ms = 6.5;
+  for (int i = 0; i < 10; ++i) d.update(binned, false);
+  EXPECT_EQ(d.binning(), 2);
+  d.update(binned, false);
+  EXPECT_EQ(d.binning(), 1);
+  // Beside accumulation the flow has all of the 8 ms target: 3 ms fixed stays under 4 ms.
+  ShedController beside({}, 150);
+  for (int i = 0; i < 5; ++i) beside.update(large, true);
+  EXPECT_EQ(beside.binning(), 1);
+  // Not allowed to: never.
+  ShedController never({.binning = false}, 150);
+  for (int i = 0; i < 5; ++i) never.update(preempted, false);
+  EXPECT_EQ(never.binning(), 1);
+  // A slice without tracking says nothing about the flow's cost.
+  ShedController blank({}, 150);
+  preempted.corners_tracked = 0;
+  for (int i = 0; i < 5; ++i) blank.update(preempted, false);
+  EXPECT_EQ(blank.binning(), 1);
+}
+
 TEST(ShedController, BadConfigsAreRejected) {
   EXPECT_THROW(ShedController({.min_cap = 0}), ConfigError);
   EXPECT_THROW(ShedController({.initial_cap = 10, .min_cap = 20}), ConfigError);
@@ -101,6 +152,9 @@ TEST(ShedController, BadConfigsAreRejected) {
   EXPECT_THROW(ShedController({.max_fall = 1}), ConfigError);
   EXPECT_THROW(ShedController({.min_corners = 0}), ConfigError);
   EXPECT_THROW(ShedController({.flow_share = 0}), ConfigError);
+  EXPECT_THROW(ShedController({.bin_above_share = 0}), ConfigError);
+  EXPECT_THROW(ShedController({.binning_slices = 0}), ConfigError);
+  EXPECT_THROW(ShedController({.binning_slices = 17}), ConfigError);
   EXPECT_THROW(ShedController({}, 0), ConfigError);
 }
 

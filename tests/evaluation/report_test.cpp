@@ -34,6 +34,12 @@ TEST(Report, SaysHowMuchWasShed) {
   EXPECT_EQ(j["slices_shed"], 2);
   EXPECT_NE(summary_text(m).find("shedding   2 of 4 slices shed; 57.5 % of the events used"), std::string::npos)
       << summary_text(m);
+  EXPECT_EQ(j["slices_binned"], 0);
+  EXPECT_EQ(summary_text(m).find("binning"), std::string::npos);
+  Metrics binned = m;
+  binned.slices_binned = 3;
+  EXPECT_EQ(nlohmann::ordered_json::parse(report_json(binned))["slices_binned"], 3);
+  EXPECT_NE(summary_text(binned).find("binning    3 of 4 slices' flow binned 2x2"), std::string::npos);
 }
 
 TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
@@ -41,10 +47,11 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   const std::string text = report_json(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0));
   const auto j = nlohmann::ordered_json::parse(text);
   const char* keys[] = {
-      "events_total",    "duration_s",     "slices",        "mean_meps",        "peak_meps", "mre",
-      "mae_m",           "rmse_m",         "p90_rel_error", "coverage",         "min_gt_m",  "realtime_fraction",
-      "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma",    "mre_raw",   "coverage_raw",
-      "filter_gain",     "events_used",    "slices_shed",   "travel_direction", "per_phase", "settings"};
+      "events_total",    "duration_s",     "slices",        "mean_meps",     "peak_meps",        "mre",
+      "mae_m",           "rmse_m",         "p90_rel_error", "coverage",      "min_gt_m",         "realtime_fraction",
+      "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma", "mre_raw",          "coverage_raw",
+      "filter_gain",     "events_used",    "slices_shed",   "slices_binned", "travel_direction", "per_phase",
+      "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));

@@ -46,6 +46,29 @@ TEST(Throughput, RejectsDegenerateInput) {
   EXPECT_NO_THROW(measure_throughput(f, {}, 1, 20'000, 1, 60));
 }
 
+TEST(Throughput, AStandInForASlowerCoreDividesEveryTimeByItsSpeed) {
+  const ReplayFlight f = tiny();
+  const auto fastest = [&](double speed) {
+    ThroughputCase best;
+    best.mean_ms = std::numeric_limits<double>::infinity();
+    for (int run = 0; run < 3; ++run) {
+      const ThroughputCase c = measure_throughput(f, {}, 20.0, 20'000, 1, 10, {.core_speed = speed});
+      if (c.mean_ms < best.mean_ms) best = c;
+    }
+    return best;
+  };
+  const ThroughputCase here = fastest(1), slower = fastest(0.25);
+  // The same slices, four times the time (each side's fastest of three runs; at least twice,
+  // for a machine that ctest -j keeps busy).
+  EXPECT_EQ(slower.events, here.events);
+  EXPECT_EQ(slower.slices, here.slices);
+  EXPECT_GT(slower.mean_ms, 2 * here.mean_ms);
+  EXPECT_GT(slower.accumulate_ms, 2 * here.accumulate_ms);
+  EXPECT_NEAR(slower.slack_ms, 20 - slower.mean_ms, 1e-9);
+  EXPECT_THROW(measure_throughput(f, {}, 1, 20'000, 1, 10, {.core_speed = 0.01}), ConfigError);
+  EXPECT_THROW(measure_throughput(f, {}, 1, 20'000, 1, 10, {.core_speed = 1.5}), ConfigError);
+}
+
 TEST(Throughput, TheReplayIsTheFlightsFirstSpan) {
   const ReplayFlight all = tiny(), first = tiny(500'000);
   EXPECT_GT(all.events.back().t - all.events.front().t, 1'900'000);  // the whole 2 s flight

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <thread>
 
+#include "evalt/core/error.hpp"
 #include "support/synthetic_edges.hpp"
 
 namespace evalt {
@@ -133,6 +136,59 @@ TEST(SparseFlow, ResetForgetsThePreviousSlice) {
   flow.reset();
   EXPECT_FALSE(flow.process(images[1], 2, f, kept));
   EXPECT_TRUE(flow.process(images[2], 3, f, kept));
+}
+
+TEST(SparseFlow, BinningSumsEachFourPixelsAndKeepsTheBackground) {
+  // Count encoding: 0 background, one event 100, saturating at 255.
+  cv::Mat image = (cv::Mat_<std::uint8_t>(3, 5) << 0, 100, 200, 255, 7,  //
+                   100, 0, 100, 0, 7,                                    //
+                   9, 9, 9, 9, 9);
+  cv::Mat binned;
+  bin_edge_image(image, binned);
+  ASSERT_EQ(binned.size(), cv::Size(2, 1));  // the odd row and column left out
+  EXPECT_EQ(binned.at<std::uint8_t>(0, 0), 200);
+  EXPECT_EQ(binned.at<std::uint8_t>(0, 1), 255);
+  // Polarity encoding around 128: the four's differences from it add up.
+  image = (cv::Mat_<std::uint8_t>(2, 4) << 228, 128, 28, 28,  //
+           128, 228, 128, 28);
+  bin_edge_image(image, binned, 128);
+  EXPECT_EQ(binned.at<std::uint8_t>(0, 0), 255);  // 128 + 200, clamped
+  EXPECT_EQ(binned.at<std::uint8_t>(0, 1), 0);    // 128 - 300, clamped
+  image = (cv::Mat_<std::uint8_t>(2, 2) << 138, 128, 118, 148);
+  bin_edge_image(image, binned, 128);
+  EXPECT_EQ(binned.at<std::uint8_t>(0, 0), 148);
+  EXPECT_THROW(bin_edge_image(cv::Mat(4, 4, CV_16UC1), binned), ConfigError);
+}
+
+TEST(SparseFlow, BinnedFlowOfAKnownShiftComesBackInTheSensorsPixels) {
+  const cv::Size size{640, 480};
+  const auto scene = test::random_edge_scene(size, 0.1, 21);
+  const cv::Point2d shift(6, -4);
+  SparseFlow flow({.binning = 2});
+  FlowField f;
+  std::vector<std::uint32_t> kept;
+  EXPECT_FALSE(flow.process(test::render(scene, size), 10'000, f, kept));
+  ASSERT_TRUE(flow.process(test::render(scene, size, test::make_warp(shift)), 30'000, f, kept));
+  ASSERT_GE(kept.size(), 100u);
+  int near = 0;
+  for (const auto k : kept) {
+    const cv::Point2f d = f.vectors[k].displacement();
+    near += std::hypot(d.x - shift.x, d.y - shift.y) < 0.5 ? 1 : 0;
+    // Sensor pixels: inside the sensor, and past the binned image's own size somewhere.
+    EXPECT_LT(f.vectors[k].end.x, 640.0f);
+  }
+  EXPECT_GE(near, static_cast<int>(0.9 * static_cast<double>(kept.size())));
+  float right_most = 0;
+  for (const auto k : kept) right_most = std::max(right_most, f.vectors[k].start.x);
+  EXPECT_GT(right_most, 400.0f);
+  // The corners it keeps for the next slice are the binned image's.
+  for (const cv::Point2f& c : flow.corners()) EXPECT_LT(c.x, 320.0f);
+  // Unbinning starts afresh: the previous corners and pyramid were a quarter the size.
+  flow.set_binning(1);
+  EXPECT_FALSE(flow.process(test::render(scene, size), 50'000, f, kept));
+  EXPECT_TRUE(flow.process(test::render(scene, size, test::make_warp(shift)), 70'000, f, kept));
+  EXPECT_THROW(flow.set_binning(3), ConfigError);
+  EXPECT_THROW(SparseFlow({.binning = 4}), ConfigError);
 }
 
 }  // namespace

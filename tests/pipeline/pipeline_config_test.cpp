@@ -50,6 +50,7 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.flow.tracker.epsilon, d.flow.tracker.epsilon);
   EXPECT_EQ(c.flow.tracker.min_eigen_threshold, d.flow.tracker.min_eigen_threshold);
   EXPECT_EQ(c.flow.tracker.end_support_radius_px, d.flow.tracker.end_support_radius_px);
+  EXPECT_EQ(c.flow.binning, d.flow.binning);
   EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
   EXPECT_EQ(c.flow.filter.iqr_factor, d.flow.filter.iqr_factor);
   EXPECT_EQ(c.derotation, d.derotation);
@@ -121,6 +122,7 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
       {"adaptive_slicing:\n  min_window_ms: 60\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
       {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
+      {"tracker:\n  binning: 3\n", "key 'tracker.binning' must be 1 or 2, got 3"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
       {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
@@ -252,8 +254,12 @@ TEST(PipelineConfig, PreparedForTheCameraTakesItsSizeAndTilt) {
   EXPECT_EQ(p.accumulator.resolution, camera.resolution);
   EXPECT_EQ(p.altitude.tilt_deg, 30);
   EXPECT_EQ(p.slicer.window_us, c.adaptive.initial_window_us);  // adaptive: the controller's start
+  EXPECT_EQ(p.flow.background, 0);                              // count encoding: binning keeps 0 as the empty value
   c.adaptive_slicing = false;
   EXPECT_EQ(prepared_for(c, camera).slicer.window_us, 13'000);
+  c.accumulator.encoding = EdgeEncoding::polarity;
+  c.accumulator.neutral = 120;
+  EXPECT_EQ(prepared_for(c, camera).flow.background, 120);
   camera.fx = -1;
   EXPECT_THROW(prepared_for(c, camera), ConfigError);
 }

@@ -3,6 +3,7 @@
 /// The automatic cap of load shedding (`accumulator.max_events_per_slice: auto`): the events
 /// per slice that the measured cost leaves room for.
 
+#include <array>
 #include <cstddef>
 
 namespace evalt {
@@ -19,7 +20,7 @@ struct ShedControllerConfig {
   std::size_t min_cap = 20'000;
   /// Nor rises above this, events (1 << 40 is the sampler's own bound).
   std::size_t max_cap = std::size_t{1} << 40;
-  /// The share of the window that a slice's processing may take, 0.1..1: the rest is the
+  /// The share of the window that a slice's processing may take, 0.01..1: the rest is the
   /// margin for the slices whose cost the last one did not predict.
   double target_load = 0.8;
   /// The most the cap rises per slice, as a factor, > 1: after a slice that a busy machine
@@ -35,6 +36,20 @@ struct ShedControllerConfig {
   /// takes more (a slow core, a large sensor), the corner budget falls, since tracking is the
   /// part of the flow that grows with the corners. The rest is left to accumulation.
   double flow_share = 0.6;
+  /// Whether it may bin the flow's images 2x2 (`SparseFlowConfig::binning`): when the flow's
+  /// fixed part (corner detection and the pyramids: what grows with the pixels, not with the
+  /// corners) takes more than `bin_above_share` of the flow's budget, fewer corners cannot pay
+  /// for it. It unbins when four times the binned fixed part would fit in that share: the part
+  /// that does not shrink with the pixels makes that an overestimate, and so the margin
+  /// against flapping.
+  bool binning = true;
+  double bin_above_share = 0.5;
+  /// The fixed part judged is the median of the last this many slices' (1..16) since the start
+  /// or the switch, the first tracked one left out (its buffers are cold): a slice the machine
+  /// preempted is no reason, but an overload from the start is met on the second tracked
+  /// slice. After a switch it stays at least twice this many slices: each switch costs a
+  /// slice without flow.
+  int binning_slices = 5;
 };
 
 /// One slice's timing, as `SliceResult` reports it.
@@ -60,7 +75,8 @@ struct SliceCost {
 /// When the flow alone overruns its share of the window, events cannot pay for it: the
 /// corner budget then falls to what fits, from the measured LK cost per corner beside the
 /// flow's fixed part (detection, pyramids, derotation, estimation), with the same limits per
-/// slice, and rises back to the detector's `max_corners` when there is room.
+/// slice, and rises back to the detector's `max_corners` when there is room. When the fixed
+/// part alone overruns, the flow's images are binned.
 ///
 /// The decision depends on the machine's timing, so results with it vary from run to run.
 class ShedController final {
@@ -79,14 +95,21 @@ public:
   std::size_t cap() const noexcept { return cap_; }
   /// The most corners the next detections keep.
   int corner_budget() const noexcept { return corners_; }
+  /// The flow's binning for the next slices: 1 or 2.
+  int binning() const noexcept { return binning_; }
   const Config& config() const noexcept { return config_; }
 
 private:
   void update_corners(const SliceCost& cost, bool overlapped);
+  void update_binning(double fixed_ms, double limit_ms);
 
   Config config_;
   std::size_t cap_;
   int max_corners_, corners_;
+  int binning_ = 1;
+  std::array<double, 16> fixed_ms_{};  // the last slices' fixed parts, since the last switch
+  int next_fixed_ = 0, held_ = 0, since_switch_ = 0;
+  bool cold_ = true;  // the next tracked slice is the first at its size
 };
 
 }  // namespace evalt

@@ -49,12 +49,20 @@ private:
 
 /// How a measurement replays its stream.
 struct ThroughputConfig {
-  int warmup_slices = 2;          ///< windows pushed before timing starts, >= 0
+  /// Windows pushed before timing starts, >= 0: the first slices fill cold buffers, and `auto`
+  /// shedding needs two to cut its cap and a third to bin the flow on a slow core.
+  int warmup_slices = 3;
   std::int64_t packet_us = 1000;  ///< a driver's packet: events are pushed this many us at a time, >= 1
   double max_replay_bytes = 1.5 * 1024 * 1024 * 1024;  ///< past this, fewer slices are timed (at least `min_slices`)
   int min_slices = 5;
   int attempts = 3;         ///< a rate fails only when this many measurements of it fail, >= 1
   double tolerance = 0.03;  ///< bisection stops within this fraction of the rate, > 0
+  /// A stand-in for a slower core: its speed as a fraction of this machine's core, 0.05..1.
+  /// Every time measured is divided by it, as if each cost grew alike on that core, and
+  /// automatic shedding aims at that share of its target load, which is what it would see
+  /// there. Unlike a core shared with busy loops, this leaves out the scheduler's slices; nor
+  /// does it model a small core's caches and memory.
+  double core_speed = 1;
 };
 
 /// A recorded stream to replay: events at their native rate and the sensors that go with them.
@@ -79,6 +87,7 @@ struct ThroughputCase {
   double realtime_fraction = 0;                ///< of slices within their window
   double events = 0, events_used = 0;          ///< per slice, means: all, and accumulated (load shedding)
   double corner_budget = 0;                    ///< per slice, mean: below max_corners when `auto` cut it
+  double binned = 0;                           ///< the share of slices whose flow `auto` binned 2x2
   double accumulate_ms = 0, detect_ms = 0, pyramid_ms = 0, track_ms = 0, derotate_ms = 0, estimate_ms = 0;
   bool realtime() const noexcept { return realtime_fraction >= 1.0; }
 };
@@ -116,6 +125,7 @@ struct ThroughputPlan {
   std::vector<int> threads{1};
   int slices = 15;               ///< timed per case
   double max_rate_meps = 4000;   ///< upper end of the bisection (two threads pass 1400 MEPS on a 2-core VM)
+  double core_speed = 1;         ///< `ThroughputConfig::core_speed`
   PipelineConfig pipeline = {};  ///< the config measured (its slicing and threads are the plan's)
 };
 
@@ -138,8 +148,8 @@ ThroughputResults run_throughput_plan(const ReplayFlight& flight, const Throughp
                                       const std::function<void(const RealtimeLimit&)>& on_limit = {});
 
 /// The results as JSON: `cases` (objects with `window_ms, threads, meps, mean_ms, p99_ms,
-/// slack_ms, realtime_fraction`, the stage means, `events`, `events_used` and `corner_budget`) and `max_realtime` (objects with
-/// `window_ms, threads, max_realtime_meps`).
+/// slack_ms, realtime_fraction`, the stage means, `events`, `events_used`, `corner_budget` and `binned_fraction`) and
+/// `max_realtime` (objects with `window_ms, threads, max_realtime_meps`).
 std::string throughput_json(const ThroughputResults& results);
 
 }  // namespace evalt

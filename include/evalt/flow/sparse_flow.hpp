@@ -20,7 +20,20 @@ struct SparseFlowConfig {
   GradientScoredFastConfig features = {};
   PyrLKConfig tracker = {};
   FlowFilterConfig filter = {};
+  /// 1, or 2: corners and LK on the edge image binned 2x2, each binned pixel the four's
+  /// contributions summed (as if their events had fallen on one pixel), saturating. The vectors
+  /// come back in the sensor's pixels. A quarter of the pixels for FAST and the pyramids, at a
+  /// sensor of a quarter the pixels' precision: what a slow core or a large sensor can afford.
+  int binning = 1;
+  /// The edge image's empty value, which binning keeps: 0, or the polarity encoding's
+  /// `neutral` (the pipeline sets it from the accumulator's encoding).
+  int background = 0;
 };
+
+/// `image` (CV_8UC1) binned 2x2 into `binned` (its size halved, rounded down): each output
+/// pixel is `background` plus the four inputs' differences from it, clamped to 0..255. A
+/// trailing odd row or column is left out.
+void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background = 0);
 
 /// Wall-clock time of each step of the last `process` call, milliseconds.
 struct SparseFlowTiming {
@@ -65,7 +78,13 @@ public:
   /// Forgets the previous slice (after a gap in the stream): the next call starts afresh.
   void reset() noexcept { has_previous_ = false; }
 
-  /// Corners found on the last processed slice: the ones the next call will track.
+  /// Bins the next calls' images by `factor` (1 or 2; see `SparseFlowConfig::binning`). A
+  /// change starts afresh: the previous slice's corners and pyramid were at the other size.
+  void set_binning(int factor);
+  int binning() const noexcept { return binning_; }
+
+  /// Corners found on the last processed slice: the ones the next call will track (in the
+  /// binned image's pixels when binned).
   const std::vector<cv::Point2f>& corners() const noexcept { return previous_corners_; }
   const SparseFlowTiming& last_timing() const noexcept { return timing_; }
   const Config& config() const noexcept { return config_; }
@@ -79,6 +98,8 @@ private:
   std::vector<cv::Point2f> previous_corners_, current_corners_;
   std::int64_t previous_t_ = 0;
   bool has_previous_ = false;
+  int binning_ = 1;
+  cv::Mat binned_;
   SparseFlowTiming timing_;
 };
 

@@ -57,6 +57,9 @@ public:
   /// overruns the window; see `ShedController`).
   void set_corner_budget(int n) noexcept { flow_.set_corner_budget(n); }
   int corner_budget() const noexcept { return flow_.corner_budget(); }
+  /// The flow's binning from the next slice on (1 or 2; load shedding bins when a slow core's
+  /// flow cannot afford the sensor's pixels).
+  void set_binning(int factor) { flow_.set_binning(factor); }
 
   /// The last slice's flow (every tracked feature), the indices that passed the filter, and
   /// their derotated versions.

@@ -44,6 +44,7 @@ struct SliceResult {
   /// The most corners this slice's detection kept: the config's `max_corners`, or fewer where
   /// load shedding (`auto`) found the flow alone overrunning the window.
   int corner_budget = 0;
+  int binning = 1;  ///< the flow's images binned 2x2 (2) or not (1)
   std::optional<double> altitude_raw_m;
   std::optional<double> altitude_m;                              ///< filtered; held from the last estimate when `held`
   std::optional<double> altitude_raw_sigma_m, altitude_sigma_m;  ///< their standard deviations
