@@ -42,8 +42,9 @@ tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
   epsilon: 0.01
   min_eigen_threshold: 0.0001
   end_support_radius_px: 2 # a track must end near an event (-1: off); ours, not the thesis'
-  binning: 1               # 2: corners and LK on the edge image binned 2x2, vectors in the sensor's
-                           # pixels (a slow core, a large sensor); `auto` shedding bins by itself
+  binning: 1               # 2: corners and LK on the edge image binned 2x2 (window and radii in binned
+                           # pixels), vectors in the sensor's (a slow core, a large sensor); with 1,
+                           # `auto` shedding bins by itself when the core cannot afford the pixels
 
 flow_filter:               # thesis 4.3.4
   max_magnitude_px: 60

@@ -94,9 +94,13 @@ void ShedController::update_binning(double fixed_ms, double limit_ms) {
   const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>((held - 1) / 2);
   std::nth_element(sorted.begin(), mid, sorted.begin() + static_cast<std::ptrdiff_t>(held));
   const double typical_ms = *mid;
+  // From the start one slice may decide (an overload must be met at once); after a switch, a
+  // full window of them, and unbinning waits twice that.
+  const bool settled = switched_ ? held_ == n : true;
   const bool switch_over =
-      binning_ == 1 ? typical_ms > limit_ms : since_switch_ >= 2 * config_.binning_slices && 4 * typical_ms < limit_ms;
+      binning_ == 1 ? settled && typical_ms > limit_ms : since_switch_ >= 2 * n && 4 * typical_ms < limit_ms;
   if (!switch_over) return;
+  switched_ = true;
   binning_ = 3 - binning_;
   next_fixed_ = held_ = since_switch_ = 0;
   cold_ = true;

@@ -82,7 +82,7 @@ std::string summary_text(const Metrics& m) {
     s += buf;
   }
   if (m.slices_binned > 0) {
-    std::snprintf(buf, sizeof buf, "binning    %lld of %lld slices' flow binned 2x2 (a core too slow for the sensor)\n",
+    std::snprintf(buf, sizeof buf, "binning    %lld of %lld slices' flow binned 2x2\n",
                   static_cast<long long>(m.slices_binned), static_cast<long long>(m.slices));
     s += buf;
   }

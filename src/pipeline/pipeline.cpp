@@ -71,7 +71,10 @@ struct Pipeline::State {
         sensors(config.sensors, {camera.R_cam_imu, config.gyro_bias}),
         estimator(config, camera) {
     if (config.auto_shedding) {
-      shed_control.emplace(config.shed_control, config.flow.features.max_corners);
+      // A binning the config sets is the user's (a large sensor): shedding leaves it alone.
+      ShedControllerConfig control = config.shed_control;
+      control.binning = control.binning && config.flow.binning == 1;
+      shed_control.emplace(control, config.flow.features.max_corners);
       sampler.set_max_events(shed_control->cap());
     }
     if (config.threads.detect_beside_track) detect_beside = std::make_unique<ThreadedJobRunner>();
@@ -212,7 +215,7 @@ struct Pipeline::State {
                                        r.process_ms - r.accumulate_ms, r.events, r.events_used, r.track_ms, r.features},
                                       config.threads.accumulate_beside_flow);
       estimator.set_corner_budget(shed_control->corner_budget());  // the back half's own: no race
-      estimator.set_binning(shed_control->binning());
+      if (shed_control->config().binning) estimator.set_binning(shed_control->binning());
     }
     if (callback) callback(r);
   }

@@ -300,6 +300,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["velocity_source"] = std::string(to_string(c.velocity.source));
   j["lk_window"] = c.flow.tracker.window.width;
   j["lk_levels"] = c.flow.tracker.levels;
+  j["binning"] = c.flow.binning;
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;
   j["detect_beside_track"] = c.threads.detect_beside_track;
   j["threads"] = threads_of(c);

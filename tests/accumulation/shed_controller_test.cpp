@@ -129,6 +129,14 @@ TEST(ShedController, AFixedPartOverrunningHalfTheFlowsBudgetBinsTheImages) {
   EXPECT_EQ(d.binning(), 2);
   d.update(binned, false);
   EXPECT_EQ(d.binning(), 1);
+  // Having switched, no single slice rebins: the cold one is left out, then five must say so.
+  d.update(large, false);
+  for (int i = 0; i < 4; ++i) {
+    d.update(large, false);
+    EXPECT_EQ(d.binning(), 1) << i;
+  }
+  d.update(large, false);
+  EXPECT_EQ(d.binning(), 2);
   // Beside accumulation the flow has all of the 8 ms target: 3 ms fixed stays under 4 ms.
   ShedController beside({}, 150);
   for (int i = 0; i < 5; ++i) beside.update(large, true);

@@ -39,7 +39,7 @@ TEST(Report, SaysHowMuchWasShed) {
   Metrics binned = m;
   binned.slices_binned = 3;
   EXPECT_EQ(nlohmann::ordered_json::parse(report_json(binned))["slices_binned"], 3);
-  EXPECT_NE(summary_text(binned).find("binning    3 of 4 slices' flow binned 2x2"), std::string::npos);
+  EXPECT_NE(summary_text(binned).find("binning    3 of 4 slices' flow binned 2x2\n"), std::string::npos);
 }
 
 TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
@@ -98,6 +98,7 @@ TEST(Report, PhaseNamesAreEscapedAndSettingsEmbedded) {
   const auto j = nlohmann::json::parse(text);  // throws on anything but valid JSON
   EXPECT_DOUBLE_EQ(j["per_phase"]["a \"quoted\" \\ phase"]["mre"].get<double>(), 0.1);
   EXPECT_EQ(j["settings"]["lk_window"], 31);
+  EXPECT_EQ(j["settings"]["binning"], 1);
   EXPECT_EQ(j["settings"]["derotation"], "spherical");
   EXPECT_THROW(report_json(Metrics{}, "[1, 2]"), ConfigError);
 }

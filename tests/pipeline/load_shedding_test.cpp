@@ -114,5 +114,41 @@ TEST(LoadShedding, AutoKeepsEverySliceWithinTheEventsAndTheControllersBounds) {
   }
 }
 
+/// The binning of each slice's flow.
+std::vector<int> binnings(const PipelineConfig& config) {
+  const Dense& f = dense();
+  std::vector<int> out;
+  Pipeline p(config, f.camera, [&](const SliceResult& r) { out.push_back(r.binning); });
+  p.push_imu(f.logs.imu);
+  p.push_telemetry(f.logs.telemetry);
+  p.push_events(f.events);
+  p.finish();
+  return out;
+}
+
+TEST(LoadShedding, AutoBinsTheFlowOnACoreTooSlowAndLeavesAConfiguredBinningAlone) {
+  PipelineConfig slow = shedding(0, 1);
+  slow.auto_shedding = true;
+  // A core so slow that the flow's budget is 5 us a slice: any fixed part overruns it.
+  slow.shed_control.target_load = 0.01;
+  slow.shed_control.flow_share = 0.1;
+  std::vector<int> b = binnings(slow);
+  ASSERT_GT(b.size(), 80u);
+  // The first slice has nothing to track, the second is cold: the third on is binned.
+  EXPECT_EQ(b[0], 1);
+  EXPECT_EQ(std::count(b.begin() + 3, b.end(), 2), static_cast<std::ptrdiff_t>(b.size() - 3));
+  // Not allowed to bin: it never does.
+  PipelineConfig never = slow;
+  never.shed_control.binning = false;
+  b = binnings(never);
+  EXPECT_EQ(std::count(b.begin(), b.end(), 1), static_cast<std::ptrdiff_t>(b.size()));
+  // A binning the config sets stays, whatever the machine's speed.
+  PipelineConfig binned = shedding(0, 1);
+  binned.auto_shedding = true;
+  binned.flow.binning = 2;
+  b = binnings(binned);
+  EXPECT_EQ(std::count(b.begin(), b.end(), 2), static_cast<std::ptrdiff_t>(b.size()));
+}
+
 }  // namespace
 }  // namespace evalt

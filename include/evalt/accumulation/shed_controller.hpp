@@ -44,11 +44,11 @@ struct ShedControllerConfig {
   /// against flapping.
   bool binning = true;
   double bin_above_share = 0.5;
-  /// The fixed part judged is the median of the last this many slices' (1..16) since the start
-  /// or the switch, the first tracked one left out (its buffers are cold): a slice the machine
-  /// preempted is no reason, but an overload from the start is met on the second tracked
-  /// slice. After a switch it stays at least twice this many slices: each switch costs a
-  /// slice without flow.
+  /// The fixed part judged is the lower median of the last this many slices' (1..16) since the
+  /// start or the last switch, the first tracked one left out (its buffers are cold): a slice
+  /// the machine preempted is no reason, but an overload from the start is met on the second
+  /// tracked slice. After a switch it bins again only on a full window of slices, and unbins
+  /// only after twice that: each switch costs a slice without flow and a cold one.
   int binning_slices = 5;
 };
 
@@ -109,7 +109,8 @@ private:
   int binning_ = 1;
   std::array<double, 16> fixed_ms_{};  // the last slices' fixed parts, since the last switch
   int next_fixed_ = 0, held_ = 0, since_switch_ = 0;
-  bool cold_ = true;  // the next tracked slice is the first at its size
+  bool cold_ = true;       // the next tracked slice is the first at its size
+  bool switched_ = false;  // it has switched once: no single slice decides any more
 };
 
 }  // namespace evalt

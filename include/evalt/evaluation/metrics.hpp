@@ -31,7 +31,8 @@ struct Metrics {
   std::int64_t events_total = 0;
   /// Load shedding: the events accumulated, and the slices that left some out.
   std::int64_t events_used = 0, slices_shed = 0;
-  /// Of the slices, those whose flow `auto` shedding binned 2x2 (`tracker.binning`).
+  /// Of the slices, those whose flow was binned 2x2 (`tracker.binning`, or `auto` shedding); a
+  /// run counts them, a trace does not record them.
   std::int64_t slices_binned = 0;
   double duration_s = 0;
   std::int64_t slices = 0;
