@@ -115,10 +115,13 @@ TEST(LoadShedding, AutoKeepsEverySliceWithinTheEventsAndTheControllersBounds) {
 }
 
 /// The binning of each slice's flow.
-std::vector<int> binnings(const PipelineConfig& config) {
+std::vector<int> binnings(const PipelineConfig& config, std::vector<SkipReason>* skips = nullptr) {
   const Dense& f = dense();
   std::vector<int> out;
-  Pipeline p(config, f.camera, [&](const SliceResult& r) { out.push_back(r.binning); });
+  Pipeline p(config, f.camera, [&](const SliceResult& r) {
+    out.push_back(r.binning);
+    if (skips) skips->push_back(r.skip_reason);
+  });
   p.push_imu(f.logs.imu);
   p.push_telemetry(f.logs.telemetry);
   p.push_events(f.events);
@@ -132,11 +135,15 @@ TEST(LoadShedding, AutoBinsTheFlowOnACoreTooSlowAndLeavesAConfiguredBinningAlone
   // A core so slow that the flow's budget is 5 us a slice: any fixed part overruns it.
   slow.shed_control.target_load = 0.01;
   slow.shed_control.flow_share = 0.1;
-  std::vector<int> b = binnings(slow);
+  std::vector<SkipReason> skips;
+  std::vector<int> b = binnings(slow, &skips);
   ASSERT_GT(b.size(), 80u);
-  // The first slice has nothing to track, the second is cold: the third on is binned.
+  // The first slice has nothing to track, the second is cold: the third on is binned, and
+  // it starts the flow afresh.
   EXPECT_EQ(b[0], 1);
+  EXPECT_EQ(b[2], 1);
   EXPECT_EQ(std::count(b.begin() + 3, b.end(), 2), static_cast<std::ptrdiff_t>(b.size() - 3));
+  EXPECT_EQ(skips[3], SkipReason::first_slice);
   // Not allowed to bin: it never does.
   PipelineConfig never = slow;
   never.shed_control.binning = false;

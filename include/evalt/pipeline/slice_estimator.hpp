@@ -59,7 +59,11 @@ public:
   int corner_budget() const noexcept { return flow_.corner_budget(); }
   /// The flow's binning from the next slice on (1 or 2; load shedding bins when a slow core's
   /// flow cannot afford the sensor's pixels).
-  void set_binning(int factor) { flow_.set_binning(factor); }
+  /// A change starts the flow afresh: the next slice is a `first_slice` again.
+  void set_binning(int factor) {
+    if (factor != flow_.binning()) processed_any_ = false;
+    flow_.set_binning(factor);
+  }
 
   /// The last slice's flow (every tracked feature), the indices that passed the filter, and
   /// their derotated versions.
