@@ -96,7 +96,7 @@ void ShedController::update_binning(double fixed_ms, double limit_ms) {
   const double typical_ms = *mid;
   // From the start one slice may decide (an overload must be met at once); after a switch, a
   // full window of them, and unbinning waits twice that.
-  const bool settled = switched_ ? held_ == n : true;
+  const bool settled = !switched_ || held_ == n;
   const bool switch_over =
       binning_ == 1 ? settled && typical_ms > limit_ms : since_switch_ >= 2 * n && 4 * typical_ms < limit_ms;
   if (!switch_over) return;

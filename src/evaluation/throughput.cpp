@@ -154,17 +154,19 @@ ThroughputCase measure_throughput(const ReplayFlight& flight, const PipelineConf
     out.derotate_ms += r.derotate_ms;
     out.estimate_ms += r.estimate_ms;
   }
-  const double stages = static_cast<double>(std::max<std::size_t>(counted, 1)) * how.core_speed;
-  out.accumulate_ms /= stages;
-  out.events *= how.core_speed / stages;
-  out.events_used *= how.core_speed / stages;
-  out.corner_budget *= how.core_speed / stages;
-  out.binned *= how.core_speed / stages;
-  out.detect_ms /= stages;
-  out.pyramid_ms /= stages;
-  out.track_ms /= stages;
-  out.derotate_ms /= stages;
-  out.estimate_ms /= stages;
+  // Counts are means over the slices; times are also as the slower core would take them.
+  const double stages = static_cast<double>(std::max<std::size_t>(counted, 1));
+  const double stage_ms = stages * how.core_speed;
+  out.events /= stages;
+  out.events_used /= stages;
+  out.corner_budget /= stages;
+  out.binned /= stages;
+  out.accumulate_ms /= stage_ms;
+  out.detect_ms /= stage_ms;
+  out.pyramid_ms /= stage_ms;
+  out.track_ms /= stage_ms;
+  out.derotate_ms /= stage_ms;
+  out.estimate_ms /= stage_ms;
 
   const double n = static_cast<double>(times.size());
   out.slices = static_cast<int>(times.size());

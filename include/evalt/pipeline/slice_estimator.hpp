@@ -58,8 +58,8 @@ public:
   void set_corner_budget(int n) noexcept { flow_.set_corner_budget(n); }
   int corner_budget() const noexcept { return flow_.corner_budget(); }
   /// The flow's binning from the next slice on (1 or 2; load shedding bins when a slow core's
-  /// flow cannot afford the sensor's pixels).
-  /// A change starts the flow afresh: the next slice is a `first_slice` again.
+  /// flow cannot afford the sensor's pixels). A change starts the flow afresh: the next slice
+  /// is a `first_slice` again.
   void set_binning(int factor) {
     if (factor != flow_.binning()) processed_any_ = false;
     flow_.set_binning(factor);
