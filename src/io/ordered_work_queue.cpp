@@ -2,8 +2,13 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <deque>
+#include <thread>
 #include <utility>
 
+#if defined(__unix__)
+#include <pthread.h>
+#endif
 #if defined(__linux__)
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -11,21 +16,9 @@
 #endif
 
 namespace evalt::io_detail {
+namespace {
 
-OrderedWorkQueue::OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work)
-    : work_(std::move(work)), slots_(std::max(depth, threads + 1)) {
-  threads_.reserve(threads);
-  try {
-    for (std::size_t i = 0; i < threads; ++i) threads_.emplace_back([this, i] { loop(i); });
-  } catch (...) {
-    stop();  // no thread outlives a queue that failed to start
-    throw;
-  }
-}
-
-OrderedWorkQueue::~OrderedWorkQueue() { stop(); }
-
-void OrderedWorkQueue::lower_priority() noexcept {
+void lower_priority() noexcept {
 #if defined(__linux__)
   // Decoding ahead is background work beside a pipeline whose threads are the critical path: on
   // a 2-core VM, `evalt run --threads 2 --io-threads 2` took 0.99-1.03 s over a 4 s flight at
@@ -39,15 +32,105 @@ void OrderedWorkQueue::lower_priority() noexcept {
 #endif
 }
 
-void OrderedWorkQueue::stop() noexcept {
-  {
+/// The process's decoding threads, started on first need and kept. A reader's queue opened and
+/// closed per file otherwise started threads whose fresh stacks, heaps and decoders faulted in
+/// their pages every time: reading the bundled DAVIS346 file with 2 threads took 2.2 ms against
+/// 1.0 on one (2-core VM), 115 000 page faults against 1 500 over the benchmark.
+class DecodingThreads {
+public:
+  static DecodingThreads& instance() { return *current(); }
+
+  /// Runs `work` on `n` threads, each on its own, at once: threads are started for those no idle
+  /// one takes. Each calls `done` once its `work` has returned and the thread is idle again, so
+  /// that whoever waits for `done` finds the threads free. When a start fails nothing runs, and
+  /// the threads started stay idle.
+  void run(std::size_t n, const std::function<void()>& work, const std::function<void()>& done) {
+    {
+      std::lock_guard lock(mutex_);
+      while (idle_ < n) {
+        std::thread(&DecodingThreads::serve, this).detach();
+        ++idle_;
+        ++started_;
+      }
+      for (std::size_t i = 0; i < n; ++i) queue_.push_back({work, done});
+      idle_ -= n;
+    }
+    wake_.notify_all();
+  }
+
+  std::size_t started() {
     std::lock_guard lock(mutex_);
-    stop_ = true;
+    return started_;
   }
+
+private:
+  // Never destroyed: a reader still open at exit (a static, a Python object) would otherwise
+  // hold the exit up; the threads end with the process. A child of fork has none of them, so it
+  // starts afresh (the parent's pool, its mutex perhaps held, is left as it is).
+  static DecodingThreads*& current() {
+    static DecodingThreads* threads = [] {
+#if defined(__unix__)
+      pthread_atfork(nullptr, nullptr, [] { current() = new DecodingThreads; });
+#endif
+      return new DecodingThreads;
+    }();
+    return threads;
+  }
+
+  void serve() {
+    lower_priority();
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return !queue_.empty(); });
+      const Task task = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      task.work();  // a queue's loop, which catches what its jobs throw
+      lock.lock();
+      ++idle_;
+      lock.unlock();
+      task.done();
+      lock.lock();
+    }
+  }
+
+  struct Task {
+    std::function<void()> work, done;
+  };
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Task> queue_;
+  std::size_t idle_ = 0;  // threads neither running a task nor promised to a queued one
+  std::size_t started_ = 0;
+};
+
+}  // namespace
+
+std::size_t decoding_threads_started() { return DecodingThreads::instance().started(); }
+
+OrderedWorkQueue::OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work)
+    : work_(std::move(work)), slots_(std::max(depth, threads + 1)), loops_(threads) {
+  const auto loop_returned = [this] {
+    std::lock_guard lock(mutex_);
+    --loops_;
+    finished_.notify_all();  // under the lock: the queue may be gone once it is released
+  };
+  try {
+    DecodingThreads::instance().run(
+        threads, [this] { loop(); }, loop_returned);
+  } catch (...) {
+    loops_ = 0;  // none was queued
+    throw;
+  }
+}
+
+OrderedWorkQueue::~OrderedWorkQueue() { stop(); }
+
+void OrderedWorkQueue::stop() noexcept {
+  std::unique_lock lock(mutex_);
+  stop_ = true;
   wake_.notify_all();
-  for (std::thread& t : threads_) {
-    if (t.joinable()) t.join();
-  }
+  finished_.wait(lock, [&] { return loops_ == 0; });
 }
 
 void OrderedWorkQueue::submit() {
@@ -64,7 +147,7 @@ std::size_t OrderedWorkQueue::take() {
   while (!slots_[slot].done) {
     // Rather than wait for a thread to wake, the caller runs the next job none has started.
     if (started_ < submitted_) {
-      run_next(lock, threads_.size());
+      run_next(lock);
     } else {
       finished_.wait(lock);
     }
@@ -83,23 +166,22 @@ void OrderedWorkQueue::clear() {
   submitted_ = taken_ = started_ = 0;
 }
 
-void OrderedWorkQueue::loop(std::size_t worker) {
-  lower_priority();
+void OrderedWorkQueue::loop() {
   std::unique_lock lock(mutex_);
   for (;;) {
     wake_.wait(lock, [&] { return stop_ || started_ < submitted_; });
     if (stop_) return;
-    run_next(lock, worker);
+    run_next(lock);
   }
 }
 
-void OrderedWorkQueue::run_next(std::unique_lock<std::mutex>& lock, std::size_t worker) {
+void OrderedWorkQueue::run_next(std::unique_lock<std::mutex>& lock) {
   const std::size_t slot = started_++ % depth();
   ++running_;
   lock.unlock();
   std::exception_ptr error;
   try {
-    work_(slot, worker);
+    work_(slot);
   } catch (...) {
     error = std::current_exception();
   }

@@ -1,6 +1,6 @@
 #pragma once
-// The decoding pool the event readers share: numbered jobs on threads started once, taken back
-// in the order they were submitted, with a bounded number in flight.
+// The decoding pool the event readers share: numbered jobs on the process's decoding threads,
+// taken back in the order they were submitted, with a bounded number in flight.
 
 #include <condition_variable>
 #include <cstddef>
@@ -8,7 +8,6 @@
 #include <functional>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "evalt/core/error.hpp"
@@ -26,7 +25,10 @@ inline void check_io_threads(const std::string& who, int io_threads) {
   }
 }
 
-/// Runs jobs on threads of its own and on the caller's, and hands them back in submission order,
+/// The decoding threads this process has started: a queue takes idle ones before it starts any.
+std::size_t decoding_threads_started();
+
+/// Runs jobs on decoding threads and on the caller's, and hands them back in submission order,
 /// at most `depth` of them between `submit` and `take`: a reader decodes ahead of its consumer
 /// in memory bounded by `depth` slots, whatever the file's size. While `take` waits, the caller
 /// runs the jobs that no thread has started: it never sleeps while there is work, and a
@@ -37,13 +39,16 @@ inline void check_io_threads(const std::string& who, int io_threads) {
 /// until `submit` returns it again, `depth` submissions later.
 class OrderedWorkQueue {
 public:
-  /// The job for `slot` (0 .. depth - 1) on worker `worker` (0 .. threads; `threads` is the
-  /// caller's thread): a worker's state (buffers, codec contexts) is reused by every job it runs.
-  using Work = std::function<void(std::size_t slot, std::size_t worker)>;
+  /// The job for `slot` (0 .. depth - 1), on a decoding thread or the caller's. The decoding
+  /// threads outlive the queue: state a job keeps `thread_local` (buffers, codec contexts) is
+  /// reused by every job and every later queue, so a file opened after another faults in no
+  /// fresh pages.
+  using Work = std::function<void(std::size_t slot)>;
 
-  /// Starts `threads` threads; `depth` (at least `threads` + 1) jobs may be in flight.
+  /// Runs on `threads` of the process's decoding threads (started where too few are idle);
+  /// `depth` (at least `threads` + 1) jobs may be in flight.
   OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work);
-  /// Jobs not started never run; running ones finish; then the threads are joined.
+  /// Jobs not started never run; running ones finish; then the threads go back to the process.
   ~OrderedWorkQueue();
   OrderedWorkQueue(const OrderedWorkQueue&) = delete;
   OrderedWorkQueue& operator=(const OrderedWorkQueue&) = delete;
@@ -69,10 +74,9 @@ private:
     bool done = false;
     std::exception_ptr error;
   };
-  void loop(std::size_t worker);
-  static void lower_priority() noexcept;
+  void loop();
   void stop() noexcept;
-  void run_next(std::unique_lock<std::mutex>& lock, std::size_t worker);  // the next job not started
+  void run_next(std::unique_lock<std::mutex>& lock);  // the next job not started
 
   Work work_;
   std::vector<Slot> slots_;
@@ -82,7 +86,7 @@ private:
   std::size_t taken_ = 0;                  // the caller's
   std::size_t started_ = 0, running_ = 0;  // under mutex_
   bool stop_ = false;
-  std::vector<std::thread> threads_;
+  std::size_t loops_ = 0;  // under mutex_: this queue's loops not yet returned from
 };
 
 }  // namespace evalt::io_detail

@@ -29,7 +29,7 @@ struct Squares {
 TEST(OrderedWorkQueue, HandsBackEveryJobInSubmissionOrder) {
   for (std::size_t threads : {0u, 1u, 2u, 3u}) {  // 0: the caller runs every job
     Squares jobs(threads);
-    OrderedWorkQueue queue(threads, jobs.in.size(), [&](std::size_t slot, std::size_t) { jobs.run(slot); });
+    OrderedWorkQueue queue(threads, jobs.in.size(), [&](std::size_t slot) { jobs.run(slot); });
     std::mt19937 rng(7);
     std::vector<int> results;
     for (int next = 0; next < 200 || queue.in_flight() > 0;) {
@@ -49,7 +49,7 @@ TEST(OrderedWorkQueue, HandsBackEveryJobInSubmissionOrder) {
 
 TEST(OrderedWorkQueue, AJobsErrorComesBackWhenItsTurnComes) {
   Squares jobs(3);
-  OrderedWorkQueue queue(3, jobs.in.size(), [&](std::size_t slot, std::size_t) { jobs.run(slot); });
+  OrderedWorkQueue queue(3, jobs.in.size(), [&](std::size_t slot) { jobs.run(slot); });
   const int inputs[] = {1, 2, -3, 4};
   for (int v : inputs) {
     jobs.in[queue.next_slot()] = v;
@@ -71,7 +71,7 @@ TEST(OrderedWorkQueue, AJobsErrorComesBackWhenItsTurnComes) {
 TEST(OrderedWorkQueue, ClearForgetsWhatIsInFlightAndStartsAgain) {
   std::atomic<int> ran{0};
   std::vector<int> in(4), out(4);
-  OrderedWorkQueue queue(2, 4, [&](std::size_t slot, std::size_t) {
+  OrderedWorkQueue queue(2, 4, [&](std::size_t slot) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
     out[slot] = in[slot] + 100;
     ++ran;
@@ -89,10 +89,10 @@ TEST(OrderedWorkQueue, ClearForgetsWhatIsInFlightAndStartsAgain) {
   EXPECT_EQ(out[queue.take()], 107);
 }
 
-TEST(OrderedWorkQueue, DestroyedWithJobsInFlightItJoinsWithoutRunningTheRest) {
+TEST(OrderedWorkQueue, DestroyedWithJobsInFlightItStopsWithoutRunningTheRest) {
   std::atomic<int> ran{0};
   {
-    OrderedWorkQueue queue(2, 8, [&](std::size_t, std::size_t) {
+    OrderedWorkQueue queue(2, 8, [&](std::size_t) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       ++ran;
     });
@@ -102,6 +102,21 @@ TEST(OrderedWorkQueue, DestroyedWithJobsInFlightItJoinsWithoutRunningTheRest) {
   EXPECT_LT(at_destruction, 8);  // two at a time, 5 ms each: the queue went before the last ones started
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(ran.load(), at_destruction);  // no thread is left to run anything
+}
+
+TEST(OrderedWorkQueue, AQueueAfterAnotherRunsOnItsThreadsStartingNone) {
+  const auto run_one = [] {
+    std::atomic<int> ran{0};
+    OrderedWorkQueue queue(3, 6, [&](std::size_t) { ++ran; });
+    for (int i = 0; i < 6; ++i) queue.submit();
+    while (queue.in_flight() > 0) queue.take();
+    return ran.load();
+  };
+  EXPECT_EQ(run_one(), 6);
+  const std::size_t started = decoding_threads_started();
+  EXPECT_GE(started, 3u);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(run_one(), 6);
+  EXPECT_EQ(decoding_threads_started(), started);  // the first queue's threads were idle again
 }
 
 TEST(OrderedWorkQueue, RefusesABadThreadCount) {

@@ -1,10 +1,11 @@
 // AEDAT4 decode speed: events per second through Aedat4Reader, LZ4 and ZSTD, on one core and
-// with io_threads (on our files, the bundled flight, and the files EVALT_BENCH_AEDAT4 lists).
+// with io_threads (on our files, the bundled ones, and the files EVALT_BENCH_AEDAT4 lists).
 #include "evalt/io/events/aedat4.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -51,6 +52,28 @@ void BM_Aedat4Encode(benchmark::State& state, evalt::Aedat4Compression c) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 1'000'000);
 }
 
+// The decoding rate of a file's packets, without opening it: one reader reads every event again
+// and again (a seek back to the start between rounds). A small file's open costs about a tenth
+// of its reading, done before any thread can help.
+void BM_Aedat4Reread(benchmark::State& state, const std::filesystem::path& path) {
+  evalt::Aedat4Reader reader(path, {.io_threads = static_cast<int>(state.range(0))});
+  evalt::EventBuffer batch;
+  std::int64_t events = 0;
+  for (auto _ : state) {
+    reader.seek_events(std::numeric_limits<std::int64_t>::min());
+    while (reader.read_events(batch)) events += static_cast<std::int64_t>(batch.size());
+  }
+  state.SetItemsProcessed(events);
+}
+
+void register_reread(const std::string& name, const std::filesystem::path& path) {
+  benchmark::RegisterBenchmark(name.c_str(), [path](benchmark::State& state) { BM_Aedat4Reread(state, path); })
+      ->Arg(1)
+      ->Arg(2)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
 const bool threaded_benchmarks_registered = [] {
   using evalt::Aedat4Compression;
   evalt::bench::register_io_threads("BM_Aedat4Threads/lz4", [] { return file_for(Aedat4Compression::lz4, true); });
@@ -58,6 +81,12 @@ const bool threaded_benchmarks_registered = [] {
   evalt::bench::register_io_threads("BM_Aedat4Threads/flight-tiny", [] {
     return std::filesystem::path(EVALT_DATA_DIR) / "flight-tiny" / "events.aedat4";
   });
+  evalt::bench::register_io_threads("BM_Aedat4Threads/davis346", [] {
+    return std::filesystem::path(EVALT_DATA_DIR) / "davis346-aestream" / "davis.aedat4";
+  });
+  const std::filesystem::path data(EVALT_DATA_DIR);
+  register_reread("BM_Aedat4Reread/flight-tiny", data / "flight-tiny" / "events.aedat4");
+  register_reread("BM_Aedat4Reread/davis346", data / "davis346-aestream" / "davis.aedat4");
   for (const auto& p : evalt::bench::files_from_env("EVALT_BENCH_AEDAT4")) {
     evalt::bench::register_io_threads("BM_Aedat4Threads/" + p.string(), [p] { return p; });
   }

@@ -282,10 +282,9 @@ struct CsvEventReader::State {
     }
     const auto threads = static_cast<std::size_t>(config.io_threads);  // the calling one among them
     pieces.resize(2 * threads);
-    ahead = std::make_unique<io_detail::OrderedWorkQueue>(
-        threads - 1, pieces.size(), [this](std::size_t slot, std::size_t) {
-          layout == Layout::csv_microseconds ? parse_piece<true>(pieces[slot]) : parse_piece<false>(pieces[slot]);
-        });
+    ahead = std::make_unique<io_detail::OrderedWorkQueue>(threads - 1, pieces.size(), [this](std::size_t slot) {
+      layout == Layout::csv_microseconds ? parse_piece<true>(pieces[slot]) : parse_piece<false>(pieces[slot]);
+    });
   }
 
   /// Reads the next piece's text: whole lines from `carry` on, about `piece_bytes`; false at the

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include <lz4frame.h>
 #include <zstd.h>
 
 #include "io/events/aedat4/compression.hpp"
@@ -58,6 +59,42 @@ TEST(Aedat4Compression, AZstdFrameOfUnknownSizeGrowsMidFrameAndTheLimitHoldsToTh
   compressor.run(Aedat4Compression::lz4, big, lz4);
   EXPECT_EQ(decompressor.run(Aedat4Compression::lz4, {lz4.data(), lz4.size()}, big.size()), big);
   EXPECT_THROW(decompressor.run(Aedat4Compression::lz4, {lz4.data(), lz4.size()}, big.size() - 1), aedat4::CodecError);
+}
+
+TEST(Aedat4Compression, AFrameCutShortLeavesNothingForTheNextOne) {
+  // A reader's decoder outlives its files: a frame that declared its size and failed midway
+  // must not fail the next one, here one without a declared size (as DV writes them).
+  const std::string first = runs(200'000), second = runs(150'000);
+  aedat4::Compressor compressor(true);
+  std::vector<char> sized;
+  compressor.run(Aedat4Compression::lz4, first, sized);
+  ASSERT_NE(sized[4] & 0x08, 0);  // the frame declares its content size
+  LZ4F_preferences_t unsized_prefs{};
+  std::vector<char> unsized(LZ4F_compressFrameBound(second.size(), &unsized_prefs));
+  const std::size_t n =
+      LZ4F_compressFrame(unsized.data(), unsized.size(), second.data(), second.size(), &unsized_prefs);
+  ASSERT_FALSE(LZ4F_isError(n));
+  unsized.resize(n);
+  ASSERT_EQ(unsized[4] & 0x08, 0);
+  aedat4::Decompressor decompressor;
+  for (const std::size_t cut : {sized.size() / 3, sized.size() / 2, sized.size() - 5}) {
+    EXPECT_THROW(decompressor.run(Aedat4Compression::lz4, {sized.data(), cut}, 1u << 20), aedat4::CodecError);
+    EXPECT_EQ(decompressor.run(Aedat4Compression::lz4, {unsized.data(), unsized.size()}, 1u << 20), second) << cut;
+  }
+  // ZSTD the same way.
+  compressor.run(Aedat4Compression::zstd, first, sized);
+  ZSTD_CCtx* cctx = ZSTD_createCCtx();
+  ASSERT_NE(cctx, nullptr);
+  ASSERT_FALSE(ZSTD_isError(ZSTD_CCtx_setParameter(cctx, ZSTD_c_contentSizeFlag, 0)));
+  unsized.resize(ZSTD_compressBound(second.size()));
+  const std::size_t z = ZSTD_compress2(cctx, unsized.data(), unsized.size(), second.data(), second.size());
+  ZSTD_freeCCtx(cctx);
+  ASSERT_FALSE(ZSTD_isError(z));
+  unsized.resize(z);
+  for (const std::size_t cut : {sized.size() / 3, sized.size() - 5}) {
+    EXPECT_THROW(decompressor.run(Aedat4Compression::zstd, {sized.data(), cut}, 1u << 20), aedat4::CodecError);
+    EXPECT_EQ(decompressor.run(Aedat4Compression::zstd, {unsized.data(), unsized.size()}, 1u << 20), second) << cut;
+  }
 }
 
 }  // namespace

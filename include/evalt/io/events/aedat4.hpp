@@ -82,10 +82,12 @@ struct Aedat4ReaderConfig {
   /// Event timestamps may go back by at most this much (then clamped); more is an error.
   std::int64_t reorder_tolerance_us = 1000;
   /// Threads that decode event packets (decompression, flatbuffer verification, the checks),
-  /// the calling one included, 1..64. 1 decodes on the calling thread as it reads. N starts
-  /// N - 1 threads at the first read that decode ahead, with the calling thread helping while
-  /// it waits, and holds 2 decoded packets per thread. The events are the same, and so is the
-  /// damage, raised when the reading reaches it.
+  /// the calling one included, 1..64. 1 decodes on the calling thread as it reads. N takes
+  /// N - 1 of the process's decoding threads at the first read (started where too few are
+  /// idle, and kept for later readers), which decode ahead, with the calling thread helping
+  /// while it waits, and holds 2 decoded packets per thread. The events are the same, and so is
+  /// the damage, raised when the reading reaches it. Each thread keeps its decoder's buffers
+  /// (the largest packet it has read) for the next reader.
   int io_threads = 1;
 };
 

@@ -26,8 +26,9 @@ struct CsvEventReaderConfig {
   /// Events per batch handed out by `read`, >= 1.
   std::size_t batch_size = 1 << 16;
   /// Threads that parse a file, the calling one included, 1..64. 1 parses on the calling
-  /// thread as it reads, and so does text in memory. N starts N - 1 threads at the first read
-  /// that parse pieces of 512 KiB of whole lines ahead, with the calling thread helping while
+  /// thread as it reads, and so does text in memory. N takes N - 1 of the process's decoding
+  /// threads at the first read (see `Aedat4ReaderConfig::io_threads`), which parse pieces of
+  /// 512 KiB of whole lines ahead, with the calling thread helping while
   /// it waits (2 pieces per thread held). The batches are the same, and so are the errors, at
   /// the same lines.
   int io_threads = 1;

@@ -14,6 +14,10 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#if defined(__unix__)
+#include <unistd.h>
+#endif
+
 #include "aedat4_file.hpp"
 #include "aedat4_schema_generated.h"
 #include "compression.hpp"
@@ -41,6 +45,44 @@ using aedat4::version_line;
 struct PacketDecoder {
   io_detail::ByteBuffer body;
   aedat4::Decompressor decompressor;
+};
+
+/// This thread's decoder for event packets. Kept for the thread's life, its buffers are warm
+/// for every reader the thread serves: a file opened after another faults in no fresh pages.
+PacketDecoder& event_decoder() {
+  thread_local PacketDecoder decoder;
+  return decoder;
+}
+
+/// The slot buffers of closed readers, for the next reader's slots. Freed, buffers of these
+/// sizes went back to the system (malloc trims or unmaps them), and the next small file faulted
+/// them in again: the bundled flight-tiny file read on 2 threads in 1.9 ms, 0.58 with them kept.
+/// At most 16 of up to a million events (16 MB) each are kept.
+class SpareEventBuffers {
+public:
+  static EventBuffer take() {
+    std::lock_guard lock(mutex());
+    if (spares().empty()) return {};
+    EventBuffer b = std::move(spares().back());
+    spares().pop_back();
+    return b;
+  }
+  static void give(EventBuffer b) {
+    if (b.capacity() == 0 || b.capacity() > (std::size_t{1} << 20)) return;
+    b.clear();
+    std::lock_guard lock(mutex());
+    if (spares().size() < 16) spares().push_back(std::move(b));
+  }
+
+private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static std::vector<EventBuffer>& spares() {
+    static std::vector<EventBuffer> s;
+    return s;
+  }
 };
 
 /// An event packet decoded ahead of the reader on a worker thread.
@@ -87,16 +129,16 @@ struct Aedat4Reader::State {
   std::int64_t latest_t = std::numeric_limits<std::int64_t>::min();
   std::set<std::int64_t> damaged;  // offsets of the damaged packets: each counted once, however often read
   std::int64_t events_read = 0, event_packets_read = 0;
-  PacketDecoder decoder;  // the calling thread's
-  mutable std::mutex file_mutex;
+  PacketDecoder decoder;          // the data table's, frames' and IMU samples'
+  mutable std::mutex file_mutex;  // where there is no pread
   // With io_threads > 1: event packets decoded ahead, up to 2 per thread, from `dispatched` on.
-  std::vector<PacketDecoder> workers;
   std::vector<DecodedPacket> decoded;
   std::size_t dispatched = 0;
   std::unique_ptr<io_detail::OrderedWorkQueue> ahead;
 
   ~State() {
     ahead.reset();  // its threads read the file
+    for (DecodedPacket& d : decoded) SpareEventBuffers::give(std::move(d.events));
     if (file != nullptr) std::fclose(file);
   }
 
@@ -116,10 +158,24 @@ struct Aedat4Reader::State {
     if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
       fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
     }
+#if defined(__unix__)
+    // At an offset of its own, with no shared position: the decoding threads read at once (under
+    // a lock, the copy out of the page cache, 5-8 % of the reading, was serialised).
+    for (std::size_t got = 0; got < n;) {
+      const ssize_t r =
+          ::pread(fileno(file), out.data() + got, n - got, static_cast<off_t>(offset) + static_cast<off_t>(got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) fail(offset, std::string("read error: ") + std::strerror(errno));
+      if (r == 0)
+        fail(offset, "read error: the file ends at byte " + std::to_string(offset + static_cast<std::int64_t>(got)));
+      got += static_cast<std::size_t>(r);
+    }
+#else
     const std::lock_guard lock(file_mutex);
     if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, n, file) != n) {
       fail(offset, std::string("read error: ") + std::strerror(errno));
     }
+#endif
   }
 
   void open(const std::filesystem::path& path) {
@@ -404,7 +460,7 @@ struct Aedat4Reader::State {
       const Aedat4Packet& p = packets[cursor++];
       if (p.stream_id != id) continue;
       bool in_order = true;
-      std::string problem = decode_events(p, decoder, batch, in_order);
+      std::string problem = decode_events(p, event_decoder(), batch, in_order);
       if (take_events(p, std::move(problem), in_order, batch)) return true;
     }
     return false;
@@ -414,16 +470,27 @@ struct Aedat4Reader::State {
   bool read_events_ahead(EventBuffer& batch) {
     if (!ahead) {
       const auto threads = static_cast<std::size_t>(config.io_threads);  // the calling one among them
-      workers = std::vector<PacketDecoder>(threads);
       decoded.resize(2 * threads);
+      // Sized here, the slots' buffers come from a closed reader's or the calling thread's heap
+      // (a decoding thread's heap gave them back, to fault them in again). The table's counts
+      // are a hint, bounded by the bytes the file holds for the packet and by a million events
+      // (16 MB); a larger packet grows its slot as it decodes.
+      std::int64_t most_events = 0;
+      for (const Aedat4Packet& p : packets) {
+        if (p.stream_id != streams[static_cast<std::size_t>(event_index)].id) continue;
+        most_events = std::max(most_events, std::min({p.elements, std::int64_t{p.size}, std::int64_t{1} << 20}));
+      }
+      for (DecodedPacket& d : decoded) {
+        d.events = SpareEventBuffers::take();
+        d.events.reserve(static_cast<std::size_t>(most_events));
+      }
       dispatched = cursor;
-      ahead = std::make_unique<io_detail::OrderedWorkQueue>(
-          threads - 1, decoded.size(), [this](std::size_t slot, std::size_t worker) {
-            DecodedPacket& d = decoded[slot];
-            d.events.clear();
-            d.in_order = true;
-            d.problem = decode_events(packets[d.packet], workers[worker], d.events, d.in_order);
-          });
+      ahead = std::make_unique<io_detail::OrderedWorkQueue>(threads - 1, decoded.size(), [this](std::size_t slot) {
+        DecodedPacket& d = decoded[slot];
+        d.events.clear();
+        d.in_order = true;
+        d.problem = decode_events(packets[d.packet], event_decoder(), d.events, d.in_order);
+      });
     }
     const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
     for (;;) {

@@ -49,7 +49,17 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
       return body;
     case Aedat4Compression::lz4:
     case Aedat4Compression::lz4_high: {
+      if (lz4_dirty_) {
+        // After a frame left unfinished a reset is not enough (lz4 1.9.4 keeps the content size
+        // it still expected, and a next frame that declares none fails on it): a fresh context.
+        LZ4F_dctx* fresh = nullptr;
+        if (LZ4F_isError(LZ4F_createDecompressionContext(&fresh, LZ4F_VERSION)))
+          throw CodecError("cannot create an LZ4 context");
+        LZ4F_freeDecompressionContext(lz4_);
+        lz4_ = fresh;
+      }
       LZ4F_resetDecompressionContext(lz4_);
+      lz4_dirty_ = true;  // until the frame ends
       grow(first_guess(body.size(), max_bytes), 0, max_bytes);
       std::size_t in_pos = 0, produced = 0;
       for (;;) {
@@ -64,6 +74,7 @@ std::string_view Decompressor::run(Aedat4Compression c, std::string_view body, s
         if (in_pos == body.size() && dst == 0) throw CodecError("LZ4: frame truncated");
       }
       // A body is one frame: bytes after it mean a damaged header that ended the frame early.
+      lz4_dirty_ = false;
       if (in_pos != body.size()) throw CodecError("LZ4: bytes after the end of the frame");
       return {buffer_.data(), produced};
     }

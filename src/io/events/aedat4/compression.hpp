@@ -41,6 +41,7 @@ private:
   std::size_t usable(std::size_t max_bytes) const noexcept { return std::min(buffer_.size(), max_bytes); }
   io_detail::ByteBuffer buffer_;
   LZ4F_dctx_s* lz4_ = nullptr;
+  bool lz4_dirty_ = false;  // a frame was left unfinished: the context is replaced
   ZSTD_DCtx_s* zstd_ = nullptr;
 };
 
