@@ -6,7 +6,7 @@
 #include <thread>
 #include <utility>
 
-#if defined(__unix__)
+#if defined(__unix__) || defined(__APPLE__)
 #include <pthread.h>
 #endif
 #if defined(__linux__)
@@ -45,6 +45,8 @@ public:
   /// that whoever waits for `done` finds the threads free. When a start fails nothing runs, and
   /// the threads started stay idle.
   void run(std::size_t n, const std::function<void()>& work, const std::function<void()>& done) {
+    std::deque<Task> tasks;  // made before anything is queued: a failed copy queues none
+    for (std::size_t i = 0; i < n; ++i) tasks.push_back({work, done});
     {
       std::lock_guard lock(mutex_);
       while (idle_ < n) {
@@ -52,11 +54,21 @@ public:
         ++idle_;
         ++started_;
       }
-      for (std::size_t i = 0; i < n; ++i) queue_.push_back({work, done});
+      const std::size_t before = queue_.size();
+      try {
+        for (Task& t : tasks) queue_.push_back(std::move(t));
+      } catch (...) {
+        queue_.resize(before);
+        throw;
+      }
       idle_ -= n;
     }
     wake_.notify_all();
   }
+
+  /// Counts the forks this process came from: a queue made before one waits for no loops in
+  /// the child, where its threads do not exist.
+  static std::size_t generation() noexcept { return generation_; }
 
   std::size_t started() {
     std::lock_guard lock(mutex_);
@@ -69,8 +81,11 @@ private:
   // starts afresh (the parent's pool, its mutex perhaps held, is left as it is).
   static DecodingThreads*& current() {
     static DecodingThreads* threads = [] {
-#if defined(__unix__)
-      pthread_atfork(nullptr, nullptr, [] { current() = new DecodingThreads; });
+#if defined(__unix__) || defined(__APPLE__)
+      pthread_atfork(nullptr, nullptr, [] {
+        current() = new DecodingThreads;
+        ++generation_;
+      });
 #endif
       return new DecodingThreads;
     }();
@@ -102,6 +117,7 @@ private:
   std::deque<Task> queue_;
   std::size_t idle_ = 0;  // threads neither running a task nor promised to a queued one
   std::size_t started_ = 0;
+  static inline std::size_t generation_ = 0;  // written only in a fork's child, alone there
 };
 
 }  // namespace
@@ -109,7 +125,10 @@ private:
 std::size_t decoding_threads_started() { return DecodingThreads::instance().started(); }
 
 OrderedWorkQueue::OrderedWorkQueue(std::size_t threads, std::size_t depth, Work work)
-    : work_(std::move(work)), slots_(std::max(depth, threads + 1)), loops_(threads) {
+    : work_(std::move(work)),
+      slots_(std::max(depth, threads + 1)),
+      loops_(threads),
+      generation_(DecodingThreads::generation()) {
   const auto loop_returned = [this] {
     std::lock_guard lock(mutex_);
     --loops_;
@@ -130,6 +149,7 @@ void OrderedWorkQueue::stop() noexcept {
   std::unique_lock lock(mutex_);
   stop_ = true;
   wake_.notify_all();
+  if (generation_ != DecodingThreads::generation()) return;  // a fork's child: no loop of ours runs
   finished_.wait(lock, [&] { return loops_ == 0; });
 }
 

@@ -86,7 +86,8 @@ private:
   std::size_t taken_ = 0;                  // the caller's
   std::size_t started_ = 0, running_ = 0;  // under mutex_
   bool stop_ = false;
-  std::size_t loops_ = 0;  // under mutex_: this queue's loops not yet returned from
+  std::size_t loops_ = 0;       // under mutex_: this queue's loops not yet returned from
+  std::size_t generation_ = 0;  // the process's forks when it was made
 };
 
 }  // namespace evalt::io_detail

@@ -9,12 +9,14 @@
 #include <numbers>
 #include <set>
 #include <string>
+#include <system_error>
 #include <type_traits>
 #include <utility>
 
 #include <flatbuffers/flatbuffers.h>
 
-#if defined(__unix__)
+#if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
 #include <unistd.h>
 #endif
 
@@ -54,33 +56,58 @@ PacketDecoder& event_decoder() {
   return decoder;
 }
 
+/// What a thread's decoder keeps between packets, bytes: a larger packet's buffers (a hostile
+/// one may decompress to a gigabyte) are given back once it is decoded.
+constexpr std::size_t kept_decoder_bytes = std::size_t{32} << 20;
+
+void trim(PacketDecoder& d) {
+  if (d.body.capacity() > kept_decoder_bytes) io_detail::ByteBuffer().swap(d.body);
+  d.decompressor.release_beyond(kept_decoder_bytes);
+}
+
 /// The slot buffers of closed readers, for the next reader's slots. Freed, buffers of these
 /// sizes went back to the system (malloc trims or unmaps them), and the next small file faulted
 /// them in again: the bundled flight-tiny file read on 2 threads in 1.9 ms, 0.58 with them kept.
-/// At most 16 of up to a million events (16 MB) each are kept.
+/// At most 16 are kept, 64 MB in all. Never destroyed (a reader may close during the exit), and
+/// a fork's child starts with none (another thread may have held the lock).
 class SpareEventBuffers {
 public:
+  static constexpr std::size_t max_buffers = 16, max_bytes = std::size_t{64} << 20;
+
   static EventBuffer take() {
-    std::lock_guard lock(mutex());
-    if (spares().empty()) return {};
-    EventBuffer b = std::move(spares().back());
-    spares().pop_back();
+    Store& s = store();
+    std::lock_guard lock(s.mutex);
+    if (s.buffers.empty()) return {};
+    EventBuffer b = std::move(s.buffers.back());
+    s.buffers.pop_back();
+    s.bytes -= b.capacity() * sizeof(Event);
     return b;
   }
-  static void give(EventBuffer b) {
-    if (b.capacity() == 0 || b.capacity() > (std::size_t{1} << 20)) return;
+  static void give(EventBuffer b) noexcept {
+    const std::size_t bytes = b.capacity() * sizeof(Event);
+    Store& s = store();
+    std::lock_guard lock(s.mutex);
+    if (bytes == 0 || s.buffers.size() == max_buffers || s.bytes + bytes > max_bytes) return;
     b.clear();
-    std::lock_guard lock(mutex());
-    if (spares().size() < 16) spares().push_back(std::move(b));
+    s.buffers.push_back(std::move(b));  // capacity reserved: does not throw
+    s.bytes += bytes;
   }
 
 private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  static std::vector<EventBuffer>& spares() {
-    static std::vector<EventBuffer> s;
+  struct Store {
+    Store() { buffers.reserve(max_buffers); }
+    std::mutex mutex;
+    std::vector<EventBuffer> buffers;
+    std::size_t bytes = 0;
+  };
+  static Store& store() { return *current(); }
+  static Store*& current() {
+    static Store* s = [] {
+#if defined(__unix__) || defined(__APPLE__)
+      pthread_atfork(nullptr, nullptr, [] { current() = new Store; });
+#endif
+      return new Store;
+    }();
     return s;
   }
 };
@@ -158,14 +185,17 @@ struct Aedat4Reader::State {
     if (offset < 0 || offset > file_size || static_cast<std::int64_t>(n) > file_size - offset) {
       fail(offset, "needs " + std::to_string(n) + " bytes but the file ends at byte " + std::to_string(file_size));
     }
-#if defined(__unix__)
+#if defined(__unix__) || defined(__APPLE__)
     // At an offset of its own, with no shared position: the decoding threads read at once (under
     // a lock, the copy out of the page cache, 5-8 % of the reading, was serialised).
+    if (static_cast<std::uint64_t>(offset) + n > static_cast<std::uint64_t>(std::numeric_limits<off_t>::max())) {
+      fail(offset, "read error: beyond the largest offset this build reads");
+    }
     for (std::size_t got = 0; got < n;) {
       const ssize_t r =
           ::pread(fileno(file), out.data() + got, n - got, static_cast<off_t>(offset) + static_cast<off_t>(got));
       if (r < 0 && errno == EINTR) continue;
-      if (r < 0) fail(offset, std::string("read error: ") + std::strerror(errno));
+      if (r < 0) fail(offset, "read error: " + std::generic_category().message(errno));
       if (r == 0)
         fail(offset, "read error: the file ends at byte " + std::to_string(offset + static_cast<std::int64_t>(got)));
       got += static_cast<std::size_t>(r);
@@ -461,6 +491,7 @@ struct Aedat4Reader::State {
       if (p.stream_id != id) continue;
       bool in_order = true;
       std::string problem = decode_events(p, event_decoder(), batch, in_order);
+      trim(event_decoder());
       if (take_events(p, std::move(problem), in_order, batch)) return true;
     }
     return false;
@@ -473,12 +504,13 @@ struct Aedat4Reader::State {
       decoded.resize(2 * threads);
       // Sized here, the slots' buffers come from a closed reader's or the calling thread's heap
       // (a decoding thread's heap gave them back, to fault them in again). The table's counts
-      // are a hint, bounded by the bytes the file holds for the packet and by a million events
-      // (16 MB); a larger packet grows its slot as it decodes.
+      // are a hint, bounded by the bytes the file holds for the packet and by 64 MB over all
+      // the slots; a larger packet grows its slot as it decodes.
+      const auto most_per_slot = static_cast<std::int64_t>((std::size_t{64} << 20) / sizeof(Event) / decoded.size());
       std::int64_t most_events = 0;
       for (const Aedat4Packet& p : packets) {
         if (p.stream_id != streams[static_cast<std::size_t>(event_index)].id) continue;
-        most_events = std::max(most_events, std::min({p.elements, std::int64_t{p.size}, std::int64_t{1} << 20}));
+        most_events = std::max(most_events, std::min({p.elements, std::int64_t{p.size}, most_per_slot}));
       }
       for (DecodedPacket& d : decoded) {
         d.events = SpareEventBuffers::take();
@@ -490,6 +522,7 @@ struct Aedat4Reader::State {
         d.events.clear();
         d.in_order = true;
         d.problem = decode_events(packets[d.packet], event_decoder(), d.events, d.in_order);
+        trim(event_decoder());
       });
     }
     const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;

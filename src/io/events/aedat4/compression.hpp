@@ -32,6 +32,11 @@ public:
   /// Decompresses one body; the result is valid until the next call. Refuses output beyond
   /// `max_bytes`. The output buffer only ever grows, and is never cleared or zero-filled again.
   std::string_view run(Aedat4Compression c, std::string_view body, std::size_t max_bytes);
+  /// Gives the output buffer back when it holds more than `bytes` (a kept decoder keeps
+  /// what the usual packets need, not what the largest one took).
+  void release_beyond(std::size_t bytes) noexcept {
+    if (buffer_.capacity() > bytes) io_detail::ByteBuffer().swap(buffer_);
+  }
 
 private:
   // At least `at_least` bytes, of which the first `keep` are carried over.
