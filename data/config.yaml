@@ -67,6 +67,7 @@ altitude:                  # thesis 4.5
   speed_sigma_mps: 0.5     # the speed's noise, m/s: part of each estimate's sigma
   min_relative_sigma: 0.015 # no estimate claims a sigma below 1.5 % of itself
   attitude_sigma_deg: 0.2  # the model-error budget: the attitude's error, roll and pitch each
+  gyro_bias_sigma_deg_s: 0.1 # and the gyro's bias left after gyro_bias, deg/s about each axis
   flow_scale_sigma_per_px: 0.003 # and LK's scale error, per pixel of mean flow beyond...
   flow_scale_exact_px: 10  # ...this (the camera's sigmas are in the camera file)
   velocity_source: "auto"  # "auto" (the first of these the slice has), "ground-velocity" (the

@@ -79,6 +79,7 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.speed_sigma_mps, 0, 100, "speed_sigma_mps");
   range(config_.min_relative_sigma, 0, 1, "min_relative_sigma");
   range(config_.attitude_sigma_deg, 0, 30, "attitude_sigma_deg");
+  range(config_.gyro_bias_sigma_deg_s, 0, 30, "gyro_bias_sigma_deg_s");
   range(config_.focal_length_sigma, 0, 0.5, "focal_length_sigma");
   range(config_.tilt_sigma_deg, 0, 30, "tilt_sigma_deg");
   range(config_.flow_scale_sigma_per_px, 0, 1, "flow_scale_sigma_per_px");
@@ -226,13 +227,15 @@ double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp
 }
 
 double ModelErrorBudget::total() const noexcept {
-  return std::sqrt(velocity * velocity + flow_scale * flow_scale + camera * camera + attitude * attitude);
+  return std::sqrt(velocity * velocity + flow_scale * flow_scale + camera * camera + attitude * attitude +
+                   rotation * rotation);
 }
 
 double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const Eigen::Matrix3d& R_level_body,
-                                          const Eigen::Matrix3d& R_body_cam) {
+                                          const Eigen::Matrix3d& R_body_cam, const Eigen::Vector3d& rate_error) {
   const Eigen::Vector3d V = R_body_cam.transpose() * V_body;
   const Eigen::Matrix3d R_world_cam = R_level_body * R_body_cam;
+  const bool rotated = !rate_error.isZero(0);
   scratch_.resize(d_.size());
   for (std::size_t i = 0; i < d_.size(); ++i) {
     const Eigen::Vector3d& d = d_[i];
@@ -241,8 +244,13 @@ double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const E
     const Eigen::Vector3d V_perp = V - V.dot(d) * d;
     const double perp = V_perp.norm();
     // Projected, the length moves with the velocity; a flow turned against the moved
-    // direction reads as ground far away.
-    const double length = projecting() ? flow_length(V_perp, perp, p_[i]) : lengths_[i];
+    // direction reads as ground far away. A bearing turns at -w x d: derotated by w + e, the
+    // flow keeps e x d.
+    double length = lengths_[i];
+    if (rotated || projecting()) {
+      const Eigen::Vector3d flow = rotated ? Eigen::Vector3d(p_[i] + rate_error.cross(d)) : p_[i];
+      length = flow_length(V_perp, perp, flow);
+    }
     scratch_[i] = std::max(perp / std::max(length, 1e-12) * cos_phi, 1e-9);
   }
   return weighed() ? weighted_median_of(scratch_, weights_, weighted_) : median_of(scratch_);
@@ -282,6 +290,14 @@ ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, c
     return median_altitude(V_body, R_level, R_body_cam((config_.tilt_deg * deg) + e));
   });
   b.camera = std::hypot(config_.focal_length_sigma, tilt);
+  double rotation = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double about = change(config_.gyro_bias_sigma_deg_s * deg, [&](double e) {
+      return median_altitude(V_body, R_level, R_body_cam_, e * Eigen::Vector3d::Unit(axis));
+    });
+    rotation += about * about;
+  }
+  b.rotation = std::sqrt(rotation);
   const double beyond = std::max(0.0, mean_flow_px - config_.flow_scale_exact_px);
   b.flow_scale = config_.flow_scale_sigma_per_px * beyond;
   return b;

@@ -186,6 +186,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.speed_sigma_mps", c.altitude.speed_sigma_mps);
   yaml.read("altitude.min_relative_sigma", c.altitude.min_relative_sigma);
   yaml.read("altitude.attitude_sigma_deg", c.altitude.attitude_sigma_deg);
+  yaml.read("altitude.gyro_bias_sigma_deg_s", c.altitude.gyro_bias_sigma_deg_s);
   yaml.read("altitude.flow_scale_sigma_per_px", c.altitude.flow_scale_sigma_per_px);
   yaml.read("altitude.flow_scale_exact_px", c.altitude.flow_scale_exact_px);
   read_choice(yaml, "altitude.velocity_source", c.velocity.source, parse_velocity_source_choice);

@@ -104,7 +104,8 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   f.velocity_body = 15 * Eigen::Vector3d(std::cos(a), 0, std::sin(a));
   const DerotatedFlow derotated = derotated_of(f);
   const double tilt = f.tilt_rad / deg;
-  AltitudeEstimator estimator({.tilt_deg = tilt, .focal_length_sigma = 0, .tilt_sigma_deg = 0});
+  AltitudeEstimator estimator(
+      {.tilt_deg = tilt, .gyro_bias_sigma_deg_s = 0, .focal_length_sigma = 0, .tilt_sigma_deg = 0});
   // The airspeed along the nose, the true angle of attack 3 degrees, its sigma 3.
   FlightState nose{15, f.roll, f.pitch};
   nose.speed_relative_sigma = 0;
@@ -128,9 +129,12 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   // The true velocity, the pitch told 0.2 degrees high: the attitude's term covers it.
   FlightState known{15, f.roll, f.pitch + 0.2 * deg, f.velocity_body, 0};
   known.speed_relative_sigma = 0;
-  const AltitudeEstimate pitched =
-      AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0.2, .focal_length_sigma = 0, .tilt_sigma_deg = 0})
-          .estimate(derotated, known);
+  const AltitudeEstimate pitched = AltitudeEstimator({.tilt_deg = tilt,
+                                                      .attitude_sigma_deg = 0.2,
+                                                      .gyro_bias_sigma_deg_s = 0,
+                                                      .focal_length_sigma = 0,
+                                                      .tilt_sigma_deg = 0})
+                                       .estimate(derotated, known);
   ASSERT_TRUE(pitched.altitude_m);
   EXPECT_LT(pitched.model_error.velocity, 1e-12);
   EXPECT_GE(pitched.model_error.attitude, 0.99 * relative_error(pitched, 20));
@@ -141,10 +145,12 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   f.pitch = 0;
   const DerotatedFlow level = derotated_of(f);
   known.pitch = 0;
-  const AltitudeEstimate tilted =
-      AltitudeEstimator(
-          {.tilt_deg = tilt + 0.5, .attitude_sigma_deg = 0, .focal_length_sigma = 0, .tilt_sigma_deg = 0.5})
-          .estimate(level, known);
+  const AltitudeEstimate tilted = AltitudeEstimator({.tilt_deg = tilt + 0.5,
+                                                     .attitude_sigma_deg = 0,
+                                                     .gyro_bias_sigma_deg_s = 0,
+                                                     .focal_length_sigma = 0,
+                                                     .tilt_sigma_deg = 0.5})
+                                      .estimate(level, known);
   ASSERT_TRUE(tilted.altitude_m);
   EXPECT_GE(tilted.model_error.camera, 0.99 * relative_error(tilted, 20));
   EXPECT_LT(tilted.model_error.camera, 1.3 * relative_error(tilted, 20));
@@ -157,14 +163,41 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   const CameraModel calibrated = test::camera_of(f);
   longer.t_to = longer.t_from + interval_for(f);
   const DerotatedFlow seen = test::derotated_exact_flow(longer, 0, 1, &calibrated);
-  const AltitudeEstimate focal =
-      AltitudeEstimator({.tilt_deg = tilt, .attitude_sigma_deg = 0, .focal_length_sigma = 0.01, .tilt_sigma_deg = 0})
-          .estimate(seen, known);
+  const AltitudeEstimate focal = AltitudeEstimator({.tilt_deg = tilt,
+                                                    .attitude_sigma_deg = 0,
+                                                    .gyro_bias_sigma_deg_s = 0,
+                                                    .focal_length_sigma = 0.01,
+                                                    .tilt_sigma_deg = 0})
+                                     .estimate(seen, known);
   ASSERT_TRUE(focal.altitude_m);
   EXPECT_GT(relative_error(focal, 20), 0.007);  // most of the 1 %, as the weighed median sees it
   EXPECT_GE(focal.model_error.camera, 0.99 * relative_error(focal, 20));
   EXPECT_LT(focal.model_error.camera, 1.3 * relative_error(focal, 20));
   EXPECT_NEAR(focal.model_error.total(), 0.01, 1e-12);
+
+  // The gyro 0.5 degrees per second off about each of the camera's axes in turn: the
+  // derotation leaves the bias in every vector, and the rotation's term covers each.
+  for (int axis = 0; axis < 3; ++axis) {
+    test::ExactFlight biased = f;
+    biased.t_to = biased.t_from + interval_for(f);
+    const Eigen::Vector3d bias_imu = f.R_cam_imu.transpose() * (0.5 * deg * Eigen::Vector3d::Unit(axis));
+    const DerotatedFlow drifting = test::derotated_exact_flow(biased, 0, 1, nullptr, bias_imu);
+    const AltitudeEstimate rotated = AltitudeEstimator({.tilt_deg = tilt,
+                                                        .attitude_sigma_deg = 0,
+                                                        .gyro_bias_sigma_deg_s = 0.5,
+                                                        .focal_length_sigma = 0,
+                                                        .tilt_sigma_deg = 0})
+                                         .estimate(drifting, known);
+    ASSERT_TRUE(rotated.altitude_m);
+    const double error = relative_error(rotated, 20);
+    EXPECT_GE(rotated.model_error.rotation, 0.99 * error) << axis;
+    // About the x axis, which pitches the view, the bias moves the estimate most: about 2 %.
+    if (axis == 0) {
+      EXPECT_GT(error, 0.015);
+      EXPECT_LT(rotated.model_error.rotation, 1.3 * error);
+    }
+    EXPECT_EQ(rotated.model_error.total(), rotated.model_error.rotation) << axis;
+  }
 }
 
 TEST(AltitudeEstimator, ItsSigmaFromTheEvidenceCoversTheErrorAsOftenAsItClaims) {

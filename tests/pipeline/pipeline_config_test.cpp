@@ -75,6 +75,7 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.filter.startup_sigma_inflation, d.filter.startup_sigma_inflation);
   EXPECT_EQ(c.altitude.min_relative_sigma, d.altitude.min_relative_sigma);
   EXPECT_EQ(c.altitude.attitude_sigma_deg, d.altitude.attitude_sigma_deg);
+  EXPECT_EQ(c.altitude.gyro_bias_sigma_deg_s, d.altitude.gyro_bias_sigma_deg_s);
   EXPECT_EQ(c.altitude.flow_scale_sigma_per_px, d.altitude.flow_scale_sigma_per_px);
   EXPECT_EQ(c.altitude.flow_scale_exact_px, d.altitude.flow_scale_exact_px);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);

@@ -26,12 +26,15 @@ inline CameraModel camera_of(const ExactFlight& f) {
 }
 
 /// The flight's exact flow over its interval, every vector, derotated by its own gyro; seen
-/// through `calibrated` where given (a camera whose calibration differs from the true one).
+/// through `calibrated` where given (a camera whose calibration differs from the true one),
+/// and with `gyro_bias` (rad/s, IMU frame) subtracted from the gyro's exact rates.
 inline DerotatedFlow derotated_exact_flow(const ExactFlight& f, double noise_px = 0, unsigned seed = 1,
-                                          const CameraModel* calibrated = nullptr) {
+                                          const CameraModel* calibrated = nullptr,
+                                          const Eigen::Vector3d& gyro_bias = Eigen::Vector3d::Zero()) {
   const auto exact = make_exact_flow(f, noise_px, seed);
   const CameraModel cam = calibrated ? *calibrated : camera_of(f);
-  const auto rotation = GyroIntegrator({.R_cam_imu = cam.R_cam_imu}).rotation(exact.imu, f.t_from, f.t_to);
+  const auto rotation =
+      GyroIntegrator({.R_cam_imu = cam.R_cam_imu, .bias = gyro_bias}).rotation(exact.imu, f.t_from, f.t_to);
   std::vector<std::uint32_t> all(exact.flow.vectors.size());
   std::iota(all.begin(), all.end(), 0u);
   DerotatedFlow derotated;

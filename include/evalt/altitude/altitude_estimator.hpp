@@ -81,6 +81,11 @@ struct AltitudeEstimatorConfig {
   /// The attitude's error, degrees, roll and pitch each: it tilts every ray's angle to the
   /// vertical. 0.2: an autopilot's attitude filter in steady flight (the simulator's noise).
   double attitude_sigma_deg = 0.2;
+  /// The gyro's bias left after `gyro_bias` is subtracted, degrees per second about each axis:
+  /// the derotation leaves it in every vector, as a flow of the bias times the ray's distance
+  /// from its axis. 0.1: near the simulator's draw of 0.115 per axis (on PX4, the spread of the
+  /// EKF's `estimator_sensor_bias.gyro_bias` says what a log's is).
+  double gyro_bias_sigma_deg_s = 0.1;
   /// The focal length's relative error (the camera file's `focal_length_sigma`): the flow's
   /// angles, and so the depth, scale with it.
   double focal_length_sigma = 0.005;
@@ -122,6 +127,7 @@ struct ModelErrorBudget {
   double flow_scale = 0;  ///< the tracker's scale error at the slice's displacement
   double camera = 0;      ///< the focal length's and the tilt's
   double attitude = 0;    ///< roll's and pitch's
+  double rotation = 0;    ///< the gyro's bias, about the three axes
   double total() const noexcept;
 };
 
@@ -173,9 +179,11 @@ private:
   }
   bool weighed() const noexcept;
   double median_of_features();  // of h_, weighed as configured (sets weights_)
-  // The median altitude of the features kept, seen with a moved velocity, attitude or tilt.
+  // The median altitude of the features kept, seen with a moved velocity, attitude or tilt, or
+  // derotated by a rate `rate_error` (rad/s, camera frame) too much.
   double median_altitude(const Eigen::Vector3d& V_body, const Eigen::Matrix3d& R_level_body,
-                         const Eigen::Matrix3d& R_body_cam);
+                         const Eigen::Matrix3d& R_body_cam,
+                         const Eigen::Vector3d& rate_error = Eigen::Vector3d::Zero());
   ModelErrorBudget model_error(const Eigen::Vector3d& V_body, const FlightState& state, double mean_flow_px);
 
   Config config_;

@@ -58,8 +58,9 @@ struct PipelineThreads {
 /// direction of travel fitted on the flow across its planes and calibrated over the slices; 7:
 /// the sigma's model-error budget and the output filter's consistency check (which also sets
 /// its gate); 8: with a known direction, features of short flow weighed down in the median; 9:
-/// the direction of travel learnt in banks up to 36 degrees, not 20.
-inline constexpr int pipeline_version = 9;
+/// the direction of travel learnt in banks up to 36 degrees, not 20; 10: the gyro's bias in the
+/// sigma's model-error budget (the estimates are 9's).
+inline constexpr int pipeline_version = 10;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
