@@ -307,12 +307,14 @@ void bind_stages(py::module_& m) {
             return py::dict("altitude_m"_a = a.altitude_m, "sigma_m"_a = a.sigma_m, "features_used"_a = a.features_used,
                             "mean_flow_px"_a = a.mean_flow_px, "down_speed_mps"_a = a.down_speed_mps,
                             "model_error"_a = py::dict("velocity"_a = b.velocity, "flow_scale"_a = b.flow_scale,
-                                                       "camera"_a = b.camera, "attitude"_a = b.attitude),
+                                                       "camera"_a = b.camera, "attitude"_a = b.attitude,
+                                                       "rotation"_a = b.rotation),
                             "feature_altitudes"_a = py::array_t<double>(static_cast<py::ssize_t>(h.size()), h.data()));
           },
           "flow"_a, "airspeed"_a, "roll"_a, "pitch"_a, "velocity_body"_a = py::none(),
           "A dict: altitude_m (None when unobservable), sigma_m, features_used, mean_flow_px, down_speed_mps, "
-          "model_error (the relative sigmas that slices share: velocity, flow_scale, camera, attitude; the velocity's "
+          "model_error (the relative sigmas that slices share: velocity, flow_scale, camera, attitude, rotation (the "
+          "gyro's bias); the velocity's "
           "direction counts as exact here) and the per-feature feature_altitudes. A velocity_body counts as a known "
           "direction: the median is weighed (min_feature_flow_px).");
 }

@@ -73,6 +73,8 @@ def test_the_stages_by_hand_give_an_altitude_near_the_truth(flight):
         a = estimator.estimate(derotated, tel["airspeed"][k], tel["roll"][k], tel["pitch"][k])
         if a["altitude_m"] is not None:
             errors.append(abs(a["altitude_m"] / np.interp(s.mid_time, truth["t"], truth["altitude"]) - 1))
+            assert set(a["model_error"]) == {"velocity", "flow_scale", "camera", "attitude", "rotation"}
+            assert a["model_error"]["rotation"] > 0  # the gyro's bias, 0.1 deg/s by default
     assert len(errors) > 50
     assert np.median(errors) < 0.1
 
