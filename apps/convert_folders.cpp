@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <system_error>
 #include <vector>
 
@@ -102,6 +103,11 @@ void convert_ulog(const ConvertOptions& o, const CLI::App& cli) {
       o.out.c_str(), flight.logs.imu.size(), flight.logs.telemetry.size(), flight.logs.truth.size(),
       std::string(to_string(flight.truth_source)).c_str(), static_cast<long long>(flight.rtk_samples),
       static_cast<long long>(flight.gps_samples));
+  if (flight.gyro_bias_samples > 0) {
+    std::printf("%s: the gyro's rates less the EKF's bias (%lld samples, mean %.3f %.3f %.3f deg/s)\n", o.out.c_str(),
+                static_cast<long long>(flight.gyro_bias_samples), flight.mean_gyro_bias[0] * 180 / std::numbers::pi,
+                flight.mean_gyro_bias[1] * 180 / std::numbers::pi, flight.mean_gyro_bias[2] * 180 / std::numbers::pi);
+  }
   if (removed_truth) std::printf("%s: removed the rtk.csv that was there (this log gives no truth)\n", o.out.c_str());
   for (const std::string& w : ulog_warnings(flight)) warn(o.in, w);
 }

@@ -23,6 +23,9 @@ void add_ulog_options(CLI::App& cli, UlogOptions& o) {
       ->capture_default_str();
   cli.add_option("--home-topic", m.home_topic, "ULog: alt, the ground's altitude for RTK truth")->capture_default_str();
   cli.add_option("--lidar-topic", m.lidar_topic, "ULog: current_distance, the lidar's truth")->capture_default_str();
+  cli.add_option("--gyro-bias-topic", m.gyro_bias_topic,
+                 "ULog: gyro_bias, the EKF's, subtracted from sensor_combined's rates (none: nothing subtracted)")
+      ->capture_default_str();
   cli.add_option("--truth", o.truth, "ULog: ground truth from auto, rtk, lidar or none")->capture_default_str();
   cli.add_option("--min-rtk-fix", m.min_rtk_fix, "ULog: the least GPS fix type taken as RTK (5 float, 6 fixed)")
       ->capture_default_str();
@@ -36,8 +39,8 @@ UlogMapping ulog_mapping(const UlogOptions& o, const CLI::App& cli, bool have_lo
   if (!have_log) {
     // Without a log, --imu-topic names a ROS bag's topic: the bag's reader checks it.
     for (const char* name : {"--instance", "--attitude-topic", "--airspeed-topic", "--airspeed-field",
-                             "--groundspeed-topic", "--gps-topic", "--home-topic", "--lidar-topic", "--truth",
-                             "--min-rtk-fix", "--ground-alt-m", "--max-gap-s"}) {
+                             "--groundspeed-topic", "--gps-topic", "--home-topic", "--lidar-topic",
+                             "--gyro-bias-topic", "--truth", "--min-rtk-fix", "--ground-alt-m", "--max-gap-s"}) {
       if (cli.count(name) > 0) throw ConfigError(std::string(name) + " is for a PX4 log, and none is given");
     }
   }
@@ -56,6 +59,8 @@ UlogMapping ulog_mapping(const UlogOptions& o, const CLI::App& cli, bool have_lo
         &mapping.groundspeed_topic, &mapping.gps_topic, &mapping.home_topic, &mapping.lidar_topic}) {
     if (topic->empty()) throw ConfigError("a ULog topic or field name must not be empty");
   }
+  if (mapping.gyro_bias_topic.empty()) throw ConfigError("--gyro-bias-topic must not be empty (none: nothing subtracted)");
+  if (mapping.gyro_bias_topic == "none") mapping.gyro_bias_topic.clear();
   check_range("--max-gap-s", o.max_gap_s, 0, 3600);
   mapping.max_gap_us = std::llround(o.max_gap_s * 1e6);
   if (cli.count("--ground-alt-m") > 0) {

@@ -18,7 +18,7 @@ struct UlogOptions {
 };
 
 /// Adds `--instance --imu-topic --attitude-topic --airspeed-topic --airspeed-field
-/// --groundspeed-topic --gps-topic --home-topic --lidar-topic --truth --min-rtk-fix
+/// --groundspeed-topic --gps-topic --home-topic --lidar-topic --gyro-bias-topic --truth --min-rtk-fix
 /// --ground-alt-m --max-gap-s` to `cli`.
 void add_ulog_options(CLI::App& cli, UlogOptions& options);
 

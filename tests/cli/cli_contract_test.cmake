@@ -56,7 +56,8 @@ expect_run(binary_as_events 2 "" "\\\\x[0-9a-f][0-9a-f]" info ${WORK}/binary.csv
 # PX4 ULog: info (text and JSON), convert into a flight folder's sensor CSVs, a cut-off log.
 expect_run(info_ulog 0 "FW_AIRSPD_TRIM: 15.*gps: 62 samples, fix type 3\\.\\.4, 0 with an RTK fix" "" info ${ULOG})
 expect_run(info_ulog_json 0 "\"topic\": \"sensor_gyro\",[ \n]*\"instance\": 1,[ \n]*\"samples\": 62" "" info --json ${ULOG})
-expect_run(convert_ulog 0 "11986 IMU, 1201 telemetry and 0 ground-truth samples" "" convert ${ULOG} ${WORK}/px4)
+expect_run(convert_ulog 0 "11986 IMU, 1201 telemetry and 0 ground-truth samples.*rates less the EKF's bias \\(62 samples, mean 0\\.292 -0\\.036 0\\.029 deg/s\\)" "" convert ${ULOG} ${WORK}/px4)
+expect_run(convert_ulog_gyro_as_logged 0 "GPS samples with an RTK fix\\)\n$" "" convert ${ULOG} ${WORK}/px4f --gyro-bias-topic none)
 foreach(name imu.csv telemetry.csv)
   if(NOT EXISTS ${WORK}/px4/${name})
     message(SEND_ERROR "convert LOG.ulg DIR wrote no ${name}")

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <unordered_map>
 #include <unordered_set>
@@ -57,7 +58,7 @@ Attitude euler(std::int64_t t, double w, double x, double y, double z) {
 
 /// The fields one role reads from its topic, looked up when the topic is subscribed.
 struct Role {
-  enum Kind { attitude, airspeed, groundspeed, imu, gps, home, lidar } kind;
+  enum Kind { attitude, airspeed, groundspeed, imu, gps, home, lidar, gyro_bias } kind;
   std::vector<const UlogField*> fields;
   const UlogField* optional = nullptr;
   double altitude_to_m = 1e-3;     ///< gps: `alt` is in millimetres, `altitude_msl_m` in metres
@@ -165,6 +166,26 @@ std::string_view to_string(UlogTruthSource s) noexcept {
 
 bool is_ulog_path(const std::filesystem::path& path) { return path.extension() == ".ulg"; }
 
+/// The IMU's rates less the EKF's bias at their times (held outside the bias' span).
+void subtract_gyro_bias(const std::array<Series, 3>& bias, UlogFlight& out) {
+  const auto at = [](const Series& s, std::int64_t t) {
+    if (t <= s.points.front().first) return s.points.front().second;
+    if (t >= s.points.back().first) return s.points.back().second;
+    return *s.at(t, std::numeric_limits<std::int64_t>::max());
+  };
+  for (ImuSample& m : out.logs.imu) {
+    m.gx -= at(bias[0], m.t);
+    m.gy -= at(bias[1], m.t);
+    m.gz -= at(bias[2], m.t);
+  }
+  out.gyro_bias_samples = static_cast<std::int64_t>(bias[0].points.size());
+  for (std::size_t k = 0; k < 3; ++k) {
+    double sum = 0;
+    for (const auto& [t, b] : bias[k].points) sum += b;
+    out.mean_gyro_bias[k] = sum / static_cast<double>(bias[k].points.size());
+  }
+}
+
 UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping& mapping) {
   const std::string source = path.string();
   UlogReader reader(path);
@@ -173,8 +194,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
   Series airspeed, groundspeed, home, vn, ve, vd;
   std::vector<std::pair<std::int64_t, double>> rtk_alt_m, lidar_m;
   std::vector<std::int64_t> utc_offsets;
+  std::array<Series, 3> ekf_gyro_bias;
   UlogFlight out;
-  bool imu_seen = false, airspeed_seen = false;
+  bool imu_seen = false, airspeed_seen = false, imu_keeps_bias = false;
 
   // Truth topics are read only when that truth is wanted; in the automatic choice a topic
   // without the fields simply does not give truth.
@@ -198,6 +220,9 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
                  gps_topic = topic_ref(mapping.gps_topic, mapping.instance),
                  home_topic = topic_ref(mapping.home_topic, mapping.instance),
                  lidar_topic = topic_ref(mapping.lidar_topic, mapping.instance);
+  const std::optional<TopicRef> gyro_bias_topic =
+      mapping.gyro_bias_topic.empty() ? std::nullopt
+                                      : std::optional<TopicRef>(topic_ref(mapping.gyro_bias_topic, mapping.instance));
   const auto role_for = [&](const UlogSubscription& s) -> std::optional<Role> {
     if (attitude_topic.matches(s)) {
       return Role{
@@ -215,12 +240,19 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
     if (imu_topic.matches(s)) {
       imu_seen = true;
       if (s.format->find("gyro_rad[0]") != nullptr) {
+        imu_keeps_bias = true;
         return Role{Role::imu,
                     {&need(s, "gyro_rad[0]", source), &need(s, "gyro_rad[1]", source), &need(s, "gyro_rad[2]", source),
                      &need(s, "accelerometer_m_s2[0]", source), &need(s, "accelerometer_m_s2[1]", source),
                      &need(s, "accelerometer_m_s2[2]", source)}};
       }
       return Role{Role::imu, {&need(s, "xyz[0]", source), &need(s, "xyz[1]", source), &need(s, "xyz[2]", source)}};
+    }
+    if (gyro_bias_topic && gyro_bias_topic->matches(s)) {
+      if (auto f = optional_fields(s, {"gyro_bias[0]", "gyro_bias[1]", "gyro_bias[2]"}, false)) {
+        return Role{Role::gyro_bias, *f};
+      }
+      return std::nullopt;
     }
     const bool explicit_truth = mapping.truth != UlogTruthSource::automatic;
     if (gps_topic.matches(s)) {
@@ -314,8 +346,16 @@ UlogFlight read_ulog_flight(const std::filesystem::path& path, const UlogMapping
         if (r.optional != nullptr && ulog_number(m.payload, *r.optional) != downward_facing) break;
         if (std::isfinite(value(0)) && value(0) > 0) lidar_m.emplace_back(t, value(0));
         break;
+      case Role::gyro_bias: {
+        // A rate beyond 1 rad/s is no bias an EKF keeps: damage, left out.
+        const auto plausible = [](double b) { return std::isfinite(b) && std::abs(b) <= 1.0; };
+        if (!plausible(value(0)) || !plausible(value(1)) || !plausible(value(2))) break;
+        for (std::size_t k = 0; k < 3; ++k) ekf_gyro_bias[k].points.emplace_back(t, value(k));
+        break;
+      }
     }
   }
+  if (imu_keeps_bias && !ekf_gyro_bias[0].points.empty()) subtract_gyro_bias(ekf_gyro_bias, out);
   out.truncation = reader.truncation();
   out.out_of_order = reader.out_of_order_messages();
   out.time_jumps = reader.time_jump_messages();

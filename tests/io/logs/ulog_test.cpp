@@ -117,6 +117,17 @@ TEST(Ulog, ReadsTheRealFixedWingLogAsDecodedIndependently) {
 TEST(Ulog, MapsTheLogToTelemetryImuAndTruth) {
   const UlogFlight flight = read_ulog_flight(fixedwing);
   EXPECT_EQ(flight.logs.imu.size(), 11986u);  // sensor_combined
+  // Less the EKF's in-run bias, 62 samples of estimator_sensor_bias: held before the first.
+  EXPECT_EQ(flight.gyro_bias_samples, 62);
+  UlogMapping as_logged;
+  as_logged.gyro_bias_topic = "";
+  const UlogFlight raw = read_ulog_flight(fixedwing, as_logged);
+  ASSERT_EQ(raw.logs.imu.size(), 11986u);
+  EXPECT_EQ(raw.gyro_bias_samples, 0);
+  const double first_bias = raw.logs.imu.front().gx - flight.logs.imu.front().gx;
+  EXPECT_NE(first_bias, 0.0);
+  EXPECT_LT(std::abs(first_bias), 0.02);  // rad/s: about a degree per second at most
+  EXPECT_EQ(raw.logs.imu.front().ax, flight.logs.imu.front().ax);
   EXPECT_EQ(flight.gps_samples, 62);
   EXPECT_EQ(flight.rtk_samples, 0);  // fix type 3..4: no RTK, so no truth
   EXPECT_EQ(flight.truth_source, UlogTruthSource::none);
@@ -414,6 +425,50 @@ TEST(Ulog, TheMappingSkipsWhatIsNoRotationAndReadsRecentGpsAltitudes) {
   rtk.truth = UlogTruthSource::rtk;
   EXPECT_NE(test::error_of([&] { read_ulog_flight(dir / "no_rtk.ulg", rtk); }).find("none of the 10"),
             std::string::npos);
+}
+
+TEST(Ulog, TheEkfsGyroBiasComesOffSensorCombinedsRates) {
+  test::UlogBuilder b;
+  b.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  b.format("airspeed_validated:uint64_t timestamp;float true_airspeed_m_s;");
+  b.format("sensor_combined:uint64_t timestamp;float[3] gyro_rad;float[3] accelerometer_m_s2;");
+  b.format("estimator_sensor_bias:uint64_t timestamp;float[3] gyro_bias;float[3] accel_bias;");
+  b.subscribe(0, 0, "vehicle_attitude").subscribe(1, 0, "airspeed_validated").subscribe(2, 0, "sensor_combined");
+  b.subscribe(3, 0, "estimator_sensor_bias");
+  const auto bias = [&](std::uint64_t t, float x, float y, float z) {
+    b.data(3, u64(t) + bytes_of(x) + bytes_of(y) + bytes_of(z) + std::string(12, '\0'));
+  };
+  bias(101'000, 0.01f, -0.02f, 0.03f);
+  bias(301'000, std::numeric_limits<float>::quiet_NaN(), 0, 0);  // damage: left out
+  bias(401'000, 2.0f, 0, 0);                                     // no bias an EKF keeps
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const std::uint64_t t = 1'000 + 100'000 * k;
+    b.data(0, u64(t) + bytes_of(1.0f) + bytes_of(0.0f) + bytes_of(0.0f) + bytes_of(0.0f));
+    b.data(1, u64(t) + bytes_of(20.0f));
+    b.data(2, u64(t) + bytes_of(0.1f) + bytes_of(0.2f) + bytes_of(0.3f) + std::string(12, '\0'));
+  }
+  bias(701'000, 0.03f, 0.0f, 0.03f);
+  test::TempDir dir;
+  b.write(dir / "bias.ulg");
+  const UlogFlight flight = read_ulog_flight(dir / "bias.ulg");
+  EXPECT_EQ(flight.gyro_bias_samples, 2);
+  EXPECT_NEAR(flight.mean_gyro_bias[0], 0.02, 1e-7);
+  ASSERT_EQ(flight.logs.imu.size(), 10u);
+  const auto expect_rates = [&](std::size_t k, double bx, double by, double bz) {
+    EXPECT_NEAR(flight.logs.imu[k].gx, 0.1 - bx, 1e-7) << k;
+    EXPECT_NEAR(flight.logs.imu[k].gy, 0.2 - by, 1e-7) << k;
+    EXPECT_NEAR(flight.logs.imu[k].gz, 0.3 - bz, 1e-7) << k;
+  };
+  expect_rates(0, 0.01, -0.02, 0.03);  // before the first bias: held
+  expect_rates(1, 0.01, -0.02, 0.03);
+  expect_rates(4, 0.01 + 0.02 * 3 / 6, -0.02 + 0.02 * 3 / 6, 0.03);  // halfway between the two
+  expect_rates(9, 0.03, 0.0, 0.03);                                  // after the last: held
+  // Not subtracted when asked not to, nor from a topic PX4 has corrected already.
+  UlogMapping raw;
+  raw.gyro_bias_topic = "";
+  const UlogFlight as_logged = read_ulog_flight(dir / "bias.ulg", raw);
+  EXPECT_EQ(as_logged.gyro_bias_samples, 0);
+  EXPECT_NEAR(as_logged.logs.imu[4].gx, 0.1, 1e-7);
 }
 
 TEST(Ulog, AirspeedIsNotInterpolatedAcrossADropout) {

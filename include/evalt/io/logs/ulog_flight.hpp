@@ -3,6 +3,7 @@
 /// A PX4 ULog as a flight's sensor logs: telemetry, IMU and ground truth on the autopilot's
 /// clock (microseconds since boot), and `evalt info`'s description of the log.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -49,6 +50,11 @@ struct UlogMapping {
   /// `sensor_combined` (`gyro_rad[3]`, `accelerometer_m_s2[3]`) or `vehicle_angular_velocity`
   /// (`xyz[3]`, no accelerometer: 0), body FRD.
   std::string imu_topic = "sensor_combined";
+  /// `gyro_bias[3]`, the EKF's in-run gyro bias (rad/s, body FRD), subtracted from an IMU topic
+  /// with `gyro_rad` (PX4 leaves it in `sensor_combined`; `vehicle_angular_velocity` has it
+  /// taken out already): interpolated linearly, held before its first and after its last
+  /// sample. Empty: nothing subtracted.
+  std::string gyro_bias_topic = "estimator_sensor_bias";
   UlogTruthSource truth = UlogTruthSource::automatic;
   /// `fix_type` and `alt` (mm above mean sea level; PX4 from v1.15: `altitude_msl_m`, m)
   std::string gps_topic = "vehicle_gps_position";
@@ -69,6 +75,10 @@ struct UlogFlight {
   std::int64_t out_of_order = 0;       ///< data messages skipped: their time ran back
   std::int64_t time_jumps = 0;         ///< data messages skipped: their time jumped a day ahead
   std::int64_t unknown_messages = 0;   ///< of a type the format does not define, skipped
+  /// The EKF's gyro bias samples subtracted from the IMU's rates (0: none), and their mean,
+  /// rad/s, body FRD.
+  std::int64_t gyro_bias_samples = 0;
+  std::array<double, 3> mean_gyro_bias{};
   /// GPS samples with an RTK fix, and home positions, whose altitude is not finite or outside
   /// `min_plausible_altitude_m`..`max_plausible_altitude_m`: left out.
   std::int64_t bad_altitudes = 0;
