@@ -48,22 +48,25 @@ TEST(Throughput, RejectsDegenerateInput) {
 
 TEST(Throughput, AStandInForASlowerCoreDividesEveryTimeByItsSpeed) {
   const ReplayFlight f = tiny();
-  const auto fastest = [&](double speed) {
-    ThroughputCase best;
-    best.mean_ms = std::numeric_limits<double>::infinity();
-    for (int run = 0; run < 3; ++run) {
+  // The two alternate, five runs each, so that a busy spell of the machine (ctest -j, a build
+  // beside it) falls on both; each side keeps its fastest run, and its fastest stage time.
+  ThroughputCase here, slower;
+  here.mean_ms = slower.mean_ms = std::numeric_limits<double>::infinity();
+  double here_accumulate = here.mean_ms, slower_accumulate = here.mean_ms;
+  for (int run = 0; run < 5; ++run) {
+    for (const double speed : {1.0, 0.25}) {
       const ThroughputCase c = measure_throughput(f, {}, 20.0, 20'000, 1, 10, {.core_speed = speed});
+      ThroughputCase& best = speed == 1.0 ? here : slower;
+      double& accumulate = speed == 1.0 ? here_accumulate : slower_accumulate;
+      accumulate = std::min(accumulate, c.accumulate_ms);
       if (c.mean_ms < best.mean_ms) best = c;
     }
-    return best;
-  };
-  const ThroughputCase here = fastest(1), slower = fastest(0.25);
-  // The same slices, four times the time (each side's fastest of three runs; at least twice,
-  // for a machine that ctest -j keeps busy).
+  }
+  // The same slices, four times the time (at least twice, for a machine kept busy).
   EXPECT_EQ(slower.events, here.events);
   EXPECT_EQ(slower.slices, here.slices);
   EXPECT_GT(slower.mean_ms, 2 * here.mean_ms);
-  EXPECT_GT(slower.accumulate_ms, 2 * here.accumulate_ms);
+  EXPECT_GT(slower_accumulate, 2 * here_accumulate);
   EXPECT_NEAR(slower.slack_ms, 20 - slower.mean_ms, 1e-9);
   EXPECT_THROW(measure_throughput(f, {}, 1, 20'000, 1, 10, {.core_speed = 0.01}), ConfigError);
   EXPECT_THROW(measure_throughput(f, {}, 1, 20'000, 1, 10, {.core_speed = 1.5}), ConfigError);
