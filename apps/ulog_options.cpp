@@ -56,10 +56,10 @@ UlogMapping ulog_mapping(const UlogOptions& o, const CLI::App& cli, bool have_lo
   check_range("--min-rtk-fix", mapping.min_rtk_fix, 0, 255);
   for (const auto* topic :
        {&mapping.imu_topic, &mapping.attitude_topic, &mapping.airspeed_topic, &mapping.airspeed_field,
-        &mapping.groundspeed_topic, &mapping.gps_topic, &mapping.home_topic, &mapping.lidar_topic}) {
+        &mapping.groundspeed_topic, &mapping.gps_topic, &mapping.home_topic, &mapping.lidar_topic,
+        &mapping.gyro_bias_topic}) {
     if (topic->empty()) throw ConfigError("a ULog topic or field name must not be empty");
   }
-  if (mapping.gyro_bias_topic.empty()) throw ConfigError("--gyro-bias-topic must not be empty (none: nothing subtracted)");
   if (mapping.gyro_bias_topic == "none") mapping.gyro_bias_topic.clear();
   check_range("--max-gap-s", o.max_gap_s, 0, 3600);
   mapping.max_gap_us = std::llround(o.max_gap_s * 1e6);

@@ -246,11 +246,8 @@ double AltitudeEstimator::median_altitude(const Eigen::Vector3d& V_body, const E
     // Projected, the length moves with the velocity; a flow turned against the moved
     // direction reads as ground far away. A bearing turns at -w x d: derotated by w + e, the
     // flow keeps e x d.
-    double length = lengths_[i];
-    if (rotated || projecting()) {
-      const Eigen::Vector3d flow = rotated ? Eigen::Vector3d(p_[i] + rate_error.cross(d)) : p_[i];
-      length = flow_length(V_perp, perp, flow);
-    }
+    const double length =
+        rotated || projecting() ? flow_length(V_perp, perp, p_[i] + rate_error.cross(d)) : lengths_[i];
     scratch_[i] = std::max(perp / std::max(length, 1e-12) * cos_phi, 1e-9);
   }
   return weighed() ? weighted_median_of(scratch_, weights_, weighted_) : median_of(scratch_);

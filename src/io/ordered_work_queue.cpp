@@ -45,8 +45,6 @@ public:
   /// that whoever waits for `done` finds the threads free. When a start fails nothing runs, and
   /// the threads started stay idle.
   void run(std::size_t n, const std::function<void()>& work, const std::function<void()>& done) {
-    std::deque<Task> tasks;  // made before anything is queued: a failed copy queues none
-    for (std::size_t i = 0; i < n; ++i) tasks.push_back({work, done});
     {
       std::lock_guard lock(mutex_);
       while (idle_ < n) {
@@ -56,9 +54,9 @@ public:
       }
       const std::size_t before = queue_.size();
       try {
-        for (Task& t : tasks) queue_.push_back(std::move(t));
+        for (std::size_t i = 0; i < n; ++i) queue_.push_back({work, done});
       } catch (...) {
-        queue_.resize(before);
+        queue_.resize(before);  // a failed copy queues none
         throw;
       }
       idle_ -= n;

@@ -499,6 +499,7 @@ struct Aedat4Reader::State {
 
   /// `read_events` with packets decoded on `config.io_threads` threads, taken in file order.
   bool read_events_ahead(EventBuffer& batch) {
+    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
     if (!ahead) {
       const auto threads = static_cast<std::size_t>(config.io_threads);  // the calling one among them
       decoded.resize(2 * threads);
@@ -506,10 +507,11 @@ struct Aedat4Reader::State {
       // (a decoding thread's heap gave them back, to fault them in again). The table's counts
       // are a hint, bounded by the bytes the file holds for the packet and by 64 MB over all
       // the slots; a larger packet grows its slot as it decodes.
-      const auto most_per_slot = static_cast<std::int64_t>((std::size_t{64} << 20) / sizeof(Event) / decoded.size());
+      const auto most_per_slot =
+          static_cast<std::int64_t>(SpareEventBuffers::max_bytes / sizeof(Event) / decoded.size());
       std::int64_t most_events = 0;
       for (const Aedat4Packet& p : packets) {
-        if (p.stream_id != streams[static_cast<std::size_t>(event_index)].id) continue;
+        if (p.stream_id != id) continue;
         most_events = std::max(most_events, std::min({p.elements, std::int64_t{p.size}, most_per_slot}));
       }
       for (DecodedPacket& d : decoded) {
@@ -525,7 +527,6 @@ struct Aedat4Reader::State {
         trim(event_decoder());
       });
     }
-    const std::int32_t id = streams[static_cast<std::size_t>(event_index)].id;
     for (;;) {
       for (; !ahead->full() && dispatched < packets.size(); ++dispatched) {
         if (packets[dispatched].stream_id != id) continue;
