@@ -9,12 +9,20 @@ displacement's component along the motion is compared with the truth.
 The motion is an exact sub-pixel shift (the texture is periodic and shifted by its Fourier
 phase), so the only errors are those of the events and the tracker. Usage:
 
-    PYTHONPATH=build/release/python python3 python/bench/lk_bias.py [--seed N] [--contrast K]
+    PYTHONPATH=build/release/python python3 python/bench/lk_bias.py [--seed N] [--contrast K] [--scale S]
 
 It prints, per displacement, the median and mean of measured / true. With the defaults
 (6-55 k event pixels a 320x240 slice), seed 1 gave medians of 1.81 at 0.5 px, 1.22 at 1 px,
 1.03 at 1.5 px, then 0.99-1.00 from 2 to 8 px; seed 2 the same within 0.02. Short
 displacements read long: what `altitude.min_feature_flow_px` weighs down.
+
+Sparse slices read long displacements short. A smooth, low-contrast ground (`--contrast 0.1
+--scale 3`: 800-3300 event pixels a slice, as a lawn seen from a few metres) gave, seed 1 then 2,
+medians of 0.94 and 0.90 at 3 px, 0.77 and 0.78 at 5 px, 0.65 and 0.74 at 8 px, 0.70 and 0.83 at
+12 px. With `--contrast 0.2` (2-21 k event pixels) 8 and 12 px read 0.98-0.99 again. On the
+sparse ground, blurring both images, a 41 px window, 2x2 or 4x4 binning, the polarity encoding,
+ON and OFF events tracked apart, corners on a grid, and LK started at the true displacement all
+left 7-12 px displacements reading 0.6-0.8 (seed 1).
 """
 import argparse
 
@@ -23,13 +31,14 @@ import numpy as np
 import evalt
 
 
-def texture(rng, n, contrast):
-    """Log intensity: two octaves of smoothed noise, scaled to `contrast` standard deviations."""
+def texture(rng, n, contrast, scale=1.0):
+    """Log intensity: two octaves of smoothed noise (2 and 6 px, times `scale`), scaled to `contrast` standard
+    deviations."""
     k = np.fft.fftfreq(n)
     k2 = k[:, None] ** 2 + k[None, :] ** 2
     spectrum = np.fft.fft2(rng.standard_normal((n, n)))
-    fine = np.fft.ifft2(spectrum * np.exp(-2 * (np.pi * 2.0) ** 2 * k2)).real
-    coarse = np.fft.ifft2(spectrum * np.exp(-2 * (np.pi * 6.0) ** 2 * k2)).real
+    fine = np.fft.ifft2(spectrum * np.exp(-2 * (np.pi * 2.0 * scale) ** 2 * k2)).real
+    coarse = np.fft.ifft2(spectrum * np.exp(-2 * (np.pi * 6.0 * scale) ** 2 * k2)).real
     log_intensity = fine / fine.std() + 0.5 * coarse / coarse.std()
     return contrast * log_intensity / log_intensity.std(), k
 
@@ -81,19 +90,23 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--contrast", type=float, default=0.3, help="the log texture's standard deviation")
+    parser.add_argument("--scale", type=float, default=1.0, help="the texture's feature size, times 2 and 6 px")
     parser.add_argument("--threshold", type=float, default=0.25, help="the event camera's log contrast threshold")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    log_intensity, k = texture(rng, 512, args.contrast)
+    log_intensity, k = texture(rng, 512, args.contrast, args.scale)
     spectrum = np.fft.fft2(log_intensity)
     window = 0.02
-    print(f"seed {args.seed}, contrast {args.contrast}, threshold {args.threshold}, 320x240, 20 ms slices")
-    for displacement in (0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0):
+    print(f"seed {args.seed}, contrast {args.contrast}, scale {args.scale}, threshold {args.threshold}, 320x240, 20 ms slices")
+    for displacement in (0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0):
         speed = displacement / window
         velocity = (0.6 * speed, 0.8 * speed)
         images = slices(spectrum, k, (240, 320), velocity, window, 8, args.threshold, 8)
         r = measure(images, velocity, window)
         pixels = int(np.count_nonzero(images[-1]))
+        if len(r) == 0:
+            print(f"{displacement:4.1f} px a slice: no tracks, {pixels} event pixels")
+            continue
         print(f"{displacement:4.1f} px a slice: measured / true median {np.median(r):.4f}, mean {r.mean():.4f}, "
               f"{len(r)} tracks, {pixels} event pixels")
 
