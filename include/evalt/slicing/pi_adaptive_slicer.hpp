@@ -14,9 +14,10 @@ enum class WindowControl {
   pi,
   /// The flow grows in proportion to the window, so the next window is this one times the
   /// setpoint over the flow, `ratio_gain` of the way in log space and by at most `max_ratio`
-  /// per slice: it follows a descent or a climb within a few slices. On the robustness suite
-  /// it was worse than the PI (median 0.91 % against 0.65 %, up to 50 ms): a window that
-  /// changes every slice makes consecutive edge images differ.
+  /// per slice: it follows a descent or a climb within a few slices. Within 10-25 ms it ties
+  /// the PI (pipeline 10, robustness suite: median 0.66 % both, worst 2.36 against 2.50 %;
+  /// outside suite: median 2.99 % both, mean 4.17 against 4.04 %); up to 50 ms it was worse
+  /// (median 0.91 against 0.65 %): a window that changes every slice makes edge images differ.
   ratio,
 };
 
