@@ -145,6 +145,7 @@ add_library(evalt
   src/flow/sparse_flow.cpp
   src/geometry/camera_model.cpp
   src/geometry/gyro_integrator.cpp
+  src/geometry/gyro_bias_estimator.cpp
   src/geometry/derotation.cpp
   src/geometry/pose_telemetry.cpp
   src/altitude/altitude_estimator.cpp

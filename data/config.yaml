@@ -124,3 +124,8 @@ threads:                   # evalt run --threads N sets these; results do not de
   split_accumulation_from: 100000  # batches this large are shared with the worker while it is free (0: never)
 
 gyro_bias: [0, 0, 0]       # rad/s, IMU frame
+gyro_bias_estimation:      # what is left of it, learnt against the telemetry's attitude (ours)
+  enabled: 1
+  span_ms: 2000            # the gyro's rotation against the attitude's change over this span
+  attitude_sigma_deg: 0.2  # the attitude's error at each end of a span, per axis
+  prior_sigma_deg_s: 1     # the bias' prior about zero, per axis: wide, so a faulty gyro is learnt in full

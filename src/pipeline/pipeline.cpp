@@ -138,6 +138,7 @@ struct Pipeline::State {
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);
     // The attitude and the velocity over the flow's interval: at its middle.
     next.input.flight_state = sensors.flight_state(previous_mid ? *previous_mid + (mid - *previous_mid) / 2 : mid);
+    if (config.gyro_bias_estimation.enabled) next.input.attitude_at_end = sensors.flight_state(mid);
     sensors.forget_before(previous_mid.value_or(mid));
     previous_mid = mid;
     image_started = false;

@@ -231,6 +231,10 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read_flag("threads.detect_beside_track", c.threads.detect_beside_track);
   read_count(yaml, "threads.split_accumulation_from", c.threads.split_accumulation_from, "events");
 
+  yaml.read_flag("gyro_bias_estimation.enabled", c.gyro_bias_estimation.enabled);
+  read_millis(yaml, "gyro_bias_estimation.span_ms", c.gyro_bias_estimation.span_us);
+  yaml.read("gyro_bias_estimation.attitude_sigma_deg", c.gyro_bias_estimation.attitude_sigma_deg);
+  yaml.read("gyro_bias_estimation.prior_sigma_deg_s", c.gyro_bias_estimation.prior_sigma_deg_s);
   if (const auto bias = yaml.read_numbers("gyro_bias", 3, "rad/s")) {
     for (int i = 0; i < 3; ++i) c.gyro_bias[i] = (*bias)[static_cast<std::size_t>(i)];
     // A bias is the gyro's error at rest: a MEMS gyro's is a few deg/s at most, and one of a
@@ -248,6 +252,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   try {
     const Slicer check_slicer(c.slicer);
     const PIAdaptiveSlicer check_adaptive(c.adaptive);
+    const GyroBiasEstimator check_gyro_bias(c.gyro_bias_estimation);
     const EdgeAccumulator check_accumulator(c.accumulator);
     const EventSampler check_sampler(c.shedding);
     const SparseFlow check_flow(c.flow);
@@ -311,6 +316,7 @@ std::string settings_json(const PipelineConfig& c) {
     j["max_events_per_slice"] = c.shedding.max_events;
   }
   j["shed_scale_contribution"] = c.shedding.scale_contribution;
+  j["gyro_bias_estimation"] = c.gyro_bias_estimation.enabled;
   return j.dump();
 }
 

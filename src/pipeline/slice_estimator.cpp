@@ -18,6 +18,7 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       filter_(config_.filter),
       direction_(config_.velocity.direction),
       calibration_(config_.velocity.calibration),
+      gyro_bias_(config_.gyro_bias_estimation),
       R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)) {}
 
 VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const TelemetrySample& state, FlightState& flight) {
@@ -92,6 +93,15 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   r.t_us = input.slice.mid_time();
   r.window_us = input.slice.duration();
   r.events = input.slice.events;
+  if (config_.gyro_bias_estimation.enabled) {
+    // Every slice with a rotation and a heading extends the span, estimated or not.
+    const TelemetrySample& a = input.attitude_at_end.value;
+    if (input.rotation.ready() && input.attitude_at_end.ready() && a.yaw) {
+      gyro_bias_.update(input.rotation.value, R_world_body(a.roll, a.pitch, *a.yaw) * R_body_cam_);
+    } else {
+      gyro_bias_.break_span();
+    }
+  }
 
   r.corner_budget = flow_.corner_budget();
   r.binning = flow_.binning();
@@ -116,7 +126,10 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     r.skip_reason = SkipReason::no_imu;
   } else {
     Stopwatch watch;
-    derotator_->derotate(flow_field_, kept_, input.rotation.value, derotated_);
+    derotator_->derotate(
+        flow_field_, kept_,
+        config_.gyro_bias_estimation.enabled ? gyro_bias_.corrected(input.rotation.value) : input.rotation.value,
+        derotated_);
     r.mean_flow_px = derotated_.mean_displacement_px();
     r.derotate_ms = watch.restart();
     if (!input.flight_state.ready()) {

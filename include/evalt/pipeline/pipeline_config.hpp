@@ -22,6 +22,7 @@
 #include "evalt/flow/sparse_flow.hpp"
 #include "evalt/geometry/camera_model.hpp"
 #include "evalt/geometry/derotation.hpp"
+#include "evalt/geometry/gyro_bias_estimator.hpp"
 #include "evalt/pipeline/sensor_sync.hpp"
 #include "evalt/slicing/pi_adaptive_slicer.hpp"
 #include "evalt/slicing/slicer.hpp"
@@ -59,8 +60,9 @@ struct PipelineThreads {
 /// the sigma's model-error budget and the output filter's consistency check (which also sets
 /// its gate); 8: with a known direction, features of short flow weighed down in the median; 9:
 /// the direction of travel learnt in banks up to 36 degrees, not 20; 10: the gyro's bias in the
-/// sigma's model-error budget (the estimates are 9's).
-inline constexpr int pipeline_version = 10;
+/// sigma's model-error budget (the estimates are 9's); 11: the gyro's bias learnt against the
+/// telemetry's attitude.
+inline constexpr int pipeline_version = 11;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
@@ -133,6 +135,8 @@ struct PipelineConfig {
   /// filter), and a plain Kalman filter trusts a bad first slice or a run of sparse ones.
   AltitudeFilterConfig filter = {.mode = AltitudeFilterMode::robust};
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< rad/s, IMU frame
+  /// What is left of the gyro's bias after `gyro_bias`, learnt against the telemetry's attitude.
+  GyroBiasEstimatorConfig gyro_bias_estimation = {};
   /// Use telemetry ground speed instead of airspeed when the log has it (along the nose).
   bool use_groundspeed = false;
   VelocityConfig velocity = {};

@@ -30,6 +30,8 @@ struct SliceInput {
   /// At the middle of the flow's interval (the previous slice's mid-time to this one's), or
   /// at this slice's mid-time for the first.
   SensorReading<TelemetrySample> flight_state;
+  /// At this slice's mid-time, the rotation's end: the gyro's bias is learnt against its attitude.
+  SensorReading<TelemetrySample> attitude_at_end;
 };
 
 /// The estimator's verdict on one slice.
@@ -70,6 +72,8 @@ public:
   const FlowField& flow() const noexcept { return flow_field_; }
   const std::vector<std::uint32_t>& kept() const noexcept { return kept_; }
   const DerotatedFlow& derotated() const noexcept { return derotated_; }
+  /// The gyro's bias learnt so far (`gyro_bias_estimation`).
+  const GyroBiasEstimator& gyro_bias() const noexcept { return gyro_bias_; }
   const PipelineConfig& config() const noexcept { return config_; }
 
 private:
@@ -84,6 +88,7 @@ private:
   AltitudeFilter filter_;
   FocusOfExpansion direction_;
   TravelDirectionCalibration calibration_;
+  GyroBiasEstimator gyro_bias_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting
   bool processed_any_ = false;
   FlowField flow_field_;

@@ -1,0 +1,87 @@
+#include "evalt/geometry/gyro_bias_estimator.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <Eigen/LU>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180;
+
+/// The rotation vector (axis times angle) of a rotation matrix, exact also near the identity.
+Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2 * q.vec();
+  return 2 * std::atan2(s, q.w()) / s * q.vec();
+}
+
+}  // namespace
+
+GyroBiasEstimator::GyroBiasEstimator(Config config) : config_(config) {
+  const auto fail = [](const std::string& what, double v) {
+    throw ConfigError("GyroBiasEstimator: " + what + ", got " + number_text(v));
+  };
+  if (config_.span_us <= 0 || config_.span_us > 600'000'000) {
+    fail("span_us must be in (0, 600 s]", static_cast<double>(config_.span_us));
+  }
+  if (!(config_.attitude_sigma_deg > 0 && config_.attitude_sigma_deg <= 45)) {
+    fail("attitude_sigma_deg must be in (0, 45]", config_.attitude_sigma_deg);
+  }
+  if (!(config_.prior_sigma_deg_s > 0 && config_.prior_sigma_deg_s <= 100)) {
+    fail("prior_sigma_deg_s must be in (0, 100]", config_.prior_sigma_deg_s);
+  }
+  const double prior = config_.prior_sigma_deg_s * deg;
+  information_ = Eigen::Matrix3d::Identity() / (prior * prior);
+}
+
+void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matrix3d& R_world_cam_at_end) {
+  if (!in_span_) {
+    // The attitude at this slice's end starts the next span.
+    in_span_ = true;
+    R_world_cam_start_ = R_world_cam_at_end;
+    Q_.setIdentity();
+    J_.setZero();
+    span_s_ = 0;
+    return;
+  }
+  const Eigen::Matrix3d D = rotation.delta.toRotationMatrix();  // slice start <- slice end
+  Q_ = Q_ * D;
+  J_ = D.transpose() * J_ + Eigen::Matrix3d::Identity() * rotation.interval_s;
+  span_s_ += rotation.interval_s;
+  if (span_s_ < static_cast<double>(config_.span_us) * 1e-6) return;
+  const Eigen::Matrix3d Q_attitude = R_world_cam_start_.transpose() * R_world_cam_at_end;
+  const Eigen::Vector3d residual = rotation_log(Q_.transpose() * Q_attitude);
+  // Both ends' attitude errors, each turned by at most the span's rotation.
+  const double sigma = std::sqrt(2.0) * config_.attitude_sigma_deg * deg;
+  information_ += J_.transpose() * J_ / (sigma * sigma);
+  evidence_ -= J_.transpose() * residual / (sigma * sigma);
+  bias_ = information_.lu().solve(evidence_);
+  ++spans_;
+  // This slice's end starts the next span: the spans share their ends, so the attitude's
+  // errors there cancel along the chain rather than adding up.
+  R_world_cam_start_ = R_world_cam_at_end;
+  Q_.setIdentity();
+  J_.setZero();
+  span_s_ = 0;
+}
+
+Eigen::Vector3d GyroBiasEstimator::bias_cam() const { return learnt() ? bias_ : Eigen::Vector3d::Zero(); }
+
+Eigen::Matrix3d GyroBiasEstimator::covariance() const { return information_.inverse(); }
+
+CameraRotation GyroBiasEstimator::corrected(const CameraRotation& rotation) const {
+  if (!learnt()) return rotation;
+  CameraRotation out = rotation;
+  out.mean_rate -= bias_;
+  out.delta = (rotation.delta * quaternion_exp(-bias_ * rotation.interval_s)).normalized();
+  return out;
+}
+
+}  // namespace evalt

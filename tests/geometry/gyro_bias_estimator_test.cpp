@@ -1,0 +1,99 @@
+#include "evalt/geometry/gyro_bias_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+constexpr double deg = std::numbers::pi / 180;
+
+/// The camera's true attitude, camera to world, at t: a turn about a fixed axis at a constant
+/// rate (camera frame), from a tilted start.
+Eigen::Matrix3d attitude(const Eigen::Vector3d& w_cam, double t) {
+  const Eigen::Matrix3d start = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  return start * Eigen::AngleAxisd(w_cam.norm() * t, w_cam.normalized()).toRotationMatrix();
+}
+
+/// What the gyro integrates over [t, t + dt]: the true rate plus the bias.
+CameraRotation gyro_rotation(const Eigen::Vector3d& w_cam, const Eigen::Vector3d& bias, double dt) {
+  CameraRotation r;
+  r.mean_rate = w_cam + bias;
+  r.delta = quaternion_exp(r.mean_rate * dt);
+  r.interval_s = dt;
+  return r;
+}
+
+TEST(GyroBiasEstimator, LearnsABiasInATurnFromExactAttitudes) {
+  // A 12 deg/s turn, mostly about the camera's z; the gyro reads 0.5, -0.3 and 0.2 deg/s too much.
+  const Eigen::Vector3d w(0.03, -0.05, 0.2), bias = Eigen::Vector3d(0.5, -0.3, 0.2) * deg;
+  GyroBiasEstimator estimator({.enabled = true});
+  const double dt = 0.02;
+  for (int k = 0; k <= 300; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));
+  ASSERT_TRUE(estimator.learnt());
+  EXPECT_EQ(estimator.spans(), 3);  // 6 s in spans of 2
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(estimator.bias_cam()[i] / deg, bias[i] / deg, 0.005) << "axis " << i;
+  // Taken out, the mean rate is the true one and the increment the true rotation.
+  const CameraRotation c = estimator.corrected(gyro_rotation(w, bias, dt));
+  EXPECT_NEAR((c.mean_rate - w).norm() / deg, 0, 0.005);
+  const Eigen::Matrix3d truth = attitude(w, 0).transpose() * attitude(w, dt);
+  EXPECT_NEAR(Eigen::AngleAxisd(c.delta.toRotationMatrix().transpose() * truth).angle() / deg, 0, 1e-4);
+}
+
+TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
+  // Telemetry attitudes each 0.2 degrees off about every axis: over 20 flights of 30 s, the
+  // bias' error lies within 2 of its sigmas at least as often as a Gaussian's 95 %. The sigma
+  // treats the 15 spans as independent, 0.28 degrees over 2 s each: 0.037 deg/s.
+  const Eigen::Vector3d w(0.0, 0.02, -0.1), bias = Eigen::Vector3d(-0.2, 0.4, 0.1) * deg;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, 0.2 * deg);
+  int within = 0, total = 0;
+  for (int flight = 0; flight < 20; ++flight) {
+    GyroBiasEstimator estimator({.enabled = true});
+    const double dt = 0.025;
+    for (int k = 0; k <= 1200; ++k) {
+      const Eigen::Vector3d e(noise(rng), noise(rng), noise(rng));
+      estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt) * quaternion_exp(e).toRotationMatrix());
+    }
+    const Eigen::Matrix3d P = estimator.covariance();
+    for (int i = 0; i < 3; ++i) {
+      const double sigma = std::sqrt(P(i, i));
+      EXPECT_NEAR(sigma / deg, 0.2 * std::sqrt(2.0) / 2 / std::sqrt(15.0), 0.002);
+      within += std::abs(estimator.bias_cam()[i] - bias[i]) <= 2 * sigma;
+      ++total;
+    }
+  }
+  EXPECT_GE(within, total * 95 / 100);
+}
+
+TEST(GyroBiasEstimator, ASpanBrokenByAGapTeachesNothing) {
+  const Eigen::Vector3d w(0.1, 0, 0), bias = Eigen::Vector3d(1, 1, 1) * deg;
+  GyroBiasEstimator estimator({.enabled = true});
+  const double dt = 0.02;
+  int k = 0;
+  for (; k <= 75; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));  // 1.5 s
+  estimator.break_span();
+  for (; k <= 150; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));  // 1.5 s more
+  EXPECT_FALSE(estimator.learnt());
+  EXPECT_EQ(estimator.bias_cam(), Eigen::Vector3d::Zero());
+  const CameraRotation r = gyro_rotation(w, bias, dt);
+  EXPECT_EQ(estimator.corrected(r).mean_rate, r.mean_rate);
+  for (; k <= 200; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));
+  EXPECT_TRUE(estimator.learnt());
+}
+
+TEST(GyroBiasEstimator, RejectsBadConfig) {
+  EXPECT_THROW(GyroBiasEstimator({.span_us = 0}), ConfigError);
+  EXPECT_THROW(GyroBiasEstimator({.attitude_sigma_deg = -1}), ConfigError);
+  EXPECT_THROW(GyroBiasEstimator({.prior_sigma_deg_s = std::nan("")}), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt
