@@ -12,6 +12,8 @@ namespace evalt {
 namespace {
 
 constexpr double deg = std::numbers::pi / 180;
+/// A span's residual beyond this chi-square (3 degrees of freedom, 99.9 %) is an outlier.
+constexpr double max_chi2 = 16.27;
 
 /// The rotation vector (axis times angle) of a rotation matrix, exact also near the identity.
 Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
@@ -41,35 +43,51 @@ GyroBiasEstimator::GyroBiasEstimator(Config config) : config_(config) {
   information_ = Eigen::Matrix3d::Identity() / (prior * prior);
 }
 
-void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matrix3d& R_world_cam_at_end) {
+void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matrix3d& R_world_cam_at_end,
+                               bool attitude_at_end) {
   if (!in_span_) {
     // The attitude at this slice's end starts the next span.
+    if (!attitude_at_end || !R_world_cam_at_end.allFinite()) return;
     in_span_ = true;
     R_world_cam_start_ = R_world_cam_at_end;
     Q_.setIdentity();
     J_.setZero();
-    span_s_ = 0;
+    span_us_ = 0;
     return;
   }
   const Eigen::Matrix3d D = rotation.delta.toRotationMatrix();  // slice start <- slice end
+  if (!D.allFinite() || !R_world_cam_at_end.allFinite() || !(rotation.interval_s > 0)) {
+    in_span_ = false;  // a caller's NaN must not reach the normal equations, which keep it
+    return;
+  }
   Q_ = Q_ * D;
   J_ = D.transpose() * J_ + Eigen::Matrix3d::Identity() * rotation.interval_s;
-  span_s_ += rotation.interval_s;
-  if (span_s_ < static_cast<double>(config_.span_us) * 1e-6) return;
+  // In whole microseconds: summed in seconds, 80 slices of 25 ms fall short of 2 s.
+  span_us_ += static_cast<std::int64_t>(std::llround(rotation.interval_s * 1e6));
+  if (span_us_ < config_.span_us || !attitude_at_end) return;
   const Eigen::Matrix3d Q_attitude = R_world_cam_start_.transpose() * R_world_cam_at_end;
   const Eigen::Vector3d residual = rotation_log(Q_.transpose() * Q_attitude);
   // Both ends' attitude errors, each turned by at most the span's rotation.
   const double sigma = std::sqrt(2.0) * config_.attitude_sigma_deg * deg;
-  information_ += J_.transpose() * J_ / (sigma * sigma);
-  evidence_ -= J_.transpose() * residual / (sigma * sigma);
-  bias_ = information_.lu().solve(evidence_);
-  ++spans_;
+  // A span that disagrees with what is learnt beyond its sigmas (an EKF's heading reset, a
+  // glitch) is left out: one span carries far more than the prior, and it would stay.
+  const Eigen::Vector3d innovation = residual + J_ * bias_;
+  const Eigen::Matrix3d S = sigma * sigma * Eigen::Matrix3d::Identity() + J_ * information_.inverse() * J_.transpose();
+  const double chi2 = innovation.dot(S.lu().solve(innovation));
+  if (!std::isfinite(chi2) || chi2 > max_chi2) {
+    ++rejected_spans_;
+  } else {
+    information_ += J_.transpose() * J_ / (sigma * sigma);
+    evidence_ -= J_.transpose() * residual / (sigma * sigma);
+    bias_ = information_.lu().solve(evidence_);
+    ++spans_;
+  }
   // This slice's end starts the next span: the spans share their ends, so the attitude's
   // errors there cancel along the chain rather than adding up.
   R_world_cam_start_ = R_world_cam_at_end;
   Q_.setIdentity();
   J_.setZero();
-  span_s_ = 0;
+  span_us_ = 0;
 }
 
 Eigen::Vector3d GyroBiasEstimator::bias_cam() const { return learnt() ? bias_ : Eigen::Vector3d::Zero(); }

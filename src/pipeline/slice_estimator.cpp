@@ -97,7 +97,9 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     // Every slice with a rotation and a heading extends the span, estimated or not.
     const TelemetrySample& a = input.attitude_at_end.value;
     if (input.rotation.ready() && input.attitude_at_end.ready() && a.yaw) {
-      gyro_bias_.update(input.rotation.value, R_world_body(a.roll, a.pitch, *a.yaw) * R_body_cam_);
+      // A held sample (a live run's) is older than the rotation's end: not a span's end.
+      gyro_bias_.update(input.rotation.value, R_world_body(a.roll, a.pitch, *a.yaw) * R_body_cam_,
+                        a.t == input.slice.mid_time());
     } else {
       gyro_bias_.break_span();
     }

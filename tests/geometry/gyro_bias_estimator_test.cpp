@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -47,6 +49,41 @@ TEST(GyroBiasEstimator, LearnsABiasInATurnFromExactAttitudes) {
   EXPECT_NEAR(Eigen::AngleAxisd(c.delta.toRotationMatrix().transpose() * truth).angle() / deg, 0, 1e-4);
 }
 
+TEST(GyroBiasEstimator, LearnsItWhenTheAxisOfRotationChangesWithinASpan) {
+  // A roll at 20 deg/s about the camera's x for 0.5 s, then a turn at 15 deg/s about its z:
+  // the increments no longer commute, so the order of the products matters.
+  const Eigen::Vector3d w1(0.35, 0, 0), w2(0, 0, 0.26), bias = Eigen::Vector3d(-0.4, 0.3, 0.6) * deg;
+  const auto truth = [&](double t) {
+    const Eigen::Matrix3d rolled = attitude(w1, std::min(t, 0.5));
+    return t <= 0.5 ? rolled : Eigen::Matrix3d(rolled * Eigen::AngleAxisd(w2.norm() * (t - 0.5), w2.normalized()));
+  };
+  // Exact attitudes, so a tight sigma: one span outweighs the prior, which would shrink it.
+  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01});
+  const double dt = 0.02;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = k * dt;
+    estimator.update(gyro_rotation(t <= 0.5 + 1e-9 ? w1 : w2, bias, dt), truth(t));
+  }
+  ASSERT_EQ(estimator.spans(), 1);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(estimator.bias_cam()[i] / deg, bias[i] / deg, 0.002) << "axis " << i;
+}
+
+TEST(GyroBiasEstimator, AHeadingJumpIsLeftOutAndANanTeachesNothing) {
+  const Eigen::Vector3d w(0.02, 0.05, -0.1), bias = Eigen::Vector3d(0.2, -0.1, 0.3) * deg;
+  GyroBiasEstimator estimator({.enabled = true});
+  const double dt = 0.02;
+  const Eigen::Matrix3d yaw_jump = Eigen::AngleAxisd(5 * deg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int k = 0; k <= 1000; ++k) {
+    Eigen::Matrix3d R = attitude(w, k * dt);
+    if (k >= 500) R = yaw_jump * R;  // an EKF's heading reset half way: one span sees 5 degrees
+    if (k == 700) R(0, 0) = std::numeric_limits<double>::quiet_NaN();
+    estimator.update(gyro_rotation(w, bias, dt), R);
+  }
+  EXPECT_GE(estimator.rejected_spans(), 1);
+  ASSERT_TRUE(estimator.bias_cam().allFinite());
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(estimator.bias_cam()[i] / deg, bias[i] / deg, 0.01) << "axis " << i;
+}
+
 TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
   // Telemetry attitudes each 0.2 degrees off about every axis: over 20 flights of 30 s, the
   // bias' error lies within 2 of its sigmas at least as often as a Gaussian's 95 %. The sigma
@@ -87,6 +124,24 @@ TEST(GyroBiasEstimator, ASpanBrokenByAGapTeachesNothing) {
   EXPECT_EQ(estimator.corrected(r).mean_rate, r.mean_rate);
   for (; k <= 200; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));
   EXPECT_TRUE(estimator.learnt());
+}
+
+TEST(GyroBiasEstimator, AHeldAttitudeNeitherEndsNorStartsASpan) {
+  // The slice that would end the first span has only an older sample, 3 degrees off: the span
+  // runs on to the next slice with an attitude of its own.
+  const Eigen::Vector3d w(0.1, -0.05, 0.2), bias = Eigen::Vector3d(0.3, 0.2, -0.1) * deg;
+  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01});
+  const double dt = 0.02;
+  const Eigen::Matrix3d off = Eigen::AngleAxisd(3 * deg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  estimator.update(gyro_rotation(w, bias, dt), off, false);  // cannot start one either
+  for (int k = 0; k <= 102; ++k) {
+    const bool held = k == 100;
+    estimator.update(gyro_rotation(w, bias, dt),
+                     held ? Eigen::Matrix3d(off * attitude(w, k * dt)) : attitude(w, k * dt), !held);
+  }
+  ASSERT_EQ(estimator.spans(), 1);
+  EXPECT_EQ(estimator.rejected_spans(), 0);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(estimator.bias_cam()[i] / deg, bias[i] / deg, 0.002) << "axis " << i;
 }
 
 TEST(GyroBiasEstimator, RejectsBadConfig) {

@@ -41,14 +41,18 @@ public:
   explicit GyroBiasEstimator(Config config = {});
 
   /// Feeds one slice: the gyro's rotation over its interval (with the bias still in) and the
-  /// camera's attitude at the interval's end, camera to world.
-  void update(const CameraRotation& rotation, const Eigen::Matrix3d& R_world_cam_at_end);
+  /// camera's attitude at the interval's end, camera to world. `attitude_at_end` false: the
+  /// attitude is an older sample held (a live run's), so the span goes on but neither starts
+  /// nor ends there.
+  void update(const CameraRotation& rotation, const Eigen::Matrix3d& R_world_cam_at_end, bool attitude_at_end = true);
   /// A slice without a rotation or an attitude: the current span ends unused.
   void break_span() noexcept { in_span_ = false; }
 
   /// Whether a span has been learnt from.
   bool learnt() const noexcept { return spans_ > 0; }
   int spans() const noexcept { return spans_; }
+  /// Spans left out: their residual lay beyond a 99.9 % chi-square of what was learnt.
+  int rejected_spans() const noexcept { return rejected_spans_; }
   /// The bias, camera frame, rad/s (zero until learnt).
   Eigen::Vector3d bias_cam() const;
   /// Its covariance, (rad/s)^2.
@@ -65,12 +69,13 @@ private:
   Eigen::Vector3d evidence_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
   int spans_ = 0;
+  int rejected_spans_ = 0;
   // The current span.
   bool in_span_ = false;
   Eigen::Matrix3d R_world_cam_start_ = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d Q_ = Eigen::Matrix3d::Identity();  // the gyro's rotation, span start <- now
   Eigen::Matrix3d J_ = Eigen::Matrix3d::Zero();
-  double span_s_ = 0;
+  std::int64_t span_us_ = 0;
 };
 
 }  // namespace evalt
