@@ -67,7 +67,7 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
   if (span_us_ < config_.span_us || !attitude_at_end) return;
   const Eigen::Matrix3d Q_attitude = R_world_cam_start_.transpose() * R_world_cam_at_end;
   const Eigen::Vector3d residual = rotation_log(Q_.transpose() * Q_attitude);
-  // Both ends' attitude errors, each turned by at most the span's rotation.
+  // The attitude's errors at both ends of the span.
   const double sigma = std::sqrt(2.0) * config_.attitude_sigma_deg * deg;
   // A span that disagrees with what is learnt beyond its sigmas (an EKF's heading reset, a
   // glitch) is left out: one span carries far more than the prior, and it would stay.

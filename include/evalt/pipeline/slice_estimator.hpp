@@ -72,8 +72,6 @@ public:
   const FlowField& flow() const noexcept { return flow_field_; }
   const std::vector<std::uint32_t>& kept() const noexcept { return kept_; }
   const DerotatedFlow& derotated() const noexcept { return derotated_; }
-  /// The gyro's bias learnt so far (`gyro_bias_estimation`).
-  const GyroBiasEstimator& gyro_bias() const noexcept { return gyro_bias_; }
   const PipelineConfig& config() const noexcept { return config_; }
 
 private:
