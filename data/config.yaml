@@ -129,3 +129,4 @@ gyro_bias_estimation:      # what is left of it, learnt against the telemetry's 
   span_ms: 2000            # the gyro's rotation against the attitude's change over this span
   attitude_sigma_deg: 0.2  # the attitude's error at each end of a span, per axis
   prior_sigma_deg_s: 1     # the bias' prior about zero, per axis: wide, so a faulty gyro is learnt in full
+  rotation_sigma: 0.01     # a span's error per radian of its turn (a gyro's scale, the camera's mounting)

@@ -87,7 +87,7 @@ target_compile_definitions(sim_scalar_simd_test PRIVATE CV_FORCE_SIMD128_CPP)
 target_include_directories(sim_scalar_simd_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 evalt_add_test(pipeline_test pipeline/sensor_sync_test.cpp pipeline/slice_estimator_test.cpp pipeline/threaded_job_runner_test.cpp
                pipeline/pipeline_config_test.cpp pipeline/pipeline_test.cpp pipeline/travel_direction_test.cpp
-               pipeline/sigma_budget_test.cpp
+               pipeline/sigma_budget_test.cpp pipeline/gyro_bias_learning_test.cpp
                pipeline/load_shedding_test.cpp pipeline/shared_accumulation_test.cpp)
 target_include_directories(pipeline_test PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the scheduler's private types
 evalt_add_test(evaluation_test evaluation/memory_bandwidth_test.cpp evaluation/trace_test.cpp evaluation/metrics_test.cpp evaluation/report_test.cpp

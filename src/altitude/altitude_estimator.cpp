@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "evalt/core/enum_names.hpp"
@@ -288,11 +289,21 @@ ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, c
   });
   b.camera = std::hypot(config_.focal_length_sigma, tilt);
   double rotation = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double about = change(config_.gyro_bias_sigma_deg_s * deg, [&](double e) {
-      return median_altitude(V_body, R_level, R_body_cam_, e * Eigen::Vector3d::Unit(axis));
-    });
+  const auto add_rotation = [&](const Eigen::Vector3d& axis, double sigma) {
+    const double about =
+        change(sigma, [&](double e) { return median_altitude(V_body, R_level, R_body_cam_, e * axis); });
     rotation += about * about;
+  };
+  if (state.rate_error_covariance) {
+    // Along the covariance's principal axes, where the errors are independent.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(*state.rate_error_covariance);
+    for (int k = 0; k < 3; ++k) {
+      add_rotation(axes.eigenvectors().col(k), std::sqrt(std::max(axes.eigenvalues()(k), 0.0)));
+    }
+  } else {
+    for (int axis = 0; axis < 3; ++axis) {
+      add_rotation(Eigen::Vector3d::Unit(axis), config_.gyro_bias_sigma_deg_s * deg);
+    }
   }
   b.rotation = std::sqrt(rotation);
   const double beyond = std::max(0.0, mean_flow_px - config_.flow_scale_exact_px);

@@ -129,10 +129,12 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
 
   const Pipeline* pipeline_ptr = nullptr;
   std::optional<TravelDirectionEstimate> travel_direction;
+  std::optional<GyroBiasEstimate> gyro_bias;
   std::int64_t slices_binned = 0;
   Pipeline pipeline(config, camera, [&](const SliceResult& r) {
     TraceRow row = TraceRow::from(r);
     if (r.travel_direction) travel_direction = r.travel_direction;
+    if (r.gyro_bias) gyro_bias = r.gyro_bias;
     slices_binned += r.binning == 2 ? 1 : 0;
     const TruthCursor::Reading gt = truth.at(row.t_us);
     row.gt_m = gt.altitude;
@@ -185,6 +187,7 @@ FlightRun run_flight(const CameraModel& camera, EventSource& events, FlightSenso
   run.config = pipeline.config();
   run.metrics = metrics.result();
   run.metrics.travel_direction = travel_direction;
+  run.metrics.gyro_bias = gyro_bias;
   run.metrics.slices_binned = slices_binned;
   run.plot_rows = plot.rows();
   if (trace_csv) trace_csv->close();

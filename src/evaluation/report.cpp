@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,17 @@ std::string report_json(const Metrics& m, const std::string& settings_json) {
                              {"slices", d->slices}};
   } else {
     j["travel_direction"] = nullptr;
+  }
+  if (const auto& g = m.gyro_bias) {
+    const auto triple = [&](const Eigen::Vector3d& v) {
+      return Json::array({number(v.x()), number(v.y()), number(v.z())});
+    };
+    j["gyro_bias"] = {{"rad_s", triple(g->bias_rad_s)},
+                      {"sigma_rad_s", triple(g->sigma_rad_s)},
+                      {"spans", g->spans},
+                      {"rejected_spans", g->rejected_spans}};
+  } else {
+    j["gyro_bias"] = nullptr;
   }
   Json phases = Json::object();
   for (const auto& [name, e] : m.per_phase) {
@@ -122,6 +134,14 @@ std::string summary_text(const Metrics& m) {
         buf, sizeof buf,
         "direction  angle of attack %.2f +- %.2f deg, sideslip %.2f +- %.2f deg, from the flow of %d slices\n",
         d->angle_of_attack_deg, d->angle_of_attack_sigma_deg, d->sideslip_deg, d->sideslip_sigma_deg, d->slices);
+    s += buf;
+  }
+  if (const auto& g = m.gyro_bias) {
+    constexpr double deg = 180 / std::numbers::pi;
+    std::snprintf(buf, sizeof buf,
+                  "gyro bias  (%.3f, %.3f, %.3f) +- (%.3f, %.3f, %.3f) deg/s in the IMU frame, learnt over %d spans\n",
+                  deg * g->bias_rad_s.x(), deg * g->bias_rad_s.y(), deg * g->bias_rad_s.z(), deg * g->sigma_rad_s.x(),
+                  deg * g->sigma_rad_s.y(), deg * g->sigma_rad_s.z(), g->spans);
     s += buf;
   }
   std::snprintf(buf, sizeof buf, "real time  %.1f %% of slices within their window, mean %.2f ms per slice\n",

@@ -39,6 +39,9 @@ GyroBiasEstimator::GyroBiasEstimator(Config config) : config_(config) {
   if (!(config_.prior_sigma_deg_s > 0 && config_.prior_sigma_deg_s <= 100)) {
     fail("prior_sigma_deg_s must be in (0, 100]", config_.prior_sigma_deg_s);
   }
+  if (!(config_.rotation_sigma >= 0 && config_.rotation_sigma <= 1)) {
+    fail("rotation_sigma must be in [0, 1]", config_.rotation_sigma);
+  }
   const double prior = config_.prior_sigma_deg_s * deg;
   information_ = Eigen::Matrix3d::Identity() / (prior * prior);
 }
@@ -67,8 +70,11 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
   if (span_us_ < config_.span_us || !attitude_at_end) return;
   const Eigen::Matrix3d Q_attitude = R_world_cam_start_.transpose() * R_world_cam_at_end;
   const Eigen::Vector3d residual = rotation_log(Q_.transpose() * Q_attitude);
-  // The attitude's errors at both ends of the span.
-  const double sigma = std::sqrt(2.0) * config_.attitude_sigma_deg * deg;
+  // The attitude's errors at both ends of the span, and what a scale or mounting error makes
+  // of its rotation: a long turn must not teach the bias that a mounting error looks like.
+  const double ends = config_.attitude_sigma_deg * deg;
+  const double turned = config_.rotation_sigma * rotation_log(Q_attitude).norm();
+  const double sigma = std::sqrt(2 * ends * ends + turned * turned);
   // A span that disagrees with what is learnt beyond its sigmas (an EKF's heading reset, a
   // glitch) is left out: one span carries far more than the prior, and it would stay.
   const Eigen::Vector3d innovation = residual + J_ * bias_;

@@ -235,6 +235,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   read_millis(yaml, "gyro_bias_estimation.span_ms", c.gyro_bias_estimation.span_us);
   yaml.read("gyro_bias_estimation.attitude_sigma_deg", c.gyro_bias_estimation.attitude_sigma_deg);
   yaml.read("gyro_bias_estimation.prior_sigma_deg_s", c.gyro_bias_estimation.prior_sigma_deg_s);
+  yaml.read("gyro_bias_estimation.rotation_sigma", c.gyro_bias_estimation.rotation_sigma);
   if (const auto bias = yaml.read_numbers("gyro_bias", 3, "rad/s")) {
     for (int i = 0; i < 3; ++i) c.gyro_bias[i] = (*bias)[static_cast<std::size_t>(i)];
     // A bias is the gyro's error at rest: a MEMS gyro's is a few deg/s at most, and one of a

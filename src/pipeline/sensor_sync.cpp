@@ -102,7 +102,12 @@ SensorReading<TelemetrySample> SensorSync::flight_state(std::int64_t t) const {
   TelemetrySample& v = out.value;
   v.t = t;
   v.airspeed = a.airspeed + f * (b.airspeed - a.airspeed);
-  v.roll = a.roll + f * (b.roll - a.roll);
+  // Angles the short way round: from 179 to -179 degrees is 2 degrees, not 358 (a heading
+  // through south; a roll through inverted, a quadrotor's flip). The pitch stays within 90.
+  const auto turned = [f](double x, double y) {
+    return std::remainder(x + f * std::remainder(y - x, 2 * std::numbers::pi), 2 * std::numbers::pi);
+  };
+  v.roll = turned(a.roll, b.roll);
   v.pitch = a.pitch + f * (b.pitch - a.pitch);
   const auto blend = [f](const std::optional<double>& x, const std::optional<double>& y) -> std::optional<double> {
     if (!x || !y) return std::nullopt;
@@ -112,11 +117,7 @@ SensorReading<TelemetrySample> SensorSync::flight_state(std::int64_t t) const {
   v.vn = blend(a.vn, b.vn);
   v.ve = blend(a.ve, b.ve);
   v.vd = blend(a.vd, b.vd);
-  if (a.yaw && b.yaw) {
-    // The short way round: from 179 to -179 degrees is 2 degrees, not 358.
-    const double turn = std::remainder(*b.yaw - *a.yaw, 2 * std::numbers::pi);
-    v.yaw = std::remainder(*a.yaw + f * turn, 2 * std::numbers::pi);
-  }
+  if (a.yaw && b.yaw) v.yaw = turned(*a.yaw, *b.yaw);
   return out;
 }
 

@@ -19,7 +19,8 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       direction_(config_.velocity.direction),
       calibration_(config_.velocity.calibration),
       gyro_bias_(config_.gyro_bias_estimation),
-      R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)) {}
+      R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)),
+      R_imu_cam_(camera.R_cam_imu.transpose()) {}
 
 VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const TelemetrySample& state, FlightState& flight) {
   const VelocitySourceChoice choice = config_.velocity.source;
@@ -105,6 +106,14 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     }
   }
 
+  if (config_.gyro_bias_estimation.enabled && gyro_bias_.learnt()) {
+    GyroBiasEstimate& g = r.gyro_bias.emplace();
+    g.bias_rad_s = config_.gyro_bias + R_imu_cam_ * gyro_bias_.bias_cam();
+    g.sigma_rad_s = (R_imu_cam_ * gyro_bias_.covariance() * R_imu_cam_.transpose()).diagonal().cwiseSqrt();
+    g.spans = gyro_bias_.spans();
+    g.rejected_spans = gyro_bias_.rejected_spans();
+  }
+
   r.corner_budget = flow_.corner_budget();
   r.binning = flow_.binning();
   const bool have_flow = flow_.process(edges, r.t_us, flow_field_, kept_, runner);
@@ -143,6 +152,9 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
       FlightState flight{speed, state.roll, state.pitch};
       r.velocity_source = choose_velocity(r.t_us, state, flight);
+      if (config_.gyro_bias_estimation.enabled && gyro_bias_.learnt()) {
+        flight.rate_error_covariance = gyro_bias_.covariance();
+      }
       if (calibration_.learnt()) r.travel_direction = calibration_.estimate();
       const AltitudeEstimate e = estimator_.estimate(derotated_, flight);
       r.estimate_ms = watch.ms();

@@ -200,6 +200,39 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   }
 }
 
+// The learnt gyro bias' covariance, camera frame, replaces the config's sigma per axis: a bias
+// along the covariance's one uncertain direction is covered by it, and a covariance of zero
+// counts nothing whatever the config says.
+TEST(AltitudeEstimator, TheLearntRateCovarianceReplacesTheConfigsGyroSigma) {
+  test::ExactFlight f;
+  f.altitude_m = 20;
+  f.pitch = 0;
+  const double tilt = f.tilt_rad / deg;
+  f.t_to = f.t_from + interval_for(f);
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, 1, 0).normalized();  // between pitch and yaw of the view
+  const double sigma = 0.5 * deg;
+  const DerotatedFlow drifting = test::derotated_exact_flow(f, 0, 1, nullptr, f.R_cam_imu.transpose() * (sigma * axis));
+  AltitudeEstimator estimator({.tilt_deg = tilt,
+                               .attitude_sigma_deg = 0,
+                               .gyro_bias_sigma_deg_s = 0.1,
+                               .focal_length_sigma = 0,
+                               .tilt_sigma_deg = 0});
+  FlightState learnt{15, f.roll, f.pitch, f.velocity_body, 0};
+  learnt.speed_relative_sigma = 0;
+  learnt.rate_error_covariance = sigma * sigma * axis * axis.transpose();
+  const AltitudeEstimate e = estimator.estimate(drifting, learnt);
+  ASSERT_TRUE(e.altitude_m);
+  const double error = std::abs(std::log(*e.altitude_m / 20));
+  EXPECT_GT(error, 0.01);  // mostly the x axis' share: about 1.4 %
+  EXPECT_GE(e.model_error.rotation, 0.99 * error);
+  EXPECT_LT(e.model_error.rotation, 1.3 * error);
+  // The config's 0.1 per axis alone would claim less than the error.
+  learnt.rate_error_covariance.reset();
+  EXPECT_LT(estimator.estimate(drifting, learnt).model_error.rotation, 0.5 * error);
+  learnt.rate_error_covariance = Eigen::Matrix3d::Zero();
+  EXPECT_EQ(estimator.estimate(drifting, learnt).model_error.rotation, 0);
+}
+
 TEST(AltitudeEstimator, ItsSigmaFromTheEvidenceCoversTheErrorAsOftenAsItClaims) {
   // Pixel noise only, the speed's and the floor's parts off: the median's standard error
   // from the spread of the h_i must cover the error within 2 sigma about 95 % of the time.

@@ -50,8 +50,8 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
       "events_total",    "duration_s",     "slices",        "mean_meps",     "peak_meps",        "mre",
       "mae_m",           "rmse_m",         "p90_rel_error", "coverage",      "min_gt_m",         "realtime_fraction",
       "mean_process_ms", "fresh_fraction", "held_fraction", "within_2sigma", "mre_raw",          "coverage_raw",
-      "filter_gain",     "events_used",    "slices_shed",   "slices_binned", "travel_direction", "per_phase",
-      "settings"};
+      "filter_gain",     "events_used",    "slices_shed",   "slices_binned", "travel_direction", "gyro_bias",
+      "per_phase",       "settings"};
   std::size_t i = 0;
   for (auto it = j.begin(); it != j.end(); ++it, ++i) {
     ASSERT_LT(i, std::size(keys));
@@ -62,6 +62,7 @@ TEST(Report, HasEveryContractKeyInOrderAndNullWithoutEstimates) {
   EXPECT_EQ(j["coverage"], 0.0);
   EXPECT_TRUE(j["within_2sigma"].is_null());
   EXPECT_TRUE(j["filter_gain"].is_null());
+  EXPECT_TRUE(j["gyro_bias"].is_null());
   EXPECT_NE(summary_text(evaluate(std::vector<TraceRow>{row(500'000, std::nullopt)}, truth, 1.0))
                 .find("accuracy   no estimate in 1 slices with truth"),
             std::string::npos);
@@ -86,6 +87,21 @@ TEST(Report, CountsFreshAndHeldSlicesTheSigmasCoverageAndTheFiltersGain) {
   EXPECT_DOUBLE_EQ(m.raw.mre, 0.15);
   ASSERT_TRUE(m.filter_gain);
   EXPECT_NEAR(*m.filter_gain, 0.15 - 2.5 / 30, 1e-12);
+}
+
+TEST(Report, GivesTheLearntGyroBiasInTheImusFrame) {
+  Metrics m;
+  m.gyro_bias = GyroBiasEstimate{{0.004, -0.002, 0.001}, {0.0005, 0.0006, 0.0007}, 7, 1};
+  const auto j = nlohmann::json::parse(report_json(m));
+  EXPECT_EQ(j["gyro_bias"]["rad_s"], nlohmann::json::parse("[0.004, -0.002, 0.001]"));
+  EXPECT_EQ(j["gyro_bias"]["sigma_rad_s"], nlohmann::json::parse("[0.0005, 0.0006, 0.0007]"));
+  EXPECT_EQ(j["gyro_bias"]["spans"], 7);
+  EXPECT_EQ(j["gyro_bias"]["rejected_spans"], 1);
+  // 0.004 rad/s is 0.229 deg/s.
+  EXPECT_NE(summary_text(m).find("gyro bias  (0.229, -0.115, 0.057) +- (0.029, 0.034, 0.040) deg/s in the IMU frame, "
+                                 "learnt over 7 spans\n"),
+            std::string::npos)
+      << summary_text(m);
 }
 
 TEST(Report, PhaseNamesAreEscapedAndSettingsEmbedded) {

@@ -36,7 +36,7 @@ CameraRotation gyro_rotation(const Eigen::Vector3d& w_cam, const Eigen::Vector3d
 TEST(GyroBiasEstimator, LearnsABiasInATurnFromExactAttitudes) {
   // A 12 deg/s turn, mostly about the camera's z; the gyro reads 0.5, -0.3 and 0.2 deg/s too much.
   const Eigen::Vector3d w(0.03, -0.05, 0.2), bias = Eigen::Vector3d(0.5, -0.3, 0.2) * deg;
-  GyroBiasEstimator estimator({.enabled = true});
+  GyroBiasEstimator estimator({.enabled = true, .rotation_sigma = 0});  // an exact gyro
   const double dt = 0.02;
   for (int k = 0; k <= 300; ++k) estimator.update(gyro_rotation(w, bias, dt), attitude(w, k * dt));
   ASSERT_TRUE(estimator.learnt());
@@ -57,8 +57,8 @@ TEST(GyroBiasEstimator, LearnsItWhenTheAxisOfRotationChangesWithinASpan) {
     const Eigen::Matrix3d rolled = attitude(w1, std::min(t, 0.5));
     return t <= 0.5 ? rolled : Eigen::Matrix3d(rolled * Eigen::AngleAxisd(w2.norm() * (t - 0.5), w2.normalized()));
   };
-  // Exact attitudes, so a tight sigma: one span outweighs the prior, which would shrink it.
-  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01});
+  // Exact attitudes and gyro, so tight sigmas: one span outweighs the prior, which would shrink it.
+  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01, .rotation_sigma = 0});
   const double dt = 0.02;
   for (int k = 0; k <= 100; ++k) {
     const double t = k * dt;
@@ -87,7 +87,8 @@ TEST(GyroBiasEstimator, AHeadingJumpIsLeftOutAndANanTeachesNothing) {
 TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
   // Telemetry attitudes each 0.2 degrees off about every axis: over 20 flights of 30 s, the
   // bias' error lies within 2 of its sigmas at least as often as a Gaussian's 95 %. The sigma
-  // treats the 15 spans as independent, 0.28 degrees over 2 s each: 0.037 deg/s.
+  // treats the 15 spans as independent, 0.28 degrees over 2 s each and 1 % of the span's 11.7
+  // degrees of turn: 0.040 deg/s.
   const Eigen::Vector3d w(0.0, 0.02, -0.1), bias = Eigen::Vector3d(-0.2, 0.4, 0.1) * deg;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0, 0.2 * deg);
@@ -102,12 +103,42 @@ TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
     const Eigen::Matrix3d P = estimator.covariance();
     for (int i = 0; i < 3; ++i) {
       const double sigma = std::sqrt(P(i, i));
-      EXPECT_NEAR(sigma / deg, 0.2 * std::sqrt(2.0) / 2 / std::sqrt(15.0), 0.002);
+      const double span_deg = std::hypot(0.2 * std::sqrt(2.0), 0.01 * w.norm() * 2 / deg);
+      EXPECT_NEAR(sigma / deg, span_deg / 2 / std::sqrt(15.0), 0.001);
       within += std::abs(estimator.bias_cam()[i] - bias[i]) <= 2 * sigma;
       ++total;
     }
   }
   EXPECT_GE(within, total * 95 / 100);
+}
+
+TEST(GyroBiasEstimator, ItsSigmaCoversWhatAMountingErrorTeachesInLongTurns) {
+  // No bias, but the attitude is of a frame 1 degree off the gyro's (a camera-IMU calibration's
+  // error): in a 20 deg/s turn each span's 40 degrees seem turned about an axis 1 degree off,
+  // which the least squares reads as a bias of about 0.35 deg/s. Counted with 2 % of each span's
+  // rotation (a little more than the 1 degree's 1.7 %) the sigma covers it; without, it claims
+  // a precision the bias does not have.
+  const Eigen::Vector3d w = Eigen::Vector3d(0.1, -0.3, 0.9).normalized() * 20 * deg;
+  const Eigen::Matrix3d mounting = Eigen::AngleAxisd(1 * deg, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const auto learnt = [&](double rotation_sigma) {
+    GyroBiasEstimator estimator({.enabled = true, .rotation_sigma = rotation_sigma});
+    const double dt = 0.02;
+    for (int k = 0; k <= 500; ++k) {
+      estimator.update(gyro_rotation(w, Eigen::Vector3d::Zero(), dt), attitude(w, k * dt) * mounting);
+    }
+    EXPECT_EQ(estimator.spans(), 5);
+    EXPECT_EQ(estimator.rejected_spans(), 0);
+    return estimator;
+  };
+  const GyroBiasEstimator counted = learnt(0.02), ignored = learnt(0);
+  EXPECT_GT(counted.bias_cam().norm() / deg, 0.2);  // the false bias is real
+  double worst_counted = 0, worst_ignored = 0;
+  for (int i = 0; i < 3; ++i) {
+    worst_counted = std::max(worst_counted, std::abs(counted.bias_cam()[i]) / std::sqrt(counted.covariance()(i, i)));
+    worst_ignored = std::max(worst_ignored, std::abs(ignored.bias_cam()[i]) / std::sqrt(ignored.covariance()(i, i)));
+  }
+  EXPECT_LT(worst_counted, 2);
+  EXPECT_GT(worst_ignored, 3);
 }
 
 TEST(GyroBiasEstimator, ASpanBrokenByAGapTeachesNothing) {
@@ -130,7 +161,7 @@ TEST(GyroBiasEstimator, AHeldAttitudeNeitherEndsNorStartsASpan) {
   // The slice that would end the first span has only an older sample, 3 degrees off: the span
   // runs on to the next slice with an attitude of its own.
   const Eigen::Vector3d w(0.1, -0.05, 0.2), bias = Eigen::Vector3d(0.3, 0.2, -0.1) * deg;
-  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01});
+  GyroBiasEstimator estimator({.enabled = true, .attitude_sigma_deg = 0.01, .rotation_sigma = 0});
   const double dt = 0.02;
   const Eigen::Matrix3d off = Eigen::AngleAxisd(3 * deg, Eigen::Vector3d::UnitX()).toRotationMatrix();
   estimator.update(gyro_rotation(w, bias, dt), off, false);  // cannot start one either
@@ -148,6 +179,8 @@ TEST(GyroBiasEstimator, RejectsBadConfig) {
   EXPECT_THROW(GyroBiasEstimator({.span_us = 0}), ConfigError);
   EXPECT_THROW(GyroBiasEstimator({.attitude_sigma_deg = -1}), ConfigError);
   EXPECT_THROW(GyroBiasEstimator({.prior_sigma_deg_s = std::nan("")}), ConfigError);
+  EXPECT_THROW(GyroBiasEstimator({.rotation_sigma = -0.01}), ConfigError);
+  EXPECT_THROW(GyroBiasEstimator({.rotation_sigma = std::nan("")}), ConfigError);
 }
 
 }  // namespace

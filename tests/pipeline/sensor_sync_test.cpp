@@ -95,6 +95,19 @@ TEST(SensorSync, YawAndTheGroundVelocityAreInterpolatedTheShortWayRound) {
   EXPECT_NEAR(*quarter.value.yaw, 179.5 * std::numbers::pi / 180, 1e-12);
 }
 
+TEST(SensorSync, RollIsInterpolatedTheShortWayRoundThroughInverted) {
+  SensorSync sync({}, {});
+  const double deg = std::numbers::pi / 180;
+  sync.push_telemetry(
+      std::vector<TelemetrySample>{{0, 15, 178 * deg, 0.1, 0, 15}, {20'000, 15, -178 * deg, 0.2, 0, 15}});
+  const auto mid = sync.flight_state(10'000);
+  ASSERT_TRUE(mid.ready());
+  EXPECT_NEAR(std::abs(mid.value.roll), std::numbers::pi, 1e-12);  // inverted, not wings level
+  EXPECT_NEAR(mid.value.pitch, 0.15, 1e-12);
+  EXPECT_NEAR(sync.flight_state(5'000).value.roll, 179 * deg, 1e-12);
+  EXPECT_NEAR(sync.flight_state(15'000).value.roll, -179 * deg, 1e-12);
+}
+
 TEST(SensorSync, TimeMustNotGoBackAcrossPushes) {
   SensorSync sync({}, {});
   sync.push_imu(gyro(0, 10'000, 1'000, 0));

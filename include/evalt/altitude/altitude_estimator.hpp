@@ -117,6 +117,10 @@ struct FlightState {
   /// (as a sideslip).
   double speed_relative_sigma = -1;
   double angle_of_attack_sigma_deg = 0, sideslip_sigma_deg = 0;
+  /// For the budget, the covariance of the rate error the derotation leaves, camera frame,
+  /// (rad/s)^2: the learnt gyro bias' (`GyroBiasEstimator::covariance`). None:
+  /// `gyro_bias_sigma_deg_s` about each axis.
+  std::optional<Eigen::Matrix3d> rate_error_covariance = std::nullopt;
 };
 
 /// The model-error budget of one estimate: relative standard deviations of the errors that

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "evalt/core/gyro_bias_estimate.hpp"
 #include "evalt/core/sample_source.hpp"
 #include "evalt/core/samples.hpp"
 #include "evalt/evaluation/trace.hpp"
@@ -55,6 +56,8 @@ struct Metrics {
   /// The direction of travel calibrated from the flow at the run's end (its angle of attack and
   /// sideslip), when the velocity came from the flow's direction.
   std::optional<TravelDirectionEstimate> travel_direction;
+  /// The gyro's bias learnt against the attitude by the run's end.
+  std::optional<GyroBiasEstimate> gyro_bias;
 };
 
 /// Ground truth interpolated linearly at `t`; nothing outside the samples.

@@ -25,6 +25,11 @@ struct GyroBiasEstimatorConfig {
   /// The prior on each axis' bias about zero, deg/s, > 0: wide, so that a faulty gyro's
   /// 0.5 deg/s is learnt in full rather than shrunk towards zero.
   double prior_sigma_deg_s = 1.0;
+  /// What grows with a span's rotation, relative to it, >= 0: a gyro's scale error, or the
+  /// camera's mounting between the IMU and the attitude off by this many radians, turns a
+  /// rotation phi into an error of this times phi that no bias explains. 0.01: 1 % of scale, or
+  /// 0.6 degrees of mounting. A 40 degree turn then counts 0.4 degrees beside the ends' 0.28.
+  double rotation_sigma = 0.01;
 };
 
 /// Least squares on the bias over consecutive spans of slices. Over a span, the rotation the
@@ -32,7 +37,8 @@ struct GyroBiasEstimatorConfig {
 ///   Log(Q^T Q_att) = -J b + noise,  J = sum over the span's slices of R_(end<-slice) dt,
 /// where b is the bias in the camera frame (constant there: the IMU is rigidly mounted) and
 /// R_(end<-slice) carries a vector from a slice's frame into the span's last one. Each span adds
-/// J^T J / sigma^2 to the normal equations, sigma the attitude's error at both ends.
+/// J^T J / sigma^2 to the normal equations, sigma the attitude's error at both ends and the
+/// part that grows with the span's rotation.
 class GyroBiasEstimator final {
 public:
   using Config = GyroBiasEstimatorConfig;

@@ -61,8 +61,9 @@ struct PipelineThreads {
 /// its gate); 8: with a known direction, features of short flow weighed down in the median; 9:
 /// the direction of travel learnt in banks up to 36 degrees, not 20; 10: the gyro's bias in the
 /// sigma's model-error budget (the estimates are 9's); 11: the gyro's bias learnt against the
-/// telemetry's attitude.
-inline constexpr int pipeline_version = 11;
+/// telemetry's attitude; 12: the learnt bias' covariance in the budget, and a span's error growing
+/// with its rotation.
+inline constexpr int pipeline_version = 12;
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {

@@ -88,6 +88,7 @@ private:
   TravelDirectionCalibration calibration_;
   GyroBiasEstimator gyro_bias_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting
+  Eigen::Matrix3d R_imu_cam_;   // camera-frame vectors into the IMU's
   bool processed_any_ = false;
   FlowField flow_field_;
   std::vector<std::uint32_t> kept_;

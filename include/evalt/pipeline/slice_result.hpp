@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "evalt/core/altitude_state.hpp"
+#include "evalt/core/gyro_bias_estimate.hpp"
 #include "evalt/core/travel_direction_estimate.hpp"
 #include "evalt/core/velocity_source.hpp"
 
@@ -59,6 +60,8 @@ struct SliceResult {
   /// The direction of travel calibrated from the flow so far (its angle of attack and
   /// sideslip), once a slice's flow was learnt from.
   std::optional<TravelDirectionEstimate> travel_direction;
+  /// The gyro's bias learnt so far, once a span was learnt from.
+  std::optional<GyroBiasEstimate> gyro_bias;
   /// The telemetry's attitude at the slice's mid-time, rad, when the slice got that far.
   std::optional<double> roll_rad, pitch_rad;
   /// Time spent on this slice: accumulation plus everything after it. With accumulation
