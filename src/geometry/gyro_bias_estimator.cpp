@@ -56,6 +56,7 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
     Q_.setIdentity();
     J_.setZero();
     span_us_ = 0;
+    turn_rad_ = 0;
     return;
   }
   const Eigen::Matrix3d D = rotation.delta.toRotationMatrix();  // slice start <- slice end
@@ -67,18 +68,18 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
   J_ = D.transpose() * J_ + Eigen::Matrix3d::Identity() * rotation.interval_s;
   // In whole microseconds: summed in seconds, 80 slices of 25 ms fall short of 2 s.
   span_us_ += static_cast<std::int64_t>(std::llround(rotation.interval_s * 1e6));
+  turn_rad_ += rotation_log(D).norm();
   if (span_us_ < config_.span_us || !attitude_at_end) return;
   const Eigen::Matrix3d Q_attitude = R_world_cam_start_.transpose() * R_world_cam_at_end;
   const Eigen::Vector3d residual = rotation_log(Q_.transpose() * Q_attitude);
   // The attitude's errors at both ends of the span, and what a scale or mounting error makes
-  // of its rotation: a long turn must not teach the bias that a mounting error looks like.
-  const double ends = config_.attitude_sigma_deg * deg;
-  const double turned = config_.rotation_sigma * rotation_log(Q_attitude).norm();
-  const double sigma = std::sqrt(2 * ends * ends + turned * turned);
+  // of the rotation flown (not the net one: a spin turns far more than it ends up turned).
+  const double sigma =
+      std::hypot(std::sqrt(2.0) * config_.attitude_sigma_deg * deg, config_.rotation_sigma * turn_rad_);
   // A span that disagrees with what is learnt beyond its sigmas (an EKF's heading reset, a
   // glitch) is left out: one span carries far more than the prior, and it would stay.
   const Eigen::Vector3d innovation = residual + J_ * bias_;
-  const Eigen::Matrix3d S = sigma * sigma * Eigen::Matrix3d::Identity() + J_ * information_.inverse() * J_.transpose();
+  const Eigen::Matrix3d S = sigma * sigma * Eigen::Matrix3d::Identity() + J_ * covariance() * J_.transpose();
   const double chi2 = innovation.dot(S.lu().solve(innovation));
   if (!std::isfinite(chi2) || chi2 > max_chi2) {
     ++rejected_spans_;
@@ -87,6 +88,8 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
     evidence_ -= J_.transpose() * residual / (sigma * sigma);
     bias_ = information_.lu().solve(evidence_);
     ++spans_;
+    learnt_turn_rad_ += turn_rad_;
+    learnt_s_ += static_cast<double>(span_us_) * 1e-6;
   }
   // This slice's end starts the next span: the spans share their ends, so the attitude's
   // errors there cancel along the chain rather than adding up.
@@ -94,11 +97,20 @@ void GyroBiasEstimator::update(const CameraRotation& rotation, const Eigen::Matr
   Q_.setIdentity();
   J_.setZero();
   span_us_ = 0;
+  turn_rad_ = 0;
 }
 
 Eigen::Vector3d GyroBiasEstimator::bias_cam() const { return learnt() ? bias_ : Eigen::Vector3d::Zero(); }
 
-Eigen::Matrix3d GyroBiasEstimator::covariance() const { return information_.inverse(); }
+Eigen::Matrix3d GyroBiasEstimator::covariance() const {
+  const double systematic = learnt_s_ > 0 ? config_.rotation_sigma * learnt_turn_rad_ / learnt_s_ : 0.0;
+  return information_.inverse() + systematic * systematic * Eigen::Matrix3d::Identity();
+}
+
+Eigen::Matrix3d GyroBiasEstimator::rate_error_covariance(const Eigen::Vector3d& rate) const {
+  const double scale = config_.rotation_sigma * rate.norm();
+  return covariance() + scale * scale * Eigen::Matrix3d::Identity();
+}
 
 CameraRotation GyroBiasEstimator::corrected(const CameraRotation& rotation) const {
   if (!learnt()) return rotation;

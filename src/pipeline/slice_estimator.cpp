@@ -153,7 +153,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       FlightState flight{speed, state.roll, state.pitch};
       r.velocity_source = choose_velocity(r.t_us, state, flight);
       if (config_.gyro_bias_estimation.enabled && gyro_bias_.learnt()) {
-        flight.rate_error_covariance = gyro_bias_.covariance();
+        flight.rate_error_covariance = gyro_bias_.rate_error_covariance(input.rotation.value.mean_rate);
       }
       if (calibration_.learnt()) r.travel_direction = calibration_.estimate();
       const AltitudeEstimate e = estimator_.estimate(derotated_, flight);

@@ -87,8 +87,8 @@ TEST(GyroBiasEstimator, AHeadingJumpIsLeftOutAndANanTeachesNothing) {
 TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
   // Telemetry attitudes each 0.2 degrees off about every axis: over 20 flights of 30 s, the
   // bias' error lies within 2 of its sigmas at least as often as a Gaussian's 95 %. The sigma
-  // treats the 15 spans as independent, 0.28 degrees over 2 s each and 1 % of the span's 11.7
-  // degrees of turn: 0.040 deg/s.
+  // treats the 15 spans as independent, 0.28 degrees over 2 s each and 1 % of each span's 11.7
+  // degrees of turn (0.040 deg/s), and adds 1 % of the 5.8 deg/s turned at: 0.071 deg/s.
   const Eigen::Vector3d w(0.0, 0.02, -0.1), bias = Eigen::Vector3d(-0.2, 0.4, 0.1) * deg;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0, 0.2 * deg);
@@ -104,7 +104,7 @@ TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
     for (int i = 0; i < 3; ++i) {
       const double sigma = std::sqrt(P(i, i));
       const double span_deg = std::hypot(0.2 * std::sqrt(2.0), 0.01 * w.norm() * 2 / deg);
-      EXPECT_NEAR(sigma / deg, span_deg / 2 / std::sqrt(15.0), 0.001);
+      EXPECT_NEAR(sigma / deg, std::hypot(span_deg / 2 / std::sqrt(15.0), 0.01 * w.norm() / deg), 0.001);
       within += std::abs(estimator.bias_cam()[i] - bias[i]) <= 2 * sigma;
       ++total;
     }
@@ -113,32 +113,49 @@ TEST(GyroBiasEstimator, ItsSigmaCoversTheErrorUnderAttitudeNoise) {
 }
 
 TEST(GyroBiasEstimator, ItsSigmaCoversWhatAMountingErrorTeachesInLongTurns) {
-  // No bias, but the attitude is of a frame 1 degree off the gyro's (a camera-IMU calibration's
-  // error): in a 20 deg/s turn each span's 40 degrees seem turned about an axis 1 degree off,
-  // which the least squares reads as a bias of about 0.35 deg/s. Counted with 2 % of each span's
-  // rotation (a little more than the 1 degree's 1.7 %) the sigma covers it; without, it claims
-  // a precision the bias does not have.
+  // No bias, but the attitude is of a frame 0.6 degrees off the gyro's (a camera-IMU
+  // calibration's error): in a minute of turning at 20 deg/s each span's 40 degrees seem turned
+  // about an axis 0.6 degrees off, which the least squares reads as a bias of about 0.2 deg/s,
+  // the same on every span. Its sigma must not shrink below that as the spans add up.
   const Eigen::Vector3d w = Eigen::Vector3d(0.1, -0.3, 0.9).normalized() * 20 * deg;
-  const Eigen::Matrix3d mounting = Eigen::AngleAxisd(1 * deg, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d mounting =
+      Eigen::AngleAxisd(0.6 * deg, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   const auto learnt = [&](double rotation_sigma) {
     GyroBiasEstimator estimator({.enabled = true, .rotation_sigma = rotation_sigma});
     const double dt = 0.02;
-    for (int k = 0; k <= 500; ++k) {
+    for (int k = 0; k <= 3000; ++k) {
       estimator.update(gyro_rotation(w, Eigen::Vector3d::Zero(), dt), attitude(w, k * dt) * mounting);
     }
-    EXPECT_EQ(estimator.spans(), 5);
+    EXPECT_EQ(estimator.spans(), 30);
     EXPECT_EQ(estimator.rejected_spans(), 0);
     return estimator;
   };
-  const GyroBiasEstimator counted = learnt(0.02), ignored = learnt(0);
-  EXPECT_GT(counted.bias_cam().norm() / deg, 0.2);  // the false bias is real
-  double worst_counted = 0, worst_ignored = 0;
-  for (int i = 0; i < 3; ++i) {
-    worst_counted = std::max(worst_counted, std::abs(counted.bias_cam()[i]) / std::sqrt(counted.covariance()(i, i)));
-    worst_ignored = std::max(worst_ignored, std::abs(ignored.bias_cam()[i]) / std::sqrt(ignored.covariance()(i, i)));
-  }
-  EXPECT_LT(worst_counted, 2);
-  EXPECT_GT(worst_ignored, 3);
+  const GyroBiasEstimator counted = learnt(0.01), ignored = learnt(0);
+  EXPECT_GT(counted.bias_cam().norm() / deg, 0.15);  // the false bias is real
+  const auto worst = [](const GyroBiasEstimator& e, const Eigen::Matrix3d& P) {
+    double z = 0;
+    for (int i = 0; i < 3; ++i) z = std::max(z, std::abs(e.bias_cam()[i]) / std::sqrt(P(i, i)));
+    return z;
+  };
+  EXPECT_LT(worst(counted, counted.covariance()), 2);
+  EXPECT_GT(worst(ignored, ignored.covariance()), 3);  // the spans alone claim a precision it lacks
+  // A slice turning at the same rate errs by the scale's share of its own rate too.
+  const Eigen::Matrix3d at_rate = counted.rate_error_covariance(w);
+  EXPECT_NEAR(at_rate.trace() - counted.covariance().trace(), 3 * std::pow(0.01 * w.norm(), 2), 1e-15);
+}
+
+TEST(GyroBiasEstimator, AScaleErrorInASpinCountsTheTurnsFlownNotTheNetOne) {
+  // A spin at 180 deg/s (a quadrotor's yaw, a flat spin) whose gyro reads 1 % high: each 2 s
+  // span ends where it began, yet the gyro's rotation is off by 3.6 degrees, which reads as a
+  // bias of 1.8 deg/s. Counted by the path angle, the sigma covers it.
+  const Eigen::Vector3d w = Eigen::Vector3d(0.05, -0.1, 1).normalized() * 180 * deg;
+  GyroBiasEstimator estimator({.enabled = true});
+  const double dt = 0.005;
+  for (int k = 0; k <= 1200; ++k)
+    estimator.update(gyro_rotation(1.01 * w, Eigen::Vector3d::Zero(), dt), attitude(w, k * dt));
+  ASSERT_EQ(estimator.spans(), 3);
+  const Eigen::Matrix3d P = estimator.covariance();
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(estimator.bias_cam()[i]), 2 * std::sqrt(P(i, i))) << "axis " << i;
 }
 
 TEST(GyroBiasEstimator, ASpanBrokenByAGapTeachesNothing) {

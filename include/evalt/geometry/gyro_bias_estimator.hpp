@@ -25,10 +25,11 @@ struct GyroBiasEstimatorConfig {
   /// The prior on each axis' bias about zero, deg/s, > 0: wide, so that a faulty gyro's
   /// 0.5 deg/s is learnt in full rather than shrunk towards zero.
   double prior_sigma_deg_s = 1.0;
-  /// What grows with a span's rotation, relative to it, >= 0: a gyro's scale error, or the
-  /// camera's mounting between the IMU and the attitude off by this many radians, turns a
-  /// rotation phi into an error of this times phi that no bias explains. 0.01: 1 % of scale, or
-  /// 0.6 degrees of mounting. A 40 degree turn then counts 0.4 degrees beside the ends' 0.28.
+  /// What grows with the rotation, relative to it, >= 0: a gyro's scale error, or the camera's
+  /// mounting between the IMU and the attitude off by this many radians, turns a rotation phi
+  /// into an error of this times phi that no bias explains. 0.01: 1 % of scale, or 0.6 degrees
+  /// of mounting. A span turning 40 degrees then counts 0.4 degrees beside its ends' 0.28. The
+  /// error is the same on every span, so it also bounds the learnt bias' error from below.
   double rotation_sigma = 0.01;
 };
 
@@ -61,8 +62,13 @@ public:
   int rejected_spans() const noexcept { return rejected_spans_; }
   /// The bias, camera frame, rad/s (zero until learnt).
   Eigen::Vector3d bias_cam() const;
-  /// Its covariance, (rad/s)^2.
+  /// Its covariance, (rad/s)^2: the spans' evidence, and `rotation_sigma` times the mean rate
+  /// they turned at, which more spans do not shrink (a mounting error teaches the same false
+  /// bias on each).
   Eigen::Matrix3d covariance() const;
+  /// What the derotation of a slice turning at `rate` (rad/s, camera frame) errs by, (rad/s)^2:
+  /// the learnt bias' covariance, and `rotation_sigma` of the rate itself.
+  Eigen::Matrix3d rate_error_covariance(const Eigen::Vector3d& rate) const;
   /// The rotation with the bias taken out: the mean rate less the bias, the increment turned
   /// back by the bias over the interval.
   CameraRotation corrected(const CameraRotation& rotation) const;
@@ -76,12 +82,14 @@ private:
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
   int spans_ = 0;
   int rejected_spans_ = 0;
+  double learnt_turn_rad_ = 0, learnt_s_ = 0;  // the learnt spans' path angle and length
   // The current span.
   bool in_span_ = false;
   Eigen::Matrix3d R_world_cam_start_ = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d Q_ = Eigen::Matrix3d::Identity();  // the gyro's rotation, span start <- now
   Eigen::Matrix3d J_ = Eigen::Matrix3d::Zero();
   std::int64_t span_us_ = 0;
+  double turn_rad_ = 0;  // the path angle: a spin's whole turns, which Q_ cannot show
 };
 
 }  // namespace evalt
