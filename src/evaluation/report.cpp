@@ -139,10 +139,16 @@ std::string summary_text(const Metrics& m) {
   if (const auto& g = m.gyro_bias) {
     constexpr double deg = 180 / std::numbers::pi;
     std::snprintf(buf, sizeof buf,
-                  "gyro bias  (%.3f, %.3f, %.3f) +- (%.3f, %.3f, %.3f) deg/s in the IMU frame, learnt over %d spans\n",
+                  "gyro bias  (%.3f, %.3f, %.3f) +- (%.3f, %.3f, %.3f) deg/s in the IMU frame, learnt over %d spans",
                   deg * g->bias_rad_s.x(), deg * g->bias_rad_s.y(), deg * g->bias_rad_s.z(), deg * g->sigma_rad_s.x(),
                   deg * g->sigma_rad_s.y(), deg * g->sigma_rad_s.z(), g->spans);
     s += buf;
+    // A span left out is an attitude that jumped (an EKF's heading reset): worth a look at the log.
+    if (g->rejected_spans > 0) {
+      std::snprintf(buf, sizeof buf, " (%d left out as outliers)", g->rejected_spans);
+      s += buf;
+    }
+    s += "\n";
   }
   std::snprintf(buf, sizeof buf, "real time  %.1f %% of slices within their window, mean %.2f ms per slice\n",
                 100 * m.realtime_fraction, m.mean_process_ms);

@@ -99,9 +99,11 @@ TEST(Report, GivesTheLearntGyroBiasInTheImusFrame) {
   EXPECT_EQ(j["gyro_bias"]["rejected_spans"], 1);
   // 0.004 rad/s is 0.229 deg/s.
   EXPECT_NE(summary_text(m).find("gyro bias  (0.229, -0.115, 0.057) +- (0.029, 0.034, 0.040) deg/s in the IMU frame, "
-                                 "learnt over 7 spans\n"),
+                                 "learnt over 7 spans (1 left out as outliers)\n"),
             std::string::npos)
       << summary_text(m);
+  m.gyro_bias->rejected_spans = 0;
+  EXPECT_NE(summary_text(m).find("learnt over 7 spans\n"), std::string::npos) << summary_text(m);
 }
 
 TEST(Report, PhaseNamesAreEscapedAndSettingsEmbedded) {
