@@ -106,7 +106,8 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     }
   }
 
-  if (config_.gyro_bias_estimation.enabled && gyro_bias_.learnt()) {
+  // Off, the estimator is never fed: it learns nothing and corrects nothing.
+  if (gyro_bias_.learnt()) {
     GyroBiasEstimate& g = r.gyro_bias.emplace();
     g.bias_rad_s = config_.gyro_bias + R_imu_cam_ * gyro_bias_.bias_cam();
     g.sigma_rad_s = (R_imu_cam_ * gyro_bias_.covariance() * R_imu_cam_.transpose()).diagonal().cwiseSqrt();
@@ -137,10 +138,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     r.skip_reason = SkipReason::no_imu;
   } else {
     Stopwatch watch;
-    derotator_->derotate(
-        flow_field_, kept_,
-        config_.gyro_bias_estimation.enabled ? gyro_bias_.corrected(input.rotation.value) : input.rotation.value,
-        derotated_);
+    derotator_->derotate(flow_field_, kept_, gyro_bias_.corrected(input.rotation.value), derotated_);
     r.mean_flow_px = derotated_.mean_displacement_px();
     r.derotate_ms = watch.restart();
     if (!input.flight_state.ready()) {
@@ -152,7 +150,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
       FlightState flight{speed, state.roll, state.pitch};
       r.velocity_source = choose_velocity(r.t_us, state, flight);
-      if (config_.gyro_bias_estimation.enabled && gyro_bias_.learnt()) {
+      if (gyro_bias_.learnt()) {
         flight.rate_error_covariance = gyro_bias_.rate_error_covariance(input.rotation.value.mean_rate);
       }
       if (calibration_.learnt()) r.travel_direction = calibration_.estimate();
