@@ -150,6 +150,7 @@ add_library(evalt
   src/geometry/pose_telemetry.cpp
   src/altitude/altitude_estimator.cpp
   src/altitude/focus_of_expansion.cpp
+  src/altitude/ground_plane_motion.cpp
   src/altitude/altitude_filter.cpp
   src/altitude/travel_direction_calibration.cpp
   src/sim/trajectory.cpp

@@ -55,6 +55,8 @@ derotation: "spherical"    # "planar", "quaternion" or "spherical" (thesis 4.4)
 altitude:                  # thesis 4.5
   aggregation: "median"    # "thesis-mean", "median" or "ground-plane-ls"; median by measurement
   min_depression_deg: 5    # rays less far below the horizon are not used
+  min_event_density: 0.01  # a slice with fewer events per pixel gets no estimate: LK's tracks on so few
+                           # read long flow short, the altitude 27-120 % high (ours; 0: every slice)
   min_angle_from_velocity_deg: 5
   min_features: 3
   min_feature_flow_px: 1.5 # with a known direction, features of less flow count (q / 1.5)^2 in the median:
@@ -70,6 +72,8 @@ altitude:                  # thesis 4.5
   gyro_bias_sigma_deg_s: 0.1 # and the gyro's bias left after gyro_bias, deg/s about each axis
   flow_scale_sigma_per_px: 0.003 # and LK's scale error, per pixel of mean flow beyond...
   flow_scale_exact_px: 10  # ...this (the camera's sigmas are in the camera file)
+  sparse_flow_sigma: 0.05  # and on sparse slices, times (sparse_density / events per pixel - 1)...
+  sparse_density: 0.04     # ...under this many events per pixel (LK on a few thousand events errs alike)
   velocity_source: "auto"  # "auto" (the first of these the slice has), "ground-velocity" (the
                            # telemetry's vn, ve, vd with yaw), "flow-direction" (the ground speed,
                            # else the airspeed, along the direction of travel seen in the flow) or
@@ -86,6 +90,8 @@ altitude:                  # thesis 4.5
   sideslip_sigma_deg: 10   # and its sideslip (with a crab in wind) from 0, before the flow calibrates them
   direction_drift_deg_per_sqrt_s: 0.3 # how fast the calibrated angles may wander (a bank's skid)
   direction_gate_sigma: 3  # a slice's direction this many sigmas off the calibration is not learnt from
+  direction_fit: "focus-of-expansion" # or "ground-plane": fitted on the flow's lengths too, over the
+                           # plane the attitude gives (better where LK's lengths are right; see docs/method.md)
   direction_min_vectors: 8 # fewest flow vectors for a direction
   direction_max_residual_deg: 10 # the flow must point away from the focus this closely (rms angle)
 

@@ -72,7 +72,8 @@ evalt_add_test(flow_test flow/pyr_lk_test.cpp flow/flow_filter_test.cpp flow/spa
 evalt_add_test(geometry_test geometry/frames_test.cpp geometry/camera_model_test.cpp geometry/gyro_integrator_test.cpp
                geometry/derotation_test.cpp geometry/pose_telemetry_test.cpp geometry/gyro_bias_estimator_test.cpp)
 evalt_add_test(altitude_test altitude/altitude_estimator_test.cpp altitude/camera_orientation_test.cpp altitude/altitude_filter_test.cpp
-               altitude/focus_of_expansion_test.cpp altitude/skidding_turn_test.cpp
+               altitude/focus_of_expansion_test.cpp altitude/ground_plane_motion_test.cpp
+               altitude/skidding_turn_test.cpp
                altitude/travel_direction_calibration_test.cpp)
 evalt_add_test(sim_test sim/event_camera_test.cpp sim/trajectory_test.cpp sim/flight_simulator_test.cpp
                sim/scene_test.cpp sim/simulator_threads_test.cpp)

@@ -85,6 +85,8 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.tilt_sigma_deg, 0, 30, "tilt_sigma_deg");
   range(config_.flow_scale_sigma_per_px, 0, 1, "flow_scale_sigma_per_px");
   range(config_.flow_scale_exact_px, 0, 1000, "flow_scale_exact_px");
+  range(config_.sparse_flow_sigma, 0, 10, "sparse_flow_sigma");
+  range(config_.sparse_density, 0, 1000, "sparse_density");
   range(config_.min_feature_flow_px, 0, 1000, "min_feature_flow_px");
   range(config_.known_direction_sigma_deg, 0, 180, "known_direction_sigma_deg");
   if (config_.min_features < 1) {
@@ -307,7 +309,11 @@ ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, c
   }
   b.rotation = std::sqrt(rotation);
   const double beyond = std::max(0.0, mean_flow_px - config_.flow_scale_exact_px);
-  b.flow_scale = config_.flow_scale_sigma_per_px * beyond;
+  const double sparse =
+      state.event_density >= 0 && state.event_density < config_.sparse_density
+          ? config_.sparse_flow_sigma * (config_.sparse_density / std::max(state.event_density, 1e-9) - 1)
+          : 0.0;
+  b.flow_scale = std::hypot(config_.flow_scale_sigma_per_px * beyond, sparse);
   return b;
 }
 

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "evalt/core/error.hpp"
+#include "tukey_weights.hpp"
 
 namespace evalt {
 
@@ -24,22 +25,9 @@ FocusOfExpansion::FocusOfExpansion(Config config) : config_(config) {
   }
 }
 
-namespace {
+using detail::tukey_weights;
 
-/// Tukey's biweight at 4.685 robust sigmas of `residuals`; an exact fit (scale 0) keeps all.
-void tukey_weights(const std::vector<double>& residuals, std::vector<double>& scratch, std::vector<double>& weights) {
-  const std::size_t count = residuals.size();
-  scratch.resize(count);
-  for (std::size_t i = 0; i < count; ++i) scratch[i] = std::abs(residuals[i]);
-  const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>(count / 2);
-  std::nth_element(scratch.begin(), mid, scratch.end());
-  const double c = 4.685 * std::max(1.4826 * *mid, 1e-12);
-  weights.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const double u = residuals[i] / c;
-    weights[i] = std::abs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-  }
-}
+namespace {
 
 /// |d x u|^2 for a unit bearing d, kept off zero: a feature on the direction has no plane.
 double across_squared(const Eigen::Vector3d& d, const Eigen::Vector3d& u) {

@@ -96,6 +96,11 @@ PipelineConfig prepared_for(PipelineConfig c, const CameraModel& camera) {
   c.altitude.focal_length_sigma = camera.focal_length_sigma;
   c.altitude.tilt_sigma_deg = camera.tilt_sigma_deg;
   c.velocity.calibration.angle_of_attack_deg = c.altitude.angle_of_attack_deg;
+  GroundPlaneMotionConfig& plane = c.velocity.ground_plane;
+  plane.min_vectors = c.velocity.direction.min_vectors;
+  plane.iterations = c.velocity.direction.iterations;
+  plane.max_residual_deg = c.velocity.direction.max_residual_deg;
+  plane.min_depression_deg = c.altitude.min_depression_deg;
   c.slicer.mode = SliceMode::time_window;
   if (c.adaptive_slicing) c.slicer.window_us = c.adaptive.initial_window_us;
   return c;
@@ -175,6 +180,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
 
   read_choice(yaml, "altitude.aggregation", c.altitude.aggregation, parse_altitude_aggregation);
   yaml.read("altitude.min_depression_deg", c.altitude.min_depression_deg);
+  yaml.read("altitude.min_event_density", c.min_event_density);
   yaml.read("altitude.min_angle_from_velocity_deg", c.altitude.min_angle_from_velocity_deg);
   yaml.read("altitude.min_features", c.altitude.min_features);
   yaml.read_flag("altitude.project_flow", c.altitude.project_flow);
@@ -189,6 +195,8 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.gyro_bias_sigma_deg_s", c.altitude.gyro_bias_sigma_deg_s);
   yaml.read("altitude.flow_scale_sigma_per_px", c.altitude.flow_scale_sigma_per_px);
   yaml.read("altitude.flow_scale_exact_px", c.altitude.flow_scale_exact_px);
+  yaml.read("altitude.sparse_flow_sigma", c.altitude.sparse_flow_sigma);
+  yaml.read("altitude.sparse_density", c.altitude.sparse_density);
   read_choice(yaml, "altitude.velocity_source", c.velocity.source, parse_velocity_source_choice);
   yaml.read("altitude.ground_velocity_sigma_mps", c.velocity.ground_velocity_sigma_mps);
   yaml.read("altitude.direction_shared_sigma_deg", c.velocity.direction_shared_sigma_deg);
@@ -201,6 +209,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.sideslip_sigma_deg", c.velocity.calibration.sideslip_sigma_deg);
   yaml.read("altitude.direction_drift_deg_per_sqrt_s", c.velocity.calibration.drift_deg_per_sqrt_s);
   yaml.read("altitude.direction_gate_sigma", c.velocity.calibration.gate_sigma);
+  read_choice(yaml, "altitude.direction_fit", c.velocity.direction_fit, parse_direction_fit);
   yaml.read("altitude.direction_min_vectors", c.velocity.direction.min_vectors);
   yaml.read("altitude.direction_max_residual_deg", c.velocity.direction.max_residual_deg);
 
@@ -271,6 +280,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
       }
     };
     const VelocityConfig& v = c.velocity;
+    within("min_event_density", c.min_event_density, 0, 1000);
     within("own_direction_sigma_deg", v.own_direction_sigma_deg, 0, 90);
     within("direction_max_roll_deg", v.direction_max_roll_deg, 0, 180);
     within("direction_min_flow_px", v.direction_min_flow_px, 0, 1000);
@@ -305,6 +315,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["aggregation"] = std::string(to_string(c.altitude.aggregation));
   j["filter"] = std::string(to_string(c.filter.mode));
   j["velocity_source"] = std::string(to_string(c.velocity.source));
+  j["direction_fit"] = std::string(to_string(c.velocity.direction_fit));
   j["lk_window"] = c.flow.tracker.window.width;
   j["lk_levels"] = c.flow.tracker.levels;
   j["binning"] = c.flow.binning;

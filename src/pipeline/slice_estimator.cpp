@@ -17,6 +17,7 @@ SliceEstimator::SliceEstimator(const PipelineConfig& config, const CameraModel& 
       estimator_(config_.altitude),
       filter_(config_.filter),
       direction_(config_.velocity.direction),
+      ground_plane_(config_.velocity.ground_plane),
       calibration_(config_.velocity.calibration),
       gyro_bias_(config_.gyro_bias_estimation),
       R_body_cam_(R_body_cam(config_.altitude.tilt_deg * std::numbers::pi / 180)),
@@ -45,7 +46,10 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
     // The slice's own direction is one measurement of the calibration, whose estimate (this
     // slice's included) is then the direction used: one slice's is a few degrees uncertain,
     // the nose's is off by the airframe's unknown angles on every slice alike.
-    const TravelDirection t = direction_.estimate(derotated_);
+    const Eigen::Vector3d down_cam = (R_world_body(state.roll, state.pitch) * R_body_cam_).transpose().col(2);
+    const TravelDirection t = config_.velocity.direction_fit == DirectionFit::ground_plane
+                                  ? ground_plane_.estimate(derotated_, down_cam)
+                                  : direction_.estimate(derotated_);
     const double sigma_deg =
         std::hypot(config_.velocity.direction_sigma_scale * t.sigma_deg, config_.velocity.direction_shared_sigma_deg);
     const bool usable = t.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
@@ -128,6 +132,8 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
 
   std::optional<double> raw;
   double speed_mps = 0, model_sigma = 0, velocity_sigma = 0;
+  const double density =
+      static_cast<double>(r.events) / std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -143,12 +149,15 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     r.derotate_ms = watch.restart();
     if (!input.flight_state.ready()) {
       r.skip_reason = SkipReason::no_telemetry;
+    } else if (density < config_.min_event_density) {
+      r.skip_reason = SkipReason::too_few_events;
     } else {
       const TelemetrySample& state = input.flight_state.value;
       r.roll_rad = state.roll;
       r.pitch_rad = state.pitch;
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
       FlightState flight{speed, state.roll, state.pitch};
+      flight.event_density = density;
       r.velocity_source = choose_velocity(r.t_us, state, flight);
       if (gyro_bias_.learnt()) {
         flight.rate_error_covariance = gyro_bias_.rate_error_covariance(input.rotation.value.mean_rate);
@@ -189,8 +198,6 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   if (f.rejected) r.skip_reason = SkipReason::rejected;
 
   if (config_.adaptive_slicing) {
-    const double density =
-        static_cast<double>(r.events) / std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
     if (!derotated_.vectors.empty() || adaptive_.sparse(density)) {
       out.next_window_us = adaptive_.update(r.mean_flow_px, density);
     }

@@ -9,6 +9,7 @@ constexpr EnumName<SkipReason> skip_names[] = {
     {SkipReason::none, ""},
     {SkipReason::first_slice, "first slice"},
     {SkipReason::no_events, "no events"},
+    {SkipReason::too_few_events, "too few events"},
     {SkipReason::no_features, "no features"},
     {SkipReason::no_vectors, "no vectors"},
     {SkipReason::no_imu, "no imu"},

@@ -125,6 +125,19 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   ASSERT_TRUE(large.altitude_m);
   EXPECT_GT(large.mean_flow_px, 15);
   EXPECT_NEAR(large.model_error.flow_scale, 0.003 * (large.mean_flow_px - 10), 1e-12);
+  // A sparse slice (0.01 events per pixel against 0.04): 0.05 times (0.04 / 0.01 - 1) more, in
+  // quadrature; none at or above 0.04, nor when the density is not known.
+  FlightState sparse = nose;
+  sparse.event_density = 0.01;
+  const double beyond = 0.003 * (large.mean_flow_px - 10);
+  EXPECT_NEAR(estimator.estimate(test::derotated_exact_flow(longer_interval), sparse).model_error.flow_scale,
+              std::hypot(beyond, 0.15), 1e-12);
+  sparse.event_density = 0.02;
+  EXPECT_NEAR(estimator.estimate(derotated, sparse).model_error.flow_scale, 0.05, 1e-12);
+  sparse.event_density = 0.04;
+  EXPECT_EQ(estimator.estimate(derotated, sparse).model_error.flow_scale, 0);
+  // The estimate itself is the same: the term changes what is claimed.
+  EXPECT_EQ(*estimator.estimate(derotated, sparse).altitude_m, *e.altitude_m);
 
   // The true velocity, the pitch told 0.2 degrees high: the attitude's term covers it.
   FlightState known{15, f.roll, f.pitch + 0.2 * deg, f.velocity_body, 0};

@@ -115,12 +115,33 @@ TEST(PipelineConfig, TheWeighedMediansKeysAreRead) {
   EXPECT_TRUE(c.altitude.project_flow);
 }
 
+TEST(PipelineConfig, TheDirectionFitIsChosenAndTheGroundPlanesFitSharesTheFocusKeys) {
+  test::TempDir dir;
+  const PipelineConfig c = read_pipeline_config(
+      dir.write("config.yaml",
+                "%YAML:1.0\naltitude:\n  direction_fit: \"ground-plane\"\n  direction_min_vectors: 12\n"
+                "  direction_max_residual_deg: 15\n  min_depression_deg: 7\n"));
+  EXPECT_EQ(c.velocity.direction_fit, DirectionFit::ground_plane);
+  EXPECT_EQ(PipelineConfig{}.velocity.direction_fit, DirectionFit::focus_of_expansion);
+  CameraModel camera;
+  camera.resolution = {320, 240};
+  camera.fx = camera.fy = 250;
+  camera.cx = 160;
+  camera.cy = 120;
+  const GroundPlaneMotionConfig plane = prepared_for(c, camera).velocity.ground_plane;
+  EXPECT_EQ(plane.min_vectors, 12);
+  EXPECT_EQ(plane.max_residual_deg, 15);
+  EXPECT_EQ(plane.min_depression_deg, 7);
+  EXPECT_NE(settings_json(c).find("\"direction_fit\":\"ground-plane\""), std::string::npos);
+}
+
 TEST(PipelineConfig, BadValuesNameFileAndKey) {
   test::TempDir dir;
   const std::pair<std::string, std::string> cases[] = {
       {"tracker:\n  window: big\n", "key 'tracker.window' must be an integer"},
       {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
+      {"altitude:\n  direction_fit: \"foe\"\n", "key 'altitude.direction_fit' unknown direction fit 'foe'"},
       {"adaptive_slicing:\n  min_window_ms: 60\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
       {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
       {"tracker:\n  binning: 3\n", "key 'tracker.binning' must be 1 or 2, got 3"},

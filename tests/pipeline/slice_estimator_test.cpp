@@ -13,6 +13,8 @@ namespace {
 /// is the image's -y, so the ground moves down the image, uniformly (a pinhole translating
 /// parallel to a plane sees the same flow everywhere), by f v dt / h pixels per slice pair.
 constexpr double f_px = 400, airspeed = 15, slice_s = 0.02;
+/// A slice's nominal event count: 0.05 per pixel, above `min_event_density` (the images are drawn).
+constexpr std::size_t dense_events = 15'360;
 
 CameraModel nadir_camera() {
   CameraModel c;
@@ -57,8 +59,8 @@ TEST(SliceEstimator, AltitudeFromAKnownShiftOfTheGround) {
   for (const double h : {10.0, 20.0, 40.0}) {
     SliceEstimator estimator(fixed_windows(), nadir_camera());
     const double shift = f_px * airspeed * slice_s / h;  // 30, 15, 7.5 px
-    EXPECT_EQ(estimator.process(ground_at(0), input(0, 1000)).result.skip_reason, SkipReason::first_slice);
-    const SliceOutcome o = estimator.process(ground_at(shift), input(1, 1000));
+    EXPECT_EQ(estimator.process(ground_at(0), input(0, dense_events)).result.skip_reason, SkipReason::first_slice);
+    const SliceOutcome o = estimator.process(ground_at(shift), input(1, dense_events));
     ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << h << " m: " << to_string(o.result.skip_reason);
     EXPECT_NEAR(*o.result.altitude_raw_m, h, 0.02 * h) << shift << " px";
     // The robust filter waits for a second estimate that agrees with the first.
@@ -66,7 +68,7 @@ TEST(SliceEstimator, AltitudeFromAKnownShiftOfTheGround) {
     EXPECT_NEAR(o.result.mean_flow_px, shift, 0.02 * shift);
     EXPECT_GE(o.result.vectors, 100u);
     EXPECT_FALSE(o.next_window_us.has_value());  // adaptive slicing off
-    const SliceOutcome second = estimator.process(ground_at(2 * shift), input(2, 1000));
+    const SliceOutcome second = estimator.process(ground_at(2 * shift), input(2, dense_events));
     ASSERT_TRUE(second.result.altitude_m.has_value());
     EXPECT_NEAR(*second.result.altitude_m, h, 0.02 * h);
     EXPECT_EQ(second.result.state, AltitudeState::fresh);
@@ -82,20 +84,23 @@ TEST(SliceEstimator, EachMissingInputHasItsReasonAndNoStaleEstimate) {
     EXPECT_EQ(o.result.altitude_m.has_value(), altitude);
     EXPECT_EQ(o.result.held(), held);
   };
-  expect(estimator.process(ground_at(0), input(0, 1000)), SkipReason::first_slice, false, false);
+  expect(estimator.process(ground_at(0), input(0, dense_events)), SkipReason::first_slice, false, false);
   expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(1, 0)), SkipReason::no_events, false, false);
   // The blank slice had no corners: nothing to track into the next one.
-  expect(estimator.process(ground_at(2 * shift), input(2, 1000)), SkipReason::no_features, false, false);
-  expect(estimator.process(ground_at(3 * shift), input(3, 1000, false)), SkipReason::no_imu, false, false);
-  expect(estimator.process(ground_at(4 * shift), input(4, 1000, true, false)), SkipReason::no_telemetry, false, false);
-  const SliceOutcome first = estimator.process(ground_at(5 * shift), input(5, 1000));
+  expect(estimator.process(ground_at(2 * shift), input(2, dense_events)), SkipReason::no_features, false, false);
+  expect(estimator.process(ground_at(3 * shift), input(3, dense_events, false)), SkipReason::no_imu, false, false);
+  expect(estimator.process(ground_at(4 * shift), input(4, dense_events, true, false)), SkipReason::no_telemetry, false,
+         false);
+  const SliceOutcome first = estimator.process(ground_at(5 * shift), input(5, dense_events));
   expect(first, SkipReason::none, false, false);  // one estimate does not start the robust filter
   EXPECT_NEAR(*first.result.altitude_raw_m, f_px * airspeed * slice_s / shift, 0.5);
-  expect(estimator.process(ground_at(6 * shift), input(6, 1000)), SkipReason::none, true, false);
+  expect(estimator.process(ground_at(6 * shift), input(6, dense_events)), SkipReason::none, true, false);
   // Now the filter has a state: without a raw estimate it predicts, and says it held.
-  expect(estimator.process(ground_at(7 * shift), input(7, 1000, true, false)), SkipReason::no_telemetry, true, true);
+  expect(estimator.process(ground_at(7 * shift), input(7, dense_events, true, false)), SkipReason::no_telemetry, true,
+         true);
   // A track lost entirely: a blank edge image with events (the filter still holds).
-  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(8, 1000)), SkipReason::no_vectors, true, true);
+  expect(estimator.process(cv::Mat::zeros(480, 640, CV_8UC1), input(8, dense_events)), SkipReason::no_vectors, true,
+         true);
 }
 
 TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
@@ -104,11 +109,35 @@ TEST(SliceEstimator, TheWindowDecisionFollowsTheDerotatedFlow) {
   c.adaptive.min_event_density = 0;  // the slices' event counts are nominal here
   for (const auto& [shift, window] : std::vector<std::pair<double, std::int64_t>>{{4, 21'000}, {12, 19'000}}) {
     SliceEstimator estimator(c, nadir_camera());
-    EXPECT_FALSE(estimator.process(ground_at(0), input(0, 1000)).next_window_us.has_value());  // no flow yet
-    const SliceOutcome o = estimator.process(ground_at(shift), input(1, 1000));
+    EXPECT_FALSE(estimator.process(ground_at(0), input(0, dense_events)).next_window_us.has_value());  // no flow yet
+    const SliceOutcome o = estimator.process(ground_at(shift), input(1, dense_events));
     ASSERT_TRUE(o.next_window_us.has_value());
     EXPECT_EQ(*o.next_window_us, window) << shift << " px against the 7 px setpoint";
   }
+}
+
+TEST(SliceEstimator, TooFewEventsGiveNoEstimateButTheirFlowStillSteersTheWindow) {
+  PipelineConfig c;
+  c.adaptive.threshold = 0;
+  c.adaptive.min_event_density = 0;
+  SliceEstimator estimator(c, nadir_camera());
+  estimator.process(ground_at(0), input(0, dense_events));
+  // 3000 events on 640x480 pixels: 0.0098 per pixel, under the 0.01 asked for.
+  const SliceOutcome sparse = estimator.process(ground_at(4), input(1, 3000));
+  EXPECT_EQ(sparse.result.skip_reason, SkipReason::too_few_events);
+  EXPECT_FALSE(sparse.result.altitude_raw_m.has_value());
+  EXPECT_NEAR(sparse.result.mean_flow_px, 4, 0.1);
+  ASSERT_TRUE(sparse.next_window_us.has_value());
+  EXPECT_EQ(*sparse.next_window_us, 21'000);  // 4 px against the 7 px setpoint
+  // 3100 (0.0101 per pixel) are enough.
+  const SliceOutcome enough = estimator.process(ground_at(8), input(2, 3100));
+  EXPECT_EQ(enough.result.skip_reason, SkipReason::none);
+  EXPECT_TRUE(enough.result.altitude_raw_m.has_value());
+  // 0 asks for none.
+  c.min_event_density = 0;
+  SliceEstimator any(c, nadir_camera());
+  any.process(ground_at(0), input(0, 1));
+  EXPECT_TRUE(any.process(ground_at(4), input(1, 1)).result.altitude_raw_m.has_value());
 }
 
 TEST(SliceEstimator, ASparseSliceLengthensTheWindowWithoutAnyFlow) {
@@ -135,7 +164,7 @@ TEST(SliceEstimator, TheAltitudeIsThatOfTheSlicesMidTimeOnADescent) {
                         test::make_warp({0, f_px * airspeed * t / h}, 0, 10.0 / h, {319.5, 239.5}));
   };
   const auto descending = [&](int k) {
-    SliceInput in = input(k, 1000);
+    SliceInput in = input(k, dense_events);
     in.flight_state.value.yaw = 0;
     in.flight_state.value.vn = airspeed;
     in.flight_state.value.ve = 0;

@@ -17,6 +17,7 @@
 #include "evalt/altitude/altitude_estimator.hpp"
 #include "evalt/altitude/altitude_filter.hpp"
 #include "evalt/altitude/focus_of_expansion.hpp"
+#include "evalt/altitude/ground_plane_motion.hpp"
 #include "evalt/altitude/travel_direction_calibration.hpp"
 #include "evalt/core/velocity_source.hpp"
 #include "evalt/flow/sparse_flow.hpp"
@@ -62,8 +63,25 @@ struct PipelineThreads {
 /// the direction of travel learnt in banks up to 36 degrees, not 20; 10: the gyro's bias in the
 /// sigma's model-error budget (the estimates are 9's); 11: the gyro's bias learnt against the
 /// telemetry's attitude; 12: the learnt bias' covariance in the budget, and a span's error growing
-/// with its rotation.
-inline constexpr int pipeline_version = 12;
+/// with its rotation; 13: no estimate from slices under 0.01 events per pixel.
+inline constexpr int pipeline_version = 13;
+
+/// How a slice's direction of travel is fitted to its flow.
+enum class DirectionFit {
+  ground_plane,        ///< the velocity over the altitude, over ground whose plane the attitude gives
+  focus_of_expansion,  ///< the focus of expansion, every feature at its own depth
+};
+
+inline constexpr EnumName<DirectionFit> direction_fit_names[] = {
+    {DirectionFit::ground_plane, "ground-plane"},
+    {DirectionFit::focus_of_expansion, "focus-of-expansion"},
+};
+
+constexpr std::string_view to_string(DirectionFit f) noexcept { return enum_name(direction_fit_names, f); }
+/// "ground-plane" or "focus-of-expansion"; throws `ConfigError` otherwise.
+inline DirectionFit parse_direction_fit(std::string_view name) {
+  return parse_enum(direction_fit_names, name, "direction fit");
+}
 
 /// Where each slice's velocity comes from (`evalt/core/velocity_source.hpp`).
 struct VelocityConfig {
@@ -102,7 +120,17 @@ struct VelocityConfig {
   /// (the flow's direction with the ground speed) from 3.2 % to 1.6 %, but a landing to 2 m
   /// over a photograph from 25 % to 42 %: off until the start is understood.
   double own_direction_sigma_deg = 0;
+  /// The fit of a slice's direction. The focus of expansion uses only where each vector
+  /// points; the ground plane also uses how long it is, which pins the direction down better
+  /// where LK's lengths are right and biases it where they are not. On the outside suite the
+  /// ground plane calibrated a skidding 35 degree bank over the road photograph to within
+  /// 0.2 degrees (the focus: 0.8), but over the magnified meadow, where LK reads long flow short,
+  /// it took the four landings to 2 m from 8.8-18.2 % to 16.3-26.6 %. So the focus is the default.
+  DirectionFit direction_fit = DirectionFit::focus_of_expansion;
   FocusOfExpansionConfig direction = {};
+  /// The ground plane's fit: its vectors, rounds and residual as `direction`'s, its rays as
+  /// the estimator's (`prepared_for` copies them).
+  GroundPlaneMotionConfig ground_plane = {};
   /// The direction learnt over the slices (its angle of attack starts from
   /// `altitude.angle_of_attack_deg`, set by `prepared_for`).
   TravelDirectionCalibrationConfig calibration = {};
@@ -131,6 +159,13 @@ struct PipelineConfig {
   /// Its tilt is taken from the camera. Aggregation: the median, not the thesis' mean: on the
   /// simulated landing the mean's heavy tail gave 31 % MRE against 13 % (low-pass filter).
   AltitudeEstimatorConfig altitude = {};
+  /// A slice with fewer events per pixel than this gets no estimate (its flow still steers the
+  /// window), events per pixel, >= 0 (0: every slice). On 12 simulated flights the raw
+  /// altitude's median error was +120 % under 0.0025 events per pixel, +50 % to 0.005, +27 % to
+  /// 0.01, then +1.5 % (the four landings to 2 m over the magnified meadow: +14 %): LK's tracks
+  /// on a few hundred events read long flow short. 0.01 took the outside suite's worst flight
+  /// from 18.2 % to 12.7 % (coverage 96 % to 77 %); 0.02 cut more and measured worse.
+  double min_event_density = 0.01;
   /// The robust mode, not the thesis' low-pass: the low-pass lags a descent by v / K, which
   /// doubled the error near the ground (simulated landing: 13 % MRE against 7 % for a Kalman
   /// filter), and a plain Kalman filter trusts a bad first slice or a run of sparse ones.

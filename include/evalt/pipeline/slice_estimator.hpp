@@ -85,6 +85,7 @@ private:
   AltitudeEstimator estimator_;
   AltitudeFilter filter_;
   FocusOfExpansion direction_;
+  GroundPlaneMotion ground_plane_;
   TravelDirectionCalibration calibration_;
   GyroBiasEstimator gyro_bias_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting

@@ -17,9 +17,11 @@ namespace evalt {
 
 /// Why a slice has no raw altitude, or why its raw altitude did not reach the output.
 enum class SkipReason {
-  none,          ///< an estimate was made
-  first_slice,   ///< nothing to track from yet
-  no_events,     ///< the slice is empty
+  none,         ///< an estimate was made
+  first_slice,  ///< nothing to track from yet
+  no_events,    ///< the slice is empty
+  /// fewer events per pixel than `min_event_density`: LK's tracks on so few read long flow short
+  too_few_events,
   no_features,   ///< the previous slice had no corners to track
   no_vectors,    ///< every flow vector was lost or filtered out
   no_imu,        ///< the gyro does not cover the interval between the two slices
@@ -28,7 +30,7 @@ enum class SkipReason {
   rejected,      ///< there was a raw altitude, and the output filter rejected it as an outlier
 };
 
-/// The name in traces: "" for `none`, else "first slice", "no events", "no features",
+/// The name in traces: "" for `none`, else "first slice", "no events", "too few events", "no features",
 /// "no vectors", "no imu", "no telemetry", "unobservable", "rejected".
 std::string_view to_string(SkipReason reason) noexcept;
 /// Parses a trace's name (the empty name is `none`); throws `ConfigError` otherwise.
