@@ -74,6 +74,8 @@ altitude:                  # thesis 4.5
   flow_scale_exact_px: 10  # ...this (the camera's sigmas are in the camera file)
   sparse_flow_sigma: 0.05  # and on sparse slices, times (sparse_density / events per pixel - 1)...
   sparse_density: 0.04     # ...under this many events per pixel (LK on a few thousand events errs alike)
+  short_flow_sigma: 0.1    # and at short flow, times (short_flow_px / mean flow - 1)...
+  short_flow_px: 2         # ...under this many pixels (LK reads 1 px about 20 % long)
   velocity_source: "auto"  # "auto" (the first of these the slice has), "ground-velocity" (the
                            # telemetry's vn, ve, vd with yaw), "flow-direction" (the ground speed,
                            # else the airspeed, along the direction of travel seen in the flow) or

@@ -87,6 +87,8 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.flow_scale_exact_px, 0, 1000, "flow_scale_exact_px");
   range(config_.sparse_flow_sigma, 0, 10, "sparse_flow_sigma");
   range(config_.sparse_density, 0, 1000, "sparse_density");
+  range(config_.short_flow_sigma, 0, 10, "short_flow_sigma");
+  range(config_.short_flow_px, 0, 1000, "short_flow_px");
   range(config_.min_feature_flow_px, 0, 1000, "min_feature_flow_px");
   range(config_.known_direction_sigma_deg, 0, 180, "known_direction_sigma_deg");
   if (config_.min_features < 1) {
@@ -313,7 +315,10 @@ ModelErrorBudget AltitudeEstimator::model_error(const Eigen::Vector3d& V_body, c
       state.event_density >= 0 && state.event_density < config_.sparse_density
           ? config_.sparse_flow_sigma * (config_.sparse_density / std::max(state.event_density, 1e-9) - 1)
           : 0.0;
-  b.flow_scale = std::hypot(config_.flow_scale_sigma_per_px * beyond, sparse);
+  const double short_flow = mean_flow_px < config_.short_flow_px
+                                ? config_.short_flow_sigma * (config_.short_flow_px / std::max(mean_flow_px, 0.1) - 1)
+                                : 0.0;
+  b.flow_scale = std::hypot(std::hypot(config_.flow_scale_sigma_per_px * beyond, sparse), short_flow);
   return b;
 }
 

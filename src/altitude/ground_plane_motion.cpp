@@ -76,7 +76,7 @@ TravelDirection GroundPlaneMotion::estimate(const DerotatedFlow& flow, const Eig
   };
   for (int round = 0; round < config_.iterations; ++round) {
     if (!solve()) return out;
-    detail::tukey_weights(residuals_, scratch_, weights_);
+    detail::tukey_weights(residuals_, scratch_, weights_, detail::sigma_per_median_length_2d);
   }
   if (!solve()) return out;
 

@@ -133,6 +133,7 @@ struct Pipeline::State {
     next.input.slice = slice;
     next.accumulate_ms = accumulate_ms;
     next.events_used = !sheds(config) ? slice.events : image_started ? sampler.used() : 0;
+    next.input.events_used = next.events_used;
     if (slice.duration() > 0) events_per_us = static_cast<double>(slice.events) / static_cast<double>(slice.duration());
     const std::int64_t mid = slice.mid_time();
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);

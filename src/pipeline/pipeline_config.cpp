@@ -197,6 +197,8 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.flow_scale_exact_px", c.altitude.flow_scale_exact_px);
   yaml.read("altitude.sparse_flow_sigma", c.altitude.sparse_flow_sigma);
   yaml.read("altitude.sparse_density", c.altitude.sparse_density);
+  yaml.read("altitude.short_flow_sigma", c.altitude.short_flow_sigma);
+  yaml.read("altitude.short_flow_px", c.altitude.short_flow_px);
   read_choice(yaml, "altitude.velocity_source", c.velocity.source, parse_velocity_source_choice);
   yaml.read("altitude.ground_velocity_sigma_mps", c.velocity.ground_velocity_sigma_mps);
   yaml.read("altitude.direction_shared_sigma_deg", c.velocity.direction_shared_sigma_deg);

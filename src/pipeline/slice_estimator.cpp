@@ -46,7 +46,7 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
     // The slice's own direction is one measurement of the calibration, whose estimate (this
     // slice's included) is then the direction used: one slice's is a few degrees uncertain,
     // the nose's is off by the airframe's unknown angles on every slice alike.
-    const Eigen::Vector3d down_cam = (R_world_body(state.roll, state.pitch) * R_body_cam_).transpose().col(2);
+    const Eigen::Vector3d down_cam = ground_normal_cam(state.roll, state.pitch, R_body_cam_);
     const TravelDirection t = config_.velocity.direction_fit == DirectionFit::ground_plane
                                   ? ground_plane_.estimate(derotated_, down_cam)
                                   : direction_.estimate(derotated_);
@@ -132,8 +132,10 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
 
   std::optional<double> raw;
   double speed_mps = 0, model_sigma = 0, velocity_sigma = 0;
-  const double density =
-      static_cast<double>(r.events) / std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
+  const double pixels = std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
+  // The slicer counts every event of the slice; the tracker sees only those accumulated.
+  const double density = static_cast<double>(r.events) / pixels;
+  const double image_density = static_cast<double>(input.events_used.value_or(r.events)) / pixels;
   if (r.events == 0) {
     r.skip_reason = SkipReason::no_events;
   } else if (!have_flow) {
@@ -149,7 +151,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
     r.derotate_ms = watch.restart();
     if (!input.flight_state.ready()) {
       r.skip_reason = SkipReason::no_telemetry;
-    } else if (density < config_.min_event_density) {
+    } else if (image_density < config_.min_event_density) {
       r.skip_reason = SkipReason::too_few_events;
     } else {
       const TelemetrySample& state = input.flight_state.value;
@@ -157,7 +159,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       r.pitch_rad = state.pitch;
       const double speed = config_.use_groundspeed && state.groundspeed ? *state.groundspeed : state.airspeed;
       FlightState flight{speed, state.roll, state.pitch};
-      flight.event_density = density;
+      flight.event_density = image_density;
       r.velocity_source = choose_velocity(r.t_us, state, flight);
       if (gyro_bias_.learnt()) {
         flight.rate_error_covariance = gyro_bias_.rate_error_covariance(input.rotation.value.mean_rate);

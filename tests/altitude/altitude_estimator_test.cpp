@@ -104,8 +104,11 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
   f.velocity_body = 15 * Eigen::Vector3d(std::cos(a), 0, std::sin(a));
   const DerotatedFlow derotated = derotated_of(f);
   const double tilt = f.tilt_rad / deg;
-  AltitudeEstimator estimator(
-      {.tilt_deg = tilt, .gyro_bias_sigma_deg_s = 0, .focal_length_sigma = 0, .tilt_sigma_deg = 0});
+  AltitudeEstimator estimator({.tilt_deg = tilt,
+                               .gyro_bias_sigma_deg_s = 0,
+                               .focal_length_sigma = 0,
+                               .tilt_sigma_deg = 0,
+                               .short_flow_sigma = 0});
   // The airspeed along the nose, the true angle of attack 3 degrees, its sigma 3.
   FlightState nose{15, f.roll, f.pitch};
   nose.speed_relative_sigma = 0;
@@ -134,10 +137,23 @@ TEST(AltitudeEstimator, EachModelErrorTermCoversItsParameterWrongByItsSigma) {
               std::hypot(beyond, 0.15), 1e-12);
   sparse.event_density = 0.02;
   EXPECT_NEAR(estimator.estimate(derotated, sparse).model_error.flow_scale, 0.05, 1e-12);
-  sparse.event_density = 0.04;
-  EXPECT_EQ(estimator.estimate(derotated, sparse).model_error.flow_scale, 0);
   // The estimate itself is the same: the term changes what is claimed.
   EXPECT_EQ(*estimator.estimate(derotated, sparse).altitude_m, *e.altitude_m);
+  sparse.event_density = 0.04;
+  EXPECT_EQ(estimator.estimate(derotated, sparse).model_error.flow_scale, 0);
+  sparse.event_density = -1;  // not known
+  EXPECT_EQ(estimator.estimate(derotated, sparse).model_error.flow_scale, 0);
+  // A fifth of the interval: a fifth of the flow, under 2 px. 0.1 times (2 px / flow - 1).
+  test::ExactFlight shorter_interval = f;
+  shorter_interval.t_to = shorter_interval.t_from + interval_for(f) / 5;
+  const DerotatedFlow short_flow = test::derotated_exact_flow(shorter_interval);
+  const AltitudeEstimate short_estimate =
+      AltitudeEstimator({.tilt_deg = tilt, .gyro_bias_sigma_deg_s = 0, .focal_length_sigma = 0, .tilt_sigma_deg = 0})
+          .estimate(short_flow, nose);
+  ASSERT_TRUE(short_estimate.altitude_m);
+  ASSERT_LT(short_estimate.mean_flow_px, 2.5);
+  EXPECT_NEAR(short_estimate.model_error.flow_scale, 0.1 * std::max(0.0, 2 / short_estimate.mean_flow_px - 1), 1e-12);
+  EXPECT_EQ(estimator.estimate(short_flow, nose).model_error.flow_scale, 0);
 
   // The true velocity, the pitch told 0.2 degrees high: the attitude's term covers it.
   FlightState known{15, f.roll, f.pitch + 0.2 * deg, f.velocity_body, 0};

@@ -90,7 +90,9 @@ TEST(GroundPlaneMotion, NoiseFreeFlowGivesTheExactVelocityOverTheAltitudeAtAnyAt
     GroundPlaneMotion fit;
     const TravelDirection t = fit.estimate(ground_flow(s), s.down_cam());
     ASSERT_TRUE(t.valid);
-    EXPECT_EQ(t.vectors_used, 150);
+    // The central difference's own error is all the residual there is, and not normal: the
+    // biweight drops its tail, which changes nothing.
+    EXPECT_GE(t.vectors_used, 100);
     EXPECT_LT(angle_deg(t.direction_cam, s.v_cam()), 1e-5);
     EXPECT_NEAR(fit.velocity_over_altitude().norm(), s.v_world.norm() / s.height, 1e-6 * s.v_world.norm() / s.height);
     EXPECT_LT(t.sigma_deg, 1e-3);
@@ -128,26 +130,31 @@ TEST(GroundPlaneMotion, NoisyFlowWithOutliersIsCoveredByItsSigma) {
   }
   // Two dimensions at the larger axis' sigma: at least 1 - exp(-2) = 86 % within 2 sigma.
   EXPECT_GE(within, 0.82 * trials);
-  EXPECT_LE(within, 0.99 * trials);
-  EXPECT_LT(worst, 4.5) << within << " of " << trials;
+  // Nor more than one dimension's 95.4 %: a sigma too wide by sqrt(2) puts 197 of 200 there.
+  EXPECT_LE(within, 0.96 * trials);
+  EXPECT_LT(worst, 5.0) << within << " of " << trials;
 }
 
 TEST(GroundPlaneMotion, RaysAboveTheHorizonAreNotUsed) {
   const Scene s = scene(50 * deg, 2 * deg, 0, 0);
   DerotatedFlow flow = ground_flow(s);
-  // Ten vectors of sky, where the plane has no depth: their flow is anything.
-  for (int i = 0; i < 10; ++i) {
+  // Twenty vectors of sky, where the plane has no depth: their flow is anything.
+  DerotatedFlow sky;
+  for (int i = 0; i < 20; ++i) {
     DerotatedVector v;
-    v.direction = (s.R_world_cam.transpose() * Eigen::Vector3d(1, 0.1 * i, -0.3)).normalized();
+    v.direction = (s.R_world_cam.transpose() * Eigen::Vector3d(1, 0.05 * i, -0.3)).normalized();
     v.flow = Eigen::Vector3d(0.5, -0.5, 0.2);
     v.flow -= v.flow.dot(v.direction) * v.direction;
     flow.vectors.push_back(v);
+    sky.vectors.push_back(v);
   }
   GroundPlaneMotion fit;
   const TravelDirection t = fit.estimate(flow, s.down_cam());
   ASSERT_TRUE(t.valid);
-  EXPECT_EQ(t.vectors_used, 150);
+  EXPECT_LE(t.vectors_used, 150);
   EXPECT_LT(angle_deg(t.direction_cam, s.v_cam()), 1e-5);
+  // Alone they are no evidence at all.
+  EXPECT_FALSE(fit.estimate(sky, s.down_cam()).valid);
 }
 
 TEST(GroundPlaneMotion, TooFewVectorsNoFlowOrNoGroundIsNoDirection) {

@@ -110,9 +110,10 @@ TEST(Trace, ASheddingRunAddsEventsUsedLastAndATraceWithoutItUsedEveryEvent) {
 }
 
 TEST(Trace, TheSkipNamesAreOneTable) {
-  for (const SkipReason r : {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::no_features,
-                             SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,
-                             SkipReason::unobservable, SkipReason::rejected}) {
+  for (const SkipReason r :
+       {SkipReason::none, SkipReason::first_slice, SkipReason::no_events, SkipReason::too_few_events,
+        SkipReason::no_features, SkipReason::no_vectors, SkipReason::no_imu, SkipReason::no_telemetry,
+        SkipReason::unobservable, SkipReason::rejected}) {
     EXPECT_EQ(parse_skip_reason(to_string(r)), r);
   }
   EXPECT_EQ(to_string(SkipReason::no_imu), "no imu");

@@ -30,6 +30,24 @@ TEST(Frames, RollRightWingDownAndPitchNoseUp) {
   EXPECT_LT((R_world_body(0, 10 * deg) * Eigen::Vector3d::UnitX()).z(), -0.17);
 }
 
+TEST(Frames, TheGroundNormalInTheCameraLeansTowardsTheLoweredWingAndTheRaisedNose) {
+  // Level, a camera straight down sees the ground along its axis; 45 degrees down, half way
+  // between its axis and its image's down (the body's down and back).
+  EXPECT_TRUE(ground_normal_cam(0, 0, R_body_cam(90 * deg)).isApprox(Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE(ground_normal_cam(0, 0, R_body_cam(45 * deg)).isApprox(Eigen::Vector3d(0, 1, 1).normalized(), 1e-12));
+  // Right wing down by 30 degrees: the ground is towards the right of a downward camera (its
+  // image x is the right wing), by the roll's sine.
+  const Eigen::Vector3d rolled = ground_normal_cam(30 * deg, 0, R_body_cam(90 * deg));
+  EXPECT_NEAR(rolled.x(), std::sin(30 * deg), 1e-12);
+  EXPECT_NEAR(rolled.y(), 0, 1e-12);
+  // Nose up by 10 degrees: the ground moves towards the tail, which is the image's +y for a
+  // camera looking straight down (its image y is the body's -x).
+  const Eigen::Vector3d pitched = ground_normal_cam(0, 10 * deg, R_body_cam(90 * deg));
+  EXPECT_NEAR(pitched.y(), std::sin(10 * deg), 1e-12);
+  EXPECT_NEAR(pitched.x(), 0, 1e-12);
+  EXPECT_NEAR(pitched.norm(), 1, 1e-12);
+}
+
 TEST(Frames, AgreeWithTheThesisMatrixAndTheTestsOwnConstruction) {
   for (const double roll : {-40.0, 0.0, 25.0}) {
     for (const double pitch : {-10.0, 5.0}) {

@@ -78,6 +78,12 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.altitude.gyro_bias_sigma_deg_s, d.altitude.gyro_bias_sigma_deg_s);
   EXPECT_EQ(c.altitude.flow_scale_sigma_per_px, d.altitude.flow_scale_sigma_per_px);
   EXPECT_EQ(c.altitude.flow_scale_exact_px, d.altitude.flow_scale_exact_px);
+  EXPECT_EQ(c.altitude.sparse_flow_sigma, d.altitude.sparse_flow_sigma);
+  EXPECT_EQ(c.altitude.sparse_density, d.altitude.sparse_density);
+  EXPECT_EQ(c.altitude.short_flow_sigma, d.altitude.short_flow_sigma);
+  EXPECT_EQ(c.altitude.short_flow_px, d.altitude.short_flow_px);
+  EXPECT_EQ(c.min_event_density, d.min_event_density);
+  EXPECT_EQ(c.velocity.direction_fit, d.velocity.direction_fit);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
   EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
   EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);
@@ -120,7 +126,11 @@ TEST(PipelineConfig, TheDirectionFitIsChosenAndTheGroundPlanesFitSharesTheFocusK
   const PipelineConfig c = read_pipeline_config(
       dir.write("config.yaml",
                 "%YAML:1.0\naltitude:\n  direction_fit: \"ground-plane\"\n  direction_min_vectors: 12\n"
-                "  direction_max_residual_deg: 15\n  min_depression_deg: 7\n"));
+                "  direction_max_residual_deg: 15\n  min_depression_deg: 7\n  min_event_density: 0.02\n"
+                "  sparse_flow_sigma: 0.07\n  sparse_density: 0.05\n"));
+  EXPECT_EQ(c.min_event_density, 0.02);
+  EXPECT_EQ(c.altitude.sparse_flow_sigma, 0.07);
+  EXPECT_EQ(c.altitude.sparse_density, 0.05);
   EXPECT_EQ(c.velocity.direction_fit, DirectionFit::ground_plane);
   EXPECT_EQ(PipelineConfig{}.velocity.direction_fit, DirectionFit::focus_of_expansion);
   CameraModel camera;
@@ -142,6 +152,8 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"derotation: \"euler\"\n", "unknown derotation method 'euler'"},
       {"altitude:\n  aggregation: \"mode\"\n", "unknown altitude aggregation"},
       {"altitude:\n  direction_fit: \"foe\"\n", "key 'altitude.direction_fit' unknown direction fit 'foe'"},
+      {"altitude:\n  min_event_density: -0.1\n", "altitude.min_event_density' must be 0..1000, got -0.1"},
+      {"altitude:\n  sparse_flow_sigma: -1\n", "sparse_flow_sigma"},
       {"adaptive_slicing:\n  min_window_ms: 60\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
       {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
       {"tracker:\n  binning: 3\n", "key 'tracker.binning' must be 1 or 2, got 3"},

@@ -101,11 +101,18 @@ struct AltitudeEstimatorConfig {
   /// under `sparse_density` events per pixel (`FlightState::event_density`). On a few thousand
   /// events LK reads flow short or long by a share the slices of a flight share: at 0.015-0.03
   /// events per pixel the raw altitude's median error was +12 to +15 % on four landings to 2 m
-  /// over a magnified meadow, -7 to -2 % on two cruises over it. 0.05 took the outside suite's
-  /// lowest flight within 2 sigma from 86 to 92 % (its seed-401 copy from 81 to 92 %), 0.1 put
-  /// every landing of the copy at 100 %.
+  /// over a magnified meadow, -7 to -2 % on two cruises over it. With the slices under 0.01
+  /// events per pixel left out, 0.05 took the outside suite's lowest flight within 2 sigma from
+  /// 86 to 92 % (its seed-401 copy from 81 to 92 %); 0.1 put every landing of the copy at 100 %.
   double sparse_flow_sigma = 0.05;
   double sparse_density = 0.04;
+  /// And at short displacements, relative: this much times (short_flow_px / mean flow - 1) for
+  /// a slice of less mean flow. On event images LK reads 1 px displacements about 20 % long and
+  /// 1.5 px 3 % long, alike on every slice. 0.1: the two 1.5 s flights of `smoke.yaml` at
+  /// 160x120 (1.5 px of flow, the altitude 4 % low) went from 63 and 30 % within 2 sigma to 100
+  /// and 93 %; the outside suite's mean from 98.6 to 98.9 %.
+  double short_flow_sigma = 0.1;
+  double short_flow_px = 2;
 };
 
 /// The flight state at the middle of the slice pair's interval.
@@ -140,7 +147,7 @@ struct FlightState {
 /// filter's averaging shrinks them.
 struct ModelErrorBudget {
   double velocity = 0;    ///< the speed's and the direction's
-  double flow_scale = 0;  ///< the tracker's scale error at the slice's displacement
+  double flow_scale = 0;  ///< the tracker's scale error at the slice's displacement and density
   double camera = 0;      ///< the focal length's and the tilt's
   double attitude = 0;    ///< roll's and pitch's
   double rotation = 0;    ///< the gyro's bias, about the three axes

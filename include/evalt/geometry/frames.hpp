@@ -53,4 +53,10 @@ inline Eigen::Matrix3d R_world_body(double roll_rad, double pitch_rad, double ya
   return Rz * R_world_body(roll_rad, pitch_rad);
 }
 
+/// The unit vector towards flat ground (world +z) in the camera frame, for a camera mounted
+/// `R_body_cam` on a body at this roll and pitch.
+inline Eigen::Vector3d ground_normal_cam(double roll_rad, double pitch_rad, const Eigen::Matrix3d& R_body_cam) {
+  return (R_world_body(roll_rad, pitch_rad) * R_body_cam).transpose().col(2);
+}
+
 }  // namespace evalt

@@ -63,7 +63,8 @@ struct PipelineThreads {
 /// the direction of travel learnt in banks up to 36 degrees, not 20; 10: the gyro's bias in the
 /// sigma's model-error budget (the estimates are 9's); 11: the gyro's bias learnt against the
 /// telemetry's attitude; 12: the learnt bias' covariance in the budget, and a span's error growing
-/// with its rotation; 13: no estimate from slices under 0.01 events per pixel.
+/// with its rotation; 13: no estimate from slices under 0.01 events per pixel, and LK's error on
+/// sparse slices in the budget.
 inline constexpr int pipeline_version = 13;
 
 /// How a slice's direction of travel is fitted to its flow.

@@ -25,7 +25,10 @@ namespace evalt {
 
 /// What the estimator needs of one slice besides its edge image.
 struct SliceInput {
-  SliceEnd slice;                          ///< interval and event count
+  SliceEnd slice;  ///< interval and event count
+  /// Of the slice's events, those the edge image holds (load shedding); empty: all. How sparse
+  /// the image is, and so whether it is estimated from, is judged on these.
+  std::optional<std::size_t> events_used;
   SensorReading<CameraRotation> rotation;  ///< from the previous slice's mid-time to this one's
   /// At the middle of the flow's interval (the previous slice's mid-time to this one's), or
   /// at this slice's mid-time for the first.
