@@ -126,7 +126,7 @@ struct VelocityConfig {
   /// where LK's lengths are right and biases it where they are not. On the outside suite the
   /// ground plane calibrated a skidding 35 degree bank over the road photograph to within
   /// 0.2 degrees (the focus: 0.8), but over the magnified meadow, where LK reads long flow short,
-  /// it took the four landings to 2 m from 8.8-18.2 % to 16.3-26.6 %. So the focus is the default.
+  /// it took the four landings to 2 m from 8.1-12.7 % to 11.1-17.6 %. So the focus is the default.
   DirectionFit direction_fit = DirectionFit::focus_of_expansion;
   FocusOfExpansionConfig direction = {};
   /// The ground plane's fit: its vectors, rounds and residual as `direction`'s, its rays as
