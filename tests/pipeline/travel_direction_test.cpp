@@ -95,14 +95,7 @@ int within(const DirectionErrors& e, double k) {
 // slice's own direction errs under 2 degrees on 90 % of the slices, its scaled sigma covers
 // it at 2 sigma at least 80 % of the time (a two-dimensional normal: 86 %), and the calibrated
 // direction that the estimates use errs under 1 degree once it has learnt for half a second.
-void expect_within_the_stated_bound(DirectionFit fit) {
-  sim::FlightSimulatorConfig sim;
-  sim.scenario = sim::Scenario::cruise;
-  sim.duration_s = 1.5;
-  sim.resolution = {320, 240};
-  sim.seed = 41;
-  sim.wind_ned = Eigen::Vector3d(0, 4, 0);  // a 15 degree crab
-  sim.angle_of_attack_deg = 3;
+void expect_within_the_stated_bound(const sim::FlightSimulatorConfig& sim, DirectionFit fit) {
   const DirectionErrors e = measure(sim, fit);
   ASSERT_GT(e.slices_with_flow, 20);
   const double n = static_cast<double>(e.error_deg.size());
@@ -124,9 +117,16 @@ void expect_within_the_stated_bound(DirectionFit fit) {
 }
 
 TEST(TravelDirection, WithinTheStatedBoundOnASimulatedCrosswindFlight) {
+  sim::FlightSimulatorConfig sim;
+  sim.scenario = sim::Scenario::cruise;
+  sim.duration_s = 1.5;
+  sim.resolution = {320, 240};
+  sim.seed = 41;
+  sim.wind_ned = Eigen::Vector3d(0, 4, 0);  // a 15 degree crab
+  sim.angle_of_attack_deg = 3;
   for (const DirectionFit fit : {DirectionFit::focus_of_expansion, DirectionFit::ground_plane}) {
     SCOPED_TRACE(std::string(to_string(fit)));
-    expect_within_the_stated_bound(fit);
+    expect_within_the_stated_bound(sim, fit);
   }
 }
 
