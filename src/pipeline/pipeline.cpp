@@ -24,9 +24,8 @@ namespace evalt {
 
 /// What the front half hands the back half for one slice.
 struct SliceJob {
-  SliceInput input;
+  SliceInput input;  ///< its events_used always set
   double accumulate_ms = 0;
-  std::size_t events_used = 0;
 };
 
 struct Pipeline::State {
@@ -132,8 +131,7 @@ struct Pipeline::State {
     SliceJob next;
     next.input.slice = slice;
     next.accumulate_ms = accumulate_ms;
-    next.events_used = !sheds(config) ? slice.events : image_started ? sampler.used() : 0;
-    next.input.events_used = next.events_used;
+    next.input.events_used = !sheds(config) ? slice.events : image_started ? sampler.used() : 0;
     if (slice.duration() > 0) events_per_us = static_cast<double>(slice.events) / static_cast<double>(slice.duration());
     const std::int64_t mid = slice.mid_time();
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);
@@ -211,7 +209,7 @@ struct Pipeline::State {
     r.accumulate_ms = job.accumulate_ms;
     r.process_ms = r.accumulate_ms + watch.ms();
     r.slack_ms = static_cast<double>(r.window_us) * 1e-3 - r.process_ms;
-    r.events_used = job.events_used;
+    r.events_used = job.input.events_used.value_or(r.events);
     if (shed_control) {
       next_cap = shed_control->update({static_cast<double>(r.window_us) * 1e-3, r.accumulate_ms,
                                        r.process_ms - r.accumulate_ms, r.events, r.events_used, r.track_ms, r.features},

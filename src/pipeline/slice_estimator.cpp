@@ -46,10 +46,10 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
     // The slice's own direction is one measurement of the calibration, whose estimate (this
     // slice's included) is then the direction used: one slice's is a few degrees uncertain,
     // the nose's is off by the airframe's unknown angles on every slice alike.
-    const Eigen::Vector3d down_cam = ground_normal_cam(state.roll, state.pitch, R_body_cam_);
-    const TravelDirection t = config_.velocity.direction_fit == DirectionFit::ground_plane
-                                  ? ground_plane_.estimate(derotated_, down_cam)
-                                  : direction_.estimate(derotated_);
+    const TravelDirection t =
+        config_.velocity.direction_fit == DirectionFit::ground_plane
+            ? ground_plane_.estimate(derotated_, ground_normal_cam(state.roll, state.pitch, R_body_cam_))
+            : direction_.estimate(derotated_);
     const double sigma_deg =
         std::hypot(config_.velocity.direction_sigma_scale * t.sigma_deg, config_.velocity.direction_shared_sigma_deg);
     const bool usable = t.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
