@@ -1,5 +1,5 @@
-// Derotation and altitude estimation (its model-error budget included) for 150 features of a
-// 640x480 camera, per slice pair.
+// Derotation, altitude estimation (its model-error budget included) and the direction of travel
+// for 150 features of a 640x480 camera, per slice pair.
 #include "evalt/geometry/derotation.hpp"
 
 #include <benchmark/benchmark.h>
@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "evalt/altitude/altitude_estimator.hpp"
+#include "evalt/altitude/focus_of_expansion.hpp"
 #include "support/exact_camera.hpp"
 
 namespace {
@@ -93,6 +94,21 @@ void BM_AltitudeEstimateKnownDirection(benchmark::State& state, double min_featu
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 150);
 }
 
+/// A slice's own direction of travel: on every slice with the ground velocity (it is fused with
+/// the GPS's) and on every slice without.
+void BM_FocusOfExpansion(benchmark::State& state) {
+  evalt::DerotatedFlow derotated;
+  evalt::SphericalDerotator(input().camera).derotate(input().exact.flow, input().kept, input().rotation, derotated);
+  evalt::FocusOfExpansion fit;
+  evalt::TravelDirection t;
+  for (auto _ : state) {
+    t = fit.estimate(derotated);
+    benchmark::DoNotOptimize(t);
+  }
+  if (!t.valid) throw std::logic_error("degenerate benchmark: no direction");
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 150);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_Derotate, planar, evalt::DerotationMethod::planar)->Unit(benchmark::kMicrosecond);
@@ -106,3 +122,4 @@ BENCHMARK_CAPTURE(BM_AltitudeEstimate, ground_plane_ls, evalt::AltitudeAggregati
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_AltitudeEstimateKnownDirection, weighed, 1.5)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_AltitudeEstimateKnownDirection, plain, 0.0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FocusOfExpansion)->Unit(benchmark::kMicrosecond);

@@ -42,7 +42,8 @@ struct TelemetryRecord {
   std::int64_t t;
   double airspeed, roll, pitch, yaw, groundspeed, vn, ve, vd;
 };
-constexpr std::size_t text_chars = 16, phase_chars = 32;
+// A velocity source's name runs to 22 characters ("calibrated-groundspeed").
+constexpr std::size_t text_chars = 16, source_chars = 24, phase_chars = 32;
 struct TruthRecord {
   std::int64_t t;
   double altitude;
@@ -55,7 +56,7 @@ struct TraceRecord {
   double altitude_raw_m, altitude_m, process_ms, slack_ms, gt_m;
   char32_t skip[text_chars];
   double altitude_raw_sigma_m, altitude_sigma_m;
-  char32_t state[text_chars], velocity_source[text_chars];
+  char32_t state[text_chars], velocity_source[source_chars];
   double mean_flow_px, sigma_inflation;
   std::int64_t events_used;
 };
@@ -209,7 +210,7 @@ py::dtype trace_dtype() {
                                 {"altitude_raw_sigma_m", "<f8", offsetof(TraceRecord, altitude_raw_sigma_m)},
                                 {"altitude_sigma_m", "<f8", offsetof(TraceRecord, altitude_sigma_m)},
                                 {"state", "<U16", offsetof(TraceRecord, state)},
-                                {"velocity_source", "<U16", offsetof(TraceRecord, velocity_source)},
+                                {"velocity_source", "<U24", offsetof(TraceRecord, velocity_source)},
                                 {"mean_flow_px", "<f8", offsetof(TraceRecord, mean_flow_px)},
                                 {"sigma_inflation", "<f8", offsetof(TraceRecord, sigma_inflation)},
                                 {"events_used", "<i8", offsetof(TraceRecord, events_used)}},

@@ -63,6 +63,13 @@ def test_the_bundled_flight_runs_as_the_cli_runs_it(tmp_path, tiny, cli):
     assert strip(cli_trace(tmp_path / "py.csv")) == strip(cli_trace(tmp_path / "cli.csv"))
 
 
+def test_the_traces_text_fields_hold_the_longest_names():
+    # numpy cuts a string at its field's size: every name a trace writes must fit whole.
+    longest = {"velocity_source": "calibrated-groundspeed", "skip": "too few events", "state": "fresh"}
+    for field, name in longest.items():
+        assert evalt.TRACE_DTYPE[field].itemsize // 4 >= len(name), field
+
+
 @pytest.mark.parametrize("threads", [2, 3])
 def test_threads_as_the_cli_takes_them(tmp_path, tiny, cli, threads):
     cli("run", "--flight", tiny, "--threads", threads, "--out", tmp_path / "cli.csv")

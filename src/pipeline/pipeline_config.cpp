@@ -207,6 +207,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude.direction_min_flow_px", c.velocity.direction_min_flow_px);
   yaml.read("altitude.direction_max_roll_deg", c.velocity.direction_max_roll_deg);
   yaml.read("altitude.own_direction_sigma_deg", c.velocity.own_direction_sigma_deg);
+  yaml.read_flag("altitude.fuse_flow_direction", c.velocity.fuse_flow_direction);
   yaml.read("altitude.angle_of_attack_sigma_deg", c.velocity.calibration.angle_of_attack_sigma_deg);
   yaml.read("altitude.sideslip_sigma_deg", c.velocity.calibration.sideslip_sigma_deg);
   yaml.read("altitude.direction_drift_deg_per_sqrt_s", c.velocity.calibration.drift_deg_per_sqrt_s);
@@ -318,6 +319,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["filter"] = std::string(to_string(c.filter.mode));
   j["velocity_source"] = std::string(to_string(c.velocity.source));
   j["direction_fit"] = std::string(to_string(c.velocity.direction_fit));
+  j["fuse_flow_direction"] = c.velocity.fuse_flow_direction;
   j["lk_window"] = c.flow.tracker.window.width;
   j["lk_levels"] = c.flow.tracker.levels;
   j["binning"] = c.flow.binning;

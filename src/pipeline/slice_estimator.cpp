@@ -39,21 +39,35 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
       flight.speed_relative_sigma = s;
       flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg =
           flight.velocity_relative_sigma * 180 / std::numbers::pi;
-      return VelocitySource::ground_velocity;
+      if (!config_.velocity.fuse_flow_direction) return VelocitySource::ground_velocity;
+      // The receiver's error across the velocity and the attitude's turn its direction by
+      // about half a degree that slices share for seconds; a slice's own flow sees the
+      // direction in the camera itself, sharply where the flow is long. Each is weighed by its
+      // inverse variance (a small-angle mean of the two unit vectors); the speed stays the GPS's.
+      const SliceDirection own = slice_direction(state);
+      if (!own.usable || own.sigma_deg > config_.velocity.max_direction_sigma_deg) {
+        return VelocitySource::ground_velocity;
+      }
+      const double gps = flight.velocity_relative_sigma;
+      const double flow = own.sigma_deg * std::numbers::pi / 180;
+      const double w_gps = 1 / (gps * gps), w_flow = 1 / (flow * flow);
+      const Eigen::Vector3d d =
+          (w_gps * flight.velocity_body->normalized() + w_flow * (R_body_cam_ * own.fit.direction_cam)).normalized();
+      flight.velocity_body = norm * d;
+      const double direction = 1 / std::sqrt(w_gps + w_flow);
+      flight.velocity_relative_sigma = std::hypot(s, direction);
+      flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg = direction * 180 / std::numbers::pi;
+      return VelocitySource::ground_velocity_flow;
     }
   }
   if (any || choice == VelocitySourceChoice::flow_direction) {
     // The slice's own direction is one measurement of the calibration, whose estimate (this
     // slice's included) is then the direction used: one slice's is a few degrees uncertain,
     // the nose's is off by the airframe's unknown angles on every slice alike.
-    const TravelDirection t =
-        config_.velocity.direction_fit == DirectionFit::ground_plane
-            ? ground_plane_.estimate(derotated_, ground_normal_cam(state.roll, state.pitch, R_body_cam_))
-            : direction_.estimate(derotated_);
-    const double sigma_deg =
-        std::hypot(config_.velocity.direction_sigma_scale * t.sigma_deg, config_.velocity.direction_shared_sigma_deg);
-    const bool usable = t.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
-                        std::abs(state.roll) <= config_.velocity.direction_max_roll_deg * std::numbers::pi / 180;
+    const SliceDirection own_direction = slice_direction(state);
+    const TravelDirection& t = own_direction.fit;
+    const double sigma_deg = own_direction.sigma_deg;
+    const bool usable = own_direction.usable;
     const bool learnt = usable && sigma_deg <= config_.velocity.max_direction_sigma_deg &&
                         calibration_.update(t_us, R_body_cam_ * t.direction_cam, sigma_deg);
     // Before the calibration has started, a slice sure of its own direction uses it.
@@ -90,6 +104,18 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
   flight.sideslip_sigma_deg = config_.velocity.calibration.sideslip_sigma_deg;
   return config_.use_groundspeed && state.groundspeed ? VelocitySource::nose_groundspeed
                                                       : VelocitySource::nose_airspeed;
+}
+
+SliceEstimator::SliceDirection SliceEstimator::slice_direction(const TelemetrySample& state) {
+  SliceDirection d;
+  d.fit = config_.velocity.direction_fit == DirectionFit::ground_plane
+              ? ground_plane_.estimate(derotated_, ground_normal_cam(state.roll, state.pitch, R_body_cam_))
+              : direction_.estimate(derotated_);
+  d.sigma_deg =
+      std::hypot(config_.velocity.direction_sigma_scale * d.fit.sigma_deg, config_.velocity.direction_shared_sigma_deg);
+  d.usable = d.fit.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
+             std::abs(state.roll) <= config_.velocity.direction_max_roll_deg * std::numbers::pi / 180;
+  return d;
 }
 
 SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner) {

@@ -83,6 +83,21 @@ TEST(Trace, RowsRoundTripThroughCsvExactly) {
   EXPECT_EQ(back[0].sigma_inflation, 2.5);
 }
 
+TEST(Trace, EveryVelocitySourceReadsBackFromItsName) {
+  test::TempDir dir;
+  std::vector<TraceRow> rows;
+  for (const auto& source : velocity_source_names) {
+    TraceRow row;
+    row.velocity_source = source.value;
+    rows.push_back(row);
+  }
+  write_trace_csv(dir / "t.csv", rows, false);
+  const auto back = read_trace_csv(dir / "t.csv");
+  ASSERT_EQ(back.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(back[i].velocity_source, rows[i].velocity_source) << i;
+  EXPECT_EQ(parse_velocity_source("ground-velocity-flow"), VelocitySource::ground_velocity_flow);
+}
+
 TEST(Trace, WithoutTruthThereIsNoTruthColumn) {
   test::TempDir dir;
   write_trace_csv(dir / "t.csv", std::vector<TraceRow>{TraceRow{}}, false);

@@ -84,6 +84,7 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.altitude.short_flow_px, d.altitude.short_flow_px);
   EXPECT_EQ(c.min_event_density, d.min_event_density);
   EXPECT_EQ(c.velocity.direction_fit, d.velocity.direction_fit);
+  EXPECT_EQ(c.velocity.fuse_flow_direction, d.velocity.fuse_flow_direction);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
   EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
   EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);
@@ -127,12 +128,14 @@ TEST(PipelineConfig, TheDirectionFitIsChosenAndTheGroundPlanesFitSharesTheFocusK
       dir.write("config.yaml",
                 "%YAML:1.0\naltitude:\n  direction_fit: \"ground-plane\"\n  direction_min_vectors: 12\n"
                 "  direction_max_residual_deg: 15\n  min_depression_deg: 7\n  min_event_density: 0.02\n"
-                "  sparse_flow_sigma: 0.07\n  sparse_density: 0.05\n"));
+                "  sparse_flow_sigma: 0.07\n  sparse_density: 0.05\n  fuse_flow_direction: 0\n"));
   EXPECT_EQ(c.min_event_density, 0.02);
   EXPECT_EQ(c.altitude.sparse_flow_sigma, 0.07);
   EXPECT_EQ(c.altitude.sparse_density, 0.05);
   EXPECT_EQ(c.velocity.direction_fit, DirectionFit::ground_plane);
   EXPECT_EQ(PipelineConfig{}.velocity.direction_fit, DirectionFit::focus_of_expansion);
+  EXPECT_FALSE(c.velocity.fuse_flow_direction);
+  EXPECT_TRUE(PipelineConfig{}.velocity.fuse_flow_direction);
   CameraModel camera;
   camera.resolution = {320, 240};
   camera.fx = camera.fy = 250;
@@ -143,6 +146,7 @@ TEST(PipelineConfig, TheDirectionFitIsChosenAndTheGroundPlanesFitSharesTheFocusK
   EXPECT_EQ(plane.max_residual_deg, 15);
   EXPECT_EQ(plane.min_depression_deg, 7);
   EXPECT_NE(settings_json(c).find("\"direction_fit\":\"ground-plane\""), std::string::npos);
+  EXPECT_NE(settings_json(c).find("\"fuse_flow_direction\":false"), std::string::npos);
 }
 
 TEST(PipelineConfig, BadValuesNameFileAndKey) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <numbers>
 #include <vector>
 
 #include "support/synthetic_edges.hpp"
@@ -151,35 +154,65 @@ TEST(SliceEstimator, ASparseSliceLengthensTheWindowWithoutAnyFlow) {
   EXPECT_FALSE(dense.process(ground_at(0), input(0, 10'000)).next_window_us.has_value());
 }
 
+/// Straight down at 20 m/s while flying 15 m/s forward: the ground seen from h(t) = 10.4 m -
+/// 20 m/s t, each slice's image taken at its mid-time (10, 30 and 50 ms).
+constexpr double descent_mps = 20;
+double descent_altitude(double t_s) { return 10.4 - descent_mps * t_s; }
+cv::Mat descent_image(int k) {
+  const double t = (k + 0.5) * slice_s, h = descent_altitude(t);
+  return test::render(scene(), {640, 480}, test::make_warp({0, f_px * airspeed * t / h}, 0, 10.0 / h, {319.5, 239.5}));
+}
+/// The descent's slice `k`, its telemetry's ground velocity turned `turn_rad` in the vertical
+/// plane (its length kept).
+SliceInput descending(int k, double turn_rad = 0) {
+  SliceInput in = input(k, dense_events);
+  in.flight_state.value.yaw = 0;
+  in.flight_state.value.vn = airspeed * std::cos(turn_rad) - descent_mps * std::sin(turn_rad);
+  in.flight_state.value.ve = 0;
+  in.flight_state.value.vd = airspeed * std::sin(turn_rad) + descent_mps * std::cos(turn_rad);
+  return in;
+}
+
 TEST(SliceEstimator, TheAltitudeIsThatOfTheSlicesMidTimeOnADescent) {
-  // Straight down at 20 m/s while flying 15 m/s forward: the ground seen from h(t) = 10.4 m -
-  // 20 m/s t, each slice's image taken at its mid-time (10, 30 and 50 ms). The flow between two
-  // images is that of the middle of their interval, where the altitude is 0.2 m higher than at
-  // the later slice's mid-time, which the estimate must give.
-  const double down = 20;
-  const auto altitude = [&](double t_s) { return 10.4 - down * t_s; };
-  const auto image = [&](int k) {
-    const double t = (k + 0.5) * slice_s, h = altitude(t);
-    return test::render(scene(), {640, 480},
-                        test::make_warp({0, f_px * airspeed * t / h}, 0, 10.0 / h, {319.5, 239.5}));
-  };
-  const auto descending = [&](int k) {
-    SliceInput in = input(k, dense_events);
-    in.flight_state.value.yaw = 0;
-    in.flight_state.value.vn = airspeed;
-    in.flight_state.value.ve = 0;
-    in.flight_state.value.vd = down;
-    return in;
-  };
+  // The flow between two images is that of the middle of their interval, where the altitude is
+  // 0.2 m higher than at the later slice's mid-time, which the estimate must give.
   SliceEstimator estimator(fixed_windows(), nadir_camera());
-  EXPECT_EQ(estimator.process(image(0), descending(0)).result.skip_reason, SkipReason::first_slice);
+  EXPECT_EQ(estimator.process(descent_image(0), descending(0)).result.skip_reason, SkipReason::first_slice);
   for (int k = 1; k <= 2; ++k) {
-    const SliceOutcome o = estimator.process(image(k), descending(k));
+    const SliceOutcome o = estimator.process(descent_image(k), descending(k));
     ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << to_string(o.result.skip_reason);
-    EXPECT_EQ(o.result.velocity_source, VelocitySource::ground_velocity);
-    const double at_mid = altitude((k + 0.5) * slice_s);  // 9.8 m, then 9.4 m
+    // The flow's direction, exact here too, is fused with the ground velocity's.
+    EXPECT_EQ(o.result.velocity_source, VelocitySource::ground_velocity_flow);
+    const double at_mid = descent_altitude((k + 0.5) * slice_s);  // 9.8 m, then 9.4 m
     EXPECT_NEAR(*o.result.altitude_raw_m, at_mid, 0.004 * at_mid)
-        << "slice " << k << ", at the interval's middle " << altitude(k * slice_s);
+        << "slice " << k << ", at the interval's middle " << descent_altitude(k * slice_s);
+  }
+}
+
+TEST(SliceEstimator, TheFlowsDirectionPullsAWrongGroundVelocityTowardsTheTruth) {
+  // The descent, its ground velocity turned 2 degrees: along it every feature's depth errs by a
+  // few percent. The flow's own direction is exact here and claims about 0.3 degrees, as the
+  // GPS's does (0.1 m/s at 25 m/s and the attitude's 0.2 degrees), so the fused direction comes
+  // about halfway back: neither is ignored.
+  const double turn = 2 * std::numbers::pi / 180;
+  PipelineConfig gps_only = fixed_windows();
+  gps_only.velocity.fuse_flow_direction = false;
+  SliceEstimator along_gps(gps_only, nadir_camera()), fused(fixed_windows(), nadir_camera());
+  along_gps.process(descent_image(0), descending(0, turn));
+  fused.process(descent_image(0), descending(0, turn));
+  for (int k = 1; k <= 2; ++k) {
+    const SliceOutcome a = along_gps.process(descent_image(k), descending(k, turn));
+    const SliceOutcome b = fused.process(descent_image(k), descending(k, turn));
+    ASSERT_TRUE(a.result.altitude_raw_m && b.result.altitude_raw_m);
+    EXPECT_EQ(a.result.velocity_source, VelocitySource::ground_velocity);
+    EXPECT_EQ(b.result.velocity_source, VelocitySource::ground_velocity_flow);
+    const double at_mid = descent_altitude((k + 0.5) * slice_s);
+    const double gps_error = std::abs(*a.result.altitude_raw_m / at_mid - 1);
+    const double fused_error = std::abs(*b.result.altitude_raw_m / at_mid - 1);
+    std::printf("slice %d: along the GPS %.2f %%, fused %.2f %%\n", k, 100 * gps_error, 100 * fused_error);
+    EXPECT_GT(gps_error, 0.02);
+    EXPECT_LT(fused_error, 0.7 * gps_error);
+    EXPECT_GT(fused_error, 0.3 * gps_error);
   }
 }
 

@@ -39,11 +39,15 @@ enum class VelocitySource {
   calibrated_airspeed,
   nose_groundspeed,  ///< the ground speed along the nose (`altitude.use_groundspeed`)
   nose_airspeed,     ///< the airspeed along the nose (the thesis)
+  /// The ground velocity's speed along its direction and this slice's flow's, weighed by
+  /// their sigmas (`altitude.fuse_flow_direction`).
+  ground_velocity_flow,
 };
 
 inline constexpr EnumName<VelocitySource> velocity_source_names[] = {
     {VelocitySource::none, ""},
     {VelocitySource::ground_velocity, "ground-velocity"},
+    {VelocitySource::ground_velocity_flow, "ground-velocity-flow"},
     {VelocitySource::flow_groundspeed, "flow-groundspeed"},
     {VelocitySource::flow_airspeed, "flow-airspeed"},
     {VelocitySource::calibrated_groundspeed, "calibrated-groundspeed"},

@@ -64,8 +64,9 @@ struct PipelineThreads {
 /// sigma's model-error budget (the estimates are 9's); 11: the gyro's bias learnt against the
 /// telemetry's attitude; 12: the learnt bias' covariance in the budget, and a span's error growing
 /// with its rotation; 13: no estimate from slices under 0.01 events per pixel, and LK's error on
-/// sparse slices in the budget.
-inline constexpr int pipeline_version = 13;
+/// sparse slices in the budget; 14: with the ground velocity, its direction and the slice's
+/// flow's weighed by their sigmas.
+inline constexpr int pipeline_version = 14;
 
 /// How a slice's direction of travel is fitted to its flow.
 enum class DirectionFit {
@@ -91,6 +92,13 @@ struct VelocityConfig {
   /// the simulator's, which wanders over seconds as a receiver's or an EKF's does). Slices share
   /// it, so it is part of the output's sigma floor too.
   double ground_velocity_sigma_mps = 0.1;
+  /// With the ground velocity, turn its direction towards this slice's own direction of travel
+  /// from the flow, each weighed by its sigma (the flow's as for learning: scaled, with the shared
+  /// part; only where the slice could be learnt from). The GPS's errs by about half a degree that
+  /// slices share for seconds; on approaches at 3 m the flow's erred 0.11-0.14 degrees in the
+  /// median slice, and the robustness suite's worst flight went from 2.52 to 1.56 %. Doubling the
+  /// flow's sigma here lost on both robustness suites.
+  bool fuse_flow_direction = true;
   /// The error all of a slice's vectors share in the direction of travel, degrees per axis, in
   /// quadrature with the fit's standard error: chiefly the gyro's noise over the slice left in
   /// the derotated flow. 0.3: on six simulated flights (320x240 to 640x480, cruise, bank,
