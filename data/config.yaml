@@ -82,7 +82,7 @@ altitude:                  # thesis 4.5
                            # "nose" (the thesis: the airspeed along the nose); each falls back to
                            # the nose when its data is missing. The trace says which was used.
   ground_velocity_sigma_mps: 0.1  # the telemetry's ground velocity error per axis (slices share it)
-  fuse_flow_direction: 1   # with the ground velocity, its direction and the slice's flow's, each by its sigma
+  fuse_flow_direction: 1   # auto, with the ground velocity: its direction and the flow's, each by its sigma
   direction_shared_sigma_deg: 0.3 # the direction's error all vectors share (gyro noise)
   max_direction_sigma_deg: 5 # a slice's direction from the flow is learnt from only when this certain
   direction_min_flow_px: 2 # nor unless the slice's mean flow is this long: LK is biased on a pixel or two

@@ -22,7 +22,9 @@ medians of 0.94 and 0.90 at 3 px, 0.77 and 0.78 at 5 px, 0.65 and 0.74 at 8 px, 
 12 px. With `--contrast 0.2` (2-21 k event pixels) 8 and 12 px read 0.98-0.99 again. On the
 sparse ground, blurring both images, a 41 px window, 2x2 or 4x4 binning, the polarity encoding,
 ON and OFF events tracked apart, corners on a grid, and LK started at the true displacement all
-left 7-12 px displacements reading 0.6-0.8 (seed 1).
+left 7-12 px displacements reading 0.6-0.8 (seed 1). With every pixel's first reference drawn
+within a threshold of the first level (`--start-spread 1`) 5-12 px read 0.86-0.95 (seed 1) and
+0.91-0.96 (seed 2): part of the bias is the events' memory of where the ground was.
 """
 import argparse
 
@@ -43,8 +45,10 @@ def texture(rng, n, contrast, scale=1.0):
     return contrast * log_intensity / log_intensity.std(), k
 
 
-def slices(log_spectrum, k, shape, velocity, window, count, threshold, steps_per_px):
-    """Count images (w = 100, saturating) of `count` slices of `window` seconds."""
+def slices(log_spectrum, k, shape, velocity, window, count, threshold, steps_per_px, start_spread=0.0, rng=None):
+    """Count images (w = 100, saturating) of `count` slices of `window` seconds. Each pixel's
+    reference starts at the first image's level, or with `start_spread` > 0 that share of a
+    threshold either side of it, drawn uniformly (as a sensor that ran before the slices)."""
     h, w = shape
     speed = np.hypot(*velocity)
     dt = 1.0 / (speed * steps_per_px)
@@ -55,6 +59,8 @@ def slices(log_spectrum, k, shape, velocity, window, count, threshold, steps_per
         return np.fft.ifft2(log_spectrum * phase).real[:h, :w]
 
     reference = at(0.0)
+    if start_spread > 0:
+        reference = reference + start_spread * threshold * (2 * rng.random(reference.shape) - 1)
     counts = np.zeros(shape, np.int32)
     images, t, end = [], 0.0, window
     while len(images) < count:
@@ -92,6 +98,8 @@ def main():
     parser.add_argument("--contrast", type=float, default=0.3, help="the log texture's standard deviation")
     parser.add_argument("--scale", type=float, default=1.0, help="the texture's feature size, times 2 and 6 px")
     parser.add_argument("--threshold", type=float, default=0.25, help="the event camera's log contrast threshold")
+    parser.add_argument("--start-spread", type=float, default=0.0,
+                        help="each pixel's first reference this share of a threshold about the first level, drawn")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     log_intensity, k = texture(rng, 512, args.contrast, args.scale)
@@ -101,7 +109,8 @@ def main():
     for displacement in (0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0):
         speed = displacement / window
         velocity = (0.6 * speed, 0.8 * speed)
-        images = slices(spectrum, k, (240, 320), velocity, window, 8, args.threshold, 8)
+        images = slices(spectrum, k, (240, 320), velocity, window, 8, args.threshold, 8, args.start_spread,
+                        np.random.default_rng(args.seed + 1000))
         r = measure(images, velocity, window)
         pixels = int(np.count_nonzero(images[-1]))
         if len(r) == 0:

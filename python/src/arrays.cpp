@@ -8,6 +8,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "evalt/core/velocity_source.hpp"
+
 namespace evalt::python {
 
 namespace {
@@ -44,6 +46,14 @@ struct TelemetryRecord {
 };
 // A velocity source's name runs to 22 characters ("calibrated-groundspeed").
 constexpr std::size_t text_chars = 16, source_chars = 24, phase_chars = 32;
+// numpy cuts a string at its field's size: a longer name added later must widen the field.
+constexpr bool every_source_fits() {
+  for (const auto& source : velocity_source_names) {
+    if (source.name.size() > source_chars) return false;
+  }
+  return true;
+}
+static_assert(every_source_fits());
 struct TruthRecord {
   std::int64_t t;
   double altitude;

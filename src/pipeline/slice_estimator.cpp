@@ -39,24 +39,30 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
       flight.speed_relative_sigma = s;
       flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg =
           flight.velocity_relative_sigma * 180 / std::numbers::pi;
-      if (!config_.velocity.fuse_flow_direction) return VelocitySource::ground_velocity;
+      if (!any || !config_.velocity.fuse_flow_direction) return VelocitySource::ground_velocity;
       // The receiver's error across the velocity and the attitude's turn its direction by
-      // about half a degree that slices share for seconds; a slice's own flow sees the
-      // direction in the camera itself, sharply where the flow is long. Each is weighed by its
-      // inverse variance (a small-angle mean of the two unit vectors); the speed stays the GPS's.
+      // about half a degree; a slice's own flow sees the direction in the camera itself, sharply
+      // where the flow is long. Each is weighed by its inverse variance (a small-angle mean of
+      // the two unit vectors); the speed stays the GPS's.
       const SliceDirection own = slice_direction(state);
       if (!own.usable || own.sigma_deg > config_.velocity.max_direction_sigma_deg) {
         return VelocitySource::ground_velocity;
       }
       const double gps = flight.velocity_relative_sigma;
       const double flow = own.sigma_deg * std::numbers::pi / 180;
+      const Eigen::Vector3d d_gps = flight.velocity_body->normalized(), d_flow = R_body_cam_ * own.fit.direction_cam;
+      // Two directions further apart than their sigmas allow (a scene that moves, LK misled)
+      // are not averaged: the flow's is the one more likely wrong, as the calibration judges it.
+      const double apart = std::acos(std::clamp(d_gps.dot(d_flow), -1.0, 1.0));
+      if (apart > config_.velocity.calibration.gate_sigma * std::hypot(gps, flow)) {
+        return VelocitySource::ground_velocity;
+      }
       const double w_gps = 1 / (gps * gps), w_flow = 1 / (flow * flow);
-      const Eigen::Vector3d d =
-          (w_gps * flight.velocity_body->normalized() + w_flow * (R_body_cam_ * own.fit.direction_cam)).normalized();
-      flight.velocity_body = norm * d;
-      const double direction = 1 / std::sqrt(w_gps + w_flow);
-      flight.velocity_relative_sigma = std::hypot(s, direction);
-      flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg = direction * 180 / std::numbers::pi;
+      flight.velocity_body = norm * (w_gps * d_gps + w_flow * d_flow).normalized();
+      // As the GPS's alone above, where the flow's weight vanishes.
+      flight.velocity_relative_sigma = 1 / std::sqrt(w_gps + w_flow);
+      flight.angle_of_attack_sigma_deg = flight.sideslip_sigma_deg =
+          flight.velocity_relative_sigma * 180 / std::numbers::pi;
       return VelocitySource::ground_velocity_flow;
     }
   }
@@ -108,13 +114,17 @@ VelocitySource SliceEstimator::choose_velocity(std::int64_t t_us, const Telemetr
 
 SliceEstimator::SliceDirection SliceEstimator::slice_direction(const TelemetrySample& state) {
   SliceDirection d;
+  // The fit is not needed where the flow is too short or the bank too steep to judge by it.
+  if (derotated_.mean_displacement_px() < config_.velocity.direction_min_flow_px ||
+      std::abs(state.roll) > config_.velocity.direction_max_roll_deg * std::numbers::pi / 180) {
+    return d;
+  }
   d.fit = config_.velocity.direction_fit == DirectionFit::ground_plane
               ? ground_plane_.estimate(derotated_, ground_normal_cam(state.roll, state.pitch, R_body_cam_))
               : direction_.estimate(derotated_);
   d.sigma_deg =
       std::hypot(config_.velocity.direction_sigma_scale * d.fit.sigma_deg, config_.velocity.direction_shared_sigma_deg);
-  d.usable = d.fit.valid && derotated_.mean_displacement_px() >= config_.velocity.direction_min_flow_px &&
-             std::abs(state.roll) <= config_.velocity.direction_max_roll_deg * std::numbers::pi / 180;
+  d.usable = d.fit.valid;
   return d;
 }
 

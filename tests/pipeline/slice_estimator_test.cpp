@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "support/synthetic_edges.hpp"
@@ -189,31 +190,45 @@ TEST(SliceEstimator, TheAltitudeIsThatOfTheSlicesMidTimeOnADescent) {
   }
 }
 
+/// The raw altitude's relative error on the descent's second slice, and its velocity source,
+/// with the ground velocity turned `turn_deg`.
+std::pair<double, VelocitySource> descent_error(const PipelineConfig& config, double turn_deg) {
+  const double turn = turn_deg * std::numbers::pi / 180;
+  SliceEstimator estimator(config, nadir_camera());
+  estimator.process(descent_image(0), descending(0, turn));
+  const SliceOutcome o = estimator.process(descent_image(1), descending(1, turn));
+  if (!o.result.altitude_raw_m) return {1, o.result.velocity_source};
+  return {std::abs(*o.result.altitude_raw_m / descent_altitude(1.5 * slice_s) - 1), o.result.velocity_source};
+}
+
 TEST(SliceEstimator, TheFlowsDirectionPullsAWrongGroundVelocityTowardsTheTruth) {
-  // The descent, its ground velocity turned 2 degrees: along it every feature's depth errs by a
-  // few percent. The flow's own direction is exact here and claims about 0.3 degrees, as the
-  // GPS's does (0.1 m/s at 25 m/s and the attitude's 0.2 degrees), so the fused direction comes
-  // about halfway back: neither is ignored.
-  const double turn = 2 * std::numbers::pi / 180;
+  // The descent, its ground velocity turned 1 degree: along it every feature's depth errs by
+  // about a percent. The flow's own direction is exact here and claims about 0.3 degrees, as
+  // the GPS's does (0.1 m/s at 25 m/s and the attitude's 0.2 degrees), so the fused direction
+  // comes about halfway back: neither is ignored.
   PipelineConfig gps_only = fixed_windows();
   gps_only.velocity.fuse_flow_direction = false;
-  SliceEstimator along_gps(gps_only, nadir_camera()), fused(fixed_windows(), nadir_camera());
-  along_gps.process(descent_image(0), descending(0, turn));
-  fused.process(descent_image(0), descending(0, turn));
-  for (int k = 1; k <= 2; ++k) {
-    const SliceOutcome a = along_gps.process(descent_image(k), descending(k, turn));
-    const SliceOutcome b = fused.process(descent_image(k), descending(k, turn));
-    ASSERT_TRUE(a.result.altitude_raw_m && b.result.altitude_raw_m);
-    EXPECT_EQ(a.result.velocity_source, VelocitySource::ground_velocity);
-    EXPECT_EQ(b.result.velocity_source, VelocitySource::ground_velocity_flow);
-    const double at_mid = descent_altitude((k + 0.5) * slice_s);
-    const double gps_error = std::abs(*a.result.altitude_raw_m / at_mid - 1);
-    const double fused_error = std::abs(*b.result.altitude_raw_m / at_mid - 1);
-    std::printf("slice %d: along the GPS %.2f %%, fused %.2f %%\n", k, 100 * gps_error, 100 * fused_error);
-    EXPECT_GT(gps_error, 0.02);
-    EXPECT_LT(fused_error, 0.7 * gps_error);
-    EXPECT_GT(fused_error, 0.3 * gps_error);
-  }
+  const auto [gps_error, gps_source] = descent_error(gps_only, 1);
+  const auto [fused_error, fused_source] = descent_error(fixed_windows(), 1);
+  EXPECT_EQ(gps_source, VelocitySource::ground_velocity);
+  EXPECT_EQ(fused_source, VelocitySource::ground_velocity_flow);
+  EXPECT_GT(gps_error, 0.008);
+  EXPECT_LT(fused_error, 0.7 * gps_error);
+  EXPECT_GT(fused_error, 0.3 * gps_error);
+  // A GPS that claims 2 degrees for its attitude weighs about 40 times less than the flow: the
+  // fused direction is nearly the flow's, also for a GPS 2 degrees off.
+  PipelineConfig unsure_gps = fixed_windows();
+  unsure_gps.altitude.attitude_sigma_deg = 2;
+  const double unsure_gps_error = descent_error(gps_only, 2).first;
+  const auto [unsure_fused_error, unsure_source] = descent_error(unsure_gps, 2);
+  EXPECT_EQ(unsure_source, VelocitySource::ground_velocity_flow);
+  EXPECT_GT(unsure_gps_error, 0.015);
+  EXPECT_LT(unsure_fused_error, 0.2 * unsure_gps_error);
+  // 4 degrees apart, beyond 3 sigmas of their difference: one of them is wrong, and the flow's
+  // is not trusted over the GPS's.
+  EXPECT_EQ(descent_error(fixed_windows(), 4).second, VelocitySource::ground_velocity);
+  std::printf("1 degree off: along the GPS %.2f %%, fused %.2f %%; 2 degrees off, the GPS unsure: %.2f %%, %.2f %%\n",
+              100 * gps_error, 100 * fused_error, 100 * unsure_gps_error, 100 * unsure_fused_error);
 }
 
 }  // namespace

@@ -81,8 +81,8 @@ private:
   /// The velocity for this slice's estimate, from the configured source, and what it used.
   VelocitySource choose_velocity(std::int64_t t_us, const TelemetrySample& state, FlightState& flight);
   /// This slice's own direction of travel from the flow, with its sigma (the fit's, scaled,
-  /// with the part slices share), and whether the slice may be judged by it at all (enough
-  /// flow, a bank no steeper than the limit).
+  /// with the part its vectors share), and whether the slice may be judged by it at all (enough
+  /// flow, a bank no steeper than the limit; the fit is skipped otherwise).
   struct SliceDirection {
     TravelDirection fit;
     double sigma_deg = 180;
