@@ -96,9 +96,9 @@ struct VelocityConfig {
   /// direction of travel from the flow, each weighed by its sigma (the flow's as for learning:
   /// scaled, with the shared part; only where the slice could be learnt from, and the two within
   /// `calibration.gate_sigma` of their difference). The GPS's errs by about half a degree; on
-  /// approaches at 3 m the flow's erred 0.11-0.14 degrees in the
-  /// median slice, and the robustness suite's worst flight went from 2.52 to 1.59 %. Doubling the
-  /// flow's sigma here lost on both robustness suites.
+  /// approaches at 3 m the flow's erred 0.11-0.14 degrees in the median slice, and the robustness
+  /// suite's worst flight went from 2.52 to 1.59 %. Doubling the flow's sigma here lost on both
+  /// robustness suites.
   bool fuse_flow_direction = true;
   /// The error all of a slice's vectors share in the direction of travel, degrees per axis, in
   /// quadrature with the fit's standard error: chiefly the gyro's noise over the slice left in
