@@ -22,6 +22,11 @@ void add_simulate_options(CLI::App& cli, SimulateOptions& o) {
   cli.add_option("--efps", c.efps, "readout frames per second (100..15000; 0: continuous)")->capture_default_str();
   cli.add_option("--sensitivity", o.sensitivity, "very-low, low, medium, high, very-high")->capture_default_str();
   cli.add_option("--lux", c.lux, "scene illumination (low light: ~50)")->capture_default_str();
+  cli.add_option("--sensor-start", o.sensor_start,
+                 "first-image (every pixel at the first image's level: switched on over it), settled (each "
+                 "pixel at a random point between two of its events, as a sensor that has been recording) or "
+                 "elsewhere (switched on over other ground)")
+      ->capture_default_str();
   cli.add_option("--texture", o.texture, "ground texture image (tiled, mirrored)");
   cli.add_option("--texture-scale", c.texture_metres_per_pixel, "metres per texture pixel")->capture_default_str();
   cli.add_option("--buildings", c.buildings, "box buildings beside the path")->capture_default_str();
@@ -84,6 +89,7 @@ sim::FlightSimulatorConfig simulator_config(const SimulateOptions& o, const CLI:
   c.scenario = sim::parse_scenario(o.scenario);
   c.sensitivity = sim::parse_sensitivity(o.sensitivity);
   c.interpolation = sim::parse_interpolation(o.interpolation);
+  c.sensor_start = sim::parse_sensor_start(o.sensor_start);
   c.resolution = {o.width, o.height};
   c.seed = o.seed;
   if (!o.texture.empty()) c.texture = o.texture;

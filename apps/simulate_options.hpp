@@ -16,6 +16,7 @@ namespace evalt::app {
 struct SimulateOptions {
   sim::FlightSimulatorConfig sim;  ///< the flags that are the config's own fields
   std::string scenario = "mission", sensitivity = "medium", interpolation = "hermite", texture;
+  std::string sensor_start = "first-image";
   /// aedat4 or csv: a flight folder with that events file; uzh-fpv: a UZH-FPV sequence
   std::string format = "aedat4";
   int width = 640, height = 480;

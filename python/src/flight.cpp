@@ -172,6 +172,7 @@ sim::FlightSimulatorConfig simulator_config(const py::kwargs& kwargs, std::optio
       {"step_px", [&](auto v) { c.max_step_px = number(v, "step_px", 0.01, 4.0); }},
       {"keyframe_px", [&](auto v) { c.keyframe_px = py::cast<double>(v), keyframe_given = true; }},
       {"interpolation", [&](auto v) { c.interpolation = sim::parse_interpolation(py::cast<std::string>(v)); }},
+      {"sensor_start", [&](auto v) { c.sensor_start = sim::parse_sensor_start(py::cast<std::string>(v)); }},
       {"band_stride", [&](auto v) { c.band_stride = integer(v, "band_stride", 1, 64); }},
       {"distortion_k1", [&](auto v) { c.distortion[0] = number(v, "distortion_k1", -1, 1); }},
       {"wind_n", [&](auto v) { c.wind_ned[0] = number(v, "wind_n", -50, 50); }},
@@ -441,8 +442,8 @@ so in their settings. layout 'uzh-fpv', 'ecd' or 'mvsec-h5'; ground_z or ground_
 for a calib.txt. Raises InputError naming the file.)");
   m.def("simulate", &simulate,
         R"(A simulated flight with exact ground truth, with `evalt simulate`'s options as keywords:
-scenario, duration, start, seed, width, height, efps, sensitivity, lux, texture, texture_scale,
-buildings, step_px, keyframe_px, interpolation, band_stride, distortion_k1, wind_n, wind_e, gust,
+scenario, duration, start, seed, width, height, efps, sensitivity, sensor_start, lux, texture,
+texture_scale, buildings, step_px, keyframe_px, interpolation, band_stride, distortion_k1, wind_n, wind_e, gust,
 aoa_deg, sideslip_deg, turn_coordination (and tilt_deg, fov_deg, imu_rate_hz, telemetry_rate_hz,
 truth_rate_hz). In memory; with
 out=DIR (and format='aedat4' or 'csv') written as a flight folder, as the CLI writes it, and read back.)");

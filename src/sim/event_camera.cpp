@@ -66,11 +66,23 @@ EventCamera::EventCamera(cv::Size resolution, Config config) : size_(resolution)
 
 void EventCamera::reset(const cv::Mat& log_image, std::int64_t t_us) {
   CV_Assert(log_image.type() == CV_32F && log_image.size() == size_);
+  // An ideal pixel's references stay on a lattice of thresholds from where they started. Started
+  // at the first image, that lattice is the image itself, and until the ground has moved past
+  // its texture's scale the events half-follow where it was (LK read 5-12 px of flow 17-35 %
+  // short over a sparse meadow). A settled sensor's lattice comes from scenes long gone.
+  std::mt19937_64 rng(config_.seed ^ 0x5E77ull);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   for (int y = 0; y < size_.height; ++y) {
     const float* row = log_image.ptr<float>(y);
     for (int x = 0; x < size_.width; ++x) {
       const auto i = static_cast<std::size_t>(y * size_.width + x);
-      reference_[i] = level_[i] = row[x];
+      level_[i] = row[x];
+      reference_[i] = row[x];
+      if (config_.settled_start) {
+        // Strictly inside (-off, on): no pixel fires before the scene moves.
+        const float u = 0.001f + 0.998f * unit(rng);
+        reference_[i] = row[x] + threshold_off_[i] - u * (threshold_on_[i] + threshold_off_[i]);
+      }
     }
   }
   t_us_ = t_us;

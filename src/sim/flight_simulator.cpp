@@ -51,8 +51,15 @@ EventCameraConfig event_camera_config(const FlightSimulatorConfig& config) {
   ec.efps = config.efps;
   ec.lux = config.lux;
   ec.seed = config.seed;
+  ec.settled_start = config.sensor_start == SensorStart::settled;
   return ec;
 }
+
+constexpr EnumName<SensorStart> sensor_start_names[] = {
+    {SensorStart::first_image, "first-image"},
+    {SensorStart::settled, "settled"},
+    {SensorStart::elsewhere, "elsewhere"},
+};
 
 constexpr EnumName<Interpolation> interpolation_names[] = {
     {Interpolation::hermite, "hermite"},
@@ -114,6 +121,10 @@ Interpolation parse_interpolation(std::string_view name) {
 
 std::string_view to_string(Interpolation i) noexcept { return enum_name(interpolation_names, i); }
 
+SensorStart parse_sensor_start(std::string_view name) { return parse_enum(sensor_start_names, name, "sensor start"); }
+
+std::string_view to_string(SensorStart s) noexcept { return enum_name(sensor_start_names, s); }
+
 CameraModel simulated_camera(const FlightSimulatorConfig& config) {
   CameraModel cam;
   cam.resolution = config.resolution;
@@ -139,6 +150,7 @@ FlightSimulator::FlightSimulator(Config config) : config_(std::move(config)) {
     throw ConfigError("simulate: bad step limits");
   }
   if (config_.band_stride < 1 || config_.band_stride > 64) throw ConfigError("simulate: the band stride must be 1..64");
+  if (!(config_.settle_px >= 0 && config_.settle_px <= 4096)) throw ConfigError("simulate: settle_px must be 0..4096");
   if (config_.band_stride > 1 &&
       (config_.keyframe_px != config_.max_step_px || config_.interpolation != Interpolation::hermite)) {
     throw ConfigError("simulate: a band stride renders every band's own images: not with keyframes or the warp");
@@ -175,8 +187,51 @@ void FlightSimulator::build() {
 
   end_us_ = static_cast<std::int64_t>(std::llround(trajectory_->duration() * 1e6));
   render(0, key_b_);
-  sensor_->reset(key_b_.log_image, clock_start_us);
+  if (config_.sensor_start != SensorStart::first_image) {
+    settle();
+  } else {
+    sensor_->reset(key_b_.log_image, clock_start_us);
+  }
   seen_ = &key_b_.log_image;
+}
+
+void FlightSimulator::settle() {
+  // Drawn between two events, the pixels' references are free of the first image, but not of
+  // the ground's fine texture: pixels that its small flicker takes to a threshold would have
+  // fired long ago, and without this they fire at once (over a meadow, four times the steady
+  // event rate in the first 20 ms, back to it after 0.3 s). So the sensor first watches the
+  // ground the flight's first state would have passed over at constant velocity.
+  const FlightState first = trajectory_->state(0);
+  const Eigen::Matrix3d R = camera_attitude(first);
+  const auto dt_us = std::clamp(static_cast<std::int64_t>(step_us(0)), config_.min_step_us, config_.max_step_us);
+  auto steps = static_cast<std::int64_t>(std::ceil(config_.settle_px / config_.max_step_px - 1e-9));
+  if (config_.sensor_start == SensorStart::elsewhere) steps = std::max<std::int64_t>(steps, 1);
+  cv::Mat image(camera_.resolution, CV_32F);
+  EventBuffer dropped;
+  for (std::int64_t k = steps; k > 0; --k) {
+    const Eigen::Vector3d p = first.position - first.velocity * (static_cast<double>(k * dt_us) * 1e-6);
+    renderer_->render_rows(R, p, image, cv::Range(0, camera_.resolution.height));
+    const std::int64_t t = clock_start_us - k * dt_us;
+    if (k == steps) {
+      if (config_.sensor_start == SensorStart::elsewhere) {
+        cv::Mat far(camera_.resolution, CV_32F);
+        renderer_->render_rows(R, p + Eigen::Vector3d(800, 600, 0), far, cv::Range(0, camera_.resolution.height));
+        sensor_->reset(far, t - dt_us);
+        sensor_->step(image, t, dropped);
+        dropped.clear();
+      } else {
+        sensor_->reset(image, t);
+      }
+    } else {
+      sensor_->step(image, t, dropped);
+      dropped.clear();
+    }
+  }
+  if (steps == 0) {
+    sensor_->reset(key_b_.log_image, clock_start_us);
+  } else {
+    sensor_->step(key_b_.log_image, clock_start_us, dropped);
+  }
 }
 
 Eigen::Matrix3d FlightSimulator::camera_attitude(const FlightState& s) const {

@@ -81,6 +81,7 @@ std::string flight_identity(const StudyFlight& f) {
   if (c.interpolation != sim::Interpolation::hermite)
     add("interpolation", std::string(sim::to_string(c.interpolation)));
   if (c.band_stride != 1) add("band_stride", std::to_string(c.band_stride));
+  if (c.sensor_start != sim::SensorStart::first_image) add("sensor_start", std::string(sim::to_string(c.sensor_start)));
   if (f.densify != 1) add("densify", canonical(f.densify));
   return s;
 }

@@ -172,6 +172,10 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
       c.interpolation = sim::parse_interpolation(v.Scalar());
       return std::string(sim::to_string(c.interpolation));
     }
+    if (key == "sensor_start") {
+      c.sensor_start = sim::parse_sensor_start(v.Scalar());
+      return std::string(sim::to_string(c.sensor_start));
+    }
   } catch (const ConfigError& e) {
     where.fail(v, "key '" + key + "': " + e.what());
   }
@@ -263,6 +267,7 @@ std::string set_flight_key(const Where& where, const fs::path& spec_dir, const s
                                       "airspeed_error_m_s",
                                       "ground_velocity",
                                       "interpolation",
+                                      "sensor_start",
                                       "band_stride",
                                       "densify"};
   std::string list;

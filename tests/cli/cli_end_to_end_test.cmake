@@ -148,6 +148,7 @@ expect_bad(simulate_width "--width must be in" simulate --out ${B}/sim --width 0
 expect_bad(simulate_step "--step-px must be in" simulate --out ${B}/sim --step-px 0)
 expect_bad(simulate_keyframe "--keyframe-px must be in" simulate --out ${B}/sim --step-px 0.5 --keyframe-px 0.25)
 expect_bad(simulate_interpolation "interpolation" simulate --out ${B}/sim --interpolation cubic)
+expect_bad(simulate_sensor_start "sensor start" simulate --out ${B}/sim --sensor-start warm)
 expect_bad(simulate_warp_buildings "not with buildings" simulate --out ${B}/sim --interpolation warp --buildings 2)
 expect_bad(simulate_band_stride "--band-stride" simulate --out ${B}/sim --band-stride 0)
 expect_bad(simulate_band_keyframes "not with keyframes" simulate --out ${B}/sim --band-stride 8 --keyframe-px 2)

@@ -54,6 +54,49 @@ TEST(EventCamera, AStaticSceneIsSilentWithoutNoise) {
   EXPECT_TRUE(out.empty());
 }
 
+TEST(EventCamera, ASettledSensorStartsEachPixelBetweenTwoOfItsEvents) {
+  // Started settled, a pixel's reference lies anywhere within its thresholds of its level, so a
+  // step of 2.5 thresholds gives 1, 2 or 3 events (a quarter, a half, a quarter), where a sensor
+  // switched on at the first image gives 2 everywhere. Then every reference trails its level by
+  // under a threshold, so 1.5 thresholds down fire half the pixels.
+  EventCameraConfig c = ideal();
+  c.settled_start = true;
+  const cv::Size size{100, 100};
+  cv::Mat img(size, CV_32F);
+  cv::randu(img, -2.0, 0.0);
+  EventCamera cam(size, c);
+  cam.reset(img, 0);
+  EventBuffer out;
+  for (int k = 1; k <= 10; ++k) cam.step(img, k * 1000, out);
+  EXPECT_TRUE(out.empty()) << "no pixel may fire before the scene changes";
+  cam.step(img + 0.625f, 11'000, out);
+  std::map<int, int> per_pixel;
+  for (const Event& e : out) {
+    EXPECT_EQ(e.polarity, 1);
+    ++per_pixel[e.y * size.width + e.x];
+  }
+  ASSERT_EQ(per_pixel.size(), 10'000u);
+  std::map<int, int> pixels_with;  // events -> pixels
+  for (const auto& [pixel, n] : per_pixel) ++pixels_with[n];
+  ASSERT_EQ(pixels_with.size(), 3u);
+  EXPECT_NEAR(pixels_with[1] / 1e4, 0.25, 0.02);  // binomial: 0.004 one sigma
+  EXPECT_NEAR(pixels_with[2] / 1e4, 0.5, 0.02);
+  EXPECT_NEAR(pixels_with[3] / 1e4, 0.25, 0.02);
+  out.clear();
+  cam.step(img + 0.25f, 12'000, out);
+  EXPECT_NEAR(static_cast<double>(out.size()) / 1e4, 0.5, 0.03);
+  for (const Event& e : out) EXPECT_EQ(e.polarity, 0);
+
+  // The draw is the seed's: the same seed, the same events in every pixel.
+  EventCamera again(size, c);
+  again.reset(img, 0);
+  EventBuffer repeat;
+  again.step(img + 0.625f, 1000, repeat);
+  std::map<int, int> repeated;
+  for (const Event& e : repeat) ++repeated[e.y * size.width + e.x];
+  EXPECT_EQ(repeated, per_pixel);
+}
+
 TEST(EventCamera, NoiseAppearsAtItsRate) {
   EventCameraConfig c = ideal();
   c.noise_rate_hz = 10;  // per pixel

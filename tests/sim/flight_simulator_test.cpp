@@ -221,6 +221,42 @@ TEST(FlightSimulator, DeterministicForASeedWhateverTheThreads) {
   for (std::size_t i = 0; i < x.logs().imu.size(); ++i) EXPECT_EQ(x.logs().imu[i].gx, y.logs().imu[i].gx);
 }
 
+TEST(FlightSimulator, ASettledSensorFiresAtItsSteadyRateFromTheFlightsStart) {
+  // Switched on at the first image, the sensor is silent until the ground has moved a threshold's
+  // worth; settled, or switched on over other ground, it fires from the start as it will later,
+  // and without watching this ground first its pixels near a threshold would all fire at once.
+  const auto rates = [](SensorStart start, double settle_px) {
+    FlightSimulatorConfig c = small(Scenario::cruise, 0.3);
+    c.resolution = {160, 120};
+    c.sensor_start = start;
+    c.settle_px = settle_px;
+    const EventBuffer events = events_of(c);
+    const auto per_ms = [&](std::int64_t from_ms, std::int64_t to_ms) {
+      const auto n = std::count_if(events.begin(), events.end(), [&](const Event& e) {
+        return e.t >= 1'000'000 + from_ms * 1000 && e.t < 1'000'000 + to_ms * 1000;
+      });
+      return static_cast<double>(n) / static_cast<double>(to_ms - from_ms);
+    };
+    return std::pair{per_ms(0, 20), per_ms(150, 300)};
+  };
+  const auto [first_start, first_steady] = rates(SensorStart::first_image, 64);
+  const auto [settled_start, settled_steady] = rates(SensorStart::settled, 64);
+  const auto [unsettled_start, unsettled_steady] = rates(SensorStart::settled, 0);
+  const auto [elsewhere_start, elsewhere_steady] = rates(SensorStart::elsewhere, 64);
+  // Measured 23 | 74 | 140 events a millisecond in the first 20 ms against 74-78 from 150 ms on.
+  EXPECT_LT(first_start, 0.5 * first_steady);
+  EXPECT_NEAR(settled_start / settled_steady, 1.0, 0.15);
+  EXPECT_GT(unsettled_start, 1.4 * unsettled_steady);
+  EXPECT_NEAR(elsewhere_start / elsewhere_steady, 1.0, 0.15);
+  // Once the ground has moved on, how the sensor started makes little difference to the rate.
+  EXPECT_NEAR(settled_steady / first_steady, 1.0, 0.1);
+  EXPECT_NEAR(unsettled_steady / first_steady, 1.0, 0.1);
+  EXPECT_NEAR(elsewhere_steady / first_steady, 1.0, 0.1);
+  FlightSimulatorConfig bad = small(Scenario::cruise, 0.2);
+  bad.settle_px = -1;
+  EXPECT_THROW(FlightSimulator{bad}, ConfigError);
+}
+
 TEST(FlightSimulator, RendersAnImageEveryKeyframeAndInterpolatesTheOthers) {
   FlightSimulatorConfig every = small(Scenario::cruise, 0.2);
   every.keyframe_px = every.max_step_px;

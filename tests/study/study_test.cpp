@@ -87,6 +87,10 @@ TEST(StudySpec, AKeyGivenWithItsDefaultValueChangesNoId) {
             spec_of(dir, "flights: {seed: 1, interpolation: warp}\n").flights[0].id);
   EXPECT_EQ(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
             spec_of(dir, "flights: {seed: 1, band_stride: 1}\n").flights[0].id);
+  EXPECT_EQ(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
+            spec_of(dir, "flights: {seed: 1, sensor_start: first-image}\n").flights[0].id);
+  EXPECT_NE(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
+            spec_of(dir, "flights: {seed: 1, sensor_start: settled}\n").flights[0].id);
   EXPECT_NE(spec_of(dir, "flights: {seed: 1}\n").flights[0].id,
             spec_of(dir, "flights: {seed: 1, band_stride: 8}\n").flights[0].id);
   EXPECT_EQ(a.flights[0].id, b.flights[0].id);
@@ -143,6 +147,7 @@ TEST(StudySpec, EveryFlightKeyIsPartOfTheFlightsId) {
                                                       {"turn_coordination", "0"},
                                                       {"gust", "1.5"},
                                                       {"interpolation", "warp"},
+                                                      {"sensor_start", "settled"},
                                                       {"band_stride", "8"},
                                                       {"densify", "4"}};
   const std::string message = error_of("flights: {no_such_key: 1}\n");
@@ -211,6 +216,7 @@ TEST(StudySpec, ABadSpecNamesTheLineTheKeyAndTheReason) {
   EXPECT_NE(error_of("flights: {step_px: 1, keyframe_px: 0.5}\n").find("key 'keyframe_px' must be step_px (1) .. 64"),
             std::string::npos);
   EXPECT_NE(error_of("flights: {interpolation: cubic}\n").find("key 'interpolation'"), std::string::npos);
+  EXPECT_NE(error_of("flights: {sensor_start: warm}\n").find("key 'sensor_start'"), std::string::npos);
   EXPECT_NE(error_of("flights: {interpolation: warp, buildings: 2}\n").find("not with buildings"), std::string::npos);
   EXPECT_NE(error_of("flights: {band_stride: 8, keyframe_px: 2}\n").find("key 'band_stride'"), std::string::npos);
   EXPECT_NE(error_of("flights: {band_stride: 0}\n").find("key 'band_stride'"), std::string::npos);

@@ -41,6 +41,11 @@ struct EventCameraConfig {
   /// Readout frames per second (EFPS): timestamps are quantised up to the next readout, and a
   /// pixel fires at most once per polarity and readout. 0 keeps continuous timestamps.
   int efps = 1000;
+  /// false: `reset` puts every reference at the first image's level, a sensor switched on at
+  /// that image. true: each pixel starts at a random point between two of its events (its level
+  /// minus a draw uniform in (-contrast_off, contrast_on)), as a sensor that has been watching a
+  /// moving scene: its references hold levels of scenes long gone, not of the image below it.
+  bool settled_start = false;
   std::uint64_t seed = 1;
 };
 
@@ -59,7 +64,8 @@ public:
   /// Validates the config; throws `ConfigError`.
   EventCamera(cv::Size resolution, Config config);
 
-  /// Starts from `log_image` (CV_32F) at `t_us`: every reference equals the current level.
+  /// Starts from `log_image` (CV_32F) at `t_us`: every reference equals the current level, or
+  /// with `settled_start` lies within a threshold of it.
   void reset(const cv::Mat& log_image, std::int64_t t_us);
   /// Advances to `log_image` at `t_us` (> previous) and appends the step's events to `out` in
   /// time order (ties by row, column, polarity: deterministic for any thread count).

@@ -36,6 +36,27 @@ enum class Interpolation {
 Interpolation parse_interpolation(std::string_view name);
 std::string_view to_string(Interpolation i) noexcept;
 
+/// Where the event camera's pixels stand when the flight begins.
+enum class SensorStart {
+  /// Each at the first image's level: a sensor switched on over that image. An ideal pixel's
+  /// references stay on a lattice of thresholds from there, so its events keep an image of
+  /// that ground: until the ground has moved past its texture's scale the flow reads short, over
+  /// sparse ground for the whole flight (`EventCameraConfig::settled_start`).
+  first_image,
+  /// Each between two of its events at a random point (its lattice's offset white), after
+  /// watching the ground it would have passed over before the flight: a sensor that has been
+  /// recording for minutes, whose threshold mismatch and reset noise have long since scattered
+  /// its lattice. Over sparse, low-contrast ground its events are then far less coherent from
+  /// one slice to the next.
+  settled,
+  /// Each at the level of other ground (the flight's first view 1 km away), then after watching
+  /// the ground it would have passed over, as `settled`: an ideal sensor switched on elsewhere,
+  /// whose lattice has the structure of a scene but not of this ground.
+  elsewhere,
+};
+SensorStart parse_sensor_start(std::string_view name);
+std::string_view to_string(SensorStart s) noexcept;
+
 /// FlightSimulator's parameters.
 struct FlightSimulatorConfig {
   Scenario scenario = Scenario::mission;
@@ -51,6 +72,11 @@ struct FlightSimulatorConfig {
   double tilt_deg = 45;
   std::array<double, 5> distortion{};  ///< k1 k2 p1 p2 k3 of the simulated lens
   Sensitivity sensitivity = Sensitivity::medium;
+  SensorStart sensor_start = SensorStart::first_image;
+  /// settled, elsewhere: before the flight the sensor watches the ground its first state would have passed
+  /// over at constant velocity, until the image has moved this far, px (its events dropped), so
+  /// that pixels near a threshold have fired as they would have in flight. >= 0.
+  double settle_px = 64;
   int efps = 1000;  ///< 0: continuous timestamps
   double lux = 1000;
   std::optional<std::filesystem::path> texture;
@@ -207,6 +233,7 @@ private:
     Eigen::Vector3d velocity, angular_velocity;  // the camera's, for the rates
   };
   void build();                                                 // the scene, the sensor and the logs
+  void settle();                                                // the sensor's history before the flight
   Eigen::Matrix3d camera_attitude(const FlightState& s) const;  // R_world_cam in that state
   void make_logs();
   using Pose = std::pair<Eigen::Matrix3d, Eigen::Vector3d>;  // R_world_cam, position

@@ -37,6 +37,8 @@
 ///                                #   keyframe_px 8: 0.6-0.8 times as fast as every image rendered)
 ///       band_stride: 1           # up to this many images between renders of a band of 16
 ///                                #   rows whose own motion allows (16: 1.2-1.5 times as fast)
+///       sensor_start: first-image  # or settled (each pixel at a random point between events)
+///                                #   or elsewhere (switched on over other ground)
 ///       gyro_bias_deg_s: 0       # faults put into the logs the run reads (never the truth):
 ///       time_offset_ms: 0        #   a constant gyro bias on every axis, a clock offset of
 ///       telemetry_dropout_s: 0   #   the IMU and telemetry, a gap of that length in the
