@@ -90,6 +90,8 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   range(config_.short_flow_sigma, 0, 10, "short_flow_sigma");
   range(config_.short_flow_px, 0, 1000, "short_flow_px");
   range(config_.min_feature_flow_px, 0, 1000, "min_feature_flow_px");
+  range(config_.max_flow_angle_deg, 0, 90, "max_flow_angle_deg");
+  range(config_.max_cross_flow_px, 0, 100, "max_cross_flow_px");
   range(config_.known_direction_sigma_deg, 0, 180, "known_direction_sigma_deg");
   if (config_.min_features < 1) {
     throw ConfigError("AltitudeEstimator: min_features must be >= 1, got " + std::to_string(config_.min_features));
@@ -127,6 +129,7 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
     if (perp < min_perp) continue;
     const double p = flow_length(V_perp, perp, v.flow);
     if (!(p > 0) || !std::isfinite(p)) continue;
+    if (off_direction(v, V_perp, perp)) continue;
     h_.push_back(perp / p * cos_phi);
     g_.push_back(-cos_phi * V_perp);
     p_.push_back(v.flow);
@@ -222,6 +225,18 @@ double AltitudeEstimator::median_of_features() {
   }
   if (!(total > 0)) weights_.assign(h_.size(), 1.0);  // no displacement given: all alike
   return weighted_median_of(h_, weights_, weighted_);
+}
+
+bool AltitudeEstimator::off_direction(const DerotatedVector& v, const Eigen::Vector3d& V_perp,
+                                      double perp) const noexcept {
+  if (!direction_known_ || !(config_.max_flow_angle_deg > 0) || !(perp > 0)) return false;
+  const double length = v.flow.norm();
+  const double along = -V_perp.dot(v.flow) / perp;  // along the direction the velocity predicts
+  if (!(along > 0)) return true;
+  const double across = std::sqrt(std::max(length * length - along * along, 0.0));
+  // Pixels per unit of flow, to judge the track's error in the tracker's own units.
+  const double px = std::hypot(v.displacement_px.x, v.displacement_px.y) / length;
+  return across * px > std::max(std::tan(config_.max_flow_angle_deg * deg) * along * px, config_.max_cross_flow_px);
 }
 
 double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp,

@@ -186,6 +186,8 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read_flag("altitude.project_flow", c.altitude.project_flow);
   yaml.read("altitude.min_feature_flow_px", c.altitude.min_feature_flow_px);
   yaml.read("altitude.known_direction_sigma_deg", c.altitude.known_direction_sigma_deg);
+  yaml.read("altitude.max_flow_angle_deg", c.altitude.max_flow_angle_deg);
+  yaml.read("altitude.max_cross_flow_px", c.altitude.max_cross_flow_px);
   yaml.read("altitude.max_altitude_m", c.altitude.max_altitude_m);
   yaml.read_flag("altitude.use_groundspeed", c.use_groundspeed);
   yaml.read("altitude.angle_of_attack_deg", c.altitude.angle_of_attack_deg);

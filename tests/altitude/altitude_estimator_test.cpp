@@ -389,21 +389,74 @@ TEST(AltitudeEstimator, TrackingNoiseAcrossTheFlowDoesNotShortenTheDepth) {
     v.flow += (i % 2 == 0 ? 0.5 : -0.5) * v.flow.norm() * across;
     flow.vectors.push_back(v);
   }
+  // (Half the length across turns a vector 27 degrees: the direction gate, off here, drops that.)
   const FlightState known{15, 0, 0, v_body, 0};
   for (const double weigh : {0.0, 2.0}) {
-    AltitudeEstimator projected({.project_flow = true, .min_feature_flow_px = weigh});
+    AltitudeEstimator projected({.project_flow = true, .max_flow_angle_deg = 0, .min_feature_flow_px = weigh});
     const AltitudeEstimate along = projected.estimate(flow, known);
     ASSERT_TRUE(along.altitude_m);
     EXPECT_NEAR(*along.altitude_m, 20, 1e-9);
-    AltitudeEstimator thesis({.project_flow = false, .min_feature_flow_px = weigh});
+    AltitudeEstimator thesis({.project_flow = false, .max_flow_angle_deg = 0, .min_feature_flow_px = weigh});
     const AltitudeEstimate length = thesis.estimate(flow, known);
     ASSERT_TRUE(length.altitude_m);
     EXPECT_NEAR(*length.altitude_m, 20 / std::sqrt(1.25), 1e-9);
   }
   // A vector flowing against the predicted direction says nothing of the depth: dropped.
   flow.vectors.push_back(ground_point(20, 45, v_body, 40, 10, -1));
-  AltitudeEstimator projected({.project_flow = true});
+  AltitudeEstimator projected({.project_flow = true, .max_flow_angle_deg = 0});
   EXPECT_EQ(projected.estimate(flow, known).features_used, 40);
+}
+
+/// `v` turned by `angle_deg` about its ray and its length times `stretch`, its pixels alike.
+DerotatedVector turned(DerotatedVector v, double angle_deg, double stretch = 1) {
+  const double a = angle_deg * deg;
+  v.flow = stretch * (std::cos(a) * v.flow + std::sin(a) * v.direction.cross(v.flow));
+  v.displacement_px = cv::Point2f(static_cast<float>(222 * 0.02 * v.flow.norm()), 0);
+  return v;
+}
+
+TEST(AltitudeEstimator, TracksTurnedFromThePredictedFlowAreDropped) {
+  // 40 exact tracks at 20 m, and 50 that LK made on sparse ground: turned 30-150 degrees either
+  // way from the flow, twice as long. With the direction known, the turned ones are dropped and
+  // the altitude is exact; kept, they are the median and put the ground near.
+  const Eigen::Vector3d v_body(15, 0, 1);
+  DerotatedFlow flow;
+  for (int i = 0; i < 40; ++i) flow.vectors.push_back(ground_point(20, 45, v_body, 30 + 0.75 * i, -30 + 1.5 * i));
+  for (int i = 0; i < 50; ++i) {
+    const double angle = (30 + 2.4 * i) * (i % 2 == 0 ? 1 : -1);
+    flow.vectors.push_back(turned(ground_point(20, 45, v_body, 35 + 0.4 * i, -25 + i), angle, 2));
+  }
+  const FlightState known{15, 0, 0, v_body, 0};
+  AltitudeEstimator gated;
+  const AltitudeEstimate g = gated.estimate(flow, known);
+  ASSERT_TRUE(g.altitude_m);
+  EXPECT_EQ(g.features_used, 40);
+  EXPECT_NEAR(*g.altitude_m, 20, 1e-9);
+  AltitudeEstimator open({.max_flow_angle_deg = 0});
+  const AltitudeEstimate o = open.estimate(flow, known);
+  ASSERT_TRUE(o.altitude_m);
+  EXPECT_EQ(o.features_used, 90);
+  EXPECT_LT(*o.altitude_m, 15);
+  // On the nose the direction is not known well enough to judge a track by: all are kept.
+  FlightState nose = known;
+  nose.angle_of_attack_sigma_deg = 3;
+  EXPECT_EQ(gated.estimate(flow, nose).features_used, 90);
+
+  // The gate's edges: 14 degrees is kept and 16 dropped (a track of 2.5 px, 0.6 px across at
+  // 14); a short track turned 20 degrees is kept while it lies under 0.5 px across.
+  const DerotatedVector exact = ground_point(20, 45, v_body, 40, 0, 2);
+  const auto used = [&](const DerotatedVector& v) {
+    DerotatedFlow one;
+    one.vectors.assign(3, v);
+    return gated.estimate(one, known).features_used;
+  };
+  const double px = exact.displacement_px.x;
+  ASSERT_GT(px, 2.2);
+  EXPECT_EQ(used(turned(exact, 14)), 3);
+  EXPECT_EQ(used(turned(exact, -16)), 0);
+  EXPECT_EQ(used(turned(exact, 20)), 0);
+  EXPECT_EQ(used(turned(exact, 20, 1.2 / px)), 3);  // 1.2 px long, 0.41 px across
+  EXPECT_EQ(used(turned(exact, 180)), 0);           // against the flow
 }
 
 TEST(AltitudeEstimator, TheWeighedMedianTrustsTheFeaturesThatShowMostFlow) {

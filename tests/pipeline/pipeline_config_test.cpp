@@ -59,6 +59,8 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.altitude.min_angle_from_velocity_deg, d.altitude.min_angle_from_velocity_deg);
   EXPECT_EQ(c.altitude.min_features, d.altitude.min_features);
   EXPECT_EQ(c.altitude.known_direction_sigma_deg, d.altitude.known_direction_sigma_deg);
+  EXPECT_EQ(c.altitude.max_flow_angle_deg, d.altitude.max_flow_angle_deg);
+  EXPECT_EQ(c.altitude.max_cross_flow_px, d.altitude.max_cross_flow_px);
   EXPECT_EQ(c.altitude.project_flow, d.altitude.project_flow);
   EXPECT_EQ(c.altitude.min_feature_flow_px, d.altitude.min_feature_flow_px);
   EXPECT_EQ(c.altitude.max_altitude_m, d.altitude.max_altitude_m);
@@ -116,8 +118,11 @@ TEST(PipelineConfig, TheWeighedMediansKeysAreRead) {
   test::TempDir dir;
   const PipelineConfig c = read_pipeline_config(dir.write(
       "config.yaml",
-      "%YAML:1.0\naltitude:\n  min_feature_flow_px: 2.5\n  known_direction_sigma_deg: 0.5\n  project_flow: 1\n"));
+      "%YAML:1.0\naltitude:\n  min_feature_flow_px: 2.5\n  known_direction_sigma_deg: 0.5\n  project_flow: 1\n"
+      "  max_flow_angle_deg: 25\n  max_cross_flow_px: 0.75\n"));
   EXPECT_EQ(c.altitude.min_feature_flow_px, 2.5);
+  EXPECT_EQ(c.altitude.max_flow_angle_deg, 25);
+  EXPECT_EQ(c.altitude.max_cross_flow_px, 0.75);
   EXPECT_EQ(c.altitude.known_direction_sigma_deg, 0.5);
   EXPECT_TRUE(c.altitude.project_flow);
 }

@@ -67,6 +67,15 @@ struct AltitudeEstimatorConfig {
   /// where the flow is short. A vector flowing against it is dropped. Off: it removes that
   /// bias but leaves LK's opposite one of about 1 % at 2-5 px, and the suites lost by it.
   bool project_flow = false;
+  /// With the direction known, a feature whose flow turns more than this from the direction the
+  /// velocity predicts for its ray, and lies more than `max_cross_flow_px` across it, is a
+  /// tracking error, not evidence: dropped, as is one flowing against it. Over sparse ground
+  /// LK's tracks scatter in direction, and their lengths put the ground near: a roll into a bank
+  /// over farmland with the ground velocity read 3.3 % (raw 4.9), with this 1.7 % (raw 4.2).
+  /// Degrees, 0..90; 0: off.
+  double max_flow_angle_deg = 15;
+  /// Pixels, >= 0: LK's noise across the flow, which short tracks may show at any angle.
+  double max_cross_flow_px = 0.5;
   /// Features whose flow at the slice's altitude is under this, pixels, count (q / this)^2
   /// in the median, q their |g_i| times the slice's median pixels per unit of g (weighed in
   /// a second pass). On event images LK reads 1 px displacements about 20 % long and 0.5 px
@@ -197,6 +206,8 @@ private:
   std::optional<double> ground_plane_ls() const;
   // The flow's length as the depth reads it (see `project_flow`); perp = |V_perp|.
   double flow_length(const Eigen::Vector3d& V_perp, double perp, const Eigen::Vector3d& flow) const noexcept;
+  // A track that `max_flow_angle_deg` refuses, with V_perp the velocity across its ray.
+  bool off_direction(const DerotatedVector& v, const Eigen::Vector3d& V_perp, double perp) const noexcept;
   bool projecting() const noexcept {  // the least squares fit reads the vectors whole
     return direction_known_ && config_.project_flow && config_.aggregation != AltitudeAggregation::ground_plane_ls;
   }

@@ -65,8 +65,9 @@ struct PipelineThreads {
 /// telemetry's attitude; 12: the learnt bias' covariance in the budget, and a span's error growing
 /// with its rotation; 13: no estimate from slices under 0.01 events per pixel, and LK's error on
 /// sparse slices in the budget; 14: with the ground velocity, its direction and the slice's
-/// flow's weighed by their sigmas.
-inline constexpr int pipeline_version = 14;
+/// flow's weighed by their sigmas; 15: with a known direction, tracks turned from the flow it
+/// predicts dropped.
+inline constexpr int pipeline_version = 15;
 
 /// How a slice's direction of travel is fitted to its flow.
 enum class DirectionFit {
