@@ -89,7 +89,7 @@ altitude:                  # thesis 4.5
   max_direction_sigma_deg: 5 # a slice's direction from the flow is learnt from only when this certain
   direction_min_flow_px: 2 # nor unless the slice's mean flow is this long: LK is biased on a pixel or two
   direction_max_roll_deg: 36 # nor in a steeper bank: beyond ~35 degrees grazing ground misleads the flow
-  own_direction_sigma_deg: 0 # until the calibration starts, a slice this sure uses its own direction (0: the nose)
+  own_direction_sigma_deg: 3 # until the calibration starts, a slice this sure uses its own direction (0: the nose)
   direction_sigma_scale: 2.5 # the fit's sigma times this: LK's errors on nearby features are not independent
   angle_of_attack_sigma_deg: 3 # how far the airframe's angle of attack may lie from angle_of_attack_deg
   sideslip_sigma_deg: 10   # and its sideslip (with a crab in wind) from 0, before the flow calibrates them

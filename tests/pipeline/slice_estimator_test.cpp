@@ -231,5 +231,35 @@ TEST(SliceEstimator, TheFlowsDirectionPullsAWrongGroundVelocityTowardsTheTruth) 
               100 * gps_error, 100 * fused_error, 100 * unsure_gps_error, 100 * unsure_fused_error);
 }
 
+/// The descent's slice `k` with the airspeed alone in the telemetry (no GPS), in still air.
+SliceInput descending_on_airspeed(int k) {
+  SliceInput in = input(k, dense_events);
+  in.flight_state.value.airspeed = std::hypot(airspeed, descent_mps);  // 25 m/s
+  return in;
+}
+
+TEST(SliceEstimator, BeforeTheCalibrationStartsASliceSureOfItsDirectionUsesIt) {
+  // The descent flown on the airspeed: the air meets the body 53 degrees below its nose, far
+  // outside the calibration's prior (3 degrees of angle of attack), so it never starts. Along
+  // the nose the ground below moves 25 m/s, not 15, and the altitude reads 5/3 of the truth.
+  // The slice's own direction is exact and claims far less than the nose's 3 degrees.
+  PipelineConfig nose_config = fixed_windows();
+  nose_config.velocity.own_direction_sigma_deg = 0;
+  SliceEstimator own(fixed_windows(), nadir_camera()), nose(nose_config, nadir_camera());
+  own.process(descent_image(0), descending_on_airspeed(0));
+  nose.process(descent_image(0), descending_on_airspeed(0));
+  for (int k = 1; k <= 2; ++k) {
+    const double at_mid = descent_altitude((k + 0.5) * slice_s);
+    const SliceOutcome o = own.process(descent_image(k), descending_on_airspeed(k));
+    ASSERT_TRUE(o.result.altitude_raw_m.has_value()) << to_string(o.result.skip_reason);
+    EXPECT_EQ(o.result.velocity_source, VelocitySource::flow_airspeed);
+    EXPECT_NEAR(*o.result.altitude_raw_m, at_mid, 0.01 * at_mid) << "slice " << k;
+    const SliceOutcome n = nose.process(descent_image(k), descending_on_airspeed(k));
+    ASSERT_TRUE(n.result.altitude_raw_m.has_value()) << to_string(n.result.skip_reason);
+    EXPECT_EQ(n.result.velocity_source, VelocitySource::nose_airspeed);
+    EXPECT_GT(*n.result.altitude_raw_m, 1.3 * at_mid) << "slice " << k;
+  }
+}
+
 }  // namespace
 }  // namespace evalt

@@ -66,8 +66,9 @@ struct PipelineThreads {
 /// with its rotation; 13: no estimate from slices under 0.01 events per pixel, and LK's error on
 /// sparse slices in the budget; 14: with the ground velocity, its direction and the slice's
 /// flow's weighed by their sigmas; 15: with a known direction, tracks turned from the flow it
-/// predicts dropped.
-inline constexpr int pipeline_version = 15;
+/// predicts dropped; 16: before the calibration starts, a slice's own direction used when it
+/// is as sure as the nose.
+inline constexpr int pipeline_version = 16;
 
 /// How a slice's direction of travel is fitted to its flow.
 enum class DirectionFit {
@@ -126,11 +127,13 @@ struct VelocityConfig {
   /// learnt one: the camera's far side sees grazing ground, and few slices find a direction
   /// there. 20 learnt only in level flight, so a flight that starts in a bank flew on the nose.
   double direction_max_roll_deg = 36;
-  /// Until the calibration has started (its first slices), a slice whose own direction is at
-  /// least this sure, degrees, uses it; 0: the nose. 1.5 took a cruise into a 4 m/s headwind
-  /// (the flow's direction with the ground speed) from 3.2 % to 1.6 %, but a landing to 2 m
-  /// over a photograph from 25 % to 42 %: off until the start is understood.
-  double own_direction_sigma_deg = 0;
+  /// Until the calibration has started (its first slices, or never where the air meets the
+  /// body far outside its prior), a slice whose own direction is at least this sure, degrees,
+  /// uses it; 0: the nose. 3 is the prior's angle of attack: no less sure than the nose. On
+  /// a copy of the outside suite never run before (seeds 701-717), 3 took the skidding starts in
+  /// a bank from 1.6-3.6 % to 1.2-3.3 % and one landing from 6.5 to 9.3 %; 10 flights gained,
+  /// 1 lost. 4 took a landing of the seed-401 copy to 16.5 %.
+  double own_direction_sigma_deg = 3;
   /// The fit of a slice's direction. The focus of expansion uses only where each vector
   /// points; the ground plane also uses how long it is, which pins the direction down better
   /// where LK's lengths are right and biases it where they are not. On the outside suite the
