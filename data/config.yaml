@@ -62,8 +62,8 @@ altitude:                  # thesis 4.5
   min_feature_flow_px: 1.5 # with a known direction, features of less flow count (q / 1.5)^2 in the median:
                            # LK reads 1 px displacements on event images ~20 % long (ours; 0: plain median)
   known_direction_sigma_deg: 1 # known: a velocity whose direction's sigmas are at most this (not the nose)
-  max_flow_angle_deg: 15   # with it known, a track turned more than this from the predicted flow...
-  max_cross_flow_px: 0.5   # ...and more than this across it is dropped, as a tracking error (0: off)
+  max_flow_angle_deg: 15   # with it known, a track turned more than this from the predicted flow (0: off)...
+  max_cross_flow_px: 0.5   # ...and more than this across it is dropped, as a tracking error
   project_flow: 0          # 1: with a known direction, depth from the flow along it, not its length (measured worse)
   max_altitude_m: 500
   angle_of_attack_deg: 0   # the thesis' 0; set your airframe's to remove a ~tan(a) bias

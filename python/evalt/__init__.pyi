@@ -168,7 +168,8 @@ class AltitudeEstimator:
                  min_angle_from_velocity_deg: float = 5, min_features: int = 3, max_altitude_m: float = 500,
                  angle_of_attack_deg: float = 0, speed_sigma_mps: float = 0.5,
                  min_relative_sigma: float = 0.015, known_direction_sigma_deg: float = 1.0,
-                 project_flow: bool = False,
+                 project_flow: bool = False, max_flow_angle_deg: float = 15,
+                 max_cross_flow_px: float = 0.5,
                  min_feature_flow_px: float = 1.5) -> None: ...
     def estimate(self, flow: DerotatedFlow, airspeed: float, roll: float, pitch: float,
                  velocity_body: Optional[Sequence[float]] = None) -> dict[str, Any]: ...

@@ -276,7 +276,8 @@ void bind_stages(py::module_& m) {
       .def(py::init([](const std::string& aggregation, double tilt_deg, double min_depression_deg,
                        double min_angle_from_velocity_deg, int min_features, double max_altitude_m,
                        double angle_of_attack_deg, double speed_sigma_mps, double min_relative_sigma,
-                       double known_direction_sigma_deg, bool project_flow, double min_feature_flow_px) {
+                       double known_direction_sigma_deg, bool project_flow, double max_flow_angle_deg,
+                       double max_cross_flow_px, double min_feature_flow_px) {
              return AltitudeEstimator({.aggregation = parse_altitude_aggregation(aggregation),
                                        .tilt_deg = tilt_deg,
                                        .min_depression_deg = min_depression_deg,
@@ -288,6 +289,8 @@ void bind_stages(py::module_& m) {
                                        .min_relative_sigma = min_relative_sigma,
                                        .known_direction_sigma_deg = known_direction_sigma_deg,
                                        .project_flow = project_flow,
+                                       .max_flow_angle_deg = max_flow_angle_deg,
+                                       .max_cross_flow_px = max_cross_flow_px,
                                        .min_feature_flow_px = min_feature_flow_px});
            }),
            py::kw_only(), "aggregation"_a = "median", "tilt_deg"_a = ec.tilt_deg,
@@ -296,6 +299,7 @@ void bind_stages(py::module_& m) {
            "max_altitude_m"_a = ec.max_altitude_m, "angle_of_attack_deg"_a = ec.angle_of_attack_deg,
            "speed_sigma_mps"_a = ec.speed_sigma_mps, "min_relative_sigma"_a = ec.min_relative_sigma,
            "known_direction_sigma_deg"_a = ec.known_direction_sigma_deg, "project_flow"_a = ec.project_flow,
+           "max_flow_angle_deg"_a = ec.max_flow_angle_deg, "max_cross_flow_px"_a = ec.max_cross_flow_px,
            "min_feature_flow_px"_a = ec.min_feature_flow_px)
       .def(
           "estimate",
@@ -304,19 +308,20 @@ void bind_stages(py::module_& m) {
             const AltitudeEstimate a = e.estimate(flow, {airspeed, roll, pitch, velocity_body, 0});
             const auto& h = e.feature_altitudes();
             const ModelErrorBudget& b = a.model_error;
-            return py::dict("altitude_m"_a = a.altitude_m, "sigma_m"_a = a.sigma_m, "features_used"_a = a.features_used,
-                            "mean_flow_px"_a = a.mean_flow_px, "down_speed_mps"_a = a.down_speed_mps,
-                            "model_error"_a = py::dict("velocity"_a = b.velocity, "flow_scale"_a = b.flow_scale,
-                                                       "camera"_a = b.camera, "attitude"_a = b.attitude,
-                                                       "rotation"_a = b.rotation),
-                            "feature_altitudes"_a = py::array_t<double>(static_cast<py::ssize_t>(h.size()), h.data()));
+            return py::dict(
+                "altitude_m"_a = a.altitude_m, "sigma_m"_a = a.sigma_m, "features_used"_a = a.features_used,
+                "mean_flow_px"_a = a.mean_flow_px, "down_speed_mps"_a = a.down_speed_mps,
+                "model_error"_a = py::dict("velocity"_a = b.velocity, "flow_scale"_a = b.flow_scale,
+                                           "camera"_a = b.camera, "attitude"_a = b.attitude, "rotation"_a = b.rotation),
+                "feature_altitudes"_a = py::array_t<double>(static_cast<py::ssize_t>(h.size()), h.data()));
           },
           "flow"_a, "airspeed"_a, "roll"_a, "pitch"_a, "velocity_body"_a = py::none(),
           "A dict: altitude_m (None when unobservable), sigma_m, features_used, mean_flow_px, down_speed_mps, "
           "model_error (the relative sigmas that slices share: velocity, flow_scale, camera, attitude, rotation (the "
           "gyro's bias); the velocity's "
           "direction counts as exact here) and the per-feature feature_altitudes. A velocity_body counts as a known "
-          "direction: the median is weighed (min_feature_flow_px).");
+          "direction: the median is weighed (min_feature_flow_px) and tracks turned from the flow it predicts are "
+          "dropped (max_flow_angle_deg, max_cross_flow_px).");
 }
 
 }  // namespace evalt::python

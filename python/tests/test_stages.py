@@ -79,6 +79,34 @@ def test_the_stages_by_hand_give_an_altitude_near_the_truth(flight):
     assert np.median(errors) < 0.1
 
 
+def test_with_a_known_direction_tracks_turned_from_its_flow_are_dropped(flight):
+    camera = flight.camera
+    accumulator, fast, lk = evalt.EdgeAccumulator(camera.resolution), evalt.GradientScoredFast(), evalt.PyrLK()
+    derotator = evalt.Derotator("spherical", camera)
+    gated = evalt.AltitudeEstimator(tilt_deg=camera.tilt_deg)
+    every_track = evalt.AltitudeEstimator(tilt_deg=camera.tilt_deg, max_flow_angle_deg=0)
+    tel, corners = flight.telemetry, np.zeros((0, 2), np.float32)
+    used = {"gated": 0, "every": 0, "gated on the nose": 0, "every on the nose": 0}
+    for s in evalt.Slicer(window_us=20_000).push(flight.events):
+        image = accumulator.accumulate(s.events)
+        flow = lk.process(image, s.mid_time, corners)
+        corners, _ = fast.detect(image)
+        derotated = derotator.derotate(flow, flight.imu) if flow is not None and len(flow) else None
+        if derotated is None:
+            continue
+        k = np.searchsorted(tel["t"], s.mid_time)
+        state = (tel["airspeed"][k], tel["roll"][k], tel["pitch"][k])
+        known = (tel["airspeed"][k], 0.0, 0.0)  # told the nose's direction as if known
+        used["gated"] += gated.estimate(derotated, *state, velocity_body=known)["features_used"]
+        used["every"] += every_track.estimate(derotated, *state, velocity_body=known)["features_used"]
+        used["gated on the nose"] += gated.estimate(derotated, *state)["features_used"]
+        used["every on the nose"] += every_track.estimate(derotated, *state)["features_used"]
+    assert 0 < used["gated"] < used["every"]
+    assert used["gated on the nose"] == used["every on the nose"] > 0
+    with pytest.raises(evalt.ConfigError):
+        evalt.AltitudeEstimator(max_flow_angle_deg=91)
+
+
 def test_derotation_needs_the_gyro_over_the_interval(flight):
     lk = evalt.PyrLK()
     image = evalt.EdgeAccumulator((160, 120)).accumulate(flight.events[:3000])

@@ -232,11 +232,15 @@ bool AltitudeEstimator::off_direction(const DerotatedVector& v, const Eigen::Vec
   if (!direction_known_ || !(config_.max_flow_angle_deg > 0) || !(perp > 0)) return false;
   const double length = v.flow.norm();
   const double along = -V_perp.dot(v.flow) / perp;  // along the direction the velocity predicts
-  if (!(along > 0)) return true;
-  const double across = std::sqrt(std::max(length * length - along * along, 0.0));
-  // Pixels per unit of flow, to judge the track's error in the tracker's own units.
+  if (!std::isfinite(along) || !(length > 0)) return true;
+  // A track flowing against the prediction is off by its whole length.
+  const double off = along > 0 ? std::sqrt(std::max(length * length - along * along, 0.0)) : length;
+  const double limit = along > 0 ? std::tan(config_.max_flow_angle_deg * deg) * along : 0.0;
+  // Pixels per unit of flow, to judge the track's error in the tracker's own units; without
+  // them (a vector not from a tracker), the angle alone.
   const double px = std::hypot(v.displacement_px.x, v.displacement_px.y) / length;
-  return across * px > std::max(std::tan(config_.max_flow_angle_deg * deg) * along * px, config_.max_cross_flow_px);
+  if (!(px > 0) || !std::isfinite(px)) return !(off <= limit);
+  return !(off * px <= std::max(limit * px, config_.max_cross_flow_px));
 }
 
 double AltitudeEstimator::flow_length(const Eigen::Vector3d& V_perp, double perp,

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -455,8 +456,16 @@ TEST(AltitudeEstimator, TracksTurnedFromThePredictedFlowAreDropped) {
   EXPECT_EQ(used(turned(exact, 14)), 3);
   EXPECT_EQ(used(turned(exact, -16)), 0);
   EXPECT_EQ(used(turned(exact, 20)), 0);
-  EXPECT_EQ(used(turned(exact, 20, 1.2 / px)), 3);  // 1.2 px long, 0.41 px across
-  EXPECT_EQ(used(turned(exact, 180)), 0);           // against the flow
+  EXPECT_EQ(used(turned(exact, 20, 1.2 / px)), 3);   // 1.2 px long, 0.41 px across
+  EXPECT_EQ(used(turned(exact, 180)), 0);            // against the flow
+  EXPECT_EQ(used(turned(exact, 180, 0.4 / px)), 3);  // 0.4 px against it: within LK's noise
+  // Without its pixels (a vector not from a tracker), or with them not finite: the angle alone.
+  for (const float no_pixels : {0.0F, std::numeric_limits<float>::quiet_NaN()}) {
+    DerotatedVector within = turned(exact, 14, 0.1 / px), beyond = turned(exact, -16, 0.1 / px);
+    within.displacement_px = beyond.displacement_px = cv::Point2f(no_pixels, no_pixels);
+    EXPECT_EQ(used(within), 3) << no_pixels;
+    EXPECT_EQ(used(beyond), 0) << no_pixels;
+  }
 }
 
 TEST(AltitudeEstimator, TheWeighedMedianTrustsTheFeaturesThatShowMostFlow) {

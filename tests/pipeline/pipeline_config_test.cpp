@@ -87,6 +87,13 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.min_event_density, d.min_event_density);
   EXPECT_EQ(c.velocity.direction_fit, d.velocity.direction_fit);
   EXPECT_EQ(c.velocity.fuse_flow_direction, d.velocity.fuse_flow_direction);
+  EXPECT_EQ(c.velocity.ground_velocity_sigma_mps, d.velocity.ground_velocity_sigma_mps);
+  EXPECT_EQ(c.velocity.direction_shared_sigma_deg, d.velocity.direction_shared_sigma_deg);
+  EXPECT_EQ(c.velocity.direction_sigma_scale, d.velocity.direction_sigma_scale);
+  EXPECT_EQ(c.velocity.max_direction_sigma_deg, d.velocity.max_direction_sigma_deg);
+  EXPECT_EQ(c.velocity.direction_min_flow_px, d.velocity.direction_min_flow_px);
+  EXPECT_EQ(c.velocity.direction_max_roll_deg, d.velocity.direction_max_roll_deg);
+  EXPECT_EQ(c.velocity.own_direction_sigma_deg, d.velocity.own_direction_sigma_deg);
   EXPECT_EQ(c.sensors.max_lag_us, d.sensors.max_lag_us);
   EXPECT_EQ(c.sensors.max_telemetry_gap_us, d.sensors.max_telemetry_gap_us);
   EXPECT_EQ(c.sensors.keep_history_us, d.sensors.keep_history_us);

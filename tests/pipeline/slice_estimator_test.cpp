@@ -240,7 +240,8 @@ SliceInput descending_on_airspeed(int k) {
 
 TEST(SliceEstimator, BeforeTheCalibrationStartsASliceSureOfItsDirectionUsesIt) {
   // The descent flown on the airspeed: the air meets the body 53 degrees below its nose, far
-  // outside the calibration's prior (3 degrees of angle of attack), so it never starts. Along
+  // outside the calibration's prior (3 degrees of angle of attack), so it does not start (nor
+  // could it in two slices: it takes ten). Along
   // the nose the ground below moves 25 m/s, not 15, and the altitude reads 5/3 of the truth.
   // The slice's own direction is exact and claims far less than the nose's 3 degrees.
   PipelineConfig nose_config = fixed_windows();

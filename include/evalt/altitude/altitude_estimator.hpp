@@ -74,7 +74,8 @@ struct AltitudeEstimatorConfig {
   /// over farmland with the ground velocity read 3.3 % (raw 4.9), with this 1.7 % (raw 4.2).
   /// Degrees, 0..90; 0: off.
   double max_flow_angle_deg = 15;
-  /// Pixels, >= 0: LK's noise across the flow, which short tracks may show at any angle.
+  /// Pixels, >= 0: LK's noise, which short tracks may show at any angle. A track that lies
+  /// within this of the predicted ray is kept, even one flowing against it.
   double max_cross_flow_px = 0.5;
   /// Features whose flow at the slice's altitude is under this, pixels, count (q / this)^2
   /// in the median, q their |g_i| times the slice's median pixels per unit of g (weighed in

@@ -67,7 +67,7 @@ struct PipelineThreads {
 /// sparse slices in the budget; 14: with the ground velocity, its direction and the slice's
 /// flow's weighed by their sigmas; 15: with a known direction, tracks turned from the flow it
 /// predicts dropped; 16: before the calibration starts, a slice's own direction used when it
-/// is as sure as the nose.
+/// is as sure as the nose, and tracks under 0.5 px against the predicted flow kept.
 inline constexpr int pipeline_version = 16;
 
 /// How a slice's direction of travel is fitted to its flow.
@@ -131,8 +131,8 @@ struct VelocityConfig {
   /// body far outside its prior), a slice whose own direction is at least this sure, degrees,
   /// uses it; 0: the nose. 3 is the prior's angle of attack: no less sure than the nose. On
   /// a copy of the outside suite never run before (seeds 701-717), 3 took the skidding starts in
-  /// a bank from 1.6-3.6 % to 1.2-3.3 % and one landing from 6.5 to 9.3 %; 10 flights gained,
-  /// 1 lost. 4 took a landing of the seed-401 copy to 16.5 %.
+  /// a bank from 1.6-3.6 % to 1.2-3.2 % and one landing from 6.5 to 9.3 %; 9 flights gained,
+  /// 3 lost. 4 took a landing of the seed-401 copy to 16.5 %.
   double own_direction_sigma_deg = 3;
   /// The fit of a slice's direction. The focus of expansion uses only where each vector
   /// points; the ground plane also uses how long it is, which pins the direction down better
