@@ -206,32 +206,33 @@ void FlightSimulator::settle() {
   const auto dt_us = std::clamp(static_cast<std::int64_t>(step_us(0)), config_.min_step_us, config_.max_step_us);
   auto steps = static_cast<std::int64_t>(std::ceil(config_.settle_px / config_.max_step_px - 1e-9));
   if (config_.sensor_start == SensorStart::elsewhere) steps = std::max<std::int64_t>(steps, 1);
-  cv::Mat image(camera_.resolution, CV_32F);
-  EventBuffer dropped;
-  for (std::int64_t k = steps; k > 0; --k) {
-    const Eigen::Vector3d p = first.position - first.velocity * (static_cast<double>(k * dt_us) * 1e-6);
-    renderer_->render_rows(R, p, image, cv::Range(0, camera_.resolution.height));
-    const std::int64_t t = clock_start_us - k * dt_us;
-    if (k == steps) {
-      if (config_.sensor_start == SensorStart::elsewhere) {
-        cv::Mat far(camera_.resolution, CV_32F);
-        renderer_->render_rows(R, p + Eigen::Vector3d(800, 600, 0), far, cv::Range(0, camera_.resolution.height));
-        sensor_->reset(far, t - dt_us);
-        sensor_->step(image, t, dropped);
-        dropped.clear();
-      } else {
-        sensor_->reset(image, t);
-      }
-    } else {
-      sensor_->step(image, t, dropped);
-      dropped.clear();
-    }
-  }
   if (steps == 0) {
     sensor_->reset(key_b_.log_image, clock_start_us);
-  } else {
-    sensor_->step(key_b_.log_image, clock_start_us, dropped);
+    return;
   }
+  const bool elsewhere = config_.sensor_start == SensorStart::elsewhere;
+  const cv::Range rows(0, camera_.resolution.height);
+  cv::Mat image(camera_.resolution, CV_32F);
+  EventBuffer dropped;
+  const auto watch = [&](const cv::Mat& view, std::int64_t t) {
+    sensor_->step(view, t, dropped);
+    dropped.clear();
+  };
+  for (std::int64_t k = steps; k > 0; --k) {
+    const Eigen::Vector3d p = first.position - first.velocity * (static_cast<double>(k * dt_us) * 1e-6);
+    const std::int64_t t = clock_start_us - k * dt_us;
+    if (k == steps && elsewhere) {
+      renderer_->render_rows(R, p + Eigen::Vector3d(800, 600, 0), image, rows);
+      sensor_->reset(image, t - dt_us);
+    }
+    renderer_->render_rows(R, p, image, rows);
+    if (k == steps && !elsewhere) {
+      sensor_->reset(image, t);
+    } else {
+      watch(image, t);
+    }
+  }
+  watch(key_b_.log_image, clock_start_us);
 }
 
 Eigen::Matrix3d FlightSimulator::camera_attitude(const FlightState& s) const {
