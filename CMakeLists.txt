@@ -137,6 +137,7 @@ add_library(evalt
   src/slicing/slicer.cpp
   src/slicing/pi_adaptive_slicer.cpp
   src/accumulation/edge_accumulator.cpp
+  src/accumulation/event_time_image.cpp
   src/accumulation/event_sampler.cpp
   src/accumulation/shed_controller.cpp
   src/features/gradient_scored_fast.cpp

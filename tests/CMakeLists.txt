@@ -66,6 +66,7 @@ evalt_add_test(io_bags_test io/bags/ros1_bag_test.cpp io/bags/ros_messages_test.
 target_link_libraries(io_bags_test PRIVATE PkgConfig::LZ4 BZip2::BZip2)
 evalt_add_test(slicing_test slicing/slicer_test.cpp slicing/pi_adaptive_slicer_test.cpp)
 evalt_add_test(accumulation_test accumulation/edge_accumulator_test.cpp accumulation/event_sampler_test.cpp
+               accumulation/event_time_image_test.cpp
                accumulation/shed_controller_test.cpp)
 evalt_add_test(features_test features/gradient_scored_fast_test.cpp)
 evalt_add_test(flow_test flow/pyr_lk_test.cpp flow/flow_filter_test.cpp flow/sparse_flow_test.cpp)

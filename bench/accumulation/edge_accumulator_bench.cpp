@@ -1,5 +1,6 @@
 // Edge-image accumulation at 640x480, against the plain loop it must stay close to, and a
-// structure-of-arrays variant that measures whether another event layout would pay.
+// structure-of-arrays variant that measures whether another event layout would pay; and the
+// event time image beside it (what `tracker.local_event_times` adds per slice).
 #include "evalt/accumulation/edge_accumulator.hpp"
 
 #include <benchmark/benchmark.h>
@@ -10,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench_events.hpp"
+#include "evalt/accumulation/event_time_image.hpp"
 
 namespace {
 
@@ -30,6 +32,25 @@ void BM_EdgeAccumulator(benchmark::State& state, Layout layout) {
     benchmark::ClobberMemory();
   }
   check_image(image, n);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
+}
+
+/// The edge image and the event time image of the same slice, both cleared and filled.
+void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto events = evalt::bench::make_events(n, layout);
+  evalt::EdgeAccumulator accumulator({.resolution = {640, 480}});
+  evalt::EventTimeImage times;
+  cv::Mat image;
+  for (auto _ : state) {
+    accumulator.accumulate(events, image);
+    times.reset({640, 480}, events.empty() ? 0 : events.front().t);
+    times.add(events);
+    benchmark::DoNotOptimize(image.data);
+    benchmark::ClobberMemory();
+  }
+  check_image(image, n);
+  if (n > 0 && !times.mean_time_us({320, 240}, 320, 1)) throw std::logic_error("benchmark produced no event times");
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
 }
 
@@ -87,6 +108,8 @@ void slice_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_CAPTURE(BM_EdgeAccumulator, uniform, Layout::uniform)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_EdgeAccumulator, clustered, Layout::clustered)->Apply(slice_sizes);
+BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, uniform, Layout::uniform)->Apply(slice_sizes);
+BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, clustered, Layout::clustered)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoop, uniform, Layout::uniform)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoop, clustered, Layout::clustered)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoopSoA, uniform, Layout::uniform)->Apply(slice_sizes);

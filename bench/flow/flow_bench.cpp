@@ -1,5 +1,5 @@
-// The flow stage at 640x480 with 150 features: pyramid build, LK, filter, and the whole stage
-// per slice, sequential and pipelined.
+// The flow stage at 640x480 with 150 features: pyramid build, LK, filter, the rescaling by the
+// event times, and the whole stage per slice, sequential and pipelined.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -101,6 +101,43 @@ void BM_FlowFilter(benchmark::State& state) {
   if (kept.size() < 100) throw std::logic_error("degenerate benchmark: filter dropped most vectors");
 }
 
+/// The 150 vectors rescaled to the mid-times by the event times about their ends (LK's 21 px
+/// window), every lit pixel of either image one event.
+void BM_RescaleToMidTimes(benchmark::State& state) {
+  evalt::EventTimeImage from, to;
+  const auto fill = [](evalt::EventTimeImage& times, const cv::Mat& image, std::int64_t t) {
+    times.reset(image.size(), t);
+    evalt::EventBuffer events;
+    for (int y = 0; y < image.rows; ++y) {
+      for (int x = 0; x < image.cols; ++x) {
+        if (image.at<std::uint8_t>(y, x) != 0)
+          events.push_back({t + (x + y) % 10'000, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), 1});
+      }
+    }
+    times.add(events);
+  };
+  fill(from, pair().before, 0);
+  fill(to, pair().after, 10'000);
+  evalt::PyrLK lk({.window = {21, 21}, .levels = 4});
+  evalt::Pyramid a, b;
+  lk.build_pyramid(pair().before, a);
+  lk.build_pyramid(pair().after, b);
+  evalt::FlowField field;
+  lk.track(a, b, pair().corners, field);
+  field.t_from = 5'000;
+  field.t_to = 15'000;
+  const evalt::FlowField tracked = field;
+  for (auto _ : state) {
+    state.PauseTiming();
+    field = tracked;
+    state.ResumeTiming();
+    evalt::rescale_to_mid_times(field, from, to, 10, 5);
+    benchmark::DoNotOptimize(field.vectors.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(tracked.vectors.size()));
+}
+
 /// Whole stage per slice, alternating the two images so every call detects, builds and tracks.
 void BM_SparseFlow(benchmark::State& state) {
   set_opencv_threads(state, 1);
@@ -142,6 +179,7 @@ BENCHMARK(BM_TrackLK)
     ->Args({21, 4, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlowFilter)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RescaleToMidTimes)->Unit(benchmark::kMicrosecond);
 // (pipelined, opencv threads, LK window, binning)
 BENCHMARK(BM_SparseFlow)
     ->Args({0, 1, 50, 1})

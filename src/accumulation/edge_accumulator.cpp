@@ -99,7 +99,7 @@ void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
   add_weighted(events, image, config_.contribution);
 }
 
-void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image) const {
+void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image, EventTimeImage* times) const {
   check_started(image);
   const int w = config_.contribution;
   const bool scale = sampler.config().scale_contribution;
@@ -107,6 +107,7 @@ void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image)
     const std::uint64_t scaled =
         (static_cast<std::uint64_t>(w) * stride + EventSampler::stride_unit / 2) / EventSampler::stride_unit;
     add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w);
+    if (times != nullptr) times->add(run);
   });
 }
 

@@ -1,6 +1,7 @@
 #include "evalt/flow/sparse_flow.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "evalt/core/error.hpp"
@@ -34,6 +35,22 @@ void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background) {
   }
 }
 
+void rescale_to_mid_times(FlowField& flow, const EventTimeImage& from, const EventTimeImage& to, int radius,
+                          int min_events) {
+  const double interval = static_cast<double>(flow.t_to - flow.t_from);
+  if (!(interval > 0)) return;
+  for (FlowVector& v : flow.vectors) {
+    if (!v.tracked) continue;
+    const std::optional<double> seen_from = from.mean_time_us(v.start, radius, min_events);
+    const std::optional<double> seen_to = to.mean_time_us(v.end, radius, min_events);
+    if (!seen_from || !seen_to) continue;
+    const double spanned = *seen_to - *seen_from;
+    if (!(spanned > 0.3 * interval)) continue;
+    const auto scale = static_cast<float>(std::clamp(interval / spanned, 0.5, 2.0));
+    v.end = v.start + scale * (v.end - v.start);
+  }
+}
+
 SparseFlow::SparseFlow(Config config)
     : config_(config),
       detector_(config.features),
@@ -44,6 +61,10 @@ SparseFlow::SparseFlow(Config config)
   if (config_.background < 0 || config_.background > 255) {
     throw ConfigError("SparseFlow: background must be 0..255, got " + std::to_string(config_.background));
   }
+  if (config_.min_local_events < 1) {
+    throw ConfigError("SparseFlow: min_local_events must be at least 1, got " +
+                      std::to_string(config_.min_local_events));
+  }
 }
 
 void SparseFlow::set_binning(int factor) {
@@ -53,7 +74,7 @@ void SparseFlow::set_binning(int factor) {
 }
 
 bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow,
-                         std::vector<std::uint32_t>& kept, JobRunner* runner) {
+                         std::vector<std::uint32_t>& kept, JobRunner* runner, EventTimeImage* event_times) {
   const Stopwatch total;
   timing_ = {};
   flow.clear();
@@ -89,6 +110,11 @@ bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowFiel
     }
     flow.t_from = previous_t_;
     flow.t_to = t_mid;
+    if (config_.local_event_times && event_times != nullptr && !event_times->empty() && !previous_times_.empty()) {
+      // Half LK's window about each end: the patch the tracker matched, in the sensor's pixels.
+      rescale_to_mid_times(flow, previous_times_, *event_times, config_.tracker.window.width / 2 * binning_,
+                           config_.min_local_events);
+    }
     timing_.track_ms = watch.restart();
     filter_.select(flow, kept);
     timing_.filter_ms = watch.ms();
@@ -102,6 +128,11 @@ bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowFiel
 
   std::swap(previous_pyramid_, current_pyramid_);
   std::swap(previous_corners_, current_corners_);
+  if (event_times != nullptr && config_.local_event_times) {
+    std::swap(previous_times_, *event_times);
+  } else {
+    previous_times_ = {};  // the next pair must not take another slice's for this one's
+  }
   previous_t_ = t_mid;
   has_previous_ = true;
   timing_.total_ms = total.ms();

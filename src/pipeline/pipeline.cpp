@@ -45,6 +45,9 @@ struct Pipeline::State {
   bool image_started = false;
   cv::Mat helper_image;  // the worker's share of it, when it helps
   bool helper_started = false;
+  // With tracker.local_event_times: the same slices' event times, beside each image.
+  const bool event_times = config.flow.local_event_times;
+  EventTimeImage accumulating_times, helper_times, job_times;
   detail::SharedAccumulation shared;
   std::function<void()> help_job = [this] { shared.help(); };
   double accumulate_ms = 0;
@@ -91,12 +94,14 @@ struct Pipeline::State {
     const Stopwatch watch;
     if (!image_started) {
       accumulator.reset(accumulating);
+      if (event_times) accumulating_times.reset(config.accumulator.resolution, part.empty() ? 0 : part.front().t);
       image_started = true;
       if (sheds(config))
         sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
     }
     if (sheds(config)) {
-      accumulator.add(part, sampler, accumulating);  // a subset that depends on no split
+      // A subset that depends on no split.
+      accumulator.add(part, sampler, accumulating, event_times ? &accumulating_times : nullptr);
       accumulate_ms += watch.ms();
       return;
     }
@@ -107,24 +112,34 @@ struct Pipeline::State {
     if (worker && config.accumulator.encoding == EdgeEncoding::count && split_from > 0 && part.size() >= split_from) {
       if (!helper_started) {
         accumulator.reset(helper_image);
+        if (event_times) helper_times.reset(config.accumulator.resolution, accumulating_times.origin_us());
         helper_started = true;
       }
       if (worker->idle()) {
         worker->wait();  // returns at once: collects nothing, but keeps start's contract
         worker->start(help_job);
       }
-      shared.accumulate(accumulator, part, accumulating, helper_image);
+      if (event_times) {
+        shared.accumulate(accumulator, part, accumulating, helper_image, &accumulating_times, &helper_times);
+      } else {
+        shared.accumulate(accumulator, part, accumulating, helper_image);
+      }
     } else {
       accumulator.add(part, accumulating);
+      if (event_times) accumulating_times.add(part);
     }
     accumulate_ms += watch.ms();
   }
 
   void end_slice(const SliceEnd& slice) {
-    if (!image_started) accumulator.reset(accumulating);  // an empty slice: a blank image
+    if (!image_started) {  // an empty slice: a blank image
+      accumulator.reset(accumulating);
+      if (event_times) accumulating_times.reset(config.accumulator.resolution, slice.t_begin);
+    }
     if (helper_started) {
       const Stopwatch watch;
       cv::add(accumulating, helper_image, accumulating);  // saturating, as accumulation is
+      if (event_times) accumulating_times.add(helper_times);
       helper_started = false;
       accumulate_ms += watch.ms();
     }
@@ -148,6 +163,7 @@ struct Pipeline::State {
     apply_window_decision();  // with the worker: slice i - 1's decision, for slice i + 1
     job = next;
     std::swap(edges, accumulating);  // no copy, and no allocation once both have been used
+    std::swap(job_times, accumulating_times);
     if (worker) {
       worker->start();
       return;
@@ -203,7 +219,7 @@ struct Pipeline::State {
 
   void process() {
     const Stopwatch watch;
-    SliceOutcome outcome = estimator.process(edges, job.input, detect_beside.get());
+    SliceOutcome outcome = estimator.process(edges, job.input, detect_beside.get(), event_times ? &job_times : nullptr);
     SliceResult& r = outcome.result;
     next_window_us = outcome.next_window_us;
     r.accumulate_ms = job.accumulate_ms;

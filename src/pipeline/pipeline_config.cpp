@@ -171,6 +171,8 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("tracker.min_eigen_threshold", c.flow.tracker.min_eigen_threshold);
   yaml.read("tracker.end_support_radius_px", c.flow.tracker.end_support_radius_px);
   yaml.read("tracker.binning", c.flow.binning);
+  yaml.read_flag("tracker.local_event_times", c.flow.local_event_times);
+  yaml.read("tracker.min_local_events", c.flow.min_local_events);
   yaml.read_flag("tracker.pipelined", c.threads.detect_beside_track);  // the earlier spelling
 
   yaml.read("flow_filter.max_magnitude_px", c.flow.filter.max_magnitude_px);
@@ -325,6 +327,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["lk_window"] = c.flow.tracker.window.width;
   j["lk_levels"] = c.flow.tracker.levels;
   j["binning"] = c.flow.binning;
+  j["local_event_times"] = c.flow.local_event_times;
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;
   j["detect_beside_track"] = c.threads.detect_beside_track;
   j["threads"] = threads_of(c);

@@ -128,7 +128,8 @@ SliceEstimator::SliceDirection SliceEstimator::slice_direction(const TelemetrySa
   return d;
 }
 
-SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner) {
+SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner,
+                                     EventTimeImage* event_times) {
   SliceOutcome out;
   SliceResult& r = out.result;
   r.t_us = input.slice.mid_time();
@@ -157,7 +158,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
 
   r.corner_budget = flow_.corner_budget();
   r.binning = flow_.binning();
-  const bool have_flow = flow_.process(edges, r.t_us, flow_field_, kept_, runner);
+  const bool have_flow = flow_.process(edges, r.t_us, flow_field_, kept_, runner, event_times);
   const SparseFlowTiming& ft = flow_.last_timing();
   r.detect_ms = ft.detect_ms;
   r.pyramid_ms = ft.pyramid_ms;

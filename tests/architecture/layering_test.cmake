@@ -8,7 +8,7 @@ set(allowed_io geometry)
 set(allowed_slicing)
 set(allowed_accumulation)
 set(allowed_features)
-set(allowed_flow features)
+set(allowed_flow features accumulation)  # the tracker reads when the events came (EventTimeImage)
 set(allowed_geometry flow)  # derotation takes the flow field
 set(allowed_altitude geometry flow)
 set(allowed_sim geometry)   # never flow or altitude: a simulator sharing the estimator's code shares its bugs

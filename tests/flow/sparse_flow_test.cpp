@@ -160,6 +160,100 @@ TEST(SparseFlow, BinningSumsEachFourPixelsAndKeepsTheBackground) {
   EXPECT_THROW(bin_edge_image(cv::Mat(4, 4, CV_16UC1), binned), ConfigError);
 }
 
+EventBuffer events_at(const cv::Mat& image, std::int64_t t) {
+  // One event on each lit pixel, all at `t`: a slice whose events all came at one moment.
+  EventBuffer events;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      if (image.at<std::uint8_t>(y, x) != 0)
+        events.push_back({t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), 1});
+    }
+  }
+  return events;
+}
+
+TEST(SparseFlow, AVectorIsRescaledToTheMidTimesByWhenTheEventsAboutItsEndsCame) {
+  // Mid-times 10 and 30 ms apart by 20 ms; each vector 4 px long, its ends' events seen `spanned`
+  // apart, 6 events about each end (3 about the last one's start: too few for 5).
+  const std::int64_t from_t = 10'000, to_t = 30'000;
+  const struct {
+    double spanned_us;
+    double expected_length;
+  } cases[] = {{10'000, 8},
+               {20'000, 4},
+               {40'000, 2},
+               {8'000, 8 /* 2.5 held to 2 */},
+               {80'000, 2 /* 0.25 held */},
+               {5'000, 4 /* under 0.3 of the interval: as tracked */},
+               {10'000, 4 /* not tracked */},
+               {10'000, 4 /* too few events */}};
+  const int n = static_cast<int>(std::size(cases));
+  FlowField f;
+  f.t_from = from_t;
+  f.t_to = to_t;
+  EventTimeImage from, to;
+  from.reset({40 * n, 40}, 0);
+  to.reset({40 * n, 40}, 20'000);
+  for (int i = 0; i < n; ++i) {
+    FlowVector v;
+    v.start = {20.0f + 40.0f * static_cast<float>(i), 20};
+    v.end = v.start + cv::Point2f(0, 4);
+    v.tracked = i != 6;
+    f.vectors.push_back(v);
+    const auto x = static_cast<std::uint16_t>(v.start.x);
+    const std::int64_t seen_from = 12'000, seen_to = seen_from + static_cast<std::int64_t>(cases[i].spanned_us);
+    for (int k = 0; k < (i == 7 ? 3 : 6); ++k) from.add(EventBuffer{{seen_from, x, 20, 1}});
+    for (int k = 0; k < 6; ++k) to.add(EventBuffer{{seen_to, x, 24, 0}});
+  }
+  rescale_to_mid_times(f, from, to, 3, 5);
+  for (int i = 0; i < n; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(f.vectors[static_cast<std::size_t>(i)].start, cv::Point2f(20.0f + 40.0f * static_cast<float>(i), 20));
+    EXPECT_NEAR(f.vectors[static_cast<std::size_t>(i)].displacement().y, cases[i].expected_length, 1e-5);
+    EXPECT_EQ(f.vectors[static_cast<std::size_t>(i)].displacement().x, 0.0f);
+  }
+}
+
+TEST(SparseFlow, WithTheSlicesEventTimesAKnownShiftIsMeasuredOverTheMidTimes) {
+  // The scene moves 6 px right and 4 up between images seen 12 ms apart (4 ms after the first
+  // slice's mid-time, 4 ms before the second's): over the 20 ms between the mid-times it moves
+  // 20 / 12 of that.
+  const cv::Size size{640, 480};
+  const auto scene = test::random_edge_scene(size, 0.1, 21);
+  const cv::Point2d shift(6, -4);
+  const cv::Mat first = test::render(scene, size), second = test::render(scene, size, test::make_warp(shift));
+  const auto measured_shift = [&](bool local_event_times) {
+    SparseFlow flow({.local_event_times = local_event_times});
+    FlowField f;
+    std::vector<std::uint32_t> kept;
+    EventTimeImage times;
+    times.reset(size, 0);
+    times.add(events_at(first, 14'000));
+    EXPECT_FALSE(flow.process(first, 10'000, f, kept, nullptr, &times));
+    times.reset(size, 20'000);
+    times.add(events_at(second, 26'000));
+    EXPECT_TRUE(flow.process(second, 30'000, f, kept, nullptr, &times));
+    // Rescaling, the call kept the second slice's times and handed back the first's; off, it
+    // leaves them alone.
+    EXPECT_DOUBLE_EQ(times.mean_time_us({320, 240}, 400, 1).value_or(0), local_event_times ? 14'000 : 26'000);
+    EXPECT_GE(kept.size(), 100u);
+    std::vector<float> dx, dy;
+    for (const auto k : kept) {
+      dx.push_back(f.vectors[k].displacement().x);
+      dy.push_back(f.vectors[k].displacement().y);
+    }
+    std::nth_element(dx.begin(), dx.begin() + static_cast<std::ptrdiff_t>(dx.size() / 2), dx.end());
+    std::nth_element(dy.begin(), dy.begin() + static_cast<std::ptrdiff_t>(dy.size() / 2), dy.end());
+    return cv::Point2d(dx[dx.size() / 2], dy[dy.size() / 2]);
+  };
+  const cv::Point2d rescaled = measured_shift(true), tracked = measured_shift(false);
+  EXPECT_NEAR(rescaled.x, shift.x * 20 / 12, 0.1);
+  EXPECT_NEAR(rescaled.y, shift.y * 20 / 12, 0.1);
+  EXPECT_NEAR(tracked.x, shift.x, 0.1);
+  EXPECT_NEAR(tracked.y, shift.y, 0.1);
+  EXPECT_THROW(SparseFlow({.min_local_events = 0}), ConfigError);
+}
+
 TEST(SparseFlow, BinnedFlowOfAKnownShiftComesBackInTheSensorsPixels) {
   const cv::Size size{640, 480};
   const auto scene = test::random_edge_scene(size, 0.1, 21);

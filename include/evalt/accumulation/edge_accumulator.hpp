@@ -8,6 +8,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "evalt/accumulation/event_sampler.hpp"
+#include "evalt/accumulation/event_time_image.hpp"
 #include "evalt/core/event.hpp"
 
 namespace evalt {
@@ -66,8 +67,8 @@ public:
   void add(EventView events, cv::Mat& image) const;
   /// Adds the events of `part` (the slice's next events) that `sampler` takes, to an image
   /// started by `reset`. With the sampler's `scale_contribution` each adds w times the stride
-  /// it was taken at, at most 255; else w.
-  void add(EventView part, EventSampler& sampler, cv::Mat& image) const;
+  /// it was taken at, at most 255; else w. With `times`, the taken events' times go there too.
+  void add(EventView part, EventSampler& sampler, cv::Mat& image, EventTimeImage* times = nullptr) const;
 
   const Config& config() const noexcept { return config_; }
 

@@ -8,6 +8,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "evalt/accumulation/event_time_image.hpp"
 #include "evalt/core/job_runner.hpp"
 #include "evalt/features/gradient_scored_fast.hpp"
 #include "evalt/flow/flow_filter.hpp"
@@ -28,12 +29,29 @@ struct SparseFlowConfig {
   /// The edge image's empty value, which binning keeps: 0, or the polarity encoding's
   /// `neutral` (the pipeline sets it from the accumulator's encoding).
   int background = 0;
+  /// With the slices' event times (`process`'s `event_times`): each tracked vector rescaled
+  /// from the interval between the mean event times about its two ends to the one between the
+  /// slices' mid-times (see `rescale_to_mid_times`). Ours, not the thesis'.
+  bool local_event_times = true;
+  /// The fewest events about an end (in the square of half LK's window) whose mean time
+  /// counts, >= 1; with fewer the vector stays as tracked.
+  int min_local_events = 5;
 };
 
 /// `image` (CV_8UC1) binned 2x2 into `binned` (its size halved, rounded down): each output
 /// pixel is `background` plus the four inputs' differences from it, clamped to 0..255. A
 /// trailing odd row or column is left out.
 void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background = 0);
+
+/// LK measures the motion between when the events about a vector's two ends were seen, which
+/// need not be the two slices' mid-times (see `EventTimeImage`). Each tracked vector of `flow`
+/// is scaled about its start by the mid-times' interval over that one: the mean event time
+/// within `radius` pixels of its end in `to` minus that about its start in `from`. A vector
+/// with fewer than `min_events` about either end, or whose ends' times are not at least 0.3
+/// of the interval apart (too few or too early events to judge by), stays as tracked; the
+/// scale is held to 0.5..2. Assumes the image motion steady over the two slices.
+void rescale_to_mid_times(FlowField& flow, const EventTimeImage& from, const EventTimeImage& to, int radius,
+                          int min_events);
 
 /// Wall-clock time of each step of the last `process` call, milliseconds.
 struct SparseFlowTiming {
@@ -68,8 +86,12 @@ public:
   /// vectors that passed the filter). Returns false when there was nothing to track (first
   /// slice, or no corners on the previous one). Detection runs as `runner`'s `beside` job
   /// (default: sequentially, after the tracking).
+  /// `event_times`, the slice's (or null): with `local_event_times`, and the previous slice's
+  /// given too, the vectors are rescaled by them before the filter. The call keeps them for
+  /// the next one by swapping buffers: `event_times` comes back holding the previous slice's,
+  /// for the caller to reuse.
   bool process(const cv::Mat& edge_image, std::int64_t t_mid, FlowField& flow, std::vector<std::uint32_t>& kept,
-               JobRunner* runner = nullptr);
+               JobRunner* runner = nullptr, EventTimeImage* event_times = nullptr);
 
   /// Finds at most `n` corners from the next call on (see `GradientScoredFast::set_corner_budget`).
   void set_corner_budget(int n) noexcept { detector_.set_corner_budget(n); }
@@ -96,6 +118,7 @@ private:
   FlowFilter filter_;
   Pyramid previous_pyramid_, current_pyramid_;
   std::vector<cv::Point2f> previous_corners_, current_corners_;
+  EventTimeImage previous_times_;  // empty when the previous slice came without them
   std::int64_t previous_t_ = 0;
   bool has_previous_ = false;
   int binning_ = 1;

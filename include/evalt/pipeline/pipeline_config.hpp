@@ -67,8 +67,9 @@ struct PipelineThreads {
 /// sparse slices in the budget; 14: with the ground velocity, its direction and the slice's
 /// flow's weighed by their sigmas; 15: with a known direction, tracks turned from the flow it
 /// predicts dropped; 16: before the calibration starts, a slice's own direction used when it
-/// is as sure as the nose, and tracks under 0.5 px against the predicted flow kept.
-inline constexpr int pipeline_version = 16;
+/// is as sure as the nose, and tracks under 0.5 px against the predicted flow kept; 17: each
+/// flow vector rescaled to the slices' mid-times by the mean event time about its ends.
+inline constexpr int pipeline_version = 17;
 
 /// How a slice's direction of travel is fitted to its flow.
 enum class DirectionFit {

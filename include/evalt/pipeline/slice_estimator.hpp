@@ -55,8 +55,11 @@ public:
   /// `config` is prepared for `camera` here (`prepared_for`); throws `ConfigError`.
   SliceEstimator(const PipelineConfig& config, const CameraModel& camera);
 
-  /// Processes `edges` (CV_8UC1, the camera's size) of the slice `input.slice`.
-  SliceOutcome process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner = nullptr);
+  /// Processes `edges` (CV_8UC1, the camera's size) of the slice `input.slice`, with its
+  /// `event_times` when the flow rescales by them (`tracker.local_event_times`; see
+  /// `SparseFlow::process`, which swaps them with the previous slice's).
+  SliceOutcome process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner = nullptr,
+                       EventTimeImage* event_times = nullptr);
 
   /// The most corners the next slices find (load shedding lowers it when the flow alone
   /// overruns the window; see `ShedController`).

@@ -1,0 +1,77 @@
+#include "evalt/accumulation/event_time_image.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "evalt/core/error.hpp"
+
+namespace evalt {
+namespace {
+
+Event at(std::int64_t t, int x, int y) { return {t, static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), 1}; }
+
+TEST(EventTimeImage, APatchsMeanTimeIsItsEventsMean) {
+  EventTimeImage times;
+  times.reset({64, 48}, 1'000'000);
+  const EventBuffer events{at(1'000'100, 10, 10), at(1'000'400, 12, 11), at(1'000'400, 12, 11), at(1'009'000, 20, 10)};
+  times.add(events);
+  // Radius 2 about (11, 10): the first three events, (100 + 400 + 400) / 3 us after the origin.
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({11.2f, 10.4f}, 2, 1), 1'000'300.0);
+  // Radius 10 takes the fourth too.
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({11, 10}, 10, 1), 1'000'000.0 + (100 + 400 + 400 + 9'000) / 4.0);
+  // Clipped at the border: about (0, 0) with radius 12 the first three lie inside.
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({0, 0}, 12, 3), 1'000'300.0);
+  // Too few events, no events, a point outside or not a number: no time.
+  EXPECT_FALSE(times.mean_time_us({11, 10}, 2, 4).has_value());
+  EXPECT_FALSE(times.mean_time_us({40, 40}, 3, 1).has_value());
+  EXPECT_FALSE(times.mean_time_us({-1, 10}, 30, 1).has_value());
+  EXPECT_FALSE(times.mean_time_us({64, 10}, 30, 1).has_value());
+  EXPECT_FALSE(times.mean_time_us({std::numeric_limits<float>::quiet_NaN(), 10}, 30, 1).has_value());
+}
+
+TEST(EventTimeImage, PartsOfASliceAddUpToTheWhole) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> x(0, 99), y(0, 79), t(0, 49'999);
+  EventBuffer events;
+  for (int i = 0; i < 5000; ++i) events.push_back(at(7'000'000 + t(rng), x(rng), y(rng)));
+  EventTimeImage whole, first, second;
+  whole.reset({100, 80}, 7'000'000);
+  whole.add(events);
+  first.reset({100, 80}, 7'000'000);
+  second.reset({100, 80}, 7'000'000);
+  first.add(EventView(events).subspan(0, 1234));
+  second.add(EventView(events).subspan(1234));
+  first.add(second);
+  // Whole microseconds sum exactly, in any order.
+  for (int cy = 0; cy < 80; cy += 7) {
+    for (int cx = 0; cx < 100; cx += 9) {
+      const cv::Point2f p(static_cast<float>(cx), static_cast<float>(cy));
+      EXPECT_EQ(whole.mean_time_us(p, 4, 1), first.mean_time_us(p, 4, 1));
+    }
+  }
+  EventTimeImage other_origin, other_size;
+  other_origin.reset({100, 80}, 0);
+  other_size.reset({100, 81}, 7'000'000);
+  EXPECT_THROW(whole.add(other_origin), ConfigError);
+  EXPECT_THROW(whole.add(other_size), ConfigError);
+}
+
+TEST(EventTimeImage, AResetEmptiesItInTheSameBufferAndBadInputIsRefused) {
+  EventTimeImage times;
+  EXPECT_TRUE(times.empty());
+  EXPECT_FALSE(times.mean_time_us({0, 0}, 5, 1).has_value());
+  times.reset({32, 32}, 0);
+  times.add(EventBuffer{at(10, 3, 3)});
+  EXPECT_TRUE(times.mean_time_us({3, 3}, 0, 1).has_value());
+  times.reset({32, 32}, 500);
+  EXPECT_FALSE(times.mean_time_us({3, 3}, 0, 1).has_value());
+  EXPECT_EQ(times.origin_us(), 500);
+  EXPECT_THROW(times.add(EventBuffer{at(600, 32, 0)}), InputError);
+  EXPECT_THROW(times.reset({0, 10}, 0), ConfigError);
+}
+
+}  // namespace
+}  // namespace evalt
