@@ -35,7 +35,8 @@ void BM_EdgeAccumulator(benchmark::State& state, Layout layout) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));
 }
 
-/// The edge image and the event time image of the same slice, both cleared and filled.
+/// The edge image and the event time image of the same slice, both cleared and filled in one
+/// pass over the events (as the pipeline does).
 void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const auto events = evalt::bench::make_events(n, layout);
@@ -43,9 +44,9 @@ void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout) {
   evalt::EventTimeImage times;
   cv::Mat image;
   for (auto _ : state) {
-    accumulator.accumulate(events, image);
+    accumulator.reset(image);
     times.reset({640, 480}, events.empty() ? 0 : events.front().t);
-    times.add(events);
+    accumulator.add(events, image, &times);
     benchmark::DoNotOptimize(image.data);
     benchmark::ClobberMemory();
   }

@@ -28,6 +28,27 @@ void fill(cv::Mat& image, int value) {
                                        std::to_string(size.height) + " edge image");
 }
 
+struct NoTimes {
+  void add_inside(const Event&) noexcept {}
+};
+
+/// Each event's pixel becomes `value(pixel, event)`, and its time goes into `times` (an
+/// `EventTimeImage::Writer`, or none) in the same pass: the events are read once.
+template <class Times, class Value>
+void add_events(EventView events, cv::Mat& image, cv::Size size, Times times, Value value) {
+  const auto width = static_cast<unsigned>(size.width);
+  const auto height = static_cast<unsigned>(size.height);
+  const std::size_t stride = image.step[0];
+  std::uint8_t* const base = image.data;
+  for (const Event& e : events) {
+    if (e.x >= width || e.y >= height) [[unlikely]]
+      out_of_range(e, size);
+    std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
+    *p = static_cast<std::uint8_t>(value(*p, e));
+    times.add_inside(e);
+  }
+}
+
 }  // namespace
 
 EdgeEncoding parse_edge_encoding(std::string_view name) { return parse_enum(encoding_names, name, "edge encoding"); }
@@ -66,37 +87,26 @@ void EdgeAccumulator::check_started(const cv::Mat& image) const {
   }
 }
 
-void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w) const {
-  const cv::Size size = config_.resolution;
-  const auto width = static_cast<unsigned>(size.width);
-  const auto height = static_cast<unsigned>(size.height);
-  const std::size_t stride = image.step[0];
-  std::uint8_t* const base = image.data;
-
-  if (config_.encoding == Encoding::count) {
-    for (const Event& e : events) {
-      if (e.x >= width || e.y >= height) [[unlikely]]
-        out_of_range(e, size);
-      std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
-      // Saturating add without a branch: the compiler emits a conditional move.
-      const int v = *p + w;
-      *p = static_cast<std::uint8_t>(v > 255 ? 255 : v);
-    }
-    return;
+void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times) const {
+  if (times != nullptr && times->size() != config_.resolution) {
+    throw ConfigError("EdgeAccumulator: the event time image must be reset at the edge image's size");
   }
-
-  for (const Event& e : events) {
-    if (e.x >= width || e.y >= height) [[unlikely]]
-      out_of_range(e, size);
-    std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
-    const int v = *p + (e.polarity != 0 ? w : -w);
-    *p = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+  const cv::Size size = config_.resolution;
+  // Saturating add without a branch: the compiler emits a conditional move.
+  const auto count = [w](int v, const Event&) { return v + w > 255 ? 255 : v + w; };
+  const auto polarity = [w](int v, const Event& e) { return std::clamp(v + (e.polarity != 0 ? w : -w), 0, 255); };
+  if (config_.encoding == Encoding::count) {
+    times != nullptr ? add_events(events, image, size, times->writer(), count)
+                     : add_events(events, image, size, NoTimes{}, count);
+  } else {
+    times != nullptr ? add_events(events, image, size, times->writer(), polarity)
+                     : add_events(events, image, size, NoTimes{}, polarity);
   }
 }
 
-void EdgeAccumulator::add(EventView events, cv::Mat& image) const {
+void EdgeAccumulator::add(EventView events, cv::Mat& image, EventTimeImage* times) const {
   check_started(image);
-  add_weighted(events, image, config_.contribution);
+  add_weighted(events, image, config_.contribution, times);
 }
 
 void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image, EventTimeImage* times) const {
@@ -106,8 +116,7 @@ void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image,
   sampler.select(part, [&](EventView run, std::uint64_t stride) {
     const std::uint64_t scaled =
         (static_cast<std::uint64_t>(w) * stride + EventSampler::stride_unit / 2) / EventSampler::stride_unit;
-    add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w);
-    if (times != nullptr) times->add(run);
+    add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w, times);
   });
 }
 

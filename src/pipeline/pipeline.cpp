@@ -125,8 +125,7 @@ struct Pipeline::State {
         shared.accumulate(accumulator, part, accumulating, helper_image);
       }
     } else {
-      accumulator.add(part, accumulating);
-      if (event_times) accumulating_times.add(part);
+      accumulator.add(part, accumulating, event_times ? &accumulating_times : nullptr);
     }
     accumulate_ms += watch.ms();
   }

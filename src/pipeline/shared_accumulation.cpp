@@ -26,9 +26,7 @@ struct SharedAccumulation::Batch {
       const std::size_t begin = cursor.fetch_add(chunk_events, std::memory_order_relaxed);
       if (begin >= n) return;
       try {
-        const EventView chunk = events.subspan(begin, std::min(chunk_events, n - begin));
-        accumulator.add(chunk, image);
-        if (times != nullptr) times->add(chunk);
+        accumulator.add(events.subspan(begin, std::min(chunk_events, n - begin)), image, times);
       } catch (...) {
         const std::lock_guard lock(failure_mutex);
         if (begin < failed_at) {

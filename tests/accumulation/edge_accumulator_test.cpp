@@ -121,6 +121,38 @@ TEST(EdgeAccumulator, PiecesGiveTheSameImageAsTheWholeSlice) {
   }
 }
 
+TEST(EdgeAccumulator, WithAnEventTimeImageItFillsBothInOnePass) {
+  std::mt19937 rng(8);
+  EventBuffer events(5'000);
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const auto x = static_cast<std::uint16_t>(rng() % 40);
+    const auto y = static_cast<std::uint16_t>(rng() % 30);
+    events[i] = {.t = 1'000 + static_cast<std::int64_t>(rng() % 20'000), .x = x, .y = y, .polarity = 1};
+  }
+  for (const Encoding encoding : {Encoding::count, Encoding::polarity}) {
+    const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 30, .encoding = encoding});
+    cv::Mat alone, beside;
+    acc.accumulate(events, alone);
+    EventTimeImage times, expected_times;
+    acc.reset(beside);
+    times.reset({40, 30}, 1'000);
+    acc.add(events, beside, &times);
+    expected_times.reset({40, 30}, 1'000);
+    expected_times.add(events);
+    EXPECT_TRUE(same(beside, alone));
+    for (int y = 0; y < 30; y += 3) {
+      for (int x = 0; x < 40; x += 3) {
+        const cv::Point2f p(static_cast<float>(x), static_cast<float>(y));
+        ASSERT_TRUE(times.mean_time_us(p, 2, 1).has_value());
+        EXPECT_EQ(times.mean_time_us(p, 2, 1), expected_times.mean_time_us(p, 2, 1));
+      }
+    }
+    EventTimeImage other_size;
+    other_size.reset({41, 30}, 0);
+    EXPECT_THROW(acc.add(events, beside, &other_size), ConfigError);
+  }
+}
+
 TEST(EdgeAccumulator, AddNeedsAnImageOfItsSize) {
   const EdgeAccumulator acc({.resolution = {40, 30}});
   cv::Mat other(31, 40, CV_8UC1, cv::Scalar(0));

@@ -20,6 +20,8 @@ TEST(EventTimeImage, APatchsMeanTimeIsItsEventsMean) {
   times.add(events);
   // Radius 2 about (11, 10): the first three events, (100 + 400 + 400) / 3 us after the origin.
   EXPECT_DOUBLE_EQ(*times.mean_time_us({11.2f, 10.4f}, 2, 1), 1'000'300.0);
+  // By cells of 4x4 pixels: radius 0 about (13, 9) is the cell of columns 12..15, rows 8..11.
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({13, 9}, 0, 1), 1'000'400.0);
   // Radius 10 takes the fourth too.
   EXPECT_DOUBLE_EQ(*times.mean_time_us({11, 10}, 10, 1), 1'000'000.0 + (100 + 400 + 400 + 9'000) / 4.0);
   // Clipped at the border: about (0, 0) with radius 12 the first three lie inside.
@@ -57,6 +59,18 @@ TEST(EventTimeImage, PartsOfASliceAddUpToTheWhole) {
   other_size.reset({100, 81}, 7'000'000);
   EXPECT_THROW(whole.add(other_origin), ConfigError);
   EXPECT_THROW(whole.add(other_size), ConfigError);
+}
+
+TEST(EventTimeImage, ACellHoldsAMillionEventsExactlyAndAnEventBeforeTheOriginCountsAtIt) {
+  EventTimeImage times;
+  times.reset({8, 8}, 0);
+  EventBuffer events;
+  for (int i = 0; i < 1'000'000; ++i) events.push_back(at(i % 2 == 0 ? 49'999 : 1, i % 4, (i / 4) % 4));
+  times.add(events);
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({1, 1}, 0, 1'000'000), 25'000.0);
+  times.reset({8, 8}, 1'000);
+  times.add(EventBuffer{at(400, 5, 5), at(1'600, 5, 5)});
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({5, 5}, 0, 2), 1'300.0);
 }
 
 TEST(EventTimeImage, AResetEmptiesItInTheSameBufferAndBadInputIsRefused) {

@@ -193,7 +193,7 @@ TEST(SparseFlow, AVectorIsRescaledToTheMidTimesByWhenTheEventsAboutItsEndsCame) 
   f.t_to = to_t;
   EventTimeImage from, to;
   from.reset({40 * n, 40}, 0);
-  to.reset({40 * n, 40}, 20'000);
+  to.reset({40 * n, 40}, 15'000);
   for (int i = 0; i < n; ++i) {
     FlowVector v;
     v.start = {20.0f + 40.0f * static_cast<float>(i), 20};

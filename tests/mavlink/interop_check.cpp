@@ -418,11 +418,14 @@ int check_tlog(const char* tlog_path, const char* decoded_path, const char* trac
       const double var = *row.altitude_sigma_m * *row.altitude_sigma_m;
       if (std::abs(heights[i].pose_covariance[11] - var) > 1e-3 * var) fail(where + ": ODOMETRY variance differs");
     }
-    // The range along the body's down axis, from the telemetry's attitude then.
-    while (telemetry_i + 1 < telemetry.size() && telemetry[telemetry_i + 1].t <= row.t_us) ++telemetry_i;
+    // The range along the body's down axis, from the telemetry's attitude where the estimate
+    // took it: halfway from the previous slice's mid-time to this one's (the flow's interval).
+    const auto k = static_cast<std::size_t>(fresh[i] - trace.data());
+    const std::int64_t t_attitude = k > 0 ? trace[k - 1].t_us + (row.t_us - trace[k - 1].t_us) / 2 : row.t_us;
+    while (telemetry_i + 1 < telemetry.size() && telemetry[telemetry_i + 1].t <= t_attitude) ++telemetry_i;
     const TelemetrySample& a = telemetry[telemetry_i];
     const TelemetrySample& b = telemetry[std::min(telemetry_i + 1, telemetry.size() - 1)];
-    const double u = b.t > a.t ? static_cast<double>(row.t_us - a.t) / static_cast<double>(b.t - a.t) : 0;
+    const double u = b.t > a.t ? static_cast<double>(t_attitude - a.t) / static_cast<double>(b.t - a.t) : 0;
     const double roll = a.roll + u * (b.roll - a.roll), pitch = a.pitch + u * (b.pitch - a.pitch);
     const double range_cm = 100 * h / (std::cos(roll) * std::cos(pitch));
     if (std::abs(ranges[i].current_distance - range_cm) > 1.0) {

@@ -63,8 +63,9 @@ public:
   /// piece; the image after the last piece equals `accumulate` of all of them.
   void reset(cv::Mat& image) const;
   /// Adds `events` to an image started by `reset`; throws `ConfigError` if `image` does not
-  /// have this accumulator's size and type.
-  void add(EventView events, cv::Mat& image) const;
+  /// have this accumulator's size and type. With `times` (reset at the same size), their times
+  /// go there too, in the same pass over the events.
+  void add(EventView events, cv::Mat& image, EventTimeImage* times = nullptr) const;
   /// Adds the events of `part` (the slice's next events) that `sampler` takes, to an image
   /// started by `reset`. With the sampler's `scale_contribution` each adds w times the stride
   /// it was taken at, at most 255; else w. With `times`, the taken events' times go there too.
@@ -74,7 +75,7 @@ public:
 
 private:
   void check_started(const cv::Mat& image) const;
-  void add_weighted(EventView events, cv::Mat& image, int w) const;
+  void add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times) const;
 
   Config config_;
 };

@@ -33,8 +33,8 @@ struct SparseFlowConfig {
   /// from the interval between the mean event times about its two ends to the one between the
   /// slices' mid-times (see `rescale_to_mid_times`). Ours, not the thesis'.
   bool local_event_times = true;
-  /// The fewest events about an end (in the square of half LK's window) whose mean time
-  /// counts, >= 1; with fewer the vector stays as tracked.
+  /// The fewest events about an end (in the cells that half LK's window overlaps) whose mean
+  /// time counts, >= 1; with fewer the vector stays as tracked.
   int min_local_events = 5;
 };
 
@@ -46,7 +46,7 @@ void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background = 0);
 /// LK measures the motion between when the events about a vector's two ends were seen, which
 /// need not be the two slices' mid-times (see `EventTimeImage`). Each tracked vector of `flow`
 /// is scaled about its start by the mid-times' interval over that one: the mean event time
-/// within `radius` pixels of its end in `to` minus that about its start in `from`. A vector
+/// within `radius` pixels of its end in `to` (by cells) minus that about its start in `from`. A vector
 /// with fewer than `min_events` about either end, or whose ends' times are not at least 0.3
 /// of the interval apart (too few or too early events to judge by), stays as tracked; the
 /// scale is held to 0.5..2. Assumes the image motion steady over the two slices.
