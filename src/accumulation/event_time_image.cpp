@@ -18,6 +18,7 @@ void EventTimeImage::reset(cv::Size size, std::int64_t origin_us) {
   rows_ = (size.height + cell_px - 1) / cell_px;
   cells_.assign(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_), 0);
   origin_us_ = origin_us;
+  late_ = 0;
 }
 
 void EventTimeImage::add(EventView events) {
@@ -38,10 +39,11 @@ void EventTimeImage::add(const EventTimeImage& other) {
     throw ConfigError("EventTimeImage: only a part of the same slice can be added (the same size and origin)");
   }
   for (std::size_t i = 0; i < cells_.size(); ++i) cells_[i] += other.cells_[i];
+  late_ |= other.late_;
 }
 
 std::optional<double> EventTimeImage::mean_time_us(cv::Point2f p, int radius, int min_events) const {
-  if (!(std::isfinite(p.x) && std::isfinite(p.y)) || empty()) return std::nullopt;
+  if (!(std::isfinite(p.x) && std::isfinite(p.y)) || empty() || late_ > max_offset_us) return std::nullopt;
   const long x = std::lround(p.x), y = std::lround(p.y);
   if (x < 0 || y < 0 || x >= size_.width || y >= size_.height) return std::nullopt;
   const long r = std::max(radius, 0);

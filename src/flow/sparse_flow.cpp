@@ -47,7 +47,11 @@ void rescale_to_mid_times(FlowField& flow, const EventTimeImage& from, const Eve
     const double spanned = *seen_to - *seen_from;
     if (!(spanned > 0.3 * interval)) continue;
     const auto scale = static_cast<float>(std::clamp(interval / spanned, 0.5, 2.0));
-    v.end = v.start + scale * (v.end - v.start);
+    const cv::Point2f end = v.start + scale * (v.end - v.start);
+    // A tracked end lies inside the image: one scaled out of it stays as tracked.
+    if (end.x >= 0 && end.y >= 0 && end.x < static_cast<float>(to.size().width) &&
+        end.y < static_cast<float>(to.size().height))
+      v.end = end;
   }
 }
 

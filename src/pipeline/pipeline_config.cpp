@@ -328,6 +328,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["lk_levels"] = c.flow.tracker.levels;
   j["binning"] = c.flow.binning;
   j["local_event_times"] = c.flow.local_event_times;
+  j["min_local_events"] = c.flow.min_local_events;
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;
   j["detect_beside_track"] = c.threads.detect_beside_track;
   j["threads"] = threads_of(c);

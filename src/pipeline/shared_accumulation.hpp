@@ -19,7 +19,7 @@ namespace evalt::detail {
 /// during the batch (idle when the batch begins, or done with the flow of the previous slice in
 /// the middle of it), takes chunks from the same cursor into its own image. Count images add up,
 /// saturation included, so the two images' sum does not depend on who took which chunk; so do
-/// event time images (whole microseconds summed exactly in a float below 2^24).
+/// event time images (whole microseconds, summed exactly in integers).
 class SharedAccumulation final {
 public:
   /// 32 Ki events (512 KiB): long enough that taking one costs nothing, short enough that the

@@ -151,6 +151,20 @@ TEST(EdgeAccumulator, WithAnEventTimeImageItFillsBothInOnePass) {
     other_size.reset({41, 30}, 0);
     EXPECT_THROW(acc.add(events, beside, &other_size), ConfigError);
   }
+  // Shedding: the time image holds exactly the events the sampler took.
+  const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 30});
+  EventSampler sampler({.max_events = 1'000});
+  sampler.begin_slice(static_cast<double>(events.size()), 20'000);
+  cv::Mat image;
+  EventTimeImage times;
+  acc.reset(image);
+  times.reset({40, 30}, 1'000);
+  acc.add(events, sampler, image, &times);
+  const auto used = static_cast<int>(sampler.used());
+  ASSERT_GT(used, 0);
+  ASSERT_LE(used, 1'000);
+  EXPECT_TRUE(times.mean_time_us({20, 15}, 40, used).has_value());
+  EXPECT_FALSE(times.mean_time_us({20, 15}, 40, used + 1).has_value());
 }
 
 TEST(EdgeAccumulator, AddNeedsAnImageOfItsSize) {

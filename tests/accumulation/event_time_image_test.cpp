@@ -65,12 +65,33 @@ TEST(EventTimeImage, ACellHoldsAMillionEventsExactlyAndAnEventBeforeTheOriginCou
   EventTimeImage times;
   times.reset({8, 8}, 0);
   EventBuffer events;
-  for (int i = 0; i < 1'000'000; ++i) events.push_back(at(i % 2 == 0 ? 49'999 : 1, i % 4, (i / 4) % 4));
+  for (int i = 0; i < 1'000'000; ++i) events.push_back(at(i % 2 == 0 ? 1'048'575 : 1, i % 4, (i / 4) % 4));
   times.add(events);
-  EXPECT_DOUBLE_EQ(*times.mean_time_us({1, 1}, 0, 1'000'000), 25'000.0);
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({1, 1}, 0, 1'000'000), 524'288.0);
   times.reset({8, 8}, 1'000);
   times.add(EventBuffer{at(400, 5, 5), at(1'600, 5, 5)});
   EXPECT_DOUBLE_EQ(*times.mean_time_us({5, 5}, 0, 2), 1'300.0);
+}
+
+TEST(EventTimeImage, ASliceLongerThanItsTimesCanHoldHasNone) {
+  EventTimeImage times;
+  times.reset({8, 8}, 0);
+  times.add(EventBuffer{at(1, 2, 2), at(1'048'575, 2, 2)});  // 2^20 - 1 us: still held
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({2, 2}, 0, 2), 524'288.0);
+  times.add(EventBuffer{at(1'048'576, 6, 6)});  // one more microsecond: no times in the slice
+  EXPECT_FALSE(times.mean_time_us({2, 2}, 0, 1).has_value());
+  // Times far apart on the clock neither overflow nor count.
+  times.reset({8, 8}, std::numeric_limits<std::int64_t>::min() + 1);
+  times.add(EventBuffer{at(std::numeric_limits<std::int64_t>::max(), 1, 1)});
+  EXPECT_FALSE(times.mean_time_us({1, 1}, 0, 1).has_value());
+  // A part that came too late spoils the whole it is added to.
+  EventTimeImage whole, part;
+  whole.reset({8, 8}, 0);
+  part.reset({8, 8}, 0);
+  whole.add(EventBuffer{at(10, 1, 1)});
+  part.add(EventBuffer{at(2'000'000, 5, 5)});
+  whole.add(part);
+  EXPECT_FALSE(whole.mean_time_us({1, 1}, 0, 1).has_value());
 }
 
 TEST(EventTimeImage, AResetEmptiesItInTheSameBufferAndBadInputIsRefused) {

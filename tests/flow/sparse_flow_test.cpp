@@ -173,45 +173,61 @@ EventBuffer events_at(const cv::Mat& image, std::int64_t t) {
 }
 
 TEST(SparseFlow, AVectorIsRescaledToTheMidTimesByWhenTheEventsAboutItsEndsCame) {
-  // Mid-times 10 and 30 ms apart by 20 ms; each vector 4 px long, its ends' events seen `spanned`
-  // apart, 6 events about each end (3 about the last one's start: too few for 5).
-  const std::int64_t from_t = 10'000, to_t = 30'000;
+  // Mid-times 10 and 30 ms, 20 ms apart; each vector 8 px down, the events about its ends seen
+  // `spanned` apart, 6 about each end (3 about the last one's start: too few for 5). Decoys
+  // lie in each image where the other end is: only the start counts in the previous slice and
+  // only the end in this one.
   const struct {
     double spanned_us;
     double expected_length;
-  } cases[] = {{10'000, 8},
-               {20'000, 4},
-               {40'000, 2},
-               {8'000, 8 /* 2.5 held to 2 */},
-               {80'000, 2 /* 0.25 held */},
-               {5'000, 4 /* under 0.3 of the interval: as tracked */},
-               {10'000, 4 /* not tracked */},
-               {10'000, 4 /* too few events */}};
+  } cases[] = {{10'000, 16},
+               {20'000, 8},
+               {40'000, 4},
+               {8'000, 16 /* 2.5 held to 2 */},
+               {80'000, 4 /* 0.25 held to 0.5 */},
+               {5'000, 8 /* under 0.3 of the interval: as tracked */},
+               {10'000, 8 /* not tracked */},
+               {10'000, 8 /* too few events */}};
   const int n = static_cast<int>(std::size(cases));
   FlowField f;
-  f.t_from = from_t;
-  f.t_to = to_t;
+  f.t_from = 10'000;
+  f.t_to = 30'000;
   EventTimeImage from, to;
-  from.reset({40 * n, 40}, 0);
-  to.reset({40 * n, 40}, 15'000);
+  from.reset({40 * n + 40, 40}, 0);
+  to.reset({40 * n + 40, 40}, 15'000);
+  const auto add = [](EventTimeImage& image, cv::Point2f p, std::int64_t t, int count) {
+    for (int k = 0; k < count; ++k)
+      image.add(EventBuffer{{t, static_cast<std::uint16_t>(p.x), static_cast<std::uint16_t>(p.y), 1}});
+  };
   for (int i = 0; i < n; ++i) {
     FlowVector v;
-    v.start = {20.0f + 40.0f * static_cast<float>(i), 20};
-    v.end = v.start + cv::Point2f(0, 4);
+    v.start = {20.0f + 40.0f * static_cast<float>(i), 12};
+    v.end = v.start + cv::Point2f(0, 8);
     v.tracked = i != 6;
     f.vectors.push_back(v);
-    const auto x = static_cast<std::uint16_t>(v.start.x);
     const std::int64_t seen_from = 12'000, seen_to = seen_from + static_cast<std::int64_t>(cases[i].spanned_us);
-    for (int k = 0; k < (i == 7 ? 3 : 6); ++k) from.add(EventBuffer{{seen_from, x, 20, 1}});
-    for (int k = 0; k < 6; ++k) to.add(EventBuffer{{seen_to, x, 24, 0}});
+    add(from, v.start, seen_from, i == 7 ? 3 : 6);
+    add(to, v.end, seen_to, 6);
+    add(from, v.end, 0, 6);
+    add(to, v.start, 15'000, 6);
   }
+  // Scaled by 2, the last vector would end below the image: it stays as tracked.
+  FlowVector near_edge;
+  near_edge.start = {20.0f + 40.0f * static_cast<float>(n), 30};
+  near_edge.end = near_edge.start + cv::Point2f(0, 8);
+  near_edge.tracked = true;
+  f.vectors.push_back(near_edge);
+  add(from, near_edge.start, 12'000, 6);
+  add(to, near_edge.end, 22'000, 6);
+
   rescale_to_mid_times(f, from, to, 3, 5);
   for (int i = 0; i < n; ++i) {
     SCOPED_TRACE(i);
-    EXPECT_EQ(f.vectors[static_cast<std::size_t>(i)].start, cv::Point2f(20.0f + 40.0f * static_cast<float>(i), 20));
+    EXPECT_EQ(f.vectors[static_cast<std::size_t>(i)].start, cv::Point2f(20.0f + 40.0f * static_cast<float>(i), 12));
     EXPECT_NEAR(f.vectors[static_cast<std::size_t>(i)].displacement().y, cases[i].expected_length, 1e-5);
     EXPECT_EQ(f.vectors[static_cast<std::size_t>(i)].displacement().x, 0.0f);
   }
+  EXPECT_EQ(f.vectors.back().displacement(), cv::Point2f(0, 8));
 }
 
 TEST(SparseFlow, WithTheSlicesEventTimesAKnownShiftIsMeasuredOverTheMidTimes) {

@@ -51,6 +51,8 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.flow.tracker.min_eigen_threshold, d.flow.tracker.min_eigen_threshold);
   EXPECT_EQ(c.flow.tracker.end_support_radius_px, d.flow.tracker.end_support_radius_px);
   EXPECT_EQ(c.flow.binning, d.flow.binning);
+  EXPECT_EQ(c.flow.local_event_times, d.flow.local_event_times);
+  EXPECT_EQ(c.flow.min_local_events, d.flow.min_local_events);
   EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
   EXPECT_EQ(c.flow.filter.iqr_factor, d.flow.filter.iqr_factor);
   EXPECT_EQ(c.derotation, d.derotation);

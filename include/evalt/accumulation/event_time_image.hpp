@@ -24,9 +24,10 @@ namespace evalt {
 ///
 /// Cells, not pixels: a patch's time needs no finer grain, and at 640x480 the cells (150 KB)
 /// stay in cache while every event adds to one. A cell's count and its times' sum, whole
-/// microseconds from an origin (the slice's first event), share 64 bits: exact up to 16
-/// million events a cell and a sum of 10^12 us, so parts of a slice add up to the whole in any
-/// order.
+/// microseconds from an origin (the slice's first event), share 64 bits: exact for slices of
+/// up to 2^20 us (1.05 s) and 2^20 events a cell, so parts of a slice add up to the whole in
+/// any order. A slice with an event later than that has no times (`mean_time_us` is empty);
+/// a cell of more events (4096 a pixel, which no sensor fires) reads a wrong time.
 class EventTimeImage final {
 public:
   static constexpr int cell_px = 4;
@@ -38,26 +39,37 @@ public:
   void add(EventView events);
 
   /// Adds events one at a time for a loop that checks their coordinates itself (the edge
-  /// accumulator's, which fills both images in one pass over the events). Valid until the
-  /// next `reset`.
+  /// accumulator's, which fills both images in one pass over the events). It tells the image
+  /// how late its events came when it goes; one at a time, until the next `reset`.
   class Writer {
   public:
-    /// `e` must lie inside the image's size.
+    /// `e` must lie inside the image's size. An event before the origin counts as at it.
     void add_inside(const Event& e) noexcept {
-      const auto offset = static_cast<std::uint64_t>(e.t > origin_us_ ? e.t - origin_us_ : 0);  // before: at it
+      // Unsigned: a hostile time far from the origin must not overflow.
+      const std::uint64_t offset =
+          e.t > origin_us_ ? static_cast<std::uint64_t>(e.t) - static_cast<std::uint64_t>(origin_us_) : 0;
+      late_ |= offset;
       cells_[static_cast<std::size_t>(e.y / unsigned{cell_px}) * columns_ + e.x / unsigned{cell_px}] +=
-          (offset << count_bits) + 1;
+          ((offset & max_offset_us) << count_bits) + 1;
     }
+    ~Writer() { image_.late_ |= late_; }
+    Writer(const Writer&) = delete;
+    Writer& operator=(const Writer&) = delete;
 
   private:
     friend class EventTimeImage;
-    Writer(std::uint64_t* cells, std::size_t columns, std::int64_t origin_us) noexcept
-        : cells_(cells), columns_(columns), origin_us_(origin_us) {}
+    explicit Writer(EventTimeImage& image) noexcept
+        : image_(image),
+          cells_(image.cells_.data()),
+          columns_(static_cast<std::size_t>(image.columns_)),
+          origin_us_(image.origin_us_) {}
+    EventTimeImage& image_;
     std::uint64_t* cells_;
     std::size_t columns_;
     std::int64_t origin_us_;
+    std::uint64_t late_ = 0;  // every offset or'd: past max_offset_us, the slice was too long
   };
-  Writer writer() noexcept { return {cells_.data(), static_cast<std::size_t>(columns_), origin_us_}; }
+  Writer writer() noexcept { return Writer(*this); }
   /// Adds the events of `other`, another part of the same slice: the same size and origin,
   /// else `ConfigError`.
   void add(const EventTimeImage& other);
@@ -71,9 +83,12 @@ public:
   std::int64_t origin_us() const noexcept { return origin_us_; }
 
 private:
-  // A cell packs its events' count (the low 24 bits) and their times' sum, whole microseconds
-  // from the origin (the high 40): one 8-byte add per event.
-  static constexpr int count_bits = 24;
+  // A cell packs its events' count (the low 20 bits) and their times' sum, whole microseconds
+  // from the origin (the high 44): one 8-byte add per event. 2^20 events of under 2^20 us each
+  // sum below 2^40.
+  static constexpr int count_bits = 20;
+  static constexpr std::uint64_t max_offset_us = (std::uint64_t{1} << 20) - 1;
+  std::uint64_t late_ = 0;            // the writers' offsets, or'd
   std::vector<std::uint64_t> cells_;  // row-major, columns_ per row
   cv::Size size_{0, 0};
   int columns_ = 0, rows_ = 0;

@@ -33,8 +33,8 @@ struct SparseFlowConfig {
   /// from the interval between the mean event times about its two ends to the one between the
   /// slices' mid-times (see `rescale_to_mid_times`). Ours, not the thesis'.
   bool local_event_times = true;
-  /// The fewest events about an end (in the cells that half LK's window overlaps) whose mean
-  /// time counts, >= 1; with fewer the vector stays as tracked.
+  /// The fewest events about an end (in LK's window about it, widened to whole cells) whose
+  /// mean time counts, >= 1; with fewer the vector stays as tracked.
   int min_local_events = 5;
 };
 
@@ -48,8 +48,9 @@ void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background = 0);
 /// is scaled about its start by the mid-times' interval over that one: the mean event time
 /// within `radius` pixels of its end in `to` (by cells) minus that about its start in `from`. A vector
 /// with fewer than `min_events` about either end, or whose ends' times are not at least 0.3
-/// of the interval apart (too few or too early events to judge by), stays as tracked; the
-/// scale is held to 0.5..2. Assumes the image motion steady over the two slices.
+/// of the interval apart (too few or too early events to judge by), stays as tracked, and so
+/// does one that the scale would take out of the image; the scale is held to 0.5..2. Assumes
+/// the image motion steady over the two slices.
 void rescale_to_mid_times(FlowField& flow, const EventTimeImage& from, const EventTimeImage& to, int radius,
                           int min_events);
 
