@@ -43,7 +43,7 @@ tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
   min_eigen_threshold: 0.0001
   end_support_radius_px: 2 # a track must end near an event (-1: off); ours, not the thesis'
   local_event_times: 1     # each vector rescaled to the slices' mid-times by when the events about its ends
-                           # were seen (their mean time in half the window; 0: off); ours, not the thesis'
+                           # were seen (their mean time over LK's window there; 0: off); ours, not the thesis'
   min_local_events: 5      # ...when at least this many lie about each end
   binning: 1               # 2: corners and LK on the edge image binned 2x2 (window and radii in binned
                            # pixels), vectors in the sensor's (a slow core, a large sensor); with 1,
