@@ -15,8 +15,8 @@ void EventTimeImage::reset(cv::Size size, std::int64_t origin_us) {
   }
   size_ = size;
   columns_ = (size.width + cell_px - 1) / cell_px;
-  rows_ = (size.height + cell_px - 1) / cell_px;
-  cells_.assign(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_), 0);
+  const int rows = (size.height + cell_px - 1) / cell_px;
+  cells_.assign(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows), 0);
   origin_us_ = origin_us;
   late_ = 0;
 }

@@ -115,7 +115,8 @@ bool SparseFlow::process(const cv::Mat& edge_image, std::int64_t t_mid, FlowFiel
     flow.t_from = previous_t_;
     flow.t_to = t_mid;
     if (config_.local_event_times && event_times != nullptr && !event_times->empty() && !previous_times_.empty()) {
-      // Half LK's window about each end: the patch the tracker matched, in the sensor's pixels.
+      // LK's window about each end (a radius of half its width): the patch the tracker
+      // matched, in the sensor's pixels.
       rescale_to_mid_times(flow, previous_times_, *event_times, config_.tracker.window.width / 2 * binning_,
                            config_.min_local_events);
     }

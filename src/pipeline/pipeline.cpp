@@ -48,6 +48,10 @@ struct Pipeline::State {
   // With tracker.local_event_times: the same slices' event times, beside each image.
   const bool event_times = config.flow.local_event_times;
   EventTimeImage accumulating_times, helper_times, job_times;
+  EventTimeImage* times(EventTimeImage& image) { return event_times ? &image : nullptr; }
+  void reset_times(EventTimeImage& image, std::int64_t origin_us) {
+    if (event_times) image.reset(config.accumulator.resolution, origin_us);
+  }
   detail::SharedAccumulation shared;
   std::function<void()> help_job = [this] { shared.help(); };
   double accumulate_ms = 0;
@@ -94,14 +98,14 @@ struct Pipeline::State {
     const Stopwatch watch;
     if (!image_started) {
       accumulator.reset(accumulating);
-      if (event_times) accumulating_times.reset(config.accumulator.resolution, part.empty() ? 0 : part.front().t);
+      reset_times(accumulating_times, part.empty() ? 0 : part.front().t);
       image_started = true;
       if (sheds(config))
         sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
     }
     if (sheds(config)) {
       // A subset that depends on no split.
-      accumulator.add(part, sampler, accumulating, event_times ? &accumulating_times : nullptr);
+      accumulator.add(part, sampler, accumulating, times(accumulating_times));
       accumulate_ms += watch.ms();
       return;
     }
@@ -112,20 +116,16 @@ struct Pipeline::State {
     if (worker && config.accumulator.encoding == EdgeEncoding::count && split_from > 0 && part.size() >= split_from) {
       if (!helper_started) {
         accumulator.reset(helper_image);
-        if (event_times) helper_times.reset(config.accumulator.resolution, accumulating_times.origin_us());
+        reset_times(helper_times, accumulating_times.origin_us());
         helper_started = true;
       }
       if (worker->idle()) {
         worker->wait();  // returns at once: collects nothing, but keeps start's contract
         worker->start(help_job);
       }
-      if (event_times) {
-        shared.accumulate(accumulator, part, accumulating, helper_image, &accumulating_times, &helper_times);
-      } else {
-        shared.accumulate(accumulator, part, accumulating, helper_image);
-      }
+      shared.accumulate(accumulator, part, accumulating, helper_image, times(accumulating_times), times(helper_times));
     } else {
-      accumulator.add(part, accumulating, event_times ? &accumulating_times : nullptr);
+      accumulator.add(part, accumulating, times(accumulating_times));
     }
     accumulate_ms += watch.ms();
   }
@@ -133,7 +133,7 @@ struct Pipeline::State {
   void end_slice(const SliceEnd& slice) {
     if (!image_started) {  // an empty slice: a blank image
       accumulator.reset(accumulating);
-      if (event_times) accumulating_times.reset(config.accumulator.resolution, slice.t_begin);
+      reset_times(accumulating_times, slice.t_begin);
     }
     if (helper_started) {
       const Stopwatch watch;
@@ -218,7 +218,7 @@ struct Pipeline::State {
 
   void process() {
     const Stopwatch watch;
-    SliceOutcome outcome = estimator.process(edges, job.input, detect_beside.get(), event_times ? &job_times : nullptr);
+    SliceOutcome outcome = estimator.process(edges, job.input, detect_beside.get(), times(job_times));
     SliceResult& r = outcome.result;
     next_window_us = outcome.next_window_us;
     r.accumulate_ms = job.accumulate_ms;

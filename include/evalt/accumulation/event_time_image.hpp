@@ -91,7 +91,7 @@ private:
   std::uint64_t late_ = 0;            // the writers' offsets, or'd
   std::vector<std::uint64_t> cells_;  // row-major, columns_ per row
   cv::Size size_{0, 0};
-  int columns_ = 0, rows_ = 0;
+  int columns_ = 0;
   std::int64_t origin_us_ = 0;
 };
 

@@ -46,11 +46,11 @@ void bin_edge_image(const cv::Mat& image, cv::Mat& binned, int background = 0);
 /// LK measures the motion between when the events about a vector's two ends were seen, which
 /// need not be the two slices' mid-times (see `EventTimeImage`). Each tracked vector of `flow`
 /// is scaled about its start by the mid-times' interval over that one: the mean event time
-/// within `radius` pixels of its end in `to` (by cells) minus that about its start in `from`. A vector
-/// with fewer than `min_events` about either end, or whose ends' times are not at least 0.3
-/// of the interval apart (too few or too early events to judge by), stays as tracked, and so
-/// does one that the scale would take out of the image; the scale is held to 0.5..2. Assumes
-/// the image motion steady over the two slices.
+/// within `radius` pixels of its end in `to` (by cells) minus that about its start in `from`.
+/// A vector with fewer than `min_events` about either end, or whose ends' times are not at
+/// least 0.3 of the interval apart (too few or too early events to judge by), stays as
+/// tracked, and so does one that the scale would take out of the image; the scale is held to
+/// 0.5..2. Assumes the image motion steady over the two slices.
 void rescale_to_mid_times(FlowField& flow, const EventTimeImage& from, const EventTimeImage& to, int radius,
                           int min_events);
 
