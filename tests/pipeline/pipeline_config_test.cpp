@@ -175,6 +175,8 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"adaptive_slicing:\n  min_window_ms: 60\n", "key 'adaptive_slicing.min_window_ms' must be >= 1 and at most"},
       {"tracker:\n  levels: 0\n", "key 'tracker.levels' must be 1..8, got 0"},
       {"tracker:\n  binning: 3\n", "key 'tracker.binning' must be 1 or 2, got 3"},
+      {"tracker:\n  min_local_events: 0\n", "key 'tracker.min_local_events' must be at least 1, got 0"},
+      {"tracker:\n  local_event_times: 2\n", "tracker.local_event_times"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
       {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},
