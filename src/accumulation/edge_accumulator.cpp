@@ -29,13 +29,16 @@ void fill(cv::Mat& image, int value) {
 }
 
 struct NoTimes {
-  void add_inside(const Event&) noexcept {}
+  void add_inside(unsigned, unsigned, std::int64_t) noexcept {}
 };
 
-/// Each event's pixel becomes `value(pixel, event)`, and its time goes into `times` (an
+/// Each event's pixel becomes `value(pixel, event)`, and its time goes into `make_times()` (an
 /// `EventTimeImage::Writer`, or none) in the same pass: the events are read once.
-template <class Times, class Value>
-void add_events(EventView events, cv::Mat& image, cv::Size size, Times times, Value value) {
+template <class MakeTimes, class Value>
+void add_events(EventView events, cv::Mat& image, cv::Size size, MakeTimes make_times, Value value) {
+  // Made here, not passed in: a byte store may alias anything the loop can reach, so a writer
+  // in the caller's frame would have its state stored and read again for every event.
+  auto times = make_times();
   const auto width = static_cast<unsigned>(size.width);
   const auto height = static_cast<unsigned>(size.height);
   const std::size_t stride = image.step[0];
@@ -43,9 +46,11 @@ void add_events(EventView events, cv::Mat& image, cv::Size size, Times times, Va
   for (const Event& e : events) {
     if (e.x >= width || e.y >= height) [[unlikely]]
       out_of_range(e, size);
-    std::uint8_t* p = base + static_cast<std::size_t>(e.y) * stride + e.x;
+    const unsigned x = e.x, y = e.y;  // read before the byte store, for the same reason
+    const std::int64_t t = e.t;
+    std::uint8_t* p = base + static_cast<std::size_t>(y) * stride + x;
     *p = static_cast<std::uint8_t>(value(*p, e));
-    times.add_inside(e);
+    times.add_inside(x, y, t);
   }
 }
 
@@ -95,12 +100,14 @@ void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, Even
   // Saturating add without a branch: the compiler emits a conditional move.
   const auto count = [w](int v, const Event&) { return v + w > 255 ? 255 : v + w; };
   const auto polarity = [w](int v, const Event& e) { return std::clamp(v + (e.polarity != 0 ? w : -w), 0, 255); };
+  const auto writer = [times] { return times->writer(); };
+  const auto no_times = [] { return NoTimes{}; };
   if (config_.encoding == Encoding::count) {
-    times != nullptr ? add_events(events, image, size, times->writer(), count)
-                     : add_events(events, image, size, NoTimes{}, count);
+    times != nullptr ? add_events(events, image, size, writer, count)
+                     : add_events(events, image, size, no_times, count);
   } else {
-    times != nullptr ? add_events(events, image, size, times->writer(), polarity)
-                     : add_events(events, image, size, NoTimes{}, polarity);
+    times != nullptr ? add_events(events, image, size, writer, polarity)
+                     : add_events(events, image, size, no_times, polarity);
   }
 }
 

@@ -44,13 +44,17 @@ public:
   class Writer {
   public:
     /// `e` must lie inside the image's size. An event before the origin counts as at it.
-    void add_inside(const Event& e) noexcept {
-      // Unsigned: a hostile time far from the origin must not overflow.
+    void add_inside(const Event& e) noexcept { add_inside(e.x, e.y, e.t); }
+    /// The same for an event already read, so that a loop that stores through a byte pointer
+    /// (which may alias anything) need not read it again.
+    void add_inside(unsigned x, unsigned y, std::int64_t t) noexcept {
+      // Unsigned: a hostile time far from the origin must not overflow. An offset past
+      // max_offset_us spills only into the sum's high bits, never the count's, and `late_`
+      // then hides the slice's times.
       const std::uint64_t offset =
-          e.t > origin_us_ ? static_cast<std::uint64_t>(e.t) - static_cast<std::uint64_t>(origin_us_) : 0;
+          t > origin_us_ ? static_cast<std::uint64_t>(t) - static_cast<std::uint64_t>(origin_us_) : 0;
       late_ |= offset;
-      cells_[static_cast<std::size_t>(e.y / unsigned{cell_px}) * columns_ + e.x / unsigned{cell_px}] +=
-          ((offset & max_offset_us) << count_bits) + 1;
+      cells_[(y / unsigned{cell_px}) * columns_ + x / unsigned{cell_px}] += (offset << count_bits) + 1;
     }
     ~Writer() { image_.late_ |= late_; }
     Writer(const Writer&) = delete;
