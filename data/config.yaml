@@ -45,6 +45,8 @@ tracker:                   # pyramidal Lucas-Kanade (thesis 4.3.1)
   local_event_times: 1     # each vector rescaled to the slices' mid-times by when the events about its ends
                            # were seen (their mean time over LK's window there; 0: off); ours, not the thesis'
   min_local_events: 5      # ...when at least this many lie about each end
+  event_times_per_pixel: 4 # ...kept for about this many events a pixel: one in k, k the last slice's
+                           # events over this many a pixel, rounded down (0: every event); ours
   binning: 1               # 2: corners and LK on the edge image binned 2x2 (window and radii in binned
                            # pixels), vectors in the sensor's (a slow core, a large sensor); with 1,
                            # `auto` shedding bins by itself when the core cannot afford the pixels

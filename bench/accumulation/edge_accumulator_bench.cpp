@@ -1,6 +1,7 @@
 // Edge-image accumulation at 640x480, against the plain loop it must stay close to, and a
 // structure-of-arrays variant that measures whether another event layout would pay; and the
-// event time image beside it (what `tracker.local_event_times` adds per slice).
+// event time image beside it (what `tracker.local_event_times` adds per slice), of every event
+// or of one in 3 (`tracker.event_times_per_pixel` at 400 MEPS).
 #include "evalt/accumulation/edge_accumulator.hpp"
 
 #include <benchmark/benchmark.h>
@@ -36,8 +37,9 @@ void BM_EdgeAccumulator(benchmark::State& state, Layout layout) {
 }
 
 /// The edge image and the event time image of the same slice, both cleared and filled in one
-/// pass over the events (as the pipeline does).
-void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout) {
+/// pass over the events (as the pipeline does), the time image keeping one event in `stride`
+/// (as the pipeline's does on a busy sensor).
+void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout, std::uint64_t stride) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const auto events = evalt::bench::make_events(n, layout);
   evalt::EdgeAccumulator accumulator({.resolution = {640, 480}});
@@ -45,7 +47,7 @@ void BM_EdgesAndEventTimes(benchmark::State& state, Layout layout) {
   cv::Mat image;
   for (auto _ : state) {
     accumulator.reset(image);
-    times.reset({640, 480}, events.empty() ? 0 : events.front().t);
+    times.reset({640, 480}, events.empty() ? 0 : events.front().t, stride);
     accumulator.add(events, image, &times);
     benchmark::DoNotOptimize(image.data);
     benchmark::ClobberMemory();
@@ -109,8 +111,9 @@ void slice_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_CAPTURE(BM_EdgeAccumulator, uniform, Layout::uniform)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_EdgeAccumulator, clustered, Layout::clustered)->Apply(slice_sizes);
-BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, uniform, Layout::uniform)->Apply(slice_sizes);
-BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, clustered, Layout::clustered)->Apply(slice_sizes);
+BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, uniform, Layout::uniform, 1)->Apply(slice_sizes);
+BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, clustered, Layout::clustered, 1)->Apply(slice_sizes);
+BENCHMARK_CAPTURE(BM_EdgesAndEventTimes, clustered_one_in_3, Layout::clustered, 3)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoop, uniform, Layout::uniform)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoop, clustered, Layout::clustered)->Apply(slice_sizes);
 BENCHMARK_CAPTURE(BM_PlainLoopSoA, uniform, Layout::uniform)->Apply(slice_sizes);

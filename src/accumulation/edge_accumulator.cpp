@@ -31,6 +31,7 @@ void fill(cv::Mat& image, int value) {
 struct NoTimes {
   void add_inside(unsigned, unsigned, std::int64_t) noexcept {}
 };
+constexpr auto no_times = [] { return NoTimes{}; };
 
 /// Each event's pixel becomes `value(pixel, event)`, and its time goes into `make_times()` (an
 /// `EventTimeImage::Writer`, or none) in the same pass: the events are read once.
@@ -51,6 +52,26 @@ void add_events(EventView events, cv::Mat& image, cv::Size size, MakeTimes make_
     std::uint8_t* p = base + static_cast<std::size_t>(y) * stride + x;
     *p = static_cast<std::uint8_t>(value(*p, e));
     times.add_inside(x, y, t);
+  }
+}
+
+/// The same with a time image that keeps one event in a stride: the edge image block by block,
+/// then the kept events' times from the block just read (still in cache), with no branch per
+/// event. `first_event`: the index of `events`' first in the slice.
+template <class Value>
+void add_events_and_some_times(EventView events, cv::Mat& image, cv::Size size, EventTimeImage& times,
+                               std::uint64_t first_event, Value value) {
+  constexpr std::size_t block = 2048;  // 32 KB of events
+  const std::size_t stride = times.stride();
+  std::size_t next = times.first_kept(first_event);
+  for (std::size_t begin = 0; begin < events.size(); begin += block) {
+    const EventView part = events.subspan(begin, std::min(block, events.size() - begin));
+    add_events(part, image, size, no_times, value);  // checks every event
+    EventTimeImage::Writer writer = times.writer();
+    for (; next < begin + part.size(); next += stride) {
+      const Event& e = events[next];
+      writer.add_inside(e.x, e.y, e.t);
+    }
   }
 }
 
@@ -92,7 +113,8 @@ void EdgeAccumulator::check_started(const cv::Mat& image) const {
   }
 }
 
-void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times) const {
+void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times,
+                                   std::uint64_t first_event) const {
   if (times != nullptr && times->size() != config_.resolution) {
     throw ConfigError("EdgeAccumulator: the event time image must be reset at the edge image's size");
   }
@@ -101,7 +123,11 @@ void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, Even
   const auto count = [w](int v, const Event&) { return v + w > 255 ? 255 : v + w; };
   const auto polarity = [w](int v, const Event& e) { return std::clamp(v + (e.polarity != 0 ? w : -w), 0, 255); };
   const auto writer = [times] { return times->writer(); };
-  const auto no_times = [] { return NoTimes{}; };
+  if (times != nullptr && times->stride() > 1) {
+    config_.encoding == Encoding::count ? add_events_and_some_times(events, image, size, *times, first_event, count)
+                                        : add_events_and_some_times(events, image, size, *times, first_event, polarity);
+    return;
+  }
   if (config_.encoding == Encoding::count) {
     times != nullptr ? add_events(events, image, size, writer, count)
                      : add_events(events, image, size, no_times, count);
@@ -111,19 +137,21 @@ void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, Even
   }
 }
 
-void EdgeAccumulator::add(EventView events, cv::Mat& image, EventTimeImage* times) const {
+void EdgeAccumulator::add(EventView events, cv::Mat& image, EventTimeImage* times, std::uint64_t first_event) const {
   check_started(image);
-  add_weighted(events, image, config_.contribution, times);
+  add_weighted(events, image, config_.contribution, times, first_event);
 }
 
 void EdgeAccumulator::add(EventView part, EventSampler& sampler, cv::Mat& image, EventTimeImage* times) const {
   check_started(image);
   const int w = config_.contribution;
   const bool scale = sampler.config().scale_contribution;
+  const std::uint64_t first_event = sampler.seen();
   sampler.select(part, [&](EventView run, std::uint64_t stride) {
     const std::uint64_t scaled =
         (static_cast<std::uint64_t>(w) * stride + EventSampler::stride_unit / 2) / EventSampler::stride_unit;
-    add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w, times);
+    add_weighted(run, image, scale ? static_cast<int>(std::min<std::uint64_t>(scaled, 255)) : w, times,
+                 first_event + static_cast<std::uint64_t>(run.data() - part.data()));
   });
 }
 

@@ -8,35 +8,45 @@
 
 namespace evalt {
 
-void EventTimeImage::reset(cv::Size size, std::int64_t origin_us) {
+void EventTimeImage::reset(cv::Size size, std::int64_t origin_us, std::uint64_t stride) {
   if (size.width < 1 || size.height < 1 || size.width > 65535 || size.height > 65535) {
     throw ConfigError("EventTimeImage: size must be 1..65535 on each side, got " + std::to_string(size.width) + "x" +
                       std::to_string(size.height));
+  }
+  if (stride < 1 || stride > max_stride) {
+    throw ConfigError("EventTimeImage: the stride must be 1.." + std::to_string(max_stride) + ", got " +
+                      std::to_string(stride));
   }
   size_ = size;
   columns_ = (size.width + cell_px - 1) / cell_px;
   const int rows = (size.height + cell_px - 1) / cell_px;
   cells_.assign(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows), 0);
   origin_us_ = origin_us;
+  stride_ = stride;
   late_ = 0;
 }
 
-void EventTimeImage::add(EventView events) {
+void EventTimeImage::add(EventView events, std::uint64_t first_event) {
   const auto width = static_cast<unsigned>(size_.width), height = static_cast<unsigned>(size_.height);
   Writer w = writer();
+  std::uint64_t skip = first_kept(first_event);
   for (const Event& e : events) {
     if (e.x >= width || e.y >= height) [[unlikely]] {
       throw InputError("event stream", "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") at t " +
                                            std::to_string(e.t) + " us is outside the " + std::to_string(width) + "x" +
                                            std::to_string(height) + " event time image");
     }
-    w.add_inside(e);
+    if (skip == 0) {
+      w.add_inside(e);
+      skip = stride_;
+    }
+    --skip;
   }
 }
 
 void EventTimeImage::add(const EventTimeImage& other) {
-  if (other.size_ != size_ || other.origin_us_ != origin_us_) {
-    throw ConfigError("EventTimeImage: only a part of the same slice can be added (the same size and origin)");
+  if (other.size_ != size_ || other.origin_us_ != origin_us_ || other.stride_ != stride_) {
+    throw ConfigError("EventTimeImage: only a part of the same slice can be added (the same size, origin and stride)");
   }
   for (std::size_t i = 0; i < cells_.size(); ++i) cells_[i] += other.cells_[i];
   late_ |= other.late_;

@@ -69,6 +69,10 @@ SparseFlow::SparseFlow(Config config)
     throw ConfigError("SparseFlow: min_local_events must be at least 1, got " +
                       std::to_string(config_.min_local_events));
   }
+  if (!(config_.event_times_per_pixel >= 0 && config_.event_times_per_pixel <= 1e6)) {
+    throw ConfigError("SparseFlow: event_times_per_pixel must be 0..1000000, got " +
+                      number_text(config_.event_times_per_pixel));
+  }
 }
 
 void SparseFlow::set_binning(int factor) {

@@ -3,6 +3,7 @@
 #include "evalt/pipeline/pipeline.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -50,7 +51,17 @@ struct Pipeline::State {
   EventTimeImage accumulating_times, helper_times, job_times;
   EventTimeImage* times(EventTimeImage& image) { return event_times ? &image : nullptr; }
   void reset_times(EventTimeImage& image, std::int64_t origin_us) {
-    if (event_times) image.reset(config.accumulator.resolution, origin_us);
+    if (event_times) image.reset(config.accumulator.resolution, origin_us, times_stride);
+  }
+  std::uint64_t times_stride = 1;  // one event in this many keeps its time: set by the last slice
+  std::uint64_t slice_events = 0;  // the slice's events added so far
+  /// About `tracker.event_times_per_pixel` times a pixel from a slice of `events` (those its
+  /// images took) on the next.
+  std::uint64_t event_time_stride(std::uint64_t events) const {
+    const double budget = config.flow.event_times_per_pixel * config.accumulator.resolution.area();
+    if (!(budget > 0)) return 1;
+    const double k = std::floor(static_cast<double>(events) / budget);
+    return k >= 1 ? static_cast<std::uint64_t>(std::min(k, static_cast<double>(EventTimeImage::max_stride))) : 1;
   }
   detail::SharedAccumulation shared;
   std::function<void()> help_job = [this] { shared.help(); };
@@ -100,12 +111,13 @@ struct Pipeline::State {
       accumulator.reset(accumulating);
       reset_times(accumulating_times, part.empty() ? 0 : part.front().t);
       image_started = true;
+      slice_events = 0;
       if (sheds(config))
         sampler.begin_slice(events_per_us * static_cast<double>(slicer.window_us()), slicer.window_us());
     }
     if (sheds(config)) {
       // A subset that depends on no split.
-      accumulator.add(part, sampler, accumulating, times(accumulating_times));
+      accumulator.add(part, sampler, accumulating, times(accumulating_times));  // the sampler counts
       accumulate_ms += watch.ms();
       return;
     }
@@ -123,10 +135,12 @@ struct Pipeline::State {
         worker->wait();  // returns at once: collects nothing, but keeps start's contract
         worker->start(help_job);
       }
-      shared.accumulate(accumulator, part, accumulating, helper_image, times(accumulating_times), times(helper_times));
+      shared.accumulate(accumulator, part, accumulating, helper_image, times(accumulating_times), times(helper_times),
+                        slice_events);
     } else {
-      accumulator.add(part, accumulating, times(accumulating_times));
+      accumulator.add(part, accumulating, times(accumulating_times), slice_events);
     }
+    slice_events += part.size();
     accumulate_ms += watch.ms();
   }
 
@@ -146,6 +160,7 @@ struct Pipeline::State {
     next.input.slice = slice;
     next.accumulate_ms = accumulate_ms;
     next.input.events_used = !sheds(config) ? slice.events : image_started ? sampler.used() : 0;
+    times_stride = event_time_stride(next.input.events_used.value_or(0));
     if (slice.duration() > 0) events_per_us = static_cast<double>(slice.events) / static_cast<double>(slice.duration());
     const std::int64_t mid = slice.mid_time();
     if (previous_mid) next.input.rotation = sensors.rotation(*previous_mid, mid);

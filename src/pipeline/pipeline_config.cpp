@@ -173,6 +173,7 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("tracker.binning", c.flow.binning);
   yaml.read_flag("tracker.local_event_times", c.flow.local_event_times);
   yaml.read("tracker.min_local_events", c.flow.min_local_events);
+  yaml.read("tracker.event_times_per_pixel", c.flow.event_times_per_pixel);
   yaml.read_flag("tracker.pipelined", c.threads.detect_beside_track);  // the earlier spelling
 
   yaml.read("flow_filter.max_magnitude_px", c.flow.filter.max_magnitude_px);
@@ -329,6 +330,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["binning"] = c.flow.binning;
   j["local_event_times"] = c.flow.local_event_times;
   j["min_local_events"] = c.flow.min_local_events;
+  j["event_times_per_pixel"] = c.flow.event_times_per_pixel;
   j["accumulate_beside_flow"] = c.threads.accumulate_beside_flow;
   j["detect_beside_track"] = c.threads.detect_beside_track;
   j["threads"] = threads_of(c);

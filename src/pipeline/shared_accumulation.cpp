@@ -7,13 +7,14 @@
 namespace evalt::detail {
 
 struct SharedAccumulation::Batch {
-  Batch(const EdgeAccumulator& a, EventView e, cv::Mat& helper, EventTimeImage* times)
-      : accumulator(a), events(e), helper_image(helper), helper_times(times) {}
+  Batch(const EdgeAccumulator& a, EventView e, cv::Mat& helper, EventTimeImage* times, std::uint64_t first)
+      : accumulator(a), events(e), helper_image(helper), helper_times(times), first_event(first) {}
 
   const EdgeAccumulator& accumulator;
   EventView events;
   cv::Mat& helper_image;
   EventTimeImage* helper_times;
+  std::uint64_t first_event;  // events[0]'s index in the slice
   std::atomic<std::size_t> cursor{0};
   std::mutex failure_mutex;
   std::size_t failed_at = std::numeric_limits<std::size_t>::max();
@@ -26,7 +27,7 @@ struct SharedAccumulation::Batch {
       const std::size_t begin = cursor.fetch_add(chunk_events, std::memory_order_relaxed);
       if (begin >= n) return;
       try {
-        accumulator.add(events.subspan(begin, std::min(chunk_events, n - begin)), image, times);
+        accumulator.add(events.subspan(begin, std::min(chunk_events, n - begin)), image, times, first_event + begin);
       } catch (...) {
         const std::lock_guard lock(failure_mutex);
         if (begin < failed_at) {
@@ -41,8 +42,9 @@ struct SharedAccumulation::Batch {
 };
 
 void SharedAccumulation::accumulate(const EdgeAccumulator& accumulator, EventView events, cv::Mat& own, cv::Mat& helper,
-                                    EventTimeImage* own_times, EventTimeImage* helper_times) {
-  Batch batch(accumulator, events, helper, helper_times);
+                                    EventTimeImage* own_times, EventTimeImage* helper_times,
+                                    std::uint64_t first_event) {
+  Batch batch(accumulator, events, helper, helper_times, first_event);
   open_.store(&batch);
   batch.take(own, own_times);
   open_.store(nullptr);

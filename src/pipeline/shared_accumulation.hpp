@@ -31,9 +31,10 @@ public:
   /// and the worker has let go of the batch. An error (an event outside the image) is the one of
   /// the earliest failing chunk, so it is the same error whoever took the chunks. With
   /// `own_times` and `helper_times` (both reset for the slice, or both null) each chunk's event
-  /// times go beside its edges.
+  /// times go beside its edges; `first_event` is the index of `events`' first in the slice.
   void accumulate(const EdgeAccumulator& accumulator, EventView events, cv::Mat& own, cv::Mat& helper,
-                  EventTimeImage* own_times = nullptr, EventTimeImage* helper_times = nullptr);
+                  EventTimeImage* own_times = nullptr, EventTimeImage* helper_times = nullptr,
+                  std::uint64_t first_event = 0);
 
   /// The worker's thread: helps with the batch in progress, if any, until its chunks are all
   /// taken. Never throws (errors go to the caller). Returns at once when no batch is open.

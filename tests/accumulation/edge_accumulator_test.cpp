@@ -121,6 +121,30 @@ TEST(EdgeAccumulator, PiecesGiveTheSameImageAsTheWholeSlice) {
   }
 }
 
+/// Fills `beside` and a 40x30 time image of `stride` in one pass over `events` (from the
+/// slice's event `first_event` on), expects each to equal what it is alone, and returns the
+/// time image.
+EventTimeImage expect_both_in_one_pass(const EdgeAccumulator& acc, const EventBuffer& events, std::int64_t origin,
+                                       std::uint64_t stride, std::uint64_t first_event, cv::Mat& beside) {
+  cv::Mat alone;
+  acc.accumulate(events, alone);
+  EventTimeImage times, expected_times;
+  acc.reset(beside);
+  times.reset({40, 30}, origin, stride);
+  acc.add(events, beside, &times, first_event);
+  expected_times.reset({40, 30}, origin, stride);
+  expected_times.add(events, first_event);
+  EXPECT_TRUE(same(beside, alone));
+  for (int y = 0; y < 30; y += 3) {
+    for (int x = 0; x < 40; x += 3) {
+      const cv::Point2f p(static_cast<float>(x), static_cast<float>(y));
+      EXPECT_TRUE(times.mean_time_us(p, 2, 1).has_value());
+      EXPECT_EQ(times.mean_time_us(p, 2, 1), expected_times.mean_time_us(p, 2, 1));
+    }
+  }
+  return times;
+}
+
 TEST(EdgeAccumulator, WithAnEventTimeImageItFillsBothInOnePass) {
   std::mt19937 rng(8);
   EventBuffer events(5'000);
@@ -131,22 +155,8 @@ TEST(EdgeAccumulator, WithAnEventTimeImageItFillsBothInOnePass) {
   }
   for (const Encoding encoding : {Encoding::count, Encoding::polarity}) {
     const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 30, .encoding = encoding});
-    cv::Mat alone, beside;
-    acc.accumulate(events, alone);
-    EventTimeImage times, expected_times;
-    acc.reset(beside);
-    times.reset({40, 30}, 1'000);
-    acc.add(events, beside, &times);
-    expected_times.reset({40, 30}, 1'000);
-    expected_times.add(events);
-    EXPECT_TRUE(same(beside, alone));
-    for (int y = 0; y < 30; y += 3) {
-      for (int x = 0; x < 40; x += 3) {
-        const cv::Point2f p(static_cast<float>(x), static_cast<float>(y));
-        ASSERT_TRUE(times.mean_time_us(p, 2, 1).has_value());
-        EXPECT_EQ(times.mean_time_us(p, 2, 1), expected_times.mean_time_us(p, 2, 1));
-      }
-    }
+    cv::Mat beside;
+    expect_both_in_one_pass(acc, events, 1'000, 1, 0, beside);
     EventTimeImage other_size;
     other_size.reset({41, 30}, 0);
     EXPECT_THROW(acc.add(events, beside, &other_size), ConfigError);
@@ -165,6 +175,30 @@ TEST(EdgeAccumulator, WithAnEventTimeImageItFillsBothInOnePass) {
   ASSERT_LE(used, 1'000);
   EXPECT_TRUE(times.mean_time_us({20, 15}, 40, used).has_value());
   EXPECT_FALSE(times.mean_time_us({20, 15}, 40, used + 1).has_value());
+}
+
+TEST(EdgeAccumulator, WithAStridedTimeImageItKeepsTheSameEventsAsTheTimeImageAlone) {
+  // Over several of its blocks, from a first event that is not on the stride.
+  std::mt19937 rng(9);
+  EventBuffer events(10'000);
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    events[i] = {.t = static_cast<std::int64_t>(i),
+                 .x = static_cast<std::uint16_t>(rng() % 40),
+                 .y = static_cast<std::uint16_t>(rng() % 30),
+                 .polarity = static_cast<std::uint8_t>(rng() % 2)};
+  }
+  for (const Encoding encoding : {Encoding::count, Encoding::polarity}) {
+    const EdgeAccumulator acc({.resolution = {40, 30}, .contribution = 30, .encoding = encoding});
+    cv::Mat beside;
+    EventTimeImage times = expect_both_in_one_pass(acc, events, 0, 5, 1'003, beside);
+    // All of them: one in 5.
+    EXPECT_TRUE(times.mean_time_us({20, 15}, 40, 2'000).has_value());
+    EXPECT_FALSE(times.mean_time_us({20, 15}, 40, 2'001).has_value());
+    // An event outside the image is refused as without times.
+    EventBuffer bad = events;
+    bad[4'321].x = 40;
+    EXPECT_THROW(acc.add(bad, beside, &times, 0), InputError);
+  }
 }
 
 TEST(EdgeAccumulator, AddNeedsAnImageOfItsSize) {

@@ -94,6 +94,59 @@ TEST(EventTimeImage, ASliceLongerThanItsTimesCanHoldHasNone) {
   EXPECT_FALSE(whole.mean_time_us({1, 1}, 0, 1).has_value());
 }
 
+TEST(EventTimeImage, WithAStrideItKeepsTheEventsWhoseIndexInTheSliceIsAMultipleOfIt) {
+  EventTimeImage times;
+  times.reset({16, 16}, 0, 3);
+  EXPECT_EQ(times.stride(), 3u);
+  // The slice's events 0..9, one cell, at times 10 i: a first part of 4, then the rest.
+  EventBuffer events;
+  for (int i = 0; i < 10; ++i) events.push_back(at(10 * i, 1, 1));
+  times.add(EventView(events).subspan(0, 4), 0);
+  times.add(EventView(events).subspan(4), 4);
+  // Kept: 0, 3, 6, 9, at 0, 30, 60 and 90 us.
+  EXPECT_DOUBLE_EQ(*times.mean_time_us({1, 1}, 0, 4), 45.0);
+  EXPECT_FALSE(times.mean_time_us({1, 1}, 0, 5).has_value());
+  EXPECT_EQ(times.first_kept(0), 0u);
+  EXPECT_EQ(times.first_kept(4), 2u);
+  EXPECT_EQ(times.first_kept(6), 0u);
+  EXPECT_THROW(times.reset({16, 16}, 0, 0), ConfigError);
+  EXPECT_THROW(times.reset({16, 16}, 0, EventTimeImage::max_stride + 1), ConfigError);
+}
+
+TEST(EventTimeImage, WithAStrideAnySplitOfASliceAddsUpToTheWhole) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> x(0, 49), y(0, 39), t(0, 19'999);
+  EventBuffer events;
+  for (int i = 0; i < 3000; ++i) events.push_back(at(t(rng), x(rng), y(rng)));
+  for (const std::uint64_t stride : {2u, 7u, 64u}) {
+    EventTimeImage whole;
+    whole.reset({50, 40}, 0, stride);
+    whole.add(events);
+    for (int trial = 0; trial < 5; ++trial) {
+      // Parts of random lengths, alternately into two images that are added at the end.
+      EventTimeImage a, b;
+      a.reset({50, 40}, 0, stride);
+      b.reset({50, 40}, 0, stride);
+      std::size_t begin = 0;
+      for (int k = 0; begin < events.size(); ++k) {
+        const std::size_t n = std::min<std::size_t>(1 + rng() % 500, events.size() - begin);
+        (k % 2 == 0 ? a : b).add(EventView(events).subspan(begin, n), begin);
+        begin += n;
+      }
+      a.add(b);
+      for (int cy = 0; cy < 40; cy += 5) {
+        for (int cx = 0; cx < 50; cx += 5) {
+          const cv::Point2f p(static_cast<float>(cx), static_cast<float>(cy));
+          ASSERT_EQ(whole.mean_time_us(p, 6, 1), a.mean_time_us(p, 6, 1));
+        }
+      }
+    }
+    EventTimeImage other_stride;
+    other_stride.reset({50, 40}, 0, stride + 1);
+    EXPECT_THROW(whole.add(other_stride), ConfigError);
+  }
+}
+
 TEST(EventTimeImage, AResetEmptiesItInTheSameBufferAndBadInputIsRefused) {
   EventTimeImage times;
   EXPECT_TRUE(times.empty());

@@ -53,6 +53,7 @@ TEST(PipelineConfig, TheShippedConfigIsTheDefaults) {
   EXPECT_EQ(c.flow.binning, d.flow.binning);
   EXPECT_EQ(c.flow.local_event_times, d.flow.local_event_times);
   EXPECT_EQ(c.flow.min_local_events, d.flow.min_local_events);
+  EXPECT_EQ(c.flow.event_times_per_pixel, d.flow.event_times_per_pixel);
   EXPECT_EQ(c.flow.filter.max_magnitude_px, d.flow.filter.max_magnitude_px);
   EXPECT_EQ(c.flow.filter.iqr_factor, d.flow.filter.iqr_factor);
   EXPECT_EQ(c.derotation, d.derotation);
@@ -177,6 +178,7 @@ TEST(PipelineConfig, BadValuesNameFileAndKey) {
       {"tracker:\n  binning: 3\n", "key 'tracker.binning' must be 1 or 2, got 3"},
       {"tracker:\n  min_local_events: 0\n", "key 'tracker.min_local_events' must be at least 1, got 0"},
       {"tracker:\n  local_event_times: 2\n", "tracker.local_event_times"},
+      {"tracker:\n  event_times_per_pixel: -1\n", "key 'tracker.event_times_per_pixel' must be 0..1000000, got -1"},
       {"gyro_bias: [1, 2]\n", "gyro_bias"},
       {"threads:\n  split_accumulation_from: -5\n", "threads.split_accumulation_from"},
       {"threads:\n  accumulate_beside_flow: yes\n", "threads.accumulate_beside_flow"},

@@ -110,6 +110,32 @@ TEST(Pipeline, AccumulatingBesideFlowGivesTheSameTraceForFixedWindows) {
   test::expect_same_estimates(run(flight(), split, 3'000, false), reference);
 }
 
+TEST(Pipeline, EventTimesKeptOneInAStrideDependOnNoSplitOfTheEvents) {
+  PipelineConfig sequential;
+  sequential.adaptive_slicing = false;
+  sequential.slicer.window_us = 15'000;
+  // This flight fires about 0.06 events a pixel in a 15 ms slice: at 0.01, one event in about
+  // 6 keeps its time.
+  sequential.flow.event_times_per_pixel = 0.01;
+  PipelineConfig split = sequential;
+  split.threads.accumulate_beside_flow = true;
+  split.threads.split_accumulation_from = 1000;
+  const auto reference = run(flight(), sequential, 50'000, true);
+  ASSERT_GT(reference.size(), 50u);
+  test::expect_same_estimates(run(flight(), sequential, 777, false), reference);
+  test::expect_same_estimates(run(flight(), split, 20'000, true), reference);
+  test::expect_same_estimates(run(flight(), split, 3'001, false), reference);
+  // And the stride is in use: every event's time gives another trace.
+  PipelineConfig every = sequential;
+  every.flow.event_times_per_pixel = 0;
+  const auto all_times = run(flight(), every, 50'000, true);
+  ASSERT_EQ(all_times.size(), reference.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < reference.size(); ++i)
+    differ += all_times[i].altitude_raw_m != reference[i].altitude_raw_m;
+  EXPECT_GT(differ, 0);
+}
+
 TEST(Pipeline, AccumulatingBesideFlowAdaptsOneSliceLaterAndDeterministically) {
   PipelineConfig c;
   c.threads.accumulate_beside_flow = true;

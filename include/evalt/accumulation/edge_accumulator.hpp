@@ -64,18 +64,21 @@ public:
   void reset(cv::Mat& image) const;
   /// Adds `events` to an image started by `reset`; throws `ConfigError` if `image` does not
   /// have this accumulator's size and type. With `times` (reset at the same size), their times
-  /// go there too, in the same pass over the events.
-  void add(EventView events, cv::Mat& image, EventTimeImage* times = nullptr) const;
+  /// go there too, in the same pass over the events; `first_event` is the index of `events`'
+  /// first in its slice, which says which of them a time image of a stride over 1 keeps.
+  void add(EventView events, cv::Mat& image, EventTimeImage* times = nullptr, std::uint64_t first_event = 0) const;
   /// Adds the events of `part` (the slice's next events) that `sampler` takes, to an image
   /// started by `reset`. With the sampler's `scale_contribution` each adds w times the stride
-  /// it was taken at, at most 255; else w. With `times`, the taken events' times go there too.
+  /// it was taken at, at most 255; else w. With `times`, the taken events' times go there too
+  /// (with a stride over 1, those of them that it keeps by their index in the slice, the
+  /// sampler's count of the events handed to it before `part`).
   void add(EventView part, EventSampler& sampler, cv::Mat& image, EventTimeImage* times = nullptr) const;
 
   const Config& config() const noexcept { return config_; }
 
 private:
   void check_started(const cv::Mat& image) const;
-  void add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times) const;
+  void add_weighted(EventView events, cv::Mat& image, int w, EventTimeImage* times, std::uint64_t first_event) const;
 
   Config config_;
 };

@@ -28,15 +28,29 @@ namespace evalt {
 /// up to 2^20 us (1.05 s) and 2^20 events a cell, so parts of a slice add up to the whole in
 /// any order. A slice with an event later than that has no times (`mean_time_us` is empty);
 /// a cell of more events (4096 a pixel, which no sensor fires) reads a wrong time.
+///
+/// On a busy sensor it may keep one event in `stride`: those whose index among the slice's
+/// events is a multiple of it. A patch of a dense slice has thousands of events, and their
+/// times' add costs as much as the edge image's. By index, not by time or place, the subset
+/// depends on no split of the slice into parts, and a loop takes it without a branch per event.
 class EventTimeImage final {
 public:
   static constexpr int cell_px = 4;
+  static constexpr std::uint64_t max_stride = std::uint64_t{1} << 20;
 
   /// Empties it for a slice on a sensor of `size` (each side 1..65535) whose times count from
-  /// `origin_us`. The buffer is reallocated only when it grows.
-  void reset(cv::Size size, std::int64_t origin_us);
-  /// Adds `events` (inside the size: each is checked, out of range throws `InputError`).
-  void add(EventView events);
+  /// `origin_us`, keeping the events whose index in the slice is a multiple of `stride`
+  /// (1..max_stride).
+  /// The buffer is reallocated only when it grows.
+  void reset(cv::Size size, std::int64_t origin_us, std::uint64_t stride = 1);
+  /// Adds the kept ones of `events`, the slice's from index `first_event` on (each inside the
+  /// size: all are checked, one out of range throws `InputError`).
+  void add(EventView events, std::uint64_t first_event = 0);
+  std::uint64_t stride() const noexcept { return stride_; }
+  /// Where the first event to keep lies in a part whose first event has index `first_event`.
+  std::uint64_t first_kept(std::uint64_t first_event) const noexcept {
+    return (stride_ - first_event % stride_) % stride_;
+  }
 
   /// Adds events one at a time for a loop that checks their coordinates itself (the edge
   /// accumulator's, which fills both images in one pass over the events). It tells the image
@@ -74,12 +88,13 @@ public:
     std::uint64_t late_ = 0;  // every offset or'd: past max_offset_us, the slice was too long
   };
   Writer writer() noexcept { return Writer(*this); }
-  /// Adds the events of `other`, another part of the same slice: the same size and origin,
-  /// else `ConfigError`.
+  /// Adds the events of `other`, another part of the same slice: the same size, origin and
+  /// stride, else `ConfigError`.
   void add(const EventTimeImage& other);
   /// The mean time of the events in the cells that the square of `radius` pixels about `p`
   /// overlaps (clipped at the sensor's border), microseconds on the events' clock; empty when
-  /// fewer than `min_events` fall in them, or `p` is not finite or lies outside the sensor.
+  /// fewer than `min_events` kept ones fall in them (a mean of few is no surer for the events
+  /// they stand for), or `p` is not finite or lies outside the sensor.
   std::optional<double> mean_time_us(cv::Point2f p, int radius, int min_events) const;
 
   bool empty() const noexcept { return size_.width == 0; }
@@ -97,6 +112,7 @@ private:
   cv::Size size_{0, 0};
   int columns_ = 0;
   std::int64_t origin_us_ = 0;
+  std::uint64_t stride_ = 1;
 };
 
 }  // namespace evalt
