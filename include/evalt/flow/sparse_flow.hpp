@@ -40,9 +40,9 @@ struct SparseFlowConfig {
   /// k the last slice's events over this many a pixel, rounded down (0: every event). On a
   /// busy sensor the times' add costs as much as the edge image's, and a patch's mean time
   /// needs few: 4 a pixel is over 2,000 about each end of a vector. Every event's is kept below
-  /// 8 a pixel (246 MEPS at 640x480 in 10 ms slices). On seven dense simulated flights (2-7
-  /// events a pixel a slice), 4 moved no MRE by over 0.02 points, 1 by 0.03; 0.25 raised the
-  /// raw median from 1.46 to 1.80 %.
+  /// 8 a pixel (246 MEPS at 640x480 in 10 ms slices). On seven dense simulated flights
+  /// (`data/studies/dense.yaml`), 4 moved no MRE by over 0.02 points, 1 by 0.03; 0.25 raised
+  /// the raw median from 1.46 to 1.80 %.
   double event_times_per_pixel = 4;
 };
 

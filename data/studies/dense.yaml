@@ -1,3 +1,7 @@
+# Seven dense flights (the `very-high` sensitivity: 2-7 events a pixel in a slice), with every
+# event's time, with the default's one in k (about 4 kept a pixel), with 1 and 0.25 a pixel, and
+# without the event times: what keeping a subset of the times costs where it is kept. About 3.5
+# minutes with -j 2 on an idle 2-core machine.
 name: dense
 flights:
   - {group: start-at-3m, scenario: landing, start: 18, duration: 3, resolution: 320x240, sensitivity: very-high, seed: [13, 14, 30]}
