@@ -122,12 +122,12 @@ void EdgeAccumulator::add_weighted(EventView events, cv::Mat& image, int w, Even
   // Saturating add without a branch: the compiler emits a conditional move.
   const auto count = [w](int v, const Event&) { return v + w > 255 ? 255 : v + w; };
   const auto polarity = [w](int v, const Event& e) { return std::clamp(v + (e.polarity != 0 ? w : -w), 0, 255); };
-  const auto writer = [times] { return times->writer(); };
   if (times != nullptr && times->stride() > 1) {
     config_.encoding == Encoding::count ? add_events_and_some_times(events, image, size, *times, first_event, count)
                                         : add_events_and_some_times(events, image, size, *times, first_event, polarity);
     return;
   }
+  const auto writer = [times] { return times->writer(); };
   if (config_.encoding == Encoding::count) {
     times != nullptr ? add_events(events, image, size, writer, count)
                      : add_events(events, image, size, no_times, count);

@@ -3,7 +3,6 @@
 #include "evalt/pipeline/pipeline.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -59,9 +58,8 @@ struct Pipeline::State {
   /// images took) on the next.
   std::uint64_t event_time_stride(std::uint64_t events) const {
     const double budget = config.flow.event_times_per_pixel * config.accumulator.resolution.area();
-    if (!(budget > 0)) return 1;
-    const double k = std::floor(static_cast<double>(events) / budget);
-    return k >= 1 ? static_cast<std::uint64_t>(std::min(k, static_cast<double>(EventTimeImage::max_stride))) : 1;
+    const double k = budget > 0 ? static_cast<double>(events) / budget : 0;
+    return k >= 2 ? static_cast<std::uint64_t>(std::min(k, static_cast<double>(EventTimeImage::max_stride))) : 1;
   }
   detail::SharedAccumulation shared;
   std::function<void()> help_job = [this] { shared.help(); };
@@ -117,7 +115,8 @@ struct Pipeline::State {
     }
     if (sheds(config)) {
       // A subset that depends on no split.
-      accumulator.add(part, sampler, accumulating, times(accumulating_times));  // the sampler counts
+      // The sampler counts the slice's events itself, for the time image's stride.
+      accumulator.add(part, sampler, accumulating, times(accumulating_times));
       accumulate_ms += watch.ms();
       return;
     }

@@ -40,8 +40,7 @@ public:
 
   /// Empties it for a slice on a sensor of `size` (each side 1..65535) whose times count from
   /// `origin_us`, keeping the events whose index in the slice is a multiple of `stride`
-  /// (1..max_stride).
-  /// The buffer is reallocated only when it grows.
+  /// (1..max_stride). The buffer is reallocated only when it grows.
   void reset(cv::Size size, std::int64_t origin_us, std::uint64_t stride = 1);
   /// Adds the kept ones of `events`, the slice's from index `first_event` on (each inside the
   /// size: all are checked, one out of range throws `InputError`).
