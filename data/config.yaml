@@ -124,6 +124,8 @@ altitude_filter:
   consistency_lags: 5      # robust: and how far it looks for their correlation
   max_sigma_inflation: 10  # robust: the most it widens the sigma (the trace's sigma_inflation)
   startup_sigma_inflation: 1.5  # robust: the widening it assumes for the sigma until it has seen enough
+  use_vertical_rate: 1      # robust: a slice without an estimate predicts with the aircraft's vertical rate
+  terrain_slope_sigma: 0.03  # robust: the ground's slope, rms: the rate's sigma counts the speed times it
 
 sensors:                   # waiting for and looking up the IMU and telemetry (ours)
   max_lag_ms: 500          # events wait this long for the sensors, then run without them

@@ -62,6 +62,9 @@ AltitudeFilter::AltitudeFilter(Config config) : config_(config) {
   if (!(config_.startup_sigma_inflation >= 1 && config_.startup_sigma_inflation <= config_.max_sigma_inflation)) {
     fail("startup_sigma_inflation must be in [1, max_sigma_inflation]", config_.startup_sigma_inflation);
   }
+  if (!(config_.terrain_slope_sigma >= 0 && config_.terrain_slope_sigma <= 1)) {
+    fail("terrain_slope_sigma must be 0..1", config_.terrain_slope_sigma);
+  }
   if (config_.consistency_lags < 0 || config_.consistency_lags > (config_.consistency_window - 1) / 2) {
     fail("consistency_lags must be 0..(consistency_window - 1) / 2", config_.consistency_lags);
   }
@@ -143,7 +146,7 @@ double AltitudeFilter::sigma_inflation(double assumed) const noexcept {
 }
 
 FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                        double speed_mps, double shared_model_sigma) {
+                                        double speed_mps, double shared_model_sigma, std::optional<VerticalRate> rate) {
   // An altitude outside 1 mm .. 1000 km is no estimate, and time never runs back.
   if (raw && !(*raw >= 1e-3 && *raw <= 1e6)) raw.reset();
   if (started_) t_us = std::max(t_us, last_t_);
@@ -151,7 +154,7 @@ FilteredAltitude AltitudeFilter::update(std::int64_t t_us, std::optional<double>
   // Held too long: no altitude until the filter starts again.
   if (started_ && t_us - last_accepted_t_ > hold_us()) started_ = false;
   if (config_.mode == AltitudeFilterMode::robust)
-    return update_robust(t_us, raw, raw_sigma_m, speed_mps, shared_model_sigma);
+    return update_robust(t_us, raw, raw_sigma_m, speed_mps, shared_model_sigma, rate);
   FilteredAltitude out;
   if (!started_) {
     if (!raw) return out;
@@ -206,6 +209,24 @@ void AltitudeFilter::predict(std::int64_t t_us, double q) {
   p01_ = n01;
 }
 
+bool AltitudeFilter::correct_rate(const VerticalRate& rate, double speed_mps) {
+  const double slope = config_.terrain_slope_sigma * speed_mps;
+  const double variance = rate.sigma_mps * rate.sigma_mps + slope * slope;
+  const double s = p11_ + variance;
+  const double innovation = rate.mps - rate_;
+  // A rate far from what the altitudes imply (a vertical gust the air data miss, a slope) is
+  // not believed over them.
+  if (!(innovation * innovation <= config_.gate_sigma * config_.gate_sigma * s)) return false;
+  const double k0 = p01_ / s, k1 = p11_ / s;
+  h_ += k0 * innovation;
+  rate_ += k1 * innovation;
+  const double p01 = p01_, p11 = p11_;
+  p00_ -= k0 * p01;
+  p01_ -= k0 * p11;
+  p11_ -= k1 * p11;
+  return true;
+}
+
 void AltitudeFilter::correct(double innovation, double variance) {
   const double s = p00_ + variance;
   const double k0 = p00_ / s, k1 = p01_ / s;
@@ -257,8 +278,14 @@ bool AltitudeFilter::start_from_agreement(std::int64_t t_us, double z, double va
 }
 
 FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m,
-                                               double speed_mps, double shared_model_sigma) {
+                                               double speed_mps, double shared_model_sigma,
+                                               std::optional<VerticalRate> rate) {
   FilteredAltitude out;
+  if (rate &&
+      !(std::isfinite(rate->mps) && std::abs(rate->mps) < 1e4 && rate->sigma_mps > 0 && rate->sigma_mps < 1e4)) {
+    rate.reset();
+  }
+  if (!config_.use_vertical_rate) rate.reset();
   double z = 0, variance = 0;
   if (raw) {
     z = std::log(*raw);
@@ -309,6 +336,15 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
         accepted = true;
         last_accepted_t_ = t_us;
       }
+    }
+    // The altitudes set the rate where they come. A slice without one predicts, and there the
+    // velocity's rate keeps the prediction from running on with a rate that a biased run of
+    // them left. Taken on every slice, it held the filter to the mean of such a run instead;
+    // taken also where an estimate was rejected, it slowed the filter's way back from a start
+    // 30 % high.
+    if (rate && !raw) {
+      out.rate_used = correct_rate(*rate, speed_mps);
+      stay_above_ground();
     }
     if (speed_mps > 0) rate_ = std::clamp(rate_, -max_climb_mps(speed_mps), max_climb_mps(speed_mps));
     // Too many rejections: the estimates agree on something else, so start again from them.

@@ -237,6 +237,8 @@ PipelineConfig pipeline_config_from(const YamlReader& yaml) {
   yaml.read("altitude_filter.consistency_lags", c.filter.consistency_lags);
   yaml.read("altitude_filter.max_sigma_inflation", c.filter.max_sigma_inflation);
   yaml.read("altitude_filter.startup_sigma_inflation", c.filter.startup_sigma_inflation);
+  yaml.read_flag("altitude_filter.use_vertical_rate", c.filter.use_vertical_rate);
+  yaml.read("altitude_filter.terrain_slope_sigma", c.filter.terrain_slope_sigma);
 
   read_millis(yaml, "sensors.max_lag_ms", c.sensors.max_lag_us);
   read_millis(yaml, "sensors.max_telemetry_gap_ms", c.sensors.max_telemetry_gap_us);
@@ -322,6 +324,7 @@ std::string settings_json(const PipelineConfig& c) {
   j["derotation"] = std::string(to_string(c.derotation));
   j["aggregation"] = std::string(to_string(c.altitude.aggregation));
   j["filter"] = std::string(to_string(c.filter.mode));
+  j["filter_vertical_rate"] = c.filter.use_vertical_rate;
   j["velocity_source"] = std::string(to_string(c.velocity.source));
   j["direction_fit"] = std::string(to_string(c.velocity.direction_fit));
   j["fuse_flow_direction"] = c.velocity.fuse_flow_direction;

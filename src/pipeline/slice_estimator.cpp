@@ -128,6 +128,25 @@ SliceEstimator::SliceDirection SliceEstimator::slice_direction(const TelemetrySa
   return d;
 }
 
+std::optional<VerticalRate> SliceEstimator::telemetry_rate(const TelemetrySample& state) const {
+  if (state.has_ground_velocity()) return VerticalRate{-*state.vd, config_.velocity.ground_velocity_sigma_mps};
+  // An airspeed under 1 m/s (a hover, a log without one) says nothing of where the aircraft goes.
+  if (!(state.airspeed >= 1)) return std::nullopt;
+  // The airspeed along the direction the last estimate used (the nose before any), turned by
+  // the attitude. A direction off by e (the angle of attack's, the pitch's) turns a speed v by
+  // v e vertically; the speed's own error scales the vertical part.
+  const double deg = std::numbers::pi / 180;
+  const double aoa = config_.altitude.angle_of_attack_deg * deg;
+  const Eigen::Vector3d velocity =
+      state.airspeed * last_direction_body_.value_or(Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
+  const double down = (R_world_body(state.roll, state.pitch) * velocity).z();
+  const double direction_sigma_deg =
+      last_direction_body_ ? last_direction_sigma_deg_ : config_.velocity.calibration.angle_of_attack_sigma_deg;
+  const double direction = std::hypot(direction_sigma_deg, config_.altitude.attitude_sigma_deg) * deg;
+  const double speed = config_.altitude.speed_sigma_mps / std::max(state.airspeed, 0.1);
+  return VerticalRate{-down, std::max(std::hypot(state.airspeed * direction, speed * down), 1e-3)};
+}
+
 SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner,
                                      EventTimeImage* event_times) {
   SliceOutcome out;
@@ -168,6 +187,7 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
   derotated_.clear();
 
   std::optional<double> raw;
+  std::optional<VerticalRate> rate;
   double speed_mps = 0, model_sigma = 0, velocity_sigma = 0;
   const double pixels = std::max(1.0, static_cast<double>(config_.accumulator.resolution.area()));
   // The slicer counts every event of the slice; the tracker sees only those accumulated.
@@ -216,11 +236,25 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       velocity_sigma = e.velocity_relative_sigma;
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
+      if (flight.velocity_body && flight.velocity_body->norm() > 0.1) {
+        last_direction_body_ = flight.velocity_body->normalized();
+        last_direction_sigma_deg_ = flight.angle_of_attack_sigma_deg;
+      } else {
+        last_direction_body_.reset();  // on the nose
+      }
     }
   }
   processed_any_ = true;
   r.altitude_raw_m = raw;
-  const FilteredAltitude f = filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, model_sigma);
+  if (!raw && input.flight_state.ready()) {
+    // Without an estimate the filter predicts; the telemetry says how the aircraft climbs.
+    const TelemetrySample& state = input.flight_state.value;
+    rate = telemetry_rate(state);
+    // The speed over the ground bounds the rate and sets the terrain's part of its sigma.
+    speed_mps = state.has_ground_velocity() ? std::hypot(*state.vn, *state.ve) : state.airspeed;
+  }
+  const FilteredAltitude f =
+      filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, model_sigma, rate);
   // What the raw estimate errs by: its features' spread and floor, as far as the filter found
   // the slices scattering wider, and what its neighbours share (the velocity's error among it,
   // which the weighing sigma holds too, so it is taken out of that part).

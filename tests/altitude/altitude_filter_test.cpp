@@ -172,6 +172,74 @@ TEST(RobustAltitudeFilter, ALargeDownwardCorrectionNeverCrossesTheGround) {
   EXPECT_NEAR(*last.altitude_m, 0.3, 0.03);
 }
 
+/// A landing at 0.9 m/s from 4 m whose estimates read 15 % high at first and true after 1 s
+/// (a sparse start), then a hold of 250 ms; with `rate`, each slice brings the true vertical
+/// rate. Returns the outputs from the hold's last slice, with and without the rate.
+struct HoldAfterABiasedRun {
+  FilteredAltitude with_rate, without_rate;
+  double truth = 0;
+  int rates_used_fresh = 0, rates_used_held = 0;
+};
+HoldAfterABiasedRun hold_after_a_biased_run(VerticalRate rate) {
+  HoldAfterABiasedRun r;
+  AltitudeFilter with({.mode = AltitudeFilterMode::robust}), without({.mode = AltitudeFilterMode::robust});
+  const auto truth = [](double t) { return 4.0 - 0.9 * t; };
+  std::int64_t t_us = 0;
+  for (int i = 0; i < 50; ++i, t_us += 25'000) {
+    const double t = t_us * 1e-6;
+    const double raw = truth(t) * (1 + 0.15 * std::max(0.0, 1 - t));
+    const FilteredAltitude a = with.update(t_us, raw, 0.05 * raw, 12, 0, rate);
+    const FilteredAltitude b = without.update(t_us, raw, 0.05 * raw, 12);
+    // Where an estimate is taken, it sets the rate: the same output to the last bit.
+    EXPECT_EQ(a.altitude_m, b.altitude_m) << i;
+    r.rates_used_fresh += a.rate_used;
+  }
+  for (int i = 0; i < 10; ++i, t_us += 25'000) {
+    r.with_rate = with.update(t_us, std::nullopt, 0, 12, 0, rate);
+    r.without_rate = without.update(t_us, std::nullopt, 0, 12);
+    r.rates_used_held += r.with_rate.rate_used;
+  }
+  r.truth = truth((t_us - 25'000) * 1e-6);
+  return r;
+}
+
+TEST(RobustAltitudeFilter, AHoldPredictsWithTheVelocitysRateNotTheOneABiasedRunLeft) {
+  const HoldAfterABiasedRun r = hold_after_a_biased_run({-0.9, 0.1});
+  ASSERT_TRUE(r.with_rate.altitude_m && r.without_rate.altitude_m);
+  EXPECT_EQ(r.rates_used_fresh, 0);
+  EXPECT_EQ(r.rates_used_held, 10);
+  EXPECT_TRUE(r.with_rate.held());
+  // The estimates fell faster than the truth (their bias shrank): their rate overshoots.
+  EXPECT_LT(r.without_rate.vertical_rate_mps, -1.2);
+  // Each slice's rate is weighed against the filter's (the terrain's 0.36 m/s of sigma at 12
+  // m/s counted): nearer the truth, not all the way.
+  EXPECT_LT(std::abs(r.with_rate.vertical_rate_mps + 0.9), 0.5 * std::abs(r.without_rate.vertical_rate_mps + 0.9))
+      << r.with_rate.vertical_rate_mps << " against " << r.without_rate.vertical_rate_mps << " m/s";
+  const double with_error = std::abs(*r.with_rate.altitude_m - r.truth);
+  const double without_error = std::abs(*r.without_rate.altitude_m - r.truth);
+  EXPECT_LT(with_error, 0.5 * without_error) << with_error << " m against " << without_error << " m";
+}
+
+TEST(RobustAltitudeFilter, ARateFarFromTheAltitudesIsNotBelieved) {
+  // 10 m/s of climb against a descent the estimates have set to 0.1 m/s or so: gated.
+  const HoldAfterABiasedRun r = hold_after_a_biased_run({10, 0.1});
+  ASSERT_TRUE(r.with_rate.altitude_m);
+  EXPECT_EQ(r.rates_used_held, 0);
+  EXPECT_EQ(r.with_rate.altitude_m, r.without_rate.altitude_m);
+  // Hostile rates are no rates; with the rate switched off neither is a good one.
+  for (const VerticalRate hostile :
+       {VerticalRate{std::nan(""), 0.1}, VerticalRate{-0.9, 0},
+        VerticalRate{-0.9, std::numeric_limits<double>::infinity()}, VerticalRate{1e300, 0.1}}) {
+    const HoldAfterABiasedRun h = hold_after_a_biased_run(hostile);
+    EXPECT_EQ(h.rates_used_held, 0);
+    EXPECT_EQ(h.with_rate.altitude_m, h.without_rate.altitude_m);
+  }
+  AltitudeFilter off({.mode = AltitudeFilterMode::robust, .use_vertical_rate = false});
+  off.update(0, 4.0, 0.2, 12);
+  off.update(25'000, 4.0, 0.2, 12);
+  EXPECT_FALSE(off.update(50'000, std::nullopt, 0, 12, 0, VerticalRate{-0.9, 0.1}).rate_used);
+}
+
 TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {
   AltitudeFilter tight({.mode = AltitudeFilterMode::robust}), loose({.mode = AltitudeFilterMode::robust});
   std::vector<FilteredAltitude> a, b;
@@ -329,6 +397,8 @@ TEST(AltitudeFilter, NamesParseAndConfigIsChecked) {
   EXPECT_THROW(AltitudeFilter({.gain_per_s = 0}), ConfigError);
   EXPECT_EQ(parse_altitude_filter_mode("robust"), AltitudeFilterMode::robust);
   EXPECT_THROW(AltitudeFilter({.mode = AltitudeFilterMode::robust, .gate_sigma = 1, .huber_sigma = 2}), ConfigError);
+  EXPECT_THROW(AltitudeFilter({.mode = AltitudeFilterMode::robust, .terrain_slope_sigma = 1.5}), ConfigError);
+  EXPECT_THROW(AltitudeFilter({.mode = AltitudeFilterMode::robust, .terrain_slope_sigma = -0.1}), ConfigError);
   // A window too short for the check to say anything, lags beyond half of it, inflations
   // below 1 or a start beyond the most.
   const auto config = [](int window, int lags, double most, double startup) {

@@ -164,6 +164,22 @@ TEST(PipelineConfig, TheDirectionFitIsChosenAndTheGroundPlanesFitSharesTheFocusK
   EXPECT_NE(settings_json(c).find("\"fuse_flow_direction\":false"), std::string::npos);
 }
 
+TEST(PipelineConfig, TheFiltersVerticalRateIsReadAndReported) {
+  test::TempDir dir;
+  EXPECT_TRUE(PipelineConfig{}.filter.use_vertical_rate);
+  const PipelineConfig c = read_pipeline_config(
+      dir.write("config.yaml", "%YAML:1.0\naltitude_filter:\n  use_vertical_rate: 0\n  terrain_slope_sigma: 0.1\n"));
+  EXPECT_FALSE(c.filter.use_vertical_rate);
+  EXPECT_EQ(c.filter.terrain_slope_sigma, 0.1);
+  EXPECT_NE(settings_json(c).find("\"filter_vertical_rate\":false"), std::string::npos) << settings_json(c);
+  try {
+    read_pipeline_config(dir.write("config.yaml", "altitude_filter:\n  terrain_slope_sigma: 2\n"));
+    ADD_FAILURE() << "a slope of 200 % was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("altitude_filter.terrain_slope_sigma"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PipelineConfig, BadValuesNameFileAndKey) {
   test::TempDir dir;
   const std::pair<std::string, std::string> cases[] = {

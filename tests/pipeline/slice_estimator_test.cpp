@@ -144,6 +144,57 @@ TEST(SliceEstimator, TooFewEventsGiveNoEstimateButTheirFlowStillSteersTheWindow)
   EXPECT_TRUE(any.process(ground_at(4), input(1, 1)).result.altitude_raw_m.has_value());
 }
 
+/// Level at 20 m for 10 slices, then 10 slices with too few events while the telemetry says
+/// the aircraft descends at about 1 m/s: by the GPS's vertical velocity, or, without a GPS
+/// velocity, by a nose 4 degrees down on the airspeed (15 sin 4 deg = 1.05 m/s). Returns the
+/// last level output, then the held ones.
+std::vector<double> held_descent(bool use_vertical_rate, bool gps) {
+  PipelineConfig c = fixed_windows();
+  c.filter.use_vertical_rate = use_vertical_rate;
+  SliceEstimator estimator(c, nadir_camera());
+  const double shift = f_px * airspeed * slice_s / 20;
+  const auto telemetry = [&](SliceInput in, bool descending) {
+    if (gps) {
+      in.flight_state.value.yaw = 0;
+      in.flight_state.value.vn = airspeed;
+      in.flight_state.value.ve = 0;
+      in.flight_state.value.vd = descending ? 1.0 : 0.0;
+    } else {
+      in.flight_state.value.pitch = descending ? -4 * std::numbers::pi / 180 : 0;
+    }
+    return in;
+  };
+  std::vector<double> out;
+  std::optional<double> level;
+  for (int i = 0; i <= 10; ++i) {
+    level = estimator.process(ground_at(i * shift), telemetry(input(i, dense_events), false)).result.altitude_m;
+  }
+  out.push_back(level.value_or(0));
+  for (int i = 11; i <= 20; ++i) {
+    const SliceOutcome o = estimator.process(ground_at(i * shift), telemetry(input(i, 3000), true));
+    EXPECT_EQ(o.result.skip_reason, SkipReason::too_few_events);
+    EXPECT_TRUE(o.result.held());
+    out.push_back(o.result.altitude_m.value_or(0));
+  }
+  return out;
+}
+
+TEST(SliceEstimator, ASliceWithTooFewEventsHoldsAlongTheTelemetrysVerticalRate) {
+  for (const bool gps : {true, false}) {
+    const char* what = gps ? "GPS" : "air data";
+    const std::vector<double> with_rate = held_descent(true, gps), without = held_descent(false, gps);
+    ASSERT_EQ(with_rate.size(), 11u);
+    EXPECT_NEAR(with_rate[0], 20, 0.05) << what;
+    // Held at the telemetry's rate. Ten level estimates left the filter's own rate uncertain,
+    // and a rate also says where the altitude was: the first held slice drops 0.1 m more.
+    const double rate = (with_rate[2] - with_rate[10]) / (8 * slice_s);
+    EXPECT_NEAR(rate, gps ? 1.0 : 1.05, 0.1) << what;
+    EXPECT_LT(with_rate[0] - with_rate[10], 0.35) << what;
+    // Without it, the level flight's rate.
+    EXPECT_NEAR(without[10], without[0], 0.01) << what;
+  }
+}
+
 TEST(SliceEstimator, ASparseSliceLengthensTheWindowWithoutAnyFlow) {
   // 3000 events on 640x480 pixels, under 0.02 per pixel: longer by 1.25, no flow needed.
   SliceEstimator estimator(PipelineConfig{}, nadir_camera());

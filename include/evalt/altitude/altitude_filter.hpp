@@ -89,6 +89,21 @@ struct AltitudeFilterConfig {
   /// outside suite 2 put 22 of 28 flights above 99 % within 2 sigma, 1.5 put 17, and no flight
   /// fell below 86 % with either.
   double startup_sigma_inflation = 1.5;
+  /// robust: on a slice without an estimate (too few events, no vectors), take the vertical
+  /// rate of the aircraft's velocity (`update`'s `rate`) as a measurement of the altitude's
+  /// rate. Without it the prediction runs on with the rate the noisy altitudes alone imply.
+  bool use_vertical_rate = true;
+  /// robust: the ground's slope along the track, root-mean-square, 0..1: the rate of the
+  /// height above ground is the vertical rate plus the horizontal speed times it, so that part
+  /// of the rate's sigma is the speed times this. 3 %: farmland and airfields; the simulator's
+  /// ground is flat, so it was not chosen on simulated flights.
+  double terrain_slope_sigma = 0.03;
+};
+
+/// A measurement of the vertical rate for the robust filter: the velocity's vertical part.
+struct VerticalRate {
+  double mps = 0;        ///< climbing positive, m/s
+  double sigma_mps = 0;  ///< its standard deviation over flat ground, m/s (> 0)
 };
 
 /// One filtered output.
@@ -99,7 +114,8 @@ struct FilteredAltitude {
   double vertical_rate_mps = 0;  ///< kalman, robust: d(altitude)/dt, m/s (positive climbing); 0 for low_pass
   AltitudeState state = AltitudeState::none;
   bool held() const noexcept { return state == AltitudeState::held; }
-  bool rejected = false;  ///< robust: this slice's estimate was rejected as an outlier
+  bool rejected = false;   ///< robust: this slice's estimate was rejected as an outlier
+  bool rate_used = false;  ///< robust: this slice's vertical rate corrected the filter's
   /// robust: the factor the consistency check widened the filter's own sigma by (1: the
   /// estimates agree with it as their sigmas say); it also applies to the estimates' sigmas.
   double sigma_inflation = 1;
@@ -121,9 +137,11 @@ public:
   /// vertical rate; <= 0: unbounded), and the relative sigma of the errors that consecutive
   /// slices share, `shared_model_sigma` (robust: the velocity's, the camera's, the attitude's,
   /// the flow's scale; averaging does not shrink them, so they are part of the output's sigma
-  /// floor; the latest estimate's count).
+  /// floor; the latest estimate's count), and the vertical rate of the aircraft's velocity,
+  /// `rate` (robust, with `use_vertical_rate`, where `raw` is none; the terrain's share of its
+  /// sigma is added here).
   FilteredAltitude update(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m = 0, double speed_mps = 0,
-                          double shared_model_sigma = 0);
+                          double shared_model_sigma = 0, std::optional<VerticalRate> rate = std::nullopt);
   /// `shared_model_sigma` as the filter takes it: 0..0.999, and 0.999 (nothing known) where
   /// it is not a number.
   static double clamped_model_sigma(double relative) noexcept;
@@ -135,9 +153,10 @@ private:
     double z, variance;  // ln h and its variance
   };
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
-                                 double shared_model_sigma);
-  void record_consistency(double normalised);    // robust: one innovation over its claimed sigma
-  std::size_t min_innovations() const noexcept;  // robust: the fewest that say anything
+                                 double shared_model_sigma, std::optional<VerticalRate> rate);
+  bool correct_rate(const VerticalRate& rate, double speed_mps);  // robust: gated; false if rejected
+  void record_consistency(double normalised);                     // robust: one innovation over its claimed sigma
+  std::size_t min_innovations() const noexcept;                   // robust: the fewest that say anything
   // robust: what the innovations say, the variance of their average against the assumed one
   // (1 when they say nothing) and how far it is trusted yet, 0..1
   struct Consistency {

@@ -68,8 +68,9 @@ struct PipelineThreads {
 /// flow's weighed by their sigmas; 15: with a known direction, tracks turned from the flow it
 /// predicts dropped; 16: before the calibration starts, a slice's own direction used when it
 /// is as sure as the nose, and tracks under 0.5 px against the predicted flow kept; 17: each
-/// flow vector rescaled to the slices' mid-times by the mean event time about its ends.
-inline constexpr int pipeline_version = 17;
+/// flow vector rescaled to the slices' mid-times by the mean event time about its ends; 18: a
+/// slice without an estimate corrects the output filter's rate by the aircraft's vertical rate.
+inline constexpr int pipeline_version = 18;
 
 /// How a slice's direction of travel is fitted to its flow.
 enum class DirectionFit {

@@ -92,6 +92,11 @@ private:
     bool usable = false;
   };
   SliceDirection slice_direction(const TelemetrySample& state);
+  /// For a slice without an estimate, the aircraft's vertical rate and its sigma: the GPS's
+  /// vertical velocity, else the airspeed along the direction the last estimate used (the nose
+  /// before any) with what the speed's, the direction's and the attitude's errors make of it
+  /// (none under 1 m/s of airspeed).
+  std::optional<VerticalRate> telemetry_rate(const TelemetrySample& state) const;
 
   PipelineConfig config_;
   PIAdaptiveSlicer adaptive_;
@@ -104,7 +109,10 @@ private:
   TravelDirectionCalibration calibration_;
   GyroBiasEstimator gyro_bias_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting
-  Eigen::Matrix3d R_imu_cam_;   // camera-frame vectors into the IMU's
+  // The direction of travel in the body frame the last estimate used, and its sigma
+  std::optional<Eigen::Vector3d> last_direction_body_;
+  double last_direction_sigma_deg_ = 0;
+  Eigen::Matrix3d R_imu_cam_;  // camera-frame vectors into the IMU's
   bool processed_any_ = false;
   FlowField flow_field_;
   std::vector<std::uint32_t> kept_;
