@@ -209,9 +209,10 @@ void AltitudeFilter::predict(std::int64_t t_us, double q) {
   p01_ = n01;
 }
 
-bool AltitudeFilter::correct_rate(const VerticalRate& rate, double speed_mps) {
-  const double slope = config_.terrain_slope_sigma * speed_mps;
+bool AltitudeFilter::correct_rate(const VerticalRate& rate) {
+  const double slope = config_.terrain_slope_sigma * rate.horizontal_speed_mps;
   const double variance = rate.sigma_mps * rate.sigma_mps + slope * slope;
+  if (!(variance > 0)) return false;  // a rate known exactly is not one
   const double s = p11_ + variance;
   const double innovation = rate.mps - rate_;
   // A rate far from what the altitudes imply (a vertical gust the air data miss, a slope) is
@@ -281,8 +282,8 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
                                                double speed_mps, double shared_model_sigma,
                                                std::optional<VerticalRate> rate) {
   FilteredAltitude out;
-  if (rate &&
-      !(std::isfinite(rate->mps) && std::abs(rate->mps) < 1e4 && rate->sigma_mps > 0 && rate->sigma_mps < 1e4)) {
+  if (rate && !(std::abs(rate->mps) < 1e4 && rate->sigma_mps >= 0 && rate->sigma_mps < 1e4 &&
+                rate->horizontal_speed_mps >= 0 && rate->horizontal_speed_mps < 1e4)) {
     rate.reset();
   }
   if (!config_.use_vertical_rate) rate.reset();
@@ -343,7 +344,7 @@ FilteredAltitude AltitudeFilter::update_robust(std::int64_t t_us, std::optional<
     // taken also where an estimate was rejected, it slowed the filter's way back from a start
     // 30 % high.
     if (rate && !raw) {
-      out.rate_used = correct_rate(*rate, speed_mps);
+      out.rate_used = correct_rate(*rate);
       stay_above_ground();
     }
     if (speed_mps > 0) rate_ = std::clamp(rate_, -max_climb_mps(speed_mps), max_climb_mps(speed_mps));

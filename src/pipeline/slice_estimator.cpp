@@ -129,22 +129,28 @@ SliceEstimator::SliceDirection SliceEstimator::slice_direction(const TelemetrySa
 }
 
 std::optional<VerticalRate> SliceEstimator::telemetry_rate(const TelemetrySample& state) const {
-  if (state.has_ground_velocity()) return VerticalRate{-*state.vd, config_.velocity.ground_velocity_sigma_mps};
+  if (state.has_ground_velocity()) {
+    return VerticalRate{-*state.vd, config_.velocity.ground_velocity_sigma_mps, std::hypot(*state.vn, *state.ve)};
+  }
   // An airspeed under 1 m/s (a hover, a log without one) says nothing of where the aircraft goes.
   if (!(state.airspeed >= 1)) return std::nullopt;
-  // The airspeed along the direction the last estimate used (the nose before any), turned by
-  // the attitude. A direction off by e (the angle of attack's, the pitch's) turns a speed v by
-  // v e vertically; the speed's own error scales the vertical part.
+  // The velocity the last estimate used, scaled by how the airspeed changed since (a ground
+  // velocity keeps its wind), else the airspeed along the nose; turned by the attitude. A
+  // direction off by e (the angle of attack's, the pitch's) turns a speed v by v e vertically;
+  // the speed's own error scales the vertical part.
   const double deg = std::numbers::pi / 180;
   const double aoa = config_.altitude.angle_of_attack_deg * deg;
   const Eigen::Vector3d velocity =
-      state.airspeed * last_direction_body_.value_or(Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
-  const double down = (R_world_body(state.roll, state.pitch) * velocity).z();
+      last_velocity_body_ ? Eigen::Vector3d(*last_velocity_body_ * (state.airspeed / last_airspeed_))
+                          : Eigen::Vector3d(state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
+  const Eigen::Vector3d level = R_world_body(state.roll, state.pitch) * velocity;
   const double direction_sigma_deg =
-      last_direction_body_ ? last_direction_sigma_deg_ : config_.velocity.calibration.angle_of_attack_sigma_deg;
+      last_velocity_body_ ? last_direction_sigma_deg_ : config_.velocity.calibration.angle_of_attack_sigma_deg;
   const double direction = std::hypot(direction_sigma_deg, config_.altitude.attitude_sigma_deg) * deg;
-  const double speed = config_.altitude.speed_sigma_mps / std::max(state.airspeed, 0.1);
-  return VerticalRate{-down, std::max(std::hypot(state.airspeed * direction, speed * down), 1e-3)};
+  const double speed = velocity.norm();
+  const double relative_speed = config_.altitude.speed_sigma_mps / std::max(state.airspeed, 0.1);
+  return VerticalRate{-level.z(), std::max(std::hypot(speed * direction, relative_speed * level.z()), 1e-3),
+                      level.head<2>().norm()};
 }
 
 SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& input, JobRunner* runner,
@@ -236,23 +242,19 @@ SliceOutcome SliceEstimator::process(const cv::Mat& edges, const SliceInput& inp
       velocity_sigma = e.velocity_relative_sigma;
       if (raw) r.altitude_raw_sigma_m = e.sigma_m;
       if (!raw) r.skip_reason = SkipReason::unobservable;
-      if (flight.velocity_body && flight.velocity_body->norm() > 0.1) {
-        last_direction_body_ = flight.velocity_body->normalized();
+      if (flight.velocity_body && flight.velocity_body->norm() > 0.1 && state.airspeed >= 1) {
+        last_velocity_body_ = flight.velocity_body;
+        last_airspeed_ = state.airspeed;
         last_direction_sigma_deg_ = flight.angle_of_attack_sigma_deg;
       } else {
-        last_direction_body_.reset();  // on the nose
+        last_velocity_body_.reset();  // on the nose
       }
     }
   }
   processed_any_ = true;
   r.altitude_raw_m = raw;
-  if (!raw && input.flight_state.ready()) {
-    // Without an estimate the filter predicts; the telemetry says how the aircraft climbs.
-    const TelemetrySample& state = input.flight_state.value;
-    rate = telemetry_rate(state);
-    // The speed over the ground bounds the rate and sets the terrain's part of its sigma.
-    speed_mps = state.has_ground_velocity() ? std::hypot(*state.vn, *state.ve) : state.airspeed;
-  }
+  // Without an estimate the filter predicts; the telemetry says how the aircraft climbs.
+  if (!raw && input.flight_state.ready()) rate = telemetry_rate(input.flight_state.value);
   const FilteredAltitude f =
       filter_.update(r.t_us, raw, r.altitude_raw_sigma_m.value_or(0), speed_mps, model_sigma, rate);
   // What the raw estimate errs by: its features' spread and floor, as far as the filter found

@@ -204,7 +204,7 @@ HoldAfterABiasedRun hold_after_a_biased_run(VerticalRate rate) {
 }
 
 TEST(RobustAltitudeFilter, AHoldPredictsWithTheVelocitysRateNotTheOneABiasedRunLeft) {
-  const HoldAfterABiasedRun r = hold_after_a_biased_run({-0.9, 0.1});
+  const HoldAfterABiasedRun r = hold_after_a_biased_run({-0.9, 0.1, 12});
   ASSERT_TRUE(r.with_rate.altitude_m && r.without_rate.altitude_m);
   EXPECT_EQ(r.rates_used_fresh, 0);
   EXPECT_EQ(r.rates_used_held, 10);
@@ -222,14 +222,17 @@ TEST(RobustAltitudeFilter, AHoldPredictsWithTheVelocitysRateNotTheOneABiasedRunL
 
 TEST(RobustAltitudeFilter, ARateFarFromTheAltitudesIsNotBelieved) {
   // 10 m/s of climb against a descent the estimates have set to 0.1 m/s or so: gated.
-  const HoldAfterABiasedRun r = hold_after_a_biased_run({10, 0.1});
+  const HoldAfterABiasedRun r = hold_after_a_biased_run({10, 0.1, 12});
   ASSERT_TRUE(r.with_rate.altitude_m);
   EXPECT_EQ(r.rates_used_held, 0);
   EXPECT_EQ(r.with_rate.altitude_m, r.without_rate.altitude_m);
   // Hostile rates are no rates; with the rate switched off neither is a good one.
+  // (A sigma of 0 with no speed is a rate known exactly: none either.)
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
   for (const VerticalRate hostile :
-       {VerticalRate{std::nan(""), 0.1}, VerticalRate{-0.9, 0},
-        VerticalRate{-0.9, std::numeric_limits<double>::infinity()}, VerticalRate{1e300, 0.1}}) {
+       {VerticalRate{nan, 0.1, 12}, VerticalRate{-0.9, -1, 12}, VerticalRate{-0.9, inf, 12},
+        VerticalRate{-0.9, 0.1, nan}, VerticalRate{-0.9, 0.1, -12}, VerticalRate{-0.9, 0, 0},
+        VerticalRate{1e300, 0.1, 12}}) {
     const HoldAfterABiasedRun h = hold_after_a_biased_run(hostile);
     EXPECT_EQ(h.rates_used_held, 0);
     EXPECT_EQ(h.with_rate.altitude_m, h.without_rate.altitude_m);
@@ -237,7 +240,7 @@ TEST(RobustAltitudeFilter, ARateFarFromTheAltitudesIsNotBelieved) {
   AltitudeFilter off({.mode = AltitudeFilterMode::robust, .use_vertical_rate = false});
   off.update(0, 4.0, 0.2, 12);
   off.update(25'000, 4.0, 0.2, 12);
-  EXPECT_FALSE(off.update(50'000, std::nullopt, 0, 12, 0, VerticalRate{-0.9, 0.1}).rate_used);
+  EXPECT_FALSE(off.update(50'000, std::nullopt, 0, 12, 0, VerticalRate{-0.9, 0.1, 12}).rate_used);
 }
 
 TEST(RobustAltitudeFilter, ItsSigmaFollowsTheEstimatesSigma) {

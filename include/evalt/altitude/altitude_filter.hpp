@@ -95,15 +95,18 @@ struct AltitudeFilterConfig {
   bool use_vertical_rate = true;
   /// robust: the ground's slope along the track, root-mean-square, 0..1: the rate of the
   /// height above ground is the vertical rate plus the horizontal speed times it, so that part
-  /// of the rate's sigma is the speed times this. 3 %: farmland and airfields; the simulator's
-  /// ground is flat, so it was not chosen on simulated flights.
+  /// of the rate's sigma is `VerticalRate::horizontal_speed_mps` times this. 3 %: farmland and airfields; the
+  /// simulator's ground is flat, so it was not chosen on simulated flights.
   double terrain_slope_sigma = 0.03;
 };
 
 /// A measurement of the vertical rate for the robust filter: the velocity's vertical part.
 struct VerticalRate {
   double mps = 0;        ///< climbing positive, m/s
-  double sigma_mps = 0;  ///< its standard deviation over flat ground, m/s (> 0)
+  double sigma_mps = 0;  ///< its standard deviation over flat ground, m/s (>= 0)
+  /// The speed over the ground along the track, m/s (>= 0): the terrain's slope turns it into
+  /// a rate of the height above ground.
+  double horizontal_speed_mps = 0;
 };
 
 /// One filtered output.
@@ -154,9 +157,9 @@ private:
   };
   FilteredAltitude update_robust(std::int64_t t_us, std::optional<double> raw, double raw_sigma_m, double speed_mps,
                                  double shared_model_sigma, std::optional<VerticalRate> rate);
-  bool correct_rate(const VerticalRate& rate, double speed_mps);  // robust: gated; false if rejected
-  void record_consistency(double normalised);                     // robust: one innovation over its claimed sigma
-  std::size_t min_innovations() const noexcept;                   // robust: the fewest that say anything
+  bool correct_rate(const VerticalRate& rate);   // robust: gated; false if rejected
+  void record_consistency(double normalised);    // robust: one innovation over its claimed sigma
+  std::size_t min_innovations() const noexcept;  // robust: the fewest that say anything
   // robust: what the innovations say, the variance of their average against the assumed one
   // (1 when they say nothing) and how far it is trusted yet, 0..1
   struct Consistency {

@@ -93,9 +93,9 @@ private:
   };
   SliceDirection slice_direction(const TelemetrySample& state);
   /// For a slice without an estimate, the aircraft's vertical rate and its sigma: the GPS's
-  /// vertical velocity, else the airspeed along the direction the last estimate used (the nose
-  /// before any) with what the speed's, the direction's and the attitude's errors make of it
-  /// (none under 1 m/s of airspeed).
+  /// vertical velocity, else the velocity the last estimate used scaled by the airspeed (the
+  /// airspeed along the nose before any) with what the speed's, the direction's and the
+  /// attitude's errors make of it (none under 1 m/s of airspeed).
   std::optional<VerticalRate> telemetry_rate(const TelemetrySample& state) const;
 
   PipelineConfig config_;
@@ -109,9 +109,10 @@ private:
   TravelDirectionCalibration calibration_;
   GyroBiasEstimator gyro_bias_;
   Eigen::Matrix3d R_body_cam_;  // the camera's mounting
-  // The direction of travel in the body frame the last estimate used, and its sigma
-  std::optional<Eigen::Vector3d> last_direction_body_;
-  double last_direction_sigma_deg_ = 0;
+  // The velocity in the body frame the last estimate used, the airspeed then, and the sigma
+  // of its direction
+  std::optional<Eigen::Vector3d> last_velocity_body_;
+  double last_airspeed_ = 1, last_direction_sigma_deg_ = 0;
   Eigen::Matrix3d R_imu_cam_;  // camera-frame vectors into the IMU's
   bool processed_any_ = false;
   FlowField flow_field_;
