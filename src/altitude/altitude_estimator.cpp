@@ -98,6 +98,11 @@ AltitudeEstimator::AltitudeEstimator(Config config) : config_(config), R_body_ca
   }
 }
 
+Eigen::Vector3d velocity_along_nose(double airspeed, double angle_of_attack_deg) {
+  const double aoa = angle_of_attack_deg * deg;
+  return airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
+}
+
 AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const FlightState& state) {
   AltitudeEstimate out;
   out.mean_flow_px = flow.mean_displacement_px();
@@ -109,9 +114,8 @@ AltitudeEstimate AltitudeEstimator::estimate(const DerotatedFlow& flow, const Fl
   pixels_.clear();
   direction_known_ = state.velocity_body && std::max(state.angle_of_attack_sigma_deg, state.sideslip_sigma_deg) <=
                                                 config_.known_direction_sigma_deg;
-  const double aoa = config_.angle_of_attack_deg * deg;
   const Eigen::Vector3d V_body =
-      state.velocity_body ? *state.velocity_body : state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa));
+      state.velocity_body ? *state.velocity_body : velocity_along_nose(state.airspeed, config_.angle_of_attack_deg);
   if (!(V_body.norm() > 0.1) || !V_body.allFinite()) return out;  // no translation, no depth
   const Eigen::Vector3d V = R_body_cam_.transpose() * V_body;
   const Eigen::Matrix3d R_level_body = R_world_body(state.roll, state.pitch);

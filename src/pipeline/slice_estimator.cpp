@@ -138,17 +138,16 @@ std::optional<VerticalRate> SliceEstimator::telemetry_rate(const TelemetrySample
   // velocity keeps its wind), else the airspeed along the nose; turned by the attitude. A
   // direction off by e (the angle of attack's, the pitch's) turns a speed v by v e vertically;
   // the speed's own error scales the vertical part.
-  const double deg = std::numbers::pi / 180;
-  const double aoa = config_.altitude.angle_of_attack_deg * deg;
-  const Eigen::Vector3d velocity =
-      last_velocity_body_ ? Eigen::Vector3d(*last_velocity_body_ * (state.airspeed / last_airspeed_))
-                          : Eigen::Vector3d(state.airspeed * Eigen::Vector3d(std::cos(aoa), 0, std::sin(aoa)));
+  const Eigen::Vector3d velocity = last_velocity_body_
+                                       ? Eigen::Vector3d(*last_velocity_body_ * (state.airspeed / last_airspeed_))
+                                       : velocity_along_nose(state.airspeed, config_.altitude.angle_of_attack_deg);
   const Eigen::Vector3d level = R_world_body(state.roll, state.pitch) * velocity;
   const double direction_sigma_deg =
       last_velocity_body_ ? last_direction_sigma_deg_ : config_.velocity.calibration.angle_of_attack_sigma_deg;
-  const double direction = std::hypot(direction_sigma_deg, config_.altitude.attitude_sigma_deg) * deg;
+  const double direction =
+      std::hypot(direction_sigma_deg, config_.altitude.attitude_sigma_deg) * std::numbers::pi / 180;
   const double speed = velocity.norm();
-  const double relative_speed = config_.altitude.speed_sigma_mps / std::max(state.airspeed, 0.1);
+  const double relative_speed = config_.altitude.speed_sigma_mps / state.airspeed;
   return VerticalRate{-level.z(), std::max(std::hypot(speed * direction, relative_speed * level.z()), 1e-3),
                       level.head<2>().norm()};
 }

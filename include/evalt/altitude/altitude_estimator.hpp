@@ -125,6 +125,10 @@ struct AltitudeEstimatorConfig {
   double short_flow_px = 2;
 };
 
+/// The thesis' velocity in the body frame (FRD), m/s: the airspeed along the nose, turned down
+/// into the air's flow by the angle of attack.
+Eigen::Vector3d velocity_along_nose(double airspeed, double angle_of_attack_deg);
+
 /// The flight state at the middle of the slice pair's interval.
 struct FlightState {
   double airspeed = 0;  ///< m/s, along body x (a ground speed may be passed instead)

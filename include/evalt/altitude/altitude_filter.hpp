@@ -95,8 +95,8 @@ struct AltitudeFilterConfig {
   bool use_vertical_rate = true;
   /// robust: the ground's slope along the track, root-mean-square, 0..1: the rate of the
   /// height above ground is the vertical rate plus the horizontal speed times it, so that part
-  /// of the rate's sigma is `VerticalRate::horizontal_speed_mps` times this. 3 %: farmland and airfields; the
-  /// simulator's ground is flat, so it was not chosen on simulated flights.
+  /// of the rate's sigma is `VerticalRate::horizontal_speed_mps` times this. 3 %: farmland and
+  /// airfields; the simulator's ground is flat, so it was not chosen on simulated flights.
   double terrain_slope_sigma = 0.03;
 };
 
